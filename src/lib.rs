@@ -1,0 +1,6 @@
+//! pivot: plans, simulates and shows fuel-optimal rotations of spacecraft formations, after
+//! Beard, McLain and Hadaegh (JGCD, and ACC 1998).
+
+pub mod report;
+pub mod scene;
+pub mod sim;

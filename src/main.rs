@@ -1,0 +1,191 @@
+//! The `pivot` command line.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use pivot::report;
+use pivot::scene::{Scene, SceneError};
+use pivot::sim::closed_loop::simulate;
+
+/// Plans, simulates and shows fuel-optimal rotations of spacecraft formations.
+///
+/// With no command, plans the built-in default scene (JGCD Table 1, 90 degrees, mu = 100) and
+/// prints the plan.
+#[derive(Parser)]
+#[command(name = "pivot", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Plan a scene: rotation point, limiting spacecraft, pulse fraction, t_f,min, J and fuel.
+    Plan {
+        /// Scene file (TOML, see docs/scenes.md).
+        scene: PathBuf,
+        /// Print one JSON object instead of text.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Fly the plan in closed loop (PD tracking, thrust saturation, fuel running out) and write the
+    /// time series.
+    Simulate {
+        /// Scene file (TOML, see docs/scenes.md).
+        scene: PathBuf,
+        /// Write the time series as CSV to this file.
+        #[arg(long, value_name = "FILE", required_unless_present = "json")]
+        csv: Option<PathBuf>,
+        /// Write the time series as JSON to this file.
+        #[arg(long, value_name = "FILE")]
+        json: Option<PathBuf>,
+    },
+}
+
+/// An error and the exit status it gives: 2 for bad input, 1 for anything else.
+struct Failure {
+    message: String,
+    status: u8,
+}
+
+impl From<SceneError> for Failure {
+    fn from(e: SceneError) -> Self {
+        Failure {
+            message: e.to_string(),
+            status: 2,
+        }
+    }
+}
+
+fn io_failure(path: &Path, what: &str, e: std::io::Error) -> Failure {
+    Failure {
+        message: format!("{}: cannot {what}: {e}", path.display()),
+        status: 1,
+    }
+}
+
+fn progress(len: usize, what: &str) -> ProgressBar {
+    let bar = ProgressBar::new(len as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{msg} {bar:30} {pos}/{len} [{elapsed_precise}, {eta} left]")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_message(what.to_string());
+    // Only shown when it takes a while (and stderr is a terminal).
+    bar.enable_steady_tick(std::time::Duration::from_millis(250));
+    bar
+}
+
+fn plan_scene(scene: &Scene) -> Result<pivot::sim::plan::ManeuverPlan, Failure> {
+    let bar = progress(scene.rotations.len(), "planning");
+    let plan = scene.plan(&mut |_| bar.inc(1));
+    bar.finish_and_clear();
+    Ok(plan?)
+}
+
+/// Writes `contents` to `path` through a temporary file in the same folder, so a failed or
+/// interrupted run leaves no partial file.
+fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+) -> Result<(), Failure> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = (|| {
+        let file = std::fs::File::create(&tmp)?;
+        let mut w = std::io::BufWriter::new(file);
+        write(&mut w)?;
+        w.flush()?;
+        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+        std::fs::rename(&tmp, path)
+    })();
+    result.map_err(|e| {
+        let _ = std::fs::remove_file(&tmp);
+        io_failure(path, "write", e)
+    })
+}
+
+/// Fails before any work if `path` cannot be created.
+fn check_writable(path: &Path) -> Result<(), Failure> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(Failure {
+            message: format!(
+                "{}: cannot write: folder {} does not exist",
+                path.display(),
+                dir.display()
+            ),
+            status: 1,
+        });
+    }
+    let probe = dir.join(format!(".pivot-probe-{}", std::process::id()));
+    std::fs::File::create(&probe).map_err(|e| io_failure(path, "write", e))?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<(), Failure> {
+    match cli.command {
+        None => {
+            let scene = Scene::default_scene();
+            let plan = plan_scene(&scene)?;
+            print!("{}", report::plan_text(&scene, &plan));
+        }
+        Some(Command::Plan { scene, json }) => {
+            let scene = Scene::load(&scene)?;
+            let plan = plan_scene(&scene)?;
+            if json {
+                let v = report::plan_json(&scene, &plan);
+                println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+            } else {
+                print!("{}", report::plan_text(&scene, &plan));
+            }
+        }
+        Some(Command::Simulate { scene, csv, json }) => {
+            for p in csv.iter().chain(json.iter()) {
+                check_writable(p)?;
+            }
+            let scene = Scene::load(&scene)?;
+            let plan = plan_scene(&scene)?;
+            let bar = progress(plan.rotations.len(), "simulating");
+            let result = simulate(&plan, &scene.simulation_options(), &mut |_| bar.inc(1));
+            bar.finish_and_clear();
+            if let Some(p) = &csv {
+                write_atomic(p, |w| report::write_simulation_csv(&result, w))?;
+            }
+            if let Some(p) = &json {
+                let v = report::simulation_json(&result);
+                write_atomic(p, |w| {
+                    serde_json::to_writer(&mut *w, &v).map_err(std::io::Error::other)
+                })?;
+            }
+            print!("{}", report::simulation_text(&result));
+        }
+    }
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(f) => {
+            let _ = writeln!(std::io::stderr(), "error: {}", f.message);
+            ExitCode::from(f.status)
+        }
+    }
+}

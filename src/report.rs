@@ -1,0 +1,307 @@
+//! Text and JSON reports of plans and simulations.
+
+use std::fmt::Write as _;
+use std::io::Write;
+
+use serde_json::{Value, json};
+
+use crate::scene::Scene;
+use crate::sim::closed_loop::SimulationResult;
+use crate::sim::model::{Cost, Model, Search};
+use crate::sim::plan::ManeuverPlan;
+use crate::sim::snapshot::Timeline;
+
+fn v3(v: &nalgebra::Vector3<f64>) -> String {
+    format!("[{:.3}, {:.3}, {:.3}]", v.x, v.y, v.z)
+}
+
+/// The plan as text: one block per rotation, then totals.
+pub fn plan_text(scene: &Scene, plan: &ManeuverPlan) -> String {
+    let mut s = String::new();
+    let names: Vec<&str> = plan.spacecraft.iter().map(|s| s.name.as_str()).collect();
+    let settings = &plan.settings;
+    let _ = writeln!(s, "{}  ({})", scene.name, scene.file);
+    let _ = writeln!(
+        s,
+        "model {}, cost {}, mu = {}, {} spacecraft, {} rotation{}{}",
+        settings.model.name(),
+        match settings.cost {
+            Cost::Entropy => "entropy (eq. 2)",
+            Cost::Pairwise => "pairwise (eq. 3)",
+        },
+        settings.mu,
+        names.len(),
+        plan.rotations.len(),
+        if plan.rotations.len() == 1 { "" } else { "s" },
+        match (settings.model, settings.search) {
+            (Model::AccDynamic, _) => String::new(),
+            (_, Search::Auto) => ", search auto".into(),
+            (_, Search::Local) => ", search local".into(),
+            (_, Search::Global) => ", search global".into(),
+        }
+    );
+    for r in &plan.rotations {
+        let z = r.rotation.axis;
+        let _ = writeln!(
+            s,
+            "\nrotation {} of {}: {:.3} deg about [{:.4}, {:.4}, {:.4}], t_f = {:.1} s{}",
+            r.index + 1,
+            plan.rotations.len(),
+            r.rotation.angle.to_degrees(),
+            z.x,
+            z.y,
+            z.z,
+            r.profile.duration,
+            if settings.model == Model::AccFixed && settings.lambda > 0.0 {
+                format!(
+                    " (from the fuel/time trade-off, lambda = {})",
+                    settings.lambda
+                )
+            } else {
+                String::new()
+            }
+        );
+        let _ = writeln!(s, "  rotation point          {} m", v3(&r.rotation_point));
+        if settings.model == Model::AccDynamic {
+            let _ = writeln!(
+                s,
+                "  rotation point at end   {} m",
+                v3(&r.rotation_point_final)
+            );
+        }
+        let _ = writeln!(
+            s,
+            "  centre of inverse fuel  {} m (eq. 17)",
+            v3(&r.centre_of_inverse_fuel_mass)
+        );
+        let _ = writeln!(
+            s,
+            "  limiting spacecraft     {} (||d|| = {:.3} m)",
+            names[r.limiting_spacecraft], r.distances[r.limiting_spacecraft]
+        );
+        let _ = writeln!(
+            s,
+            "  pulse fraction c        {:.9} (case {}: {})",
+            r.profile.pulse_fraction(),
+            r.root_case.number(),
+            r.root_case.describe()
+        );
+        let _ = writeln!(
+            s,
+            "  pulse width t_w         {:.3} s",
+            r.profile.pulse_width
+        );
+        let _ = writeln!(
+            s,
+            "  angular acceleration    {:.6e} rad/s^2",
+            r.profile.angular_acceleration
+        );
+        let _ = writeln!(
+            s,
+            "  t_f,min                 {:.3} s (recursion (14)-(15): {:.3} s), t_f,4 = {:.3} s",
+            r.tf_min, r.tf_min_recursion, r.tf4
+        );
+        let _ = writeln!(s, "  cost J                  {:.9e}", r.cost);
+        let width = names.iter().map(|n| n.len()).max().unwrap_or(4).max(10);
+        let _ = writeln!(
+            s,
+            "  {:<width$}  {:>12}  {:>14}  {:>14}  {:>14}",
+            "spacecraft", "||d|| (m)", "before (kg)", "burnt (kg)", "after (kg)"
+        );
+        for (i, n) in names.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "  {:<width$}  {:>12.3}  {:>14.9}  {:>14.9}  {:>14.9}",
+                n, r.distances[i], r.fuel_initial[i], r.fuel_used[i], r.fuel_final[i]
+            );
+        }
+        let (a, b, c): (f64, f64, f64) = (
+            r.fuel_initial.iter().sum(),
+            r.fuel_used.iter().sum(),
+            r.fuel_final.iter().sum(),
+        );
+        let _ = writeln!(
+            s,
+            "  {:<width$}  {:>12}  {:>14.9}  {:>14.9}  {:>14.9}",
+            "total", "", a, b, c
+        );
+        for d in &r.dry {
+            let _ = writeln!(s, "  ran dry: {} at t = {:.1} s", d.name, d.t);
+        }
+    }
+    if plan.rotations.len() > 1 {
+        let used = plan.cumulative_fuel_used();
+        let _ = writeln!(
+            s,
+            "\nsequence: {} rotations in {:.1} s",
+            plan.rotations.len(),
+            plan.duration()
+        );
+        for (i, n) in names.iter().enumerate() {
+            let f0 = plan.spacecraft[i].fuel;
+            let _ = writeln!(
+                s,
+                "  {:<10}  before {:>14.9}  burnt {:>14.9}  after {:>14.9} kg",
+                n,
+                f0,
+                used[i],
+                f0 - used[i]
+            );
+        }
+        let _ = writeln!(s, "  total burnt {:.9} kg", used.iter().sum::<f64>());
+    }
+    s
+}
+
+/// The plan as one JSON object (the keys `pivot plan --json` promises).
+pub fn plan_json(scene: &Scene, plan: &ManeuverPlan) -> Value {
+    let names: Vec<String> = plan.spacecraft.iter().map(|s| s.name.clone()).collect();
+    let rotations: Vec<Value> = plan
+        .rotations
+        .iter()
+        .map(|r| serde_json::to_value(r.report(&names)).unwrap_or(Value::Null))
+        .collect();
+    let used = plan.cumulative_fuel_used();
+    let totals: Vec<Value> = (0..names.len())
+        .map(|i| {
+            let f0 = plan.spacecraft[i].fuel;
+            json!({"name": names[i], "fuel_initial": f0, "fuel_used": used[i], "fuel_final": f0 - used[i]})
+        })
+        .collect();
+    let mut top = if rotations.len() == 1 {
+        rotations[0].clone()
+    } else {
+        json!({ "spacecraft": totals, "fuel_used_total": used.iter().sum::<f64>() })
+    };
+    if let Value::Object(m) = &mut top {
+        m.insert("scene".into(), json!(scene.name));
+        m.insert("file".into(), json!(scene.file));
+        m.insert("model".into(), json!(plan.settings.model.name()));
+        m.insert("mu".into(), json!(plan.settings.mu));
+        m.insert("duration_total".into(), json!(plan.duration()));
+        m.insert("rotations".into(), Value::Array(rotations));
+    }
+    top
+}
+
+/// A short text summary of a closed-loop run.
+pub fn simulation_text(result: &SimulationResult) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "closed loop: {} samples over {:.1} s, largest tracking error {:.3e} m",
+        result.timeline.samples().len(),
+        result.timeline.info().duration(),
+        result.max_tracking_error
+    );
+    for sc in result.summary() {
+        let _ = writeln!(
+            s,
+            "  {:<10}  before {:>14.9}  burnt {:>14.9}  after {:>14.9} kg{}",
+            sc.name,
+            sc.fuel_initial,
+            sc.fuel_used,
+            sc.fuel_final,
+            sc.ran_dry_at
+                .map(|t| format!("  RAN DRY at t = {t:.1} s"))
+                .unwrap_or_default()
+        );
+    }
+    let total: f64 = result.summary().iter().map(|s| s.fuel_used).sum();
+    let _ = writeln!(s, "  total burnt {total:.9} kg");
+    s
+}
+
+/// The closed-loop time series as CSV: one row per sample.
+pub fn write_simulation_csv(
+    result: &SimulationResult,
+    out: &mut impl Write,
+) -> std::io::Result<()> {
+    let info = result.timeline.info();
+    let mut header = String::from(
+        "t,rotation,phase,angle_turned_deg,rotation_point_x,rotation_point_y,rotation_point_z,rotation_point_vx,rotation_point_vy,rotation_point_vz",
+    );
+    for n in &info.spacecraft_names {
+        for f in [
+            "x", "y", "z", "vx", "vy", "vz", "thrust_x", "thrust_y", "thrust_z", "fuel", "dry",
+        ] {
+            let _ = write!(header, ",{n}_{f}");
+        }
+    }
+    writeln!(out, "{header}")?;
+    let bounds = &info.rotation_boundaries;
+    for s in result.timeline.samples() {
+        let k = bounds
+            .partition_point(|b| *b <= s.t)
+            .saturating_sub(1)
+            .min(bounds.len().saturating_sub(2));
+        let mut row = format!(
+            "{},{},{},{},{},{},{},{},{},{}",
+            s.t,
+            k + 1,
+            s.phase.label(),
+            s.angle_turned.to_degrees(),
+            s.rotation_point.x,
+            s.rotation_point.y,
+            s.rotation_point.z,
+            s.rotation_point_velocity.x,
+            s.rotation_point_velocity.y,
+            s.rotation_point_velocity.z
+        );
+        for sc in &s.spacecraft {
+            let _ = write!(
+                row,
+                ",{},{},{},{},{},{},{},{},{},{},{}",
+                sc.position.x,
+                sc.position.y,
+                sc.position.z,
+                sc.velocity.x,
+                sc.velocity.y,
+                sc.velocity.z,
+                sc.thrust.x,
+                sc.thrust.y,
+                sc.thrust.z,
+                sc.fuel,
+                u8::from(sc.dry)
+            );
+        }
+        writeln!(out, "{row}")?;
+    }
+    Ok(())
+}
+
+/// The closed-loop time series as one JSON object.
+pub fn simulation_json(result: &SimulationResult) -> Value {
+    let info = result.timeline.info();
+    let samples: Vec<Value> = result
+        .timeline
+        .samples()
+        .iter()
+        .map(|s| {
+            json!({
+                "t": s.t,
+                "phase": s.phase.label(),
+                "angle_turned": s.angle_turned,
+                "rotation_point": [s.rotation_point.x, s.rotation_point.y, s.rotation_point.z],
+                "rotation_point_velocity": [s.rotation_point_velocity.x, s.rotation_point_velocity.y, s.rotation_point_velocity.z],
+                "spacecraft": s.spacecraft.iter().map(|c| json!({
+                    "position": [c.position.x, c.position.y, c.position.z],
+                    "velocity": [c.velocity.x, c.velocity.y, c.velocity.z],
+                    "thrust": [c.thrust.x, c.thrust.y, c.thrust.z],
+                    "fuel": c.fuel,
+                    "dry": c.dry,
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    json!({
+        "scene": info.scene_name,
+        "model": info.model,
+        "spacecraft_names": info.spacecraft_names,
+        "rotation_boundaries": info.rotation_boundaries,
+        "max_tracking_error": result.max_tracking_error,
+        "ran_dry": result.dry,
+        "spacecraft": result.summary(),
+        "samples": samples,
+    })
+}

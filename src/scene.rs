@@ -1,0 +1,822 @@
+//! Scene files (`scenes/*.toml`): parsing with serde (unknown fields rejected), validation with
+//! messages that name the file, the field and what is allowed, and conversion to the core's types.
+//! The format is documented field by field in `docs/scenes.md`.
+
+use std::path::Path;
+
+use nalgebra::Vector3;
+use rand::{RngExt, SeedableRng};
+use serde::Deserialize;
+
+use crate::sim::engine::{Integration, TrackingGains};
+use crate::sim::model::{
+    Cost, Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Search, Spacecraft,
+};
+
+/// The built-in default scene: `cargo run --release` plans and renders it.
+pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
+pub const DEFAULT_SCENE_NAME: &str = "scenes/default.toml (built in)";
+
+/// At most this many spacecraft and rotations in a scene.
+pub const MAX_SPACECRAFT: usize = 1_000_000;
+pub const MAX_ROTATIONS: usize = 10_000;
+
+/// A scene that cannot be used: which file, which field, and what is allowed.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{file}: {field}: {message}")]
+pub struct SceneError {
+    pub file: String,
+    /// The field's path in the file, e.g. `spacecraft[2] (SC3).mass` or `rotation[1].duration`.
+    pub field: String,
+    pub message: String,
+}
+
+#[derive(Deserialize, Debug, Default, Clone)]
+#[serde(deny_unknown_fields)]
+struct RawSpacecraftFields {
+    name: Option<String>,
+    position: Option<[f64; 3]>,
+    mass: Option<f64>,
+    max_thrust: Option<f64>,
+    fuel: Option<f64>,
+    gamma: Option<f64>,
+    burn_rate: Option<f64>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct RawRotation {
+    quaternion: Option<[f64; 4]>,
+    axis: Option<[f64; 3]>,
+    angle_deg: Option<f64>,
+    duration: Option<f64>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct RawRandomRotations {
+    count: usize,
+    seed: u64,
+    angle_deg: Option<[f64; 2]>,
+    duration: f64,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(untagged)]
+enum RawPoint {
+    Word(String),
+    Point([f64; 3]),
+}
+
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+struct RawPlan {
+    model: Option<String>,
+    mu: Option<f64>,
+    cost: Option<String>,
+    rotation_point: Option<RawPoint>,
+    search: Option<String>,
+    lambda: Option<f64>,
+    point_kp: Option<f64>,
+    point_kd: Option<f64>,
+}
+
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+struct RawSimulation {
+    steps: Option<usize>,
+    sample_every: Option<usize>,
+    tracking_kp: Option<f64>,
+    tracking_kd: Option<f64>,
+}
+
+/// The optional `[render]` table: camera and output overrides for the renderer.
+#[derive(Deserialize, Debug, Default, Clone, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct RenderSettings {
+    pub azimuth_deg: Option<f64>,
+    pub elevation_deg: Option<f64>,
+    pub distance: Option<f64>,
+    pub fov_deg: Option<f64>,
+    pub top_view: Option<bool>,
+    pub size: Option<[u32; 2]>,
+    pub fps: Option<f64>,
+    pub frames: Option<usize>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct RawScene {
+    name: Option<String>,
+    description: Option<String>,
+    defaults: Option<RawSpacecraftFields>,
+    #[serde(default)]
+    spacecraft: Vec<RawSpacecraftFields>,
+    #[serde(default)]
+    rotation: Vec<RawRotation>,
+    random_rotations: Option<RawRandomRotations>,
+    plan: Option<RawPlan>,
+    simulation: Option<RawSimulation>,
+    render: Option<RenderSettings>,
+}
+
+/// Closed-loop simulation settings (`[simulation]`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimulationSettings {
+    pub integration: Integration,
+    /// None: `TrackingGains::for_duration` of each rotation.
+    pub tracking_kp: Option<f64>,
+    pub tracking_kd: Option<f64>,
+}
+
+impl SimulationSettings {
+    pub fn tracking_for(&self, duration: f64) -> TrackingGains {
+        let d = TrackingGains::for_duration(duration);
+        TrackingGains {
+            kp: self.tracking_kp.unwrap_or(d.kp),
+            kd: self.tracking_kd.unwrap_or(d.kd),
+        }
+    }
+}
+
+/// A validated scene.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Where it came from (for messages).
+    pub file: String,
+    pub name: String,
+    pub description: String,
+    pub spacecraft: Vec<Spacecraft>,
+    pub rotations: Vec<Rotation>,
+    /// How many of `rotations` came from `[[rotation]]` (the rest from `[random_rotations]`).
+    pub explicit_rotations: usize,
+    pub plan: PlanSettings,
+    pub simulation: SimulationSettings,
+    pub render: RenderSettings,
+}
+
+impl Scene {
+    /// Reads and validates a scene file.
+    pub fn load(path: &Path) -> Result<Scene, SceneError> {
+        let file = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+            file: file.clone(),
+            field: "(file)".into(),
+            message: format!("cannot be read: {e}"),
+        })?;
+        Scene::parse(&text, &file)
+    }
+
+    /// The built-in default scene.
+    pub fn default_scene() -> Scene {
+        Scene::parse(DEFAULT_SCENE, DEFAULT_SCENE_NAME).expect("the built-in scene is valid")
+    }
+
+    /// Parses and validates scene text; `file` names it in messages.
+    pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
+        let raw: RawScene = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        Validator { file }.scene(raw)
+    }
+}
+
+/// One-line message from a TOML/serde error, with the key found at its span.
+fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> SceneError {
+    let message = e.message().trim().replace('\n', " ");
+    let (field, location) = match e.span() {
+        Some(span) => {
+            let start = span.start.min(text.len());
+            let line_no = text[..start].matches('\n').count() + 1;
+            let line_start = text[..start].rfind('\n').map(|i| i + 1).unwrap_or(0);
+            let line_end = text[start..]
+                .find('\n')
+                .map(|i| start + i)
+                .unwrap_or(text.len());
+            let line = &text[line_start..line_end];
+            let column = start - line_start + 1;
+            let key = line
+                .split_once('=')
+                .map(|(k, _)| k.trim().to_string())
+                .filter(|k| !k.is_empty() && !k.starts_with('['))
+                .unwrap_or_else(|| line.trim().to_string());
+            (key, format!(" (line {line_no}, column {column})"))
+        }
+        None => ("(file)".to_string(), String::new()),
+    };
+    SceneError {
+        file: file.to_string(),
+        field,
+        message: format!("{message}{location}"),
+    }
+}
+
+struct Validator<'a> {
+    file: &'a str,
+}
+
+impl Validator<'_> {
+    fn err(&self, field: impl Into<String>, message: impl Into<String>) -> SceneError {
+        SceneError {
+            file: self.file.to_string(),
+            field: field.into(),
+            message: message.into(),
+        }
+    }
+
+    fn positive(&self, field: &str, value: f64, unit: &str) -> Result<f64, SceneError> {
+        if value.is_finite() && value > 0.0 {
+            Ok(value)
+        } else {
+            Err(self.err(
+                field,
+                format!("is {value}; it must be a finite number > 0 ({unit})"),
+            ))
+        }
+    }
+
+    fn non_negative(&self, field: &str, value: f64, unit: &str) -> Result<f64, SceneError> {
+        if value.is_finite() && value >= 0.0 {
+            Ok(value)
+        } else {
+            Err(self.err(
+                field,
+                format!("is {value}; it must be a finite number >= 0 ({unit})"),
+            ))
+        }
+    }
+
+    fn finite3(&self, field: &str, v: [f64; 3], unit: &str) -> Result<Vector3<f64>, SceneError> {
+        if v.iter().all(|c| c.is_finite()) {
+            Ok(Vector3::from(v))
+        } else {
+            Err(self.err(
+                field,
+                format!("is {v:?}; every coordinate must be a finite number ({unit})"),
+            ))
+        }
+    }
+
+    fn scene(&self, raw: RawScene) -> Result<Scene, SceneError> {
+        let defaults = raw.defaults.unwrap_or_default();
+        if defaults.name.is_some() || defaults.position.is_some() {
+            return Err(self.err(
+                if defaults.name.is_some() {
+                    "defaults.name"
+                } else {
+                    "defaults.position"
+                },
+                "a name or position cannot be a default; give it in each [[spacecraft]]",
+            ));
+        }
+        for (field, v, unit) in [
+            ("defaults.mass", defaults.mass, "kg"),
+            ("defaults.max_thrust", defaults.max_thrust, "N"),
+            ("defaults.gamma", defaults.gamma, "s/m"),
+            (
+                "defaults.burn_rate",
+                defaults.burn_rate,
+                "a factor on gamma",
+            ),
+        ] {
+            if let Some(v) = v {
+                self.positive(field, v, unit)?;
+            }
+        }
+        if let Some(f) = defaults.fuel {
+            self.non_negative("defaults.fuel", f, "kg")?;
+        }
+        let spacecraft = self.spacecraft(&raw.spacecraft, &defaults)?;
+        let plan = self.plan(raw.plan.unwrap_or_default())?;
+        let rotations = self.rotations(&raw.rotation, raw.random_rotations.as_ref(), &plan)?;
+        self.geometry(&spacecraft, &rotations, &plan)?;
+        let simulation = self.simulation(raw.simulation.unwrap_or_default())?;
+        let render = raw.render.unwrap_or_default();
+        self.render(&render)?;
+        let name = raw.name.unwrap_or_else(|| {
+            Path::new(self.file)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "scene".into())
+        });
+        Ok(Scene {
+            file: self.file.to_string(),
+            name,
+            description: raw.description.unwrap_or_default(),
+            spacecraft,
+            rotations,
+            explicit_rotations: raw.rotation.len(),
+            plan,
+            simulation,
+            render,
+        })
+    }
+
+    fn spacecraft(
+        &self,
+        raw: &[RawSpacecraftFields],
+        defaults: &RawSpacecraftFields,
+    ) -> Result<Vec<Spacecraft>, SceneError> {
+        if raw.len() < 2 {
+            return Err(self.err(
+                "spacecraft",
+                format!(
+                    "{} given; a formation needs at least two [[spacecraft]]",
+                    raw.len()
+                ),
+            ));
+        }
+        if raw.len() > MAX_SPACECRAFT {
+            return Err(self.err(
+                "spacecraft",
+                format!("{} given; at most {MAX_SPACECRAFT}", raw.len()),
+            ));
+        }
+        let mut out = Vec::with_capacity(raw.len());
+        let mut names = std::collections::HashSet::new();
+        for (i, s) in raw.iter().enumerate() {
+            let name = s.name.clone().unwrap_or_else(|| format!("SC{}", i + 1));
+            let at = format!("spacecraft[{}] ({name})", i + 1);
+            if name.trim().is_empty() {
+                return Err(self.err(
+                    format!("spacecraft[{}].name", i + 1),
+                    "is empty; give a name or leave it out",
+                ));
+            }
+            if !names.insert(name.clone()) {
+                return Err(self.err(
+                    format!("{at}.name"),
+                    "is used by another spacecraft; names must be unique",
+                ));
+            }
+            let position = s.position.ok_or_else(|| {
+                self.err(
+                    format!("{at}.position"),
+                    "is missing; give [x, y, z] in metres",
+                )
+            })?;
+            let position = self.finite3(&format!("{at}.position"), position, "m")?;
+            let get = |field: &str, own: Option<f64>, default: Option<f64>| {
+                own.or(default).ok_or_else(|| {
+                    self.err(
+                        format!("{at}.{field}"),
+                        format!("is missing; give it here or in [defaults]"),
+                    )
+                })
+            };
+            let mass = self.positive(
+                &format!("{at}.mass"),
+                get("mass", s.mass, defaults.mass)?,
+                "kg",
+            )?;
+            let max_thrust = self.positive(
+                &format!("{at}.max_thrust"),
+                get("max_thrust", s.max_thrust, defaults.max_thrust)?,
+                "N",
+            )?;
+            let fuel = self.non_negative(
+                &format!("{at}.fuel"),
+                get("fuel", s.fuel, defaults.fuel)?,
+                "kg",
+            )?;
+            let gamma = self.positive(
+                &format!("{at}.gamma"),
+                get("gamma", s.gamma, defaults.gamma)?,
+                "s/m",
+            )?;
+            let burn_rate = self.positive(
+                &format!("{at}.burn_rate"),
+                s.burn_rate.or(defaults.burn_rate).unwrap_or(1.0),
+                "a factor on gamma",
+            )?;
+            out.push(Spacecraft {
+                name,
+                position,
+                mass,
+                max_thrust,
+                fuel,
+                gamma,
+                burn_rate,
+            });
+        }
+        if out.len() <= 10_000 {
+            let scale = out
+                .iter()
+                .map(|s| s.position.norm())
+                .fold(1.0_f64, f64::max);
+            for i in 0..out.len() {
+                for j in i + 1..out.len() {
+                    if (out[i].position - out[j].position).norm() <= 1e-9 * scale {
+                        return Err(self.err(
+                            format!("spacecraft[{}] ({}).position", j + 1, out[j].name),
+                            format!("is the position of spacecraft[{}] ({}); two spacecraft cannot be at one position", i + 1, out[i].name),
+                        ));
+                    }
+                }
+            }
+        }
+        Ok(out)
+    }
+
+    fn rotations(
+        &self,
+        raw: &[RawRotation],
+        random: Option<&RawRandomRotations>,
+        plan: &PlanSettings,
+    ) -> Result<Vec<Rotation>, SceneError> {
+        let duration_free = plan.model == Model::AccFixed && plan.lambda > 0.0;
+        let mut out = Vec::new();
+        for (i, r) in raw.iter().enumerate() {
+            let at = format!("rotation[{}]", i + 1);
+            let duration = match r.duration {
+                Some(d) => self.positive(&format!("{at}.duration"), d, "s")?,
+                None if duration_free => 1.0,
+                None => {
+                    return Err(self.err(
+                        format!("{at}.duration"),
+                        "is missing; give t_f in seconds (> 0)",
+                    ));
+                }
+            };
+            let rotation = match (r.quaternion, r.axis, r.angle_deg) {
+                (Some(q), None, None) => Rotation::from_quaternion(q, duration).map_err(|e| {
+                    self.rotation_error(
+                        &format!("{at}.quaternion"),
+                        e,
+                        q.iter().all(|c| c.is_finite()),
+                    )
+                })?,
+                (None, Some(axis), Some(angle)) => {
+                    let axis = self.finite3(&format!("{at}.axis"), axis, "a direction")?;
+                    Rotation::from_axis_angle(axis, angle, duration).map_err(|e| match e {
+                        RotationError::ZeroAxis => self.err(format!("{at}.axis"), e.to_string()),
+                        _ => self.err(format!("{at}.angle_deg"), e.to_string()),
+                    })?
+                }
+                (None, Some(_), None) => {
+                    return Err(self.err(
+                        format!("{at}.angle_deg"),
+                        "is missing; an axis needs an angle in degrees, in (0, 360]",
+                    ));
+                }
+                (None, None, Some(_)) => {
+                    return Err(self.err(
+                        format!("{at}.axis"),
+                        "is missing; an angle needs an axis [x, y, z]",
+                    ));
+                }
+                (None, None, None) => {
+                    return Err(self.err(
+                        &at,
+                        "has no rotation; give quaternion = [x, y, z, w] or axis = [x, y, z] with angle_deg",
+                    ));
+                }
+                _ => {
+                    return Err(self.err(
+                        format!("{at}.quaternion"),
+                        "cannot be given together with axis/angle_deg; give one or the other",
+                    ));
+                }
+            };
+            out.push(rotation);
+        }
+        if let Some(r) = random {
+            let at = "random_rotations";
+            if r.count == 0 || r.count > MAX_ROTATIONS {
+                return Err(self.err(
+                    format!("{at}.count"),
+                    format!("is {}; it must be in 1..={MAX_ROTATIONS}", r.count),
+                ));
+            }
+            let duration = self.positive(&format!("{at}.duration"), r.duration, "s")?;
+            let [lo, hi] = r.angle_deg.unwrap_or([10.0, 180.0]);
+            if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi && hi <= 360.0) {
+                return Err(self.err(
+                    format!("{at}.angle_deg"),
+                    format!(
+                        "is [{lo}, {hi}]; it must be [min, max] with 0 < min <= max <= 360 degrees"
+                    ),
+                ));
+            }
+            out.extend(random_rotations(r.count, r.seed, lo, hi, duration));
+        }
+        if out.is_empty() {
+            return Err(self.err(
+                "rotation",
+                "none given; add at least one [[rotation]] or a [random_rotations] table",
+            ));
+        }
+        if out.len() > MAX_ROTATIONS {
+            return Err(self.err(
+                "rotation",
+                format!("{} given; at most {MAX_ROTATIONS}", out.len()),
+            ));
+        }
+        Ok(out)
+    }
+
+    fn rotation_error(&self, field: &str, e: RotationError, finite: bool) -> SceneError {
+        if !finite {
+            return self.err(field, "every component must be a finite number; a unit quaternion (x, y, z, w) is required");
+        }
+        self.err(field, e.to_string())
+    }
+
+    fn plan(&self, raw: RawPlan) -> Result<PlanSettings, SceneError> {
+        let mut p = PlanSettings::default();
+        if let Some(m) = raw.model.as_deref() {
+            p.model = match m {
+                "jgcd" => Model::Jgcd,
+                "acc-fixed" => Model::AccFixed,
+                "acc-dynamic" => Model::AccDynamic,
+                other => {
+                    return Err(self.err(
+                        "plan.model",
+                        format!(
+                            "is \"{other}\"; allowed: \"jgcd\", \"acc-fixed\", \"acc-dynamic\""
+                        ),
+                    ));
+                }
+            };
+        }
+        if let Some(mu) = raw.mu {
+            p.mu = self.non_negative("plan.mu", mu, "weight of the equalising term")?;
+        }
+        if let Some(c) = raw.cost.as_deref() {
+            p.cost = match c {
+                "entropy" => Cost::Entropy,
+                "pairwise" => Cost::Pairwise,
+                other => {
+                    return Err(self.err(
+                        "plan.cost",
+                        format!("is \"{other}\"; allowed: \"entropy\", \"pairwise\""),
+                    ));
+                }
+            };
+        }
+        if let Some(s) = raw.search.as_deref() {
+            p.search = match s {
+                "auto" => Search::Auto,
+                "local" => Search::Local,
+                "global" => Search::Global,
+                other => {
+                    return Err(self.err(
+                        "plan.search",
+                        format!("is \"{other}\"; allowed: \"auto\", \"local\", \"global\""),
+                    ));
+                }
+            };
+        }
+        match raw.rotation_point {
+            None => {}
+            Some(RawPoint::Word(w)) if w == "optimal" => {}
+            Some(RawPoint::Word(w)) => {
+                return Err(self.err(
+                    "plan.rotation_point",
+                    format!("is \"{w}\"; allowed: \"optimal\" or a point [x, y, z] in metres"),
+                ));
+            }
+            Some(RawPoint::Point(x)) => {
+                p.rotation_point =
+                    RotationPointChoice::Fixed(self.finite3("plan.rotation_point", x, "m")?);
+            }
+        }
+        p.lambda = 0.0;
+        if let Some(l) = raw.lambda {
+            if p.model != Model::AccFixed {
+                return Err(self.err(
+                    "plan.lambda",
+                    "is used only by model = \"acc-fixed\"; remove it",
+                ));
+            }
+            p.lambda = self.positive("plan.lambda", l, "kg/s")?;
+        }
+        for (field, v) in [
+            ("plan.point_kp", raw.point_kp),
+            ("plan.point_kd", raw.point_kd),
+        ] {
+            if let Some(v) = v {
+                if p.model != Model::AccDynamic {
+                    return Err(
+                        self.err(field, "is used only by model = \"acc-dynamic\"; remove it")
+                    );
+                }
+                self.non_negative(
+                    field,
+                    v,
+                    if field.ends_with("kp") {
+                        "1/s^2"
+                    } else {
+                        "1/s"
+                    },
+                )?;
+            }
+        }
+        p.point_kp = raw.point_kp;
+        p.point_kd = raw.point_kd;
+        Ok(p)
+    }
+
+    fn geometry(
+        &self,
+        sc: &[Spacecraft],
+        rotations: &[Rotation],
+        plan: &PlanSettings,
+    ) -> Result<(), SceneError> {
+        for (i, r) in rotations.iter().enumerate() {
+            let z = r.axis.into_inner();
+            let offset = |p: &Vector3<f64>, q: &Vector3<f64>| {
+                let d = p - q;
+                (d - z * d.dot(&z)).norm()
+            };
+            let scale = sc.iter().map(|s| s.position.norm()).fold(1.0_f64, f64::max);
+            // Only the first rotation is checked against the formation as given; later rotations
+            // move the formation, which stays rigid, so the same test holds for their axes only if
+            // parallel. Spread along the axis alone is enough to make the maneuver empty.
+            if i == 0 || (rotations[0].axis.dot(&r.axis).abs() - 1.0).abs() < 1e-12 {
+                if sc
+                    .iter()
+                    .all(|s| offset(&s.position, &sc[0].position) <= 1e-9 * scale)
+                {
+                    return Err(self.err(
+                        format!("rotation[{}].axis", i + 1),
+                        "every spacecraft lies on one line along this axis: the rotation moves none of them",
+                    ));
+                }
+                if i == 0 {
+                    if let RotationPointChoice::Fixed(p) = plan.rotation_point {
+                        if sc.iter().all(|s| offset(&s.position, &p) <= 1e-9 * scale) {
+                            return Err(self.err(
+                                "plan.rotation_point",
+                                "every spacecraft lies on the axis through this point",
+                            ));
+                        }
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn simulation(&self, raw: RawSimulation) -> Result<SimulationSettings, SceneError> {
+        let mut integration = Integration::default();
+        if let Some(s) = raw.steps {
+            if !(30..=10_000_000).contains(&s) {
+                return Err(self.err(
+                    "simulation.steps",
+                    format!("is {s}; allowed: 30 to 10000000 RK4 steps per rotation"),
+                ));
+            }
+            integration.steps = s;
+        }
+        if let Some(s) = raw.sample_every {
+            if s == 0 || s > integration.steps {
+                return Err(self.err(
+                    "simulation.sample_every",
+                    format!("is {s}; allowed: 1 to steps ({})", integration.steps),
+                ));
+            }
+            integration.sample_every = s;
+        }
+        if let Some(v) = raw.tracking_kp {
+            self.non_negative("simulation.tracking_kp", v, "1/s^2")?;
+        }
+        if let Some(v) = raw.tracking_kd {
+            self.non_negative("simulation.tracking_kd", v, "1/s")?;
+        }
+        Ok(SimulationSettings {
+            integration,
+            tracking_kp: raw.tracking_kp,
+            tracking_kd: raw.tracking_kd,
+        })
+    }
+
+    fn render(&self, r: &RenderSettings) -> Result<(), SceneError> {
+        if let Some(v) = r.azimuth_deg {
+            if !v.is_finite() {
+                return Err(self.err(
+                    "render.azimuth_deg",
+                    format!("is {v}; it must be a finite angle in degrees"),
+                ));
+            }
+        }
+        if let Some(v) = r.elevation_deg {
+            if !(v.is_finite() && (-90.0..=90.0).contains(&v)) {
+                return Err(self.err(
+                    "render.elevation_deg",
+                    format!("is {v}; allowed: -90 to 90 degrees"),
+                ));
+            }
+        }
+        if let Some(v) = r.distance {
+            self.positive("render.distance", v, "m")?;
+        }
+        if let Some(v) = r.fov_deg {
+            if !(v.is_finite() && v > 1.0 && v < 170.0) {
+                return Err(self.err(
+                    "render.fov_deg",
+                    format!("is {v}; allowed: 1 to 170 degrees"),
+                ));
+            }
+        }
+        if let Some([w, h]) = r.size {
+            if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
+                return Err(self.err(
+                    "render.size",
+                    format!("is [{w}, {h}]; each side must be 16 to 8192 pixels"),
+                ));
+            }
+        }
+        if let Some(v) = r.fps {
+            if !(v.is_finite() && v > 0.0 && v <= 1000.0) {
+                return Err(self.err(
+                    "render.fps",
+                    format!("is {v}; allowed: (0, 1000] frames per second"),
+                ));
+            }
+        }
+        if let Some(v) = r.frames {
+            if v == 0 || v > 1_000_000 {
+                return Err(self.err("render.frames", format!("is {v}; allowed: 1 to 1000000")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// `count` rotations with axes uniform on the sphere and angles uniform in [lo, hi] degrees, from a
+/// seeded ChaCha8 generator: the same seed gives the same sequence on every machine.
+pub fn random_rotations(count: usize, seed: u64, lo: f64, hi: f64, duration: f64) -> Vec<Rotation> {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| {
+            let z: f64 = 2.0 * rng.random::<f64>() - 1.0;
+            let lon: f64 = std::f64::consts::TAU * rng.random::<f64>();
+            let s = (1.0 - z * z).max(0.0).sqrt();
+            let axis = Vector3::new(s * lon.cos(), s * lon.sin(), z);
+            let angle = lo + (hi - lo) * rng.random::<f64>();
+            Rotation::from_axis_angle(axis, angle.max(1e-9), duration)
+                .expect("a unit axis and an angle in range")
+        })
+        .collect()
+}
+
+impl Scene {
+    /// Plans the scene's sequence; a rotation that cannot be planned is reported against the field
+    /// that would fix it.
+    pub fn plan(
+        &self,
+        on_rotation_done: &mut dyn FnMut(usize),
+    ) -> Result<crate::sim::plan::ManeuverPlan, SceneError> {
+        use crate::sim::plan::{PlanError, plan_sequence};
+        plan_sequence(
+            &self.name,
+            &self.spacecraft,
+            &self.rotations,
+            &self.plan,
+            self.simulation.integration,
+            on_rotation_done,
+        )
+        .map_err(|e| {
+            let field = match &e {
+                PlanError::DurationTooShort { rotation, .. } => {
+                    self.rotation_field(*rotation, "duration")
+                }
+                PlanError::InsufficientFuel { name, .. } => {
+                    let i = self
+                        .spacecraft
+                        .iter()
+                        .position(|s| &s.name == name)
+                        .unwrap_or(0);
+                    format!("spacecraft[{}] ({name}).fuel", i + 1)
+                }
+                PlanError::AllOnAxis { rotation } => self.rotation_field(*rotation, "axis"),
+            };
+            SceneError {
+                file: self.file.clone(),
+                field,
+                message: e.to_string(),
+            }
+        })
+    }
+
+    /// `rotation[k].field`, or `random_rotations.field` for a generated rotation.
+    fn rotation_field(&self, index: usize, field: &str) -> String {
+        let explicit = self.explicit_rotations;
+        if index < explicit {
+            format!("rotation[{}].{field}", index + 1)
+        } else {
+            format!(
+                "random_rotations.{field} (rotation {} of the sequence)",
+                index + 1
+            )
+        }
+    }
+
+    /// Closed-loop options from `[simulation]`.
+    pub fn simulation_options(&self) -> crate::sim::closed_loop::SimulationOptions {
+        crate::sim::closed_loop::SimulationOptions {
+            integration: self.simulation.integration,
+            tracking_kp: self.simulation.tracking_kp,
+            tracking_kd: self.simulation.tracking_kd,
+        }
+    }
+}

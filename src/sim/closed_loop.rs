@@ -1,0 +1,183 @@
+//! Closed-loop simulation: every spacecraft tracks its planned trajectory with a PD law plus the
+//! planned acceleration as feedforward, thrust saturated at tau_l, fuel by eq. 1 of the model's
+//! paper, thrust stopping when the tank is empty. Faults: initial fuel and a burn-rate factor.
+
+use nalgebra::Vector3;
+use serde::Serialize;
+
+use super::engine::{
+    DryEvent, FuelNorm, Integration, PointGains, PointMotion, RotationRun, Sample, TrackingGains,
+};
+use super::model::Model;
+use super::plan::ManeuverPlan;
+use super::timeline::{SampledTimeline, Segment};
+
+/// Knobs of a closed-loop run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SimulationOptions {
+    pub integration: Integration,
+    /// Gains per rotation duration (None: `TrackingGains::for_duration`).
+    pub tracking_kp: Option<f64>,
+    pub tracking_kd: Option<f64>,
+}
+
+/// The outcome of a closed-loop run.
+pub struct SimulationResult {
+    pub timeline: SampledTimeline,
+    pub dry: Vec<DryEvent>,
+    pub fuel_initial: Vec<f64>,
+    pub fuel_final: Vec<f64>,
+    /// Largest distance of a spacecraft from its reference over the run (m).
+    pub max_tracking_error: f64,
+}
+
+/// Per-spacecraft totals of a run, for reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct SimulatedSpacecraft {
+    pub name: String,
+    pub fuel_initial: f64,
+    pub fuel_used: f64,
+    pub fuel_final: f64,
+    pub ran_dry_at: Option<f64>,
+}
+
+impl SimulationResult {
+    pub fn summary(&self) -> Vec<SimulatedSpacecraft> {
+        let names = &self.timeline_info_names();
+        (0..self.fuel_final.len())
+            .map(|i| SimulatedSpacecraft {
+                name: names[i].clone(),
+                fuel_initial: self.fuel_initial[i],
+                fuel_used: self.fuel_initial[i] - self.fuel_final[i],
+                fuel_final: self.fuel_final[i],
+                ran_dry_at: self.dry.iter().find(|d| d.spacecraft == i).map(|d| d.t),
+            })
+            .collect()
+    }
+
+    fn timeline_info_names(&self) -> Vec<String> {
+        use super::snapshot::Timeline;
+        self.timeline.info().spacecraft_names.clone()
+    }
+}
+
+/// Flies the plan in closed loop, rotation after rotation: each starts from the actual state the
+/// last one left. The dynamic point reacts to the actual fuel (so to faults); a fixed point stays
+/// where the plan put it.
+pub fn simulate(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    on_rotation_done: &mut dyn FnMut(usize),
+) -> SimulationResult {
+    let n = plan.spacecraft.len();
+    let norm = match plan.settings.model {
+        Model::Jgcd => FuelNorm::AxialRadialTransverse,
+        _ => FuelNorm::Euclidean,
+    };
+    let mut positions: Vec<Vector3<f64>> = plan.spacecraft.iter().map(|s| s.position).collect();
+    let mut velocities = vec![Vector3::zeros(); n];
+    let mut fuel: Vec<f64> = plan.spacecraft.iter().map(|s| s.fuel).collect();
+    let mut point_state: Option<(Vector3<f64>, Vector3<f64>)> = None;
+    let mut samples: Vec<Sample> = Vec::new();
+    let mut dry = Vec::new();
+    let mut segments = Vec::new();
+    let mut max_err = 0.0_f64;
+    for r in &plan.rotations {
+        let d = TrackingGains::for_duration(r.profile.duration);
+        let tracking = TrackingGains {
+            kp: options.tracking_kp.unwrap_or(d.kp),
+            kd: options.tracking_kd.unwrap_or(d.kd),
+        };
+        let (motion, point, point_velocity, template) = match plan.settings.model {
+            Model::AccDynamic => {
+                let g = PointGains::for_duration(r.profile.duration);
+                let gains = PointGains {
+                    kp: plan.settings.point_kp.unwrap_or(g.kp),
+                    kd: plan.settings.point_kd.unwrap_or(g.kd),
+                };
+                let (p, v) = point_state.unwrap_or((r.rotation_point, Vector3::zeros()));
+                // The template of a dynamic point starts where the spacecraft actually are.
+                (PointMotion::Dynamic(gains), p, v, positions.clone())
+            }
+            _ => (
+                PointMotion::Fixed,
+                r.rotation_point,
+                Vector3::zeros(),
+                r.start_positions.clone(),
+            ),
+        };
+        let run = RotationRun {
+            spacecraft: &plan.spacecraft,
+            template: &template,
+            positions: &positions,
+            velocities: &velocities,
+            fuel: &fuel,
+            axis: r.rotation.axis,
+            profile: r.profile,
+            point,
+            point_velocity,
+            motion,
+            norm,
+            tracking: Some(tracking),
+            integration: options.integration,
+            t0: r.start_time,
+            rotation_index: r.index,
+        };
+        let out = run.run();
+        max_err = max_err.max(tracking_error(&out.samples, r, plan.settings.model));
+        positions = out.positions;
+        velocities = out.velocities;
+        fuel = out.fuel;
+        point_state = Some((out.point, out.point_velocity));
+        dry.extend(out.dry);
+        on_rotation_done(r.index);
+        // Drop the first sample of later rotations: it repeats the last of the one before.
+        let skip = usize::from(!samples.is_empty());
+        samples.extend(out.samples.into_iter().skip(skip));
+        segments.push(Segment {
+            start: r.start_time,
+            profile: r.profile,
+            axis: r.rotation.axis,
+            limiting_spacecraft: r.limiting_spacecraft,
+        });
+    }
+    let mut info = super::snapshot::TimelineInfo {
+        scene_name: plan.scene_name.clone(),
+        spacecraft_names: plan.spacecraft.iter().map(|s| s.name.clone()).collect(),
+        initial_fuel: plan.spacecraft.iter().map(|s| s.fuel).collect(),
+        max_thrust: plan.spacecraft.iter().map(|s| s.max_thrust).collect(),
+        mu: plan.settings.mu,
+        model: plan.settings.model.name().to_string(),
+        rotation_boundaries: plan.rotations.iter().map(|r| r.start_time).collect(),
+    };
+    info.rotation_boundaries.push(plan.duration());
+    SimulationResult {
+        timeline: SampledTimeline::new(info, segments, samples),
+        dry,
+        fuel_initial: plan.spacecraft.iter().map(|s| s.fuel).collect(),
+        fuel_final: fuel,
+        max_tracking_error: max_err,
+    }
+}
+
+/// Largest distance from the rigid reference of a fixed-point plan (dynamic: not defined, 0).
+fn tracking_error(samples: &[Sample], r: &super::plan::RotationPlan, model: Model) -> f64 {
+    if model == Model::AccDynamic {
+        return 0.0;
+    }
+    let mut worst = 0.0_f64;
+    for s in samples {
+        let local = s.t - r.start_time;
+        for (i, sc) in s.spacecraft.iter().enumerate() {
+            let (p, _, _) = super::engine::rigid_reference(
+                &r.rotation_point,
+                &r.rotation.axis,
+                &r.profile,
+                &r.start_positions[i],
+                local,
+            );
+            worst = worst.max((sc.position - p).norm());
+        }
+    }
+    worst
+}

@@ -1,0 +1,464 @@
+//! Time integration shared by the dynamic rotation point (ACC section 4) and the closed-loop
+//! simulation: classical RK4 on fixed steps, each phase of the bang-off-bang profile divided into
+//! whole steps so that no step straddles a switch of phi''.
+
+use nalgebra::{Rotation3, Unit, Vector3};
+
+use super::model::Spacecraft;
+use super::profile::Profile;
+use super::snapshot::Phase;
+
+/// How the fuel rate follows from the thrust vector (eq. 1 of each paper).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FuelNorm {
+    /// JGCD eq. 1: |T_a| + |T_r| + |T_t| in the axial, radial, transverse frame of the spacecraft
+    /// relative to the rotation axis (ERRATA.md choice 4).
+    AxialRadialTransverse,
+    /// ACC eq. 1: the 2-norm.
+    Euclidean,
+}
+
+/// The norm of thrust `u` for a spacecraft at offset `r` from the axis through the rotation point.
+pub fn thrust_norm(norm: FuelNorm, u: &Vector3<f64>, r: &Vector3<f64>, z: &Vector3<f64>) -> f64 {
+    match norm {
+        FuelNorm::Euclidean => u.norm(),
+        FuelNorm::AxialRadialTransverse => {
+            let axial = u.dot(z);
+            let d = r - z * r.dot(z);
+            let dn = d.norm();
+            let rest = u - z * axial;
+            if dn > 0.0 {
+                let radial_dir = d / dn;
+                let radial = rest.dot(&radial_dir);
+                let transverse = rest.dot(&z.cross(&radial_dir));
+                axial.abs() + radial.abs() + transverse.abs()
+            } else {
+                // On the axis radial and transverse are undefined: take any frame, the 2-norm of the
+                // in-plane part is the least it can be.
+                axial.abs() + rest.norm()
+            }
+        }
+    }
+}
+
+/// The rigid-rotation reference of one spacecraft: r = r_R + R(phi) r0, and its derivatives
+/// (eq. 18: T = M [phi'' z x r_Rl + phi'^2 z x (z x r_Rl)]).
+pub fn rigid_reference(
+    point: &Vector3<f64>,
+    axis: &Unit<Vector3<f64>>,
+    profile: &Profile,
+    start: &Vector3<f64>,
+    t: f64,
+) -> (Vector3<f64>, Vector3<f64>, Vector3<f64>) {
+    let z = axis.into_inner();
+    let rel = Rotation3::from_axis_angle(axis, profile.angle_at(t)) * (start - point);
+    let w = profile.rate_at(t);
+    let dw = profile.acceleration_at(t);
+    let zr = z.cross(&rel);
+    let velocity = zr * w;
+    let acceleration = zr * dw + z.cross(&zr) * (w * w);
+    (point + rel, velocity, acceleration)
+}
+
+/// Knobs of an integration.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Integration {
+    /// RK4 steps for the whole rotation (split over the three phases in proportion to their length).
+    pub steps: usize,
+    /// Keep every n-th step as a sample.
+    pub sample_every: usize,
+}
+
+impl Default for Integration {
+    fn default() -> Self {
+        Integration {
+            steps: 20_000,
+            sample_every: 10,
+        }
+    }
+}
+
+/// The step grid of one rotation: [(t_start, t_end, steps)] per phase.
+pub fn phase_grid(profile: &Profile, steps: usize) -> Vec<(f64, f64, usize)> {
+    let (tw, tf) = (profile.pulse_width, profile.duration);
+    let bounds = [0.0, tw, tf - tw, tf];
+    let mut grid = Vec::new();
+    for i in 0..3 {
+        let (a, b) = (bounds[i], bounds[i + 1]);
+        if b - a <= 0.0 {
+            continue;
+        }
+        let n = ((steps as f64 * (b - a) / tf).round() as usize).max(1);
+        grid.push((a, b, n));
+    }
+    grid
+}
+
+/// One RK4 step of y' = f(t, y) on a flat state.
+pub fn rk4_step(
+    f: &mut impl FnMut(f64, &[f64], &mut [f64]),
+    t: f64,
+    dt: f64,
+    y: &mut [f64],
+    scratch: &mut [Vec<f64>; 5],
+) {
+    let n = y.len();
+    let [k1, k2, k3, k4, tmp] = scratch;
+    for v in [&mut *k1, &mut *k2, &mut *k3, &mut *k4, &mut *tmp] {
+        v.resize(n, 0.0);
+    }
+    f(t, y, k1);
+    for i in 0..n {
+        tmp[i] = y[i] + 0.5 * dt * k1[i];
+    }
+    f(t + 0.5 * dt, tmp, k2);
+    for i in 0..n {
+        tmp[i] = y[i] + 0.5 * dt * k2[i];
+    }
+    f(t + 0.5 * dt, tmp, k3);
+    for i in 0..n {
+        tmp[i] = y[i] + dt * k3[i];
+    }
+    f(t + dt, tmp, k4);
+    for i in 0..n {
+        y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+}
+
+/// One spacecraft in a sample of a time series.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SampleSpacecraft {
+    pub position: Vector3<f64>,
+    pub velocity: Vector3<f64>,
+    pub thrust: Vector3<f64>,
+    pub fuel: f64,
+    pub dry: bool,
+}
+
+/// The state of a maneuver at one sampled instant (absolute time of the sequence).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sample {
+    pub t: f64,
+    pub spacecraft: Vec<SampleSpacecraft>,
+    pub rotation_point: Vector3<f64>,
+    pub rotation_point_velocity: Vector3<f64>,
+    pub angle_turned: f64,
+    pub phase: Phase,
+}
+
+/// A spacecraft whose tank ran empty.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct DryEvent {
+    pub spacecraft: usize,
+    pub name: String,
+    /// Time since the start of the maneuver (s).
+    pub t: f64,
+    /// Which rotation of the sequence.
+    pub rotation: usize,
+}
+
+/// The centre of unavailable fuel mass r_uf = sum(r_i / f_i) / sum(1 / f_i) (ACC section 4,
+/// corrected as in ERRATA.md); an empty tank pulls it onto that spacecraft.
+pub fn centre_of_unavailable_fuel(positions: &[Vector3<f64>], fuel: &[f64]) -> Vector3<f64> {
+    let empty: Vec<usize> = (0..fuel.len()).filter(|&i| fuel[i] <= 0.0).collect();
+    if !empty.is_empty() {
+        return empty.iter().map(|&i| positions[i]).sum::<Vector3<f64>>() / empty.len() as f64;
+    }
+    let (mut s, mut w) = (Vector3::zeros(), 0.0);
+    for (p, &f) in positions.iter().zip(fuel) {
+        s += p / f;
+        w += 1.0 / f;
+    }
+    s / w
+}
+
+/// Gains of the spacecraft's PD tracking law (closed loop).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackingGains {
+    pub kp: f64,
+    pub kd: f64,
+}
+
+impl TrackingGains {
+    /// Critically damped at 20 rad per maneuver: fast against the rotation, slow against a step.
+    pub fn for_duration(duration: f64) -> Self {
+        let w = 20.0 / duration;
+        TrackingGains {
+            kp: w * w,
+            kd: 2.0 * w,
+        }
+    }
+}
+
+/// Gains of the dynamic rotation point a_R = k_p (r_uf - r_R) - k_d v_R (ACC section 4).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PointGains {
+    pub kp: f64,
+    pub kd: f64,
+}
+
+impl PointGains {
+    /// Critically damped with omega_n = 16 / t_f: settles (2 %) in about 0.36 t_f.
+    pub fn for_duration(duration: f64) -> Self {
+        let w = 16.0 / duration;
+        PointGains {
+            kp: w * w,
+            kd: 2.0 * w,
+        }
+    }
+}
+
+/// What moves the rotation point during one rotation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PointMotion {
+    Fixed,
+    Dynamic(PointGains),
+}
+
+/// Inputs of one rotation's integration.
+pub struct RotationRun<'a> {
+    pub spacecraft: &'a [Spacecraft],
+    /// Where the rigid template of the formation starts (the plan's positions).
+    pub template: &'a [Vector3<f64>],
+    /// Actual positions and velocities at the start (the velocities of a formation at rest are zero).
+    pub positions: &'a [Vector3<f64>],
+    pub velocities: &'a [Vector3<f64>],
+    /// Fuel at the start.
+    pub fuel: &'a [f64],
+    pub axis: Unit<Vector3<f64>>,
+    pub profile: Profile,
+    pub point: Vector3<f64>,
+    pub point_velocity: Vector3<f64>,
+    pub motion: PointMotion,
+    pub norm: FuelNorm,
+    /// None: every spacecraft flies its reference exactly (the planner's model). Some: PD tracking
+    /// with thrust saturated at tau_l.
+    pub tracking: Option<TrackingGains>,
+    pub integration: Integration,
+    /// Absolute time of the rotation's start and its index in the sequence.
+    pub t0: f64,
+    pub rotation_index: usize,
+}
+
+/// What an integrated rotation left behind.
+pub struct RotationOutcome {
+    pub samples: Vec<Sample>,
+    pub dry: Vec<DryEvent>,
+    pub positions: Vec<Vector3<f64>>,
+    pub velocities: Vec<Vector3<f64>>,
+    pub fuel: Vec<f64>,
+    pub point: Vector3<f64>,
+    pub point_velocity: Vector3<f64>,
+}
+
+/// State layout: [r_R (3), v_R (3), per spacecraft: template p (3), actual r (3), actual v (3), f].
+const HEAD: usize = 6;
+const PER: usize = 10;
+
+fn v3(y: &[f64], i: usize) -> Vector3<f64> {
+    Vector3::new(y[i], y[i + 1], y[i + 2])
+}
+
+fn put(y: &mut [f64], i: usize, v: &Vector3<f64>) {
+    y[i] = v.x;
+    y[i + 1] = v.y;
+    y[i + 2] = v.z;
+}
+
+impl RotationRun<'_> {
+    /// Reference velocity and acceleration of a template point p about the (moving) rotation point:
+    /// v = w x (p - r_R), a = dw/dt x (p - r_R) + w x (v - v_R) (ERRATA.md choice 6).
+    fn reference(
+        &self,
+        t: f64,
+        p: &Vector3<f64>,
+        r_r: &Vector3<f64>,
+        v_r: &Vector3<f64>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
+        let z = self.axis.into_inner();
+        let w = z * self.profile.rate_at(t);
+        let dw = z * self.profile.acceleration_at(t);
+        let rel = p - r_r;
+        let v = w.cross(&rel);
+        let a = dw.cross(&rel) + w.cross(&(v - v_r));
+        (v, a)
+    }
+
+    /// Thrust of spacecraft i (zero when empty) and the template's velocity.
+    fn thrust(&self, t: f64, y: &[f64], i: usize) -> (Vector3<f64>, Vector3<f64>) {
+        let sc = &self.spacecraft[i];
+        let base = HEAD + PER * i;
+        let (r_r, v_r) = (v3(y, 0), v3(y, 3));
+        let p = v3(y, base);
+        let (v_ref, a_ref) = self.reference(t, &p, &r_r, &v_r);
+        if y[base + 9] <= 0.0 {
+            return (Vector3::zeros(), v_ref);
+        }
+        let u = match self.tracking {
+            None => a_ref * sc.mass,
+            Some(g) => {
+                let (r, v) = (v3(y, base + 3), v3(y, base + 6));
+                let u = (a_ref + (p - r) * g.kp + (v_ref - v) * g.kd) * sc.mass;
+                let n = u.norm();
+                if n > sc.max_thrust {
+                    u * (sc.max_thrust / n)
+                } else {
+                    u
+                }
+            }
+        };
+        (u, v_ref)
+    }
+
+    fn derivative(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+        let z = self.axis.into_inner();
+        let (r_r, v_r) = (v3(y, 0), v3(y, 3));
+        let n = self.spacecraft.len();
+        match self.motion {
+            PointMotion::Fixed => dy[..HEAD].fill(0.0),
+            PointMotion::Dynamic(g) => {
+                let positions: Vec<Vector3<f64>> =
+                    (0..n).map(|i| v3(y, HEAD + PER * i + 3)).collect();
+                let fuel: Vec<f64> = (0..n).map(|i| y[HEAD + PER * i + 9]).collect();
+                let r_uf = centre_of_unavailable_fuel(&positions, &fuel);
+                let a = (r_uf - r_r) * g.kp - v_r * g.kd;
+                // Motion along z changes nothing (ERRATA.md choice 2): keep the point in its plane.
+                let a = a - z * a.dot(&z);
+                put(dy, 0, &v_r);
+                put(dy, 3, &a);
+            }
+        }
+        for i in 0..n {
+            let sc = &self.spacecraft[i];
+            let base = HEAD + PER * i;
+            let (u, v_ref) = self.thrust(t, y, i);
+            put(dy, base, &v_ref);
+            match self.tracking {
+                None => {
+                    put(dy, base + 3, &v_ref);
+                    let a = u / sc.mass;
+                    put(dy, base + 6, &a);
+                }
+                Some(_) => {
+                    let v = v3(y, base + 6);
+                    put(dy, base + 3, &v);
+                    put(dy, base + 6, &(u / sc.mass));
+                }
+            }
+            let rel = v3(y, base + 3) - r_r;
+            dy[base + 9] = if y[base + 9] > 0.0 {
+                -sc.gamma * sc.burn_rate * thrust_norm(self.norm, &u, &rel, &z)
+            } else {
+                0.0
+            };
+        }
+    }
+
+    fn sample(&self, t: f64, y: &[f64]) -> Sample {
+        let n = self.spacecraft.len();
+        let spacecraft = (0..n)
+            .map(|i| {
+                let base = HEAD + PER * i;
+                let (thrust, _) = self.thrust(t, y, i);
+                SampleSpacecraft {
+                    position: v3(y, base + 3),
+                    velocity: v3(y, base + 6),
+                    thrust,
+                    fuel: y[base + 9].max(0.0),
+                    dry: y[base + 9] <= 0.0,
+                }
+            })
+            .collect();
+        Sample {
+            t: self.t0 + t,
+            spacecraft,
+            rotation_point: v3(y, 0),
+            rotation_point_velocity: v3(y, 3),
+            angle_turned: self.profile.angle_at(t),
+            phase: if t >= self.profile.duration {
+                Phase::Done
+            } else {
+                self.profile.phase(t)
+            },
+        }
+    }
+
+    /// Integrates the rotation.
+    pub fn run(&self) -> RotationOutcome {
+        let n = self.spacecraft.len();
+        let mut y = vec![0.0; HEAD + PER * n];
+        put(&mut y, 0, &self.point);
+        put(&mut y, 3, &self.point_velocity);
+        for i in 0..n {
+            let base = HEAD + PER * i;
+            put(&mut y, base, &self.template[i]);
+            put(&mut y, base + 3, &self.positions[i]);
+            put(&mut y, base + 6, &self.velocities[i]);
+            y[base + 9] = self.fuel[i];
+        }
+        let mut scratch: [Vec<f64>; 5] = Default::default();
+        let mut samples = vec![self.sample(0.0, &y)];
+        let mut dry = Vec::new();
+        let mut was_dry: Vec<bool> = (0..n).map(|i| self.fuel[i] <= 0.0).collect();
+        let mut count = 0usize;
+        let every = self.integration.sample_every.max(1);
+        let mut f = |t: f64, y: &[f64], dy: &mut [f64]| self.derivative(t, y, dy);
+        for (a, b, steps) in phase_grid(&self.profile, self.integration.steps.max(3)) {
+            let dt = (b - a) / steps as f64;
+            // Midpoint of the phase: the acceleration the whole phase has (no switch inside).
+            for k in 0..steps {
+                let t = a + k as f64 * dt;
+                let before: Vec<f64> = (0..n).map(|i| y[HEAD + PER * i + 9]).collect();
+                rk4_step(&mut f, t, dt, &mut y, &mut scratch);
+                for i in 0..n {
+                    let fi = &mut y[HEAD + PER * i + 9];
+                    if !was_dry[i] && *fi <= 0.0 {
+                        // The tank ran out inside the step: time by linear interpolation.
+                        let s = if before[i] > *fi {
+                            before[i] / (before[i] - *fi)
+                        } else {
+                            1.0
+                        };
+                        *fi = 0.0;
+                        was_dry[i] = true;
+                        dry.push(DryEvent {
+                            spacecraft: i,
+                            name: self.spacecraft[i].name.clone(),
+                            t: self.t0 + t + s * dt,
+                            rotation: self.rotation_index,
+                        });
+                    }
+                }
+                count += 1;
+                let last = k + 1 == steps;
+                if count % every == 0 || last {
+                    samples.push(self.sample(t + dt, &y));
+                }
+            }
+        }
+        // The phase of the final sample is Done.
+        if let Some(s) = samples.last_mut() {
+            s.phase = Phase::Done;
+            s.spacecraft
+                .iter_mut()
+                .for_each(|sc| sc.thrust = Vector3::zeros());
+        }
+        let positions = (0..n).map(|i| v3(&y, HEAD + PER * i + 3)).collect();
+        let velocities = (0..n)
+            .map(|i| match self.tracking {
+                // The planner's formation stops exactly.
+                None => Vector3::zeros(),
+                Some(_) => v3(&y, HEAD + PER * i + 6),
+            })
+            .collect();
+        RotationOutcome {
+            samples,
+            dry,
+            positions,
+            velocities,
+            fuel: (0..n).map(|i| y[HEAD + PER * i + 9].max(0.0)).collect(),
+            point: v3(&y, 0),
+            point_velocity: v3(&y, 3),
+        }
+    }
+}

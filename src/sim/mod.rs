@@ -1,0 +1,13 @@
+//! The simulation core: planning (JGCD, ACC), the dynamic rotation point, closed-loop simulation
+//! and the time-sampled result. Imports nothing of the renderer's stack.
+
+pub mod closed_loop;
+pub mod cost;
+pub mod engine;
+pub mod model;
+pub mod optimise;
+pub mod plan;
+pub mod polynomial;
+pub mod profile;
+pub mod snapshot;
+pub mod timeline;

@@ -1,0 +1,184 @@
+//! The formation and the maneuver it is asked to make, as the planners see them.
+
+use nalgebra::{Unit, Vector3};
+
+/// One spacecraft of the formation at the start of a rotation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Spacecraft {
+    pub name: String,
+    /// r_l(t_0) in the inertial frame C_O (m).
+    pub position: Vector3<f64>,
+    /// M_l (kg), time-invariant (JGCD assumption 3).
+    pub mass: f64,
+    /// tau_l: the smallest maximum thrust available in any direction (N).
+    pub max_thrust: f64,
+    /// f_l(t_0) (kg).
+    pub fuel: f64,
+    /// gamma_l: fuel per unit impulse (s/m), eq. 1.
+    pub gamma: f64,
+    /// Fault input: the real burn rate is `burn_rate * gamma` (ACC case d). The open-loop planners
+    /// do not know it; the dynamic point and every simulation do.
+    pub burn_rate: f64,
+}
+
+impl Spacecraft {
+    /// M_l / tau_l (s^2/m): the weight of the distance in eq. 5.
+    pub fn inverse_acceleration(&self) -> f64 {
+        self.mass / self.max_thrust
+    }
+}
+
+/// A rotation of the whole formation through `angle` about the unit vector `axis`, in `duration`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Rotation {
+    /// z, in inertial coordinates (the frame C_R is C_O translated to r_R).
+    pub axis: Unit<Vector3<f64>>,
+    /// phi-hat (rad), in (0, 2 pi].
+    pub angle: f64,
+    /// t_f (s). For the ACC fixed point it is an output of the fuel/time trade-off instead.
+    pub duration: f64,
+}
+
+/// Why a quaternion or axis cannot describe a rotation.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum RotationError {
+    #[error(
+        "the quaternion has norm {0}; a unit quaternion (x, y, z, w) with norm 1 (within 1e-9) is required"
+    )]
+    NotUnit(f64),
+    #[error("the quaternion is the identity (angle 0): it asks for no rotation")]
+    Identity,
+    #[error("the axis has zero length; give a non-zero vector")]
+    ZeroAxis,
+    #[error("angle must be finite and in (0, 360] degrees, got {0}")]
+    BadAngle(f64),
+}
+
+impl Rotation {
+    /// From q = (z sin(phi/2), cos(phi/2)), vector part first (JGCD, Definitions). The inverse
+    /// formulas phi = 2 atan2(|v|, w), z = v/|v| give phi in (0, 2 pi]: a quaternion with w < 0 asks
+    /// for the long way round, as written. A non-unit quaternion is an input error, not normalised.
+    pub fn from_quaternion(q: [f64; 4], duration: f64) -> Result<Self, RotationError> {
+        let norm = q.iter().map(|c| c * c).sum::<f64>().sqrt();
+        if !norm.is_finite() || (norm - 1.0).abs() > 1e-9 {
+            return Err(RotationError::NotUnit(norm));
+        }
+        let v = Vector3::new(q[0], q[1], q[2]);
+        let s = v.norm();
+        if s < 1e-12 {
+            return Err(RotationError::Identity);
+        }
+        let angle = 2.0 * s.atan2(q[3]);
+        Ok(Rotation {
+            axis: Unit::new_normalize(v),
+            angle,
+            duration,
+        })
+    }
+
+    /// From an axis (any non-zero length) and an angle in degrees.
+    pub fn from_axis_angle(
+        axis: Vector3<f64>,
+        angle_deg: f64,
+        duration: f64,
+    ) -> Result<Self, RotationError> {
+        let n = axis.norm();
+        if !(n.is_finite() && n > 1e-12) {
+            return Err(RotationError::ZeroAxis);
+        }
+        if !(angle_deg.is_finite() && angle_deg > 0.0 && angle_deg <= 360.0) {
+            return Err(RotationError::BadAngle(angle_deg));
+        }
+        Ok(Rotation {
+            axis: Unit::new_normalize(axis),
+            angle: angle_deg.to_radians(),
+            duration,
+        })
+    }
+
+    /// The quaternion (x, y, z, w) of this rotation.
+    pub fn quaternion(&self) -> [f64; 4] {
+        let (s, c) = (self.angle / 2.0).sin_cos();
+        [self.axis.x * s, self.axis.y * s, self.axis.z * s, c]
+    }
+}
+
+/// Which paper's planner places the rotation point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Model {
+    /// JGCD: 3-D, fixed point, bang-off-bang bounded by the centripetal + transverse thrust.
+    Jgcd,
+    /// ACC section 3: planar fixed point with the fuel/time trade-off lambda.
+    AccFixed,
+    /// ACC section 4: the rotation point moves towards the centre of unavailable fuel mass.
+    AccDynamic,
+}
+
+impl Model {
+    pub fn name(self) -> &'static str {
+        match self {
+            Model::Jgcd => "jgcd",
+            Model::AccFixed => "acc-fixed",
+            Model::AccDynamic => "acc-dynamic",
+        }
+    }
+}
+
+/// The fuel-equalising term of the cost.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Cost {
+    /// JGCD eq. 2: negative entropy of the final fuel distribution.
+    Entropy,
+    /// JGCD eq. 3: sum of squared pairwise differences of the final fuel.
+    Pairwise,
+}
+
+/// How the optimal rotation point is searched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Search {
+    /// Global when it is cheap (N <= `GLOBAL_AUTO_MAX_SPACECRAFT`), local otherwise.
+    Auto,
+    /// Nelder-Mead from the centre of inverse fuel mass (eq. 17), with restarts.
+    Local,
+    /// A coarse scan of the plane, then Nelder-Mead from the best cells and from eq. 17.
+    Global,
+}
+
+/// Where the rotation point goes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RotationPointChoice {
+    Optimal,
+    Fixed(Vector3<f64>),
+}
+
+/// Everything the planners need besides the formation and the rotations.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PlanSettings {
+    pub model: Model,
+    /// Weight mu of the equalising term (eq. 2 / eq. 3).
+    pub mu: f64,
+    pub cost: Cost,
+    pub rotation_point: RotationPointChoice,
+    pub search: Search,
+    /// lambda of ACC J2 = F + lambda t_f (kg/s).
+    pub lambda: f64,
+    /// Gains of the dynamic rotation point a_R = k_p (r_uf - r_R) - k_d v_R (1/s^2, 1/s);
+    /// None: chosen from t_f so that the point settles within the maneuver.
+    pub point_kp: Option<f64>,
+    pub point_kd: Option<f64>,
+}
+
+impl Default for PlanSettings {
+    fn default() -> Self {
+        PlanSettings {
+            model: Model::Jgcd,
+            mu: 0.0,
+            cost: Cost::Entropy,
+            rotation_point: RotationPointChoice::Optimal,
+            search: Search::Auto,
+            lambda: 1.0,
+            point_kp: None,
+            point_kd: None,
+        }
+    }
+}

@@ -1,0 +1,235 @@
+//! Minimising J over the plane: Nelder-Mead (JGCD, "Optimization Procedure"), which needs no
+//! gradient and passes over the cusps at the boundaries of the regions D_j, plus a coarse scan for
+//! the global option (J can have several minima).
+
+/// The result of a minimisation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Minimum {
+    pub x: [f64; 2],
+    pub value: f64,
+    /// Evaluations of the objective.
+    pub evaluations: usize,
+}
+
+/// Nelder-Mead in two dimensions from x0 with a first simplex of size `step`; stops when the
+/// simplex is smaller than `x_tolerance` and its values agree within `f_tolerance` (relative),
+/// or after `max_evaluations`. Infinite values (infeasible points) are simply worse than any
+/// finite one.
+pub fn nelder_mead(
+    f: &mut impl FnMut([f64; 2]) -> f64,
+    x0: [f64; 2],
+    step: f64,
+    x_tolerance: f64,
+    max_evaluations: usize,
+) -> Minimum {
+    let mut evaluations = 0;
+    let mut eval = |x: [f64; 2], evaluations: &mut usize| {
+        *evaluations += 1;
+        let v = f(x);
+        if v.is_nan() { f64::INFINITY } else { v }
+    };
+    let mut simplex = [x0, [x0[0] + step, x0[1]], [x0[0], x0[1] + step]];
+    let mut values = simplex.map(|x| eval(x, &mut evaluations));
+    let lerp =
+        |a: [f64; 2], b: [f64; 2], t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
+    loop {
+        // Order: best, middle, worst.
+        let mut order = [0, 1, 2];
+        order.sort_by(|&i, &j| values[i].total_cmp(&values[j]));
+        simplex = order.map(|i| simplex[i]);
+        values = order.map(|i| values[i]);
+        let size = (1..3)
+            .map(|i| (simplex[i][0] - simplex[0][0]).hypot(simplex[i][1] - simplex[0][1]))
+            .fold(0.0_f64, f64::max);
+        let spread = values[2] - values[0];
+        let f_tolerance = 1e-15 * values[0].abs().max(1e-300);
+        if evaluations >= max_evaluations
+            || (size <= x_tolerance && (spread <= f_tolerance || !spread.is_finite()))
+            || size <= x_tolerance * 1e-3
+        {
+            break;
+        }
+        let centroid = lerp(simplex[0], simplex[1], 0.5);
+        let reflected = lerp(centroid, simplex[2], -1.0);
+        let fr = eval(reflected, &mut evaluations);
+        if fr < values[0] {
+            let expanded = lerp(centroid, simplex[2], -2.0);
+            let fe = eval(expanded, &mut evaluations);
+            if fe < fr {
+                simplex[2] = expanded;
+                values[2] = fe;
+            } else {
+                simplex[2] = reflected;
+                values[2] = fr;
+            }
+            continue;
+        }
+        if fr < values[1] {
+            simplex[2] = reflected;
+            values[2] = fr;
+            continue;
+        }
+        // Contract, outside if the reflection helped a little, inside otherwise.
+        let (contracted, fc) = if fr < values[2] {
+            let c = lerp(centroid, simplex[2], -0.5);
+            (c, eval(c, &mut evaluations))
+        } else {
+            let c = lerp(centroid, simplex[2], 0.5);
+            (c, eval(c, &mut evaluations))
+        };
+        if fc < values[2].min(fr) {
+            simplex[2] = contracted;
+            values[2] = fc;
+            continue;
+        }
+        // Shrink towards the best vertex.
+        for i in 1..3 {
+            simplex[i] = lerp(simplex[0], simplex[i], 0.5);
+            values[i] = eval(simplex[i], &mut evaluations);
+        }
+    }
+    Minimum {
+        x: simplex[0],
+        value: values[0],
+        evaluations,
+    }
+}
+
+/// Nelder-Mead restarted from its own answer with a fresh simplex until a restart no longer
+/// improves: a simplex can collapse against a cusp of J before it reaches the minimum.
+pub fn nelder_mead_restarted(
+    f: &mut impl FnMut([f64; 2]) -> f64,
+    x0: [f64; 2],
+    step: f64,
+    x_tolerance: f64,
+) -> Minimum {
+    let mut best = nelder_mead(f, x0, step, x_tolerance, 400);
+    let mut evaluations = best.evaluations;
+    let mut restart_step = step * 0.1;
+    for _ in 0..4 {
+        let again = nelder_mead(f, best.x, restart_step, x_tolerance, 400);
+        evaluations += again.evaluations;
+        let improved = again.value < best.value;
+        let better = improved && (best.value - again.value) > 1e-13 * best.value.abs();
+        if improved {
+            best = again;
+        }
+        if !better {
+            break;
+        }
+        restart_step *= 0.5;
+    }
+    best.evaluations = evaluations;
+    best
+}
+
+/// The box scanned by the global option, in plane coordinates: the formation's bounding box
+/// grown by a quarter of its size on each side.
+pub fn scan_box(a: &[f64], b: &[f64]) -> ([f64; 2], [f64; 2]) {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for (&x, &y) in a.iter().zip(b) {
+        lo = [lo[0].min(x), lo[1].min(y)];
+        hi = [hi[0].max(x), hi[1].max(y)];
+    }
+    let span = (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-9);
+    let margin = 0.25 * span;
+    (
+        [lo[0] - margin, lo[1] - margin],
+        [hi[0] + margin, hi[1] + margin],
+    )
+}
+
+/// Cells per side of the global scan.
+pub const SCAN_CELLS: usize = 24;
+
+/// Global minimisation: J at the centres of a `SCAN_CELLS`^2 grid over `scan_box`, then restarted
+/// Nelder-Mead from the best local-minimum cells and from `start` (eq. 17); the best answer wins.
+pub fn global_minimum(
+    f: &mut impl FnMut([f64; 2]) -> f64,
+    lo: [f64; 2],
+    hi: [f64; 2],
+    start: [f64; 2],
+    x_tolerance: f64,
+) -> Minimum {
+    let n = SCAN_CELLS;
+    let cell = [(hi[0] - lo[0]) / n as f64, (hi[1] - lo[1]) / n as f64];
+    let centre = |i: usize, j: usize| {
+        [
+            lo[0] + (i as f64 + 0.5) * cell[0],
+            lo[1] + (j as f64 + 0.5) * cell[1],
+        ]
+    };
+    let mut grid = vec![f64::INFINITY; n * n];
+    for j in 0..n {
+        for i in 0..n {
+            grid[j * n + i] = f(centre(i, j));
+        }
+    }
+    let mut evaluations = n * n;
+    let mut candidates: Vec<(f64, [f64; 2])> = Vec::new();
+    for j in 0..n {
+        for i in 0..n {
+            let v = grid[j * n + i];
+            if !v.is_finite() {
+                continue;
+            }
+            let mut is_local_min = true;
+            for dj in -1i64..=1 {
+                for di in -1i64..=1 {
+                    let (ii, jj) = (i as i64 + di, j as i64 + dj);
+                    if (di, dj) == (0, 0) || ii < 0 || jj < 0 || ii >= n as i64 || jj >= n as i64 {
+                        continue;
+                    }
+                    if grid[jj as usize * n + ii as usize] < v {
+                        is_local_min = false;
+                    }
+                }
+            }
+            if is_local_min {
+                candidates.push((v, centre(i, j)));
+            }
+        }
+    }
+    candidates.sort_by(|x, y| x.0.total_cmp(&y.0));
+    candidates.truncate(4);
+    let step = cell[0].max(cell[1]);
+    let mut best = nelder_mead_restarted(f, start, step, x_tolerance);
+    evaluations += best.evaluations;
+    for (_, x) in candidates {
+        let m = nelder_mead_restarted(f, x, step, x_tolerance);
+        evaluations += m.evaluations;
+        if m.value < best.value {
+            best = m;
+        }
+    }
+    best.evaluations = evaluations;
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn finds_the_minimum_of_a_quadratic() {
+        let mut f = |x: [f64; 2]| (x[0] - 3.0).powi(2) + 10.0 * (x[1] + 1.0).powi(2) + 2.0;
+        let m = nelder_mead_restarted(&mut f, [0.0, 0.0], 1.0, 1e-10);
+        assert!(
+            (m.x[0] - 3.0).abs() < 1e-8 && (m.x[1] + 1.0).abs() < 1e-8,
+            "{m:?}"
+        );
+    }
+
+    #[test]
+    fn finds_the_minimum_of_a_cusp() {
+        let mut f = |x: [f64; 2]| (x[0] - 1.0).abs().max(2.0 * (x[1] - 2.0).abs()) + 0.1 * x[0];
+        let g = global_minimum(&mut f, [-5.0, -5.0], [5.0, 5.0], [0.0, 0.0], 1e-10);
+        let mut grid_best = f64::INFINITY;
+        for i in 0..=400 {
+            for j in 0..=400 {
+                grid_best = grid_best.min(f([-5.0 + i as f64 * 0.025, -5.0 + j as f64 * 0.025]));
+            }
+        }
+        assert!(g.value <= grid_best + 1e-12, "{g:?} vs {grid_best}");
+    }
+}

@@ -1,0 +1,335 @@
+//! The bang-off-bang rotation profile (JGCD eq. 7) and its pulse fraction c (eqs. 8 to 15).
+
+use serde::Serialize;
+
+use super::snapshot::Phase;
+
+/// The four cases of the roots of Psi(c) in (0, 1/2] (JGCD, Figure 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum RootCase {
+    /// No root: t_f is too short for the limiting spacecraft.
+    None = 1,
+    /// A double root: t_f = t_f,min.
+    Double = 2,
+    /// Two roots (the smaller is used); at t_f = t_f,4 the larger is exactly 1/2.
+    Two = 3,
+    /// One root: t_f > t_f,4, the thrust capability is not stressed.
+    One = 4,
+}
+
+impl RootCase {
+    pub fn number(self) -> u8 {
+        self as u8
+    }
+    pub fn describe(self) -> &'static str {
+        match self {
+            RootCase::None => "no root (t_f too short)",
+            RootCase::Double => "double root (t_f = t_f,min)",
+            RootCase::Two => "two roots, the smaller taken",
+            RootCase::One => "one root",
+        }
+    }
+}
+
+/// Relative tolerance on K = g(c*) within which the double root (case 2) is declared.
+const DOUBLE_ROOT_TOLERANCE: f64 = 1e-12;
+
+/// The left side of eq. 10 as a function of c, for one rotation angle phi-hat:
+/// g(c) = phi^2 / (c^2 (1-c)^2) + phi^4 / (1-c)^4, and the constants of its minimum on (0, 1/2].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PulseEquation {
+    pub angle: f64,
+    /// c*: the minimiser of g on (0, 1/2], root of 2 (1 + phi^2) c^3 - 5 c^2 + 4 c - 1 (ERRATA.md).
+    pub c_star: f64,
+    /// g(c*): K at t_f = t_f,min.
+    pub g_star: f64,
+    /// g(1/2) = 16 phi^2 (1 + phi^2): K at t_f = t_f,4.
+    pub g_half: f64,
+}
+
+/// Why no pulse fraction exists.
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("t_f is shorter than t_f,min: Psi(c) has no root in (0, 1/2] (case 1)")]
+pub struct TooShort;
+
+impl PulseEquation {
+    pub fn new(angle: f64) -> Self {
+        let p2 = angle * angle;
+        // The cubic is increasing on (0, 1/2] (its derivative is 2(1-c)(2-3c) + 6 phi^2 c^2 > 0),
+        // -1 at 0 and phi^2/4 at 1/2: bisection is safe, Newton polishes.
+        let cubic = |c: f64| ((2.0 * (1.0 + p2) * c - 5.0) * c + 4.0) * c - 1.0;
+        let dcubic = |c: f64| (6.0 * (1.0 + p2) * c - 10.0) * c + 4.0;
+        let (mut lo, mut hi) = (0.0_f64, 0.5_f64);
+        let mut c = 0.25;
+        for _ in 0..200 {
+            let f = cubic(c);
+            if f < 0.0 {
+                lo = c;
+            } else {
+                hi = c;
+            }
+            let newton = c - f / dcubic(c);
+            let next = if newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if (next - c).abs() <= 1e-17 + 1e-16 * c {
+                c = next;
+                break;
+            }
+            c = next;
+        }
+        let mut eq = PulseEquation {
+            angle,
+            c_star: c,
+            g_star: 0.0,
+            g_half: 16.0 * p2 * (1.0 + p2),
+        };
+        eq.g_star = eq.g(c);
+        eq
+    }
+
+    /// g(c), the left side of eq. 10.
+    pub fn g(&self, c: f64) -> f64 {
+        let p2 = self.angle * self.angle;
+        let m = 1.0 - c;
+        p2 / (c * c * m * m) + p2 * p2 / (m * m * m * m)
+    }
+
+    /// h(c) = g(c)^(-1/2) = c (1-c)^2 / sqrt(phi^2 (1-c)^2 + phi^4 c^2) and dh/dc: increasing on
+    /// (0, c*), nearly linear for small c, so Newton on it converges in a few steps.
+    fn h_and_slope(&self, c: f64) -> (f64, f64) {
+        let p2 = self.angle * self.angle;
+        let m = 1.0 - c;
+        let q = p2 * m * m + p2 * p2 * c * c;
+        let sq = q.sqrt();
+        let num = c * m * m;
+        let dnum = m * m - 2.0 * c * m;
+        let dq = -2.0 * p2 * m + 2.0 * p2 * p2 * c;
+        (num / sq, dnum / sq - num * dq / (2.0 * q * sq))
+    }
+
+    /// The root case of eq. 12 for a given K = (tau_beta t_f^2 / (||d_beta|| M_beta))^2.
+    pub fn root_case(&self, k: f64) -> RootCase {
+        if k < self.g_star * (1.0 - DOUBLE_ROOT_TOLERANCE) {
+            RootCase::None
+        } else if k <= self.g_star * (1.0 + DOUBLE_ROOT_TOLERANCE) {
+            RootCase::Double
+        } else if k <= self.g_half {
+            RootCase::Two
+        } else {
+            RootCase::One
+        }
+    }
+
+    /// The pulse fraction c: the smallest real root of Psi (eq. 12, corrected) in (0, 1/2], found as
+    /// the root of g(c) = K on (0, c*] where g decreases, by safeguarded Newton on h = g^(-1/2).
+    pub fn pulse_fraction(&self, k: f64) -> Result<(f64, RootCase), TooShort> {
+        let case = self.root_case(k);
+        match case {
+            RootCase::None => return Err(TooShort),
+            RootCase::Double => return Ok((self.c_star, case)),
+            _ => {}
+        }
+        let target = 1.0 / k.sqrt();
+        let (mut lo, mut hi) = (0.0_f64, self.c_star);
+        // g >= phi^2 / c^2, so c = phi / sqrt(K) lies left of the root.
+        let mut c = (self.angle * target).min(self.c_star);
+        for _ in 0..100 {
+            let (h, dh) = self.h_and_slope(c);
+            let f = h - target;
+            if f < 0.0 {
+                lo = c;
+            } else {
+                hi = c;
+            }
+            let newton = if dh > 0.0 { c - f / dh } else { f64::NAN };
+            let next = if newton > lo && newton < hi {
+                newton
+            } else {
+                0.5 * (lo + hi)
+            };
+            if (next - c).abs() <= 4.0 * f64::EPSILON * c {
+                c = next;
+                break;
+            }
+            c = next;
+        }
+        Ok((c, case))
+    }
+
+    /// t_f,min = [rho^2 g(c*)]^(1/4) with rho = M_beta ||d_beta|| / tau_beta (ERRATA.md shortcut).
+    pub fn tf_min(&self, rho: f64) -> f64 {
+        (rho * rho * self.g_star).sqrt().sqrt()
+    }
+
+    /// t_f,4 = 2 sqrt(rho phi sqrt(1 + phi^2)) (JGCD, corrected as in ERRATA.md): one root is 1/2.
+    pub fn tf4(&self, rho: f64) -> f64 {
+        2.0 * (rho * self.angle * (1.0 + self.angle * self.angle).sqrt()).sqrt()
+    }
+
+    /// K of eq. 12 for t_f and rho = M_beta ||d_beta|| / tau_beta.
+    pub fn k(duration: f64, rho: f64) -> f64 {
+        let r = duration * duration / rho;
+        r * r
+    }
+}
+
+/// t_f,min by the paper's recursion of eqs. 14 and 15, from t_f = t_f,4. Returns the value and the
+/// number of recursions. Kept as a cross-check of the closed form.
+pub fn tf_min_by_recursion(angle: f64, rho: f64) -> (f64, usize) {
+    let eq = PulseEquation::new(angle);
+    let p2 = angle * angle;
+    let p4 = p2 * p2;
+    let mut tf = eq.tf4(rho);
+    let mut c0 = eq.c_star;
+    for iteration in 1..=200 {
+        let k = PulseEquation::k(tf, rho);
+        // Eq. 14 = Psi - dPsi/dc.
+        let coefficients = [
+            -3.0 * p2 / k,
+            2.0 * (p4 + 2.0 * p2 - k) / k,
+            -(p4 + p2 - 13.0 * k) / k,
+            -28.0,
+            26.0,
+            -10.0,
+            1.0,
+        ];
+        let roots = super::polynomial::real_roots_in(&coefficients, 0.0, 0.5);
+        // The root nearest the last estimate: the recursion follows one branch.
+        if let Some(&c) = roots
+            .iter()
+            .min_by(|a, b| (*a - c0).abs().total_cmp(&(*b - c0).abs()))
+        {
+            c0 = c;
+        } else {
+            break;
+        }
+        // Eq. 15.
+        let next = (rho * rho * eq.g(c0)).sqrt().sqrt();
+        if (next - tf).abs() <= 1e-14 * tf {
+            return (next, iteration);
+        }
+        tf = next;
+    }
+    (tf, 200)
+}
+
+/// A planned bang-off-bang rotation phi(t) (JGCD eq. 7; ACC eq. 6 with theta and A).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Profile {
+    /// phi-hat (rad).
+    pub angle: f64,
+    /// t_f (s).
+    pub duration: f64,
+    /// t_w (s), eq. 11.
+    pub pulse_width: f64,
+    /// alpha (rad/s^2), eq. 9.
+    pub angular_acceleration: f64,
+}
+
+impl Profile {
+    /// From t_f and t_w; alpha from eq. 9: alpha = phi / (t_w (t_f - t_w)).
+    pub fn new(angle: f64, duration: f64, pulse_width: f64) -> Self {
+        Profile {
+            angle,
+            duration,
+            pulse_width,
+            angular_acceleration: angle / (pulse_width * (duration - pulse_width)),
+        }
+    }
+
+    /// c = t_w / t_f (eq. 11).
+    pub fn pulse_fraction(&self) -> f64 {
+        self.pulse_width / self.duration
+    }
+
+    /// Time clamped to the rotation.
+    fn clamp(&self, t: f64) -> f64 {
+        t.clamp(0.0, self.duration)
+    }
+
+    pub fn phase(&self, t: f64) -> Phase {
+        if t >= self.duration {
+            Phase::Done
+        } else if t < self.pulse_width {
+            Phase::SpinUp
+        } else if t < self.duration - self.pulse_width {
+            Phase::Coast
+        } else {
+            Phase::SpinDown
+        }
+    }
+
+    /// phi(t) (eq. 7).
+    pub fn angle_at(&self, t: f64) -> f64 {
+        let (a, tw, tf) = (self.angular_acceleration, self.pulse_width, self.duration);
+        let t = self.clamp(t);
+        if t <= tw {
+            0.5 * a * t * t
+        } else if t <= tf - tw {
+            a * (tw * t - 0.5 * tw * tw)
+        } else {
+            let s = tf - t;
+            a * (tw * (tf - tw) - 0.5 * s * s)
+        }
+    }
+
+    /// d phi / dt (eq. 7).
+    pub fn rate_at(&self, t: f64) -> f64 {
+        let (a, tw, tf) = (self.angular_acceleration, self.pulse_width, self.duration);
+        let t = self.clamp(t);
+        if t <= tw {
+            a * t
+        } else if t <= tf - tw {
+            a * tw
+        } else {
+            a * (tf - t)
+        }
+    }
+
+    /// d^2 phi / dt^2 (eq. 7); zero outside the maneuver.
+    pub fn acceleration_at(&self, t: f64) -> f64 {
+        if !(0.0..self.duration).contains(&t) {
+            0.0
+        } else if t < self.pulse_width {
+            self.angular_acceleration
+        } else if t < self.duration - self.pulse_width {
+            0.0
+        } else {
+            -self.angular_acceleration
+        }
+    }
+
+    /// The integral of |phi''| + phi'^2 from 0 to t: the 1-norm fuel of eq. 16 per unit gamma M ||d||.
+    pub fn jgcd_fuel_integral(&self, t: f64) -> f64 {
+        let (a, tw, tf) = (self.angular_acceleration, self.pulse_width, self.duration);
+        let up = |s: f64| a * s + a * a * s * s * s / 3.0;
+        let t = self.clamp(t);
+        if t <= tw {
+            up(t)
+        } else if t <= tf - tw {
+            up(tw) + a * a * tw * tw * (t - tw)
+        } else {
+            let total = up(tw) * 2.0 + a * a * tw * tw * (tf - 2.0 * tw);
+            total - up(tf - t)
+        }
+    }
+
+    /// Eq. 16 (corrected) per unit gamma M ||d||: alpha (2 t_w + alpha t_w^2 t_f - 4/3 alpha t_w^3),
+    /// in the form of the proof of Theorem 1: (2 phi (1-c) + phi^2 (1 - 4c/3)) / (t_f (1-c)^2).
+    pub fn jgcd_fuel_per_unit(&self) -> f64 {
+        let c = self.pulse_fraction();
+        let m = 1.0 - c;
+        (2.0 * self.angle * m + self.angle * self.angle * (1.0 - 4.0 * c / 3.0))
+            / (self.duration * m * m)
+    }
+
+    /// Time spent thrusting up to t (the two pulses): ACC eq. 8 burns gamma alpha_i per second of it.
+    pub fn pulse_time(&self, t: f64) -> f64 {
+        let (tw, tf) = (self.pulse_width, self.duration);
+        let t = self.clamp(t);
+        t.min(tw) + (t - (tf - tw)).max(0.0)
+    }
+}
