@@ -271,13 +271,14 @@ impl RotationRun<'_> {
     fn reference(
         &self,
         t: f64,
+        phase_acceleration: f64,
         p: &Vector3<f64>,
         r_r: &Vector3<f64>,
         v_r: &Vector3<f64>,
     ) -> (Vector3<f64>, Vector3<f64>) {
         let z = self.axis.into_inner();
         let w = z * self.profile.rate_at(t);
-        let dw = z * self.profile.acceleration_at(t);
+        let dw = z * phase_acceleration;
         let rel = p - r_r;
         let v = w.cross(&rel);
         let a = dw.cross(&rel) + w.cross(&(v - v_r));
@@ -285,12 +286,20 @@ impl RotationRun<'_> {
     }
 
     /// Thrust of spacecraft i (zero when empty) and the template's velocity.
-    fn thrust(&self, t: f64, y: &[f64], i: usize) -> (Vector3<f64>, Vector3<f64>) {
+    /// `phase_acceleration` is phi'' of the phase being integrated: a stage evaluated at the end
+    /// of a phase must not see the next phase's value, or RK4 drops to first order.
+    fn thrust(
+        &self,
+        t: f64,
+        phase_acceleration: f64,
+        y: &[f64],
+        i: usize,
+    ) -> (Vector3<f64>, Vector3<f64>) {
         let sc = &self.spacecraft[i];
         let base = HEAD + PER * i;
         let (r_r, v_r) = (v3(y, 0), v3(y, 3));
         let p = v3(y, base);
-        let (v_ref, a_ref) = self.reference(t, &p, &r_r, &v_r);
+        let (v_ref, a_ref) = self.reference(t, phase_acceleration, &p, &r_r, &v_r);
         if y[base + 9] <= 0.0 {
             return (Vector3::zeros(), v_ref);
         }
@@ -310,7 +319,7 @@ impl RotationRun<'_> {
         (u, v_ref)
     }
 
-    fn derivative(&self, t: f64, y: &[f64], dy: &mut [f64]) {
+    fn derivative(&self, t: f64, phase_acceleration: f64, y: &[f64], dy: &mut [f64]) {
         let z = self.axis.into_inner();
         let (r_r, v_r) = (v3(y, 0), v3(y, 3));
         let n = self.spacecraft.len();
@@ -331,7 +340,7 @@ impl RotationRun<'_> {
         for i in 0..n {
             let sc = &self.spacecraft[i];
             let base = HEAD + PER * i;
-            let (u, v_ref) = self.thrust(t, y, i);
+            let (u, v_ref) = self.thrust(t, phase_acceleration, y, i);
             put(dy, base, &v_ref);
             match self.tracking {
                 None => {
@@ -359,7 +368,7 @@ impl RotationRun<'_> {
         let spacecraft = (0..n)
             .map(|i| {
                 let base = HEAD + PER * i;
-                let (thrust, _) = self.thrust(t, y, i);
+                let (thrust, _) = self.thrust(t, self.profile.acceleration_at(t), y, i);
                 SampleSpacecraft {
                     position: v3(y, base + 3),
                     velocity: v3(y, base + 6),
@@ -402,10 +411,11 @@ impl RotationRun<'_> {
         let mut was_dry: Vec<bool> = (0..n).map(|i| self.fuel[i] <= 0.0).collect();
         let mut count = 0usize;
         let every = self.integration.sample_every.max(1);
-        let mut f = |t: f64, y: &[f64], dy: &mut [f64]| self.derivative(t, y, dy);
         for (a, b, steps) in phase_grid(&self.profile, self.integration.steps.max(3)) {
             let dt = (b - a) / steps as f64;
-            // Midpoint of the phase: the acceleration the whole phase has (no switch inside).
+            let phase_acceleration = self.profile.acceleration_at(0.5 * (a + b));
+            let mut f =
+                |t: f64, y: &[f64], dy: &mut [f64]| self.derivative(t, phase_acceleration, y, dy);
             for k in 0..steps {
                 let t = a + k as f64 * dt;
                 let before: Vec<f64> = (0..n).map(|i| y[HEAD + PER * i + 9]).collect();

@@ -116,7 +116,7 @@ impl PulseEquation {
             RootCase::None
         } else if k <= self.g_star * (1.0 + DOUBLE_ROOT_TOLERANCE) {
             RootCase::Double
-        } else if k <= self.g_half {
+        } else if k <= self.g_half * (1.0 + DOUBLE_ROOT_TOLERANCE) {
             RootCase::Two
         } else {
             RootCase::One
@@ -139,6 +139,10 @@ impl PulseEquation {
         for _ in 0..100 {
             let (h, dh) = self.h_and_slope(c);
             let f = h - target;
+            if f == 0.0 {
+                // c is the root; going on would bisect away from it (hi = c rejects Newton's c).
+                break;
+            }
             if f < 0.0 {
                 lo = c;
             } else {
@@ -196,9 +200,10 @@ pub fn tf_min_by_recursion(angle: f64, rho: f64) -> (f64, usize) {
             -10.0,
             1.0,
         ];
-        let roots = super::polynomial::real_roots_in(&coefficients, 0.0, 0.5);
+        let mut roots = [0.0; 8];
+        let count = real_roots_of_sextic(&coefficients, 0.0, 0.5, &mut roots);
         // The root nearest the last estimate: the recursion follows one branch.
-        if let Some(&c) = roots
+        if let Some(&c) = roots[..count]
             .iter()
             .min_by(|a, b| (*a - c0).abs().total_cmp(&(*b - c0).abs()))
         {
@@ -214,6 +219,99 @@ pub fn tf_min_by_recursion(angle: f64, rho: f64) -> (f64, usize) {
         tf = next;
     }
     (tf, 200)
+}
+
+/// p(x) = sum_k coefficients[k] x^k and p'(x), by Horner.
+fn horner(coefficients: &[f64], x: f64) -> (f64, f64) {
+    let (mut p, mut dp) = (0.0, 0.0);
+    for &c in coefficients.iter().rev() {
+        dp = dp * x + p;
+        p = p * x + c;
+    }
+    (p, dp)
+}
+
+/// The real roots in [lo, hi] of a polynomial of degree at most 7 (lowest degree first), sorted,
+/// written to `out`; returns how many. The roots of p' split [lo, hi] into pieces where p is
+/// monotone, so each piece holds at most one root, found by safeguarded Newton to full precision.
+/// Allocation-free (eq. 14 is solved on every step of the recursion); the same roots as
+/// `polynomial::real_roots_in` except where that one reads a pair of nearly real complex roots
+/// (a double root touching zero) as real.
+fn real_roots_of_sextic(coefficients: &[f64], lo: f64, hi: f64, out: &mut [f64; 8]) -> usize {
+    let mut degree = coefficients.len().min(8) - 1;
+    while degree > 0 && coefficients[degree] == 0.0 {
+        degree -= 1;
+    }
+    let p = &coefficients[..=degree];
+    match degree {
+        0 => return 0,
+        1 => {
+            let x = -p[0] / p[1];
+            if x >= lo && x <= hi {
+                out[0] = x;
+                return 1;
+            }
+            return 0;
+        }
+        _ => {}
+    }
+    let mut derivative = [0.0; 8];
+    for k in 1..=degree {
+        derivative[k - 1] = k as f64 * p[k];
+    }
+    let mut critical = [0.0; 8];
+    let n_critical = real_roots_of_sextic(&derivative[..degree], lo, hi, &mut critical);
+    let mut count = 0;
+    let mut a = lo;
+    let mut pa = horner(p, a).0;
+    if pa == 0.0 {
+        out[0] = a;
+        count = 1;
+    }
+    for i in 0..=n_critical {
+        let b = if i < n_critical { critical[i] } else { hi };
+        let pb = horner(p, b).0;
+        if pb == 0.0 {
+            if count == 0 || out[count - 1] != b {
+                out[count] = b;
+                count += 1;
+            }
+        } else if pa != 0.0 && (pa < 0.0) != (pb < 0.0) {
+            out[count] = monotone_root(p, a, b, pa < 0.0);
+            count += 1;
+        }
+        a = b;
+        pa = pb;
+    }
+    count
+}
+
+/// The root of p in (a, b) where p is monotone and changes sign (negative at a if `rising`).
+fn monotone_root(p: &[f64], a: f64, b: f64, rising: bool) -> f64 {
+    let (mut lo, mut hi) = (a, b);
+    let mut x = 0.5 * (a + b);
+    for _ in 0..200 {
+        let (v, dv) = horner(p, x);
+        if v == 0.0 {
+            return x;
+        }
+        if (v < 0.0) == rising {
+            lo = x;
+        } else {
+            hi = x;
+        }
+        let newton = if dv != 0.0 { x - v / dv } else { f64::NAN };
+        let next = if newton > lo && newton < hi {
+            newton
+        } else {
+            0.5 * (lo + hi)
+        };
+        if (next - x).abs() <= 2.0 * f64::EPSILON * x.abs() || next == lo || next == hi {
+            return next;
+        }
+        x = next;
+    }
+    x
 }
 
 /// A planned bang-off-bang rotation phi(t) (JGCD eq. 7; ACC eq. 6 with theta and A).

@@ -1,0 +1,94 @@
+#![allow(dead_code)]
+//! Shared builders for the integration tests.
+
+use nalgebra::Vector3;
+use pivot::sim::engine::Integration;
+use pivot::sim::model::{PlanSettings, Rotation, Spacecraft};
+use pivot::sim::plan::{ManeuverPlan, PlanError, plan_sequence};
+
+/// JGCD Table 1 with the given masses, tau = 700e-6 N, gamma = 0.000088673 s/m.
+pub fn table1(masses: [f64; 4], fuel: [f64; 4]) -> Vec<Spacecraft> {
+    let pos = [
+        [110.0, 0.0, 0.0],
+        [0.0, 200.0, 0.0],
+        [500.0, -500.0, 0.0],
+        [-100.0, -100.0, 0.0],
+    ];
+    (0..4)
+        .map(|i| Spacecraft {
+            name: format!("SC{}", i + 1),
+            position: Vector3::from(pos[i]),
+            mass: masses[i],
+            max_thrust: 700e-6,
+            fuel: fuel[i],
+            gamma: 0.000088673,
+            burn_rate: 1.0,
+        })
+        .collect()
+}
+
+pub const TABLE1_MASSES: [f64; 4] = [200.0, 100.0, 50.0, 200.0];
+
+/// The ACC constellation with mass M, thrust tau, gamma, fuel and burn-rate factors.
+pub fn acc(gamma: f64, mass: f64, tau: f64, fuel: [f64; 4], burn: [f64; 4]) -> Vec<Spacecraft> {
+    let pos = [
+        [0.0, 0.0, 0.0],
+        [1000.0, 0.0, 0.0],
+        [940.0, 342.0, 0.0],
+        [940.0, -342.0, 0.0],
+    ];
+    (0..4)
+        .map(|i| Spacecraft {
+            name: format!("SC{}", i + 1),
+            position: Vector3::from(pos[i]),
+            mass,
+            max_thrust: tau,
+            fuel: fuel[i],
+            gamma,
+            burn_rate: burn[i],
+        })
+        .collect()
+}
+
+pub fn quarter_turn_z(duration: f64) -> Rotation {
+    Rotation::from_quaternion(
+        [
+            0.0,
+            0.0,
+            std::f64::consts::FRAC_1_SQRT_2,
+            std::f64::consts::FRAC_1_SQRT_2,
+        ],
+        duration,
+    )
+    .unwrap()
+}
+
+pub fn plan(
+    sc: &[Spacecraft],
+    rotations: &[Rotation],
+    settings: &PlanSettings,
+) -> Result<ManeuverPlan, PlanError> {
+    plan_sequence(
+        "test",
+        sc,
+        rotations,
+        settings,
+        Integration::default(),
+        &mut |_| {},
+    )
+}
+
+/// A small deterministic generator for test inputs (xorshift64*).
+pub struct Lcg(pub u64);
+
+impl Lcg {
+    pub fn next(&mut self) -> f64 {
+        self.0 ^= self.0 >> 12;
+        self.0 ^= self.0 << 25;
+        self.0 ^= self.0 >> 27;
+        (self.0.wrapping_mul(0x2545F4914F6CDD1D) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
