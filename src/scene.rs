@@ -22,6 +22,9 @@ pub const MAX_SPACECRAFT: usize = 1_000_000;
 pub const MAX_ROTATIONS: usize = 10_000;
 
 /// A scene that cannot be used: which file, which field, and what is allowed.
+///
+/// Displayed as one line, `FILE: FIELD: MESSAGE`; [`SceneError::new`] replaces control characters
+/// (a newline in a spacecraft name, say) by escapes so that it stays one line.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 #[error("{file}: {field}: {message}")]
 pub struct SceneError {
@@ -29,6 +32,37 @@ pub struct SceneError {
     /// The field's path in the file, e.g. `spacecraft[2] (SC3).mass` or `rotation[1].duration`.
     pub field: String,
     pub message: String,
+}
+
+impl SceneError {
+    /// An error whose three parts are each made one line.
+    pub fn new(
+        file: impl AsRef<str>,
+        field: impl AsRef<str>,
+        message: impl AsRef<str>,
+    ) -> SceneError {
+        SceneError {
+            file: one_line(file.as_ref()),
+            field: one_line(field.as_ref()),
+            message: one_line(message.as_ref()),
+        }
+    }
+}
+
+/// `s` with every control character written as an escape (`\n`, `\u{1b}`).
+fn one_line(s: &str) -> String {
+    if !s.chars().any(char::is_control) {
+        return s.to_string();
+    }
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }
 
 #[derive(Deserialize, Debug, Default, Clone)]
@@ -61,11 +95,44 @@ struct RawRandomRotations {
     duration: f64,
 }
 
-#[derive(Deserialize, Debug)]
-#[serde(untagged)]
+/// `rotation_point`: the word `"optimal"` (or another word, rejected by the validator) or a point.
+#[derive(Debug)]
 enum RawPoint {
     Word(String),
     Point([f64; 3]),
+}
+
+impl<'de> Deserialize<'de> for RawPoint {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::{Error, IgnoredAny, SeqAccess, Visitor};
+        struct PointVisitor;
+        impl<'de> Visitor<'de> for PointVisitor {
+            type Value = RawPoint;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"optimal\" or a point [x, y, z] in metres")
+            }
+            fn visit_str<E: Error>(self, v: &str) -> Result<RawPoint, E> {
+                Ok(RawPoint::Word(v.to_string()))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<RawPoint, A::Error> {
+                let mut p = [0.0; 3];
+                for (i, c) in p.iter_mut().enumerate() {
+                    *c = seq
+                        .next_element::<f64>()?
+                        .ok_or_else(|| A::Error::invalid_length(i, &self))?;
+                }
+                let mut n = 3;
+                while seq.next_element::<IgnoredAny>()?.is_some() {
+                    n += 1;
+                }
+                if n != 3 {
+                    return Err(A::Error::invalid_length(n, &self));
+                }
+                Ok(RawPoint::Point(p))
+            }
+        }
+        d.deserialize_any(PointVisitor)
+    }
 }
 
 #[derive(Deserialize, Debug, Default)]
@@ -159,10 +226,12 @@ impl Scene {
     /// Reads and validates a scene file.
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
         let file = path.display().to_string();
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
-            file: file.clone(),
-            field: "(file)".into(),
-            message: format!("cannot be read: {e}"),
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            SceneError::new(
+                &file,
+                "(file)",
+                format!("cannot be read: {e}; a scene is a UTF-8 TOML file (docs/scenes.md)"),
+            )
         })?;
         Scene::parse(&text, &file)
     }
@@ -179,34 +248,264 @@ impl Scene {
     }
 }
 
-/// One-line message from a TOML/serde error, with the key found at its span.
+/// One-line message from a TOML syntax error or a serde error: the field is found from the error's
+/// span in the parsed document (`spacecraft[3] (SC3).mass`), and the message says what is allowed.
 fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> SceneError {
-    let message = e.message().trim().replace('\n', " ");
-    let (field, location) = match e.span() {
-        Some(span) => {
-            let start = span.start.min(text.len());
-            let line_no = text[..start].matches('\n').count() + 1;
-            let line_start = text[..start].rfind('\n').map(|i| i + 1).unwrap_or(0);
-            let line_end = text[start..]
-                .find('\n')
-                .map(|i| start + i)
-                .unwrap_or(text.len());
-            let line = &text[line_start..line_end];
-            let column = start - line_start + 1;
-            let key = line
-                .split_once('=')
-                .map(|(k, _)| k.trim().to_string())
-                .filter(|k| !k.is_empty() && !k.starts_with('['))
-                .unwrap_or_else(|| line.trim().to_string());
-            (key, format!(" (line {line_no}, column {column})"))
-        }
-        None => ("(file)".to_string(), String::new()),
+    let message = e.message().trim().to_string();
+    let Some(span) = e.span() else {
+        return SceneError::new(file, "(document)", message);
     };
-    SceneError {
-        file: file.to_string(),
-        field,
-        message: format!("{message}{location}"),
+    let at = floor_char_boundary(text, span.start);
+    let location = line_column(text, at);
+    match toml::de::DeTable::parse(text) {
+        // The document is TOML: the error is about a value or key; find its path.
+        Ok(doc) => {
+            let mut path = Vec::new();
+            locate(doc.get_ref(), at, &mut path);
+            // `missing field `seed``: report it against the field that is missing.
+            let missing = message
+                .strip_prefix("missing field `")
+                .and_then(|m| m.strip_suffix('`'))
+                .map(str::to_string);
+            if let Some(m) = &missing {
+                path.push(m.clone());
+            }
+            let field = if path.is_empty() {
+                "(document)".to_string()
+            } else {
+                path.join(".")
+            };
+            let mut message = serde_wording(&message);
+            if missing.is_some() {
+                message = "is missing".to_string();
+            }
+            if !message.starts_with("unknown field") && !message.contains("expected \"optimal\"") {
+                if let Some(hint) = allowed_hint(&field) {
+                    message = format!("{message}; allowed: {hint}");
+                }
+            }
+            SceneError::new(file, field, format!("{message} ({location})"))
+        }
+        // Not TOML at all.
+        Err(_) => {
+            let field = syntax_field(text, at);
+            SceneError::new(
+                file,
+                field,
+                format!(
+                    "not valid TOML: {message} ({location}); see https://toml.io for the syntax"
+                ),
+            )
+        }
     }
+}
+
+fn floor_char_boundary(text: &str, mut i: usize) -> usize {
+    i = i.min(text.len());
+    while !text.is_char_boundary(i) {
+        i -= 1;
+    }
+    i
+}
+
+/// `line L, column C` (1-based, columns in characters) of byte offset `at`.
+fn line_column(text: &str, at: usize) -> String {
+    let before = &text[..at];
+    let line = before.matches('\n').count() + 1;
+    let line_start = before.rfind('\n').map(|i| i + 1).unwrap_or(0);
+    let column = before[line_start..].chars().count() + 1;
+    format!("line {line}, column {column}")
+}
+
+fn span_has(span: std::ops::Range<usize>, at: usize) -> bool {
+    span.contains(&at) || (span.is_empty() && span.start == at)
+}
+
+/// Whether `at` lies in `v` or in any key or value inside it.
+fn covers(v: &toml::Spanned<toml::de::DeValue>, at: usize) -> bool {
+    use toml::de::DeValue;
+    span_has(v.span(), at)
+        || match v.get_ref() {
+            DeValue::Table(t) => t
+                .iter()
+                .any(|(k, v)| span_has(k.span(), at) || covers(v, at)),
+            DeValue::Array(a) => a.iter().any(|e| covers(e, at)),
+            _ => false,
+        }
+}
+
+/// Appends to `path` the keys (and indices of arrays of tables) that lead to offset `at`.
+fn locate(table: &toml::de::DeTable, at: usize, path: &mut Vec<String>) {
+    use toml::de::DeValue;
+    for (k, v) in table.iter() {
+        let key = k.get_ref().to_string();
+        if span_has(k.span(), at) {
+            path.push(key);
+            return;
+        }
+        if !covers(v, at) {
+            continue;
+        }
+        match v.get_ref() {
+            DeValue::Table(t) => {
+                path.push(key);
+                locate(t, at, path);
+            }
+            DeValue::Array(a) => {
+                for (i, e) in a.iter().enumerate() {
+                    if let (DeValue::Table(t), true) = (e.get_ref(), covers(e, at)) {
+                        let name = match t.get("name").map(|n| n.get_ref()) {
+                            Some(DeValue::String(n)) => n.to_string(),
+                            _ => format!("SC{}", i + 1),
+                        };
+                        if key == "spacecraft" {
+                            path.push(format!("{key}[{}] ({name})", i + 1));
+                        } else {
+                            path.push(format!("{key}[{}]", i + 1));
+                        }
+                        locate(t, at, path);
+                        return;
+                    }
+                }
+                path.push(key);
+            }
+            _ => path.push(key),
+        }
+        return;
+    }
+}
+
+/// serde's type names in words.
+fn serde_wording(message: &str) -> String {
+    message
+        .replace("expected f64", "expected a number")
+        .replace("expected usize", "expected a non-negative integer")
+        .replace("expected u64", "expected a non-negative integer")
+        .replace("expected u32", "expected a non-negative integer")
+        .replace(
+            "invalid type: sequence, expected struct",
+            "invalid type: an array, expected a table",
+        )
+}
+
+/// What a field accepts, for type errors, from its path (see docs/scenes.md).
+fn allowed_hint(field: &str) -> Option<&'static str> {
+    let leaf = field.rsplit('.').next().unwrap_or(field);
+    let leaf = leaf.split('[').next().unwrap_or(leaf);
+    let in_random = field.starts_with("random_rotations");
+    Some(match leaf {
+        "name" | "description" => "a string",
+        "defaults" | "plan" | "simulation" | "render" | "random_rotations" => "a table",
+        "spacecraft" => "one or more [[spacecraft]] tables",
+        "rotation" => "one or more [[rotation]] tables",
+        "position" => "[x, y, z]: three finite numbers (m)",
+        "mass" => "a finite number > 0 (kg)",
+        "max_thrust" => "a finite number > 0 (N)",
+        "fuel" => "a finite number >= 0 (kg)",
+        "gamma" => "a finite number > 0 (s/m)",
+        "burn_rate" => "a finite number > 0 (a factor on gamma)",
+        "quaternion" => "[x, y, z, w]: a unit quaternion, vector part first",
+        "axis" => "[x, y, z]: a non-zero direction",
+        "angle_deg" if in_random => "[min, max] in degrees, 0 < min <= max <= 360",
+        "angle_deg" => "a number in (0, 360] (degrees)",
+        "duration" => "a finite number > 0 (s)",
+        "count" => "an integer from 1 to 10000",
+        "seed" => "an integer from 0 to 18446744073709551615",
+        "model" => "\"jgcd\", \"acc-fixed\" or \"acc-dynamic\"",
+        "mu" => "a finite number >= 0",
+        "cost" => "\"entropy\" or \"pairwise\"",
+        "rotation_point" => "\"optimal\" or a point [x, y, z] (m)",
+        "search" => "\"auto\", \"local\" or \"global\"",
+        "lambda" => "a finite number > 0 (kg/s)",
+        "point_kp" | "tracking_kp" => "a finite number >= 0 (1/s^2)",
+        "point_kd" | "tracking_kd" => "a finite number >= 0 (1/s)",
+        "steps" => "an integer from 30 to 10000000",
+        "sample_every" => "an integer from 1 to steps",
+        "azimuth_deg" => "a finite number (degrees)",
+        "elevation_deg" => "a number from -90 to 90 (degrees)",
+        "distance" => "a finite number > 0 (m)",
+        "fov_deg" => "a number between 1 and 170 (degrees)",
+        "top_view" => "true or false",
+        "size" => "[width, height]: integers from 16 to 8192 (pixels)",
+        "fps" => "a number in (0, 1000] (frames per second)",
+        "frames" => "an integer from 1 to 1000000",
+        _ => return None,
+    })
+}
+
+/// For a syntax error: the key on the error's line, under the table header above it
+/// (`spacecraft[2].position` for a duplicate key), or the line itself.
+fn syntax_field(text: &str, at: usize) -> String {
+    let line_start = text[..at].rfind('\n').map(|i| i + 1).unwrap_or(0);
+    let line_end = text[at..].find('\n').map(|i| at + i).unwrap_or(text.len());
+    let line = text[line_start..line_end].trim();
+    // The last table header above, and for an array of tables which one it is.
+    let mut counts = std::collections::HashMap::<&str, usize>::new();
+    let mut table: Option<String> = None;
+    for l in text[..line_start].lines() {
+        let l = l.trim();
+        if let Some(h) = l.strip_prefix("[[").and_then(|h| h.split("]]").next()) {
+            let h = h.trim();
+            let n = counts.entry(h).or_insert(0);
+            *n += 1;
+            table = Some(format!("{h}[{n}]"));
+        } else if let Some(h) = l.strip_prefix('[').and_then(|h| h.split(']').next()) {
+            table = Some(h.trim().to_string());
+        }
+    }
+    let key = line
+        .split_once('=')
+        .map(|(k, _)| k.trim())
+        .filter(|k| !k.is_empty() && k.len() <= 64 && !k.starts_with('['));
+    let prefix = table.unwrap_or_default();
+    match (key, prefix.is_empty()) {
+        (Some(k), true) => k.to_string(),
+        (Some(k), false) => format!("{prefix}.{k}"),
+        (None, _) => {
+            let shown: String = line.chars().take(40).collect();
+            if shown.is_empty() {
+                "(document)".into()
+            } else {
+                format!("`{shown}`")
+            }
+        }
+    }
+}
+
+/// Two spacecraft (i < j) within 1e-9 of the formation's size of each other: a sweep along the
+/// coordinate of largest spread, O(n log n) unless the formation is degenerate.
+fn coincident(sc: &[Spacecraft]) -> Option<(usize, usize)> {
+    let scale = sc.iter().map(|s| s.position.amax()).fold(1.0_f64, f64::max);
+    let tol = 1e-9 * scale;
+    let spread = |k: usize| {
+        let (lo, hi) = sc
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+                (lo.min(s.position[k]), hi.max(s.position[k]))
+            });
+        hi - lo
+    };
+    let k = (0..3)
+        .max_by(|&a, &b| spread(a).total_cmp(&spread(b)))
+        .unwrap_or(0);
+    let mut order: Vec<usize> = (0..sc.len()).collect();
+    order.sort_by(|&a, &b| sc[a].position[k].total_cmp(&sc[b].position[k]));
+    let mut found: Option<(usize, usize)> = None;
+    for (n, &a) in order.iter().enumerate() {
+        for &b in &order[n + 1..] {
+            if sc[b].position[k] - sc[a].position[k] > tol {
+                break;
+            }
+            if (sc[a].position - sc[b].position).amax() <= tol {
+                let pair = (a.min(b), a.max(b));
+                // Report the first pair in file order.
+                if found.is_none_or(|f| (pair.1, pair.0) < (f.1, f.0)) {
+                    found = Some(pair);
+                }
+            }
+        }
+    }
+    found
 }
 
 struct Validator<'a> {
@@ -214,12 +513,8 @@ struct Validator<'a> {
 }
 
 impl Validator<'_> {
-    fn err(&self, field: impl Into<String>, message: impl Into<String>) -> SceneError {
-        SceneError {
-            file: self.file.to_string(),
-            field: field.into(),
-            message: message.into(),
-        }
+    fn err(&self, field: impl AsRef<str>, message: impl AsRef<str>) -> SceneError {
+        SceneError::new(self.file, field, message)
     }
 
     fn positive(&self, field: &str, value: f64, unit: &str) -> Result<f64, SceneError> {
@@ -331,7 +626,7 @@ impl Validator<'_> {
             ));
         }
         let mut out = Vec::with_capacity(raw.len());
-        let mut names = std::collections::HashSet::new();
+        let mut names = std::collections::HashMap::new();
         for (i, s) in raw.iter().enumerate() {
             let name = s.name.clone().unwrap_or_else(|| format!("SC{}", i + 1));
             let at = format!("spacecraft[{}] ({name})", i + 1);
@@ -341,10 +636,19 @@ impl Validator<'_> {
                     "is empty; give a name or leave it out",
                 ));
             }
-            if !names.insert(name.clone()) {
+            if name.chars().any(char::is_control) {
                 return Err(self.err(
                     format!("{at}.name"),
-                    "is used by another spacecraft; names must be unique",
+                    "contains a control character (a newline, tab, ...); allowed: printable text",
+                ));
+            }
+            if let Some(j) = names.insert(name.clone(), i) {
+                return Err(self.err(
+                    format!("{at}.name"),
+                    format!(
+                        "is also the name of spacecraft[{}]; names must be unique (a spacecraft without a name is called SC<index>)",
+                        j + 1
+                    ),
                 ));
             }
             let position = s.position.ok_or_else(|| {
@@ -397,21 +701,16 @@ impl Validator<'_> {
                 burn_rate,
             });
         }
-        if out.len() <= 10_000 {
-            let scale = out
-                .iter()
-                .map(|s| s.position.norm())
-                .fold(1.0_f64, f64::max);
-            for i in 0..out.len() {
-                for j in i + 1..out.len() {
-                    if (out[i].position - out[j].position).norm() <= 1e-9 * scale {
-                        return Err(self.err(
-                            format!("spacecraft[{}] ({}).position", j + 1, out[j].name),
-                            format!("is the position of spacecraft[{}] ({}); two spacecraft cannot be at one position", i + 1, out[i].name),
-                        ));
-                    }
-                }
-            }
+        if let Some((i, j)) = coincident(&out) {
+            return Err(self.err(
+                format!("spacecraft[{}] ({}).position", j + 1, out[j].name),
+                format!(
+                    "is {:?}, the position of spacecraft[{}] ({}); two spacecraft cannot be at one position",
+                    [out[j].position.x, out[j].position.y, out[j].position.z],
+                    i + 1,
+                    out[i].name
+                ),
+            ));
         }
         Ok(out)
     }
@@ -615,43 +914,69 @@ impl Validator<'_> {
         Ok(p)
     }
 
+    /// Rejects a rotation that moves no spacecraft: with the rotation point optimised (or moving), a
+    /// formation on one line parallel to the axis; with a fixed point, every spacecraft on the axis
+    /// through it. The formation is rigid, so for a sequence the line is turned by the rotations
+    /// before each one.
     fn geometry(
         &self,
         sc: &[Spacecraft],
         rotations: &[Rotation],
         plan: &PlanSettings,
     ) -> Result<(), SceneError> {
-        for (i, r) in rotations.iter().enumerate() {
-            let z = r.axis.into_inner();
-            let offset = |p: &Vector3<f64>, q: &Vector3<f64>| {
-                let d = p - q;
-                (d - z * d.dot(&z)).norm()
-            };
-            let scale = sc.iter().map(|s| s.position.norm()).fold(1.0_f64, f64::max);
-            // Only the first rotation is checked against the formation as given; later rotations
-            // move the formation, which stays rigid, so the same test holds for their axes only if
-            // parallel. Spread along the axis alone is enough to make the maneuver empty.
-            if i == 0 || (rotations[0].axis.dot(&r.axis).abs() - 1.0).abs() < 1e-12 {
-                if sc
-                    .iter()
-                    .all(|s| offset(&s.position, &sc[0].position) <= 1e-9 * scale)
-                {
-                    return Err(self.err(
-                        format!("rotation[{}].axis", i + 1),
-                        "every spacecraft lies on one line along this axis: the rotation moves none of them",
-                    ));
-                }
-                if i == 0 {
-                    if let RotationPointChoice::Fixed(p) = plan.rotation_point {
-                        if sc.iter().all(|s| offset(&s.position, &p) <= 1e-9 * scale) {
-                            return Err(self.err(
-                                "plan.rotation_point",
-                                "every spacecraft lies on the axis through this point",
-                            ));
-                        }
-                    }
-                }
+        let scale = sc.iter().map(|s| s.position.amax()).fold(1.0_f64, f64::max);
+        let tol = 1e-9 * scale;
+        // The direction (times the farthest distance) of the line through `origin` that holds every
+        // spacecraft, if there is one; zero if they are all at `origin`.
+        let line = |origin: Vector3<f64>| -> Option<Vector3<f64>> {
+            let far = sc
+                .iter()
+                .map(|s| s.position - origin)
+                .max_by(|a, b| a.norm().total_cmp(&b.norm()))?;
+            let n = far.norm();
+            if !(n > tol) {
+                return Some(Vector3::zeros());
             }
+            let u = far / n;
+            sc.iter()
+                .all(|s| {
+                    let d = s.position - origin;
+                    (d - u * d.dot(&u)).norm() <= tol
+                })
+                .then_some(far)
+        };
+        let fixed = match plan.rotation_point {
+            RotationPointChoice::Fixed(p) if plan.model != Model::AccDynamic => Some(p),
+            _ => None,
+        };
+        let Some(far) = line(fixed.unwrap_or(sc[0].position)) else {
+            return Ok(());
+        };
+        let mut turned = nalgebra::Rotation3::identity();
+        for (i, r) in rotations.iter().enumerate() {
+            if (turned * far).cross(&r.axis).norm() <= tol {
+                let after = if i == 0 {
+                    ""
+                } else {
+                    " (as the rotations before it leave the formation)"
+                };
+                return Err(match fixed {
+                    Some(_) => self.err(
+                        "plan.rotation_point",
+                        format!(
+                            "every spacecraft lies on the axis of rotation[{}] through this point{after}: the rotation moves none of them; allowed: a point off the spacecraft's line, or another axis",
+                            i + 1
+                        ),
+                    ),
+                    None => self.err(
+                        format!("rotation[{}].axis", i + 1),
+                        format!(
+                            "every spacecraft lies on one line along this axis{after}: the rotation moves none of them; allowed: an axis not parallel to the formation's line"
+                        ),
+                    ),
+                });
+            }
+            turned = nalgebra::Rotation3::from_axis_angle(&r.axis, r.angle) * turned;
         }
         Ok(())
     }
@@ -766,7 +1091,7 @@ impl Scene {
         &self,
         on_rotation_done: &mut dyn FnMut(usize),
     ) -> Result<crate::sim::plan::ManeuverPlan, SceneError> {
-        use crate::sim::plan::{PlanError, plan_sequence};
+        use crate::sim::plan::plan_sequence;
         plan_sequence(
             &self.name,
             &self.spacecraft,
@@ -775,27 +1100,86 @@ impl Scene {
             self.simulation.integration,
             on_rotation_done,
         )
-        .map_err(|e| {
-            let field = match &e {
-                PlanError::DurationTooShort { rotation, .. } => {
-                    self.rotation_field(*rotation, "duration")
-                }
-                PlanError::InsufficientFuel { name, .. } => {
-                    let i = self
-                        .spacecraft
-                        .iter()
-                        .position(|s| &s.name == name)
-                        .unwrap_or(0);
-                    format!("spacecraft[{}] ({name}).fuel", i + 1)
-                }
-                PlanError::AllOnAxis { rotation } => self.rotation_field(*rotation, "axis"),
-            };
-            SceneError {
-                file: self.file.clone(),
-                field,
-                message: e.to_string(),
+        .map_err(|e| self.plan_error(e))
+    }
+
+    /// A planning failure as an error against the field that would fix it.
+    fn plan_error(&self, e: crate::sim::plan::PlanError) -> SceneError {
+        use crate::sim::plan::PlanError;
+        let of = |rotation: usize| {
+            if self.rotations.len() == 1 {
+                "the rotation".to_string()
+            } else {
+                format!("rotation {} of {}", rotation + 1, self.rotations.len())
             }
-        })
+        };
+        match e {
+            PlanError::DurationTooShort {
+                rotation,
+                duration,
+                tf_min,
+                at_best_point,
+            } => {
+                let basis = if self.plan.model == Model::AccDynamic {
+                    "for the dynamic point (ACC section 4: the widest spread and the least tau/M)"
+                } else if at_best_point {
+                    "at the best rotation point (the least t_f,min over every rotation point)"
+                } else {
+                    "at the given rotation point"
+                };
+                SceneError::new(
+                    &self.file,
+                    self.rotation_field(rotation, "duration"),
+                    format!(
+                        "is {duration} s, below t_f,min = {tf_min} s of {} {basis}; allowed: a duration >= t_f,min = {tf_min} s",
+                        of(rotation)
+                    ),
+                )
+            }
+            PlanError::InsufficientFuel {
+                rotation,
+                name,
+                needed,
+                available,
+                at_best_point,
+            } => {
+                let i = self
+                    .spacecraft
+                    .iter()
+                    .position(|s| s.name == name)
+                    .unwrap_or(0);
+                let basis = if at_best_point {
+                    "even at the best rotation point (no rotation point keeps every tank from running dry)"
+                } else {
+                    "at the given rotation point"
+                };
+                let has = if rotation == 0 {
+                    format!("is {available} kg")
+                } else {
+                    format!(
+                        "is {} kg, of which {available} kg is left when {} starts",
+                        self.spacecraft[i].fuel,
+                        of(rotation)
+                    )
+                };
+                SceneError::new(
+                    &self.file,
+                    format!("spacecraft[{}] ({name}).fuel", i + 1),
+                    format!(
+                        "{has}, but {} needs {needed} kg of spacecraft {name} {basis}; allowed: enough fuel for the plan (or another rotation point or duration)",
+                        of(rotation)
+                    ),
+                )
+            }
+            PlanError::AllOnAxis { rotation } => SceneError::new(
+                &self.file,
+                self.rotation_field(rotation, "axis"),
+                format!(
+                    "every spacecraft lies on the axis of {}: nothing would move; allowed: an axis that moves at least one spacecraft",
+                    of(rotation)
+                ),
+            ),
+        }
     }
 
     /// `rotation[k].field`, or `random_rotations.field` for a generated rotation.
