@@ -138,21 +138,35 @@ fn check_writable(path: &Path) -> Result<(), Failure> {
     Ok(())
 }
 
+/// Writes the report to stdout; a closed pipe (`pivot plan x | head`) ends quietly instead of
+/// panicking in `print!`.
+fn emit(text: &str) -> Result<(), Failure> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(Failure {
+            message: format!("cannot write to standard output: {e}"),
+            status: 1,
+        }),
+    }
+}
+
 fn run(cli: Cli) -> Result<(), Failure> {
     match cli.command {
         None => {
             let scene = Scene::default_scene();
             let plan = plan_scene(&scene)?;
-            print!("{}", report::plan_text(&scene, &plan));
+            emit(&report::plan_text(&scene, &plan))?;
         }
         Some(Command::Plan { scene, json }) => {
             let scene = Scene::load(&scene)?;
             let plan = plan_scene(&scene)?;
             if json {
                 let v = report::plan_json(&scene, &plan);
-                println!("{}", serde_json::to_string_pretty(&v).unwrap_or_default());
+                emit(&(serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"))?;
             } else {
-                print!("{}", report::plan_text(&scene, &plan));
+                emit(&report::plan_text(&scene, &plan))?;
             }
         }
         Some(Command::Simulate { scene, csv, json }) => {
@@ -173,7 +187,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
                     serde_json::to_writer(&mut *w, &v).map_err(std::io::Error::other)
                 })?;
             }
-            print!("{}", report::simulation_text(&result));
+            emit(&report::simulation_text(&result))?;
         }
     }
     Ok(())
