@@ -441,7 +441,7 @@ impl RotationRun<'_> {
                 }
                 count += 1;
                 let last = k + 1 == steps;
-                if count % every == 0 || last {
+                if count.is_multiple_of(every) || last {
                     samples.push(self.sample(t + dt, &y));
                 }
             }

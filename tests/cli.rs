@@ -1,0 +1,122 @@
+//! The command line, as a user runs it.
+
+use std::process::Command;
+
+fn pivot(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn no_arguments_plans_the_default_scene() {
+    let out = pivot(&[]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    for needle in [
+        "rotation point",
+        "limiting spacecraft",
+        "pulse fraction",
+        "t_f,min",
+        "cost J",
+        "SC3",
+        "total",
+    ] {
+        assert!(text.contains(needle), "missing {needle}: {text}");
+    }
+}
+
+#[test]
+fn every_command_has_help() {
+    for args in [
+        vec!["--help"],
+        vec!["plan", "--help"],
+        vec!["simulate", "--help"],
+    ] {
+        let out = pivot(&args);
+        assert!(out.status.success());
+        assert!(String::from_utf8_lossy(&out.stdout).contains("Usage"));
+    }
+}
+
+#[test]
+fn plan_json_has_the_promised_keys() {
+    let out = pivot(&["plan", "scenes/jgcd-simulation-90deg-mu100.toml", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "rotation_point",
+        "limiting_spacecraft",
+        "pulse_fraction",
+        "root_case",
+        "pulse_width",
+        "angular_acceleration",
+        "tf_min",
+        "cost",
+        "spacecraft",
+        "rotations",
+    ] {
+        assert!(v.get(key).is_some(), "missing {key}");
+    }
+    assert_eq!(v["rotation_point"].as_array().unwrap().len(), 3);
+    assert_eq!(v["limiting_spacecraft"], "SC3");
+    assert_eq!(v["root_case"], 4);
+    let sc = v["spacecraft"].as_array().unwrap();
+    assert_eq!(sc.len(), 4);
+    for s in sc {
+        let (a, b, c) = (
+            s["fuel_initial"].as_f64().unwrap(),
+            s["fuel_used"].as_f64().unwrap(),
+            s["fuel_final"].as_f64().unwrap(),
+        );
+        assert!((a - b - c).abs() < 1e-15);
+    }
+    // A sequence: one object per rotation.
+    let out = pivot(&["plan", "scenes/jgcd-random-15-mu0.toml", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rotations = v["rotations"].as_array().unwrap();
+    assert_eq!(rotations.len(), 15);
+    for r in rotations {
+        assert!(r.get("rotation_point").is_some() && r.get("spacecraft").is_some());
+    }
+}
+
+#[test]
+fn simulate_writes_csv_and_json() {
+    let dir = std::env::temp_dir().join(format!("pivot-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("run.csv");
+    let json = dir.join("run.json");
+    let out = pivot(&[
+        "simulate",
+        "scenes/acc-dynamic-c.toml",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--json",
+        json.to_str().unwrap(),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with("t,rotation,phase"));
+    assert!(header.contains("SC3_fuel"));
+    let columns = header.split(',').count();
+    let rows: Vec<&str> = lines.collect();
+    assert!(rows.len() > 100);
+    assert!(rows.iter().all(|r| r.split(',').count() == columns));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+    assert_eq!(v["samples"].as_array().unwrap().len(), rows.len());
+    std::fs::remove_dir_all(&dir).unwrap();
+}
