@@ -124,7 +124,9 @@ fn fuel_model(settings: &PlanSettings, rotation: &Rotation) -> FuelModel {
             equation: PulseEquation::new(rotation.angle),
             duration: rotation.duration,
         },
-        Model::AccFixed if settings.lambda > 0.0 => FuelModel::AccTradeOff {
+        // The dynamic point starts, when asked for "optimal", where the fixed-point algorithm puts it
+        // (ACC section 5: "the initial rotation point is given by the fixed point algorithm").
+        Model::AccFixed | Model::AccDynamic if settings.lambda > 0.0 => FuelModel::AccTradeOff {
             angle: rotation.angle,
             lambda: settings.lambda,
         },
@@ -211,11 +213,6 @@ pub fn plan_rotation(
         cost: settings.cost,
         mu: settings.mu,
     };
-    if (0..formation.len()).all(|i| formation.a[i].hypot(formation.b[i]) == 0.0)
-        && formation.len() == 1
-    {
-        return Err(PlanError::AllOnAxis { rotation: index });
-    }
     // Where the point is (or starts).
     let (uv, evaluations) = match (point_start, settings.rotation_point) {
         (Some((p, _)), _) if settings.model == Model::AccDynamic => (formation.coordinates(&p), 0),
