@@ -172,6 +172,28 @@ pub fn centre_of_unavailable_fuel(positions: &[Vector3<f64>], fuel: &[f64]) -> V
     s / w
 }
 
+/// `centre_of_unavailable_fuel` of the actual positions and fuel in an integration state, with the
+/// same operations in the same order, without collecting them (it runs four times per RK4 step).
+fn centre_of_unavailable_fuel_in_state(y: &[f64], n: usize) -> Vector3<f64> {
+    let (mut empty_sum, mut empty) = (Vector3::zeros(), 0usize);
+    for i in 0..n {
+        if y[HEAD + PER * i + 9] <= 0.0 {
+            empty_sum += v3(y, HEAD + PER * i + 3);
+            empty += 1;
+        }
+    }
+    if empty > 0 {
+        return empty_sum / empty as f64;
+    }
+    let (mut s, mut w) = (Vector3::zeros(), 0.0);
+    for i in 0..n {
+        let (p, f) = (v3(y, HEAD + PER * i + 3), y[HEAD + PER * i + 9]);
+        s += p / f;
+        w += 1.0 / f;
+    }
+    s / w
+}
+
 /// Gains of the spacecraft's PD tracking law (closed loop).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TrackingGains {
@@ -326,10 +348,7 @@ impl RotationRun<'_> {
         match self.motion {
             PointMotion::Fixed => dy[..HEAD].fill(0.0),
             PointMotion::Dynamic(g) => {
-                let positions: Vec<Vector3<f64>> =
-                    (0..n).map(|i| v3(y, HEAD + PER * i + 3)).collect();
-                let fuel: Vec<f64> = (0..n).map(|i| y[HEAD + PER * i + 9]).collect();
-                let r_uf = centre_of_unavailable_fuel(&positions, &fuel);
+                let r_uf = centre_of_unavailable_fuel_in_state(y, n);
                 let a = (r_uf - r_r) * g.kp - v_r * g.kd;
                 // Motion along z changes nothing (ERRATA.md choice 2): keep the point in its plane.
                 let a = a - z * a.dot(&z);
@@ -410,6 +429,7 @@ impl RotationRun<'_> {
         let mut dry = Vec::new();
         let mut was_dry: Vec<bool> = (0..n).map(|i| self.fuel[i] <= 0.0).collect();
         let mut count = 0usize;
+        let mut before = vec![0.0; n];
         let every = self.integration.sample_every.max(1);
         for (a, b, steps) in phase_grid(&self.profile, self.integration.steps.max(3)) {
             let dt = (b - a) / steps as f64;
@@ -418,7 +438,9 @@ impl RotationRun<'_> {
                 |t: f64, y: &[f64], dy: &mut [f64]| self.derivative(t, phase_acceleration, y, dy);
             for k in 0..steps {
                 let t = a + k as f64 * dt;
-                let before: Vec<f64> = (0..n).map(|i| y[HEAD + PER * i + 9]).collect();
+                for (i, b) in before.iter_mut().enumerate() {
+                    *b = y[HEAD + PER * i + 9];
+                }
                 rk4_step(&mut f, t, dt, &mut y, &mut scratch);
                 for i in 0..n {
                     let fi = &mut y[HEAD + PER * i + 9];
