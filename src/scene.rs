@@ -816,7 +816,13 @@ impl Validator<'_> {
         if !finite {
             return self.err(field, "every component must be a finite number; a unit quaternion (x, y, z, w) is required");
         }
-        self.err(field, e.to_string())
+        let hint = match e {
+            RotationError::Identity => {
+                "; allowed: a unit quaternion [x, y, z, w] with a non-zero vector part (x, y, z)"
+            }
+            _ => "",
+        };
+        self.err(field, format!("{e}{hint}"))
     }
 
     fn plan(&self, raw: RawPlan) -> Result<PlanSettings, SceneError> {
