@@ -886,10 +886,12 @@ impl Validator<'_> {
         }
         p.lambda = 0.0;
         if let Some(l) = raw.lambda {
-            if p.model != Model::AccFixed {
+            // acc-fixed: the fuel/time trade-off J2 = F + lambda t_f (ACC eqs. 9-10); acc-dynamic:
+            // where an "optimal" dynamic point starts (the fixed-point algorithm, ACC section 5).
+            if p.model == Model::Jgcd {
                 return Err(self.err(
                     "plan.lambda",
-                    "is used only by model = \"acc-fixed\"; remove it",
+                    "is used only by model = \"acc-fixed\" (the fuel/time trade-off) and \"acc-dynamic\" (where an optimal point starts); remove it for model = \"jgcd\"",
                 ));
             }
             p.lambda = self.positive("plan.lambda", l, "kg/s")?;

@@ -638,7 +638,7 @@ fn cases() -> Vec<(String, String, Vec<String>)> {
         bad(
             "lambda-with-jgcd",
             &plan_line("lambda = 1.0"),
-            &["plan.lambda", "only by model = \"acc-fixed\""],
+            &["plan.lambda", "only by model = \"acc-fixed\"", "remove it"],
         ),
         bad(
             "point-kp-with-jgcd",

@@ -468,3 +468,18 @@ proptest! {
         parse_and_maybe_plan(&mutate(DEFAULT_SCENE, &mutations));
     }
 }
+
+/// The complete example of docs/scenes.md is a valid scene.
+#[test]
+fn the_documented_example_plans() {
+    let doc =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/scenes.md"))
+            .unwrap();
+    let start = doc.rfind("```toml\n").expect("a toml block") + "```toml\n".len();
+    let end = start + doc[start..].find("```").unwrap();
+    let scene = Scene::parse(&doc[start..end], "docs/scenes.md").unwrap();
+    assert_eq!(scene.spacecraft.len(), 4);
+    assert_eq!(scene.rotations.len(), 5);
+    assert_eq!(scene.explicit_rotations, 2);
+    scene.plan(&mut |_| {}).unwrap();
+}
