@@ -268,8 +268,7 @@ fn real_roots_of_sextic(coefficients: &[f64], lo: f64, hi: f64, out: &mut [f64; 
         out[0] = a;
         count = 1;
     }
-    for i in 0..=n_critical {
-        let b = if i < n_critical { critical[i] } else { hi };
+    for &b in critical[..n_critical].iter().chain(std::iter::once(&hi)) {
         let pb = horner(p, b).0;
         if pb == 0.0 {
             if count == 0 || out[count - 1] != b {
