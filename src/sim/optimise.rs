@@ -28,6 +28,7 @@ pub fn nelder_mead(
         let v = f(x);
         if v.is_nan() { f64::INFINITY } else { v }
     };
+    let x_tolerance2 = x_tolerance * x_tolerance;
     let mut simplex = [x0, [x0[0] + step, x0[1]], [x0[0], x0[1] + step]];
     let mut values = simplex.map(|x| eval(x, &mut evaluations));
     let lerp =
@@ -38,14 +39,18 @@ pub fn nelder_mead(
         order.sort_by(|&i, &j| values[i].total_cmp(&values[j]));
         simplex = order.map(|i| simplex[i]);
         values = order.map(|i| values[i]);
-        let size = (1..3)
-            .map(|i| (simplex[i][0] - simplex[0][0]).hypot(simplex[i][1] - simplex[0][1]))
+        // The size is compared squared: no square root (or hypot) per iteration.
+        let size2 = (1..3)
+            .map(|i| {
+                let (du, dv) = (simplex[i][0] - simplex[0][0], simplex[i][1] - simplex[0][1]);
+                du * du + dv * dv
+            })
             .fold(0.0_f64, f64::max);
         let spread = values[2] - values[0];
         let f_tolerance = 1e-15 * values[0].abs().max(1e-300);
         if evaluations >= max_evaluations
-            || (size <= x_tolerance && (spread <= f_tolerance || !spread.is_finite()))
-            || size <= x_tolerance * 1e-3
+            || (size2 <= x_tolerance2 && (spread <= f_tolerance || !spread.is_finite()))
+            || size2 <= x_tolerance2 * 1e-6
         {
             break;
         }
