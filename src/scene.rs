@@ -279,10 +279,10 @@ fn toml_error(file: &str, text: &str, e: &toml::de::Error) -> SceneError {
             if missing.is_some() {
                 message = "is missing".to_string();
             }
-            if !message.starts_with("unknown field") && !message.contains("expected \"optimal\"") {
-                if let Some(hint) = allowed_hint(&field) {
-                    message = format!("{message}; allowed: {hint}");
-                }
+            let lists_allowed =
+                message.starts_with("unknown field") || message.contains("expected \"optimal\"");
+            if let (false, Some(hint)) = (lists_allowed, allowed_hint(&field)) {
+                message = format!("{message}; allowed: {hint}");
             }
             SceneError::new(file, field, format!("{message} ({location})"))
         }
@@ -523,7 +523,7 @@ impl Validator<'_> {
         } else {
             Err(self.err(
                 field,
-                format!("is {value}; it must be a finite number > 0 ({unit})"),
+                format!("is {value:?}; it must be a finite number > 0 ({unit})"),
             ))
         }
     }
@@ -534,7 +534,7 @@ impl Validator<'_> {
         } else {
             Err(self.err(
                 field,
-                format!("is {value}; it must be a finite number >= 0 ({unit})"),
+                format!("is {value:?}; it must be a finite number >= 0 ({unit})"),
             ))
         }
     }
@@ -662,7 +662,7 @@ impl Validator<'_> {
                 own.or(default).ok_or_else(|| {
                     self.err(
                         format!("{at}.{field}"),
-                        format!("is missing; give it here or in [defaults]"),
+                        "is missing; give it here or in [defaults]",
                     )
                 })
             };
@@ -745,6 +745,10 @@ impl Validator<'_> {
                 })?,
                 (None, Some(axis), Some(angle)) => {
                     let axis = self.finite3(&format!("{at}.axis"), axis, "a direction")?;
+                    // Any non-zero length: scale first so that neither 1e300 nor 1e-300 over- or
+                    // underflows the norm.
+                    let largest = axis.amax();
+                    let axis = if largest > 0.0 { axis / largest } else { axis };
                     Rotation::from_axis_angle(axis, angle, duration).map_err(|e| match e {
                         RotationError::ZeroAxis => self.err(format!("{at}.axis"), e.to_string()),
                         _ => self.err(format!("{at}.angle_deg"), e.to_string()),
@@ -791,7 +795,7 @@ impl Validator<'_> {
                 return Err(self.err(
                     format!("{at}.angle_deg"),
                     format!(
-                        "is [{lo}, {hi}]; it must be [min, max] with 0 < min <= max <= 360 degrees"
+                        "is [{lo:?}, {hi:?}]; it must be [min, max] with 0 < min <= max <= 360 degrees"
                     ),
                 ));
             }
@@ -942,7 +946,7 @@ impl Validator<'_> {
                 .map(|s| s.position - origin)
                 .max_by(|a, b| a.norm().total_cmp(&b.norm()))?;
             let n = far.norm();
-            if !(n > tol) {
+            if n.is_nan() || n <= tol {
                 return Some(Vector3::zeros());
             }
             let u = far / n;
@@ -1023,53 +1027,53 @@ impl Validator<'_> {
     }
 
     fn render(&self, r: &RenderSettings) -> Result<(), SceneError> {
-        if let Some(v) = r.azimuth_deg {
-            if !v.is_finite() {
-                return Err(self.err(
-                    "render.azimuth_deg",
-                    format!("is {v}; it must be a finite angle in degrees"),
-                ));
-            }
+        if let Some(v) = r.azimuth_deg
+            && !v.is_finite()
+        {
+            return Err(self.err(
+                "render.azimuth_deg",
+                format!("is {v:?}; it must be a finite angle in degrees"),
+            ));
         }
-        if let Some(v) = r.elevation_deg {
-            if !(v.is_finite() && (-90.0..=90.0).contains(&v)) {
-                return Err(self.err(
-                    "render.elevation_deg",
-                    format!("is {v}; allowed: -90 to 90 degrees"),
-                ));
-            }
+        if let Some(v) = r.elevation_deg
+            && !(v.is_finite() && (-90.0..=90.0).contains(&v))
+        {
+            return Err(self.err(
+                "render.elevation_deg",
+                format!("is {v:?}; allowed: -90 to 90 degrees"),
+            ));
         }
         if let Some(v) = r.distance {
             self.positive("render.distance", v, "m")?;
         }
-        if let Some(v) = r.fov_deg {
-            if !(v.is_finite() && v > 1.0 && v < 170.0) {
-                return Err(self.err(
-                    "render.fov_deg",
-                    format!("is {v}; allowed: 1 to 170 degrees"),
-                ));
-            }
+        if let Some(v) = r.fov_deg
+            && !(v.is_finite() && v > 1.0 && v < 170.0)
+        {
+            return Err(self.err(
+                "render.fov_deg",
+                format!("is {v:?}; allowed: between 1 and 170 degrees"),
+            ));
         }
-        if let Some([w, h]) = r.size {
-            if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) {
-                return Err(self.err(
-                    "render.size",
-                    format!("is [{w}, {h}]; each side must be 16 to 8192 pixels"),
-                ));
-            }
+        if let Some([w, h]) = r.size
+            && (!(16..=8192).contains(&w) || !(16..=8192).contains(&h))
+        {
+            return Err(self.err(
+                "render.size",
+                format!("is [{w}, {h}]; each side must be 16 to 8192 pixels"),
+            ));
         }
-        if let Some(v) = r.fps {
-            if !(v.is_finite() && v > 0.0 && v <= 1000.0) {
-                return Err(self.err(
-                    "render.fps",
-                    format!("is {v}; allowed: (0, 1000] frames per second"),
-                ));
-            }
+        if let Some(v) = r.fps
+            && !(v.is_finite() && v > 0.0 && v <= 1000.0)
+        {
+            return Err(self.err(
+                "render.fps",
+                format!("is {v:?}; allowed: (0, 1000] frames per second"),
+            ));
         }
-        if let Some(v) = r.frames {
-            if v == 0 || v > 1_000_000 {
-                return Err(self.err("render.frames", format!("is {v}; allowed: 1 to 1000000")));
-            }
+        if let Some(v) = r.frames
+            && (v == 0 || v > 1_000_000)
+        {
+            return Err(self.err("render.frames", format!("is {v}; allowed: 1 to 1000000")));
         }
         Ok(())
     }
@@ -1135,11 +1139,16 @@ impl Scene {
                 } else {
                     "at the given rotation point"
                 };
+                let overflow = if tf_min.is_finite() {
+                    ""
+                } else {
+                    " (t_f,min overflows: the formation's size, masses or thrusts are out of range)"
+                };
                 SceneError::new(
                     &self.file,
                     self.rotation_field(rotation, "duration"),
                     format!(
-                        "is {duration} s, below t_f,min = {tf_min} s of {} {basis}; allowed: a duration >= t_f,min = {tf_min} s",
+                        "is {duration:?} s, below t_f,min = {tf_min:?} s of {} {basis}; allowed: a duration >= t_f,min = {tf_min:?} s{overflow}",
                         of(rotation)
                     ),
                 )
@@ -1162,10 +1171,10 @@ impl Scene {
                     "at the given rotation point"
                 };
                 let has = if rotation == 0 {
-                    format!("is {available} kg")
+                    format!("is {available:?} kg")
                 } else {
                     format!(
-                        "is {} kg, of which {available} kg is left when {} starts",
+                        "is {:?} kg, of which {available:?} kg is left when {} starts",
                         self.spacecraft[i].fuel,
                         of(rotation)
                     )
@@ -1174,7 +1183,7 @@ impl Scene {
                     &self.file,
                     format!("spacecraft[{}] ({name}).fuel", i + 1),
                     format!(
-                        "{has}, but {} needs {needed} kg of spacecraft {name} {basis}; allowed: enough fuel for the plan (or another rotation point or duration)",
+                        "{has}, but {} needs {needed:?} kg of spacecraft {name} {basis}; allowed: enough fuel for the plan (or another rotation point or duration)",
                         of(rotation)
                     ),
                 )

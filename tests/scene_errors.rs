@@ -774,7 +774,7 @@ fn cases() -> Vec<(String, String, Vec<String>)> {
         bad(
             "render-fov",
             &table("render", "fov_deg = 0.5"),
-            &["render.fov_deg", "1 to 170"],
+            &["render.fov_deg", "between 1 and 170"],
         ),
         bad(
             "render-elevation",

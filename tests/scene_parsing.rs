@@ -208,7 +208,7 @@ fn axis_angle_and_quaternion_give_the_same_rotation() {
     // An oblique axis, and angles past 180 degrees (w < 0: the long way round, as written).
     for deg in [1.0, 30.0, 135.0, 180.0, 250.0, 359.0, 360.0] {
         let axis = Vector3::new(1.0, -2.0, 0.5).normalize();
-        let half = (deg as f64).to_radians() / 2.0;
+        let half = f64::to_radians(deg) / 2.0;
         let (s, c) = half.sin_cos();
         let q = format!(
             "quaternion = [{:?}, {:?}, {:?}, {:?}]",
@@ -423,14 +423,12 @@ fn mutate(text: &str, mutations: &[Mutation]) -> String {
 fn parse_and_maybe_plan(text: &str) {
     match Scene::parse(text, "prop.toml") {
         Ok(scene) => {
-            if scene.spacecraft.len() <= 16
+            let small = scene.spacecraft.len() <= 16
                 && scene.rotations.len() <= 8
-                && scene.simulation.integration.steps <= 5_000
-            {
-                if let Err(e) = scene.plan(&mut |_| {}) {
-                    let shown = e.to_string();
-                    assert!(shown.starts_with("prop.toml: ") && !shown.contains('\n'));
-                }
+                && scene.simulation.integration.steps <= 5_000;
+            if small && let Err(e) = scene.plan(&mut |_| {}) {
+                let shown = e.to_string();
+                assert!(shown.starts_with("prop.toml: ") && !shown.contains('\n'));
             }
         }
         Err(e) => {
