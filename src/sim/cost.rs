@@ -10,6 +10,10 @@ use super::profile::PulseEquation;
 /// Above this many spacecraft one evaluation of J is split across threads.
 const PARALLEL_MIN_SPACECRAFT: usize = 32_768;
 
+/// From this many spacecraft on, J is summed in `LANES` lanes with `ln_positive` (vectorised);
+/// below it, one spacecraft after the other with `f64::ln`.
+const LANES_MIN_SPACECRAFT: usize = 1024;
+
 /// Lanes of the vectorised loops over a long formation.
 const LANES: usize = 8;
 
@@ -464,6 +468,12 @@ impl PlanarFormation {
                     },
                 );
             (rho2, p, sums)
+        } else if n >= LANES_MIN_SPACECRAFT {
+            let (rho2, p) = self.limits_lanes(uv, burn_sum, 0..n);
+            let Some(k) = spec.model.scale(rho2.sqrt(), p) else {
+                return f64::INFINITY;
+            };
+            (rho2, p, self.fuel_sums_lanes(uv, k, 0..n))
         } else {
             let (rho2, p) = self.limits(uv, burn_sum, 0..n);
             let Some(k) = spec.model.scale(rho2.sqrt(), p) else {
