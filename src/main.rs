@@ -44,6 +44,8 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
     },
+    /// Draw the papers' figures as PNG images (cost map, fuel bars, paths, or all of them).
+    Figure(pivot::figure::FigureArgs),
 }
 
 /// An error and the exit status it gives: 2 for bad input, 1 for anything else.
@@ -188,6 +190,13 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 })?;
             }
             emit(&report::simulation_text(&result))?;
+        }
+        Some(Command::Figure(args)) => {
+            let text = pivot::figure::run(&args).map_err(|e| Failure {
+                message: e.to_string(),
+                status: e.status(),
+            })?;
+            emit(&text)?;
         }
     }
     Ok(())

@@ -1,0 +1,184 @@
+//! `pivot figure all`: every figure of every case the papers show, from the shipped scenes.
+
+use std::path::{Path, PathBuf};
+
+use super::fuel::Quantity;
+use super::{FigureError, Image, cost, fuel, load_scene, paths};
+use crate::scene::Scene;
+
+/// One figure to make.
+pub enum Job {
+    /// The cost map of rotation 1 of a scene.
+    Cost { scene: &'static str },
+    /// Bars of several scenes side by side.
+    Fuel {
+        name: &'static str,
+        scenes: &'static [&'static str],
+        quantity: Quantity,
+    },
+    /// The top view of a scene's paths.
+    Paths { scene: &'static str },
+}
+
+impl Job {
+    /// The PNG's file name.
+    pub fn file_name(&self) -> String {
+        match self {
+            Job::Cost { scene } => format!("cost-{scene}.png"),
+            Job::Fuel { name, .. } => format!("fuel-{name}.png"),
+            Job::Paths { scene } => format!("paths-{scene}.png"),
+        }
+    }
+
+    /// Which figure of which paper it stands for.
+    pub fn paper_figure(&self) -> &'static str {
+        match self {
+            Job::Cost { scene } if scene.starts_with("jgcd-figure4") => "JGCD Figures 4 and 5",
+            Job::Cost { .. } => "J over the plane (not in the papers)",
+            Job::Fuel { name, .. } if name.starts_with("jgcd") => "JGCD Figure 6",
+            Job::Fuel { name, .. } if name.contains("dynamic") => "ACC Figure 4",
+            Job::Fuel { .. } => "ACC Figure 2",
+            Job::Paths { scene } if scene.contains("dynamic") => "ACC Figure 3",
+            Job::Paths { .. } => "the fixed point (ACC section 3)",
+        }
+    }
+}
+
+/// Every figure, in the order of the papers.
+pub const JOBS: &[Job] = &[
+    Job::Cost {
+        scene: "jgcd-figure4a",
+    },
+    Job::Cost {
+        scene: "jgcd-figure4b",
+    },
+    Job::Cost {
+        scene: "jgcd-figure4c",
+    },
+    Job::Cost {
+        scene: "jgcd-figure4d",
+    },
+    Job::Cost {
+        scene: "jgcd-simulation-90deg-mu100",
+    },
+    Job::Fuel {
+        name: "jgcd-simulation-90deg",
+        scenes: &[
+            "jgcd-simulation-90deg-mu0",
+            "jgcd-simulation-90deg-mu100",
+            "jgcd-simulation-90deg-mu1e5",
+        ],
+        quantity: Quantity::Used,
+    },
+    Job::Fuel {
+        name: "jgcd-random-15",
+        scenes: &[
+            "jgcd-random-15-mu0",
+            "jgcd-random-15-mu100",
+            "jgcd-random-15-mu1e5",
+        ],
+        quantity: Quantity::Used,
+    },
+    Job::Cost {
+        scene: "acc-fixed-mu0",
+    },
+    Job::Cost {
+        scene: "acc-fixed-mu1e5",
+    },
+    Job::Fuel {
+        name: "acc-fixed",
+        scenes: &[
+            "acc-fixed-mu0",
+            "acc-fixed-mu1000",
+            "acc-fixed-mu3000",
+            "acc-fixed-mu1e5",
+        ],
+        quantity: Quantity::Left,
+    },
+    Job::Paths {
+        scene: "acc-fixed-mu0",
+    },
+    Job::Paths {
+        scene: "acc-fixed-mu1e5",
+    },
+    Job::Paths {
+        scene: "acc-dynamic-a",
+    },
+    Job::Paths {
+        scene: "acc-dynamic-b",
+    },
+    Job::Paths {
+        scene: "acc-dynamic-c",
+    },
+    Job::Paths {
+        scene: "acc-dynamic-d",
+    },
+    Job::Fuel {
+        name: "acc-dynamic",
+        scenes: &[
+            "acc-dynamic-a",
+            "acc-dynamic-b",
+            "acc-dynamic-c",
+            "acc-dynamic-d",
+        ],
+        quantity: Quantity::Left,
+    },
+];
+
+fn scene(dir: &Path, stem: &str) -> Result<Scene, FigureError> {
+    load_scene(&dir.join(format!("{stem}.toml")))
+}
+
+/// Renders one job from the scenes in `scenes`.
+pub fn render(job: &Job, scenes: &Path) -> Result<Image, FigureError> {
+    match job {
+        Job::Cost { scene: s } => {
+            let case = cost::cost_case(&scene(scenes, s)?, 1)?;
+            Ok(cost::render(&case, cost::DEFAULT_SIZE)?.0)
+        }
+        Job::Fuel {
+            scenes: list,
+            quantity,
+            ..
+        } => {
+            let loaded: Vec<Scene> = list
+                .iter()
+                .map(|s| scene(scenes, s))
+                .collect::<Result<_, _>>()?;
+            let cases = fuel::cases(&loaded, &[])?;
+            fuel::render(
+                &cases,
+                *quantity,
+                &fuel::default_title(&cases),
+                fuel::DEFAULT_SIZE,
+            )
+        }
+        Job::Paths { scene: s } => {
+            let sc = scene(scenes, s)?;
+            let plan = sc.plan(&mut |_| {})?;
+            paths::render(&sc, &plan, paths::DEFAULT_SIZE)
+        }
+    }
+}
+
+/// Writes every figure into `out` (created if missing); returns the files written.
+pub fn all(scenes: &Path, out: &Path) -> Result<Vec<PathBuf>, FigureError> {
+    if !scenes.is_dir() {
+        return Err(FigureError::Input(format!(
+            "{}: no such folder of scenes (give --scenes DIR, the folder holding jgcd-figure4a.toml and the others)",
+            scenes.display()
+        )));
+    }
+    std::fs::create_dir_all(out).map_err(|e| FigureError::Write {
+        path: out.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let mut written = Vec::new();
+    for job in JOBS {
+        let path = out.join(job.file_name());
+        let img = render(job, scenes)?;
+        img.write_png(&path)?;
+        written.push(path);
+    }
+    Ok(written)
+}

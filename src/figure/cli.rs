@@ -1,0 +1,123 @@
+//! The `pivot figure` subcommands (clap), delegated to from `src/main.rs`.
+
+use std::path::PathBuf;
+
+use clap::{Args, Subcommand};
+
+use super::fuel::Quantity;
+use super::{FigureError, all, check_writable, cost, fuel, parse_size, paths};
+
+/// Draw the papers' figures as PNG images.
+#[derive(Args, Debug)]
+pub struct FigureArgs {
+    #[command(subcommand)]
+    pub figure: FigureCommand,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum FigureCommand {
+    /// J over the plane perpendicular to the axis (JGCD Figure 4) with the regions D_j, the
+    /// infeasible region, the spacecraft, the centre of inverse fuel mass and the optimum.
+    Cost {
+        /// Scene file (TOML, see docs/scenes.md).
+        scene: PathBuf,
+        /// PNG file to write.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        /// Image size in pixels.
+        #[arg(long, value_name = "WxH", value_parser = parse_size)]
+        size: Option<(u32, u32)>,
+        /// Which rotation of the sequence (1-based): the formation and fuel as it starts.
+        #[arg(long, value_name = "K", default_value_t = 1)]
+        rotation: usize,
+    },
+    /// Fuel per spacecraft after the maneuver, several cases side by side (JGCD Figure 6, ACC
+    /// Figures 2 and 4), with the totals in the legend.
+    Fuel {
+        /// Scene files (TOML); each is one case, or one per value of --mu.
+        #[arg(required = true, num_args = 1..)]
+        scenes: Vec<PathBuf>,
+        /// PNG file to write.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        /// Plan each scene again for each of these weights mu (comma-separated, e.g. 0,100,1e5).
+        #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = parse_mu)]
+        mu: Vec<f64>,
+        /// Show the fuel left (f(t_f)) or the fuel used.
+        #[arg(long, value_enum, default_value_t = Quantity::Left)]
+        show: Quantity,
+        /// Image size in pixels.
+        #[arg(long, value_name = "WxH", value_parser = parse_size)]
+        size: Option<(u32, u32)>,
+    },
+    /// Top view of the trajectories with start (x) and end (o) and the rotation point's path
+    /// (ACC Figure 3).
+    Paths {
+        /// Scene file (TOML).
+        scene: PathBuf,
+        /// PNG file to write.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        /// Image size in pixels.
+        #[arg(long, value_name = "WxH", value_parser = parse_size)]
+        size: Option<(u32, u32)>,
+    },
+    /// Every figure of every case the papers show, from the shipped scenes.
+    All {
+        /// Folder to write the PNGs into (created if missing).
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
+        /// Folder of the shipped scenes.
+        #[arg(long, value_name = "DIR", default_value = "scenes")]
+        scenes: PathBuf,
+    },
+}
+
+fn parse_mu(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
+        _ => Err(format!("'{s}': mu must be a number >= 0 (e.g. 0,100,1e5)")),
+    }
+}
+
+/// Runs a figure command; returns what to print (the files written).
+pub fn run(args: &FigureArgs) -> Result<String, FigureError> {
+    match &args.figure {
+        FigureCommand::Cost {
+            scene,
+            out,
+            size,
+            rotation,
+        } => {
+            check_writable(out)?;
+            let img = cost::figure(scene, *rotation, size.unwrap_or(cost::DEFAULT_SIZE))?;
+            img.write_png(out)?;
+            Ok(format!("wrote {}\n", out.display()))
+        }
+        FigureCommand::Fuel {
+            scenes,
+            out,
+            mu,
+            show,
+            size,
+        } => {
+            check_writable(out)?;
+            let img = fuel::figure(scenes, mu, *show, size.unwrap_or(fuel::DEFAULT_SIZE))?;
+            img.write_png(out)?;
+            Ok(format!("wrote {}\n", out.display()))
+        }
+        FigureCommand::Paths { scene, out, size } => {
+            check_writable(out)?;
+            let img = paths::figure(scene, size.unwrap_or(paths::DEFAULT_SIZE))?;
+            img.write_png(out)?;
+            Ok(format!("wrote {}\n", out.display()))
+        }
+        FigureCommand::All { out, scenes } => {
+            let files = all::all(scenes, out)?;
+            Ok(files
+                .iter()
+                .map(|f| format!("wrote {}\n", f.display()))
+                .collect())
+        }
+    }
+}

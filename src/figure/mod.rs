@@ -1,0 +1,306 @@
+//! The papers' figures as PNG images (JGCD Figures 4 to 6, ACC Figures 2 to 4), drawn with
+//! `plotters` on its pure-Rust bitmap backend with the TTF font shipped in `assets/fonts/`.
+//!
+//! - [`cost`]: J over the plane perpendicular to the axis (JGCD Figures 4 and 5).
+//! - [`fuel`]: fuel left (or used) per spacecraft, several cases side by side (JGCD Figure 6,
+//!   ACC Figures 2 and 4).
+//! - [`paths`]: the top view of the trajectories and of the rotation point (ACC Figure 3).
+//! - [`all`]: every figure of every case the papers show, from the shipped scenes.
+//!
+//! Each figure is drawn into an [`Image`] (RGB, 8 bits) and written as PNG by [`Image::write_png`].
+
+pub mod all;
+pub mod cli;
+mod colour;
+pub mod cost;
+mod draw;
+pub mod fuel;
+pub mod paths;
+
+use std::path::{Path, PathBuf};
+
+pub use cli::{FigureArgs, run};
+
+use crate::scene::{Scene, SceneError};
+
+/// Why a figure could not be made.
+#[derive(Debug, thiserror::Error)]
+pub enum FigureError {
+    /// The scene file is missing or wrong, or it cannot be planned.
+    #[error("{0}")]
+    Scene(#[from] SceneError),
+    /// A command-line value that cannot be used (the message names it).
+    #[error("{0}")]
+    Input(String),
+    /// The image file (or its folder) cannot be written.
+    #[error("{path}: cannot write: {message}")]
+    Write { path: PathBuf, message: String },
+    /// The drawing library failed (should not happen).
+    #[error("drawing failed: {0}")]
+    Draw(String),
+}
+
+impl FigureError {
+    /// Exit status: 2 for bad input (scene, arguments), 1 for anything else.
+    pub fn status(&self) -> u8 {
+        match self {
+            FigureError::Scene(_) | FigureError::Input(_) => 2,
+            FigureError::Write { .. } | FigureError::Draw(_) => 1,
+        }
+    }
+}
+
+pub(crate) fn draw_error<E: std::fmt::Display>(e: E) -> FigureError {
+    FigureError::Draw(e.to_string())
+}
+
+/// An RGB image, 8 bits per channel, rows top to bottom.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    pub rgb: Vec<u8>,
+}
+
+impl Image {
+    pub fn new(width: u32, height: u32) -> Self {
+        Image {
+            width,
+            height,
+            rgb: vec![255; width as usize * height as usize * 3],
+        }
+    }
+
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        let i = (y as usize * self.width as usize + x as usize) * 3;
+        [self.rgb[i], self.rgb[i + 1], self.rgb[i + 2]]
+    }
+
+    /// PNG bytes: an indexed palette when the image has at most 256 colours (it is then much
+    /// smaller), RGB otherwise; best compression with adaptive filtering.
+    pub fn png_bytes(&self) -> Result<Vec<u8>, FigureError> {
+        let mut out = Vec::new();
+        {
+            let mut enc = png::Encoder::new(&mut out, self.width, self.height);
+            enc.set_compression(png::Compression::Best);
+            enc.set_depth(png::BitDepth::Eight);
+            let palette = self.palette();
+            let data = match &palette {
+                Some((colours, indices)) => {
+                    enc.set_color(png::ColorType::Indexed);
+                    enc.set_palette(colours.iter().flatten().copied().collect::<Vec<u8>>());
+                    enc.set_filter(png::FilterType::NoFilter);
+                    indices.clone()
+                }
+                None => {
+                    enc.set_color(png::ColorType::Rgb);
+                    enc.set_adaptive_filter(png::AdaptiveFilterType::Adaptive);
+                    self.rgb.clone()
+                }
+            };
+            let mut w = enc.write_header().map_err(draw_error)?;
+            w.write_image_data(&data).map_err(draw_error)?;
+            w.finish().map_err(draw_error)?;
+        }
+        Ok(out)
+    }
+
+    fn palette(&self) -> Option<(Vec<[u8; 3]>, Vec<u8>)> {
+        let mut colours: Vec<[u8; 3]> = Vec::new();
+        let mut index = std::collections::HashMap::new();
+        let mut indices = Vec::with_capacity(self.rgb.len() / 3);
+        for px in self.rgb.chunks_exact(3) {
+            let c = [px[0], px[1], px[2]];
+            let i = match index.get(&c) {
+                Some(&i) => i,
+                None => {
+                    if colours.len() == 256 {
+                        return None;
+                    }
+                    colours.push(c);
+                    index.insert(c, (colours.len() - 1) as u8);
+                    (colours.len() - 1) as u8
+                }
+            };
+            indices.push(i);
+        }
+        Some((colours, indices))
+    }
+
+    /// Reads a PNG written by [`Image::write_png`] (or any 8-bit RGB/RGBA/indexed/grey PNG).
+    pub fn read_png(path: &Path) -> Result<Image, String> {
+        let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut dec = png::Decoder::new(std::io::BufReader::new(file));
+        dec.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
+        let mut reader = dec
+            .read_info()
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut buf = vec![0; reader.output_buffer_size()];
+        let info = reader
+            .next_frame(&mut buf)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let channels = info.color_type.samples();
+        let mut rgb = Vec::with_capacity(info.width as usize * info.height as usize * 3);
+        for px in buf[..info.buffer_size()].chunks_exact(channels) {
+            match channels {
+                1 | 2 => rgb.extend_from_slice(&[px[0], px[0], px[0]]),
+                _ => rgb.extend_from_slice(&px[..3]),
+            }
+        }
+        Ok(Image {
+            width: info.width,
+            height: info.height,
+            rgb,
+        })
+    }
+
+    /// Writes the image as PNG through a temporary file in the same folder (no partial file).
+    pub fn write_png(&self, path: &Path) -> Result<(), FigureError> {
+        check_writable(path)?;
+        let bytes = self.png_bytes()?;
+        let dir = parent_of(path);
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+        let result = std::fs::write(&tmp, &bytes).and_then(|()| std::fs::rename(&tmp, path));
+        result.map_err(|e| {
+            let _ = std::fs::remove_file(&tmp);
+            FigureError::Write {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            }
+        })
+    }
+}
+
+fn parent_of(path: &Path) -> &Path {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// Fails early (before any planning) when `path` cannot be written: its folder is missing, is
+/// not writable, or `path` is a folder.
+pub fn check_writable(path: &Path) -> Result<(), FigureError> {
+    let fail = |message: String| FigureError::Write {
+        path: path.to_path_buf(),
+        message,
+    };
+    if path.as_os_str().is_empty() {
+        return Err(fail("empty file name".into()));
+    }
+    if path.is_dir() {
+        return Err(fail(
+            "is a folder; give a file name such as cost.png".into(),
+        ));
+    }
+    let dir = parent_of(path);
+    if !dir.is_dir() {
+        return Err(fail(format!("folder {} does not exist", dir.display())));
+    }
+    let probe = dir.join(format!(".pivot-figure-probe-{}", std::process::id()));
+    std::fs::File::create(&probe).map_err(|e| fail(e.to_string()))?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
+}
+
+/// Loads a scene, with the error naming the file.
+pub fn load_scene(path: &Path) -> Result<Scene, FigureError> {
+    Ok(Scene::load(path)?)
+}
+
+/// Parses `WxH` (each 160 to 4096 pixels).
+pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
+    let bad = || format!("'{s}': expected WIDTHxHEIGHT in pixels, e.g. 720x640 (160 to 4096 each)");
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    if !(160..=4096).contains(&w) || !(160..=4096).contains(&h) {
+        return Err(bad());
+    }
+    Ok((w, h))
+}
+
+/// A number for a label: 3 significant digits, exponent form when very large or small.
+pub(crate) fn fmt_num(v: f64) -> String {
+    if v == 0.0 {
+        return "0".into();
+    }
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if !(1e-2..1e5).contains(&a) {
+        let s = format!("{v:.2e}");
+        // 1.00e5 -> 1e5, 2.50e-3 -> 2.5e-3
+        match s.split_once('e') {
+            Some((m, e)) => {
+                let m = m.trim_end_matches('0').trim_end_matches('.');
+                format!("{m}e{e}")
+            }
+            None => s,
+        }
+    } else {
+        let digits = (2 - a.log10().floor() as i32).max(0) as usize;
+        let s = format!("{v:.digits$}");
+        if s.contains('.') {
+            s.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            s
+        }
+    }
+}
+
+/// mu as the papers write it: 0, 100, 1000, 1e5.
+pub(crate) fn fmt_mu(mu: f64) -> String {
+    if mu != 0.0 && mu.abs() >= 1e4 && (mu.log10().fract()).abs() < 1e-12 {
+        format!("1e{}", mu.log10().round() as i32)
+    } else {
+        fmt_num(mu)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers() {
+        assert_eq!(fmt_num(0.0), "0");
+        assert_eq!(fmt_num(0.00213), "2.13e-3");
+        assert_eq!(fmt_num(516.6), "517");
+        assert_eq!(fmt_num(1.5), "1.5");
+        assert_eq!(fmt_num(-138629.4), "-1.39e5");
+        assert_eq!(fmt_mu(1e5), "1e5");
+        assert_eq!(fmt_mu(100.0), "100");
+        assert_eq!(fmt_mu(3000.0), "3000");
+    }
+
+    #[test]
+    fn sizes() {
+        assert_eq!(parse_size("480x440"), Ok((480, 440)));
+        assert!(parse_size("480").is_err());
+        assert!(parse_size("10x10").is_err());
+        assert!(parse_size("axb").is_err());
+    }
+
+    #[test]
+    fn png_round_trip() {
+        let mut img = Image::new(200, 170);
+        for (i, v) in img.rgb.iter_mut().enumerate() {
+            *v = (i % 251) as u8;
+        }
+        let dir = std::env::temp_dir().join(format!("pivot-png-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("x.png");
+        img.write_png(&p).unwrap();
+        assert_eq!(Image::read_png(&p).unwrap(), img);
+        let mut flat = Image::new(200, 170);
+        flat.rgb[0] = 3;
+        flat.write_png(&p).unwrap();
+        assert_eq!(Image::read_png(&p).unwrap(), flat);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+}
