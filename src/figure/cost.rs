@@ -395,25 +395,40 @@ fn heat_map(root: &Area, map: &CostMap, levels: &[f64]) -> Result<(), FigureErro
 fn region_labels(root: &Area, map: &CostMap, case: &CostCase, fs: f64) -> Result<(), FigureError> {
     let (w, h) = (map.width, map.height);
     let st = style(fs, &BLACK, HPos::Center, VPos::Center);
-    for j in 0..case.formation.len() {
-        let mask: Vec<bool> = map.limiting.iter().map(|&b| b == j).collect();
-        if let Some(((i, k), depth)) = draw::deepest(&mask, w, h)
-            && depth > 1.6 * fs
-        {
-            let at = (map.frame.left + i as i32, map.frame.top + k as i32);
-            // Keep clear of a spacecraft marker.
-            let clear = case.spacecraft.iter().all(|p| {
-                let q = map.frame.to_px(*p);
-                (q.0 - at.0 as f64).hypot(q.1 - at.1 as f64) > 2.0 * fs
-            });
-            let at = if clear {
-                at
-            } else {
-                (at.0, at.1 + (1.6 * fs) as i32)
-            };
-            draw::text_halo(root, &format!("D{}", j + 1), at, &st, WHITE)?;
+    // Boxes already taken (x0, y0, x1, y1): the spacecraft, their names, the rotation point.
+    let mut taken: Vec<(f64, f64, f64, f64)> = case
+        .spacecraft
+        .iter()
+        .zip(&case.names)
+        .map(|(p, n)| {
+            let q = map.frame.to_px(*p);
+            let tw = draw::text_width(n, fs) as f64;
+            (q.0 - fs, q.1 - 2.0 * fs, q.0 + fs + tw, q.1 + fs)
+        })
+        .chain(case.rotation_point.map(|(p, _)| {
+            let q = map.frame.to_px(p);
+            (q.0 - fs, q.1 - fs, q.0 + fs, q.1 + fs)
+        }))
+        .collect();
+    let mut place = |text: &str, at: (i32, i32)| -> Option<(i32, i32)> {
+        let half = (0.5 * draw::text_width(text, fs) as f64 + 2.0, 0.75 * fs);
+        for dy in [0.0, 1.8, -1.8, 3.6, -3.6] {
+            let c = (at.0 as f64, at.1 as f64 + dy * fs);
+            let b = (c.0 - half.0, c.1 - half.1, c.0 + half.0, c.1 + half.1);
+            let inside = b.0 >= map.frame.left as f64
+                && b.2 <= (map.frame.left + map.frame.width) as f64
+                && b.1 >= map.frame.top as f64
+                && b.3 <= (map.frame.top + map.frame.height) as f64;
+            let free = taken
+                .iter()
+                .all(|t| b.2 < t.0 || b.0 > t.2 || b.3 < t.1 || b.1 > t.3);
+            if inside && free {
+                taken.push(b);
+                return Some((c.0 as i32, c.1 as i32));
+            }
         }
-    }
+        None
+    };
     for (why, text) in [
         (Infeasible::TooShort, "infeasible: t_f < t_f,min"),
         (Infeasible::TankDry, "infeasible: a tank runs dry"),
@@ -423,7 +438,21 @@ fn region_labels(root: &Area, map: &CostMap, case: &CostCase, fs: f64) -> Result
             let tw = draw::text_width(text, fs) as f64;
             if depth > 1.2 * fs && 2.0 * depth > 0.6 * tw {
                 let at = (map.frame.left + i as i32, map.frame.top + k as i32);
-                draw::text_halo(root, text, at, &st, WHITE)?;
+                if let Some(at) = place(text, at) {
+                    draw::text_halo(root, text, at, &st, WHITE)?;
+                }
+            }
+        }
+    }
+    for j in 0..case.formation.len() {
+        let mask: Vec<bool> = map.limiting.iter().map(|&b| b == j).collect();
+        if let Some(((i, k), depth)) = draw::deepest(&mask, w, h)
+            && depth > 1.6 * fs
+        {
+            let at = (map.frame.left + i as i32, map.frame.top + k as i32);
+            let label = format!("D{}", j + 1);
+            if let Some(at) = place(&label, at) {
+                draw::text_halo(root, &label, at, &st, WHITE)?;
             }
         }
     }

@@ -1,0 +1,372 @@
+//! `pivot figure`: each command renders a non-blank PNG of the asked size, the cost map's least
+//! pixel lies within a cell of the planner's optimum, the cost figure of JGCD Table 1 case (a) is a
+//! snapshot, and bad input gives a clear error and a non-zero exit, never a panic.
+//!
+//! Snapshot: `tests/snapshots/figures/cost_figure4a.png`. A pixel differs when one of its channels
+//! differs by more than `CHANNEL_TOLERANCE`; the test fails when more than `PIXEL_BUDGET` of the
+//! pixels differ (a contour edge moving by one pixel on another machine stays within it). On
+//! failure it writes `cost_figure4a.new.png` (what was drawn) and `cost_figure4a.diff.png`
+//! (differing pixels in red over a faded copy) next to the golden. Regenerate the golden with
+//! `UPDATE_SNAPSHOTS=1 cargo test --release --test figures`.
+
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use pivot::figure::{Image, cost};
+use pivot::scene::Scene;
+
+const CHANNEL_TOLERANCE: u8 = 48;
+const PIXEL_BUDGET: f64 = 0.005;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scene_path(stem: &str) -> PathBuf {
+    root().join("scenes").join(format!("{stem}.toml"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("figures");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn pivot(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run pivot")
+}
+
+fn distinct_colours(img: &Image) -> usize {
+    img.rgb
+        .chunks_exact(3)
+        .map(|p| [p[0], p[1], p[2]])
+        .collect::<HashSet<_>>()
+        .len()
+}
+
+/// Runs a figure command writing `out` and checks the PNG: the asked size, many colours, and
+/// not mostly one colour.
+fn check_command(args: &[&str], out: &Path, size: (u32, u32), min_colours: usize) {
+    let _ = std::fs::remove_file(out);
+    let o = pivot(args);
+    assert!(
+        o.status.success(),
+        "pivot {args:?} failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let img = Image::read_png(out).unwrap();
+    assert_eq!((img.width, img.height), size, "{args:?}");
+    let colours = distinct_colours(&img);
+    assert!(colours >= min_colours, "{args:?}: only {colours} colours");
+    let white = img
+        .rgb
+        .chunks_exact(3)
+        .filter(|p| p == &[255, 255, 255])
+        .count();
+    let total = (img.width * img.height) as usize;
+    assert!(white < total * 97 / 100, "{args:?}: almost blank");
+}
+
+#[test]
+fn cost_command_renders_the_asked_size() {
+    let out = tmp("cost.png");
+    let s = scene_path("jgcd-figure4c");
+    check_command(
+        &[
+            "figure",
+            "cost",
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--size",
+            "520x470",
+        ],
+        &out,
+        (520, 470),
+        40,
+    );
+}
+
+#[test]
+fn cost_command_of_a_later_rotation() {
+    let out = tmp("cost-k3.png");
+    let s = scene_path("jgcd-random-15-mu100");
+    check_command(
+        &[
+            "figure",
+            "cost",
+            s.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--rotation",
+            "3",
+            "--size",
+            "400x380",
+        ],
+        &out,
+        (400, 380),
+        40,
+    );
+}
+
+#[test]
+fn fuel_command_renders_the_asked_size() {
+    let out = tmp("fuel.png");
+    let a = scene_path("acc-fixed-mu0");
+    check_command(
+        &[
+            "figure",
+            "fuel",
+            a.to_str().unwrap(),
+            "--mu",
+            "0,1000,1e5",
+            "--out",
+            out.to_str().unwrap(),
+            "--size",
+            "600x400",
+        ],
+        &out,
+        (600, 400),
+        20,
+    );
+    let out = tmp("fuel-used.png");
+    let b: Vec<String> = ["mu0", "mu100", "mu1e5"]
+        .iter()
+        .map(|m| {
+            scene_path(&format!("jgcd-simulation-90deg-{m}"))
+                .to_string_lossy()
+                .into_owned()
+        })
+        .collect();
+    let mut args = vec!["figure", "fuel"];
+    args.extend(b.iter().map(String::as_str));
+    args.extend(["--show", "used", "--out", out.to_str().unwrap()]);
+    check_command(&args, &out, (720, 500), 20);
+}
+
+#[test]
+fn paths_command_renders_the_asked_size() {
+    for stem in ["acc-dynamic-c", "acc-fixed-mu1e5"] {
+        let out = tmp(&format!("paths-{stem}.png"));
+        let s = scene_path(stem);
+        check_command(
+            &[
+                "figure",
+                "paths",
+                s.to_str().unwrap(),
+                "--out",
+                out.to_str().unwrap(),
+                "--size",
+                "450x430",
+            ],
+            &out,
+            (450, 430),
+            20,
+        );
+    }
+}
+
+#[test]
+fn all_writes_every_figure_small_enough() {
+    let dir = tmp("all");
+    let _ = std::fs::remove_dir_all(&dir);
+    let o = pivot(&["figure", "all", "--out", dir.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        stdout.lines().count(),
+        pivot::figure::all::JOBS.len(),
+        "{stdout}"
+    );
+    for job in pivot::figure::all::JOBS {
+        let p = dir.join(job.file_name());
+        let len = std::fs::metadata(&p).unwrap().len();
+        assert!(len < 200_000, "{}: {len} bytes", p.display());
+        let img = Image::read_png(&p).unwrap();
+        assert!((300..=900).contains(&img.width), "{}", p.display());
+        assert!(distinct_colours(&img) >= 20, "{}", p.display());
+    }
+}
+
+/// The least pixel of the map lies within one cell (in each direction) of the planner's optimum.
+#[test]
+fn cost_minimum_pixel_is_at_the_optimum() {
+    // acc-fixed-mu1e5 is left out: it has two mirror minima of equal J (docs/model.md).
+    for stem in [
+        "jgcd-figure4a",
+        "jgcd-figure4b",
+        "jgcd-figure4c",
+        "jgcd-figure4d",
+        "jgcd-simulation-90deg-mu100",
+        "acc-fixed-mu0",
+        "acc-fixed-mu1000",
+    ] {
+        let scene = Scene::load(&scene_path(stem)).unwrap();
+        let case = cost::cost_case(&scene, 1).unwrap();
+        let (_, map) = cost::render(&case, (480, 440)).unwrap();
+        let (i, j) = map.argmin().expect("a feasible pixel");
+        let p = map.frame.centre(i, j);
+        let (opt, j_opt) = case.rotation_point.unwrap();
+        let cell = map.frame.scale;
+        assert!(
+            (p[0] - opt[0]).abs() <= cell * 1.0001 && (p[1] - opt[1]).abs() <= cell * 1.0001,
+            "{stem}: least pixel at ({:.2}, {:.2}), optimum at ({:.2}, {:.2}), cell {cell:.2} m",
+            p[0],
+            p[1],
+            opt[0],
+            opt[1]
+        );
+        // And no pixel is better than the optimum (beyond rounding).
+        let least = map.values[j * map.width + i];
+        assert!(least >= j_opt - 1e-9 * j_opt.abs().max(1.0), "{stem}");
+    }
+}
+
+/// Writes a diff image: differing pixels red, the rest a faded copy of the golden.
+fn diff_image(a: &Image, b: &Image) -> Image {
+    let mut d = Image::new(a.width, a.height);
+    for k in 0..(a.width * a.height) as usize {
+        let (pa, pb) = (&a.rgb[3 * k..3 * k + 3], &b.rgb[3 * k..3 * k + 3]);
+        let differs = pa
+            .iter()
+            .zip(pb)
+            .any(|(x, y)| x.abs_diff(*y) > CHANNEL_TOLERANCE);
+        let px: [u8; 3] = if differs {
+            [255, 0, 0]
+        } else {
+            let g = (pa[0] as u32 + pa[1] as u32 + pa[2] as u32) / 3;
+            let g = (200 + g * 55 / 255) as u8;
+            [g, g, g]
+        };
+        d.rgb[3 * k..3 * k + 3].copy_from_slice(&px);
+    }
+    d
+}
+
+#[test]
+fn cost_figure4a_snapshot() {
+    let golden = root().join("tests/snapshots/figures/cost_figure4a.png");
+    let new = golden.with_file_name("cost_figure4a.new.png");
+    let diff = golden.with_file_name("cost_figure4a.diff.png");
+    let scene = Scene::load(&scene_path("jgcd-figure4a")).unwrap();
+    let case = cost::cost_case(&scene, 1).unwrap();
+    let (img, _) = cost::render(&case, (480, 440)).unwrap();
+    if std::env::var_os("UPDATE_SNAPSHOTS").is_some_and(|v| v == "1") {
+        std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
+        img.write_png(&golden).unwrap();
+        let _ = std::fs::remove_file(&new);
+        let _ = std::fs::remove_file(&diff);
+        return;
+    }
+    let want = Image::read_png(&golden).unwrap_or_else(|e| {
+        img.write_png(&new).unwrap();
+        panic!(
+            "{e}: no golden; wrote {} (regenerate with UPDATE_SNAPSHOTS=1)",
+            new.display()
+        )
+    });
+    assert_eq!(
+        (img.width, img.height),
+        (want.width, want.height),
+        "size changed"
+    );
+    let differing = img
+        .rgb
+        .chunks_exact(3)
+        .zip(want.rgb.chunks_exact(3))
+        .filter(|(a, b)| {
+            a.iter()
+                .zip(*b)
+                .any(|(x, y)| x.abs_diff(*y) > CHANNEL_TOLERANCE)
+        })
+        .count();
+    let budget = (PIXEL_BUDGET * (img.width * img.height) as f64) as usize;
+    if differing > budget {
+        img.write_png(&new).unwrap();
+        diff_image(&img, &want).write_png(&diff).unwrap();
+        panic!(
+            "{differing} pixels differ by more than {CHANNEL_TOLERANCE} (budget {budget}); wrote {} and {}; \
+             regenerate with UPDATE_SNAPSHOTS=1 if the change is wanted",
+            new.display(),
+            diff.display()
+        );
+    }
+    let _ = std::fs::remove_file(&new);
+    let _ = std::fs::remove_file(&diff);
+}
+
+fn assert_clean_failure(args: &[&str], status: i32, needle: &str) {
+    let o = pivot(args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(status), "{args:?}: {err}");
+    assert!(err.contains(needle), "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let out = tmp("never.png");
+    let out_s = out.to_str().unwrap();
+    let s = scene_path("jgcd-figure4a");
+    let s = s.to_str().unwrap();
+    assert_clean_failure(
+        &["figure", "cost", "no/such/scene.toml", "--out", out_s],
+        2,
+        "no/such/scene.toml",
+    );
+    assert_clean_failure(
+        &["figure", "paths", "no/such/scene.toml", "--out", out_s],
+        2,
+        "no/such/scene.toml",
+    );
+    assert_clean_failure(
+        &["figure", "fuel", s, "no/such/scene.toml", "--out", out_s],
+        2,
+        "no/such/scene.toml",
+    );
+    assert_clean_failure(
+        &["figure", "cost", s, "--out", "/no/such/folder/x.png"],
+        1,
+        "does not exist",
+    );
+    let dir = tmp("a-folder");
+    std::fs::create_dir_all(&dir).unwrap();
+    assert_clean_failure(
+        &["figure", "cost", s, "--out", dir.to_str().unwrap()],
+        1,
+        "is a folder",
+    );
+    assert_clean_failure(
+        &["figure", "cost", s, "--out", out_s, "--rotation", "2"],
+        2,
+        "--rotation 2",
+    );
+    assert_clean_failure(
+        &["figure", "cost", s, "--out", out_s, "--size", "big"],
+        2,
+        "WIDTHxHEIGHT",
+    );
+    assert_clean_failure(
+        &["figure", "fuel", s, "--out", out_s, "--mu", "0,x"],
+        2,
+        "mu must be a number",
+    );
+    assert_clean_failure(
+        &[
+            "figure",
+            "all",
+            "--out",
+            tmp("all-bad").to_str().unwrap(),
+            "--scenes",
+            "no/such/dir",
+        ],
+        2,
+        "no/such/dir",
+    );
+    assert!(!out.exists());
+}
