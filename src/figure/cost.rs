@@ -534,7 +534,12 @@ fn colour_bar(root: &Area, frame: &EqualFrame, levels: &[f64], fs: f64) -> Resul
 fn title(root: &Area, case: &CostCase, w: u32, fs: f64) -> Result<(), FigureError> {
     let cx = w as i32 / 2;
     let st = style(fs * 1.1, &BLACK, HPos::Center, VPos::Center);
-    draw::text(root, &case.scene_name, (cx, (1.1 * fs) as i32), &st)?;
+    draw::text(
+        root,
+        &draw::fit(&case.scene_name, fs * 1.1, w.saturating_sub(8)),
+        (cx, (1.1 * fs) as i32),
+        &st,
+    )?;
     let axis = if case.axis == [0.0, 0.0, 1.0] {
         "z".to_string()
     } else {
@@ -558,10 +563,15 @@ fn title(root: &Area, case: &CostCase, w: u32, fs: f64) -> Result<(), FigureErro
         axis,
     );
     let st2 = style(fs * 0.92, &BLACK, HPos::Center, VPos::Center);
-    draw::text(root, &line2, (cx, (2.6 * fs) as i32), &st2)?;
+    draw::text(
+        root,
+        &draw::fit(&line2, fs * 0.92, w.saturating_sub(8)),
+        (cx, (2.6 * fs) as i32),
+        &st2,
+    )?;
     if let Some(e) = &case.plan_error {
         let st3 = style(fs * 0.8, &RGBColor(170, 20, 20), HPos::Center, VPos::Center);
-        let short: String = e.chars().take(110).collect();
+        let short = draw::fit(e, fs * 0.8, w.saturating_sub((1.0 * fs) as u32));
         draw::text(root, &short, (cx, (3.7 * fs) as i32), &st3)?;
     }
     Ok(())

@@ -158,6 +158,25 @@ pub fn text_width(s: &str, size: f64) -> u32 {
     layout(s, size).1.ceil() as u32
 }
 
+/// `s`, cut with an ellipsis so that it fits in `width` pixels.
+pub fn fit(s: &str, size: f64, width: u32) -> String {
+    if text_width(s, size) <= width {
+        return s.to_string();
+    }
+    let chars: Vec<char> = s.chars().collect();
+    let (mut lo, mut hi) = (0, chars.len());
+    while lo < hi {
+        let mid = (lo + hi).div_ceil(2);
+        let t: String = chars[..mid].iter().collect::<String>() + "…";
+        if text_width(&t, size) <= width {
+            lo = mid;
+        } else {
+            hi = mid - 1;
+        }
+    }
+    chars[..lo].iter().collect::<String>() + "…"
+}
+
 /// An X of half-size r: dark outline under a light stroke.
 pub fn cross(
     area: &Area,

@@ -220,7 +220,12 @@ pub fn render(
         let top = (3.6 * fs) as i32;
         let bottom = legend_h + (0.8 * fs) as i32;
         let st = style(fs * 1.1, &BLACK, HPos::Center, VPos::Center);
-        draw::text(&root, title, (w as i32 / 2, (1.1 * fs) as i32), &st)?;
+        draw::text(
+            &root,
+            &draw::fit(title, fs * 1.1, w.saturating_sub(8)),
+            (w as i32 / 2, (1.1 * fs) as i32),
+            &st,
+        )?;
         let sub = match quantity {
             Quantity::Left => "Fuel left per spacecraft after the maneuver, f(t_f)",
             Quantity::Used => "Fuel used per spacecraft over the maneuver, f(t_0) − f(t_f)",

@@ -167,7 +167,12 @@ pub fn render(scene: &Scene, plan: &ManeuverPlan, size: (u32, u32)) -> Result<Im
             draw::text_halo(&root, &names[i], (s.0 + r + 2, s.1 - r - 1), &st, WHITE)?;
         }
         let tst = style(fs * 1.1, &BLACK, HPos::Center, VPos::Center);
-        draw::text(&root, &scene.name, (w as i32 / 2, (1.1 * fs) as i32), &tst)?;
+        draw::text(
+            &root,
+            &draw::fit(&scene.name, fs * 1.1, w.saturating_sub(8)),
+            (w as i32 / 2, (1.1 * fs) as i32),
+            &tst,
+        )?;
         let total: f64 = used.iter().sum();
         let line2 = format!(
             "Top view of the trajectories: {} rotation{}, {} s, total fuel used {} kg",
@@ -177,7 +182,12 @@ pub fn render(scene: &Scene, plan: &ManeuverPlan, size: (u32, u32)) -> Result<Im
             fmt_kg(total, 3)
         );
         let st2 = style(fs * 0.92, &BLACK, HPos::Center, VPos::Center);
-        draw::text(&root, &line2, (w as i32 / 2, (2.6 * fs) as i32), &st2)?;
+        draw::text(
+            &root,
+            &draw::fit(&line2, fs * 0.92, w.saturating_sub(8)),
+            (w as i32 / 2, (2.6 * fs) as i32),
+            &st2,
+        )?;
         draw::legend(
             &root,
             &items,
