@@ -370,3 +370,29 @@ fn bad_input_is_a_clear_error() {
     );
     assert!(!out.exists());
 }
+
+/// Both kinds of infeasible point are told apart: t_f too short (far from the formation) and a
+/// tank that would run dry (SC2 with 0.6 g of fuel, JGCD Figure 4 (c) otherwise).
+#[test]
+fn cost_map_tells_the_infeasible_kinds_apart() {
+    let text = std::fs::read_to_string(scene_path("jgcd-figure4c"))
+        .unwrap()
+        .replace("fuel = 0.01", "fuel = 0.0006");
+    let scene = Scene::parse(&text, "dry.toml").unwrap();
+    let case = cost::cost_case(&scene, 1).unwrap();
+    let (img, map) = cost::render(&case, (400, 380)).unwrap();
+    assert_eq!((img.width, img.height), (400, 380));
+    let count = |k: Option<cost::Infeasible>| map.infeasible.iter().filter(|&&x| x == k).count();
+    let (ok, short, dry) = (
+        count(None),
+        count(Some(cost::Infeasible::TooShort)),
+        count(Some(cost::Infeasible::TankDry)),
+    );
+    assert!(ok > 100 && short > 100 && dry > 100, "{ok} {short} {dry}");
+    // Every feasible pixel has a finite J, every other one +infinity.
+    for (v, why) in map.values.iter().zip(&map.infeasible) {
+        assert_eq!(v.is_finite(), why.is_none());
+    }
+    let (i, j) = map.argmin().unwrap();
+    assert!(map.values[j * map.width + i].is_finite());
+}
