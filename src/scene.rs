@@ -144,6 +144,7 @@ struct RawPlan {
     rotation_point: Option<RawPoint>,
     search: Option<String>,
     lambda: Option<f64>,
+    final_time: Option<String>,
     point_kp: Option<f64>,
     point_kd: Option<f64>,
 }
@@ -417,6 +418,7 @@ fn allowed_hint(field: &str) -> Option<&'static str> {
         "rotation_point" => "\"optimal\" or a point [x, y, z] (m)",
         "search" => "\"auto\", \"local\" or \"global\"",
         "lambda" => "a finite number > 0 (kg/s)",
+        "final_time" => "\"trade-off\" or \"duration\"",
         "point_kp" | "tracking_kp" => "a finite number >= 0 (1/s^2)",
         "point_kd" | "tracking_kd" => "a finite number >= 0 (1/s)",
         "steps" => "an integer from 30 to 10000000",
@@ -888,7 +890,38 @@ impl Validator<'_> {
                     RotationPointChoice::Fixed(self.finite3("plan.rotation_point", x, "m")?);
             }
         }
-        p.lambda = 0.0;
+        // ACC section 5: "lambda is always set equal to one"; t_f is then an output of J2.
+        p.lambda = if p.model == Model::Jgcd { 0.0 } else { 1.0 };
+        match raw.final_time.as_deref() {
+            None | Some("trade-off") => {}
+            Some("duration") if p.model == Model::AccFixed => {
+                if raw.lambda.is_some() {
+                    return Err(self.err(
+                        "plan.lambda",
+                        "cannot be given with final_time = \"duration\": t_f is the rotation's duration then; remove one",
+                    ));
+                }
+                p.lambda = 0.0;
+            }
+            Some("duration") => {
+                return Err(self.err(
+                    "plan.final_time",
+                    "is used only by model = \"acc-fixed\"; remove it",
+                ));
+            }
+            Some(other) => {
+                return Err(self.err(
+                    "plan.final_time",
+                    format!("is \"{}\"; allowed: \"trade-off\" (t_f from J2 = F + lambda t_f, ACC eqs. 9-10) or \"duration\" (t_f is the rotation's duration, ACC eq. 7)", other.escape_debug()),
+                ));
+            }
+        }
+        if raw.final_time.is_some() && p.model != Model::AccFixed {
+            return Err(self.err(
+                "plan.final_time",
+                "is used only by model = \"acc-fixed\"; remove it",
+            ));
+        }
         if let Some(l) = raw.lambda {
             // acc-fixed: the fuel/time trade-off J2 = F + lambda t_f (ACC eqs. 9-10); acc-dynamic:
             // where an "optimal" dynamic point starts (the fixed-point algorithm, ACC section 5).

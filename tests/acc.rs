@@ -1,6 +1,9 @@
 //! The conference paper (ACC): the fixed point with the fuel/time trade-off (section 3) and the
 //! dynamic rotation point (section 4).
 
+// Index loops over the parallel per-spacecraft vectors of a plan read clearer than zips.
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use std::path::Path;
@@ -137,12 +140,9 @@ fn trade_off_fuel_minimises_j2() {
         assert!(fuel + lambda * tf > j2, "scale {scale}");
     }
     // Eq. 8: each spacecraft burns 2 gamma t_w alpha_i with alpha_i = A M_i ||d_i||.
-    for i in 0..4 {
-        let alpha_i = a * MASS * r.distances[i];
-        assert!(
-            (r.fuel_used[i] - 2.0 * sc[i].gamma * r.profile.pulse_width * alpha_i).abs()
-                < 1e-12 * r.fuel_used[i]
-        );
+    for ((used, d), s) in r.fuel_used.iter().zip(&r.distances).zip(&sc) {
+        let alpha_i = a * MASS * d;
+        assert!((used - 2.0 * s.gamma * r.profile.pulse_width * alpha_i).abs() < 1e-12 * used);
     }
 }
 

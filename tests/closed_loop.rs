@@ -1,5 +1,8 @@
 //! Closed-loop simulation: PD tracking of the plan, saturation, fuel running out, faults.
 
+// Index loops over the parallel per-spacecraft vectors of a plan read clearer than zips.
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use std::path::Path;

@@ -1,6 +1,9 @@
 //! The journal paper's planner (JGCD): its reported numbers, eq. 16 against integration of
 //! eq. 18, t_f,min, the root cases and the optimiser.
 
+// Index loops over the parallel per-spacecraft vectors of a plan read clearer than zips.
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use common::*;

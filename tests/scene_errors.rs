@@ -654,6 +654,27 @@ fn cases() -> Vec<(String, String, Vec<String>)> {
             &["plan.lambda", "> 0 (kg/s)"],
         ),
         bad(
+            "final-time-unknown-word",
+            &format!(
+                "{}final_time = \"free\"\n",
+                edit("model = \"jgcd\"", "model = \"acc-fixed\"")
+            ),
+            &["plan.final_time", "\"trade-off\"", "\"duration\""],
+        ),
+        bad(
+            "final-time-with-jgcd",
+            &plan_line("final_time = \"duration\""),
+            &["plan.final_time", "only by model = \"acc-fixed\""],
+        ),
+        bad(
+            "final-time-duration-with-lambda",
+            &format!(
+                "{}final_time = \"duration\"\nlambda = 2.0\n",
+                edit("model = \"jgcd\"", "model = \"acc-fixed\"")
+            ),
+            &["plan.lambda", "final_time = \"duration\""],
+        ),
+        bad(
             "point-kd-negative",
             &format!(
                 "{}point_kd = -1.0\n",

@@ -1,5 +1,8 @@
 //! The time-sampled result: snapshots of the plan and of simulations at any t.
 
+// Index loops over the parallel per-spacecraft vectors of a plan read clearer than zips.
+#![allow(clippy::needless_range_loop)]
+
 mod common;
 
 use common::*;
@@ -86,7 +89,7 @@ fn phases_follow_the_bang_off_bang_profile() {
 fn velocity_and_fuel_are_consistent_with_position() {
     let p = table1_plan();
     let tl = PlanTimeline::new(p);
-    let mut last_fuel = vec![f64::INFINITY; 4];
+    let mut last_fuel = [f64::INFINITY; 4];
     for k in 1..200 {
         let t = tl.info().duration() * k as f64 / 200.0;
         let h = 1e-3;
