@@ -18,9 +18,8 @@ use super::draw::{self, Area, EqualFrame, LegendItem, Swatch, font_px, style};
 use super::{FigureError, Image, draw_error, fmt_mu, fmt_num};
 use crate::scene::Scene;
 use crate::sim::cost::{CostSpec, FuelModel, PlanarFormation};
-use crate::sim::model::{Model, RotationPointChoice, Spacecraft};
+use crate::sim::model::{RotationPointChoice, Spacecraft};
 use crate::sim::optimise::scan_box;
-use crate::sim::profile::PulseEquation;
 
 /// Number of colour bands (equal areas of the feasible part of the plot).
 pub const BANDS: usize = 12;
@@ -98,22 +97,6 @@ impl CostCase {
     }
 }
 
-/// The fuel model the planner of `model` optimises (as `sim::plan` builds it): the dynamic point's
-/// map is the fixed-point algorithm's, which picks its "optimal" start.
-fn fuel_model(scene: &Scene, angle: f64, duration: f64) -> FuelModel {
-    match scene.plan.model {
-        Model::Jgcd => FuelModel::Jgcd {
-            equation: PulseEquation::new(angle),
-            duration,
-        },
-        Model::AccFixed | Model::AccDynamic if scene.plan.lambda > 0.0 => FuelModel::AccTradeOff {
-            angle,
-            lambda: scene.plan.lambda,
-        },
-        Model::AccFixed | Model::AccDynamic => FuelModel::AccFixedTime { angle, duration },
-    }
-}
-
 fn axis_labels(f: &PlanarFormation) -> (String, String) {
     let near = |v: &nalgebra::Vector3<f64>, w: nalgebra::Vector3<f64>| (v - w).norm() < 1e-9;
     if near(&f.e1, nalgebra::Vector3::x()) && near(&f.e2, nalgebra::Vector3::y()) {
@@ -161,7 +144,7 @@ pub fn cost_case(scene: &Scene, rotation: usize) -> Result<CostCase, FigureError
     let rot = &scene.rotations[rotation - 1];
     let formation = PlanarFormation::new(&spacecraft, &rot.axis);
     let spec = CostSpec {
-        model: fuel_model(scene, rot.angle, rot.duration),
+        model: crate::sim::plan::fuel_model(&scene.plan, rot),
         cost: scene.plan.cost,
         mu: scene.plan.mu,
     };

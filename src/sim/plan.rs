@@ -117,8 +117,9 @@ fn fuel_norm(model: Model) -> FuelNorm {
     }
 }
 
-/// The fuel model that the planner of `settings.model` optimises.
-fn fuel_model(settings: &PlanSettings, rotation: &Rotation) -> FuelModel {
+/// The fuel model that the planner of `settings.model` optimises (the dynamic point: the one that
+/// places its "optimal" start).
+pub fn fuel_model(settings: &PlanSettings, rotation: &Rotation) -> FuelModel {
     match settings.model {
         Model::Jgcd => FuelModel::Jgcd {
             equation: PulseEquation::new(rotation.angle),
