@@ -212,6 +212,15 @@ pub fn simulation_text(result: &SimulationResult) -> String {
     s
 }
 
+/// A CSV field, quoted (RFC 4180) when it holds a comma, a quote or a line break.
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
 /// The closed-loop time series as CSV: one row per sample.
 pub fn write_simulation_csv(
     result: &SimulationResult,
@@ -225,7 +234,7 @@ pub fn write_simulation_csv(
         for f in [
             "x", "y", "z", "vx", "vy", "vz", "thrust_x", "thrust_y", "thrust_z", "fuel", "dry",
         ] {
-            let _ = write!(header, ",{n}_{f}");
+            let _ = write!(header, ",{}", csv_field(&format!("{n}_{f}")));
         }
     }
     writeln!(out, "{header}")?;
