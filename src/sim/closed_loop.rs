@@ -10,7 +10,7 @@ use super::engine::{
 };
 use super::model::Model;
 use super::plan::ManeuverPlan;
-use super::timeline::{SampledTimeline, Segment};
+use super::timeline::{SampledTimeline, info_for, segments_for};
 
 /// Knobs of a closed-loop run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,7 +80,6 @@ pub fn simulate(
     let mut point_state: Option<(Vector3<f64>, Vector3<f64>)> = None;
     let mut samples: Vec<Sample> = Vec::new();
     let mut dry = Vec::new();
-    let mut segments = Vec::new();
     let mut max_err = 0.0_f64;
     for r in &plan.rotations {
         let d = TrackingGains::for_duration(r.profile.duration);
@@ -134,25 +133,9 @@ pub fn simulate(
         // Drop the first sample of later rotations: it repeats the last of the one before.
         let skip = usize::from(!samples.is_empty());
         samples.extend(out.samples.into_iter().skip(skip));
-        segments.push(Segment {
-            start: r.start_time,
-            profile: r.profile,
-            axis: r.rotation.axis,
-            limiting_spacecraft: r.limiting_spacecraft,
-        });
     }
-    let mut info = super::snapshot::TimelineInfo {
-        scene_name: plan.scene_name.clone(),
-        spacecraft_names: plan.spacecraft.iter().map(|s| s.name.clone()).collect(),
-        initial_fuel: plan.spacecraft.iter().map(|s| s.fuel).collect(),
-        max_thrust: plan.spacecraft.iter().map(|s| s.max_thrust).collect(),
-        mu: plan.settings.mu,
-        model: plan.settings.model.name().to_string(),
-        rotation_boundaries: plan.rotations.iter().map(|r| r.start_time).collect(),
-    };
-    info.rotation_boundaries.push(plan.duration());
     SimulationResult {
-        timeline: SampledTimeline::new(info, segments, samples),
+        timeline: SampledTimeline::new(info_for(plan), segments_for(plan), samples),
         dry,
         fuel_initial: plan.spacecraft.iter().map(|s| s.fuel).collect(),
         fuel_final: fuel,

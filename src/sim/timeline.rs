@@ -38,7 +38,8 @@ fn spans(segments: &[Segment]) -> Vec<(f64, f64, Phase)> {
     out
 }
 
-fn info_for(plan: &ManeuverPlan) -> TimelineInfo {
+/// The static part of a plan's time line (also that of its closed-loop runs).
+pub(crate) fn info_for(plan: &ManeuverPlan) -> TimelineInfo {
     let mut bounds: Vec<f64> = plan.rotations.iter().map(|r| r.start_time).collect();
     bounds.push(plan.duration());
     TimelineInfo {
@@ -52,7 +53,8 @@ fn info_for(plan: &ManeuverPlan) -> TimelineInfo {
     }
 }
 
-fn segments_for(plan: &ManeuverPlan) -> Vec<Segment> {
+/// One segment per rotation of the plan.
+pub(crate) fn segments_for(plan: &ManeuverPlan) -> Vec<Segment> {
     plan.rotations
         .iter()
         .map(|r| Segment {
