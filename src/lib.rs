@@ -2,6 +2,8 @@
 //! Beard, McLain and Hadaegh (JGCD, and ACC 1998).
 
 pub mod figure;
+pub mod render;
+pub mod render_job;
 pub mod report;
 pub mod scene;
 pub mod sim;

@@ -7,14 +7,15 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use pivot::render_job::{RenderArgs, RenderJobError, run_render, timeline_for};
 use pivot::report;
 use pivot::scene::{Scene, SceneError};
 use pivot::sim::closed_loop::simulate;
 
 /// Plans, simulates and shows fuel-optimal rotations of spacecraft formations.
 ///
-/// With no command, plans the built-in default scene (JGCD Table 1, 90 degrees, mu = 100) and
-/// prints the plan.
+/// With no command, plans the built-in default scene (JGCD Table 1, 90 degrees, mu = 100), prints
+/// the plan and renders it headless into out/.
 #[derive(Parser)]
 #[command(name = "pivot", version, about, long_about = None)]
 struct Cli {
@@ -46,12 +47,28 @@ enum Command {
     },
     /// Draw the papers' figures as PNG images (cost map, fuel bars, paths, or all of them).
     Figure(pivot::figure::FigureArgs),
+    /// Render the maneuver headless (wgpu offscreen) to PNG frames, a still, a GIF or an MP4.
+    Render {
+        /// Scene file (TOML, see docs/scenes.md).
+        scene: PathBuf,
+        #[command(flatten)]
+        args: RenderArgs,
+    },
 }
 
 /// An error and the exit status it gives: 2 for bad input, 1 for anything else.
 struct Failure {
     message: String,
     status: u8,
+}
+
+impl From<RenderJobError> for Failure {
+    fn from(e: RenderJobError) -> Self {
+        Failure {
+            message: e.message,
+            status: e.status,
+        }
+    }
 }
 
 impl From<SceneError> for Failure {
@@ -160,6 +177,21 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let scene = Scene::default_scene();
             let plan = plan_scene(&scene)?;
             emit(&report::plan_text(&scene, &plan))?;
+            let args = RenderArgs {
+                out: PathBuf::from("out"),
+                backend: "auto".into(),
+                ..RenderArgs::default()
+            };
+            let timeline = timeline_for(&scene, plan, false);
+            let done = run_render(&scene, timeline.as_ref(), &args)?;
+            emit(&format!("\n{}", done.text))?;
+        }
+        Some(Command::Render { scene, args }) => {
+            let scene = Scene::load(&scene)?;
+            let plan = plan_scene(&scene)?;
+            let timeline = timeline_for(&scene, plan, args.closed_loop);
+            let done = run_render(&scene, timeline.as_ref(), &args)?;
+            emit(&done.text)?;
         }
         Some(Command::Plan { scene, json }) => {
             let scene = Scene::load(&scene)?;
@@ -203,6 +235,16 @@ fn run(cli: Cli) -> Result<(), Failure> {
 }
 
 fn main() -> ExitCode {
+    // Mesa's loaders print "XDG_RUNTIME_DIR is invalid or not set" on headless machines; give them
+    // a private one. Sound: nothing else runs yet, so no other thread reads the environment.
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        use std::os::unix::fs::DirBuilderExt;
+        let dir = std::env::temp_dir().join("pivot-xdg-runtime");
+        let _ = std::fs::DirBuilder::new().mode(0o700).create(&dir);
+        if dir.is_dir() {
+            unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
+        }
+    }
     let cli = Cli::parse();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -120,3 +120,119 @@ fn simulate_writes_csv_and_json() {
     assert_eq!(v["samples"].as_array().unwrap().len(), rows.len());
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn render_writes_a_still_and_frames_and_refuses_an_unwritable_folder() {
+    let dir = std::env::temp_dir().join(format!("pivot-cli-render-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let d = dir.to_str().unwrap();
+    let out = pivot(&[
+        "render",
+        "scenes/acc-dynamic-d.toml",
+        "--out",
+        d,
+        "--backend",
+        "gl",
+        "--size",
+        "320x180",
+        "--at",
+        "400",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let still = image::open(dir.join("still.png")).unwrap();
+    assert_eq!((still.width(), still.height()), (320, 180));
+    let out = pivot(&[
+        "render",
+        "scenes/jgcd-random-15-mu0.toml",
+        "--out",
+        d,
+        "--backend",
+        "gl",
+        "--size",
+        "320x180",
+        "--frames",
+        "5",
+        "--gif",
+        &format!("{d}/a.gif"),
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for i in 0..5 {
+        assert!(dir.join(format!("frame_{i:04}.png")).is_file());
+    }
+    assert!(dir.join("a.gif").is_file());
+    assert!(String::from_utf8_lossy(&out.stdout).contains("rendered 5 frames"));
+    std::fs::remove_dir_all(&dir).unwrap();
+    // A file where the folder should be: an error before any rendering, no frame written.
+    let file = std::env::temp_dir().join(format!("pivot-cli-file-{}", std::process::id()));
+    std::fs::write(&file, b"x").unwrap();
+    let target = file.join("frames");
+    let out = pivot(&[
+        "render",
+        "scenes/default.toml",
+        "--out",
+        target.to_str().unwrap(),
+        "--backend",
+        "gl",
+    ]);
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains(target.to_str().unwrap()) && !err.contains("panicked"),
+        "{err}"
+    );
+    std::fs::remove_file(&file).unwrap();
+    // Bad options name what is allowed.
+    let out = pivot(&[
+        "render",
+        "scenes/default.toml",
+        "--size",
+        "big",
+        "--backend",
+        "gl",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("WxH"));
+    let out = pivot(&["render", "scenes/default.toml", "--backend", "metal"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("gl, vulkan, auto"));
+}
+
+#[test]
+fn render_closed_loop_shows_the_tank_that_ran_dry() {
+    let dir = std::env::temp_dir().join(format!("pivot-cli-dry-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let out = pivot(&[
+        "render",
+        "scenes/fault-sc3-runs-dry.toml",
+        "--closed-loop",
+        "--out",
+        dir.to_str().unwrap(),
+        "--backend",
+        "gl",
+        "--size",
+        "640x360",
+        "--at",
+        "30000",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let img = image::open(dir.join("still.png")).unwrap().to_rgba8();
+    // The DRY red (#ff4d4d) of the fuel panel is there.
+    let red = img
+        .pixels()
+        .filter(|p| p[0] > 230 && p[1] < 110 && p[1] > 50 && p[2] < 110)
+        .count();
+    assert!(red > 30, "{red} red pixels");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -92,3 +92,27 @@ impl Lcg {
         lo + (hi - lo) * self.next()
     }
 }
+
+/// A shipped scene's time line (its plan, or its closed-loop flight), as the CLI builds it.
+pub struct SceneTimeline(pub Box<dyn pivot::sim::snapshot::Timeline>);
+
+impl pivot::sim::snapshot::Timeline for SceneTimeline {
+    fn info(&self) -> &pivot::sim::snapshot::TimelineInfo {
+        self.0.info()
+    }
+    fn snapshot(&self, t: f64) -> pivot::sim::snapshot::Snapshot {
+        self.0.snapshot(t)
+    }
+    fn phase_spans(&self) -> Vec<(f64, f64, pivot::sim::snapshot::Phase)> {
+        self.0.phase_spans()
+    }
+}
+
+pub fn scene_timeline(file: &str, closed_loop: bool) -> SceneTimeline {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(file);
+    let scene = pivot::scene::Scene::load(&path).unwrap();
+    let plan = scene.plan(&mut |_| {}).unwrap();
+    SceneTimeline(pivot::render_job::timeline_for(&scene, plan, closed_loop))
+}

@@ -1,0 +1,675 @@
+//! The 2-D overlay drawn with egui: caption, phase strip, fuel bars, labels and legend.
+
+use std::sync::Arc;
+
+use egui::{
+    Align2, Color32, CornerRadius, FontFamily, FontId, Pos2, Rect, Stroke, StrokeKind, Vec2, pos2,
+    vec2,
+};
+
+use super::Layers;
+use super::camera::Framing;
+use super::scene::{AXIS_COLOR, FrameGeometry, PATH_COLOR, SceneStatics, THRUST_COLOR};
+use crate::sim::snapshot::{Phase, Snapshot};
+
+static FONT_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+static FONT_MONO: &[u8] = include_bytes!("../../assets/fonts/DejaVuSansMono.ttf");
+
+/// Fonts shipped in `assets/` (DejaVu, free licence in `assets/DejaVu-LICENSE.txt`).
+pub(crate) fn font_definitions() -> egui::FontDefinitions {
+    let mut fonts = egui::FontDefinitions::empty();
+    fonts.font_data.insert(
+        "sans".into(),
+        Arc::new(egui::FontData::from_static(FONT_SANS)),
+    );
+    fonts.font_data.insert(
+        "mono".into(),
+        Arc::new(egui::FontData::from_static(FONT_MONO)),
+    );
+    fonts
+        .families
+        .insert(FontFamily::Proportional, vec!["sans".into(), "mono".into()]);
+    fonts
+        .families
+        .insert(FontFamily::Monospace, vec!["mono".into(), "sans".into()]);
+    fonts
+}
+
+/// Where the overlay puts things, in egui points, and the region left to the 3-D scene.
+#[derive(Clone, Debug)]
+pub(crate) struct OverlayLayout {
+    pub ppp: f32,
+    pub size: Vec2,
+    pub compact: bool,
+    pub panel: Option<Rect>,
+    pub rows: usize,
+    pub caption: Option<Rect>,
+    pub scene: Framing,
+}
+
+const MARGIN: f32 = 10.0;
+
+pub(crate) fn layout(width: u32, height: u32, layers: &Layers, n: usize) -> OverlayLayout {
+    let w = width.max(1) as f32;
+    let h = height.max(1) as f32;
+    // Text stays legible on small images: never below 0.75 px per point.
+    let ppp = (h / 720.0).min(w / 1280.0).max(0.75);
+    let size = vec2(w / ppp, h / ppp);
+    let compact = size.y < 500.0 || size.x < 900.0;
+    let panel_w = if compact { 168.0 } else { 236.0 };
+    let row_h = if compact { 27.0 } else { 38.0 };
+    let head_h = if compact { 20.0 } else { 28.0 };
+    let max_rows = (((size.y - 2.0 * MARGIN - head_h - 20.0) / row_h).floor() as usize).max(1);
+    // A swarm gets its emptiest tanks and a summary, not a wall of bars.
+    let max_rows = if n > super::scene::SWARM {
+        max_rows.min(6)
+    } else {
+        max_rows
+    };
+    let (panel, rows) = if layers.fuel_bars && n > 0 {
+        let rows = n.min(max_rows);
+        let more = if n > rows { 18.0 } else { 0.0 };
+        let ph = head_h + rows as f32 * row_h + more + 8.0;
+        (
+            Some(Rect::from_min_size(
+                pos2(size.x - MARGIN - panel_w, MARGIN),
+                vec2(panel_w, ph),
+            )),
+            rows,
+        )
+    } else {
+        (None, 0)
+    };
+    let caption = layers.caption.then(|| {
+        let cw = if compact { 250.0 } else { 330.0 };
+        let ch = if compact { 80.0 } else { 118.0 };
+        Rect::from_min_size(pos2(MARGIN, MARGIN), vec2(cw, ch))
+    });
+    let right = panel.map(|p| p.min.x - MARGIN).unwrap_or(size.x);
+    let top = caption.map(|c| c.max.y * 0.75).unwrap_or(0.0);
+    let bottom = if compact { size.y } else { size.y - 26.0 };
+    let scene = Framing {
+        x0: 0.0,
+        y0: top * ppp,
+        x1: right * ppp,
+        y1: bottom * ppp,
+    };
+    OverlayLayout {
+        ppp,
+        size,
+        compact,
+        panel,
+        rows,
+        caption,
+        scene,
+    }
+}
+
+fn c32(c: [f32; 3], a: f32) -> Color32 {
+    let u = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
+    Color32::from_rgba_unmultiplied(u(c[0]), u(c[1]), u(c[2]), u(a))
+}
+
+fn phase_color(p: Phase) -> Color32 {
+    match p {
+        Phase::SpinUp => Color32::from_rgb(0xf7, 0xb9, 0x55),
+        Phase::Coast => Color32::from_rgb(0x5d, 0xad, 0xe2),
+        Phase::SpinDown => Color32::from_rgb(0xc3, 0x9b, 0xf3),
+        Phase::Done => Color32::from_rgb(0x9a, 0xa5, 0xb1),
+    }
+}
+
+/// Fuel colour from full (green) through yellow and orange to empty (red).
+pub(crate) fn fuel_color(frac: f32) -> Color32 {
+    let stops: [(f32, [f32; 3]); 4] = [
+        (0.0, [0.92, 0.22, 0.20]),
+        (0.25, [1.0, 0.58, 0.20]),
+        (0.5, [0.98, 0.85, 0.30]),
+        (1.0, [0.27, 0.85, 0.52]),
+    ];
+    let f = frac.clamp(0.0, 1.0);
+    for w in stops.windows(2) {
+        let (a, ca) = w[0];
+        let (b, cb) = w[1];
+        if f <= b {
+            let u = (f - a) / (b - a);
+            return c32(
+                [
+                    ca[0] + (cb[0] - ca[0]) * u,
+                    ca[1] + (cb[1] - ca[1]) * u,
+                    ca[2] + (cb[2] - ca[2]) * u,
+                ],
+                1.0,
+            );
+        }
+    }
+    c32(stops[3].1, 1.0)
+}
+
+/// `12345.6` -> "12 346" (thin-space thousands).
+pub(crate) fn group_thousands(x: f64) -> String {
+    if !x.is_finite() {
+        return "–".into();
+    }
+    let neg = x < 0.0;
+    let digits = format!("{:.0}", x.abs());
+    let mut out = String::new();
+    for (i, ch) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push('\u{2009}');
+        }
+        out.push(ch);
+    }
+    if neg && out.chars().any(|c| c != '0' && c != '\u{2009}') {
+        out.insert(0, '−');
+    }
+    out
+}
+
+fn fmt_kg(x: f64) -> String {
+    if !x.is_finite() {
+        "–".into()
+    } else if x.abs() >= 100.0 {
+        format!("{x:.0}")
+    } else if x.abs() >= 10.0 {
+        format!("{x:.1}")
+    } else {
+        format!("{x:.3}")
+    }
+}
+
+/// Fuel left and %, with as many decimals as it takes to see what was burnt (a quarter turn of
+/// JGCD Table 1 burns 0.03 % of a tank), in the unit that suits the tank (kg, g or mg). A compact
+/// panel has room for the percentage only.
+pub(crate) fn fuel_text(fuel: f64, initial: f64, compact: bool) -> String {
+    if !(fuel.is_finite() && initial.is_finite() && initial > 0.0) {
+        return format!("{} kg", fmt_kg(fuel));
+    }
+    let used = ((initial - fuel) / initial).clamp(0.0, 1.0);
+    // Decimals of the percentage that show the used part to two significant digits.
+    let pct_dec = if used <= 0.0 || used >= 0.1 {
+        0
+    } else {
+        ((-(used * 100.0).log10()).ceil() as i32 + 1).clamp(1, 3) as usize
+    };
+    let pct = format!("{:.pct_dec$} %", 100.0 * fuel / initial);
+    if compact {
+        return pct;
+    }
+    let (scale, unit) = if initial >= 1.0 {
+        (1.0, "kg")
+    } else if initial >= 1e-3 {
+        (1e3, "g")
+    } else {
+        (1e6, "mg")
+    };
+    let shown = fuel * scale;
+    let whole_digits = (initial * scale).abs().log10().floor().max(0.0) as usize + 1;
+    // Three significant digits of the tank, more when the percentage needs them.
+    let dec = (pct_dec + 2)
+        .max(3usize.saturating_sub(whole_digits))
+        .min(6);
+    format!("{shown:.dec$} {unit} {pct}")
+}
+
+fn fmt_newton(x: f64) -> String {
+    if !x.is_finite() || x <= 0.0 {
+        "0 N".into()
+    } else if x >= 1.0 {
+        format!("{x:.2} N")
+    } else if x >= 1e-3 {
+        format!("{:.2} mN", x * 1e3)
+    } else {
+        format!("{:.2} µN", x * 1e6)
+    }
+}
+
+const PANEL_BG: Color32 = Color32::from_rgba_premultiplied(8, 11, 20, 200);
+const TEXT: Color32 = Color32::from_rgb(0xe8, 0xec, 0xf4);
+const TEXT_DIM: Color32 = Color32::from_rgb(0x9a, 0xa6, 0xbd);
+const DRY_RED: Color32 = Color32::from_rgb(0xff, 0x4d, 0x4d);
+
+/// Draws the whole overlay of one frame.
+pub(crate) fn paint(
+    painter: &egui::Painter,
+    lay: &OverlayLayout,
+    st: &SceneStatics,
+    snap: &Snapshot,
+    geo: &FrameGeometry,
+    layers: &Layers,
+) {
+    let px_to_pt = 1.0 / lay.ppp;
+    let k = if lay.compact { 0.82 } else { 1.0 };
+    let sans = |s: f32| FontId::proportional(s * k);
+    let mono = |s: f32| FontId::monospace(s * k);
+
+    // Labels next to the bodies, placed where they do not overlap bodies, panels or each other.
+    if layers.labels {
+        let mut taken: Vec<Rect> = Vec::new();
+        taken.extend(lay.caption);
+        taken.extend(lay.panel);
+        for l in &geo.labels {
+            let p = pos2(l.x * px_to_pt, l.y * px_to_pt);
+            let r = l.r_px * px_to_pt + 2.0;
+            taken.push(Rect::from_center_size(p, vec2(2.0 * r, 2.0 * r)));
+        }
+        let point = geo
+            .point_px
+            .filter(|_| layers.rotation_point)
+            .map(|(x, y, r)| (pos2(x * px_to_pt, y * px_to_pt), r * px_to_pt));
+        if let Some((p, r)) = point {
+            taken.push(Rect::from_center_size(p, vec2(2.0 * r + 4.0, r + 4.0)));
+        }
+        let screen = Rect::from_min_size(Pos2::ZERO, lay.size);
+        let mut place = |anchor: Pos2, r: f32, size: Vec2| -> Pos2 {
+            let gap = r + 6.0;
+            let cands = [
+                pos2(anchor.x + gap, anchor.y - size.y * 0.5),
+                pos2(anchor.x - gap - size.x, anchor.y - size.y * 0.5),
+                pos2(anchor.x - size.x * 0.5, anchor.y - gap - size.y),
+                pos2(anchor.x - size.x * 0.5, anchor.y + gap),
+                pos2(anchor.x + gap * 0.7, anchor.y - gap * 0.7 - size.y),
+                pos2(anchor.x + gap * 0.7, anchor.y + gap * 0.7),
+                pos2(anchor.x - gap * 0.7 - size.x, anchor.y - gap * 0.7 - size.y),
+                pos2(anchor.x - gap * 0.7 - size.x, anchor.y + gap * 0.7),
+            ];
+            let rect_at = |c: Pos2| Rect::from_min_size(c, size).expand(2.0);
+            let best = cands
+                .iter()
+                .copied()
+                .find(|c| {
+                    let rr = rect_at(*c);
+                    screen.contains_rect(rr) && !taken.iter().any(|t| t.intersects(rr))
+                })
+                .unwrap_or(cands[0]);
+            taken.push(rect_at(best));
+            best
+        };
+        for l in &geo.labels {
+            let p = pos2(l.x * px_to_pt, l.y * px_to_pt);
+            let r = l.r_px * px_to_pt;
+            if l.limiting {
+                painter.circle_stroke(
+                    p,
+                    r + 4.0,
+                    Stroke::new(1.6, Color32::from_rgb(0xff, 0xd7, 0x00)),
+                );
+            }
+            if l.dry {
+                // A red cross over the body: unmistakable even without colour.
+                let d = (r + 3.0) * 0.75;
+                let s = Stroke::new(2.0, DRY_RED);
+                painter.line_segment([p + vec2(-d, -d), p + vec2(d, d)], s);
+                painter.line_segment([p + vec2(-d, d), p + vec2(d, -d)], s);
+            }
+            let mut text = l.text.clone();
+            if l.limiting {
+                text.push_str(" ★");
+            }
+            if l.dry {
+                text.push_str("  DRY");
+            }
+            let color = if l.dry { DRY_RED } else { c32(l.color, 1.0) };
+            let galley = painter.layout_no_wrap(text, sans(13.0), color);
+            let at = place(
+                p,
+                r + if l.limiting { 4.0 } else { 0.0 },
+                galley.size() + vec2(6.0, 2.0),
+            ) + vec2(3.0, 1.0);
+            let bg = Rect::from_min_size(at - vec2(3.0, 1.0), galley.size() + vec2(6.0, 2.0));
+            painter.rect_filled(
+                bg,
+                CornerRadius::same(3),
+                Color32::from_rgba_premultiplied(5, 8, 16, 150),
+            );
+            painter.galley(at, galley, color);
+        }
+        if let Some((p, r)) = point
+            && !lay.compact
+            && st.n <= super::scene::SWARM
+        {
+            let galley = painter.layout_no_wrap("rotation point".into(), sans(11.0), TEXT_DIM);
+            let at = place(p, r + 2.0, galley.size());
+            painter.galley(at, galley, TEXT_DIM);
+        }
+    }
+
+    if let Some(cap) = lay.caption {
+        paint_caption(painter, lay, cap, st, snap, &sans, &mono);
+    }
+    if let Some(panel) = lay.panel {
+        paint_fuel(painter, lay, panel, st, snap, &sans, &mono);
+    }
+    if !lay.compact && layers.caption {
+        paint_legend(painter, lay, st, layers, &sans);
+    }
+}
+
+fn paint_caption(
+    painter: &egui::Painter,
+    lay: &OverlayLayout,
+    cap: Rect,
+    st: &SceneStatics,
+    snap: &Snapshot,
+    sans: &dyn Fn(f32) -> FontId,
+    mono: &dyn Fn(f32) -> FontId,
+) {
+    painter.rect_filled(cap, CornerRadius::same(6), PANEL_BG);
+    let x = cap.min.x + 10.0;
+    let mut y = cap.min.y + 7.0;
+    let title = if st.info.scene_name.trim().is_empty() {
+        "maneuver".to_string()
+    } else {
+        st.info.scene_name.clone()
+    };
+    // The scene's name fits the panel: a smaller font first, then an ellipsis.
+    let room = cap.width() - 20.0;
+    let mut size = 17.0;
+    let mut galley = painter.layout_no_wrap(title.clone(), sans(size), TEXT);
+    while galley.size().x > room && size > 12.0 {
+        size -= 1.0;
+        galley = painter.layout_no_wrap(title.clone(), sans(size), TEXT);
+    }
+    let mut chars: Vec<char> = title.chars().collect();
+    while galley.size().x > room && chars.len() > 1 {
+        chars.pop();
+        let cut: String = chars.iter().collect::<String>().trim_end().to_string() + "…";
+        galley = painter.layout_no_wrap(cut, sans(size), TEXT);
+    }
+    let r = Rect::from_min_size(pos2(x, y), galley.size());
+    painter.galley(pos2(x, y), galley, TEXT);
+    y = r.max.y + 3.0;
+    let line_h = if lay.compact { 14.0 } else { 19.0 };
+
+    let t = format!(
+        "t {} s / {} s",
+        group_thousands(snap.t),
+        group_thousands(st.duration)
+    );
+    painter.text(pos2(x, y), Align2::LEFT_TOP, t, mono(13.0), TEXT);
+    y += line_h;
+
+    let phi = snap.angle_turned.to_degrees();
+    let tot = snap.angle_total.to_degrees();
+    let ang = format!("φ {phi:6.1}° / {tot:.1}°");
+    let r = painter.text(pos2(x, y), Align2::LEFT_TOP, ang, mono(13.0), TEXT);
+    // Phase chip.
+    let pc = phase_color(snap.phase);
+    let g = painter.layout_no_wrap(
+        snap.phase.label().to_string(),
+        sans(12.0),
+        Color32::from_rgb(10, 12, 20),
+    );
+    let chip = Rect::from_min_size(pos2(r.max.x + 10.0, r.min.y), g.size() + vec2(10.0, 2.0));
+    painter.rect_filled(chip, CornerRadius::same(4), pc);
+    painter.galley(chip.min + vec2(5.0, 1.0), g, Color32::from_rgb(10, 12, 20));
+    y += line_h;
+
+    let rotations = st.info.rotation_boundaries.len().saturating_sub(1);
+    let mut info = format!("μ = {}  ·  {}", fmt_mu(st.info.mu), st.info.model);
+    if rotations > 1 {
+        info.push_str(&format!(
+            "  ·  rotation {}/{}",
+            snap.rotation_index + 1,
+            rotations
+        ));
+    }
+    painter.text(pos2(x, y), Align2::LEFT_TOP, info, sans(12.0), TEXT_DIM);
+    y += line_h;
+
+    // Phase strip with a cursor at t.
+    let strip = Rect::from_min_max(
+        pos2(x, y + 2.0),
+        pos2(cap.max.x - 10.0, (y + 8.0).min(cap.max.y - 5.0)),
+    );
+    if st.duration > 0.0 && strip.height() > 2.0 {
+        painter.rect_filled(strip, CornerRadius::same(2), Color32::from_rgb(40, 46, 62));
+        let sx = |t: f64| strip.min.x + strip.width() * (t / st.duration).clamp(0.0, 1.0) as f32;
+        for &(a, b, p) in &st.phase_spans {
+            if a.is_finite() && b.is_finite() && b > a {
+                let rr = Rect::from_min_max(pos2(sx(a), strip.min.y), pos2(sx(b), strip.max.y));
+                painter.rect_filled(rr, CornerRadius::ZERO, phase_color(p).gamma_multiply(0.85));
+            }
+        }
+        let cx = sx(snap.t);
+        painter.line_segment(
+            [pos2(cx, strip.min.y - 3.0), pos2(cx, strip.max.y + 3.0)],
+            Stroke::new(2.0, Color32::WHITE),
+        );
+    }
+}
+
+fn fmt_mu(mu: f64) -> String {
+    if !mu.is_finite() {
+        "–".into()
+    } else if mu == 0.0 || (1e-3..1e4).contains(&mu.abs()) {
+        let s = format!("{mu:.4}");
+        let s = s.trim_end_matches('0').trim_end_matches('.');
+        s.to_string()
+    } else {
+        format!("{mu:.3e}")
+    }
+}
+
+fn paint_fuel(
+    painter: &egui::Painter,
+    lay: &OverlayLayout,
+    panel: Rect,
+    st: &SceneStatics,
+    snap: &Snapshot,
+    sans: &dyn Fn(f32) -> FontId,
+    mono: &dyn Fn(f32) -> FontId,
+) {
+    painter.rect_filled(panel, CornerRadius::same(6), PANEL_BG);
+    let x0 = panel.min.x + 10.0;
+    let x1 = panel.max.x - 10.0;
+    let mut y = panel.min.y + 6.0;
+    painter.text(pos2(x0, y), Align2::LEFT_TOP, "Fuel", sans(15.0), TEXT);
+    y += if lay.compact { 20.0 } else { 28.0 };
+    let n = st.n.min(snap.spacecraft.len());
+    let frac_of = |i: usize| -> f32 {
+        let f0 = st.info.initial_fuel.get(i).copied().unwrap_or(f64::NAN);
+        let f = snap.spacecraft[i].fuel;
+        if f0.is_finite() && f0 > 0.0 && f.is_finite() {
+            (f / f0).clamp(0.0, 1.0) as f32
+        } else {
+            0.0
+        }
+    };
+    // Too many for the panel: show the emptiest, as they matter most.
+    let mut order: Vec<usize> = (0..n).collect();
+    if n > lay.rows {
+        order.sort_by(|&a, &b| frac_of(a).total_cmp(&frac_of(b)));
+    }
+    let row_h = if lay.compact { 27.0 } else { 38.0 };
+    let bar_h = if lay.compact { 6.0 } else { 9.0 };
+    for &i in order.iter().take(lay.rows) {
+        let sc = &snap.spacecraft[i];
+        let frac = frac_of(i);
+        let dry = sc.dry || (sc.fuel.is_finite() && sc.fuel <= 0.0);
+        let col = c32(st.colors[i], 1.0);
+        painter.circle_filled(
+            pos2(x0 + 4.0, y + 7.0 * if lay.compact { 0.85 } else { 1.0 }),
+            4.0,
+            col,
+        );
+        let mut name = st.names[i].clone();
+        if snap.limiting_spacecraft == i && n > 1 {
+            name.push_str(" ★");
+        }
+        let name_color = if dry { DRY_RED } else { TEXT };
+        painter.text(
+            pos2(x0 + 13.0, y),
+            Align2::LEFT_TOP,
+            name,
+            sans(13.0),
+            name_color,
+        );
+        let right = if dry {
+            "DRY".to_string()
+        } else {
+            let f0 = st.info.initial_fuel.get(i).copied().unwrap_or(f64::NAN);
+            fuel_text(sc.fuel, f0, lay.compact)
+        };
+        painter.text(
+            pos2(x1, y),
+            Align2::RIGHT_TOP,
+            right,
+            if dry { sans(13.0) } else { mono(12.0) },
+            if dry { DRY_RED } else { TEXT },
+        );
+        let by = y + if lay.compact { 15.0 } else { 20.0 };
+        let bar = Rect::from_min_max(pos2(x0, by), pos2(x1, by + bar_h));
+        painter.rect_filled(bar, CornerRadius::same(2), Color32::from_rgb(34, 40, 56));
+        if dry {
+            // Hatched red frame: an empty tank cannot be mistaken for a low one.
+            painter.rect_stroke(
+                bar,
+                CornerRadius::same(2),
+                Stroke::new(1.5, DRY_RED),
+                StrokeKind::Inside,
+            );
+            let mut hx = bar.min.x + 4.0;
+            while hx < bar.max.x {
+                let a = pos2(hx, bar.max.y);
+                let b = pos2((hx + bar_h).min(bar.max.x), bar.min.y);
+                painter.line_segment([a, b], Stroke::new(1.2, DRY_RED.gamma_multiply(0.8)));
+                hx += 7.0;
+            }
+        } else {
+            let fill = Rect::from_min_max(bar.min, pos2(bar.min.x + bar.width() * frac, bar.max.y));
+            painter.rect_filled(fill, CornerRadius::same(2), fuel_color(frac));
+        }
+        y += row_h;
+    }
+    if n > lay.rows {
+        let median = order.get(n / 2).map(|&i| frac_of(i)).unwrap_or(0.0);
+        let dry_count = (0..n)
+            .filter(|&i| snap.spacecraft[i].dry || snap.spacecraft[i].fuel <= 0.0)
+            .count();
+        let mut s = format!(
+            "+{} more · median {:.0} %",
+            group_thousands((n - lay.rows) as f64),
+            median * 100.0
+        );
+        if dry_count > 0 {
+            s.push_str(&format!(" · {dry_count} dry"));
+        }
+        painter.text(pos2(x0, y), Align2::LEFT_TOP, s, sans(11.0), TEXT_DIM);
+    }
+}
+
+fn paint_legend(
+    painter: &egui::Painter,
+    lay: &OverlayLayout,
+    st: &SceneStatics,
+    layers: &Layers,
+    sans: &dyn Fn(f32) -> FontId,
+) {
+    let y = lay.size.y - 16.0;
+    let mut x = MARGIN + 4.0;
+    let font = sans(11.5);
+    let item = |x: &mut f32, draw: &dyn Fn(Pos2), text: String| {
+        draw(pos2(*x, y));
+        let r = painter.text(
+            pos2(*x + 22.0, y),
+            Align2::LEFT_CENTER,
+            text,
+            font.clone(),
+            TEXT_DIM,
+        );
+        *x = r.max.x + 16.0;
+    };
+    if layers.axis {
+        item(
+            &mut x,
+            &|p| {
+                painter.line_segment(
+                    [p, p + vec2(16.0, 0.0)],
+                    Stroke::new(2.0, c32(AXIS_COLOR, 0.9)),
+                );
+            },
+            "rotation axis".into(),
+        );
+    }
+    if layers.rotation_point {
+        item(
+            &mut x,
+            &|p| {
+                let c = p + vec2(8.0, 0.0);
+                painter.circle_stroke(c, 6.0, Stroke::new(1.4, Color32::WHITE));
+                painter.circle_filled(c, 2.5, Color32::WHITE);
+                if st.point_moves {
+                    let pc = c32(PATH_COLOR, 1.0);
+                    painter.line_segment(
+                        [c + vec2(-9.0, 5.0), c + vec2(-6.0, 3.0)],
+                        Stroke::new(1.6, pc),
+                    );
+                }
+            },
+            if st.point_moves {
+                "rotation point and its path".into()
+            } else {
+                "rotation point".into()
+            },
+        );
+    }
+    if layers.ghosts && st.n <= 64 {
+        item(
+            &mut x,
+            &|p| {
+                painter.circle_filled(p + vec2(4.0, 0.0), 5.0, Color32::from_white_alpha(40));
+                painter.circle_stroke(
+                    p + vec2(16.0, 0.0),
+                    5.0,
+                    Stroke::new(1.2, Color32::from_white_alpha(150)),
+                );
+            },
+            "   start / end".into(),
+        );
+    }
+    if layers.thrust && st.thrust_max > 0.0 {
+        item(
+            &mut x,
+            &|p| {
+                let c = c32([THRUST_COLOR[0], THRUST_COLOR[1], THRUST_COLOR[2]], 1.0);
+                painter.line_segment([p, p + vec2(11.0, 0.0)], Stroke::new(2.5, c));
+                painter.add(egui::Shape::convex_polygon(
+                    vec![
+                        p + vec2(17.0, 0.0),
+                        p + vec2(10.0, -4.0),
+                        p + vec2(10.0, 4.0),
+                    ],
+                    c,
+                    Stroke::NONE,
+                ));
+            },
+            format!(
+                "thrust (length ∝ √T, longest {})",
+                fmt_newton(st.thrust_max)
+            ),
+        );
+    }
+    if layers.grid {
+        item(
+            &mut x,
+            &|p| {
+                let s = Stroke::new(1.0, Color32::from_rgb(0x6b, 0x85, 0xb8));
+                for i in 0..3 {
+                    let o = i as f32 * 6.0;
+                    painter.line_segment([p + vec2(2.0 + o, -6.0), p + vec2(2.0 + o, 6.0)], s);
+                    painter.line_segment([p + vec2(2.0, -6.0 + o), p + vec2(14.0, -6.0 + o)], s);
+                }
+            },
+            format!("grid {} m", fmt_grid(st.grid_spacing)),
+        );
+    }
+}
+
+fn fmt_grid(s: f32) -> String {
+    if s >= 1.0 {
+        group_thousands(s as f64)
+    } else {
+        format!("{s}")
+    }
+}

@@ -1,0 +1,523 @@
+//! Records one frame (3-D scene, then the egui overlay) into any texture view: the offscreen
+//! target of [`super::Renderer`] or, later, a window's surface.
+
+use bytemuck::{Pod, Zeroable};
+use glam::Vec3;
+
+use super::camera::Camera;
+use super::egui_paint::EguiPainter;
+use super::overlay;
+use super::scene::{self, LineInstance, SceneStatics, SphereInstance};
+use super::{AntiAliasing, CameraOptions, Layers, RenderError};
+use crate::sim::snapshot::Snapshot;
+
+/// Format of the offscreen target. Colours are gamma-encoded by the shaders, as egui expects
+/// with a non-sRGB target; a window should use this format (or `Bgra8Unorm`) for its view too.
+pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
+/// Clear colour of the frame (gamma-encoded): a deep navy.
+const BACKGROUND: [f64; 3] = [0.063, 0.082, 0.137];
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+static COMMON_WGSL: &str = include_str!("../../shaders/common.wgsl");
+static SPHERE_WGSL: &str = include_str!("../../shaders/sphere.wgsl");
+static LINE_WGSL: &str = include_str!("../../shaders/line.wgsl");
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Globals {
+    view: [[f32; 4]; 4],
+    proj: [[f32; 4]; 4],
+    view_proj: [[f32; 4]; 4],
+    eye: [f32; 4],
+    viewport: [f32; 4],
+    light: [f32; 4],
+    misc: [f32; 4],
+}
+
+struct InstanceBuffer {
+    buf: wgpu::Buffer,
+    capacity: u64,
+    label: &'static str,
+}
+
+impl InstanceBuffer {
+    fn new(device: &wgpu::Device, label: &'static str) -> Self {
+        let capacity = 4096;
+        Self {
+            buf: Self::alloc(device, label, capacity),
+            capacity,
+            label,
+        }
+    }
+
+    fn alloc(device: &wgpu::Device, label: &'static str, size: u64) -> wgpu::Buffer {
+        device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, bytes: &[u8]) {
+        let len = bytes.len() as u64;
+        if len == 0 {
+            return;
+        }
+        if len > self.capacity {
+            self.capacity = len.next_power_of_two();
+            self.buf = Self::alloc(device, self.label, self.capacity);
+        }
+        queue.write_buffer(&self.buf, 0, bytes);
+    }
+}
+
+struct Targets {
+    width: u32,
+    height: u32,
+    depth: wgpu::TextureView,
+    msaa: Option<wgpu::TextureView>,
+}
+
+/// The frame recorder. Create it once per device and target format.
+pub struct FramePainter {
+    format: wgpu::TextureFormat,
+    aa: AntiAliasing,
+    sample_count: u32,
+    globals: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+    spheres: wgpu::RenderPipeline,
+    ghosts: wgpu::RenderPipeline,
+    lines: wgpu::RenderPipeline,
+    sphere_buf: InstanceBuffer,
+    ghost_buf: InstanceBuffer,
+    line_buf: InstanceBuffer,
+    grid_buf: InstanceBuffer,
+    targets: Option<Targets>,
+    egui_ctx: egui::Context,
+    egui_painter: EguiPainter,
+}
+
+fn vertex_attrs<const N: usize>(formats: [wgpu::VertexFormat; N]) -> [wgpu::VertexAttribute; N] {
+    let mut offset = 0;
+    let mut out = [wgpu::VertexAttribute {
+        format: wgpu::VertexFormat::Float32x4,
+        offset: 0,
+        shader_location: 0,
+    }; N];
+    for (i, f) in formats.iter().enumerate() {
+        out[i] = wgpu::VertexAttribute {
+            format: *f,
+            offset,
+            shader_location: i as u32,
+        };
+        offset += f.size();
+    }
+    out
+}
+
+impl FramePainter {
+    /// `format` is the format of the views that [`Self::draw`] will record into.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, aa: AntiAliasing) -> Self {
+        let sample_count = aa.sample_count();
+        let globals = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("pivot globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("pivot globals"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("pivot globals"),
+            layout: &bgl,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals.as_entire_binding(),
+            }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("pivot"),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+        let module = |label: &str, src: &str| {
+            device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(format!("{COMMON_WGSL}\n{src}").into()),
+            })
+        };
+        let sphere_mod = module("sphere", SPHERE_WGSL);
+        let line_mod = module("line", LINE_WGSL);
+
+        let blend = wgpu::BlendState {
+            color: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::SrcAlpha,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+            alpha: wgpu::BlendComponent {
+                src_factor: wgpu::BlendFactor::One,
+                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+                operation: wgpu::BlendOperation::Add,
+            },
+        };
+        let sphere_attrs = vertex_attrs([
+            wgpu::VertexFormat::Float32x4,
+            wgpu::VertexFormat::Float32x4,
+            wgpu::VertexFormat::Float32x4,
+        ]);
+        let line_attrs = vertex_attrs([
+            wgpu::VertexFormat::Float32x4,
+            wgpu::VertexFormat::Float32x4,
+            wgpu::VertexFormat::Float32x4,
+            wgpu::VertexFormat::Float32x4,
+            wgpu::VertexFormat::Float32x4,
+        ]);
+        let pipeline = |label: &str,
+                        module: &wgpu::ShaderModule,
+                        buffers: &[Option<wgpu::VertexBufferLayout>],
+                        topology: wgpu::PrimitiveTopology,
+                        depth_write: bool,
+                        compare: wgpu::CompareFunction,
+                        blend: Option<wgpu::BlendState>| {
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(label),
+                layout: Some(&layout),
+                vertex: wgpu::VertexState {
+                    module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers,
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(depth_write),
+                    depth_compare: Some(compare),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: sample_count,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        };
+        let sphere_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<SphereInstance>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &sphere_attrs,
+        };
+        let line_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<LineInstance>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &line_attrs,
+        };
+        let strip = wgpu::PrimitiveTopology::TriangleStrip;
+        let spheres = pipeline(
+            "spheres",
+            &sphere_mod,
+            &[Some(sphere_layout.clone())],
+            strip,
+            true,
+            wgpu::CompareFunction::Less,
+            Some(blend),
+        );
+        let ghosts = pipeline(
+            "ghosts",
+            &sphere_mod,
+            &[Some(sphere_layout)],
+            strip,
+            false,
+            wgpu::CompareFunction::LessEqual,
+            Some(blend),
+        );
+        let lines = pipeline(
+            "lines",
+            &line_mod,
+            &[Some(line_layout)],
+            strip,
+            false,
+            wgpu::CompareFunction::LessEqual,
+            Some(blend),
+        );
+
+        let egui_ctx = egui::Context::default();
+        egui_ctx.set_fonts(overlay::font_definitions());
+        egui_ctx.set_visuals(egui::Visuals::dark());
+        let egui_painter = EguiPainter::new(device, format, DEPTH_FORMAT, sample_count);
+
+        Self {
+            format,
+            aa,
+            sample_count,
+            globals,
+            bind_group,
+            spheres,
+            ghosts,
+            lines,
+            sphere_buf: InstanceBuffer::new(device, "spheres"),
+            ghost_buf: InstanceBuffer::new(device, "ghosts"),
+            line_buf: InstanceBuffer::new(device, "lines"),
+            grid_buf: InstanceBuffer::new(device, "grid"),
+            targets: None,
+            egui_ctx,
+            egui_painter,
+        }
+    }
+
+    pub fn format(&self) -> wgpu::TextureFormat {
+        self.format
+    }
+
+    pub fn anti_aliasing(&self) -> AntiAliasing {
+        self.aa
+    }
+
+    fn ensure_targets(&mut self, device: &wgpu::Device, width: u32, height: u32) {
+        if let Some(t) = &self.targets
+            && t.width == width
+            && t.height == height
+        {
+            return;
+        }
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let depth = device
+            .create_texture(&wgpu::TextureDescriptor {
+                label: Some("pivot depth"),
+                size,
+                mip_level_count: 1,
+                sample_count: self.sample_count,
+                dimension: wgpu::TextureDimension::D2,
+                format: DEPTH_FORMAT,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            })
+            .create_view(&Default::default());
+        let msaa = (self.sample_count > 1).then(|| {
+            device
+                .create_texture(&wgpu::TextureDescriptor {
+                    label: Some("pivot msaa"),
+                    size,
+                    mip_level_count: 1,
+                    sample_count: self.sample_count,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: self.format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                    view_formats: &[],
+                })
+                .create_view(&Default::default())
+        });
+        self.targets = Some(Targets {
+            width,
+            height,
+            depth,
+            msaa,
+        });
+    }
+
+    /// The camera a frame of `width` x `height` uses for `statics` (the same for every t).
+    pub fn camera(
+        statics: &SceneStatics,
+        opts: &CameraOptions,
+        layers: &Layers,
+        width: u32,
+        height: u32,
+    ) -> Camera {
+        let lay = overlay::layout(width, height, layers, statics.n);
+        Camera::frame(statics, opts, width, height, lay.scene)
+    }
+
+    /// Records the frame at `snap` into `target` (of the format given to [`Self::new`]).
+    /// The caller submits `encoder`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn draw(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        width: u32,
+        height: u32,
+        statics: &SceneStatics,
+        snap: &Snapshot,
+        camera_opts: &CameraOptions,
+        layers: &Layers,
+    ) -> Result<(), RenderError> {
+        if width == 0 || height == 0 {
+            return Err(RenderError::InvalidOptions("empty target".into()));
+        }
+        self.ensure_targets(device, width, height);
+        let lay = overlay::layout(width, height, layers, statics.n);
+        let cam = Camera::frame(statics, camera_opts, width, height, lay.scene);
+        let px = lay.ppp;
+        let geo = scene::build_frame(statics, snap, &cam, layers, px);
+
+        // Globals.
+        let vp = cam.view_proj();
+        let nrm = geo.grid_normal;
+        let light_world = (Vec3::new(-0.45, -0.35, 0.0) + nrm * 0.85).normalize();
+        let light_view = cam.view.transform_vector3(light_world).normalize();
+        // Tilt the light towards the viewer so the lit side faces the camera.
+        let light_view = (light_view + Vec3::new(-0.3, 0.5, 0.9)).normalize();
+        let globals = Globals {
+            view: cam.view.to_cols_array_2d(),
+            proj: cam.proj.to_cols_array_2d(),
+            view_proj: vp.to_cols_array_2d(),
+            eye: [
+                cam.eye.x,
+                cam.eye.y,
+                cam.eye.z,
+                if cam.ortho { 1.0 } else { 0.0 },
+            ],
+            viewport: [
+                width as f32,
+                height as f32,
+                1.0 / width as f32,
+                1.0 / height as f32,
+            ],
+            light: [light_view.x, light_view.y, light_view.z, 3.0 * px],
+            misc: [
+                px,
+                if self.aa == AntiAliasing::Off {
+                    0.0
+                } else {
+                    1.0
+                },
+                0.0,
+                0.0,
+            ],
+        };
+        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        self.sphere_buf
+            .upload(device, queue, bytemuck::cast_slice(&geo.spheres));
+        self.ghost_buf
+            .upload(device, queue, bytemuck::cast_slice(&geo.ghosts));
+        self.line_buf
+            .upload(device, queue, bytemuck::cast_slice(&geo.lines));
+        self.grid_buf
+            .upload(device, queue, bytemuck::cast_slice(&geo.grid));
+
+        // egui overlay: shapes, textures, buffers.
+        let size_pts = lay.size;
+        let mut raw = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, size_pts)),
+            max_texture_side: Some(device.limits().max_texture_dimension_2d as usize),
+            ..Default::default()
+        };
+        raw.viewports
+            .entry(egui::ViewportId::ROOT)
+            .or_default()
+            .native_pixels_per_point = Some(lay.ppp);
+        let full = self.egui_ctx.run_pass(raw, |ctx| {
+            let painter = ctx.layer_painter(egui::LayerId::background());
+            overlay::paint(&painter, &lay, statics, snap, &geo, layers);
+        });
+        let ppp = full.pixels_per_point;
+        let mut textures = full.textures_delta;
+        let set: Vec<_> = std::mem::take(&mut textures.set)
+            .into_iter()
+            .flat_map(|(id, deltas)| deltas.into_iter().map(move |d| (id, d)))
+            .collect();
+        self.egui_painter.set_textures(device, queue, set);
+        let prims = self.egui_ctx.tessellate(full.shapes, ppp);
+        self.egui_painter
+            .upload(device, queue, &prims, width, height, ppp);
+
+        let targets = self
+            .targets
+            .as_ref()
+            .ok_or_else(|| RenderError::Gpu("no targets".into()))?;
+        {
+            let (view, resolve) = match &targets.msaa {
+                Some(m) => (m, Some(target)),
+                None => (target, None),
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("pivot frame"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: resolve,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: BACKGROUND[0],
+                            g: BACKGROUND[1],
+                            b: BACKGROUND[2],
+                            a: 1.0,
+                        }),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &targets.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            if !geo.grid.is_empty() {
+                pass.set_pipeline(&self.lines);
+                pass.set_vertex_buffer(0, self.grid_buf.buf.slice(..));
+                pass.draw(0..4, 0..geo.grid.len() as u32);
+            }
+            if !geo.spheres.is_empty() {
+                pass.set_pipeline(&self.spheres);
+                pass.set_vertex_buffer(0, self.sphere_buf.buf.slice(..));
+                pass.draw(0..4, 0..geo.spheres.len() as u32);
+            }
+            if !geo.lines.is_empty() {
+                pass.set_pipeline(&self.lines);
+                pass.set_vertex_buffer(0, self.line_buf.buf.slice(..));
+                pass.draw(0..4, 0..geo.lines.len() as u32);
+            }
+            if !geo.ghosts.is_empty() {
+                pass.set_pipeline(&self.ghosts);
+                pass.set_vertex_buffer(0, self.ghost_buf.buf.slice(..));
+                pass.draw(0..4, 0..geo.ghosts.len() as u32);
+            }
+            // The overlay, in the same pass (a second pass costs a framebuffer load and store).
+            self.egui_painter.paint(&mut pass, width, height);
+        }
+        self.egui_painter
+            .free_textures(std::mem::take(&mut textures.free));
+        Ok(())
+    }
+}

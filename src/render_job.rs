@@ -1,0 +1,274 @@
+//! `pivot render` and the default run: a scene's plan (or its closed-loop flight) drawn headless to
+//! PNG frames, a still, an animated GIF or an MP4, through the one draw path in `render`.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use crate::render::{
+    AntiAliasing, BackendChoice, CameraOptions, RenderError, RenderOptions, Renderer,
+    SequenceOptions, check_dir_writable, render_sequence, write_png_atomic,
+};
+use crate::scene::Scene;
+use crate::sim::closed_loop::simulate;
+use crate::sim::plan::ManeuverPlan;
+use crate::sim::snapshot::Timeline;
+use crate::sim::timeline::plan_timeline;
+
+/// Options of `pivot render` (every one overrides the scene's `[render]` table).
+#[derive(Args, Debug, Clone, Default)]
+pub struct RenderArgs {
+    /// Folder for frame_0000.png ... (created if missing; checked before rendering).
+    #[arg(long, value_name = "DIR", default_value = "out")]
+    pub out: PathBuf,
+    /// Frames per second of the video (default 30).
+    #[arg(long)]
+    pub fps: Option<f64>,
+    /// Seconds of video: frames = fps x duration.
+    #[arg(long, value_name = "SECONDS", conflicts_with = "frames")]
+    pub duration: Option<f64>,
+    /// Number of frames over the whole maneuver (default 120).
+    #[arg(long)]
+    pub frames: Option<usize>,
+    /// Image size, e.g. 1280x720 (default).
+    #[arg(long, value_name = "WxH")]
+    pub size: Option<String>,
+    /// One still at maneuver time T (s) instead of a sequence: writes DIR/still.png.
+    #[arg(long, value_name = "T", conflicts_with_all = ["frames", "duration", "gif", "mp4"])]
+    pub at: Option<f64>,
+    /// wgpu backend: gl (Mesa EGL, no install), vulkan (lavapipe) or auto.
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+    /// Also write an animated GIF (pure Rust, 640 px wide, 15 frames/s).
+    #[arg(long, value_name = "FILE")]
+    pub gif: Option<PathBuf>,
+    /// Also write an MP4 by piping the frames into ffmpeg (must be on the PATH).
+    #[arg(long, value_name = "FILE")]
+    pub mp4: Option<PathBuf>,
+    /// Camera azimuth about the rotation axis (degrees).
+    #[arg(long, allow_hyphen_values = true)]
+    pub azimuth: Option<f64>,
+    /// Camera elevation above the plane perpendicular to the axis (degrees).
+    #[arg(long, allow_hyphen_values = true)]
+    pub elevation: Option<f64>,
+    /// Camera distance from the framed centre (m); default: fit the whole maneuver.
+    #[arg(long)]
+    pub distance: Option<f64>,
+    /// Vertical field of view (degrees).
+    #[arg(long)]
+    pub fov: Option<f64>,
+    /// Orthographic top view along the rotation axis.
+    #[arg(long)]
+    pub top: bool,
+    /// 4x MSAA on top of the analytic anti-aliasing (about 3x slower on a software rasteriser).
+    #[arg(long)]
+    pub msaa: bool,
+    /// Draw the closed-loop flight (`pivot simulate`: PD tracking, saturation, tanks running dry)
+    /// instead of the plan.
+    #[arg(long)]
+    pub closed_loop: bool,
+}
+
+/// Why a render job failed, and its exit status (2: bad input, 1: anything else).
+#[derive(Debug, thiserror::Error)]
+#[error("{message}")]
+pub struct RenderJobError {
+    pub message: String,
+    pub status: u8,
+}
+
+impl From<RenderError> for RenderJobError {
+    fn from(e: RenderError) -> Self {
+        let status = match e {
+            RenderError::InvalidOptions(_) => 2,
+            _ => 1,
+        };
+        RenderJobError {
+            message: e.to_string(),
+            status,
+        }
+    }
+}
+
+fn bad(message: String) -> RenderJobError {
+    RenderJobError { message, status: 2 }
+}
+
+/// Parses `WxH`.
+pub fn parse_size(s: &str) -> Option<(u32, u32)> {
+    let (w, h) = s
+        .to_ascii_lowercase()
+        .split_once('x')
+        .map(|(a, b)| (a.to_string(), b.to_string()))?;
+    Some((w.trim().parse().ok()?, h.trim().parse().ok()?))
+}
+
+/// The render options of a scene with the command line's overrides.
+pub fn render_options(scene: &Scene, args: &RenderArgs) -> Result<RenderOptions, RenderJobError> {
+    let r = &scene.render;
+    let d = CameraOptions::default();
+    let (width, height) = match &args.size {
+        Some(s) => parse_size(s).ok_or_else(|| {
+            bad(format!(
+                "--size {s}: give the image size as WxH, e.g. 1280x720 (16 to 8192 pixels a side)"
+            ))
+        })?,
+        None => r.size.map(|[w, h]| (w, h)).unwrap_or((1280, 720)),
+    };
+    let backend = BackendChoice::parse(&args.backend).ok_or_else(|| {
+        bad(format!(
+            "--backend {}: allowed: gl, vulkan, auto",
+            args.backend
+        ))
+    })?;
+    let options = RenderOptions {
+        width,
+        height,
+        camera: CameraOptions {
+            azimuth_deg: args.azimuth.or(r.azimuth_deg).unwrap_or(d.azimuth_deg),
+            elevation_deg: args
+                .elevation
+                .or(r.elevation_deg)
+                .unwrap_or(d.elevation_deg),
+            distance: args.distance.or(r.distance),
+            fov_deg: args.fov.or(r.fov_deg).unwrap_or(d.fov_deg),
+            top_view: args.top || r.top_view.unwrap_or(false),
+        },
+        backend,
+        aa: if args.msaa {
+            AntiAliasing::AnalyticMsaa4
+        } else {
+            AntiAliasing::Analytic
+        },
+        ..RenderOptions::default()
+    };
+    options.validate()?;
+    Ok(options)
+}
+
+/// The time line to draw: the plan, or its closed-loop flight.
+pub fn timeline_for(scene: &Scene, plan: ManeuverPlan, closed_loop: bool) -> Box<dyn Timeline> {
+    if closed_loop {
+        Box::new(simulate(&plan, &scene.simulation_options(), &mut |_| {}).timeline)
+    } else {
+        plan_timeline(plan)
+    }
+}
+
+/// What a render job wrote.
+pub struct RenderSummary {
+    pub text: String,
+}
+
+fn frames_for(scene: &Scene, args: &RenderArgs) -> Result<(usize, f64), RenderJobError> {
+    let fps = args.fps.or(scene.render.fps).unwrap_or(30.0);
+    if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
+        return Err(bad(format!(
+            "--fps {fps}: allowed: (0, 1000] frames per second"
+        )));
+    }
+    let frames = match (args.frames, args.duration) {
+        (Some(n), _) => n,
+        (None, Some(d)) => {
+            if !(d.is_finite() && d > 0.0) {
+                return Err(bad(format!(
+                    "--duration {d}: allowed: > 0 seconds of video"
+                )));
+            }
+            (fps * d).round().max(1.0) as usize
+        }
+        (None, None) => scene.render.frames.unwrap_or(120),
+    };
+    if frames == 0 || frames > 1_000_000 {
+        return Err(bad(format!("--frames {frames}: allowed: 1 to 1000000")));
+    }
+    Ok((frames, fps))
+}
+
+/// Renders `timeline` as asked; the folder is checked (and created) before any rendering.
+pub fn run_render(
+    scene: &Scene,
+    timeline: &dyn Timeline,
+    args: &RenderArgs,
+) -> Result<RenderSummary, RenderJobError> {
+    let options = render_options(scene, args)?;
+    let (frames, fps) = frames_for(scene, args)?;
+    if let Some(t) = args.at
+        && !t.is_finite()
+    {
+        return Err(bad(format!("--at {t}: give a finite time in seconds")));
+    }
+    for file in args.gif.iter().chain(args.mp4.iter()) {
+        check_parent_writable(file)?;
+    }
+    std::fs::create_dir_all(&args.out).map_err(|e| RenderError::OutDirNotWritable {
+        path: args.out.clone(),
+        source: e,
+    })?;
+    check_dir_writable(&args.out)?;
+    let mut renderer = Renderer::new(&options)?;
+    let gpu = renderer.gpu_info().to_string();
+    if let Some(t) = args.at {
+        let image = renderer.render(timeline, t)?;
+        let path = args.out.join("still.png");
+        write_png_atomic(&image, &path, false)?;
+        return Ok(RenderSummary {
+            text: format!(
+                "rendered t = {t} s of {:.1} s at {}x{} with {gpu}: {}\n",
+                timeline.info().duration(),
+                options.width,
+                options.height,
+                path.display()
+            ),
+        });
+    }
+    let sequence = SequenceOptions {
+        out_dir: Some(args.out.clone()),
+        frames,
+        fps,
+        gif: args.gif.clone(),
+        mp4: args.mp4.clone(),
+        ..SequenceOptions::default()
+    };
+    let bar = ProgressBar::new(frames as u64);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "rendering {bar:30} {pos}/{len} frames, {msg} [{elapsed_precise}, {eta} left]",
+        )
+        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let report = render_sequence(&mut renderer, timeline, &sequence, &mut |p| {
+        bar.set_position(p.done as u64);
+        bar.set_message(format!("{:.1} frames/s", p.fps()));
+    });
+    bar.finish_and_clear();
+    let report = report?;
+    let mut text = format!(
+        "rendered {} frames ({}x{}, {gpu}) at {:.1} frames/s into {}/frame_0000.png ... frame_{:04}.png\n",
+        report.frames,
+        options.width,
+        options.height,
+        report.fps,
+        args.out.display(),
+        report.frames.saturating_sub(1)
+    );
+    if let Some(g) = &report.gif {
+        text += &format!("animated GIF: {}\n", g.display());
+    }
+    if let Some(m) = &report.mp4 {
+        text += &format!("MP4: {}\n", m.display());
+    }
+    Ok(RenderSummary { text })
+}
+
+fn check_parent_writable(file: &Path) -> Result<(), RenderJobError> {
+    let dir = file
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    check_dir_writable(dir).map_err(|e| RenderJobError {
+        message: format!("{}: {e}", file.display()),
+        status: 1,
+    })
+}
