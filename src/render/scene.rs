@@ -554,11 +554,21 @@ pub(crate) fn build_frame(
     // Trails: where each spacecraft has been, fading with age.
     if layers.trails && st.duration > 0.0 {
         let k_now = st.sample_t.partition_point(|&s| s < snap.t);
+        // In a sequence, the trail covers the rotation under way and the one before: fifteen
+        // rotations of history would hide the formation.
+        let bounds = &st.info.rotation_boundaries;
+        let t_from = snap
+            .rotation_index
+            .checked_sub(1)
+            .and_then(|k| bounds.get(k))
+            .copied()
+            .unwrap_or(0.0);
+        let k_from = st.sample_t.partition_point(|&s| s < t_from).min(k_now);
         let width = if swarm { 1.0 * px } else { 2.4 * px };
         let a_max = if swarm { 0.35 } else { 0.9 };
         let age_alpha = |t: f64| -> f32 {
-            let u = if snap.t > 0.0 {
-                (t / snap.t) as f32
+            let u = if snap.t > t_from {
+                ((t - t_from) / (snap.t - t_from)) as f32
             } else {
                 1.0
             };
@@ -568,7 +578,7 @@ pub(crate) fn build_frame(
             let c = st.colors[i];
             let now = st.local(&snap.spacecraft[i].position);
             let mut prev: Option<(Vec3, f32)> = None;
-            for k in 0..k_now {
+            for k in k_from..k_now {
                 let p = st.sample_pos[k * st.n + i];
                 let a = age_alpha(st.sample_t[k]);
                 if let Some((q, qa)) = prev {
