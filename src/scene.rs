@@ -95,6 +95,18 @@ struct RawRandomRotations {
     duration: f64,
 }
 
+/// `[random_spacecraft]`: a seeded swarm added to the `[[spacecraft]]` list.
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct RawRandomSpacecraft {
+    count: usize,
+    seed: u64,
+    /// Half-sizes of the box the positions are drawn in (m).
+    extent: [f64; 3],
+    /// Centre of the box (m).
+    centre: Option<[f64; 3]>,
+}
+
 /// `rotation_point`: the word `"optimal"` (or another word, rejected by the validator) or a point.
 #[derive(Debug)]
 enum RawPoint {
@@ -183,6 +195,7 @@ struct RawScene {
     #[serde(default)]
     rotation: Vec<RawRotation>,
     random_rotations: Option<RawRandomRotations>,
+    random_spacecraft: Option<RawRandomSpacecraft>,
     plan: Option<RawPlan>,
     simulation: Option<RawSimulation>,
     render: Option<RenderSettings>,
@@ -581,7 +594,11 @@ impl Validator<'_> {
         if let Some(f) = defaults.fuel {
             self.non_negative("defaults.fuel", f, "kg")?;
         }
-        let spacecraft = self.spacecraft(&raw.spacecraft, &defaults)?;
+        let mut listed = raw.spacecraft;
+        if let Some(swarm) = &raw.random_spacecraft {
+            listed.extend(self.random_spacecraft(swarm, listed.len())?);
+        }
+        let spacecraft = self.spacecraft(&listed, &defaults)?;
         let plan = self.plan(raw.plan.unwrap_or_default())?;
         let rotations = self.rotations(&raw.rotation, raw.random_rotations.as_ref(), &plan)?;
         self.geometry(&spacecraft, &rotations, &plan)?;
@@ -715,6 +732,54 @@ impl Validator<'_> {
             ));
         }
         Ok(out)
+    }
+
+    /// Positions uniform in the box, named S00001...; every other field comes from [defaults].
+    fn random_spacecraft(
+        &self,
+        r: &RawRandomSpacecraft,
+        listed: usize,
+    ) -> Result<Vec<RawSpacecraftFields>, SceneError> {
+        let at = "random_spacecraft";
+        if r.count == 0 || listed + r.count > MAX_SPACECRAFT {
+            return Err(self.err(
+                format!("{at}.count"),
+                format!(
+                    "is {}; allowed: 1 to {} (with the listed spacecraft)",
+                    r.count,
+                    MAX_SPACECRAFT - listed
+                ),
+            ));
+        }
+        if !r.extent.iter().all(|e| e.is_finite() && *e >= 0.0)
+            || r.extent.iter().all(|e| *e == 0.0)
+        {
+            return Err(self.err(
+                format!("{at}.extent"),
+                format!(
+                    "is {:?}; allowed: half-sizes [x, y, z] >= 0 m, not all zero",
+                    r.extent
+                ),
+            ));
+        }
+        let centre = self.finite3(&format!("{at}.centre"), r.centre.unwrap_or([0.0; 3]), "m")?;
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(r.seed);
+        let mut coordinate = |half: f64| half * (2.0 * rng.random::<f64>() - 1.0);
+        Ok((0..r.count)
+            .map(|i| {
+                let offset = Vector3::new(
+                    coordinate(r.extent[0]),
+                    coordinate(r.extent[1]),
+                    coordinate(r.extent[2]),
+                );
+                let p = centre + offset;
+                RawSpacecraftFields {
+                    name: Some(format!("S{:05}", i + 1)),
+                    position: Some([p.x, p.y, p.z]),
+                    ..RawSpacecraftFields::default()
+                }
+            })
+            .collect())
     }
 
     fn rotations(

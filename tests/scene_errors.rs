@@ -675,6 +675,22 @@ fn cases() -> Vec<(String, String, Vec<String>)> {
             &["plan.lambda", "final_time = \"duration\""],
         ),
         bad(
+            "random-spacecraft-count-zero",
+            &table(
+                "random_spacecraft",
+                "count = 0\nseed = 1\nextent = [10.0, 10.0, 0.0]",
+            ),
+            &["random_spacecraft.count", "allowed: 1 to"],
+        ),
+        bad(
+            "random-spacecraft-negative-extent",
+            &table(
+                "random_spacecraft",
+                "count = 5\nseed = 1\nextent = [10.0, -1.0, 0.0]",
+            ),
+            &["random_spacecraft.extent", ">= 0 m"],
+        ),
+        bad(
             "point-kd-negative",
             &format!(
                 "{}point_kd = -1.0\n",

@@ -498,7 +498,7 @@ fn paint_fuel(
             name.push_str(" ★");
         }
         let name_color = if dry { DRY_RED } else { TEXT };
-        painter.text(
+        let name_rect = painter.text(
             pos2(x0 + 13.0, y),
             Align2::LEFT_TOP,
             name,
@@ -509,7 +509,17 @@ fn paint_fuel(
             "DRY".to_string()
         } else {
             let f0 = st.info.initial_fuel.get(i).copied().unwrap_or(f64::NAN);
-            fuel_text(sc.fuel, f0, lay.compact)
+            let full = fuel_text(sc.fuel, f0, lay.compact);
+            // A long name leaves room for the percentage only.
+            let width = painter
+                .layout_no_wrap(full.clone(), mono(12.0), TEXT)
+                .size()
+                .x;
+            if name_rect.max.x + 6.0 + width > x1 {
+                fuel_text(sc.fuel, f0, true)
+            } else {
+                full
+            }
         };
         painter.text(
             pos2(x1, y),
@@ -547,10 +557,11 @@ fn paint_fuel(
         let dry_count = (0..n)
             .filter(|&i| snap.spacecraft[i].dry || snap.spacecraft[i].fuel <= 0.0)
             .count();
+        // The same decimals as the rows: what was burnt must show.
+        let median_text = fuel_text(median as f64, 1.0, true);
         let mut s = format!(
-            "+{} more · median {:.0} %",
-            group_thousands((n - lay.rows) as f64),
-            median * 100.0
+            "+{} more · median {median_text}",
+            group_thousands((n - lay.rows) as f64)
         );
         if dry_count > 0 {
             s.push_str(&format!(" · {dry_count} dry"));
