@@ -47,6 +47,111 @@ fn ln_positive(x: f64) -> f64 {
     s * (hfsq + r) + kf * LN2_LO - hfsq + f + kf * LN2_HI
 }
 
+/// ln(1 + x) for x > -1 from `ln_positive`, branch-free (Goldberg's correction: with u = 1 + x
+/// rounded, ln(u) * x / (u - 1) is within a few ulps of ln(1 + x) when ln is accurate; u = 1 gives
+/// x). Any x <= -1 gives a finite value the caller must not use.
+#[inline(always)]
+fn ln_1p_lanes(x: f64) -> f64 {
+    let u = 1.0 + x;
+    let d = u - 1.0;
+    let l = ln_positive(u) * (x / d);
+    if d == 0.0 { x } else { l }
+}
+
+/// Taylor coefficients of phi(t) / t^2 = sum_n (-1)^n t^n / ((n + 1) (n + 2)).
+const PHI_SERIES: [f64; 16] = [
+    1.0 / 2.0,
+    -1.0 / 6.0,
+    1.0 / 12.0,
+    -1.0 / 20.0,
+    1.0 / 30.0,
+    -1.0 / 42.0,
+    1.0 / 56.0,
+    -1.0 / 72.0,
+    1.0 / 90.0,
+    -1.0 / 110.0,
+    1.0 / 132.0,
+    -1.0 / 156.0,
+    1.0 / 182.0,
+    -1.0 / 210.0,
+    1.0 / 240.0,
+    -1.0 / 272.0,
+];
+
+/// Below this |t| phi is summed from its series (16 terms: the remainder is below 2^-53 of
+/// phi); above it, (1 + t) ln(1 + t) - t cancels by at most a factor 4 / |t| = 32.
+const PHI_SERIES_MAX: f64 = 0.125;
+
+/// Below this |t| the first 8 terms of the series already reach full precision.
+const PHI_SHORT_SERIES_MAX: f64 = 1.0 / 64.0;
+
+#[inline(always)]
+fn phi_series(t: f64, terms: usize) -> f64 {
+    let mut s = PHI_SERIES[terms - 1];
+    for &c in PHI_SERIES[..terms - 1].iter().rev() {
+        s = s * t + c;
+    }
+    t * t * s
+}
+
+/// phi(t) = (1 + t) ln(1 + t) - t >= 0 for t >= -1 (phi(-1) = 1, the limit), to a few ulps of
+/// itself: the relative entropy of the final fuel against the initial one is sum p0 phi(t).
+/// Near 0 phi ~ t^2/2 and the closed form would lose the digits that pin the optimum down.
+#[inline]
+pub fn phi(t: f64) -> f64 {
+    let a = t.abs();
+    if a <= PHI_SHORT_SERIES_MAX {
+        phi_series(t, 8)
+    } else if a <= PHI_SERIES_MAX {
+        phi_series(t, 16)
+    } else if t <= -1.0 {
+        1.0
+    } else {
+        (1.0 + t) * t.ln_1p() - t
+    }
+}
+
+/// `phi`, branch-free (both forms, then a select) with `ln_1p_lanes`, for the vectorised loops.
+#[inline(always)]
+fn phi_lanes(t: f64) -> f64 {
+    let series = phi_series(t, 16);
+    let closed = (1.0 + t) * ln_1p_lanes(t) - t;
+    let v = if t.abs() <= PHI_SERIES_MAX {
+        series
+    } else {
+        closed
+    };
+    if t <= -1.0 { 1.0 } else { v }
+}
+
+/// What the entropy term of one evaluation needs besides the per-spacecraft values: U = sum of
+/// the fuel used (= k P), S0 = sum f0 and S = S0 - U.
+#[derive(Clone, Copy, Debug)]
+struct Totals {
+    used: f64,
+    initial: f64,
+    final_: f64,
+}
+
+/// One spacecraft's contributions to the sums of `fuel_sums`: used^2, used * g, f0 phi(t),
+/// (f - mean)^2, f - mean, and whether it runs dry. g = ln f0 - C0/S0 (0 for an empty tank,
+/// which may then use no fuel), t = (U f0 - u S0) / (f0 S).
+#[inline(always)]
+fn fuel_terms(
+    used: f64,
+    f0: f64,
+    g: f64,
+    mean: f64,
+    totals: Totals,
+    phi_of: impl Fn(f64) -> f64,
+) -> ([f64; 5], bool) {
+    let f = f0 - used;
+    let t = (totals.used * f0 - used * totals.initial) / (f0 * totals.final_);
+    let rel = if f0 > 0.0 { f0 * phi_of(t) } else { 0.0 };
+    let dev = f - mean;
+    ([used * used, used * g, rel, dev * dev, dev], f < 0.0)
+}
+
 /// An orthonormal basis (e1, e2) of the plane perpendicular to z.
 pub fn plane_basis(axis: &Unit<Vector3<f64>>) -> (Vector3<f64>, Vector3<f64>) {
     let z = axis.into_inner();
@@ -76,13 +181,16 @@ pub enum FuelModel {
 }
 
 impl FuelModel {
-    fn needs_burn_sum(&self) -> bool {
-        matches!(self, FuelModel::AccTradeOff { .. })
-    }
-
     /// The scale k, given rho = max_l (M_l/tau_l) ||d_l|| and P = sum_l gamma_l M_l ||d_l||;
     /// None where the rotation cannot be done (t_f < t_f,min).
     pub fn scale(&self, rho: f64, burn_sum: f64) -> Option<f64> {
+        self.scale_with_hint(rho, burn_sum, &mut PulseHint::default())
+    }
+
+    /// `scale`, with JGCD's pulse fraction started from the last one found (`hint`), which
+    /// is then updated. The root is the same to within a few ulps (the same safeguarded Newton
+    /// iteration and stopping rule, from a closer start).
+    pub fn scale_with_hint(&self, rho: f64, burn_sum: f64, hint: &mut PulseHint) -> Option<f64> {
         match *self {
             FuelModel::Jgcd { equation, duration } => {
                 if rho <= 0.0 {
@@ -90,9 +198,13 @@ impl FuelModel {
                     let p = equation.angle;
                     return Some((2.0 * p + p * p) / duration);
                 }
-                let (c, _) = equation
-                    .pulse_fraction(PulseEquation::k(duration, rho))
-                    .ok()?;
+                let k = PulseEquation::k(duration, rho);
+                let (c, _) = match hint.c {
+                    Some(c0) => equation.pulse_fraction_from(k, c0),
+                    None => equation.pulse_fraction(k),
+                }
+                .ok()?;
+                hint.c = Some(c);
                 let m = 1.0 - c;
                 let p = equation.angle;
                 Some((2.0 * p * m + p * p * (1.0 - 4.0 * c / 3.0)) / (duration * m * m))
@@ -122,6 +234,13 @@ impl FuelModel {
     }
 }
 
+/// The last pulse fraction an evaluation found, carried from one evaluation of J to the next by
+/// the optimiser (consecutive simplex points have nearly the same rho, hence nearly the same c).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PulseHint {
+    c: Option<f64>,
+}
+
 /// The formation projected on the plane perpendicular to z, in structure-of-arrays form.
 #[derive(Clone, Debug)]
 pub struct PlanarFormation {
@@ -138,7 +257,14 @@ pub struct PlanarFormation {
     pub burn: Vec<f64>,
     /// f_l(t_0).
     pub fuel: Vec<f64>,
+    /// g_l = ln f_l(t_0) - C0 / S0 = ln p0_l - H0 (0 for an empty tank): the slope of the
+    /// entropy in the fuel used (C0 = sum f0 ln f0, S0 = sum f0).
+    entropy_slope: Vec<f64>,
     fuel_mean: f64,
+    /// S0 = sum f_l(t_0).
+    fuel_total: f64,
+    /// H0 = sum p0 ln p0 of the initial fuel (eq. 2's term before the rotation).
+    entropy_initial: f64,
 }
 
 /// The cost to minimise and its weight.
@@ -147,6 +273,14 @@ pub struct CostSpec {
     pub model: FuelModel,
     pub cost: Cost,
     pub mu: f64,
+}
+
+/// The parts of J at one point: sum used^2 and the equalising term relative to its value before
+/// the rotation (H - H0 for the entropy; the pairwise term itself, which needs no shift).
+#[derive(Clone, Copy, Debug)]
+struct CostParts {
+    squares: f64,
+    equalising_change: f64,
 }
 
 impl PlanarFormation {
@@ -159,7 +293,17 @@ impl PlanarFormation {
         let (e1, e2) = plane_basis(axis);
         let rel = |sc: &Spacecraft| sc.position - origin;
         let fuel: Vec<f64> = spacecraft.iter().map(|s| s.fuel).collect();
-        let fuel_mean = fuel.iter().sum::<f64>() / n;
+        let fuel_total = fuel.iter().sum::<f64>();
+        let fuel_mean = fuel_total / n;
+        let f_ln_f: f64 = fuel
+            .iter()
+            .map(|&f| if f > 0.0 { f * f.ln() } else { 0.0 })
+            .sum();
+        let (entropy_initial, mean_ln) = if fuel_total > 0.0 {
+            (f_ln_f / fuel_total - fuel_total.ln(), f_ln_f / fuel_total)
+        } else {
+            (0.0, 0.0)
+        };
         PlanarFormation {
             origin,
             axis: *axis,
@@ -172,8 +316,14 @@ impl PlanarFormation {
                 .map(|s| s.inverse_acceleration())
                 .collect(),
             burn: spacecraft.iter().map(|s| s.gamma * s.mass).collect(),
+            entropy_slope: fuel
+                .iter()
+                .map(|&f| if f > 0.0 { f.ln() - mean_ln } else { 0.0 })
+                .collect(),
             fuel,
             fuel_mean,
+            fuel_total,
+            entropy_initial,
         }
     }
 
@@ -196,55 +346,52 @@ impl PlanarFormation {
         [r.dot(&self.e1), r.dot(&self.e2)]
     }
 
-    /// rho(x) = max_l (M_l / tau_l) ||d_l|| (eq. 5) and P = sum_l gamma_l M_l ||d_l||.
-    fn limits(
-        &self,
-        uv: [f64; 2],
-        with_burn_sum: bool,
-        range: std::ops::Range<usize>,
-    ) -> (f64, f64) {
+    /// H0 = sum p0 ln p0, the entropy term of the initial fuel (0 when every tank is empty).
+    pub fn initial_entropy(&self) -> f64 {
+        self.entropy_initial
+    }
+
+    /// rho(x)^2 = max_l (M_l / tau_l)^2 ||d_l||^2 (eq. 5) and P = sum_l gamma_l M_l ||d_l||.
+    fn limits(&self, uv: [f64; 2], range: std::ops::Range<usize>) -> (f64, f64) {
         let (u, v) = (uv[0], uv[1]);
         let (mut rho2, mut p) = (0.0_f64, 0.0_f64);
         let a = &self.a[range.clone()];
         let b = &self.b[range.clone()];
         let w = &self.weight[range.clone()];
         let s = &self.burn[range];
-        if with_burn_sum {
-            for i in 0..a.len() {
-                let d2 = (a[i] - u) * (a[i] - u) + (b[i] - v) * (b[i] - v);
-                rho2 = rho2.max(w[i] * w[i] * d2);
-                p += s[i] * d2.sqrt();
-            }
-        } else {
-            for i in 0..a.len() {
-                let d2 = (a[i] - u) * (a[i] - u) + (b[i] - v) * (b[i] - v);
-                rho2 = rho2.max(w[i] * w[i] * d2);
-            }
+        for i in 0..a.len() {
+            let d2 = (a[i] - u) * (a[i] - u) + (b[i] - v) * (b[i] - v);
+            rho2 = rho2.max(w[i] * w[i] * d2);
+            p += s[i] * d2.sqrt();
         }
         (rho2, p)
     }
 
-    /// Sums over spacecraft of (dF^2, f, f ln f, (f - mean)^2, f - mean), or None if a tank
-    /// would run dry (ERRATA.md choice 5).
-    fn fuel_sums(&self, uv: [f64; 2], k: f64, range: std::ops::Range<usize>) -> Option<[f64; 5]> {
+    /// Sums over spacecraft of (used^2, used g, f0 phi(t), (f - mean)^2, f - mean) (see
+    /// `fuel_terms`), or None if a tank would run dry (ERRATA.md choice 5).
+    fn fuel_sums(
+        &self,
+        uv: [f64; 2],
+        k: f64,
+        totals: Totals,
+        range: std::ops::Range<usize>,
+    ) -> Option<[f64; 5]> {
         let (u, v) = (uv[0], uv[1]);
         let a = &self.a[range.clone()];
         let b = &self.b[range.clone()];
         let s = &self.burn[range.clone()];
-        let f0 = &self.fuel[range];
+        let f0 = &self.fuel[range.clone()];
+        let g = &self.entropy_slope[range];
         let mut sums = [0.0_f64; 5];
         let mut dry = false;
         for i in 0..a.len() {
             let d = ((a[i] - u) * (a[i] - u) + (b[i] - v) * (b[i] - v)).sqrt();
-            let used = k * s[i] * d;
-            let f = f0[i] - used;
-            dry |= f < 0.0;
-            sums[0] += used * used;
-            sums[1] += f;
-            sums[2] += if f > 0.0 { f * f.ln() } else { 0.0 };
-            let dev = f - self.fuel_mean;
-            sums[3] += dev * dev;
-            sums[4] += dev;
+            let (terms, is_dry) =
+                fuel_terms(k * s[i] * d, f0[i], g[i], self.fuel_mean, totals, phi);
+            dry |= is_dry;
+            for q in 0..5 {
+                sums[q] += terms[q];
+            }
         }
         (!dry).then_some(sums)
     }
@@ -252,12 +399,7 @@ impl PlanarFormation {
     /// `limits` for a long range, in `LANES` independent lanes so that it vectorises (the max is
     /// exact in any order; the sum P is reassociated, as the parallel split already does).
     #[inline(always)]
-    fn limits_lanes_body(
-        &self,
-        uv: [f64; 2],
-        with_burn_sum: bool,
-        range: std::ops::Range<usize>,
-    ) -> (f64, f64) {
+    fn limits_lanes_body(&self, uv: [f64; 2], range: std::ops::Range<usize>) -> (f64, f64) {
         let (u, v) = (uv[0], uv[1]);
         let a = &self.a[range.clone()];
         let b = &self.b[range.clone()];
@@ -276,9 +418,7 @@ impl PlanarFormation {
                 let d2 = (a[l] - u) * (a[l] - u) + (b[l] - v) * (b[l] - v);
                 let r = w[l] * w[l] * d2;
                 rho2[l] = if r > rho2[l] { r } else { rho2[l] };
-                if with_burn_sum {
-                    p[l] += s[l] * d2.sqrt();
-                }
+                p[l] += s[l] * d2.sqrt();
             }
         }
         let mut rho2 = rho2.iter().fold(0.0_f64, |x, &y| x.max(y));
@@ -286,117 +426,96 @@ impl PlanarFormation {
         for i in whole..a.len() {
             let d2 = (a[i] - u) * (a[i] - u) + (b[i] - v) * (b[i] - v);
             rho2 = rho2.max(w[i] * w[i] * d2);
-            if with_burn_sum {
-                p += s[i] * d2.sqrt();
-            }
+            p += s[i] * d2.sqrt();
         }
         (rho2, p)
     }
 
-    /// `fuel_sums` for a long range, in `LANES` lanes with `ln_positive` (within an ulp of `ln`),
+    /// `fuel_sums` for a long range, in `LANES` lanes with `phi_lanes` (`ln_positive` inside),
     /// so that the logarithms vectorise: they are most of the cost of J for a large formation.
     #[inline(always)]
     fn fuel_sums_lanes_body(
         &self,
         uv: [f64; 2],
         k: f64,
+        totals: Totals,
         range: std::ops::Range<usize>,
     ) -> Option<[f64; 5]> {
         let (u, v) = (uv[0], uv[1]);
         let a = &self.a[range.clone()];
         let b = &self.b[range.clone()];
         let s = &self.burn[range.clone()];
-        let f0 = &self.fuel[range];
+        let f0 = &self.fuel[range.clone()];
+        let g = &self.entropy_slope[range];
         let mean = self.fuel_mean;
         let whole = a.len() / LANES * LANES;
         let mut lanes = [[0.0_f64; LANES]; 5];
         let mut dry = [false; LANES];
         for j in (0..whole).step_by(LANES) {
-            let (a, b, s, f0) = (
+            let (a, b, s, f0, g) = (
                 &a[j..j + LANES],
                 &b[j..j + LANES],
                 &s[j..j + LANES],
                 &f0[j..j + LANES],
+                &g[j..j + LANES],
             );
             for l in 0..LANES {
                 let d = ((a[l] - u) * (a[l] - u) + (b[l] - v) * (b[l] - v)).sqrt();
-                let used = k * s[l] * d;
-                let f = f0[l] - used;
-                dry[l] |= f < 0.0;
-                lanes[0][l] += used * used;
-                lanes[1][l] += f;
-                let fl = f * ln_positive(f);
-                lanes[2][l] += if f > 0.0 { fl } else { 0.0 };
-                let dev = f - mean;
-                lanes[3][l] += dev * dev;
-                lanes[4][l] += dev;
+                let (terms, is_dry) =
+                    fuel_terms(k * s[l] * d, f0[l], g[l], mean, totals, phi_lanes);
+                dry[l] |= is_dry;
+                for q in 0..5 {
+                    lanes[q][l] += terms[q];
+                }
             }
         }
         let mut sums: [f64; 5] = std::array::from_fn(|q| lanes[q].iter().sum::<f64>());
         let mut dry = dry.iter().any(|&d| d);
         for i in whole..a.len() {
             let d = ((a[i] - u) * (a[i] - u) + (b[i] - v) * (b[i] - v)).sqrt();
-            let used = k * s[i] * d;
-            let f = f0[i] - used;
-            dry |= f < 0.0;
-            sums[0] += used * used;
-            sums[1] += f;
-            sums[2] += if f > 0.0 { f * f.ln() } else { 0.0 };
-            let dev = f - mean;
-            sums[3] += dev * dev;
-            sums[4] += dev;
+            let (terms, is_dry) = fuel_terms(k * s[i] * d, f0[i], g[i], mean, totals, phi);
+            dry |= is_dry;
+            for q in 0..5 {
+                sums[q] += terms[q];
+            }
         }
         (!dry).then_some(sums)
     }
 
-    fn limits_lanes(
-        &self,
-        uv: [f64; 2],
-        with_burn_sum: bool,
-        range: std::ops::Range<usize>,
-    ) -> (f64, f64) {
+    fn limits_lanes(&self, uv: [f64; 2], range: std::ops::Range<usize>) -> (f64, f64) {
         #[cfg(target_arch = "x86_64")]
         {
             if std::arch::is_x86_feature_detected!("avx512f")
                 && std::arch::is_x86_feature_detected!("avx512dq")
             {
                 // SAFETY: the CPU has AVX-512 F and DQ, checked just above.
-                return unsafe { self.limits_lanes_avx512(uv, with_burn_sum, range) };
+                return unsafe { self.limits_lanes_avx512(uv, range) };
             }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2, checked just above.
-                return unsafe { self.limits_lanes_avx2(uv, with_burn_sum, range) };
+                return unsafe { self.limits_lanes_avx2(uv, range) };
             }
         }
-        self.limits_lanes_body(uv, with_burn_sum, range)
+        self.limits_lanes_body(uv, range)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx512f,avx512dq")]
-    fn limits_lanes_avx512(
-        &self,
-        uv: [f64; 2],
-        with_burn_sum: bool,
-        range: std::ops::Range<usize>,
-    ) -> (f64, f64) {
-        self.limits_lanes_body(uv, with_burn_sum, range)
+    fn limits_lanes_avx512(&self, uv: [f64; 2], range: std::ops::Range<usize>) -> (f64, f64) {
+        self.limits_lanes_body(uv, range)
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    fn limits_lanes_avx2(
-        &self,
-        uv: [f64; 2],
-        with_burn_sum: bool,
-        range: std::ops::Range<usize>,
-    ) -> (f64, f64) {
-        self.limits_lanes_body(uv, with_burn_sum, range)
+    fn limits_lanes_avx2(&self, uv: [f64; 2], range: std::ops::Range<usize>) -> (f64, f64) {
+        self.limits_lanes_body(uv, range)
     }
 
     fn fuel_sums_lanes(
         &self,
         uv: [f64; 2],
         k: f64,
+        totals: Totals,
         range: std::ops::Range<usize>,
     ) -> Option<[f64; 5]> {
         #[cfg(target_arch = "x86_64")]
@@ -405,14 +524,14 @@ impl PlanarFormation {
                 && std::arch::is_x86_feature_detected!("avx512dq")
             {
                 // SAFETY: the CPU has AVX-512 F and DQ, checked just above.
-                return unsafe { self.fuel_sums_lanes_avx512(uv, k, range) };
+                return unsafe { self.fuel_sums_lanes_avx512(uv, k, totals, range) };
             }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2, checked just above.
-                return unsafe { self.fuel_sums_lanes_avx2(uv, k, range) };
+                return unsafe { self.fuel_sums_lanes_avx2(uv, k, totals, range) };
             }
         }
-        self.fuel_sums_lanes_body(uv, k, range)
+        self.fuel_sums_lanes_body(uv, k, totals, range)
     }
 
     /// The same operations in 512-bit or 256-bit registers (no FMA: every result is rounded as in
@@ -423,9 +542,10 @@ impl PlanarFormation {
         &self,
         uv: [f64; 2],
         k: f64,
+        totals: Totals,
         range: std::ops::Range<usize>,
     ) -> Option<[f64; 5]> {
-        self.fuel_sums_lanes_body(uv, k, range)
+        self.fuel_sums_lanes_body(uv, k, totals, range)
     }
 
     #[cfg(target_arch = "x86_64")]
@@ -434,17 +554,26 @@ impl PlanarFormation {
         &self,
         uv: [f64; 2],
         k: f64,
+        totals: Totals,
         range: std::ops::Range<usize>,
     ) -> Option<[f64; 5]> {
-        self.fuel_sums_lanes_body(uv, k, range)
+        self.fuel_sums_lanes_body(uv, k, totals, range)
     }
 
-    /// J at plane coordinates uv: eq. 2 (entropy) or eq. 2 with eq. 3 (pairwise), keeping the
-    /// squares of the first term (ERRATA.md). +infinity where infeasible.
-    pub fn cost(&self, uv: [f64; 2], spec: &CostSpec) -> f64 {
+    /// U, S0 and S for a scale k and P = sum gamma M ||d||.
+    fn totals(&self, k: f64, burn_sum: f64) -> Totals {
+        let used = k * burn_sum;
+        Totals {
+            used,
+            initial: self.fuel_total,
+            final_: self.fuel_total - used,
+        }
+    }
+
+    /// The parts of J at uv, or None where infeasible.
+    fn parts(&self, uv: [f64; 2], spec: &CostSpec, hint: &mut PulseHint) -> Option<CostParts> {
         let n = self.len();
-        let burn_sum = spec.model.needs_burn_sum();
-        let (rho2, p, sums) = if n >= PARALLEL_MIN_SPACECRAFT {
+        let sums = if n >= PARALLEL_MIN_SPACECRAFT {
             let chunk = n.div_ceil(rayon::current_num_threads() * 4).max(4096);
             let ranges: Vec<_> = (0..n)
                 .step_by(chunk)
@@ -452,14 +581,13 @@ impl PlanarFormation {
                 .collect();
             let (rho2, p) = ranges
                 .par_iter()
-                .map(|r| self.limits_lanes(uv, burn_sum, r.clone()))
+                .map(|r| self.limits_lanes(uv, r.clone()))
                 .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1 + y.1));
-            let Some(k) = spec.model.scale(rho2.sqrt(), p) else {
-                return f64::INFINITY;
-            };
+            let k = spec.model.scale_with_hint(rho2.sqrt(), p, hint)?;
+            let totals = self.totals(k, p);
             let sums = ranges
                 .par_iter()
-                .map(|r| self.fuel_sums_lanes(uv, k, r.clone()))
+                .map(|r| self.fuel_sums_lanes(uv, k, totals, r.clone()))
                 .reduce(
                     || Some([0.0; 5]),
                     |x, y| {
@@ -467,25 +595,66 @@ impl PlanarFormation {
                         Some(std::array::from_fn(|i| x[i] + y[i]))
                     },
                 );
-            (rho2, p, sums)
+            sums.map(|s| (s, totals))
         } else if n >= LANES_MIN_SPACECRAFT {
-            let (rho2, p) = self.limits_lanes(uv, burn_sum, 0..n);
-            let Some(k) = spec.model.scale(rho2.sqrt(), p) else {
-                return f64::INFINITY;
-            };
-            (rho2, p, self.fuel_sums_lanes(uv, k, 0..n))
+            let (rho2, p) = self.limits_lanes(uv, 0..n);
+            let k = spec.model.scale_with_hint(rho2.sqrt(), p, hint)?;
+            let totals = self.totals(k, p);
+            self.fuel_sums_lanes(uv, k, totals, 0..n)
+                .map(|s| (s, totals))
         } else {
-            let (rho2, p) = self.limits(uv, burn_sum, 0..n);
-            let Some(k) = spec.model.scale(rho2.sqrt(), p) else {
-                return f64::INFINITY;
-            };
-            (rho2, p, self.fuel_sums(uv, k, 0..n))
+            let (rho2, p) = self.limits(uv, 0..n);
+            let k = spec.model.scale_with_hint(rho2.sqrt(), p, hint)?;
+            let totals = self.totals(k, p);
+            self.fuel_sums(uv, k, totals, 0..n).map(|s| (s, totals))
         };
-        let _ = (rho2, p);
-        let Some([squares, total, f_ln_f, dev2, dev]) = sums else {
-            return f64::INFINITY;
+        let ([squares, used_slope, relative, dev2, dev], totals) = sums?;
+        let equalising_change = match spec.cost {
+            Cost::Entropy => entropy_change(totals, used_slope, relative, self.entropy_initial),
+            Cost::Pairwise => 2.0 * n as f64 * dev2 - 2.0 * dev * dev,
         };
-        squares + spec.mu * equalising_term(spec.cost, n, total, f_ln_f, dev2, dev)
+        Some(CostParts {
+            squares,
+            equalising_change,
+        })
+    }
+
+    /// J at plane coordinates uv: eq. 2 (entropy) or eq. 2 with eq. 3 (pairwise), keeping the
+    /// squares of the first term (ERRATA.md). +infinity where infeasible. This is the paper's
+    /// value; the optimiser minimises `shifted_cost`, which differs from it by the constant
+    /// mu H0 and is far better conditioned.
+    pub fn cost(&self, uv: [f64; 2], spec: &CostSpec) -> f64 {
+        match self.parts(uv, spec, &mut PulseHint::default()) {
+            Some(p) => {
+                let shift = match spec.cost {
+                    Cost::Entropy => self.entropy_initial,
+                    Cost::Pairwise => 0.0,
+                };
+                p.squares + spec.mu * (shift + p.equalising_change)
+            }
+            None => f64::INFINITY,
+        }
+    }
+
+    /// J - mu H0 (entropy) or J (pairwise): `cost` less a constant of the rotation, so it has
+    /// the same minimiser. Every term is proportional to the fuel used and is computed without
+    /// cancelling the large constant H0 ~ -ln N: J's point-dependent part is resolved to the
+    /// rounding of the fuel used, not to 1e-16 of ln N. +infinity where infeasible.
+    pub fn shifted_cost(&self, uv: [f64; 2], spec: &CostSpec) -> f64 {
+        self.shifted_cost_with_hint(uv, spec, &mut PulseHint::default())
+    }
+
+    /// `shifted_cost` with the pulse fraction warm-started from `hint` (see `PulseHint`).
+    pub fn shifted_cost_with_hint(
+        &self,
+        uv: [f64; 2],
+        spec: &CostSpec,
+        hint: &mut PulseHint,
+    ) -> f64 {
+        match self.parts(uv, spec, hint) {
+            Some(p) => p.squares + spec.mu * p.equalising_change,
+            None => f64::INFINITY,
+        }
     }
 
     /// The centre of inverse fuel mass (eq. 17), in plane coordinates. Empty tanks pull it onto
@@ -508,6 +677,27 @@ impl PlanarFormation {
             }
         }
         [su / sw, sv / sw]
+    }
+}
+
+/// H - H0, the change of eq. 2's entropy term sum p ln p (p = f / S) from the initial fuel (p0 =
+/// f0 / S0) to the final one, as the sum of two terms that vanish with the fuel used:
+///
+///   H - H0 = sum (p - p0) ln p0 + sum p ln (p / p0)
+///          = -(1/S) sum u_l g_l + (1/S0) sum f0_l phi(t_l),
+///
+/// with g_l = ln p0_l - H0 = ln f0_l - C0/S0 (since sum (p - p0) = 0 and sum f0 g = 0),
+/// t_l = p_l/p0_l - 1 = (U f0_l - u_l S0) / (f0_l S) and phi(t) = (1 + t) ln(1 + t) - t (the
+/// second sum is the relative entropy, sum p0 (r ln r - r + 1) with r = p / p0, non-negative term
+/// by term). Neither sum cancels: the first is the entropy's gradient in u, the second is
+/// quadratic in the spread of u_l / f0_l. (0 ln 0 = 0: an empty tank at the end has t = -1 and
+/// phi = 1; an empty tank at the start uses no fuel and adds nothing.) With every tank empty at
+/// the end, H = 0 as in `equalising_term`.
+fn entropy_change(totals: Totals, used_slope: f64, relative: f64, h0: f64) -> f64 {
+    if totals.final_ > 0.0 {
+        relative / totals.initial - used_slope / totals.final_
+    } else {
+        -h0
     }
 }
 
@@ -582,6 +772,54 @@ mod tests {
     }
 
     #[test]
+    fn ln_1p_lanes_and_phi_are_accurate() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
+        let (mut worst_ln, mut worst_phi) = (0u64, 0u64);
+        for i in 0..400_000 {
+            let x = match i % 4 {
+                0 => rng.random::<f64>() * 2.0 - 1.0,
+                1 => (rng.random::<f64>() - 0.5) * 1e-3,
+                2 => -(10f64.powf(-16.0 * rng.random::<f64>())),
+                _ => 10f64.powf(8.0 * rng.random::<f64>() - 12.0),
+            };
+            if x <= -1.0 {
+                continue;
+            }
+            worst_ln = worst_ln.max(ulps(ln_1p_lanes(x), x.ln_1p()));
+            worst_phi = worst_phi.max(ulps(phi_lanes(x), phi(x)));
+        }
+        assert!(worst_ln <= 4, "ln_1p_lanes: {worst_ln} ulps");
+        // Where the forms differ (|t| > 1/8) both carry the closed form's cancellation.
+        assert!(worst_phi <= 64, "phi_lanes vs phi: {worst_phi} ulps");
+        // The series against the closed form where the latter is accurate enough, and against
+        // t^2/2 - t^3/6 + t^4/12 where the rest is below an ulp.
+        for t in [
+            -0.125,
+            -0.1,
+            -1.0 / 64.0,
+            -0.01,
+            0.01,
+            1.0 / 64.0,
+            0.1,
+            0.125,
+        ] {
+            let closed = (1.0 + t) * f64::ln_1p(t) - t;
+            assert!((phi(t) - closed).abs() <= 1e-13 * closed, "{t}");
+            assert!((phi_series(t, 16) - closed).abs() <= 1e-13 * closed, "{t}");
+        }
+        for t in [1e-7, -3e-6, 2e-5, -1e-9] {
+            let series = t * t / 2.0 - t * t * t / 6.0 + t * t * t * t / 12.0;
+            assert!((phi(t) - series).abs() <= 1e-15 * series, "{t}");
+            assert!((phi_lanes(t) - series).abs() <= 1e-15 * series, "{t}");
+        }
+        assert_eq!(phi(-1.0), 1.0);
+        assert_eq!(phi_lanes(-1.0), 1.0);
+        assert!((phi(-1.0 + 1e-12) - 1.0).abs() < 1e-10);
+        assert_eq!(phi(0.0), 0.0);
+    }
+
+    #[test]
     fn the_parallel_cost_agrees_with_the_sequential_one() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let n = PARALLEL_MIN_SPACECRAFT + 1234;
@@ -625,18 +863,19 @@ mod tests {
         ] {
             let spec = CostSpec { model, cost, mu };
             for uv in [[0.0, 0.0], [30.0, -20.0], [-100.0, 80.0]] {
-                let (rho2, p) = f.limits(uv, true, 0..n);
-                let (rho2_l, p_l) = f.limits_lanes(uv, true, 0..n);
+                let (rho2, p) = f.limits(uv, 0..n);
+                let (rho2_l, p_l) = f.limits_lanes(uv, 0..n);
                 assert_eq!(rho2, rho2_l);
                 assert!((p - p_l).abs() <= 1e-12 * p, "{p} vs {p_l}");
                 let k = spec.model.scale(rho2.sqrt(), p).unwrap();
+                let totals = f.totals(k, p);
                 // Spacecraft 0 starts empty: the point is infeasible unless it is left out.
-                let seq = f.fuel_sums(uv, k, 0..n);
-                let lanes = f.fuel_sums_lanes(uv, k, 0..n);
+                let seq = f.fuel_sums(uv, k, totals, 0..n);
+                let lanes = f.fuel_sums_lanes(uv, k, totals, 0..n);
                 assert_eq!(seq.is_some(), lanes.is_some());
                 let (seq, lanes) = (
-                    f.fuel_sums(uv, k, 1..n).unwrap(),
-                    f.fuel_sums_lanes(uv, k, 1..n).unwrap(),
+                    f.fuel_sums(uv, k, totals, 1..n).unwrap(),
+                    f.fuel_sums_lanes(uv, k, totals, 1..n).unwrap(),
                 );
                 for q in 0..5 {
                     assert!(

@@ -4,7 +4,7 @@
 use nalgebra::{Rotation3, Vector3};
 use serde::Serialize;
 
-use super::cost::{CostSpec, FuelModel, PlanarFormation, equalising_term_of};
+use super::cost::{CostSpec, FuelModel, PlanarFormation, PulseHint, equalising_term_of};
 use super::engine::{
     DryEvent, FuelNorm, Integration, PointGains, PointMotion, RotationRun, Sample,
 };
@@ -170,7 +170,10 @@ fn optimise(formation: &PlanarFormation, spec: &CostSpec, search: Search) -> Min
     let scale = formation_scale(formation).max(1e-9);
     let tol = 1e-10 * scale;
     let start = formation.centre_of_inverse_fuel_mass();
-    let mut f = |uv: [f64; 2]| formation.cost(uv, spec);
+    // J less the constant mu H0 (far better conditioned; the same minimiser), with the pulse
+    // fraction warm-started from the last evaluation.
+    let mut hint = PulseHint::default();
+    let mut f = |uv: [f64; 2]| formation.shifted_cost_with_hint(uv, spec, &mut hint);
     let global = match search {
         Search::Global => true,
         Search::Local => false,

@@ -126,6 +126,29 @@ impl PulseEquation {
     /// The pulse fraction c: the smallest real root of Psi (eq. 12, corrected) in (0, 1/2], found as
     /// the root of g(c) = K on (0, c*] where g decreases, by safeguarded Newton on h = g^(-1/2).
     pub fn pulse_fraction(&self, k: f64) -> Result<(f64, RootCase), TooShort> {
+        // g >= phi^2 / c^2, so c = phi / sqrt(K) lies left of the root.
+        self.pulse_fraction_with(k, |target| self.angle * target)
+    }
+
+    /// `pulse_fraction` with Newton started at `guess` (the root for a nearby K) instead of
+    /// phi / sqrt(K): the same bracket [0, c*], safeguard and stopping rule, so the root is the
+    /// same to within a few ulps; only the number of steps changes.
+    pub fn pulse_fraction_from(&self, k: f64, guess: f64) -> Result<(f64, RootCase), TooShort> {
+        self.pulse_fraction_with(k, |target| {
+            if guess > 0.0 && guess < self.c_star {
+                guess
+            } else {
+                self.angle * target
+            }
+        })
+    }
+
+    #[inline(always)]
+    fn pulse_fraction_with(
+        &self,
+        k: f64,
+        start: impl FnOnce(f64) -> f64,
+    ) -> Result<(f64, RootCase), TooShort> {
         let case = self.root_case(k);
         match case {
             RootCase::None => return Err(TooShort),
@@ -134,8 +157,7 @@ impl PulseEquation {
         }
         let target = 1.0 / k.sqrt();
         let (mut lo, mut hi) = (0.0_f64, self.c_star);
-        // g >= phi^2 / c^2, so c = phi / sqrt(K) lies left of the root.
-        let mut c = (self.angle * target).min(self.c_star);
+        let mut c = start(target).min(self.c_star);
         for _ in 0..100 {
             let (h, dh) = self.h_and_slope(c);
             let f = h - target;
@@ -428,5 +450,41 @@ impl Profile {
         let (tw, tf) = (self.pulse_width, self.duration);
         let t = self.clamp(t);
         t.min(tw) + (t - (tf - tw)).max(0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_warm_started_pulse_fraction_is_the_same_root() {
+        let mut state = 0x9e3779b97f4a7c15u64;
+        let mut next = || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut worst = 0u64;
+        for _ in 0..20_000 {
+            let eq = PulseEquation::new(0.05 + 6.2 * next());
+            let k = eq.g_star * 10f64.powf(6.0 * next()) * (1.0 + 1e-9);
+            let (cold, case) = eq.pulse_fraction(k).unwrap();
+            // Guesses near the root (the optimiser's case), far from it, and outside (0, c*).
+            let near = cold * (1.0 + 1e-3 * (next() - 0.5));
+            for guess in [near, cold, eq.c_star * next(), 0.0, 2.0] {
+                let (warm, warm_case) = eq.pulse_fraction_from(k, guess).unwrap();
+                assert_eq!(case, warm_case);
+                let ulps = (warm.to_bits() as i64 - cold.to_bits() as i64).unsigned_abs();
+                if k > 1.2 * eq.g_star {
+                    worst = worst.max(ulps);
+                } else {
+                    // Near the double root h' -> 0 and the root itself is ill-conditioned.
+                    assert!((warm - cold).abs() <= 1e-13 * cold, "{warm} vs {cold}");
+                }
+            }
+        }
+        assert!(worst <= 8, "{worst} ulps");
     }
 }
