@@ -107,21 +107,24 @@ pub fn rk4_step(
     for v in [&mut *k1, &mut *k2, &mut *k3, &mut *k4, &mut *tmp] {
         v.resize(n, 0.0);
     }
+    // The same expressions in the same order as y[i] + 0.5 * dt * k[i], over zipped slices so
+    // that the loops vectorise (no bounds checks, no reloads of the vectors' pointers).
+    let half = 0.5 * dt;
+    let stage_input = |tmp: &mut [f64], y: &[f64], k: &[f64], h: f64| {
+        for ((t, &yi), &ki) in tmp.iter_mut().zip(y).zip(k) {
+            *t = yi + h * ki;
+        }
+    };
     f(t, y, k1);
-    for i in 0..n {
-        tmp[i] = y[i] + 0.5 * dt * k1[i];
-    }
+    stage_input(tmp, y, k1, half);
     f(t + 0.5 * dt, tmp, k2);
-    for i in 0..n {
-        tmp[i] = y[i] + 0.5 * dt * k2[i];
-    }
+    stage_input(tmp, y, k2, half);
     f(t + 0.5 * dt, tmp, k3);
-    for i in 0..n {
-        tmp[i] = y[i] + dt * k3[i];
-    }
+    stage_input(tmp, y, k3, dt);
     f(t + dt, tmp, k4);
-    for i in 0..n {
-        y[i] += dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    let sixth = dt / 6.0;
+    for ((((yi, &a), &b), &c), &d) in y.iter_mut().zip(&*k1).zip(&*k2).zip(&*k3).zip(&*k4) {
+        *yi += sixth * (a + 2.0 * b + 2.0 * c + d);
     }
 }
 
@@ -277,51 +280,60 @@ pub struct RotationOutcome {
 const HEAD: usize = 6;
 const PER: usize = 10;
 
+#[inline(always)]
 fn v3(y: &[f64], i: usize) -> Vector3<f64> {
     Vector3::new(y[i], y[i + 1], y[i + 2])
 }
 
+#[inline(always)]
 fn put(y: &mut [f64], i: usize, v: &Vector3<f64>) {
     y[i] = v.x;
     y[i + 1] = v.y;
     y[i + 2] = v.z;
 }
 
+/// What every spacecraft of one RK4 stage shares: the axis, w = z phi' and dw/dt = z phi'',
+/// and the rotation point's position and velocity (computed once per stage, not per spacecraft).
+struct Stage {
+    z: Vector3<f64>,
+    w: Vector3<f64>,
+    dw: Vector3<f64>,
+    r_r: Vector3<f64>,
+    v_r: Vector3<f64>,
+}
+
 impl RotationRun<'_> {
+    #[inline(always)]
+    fn stage(&self, t: f64, phase_acceleration: f64, y: &[f64]) -> Stage {
+        let z = self.axis.into_inner();
+        Stage {
+            z,
+            w: z * self.profile.rate_at(t),
+            dw: z * phase_acceleration,
+            r_r: v3(y, 0),
+            v_r: v3(y, 3),
+        }
+    }
+
     /// Reference velocity and acceleration of a template point p about the (moving) rotation point:
     /// v = w x (p - r_R), a = dw/dt x (p - r_R) + w x (v - v_R) (ERRATA.md choice 6).
-    fn reference(
-        &self,
-        t: f64,
-        phase_acceleration: f64,
-        p: &Vector3<f64>,
-        r_r: &Vector3<f64>,
-        v_r: &Vector3<f64>,
-    ) -> (Vector3<f64>, Vector3<f64>) {
-        let z = self.axis.into_inner();
-        let w = z * self.profile.rate_at(t);
-        let dw = z * phase_acceleration;
-        let rel = p - r_r;
-        let v = w.cross(&rel);
-        let a = dw.cross(&rel) + w.cross(&(v - v_r));
+    #[inline(always)]
+    fn reference(stage: &Stage, p: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
+        let rel = p - stage.r_r;
+        let v = stage.w.cross(&rel);
+        let a = stage.dw.cross(&rel) + stage.w.cross(&(v - stage.v_r));
         (v, a)
     }
 
     /// Thrust of spacecraft i (zero when empty) and the template's velocity.
-    /// `phase_acceleration` is phi'' of the phase being integrated: a stage evaluated at the end
+    /// The stage's phi'' is that of the phase being integrated: a stage evaluated at the end
     /// of a phase must not see the next phase's value, or RK4 drops to first order.
-    fn thrust(
-        &self,
-        t: f64,
-        phase_acceleration: f64,
-        y: &[f64],
-        i: usize,
-    ) -> (Vector3<f64>, Vector3<f64>) {
+    #[inline(always)]
+    fn thrust(&self, stage: &Stage, y: &[f64], i: usize) -> (Vector3<f64>, Vector3<f64>) {
         let sc = &self.spacecraft[i];
         let base = HEAD + PER * i;
-        let (r_r, v_r) = (v3(y, 0), v3(y, 3));
         let p = v3(y, base);
-        let (v_ref, a_ref) = self.reference(t, phase_acceleration, &p, &r_r, &v_r);
+        let (v_ref, a_ref) = Self::reference(stage, &p);
         if y[base + 9] <= 0.0 {
             return (Vector3::zeros(), v_ref);
         }
@@ -342,8 +354,8 @@ impl RotationRun<'_> {
     }
 
     fn derivative(&self, t: f64, phase_acceleration: f64, y: &[f64], dy: &mut [f64]) {
-        let z = self.axis.into_inner();
-        let (r_r, v_r) = (v3(y, 0), v3(y, 3));
+        let stage = self.stage(t, phase_acceleration, y);
+        let (z, r_r, v_r) = (stage.z, stage.r_r, stage.v_r);
         let n = self.spacecraft.len();
         match self.motion {
             PointMotion::Fixed => dy[..HEAD].fill(0.0),
@@ -359,7 +371,7 @@ impl RotationRun<'_> {
         for i in 0..n {
             let sc = &self.spacecraft[i];
             let base = HEAD + PER * i;
-            let (u, v_ref) = self.thrust(t, phase_acceleration, y, i);
+            let (u, v_ref) = self.thrust(&stage, y, i);
             put(dy, base, &v_ref);
             match self.tracking {
                 None => {
@@ -373,9 +385,16 @@ impl RotationRun<'_> {
                     put(dy, base + 6, &(u / sc.mass));
                 }
             }
-            let rel = v3(y, base + 3) - r_r;
             dy[base + 9] = if y[base + 9] > 0.0 {
-                -sc.gamma * sc.burn_rate * thrust_norm(self.norm, &u, &rel, &z)
+                let norm = match self.norm {
+                    // The 2-norm needs no offset from the axis.
+                    FuelNorm::Euclidean => u.norm(),
+                    FuelNorm::AxialRadialTransverse => {
+                        let rel = v3(y, base + 3) - r_r;
+                        thrust_norm(self.norm, &u, &rel, &z)
+                    }
+                };
+                -sc.gamma * sc.burn_rate * norm
             } else {
                 0.0
             };
@@ -384,10 +403,11 @@ impl RotationRun<'_> {
 
     fn sample(&self, t: f64, y: &[f64]) -> Sample {
         let n = self.spacecraft.len();
+        let stage = self.stage(t, self.profile.acceleration_at(t), y);
         let spacecraft = (0..n)
             .map(|i| {
                 let base = HEAD + PER * i;
-                let (thrust, _) = self.thrust(t, self.profile.acceleration_at(t), y, i);
+                let (thrust, _) = self.thrust(&stage, y, i);
                 SampleSpacecraft {
                     position: v3(y, base + 3),
                     velocity: v3(y, base + 6),
