@@ -1,0 +1,87 @@
+//! Renderer frames: one 1280x720 frame of the default scene (render + readback), the same with
+//! PNG encoding, and a frame of the 10 000-spacecraft swarm. GL backend (Mesa llvmpipe), as the
+//! README's test command; `PIVOT_BENCH_BACKEND=vulkan` for lavapipe.
+
+use std::path::Path;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use image::ImageEncoder;
+use pivot::render::{BackendChoice, RenderOptions, Renderer};
+use pivot::render_job::timeline_for;
+use pivot::scene::Scene;
+use pivot::sim::snapshot::Timeline;
+
+fn timeline(file: &str) -> Box<dyn Timeline> {
+    let scene = Scene::load(
+        &Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(file),
+    )
+    .unwrap();
+    let plan = scene.plan(&mut |_| {}).unwrap();
+    timeline_for(&scene, plan, false)
+}
+
+fn renderer() -> Option<Renderer> {
+    let backend = match std::env::var("PIVOT_BENCH_BACKEND").as_deref() {
+        Ok("vulkan") => BackendChoice::Vulkan,
+        _ => BackendChoice::Gl,
+    };
+    match Renderer::new(&RenderOptions {
+        backend,
+        ..RenderOptions::default()
+    }) {
+        Ok(r) => Some(r),
+        Err(e) => {
+            eprintln!("no renderer, skipping the render benches: {e}");
+            None
+        }
+    }
+}
+
+fn frames(c: &mut Criterion) {
+    let Some(mut r) = renderer() else { return };
+    let tl = timeline("default.toml");
+    let d = tl.info().duration();
+    let mut g = c.benchmark_group("render_1280x720");
+    g.sample_size(30);
+    let mut k = 0usize;
+    let mut image = image::RgbaImage::new(1280, 720);
+    g.bench_function("frame_default_scene", |b| {
+        b.iter(|| {
+            k += 1;
+            r.render_into(tl.as_ref(), d * (k % 97) as f64 / 96.0, &mut image)
+                .unwrap();
+        })
+    });
+    let mut png = Vec::with_capacity(1 << 20);
+    g.bench_function("frame_and_png_default_scene", |b| {
+        b.iter(|| {
+            k += 1;
+            r.render_into(tl.as_ref(), d * (k % 97) as f64 / 96.0, &mut image)
+                .unwrap();
+            png.clear();
+            image::codecs::png::PngEncoder::new_with_quality(
+                &mut png,
+                image::codecs::png::CompressionType::Fast,
+                image::codecs::png::FilterType::Sub,
+            )
+            .write_image(image.as_raw(), 1280, 720, image::ExtendedColorType::Rgba8)
+            .unwrap();
+        })
+    });
+    let swarm = timeline("swarm-10000.toml");
+    let ds = swarm.info().duration();
+    g.sample_size(10);
+    g.bench_function("frame_swarm_10000", |b| {
+        b.iter(|| {
+            k += 1;
+            r.render_into(swarm.as_ref(), ds * (k % 31) as f64 / 30.0, &mut image)
+                .unwrap();
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, frames);
+criterion_main!(benches);
