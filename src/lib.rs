@@ -7,3 +7,4 @@ pub mod render_job;
 pub mod report;
 pub mod scene;
 pub mod sim;
+pub mod viewer;

@@ -54,6 +54,13 @@ enum Command {
         #[command(flatten)]
         args: RenderArgs,
     },
+    /// Open the interactive viewer: timeline, orbit camera, live re-planning (needs a display).
+    View {
+        /// Scene file (TOML, see docs/scenes.md).
+        scene: PathBuf,
+        #[command(flatten)]
+        args: pivot::viewer::ViewArgs,
+    },
 }
 
 /// An error and the exit status it gives: 2 for bad input, 1 for anything else.
@@ -192,6 +199,10 @@ fn run(cli: Cli) -> Result<(), Failure> {
             let timeline = timeline_for(&scene, plan, args.closed_loop);
             let done = run_render(&scene, timeline.as_ref(), &args)?;
             emit(&done.text)?;
+        }
+        Some(Command::View { scene, args }) => {
+            let text = pivot::viewer::run(&scene, &args)?;
+            emit(&text)?;
         }
         Some(Command::Plan { scene, json }) => {
             let scene = Scene::load(&scene)?;

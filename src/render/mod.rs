@@ -25,6 +25,8 @@ pub use camera::{Camera, Framing};
 pub use error::RenderError;
 pub use gpu::{GpuContext, GpuInfo};
 pub use headless::{PendingFrame, Renderer};
+/// The fonts shipped in `assets/fonts`, for the viewer's widgets.
+pub(crate) use overlay::font_definitions;
 pub use painter::{FramePainter, TARGET_FORMAT};
 pub use scene::SceneStatics;
 pub use sequence::{

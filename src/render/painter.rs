@@ -378,9 +378,35 @@ impl FramePainter {
         if width == 0 || height == 0 {
             return Err(RenderError::InvalidOptions("empty target".into()));
         }
-        self.ensure_targets(device, width, height);
         let lay = overlay::layout(width, height, layers, statics.n);
         let cam = Camera::frame(statics, camera_opts, width, height, lay.scene);
+        self.draw_with_camera(
+            device, queue, encoder, target, width, height, statics, snap, &cam, layers,
+        )
+    }
+
+    /// Like [`Self::draw`] with a camera of the caller's (for example [`Self::camera`] panned and
+    /// zoomed by a viewer). With `Self::camera(..)` unchanged it records exactly what `draw` does.
+    #[allow(clippy::too_many_arguments)]
+    pub fn draw_with_camera(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &wgpu::TextureView,
+        width: u32,
+        height: u32,
+        statics: &SceneStatics,
+        snap: &Snapshot,
+        cam: &Camera,
+        layers: &Layers,
+    ) -> Result<(), RenderError> {
+        if width == 0 || height == 0 {
+            return Err(RenderError::InvalidOptions("empty target".into()));
+        }
+        self.ensure_targets(device, width, height);
+        let lay = overlay::layout(width, height, layers, statics.n);
+        let cam = cam.clone();
         let px = lay.ppp;
         let geo = scene::build_frame(statics, snap, &cam, layers, px);
 

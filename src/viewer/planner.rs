@@ -1,0 +1,136 @@
+//! Re-planning off the UI thread: the window sends the edited scene, a worker plans it (and
+//! builds the time line and the renderer's statics) and sends the result back. Requests that pile
+//! up while one is planned are collapsed to the newest.
+
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::time::{Duration, Instant};
+
+use crate::render::SceneStatics;
+use crate::render_job::timeline_for;
+use crate::scene::Scene;
+use crate::sim::plan::ManeuverPlan;
+use crate::sim::snapshot::Timeline;
+
+/// A scene planned, ready to be shown.
+pub(crate) struct Planned {
+    pub plan: ManeuverPlan,
+    pub timeline: Arc<dyn Timeline>,
+    pub statics: Arc<SceneStatics>,
+    pub elapsed: Duration,
+}
+
+/// Plans `scene`; the error is the scene's message (it names t_f,min when the duration is too
+/// short).
+pub(crate) fn plan_scene(scene: &Scene, closed_loop: bool) -> Result<Planned, String> {
+    let start = Instant::now();
+    let plan = scene.plan(&mut |_| {}).map_err(|e| e.to_string())?;
+    let timeline: Arc<dyn Timeline> = Arc::from(timeline_for(scene, plan.clone(), closed_loop));
+    let statics = Arc::new(SceneStatics::new(timeline.as_ref()));
+    Ok(Planned {
+        plan,
+        timeline,
+        statics,
+        elapsed: start.elapsed(),
+    })
+}
+
+/// The answer to request `generation`.
+pub(crate) struct Answer {
+    pub generation: u64,
+    pub result: Result<Planned, String>,
+}
+
+/// The worker and its channels.
+pub(crate) struct Planner {
+    tx: Option<Sender<(u64, Scene)>>,
+    rx: Receiver<Answer>,
+    worker: Option<std::thread::JoinHandle<()>>,
+    /// Newest generation asked for and newest answered.
+    pub requested: u64,
+    pub answered: u64,
+}
+
+impl Planner {
+    pub fn new(closed_loop: bool) -> Self {
+        let (tx, worker_rx) = channel::<(u64, Scene)>();
+        let (worker_tx, rx) = channel::<Answer>();
+        let worker = std::thread::Builder::new()
+            .name("pivot-view-planner".into())
+            .spawn(move || {
+                while let Ok(mut job) = worker_rx.recv() {
+                    // Only the newest request matters.
+                    while let Ok(newer) = worker_rx.try_recv() {
+                        job = newer;
+                    }
+                    let (generation, scene) = job;
+                    let result = plan_scene(&scene, closed_loop);
+                    if worker_tx.send(Answer { generation, result }).is_err() {
+                        break;
+                    }
+                }
+            })
+            .ok();
+        Self {
+            tx: Some(tx),
+            rx,
+            worker,
+            requested: 0,
+            answered: 0,
+        }
+    }
+
+    /// Asks for `scene` to be planned.
+    pub fn request(&mut self, scene: Scene) {
+        self.requested += 1;
+        if let Some(tx) = &self.tx {
+            let _ = tx.send((self.requested, scene));
+        }
+    }
+
+    /// True while an answer to the newest request is awaited.
+    pub fn busy(&self) -> bool {
+        self.answered < self.requested
+    }
+
+    /// The newest answer that arrived, if any.
+    pub fn poll(&mut self) -> Option<Answer> {
+        let mut last = None;
+        while let Ok(a) = self.rx.try_recv() {
+            last = Some(a);
+        }
+        self.take(last)
+    }
+
+    /// Waits (at most `timeout`) for the answer to the newest request.
+    pub fn wait(&mut self, timeout: Duration) -> Option<Answer> {
+        let end = Instant::now() + timeout;
+        let mut last = None;
+        while self.busy() {
+            let left = end.saturating_duration_since(Instant::now());
+            match self.rx.recv_timeout(left) {
+                Ok(a) => {
+                    self.answered = self.answered.max(a.generation);
+                    last = Some(a);
+                }
+                Err(_) => break,
+            }
+        }
+        self.take(last)
+    }
+
+    fn take(&mut self, a: Option<Answer>) -> Option<Answer> {
+        let a = a?;
+        self.answered = self.answered.max(a.generation);
+        Some(a)
+    }
+}
+
+impl Drop for Planner {
+    fn drop(&mut self) {
+        self.tx = None;
+        if let Some(w) = self.worker.take() {
+            let _ = w.join();
+        }
+    }
+}

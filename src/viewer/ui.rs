@@ -1,0 +1,831 @@
+//! The viewer's state and its egui widgets: the timeline at the bottom, the plan and its controls on
+//! the right, the 3-D view (drawn by the renderer's `FramePainter`) in the middle.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use egui::{Color32, Key, PointerButton, Rect, RichText, Sense, Ui, pos2, vec2};
+use glam::{Mat4, Vec3};
+use serde_json::json;
+
+use super::planner::{Planned, Planner};
+use crate::render::{Camera, CameraOptions, FramePainter, Layers, SceneStatics};
+use crate::scene::Scene;
+use crate::sim::model::{Cost, Model};
+use crate::sim::snapshot::{Phase, Snapshot};
+
+/// Width of the side panel and height of the timeline (points): fixed, so the 3-D view's size
+/// follows from the window's.
+pub(crate) const SIDE_WIDTH: f32 = 300.0;
+pub(crate) const TIMELINE_HEIGHT: f32 = 62.0;
+
+/// Orbit camera on top of the renderer's automatic framing.
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct Orbit {
+    pub base: CameraOptions,
+    pub azimuth_deg: f64,
+    pub elevation_deg: f64,
+    pub top_view: bool,
+    /// Magnification over the automatic framing (1: as `pivot render`).
+    pub zoom: f32,
+    /// Pan in view-space units (m), right and up.
+    pub pan: [f32; 2],
+}
+
+impl Orbit {
+    pub fn new(base: CameraOptions) -> Self {
+        Self {
+            azimuth_deg: base.azimuth_deg,
+            elevation_deg: base.elevation_deg,
+            top_view: base.top_view,
+            base,
+            zoom: 1.0,
+            pan: [0.0, 0.0],
+        }
+    }
+
+    pub fn options(&self) -> CameraOptions {
+        CameraOptions {
+            azimuth_deg: self.azimuth_deg,
+            elevation_deg: self.elevation_deg,
+            top_view: self.top_view,
+            ..self.base.clone()
+        }
+    }
+
+    /// Back to the automatic framing of everything (keeps the direction).
+    pub fn frame_all(&mut self) {
+        self.zoom = 1.0;
+        self.pan = [0.0, 0.0];
+    }
+
+    /// The camera of a `w` x `h` view: the renderer's, then panned and zoomed.
+    pub fn camera(&self, statics: &SceneStatics, layers: &Layers, w: u32, h: u32) -> Camera {
+        let mut cam = FramePainter::camera(statics, &self.options(), layers, w, h);
+        if self.zoom == 1.0 && self.pan == [0.0, 0.0] {
+            return cam;
+        }
+        let right = cam.view.row(0).truncate();
+        let up = cam.view.row(1).truncate();
+        cam.view = Mat4::from_translation(Vec3::new(-self.pan[0], -self.pan[1], 0.0)) * cam.view;
+        cam.eye += right * self.pan[0] + up * self.pan[1];
+        cam.proj *= Mat4::from_scale(Vec3::new(self.zoom, self.zoom, 1.0));
+        cam
+    }
+}
+
+/// A headless export of the whole maneuver, on its own thread.
+pub(crate) struct Export {
+    pub done: Arc<AtomicUsize>,
+    pub total: usize,
+    pub finished: Arc<AtomicBool>,
+    pub result: Arc<std::sync::Mutex<Option<String>>>,
+}
+
+/// What the UI asks the window to do after the frame.
+#[derive(Default)]
+pub(crate) struct Requests {
+    /// Save the 3-D view of the presented frame as PNG.
+    pub save_view: Option<PathBuf>,
+}
+
+pub(crate) struct Viewer {
+    /// The scene as edited in the panel.
+    pub scene: Scene,
+    pub closed_loop: bool,
+    pub shown: Planned,
+    /// The scene `shown` was planned from.
+    pub shown_scene: Scene,
+    /// Why the edited scene cannot be planned (the last feasible plan stays on screen).
+    pub error: Option<String>,
+    pub planner: Planner,
+    pub t: f64,
+    pub playing: bool,
+    pub speed: f64,
+    pub looping: bool,
+    pub orbit: Orbit,
+    pub layers: Layers,
+    pub selected: Option<usize>,
+    /// Spacecraft being dragged in the top view.
+    dragging: Option<usize>,
+    /// The 3-D view's rectangle (points) of the last UI pass.
+    pub view_rect: Rect,
+    pub status: String,
+    pub export: Option<Export>,
+    pub backend: crate::render::BackendChoice,
+    pub requests: Requests,
+    pub fps: f64,
+    pub gpu: String,
+    /// Rotation whose duration the panel edits.
+    pub edit_rotation: usize,
+}
+
+fn fmt_v(v: &nalgebra::Vector3<f64>) -> String {
+    format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z)
+}
+
+fn phase_fill(p: Phase) -> Color32 {
+    match p {
+        Phase::SpinUp => Color32::from_rgb(70, 120, 190),
+        Phase::Coast => Color32::from_rgb(60, 70, 90),
+        Phase::SpinDown => Color32::from_rgb(190, 110, 60),
+        Phase::Done => Color32::from_rgb(40, 45, 55),
+    }
+}
+
+impl Viewer {
+    pub fn new(scene: Scene, closed_loop: bool, shown: Planned, camera: CameraOptions) -> Self {
+        Self {
+            shown_scene: scene.clone(),
+            scene,
+            closed_loop,
+            shown,
+            error: None,
+            planner: Planner::new(closed_loop),
+            t: 0.0,
+            playing: false,
+            speed: 1.0,
+            looping: true,
+            orbit: Orbit::new(camera),
+            layers: Layers::default(),
+            selected: None,
+            dragging: None,
+            view_rect: Rect::NOTHING,
+            status: String::new(),
+            export: None,
+            backend: crate::render::BackendChoice::Auto,
+            requests: Requests::default(),
+            fps: 0.0,
+            gpu: String::new(),
+            edit_rotation: 0,
+        }
+    }
+
+    pub fn duration(&self) -> f64 {
+        self.shown.statics.duration
+    }
+
+    pub fn snapshot(&self) -> Snapshot {
+        self.shown.timeline.snapshot(self.t)
+    }
+
+    pub fn set_time(&mut self, t: f64) {
+        let d = self.duration();
+        self.t = if t.is_finite() { t.clamp(0.0, d) } else { 0.0 };
+    }
+
+    /// One step of the arrow keys: a frame at 60 frames/s of the current speed, at least 1/1000 of
+    /// the maneuver.
+    fn step(&self) -> f64 {
+        (self.speed / 60.0).max(self.duration() / 1000.0)
+    }
+
+    /// Re-plan the edited scene (on the worker).
+    pub fn replan(&mut self) {
+        self.planner.request(self.scene.clone());
+    }
+
+    /// Takes a finished plan, if one arrived.
+    pub fn receive(&mut self, answer: Option<super::planner::Answer>) {
+        let Some(a) = answer else { return };
+        if a.generation < self.planner.requested {
+            return;
+        }
+        match a.result {
+            Ok(p) => {
+                self.shown = p;
+                self.shown_scene = self.scene.clone();
+                self.error = None;
+                let d = self.duration();
+                self.t = self.t.min(d);
+            }
+            Err(e) => self.error = Some(e),
+        }
+    }
+
+    /// Advances playback by `dt` seconds of wall time.
+    pub fn advance(&mut self, dt: f64) {
+        if !self.playing {
+            return;
+        }
+        let d = self.duration();
+        let mut t = self.t + dt * self.speed;
+        if t >= d {
+            if self.looping && d > 0.0 {
+                t %= d;
+            } else {
+                t = d;
+                self.playing = false;
+            }
+        }
+        self.t = t;
+    }
+
+    pub fn key(&mut self, name: &str) {
+        match name {
+            "space" => self.toggle_play(),
+            "left" => self.set_time(self.t - self.step()),
+            "right" => self.set_time(self.t + self.step()),
+            "home" => self.set_time(0.0),
+            "end" => self.set_time(self.duration()),
+            "f" => self.orbit.frame_all(),
+            "t" => self.orbit.top_view = !self.orbit.top_view,
+            _ => {}
+        }
+    }
+
+    fn toggle_play(&mut self) {
+        if !self.playing && self.t >= self.duration() {
+            self.t = 0.0;
+        }
+        self.playing = !self.playing;
+    }
+
+    /// The rotation under way at the current time.
+    pub fn rotation_now(&self) -> usize {
+        let n = self.shown.plan.rotations.len();
+        self.snapshot().rotation_index.min(n.saturating_sub(1))
+    }
+
+    /// The plan panel's numbers (what `plan-json` writes).
+    pub fn panel_json(&self) -> serde_json::Value {
+        let k = self.rotation_now();
+        let r = &self.shown.plan.rotations[k];
+        let snap = self.snapshot();
+        let names: Vec<&str> = self
+            .shown
+            .plan
+            .spacecraft
+            .iter()
+            .map(|s| s.name.as_str())
+            .collect();
+        let final_fuel: Vec<f64> = {
+            let used = self.shown.plan.cumulative_fuel_used();
+            self.shown
+                .plan
+                .spacecraft
+                .iter()
+                .zip(used)
+                .map(|(s, u)| s.fuel - u)
+                .collect()
+        };
+        json!({
+            "t": self.t,
+            "mu": self.shown.plan.settings.mu,
+            "model": self.shown.plan.settings.model.name(),
+            "rotation": k,
+            "rotation_point": [r.rotation_point.x, r.rotation_point.y, r.rotation_point.z],
+            "limiting_spacecraft": names.get(r.limiting_spacecraft),
+            "pulse_fraction": r.profile.pulse_fraction(),
+            "case": r.root_case.number(),
+            "tf_min": r.tf_min,
+            "cost": r.cost,
+            "fuel_now": snap.spacecraft.iter().map(|s| s.fuel).collect::<Vec<_>>(),
+            "fuel_end": final_fuel,
+            "error": self.error,
+            "edited_mu": self.scene.plan.mu,
+        })
+    }
+
+    /// Builds the whole UI; returns nothing, the 3-D view's rectangle is in `view_rect`.
+    pub fn ui(&mut self, ui: &mut Ui) {
+        let mut dirty = false;
+        // The window pass clears to the panels' colour, so the panels paint no background: on a
+        // software rasteriser egui's fragment shader costs ~100 ns a pixel.
+        let frame = egui::Frame::side_top_panel(ui.style()).fill(Color32::TRANSPARENT);
+        egui::Panel::bottom("timeline")
+            .frame(frame)
+            .exact_size(TIMELINE_HEIGHT)
+            .resizable(false)
+            .show(ui, |ui| self.timeline(ui));
+        egui::Panel::right("side")
+            .frame(frame)
+            .exact_size(SIDE_WIDTH)
+            .resizable(false)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    dirty |= self.side(ui);
+                });
+            });
+        egui::CentralPanel::no_frame().show(ui, |ui| {
+            let rect = ui.available_rect_before_wrap();
+            self.view_rect = rect;
+            let resp = ui.allocate_rect(rect, Sense::click_and_drag());
+            dirty |= self.view_input(ui, &resp, rect);
+        });
+        if !ui.ctx().egui_wants_keyboard_input() {
+            let keys = [
+                (Key::Space, "space"),
+                (Key::ArrowLeft, "left"),
+                (Key::ArrowRight, "right"),
+                (Key::Home, "home"),
+                (Key::End, "end"),
+                (Key::F, "f"),
+                (Key::T, "t"),
+            ];
+            for (k, name) in keys {
+                if ui.input(|i| i.key_pressed(k)) {
+                    self.key(name);
+                }
+            }
+        }
+        if dirty {
+            self.replan();
+        }
+    }
+
+    fn timeline(&mut self, ui: &mut Ui) {
+        let d = self.duration();
+        ui.add_space(4.0);
+        // The bar: phases shaded, rotation boundaries marked, the cursor.
+        let (bar, resp) =
+            ui.allocate_exact_size(vec2(ui.available_width(), 20.0), Sense::click_and_drag());
+        let painter = ui.painter_at(bar);
+        painter.rect_filled(bar, 3.0, Color32::from_rgb(30, 34, 44));
+        let x_of = |t: f64| bar.min.x + (t / d.max(1e-12)) as f32 * bar.width();
+        for (t0, t1, p) in self.shown.timeline.phase_spans() {
+            let r = Rect::from_min_max(
+                pos2(x_of(t0), bar.min.y + 3.0),
+                pos2(x_of(t1), bar.max.y - 3.0),
+            );
+            painter.rect_filled(r, 0.0, phase_fill(p));
+        }
+        for &b in &self.shown.statics.info.rotation_boundaries {
+            let x = x_of(b);
+            painter.line_segment(
+                [pos2(x, bar.min.y), pos2(x, bar.max.y)],
+                egui::Stroke::new(2.0, Color32::from_rgb(230, 230, 240)),
+            );
+        }
+        let x = x_of(self.t);
+        painter.line_segment(
+            [pos2(x, bar.min.y - 1.0), pos2(x, bar.max.y + 1.0)],
+            egui::Stroke::new(3.0, Color32::from_rgb(255, 210, 80)),
+        );
+        if (resp.dragged() || resp.clicked())
+            && let Some(p) = resp.interact_pointer_pos()
+        {
+            let f = ((p.x - bar.min.x) / bar.width().max(1.0)).clamp(0.0, 1.0) as f64;
+            self.t = f * d;
+        }
+        ui.add_space(3.0);
+        ui.horizontal(|ui| {
+            if ui.button("|<").on_hover_text("start (Home)").clicked() {
+                self.key("home");
+            }
+            if ui.button("<").on_hover_text("step back (Left)").clicked() {
+                self.key("left");
+            }
+            let label = if self.playing { "Pause" } else { "Play" };
+            if ui.button(label).on_hover_text("Space").clicked() {
+                self.toggle_play();
+            }
+            if ui.button(">").on_hover_text("step (Right)").clicked() {
+                self.key("right");
+            }
+            if ui.button(">|").on_hover_text("end (End)").clicked() {
+                self.key("end");
+            }
+            ui.checkbox(&mut self.looping, "loop");
+            ui.label("speed");
+            ui.add(
+                egui::Slider::new(&mut self.speed, 0.1..=1000.0)
+                    .logarithmic(true)
+                    .max_decimals(1)
+                    .suffix("x"),
+            );
+            let snap = self.snapshot();
+            ui.label(
+                RichText::new(format!(
+                    "t = {:.2} / {:.2} s   rotation {}/{}   {}",
+                    self.t,
+                    d,
+                    snap.rotation_index + 1,
+                    self.shown.plan.rotations.len(),
+                    snap.phase.label()
+                ))
+                .monospace(),
+            );
+        });
+    }
+
+    /// The side panel; true when the scene was edited.
+    fn side(&mut self, ui: &mut Ui) -> bool {
+        let mut dirty = false;
+        let k = self.rotation_now();
+        let plan = &self.shown.plan;
+        let r = &plan.rotations[k];
+        let names: Vec<String> = plan.spacecraft.iter().map(|s| s.name.clone()).collect();
+        ui.heading(RichText::new(&self.scene.name).size(15.0));
+        ui.label(format!(
+            "{} · rotation {}/{} · {}",
+            plan.settings.model.name(),
+            k + 1,
+            plan.rotations.len(),
+            if self.closed_loop {
+                "closed loop"
+            } else {
+                "plan"
+            }
+        ));
+        egui::Grid::new("plan")
+            .num_columns(2)
+            .spacing([8.0, 2.0])
+            .show(ui, |ui| {
+                ui.label("rotation point");
+                ui.label(RichText::new(fmt_v(&r.rotation_point)).monospace());
+                ui.end_row();
+                ui.label("limiting");
+                ui.label(
+                    names
+                        .get(r.limiting_spacecraft)
+                        .cloned()
+                        .unwrap_or_default(),
+                );
+                ui.end_row();
+                ui.label("c, case");
+                ui.label(format!(
+                    "{:.6}, case {}",
+                    r.profile.pulse_fraction(),
+                    r.root_case.number()
+                ));
+                ui.end_row();
+                ui.label("t_f,min");
+                ui.label(format!("{:.3} s", r.tf_min));
+                ui.end_row();
+                ui.label("t_f");
+                ui.label(format!("{:.3} s", r.profile.duration));
+                ui.end_row();
+                ui.label("J");
+                ui.label(format!("{:.6}", r.cost));
+                ui.end_row();
+            });
+        if let Some(e) = &self.error {
+            ui.colored_label(
+                Color32::from_rgb(255, 120, 110),
+                format!("cannot plan: {e}\n(showing the last feasible plan)"),
+            );
+        }
+        ui.separator();
+        // Controls that re-plan at once.
+        egui::Grid::new("controls")
+            .num_columns(2)
+            .spacing([8.0, 3.0])
+            .show(ui, |ui| {
+                ui.label("mu");
+                let speed = self.scene.plan.mu.abs().max(1.0) * 0.01;
+                dirty |= ui
+                    .add(
+                        egui::DragValue::new(&mut self.scene.plan.mu)
+                            .speed(speed)
+                            .range(0.0..=1e12),
+                    )
+                    .changed();
+                ui.end_row();
+                let nrot = self.scene.rotations.len();
+                self.edit_rotation = k.min(nrot.saturating_sub(1));
+                ui.label(if nrot > 1 {
+                    format!("duration {}", self.edit_rotation + 1)
+                } else {
+                    "duration".to_string()
+                });
+                if let Some(rot) = self.scene.rotations.get_mut(self.edit_rotation) {
+                    let speed = rot.duration.abs().max(1.0) * 0.005;
+                    dirty |= ui
+                        .add(
+                            egui::DragValue::new(&mut rot.duration)
+                                .speed(speed)
+                                .range(1e-3..=1e9)
+                                .suffix(" s"),
+                        )
+                        .changed();
+                }
+                ui.end_row();
+                ui.label("cost");
+                ui.horizontal(|ui| {
+                    dirty |= ui
+                        .selectable_value(&mut self.scene.plan.cost, Cost::Entropy, "entropy")
+                        .changed();
+                    dirty |= ui
+                        .selectable_value(&mut self.scene.plan.cost, Cost::Pairwise, "pairwise")
+                        .changed();
+                });
+                ui.end_row();
+                ui.label("model");
+                ui.horizontal(|ui| {
+                    for (m, label) in [
+                        (Model::Jgcd, "jgcd"),
+                        (Model::AccFixed, "acc-fixed"),
+                        (Model::AccDynamic, "acc-dyn"),
+                    ] {
+                        dirty |= ui
+                            .selectable_value(&mut self.scene.plan.model, m, label)
+                            .changed();
+                    }
+                });
+                ui.end_row();
+            });
+        ui.label(
+            RichText::new(if self.planner.busy() {
+                "planning ...".to_string()
+            } else {
+                format!(
+                    "planned in {:.2} ms",
+                    self.shown.elapsed.as_secs_f64() * 1e3
+                )
+            })
+            .small()
+            .weak(),
+        );
+        ui.separator();
+        // Fuel now and at the end.
+        let snap = self.snapshot();
+        let used = self.shown.plan.cumulative_fuel_used();
+        ui.label(RichText::new("fuel (kg): now / end").strong());
+        egui::Grid::new("fuel")
+            .num_columns(3)
+            .spacing([10.0, 1.0])
+            .show(ui, |ui| {
+                let n = names.len();
+                let shown = n.min(12);
+                for i in 0..shown {
+                    let sel = self.selected == Some(i);
+                    if ui.selectable_label(sel, &names[i]).clicked() {
+                        self.selected = if sel { None } else { Some(i) };
+                    }
+                    let f0 = self.shown.plan.spacecraft[i].fuel;
+                    ui.label(RichText::new(format!("{:.4}", snap.spacecraft[i].fuel)).monospace());
+                    ui.label(RichText::new(format!("{:.4}", f0 - used[i])).monospace());
+                    ui.end_row();
+                }
+                if n > shown {
+                    ui.label(format!("... {} more", n - shown));
+                    ui.end_row();
+                }
+            });
+        // The selected spacecraft.
+        if let Some(i) = self.selected.filter(|&i| i < self.scene.spacecraft.len()) {
+            ui.separator();
+            let s = &snap.spacecraft[i];
+            ui.label(RichText::new(format!("selected: {}", names[i])).strong());
+            ui.label(RichText::new(format!("r  {}", fmt_v(&s.position))).monospace());
+            ui.label(RichText::new(format!("v  {}", fmt_v(&s.velocity))).monospace());
+            ui.label(RichText::new(format!("T  {} N", fmt_v(&s.thrust))).monospace());
+            let d = r.distances.get(i).copied().unwrap_or(0.0);
+            ui.label(format!(
+                "distance to axis {d:.3} m{}",
+                if s.dry { ", dry" } else { "" }
+            ));
+            let sc = &mut self.scene.spacecraft[i];
+            egui::Grid::new("edit")
+                .num_columns(2)
+                .spacing([8.0, 2.0])
+                .show(ui, |ui| {
+                    let field = |ui: &mut Ui, label: &str, v: &mut f64, lo: f64| {
+                        ui.label(label);
+                        let speed = v.abs().max(0.1) * 0.01;
+                        let c = ui
+                            .add(egui::DragValue::new(v).speed(speed).range(lo..=1e12))
+                            .changed();
+                        ui.end_row();
+                        c
+                    };
+                    dirty |= field(ui, "fuel (kg)", &mut sc.fuel, 0.0);
+                    dirty |= field(ui, "mass (kg)", &mut sc.mass, 1e-6);
+                    dirty |= field(ui, "thrust limit (N)", &mut sc.max_thrust, 1e-9);
+                    ui.label("position (m)");
+                    ui.horizontal(|ui| {
+                        for c in 0..3 {
+                            dirty |= ui
+                                .add(
+                                    egui::DragValue::new(&mut sc.position[c])
+                                        .speed(0.05)
+                                        .max_decimals(3),
+                                )
+                                .changed();
+                        }
+                    });
+                    ui.end_row();
+                });
+        }
+        ui.separator();
+        ui.label(RichText::new("layers").strong());
+        let l = &mut self.layers;
+        egui::Grid::new("layers")
+            .num_columns(3)
+            .spacing([6.0, 1.0])
+            .show(ui, |ui| {
+                ui.checkbox(&mut l.trails, "trails");
+                ui.checkbox(&mut l.ghosts, "ghosts");
+                ui.checkbox(&mut l.thrust, "thrust");
+                ui.end_row();
+                ui.checkbox(&mut l.axis, "axis");
+                ui.checkbox(&mut l.grid, "grid");
+                ui.checkbox(&mut l.labels, "labels");
+                ui.end_row();
+                ui.checkbox(&mut l.fuel_bars, "fuel bars");
+                ui.checkbox(&mut l.caption, "caption");
+                ui.checkbox(&mut l.rotation_point, "point");
+                ui.end_row();
+            });
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut self.orbit.top_view, "top view (T)");
+            if ui.button("frame all (F)").clicked() {
+                self.orbit.frame_all();
+            }
+        });
+        ui.separator();
+        ui.horizontal(|ui| {
+            if ui.button("save frame PNG").clicked() {
+                let p = PathBuf::from("out").join(format!("view-t{:.2}.png", self.t));
+                self.requests.save_view = Some(p);
+            }
+            let running = self.export.is_some();
+            if ui
+                .add_enabled(!running, egui::Button::new("export maneuver"))
+                .clicked()
+            {
+                self.start_export();
+            }
+        });
+        if let Some(ex) = &self.export {
+            let done = ex.done.load(Ordering::Relaxed);
+            ui.add(
+                egui::ProgressBar::new(done as f32 / ex.total.max(1) as f32)
+                    .text(format!("{done}/{} frames", ex.total)),
+            );
+        }
+        self.poll_export();
+        if !self.status.is_empty() {
+            ui.label(RichText::new(&self.status).small());
+        }
+        ui.label(
+            RichText::new(format!("{:.0} frames/s · {}", self.fps, self.gpu))
+                .small()
+                .weak(),
+        );
+        dirty
+    }
+
+    fn poll_export(&mut self) {
+        if let Some(ex) = &self.export
+            && ex.finished.load(Ordering::Acquire)
+        {
+            let msg = ex.result.lock().ok().and_then(|mut m| m.take());
+            self.status = msg.unwrap_or_default();
+            self.export = None;
+        }
+    }
+
+    /// Renders the whole maneuver headless (`render_sequence`) into out/view-export/.
+    fn start_export(&mut self) {
+        let w = (self.view_rect.width().round() as u32).max(16);
+        let h = (self.view_rect.height().round() as u32).max(16);
+        let total = 120;
+        let opts = crate::render::RenderOptions {
+            width: w,
+            height: h,
+            camera: self.orbit.options(),
+            backend: self.backend,
+            layers: self.layers,
+            ..Default::default()
+        };
+        let timeline = self.shown.timeline.clone();
+        let done = Arc::new(AtomicUsize::new(0));
+        let finished = Arc::new(AtomicBool::new(false));
+        let result = Arc::new(std::sync::Mutex::new(None));
+        let (d2, f2, r2) = (done.clone(), finished.clone(), result.clone());
+        let spawned = std::thread::Builder::new()
+            .name("pivot-view-export".into())
+            .spawn(move || {
+                let out = PathBuf::from("out").join("view-export");
+                let msg = (|| -> Result<String, String> {
+                    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+                    let mut r = crate::render::Renderer::new(&opts).map_err(|e| e.to_string())?;
+                    let seq = crate::render::SequenceOptions {
+                        out_dir: Some(out.clone()),
+                        frames: total,
+                        ..Default::default()
+                    };
+                    let rep =
+                        crate::render::render_sequence(&mut r, timeline.as_ref(), &seq, &mut |p| {
+                            d2.store(p.done, Ordering::Relaxed)
+                        })
+                        .map_err(|e| e.to_string())?;
+                    Ok(format!(
+                        "exported {} frames to {}/ ({:.1} frames/s)",
+                        rep.frames,
+                        out.display(),
+                        rep.fps
+                    ))
+                })();
+                if let Ok(mut m) = r2.lock() {
+                    *m = Some(msg.unwrap_or_else(|e| format!("export failed: {e}")));
+                }
+                f2.store(true, Ordering::Release);
+            });
+        match spawned {
+            Ok(_) => {
+                self.export = Some(Export {
+                    done,
+                    total,
+                    finished,
+                    result,
+                })
+            }
+            Err(e) => self.status = format!("export failed: {e}"),
+        }
+    }
+
+    /// The view's camera at its size in pixels.
+    pub fn camera(&self, w: u32, h: u32) -> Camera {
+        self.orbit.camera(&self.shown.statics, &self.layers, w, h)
+    }
+
+    /// Index of the spacecraft drawn under `p` (pixels of the view), if any.
+    fn pick(&self, cam: &Camera, p: egui::Pos2) -> Option<usize> {
+        let st = &self.shown.statics;
+        let snap = self.snapshot();
+        let mut best = None;
+        for (i, s) in snap.spacecraft.iter().enumerate().take(st.n) {
+            let Some((x, y, depth)) = cam.project(st.local(&s.position)) else {
+                continue;
+            };
+            let r = (st.sphere_radius / cam.world_per_pixel(depth)).max(10.0);
+            let d = ((x - p.x).powi(2) + (y - p.y).powi(2)).sqrt();
+            if d <= r && best.is_none_or(|(_, bd)| d < bd) {
+                best = Some((i, d));
+            }
+        }
+        best.map(|(i, _)| i)
+    }
+
+    /// Mouse on the 3-D view; true when a spacecraft was moved.
+    fn view_input(&mut self, ui: &Ui, resp: &egui::Response, rect: Rect) -> bool {
+        let ppp = ui.ctx().pixels_per_point();
+        let (w, h) = (
+            (rect.width() * ppp).round().max(1.0) as u32,
+            (rect.height() * ppp).round().max(1.0) as u32,
+        );
+        let to_px = |p: egui::Pos2| pos2((p.x - rect.min.x) * ppp, (p.y - rect.min.y) * ppp);
+        let shift = ui.input(|i| i.modifiers.shift);
+        let mut moved = false;
+        if resp.double_clicked() {
+            self.orbit.frame_all();
+        } else if resp.clicked()
+            && let Some(p) = resp.interact_pointer_pos()
+        {
+            let cam = self.camera(w, h);
+            self.selected = self.pick(&cam, to_px(p));
+        }
+        if resp.drag_started_by(PointerButton::Primary)
+            && self.orbit.top_view
+            && !shift
+            && let Some(p) = resp.interact_pointer_pos()
+        {
+            let cam = self.camera(w, h);
+            self.dragging = self.pick(&cam, to_px(p));
+            if self.dragging.is_some() {
+                self.selected = self.dragging;
+            }
+        }
+        if resp.drag_stopped() {
+            self.dragging = None;
+        }
+        let delta = resp.drag_delta() * ppp;
+        if delta != egui::Vec2::ZERO {
+            let cam = self.camera(w, h);
+            let right = cam.view.row(0).truncate();
+            let up = cam.view.row(1).truncate();
+            let wpp = cam.world_per_pixel(cam.view.transform_point3(Vec3::ZERO).z.abs().max(1e-6));
+            let pan = resp.dragged_by(PointerButton::Secondary)
+                || resp.dragged_by(PointerButton::Middle)
+                || (resp.dragged_by(PointerButton::Primary) && shift);
+            if let Some(i) = self
+                .dragging
+                .filter(|_| resp.dragged_by(PointerButton::Primary))
+            {
+                let m = right * (delta.x * wpp) - up * (delta.y * wpp);
+                if let Some(sc) = self.scene.spacecraft.get_mut(i) {
+                    sc.position += nalgebra::Vector3::new(m.x as f64, m.y as f64, m.z as f64);
+                    moved = true;
+                }
+            } else if pan {
+                self.orbit.pan[0] -= delta.x * wpp / self.orbit.zoom;
+                self.orbit.pan[1] += delta.y * wpp / self.orbit.zoom;
+            } else if resp.dragged_by(PointerButton::Primary) {
+                self.orbit.azimuth_deg -= delta.x as f64 * 0.3;
+                self.orbit.elevation_deg =
+                    (self.orbit.elevation_deg + delta.y as f64 * 0.3).clamp(-89.0, 89.0);
+            }
+        }
+        if resp.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.orbit.zoom = (self.orbit.zoom * (scroll * 0.004).exp()).clamp(0.05, 200.0);
+            }
+        }
+        moved
+    }
+}
