@@ -242,3 +242,74 @@ fn without_a_display_it_names_pivot_render() {
     assert!(err.contains("pivot render"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+#[test]
+fn click_selects_and_keys_drive_playback() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("click");
+    let scene = scene_path("default.toml");
+    let t = 120.0;
+    // Where the 3-D view is, from a first run.
+    let shot = dir.join("w.png");
+    view(
+        &scene,
+        &format!(
+            "1 time {t}\n2 key t\n3 screenshot {}\n4 quit\n",
+            shot.display()
+        ),
+        &dir,
+        "1000x700",
+    );
+    let meta: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("w.png.json")).unwrap()).unwrap();
+    let v: Vec<u32> = meta["view"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap() as u32)
+        .collect();
+    assert_eq!(meta["camera"]["top_view"].as_bool(), Some(true));
+    // Where spacecraft 2 is drawn in the headless top view of the same size.
+    let sc = Scene::load(&scene).unwrap();
+    let timeline = timeline_for(&sc, sc.plan(&mut |_| {}).unwrap(), false);
+    let mut base = render_options(
+        &sc,
+        &RenderArgs {
+            backend: "auto".into(),
+            ..RenderArgs::default()
+        },
+    )
+    .unwrap();
+    base.camera.top_view = true;
+    let mut r = Renderer::new(&RenderOptions {
+        width: v[2],
+        height: v[3],
+        backend: backend().1,
+        camera: base.camera,
+        ..RenderOptions::default()
+    })
+    .unwrap();
+    let bodies = r.expected_bodies(timeline.as_ref(), t);
+    let b = &bodies[2];
+    let (cx, cy) = (v[0] as f32 + b.x, v[1] as f32 + b.y);
+    let out = dir.join("after.json");
+    view(
+        &scene,
+        &format!(
+            "1 time {t}\n2 key t\n4 click {cx} {cy}\n6 key end\n7 key space\n8 key space\n9 plan-json {}\n10 quit\n",
+            out.display()
+        ),
+        &dir,
+        "1000x700",
+    );
+    let a: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(a["selected"].as_u64(), Some(2), "{a}");
+    assert_eq!(a["top_view"].as_bool(), Some(true));
+    assert_eq!(a["playing"].as_bool(), Some(false));
+    // End, then space plays from the start and space pauses again.
+    assert!(a["t"].as_f64().unwrap() < 1.0, "{a}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

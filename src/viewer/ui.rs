@@ -285,6 +285,9 @@ impl Viewer {
             "fuel_end": final_fuel,
             "error": self.error,
             "edited_mu": self.scene.plan.mu,
+            "selected": self.selected,
+            "top_view": self.orbit.top_view,
+            "playing": self.playing,
         })
     }
 
@@ -313,6 +316,7 @@ impl Viewer {
             self.view_rect = rect;
             let resp = ui.allocate_rect(rect, Sense::click_and_drag());
             dirty |= self.view_input(ui, &resp, rect);
+            self.paint_selection(ui, rect);
         });
         if !ui.ctx().egui_wants_keyboard_input() {
             let keys = [
@@ -594,20 +598,19 @@ impl Viewer {
                     dirty |= field(ui, "fuel (kg)", &mut sc.fuel, 0.0);
                     dirty |= field(ui, "mass (kg)", &mut sc.mass, 1e-6);
                     dirty |= field(ui, "thrust limit (N)", &mut sc.max_thrust, 1e-9);
-                    ui.label("position (m)");
-                    ui.horizontal(|ui| {
-                        for c in 0..3 {
-                            dirty |= ui
-                                .add(
-                                    egui::DragValue::new(&mut sc.position[c])
-                                        .speed(0.05)
-                                        .max_decimals(3),
-                                )
-                                .changed();
-                        }
-                    });
-                    ui.end_row();
                 });
+            ui.horizontal(|ui| {
+                ui.label("r0 (m)");
+                for c in 0..3 {
+                    dirty |= ui
+                        .add(
+                            egui::DragValue::new(&mut sc.position[c])
+                                .speed(0.05)
+                                .max_decimals(2),
+                        )
+                        .changed();
+                }
+            });
         }
         ui.separator();
         ui.label(RichText::new("layers").strong());
@@ -741,6 +744,32 @@ impl Viewer {
     /// The view's camera at its size in pixels.
     pub fn camera(&self, w: u32, h: u32) -> Camera {
         self.orbit.camera(&self.shown.statics, &self.layers, w, h)
+    }
+
+    /// A ring around the selected spacecraft (window only; the 3-D view itself stays the
+    /// renderer's image).
+    fn paint_selection(&self, ui: &Ui, rect: Rect) {
+        let Some(i) = self.selected else { return };
+        let ppp = ui.ctx().pixels_per_point();
+        let (w, h) = (
+            (rect.width() * ppp).round().max(1.0) as u32,
+            (rect.height() * ppp).round().max(1.0) as u32,
+        );
+        let cam = self.camera(w, h);
+        let st = &self.shown.statics;
+        let snap = self.snapshot();
+        let Some(s) = snap.spacecraft.get(i) else {
+            return;
+        };
+        if let Some((x, y, depth)) = cam.project(st.local(&s.position)) {
+            let r = (st.sphere_radius / cam.world_per_pixel(depth)).max(6.0) / ppp + 5.0;
+            let c = rect.min + vec2(x / ppp, y / ppp);
+            ui.painter_at(rect).circle_stroke(
+                c,
+                r,
+                egui::Stroke::new(2.0, Color32::from_rgb(240, 240, 255)),
+            );
+        }
     }
 
     /// Index of the spacecraft drawn under `p` (pixels of the view), if any.
