@@ -62,6 +62,7 @@ fn view(scene: &Path, script: &str, dir: &Path, size: &str) -> std::process::Out
         .arg("--script")
         .arg(&s)
         .args(["--backend", backend().0, "--size", size])
+        .current_dir(dir)
         .output()
         .expect("xvfb-run runs");
     assert!(
@@ -311,5 +312,23 @@ fn click_selects_and_keys_drive_playback() {
     assert_eq!(a["playing"].as_bool(), Some(false));
     // End, then space plays from the start and space pauses again.
     assert!(a["t"].as_f64().unwrap() < 1.0, "{a}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn export_renders_the_whole_maneuver_headless() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("export");
+    view(
+        &scene_path("default.toml"),
+        "1 export\n2 quit\n",
+        &dir,
+        "800x600",
+    );
+    let frames = dir.join("out").join("view-export");
+    assert!(frames.join("frame_0000.png").is_file());
+    assert!(frames.join("frame_0119.png").is_file());
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -287,6 +287,7 @@ impl App {
                     v.replan();
                 }
                 Action::Select(i) => v.selected = i,
+                Action::Export => v.start_export(),
                 Action::Screenshot(_) | Action::PlanJson(_) | Action::Quit => {}
             }
         }
@@ -603,7 +604,7 @@ struct After {
 /// `screenshot` (the rest wait for the next frame), `quit`.
 fn script_after(script: &mut VecDeque<Event>, frame: u64, viewer: &Viewer) -> After {
     let mut out = After::default();
-    if viewer.planner.busy() {
+    if viewer.planner.busy() || viewer.export.is_some() {
         // Wait for the re-plan: the events see its result.
         return out;
     }

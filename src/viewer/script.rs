@@ -15,6 +15,7 @@
 //! | `select I` | select spacecraft I (0-based); `select none` |
 //! | `screenshot PATH` | the window's presented frame as PNG, and `PATH.json` with the 3-D view's rectangle |
 //! | `plan-json PATH` | the plan panel's numbers as JSON |
+//! | `export` | the whole maneuver through the headless path into out/view-export/ (the script waits for it) |
 //! | `quit` | close the window (prints frames/s) |
 
 use std::path::{Path, PathBuf};
@@ -34,6 +35,7 @@ pub(crate) enum Action {
     Select(Option<usize>),
     Screenshot(PathBuf),
     PlanJson(PathBuf),
+    Export,
     Quit,
 }
 
@@ -105,10 +107,11 @@ pub(crate) fn parse(text: &str) -> Result<Vec<Event>, String> {
             },
             "screenshot" => Action::Screenshot(path()?),
             "plan-json" => Action::PlanJson(path()?),
+            "export" => Action::Export,
             "quit" => Action::Quit,
             other => {
                 return Err(format!(
-                    "line {line}: unknown command `{other}` (time, play, pause, speed, click, key, mu, duration, cost, model, select, screenshot, plan-json, quit)"
+                    "line {line}: unknown command `{other}` (time, play, pause, speed, click, key, mu, duration, cost, model, select, screenshot, plan-json, export, quit)"
                 ));
             }
         };

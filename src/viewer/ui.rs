@@ -671,7 +671,7 @@ impl Viewer {
         dirty
     }
 
-    fn poll_export(&mut self) {
+    pub fn poll_export(&mut self) {
         if let Some(ex) = &self.export
             && ex.finished.load(Ordering::Acquire)
         {
@@ -682,7 +682,7 @@ impl Viewer {
     }
 
     /// Renders the whole maneuver headless (`render_sequence`) into out/view-export/.
-    fn start_export(&mut self) {
+    pub fn start_export(&mut self) {
         let w = (self.view_rect.width().round() as u32).max(16);
         let h = (self.view_rect.height().round() as u32).max(16);
         let total = 120;
