@@ -94,6 +94,20 @@ fn phi_series(t: f64, terms: usize) -> f64 {
     t * t * s
 }
 
+/// `phi_series` with TERMS terms over the lanes, at t clamped to [-1/8, 1/8] (beyond, the caller
+/// replaces the value by the closed form).
+#[inline(always)]
+fn series_lanes<const TERMS: usize>(t: &[f64; LANES]) -> [f64; LANES] {
+    let t: [f64; LANES] = std::array::from_fn(|l| t[l].clamp(-PHI_SERIES_MAX, PHI_SERIES_MAX));
+    let mut p = [PHI_SERIES[TERMS - 1]; LANES];
+    for q in (0..TERMS - 1).rev() {
+        for l in 0..LANES {
+            p[l] = p[l] * t[l] + PHI_SERIES[q];
+        }
+    }
+    std::array::from_fn(|l| t[l] * t[l] * p[l])
+}
+
 /// phi(t) = (1 + t) ln(1 + t) - t >= 0 for t >= -1 (phi(-1) = 1, the limit), to a few ulps of
 /// itself: the relative entropy of the final fuel against the initial one is sum p0 phi(t).
 /// Near 0 phi ~ t^2/2 and the closed form would lose the digits that pin the optimum down.
@@ -111,8 +125,9 @@ pub fn phi(t: f64) -> f64 {
     }
 }
 
-/// `phi`, branch-free (both forms, then a select) with `ln_1p_lanes`, for the vectorised loops.
-#[inline(always)]
+/// `phi`, branch-free (both forms, then a select) with `ln_1p_lanes`: what the vectorised loop
+/// of `fuel_sums_lanes_body` computes per lane.
+#[cfg(test)]
 fn phi_lanes(t: f64) -> f64 {
     let series = phi_series(t, 16);
     let closed = (1.0 + t) * ln_1p_lanes(t) - t;
@@ -451,6 +466,7 @@ impl PlanarFormation {
         let whole = a.len() / LANES * LANES;
         let mut lanes = [[0.0_f64; LANES]; 5];
         let mut dry = [false; LANES];
+        let (used_total, initial, final_) = (totals.used, totals.initial, totals.final_);
         for j in (0..whole).step_by(LANES) {
             let (a, b, s, f0, g) = (
                 &a[j..j + LANES],
@@ -459,13 +475,44 @@ impl PlanarFormation {
                 &f0[j..j + LANES],
                 &g[j..j + LANES],
             );
+            // The operations of `fuel_terms` with `phi_lanes`, in loops over the lanes (the shape
+            // the vectoriser handles). phi comes from its series at t clamped to +-1/8 (8 terms
+            // where every lane has |t| <= 1/64, the usual case); the closed form is applied
+            // afterwards as a correction, in the rare chunk where a lane needs it.
+            let (mut used, mut t) = ([0.0_f64; LANES], [0.0_f64; LANES]);
             for l in 0..LANES {
                 let d = ((a[l] - u) * (a[l] - u) + (b[l] - v) * (b[l] - v)).sqrt();
-                let (terms, is_dry) =
-                    fuel_terms(k * s[l] * d, f0[l], g[l], mean, totals, phi_lanes);
-                dry[l] |= is_dry;
-                for q in 0..5 {
-                    lanes[q][l] += terms[q];
+                used[l] = k * s[l] * d;
+                t[l] = (used_total * f0[l] - used[l] * initial) / (f0[l] * final_);
+            }
+            let short = t.iter().all(|t| t.abs() <= PHI_SHORT_SERIES_MAX);
+            let series_phi = if short {
+                series_lanes::<8>(&t)
+            } else {
+                series_lanes::<16>(&t)
+            };
+            for l in 0..LANES {
+                let phi = series_phi[l];
+                let f = f0[l] - used[l];
+                dry[l] |= f < 0.0;
+                lanes[0][l] += used[l] * used[l];
+                lanes[1][l] += used[l] * g[l];
+                lanes[2][l] += if f0[l] > 0.0 { f0[l] * phi } else { 0.0 };
+                let dev = f - mean;
+                lanes[3][l] += dev * dev;
+                lanes[4][l] += dev;
+            }
+            if t.iter().any(|t| t.abs() > PHI_SERIES_MAX || t.is_nan()) {
+                for l in 0..LANES {
+                    let tl = t[l];
+                    if f0[l] > 0.0 && (tl.abs() > PHI_SERIES_MAX || tl.is_nan()) {
+                        let closed = if tl <= -1.0 {
+                            1.0
+                        } else {
+                            (1.0 + tl) * ln_1p_lanes(tl) - tl
+                        };
+                        lanes[2][l] += f0[l] * closed - f0[l] * series_phi[l];
+                    }
                 }
             }
         }

@@ -140,6 +140,11 @@ pub fn nelder_mead_restarted(
 /// then confirms a smooth minimum.
 pub const POLISH_COARSENING: f64 = 1e3;
 
+/// `polish`'s second Newton step must be shorter than this multiple of `x_tolerance` (J's
+/// rounding noise moves it by about noise / (J'' h); a cusp, by about h = `POLISH_STEP`
+/// x_tolerance). It is then taken: the answer is as precise as J's rounding allows.
+pub const POLISH_CONFIRM: f64 = 100.0;
+
 /// The central differences of `polish` use steps of this multiple of `x_tolerance`: large enough
 /// that J's rounding (a few ulps) hardly moves the gradient, small enough that the third
 /// derivative does not (the error is about h^2 / (6 L) for a length scale L of J).
@@ -189,8 +194,8 @@ fn newton_step(g: [f64; 2], hess: [[f64; 3]; 1]) -> Option<[f64; 2]> {
 /// Two Newton steps from a converged simplex's best point on quadratic models from central
 /// differences with step h. Accepted only if the first step is shorter than h and does not
 /// make J worse (beyond a few ulps of rounding), and the second, from the new point, is
-/// shorter than `x_tolerance`: J is then smooth and convex over the stencil and the answer is
-/// the minimiser to within about `x_tolerance`. None otherwise (a cusp of J, say). Adds its
+/// shorter than `POLISH_CONFIRM` x_tolerance: J is then smooth and convex over the stencil and
+/// the answer (after the second step) is the minimiser to within J's rounding noise. None otherwise (a cusp of J, say). Adds its
 /// evaluations to `evaluations` either way.
 fn polish(
     f: &mut impl FnMut([f64; 2]) -> f64,
@@ -213,7 +218,7 @@ fn polish(
     }
     let (g, hess) = quadratic_model(f, x1, f1, h, evaluations)?;
     let d = newton_step(g, hess)?;
-    if d[0].hypot(d[1]) > x_tolerance {
+    if d[0].hypot(d[1]) > POLISH_CONFIRM * x_tolerance {
         return None;
     }
     let x2 = [x1[0] + d[0], x1[1] + d[1]];
