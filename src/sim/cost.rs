@@ -10,53 +10,12 @@ use super::profile::PulseEquation;
 /// Above this many spacecraft one evaluation of J is split across threads.
 const PARALLEL_MIN_SPACECRAFT: usize = 32_768;
 
-/// From this many spacecraft on, J is summed in `LANES` lanes with `ln_positive` (vectorised);
-/// below it, one spacecraft after the other with `f64::ln`.
+/// From this many spacecraft on, J is summed in `LANES` lanes (vectorised);
+/// below it, one spacecraft after the other.
 const LANES_MIN_SPACECRAFT: usize = 1024;
 
 /// Lanes of the vectorised loops over a long formation.
 const LANES: usize = 8;
-
-/// ln x for a positive normal x, within one ulp of `f64::ln` (the FreeBSD/musl e_log.c reduction
-/// x = 2^k (1 + f), sqrt(2)/2 <= 1 + f < sqrt(2), and its polynomial in s = f / (2 + f), with
-/// fdlibm's constants),
-/// branch-free so that a loop of it vectorises. Any other input gives a finite value that the
-/// caller must not use (`fuel_sums_lanes` multiplies it by f <= 0 or a subnormal f and drops it).
-#[inline(always)]
-fn ln_positive(x: f64) -> f64 {
-    const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
-    const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
-    const LG1: f64 = f64::from_bits(0x3fe5_5555_5555_5593);
-    const LG2: f64 = f64::from_bits(0x3fd9_9999_9997_fa04);
-    const LG3: f64 = f64::from_bits(0x3fd2_4924_9422_9359);
-    const LG4: f64 = f64::from_bits(0x3fcc_71c5_1d8e_78af);
-    const LG5: f64 = f64::from_bits(0x3fc7_4664_96cb_03de);
-    const LG6: f64 = f64::from_bits(0x3fc3_9a09_d078_c69f);
-    const LG7: f64 = f64::from_bits(0x3fc2_f112_df3e_5244);
-    const SQRT_HALF_BITS: u64 = 0x3fe6_a09e_667f_3bcd;
-    let ix = x.to_bits().wrapping_sub(SQRT_HALF_BITS);
-    let kf = (((ix as i64) >> 52) as i32) as f64;
-    let f = f64::from_bits((ix & 0x000f_ffff_ffff_ffff) + SQRT_HALF_BITS) - 1.0;
-    let hfsq = 0.5 * f * f;
-    let s = f / (2.0 + f);
-    let z = s * s;
-    let w = z * z;
-    let t1 = w * (LG2 + w * (LG4 + w * LG6));
-    let t2 = z * (LG1 + w * (LG3 + w * (LG5 + w * LG7)));
-    let r = t2 + t1;
-    s * (hfsq + r) + kf * LN2_LO - hfsq + f + kf * LN2_HI
-}
-
-/// ln(1 + x) for x > -1 from `ln_positive`, branch-free (Goldberg's correction: with u = 1 + x
-/// rounded, ln(u) * x / (u - 1) is within a few ulps of ln(1 + x) when ln is accurate; u = 1 gives
-/// x). Any x <= -1 gives a finite value the caller must not use.
-#[inline(always)]
-fn ln_1p_lanes(x: f64) -> f64 {
-    let u = 1.0 + x;
-    let d = u - 1.0;
-    let l = ln_positive(u) * (x / d);
-    if d == 0.0 { x } else { l }
-}
 
 /// Taylor coefficients of phi(t) / t^2 = sum_n (-1)^n t^n / ((n + 1) (n + 2)).
 const PHI_SERIES: [f64; 16] = [
@@ -94,20 +53,6 @@ fn phi_series(t: f64, terms: usize) -> f64 {
     t * t * s
 }
 
-/// `phi_series` with TERMS terms over the lanes, at t clamped to [-1/8, 1/8] (beyond, the caller
-/// replaces the value by the closed form).
-#[inline(always)]
-fn series_lanes<const TERMS: usize>(t: &[f64; LANES]) -> [f64; LANES] {
-    let t: [f64; LANES] = std::array::from_fn(|l| t[l].clamp(-PHI_SERIES_MAX, PHI_SERIES_MAX));
-    let mut p = [PHI_SERIES[TERMS - 1]; LANES];
-    for q in (0..TERMS - 1).rev() {
-        for l in 0..LANES {
-            p[l] = p[l] * t[l] + PHI_SERIES[q];
-        }
-    }
-    std::array::from_fn(|l| t[l] * t[l] * p[l])
-}
-
 /// phi(t) = (1 + t) ln(1 + t) - t >= 0 for t >= -1 (phi(-1) = 1, the limit), to a few ulps of
 /// itself: the relative entropy of the final fuel against the initial one is sum p0 phi(t).
 /// Near 0 phi ~ t^2/2 and the closed form would lose the digits that pin the optimum down.
@@ -123,20 +68,6 @@ pub fn phi(t: f64) -> f64 {
     } else {
         (1.0 + t) * t.ln_1p() - t
     }
-}
-
-/// `phi`, branch-free (both forms, then a select) with `ln_1p_lanes`: what the vectorised loop
-/// of `fuel_sums_lanes_body` computes per lane.
-#[cfg(test)]
-fn phi_lanes(t: f64) -> f64 {
-    let series = phi_series(t, 16);
-    let closed = (1.0 + t) * ln_1p_lanes(t) - t;
-    let v = if t.abs() <= PHI_SERIES_MAX {
-        series
-    } else {
-        closed
-    };
-    if t <= -1.0 { 1.0 } else { v }
 }
 
 /// What the entropy term of one evaluation needs besides the per-spacecraft values: U = sum of
@@ -446,8 +377,8 @@ impl PlanarFormation {
         (rho2, p)
     }
 
-    /// `fuel_sums` for a long range, in `LANES` lanes with `phi_lanes` (`ln_positive` inside),
-    /// so that the logarithms vectorise: they are most of the cost of J for a large formation.
+    /// `fuel_sums` for a long range, in `LANES` lanes so that it vectorises (phi from its series;
+    /// the logarithm only in the rare chunk that needs the closed form).
     #[inline(always)]
     fn fuel_sums_lanes_body(
         &self,
@@ -475,43 +406,44 @@ impl PlanarFormation {
                 &f0[j..j + LANES],
                 &g[j..j + LANES],
             );
-            // The operations of `fuel_terms` with `phi_lanes`, in loops over the lanes (the shape
-            // the vectoriser handles). phi comes from its series at t clamped to +-1/8 (8 terms
-            // where every lane has |t| <= 1/64, the usual case); the closed form is applied
-            // afterwards as a correction, in the rare chunk where a lane needs it.
-            let (mut used, mut t) = ([0.0_f64; LANES], [0.0_f64; LANES]);
+            // The operations of `fuel_terms`, fused in one loop over the lanes (the shape the
+            // vectoriser handles, with few live registers). phi comes from its first 8 series
+            // terms at t clamped to +-1/64, exact there; a chunk where some lane has a larger
+            // |t| (rare: a usage that differs from the mean by more than 1/64 of the fuel left)
+            // is corrected afterwards with the exact `phi`.
+            let mut long = false;
             for l in 0..LANES {
                 let d = ((a[l] - u) * (a[l] - u) + (b[l] - v) * (b[l] - v)).sqrt();
-                used[l] = k * s[l] * d;
-                t[l] = (used_total * f0[l] - used[l] * initial) / (f0[l] * final_);
-            }
-            let short = t.iter().all(|t| t.abs() <= PHI_SHORT_SERIES_MAX);
-            let series_phi = if short {
-                series_lanes::<8>(&t)
-            } else {
-                series_lanes::<16>(&t)
-            };
-            for l in 0..LANES {
-                let phi = series_phi[l];
-                let f = f0[l] - used[l];
+                let used = k * s[l] * d;
+                let t = (used_total * f0[l] - used * initial) / (f0[l] * final_);
+                long |= t.abs() > PHI_SHORT_SERIES_MAX;
+                let tc = t.clamp(-PHI_SHORT_SERIES_MAX, PHI_SHORT_SERIES_MAX);
+                let mut p = PHI_SERIES[7];
+                p = p * tc + PHI_SERIES[6];
+                p = p * tc + PHI_SERIES[5];
+                p = p * tc + PHI_SERIES[4];
+                p = p * tc + PHI_SERIES[3];
+                p = p * tc + PHI_SERIES[2];
+                p = p * tc + PHI_SERIES[1];
+                p = p * tc + PHI_SERIES[0];
+                let phi = tc * tc * p;
+                let f = f0[l] - used;
                 dry[l] |= f < 0.0;
-                lanes[0][l] += used[l] * used[l];
-                lanes[1][l] += used[l] * g[l];
+                lanes[0][l] += used * used;
+                lanes[1][l] += used * g[l];
                 lanes[2][l] += if f0[l] > 0.0 { f0[l] * phi } else { 0.0 };
                 let dev = f - mean;
                 lanes[3][l] += dev * dev;
                 lanes[4][l] += dev;
             }
-            if t.iter().any(|t| t.abs() > PHI_SERIES_MAX || t.is_nan()) {
+            if long {
                 for l in 0..LANES {
-                    let tl = t[l];
-                    if f0[l] > 0.0 && (tl.abs() > PHI_SERIES_MAX || tl.is_nan()) {
-                        let closed = if tl <= -1.0 {
-                            1.0
-                        } else {
-                            (1.0 + tl) * ln_1p_lanes(tl) - tl
-                        };
-                        lanes[2][l] += f0[l] * closed - f0[l] * series_phi[l];
+                    let d = ((a[l] - u) * (a[l] - u) + (b[l] - v) * (b[l] - v)).sqrt();
+                    let used = k * s[l] * d;
+                    let t = (used_total * f0[l] - used * initial) / (f0[l] * final_);
+                    if f0[l] > 0.0 && t.abs() > PHI_SHORT_SERIES_MAX {
+                        let tc = t.clamp(-PHI_SHORT_SERIES_MAX, PHI_SHORT_SERIES_MAX);
+                        lanes[2][l] += f0[l] * phi(t) - f0[l] * phi_series(tc, 8);
                     }
                 }
             }
@@ -784,61 +716,7 @@ mod tests {
     use rand::{RngExt, SeedableRng};
 
     #[test]
-    fn ln_positive_is_within_an_ulp_of_ln() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-        let mut worst = 0u64;
-        for i in 0..2_000_000 {
-            let x = match i % 3 {
-                0 => rng.random::<f64>() * 2.0,
-                1 => 1.0 + (rng.random::<f64>() - 0.5) * 1e-6,
-                _ => 10f64.powf(600.0 * rng.random::<f64>() - 300.0),
-            };
-            if x < f64::MIN_POSITIVE {
-                continue;
-            }
-            let (a, b) = (ln_positive(x), x.ln());
-            let ulps = (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
-            assert!(
-                a.signum() == b.signum() || a == 0.0 || b == 0.0,
-                "{x}: {a} vs {b}"
-            );
-            worst = worst.max(ulps);
-        }
-        assert!(worst <= 1, "worst {worst} ulps");
-        for x in [
-            1.0,
-            2.0,
-            0.5,
-            f64::MIN_POSITIVE,
-            f64::MAX,
-            std::f64::consts::SQRT_2,
-        ] {
-            let ulps = (ln_positive(x).to_bits() as i64 - x.ln().to_bits() as i64).unsigned_abs();
-            assert!(ulps <= 1, "{x}: {} vs {}", ln_positive(x), x.ln());
-        }
-    }
-
-    #[test]
-    fn ln_1p_lanes_and_phi_are_accurate() {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-        let ulps = |a: f64, b: f64| (a.to_bits() as i64 - b.to_bits() as i64).unsigned_abs();
-        let (mut worst_ln, mut worst_phi) = (0u64, 0u64);
-        for i in 0..400_000 {
-            let x = match i % 4 {
-                0 => rng.random::<f64>() * 2.0 - 1.0,
-                1 => (rng.random::<f64>() - 0.5) * 1e-3,
-                2 => -(10f64.powf(-16.0 * rng.random::<f64>())),
-                _ => 10f64.powf(8.0 * rng.random::<f64>() - 12.0),
-            };
-            if x <= -1.0 {
-                continue;
-            }
-            worst_ln = worst_ln.max(ulps(ln_1p_lanes(x), x.ln_1p()));
-            worst_phi = worst_phi.max(ulps(phi_lanes(x), phi(x)));
-        }
-        assert!(worst_ln <= 4, "ln_1p_lanes: {worst_ln} ulps");
-        // Where the forms differ (|t| > 1/8) both carry the closed form's cancellation.
-        assert!(worst_phi <= 64, "phi_lanes vs phi: {worst_phi} ulps");
+    fn phi_is_accurate() {
         // The series against the closed form where the latter is accurate enough, and against
         // t^2/2 - t^3/6 + t^4/12 where the rest is below an ulp.
         for t in [
@@ -854,14 +732,26 @@ mod tests {
             let closed = (1.0 + t) * f64::ln_1p(t) - t;
             assert!((phi(t) - closed).abs() <= 1e-13 * closed, "{t}");
             assert!((phi_series(t, 16) - closed).abs() <= 1e-13 * closed, "{t}");
+            assert!((phi_series(t, 8) - closed).abs() <= 1e-13 * closed || t.abs() > 1.0 / 64.0);
         }
         for t in [1e-7, -3e-6, 2e-5, -1e-9] {
             let series = t * t / 2.0 - t * t * t / 6.0 + t * t * t * t / 12.0;
             assert!((phi(t) - series).abs() <= 1e-15 * series, "{t}");
-            assert!((phi_lanes(t) - series).abs() <= 1e-15 * series, "{t}");
+        }
+        // Continuity where phi changes form.
+        for t in [
+            PHI_SHORT_SERIES_MAX,
+            PHI_SERIES_MAX,
+            -PHI_SHORT_SERIES_MAX,
+            -PHI_SERIES_MAX,
+        ] {
+            let (below, above) = (phi(t), phi(t * (1.0 + 1e-15)));
+            assert!(
+                (below - above).abs() <= 1e-14 * below,
+                "{t}: {below} vs {above}"
+            );
         }
         assert_eq!(phi(-1.0), 1.0);
-        assert_eq!(phi_lanes(-1.0), 1.0);
         assert!((phi(-1.0 + 1e-12) - 1.0).abs() < 1e-10);
         assert_eq!(phi(0.0), 0.0);
     }
