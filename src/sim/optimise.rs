@@ -22,6 +22,19 @@ pub fn nelder_mead(
     x_tolerance: f64,
     max_evaluations: usize,
 ) -> Minimum {
+    nelder_mead_until(f, x0, step, x_tolerance, max_evaluations, false)
+}
+
+/// Nelder-Mead as above; with `size_only` it stops as soon as the simplex is smaller than
+/// `x_tolerance`, whatever its values (a coarse search that `polish` finishes).
+fn nelder_mead_until(
+    f: &mut impl FnMut([f64; 2]) -> f64,
+    x0: [f64; 2],
+    step: f64,
+    x_tolerance: f64,
+    max_evaluations: usize,
+    size_only: bool,
+) -> Minimum {
     let mut evaluations = 0;
     let mut eval = |x: [f64; 2], evaluations: &mut usize| {
         *evaluations += 1;
@@ -49,7 +62,8 @@ pub fn nelder_mead(
         let spread = values[2] - values[0];
         let f_tolerance = 1e-15 * values[0].abs().max(1e-300);
         if evaluations >= max_evaluations
-            || (size2 <= x_tolerance2 && (spread <= f_tolerance || !spread.is_finite()))
+            || (size2 <= x_tolerance2
+                && (size_only || spread <= f_tolerance || !spread.is_finite()))
             || size2 <= x_tolerance2 * 1e-6
         {
             break;
@@ -115,7 +129,7 @@ pub fn nelder_mead_restarted(
     step: f64,
     x_tolerance: f64,
 ) -> Minimum {
-    let coarse = nelder_mead(f, x0, step, POLISH_COARSENING * x_tolerance, 400);
+    let coarse = nelder_mead_until(f, x0, step, POLISH_COARSENING * x_tolerance, 400, true);
     let mut evaluations = coarse.evaluations;
     if let Some(mut m) = polish(
         f,
@@ -138,7 +152,12 @@ pub fn nelder_mead_restarted(
 
 /// `nelder_mead_restarted` stops Nelder-Mead at this multiple of `x_tolerance` when `polish`
 /// then confirms a smooth minimum.
-pub const POLISH_COARSENING: f64 = 1e3;
+pub const POLISH_COARSENING: f64 = 1e4;
+
+/// `polish`'s first Newton step may be this many stencil steps long: where J is smooth the step
+/// from a point ~1e-6 of the formation away lands within ~1e-12 of it, and the second step
+/// confirms or rejects.
+pub const POLISH_REACH: f64 = 100.0;
 
 /// `polish`'s second Newton step must be shorter than this multiple of `x_tolerance` (J's
 /// rounding noise moves it by about noise / (J'' h); a cusp, by about h = `POLISH_STEP`
@@ -192,7 +211,7 @@ fn newton_step(g: [f64; 2], hess: [[f64; 3]; 1]) -> Option<[f64; 2]> {
 }
 
 /// Two Newton steps from a converged simplex's best point on quadratic models from central
-/// differences with step h. Accepted only if the first step is shorter than h and does not
+/// differences with step h. Accepted only if the first step is shorter than `POLISH_REACH` h and does not
 /// make J worse (beyond a few ulps of rounding), and the second, from the new point, is
 /// shorter than `POLISH_CONFIRM` x_tolerance: J is then smooth and convex over the stencil and
 /// the answer (after the second step) is the minimiser to within J's rounding noise. None otherwise (a cusp of J, say). Adds its
@@ -207,7 +226,8 @@ fn polish(
     let slack = |v: f64| 8.0 * f64::EPSILON * v.abs();
     let (g, hess) = quadratic_model(f, start.x, start.value, h, evaluations)?;
     let d = newton_step(g, hess)?;
-    if d[0].hypot(d[1]) > h {
+    // The second step checks the first, so the first may reach past the stencil.
+    if d[0].hypot(d[1]) > POLISH_REACH * h {
         return None;
     }
     let x1 = [start.x[0] + d[0], start.x[1] + d[1]];
@@ -280,6 +300,26 @@ pub fn scan_box(a: &[f64], b: &[f64]) -> ([f64; 2], [f64; 2]) {
     )
 }
 
+/// Whether minimum `a` beats `b`. Values within a few ulps are a tie (J can have mirror minima,
+/// as the ACC constellation at mu = 1e5): then the one nearer `start` wins, and between points
+/// as near as each other the one with the smaller second, then first, coordinate, so the answer
+/// does not depend on the order the candidates were searched in.
+fn preferred(a: &Minimum, b: &Minimum, start: [f64; 2], x_tolerance: f64) -> bool {
+    let tie = 64.0 * f64::EPSILON * a.value.abs().max(b.value.abs());
+    if !(a.value.is_finite() && b.value.is_finite()) || (a.value - b.value).abs() > tie {
+        return a.value < b.value;
+    }
+    let dist = |m: &Minimum| (m.x[0] - start[0]).hypot(m.x[1] - start[1]);
+    let (da, db) = (dist(a), dist(b));
+    if (da - db).abs() > 1e3 * x_tolerance {
+        return da < db;
+    }
+    if (a.x[1] - b.x[1]).abs() > 1e3 * x_tolerance {
+        return a.x[1] < b.x[1];
+    }
+    a.x[0] < b.x[0] - 1e3 * x_tolerance
+}
+
 /// Cells per side of the global scan.
 pub const SCAN_CELLS: usize = 24;
 
@@ -339,7 +379,7 @@ pub fn global_minimum(
     for (_, x) in candidates {
         let m = nelder_mead_restarted(f, x, step, x_tolerance);
         evaluations += m.evaluations;
-        if m.value < best.value {
+        if preferred(&m, &best, start, x_tolerance) {
             best = m;
         }
     }
