@@ -378,8 +378,7 @@ impl FramePainter {
         if width == 0 || height == 0 {
             return Err(RenderError::InvalidOptions("empty target".into()));
         }
-        let lay = overlay::layout(width, height, layers, statics.n);
-        let cam = Camera::frame(statics, camera_opts, width, height, lay.scene);
+        let cam = Self::camera(statics, camera_opts, layers, width, height);
         self.draw_with_camera(
             device, queue, encoder, target, width, height, statics, snap, &cam, layers,
         )
