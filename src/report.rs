@@ -98,7 +98,7 @@ pub fn plan_text(scene: &Scene, plan: &ManeuverPlan) -> String {
         );
         let _ = writeln!(
             s,
-            "  t_f,min                 {:.3} s (recursion (14)-(15): {:.3} s), t_f,4 = {:.3} s",
+            "  t_f,min                 {:.3} s at this rotation point (recursion (14)-(15): {:.3} s), t_f,4 = {:.3} s",
             r.tf_min, r.tf_min_recursion, r.tf4
         );
         let _ = writeln!(s, "  cost J                  {:.9e}", r.cost);
