@@ -56,12 +56,7 @@ impl GpuContext {
             tried.push(name);
             let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
             desc.backends = backends;
-            // Keep validation off in release builds: it costs time per draw call.
-            desc.flags = if cfg!(debug_assertions) {
-                wgpu::InstanceFlags::VALIDATION
-            } else {
-                wgpu::InstanceFlags::empty()
-            };
+            desc.flags = instance_flags();
             let instance = wgpu::Instance::new(desc);
             let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
             // Prefer a real GPU where there is one, then the software rasterisers.
@@ -146,5 +141,15 @@ impl GpuContext {
     /// Largest texture side the device allows.
     pub fn max_texture_side(&self) -> u32 {
         self.device.limits().max_texture_dimension_2d
+    }
+}
+
+/// wgpu instance flags for every instance of the project (headless and window): validation in
+/// debug builds only, since it costs time per draw call.
+pub fn instance_flags() -> wgpu::InstanceFlags {
+    if cfg!(debug_assertions) {
+        wgpu::InstanceFlags::VALIDATION
+    } else {
+        wgpu::InstanceFlags::empty()
     }
 }

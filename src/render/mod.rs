@@ -23,7 +23,7 @@ pub mod testing;
 
 pub use camera::{Camera, Framing};
 pub use error::RenderError;
-pub use gpu::{GpuContext, GpuInfo};
+pub use gpu::{GpuContext, GpuInfo, instance_flags as gpu_instance_flags};
 pub use headless::{PendingFrame, Renderer};
 /// The fonts shipped in `assets/fonts`, for the viewer's widgets.
 pub(crate) use overlay::font_definitions;

@@ -100,11 +100,7 @@ impl App {
             event_loop.owned_display_handle(),
         ));
         desc.backends = backends;
-        desc.flags = if cfg!(debug_assertions) {
-            wgpu::InstanceFlags::VALIDATION
-        } else {
-            wgpu::InstanceFlags::empty()
-        };
+        desc.flags = crate::render::gpu_instance_flags();
         let instance = wgpu::Instance::new(desc);
         let surface = instance
             .create_surface(window.clone())
