@@ -30,3 +30,12 @@ fn vs_main(@location(0) pos: vec2<f32>, @location(1) uv: vec2<f32>, @location(2)
 fn fs_main(in: VOut) -> @location(0) vec4<f32> {
     return in.color * textureSample(tex, samp, in.uv);
 }
+
+// The same into an sRGB target, which encodes what it is given: hand it linear colour.
+@fragment
+fn fs_main_srgb(in: VOut) -> @location(0) vec4<f32> {
+    let c = in.color * textureSample(tex, samp, in.uv);
+    let lo = c.rgb / 12.92;
+    let hi = pow((c.rgb + vec3<f32>(0.055)) / 1.055, vec3<f32>(2.4));
+    return vec4<f32>(select(hi, lo, c.rgb < vec3<f32>(0.04045)), c.a);
+}

@@ -1,7 +1,8 @@
 //! Draws egui's tessellated output (meshes and textures) with a minimal wgpu pipeline, inside
-//! the frame's render pass. Equivalent to egui-wgpu's renderer for what the overlay uses
-//! (meshes, the font atlas, clip rectangles), but several times cheaper on a software
-//! rasteriser, where egui-wgpu's fragment shader costs ~100 ns a pixel.
+//! a render pass of the caller's: the headless frame's overlay and the viewer window's panels.
+//! Equivalent to egui-wgpu's renderer for what the project uses (meshes, the font atlas and any
+//! other egui texture, clip rectangles, gamma or sRGB targets), but several times cheaper on a
+//! software rasteriser, where egui-wgpu's fragment shader costs ~100 ns a pixel.
 
 use std::collections::HashMap;
 
@@ -31,10 +32,13 @@ pub(crate) struct EguiPainter {
 }
 
 impl EguiPainter {
+    /// A painter for passes whose colour target has `format` (an sRGB format gets linear output,
+    /// as egui's colours are gamma-encoded), with a depth attachment of `depth_format` (never
+    /// tested nor written) or none, and `sample_count` samples.
     pub(crate) fn new(
         device: &wgpu::Device,
         format: wgpu::TextureFormat,
-        depth_format: wgpu::TextureFormat,
+        depth_format: Option<wgpu::TextureFormat>,
         sample_count: u32,
     ) -> Self {
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -125,8 +129,8 @@ impl EguiPainter {
                 })],
             },
             primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: depth_format,
+            depth_stencil: depth_format.map(|format| wgpu::DepthStencilState {
+                format,
                 depth_write_enabled: Some(false),
                 depth_compare: Some(wgpu::CompareFunction::Always),
                 stencil: Default::default(),
@@ -138,7 +142,11 @@ impl EguiPainter {
             },
             fragment: Some(wgpu::FragmentState {
                 module: &module,
-                entry_point: Some("fs_main"),
+                entry_point: Some(if format.is_srgb() {
+                    "fs_main_srgb"
+                } else {
+                    "fs_main"
+                }),
                 compilation_options: Default::default(),
                 targets: &[Some(wgpu::ColorTargetState {
                     format,
@@ -398,5 +406,137 @@ impl EguiPainter {
             pass.draw_indexed(range.clone(), *base, 0..1);
         }
         pass.set_scissor_rect(0, 0, width, height);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::{BackendChoice, GpuContext};
+
+    /// Paints `prims` into a `w` x `h` target of `format` cleared to black; returns RGBA bytes.
+    fn paint_into(
+        gpu: &GpuContext,
+        format: wgpu::TextureFormat,
+        ctx: &egui::Context,
+        full: egui::FullOutput,
+        w: u32,
+        h: u32,
+    ) -> (Vec<u8>, usize) {
+        let (device, queue) = (&gpu.device, &gpu.queue);
+        let mut p = EguiPainter::new(device, format, None, 1);
+        let mut textures = full.textures_delta;
+        let set: Vec<_> = std::mem::take(&mut textures.set)
+            .into_iter()
+            .flat_map(|(id, d)| d.into_iter().map(move |d| (id, d)))
+            .collect();
+        p.set_textures(device, queue, set);
+        let prims = ctx.tessellate(full.shapes, full.pixels_per_point);
+        p.upload(device, queue, &prims, w, h, full.pixels_per_point);
+        let tex = device.create_texture(&wgpu::TextureDescriptor {
+            label: None,
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = tex.create_view(&Default::default());
+        let padded = (w * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let buf = device.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size: (padded * h) as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut enc = device.create_command_encoder(&Default::default());
+        {
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: None,
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            p.paint(&mut pass, w, h);
+        }
+        enc.copy_texture_to_buffer(
+            tex.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buf,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(h),
+                },
+            },
+            tex.size(),
+        );
+        queue.submit([enc.finish()]);
+        buf.map_async(wgpu::MapMode::Read, .., |r| r.unwrap());
+        device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
+        let data = buf.get_mapped_range(..).unwrap().to_vec();
+        let n = p.textures.len();
+        p.free_textures(std::mem::take(&mut textures.free));
+        assert!(p.textures.len() <= n);
+        (data, padded as usize)
+    }
+
+    #[test]
+    fn gamma_and_srgb_targets_show_the_same_colours_inside_the_clip() {
+        let gpu = GpuContext::new(BackendChoice::Gl).expect("a GL adapter (llvmpipe)");
+        let (w, h) = (64u32, 32u32);
+        let ctx = egui::Context::default();
+        let raw = egui::RawInput {
+            screen_rect: Some(egui::Rect::from_min_size(
+                egui::Pos2::ZERO,
+                egui::vec2(w as f32, h as f32),
+            )),
+            ..Default::default()
+        };
+        let full = ctx.run_pass(raw, |ctx| {
+            // A rectangle over the whole target, clipped to its left half.
+            let clip = egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(32.0, 32.0));
+            let painter = ctx
+                .layer_painter(egui::LayerId::background())
+                .with_clip_rect(clip);
+            painter.rect_filled(
+                egui::Rect::from_min_max(egui::pos2(0.0, 0.0), egui::pos2(64.0, 32.0)),
+                0.0,
+                egui::Color32::from_rgb(200, 100, 30),
+            );
+        });
+        for format in [
+            wgpu::TextureFormat::Rgba8Unorm,
+            wgpu::TextureFormat::Rgba8UnormSrgb,
+        ] {
+            let (data, row) = paint_into(&gpu, format, &ctx, full.clone(), w, h);
+            let px = |x: usize, y: usize| &data[y * row + 4 * x..y * row + 4 * x + 3];
+            // Inside the clip: egui's gamma colour, whatever the target's encoding.
+            for c in px(10, 16).iter().zip([200u8, 100, 30]) {
+                assert!(
+                    (*c.0 as i32 - c.1 as i32).abs() <= 1,
+                    "{format:?}: {:?}",
+                    px(10, 16)
+                );
+            }
+            // Outside the clip (the scissor rectangle): untouched.
+            assert_eq!(px(50, 16), [0, 0, 0], "{format:?}");
+        }
     }
 }

@@ -22,6 +22,8 @@ mod sequence;
 pub mod testing;
 
 pub use camera::{Camera, Framing};
+/// egui's meshes through the project's own pipeline, for the viewer's panels.
+pub(crate) use egui_paint::EguiPainter;
 pub use error::RenderError;
 pub use gpu::{GpuContext, GpuInfo, instance_flags as gpu_instance_flags};
 pub use headless::{PendingFrame, Renderer};

@@ -272,7 +272,7 @@ impl FramePainter {
         let egui_ctx = egui::Context::default();
         egui_ctx.set_fonts(overlay::font_definitions());
         egui_ctx.set_visuals(egui::Visuals::dark());
-        let egui_painter = EguiPainter::new(device, format, DEPTH_FORMAT, sample_count);
+        let egui_painter = EguiPainter::new(device, format, Some(DEPTH_FORMAT), sample_count);
 
         Self {
             format,

@@ -1,6 +1,7 @@
-//! The window: winit event loop, wgpu surface, egui-winit input, egui-wgpu panels, the 3-D view
-//! drawn by the renderer's `FramePainter` offscreen and copied into its rectangle, screenshots of
-//! the presented frame and the scripted mode.
+//! The window: winit event loop, wgpu surface, egui-winit input, the panels drawn by the
+//! renderer's own egui pipeline (`EguiPainter`, as the headless overlay), the 3-D view drawn by
+//! the renderer's `FramePainter` offscreen and copied into its rectangle, screenshots of the
+//! presented frame and the scripted mode.
 
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -16,7 +17,7 @@ use winit::window::{Window, WindowId};
 use super::blit::{Blit, ViewTarget};
 use super::script::{Action, Event};
 use super::ui::Viewer;
-use crate::render::{AntiAliasing, BackendChoice, FramePainter, TARGET_FORMAT};
+use crate::render::{AntiAliasing, BackendChoice, EguiPainter, FramePainter, TARGET_FORMAT};
 
 struct Gfx {
     window: Arc<Window>,
@@ -27,7 +28,8 @@ struct Gfx {
     view_format: wgpu::TextureFormat,
     copy_src: bool,
     painter: FramePainter,
-    egui_renderer: egui_wgpu::Renderer,
+    /// The panels (egui's meshes), through the same pipeline as the headless overlay.
+    egui_painter: EguiPainter,
     egui_state: egui_winit::State,
     blit: Blit,
     target: Option<ViewTarget>,
@@ -174,14 +176,7 @@ impl App {
         config.alpha_mode = caps.alpha_modes[0];
         surface.configure(&device, &config);
         let painter = FramePainter::new(&device, TARGET_FORMAT, AntiAliasing::Analytic);
-        let egui_renderer = egui_wgpu::Renderer::new(
-            &device,
-            view_format,
-            egui_wgpu::RendererOptions {
-                dithering: false,
-                ..Default::default()
-            },
-        );
+        let egui_painter = EguiPainter::new(&device, view_format, None, 1);
         let ctx = egui::Context::default();
         ctx.set_fonts(crate::render::font_definitions());
         ctx.set_visuals(egui::Visuals::dark());
@@ -206,7 +201,7 @@ impl App {
             view_format,
             copy_src,
             painter,
-            egui_renderer,
+            egui_painter,
             egui_state,
             blit,
             target: None,
@@ -404,21 +399,16 @@ impl App {
         ) {
             self.viewer.status = format!("draw failed: {e}");
         }
-        // The panels.
-        let screen = egui_wgpu::ScreenDescriptor {
-            size_in_pixels: [sw, sh],
-            pixels_per_point: ppp,
-        };
+        // The panels: egui's texture changes before painting, its meshes.
+        let mut textures = full.textures_delta;
+        let set: Vec<_> = std::mem::take(&mut textures.set)
+            .into_iter()
+            .flat_map(|(id, deltas)| deltas.into_iter().map(move |d| (id, d)))
+            .collect();
+        g.egui_painter.set_textures(&g.device, &g.queue, set);
         let prims = ctx.tessellate(full.shapes, ppp);
-        for (id, deltas) in &full.textures_delta.set {
-            for delta in deltas {
-                g.egui_renderer
-                    .update_texture(&g.device, &g.queue, *id, delta);
-            }
-        }
-        let extra = g
-            .egui_renderer
-            .update_buffers(&g.device, &g.queue, &mut enc, &prims, &screen);
+        g.egui_painter
+            .upload(&g.device, &g.queue, &prims, sw, sh, ppp);
         // Screenshots: of the script, or the panel's "save frame PNG".
         let mut shot = None;
         if let Some(p) = self.viewer.requests.save_view.take() {
@@ -485,11 +475,11 @@ impl App {
             g.blit.draw(&mut pass, target, x0, y0);
             pass.set_viewport(0.0, 0.0, sw as f32, sh as f32, 0.0, 1.0);
             pass.set_scissor_rect(0, 0, sw, sh);
-            g.egui_renderer.render(&mut pass, &prims, &screen);
+            g.egui_painter.paint(&mut pass, sw, sh);
         }
-        for id in &full.textures_delta.free {
-            g.egui_renderer.free_texture(id);
-        }
+        // Textures egui no longer needs, after painting.
+        g.egui_painter
+            .free_textures(std::mem::take(&mut textures.free));
         let source = offscreen.as_ref().unwrap_or(&frame.texture);
         let readback = if shot.is_some() {
             let padded = (sw * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
@@ -525,7 +515,7 @@ impl App {
         } else {
             None
         };
-        let index = g.queue.submit(extra.into_iter().chain([enc.finish()]));
+        let index = g.queue.submit([enc.finish()]);
         g.window.pre_present_notify();
         g.queue.present(frame);
         let image = readback.and_then(|(buf, padded)| {

@@ -3,7 +3,7 @@
 //! scripted mode for tests.
 //!
 //! * [`ui`]: the state and the egui widgets; [`planner`]: re-planning off the UI thread;
-//! * [`app`]: winit, the wgpu surface, egui-winit and egui-wgpu; [`blit`]: the 3-D view into the
+//! * [`app`]: winit, the wgpu surface, egui-winit and the renderer's egui pipeline; [`blit`]: the 3-D view into the
 //!   window; [`script`]: `--script FILE`.
 
 mod app;
