@@ -160,10 +160,16 @@ fn large(c: &mut Criterion) {
     g.bench_function("cost_eval", |b| {
         b.iter(|| black_box(&formation).cost(black_box(x), black_box(&spec)))
     });
-    // The floor: read every input array J reads (a, b, weight, burn, fuel) once and sum it, with
-    // eight independent accumulators so that the adds keep up with memory; on all cores and on one.
+    // The same J by the two passes over memory that long formations used before the one-pass
+    // evaluation (and that it falls back to).
+    g.bench_function("cost_eval_two_pass", |b| {
+        b.iter(|| black_box(&formation).shifted_cost_two_pass(black_box(x), black_box(&spec)))
+    });
+    // The floor: read every array one evaluation of J reads (a, b, weight, burn per fuel, fuel
+    // and the entropy's slope) once and sum it, with 32 independent accumulators so that the adds
+    // keep up with memory; on all cores and on one.
     let f = &formation;
-    let arrays: [&[f64]; 5] = [&f.a, &f.b, &f.weight, &f.burn, &f.fuel];
+    let arrays = f.arrays_read(spec.cost);
     g.bench_function("read_inputs", |b| {
         b.iter(|| {
             let n = black_box(f).len();
@@ -183,13 +189,14 @@ fn large(c: &mut Criterion) {
     g.finish();
 }
 
-/// A sum with eight lanes (vectorises; a plain fold is bound by the latency of one add).
+/// A sum with 32 lanes (vectorises, and enough independent adds to hide their latency even in
+/// 512-bit registers; a plain fold is bound by the latency of one add).
 fn sum(x: &[f64]) -> f64 {
-    let mut lanes = [0.0_f64; 8];
-    let chunks = x.chunks_exact(8);
+    let mut lanes = [0.0_f64; 32];
+    let chunks = x.chunks_exact(32);
     let rest: f64 = chunks.remainder().iter().sum();
     for c in chunks {
-        for i in 0..8 {
+        for i in 0..32 {
             lanes[i] += c[i];
         }
     }

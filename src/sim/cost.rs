@@ -17,6 +17,29 @@ const LANES_MIN_SPACECRAFT: usize = 1024;
 /// Lanes of the vectorised loops over a long formation.
 const LANES: usize = 8;
 
+/// Spacecraft per block of the one-pass evaluation: a block's x_l stay in L1 between its two
+/// loops, so memory is read once.
+const BLOCK: usize = 512;
+
+/// Moments 0..=9 of x_l: the 8 series terms of phi (t^2 .. t^9) that are exact for |t| <= 1/64.
+const MOMENTS: usize = 10;
+
+/// Binomial coefficients C(n, j) for n, j < MOMENTS (moving moments to another centre).
+const BINOMIAL: [[f64; MOMENTS]; MOMENTS] = {
+    let mut t = [[0.0; MOMENTS]; MOMENTS];
+    let mut n = 0;
+    while n < MOMENTS {
+        t[n][0] = 1.0;
+        let mut j = 1;
+        while j <= n {
+            t[n][j] = t[n - 1][j - 1] + if j < n { t[n - 1][j] } else { 0.0 };
+            j += 1;
+        }
+        n += 1;
+    }
+    t
+};
+
 /// Taylor coefficients of phi(t) / t^2 = sum_n (-1)^n t^n / ((n + 1) (n + 2)).
 const PHI_SERIES: [f64; 16] = [
     1.0 / 2.0,
@@ -187,6 +210,96 @@ pub struct PulseHint {
     c: Option<f64>,
 }
 
+/// What one pass over a range of spacecraft gives at a point, with s_l = gamma_l M_l,
+/// x_l = q_l ||d_l|| = s_l ||d_l|| / f0_l and the moments of x weighted by f0 about the range's
+/// own mean (so that they do not cancel). Every sum of `fuel_sums` follows from these once k is
+/// known, without a second pass: the fuel used is u_l = k s_l ||d_l||, linear in k, and the
+/// relative entropy's t_l = beta (xbar - x_l) (see `PlanarFormation::one_pass_sums`).
+#[derive(Clone, Copy, Debug)]
+struct Moments {
+    /// max_l (M_l / tau_l)^2 ||d_l||^2.
+    rho2: f64,
+    /// P = sum s ||d||.
+    burn_sum: f64,
+    /// sum (s ||d||)^2.
+    squares: f64,
+    /// sum s ||d|| g (entropy) or sum s ||d|| (f0 - mean fuel) (pairwise).
+    linear: f64,
+    /// sum f0 (x - xbar_range)^n for n = 0..MOMENTS (n = 0: sum f0; n = 1: 0 up to rounding).
+    central: [f64; MOMENTS],
+    x_min: f64,
+    x_max: f64,
+}
+
+impl Moments {
+    /// The f0-weighted mean of x over the range: P / sum f0.
+    fn mean(&self) -> f64 {
+        self.burn_sum / self.central[0]
+    }
+
+    /// The moments about `to` (a shift of the binomial expansion: (y + d)^n).
+    fn central_about(&self, to: f64) -> [f64; MOMENTS] {
+        let d = self.mean() - to;
+        let mut power = [1.0_f64; MOMENTS];
+        for i in 1..MOMENTS {
+            power[i] = power[i - 1] * d;
+        }
+        std::array::from_fn(|n| {
+            (0..=n)
+                .map(|j| BINOMIAL[n][j] * self.central[j] * power[n - j])
+                .sum()
+        })
+    }
+
+    /// The moments of two disjoint ranges together (Pebay's pairwise update, any order).
+    fn merge(self, other: Moments) -> Moments {
+        if other.central[0] == 0.0 {
+            return self;
+        }
+        if self.central[0] == 0.0 {
+            return other;
+        }
+        let burn_sum = self.burn_sum + other.burn_sum;
+        let mean = burn_sum / (self.central[0] + other.central[0]);
+        let (a, b) = (self.central_about(mean), other.central_about(mean));
+        Moments {
+            rho2: self.rho2.max(other.rho2),
+            burn_sum,
+            squares: self.squares + other.squares,
+            linear: self.linear + other.linear,
+            central: std::array::from_fn(|n| a[n] + b[n]),
+            x_min: self.x_min.min(other.x_min),
+            x_max: self.x_max.max(other.x_max),
+        }
+    }
+
+    const EMPTY: Moments = Moments {
+        rho2: 0.0,
+        burn_sum: 0.0,
+        squares: 0.0,
+        linear: 0.0,
+        central: [0.0; MOMENTS],
+        x_min: f64::INFINITY,
+        x_max: f64::NEG_INFINITY,
+    };
+}
+
+/// Where the one-pass evaluation cannot give the sums and the two passes must.
+enum OnePass {
+    Sums([f64; 5], Totals),
+    Infeasible,
+    /// A tank near empty at the end, or every tank empty.
+    Fallback,
+    /// The entropy's t_l are too large for the moment series: only the relative entropy needs
+    /// a second pass, at this beta and xbar; the other sums are known.
+    RelativeEntropy {
+        sums: [f64; 5],
+        totals: Totals,
+        beta: f64,
+        xbar: f64,
+    },
+}
+
 /// The formation projected on the plane perpendicular to z, in structure-of-arrays form.
 #[derive(Clone, Debug)]
 pub struct PlanarFormation {
@@ -203,6 +316,14 @@ pub struct PlanarFormation {
     pub burn: Vec<f64>,
     /// f_l(t_0).
     pub fuel: Vec<f64>,
+    /// q_l = gamma_l M_l / f_l(t_0) (0 for an empty tank): x_l = q_l ||d_l|| is the fraction of
+    /// its tank a spacecraft burns per unit scale k.
+    burn_per_fuel: Vec<f64>,
+    /// Some tank is empty at the start: the one-pass evaluation does not apply.
+    any_empty_tank: bool,
+    /// sum (f_l(t_0) - mean) and sum (f_l(t_0) - mean)^2, for the pairwise term.
+    fuel_dev_initial: f64,
+    fuel_dev2_initial: f64,
     /// g_l = ln f_l(t_0) - C0 / S0 = ln p0_l - H0 (0 for an empty tank): the slope of the
     /// entropy in the fuel used (C0 = sum f0 ln f0, S0 = sum f0).
     entropy_slope: Vec<f64>,
@@ -266,6 +387,22 @@ impl PlanarFormation {
                 .iter()
                 .map(|&f| if f > 0.0 { f.ln() - mean_ln } else { 0.0 })
                 .collect(),
+            burn_per_fuel: spacecraft
+                .iter()
+                .map(|s| {
+                    if s.fuel > 0.0 {
+                        s.gamma * s.mass / s.fuel
+                    } else {
+                        0.0
+                    }
+                })
+                .collect(),
+            any_empty_tank: fuel.iter().any(|&f| f <= 0.0),
+            fuel_dev_initial: fuel.iter().map(|&f| f - fuel_mean).sum(),
+            fuel_dev2_initial: fuel
+                .iter()
+                .map(|&f| (f - fuel_mean) * (f - fuel_mean))
+                .sum(),
             fuel,
             fuel_mean,
             fuel_total,
@@ -290,6 +427,22 @@ impl PlanarFormation {
     pub fn coordinates(&self, p: &Vector3<f64>) -> [f64; 2] {
         let r = p - self.origin;
         [r.dot(&self.e1), r.dot(&self.e2)]
+    }
+
+    /// The per-spacecraft arrays one evaluation of J reads from memory for a long formation with
+    /// no empty tank (the one-pass path): what the benchmark's floor reads.
+    pub fn arrays_read(&self, cost: Cost) -> Vec<&[f64]> {
+        let mut arrays: Vec<&[f64]> = vec![
+            &self.a,
+            &self.b,
+            &self.weight,
+            &self.burn_per_fuel,
+            &self.fuel,
+        ];
+        if cost == Cost::Entropy {
+            arrays.push(&self.entropy_slope);
+        }
+        arrays
     }
 
     /// H0 = sum p0 ln p0, the entropy term of the initial fuel (0 when every tank is empty).
@@ -539,6 +692,377 @@ impl PlanarFormation {
         self.fuel_sums_lanes_body(uv, k, totals, range)
     }
 
+    /// One block (at most `BLOCK` spacecraft) of the one-pass evaluation, in `LANES` lanes: a
+    /// first loop for the distances and the sums linear in k, a second over the block's x_l
+    /// (still in L1) for their central moments (entropy only).
+    #[inline(always)]
+    fn block_moments<const ENTROPY: bool>(
+        &self,
+        uv: [f64; 2],
+        range: std::ops::Range<usize>,
+    ) -> Moments {
+        let (u, v) = (uv[0], uv[1]);
+        let a = &self.a[range.clone()];
+        let b = &self.b[range.clone()];
+        let w = &self.weight[range.clone()];
+        let q = &self.burn_per_fuel[range.clone()];
+        let f0 = &self.fuel[range.clone()];
+        let g = &self.entropy_slope[range];
+        let n = a.len();
+        debug_assert!(n <= BLOCK);
+        let mean_fuel = self.fuel_mean;
+        let mut xs = [0.0_f64; BLOCK];
+        let whole = n / LANES * LANES;
+        let (mut rho2, mut p, mut sq) = ([0.0_f64; LANES], [0.0_f64; LANES], [0.0_f64; LANES]);
+        let (mut lin, mut wsum) = ([0.0_f64; LANES], [0.0_f64; LANES]);
+        let (mut x_min, mut x_max) = ([f64::INFINITY; LANES], [f64::NEG_INFINITY; LANES]);
+        for j in (0..whole).step_by(LANES) {
+            let (a, b, w, q, f0, g) = (
+                &a[j..j + LANES],
+                &b[j..j + LANES],
+                &w[j..j + LANES],
+                &q[j..j + LANES],
+                &f0[j..j + LANES],
+                &g[j..j + LANES],
+            );
+            let xs = &mut xs[j..j + LANES];
+            for l in 0..LANES {
+                let d2 = (a[l] - u) * (a[l] - u) + (b[l] - v) * (b[l] - v);
+                let r = w[l] * w[l] * d2;
+                rho2[l] = if r > rho2[l] { r } else { rho2[l] };
+                let x = q[l] * d2.sqrt();
+                let sd = f0[l] * x;
+                xs[l] = x;
+                p[l] += sd;
+                sq[l] += sd * sd;
+                lin[l] += if ENTROPY {
+                    sd * g[l]
+                } else {
+                    sd * (f0[l] - mean_fuel)
+                };
+                wsum[l] += f0[l];
+                x_min[l] = if x < x_min[l] { x } else { x_min[l] };
+                x_max[l] = if x > x_max[l] { x } else { x_max[l] };
+            }
+        }
+        let mut m = Moments {
+            rho2: rho2.iter().fold(0.0_f64, |x, &y| x.max(y)),
+            burn_sum: p.iter().sum(),
+            squares: sq.iter().sum(),
+            linear: lin.iter().sum(),
+            central: [0.0; MOMENTS],
+            x_min: x_min.iter().fold(f64::INFINITY, |x, &y| x.min(y)),
+            x_max: x_max.iter().fold(f64::NEG_INFINITY, |x, &y| x.max(y)),
+        };
+        m.central[0] = wsum.iter().sum();
+        for i in whole..n {
+            let d2 = (a[i] - u) * (a[i] - u) + (b[i] - v) * (b[i] - v);
+            m.rho2 = m.rho2.max(w[i] * w[i] * d2);
+            let x = q[i] * d2.sqrt();
+            let sd = f0[i] * x;
+            xs[i] = x;
+            m.burn_sum += sd;
+            m.squares += sd * sd;
+            m.linear += if ENTROPY {
+                sd * g[i]
+            } else {
+                sd * (f0[i] - mean_fuel)
+            };
+            m.central[0] += f0[i];
+            m.x_min = m.x_min.min(x);
+            m.x_max = m.x_max.max(x);
+        }
+        if !ENTROPY || n == 0 {
+            return m;
+        }
+        let mean = m.mean();
+        // One accumulator per moment and lane, each its own local so that they stay in
+        // registers (an array of them is kept in memory, and the loop does not vectorise).
+        let z = [0.0_f64; LANES];
+        let (mut m1, mut m2, mut m3, mut m4, mut m5) = (z, z, z, z, z);
+        let (mut m6, mut m7, mut m8, mut m9) = (z, z, z, z);
+        for j in (0..whole).step_by(LANES) {
+            let f0: &[f64; LANES] = f0[j..j + LANES].try_into().unwrap();
+            let xs: &[f64; LANES] = xs[j..j + LANES].try_into().unwrap();
+            for l in 0..LANES {
+                let y = xs[l] - mean;
+                let p1 = f0[l] * y;
+                let p2 = p1 * y;
+                let p3 = p2 * y;
+                let p4 = p3 * y;
+                let p5 = p4 * y;
+                let p6 = p5 * y;
+                let p7 = p6 * y;
+                let p8 = p7 * y;
+                let p9 = p8 * y;
+                m1[l] += p1;
+                m2[l] += p2;
+                m3[l] += p3;
+                m4[l] += p4;
+                m5[l] += p5;
+                m6[l] += p6;
+                m7[l] += p7;
+                m8[l] += p8;
+                m9[l] += p9;
+            }
+        }
+        for (o, lanes) in [m1, m2, m3, m4, m5, m6, m7, m8, m9].iter().enumerate() {
+            m.central[o + 1] = lanes.iter().sum();
+        }
+        for i in whole..n {
+            let y = xs[i] - mean;
+            let mut power = f0[i] * y;
+            for c in &mut m.central[1..] {
+                *c += power;
+                power *= y;
+            }
+        }
+        m
+    }
+
+    /// `block_moments` over a range, block by block (a plain loop: a closure would not inherit
+    /// the caller's target features, and would not vectorise).
+    #[inline(always)]
+    fn range_moments_body<const ENTROPY: bool>(
+        &self,
+        uv: [f64; 2],
+        range: std::ops::Range<usize>,
+    ) -> Moments {
+        let mut m = Moments::EMPTY;
+        let mut start = range.start;
+        while start < range.end {
+            let end = (start + BLOCK).min(range.end);
+            m = m.merge(self.block_moments::<ENTROPY>(uv, start..end));
+            start = end;
+        }
+        m
+    }
+
+    fn range_moments<const ENTROPY: bool>(
+        &self,
+        uv: [f64; 2],
+        range: std::ops::Range<usize>,
+    ) -> Moments {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+            {
+                // SAFETY: the CPU has AVX-512 F and DQ, checked just above.
+                return unsafe { self.range_moments_avx512::<ENTROPY>(uv, range) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2, checked just above.
+                return unsafe { self.range_moments_avx2::<ENTROPY>(uv, range) };
+            }
+        }
+        self.range_moments_body::<ENTROPY>(uv, range)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn range_moments_avx512<const ENTROPY: bool>(
+        &self,
+        uv: [f64; 2],
+        range: std::ops::Range<usize>,
+    ) -> Moments {
+        self.range_moments_body::<ENTROPY>(uv, range)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn range_moments_avx2<const ENTROPY: bool>(
+        &self,
+        uv: [f64; 2],
+        range: std::ops::Range<usize>,
+    ) -> Moments {
+        self.range_moments_body::<ENTROPY>(uv, range)
+    }
+
+    /// sum f0_l phi(t_l) with t_l = beta (xbar - x_l), element by element (the second pass of
+    /// the one-pass evaluation where the moment series does not reach: some |t_l| > 1/64).
+    #[inline(always)]
+    fn relative_entropy_body(
+        &self,
+        uv: [f64; 2],
+        beta: f64,
+        xbar: f64,
+        range: std::ops::Range<usize>,
+    ) -> f64 {
+        let (u, v) = (uv[0], uv[1]);
+        let a = &self.a[range.clone()];
+        let b = &self.b[range.clone()];
+        let q = &self.burn_per_fuel[range.clone()];
+        let f0 = &self.fuel[range];
+        let whole = a.len() / LANES * LANES;
+        let mut rel = [0.0_f64; LANES];
+        let t_of = |i: usize| {
+            let x = q[i] * ((a[i] - u) * (a[i] - u) + (b[i] - v) * (b[i] - v)).sqrt();
+            beta * (xbar - x)
+        };
+        for j in (0..whole).step_by(LANES) {
+            let (a, b, q, f0) = (
+                &a[j..j + LANES],
+                &b[j..j + LANES],
+                &q[j..j + LANES],
+                &f0[j..j + LANES],
+            );
+            let mut long = false;
+            for l in 0..LANES {
+                let x = q[l] * ((a[l] - u) * (a[l] - u) + (b[l] - v) * (b[l] - v)).sqrt();
+                let t = beta * (xbar - x);
+                long |= t.abs() > PHI_SHORT_SERIES_MAX;
+                let tc = t.clamp(-PHI_SHORT_SERIES_MAX, PHI_SHORT_SERIES_MAX);
+                rel[l] += f0[l] * phi_series(tc, 8);
+            }
+            if long {
+                for l in 0..LANES {
+                    let t = t_of(j + l);
+                    if t.abs() > PHI_SHORT_SERIES_MAX {
+                        let tc = t.clamp(-PHI_SHORT_SERIES_MAX, PHI_SHORT_SERIES_MAX);
+                        rel[l] += f0[l] * phi(t) - f0[l] * phi_series(tc, 8);
+                    }
+                }
+            }
+        }
+        rel.iter().sum::<f64>() + (whole..a.len()).map(|i| f0[i] * phi(t_of(i))).sum::<f64>()
+    }
+
+    fn relative_entropy(
+        &self,
+        uv: [f64; 2],
+        beta: f64,
+        xbar: f64,
+        range: std::ops::Range<usize>,
+    ) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+            {
+                // SAFETY: the CPU has AVX-512 F and DQ, checked just above.
+                return unsafe { self.relative_entropy_avx512(uv, beta, xbar, range) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2, checked just above.
+                return unsafe { self.relative_entropy_avx2(uv, beta, xbar, range) };
+            }
+        }
+        self.relative_entropy_body(uv, beta, xbar, range)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512dq")]
+    fn relative_entropy_avx512(
+        &self,
+        uv: [f64; 2],
+        beta: f64,
+        xbar: f64,
+        range: std::ops::Range<usize>,
+    ) -> f64 {
+        self.relative_entropy_body(uv, beta, xbar, range)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn relative_entropy_avx2(
+        &self,
+        uv: [f64; 2],
+        beta: f64,
+        xbar: f64,
+        range: std::ops::Range<usize>,
+    ) -> f64 {
+        self.relative_entropy_body(uv, beta, xbar, range)
+    }
+
+    /// The sums of `fuel_sums` from one pass over memory (`Moments`), for a formation with no
+    /// empty tank. With u_l = k s_l ||d_l||, U = k P, S = S0 - U and x_l = s_l ||d_l|| / f0_l:
+    ///
+    ///   sum u^2 = k^2 sum (s ||d||)^2,  sum u g = k sum s ||d|| g,
+    ///   sum (f - m)^2 = sum (f0 - m)^2 - 2 k sum s ||d|| (f0 - m) + k^2 sum (s ||d||)^2,
+    ///   t_l = (U f0_l - u_l S0) / (f0_l S) = beta (xbar - x_l), beta = k S0 / S, xbar = P / S0,
+    ///   sum f0 phi(t) = sum_{n=2..9} beta^n M_n / ((n - 1) n), M_n = sum f0 (x - xbar)^n,
+    ///
+    /// the last exact to an ulp when every |t_l| <= 1/64 (phi's 8-term series, as in the two
+    /// passes); beyond that the relative entropy takes a second pass. Near a dry tank
+    /// (k max x >= 1 - 1e-12), where only the exact f0 - u < 0 decides, the two passes run.
+    fn one_pass_sums(&self, uv: [f64; 2], spec: &CostSpec, hint: &mut PulseHint) -> OnePass {
+        let entropy = spec.cost == Cost::Entropy;
+        let moments = |r: std::ops::Range<usize>| {
+            if entropy {
+                self.range_moments::<true>(uv, r)
+            } else {
+                self.range_moments::<false>(uv, r)
+            }
+        };
+        let m = self.map_ranges(moments, || Moments::EMPTY, Moments::merge);
+        let p = m.burn_sum;
+        let Some(k) = spec.model.scale_with_hint(m.rho2.sqrt(), p, hint) else {
+            return OnePass::Infeasible;
+        };
+        let totals = self.totals(k, p);
+        // Written so that a NaN falls back too.
+        let clear_of_dry = k * m.x_max < 1.0 - 1e-12 && totals.final_ > 0.0;
+        if !clear_of_dry {
+            return OnePass::Fallback;
+        }
+        let mut sums = [0.0_f64; 5];
+        sums[0] = k * k * m.squares;
+        if !entropy {
+            sums[3] = self.fuel_dev2_initial - 2.0 * k * m.linear + k * k * m.squares;
+            sums[4] = self.fuel_dev_initial - k * p;
+            return OnePass::Sums(sums, totals);
+        }
+        sums[1] = k * m.linear;
+        let beta = k * totals.initial / totals.final_;
+        let xbar = p / totals.initial;
+        let t_max = beta * (m.x_max - xbar).max(xbar - m.x_min);
+        let series_is_exact = t_max <= PHI_SHORT_SERIES_MAX;
+        if !series_is_exact {
+            return OnePass::RelativeEntropy {
+                sums,
+                totals,
+                beta,
+                xbar,
+            };
+        }
+        let central = m.central_about(xbar);
+        let mut power = beta * beta;
+        for (i, c) in central.iter().enumerate().skip(2) {
+            sums[2] += power * c / ((i - 1) * i) as f64;
+            power *= beta;
+        }
+        OnePass::Sums(sums, totals)
+    }
+
+    /// `f` over the ranges of `ranges`, combined with `op`: on the calling thread when there
+    /// is one range, across threads otherwise.
+    fn map_ranges<T: Send>(
+        &self,
+        f: impl Fn(std::ops::Range<usize>) -> T + Sync + Send,
+        identity: impl Fn() -> T + Sync + Send,
+        op: impl Fn(T, T) -> T + Sync + Send,
+    ) -> T {
+        let ranges = self.ranges();
+        if let [only] = ranges.as_slice() {
+            return f(only.clone());
+        }
+        ranges.par_iter().map(|r| f(r.clone())).reduce(identity, op)
+    }
+
+    /// The split of 0..N across threads (one range below `PARALLEL_MIN_SPACECRAFT`).
+    fn ranges(&self) -> Vec<std::ops::Range<usize>> {
+        let n = self.len();
+        if n < PARALLEL_MIN_SPACECRAFT {
+            return std::iter::once(0..n).collect();
+        }
+        let chunk = n.div_ceil(rayon::current_num_threads() * 4).max(4096);
+        (0..n)
+            .step_by(chunk)
+            .map(|s| s..(s + chunk).min(n))
+            .collect()
+    }
+
     /// U, S0 and S for a scale k and P = sum gamma M ||d||.
     fn totals(&self, k: f64, burn_sum: f64) -> Totals {
         let used = k * burn_sum;
@@ -549,38 +1073,67 @@ impl PlanarFormation {
         }
     }
 
+    /// The sums of `fuel_sums` in two passes over memory (rho and P first, then the rest at the
+    /// scale k they give), vectorised and split across threads where long.
+    fn two_pass_sums(
+        &self,
+        uv: [f64; 2],
+        spec: &CostSpec,
+        hint: &mut PulseHint,
+    ) -> Option<([f64; 5], Totals)> {
+        let (rho2, p) = self.map_ranges(
+            |r| self.limits_lanes(uv, r),
+            || (0.0, 0.0),
+            |x, y| (x.0.max(y.0), x.1 + y.1),
+        );
+        let k = spec.model.scale_with_hint(rho2.sqrt(), p, hint)?;
+        let totals = self.totals(k, p);
+        let sums = self.map_ranges(
+            |r| self.fuel_sums_lanes(uv, k, totals, r),
+            || Some([0.0; 5]),
+            |x, y| {
+                let (x, y) = (x?, y?);
+                Some(std::array::from_fn(|i| x[i] + y[i]))
+            },
+        );
+        sums.map(|s| (s, totals))
+    }
+
     /// The parts of J at uv, or None where infeasible.
     fn parts(&self, uv: [f64; 2], spec: &CostSpec, hint: &mut PulseHint) -> Option<CostParts> {
+        self.parts_by(uv, spec, hint, true)
+    }
+
+    /// `parts`, with the one-pass evaluation allowed or not (benchmarks and tests compare).
+    fn parts_by(
+        &self,
+        uv: [f64; 2],
+        spec: &CostSpec,
+        hint: &mut PulseHint,
+        one_pass: bool,
+    ) -> Option<CostParts> {
         let n = self.len();
-        let sums = if n >= PARALLEL_MIN_SPACECRAFT {
-            let chunk = n.div_ceil(rayon::current_num_threads() * 4).max(4096);
-            let ranges: Vec<_> = (0..n)
-                .step_by(chunk)
-                .map(|s| s..(s + chunk).min(n))
-                .collect();
-            let (rho2, p) = ranges
-                .par_iter()
-                .map(|r| self.limits_lanes(uv, r.clone()))
-                .reduce(|| (0.0, 0.0), |x, y| (x.0.max(y.0), x.1 + y.1));
-            let k = spec.model.scale_with_hint(rho2.sqrt(), p, hint)?;
-            let totals = self.totals(k, p);
-            let sums = ranges
-                .par_iter()
-                .map(|r| self.fuel_sums_lanes(uv, k, totals, r.clone()))
-                .reduce(
-                    || Some([0.0; 5]),
-                    |x, y| {
-                        let (x, y) = (x?, y?);
-                        Some(std::array::from_fn(|i| x[i] + y[i]))
-                    },
-                );
-            sums.map(|s| (s, totals))
+        let sums = if n >= LANES_MIN_SPACECRAFT && one_pass && !self.any_empty_tank {
+            match self.one_pass_sums(uv, spec, hint) {
+                OnePass::Sums(sums, totals) => Some((sums, totals)),
+                OnePass::Infeasible => None,
+                OnePass::Fallback => self.two_pass_sums(uv, spec, hint),
+                OnePass::RelativeEntropy {
+                    mut sums,
+                    totals,
+                    beta,
+                    xbar,
+                } => {
+                    sums[2] = self.map_ranges(
+                        |r| self.relative_entropy(uv, beta, xbar, r),
+                        || 0.0,
+                        |x, y| x + y,
+                    );
+                    Some((sums, totals))
+                }
+            }
         } else if n >= LANES_MIN_SPACECRAFT {
-            let (rho2, p) = self.limits_lanes(uv, 0..n);
-            let k = spec.model.scale_with_hint(rho2.sqrt(), p, hint)?;
-            let totals = self.totals(k, p);
-            self.fuel_sums_lanes(uv, k, totals, 0..n)
-                .map(|s| (s, totals))
+            self.two_pass_sums(uv, spec, hint)
         } else {
             let (rho2, p) = self.limits(uv, 0..n);
             let k = spec.model.scale_with_hint(rho2.sqrt(), p, hint)?;
@@ -631,6 +1184,16 @@ impl PlanarFormation {
         hint: &mut PulseHint,
     ) -> f64 {
         match self.parts(uv, spec, hint) {
+            Some(p) => p.squares + spec.mu * p.equalising_change,
+            None => f64::INFINITY,
+        }
+    }
+
+    /// `shifted_cost` by the two passes over memory only, never the one-pass evaluation (which
+    /// benchmarks and tests compare with it).
+    #[doc(hidden)]
+    pub fn shifted_cost_two_pass(&self, uv: [f64; 2], spec: &CostSpec) -> f64 {
+        match self.parts_by(uv, spec, &mut PulseHint::default(), false) {
             Some(p) => p.squares + spec.mu * p.equalising_change,
             None => f64::INFINITY,
         }
@@ -823,6 +1386,162 @@ mod tests {
                     );
                 }
             }
+        }
+    }
+
+    /// A seeded random formation of n spacecraft, fuel in [fuel_min, fuel_min + 1) kg.
+    fn random_formation(n: usize, seed: u64, gamma: f64, fuel_min: f64) -> Vec<Spacecraft> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        (0..n)
+            .map(|i| Spacecraft {
+                name: format!("{i}"),
+                position: Vector3::new(
+                    500.0 * rng.random::<f64>() - 250.0,
+                    500.0 * rng.random::<f64>() - 250.0,
+                    0.0,
+                ),
+                mass: 50.0 + 150.0 * rng.random::<f64>(),
+                max_thrust: 700e-6,
+                fuel: fuel_min + rng.random::<f64>(),
+                gamma,
+                burn_rate: 1.0,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_one_pass_sums_agree_with_the_sequential_ones() {
+        let jgcd = FuelModel::Jgcd {
+            equation: PulseEquation::new(1.3),
+            duration: 60_000.0,
+        };
+        // (n, gamma, least fuel, cost, the path expected): gamma sets how much of its tank a
+        // spacecraft burns, hence |t| (the moment series up to 1/64, a second pass beyond);
+        // the last case burns more than the emptiest tank holds somewhere in the plane.
+        let cases = [
+            (1500, 0.000088673, 0.5, Cost::Entropy, "moments"),
+            (
+                PARALLEL_MIN_SPACECRAFT + 777,
+                0.000088673,
+                0.5,
+                Cost::Entropy,
+                "moments",
+            ),
+            (3000, 0.004, 0.5, Cost::Entropy, "relative entropy"),
+            (
+                PARALLEL_MIN_SPACECRAFT + 5,
+                0.004,
+                0.5,
+                Cost::Entropy,
+                "relative entropy",
+            ),
+            (2000, 0.000088673, 0.5, Cost::Pairwise, "moments"),
+            (
+                PARALLEL_MIN_SPACECRAFT + 1,
+                0.004,
+                0.5,
+                Cost::Pairwise,
+                "moments",
+            ),
+            (1100, 0.2, 0.001, Cost::Entropy, "fallback"),
+        ];
+        let mut fallbacks = 0;
+        for (n, gamma, fuel_min, cost, expected) in cases {
+            let sc = random_formation(n, n as u64, gamma, fuel_min);
+            let f = PlanarFormation::new(&sc, &Vector3::z_axis());
+            let spec = CostSpec {
+                model: jgcd,
+                cost,
+                mu: 100.0,
+            };
+            for uv in [[0.0, 0.0], [30.0, -20.0], [-200.0, 180.0]] {
+                let (rho2, p) = f.limits(uv, 0..n);
+                let k = spec.model.scale(rho2.sqrt(), p).unwrap();
+                let totals = f.totals(k, p);
+                let exact = f.fuel_sums(uv, k, totals, 0..n);
+                let one = f.one_pass_sums(uv, &spec, &mut PulseHint::default());
+                let (sums, path) = match one {
+                    OnePass::Sums(s, t) => {
+                        assert!((t.used - totals.used).abs() <= 1e-12 * totals.used);
+                        (s, "moments")
+                    }
+                    OnePass::RelativeEntropy {
+                        mut sums,
+                        beta,
+                        xbar,
+                        ..
+                    } => {
+                        sums[2] = f.relative_entropy(uv, beta, xbar, 0..n);
+                        (sums, "relative entropy")
+                    }
+                    OnePass::Fallback => {
+                        // The two passes decide; J is theirs.
+                        assert_eq!(expected, "fallback", "{n} {uv:?}");
+                        fallbacks += 1;
+                        assert_eq!(
+                            f.shifted_cost(uv, &spec).to_bits(),
+                            f.shifted_cost_two_pass(uv, &spec).to_bits()
+                        );
+                        continue;
+                    }
+                    OnePass::Infeasible => panic!("{n} {uv:?}: feasible"),
+                };
+                assert_eq!(path, expected, "{n} {uv:?}");
+                let exact = exact.unwrap();
+                let used: [usize; 3] = match cost {
+                    Cost::Entropy => [0, 1, 2],
+                    Cost::Pairwise => [0, 3, 4],
+                };
+                for q in used {
+                    let scale = if q == 4 {
+                        totals.initial
+                    } else {
+                        exact[q].abs()
+                    };
+                    assert!(
+                        (sums[q] - exact[q]).abs() <= 1e-11 * scale,
+                        "{n} {uv:?} sum {q}: {} vs {}",
+                        sums[q],
+                        exact[q]
+                    );
+                }
+                // And J itself, through whichever path `parts` takes.
+                let j = f.shifted_cost(uv, &spec);
+                let j_two = f.shifted_cost_two_pass(uv, &spec);
+                assert!((j - j_two).abs() <= 1e-11 * j.abs(), "{j} vs {j_two}");
+            }
+        }
+        assert!(fallbacks > 0);
+    }
+
+    #[test]
+    fn moving_moments_to_another_centre_is_exact() {
+        // Moments of {1, 2, 4} (weights 1, 2, 1) about their mean, merged from two parts.
+        let xs = [(1.0, 1.0), (2.0, 2.0), (4.0, 1.0)];
+        let part = |pts: &[(f64, f64)]| {
+            let w: f64 = pts.iter().map(|p| p.1).sum();
+            let p: f64 = pts.iter().map(|p| p.0 * p.1).sum();
+            let mean = p / w;
+            Moments {
+                burn_sum: p,
+                central: std::array::from_fn(|n| {
+                    pts.iter()
+                        .map(|&(x, w)| w * (x - mean).powi(n as i32))
+                        .sum()
+                }),
+                ..Moments::EMPTY
+            }
+        };
+        let merged = part(&xs[..1]).merge(part(&xs[1..]));
+        let whole = part(&xs);
+        for n in 0..MOMENTS {
+            assert!(
+                (merged.central[n] - whole.central[n]).abs()
+                    <= 1e-12 * whole.central[2].powf(n as f64 / 2.0).max(1.0),
+                "{n}: {} vs {}",
+                merged.central[n],
+                whole.central[n]
+            );
         }
     }
 }
