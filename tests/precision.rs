@@ -280,3 +280,57 @@ fn the_shifted_cost_is_smooth_at_micrometres() {
     }
     assert!(checked > 40, "{checked}");
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 96, ..Default::default() })]
+
+    /// J of a long formation from one pass over memory (moments of x = s |d| / f0) equals J from
+    /// the two passes, whichever of its paths the point takes: the moment series, a second pass
+    /// for the relative entropy (large burns), or the two passes near an empty tank.
+    #[test]
+    fn the_one_pass_cost_equals_the_two_pass_cost(
+        n in 1024_usize..4000,
+        seed in 0_u64..1_000_000,
+        gamma_exp in -5.0_f64..-1.5,
+        fuel_min in 0.01_f64..2.0,
+        mu in proptest::sample::select(vec![0.0, 1.0, 100.0, 1e5]),
+        pairwise in proptest::bool::ANY,
+        u in -300.0_f64..300.0,
+        v in -300.0_f64..300.0,
+    ) {
+        let mut rng = Lcg(2 * seed + 1);
+        let sc: Vec<Spacecraft> = (0..n)
+            .map(|i| Spacecraft {
+                name: format!("SC{i}"),
+                position: Vector3::new(
+                    500.0 * rng.next() - 250.0,
+                    500.0 * rng.next() - 250.0,
+                    50.0 * rng.next(),
+                ),
+                mass: 50.0 + 150.0 * rng.next(),
+                max_thrust: 700e-6,
+                fuel: fuel_min + rng.next(),
+                gamma: 10_f64.powf(gamma_exp),
+                burn_rate: 1.0,
+            })
+            .collect();
+        let axis = Unit::new_normalize(Vector3::new(0.1, -0.2, 1.0));
+        let f = PlanarFormation::new(&sc, &axis);
+        let spec = CostSpec {
+            model: FuelModel::Jgcd {
+                equation: PulseEquation::new(1.2),
+                duration: 50_000.0,
+            },
+            cost: if pairwise { Cost::Pairwise } else { Cost::Entropy },
+            mu,
+        };
+        let (one, two) = (f.shifted_cost([u, v], &spec), f.shifted_cost_two_pass([u, v], &spec));
+        proptest::prop_assert_eq!(one.is_finite(), two.is_finite());
+        if one.is_finite() {
+            proptest::prop_assert!(
+                (one - two).abs() <= 1e-10 * one.abs().max(two.abs()),
+                "one pass {} vs two passes {}", one, two
+            );
+        }
+    }
+}
