@@ -385,14 +385,23 @@ impl EguiPainter {
         }
     }
 
-    /// Draws the last upload into `pass` (whose target is `width` x `height`).
-    pub(crate) fn paint(&self, pass: &mut wgpu::RenderPass<'_>, width: u32, height: u32) {
+    /// Draws the last upload (made for `width` x `height`) into the rectangle of that size at
+    /// `origin` of `pass`'s target: sets the viewport there and leaves the scissor on it.
+    pub(crate) fn paint(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        origin: [u32; 2],
+        width: u32,
+        height: u32,
+    ) {
         let (Some((vb, _)), Some((ib, _))) = (&self.vertices, &self.indices) else {
             return;
         };
         if self.draws.is_empty() {
             return;
         }
+        let [ox, oy] = origin;
+        pass.set_viewport(ox as f32, oy as f32, width as f32, height as f32, 0.0, 1.0);
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &self.screen_bg, &[]);
         pass.set_vertex_buffer(0, vb.slice(..));
@@ -401,11 +410,11 @@ impl EguiPainter {
             let Some(t) = self.textures.get(tex) else {
                 continue;
             };
-            pass.set_scissor_rect(clip[0], clip[1], clip[2], clip[3]);
+            pass.set_scissor_rect(ox + clip[0], oy + clip[1], clip[2], clip[3]);
             pass.set_bind_group(1, &t.bind_group, &[]);
             pass.draw_indexed(range.clone(), *base, 0..1);
         }
-        pass.set_scissor_rect(0, 0, width, height);
+        pass.set_scissor_rect(ox, oy, width, height);
     }
 }
 
@@ -473,7 +482,7 @@ mod tests {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            p.paint(&mut pass, w, h);
+            p.paint(&mut pass, [0, 0], w, h);
         }
         enc.copy_texture_to_buffer(
             tex.as_image_copy(),

@@ -16,7 +16,8 @@ use crate::sim::snapshot::Snapshot;
 pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Clear colour of the frame (gamma-encoded): a deep navy.
 const BACKGROUND: [f64; 3] = [0.063, 0.082, 0.137];
-const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Format of the depth attachment of a frame's pass (see [`FramePainter::depth_view`]).
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 static COMMON_WGSL: &str = include_str!("../../shaders/common.wgsl");
 static SPHERE_WGSL: &str = include_str!("../../shaders/sphere.wgsl");
@@ -96,6 +97,8 @@ pub struct FramePainter {
     targets: Option<Targets>,
     egui_ctx: egui::Context,
     egui_painter: EguiPainter,
+    /// Textures the last overlay no longer needs, freed once it is drawn.
+    pending_free: Vec<egui::TextureId>,
 }
 
 fn vertex_attrs<const N: usize>(formats: [wgpu::VertexFormat; N]) -> [wgpu::VertexAttribute; N] {
@@ -290,6 +293,7 @@ impl FramePainter {
             targets: None,
             egui_ctx,
             egui_painter,
+            pending_free: Vec::new(),
         }
     }
 
@@ -404,6 +408,87 @@ impl FramePainter {
             return Err(RenderError::InvalidOptions("empty target".into()));
         }
         self.ensure_targets(device, width, height);
+        let frame = self.prepare(device, queue, width, height, statics, snap, cam, layers)?;
+        let targets = self
+            .targets
+            .as_ref()
+            .ok_or_else(|| RenderError::Gpu("no targets".into()))?;
+        {
+            let (view, resolve) = match &targets.msaa {
+                Some(m) => (m, Some(target)),
+                None => (target, None),
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("pivot frame"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: resolve,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(background()),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &targets.depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            self.record(&mut pass, &frame, [0, 0]);
+        }
+        self.egui_painter
+            .free_textures(std::mem::take(&mut self.pending_free));
+        Ok(())
+    }
+
+    /// The depth attachment that a pass given to [`Self::record`] needs, for a colour target of
+    /// `width` x `height` (made once per size). The painter must have been made with one sample
+    /// ([`AntiAliasing::Analytic`] or `Off`) to record into a pass of the caller's.
+    pub fn depth_view(
+        &mut self,
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+    ) -> Result<wgpu::TextureView, RenderError> {
+        if self.sample_count != 1 {
+            return Err(RenderError::InvalidOptions(
+                "a frame recorded into a pass of the caller's needs one sample (no MSAA)".into(),
+            ));
+        }
+        self.ensure_targets(device, width.max(1), height.max(1));
+        self.targets
+            .as_ref()
+            .map(|t| t.depth.clone())
+            .ok_or_else(|| RenderError::Gpu("no targets".into()))
+    }
+
+    /// Builds and uploads the frame at `snap` for a `width` x `height` view (its geometry, egui's
+    /// overlay, textures): what [`Self::record`] then draws. Textures that the previous frame's
+    /// overlay no longer needs are freed first.
+    #[allow(clippy::too_many_arguments)]
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        width: u32,
+        height: u32,
+        statics: &SceneStatics,
+        snap: &Snapshot,
+        cam: &Camera,
+        layers: &Layers,
+    ) -> Result<PreparedFrame, RenderError> {
+        if width == 0 || height == 0 {
+            return Err(RenderError::InvalidOptions("empty target".into()));
+        }
+        self.egui_painter
+            .free_textures(std::mem::take(&mut self.pending_free));
         let lay = overlay::layout(width, height, layers, statics.n);
         let cam = cam.clone();
         let px = lay.ppp;
@@ -476,73 +561,72 @@ impl FramePainter {
             .flat_map(|(id, deltas)| deltas.into_iter().map(move |d| (id, d)))
             .collect();
         self.egui_painter.set_textures(device, queue, set);
+        self.pending_free.extend(std::mem::take(&mut textures.free));
         let prims = self.egui_ctx.tessellate(full.shapes, ppp);
         self.egui_painter
             .upload(device, queue, &prims, width, height, ppp);
+        Ok(PreparedFrame {
+            width,
+            height,
+            grid: geo.grid.len() as u32,
+            spheres: geo.spheres.len() as u32,
+            lines: geo.lines.len() as u32,
+            ghosts: geo.ghosts.len() as u32,
+        })
+    }
 
-        let targets = self
-            .targets
-            .as_ref()
-            .ok_or_else(|| RenderError::Gpu("no targets".into()))?;
-        {
-            let (view, resolve) = match &targets.msaa {
-                Some(m) => (m, Some(target)),
-                None => (target, None),
-            };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("pivot frame"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: resolve,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: BACKGROUND[0],
-                            g: BACKGROUND[1],
-                            b: BACKGROUND[2],
-                            a: 1.0,
-                        }),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &targets.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            if !geo.grid.is_empty() {
-                pass.set_pipeline(&self.lines);
-                pass.set_vertex_buffer(0, self.grid_buf.buf.slice(..));
-                pass.draw(0..4, 0..geo.grid.len() as u32);
+    /// Draws the frame of the last [`Self::prepare`] into `pass`, in the `width` x `height`
+    /// rectangle at `origin` (pixels of the pass's target, which it must fit in). The pass has
+    /// this painter's format and sample count and a depth attachment of [`Self::depth_view`]'s
+    /// format, cleared to 1; its colour under the rectangle is painted over. The image inside
+    /// the rectangle is the one [`Self::draw_with_camera`] makes of the same frame.
+    pub fn record(&self, pass: &mut wgpu::RenderPass<'_>, frame: &PreparedFrame, origin: [u32; 2]) {
+        let (w, h) = (frame.width, frame.height);
+        pass.set_viewport(
+            origin[0] as f32,
+            origin[1] as f32,
+            w as f32,
+            h as f32,
+            0.0,
+            1.0,
+        );
+        pass.set_scissor_rect(origin[0], origin[1], w, h);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        let draws = [
+            (frame.grid, &self.lines, &self.grid_buf),
+            (frame.spheres, &self.spheres, &self.sphere_buf),
+            (frame.lines, &self.lines, &self.line_buf),
+            (frame.ghosts, &self.ghosts, &self.ghost_buf),
+        ];
+        for (n, pipeline, buf) in draws {
+            if n > 0 {
+                pass.set_pipeline(pipeline);
+                pass.set_vertex_buffer(0, buf.buf.slice(..));
+                pass.draw(0..4, 0..n);
             }
-            if !geo.spheres.is_empty() {
-                pass.set_pipeline(&self.spheres);
-                pass.set_vertex_buffer(0, self.sphere_buf.buf.slice(..));
-                pass.draw(0..4, 0..geo.spheres.len() as u32);
-            }
-            if !geo.lines.is_empty() {
-                pass.set_pipeline(&self.lines);
-                pass.set_vertex_buffer(0, self.line_buf.buf.slice(..));
-                pass.draw(0..4, 0..geo.lines.len() as u32);
-            }
-            if !geo.ghosts.is_empty() {
-                pass.set_pipeline(&self.ghosts);
-                pass.set_vertex_buffer(0, self.ghost_buf.buf.slice(..));
-                pass.draw(0..4, 0..geo.ghosts.len() as u32);
-            }
-            // The overlay, in the same pass (a second pass costs a framebuffer load and store).
-            self.egui_painter.paint(&mut pass, width, height);
         }
-        self.egui_painter
-            .free_textures(std::mem::take(&mut textures.free));
-        Ok(())
+        // The overlay, in the same pass (a second pass costs a framebuffer load and store).
+        self.egui_painter.paint(pass, origin, w, h);
+    }
+}
+
+/// What [`FramePainter::prepare`] uploaded: the size of the view and its instance counts.
+#[derive(Clone, Debug)]
+pub struct PreparedFrame {
+    width: u32,
+    height: u32,
+    grid: u32,
+    spheres: u32,
+    lines: u32,
+    ghosts: u32,
+}
+
+/// The frame's clear colour (gamma-encoded, as the shaders write).
+pub fn background() -> wgpu::Color {
+    wgpu::Color {
+        r: BACKGROUND[0],
+        g: BACKGROUND[1],
+        b: BACKGROUND[2],
+        a: 1.0,
     }
 }

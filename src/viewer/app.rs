@@ -1,6 +1,6 @@
-//! The window: winit event loop, wgpu surface, egui-winit input, the panels drawn by the
-//! renderer's own egui pipeline (`EguiPainter`, as the headless overlay), the 3-D view drawn by
-//! the renderer's `FramePainter` offscreen and copied into its rectangle, screenshots of the
+//! The window: winit event loop, wgpu surface, egui-winit input, one render pass a frame with the
+//! 3-D view drawn by the renderer's `FramePainter` straight into its rectangle and the panels by
+//! the renderer's own egui pipeline (`EguiPainter`, as the headless overlay), screenshots of the
 //! presented frame and the scripted mode.
 
 use std::collections::VecDeque;
@@ -14,10 +14,11 @@ use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow};
 use winit::window::{Window, WindowId};
 
-use super::blit::{Blit, ViewTarget};
 use super::script::{Action, Event};
 use super::ui::Viewer;
-use crate::render::{AntiAliasing, BackendChoice, EguiPainter, FramePainter, TARGET_FORMAT};
+use crate::render::{
+    AntiAliasing, BackendChoice, DEPTH_FORMAT, EguiPainter, FramePainter, background,
+};
 
 struct Gfx {
     window: Arc<Window>,
@@ -31,9 +32,45 @@ struct Gfx {
     /// The panels (egui's meshes), through the same pipeline as the headless overlay.
     egui_painter: EguiPainter,
     egui_state: egui_winit::State,
-    blit: Blit,
-    target: Option<ViewTarget>,
     info: String,
+}
+
+/// Where a frame's time goes (`PIVOT_VIEW_PROFILE=1`): seconds summed over the timed frames.
+/// The GPU is waited for after each submit, so that its work is not counted in `present`; this
+/// serialises CPU and GPU, and the frames/s of a profiled run are lower than a plain one's.
+#[derive(Default)]
+struct Profile {
+    /// Events, planner, egui's pass (input, layout, the widgets' shapes).
+    ui: f64,
+    /// Acquiring the surface texture.
+    acquire: f64,
+    /// Tessellation and uploads, the 3-D frame's geometry and overlay, command encoding.
+    record: f64,
+    /// `queue.submit`.
+    submit: f64,
+    /// Waiting for the submitted work (the software rasteriser's drawing).
+    gpu: f64,
+    /// `present` (the copy to the X server).
+    present: f64,
+}
+
+impl Profile {
+    fn enabled() -> bool {
+        std::env::var_os("PIVOT_VIEW_PROFILE").is_some_and(|v| !v.is_empty() && v != "0")
+    }
+
+    fn report(&self, frames: u64) -> String {
+        let n = frames.max(1) as f64 / 1e3;
+        format!(
+            "per frame: ui {:.2} ms, acquire {:.2} ms, record {:.2} ms, submit {:.2} ms, gpu {:.2} ms, present {:.2} ms\n",
+            self.ui / n,
+            self.acquire / n,
+            self.record / n,
+            self.submit / n,
+            self.gpu / n,
+            self.present / n
+        )
+    }
 }
 
 /// A screenshot to take of the next presented frame.
@@ -57,6 +94,8 @@ pub(crate) struct App {
     started: Option<Instant>,
     frames_timed: u64,
     fps_window: VecDeque<Instant>,
+    /// Time per phase, with `PIVOT_VIEW_PROFILE=1`.
+    profile: Option<Profile>,
     pub summary: String,
 }
 
@@ -80,6 +119,7 @@ impl App {
             started: None,
             frames_timed: 0,
             fps_window: VecDeque::new(),
+            profile: Profile::enabled().then(Profile::default),
             summary: String::new(),
         }
     }
@@ -175,8 +215,8 @@ impl App {
         };
         config.alpha_mode = caps.alpha_modes[0];
         surface.configure(&device, &config);
-        let painter = FramePainter::new(&device, TARGET_FORMAT, AntiAliasing::Analytic);
-        let egui_painter = EguiPainter::new(&device, view_format, None, 1);
+        let painter = FramePainter::new(&device, view_format, AntiAliasing::Analytic);
+        let egui_painter = EguiPainter::new(&device, view_format, Some(DEPTH_FORMAT), 1);
         let ctx = egui::Context::default();
         ctx.set_fonts(crate::render::font_definitions());
         ctx.set_visuals(egui::Visuals::dark());
@@ -189,7 +229,6 @@ impl App {
             None,
             Some(max_side),
         );
-        let blit = Blit::new(&device, view_format);
         let info = format!("{:?} on {}", ainfo.backend, ainfo.name);
         self.viewer.gpu = info.clone();
         self.gfx = Some(Gfx {
@@ -203,8 +242,6 @@ impl App {
             painter,
             egui_painter,
             egui_state,
-            blit,
-            target: None,
             info,
         });
         Ok(())
@@ -306,10 +343,14 @@ impl App {
                 "{} frames in {secs:.2} s: {fps:.1} frames/s ({w}x{h} window, {info})\n",
                 self.frames_timed
             );
+            if let Some(p) = &self.profile {
+                self.summary.push_str(&p.report(self.frames_timed));
+            }
         }
     }
 
     fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        let t_start = Instant::now();
         // Hold the script while a re-plan is under way, so its next events see the new plan.
         if self.script.is_some() && self.viewer.planner.busy() {
             let a = self.viewer.planner.wait(Duration::from_secs(60));
@@ -354,6 +395,7 @@ impl App {
         let y1 = ((r.max.y * ppp).round().max(0.0) as u32).min(sh);
         let (vw, vh) = (x1.saturating_sub(x0).max(1), y1.saturating_sub(y0).max(1));
 
+        let t_ui = Instant::now();
         let frame = match g.surface.get_current_texture() {
             wgpu::CurrentSurfaceTexture::Success(f) => f,
             wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
@@ -367,29 +409,23 @@ impl App {
                 return;
             }
         };
+        let t_acquired = Instant::now();
         let surface_view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
             format: Some(g.view_format),
             ..Default::default()
         });
-        if g.target
-            .as_ref()
-            .is_none_or(|t| t.width != vw || t.height != vh)
-        {
-            g.target = Some(g.blit.target(&g.device, vw, vh));
-        }
-        let target = g.target.as_ref().expect("just made");
         let mut enc = g
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("pivot view frame"),
             });
+        // The 3-D view: prepared for its rectangle, drawn straight into the window's pass (no
+        // offscreen image to copy: on a software rasteriser that copy cost ~3 ms a frame).
         let snap = self.viewer.snapshot();
         let cam = self.viewer.camera(vw, vh);
-        if let Err(e) = g.painter.draw_with_camera(
+        let prepared = match g.painter.prepare(
             &g.device,
             &g.queue,
-            &mut enc,
-            &target.view,
             vw,
             vh,
             &self.viewer.shown.statics,
@@ -397,8 +433,12 @@ impl App {
             &cam,
             &self.viewer.layers,
         ) {
-            self.viewer.status = format!("draw failed: {e}");
-        }
+            Ok(p) => Some(p),
+            Err(e) => {
+                self.viewer.status = format!("draw failed: {e}");
+                None
+            }
+        };
         // The panels: egui's texture changes before painting, its meshes.
         let mut textures = full.textures_delta;
         let set: Vec<_> = std::mem::take(&mut textures.set)
@@ -445,37 +485,43 @@ impl App {
         let offscreen_view = offscreen
             .as_ref()
             .map(|t| t.create_view(&Default::default()));
-        g.blit.set_offset(&g.queue, x0, y0);
+        let depth = match g.painter.depth_view(&g.device, sw, sh) {
+            Ok(d) => d,
+            Err(e) => {
+                self.error = Some(e.to_string());
+                event_loop.exit();
+                return;
+            }
+        };
         for view in std::iter::once(&surface_view).chain(offscreen_view.as_ref()) {
-            let bg = egui::Visuals::dark().panel_fill;
-            let c = |v: u8| v as f64 / 255.0;
-            let mut pass = enc
-                .begin_render_pass(&wgpu::RenderPassDescriptor {
-                    label: Some("pivot view window"),
-                    color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                        view,
-                        depth_slice: None,
-                        resolve_target: None,
-                        ops: wgpu::Operations {
-                            load: wgpu::LoadOp::Clear(wgpu::Color {
-                                r: c(bg.r()),
-                                g: c(bg.g()),
-                                b: c(bg.b()),
-                                a: 1.0,
-                            }),
-                            store: wgpu::StoreOp::Store,
-                        },
-                    })],
-                    depth_stencil_attachment: None,
-                    timestamp_writes: None,
-                    occlusion_query_set: None,
-                    multiview_mask: None,
-                })
-                .forget_lifetime();
-            g.blit.draw(&mut pass, target, x0, y0);
-            pass.set_viewport(0.0, 0.0, sw as f32, sh as f32, 0.0, 1.0);
-            pass.set_scissor_rect(0, 0, sw, sh);
-            g.egui_painter.paint(&mut pass, sw, sh);
+            // Cleared to the 3-D view's background; the panels paint their own.
+            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("pivot view window"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(background()),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &depth,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if let Some(p) = &prepared {
+                g.painter.record(&mut pass, p, [x0, y0]);
+            }
+            g.egui_painter.paint(&mut pass, [0, 0], sw, sh);
         }
         // Textures egui no longer needs, after painting.
         g.egui_painter
@@ -515,9 +561,28 @@ impl App {
         } else {
             None
         };
-        let index = g.queue.submit([enc.finish()]);
+        let cmds = enc.finish();
+        let t_recorded = Instant::now();
+        let index = g.queue.submit([cmds]);
+        let t_submitted = Instant::now();
+        if self.profile.is_some() {
+            let _ = g.device.poll(wgpu::PollType::Wait {
+                submission_index: Some(index.clone()),
+                timeout: None,
+            });
+        }
+        let t_drawn = Instant::now();
         g.window.pre_present_notify();
         g.queue.present(frame);
+        if let Some(p) = self.profile.as_mut().filter(|_| self.started.is_some()) {
+            let t_presented = Instant::now();
+            p.ui += (t_ui - t_start).as_secs_f64();
+            p.acquire += (t_acquired - t_ui).as_secs_f64();
+            p.record += (t_recorded - t_acquired).as_secs_f64();
+            p.submit += (t_submitted - t_recorded).as_secs_f64();
+            p.gpu += (t_drawn - t_submitted).as_secs_f64();
+            p.present += (t_presented - t_drawn).as_secs_f64();
+        }
         let image = readback.and_then(|(buf, padded)| {
             read_buffer(&g.device, &buf, index, padded, sw, sh, g.view_format)
         });

@@ -3,11 +3,10 @@
 //! scripted mode for tests.
 //!
 //! * [`ui`]: the state and the egui widgets; [`planner`]: re-planning off the UI thread;
-//! * [`app`]: winit, the wgpu surface, egui-winit and the renderer's egui pipeline; [`blit`]: the 3-D view into the
-//!   window; [`script`]: `--script FILE`.
+//! * [`app`]: winit, the wgpu surface, egui-winit, the frame (3-D view and panels in one pass,
+//!   through the renderer's `FramePainter` and egui pipeline); [`script`]: `--script FILE`.
 
 mod app;
-mod blit;
 mod planner;
 mod script;
 mod ui;

@@ -294,9 +294,8 @@ impl Viewer {
     /// Builds the whole UI; returns nothing, the 3-D view's rectangle is in `view_rect`.
     pub fn ui(&mut self, ui: &mut Ui) {
         let mut dirty = false;
-        // The window pass clears to the panels' colour, so the panels paint no background: on a
-        // software rasteriser egui's fragment shader costs ~100 ns a pixel.
-        let frame = egui::Frame::side_top_panel(ui.style()).fill(Color32::TRANSPARENT);
+        // The window pass clears to the 3-D view's background; the panels paint their own.
+        let frame = egui::Frame::side_top_panel(ui.style());
         egui::Panel::bottom("timeline")
             .frame(frame)
             .exact_size(TIMELINE_HEIGHT)
