@@ -1,7 +1,9 @@
 //! The viewer's state and its egui widgets: the timeline at the bottom, the plan and its controls on
 //! the right, the 3-D view (drawn by the renderer's `FramePainter`) in the middle.
 
+use std::cell::RefCell;
 use std::path::PathBuf;
+use std::rc::Rc;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
@@ -83,6 +85,19 @@ pub(crate) struct Export {
     pub result: Arc<std::sync::Mutex<Option<String>>>,
 }
 
+/// The snapshot and the camera of the last frame, computed once a frame instead of once per use
+/// (a swarm's snapshot and camera fit cost milliseconds each).
+#[derive(Default)]
+struct FrameCache {
+    /// (plan generation, t) and the snapshot there.
+    snap: Option<(u64, f64, Rc<Snapshot>)>,
+    /// The camera and what it was made for.
+    camera: Option<(CameraKey, Camera)>,
+}
+
+/// Plan generation, view size, orbit and layers.
+type CameraKey = (u64, u32, u32, Orbit, Layers);
+
 /// What the UI asks the window to do after the frame.
 #[derive(Default)]
 pub(crate) struct Requests {
@@ -119,6 +134,9 @@ pub(crate) struct Viewer {
     pub gpu: String,
     /// Rotation whose duration the panel edits.
     pub edit_rotation: usize,
+    /// Counts the plans shown (keys `cache`).
+    generation: u64,
+    cache: RefCell<FrameCache>,
 }
 
 fn fmt_v(v: &nalgebra::Vector3<f64>) -> String {
@@ -159,6 +177,8 @@ impl Viewer {
             fps: 0.0,
             gpu: String::new(),
             edit_rotation: 0,
+            generation: 0,
+            cache: RefCell::new(FrameCache::default()),
         }
     }
 
@@ -166,8 +186,18 @@ impl Viewer {
         self.shown.statics.duration
     }
 
-    pub fn snapshot(&self) -> Snapshot {
-        self.shown.timeline.snapshot(self.t)
+    /// The shown plan's snapshot at the current time.
+    pub fn snapshot(&self) -> Rc<Snapshot> {
+        let mut c = self.cache.borrow_mut();
+        if let Some((g, t, s)) = &c.snap
+            && *g == self.generation
+            && t.to_bits() == self.t.to_bits()
+        {
+            return s.clone();
+        }
+        let s = Rc::new(self.shown.timeline.snapshot(self.t));
+        c.snap = Some((self.generation, self.t, s.clone()));
+        s
     }
 
     pub fn set_time(&mut self, t: f64) {
@@ -195,6 +225,7 @@ impl Viewer {
         match a.result {
             Ok(p) => {
                 self.shown = p;
+                self.generation += 1;
                 self.shown_scene = self.scene.clone();
                 self.error = None;
                 let d = self.duration();
@@ -742,7 +773,16 @@ impl Viewer {
 
     /// The view's camera at its size in pixels.
     pub fn camera(&self, w: u32, h: u32) -> Camera {
-        self.orbit.camera(&self.shown.statics, &self.layers, w, h)
+        let key = (self.generation, w, h, self.orbit.clone(), self.layers);
+        let mut c = self.cache.borrow_mut();
+        if let Some((k, cam)) = &c.camera
+            && *k == key
+        {
+            return cam.clone();
+        }
+        let cam = self.orbit.camera(&self.shown.statics, &self.layers, w, h);
+        c.camera = Some((key, cam.clone()));
+        cam
     }
 
     /// A ring around the selected spacecraft (window only; the 3-D view itself stays the
