@@ -3,7 +3,12 @@
 //! * The window's own presented frame, at a scrubbed time, equals the headless render of the same
 //!   scene, time, size and camera (3-D view region, snapshot tolerance).
 //! * Editing mu re-plans: the plan panel's rotation point is the planner's for the new mu.
-//! * Without a display it says so and names `pivot render`.
+//! * The mouse, through the script's winit events: an orbit drag turns the camera by the
+//!   expected angles (and the view is then `pivot render`'s at those angles), the wheel dollies
+//!   in and back out, right and shift drags pan the target by the dragged distance, a double
+//!   click and F frame everything again, and dragging a spacecraft in the top view moves it by
+//!   the dragged distance and re-plans it as `pivot plan` does.
+//! * Without a display it says so and names `pivot render`; a bad script line is named.
 //!
 //! Needs `xvfb-run` (package xvfb); without it the window tests print a notice and pass.
 //! The backend is GL (llvmpipe) unless `PIVOT_TEST_BACKEND=vulkan` (lavapipe).
@@ -46,14 +51,27 @@ fn scratch(name: &str) -> PathBuf {
     d
 }
 
+/// Runs `pivot view SCENE --script` under Xvfb and checks that it succeeded.
+fn view(scene: &Path, script: &str, dir: &Path, size: &str) -> std::process::Output {
+    let out = view_output(scene, script, dir, size);
+    assert!(
+        out.status.success(),
+        "pivot view failed ({}):\n{}\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// Runs `pivot view SCENE --script` under Xvfb (one at a time: `xvfb-run -a` picks a free
 /// display number, which races when several start together).
-fn view(scene: &Path, script: &str, dir: &Path, size: &str) -> std::process::Output {
+fn view_output(scene: &Path, script: &str, dir: &Path, size: &str) -> std::process::Output {
     static ONE: std::sync::Mutex<()> = std::sync::Mutex::new(());
     let _one = ONE.lock().unwrap_or_else(|p| p.into_inner());
     let s = dir.join("script.txt");
     std::fs::write(&s, script).unwrap();
-    let out = Command::new("timeout")
+    Command::new("timeout")
         .arg("300")
         .args(["xvfb-run", "-a", "-s", "-screen 0 1600x1000x24"])
         .arg(BIN)
@@ -64,15 +82,77 @@ fn view(scene: &Path, script: &str, dir: &Path, size: &str) -> std::process::Out
         .args(["--backend", backend().0, "--size", size])
         .current_dir(dir)
         .output()
-        .expect("xvfb-run runs");
-    assert!(
-        out.status.success(),
-        "pivot view failed ({}):\n{}\n{}",
-        out.status,
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
+        .expect("xvfb-run runs")
+}
+
+fn read_json(p: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    serde_json::from_str(&text).unwrap()
+}
+
+fn f(v: &serde_json::Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} is not a number in {v}"))
+}
+
+fn vec3(v: &serde_json::Value) -> [f64; 3] {
+    let a = v.as_array().unwrap_or_else(|| panic!("not an array: {v}"));
+    [
+        a[0].as_f64().unwrap(),
+        a[1].as_f64().unwrap(),
+        a[2].as_f64().unwrap(),
+    ]
+}
+
+fn sub(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn norm(a: [f64; 3]) -> f64 {
+    (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt()
+}
+
+/// The 3-D view's rectangle `[x, y, w, h]` of a camera or screenshot JSON.
+fn view_rect(v: &serde_json::Value) -> [u32; 4] {
+    let a = v["view"].as_array().unwrap();
+    [0, 1, 2, 3].map(|i| a[i].as_u64().unwrap() as u32)
+}
+
+/// The 3-D view cut out of a window screenshot.
+fn view_crop(shot: &Path, rect: [u32; 4]) -> image::RgbaImage {
+    let img = image::open(shot).unwrap().to_rgba8();
+    image::imageops::crop_imm(&img, rect[0], rect[1], rect[2], rect[3]).to_image()
+}
+
+/// Pixels that differ by more than the snapshot threshold.
+fn differing(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
+    compare(a, b, Tolerance::default().channel_threshold)
+        .unwrap()
+        .differing_pixels
+}
+
+/// Two camera JSONs describe the same camera (target, eye, distance, direction).
+fn same_camera(a: &serde_json::Value, b: &serde_json::Value) -> Result<(), String> {
+    let d = f(a, "distance");
+    let close = |x: f64, y: f64, scale: f64| (x - y).abs() <= 1e-4 * scale;
+    for key in ["target", "eye"] {
+        let (p, q) = (vec3(&a[key]), vec3(&b[key]));
+        if norm(sub(p, q)) > 1e-4 * d {
+            return Err(format!("{key}: {p:?} vs {q:?}"));
+        }
+    }
+    for key in ["distance", "half_height", "metres_per_pixel"] {
+        if !close(f(a, key), f(b, key), f(a, key).abs()) {
+            return Err(format!("{key}: {} vs {}", a[key], b[key]));
+        }
+    }
+    for key in ["azimuth_deg", "elevation_deg", "dolly"] {
+        if !close(f(a, key), f(b, key), 1.0) {
+            return Err(format!("{key}: {} vs {}", a[key], b[key]));
+        }
+    }
+    Ok(())
 }
 
 fn scene_path(name: &str) -> PathBuf {
@@ -330,5 +410,353 @@ fn export_renders_the_whole_maneuver_headless() {
     let frames = dir.join("out").join("view-export");
     assert!(frames.join("frame_0000.png").is_file());
     assert!(frames.join("frame_0119.png").is_file());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn orbit_drag_turns_the_camera_as_pivot_render_would() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("orbit");
+    let scene = scene_path("jgcd-simulation-90deg-mu100.toml");
+    let t = 37.5;
+    let (c0, c1) = (dir.join("c0.json"), dir.join("c1.json"));
+    let (s0, s1) = (dir.join("s0.png"), dir.join("s1.png"));
+    // 1000x700: the 3-D view is the window less the side panel (~300) and the timeline (~62);
+    // checked below.
+    let (x, y, dx, dy) = (300.0, 320.0, 60.0, 40.0);
+    view(
+        &scene,
+        &format!(
+            "1 time {t}\n2 camera-json {}\n2 screenshot {}\n3 drag {x} {y} {} {}\n4 camera-json {}\n4 screenshot {}\n5 quit\n",
+            c0.display(),
+            s0.display(),
+            x + dx,
+            y + dy,
+            c1.display(),
+            s1.display()
+        ),
+        &dir,
+        "1000x700",
+    );
+    let (a, b) = (read_json(&c0), read_json(&c1));
+    let rect = view_rect(&a);
+    assert!(
+        x > rect[0] as f64 && x + dx < (rect[0] + rect[2]) as f64,
+        "{a}"
+    );
+    assert!(
+        y > rect[1] as f64 && y + dy < (rect[1] + rect[3]) as f64,
+        "{a}"
+    );
+    // Dragging right turns the azimuth down, dragging down raises the elevation: 0.3 deg a pixel,
+    // measured from the press (none of egui's drag threshold is lost).
+    let daz = f(&b, "azimuth_deg") - f(&a, "azimuth_deg");
+    let del = f(&b, "elevation_deg") - f(&a, "elevation_deg");
+    assert!((daz - (-0.3 * dx)).abs() < 1e-6, "azimuth moved by {daz}");
+    assert!((del - 0.3 * dy).abs() < 1e-6, "elevation moved by {del}");
+    assert_eq!(f(&b, "dolly"), 1.0);
+    // The view changed ...
+    let (v0, v1) = (view_crop(&s0, rect), view_crop(&s1, rect));
+    let changed = differing(&v0, &v1);
+    assert!(changed > 5000, "the orbit changed only {changed} pixels");
+    // ... into the headless render at the new angles (--azimuth/--elevation mean the same).
+    let sc = Scene::load(&scene).unwrap();
+    let timeline = timeline_for(&sc, sc.plan(&mut |_| {}).unwrap(), false);
+    let mut cam = render_options(
+        &sc,
+        &RenderArgs {
+            backend: "auto".into(),
+            ..RenderArgs::default()
+        },
+    )
+    .unwrap()
+    .camera;
+    cam.azimuth_deg = f(&b, "azimuth_deg");
+    cam.elevation_deg = f(&b, "elevation_deg");
+    let mut r = Renderer::new(&RenderOptions {
+        width: rect[2],
+        height: rect[3],
+        backend: backend().1,
+        camera: cam,
+        ..RenderOptions::default()
+    })
+    .unwrap();
+    let headless = r.render(timeline.as_ref(), t).unwrap();
+    let n = differing(&v1, &headless);
+    assert!(
+        n <= Tolerance::default().max_differing_pixels,
+        "the orbited view and pivot render at azimuth {daz:+} / elevation {del:+} differ in {n} pixels"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn wheel_dollies_and_right_or_shift_drag_pans() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("zoom");
+    let scene = scene_path("default.toml");
+    let c = |i: usize| dir.join(format!("c{i}.json"));
+    let (s0, s1) = (dir.join("s0.png"), dir.join("s1.png"));
+    let (x, y) = (350.0, 300.0);
+    view(
+        &scene,
+        &format!(
+            "1 time 120\n2 camera-json {}\n2 screenshot {}\n3 scroll {x} {y} 3\n4 camera-json {}\n4 screenshot {}\n5 scroll {x} {y} -3\n6 camera-json {}\n7 drag {x} {y} {} {} right\n8 camera-json {}\n9 drag {x} {y} {} {} shift steps 1\n10 camera-json {}\n11 quit\n",
+            c(0).display(),
+            s0.display(),
+            c(1).display(),
+            s1.display(),
+            c(2).display(),
+            x + 100.0,
+            y + 50.0,
+            c(3).display(),
+            x - 40.0,
+            y + 30.0,
+            c(4).display(),
+        ),
+        &dir,
+        "1000x700",
+    );
+    let cams: Vec<_> = (0..5).map(|i| read_json(&c(i))).collect();
+    // Scroll up: a dolly towards the target, not a change of the projection.
+    let (d0, d1) = (f(&cams[0], "distance"), f(&cams[1], "distance"));
+    assert!(d1 < 0.9 * d0, "three notches in: distance {d0} -> {d1}");
+    assert!((d1 / d0 - f(&cams[1], "dolly")).abs() < 1e-4, "{}", cams[1]);
+    assert_eq!(f(&cams[1], "fov_deg"), f(&cams[0], "fov_deg"));
+    assert!(norm(sub(vec3(&cams[1]["target"]), vec3(&cams[0]["target"]))) < 1e-6 * d0);
+    let dir0 = sub(vec3(&cams[0]["eye"]), vec3(&cams[0]["target"]));
+    let dir1 = sub(vec3(&cams[1]["eye"]), vec3(&cams[1]["target"]));
+    for i in 0..3 {
+        assert!(
+            (dir0[i] / d0 - dir1[i] / d1).abs() < 1e-5,
+            "{dir0:?} vs {dir1:?}"
+        );
+    }
+    let rect = view_rect(&cams[0]);
+    let zoomed = differing(&view_crop(&s0, rect), &view_crop(&s1, rect));
+    assert!(zoomed > 5000, "zooming in changed only {zoomed} pixels");
+    // Scroll down as much: back where it was.
+    same_camera(&cams[2], &cams[0]).unwrap_or_else(|e| panic!("after zooming back out: {e}"));
+    // Right drag by (100, 50) px: the scene follows the pointer, the target moves the other way
+    // by the dragged distance at the target.
+    let pan = |a: &serde_json::Value, b: &serde_json::Value, dx: f64, dy: f64| {
+        let (right, up, mpp) = (vec3(&a["right"]), vec3(&a["up"]), f(a, "metres_per_pixel"));
+        let want: Vec<f64> = (0..3)
+            .map(|i| (-right[i] * dx + up[i] * dy) * mpp)
+            .collect();
+        let got = sub(vec3(&b["target"]), vec3(&a["target"]));
+        for i in 0..3 {
+            assert!(
+                (got[i] - want[i]).abs() <= 1e-3 * mpp * (dx.hypot(dy)),
+                "target moved by {got:?}, expected {want:?}"
+            );
+        }
+        assert!((f(b, "distance") - f(a, "distance")).abs() < 1e-4 * f(a, "distance"));
+        assert_eq!(f(b, "azimuth_deg"), f(a, "azimuth_deg"));
+    };
+    pan(&cams[2], &cams[3], 100.0, 50.0);
+    // Shift + left drag, in one step, pans too.
+    pan(&cams[3], &cams[4], -40.0, 30.0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn double_click_and_f_frame_everything_again() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("frameall");
+    let scene = scene_path("default.toml");
+    let c = |i: usize| dir.join(format!("c{i}.json"));
+    let s = |i: usize| dir.join(format!("s{i}.png"));
+    let (x, y) = (350.0, 300.0);
+    view(
+        &scene,
+        &format!(
+            "1 time 120\n2 camera-json {}\n2 screenshot {}\n3 scroll {x} {y} 4\n4 drag {x} {y} 420 250 right\n5 camera-json {}\n6 dblclick {x} {y}\n7 camera-json {}\n7 screenshot {}\n8 scroll {x} {y} -2\n9 drag {x} {y} 300 330 shift\n10 camera-json {}\n11 key f\n12 camera-json {}\n12 screenshot {}\n13 quit\n",
+            c(0).display(),
+            s(0).display(),
+            c(1).display(),
+            c(2).display(),
+            s(2).display(),
+            c(3).display(),
+            c(4).display(),
+            s(4).display(),
+        ),
+        &dir,
+        "1000x700",
+    );
+    let cams: Vec<_> = (0..5).map(|i| read_json(&c(i))).collect();
+    assert!(
+        same_camera(&cams[1], &cams[0]).is_err(),
+        "zoom and pan did nothing"
+    );
+    assert!(
+        same_camera(&cams[3], &cams[0]).is_err(),
+        "zoom and pan did nothing"
+    );
+    same_camera(&cams[2], &cams[0]).unwrap_or_else(|e| panic!("after the double click: {e}"));
+    same_camera(&cams[4], &cams[0]).unwrap_or_else(|e| panic!("after F: {e}"));
+    // The same picture as at the start.
+    let rect = view_rect(&cams[0]);
+    let first = view_crop(&s(0), rect);
+    assert_eq!(differing(&first, &view_crop(&s(2), rect)), 0);
+    assert_eq!(differing(&first, &view_crop(&s(4), rect)), 0);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn dragging_a_spacecraft_in_the_top_view_moves_and_replans_it() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("move");
+    let scene = scene_path("default.toml");
+    let size = "1000x700";
+    // Where the 3-D view is, from a first run.
+    let c0 = dir.join("c0.json");
+    view(
+        &scene,
+        &format!("1 key t\n3 camera-json {}\n4 quit\n", c0.display()),
+        &dir,
+        size,
+    );
+    let rect = view_rect(&read_json(&c0));
+    let (vw, vh) = (rect[2], rect[3]);
+    // Where spacecraft SC3 (index 2) is drawn at t = 0 in the top view, from the headless camera
+    // of the view's size.
+    let sc = Scene::load(&scene).unwrap();
+    let timeline = timeline_for(&sc, sc.plan(&mut |_| {}).unwrap(), false);
+    let mut base = render_options(
+        &sc,
+        &RenderArgs {
+            backend: "auto".into(),
+            ..RenderArgs::default()
+        },
+    )
+    .unwrap();
+    base.camera.top_view = true;
+    let mut r = Renderer::new(&RenderOptions {
+        width: vw,
+        height: vh,
+        backend: backend().1,
+        camera: base.camera,
+        ..RenderOptions::default()
+    })
+    .unwrap();
+    let b = r.expected_bodies(timeline.as_ref(), 0.0)[2];
+    let (x, y) = (
+        (rect[0] as f32 + b.x).round(),
+        (rect[1] as f32 + b.y).round(),
+    );
+    let (dx, dy) = (-80.0f32, 50.0f32);
+    let (p0, p1) = (dir.join("before.json"), dir.join("after.json"));
+    view(
+        &scene,
+        &format!(
+            "1 key t\n3 plan-json {}\n3 camera-json {}\n4 drag {x} {y} {} {} steps 4\n5 plan-json {}\n6 quit\n",
+            p0.display(),
+            c0.display(),
+            x + dx,
+            y + dy,
+            p1.display()
+        ),
+        &dir,
+        size,
+    );
+    let (before, after, cam) = (read_json(&p0), read_json(&p1), read_json(&c0));
+    assert_eq!(view_rect(&cam), rect);
+    assert_eq!(cam["top_view"].as_bool(), Some(true));
+    assert_eq!(after["selected"].as_u64(), Some(2), "{after}");
+    assert!(after["error"].is_null(), "{after}");
+    let pos = |v: &serde_json::Value, i: usize| vec3(&v["positions"][i]);
+    // Moved by the dragged distance in the plane of the view (x right, y down in pixels).
+    let (right, up, mpp) = (
+        vec3(&cam["right"]),
+        vec3(&cam["up"]),
+        f(&cam, "metres_per_pixel"),
+    );
+    let want: Vec<f64> = (0..3)
+        .map(|i| pos(&before, 2)[i] + (right[i] * dx as f64 - up[i] * dy as f64) * mpp)
+        .collect();
+    let got = pos(&after, 2);
+    let miss = norm(sub(got, [want[0], want[1], want[2]]));
+    assert!(
+        miss <= mpp,
+        "SC3 went to {got:?}, expected {want:?} (off by {miss} m, a pixel is {mpp} m)"
+    );
+    assert!(got[2].abs() < 1e-6 * mpp, "left the plane: {got:?}");
+    assert!(norm(sub(got, pos(&before, 2))) > 50.0 * mpp);
+    for i in [0, 1, 3] {
+        assert_eq!(pos(&after, i), pos(&before, i), "spacecraft {i} moved");
+    }
+    // Re-planned: the panel's rotation point is what `pivot plan` says for the scene with SC3
+    // at its new place.
+    let text = std::fs::read_to_string(&scene).unwrap();
+    let moved = text.replace(
+        "position = [500.0, -500.0, 0.0]",
+        &format!("position = [{:?}, {:?}, {:?}]", got[0], got[1], got[2]),
+    );
+    assert_ne!(moved, text);
+    let moved_scene = dir.join("moved.toml");
+    std::fs::write(&moved_scene, moved).unwrap();
+    let out = Command::new(BIN)
+        .arg("plan")
+        .arg(&moved_scene)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let plan: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let want = vec3(&plan["rotations"][0]["rotation_point"]);
+    let (old, new) = (
+        vec3(&before["rotation_point"]),
+        vec3(&after["rotation_point"]),
+    );
+    for i in 0..3 {
+        assert!(
+            (new[i] - want[i]).abs() <= 1e-9 * (1.0 + want[i].abs()),
+            "panel {new:?} vs pivot plan {want:?}"
+        );
+    }
+    assert!(
+        norm(sub(new, old)) > 1.0,
+        "moving SC3 should move the point"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_bad_script_line_is_named() {
+    let dir = scratch("badscript");
+    let s = dir.join("bad.txt");
+    for (script, want) in [
+        ("1 play\n2 drag 1 2 3\n", "line 2: drag X0 Y0 X1 Y1"),
+        ("1 scroll 10 10 lots\n", "line 1: scroll X Y N"),
+        ("1 drag 1 2 3 4 left twice\n", "unknown option `twice`"),
+        ("\n\n1 dblclick 5\n", "line 3: dblclick X Y"),
+        ("1 key hyperspace\n", "key `hyperspace`"),
+    ] {
+        std::fs::write(&s, script).unwrap();
+        let out = Command::new(BIN)
+            .arg("view")
+            .arg(scene_path("default.toml"))
+            .arg("--script")
+            .arg(&s)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(2), "{script}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains(want), "{script}: {err}");
+        assert!(!err.contains("panicked"), "{err}");
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }

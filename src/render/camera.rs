@@ -15,12 +15,34 @@ pub struct Framing {
     pub y1: f32,
 }
 
+/// How an interactive viewer moves the automatic camera: a dolly along the line of sight and a
+/// shift of the point it looks at. The default moves nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraMove {
+    /// Distance to the target over the framed one (< 1: closer). In the top view (orthographic,
+    /// where distance changes nothing) it scales the half height of the view instead.
+    pub dolly: f32,
+    /// Moves the target (and the eye with it), local frame, m.
+    pub shift: Vec3,
+}
+
+impl Default for CameraMove {
+    fn default() -> Self {
+        Self {
+            dolly: 1.0,
+            shift: Vec3::ZERO,
+        }
+    }
+}
+
 /// A camera in the scene's local frame (world positions minus [`SceneStatics::origin`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
     pub view: Mat4,
     pub proj: Mat4,
     pub eye: Vec3,
+    /// The point looked at (the framed centre, unless moved).
+    pub target: Vec3,
     pub forward: Vec3,
     pub ortho: bool,
     pub width: u32,
@@ -54,6 +76,30 @@ impl Camera {
         height: u32,
         region: Framing,
     ) -> Camera {
+        Self::frame_moved(statics, opts, width, height, region, CameraMove::default())
+    }
+
+    /// [`Self::frame`], then dollied and shifted by `mv` (the same camera for the default).
+    pub fn frame_moved(
+        statics: &SceneStatics,
+        opts: &CameraOptions,
+        width: u32,
+        height: u32,
+        region: Framing,
+        mv: CameraMove,
+    ) -> Camera {
+        let dolly = if mv.dolly.is_finite() && mv.dolly > 0.0 {
+            mv.dolly
+        } else {
+            1.0
+        };
+        let shift = if mv.shift.is_finite() {
+            mv.shift
+        } else {
+            Vec3::ZERO
+        };
+        // How far the shift can bring a framed point towards or away from the eye.
+        let reach = shift.length();
         let w = width.max(1) as f32;
         let h = height.max(1) as f32;
         let rw = (region.x1 - region.x0).max(8.0);
@@ -101,7 +147,7 @@ impl Camera {
         let target = right * (0.5 * (xmin + xmax)) + up * (0.5 * (ymin + ymax));
         let margin = 1.10;
 
-        let (view, proj_region, eye) = if opts.top_view {
+        let (view, proj_region, eye, target) = if opts.top_view {
             let half_w = 0.5 * (xmax - xmin) * margin;
             let half_h = 0.5 * (ymax - ymin) * margin;
             let mut hh = half_h.max(half_w / aspect).max(1e-3);
@@ -109,12 +155,15 @@ impl Camera {
                 // In the top view "distance" sets the half height of the view (m).
                 hh = (d as f32).max(1e-3);
             }
+            let hh = (hh * dolly).max(1e-3);
             let hw = hh * aspect;
-            let dist = radius * 4.0 + 1.0;
+            let target = target + shift;
+            let dist = radius * 4.0 + 1.0 + reach;
             let eye = target - fwd * dist;
             let view = Mat4::look_at_rh(eye, target, up);
-            let proj = Mat4::orthographic_rh(-hw, hw, -hh, hh, 0.0, dist + radius * 4.0 + 1.0);
-            (view, proj, eye)
+            let proj =
+                Mat4::orthographic_rh(-hw, hw, -hh, hh, 0.0, dist + radius * 4.0 + 1.0 + reach);
+            (view, proj, eye, target)
         } else {
             let fov = (opts.fov_deg as f32).to_radians();
             let tan_y = (0.5 * fov).tan();
@@ -171,12 +220,14 @@ impl Camera {
                     dist = (dist * scale).max(radius * 0.05);
                 }
             }
+            let target = target + shift;
+            let dist = dist * dolly;
             let eye = target - fwd * dist;
             let view = Mat4::look_at_rh(eye, target, up);
-            let near = (dist - radius * 6.0).max(dist * 0.01).max(1e-3);
-            let far = dist + radius * 6.0 + 1.0;
+            let near = (dist - radius * 6.0 - reach).max(dist * 0.01).max(1e-3);
+            let far = dist + radius * 6.0 + 1.0 + reach;
             let proj = Mat4::perspective_rh(fov, aspect, near, far);
-            (view, proj, eye)
+            (view, proj, eye, target)
         };
 
         // Squeeze the projection into the region (NDC y up, pixels y down).
@@ -194,11 +245,28 @@ impl Camera {
             view,
             proj: squeeze * proj_region,
             eye,
+            target,
             forward: fwd,
             ortho: opts.top_view,
             width,
             height,
         }
+    }
+
+    /// The same camera for a local frame whose origin moved by `delta` (local points become
+    /// `p - delta`): what a held camera needs when a re-plan moves [`SceneStatics::origin`].
+    pub fn rebased(&self, delta: Vec3) -> Camera {
+        Camera {
+            view: self.view * Mat4::from_translation(delta),
+            eye: self.eye - delta,
+            target: self.target - delta,
+            ..self.clone()
+        }
+    }
+
+    /// Distance from the eye to the target (m).
+    pub fn distance(&self) -> f32 {
+        (self.target - self.eye).length()
     }
 
     pub fn view_proj(&self) -> Mat4 {

@@ -21,7 +21,7 @@ mod scene;
 mod sequence;
 pub mod testing;
 
-pub use camera::{Camera, Framing};
+pub use camera::{Camera, CameraMove, Framing};
 /// egui's meshes through the project's own pipeline, for the viewer's panels.
 pub(crate) use egui_paint::EguiPainter;
 pub use error::RenderError;

@@ -4,7 +4,7 @@
 use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
-use super::camera::Camera;
+use super::camera::{Camera, CameraMove};
 use super::egui_paint::EguiPainter;
 use super::overlay;
 use super::scene::{self, LineInstance, SceneStatics, SphereInstance};
@@ -359,8 +359,20 @@ impl FramePainter {
         width: u32,
         height: u32,
     ) -> Camera {
+        Self::camera_moved(statics, opts, layers, width, height, CameraMove::default())
+    }
+
+    /// [`Self::camera`] dollied and shifted by `mv` (the viewer's zoom and pan).
+    pub fn camera_moved(
+        statics: &SceneStatics,
+        opts: &CameraOptions,
+        layers: &Layers,
+        width: u32,
+        height: u32,
+        mv: CameraMove,
+    ) -> Camera {
         let lay = overlay::layout(width, height, layers, statics.n);
-        Camera::frame(statics, opts, width, height, lay.scene)
+        Camera::frame_moved(statics, opts, width, height, lay.scene, mv)
     }
 
     /// Records the frame at `snap` into `target` (of the format given to [`Self::new`]).

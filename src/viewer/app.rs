@@ -10,11 +10,15 @@ use std::time::{Duration, Instant};
 
 use image::RgbaImage;
 use winit::application::ApplicationHandler;
-use winit::event::WindowEvent;
+use winit::dpi::PhysicalPosition;
+use winit::event::{
+    DeviceId, ElementState, MouseButton, MouseScrollDelta, TouchPhase, WindowEvent,
+};
 use winit::event_loop::{ActiveEventLoop, ControlFlow};
+use winit::keyboard::ModifiersState;
 use winit::window::{Window, WindowId};
 
-use super::script::{Action, Event};
+use super::script::{Action, Button, Event};
 use super::ui::Viewer;
 use crate::render::{
     AntiAliasing, BackendChoice, DEPTH_FORMAT, EguiPainter, FramePainter, background,
@@ -73,6 +77,111 @@ impl Profile {
     }
 }
 
+/// An input event of the script, delivered on a frame of its own.
+enum Input {
+    /// Through egui-winit, as the window's own events are.
+    Window(WindowEvent),
+    /// Straight to egui (keys: winit's key events cannot be made outside winit).
+    Egui(egui::Event),
+}
+
+fn cursor(x: f32, y: f32) -> Input {
+    Input::Window(WindowEvent::CursorMoved {
+        device_id: DeviceId::dummy(),
+        position: PhysicalPosition::new(x as f64, y as f64),
+    })
+}
+
+fn mouse(button: Button, pressed: bool) -> Input {
+    Input::Window(WindowEvent::MouseInput {
+        device_id: DeviceId::dummy(),
+        state: if pressed {
+            ElementState::Pressed
+        } else {
+            ElementState::Released
+        },
+        button: match button {
+            Button::Left => MouseButton::Left,
+            Button::Right => MouseButton::Right,
+            Button::Middle => MouseButton::Middle,
+        },
+    })
+}
+
+fn shift_key(down: bool) -> Input {
+    let m = if down {
+        ModifiersState::SHIFT
+    } else {
+        ModifiersState::empty()
+    };
+    Input::Window(WindowEvent::ModifiersChanged(m.into()))
+}
+
+fn key(key: egui::Key, pressed: bool) -> Input {
+    Input::Egui(egui::Event::Key {
+        key,
+        physical_key: None,
+        pressed,
+        repeat: false,
+        modifiers: Default::default(),
+    })
+}
+
+/// The frames of input events that a script's pointer or key command stands for.
+fn inputs(action: &Action) -> Vec<Vec<Input>> {
+    match *action {
+        Action::Click(x, y) => vec![
+            vec![cursor(x, y), mouse(Button::Left, true)],
+            vec![mouse(Button::Left, false)],
+        ],
+        Action::DoubleClick(x, y) => vec![
+            vec![cursor(x, y), mouse(Button::Left, true)],
+            vec![mouse(Button::Left, false)],
+            vec![mouse(Button::Left, true)],
+            vec![mouse(Button::Left, false)],
+        ],
+        Action::Drag {
+            from,
+            to,
+            button,
+            shift,
+            steps,
+        } => {
+            let mut frames = Vec::with_capacity(steps as usize + 2);
+            let mut first = Vec::new();
+            if shift {
+                first.push(shift_key(true));
+            }
+            first.push(cursor(from.0, from.1));
+            first.push(mouse(button, true));
+            frames.push(first);
+            for k in 1..=steps {
+                let f = k as f32 / steps as f32;
+                frames.push(vec![cursor(
+                    from.0 + (to.0 - from.0) * f,
+                    from.1 + (to.1 - from.1) * f,
+                )]);
+            }
+            let mut last = vec![mouse(button, false)];
+            if shift {
+                last.push(shift_key(false));
+            }
+            frames.push(last);
+            frames
+        }
+        Action::Scroll { at, notches } => vec![vec![
+            cursor(at.0, at.1),
+            Input::Window(WindowEvent::MouseWheel {
+                device_id: DeviceId::dummy(),
+                delta: MouseScrollDelta::LineDelta(0.0, notches),
+                phase: TouchPhase::Moved,
+            }),
+        ]],
+        Action::Key(k) => vec![vec![key(k, true)], vec![key(k, false)]],
+        _ => Vec::new(),
+    }
+}
+
 /// A screenshot to take of the next presented frame.
 struct Shot {
     path: PathBuf,
@@ -87,8 +196,10 @@ pub(crate) struct App {
     gfx: Option<Gfx>,
     pub error: Option<String>,
     script: Option<VecDeque<Event>>,
-    /// Pointer and key events to feed egui on the next frames.
-    pending_input: VecDeque<Vec<egui::Event>>,
+    /// Pointer and key events of the script, one frame's worth each, to feed on the next frames.
+    pending_input: VecDeque<Vec<Input>>,
+    /// egui is still applying a scroll (its smoothing): the script waits for it to end.
+    scrolling: bool,
     frame: u64,
     last: Instant,
     started: Option<Instant>,
@@ -114,6 +225,7 @@ impl App {
             error: None,
             script: script.map(VecDeque::from),
             pending_input: VecDeque::new(),
+            scrolling: false,
             frame: 0,
             last: Instant::now(),
             started: None,
@@ -247,14 +359,21 @@ impl App {
         Ok(())
     }
 
-    /// Runs the script's events due at this frame (before the UI); true to hold the frame count
-    /// (a re-plan is under way).
-    fn script_before(&mut self) {
+    /// True while the script must wait for the input of its earlier lines to be delivered.
+    fn input_pending(&self) -> bool {
+        !self.pending_input.is_empty() || self.scrolling
+    }
+
+    /// Runs the script's events due at this frame (before the UI). An error names the line.
+    fn script_before(&mut self) -> Result<(), String> {
+        if self.input_pending() {
+            return Ok(());
+        }
         let Some(script) = &mut self.script else {
-            return;
+            return Ok(());
         };
         while let Some(ev) = script.front() {
-            if ev.frame > self.frame || ev.action.after_frame() {
+            if ev.frame > self.frame || ev.action.after_frame() || !self.pending_input.is_empty() {
                 break;
             }
             let ev = script.pop_front().expect("front exists");
@@ -267,24 +386,11 @@ impl App {
                 Action::Play => v.playing = true,
                 Action::Pause => v.playing = false,
                 Action::Speed(s) => v.speed = s.clamp(0.1, 1000.0),
-                Action::Click(x, y) => {
-                    let ppp = self
-                        .gfx
-                        .as_ref()
-                        .map(|g| g.window.scale_factor() as f32)
-                        .unwrap_or(1.0);
-                    let p = egui::pos2(x / ppp, y / ppp);
-                    let press = |pressed| egui::Event::PointerButton {
-                        pos: p,
-                        button: egui::PointerButton::Primary,
-                        pressed,
-                        modifiers: Default::default(),
-                    };
-                    self.pending_input
-                        .push_back(vec![egui::Event::PointerMoved(p), press(true)]);
-                    self.pending_input.push_back(vec![press(false)]);
-                }
-                Action::Key(name) => v.key(&name),
+                Action::Click(..)
+                | Action::DoubleClick(..)
+                | Action::Drag { .. }
+                | Action::Scroll { .. }
+                | Action::Key(_) => self.pending_input.extend(inputs(&ev.action)),
                 Action::Mu(mu) => {
                     v.scene.plan.mu = mu;
                     v.replan();
@@ -299,26 +405,22 @@ impl App {
                     v.replan();
                 }
                 Action::Cost(c) => {
-                    v.scene.plan.cost = match c.as_str() {
-                        "pairwise" => crate::sim::model::Cost::Pairwise,
-                        _ => crate::sim::model::Cost::Entropy,
-                    };
+                    v.scene.plan.cost = c;
                     v.replan();
                 }
                 Action::Model(m) => {
-                    use crate::sim::model::Model;
-                    v.scene.plan.model = match m.as_str() {
-                        "acc-fixed" => Model::AccFixed,
-                        "acc-dynamic" => Model::AccDynamic,
-                        _ => Model::Jgcd,
-                    };
+                    v.scene.plan.model = m;
                     v.replan();
                 }
                 Action::Select(i) => v.selected = i,
                 Action::Export => v.start_export(),
-                Action::Screenshot(_) | Action::PlanJson(_) | Action::Quit => {}
+                Action::Screenshot(_)
+                | Action::PlanJson(_)
+                | Action::CameraJson(_)
+                | Action::Quit => {}
             }
         }
+        Ok(())
     }
 
     fn finish(&mut self) {
@@ -359,7 +461,11 @@ impl App {
             let a = self.viewer.planner.poll();
             self.viewer.receive(a);
         }
-        self.script_before();
+        if let Err(e) = self.script_before() {
+            self.error = Some(e);
+            event_loop.exit();
+            return;
+        }
         let now = Instant::now();
         let dt = (now - self.last).as_secs_f64().min(0.25);
         self.last = now;
@@ -375,13 +481,22 @@ impl App {
         self.viewer.fps = self.fps_window.len() as f64;
 
         let Some(g) = &mut self.gfx else { return };
-        let mut raw = g.egui_state.take_egui_input(&g.window);
-        if let Some(evs) = self.pending_input.pop_front() {
-            raw.events.extend(evs);
+        // The script's input of this frame: window events through egui-winit, as a user's.
+        let mut direct = Vec::new();
+        for input in self.pending_input.pop_front().unwrap_or_default() {
+            match input {
+                Input::Window(ev) => {
+                    let _ = g.egui_state.on_window_event(&g.window, &ev);
+                }
+                Input::Egui(ev) => direct.push(ev),
+            }
         }
+        let mut raw = g.egui_state.take_egui_input(&g.window);
+        raw.events.extend(direct);
         let ctx = g.egui_state.egui_ctx().clone();
         let viewer = &mut self.viewer;
         let full = ctx.run_ui(raw, |ui| viewer.ui(ui));
+        self.scrolling = ctx.input(|i| i.is_scrolling());
         g.egui_state
             .handle_platform_output(&g.window, full.platform_output);
         let ppp = full.pixels_per_point;
@@ -458,7 +573,8 @@ impl App {
             });
         }
         let after = match &mut self.script {
-            Some(script) => script_after(script, self.frame, &self.viewer),
+            Some(_) if !self.pending_input.is_empty() || self.scrolling => After::default(),
+            Some(script) => script_after(script, self.frame, &self.viewer, [x0, y0, vw, vh]),
             None => After::default(),
         };
         if after.shot.is_some() {
@@ -619,7 +735,10 @@ impl App {
             event_loop.exit();
         }
         self.frame += 1;
-        if self.script.as_ref().is_some_and(|s| s.is_empty()) && !event_loop.exiting() {
+        if self.script.as_ref().is_some_and(|s| s.is_empty())
+            && !self.input_pending()
+            && !event_loop.exiting()
+        {
             self.finish();
             event_loop.exit();
         }
@@ -653,7 +772,12 @@ struct After {
 
 /// Runs the script's events due after frame `frame`: `plan-json` at once, at most one
 /// `screenshot` (the rest wait for the next frame), `quit`.
-fn script_after(script: &mut VecDeque<Event>, frame: u64, viewer: &Viewer) -> After {
+fn script_after(
+    script: &mut VecDeque<Event>,
+    frame: u64,
+    viewer: &Viewer,
+    view: [u32; 4],
+) -> After {
     let mut out = After::default();
     if viewer.planner.busy() || viewer.export.is_some() {
         // Wait for the re-plan: the events see its result.
@@ -674,9 +798,14 @@ fn script_after(script: &mut VecDeque<Event>, frame: u64, viewer: &Viewer) -> Af
                     view_only: false,
                 })
             }
-            Action::PlanJson(p) => {
-                let text = serde_json::to_string_pretty(&viewer.panel_json()).unwrap_or_default();
-                if let Err(e) = write_file(&p, text.as_bytes()) {
+            Action::PlanJson(ref p) | Action::CameraJson(ref p) => {
+                let json = if matches!(ev.action, Action::PlanJson(_)) {
+                    viewer.panel_json()
+                } else {
+                    viewer.camera_json(view)
+                };
+                let text = serde_json::to_string_pretty(&json).unwrap_or_default();
+                if let Err(e) = write_file(p, text.as_bytes()) {
                     out.error = Some(e);
                     out.quit = true;
                 }
@@ -753,20 +882,11 @@ fn save_shot(img: &RgbaImage, shot: &Shot, view: [u32; 4], v: &Viewer) -> Result
     }
     crate::render::write_png_atomic(&out, &shot.path, true).map_err(|e| e.to_string())?;
     if !shot.view_only {
-        let o = v.orbit.options();
         let meta = serde_json::json!({
             "window": [img.width(), img.height()],
             "view": [x, y, w, h],
             "t": v.t,
-            "camera": {
-                "azimuth_deg": o.azimuth_deg,
-                "elevation_deg": o.elevation_deg,
-                "distance": o.distance,
-                "fov_deg": o.fov_deg,
-                "top_view": o.top_view,
-                "zoom": v.orbit.zoom,
-                "pan": v.orbit.pan,
-            },
+            "camera": v.camera_json(view),
             "gpu": v.gpu,
         });
         let mut p = shot.path.clone().into_os_string();

@@ -1,24 +1,45 @@
 //! The scripted mode (`pivot view SCENE --script FILE`), for tests and CI.
 //!
 //! One event a line, `FRAME COMMAND [ARGS]`; `#` starts a comment. Events run in frame order; a
-//! frame's events run before its UI is built (`screenshot` and `plan-json` after it is presented).
-//! While a re-plan is under way the script waits, so an event after `mu` sees the new plan.
+//! frame's events run before its UI is built (`screenshot`, `plan-json` and `camera-json` after it
+//! is presented). While a re-plan is under way the script waits, so an event after `mu` sees the
+//! new plan; it also waits until the pointer and key events of earlier lines are all delivered
+//! (a drag takes several frames) and a scroll's smoothing is over.
+//!
+//! Pointer events go through egui-winit as winit window events (`CursorMoved`, `MouseInput`,
+//! `MouseWheel`, `ModifiersChanged`), as a user's mouse would; keys go to egui as the key events
+//! egui-winit makes of a key press (winit's key events cannot be made outside winit). X and Y are
+//! window pixels.
 //!
 //! | command | effect |
 //! |---|---|
 //! | `time T` | set the time to T s (pauses playback) |
 //! | `play`, `pause` | playback |
 //! | `speed X` | playback speed (x real time) |
-//! | `click X Y` | a left click at window pixel (X, Y) |
-//! | `key NAME` | a key press: space, left, right, home, end, f, t |
+//! | `click X Y` | a left click at (X, Y): move, press, release on the next frame |
+//! | `dblclick X Y` | two left clicks at (X, Y), on four frames in a row |
+//! | `drag X0 Y0 X1 Y1 [left\|right\|middle] [shift] [steps N]` | press at (X0, Y0) (default left; with shift held), move to (X1, Y1) in N equal steps, one a frame (default 5; 1: in one frame), release on the next frame |
+//! | `scroll X Y N` | the pointer to (X, Y), then N notches of the mouse wheel (N > 0: away from you, zoom in; fractions allowed) |
+//! | `key NAME` | a key press and release: space, left, right, home, end, f, t (or any egui key name) |
 //! | `mu V`, `duration V`, `cost NAME`, `model NAME` | edit the plan settings |
 //! | `select I` | select spacecraft I (0-based); `select none` |
-//! | `screenshot PATH` | the window's presented frame as PNG, and `PATH.json` with the 3-D view's rectangle |
+//! | `screenshot PATH` | the window's presented frame as PNG, and `PATH.json` with the 3-D view's rectangle and camera |
 //! | `plan-json PATH` | the plan panel's numbers as JSON |
+//! | `camera-json PATH` | the 3-D view's camera as JSON: azimuth, elevation, dolly, distance, target, eye, metres per pixel |
 //! | `export` | the whole maneuver through the headless path into out/view-export/ (the script waits for it) |
 //! | `quit` | close the window (prints frames/s) |
 
 use std::path::{Path, PathBuf};
+
+use crate::sim::model::{Cost, Model};
+
+/// A mouse button of `drag`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Button {
+    Left,
+    Right,
+    Middle,
+}
 
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum Action {
@@ -27,14 +48,27 @@ pub(crate) enum Action {
     Pause,
     Speed(f64),
     Click(f32, f32),
-    Key(String),
+    DoubleClick(f32, f32),
+    Drag {
+        from: (f32, f32),
+        to: (f32, f32),
+        button: Button,
+        shift: bool,
+        steps: u32,
+    },
+    Scroll {
+        at: (f32, f32),
+        notches: f32,
+    },
+    Key(egui::Key),
     Mu(f64),
     Duration(f64),
-    Cost(String),
-    Model(String),
+    Cost(Cost),
+    Model(Model),
     Select(Option<usize>),
     Screenshot(PathBuf),
     PlanJson(PathBuf),
+    CameraJson(PathBuf),
     Export,
     Quit,
 }
@@ -42,6 +76,8 @@ pub(crate) enum Action {
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Event {
     pub frame: u64,
+    /// Line of the script (1-based), for messages.
+    pub line: usize,
     pub action: Action,
 }
 
@@ -50,7 +86,7 @@ impl Action {
     pub fn after_frame(&self) -> bool {
         matches!(
             self,
-            Action::Screenshot(_) | Action::PlanJson(_) | Action::Quit
+            Action::Screenshot(_) | Action::PlanJson(_) | Action::CameraJson(_) | Action::Quit
         )
     }
 }
@@ -58,6 +94,86 @@ impl Action {
 fn num<T: std::str::FromStr>(s: Option<&str>, line: usize, what: &str) -> Result<T, String> {
     s.and_then(|v| v.parse().ok())
         .ok_or_else(|| format!("line {line}: {what} needs a number"))
+}
+
+/// A finite window coordinate (pixels; a point outside the window is allowed).
+fn coord(s: Option<&str>, line: usize, what: &str) -> Result<f32, String> {
+    let v: f32 = num(s, line, what)?;
+    if v.is_finite() && v.abs() <= 1e6 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "line {line}: {what}: {v} is not a window coordinate (pixels)"
+        ))
+    }
+}
+
+/// The key of a script's `key NAME`.
+fn key_named(name: &str) -> Option<egui::Key> {
+    let short = match name.to_ascii_lowercase().as_str() {
+        "space" => Some(egui::Key::Space),
+        "left" => Some(egui::Key::ArrowLeft),
+        "right" => Some(egui::Key::ArrowRight),
+        "up" => Some(egui::Key::ArrowUp),
+        "down" => Some(egui::Key::ArrowDown),
+        "home" => Some(egui::Key::Home),
+        "end" => Some(egui::Key::End),
+        "f" => Some(egui::Key::F),
+        "t" => Some(egui::Key::T),
+        "escape" | "esc" => Some(egui::Key::Escape),
+        "enter" | "return" => Some(egui::Key::Enter),
+        "tab" => Some(egui::Key::Tab),
+        _ => None,
+    };
+    short.or_else(|| egui::Key::from_name(name))
+}
+
+fn parse_drag(rest: &[&str], line: usize) -> Result<Action, String> {
+    const USAGE: &str = "drag X0 Y0 X1 Y1 [left|right|middle] [shift] [steps N]";
+    if rest.len() < 4 {
+        return Err(format!("line {line}: {USAGE}"));
+    }
+    let from = (
+        coord(Some(rest[0]), line, USAGE)?,
+        coord(Some(rest[1]), line, USAGE)?,
+    );
+    let to = (
+        coord(Some(rest[2]), line, USAGE)?,
+        coord(Some(rest[3]), line, USAGE)?,
+    );
+    let mut button = Button::Left;
+    let mut shift = false;
+    let mut steps = 5u32;
+    let mut it = rest[4..].iter();
+    while let Some(&w) = it.next() {
+        match w.to_ascii_lowercase().as_str() {
+            "left" => button = Button::Left,
+            "right" => button = Button::Right,
+            "middle" => button = Button::Middle,
+            "shift" => shift = true,
+            "steps" => {
+                steps = it
+                    .next()
+                    .and_then(|v| v.parse().ok())
+                    .filter(|n| (1..=1000).contains(n))
+                    .ok_or_else(|| {
+                        format!("line {line}: drag ... steps N needs a whole number from 1 to 1000")
+                    })?;
+            }
+            other => {
+                return Err(format!(
+                    "line {line}: drag: unknown option `{other}` ({USAGE})"
+                ));
+            }
+        }
+    }
+    Ok(Action::Drag {
+        from,
+        to,
+        button,
+        shift,
+        steps,
+    })
 }
 
 /// Parses a script; the message names the line.
@@ -84,39 +200,83 @@ pub(crate) fn parse(text: &str) -> Result<Vec<Event>, String> {
                 Ok(PathBuf::from(rest.join(" ")))
             }
         };
+        let xy = |what: &str| -> Result<(f32, f32), String> {
+            Ok((
+                coord(arg, line, what)?,
+                coord(rest.get(1).copied(), line, what)?,
+            ))
+        };
         let action = match cmd {
             "time" => Action::Time(num(arg, line, "time")?),
             "play" => Action::Play,
             "pause" => Action::Pause,
             "speed" => Action::Speed(num(arg, line, "speed")?),
-            "click" => Action::Click(
-                num(arg, line, "click X Y")?,
-                num(rest.get(1).copied(), line, "click X Y")?,
-            ),
-            "key" => Action::Key(
-                arg.ok_or_else(|| format!("line {line}: key needs a name"))?
-                    .to_ascii_lowercase(),
-            ),
+            "click" => {
+                let (x, y) = xy("click X Y")?;
+                Action::Click(x, y)
+            }
+            "dblclick" => {
+                let (x, y) = xy("dblclick X Y")?;
+                Action::DoubleClick(x, y)
+            }
+            "drag" => parse_drag(&rest, line)?,
+            "scroll" => {
+                let at = xy("scroll X Y N")?;
+                let notches: f32 = num(rest.get(2).copied(), line, "scroll X Y N")?;
+                if !(notches.is_finite() && notches.abs() <= 1000.0) {
+                    return Err(format!(
+                        "line {line}: scroll X Y N: N is a number of wheel notches, -1000 to 1000"
+                    ));
+                }
+                Action::Scroll { at, notches }
+            }
+            "key" => {
+                let name = arg.ok_or_else(|| format!("line {line}: key needs a name"))?;
+                Action::Key(key_named(name).ok_or_else(|| {
+                    format!(
+                        "line {line}: key `{name}` is not a key (space, left, right, home, end, f, t, or an egui key name)"
+                    )
+                })?)
+            }
             "mu" => Action::Mu(num(arg, line, "mu")?),
             "duration" => Action::Duration(num(arg, line, "duration")?),
-            "cost" => Action::Cost(arg.unwrap_or("").to_string()),
-            "model" => Action::Model(arg.unwrap_or("").to_string()),
+            "cost" => Action::Cost(match arg {
+                Some("entropy") => Cost::Entropy,
+                Some("pairwise") => Cost::Pairwise,
+                _ => return Err(format!("line {line}: cost needs entropy or pairwise")),
+            }),
+            "model" => Action::Model(match arg {
+                Some("jgcd") => Model::Jgcd,
+                Some("acc-fixed") => Model::AccFixed,
+                Some("acc-dynamic") => Model::AccDynamic,
+                _ => {
+                    return Err(format!(
+                        "line {line}: model needs jgcd, acc-fixed or acc-dynamic"
+                    ));
+                }
+            }),
             "select" => match arg {
                 Some("none") => Action::Select(None),
                 _ => Action::Select(Some(num(arg, line, "select")?)),
             },
             "screenshot" => Action::Screenshot(path()?),
             "plan-json" => Action::PlanJson(path()?),
+            "camera-json" => Action::CameraJson(path()?),
             "export" => Action::Export,
             "quit" => Action::Quit,
             other => {
                 return Err(format!(
-                    "line {line}: unknown command `{other}` (time, play, pause, speed, click, key, mu, duration, cost, model, select, screenshot, plan-json, export, quit)"
+                    "line {line}: unknown command `{other}` (time, play, pause, speed, click, dblclick, drag, scroll, key, mu, duration, cost, model, select, screenshot, plan-json, camera-json, export, quit)"
                 ));
             }
         };
-        events.push(Event { frame, action });
+        events.push(Event {
+            frame,
+            line,
+            action,
+        });
     }
+    // Stable: a frame's events keep the script's order.
     events.sort_by_key(|e| e.frame);
     Ok(events)
 }
@@ -138,8 +298,9 @@ mod tests {
         )
         .unwrap();
         assert_eq!(ev[0].action, Action::Time(2.5));
+        assert_eq!(ev[0].line, 3);
         assert_eq!(ev[1].action, Action::Click(10.0, 20.0));
-        assert_eq!(ev[2].action, Action::Key("space".into()));
+        assert_eq!(ev[2].action, Action::Key(egui::Key::Space));
         assert_eq!(
             ev[3].action,
             Action::Screenshot(PathBuf::from("out/a b.png"))
@@ -148,9 +309,72 @@ mod tests {
     }
 
     #[test]
+    fn parses_pointer_commands() {
+        let ev = parse(
+            "1 drag 10 20 110 70\n2 drag 1 2 3 4 right steps 1\n3 drag 1 2 3 4 shift middle\n4 scroll 5 6 -2.5\n5 dblclick 7 8\n6 camera-json c.json\n",
+        )
+        .unwrap();
+        assert_eq!(
+            ev[0].action,
+            Action::Drag {
+                from: (10.0, 20.0),
+                to: (110.0, 70.0),
+                button: Button::Left,
+                shift: false,
+                steps: 5
+            }
+        );
+        assert_eq!(
+            ev[1].action,
+            Action::Drag {
+                from: (1.0, 2.0),
+                to: (3.0, 4.0),
+                button: Button::Right,
+                shift: false,
+                steps: 1
+            }
+        );
+        assert!(matches!(
+            ev[2].action,
+            Action::Drag {
+                button: Button::Middle,
+                shift: true,
+                ..
+            }
+        ));
+        assert_eq!(
+            ev[3].action,
+            Action::Scroll {
+                at: (5.0, 6.0),
+                notches: -2.5
+            }
+        );
+        assert_eq!(ev[4].action, Action::DoubleClick(7.0, 8.0));
+        assert_eq!(ev[5].action, Action::CameraJson(PathBuf::from("c.json")));
+        assert!(ev[5].action.after_frame());
+    }
+
+    #[test]
     fn rejects_bad_lines() {
-        assert!(parse("x time 1").unwrap_err().contains("line 1"));
+        let err = |s: &str| parse(s).unwrap_err();
+        assert!(err("x time 1").contains("line 1"));
         assert!(parse("1 time").is_err());
-        assert!(parse("1 jump").unwrap_err().contains("unknown command"));
+        assert!(err("1 jump").contains("unknown command"));
+        assert!(err("1 play\n2 drag 1 2 3").contains("line 2: drag X0 Y0 X1 Y1"));
+        assert!(err("1 drag 1 2 3 4 sideways").contains("unknown option `sideways`"));
+        assert!(err("1 drag 1 2 3 4 steps 0").contains("steps N"));
+        assert!(err("1 drag 1 2 3 4 steps").contains("steps N"));
+        assert!(err("1 drag 1 2 nan 4").contains("not a window coordinate"));
+        assert!(err("1 scroll 1 2").contains("line 1: scroll X Y N"));
+        assert!(err("1 scroll 1 2 inf").contains("notches"));
+        assert!(err("1 dblclick 1").contains("dblclick X Y"));
+        assert!(err("1 key warp").contains("key `warp`"));
+        assert!(err("1 camera-json").contains("needs a path"));
+        assert!(err("1 cost cheap").contains("entropy or pairwise"));
+        assert!(err("1 model acc").contains("jgcd, acc-fixed or acc-dynamic"));
+        assert_eq!(
+            parse("1 model acc-dynamic").unwrap()[0].action,
+            Action::Model(Model::AccDynamic)
+        );
     }
 }

@@ -8,11 +8,11 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use egui::{Color32, Key, PointerButton, Rect, RichText, Sense, Ui, pos2, vec2};
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use serde_json::json;
 
 use super::planner::{Planned, Planner};
-use crate::render::{Camera, CameraOptions, FramePainter, Layers, SceneStatics};
+use crate::render::{Camera, CameraMove, CameraOptions, FramePainter, Layers, SceneStatics};
 use crate::scene::Scene;
 use crate::sim::model::{Cost, Model};
 use crate::sim::snapshot::{Phase, Snapshot};
@@ -22,18 +22,28 @@ use crate::sim::snapshot::{Phase, Snapshot};
 pub(crate) const SIDE_WIDTH: f32 = 300.0;
 pub(crate) const TIMELINE_HEIGHT: f32 = 62.0;
 
-/// Orbit camera on top of the renderer's automatic framing.
+/// Orbit camera on top of the renderer's automatic framing: the direction (azimuth, elevation or
+/// the top view, as `pivot render --azimuth/--elevation/--top-view`), a dolly towards the target
+/// and a pan of the target. With `dolly` 1 and no pan it is the headless renderer's camera.
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) struct Orbit {
     pub base: CameraOptions,
     pub azimuth_deg: f64,
     pub elevation_deg: f64,
     pub top_view: bool,
-    /// Magnification over the automatic framing (1: as `pivot render`).
-    pub zoom: f32,
-    /// Pan in view-space units (m), right and up.
-    pub pan: [f32; 2],
+    /// Distance to the target over the automatic framing's (< 1: closer); in the top view the
+    /// half height of the view over the framed one. Within [`DOLLY_RANGE`].
+    pub dolly: f32,
+    /// The target moved off the framed centre (m, the scene's local axes).
+    pub pan: Vec3,
 }
+
+/// How far the wheel dollies: from 1/50 of the framed distance to 20 times it.
+pub(crate) const DOLLY_RANGE: (f32, f32) = (0.02, 20.0);
+/// Degrees of azimuth or elevation per pixel dragged.
+pub(crate) const ORBIT_DEG_PER_PX: f64 = 0.3;
+/// Dolly per point of scroll: exp(-k), so that a wheel notch (egui: 40 points) is about 15 %.
+const DOLLY_PER_SCROLL_POINT: f32 = 0.004;
 
 impl Orbit {
     pub fn new(base: CameraOptions) -> Self {
@@ -42,8 +52,8 @@ impl Orbit {
             elevation_deg: base.elevation_deg,
             top_view: base.top_view,
             base,
-            zoom: 1.0,
-            pan: [0.0, 0.0],
+            dolly: 1.0,
+            pan: Vec3::ZERO,
         }
     }
 
@@ -58,23 +68,53 @@ impl Orbit {
 
     /// Back to the automatic framing of everything (keeps the direction).
     pub fn frame_all(&mut self) {
-        self.zoom = 1.0;
-        self.pan = [0.0, 0.0];
+        self.dolly = 1.0;
+        self.pan = Vec3::ZERO;
     }
 
-    /// The camera of a `w` x `h` view: the renderer's, then panned and zoomed.
-    pub fn camera(&self, statics: &SceneStatics, layers: &Layers, w: u32, h: u32) -> Camera {
-        let mut cam = FramePainter::camera(statics, &self.options(), layers, w, h);
-        if self.zoom == 1.0 && self.pan == [0.0, 0.0] {
-            return cam;
+    /// Scroll of `points` (up: > 0) dollies in, down dollies out.
+    pub fn scroll(&mut self, points: f32) {
+        let d = self.dolly * (-points * DOLLY_PER_SCROLL_POINT).exp();
+        if d.is_finite() {
+            self.dolly = d.clamp(DOLLY_RANGE.0, DOLLY_RANGE.1);
         }
-        let right = cam.view.row(0).truncate();
-        let up = cam.view.row(1).truncate();
-        cam.view = Mat4::from_translation(Vec3::new(-self.pan[0], -self.pan[1], 0.0)) * cam.view;
-        cam.eye += right * self.pan[0] + up * self.pan[1];
-        cam.proj *= Mat4::from_scale(Vec3::new(self.zoom, self.zoom, 1.0));
-        cam
     }
+
+    /// The camera of a `w` x `h` view: the renderer's, dollied and panned.
+    pub fn camera(&self, statics: &SceneStatics, layers: &Layers, w: u32, h: u32) -> Camera {
+        let mv = CameraMove {
+            dolly: self.dolly,
+            shift: self.pan,
+        };
+        FramePainter::camera_moved(statics, &self.options(), layers, w, h, mv)
+    }
+}
+
+/// What a drag on the 3-D view does, from where it was pressed.
+#[derive(Clone, Debug)]
+enum DragKind {
+    Orbit,
+    Pan,
+    /// Moves spacecraft `index` (top view), whose initial position was `start`.
+    Move {
+        index: usize,
+        start: nalgebra::Vector3<f64>,
+    },
+}
+
+/// A drag under way: everything is measured from the press, so no pixel is lost to egui's drag
+/// threshold and the result does not depend on how the motion was split into frames.
+#[derive(Clone, Debug)]
+struct Drag {
+    /// Where the button went down (points).
+    origin: egui::Pos2,
+    kind: DragKind,
+    /// The orbit and camera at the press. While a spacecraft moves, the view keeps this camera
+    /// (re-plans would re-frame it under the pointer otherwise).
+    orbit: Orbit,
+    camera: Camera,
+    /// The local frame's origin of `camera` (it moves with each re-plan).
+    frame_origin: nalgebra::Vector3<f64>,
 }
 
 /// A headless export of the whole maneuver, on its own thread.
@@ -122,8 +162,8 @@ pub(crate) struct Viewer {
     pub orbit: Orbit,
     pub layers: Layers,
     pub selected: Option<usize>,
-    /// Spacecraft being dragged in the top view.
-    dragging: Option<usize>,
+    /// The drag under way on the 3-D view.
+    drag: Option<Drag>,
     /// The 3-D view's rectangle (points) of the last UI pass.
     pub view_rect: Rect,
     pub status: String,
@@ -168,7 +208,7 @@ impl Viewer {
             orbit: Orbit::new(camera),
             layers: Layers::default(),
             selected: None,
-            dragging: None,
+            drag: None,
             view_rect: Rect::NOTHING,
             status: String::new(),
             export: None,
@@ -319,6 +359,13 @@ impl Viewer {
             "selected": self.selected,
             "top_view": self.orbit.top_view,
             "playing": self.playing,
+            // Initial positions of the scene the shown plan was made from (m).
+            "positions": self
+                .shown_scene
+                .spacecraft
+                .iter()
+                .map(|s| [s.position.x, s.position.y, s.position.z])
+                .collect::<Vec<_>>(),
         })
     }
 
@@ -668,6 +715,15 @@ impl Viewer {
                 self.orbit.frame_all();
             }
         });
+        ui.label(
+            RichText::new(if self.orbit.top_view {
+                "drag a spacecraft: move it (re-plans) · drag: pan · wheel: zoom · double-click: frame all"
+            } else {
+                "drag: orbit · right or shift drag: pan · wheel: zoom · double-click: frame all"
+            })
+            .small()
+            .weak(),
+        );
         ui.separator();
         ui.horizontal(|ui| {
             if ui.button("save frame PNG").clicked() {
@@ -773,6 +829,16 @@ impl Viewer {
 
     /// The view's camera at its size in pixels.
     pub fn camera(&self, w: u32, h: u32) -> Camera {
+        if let Some(d) = &self.drag
+            && matches!(d.kind, DragKind::Move { .. })
+            && d.camera.width == w
+            && d.camera.height == h
+        {
+            let delta = self.shown.statics.origin - d.frame_origin;
+            return d
+                .camera
+                .rebased(Vec3::new(delta.x as f32, delta.y as f32, delta.z as f32));
+        }
         let key = (self.generation, w, h, self.orbit.clone(), self.layers);
         let mut c = self.cache.borrow_mut();
         if let Some((k, cam)) = &c.camera
@@ -830,6 +896,10 @@ impl Viewer {
     }
 
     /// Mouse on the 3-D view; true when a spacecraft was moved.
+    ///
+    /// Left drag orbits (in the top view it moves the spacecraft pressed on, or pans), right or
+    /// middle drag and shift + left drag pan, the wheel dollies, a click selects, a double click
+    /// frames everything.
     fn view_input(&mut self, ui: &Ui, resp: &egui::Response, rect: Rect) -> bool {
         let ppp = ui.ctx().pixels_per_point();
         let (w, h) = (
@@ -847,53 +917,107 @@ impl Viewer {
             let cam = self.camera(w, h);
             self.selected = self.pick(&cam, to_px(p));
         }
-        if resp.drag_started_by(PointerButton::Primary)
-            && self.orbit.top_view
-            && !shift
-            && let Some(p) = resp.interact_pointer_pos()
+        if resp.drag_started()
+            && let Some(origin) = ui
+                .input(|i| i.pointer.press_origin())
+                .or(resp.interact_pointer_pos())
         {
-            let cam = self.camera(w, h);
-            self.dragging = self.pick(&cam, to_px(p));
-            if self.dragging.is_some() {
-                self.selected = self.dragging;
-            }
+            let camera = self.camera(w, h);
+            let primary = resp.dragged_by(PointerButton::Primary);
+            let secondary =
+                resp.dragged_by(PointerButton::Secondary) || resp.dragged_by(PointerButton::Middle);
+            let grabbed = (primary && !shift && self.orbit.top_view)
+                .then(|| self.pick(&camera, to_px(origin)))
+                .flatten()
+                .filter(|&i| i < self.scene.spacecraft.len());
+            let kind = if let Some(index) = grabbed {
+                self.selected = Some(index);
+                Some(DragKind::Move {
+                    index,
+                    start: self.scene.spacecraft[index].position,
+                })
+            } else if secondary || (primary && (shift || self.orbit.top_view)) {
+                Some(DragKind::Pan)
+            } else if primary {
+                Some(DragKind::Orbit)
+            } else {
+                None
+            };
+            self.drag = kind.map(|kind| Drag {
+                origin,
+                kind,
+                orbit: self.orbit.clone(),
+                camera,
+                frame_origin: self.shown.statics.origin,
+            });
         }
-        if resp.drag_stopped() {
-            self.dragging = None;
-        }
-        let delta = resp.drag_delta() * ppp;
-        if delta != egui::Vec2::ZERO {
-            let cam = self.camera(w, h);
+        if resp.dragged()
+            && let (Some(d), Some(p)) = (&self.drag, resp.interact_pointer_pos())
+        {
+            let dp = (p - d.origin) * ppp;
+            let cam = &d.camera;
             let right = cam.view.row(0).truncate();
             let up = cam.view.row(1).truncate();
-            let wpp = cam.world_per_pixel(cam.view.transform_point3(Vec3::ZERO).z.abs().max(1e-6));
-            let pan = resp.dragged_by(PointerButton::Secondary)
-                || resp.dragged_by(PointerButton::Middle)
-                || (resp.dragged_by(PointerButton::Primary) && shift);
-            if let Some(i) = self
-                .dragging
-                .filter(|_| resp.dragged_by(PointerButton::Primary))
-            {
-                let m = right * (delta.x * wpp) - up * (delta.y * wpp);
-                if let Some(sc) = self.scene.spacecraft.get_mut(i) {
-                    sc.position += nalgebra::Vector3::new(m.x as f64, m.y as f64, m.z as f64);
-                    moved = true;
+            let depth = (cam.target - cam.eye).dot(cam.forward).max(1e-6);
+            let wpp = cam.world_per_pixel(depth);
+            match &d.kind {
+                DragKind::Orbit => {
+                    self.orbit.azimuth_deg = d.orbit.azimuth_deg - dp.x as f64 * ORBIT_DEG_PER_PX;
+                    self.orbit.elevation_deg =
+                        (d.orbit.elevation_deg + dp.y as f64 * ORBIT_DEG_PER_PX).clamp(-89.0, 89.0);
                 }
-            } else if pan {
-                self.orbit.pan[0] -= delta.x * wpp / self.orbit.zoom;
-                self.orbit.pan[1] += delta.y * wpp / self.orbit.zoom;
-            } else if resp.dragged_by(PointerButton::Primary) {
-                self.orbit.azimuth_deg -= delta.x as f64 * 0.3;
-                self.orbit.elevation_deg =
-                    (self.orbit.elevation_deg + delta.y as f64 * 0.3).clamp(-89.0, 89.0);
+                DragKind::Pan => {
+                    // The scene follows the pointer: the target moves the other way.
+                    self.orbit.pan = d.orbit.pan - right * (dp.x * wpp) + up * (dp.y * wpp);
+                }
+                DragKind::Move { index, start } => {
+                    let m = right * (dp.x * wpp) - up * (dp.y * wpp);
+                    let to = start + nalgebra::Vector3::new(m.x as f64, m.y as f64, m.z as f64);
+                    if let Some(sc) = self.scene.spacecraft.get_mut(*index)
+                        && sc.position != to
+                    {
+                        sc.position = to;
+                        moved = true;
+                    }
+                }
             }
+        }
+        if !resp.dragged() {
+            self.drag = None;
         }
         if resp.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
             if scroll != 0.0 {
-                self.orbit.zoom = (self.orbit.zoom * (scroll * 0.004).exp()).clamp(0.05, 200.0);
+                self.orbit.scroll(scroll);
             }
         }
         moved
+    }
+
+    /// The 3-D view's camera (what `camera-json` writes): `view` is its rectangle in window
+    /// pixels. Positions are world coordinates (m).
+    pub fn camera_json(&self, view: [u32; 4]) -> serde_json::Value {
+        let [_, _, w, h] = view;
+        let cam = self.camera(w.max(1), h.max(1));
+        let o = &self.shown.statics.origin;
+        let world = |v: Vec3| [o.x + v.x as f64, o.y + v.y as f64, o.z + v.z as f64];
+        let depth = (cam.target - cam.eye).dot(cam.forward).max(1e-6);
+        let wpp = cam.world_per_pixel(depth);
+        json!({
+            "view": view,
+            "azimuth_deg": self.orbit.azimuth_deg,
+            "elevation_deg": self.orbit.elevation_deg,
+            "top_view": self.orbit.top_view,
+            "fov_deg": self.orbit.base.fov_deg,
+            "dolly": self.orbit.dolly,
+            "pan": self.orbit.pan.to_array(),
+            "distance": cam.distance(),
+            "half_height": wpp * h as f32 * 0.5,
+            "target": world(cam.target),
+            "eye": world(cam.eye),
+            "right": cam.view.row(0).truncate().to_array(),
+            "up": cam.view.row(1).truncate().to_array(),
+            "metres_per_pixel": wpp,
+        })
     }
 }
