@@ -8,6 +8,8 @@
 //!   in and back out, right and shift drags pan the target by the dragged distance, a double
 //!   click and F frame everything again, and dragging a spacecraft in the top view moves it by
 //!   the dragged distance and re-plans it as `pivot plan` does.
+//! * Where t_f is an output (ACC's trade-off) the duration is read-only, in the panel and the
+//!   script.
 //! * Without a display it says so and names `pivot render`; a bad script line is named.
 //!
 //! Needs `xvfb-run` (package xvfb); without it the window tests print a notice and pass.
@@ -731,6 +733,50 @@ fn dragging_a_spacecraft_in_the_top_view_moves_and_replans_it() {
         norm(sub(new, old)) > 1.0,
         "moving SC3 should move the point"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn duration_is_read_only_where_tf_is_an_output() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = scratch("tfout");
+    let scene = scene_path("acc-fixed-mu1000.toml");
+    let out = dir.join("plan.json");
+    view(
+        &scene,
+        &format!("1 plan-json {}\n2 quit\n", out.display()),
+        &dir,
+        "960x600",
+    );
+    let v = read_json(&out);
+    assert_eq!(v["duration_editable"].as_bool(), Some(false), "{v}");
+    let sc = Scene::load(&scene).unwrap();
+    let tf = sc.plan(&mut |_| {}).unwrap().rotations[0].profile.duration;
+    assert!(
+        (f(&v, "t_f") - tf).abs() <= 1e-9 * tf,
+        "{} vs {tf}",
+        v["t_f"]
+    );
+    // The script cannot set it either, and says why, naming the line.
+    let o = view_output(&scene, "1 play\n2 duration 500\n3 quit\n", &dir, "960x600");
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("line 2") && err.contains("t_f is an output"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    // Where it is an input (JGCD), it is editable.
+    let j = dir.join("jgcd.json");
+    view(
+        &scene_path("default.toml"),
+        &format!("1 plan-json {}\n2 quit\n", j.display()),
+        &dir,
+        "960x600",
+    );
+    assert_eq!(read_json(&j)["duration_editable"].as_bool(), Some(true));
     let _ = std::fs::remove_dir_all(&dir);
 }
 

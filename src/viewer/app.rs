@@ -396,6 +396,12 @@ impl App {
                     v.replan();
                 }
                 Action::Duration(d) => {
+                    if super::ui::tf_is_output(&v.scene.plan) {
+                        return Err(format!(
+                            "script line {}: duration: under model acc-fixed with the fuel/time trade-off, t_f is an output (ACC eq. 9), not a setting; the panel shows it read-only",
+                            ev.line
+                        ));
+                    }
                     let k = v
                         .rotation_now()
                         .min(v.scene.rotations.len().saturating_sub(1));

@@ -21,7 +21,7 @@
 //! | `drag X0 Y0 X1 Y1 [left\|right\|middle] [shift] [steps N]` | press at (X0, Y0) (default left; with shift held), move to (X1, Y1) in N equal steps, one a frame (default 5; 1: in one frame), release on the next frame |
 //! | `scroll X Y N` | the pointer to (X, Y), then N notches of the mouse wheel (N > 0: away from you, zoom in; fractions allowed) |
 //! | `key NAME` | a key press and release: space, left, right, home, end, f, t (or any egui key name) |
-//! | `mu V`, `duration V`, `cost NAME`, `model NAME` | edit the plan settings |
+//! | `mu V`, `duration V`, `cost NAME`, `model NAME` | edit the plan settings (`duration` is refused where t_f is an output) |
 //! | `select I` | select spacecraft I (0-based); `select none` |
 //! | `screenshot PATH` | the window's presented frame as PNG, and `PATH.json` with the 3-D view's rectangle and camera |
 //! | `plan-json PATH` | the plan panel's numbers as JSON |

@@ -179,6 +179,12 @@ pub(crate) struct Viewer {
     cache: RefCell<FrameCache>,
 }
 
+/// Whether t_f is an output of the planner rather than a setting: the ACC fixed point with the
+/// fuel/time trade-off (`final_time = "trade-off"`, lambda > 0; ACC eqs. 9-10).
+pub(crate) fn tf_is_output(settings: &crate::sim::model::PlanSettings) -> bool {
+    settings.model == Model::AccFixed && settings.lambda > 0.0
+}
+
 fn fmt_v(v: &nalgebra::Vector3<f64>) -> String {
     format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z)
 }
@@ -359,6 +365,8 @@ impl Viewer {
             "selected": self.selected,
             "top_view": self.orbit.top_view,
             "playing": self.playing,
+            "t_f": r.profile.duration,
+            "duration_editable": !tf_is_output(&self.scene.plan),
             // Initial positions of the scene the shown plan was made from (m).
             "positions": self
                 .shown_scene
@@ -498,6 +506,7 @@ impl Viewer {
         let plan = &self.shown.plan;
         let r = &plan.rotations[k];
         let names: Vec<String> = plan.spacecraft.iter().map(|s| s.name.clone()).collect();
+        let tf_shown = r.profile.duration;
         ui.heading(RichText::new(&self.scene.name).size(15.0));
         ui.label(format!(
             "{} · rotation {}/{} · {}",
@@ -571,7 +580,18 @@ impl Viewer {
                 } else {
                     "duration".to_string()
                 });
-                if let Some(rot) = self.scene.rotations.get_mut(self.edit_rotation) {
+                if tf_is_output(&self.scene.plan) {
+                    // ACC's trade-off chooses t_f itself (eq. 9): shown, not edited.
+                    ui.label(RichText::new(format!("{tf_shown:.3} s")).monospace())
+                        .on_hover_text(
+                            "t_f is an output here: the fuel/time trade-off J2 = F + lambda t_f \
+                             (ACC eqs. 9-10) chooses it. Set final_time = \"duration\" in the \
+                             scene to give it.",
+                        );
+                    ui.end_row();
+                    ui.label("");
+                    ui.label(RichText::new("set by the trade-off").small().weak());
+                } else if let Some(rot) = self.scene.rotations.get_mut(self.edit_rotation) {
                     let speed = rot.duration.abs().max(1.0) * 0.005;
                     dirty |= ui
                         .add(
