@@ -403,15 +403,33 @@ fn export_renders_the_whole_maneuver_headless() {
         return;
     }
     let dir = scratch("export");
+    // Orbited, zoomed and panned first: the export shows what the window shows.
+    let (shot, cam) = (dir.join("w.png"), dir.join("c.json"));
     view(
         &scene_path("default.toml"),
-        "1 export\n2 quit\n",
+        &format!(
+            "1 drag 300 300 340 280\n2 scroll 300 300 2\n3 drag 300 300 330 320 right\n4 camera-json {}\n4 screenshot {}\n5 export\n6 quit\n",
+            cam.display(),
+            shot.display()
+        ),
         &dir,
         "800x600",
     );
+    let c = read_json(&cam);
+    assert!(f(&c, "dolly") < 0.9 && f(&c, "azimuth_deg") != -35.0, "{c}");
     let frames = dir.join("out").join("view-export");
-    assert!(frames.join("frame_0000.png").is_file());
     assert!(frames.join("frame_0119.png").is_file());
+    // Frame 0 is t = 0, the time of the screenshot.
+    let first = image::open(frames.join("frame_0000.png"))
+        .unwrap()
+        .to_rgba8();
+    let rect = view_rect(&c);
+    assert_eq!(first.dimensions(), (rect[2], rect[3]));
+    let n = differing(&view_crop(&shot, rect), &first);
+    assert!(
+        n <= Tolerance::default().max_differing_pixels,
+        "the exported frame and the window's view differ in {n} pixels"
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }
 

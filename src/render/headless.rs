@@ -147,12 +147,13 @@ impl Renderer {
     /// The camera used for `timeline` (the same for every frame).
     pub fn camera(&mut self, timeline: &dyn Timeline) -> Camera {
         let st = self.statics(timeline);
-        FramePainter::camera(
+        FramePainter::camera_moved(
             &st,
             &self.opts.camera,
             &self.opts.layers,
             self.opts.width,
             self.opts.height,
+            self.opts.camera_move,
         )
     }
 
@@ -228,7 +229,15 @@ impl Renderer {
             label: Some("pivot frame"),
         });
         let slot = &self.slots[k];
-        self.painter.draw(
+        let cam = FramePainter::camera_moved(
+            &st,
+            &self.opts.camera,
+            &self.opts.layers,
+            w,
+            h,
+            self.opts.camera_move,
+        );
+        self.painter.draw_with_camera(
             dev,
             &self.gpu.queue,
             &mut enc,
@@ -237,7 +246,7 @@ impl Renderer {
             h,
             &st,
             &snap,
-            &self.opts.camera,
+            &cam,
             &self.opts.layers,
         )?;
         enc.copy_texture_to_buffer(

@@ -145,6 +145,8 @@ pub struct RenderOptions {
     pub width: u32,
     pub height: u32,
     pub camera: CameraOptions,
+    /// The viewer's zoom and pan on top of `camera` (none by default; no CLI flag sets it).
+    pub camera_move: CameraMove,
     pub backend: BackendChoice,
     pub aa: AntiAliasing,
     pub layers: Layers,
@@ -156,6 +158,7 @@ impl Default for RenderOptions {
             width: 1280,
             height: 720,
             camera: CameraOptions::default(),
+            camera_move: CameraMove::default(),
             backend: BackendChoice::Auto,
             aa: AntiAliasing::Analytic,
             layers: Layers::default(),
@@ -192,6 +195,13 @@ impl RenderOptions {
         {
             return Err(RenderError::InvalidOptions(format!(
                 "camera distance {d} must be a positive number of metres"
+            )));
+        }
+        let m = &self.camera_move;
+        if !(m.dolly.is_finite() && m.dolly > 0.0 && m.shift.is_finite()) {
+            return Err(RenderError::InvalidOptions(format!(
+                "camera move (dolly {}, shift {}) must be finite, with a positive dolly",
+                m.dolly, m.shift
             )));
         }
         Ok(())

@@ -515,6 +515,7 @@ impl App {
         let x1 = ((r.max.x * ppp).round().max(0.0) as u32).min(sw);
         let y1 = ((r.max.y * ppp).round().max(0.0) as u32).min(sh);
         let (vw, vh) = (x1.saturating_sub(x0).max(1), y1.saturating_sub(y0).max(1));
+        self.viewer.view_px = (vw, vh);
 
         let t_ui = Instant::now();
         let frame = match g.surface.get_current_texture() {

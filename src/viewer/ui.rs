@@ -166,6 +166,8 @@ pub(crate) struct Viewer {
     drag: Option<Drag>,
     /// The 3-D view's rectangle (points) of the last UI pass.
     pub view_rect: Rect,
+    /// Its size in pixels as the window draws it (set by the window each frame).
+    pub view_px: (u32, u32),
     pub status: String,
     pub export: Option<Export>,
     pub backend: crate::render::BackendChoice,
@@ -216,6 +218,7 @@ impl Viewer {
             selected: None,
             drag: None,
             view_rect: Rect::NOTHING,
+            view_px: (0, 0),
             status: String::new(),
             export: None,
             backend: crate::render::BackendChoice::Auto,
@@ -789,13 +792,28 @@ impl Viewer {
 
     /// Renders the whole maneuver headless (`render_sequence`) into out/view-export/.
     pub fn start_export(&mut self) {
-        let w = (self.view_rect.width().round() as u32).max(16);
-        let h = (self.view_rect.height().round() as u32).max(16);
+        // The size of the window's 3-D view, so that the frames are what it shows.
+        let (w, h) = match self.view_px {
+            (0, _) | (_, 0) => (
+                self.view_rect.width().round() as u32,
+                self.view_rect.height().round() as u32,
+            ),
+            px => px,
+        };
+        let (w, h) = (
+            w.clamp(16, crate::render::MAX_SIDE),
+            h.clamp(16, crate::render::MAX_SIDE),
+        );
         let total = 120;
         let opts = crate::render::RenderOptions {
             width: w,
             height: h,
             camera: self.orbit.options(),
+            // What the window shows: its zoom and pan too.
+            camera_move: CameraMove {
+                dolly: self.orbit.dolly,
+                shift: self.orbit.pan,
+            },
             backend: self.backend,
             layers: self.layers,
             ..Default::default()
