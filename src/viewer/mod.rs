@@ -22,8 +22,9 @@ use crate::scene::Scene;
 /// Options of `pivot view`.
 #[derive(Args, Debug, Clone)]
 pub struct ViewArgs {
-    /// Run the events of this script (frame-numbered: time, click, key, mu, screenshot, quit;
-    /// see src/viewer/script.rs) and exit.
+    /// Run the events of this script (frame-numbered: time, play, click, dblclick, drag, scroll,
+    /// key, mu, duration, select, screenshot, plan-json, camera-json, export, quit; see
+    /// src/viewer/script.rs) and exit.
     #[arg(long, value_name = "FILE")]
     pub script: Option<PathBuf>,
     /// wgpu backend: gl, vulkan or auto.
