@@ -799,6 +799,22 @@ fn duration_is_read_only_where_tf_is_an_output() {
 }
 
 #[test]
+fn a_window_too_small_for_the_panels_is_refused() {
+    let out = Command::new(BIN)
+        .arg("view")
+        .arg(scene_path("default.toml"))
+        .args(["--size", "320x240"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--size 320x240") && err.contains("640x400 or more"),
+        "{err}"
+    );
+}
+
+#[test]
 fn a_bad_script_line_is_named() {
     let dir = scratch("badscript");
     let s = dir.join("bad.txt");

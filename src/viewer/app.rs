@@ -239,7 +239,11 @@ impl App {
     fn init(&mut self, event_loop: &ActiveEventLoop) -> Result<(), String> {
         let attrs = Window::default_attributes()
             .with_title(format!("pivot view: {}", self.viewer.scene.name))
-            .with_inner_size(winit::dpi::PhysicalSize::new(self.size.0, self.size.1));
+            .with_inner_size(winit::dpi::PhysicalSize::new(self.size.0, self.size.1))
+            .with_min_inner_size(winit::dpi::LogicalSize::new(
+                super::MIN_SIZE.0,
+                super::MIN_SIZE.1,
+            ));
         let window = Arc::new(
             event_loop
                 .create_window(attrs)

@@ -38,6 +38,10 @@ pub struct ViewArgs {
     pub closed_loop: bool,
 }
 
+/// The smallest window (pixels) that leaves the 3-D view room beside the side panel and above
+/// the timeline; the window cannot be resized below it either.
+pub(crate) const MIN_SIZE: (u32, u32) = (640, 400);
+
 fn failure(message: String, status: u8) -> RenderJobError {
     RenderJobError { message, status }
 }
@@ -62,12 +66,17 @@ fn no_display() -> Option<String> {
 pub fn run(scene_path: &Path, args: &ViewArgs) -> Result<String, RenderJobError> {
     let scene = Scene::load(scene_path).map_err(|e| failure(e.to_string(), 2))?;
     let (w, h) = parse_size(&args.size)
-        .filter(|&(w, h)| (320..=8192).contains(&w) && (240..=8192).contains(&h))
+        .filter(|&(w, h)| {
+            (MIN_SIZE.0..=8192).contains(&w) && (MIN_SIZE.1..=8192).contains(&h)
+        })
         .ok_or_else(|| {
             failure(
                 format!(
-                    "--size {}: give the window size as WxH, e.g. 1280x800 (320x240 or more)",
-                    args.size
+                    "--size {}: give the window size as WxH, e.g. 1280x800 ({}x{} or more: the side panel alone is {} pixels wide)",
+                    args.size,
+                    MIN_SIZE.0,
+                    MIN_SIZE.1,
+                    ui::SIDE_WIDTH
                 ),
                 2,
             )

@@ -387,7 +387,7 @@ impl Viewer {
         let frame = egui::Frame::side_top_panel(ui.style());
         egui::Panel::bottom("timeline")
             .frame(frame)
-            .exact_size(TIMELINE_HEIGHT)
+            .min_size(TIMELINE_HEIGHT)
             .resizable(false)
             .show(ui, |ui| self.timeline(ui));
         egui::Panel::right("side")
@@ -462,7 +462,8 @@ impl Viewer {
             self.t = f * d;
         }
         ui.add_space(3.0);
-        ui.horizontal(|ui| {
+        // Wraps onto a second row in a narrow window (the panel grows to fit).
+        ui.horizontal_wrapped(|ui| {
             if ui.button("|<").on_hover_text("start (Home)").clicked() {
                 self.key("home");
             }
@@ -488,16 +489,20 @@ impl Viewer {
                     .suffix("x"),
             );
             let snap = self.snapshot();
-            ui.label(
-                RichText::new(format!(
-                    "t = {:.2} / {:.2} s   rotation {}/{}   {}",
-                    self.t,
-                    d,
-                    snap.rotation_index + 1,
-                    self.shown.plan.rotations.len(),
-                    snap.phase.label()
-                ))
-                .monospace(),
+            // Whole: where the row is too narrow it goes onto the next one.
+            ui.add(
+                egui::Label::new(
+                    RichText::new(format!(
+                        "t = {:.2} / {:.2} s   rotation {}/{}   {}",
+                        self.t,
+                        d,
+                        snap.rotation_index + 1,
+                        self.shown.plan.rotations.len(),
+                        snap.phase.label()
+                    ))
+                    .monospace(),
+                )
+                .wrap_mode(egui::TextWrapMode::Extend),
             );
         });
     }
