@@ -755,6 +755,97 @@ fn dragging_a_spacecraft_in_the_top_view_moves_and_replans_it() {
 }
 
 #[test]
+fn dragging_a_spacecraft_after_the_turn_moves_its_start_back_through_the_turn() {
+    if !have_xvfb() {
+        return;
+    }
+    // At the end of the default scene's 90 degree turn about z, the spacecraft drawn under the
+    // pointer is its initial position turned by 90 degrees: a drag of D on screen must move the
+    // initial position by the turn's inverse applied to D, so that it follows the pointer.
+    let dir = scratch("move-end");
+    let scene = scene_path("default.toml");
+    let size = "1000x700";
+    let c0 = dir.join("c0.json");
+    view(
+        &scene,
+        &format!(
+            "1 key t\n2 key end\n4 camera-json {}\n5 quit\n",
+            c0.display()
+        ),
+        &dir,
+        size,
+    );
+    let cam = read_json(&c0);
+    let rect = view_rect(&cam);
+    let sc = Scene::load(&scene).unwrap();
+    let timeline = timeline_for(&sc, sc.plan(&mut |_| {}).unwrap(), false);
+    let end = timeline.info().duration();
+    let mut base = render_options(
+        &sc,
+        &RenderArgs {
+            backend: "auto".into(),
+            ..RenderArgs::default()
+        },
+    )
+    .unwrap();
+    base.camera.top_view = true;
+    let mut r = Renderer::new(&RenderOptions {
+        width: rect[2],
+        height: rect[3],
+        backend: backend().1,
+        camera: base.camera,
+        ..RenderOptions::default()
+    })
+    .unwrap();
+    let b = r.expected_bodies(timeline.as_ref(), end)[2];
+    let (x, y) = (
+        (rect[0] as f32 + b.x).round(),
+        (rect[1] as f32 + b.y).round(),
+    );
+    let (dx, dy) = (60.0f32, 40.0f32);
+    let (p0, p1) = (dir.join("before.json"), dir.join("after.json"));
+    view(
+        &scene,
+        &format!(
+            "1 key t\n2 key end\n4 plan-json {}\n5 drag {x} {y} {} {} steps 4\n6 plan-json {}\n7 quit\n",
+            p0.display(),
+            x + dx,
+            y + dy,
+            p1.display()
+        ),
+        &dir,
+        size,
+    );
+    let (before, after) = (read_json(&p0), read_json(&p1));
+    assert_eq!(after["selected"].as_u64(), Some(2), "{after}");
+    let (right, up, mpp) = (
+        vec3(&cam["right"]),
+        vec3(&cam["up"]),
+        f(&cam, "metres_per_pixel"),
+    );
+    let on_screen: Vec<f64> = (0..3)
+        .map(|i| (right[i] * dx as f64 - up[i] * dy as f64) * mpp)
+        .collect();
+    // The inverse of 90 degrees about z: (x, y) -> (y, -x).
+    let rot = &sc.rotations[0];
+    assert!((rot.angle - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+    assert!((rot.axis.z - 1.0).abs() < 1e-12);
+    let back = [on_screen[1], -on_screen[0], on_screen[2]];
+    let start = vec3(&before["positions"][2]);
+    let want = [start[0] + back[0], start[1] + back[1], start[2] + back[2]];
+    let got = vec3(&after["positions"][2]);
+    let miss = norm(sub(got, want));
+    assert!(
+        miss <= mpp,
+        "SC3 started at {start:?}, went to {got:?}, expected {want:?} (off by {miss} m, a pixel is {mpp} m)"
+    );
+    // Not the unturned displacement (what a drag at t = 0 does).
+    let unturned = [start[0] + on_screen[0], start[1] + on_screen[1], start[2]];
+    assert!(norm(sub(got, unturned)) > 20.0 * mpp);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn duration_is_read_only_where_tf_is_an_output() {
     if !have_xvfb() {
         return;

@@ -95,10 +95,14 @@ impl Orbit {
 enum DragKind {
     Orbit,
     Pan,
-    /// Moves spacecraft `index` (top view), whose initial position was `start`.
+    /// Moves spacecraft `index` (top view), whose initial position was `start`. `undo_turn`
+    /// takes a displacement of the drawn position at the press's time back to one of the initial
+    /// position (the inverse of the attitude turned by then), so that the spacecraft follows the
+    /// pointer at any time, not only at t = 0.
     Move {
         index: usize,
         start: nalgebra::Vector3<f64>,
+        undo_turn: nalgebra::Rotation3<f64>,
     },
 }
 
@@ -938,6 +942,23 @@ impl Viewer {
         best.map(|(i, _)| i)
     }
 
+    /// The attitude the formation has turned through by the current time: the rotations of the
+    /// sequence done so far, then the current one's angle turned. A rigid turn about a fixed
+    /// point moves a displacement of the initial position by this rotation.
+    fn attitude(&self) -> nalgebra::Rotation3<f64> {
+        let snap = self.snapshot();
+        let rotations = &self.scene.rotations;
+        let done = snap.rotation_index.min(rotations.len());
+        let mut turn = nalgebra::Rotation3::identity();
+        for r in &rotations[..done] {
+            turn = nalgebra::Rotation3::from_axis_angle(&r.axis, r.angle) * turn;
+        }
+        if let Some(axis) = nalgebra::Unit::try_new(snap.axis, 1e-12) {
+            turn = nalgebra::Rotation3::from_axis_angle(&axis, snap.angle_turned) * turn;
+        }
+        turn
+    }
+
     /// Mouse on the 3-D view; true when a spacecraft was moved.
     ///
     /// Left drag orbits (in the top view it moves the spacecraft pressed on, or pans), right or
@@ -978,6 +999,7 @@ impl Viewer {
                 Some(DragKind::Move {
                     index,
                     start: self.scene.spacecraft[index].position,
+                    undo_turn: self.attitude().inverse(),
                 })
             } else if secondary || (primary && (shift || self.orbit.top_view)) {
                 Some(DragKind::Pan)
@@ -1013,9 +1035,14 @@ impl Viewer {
                     // The scene follows the pointer: the target moves the other way.
                     self.orbit.pan = d.orbit.pan - right * (dp.x * wpp) + up * (dp.y * wpp);
                 }
-                DragKind::Move { index, start } => {
+                DragKind::Move {
+                    index,
+                    start,
+                    undo_turn,
+                } => {
                     let m = right * (dp.x * wpp) - up * (dp.y * wpp);
-                    let to = start + nalgebra::Vector3::new(m.x as f64, m.y as f64, m.z as f64);
+                    let to = start
+                        + undo_turn * nalgebra::Vector3::new(m.x as f64, m.y as f64, m.z as f64);
                     if let Some(sc) = self.scene.spacecraft.get_mut(*index)
                         && sc.position != to
                     {
