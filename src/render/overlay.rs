@@ -229,6 +229,34 @@ const TEXT: Color32 = Color32::from_rgb(0xe8, 0xec, 0xf4);
 const TEXT_DIM: Color32 = Color32::from_rgb(0x9a, 0xa6, 0xbd);
 const DRY_RED: Color32 = Color32::from_rgb(0xff, 0x4d, 0x4d);
 
+/// Whether the segment a-b (an arrow, a few points wide) crosses the rectangle: Liang-Barsky
+/// clipping against the rectangle grown by the arrow's half width and head.
+fn segment_meets_rect(a: Pos2, b: Pos2, r: Rect) -> bool {
+    let r = r.expand(4.0);
+    let d = b - a;
+    let (mut t0, mut t1) = (0.0_f32, 1.0_f32);
+    for (p, q) in [
+        (-d.x, a.x - r.min.x),
+        (d.x, r.max.x - a.x),
+        (-d.y, a.y - r.min.y),
+        (d.y, r.max.y - a.y),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return false;
+            }
+        } else {
+            let t = q / p;
+            if p < 0.0 {
+                t0 = t0.max(t);
+            } else {
+                t1 = t1.min(t);
+            }
+        }
+    }
+    t0 <= t1
+}
+
 /// Draws the whole overlay of one frame.
 pub(crate) fn paint(
     painter: &egui::Painter,
@@ -260,6 +288,16 @@ pub(crate) fn paint(
         if let Some((p, r)) = point {
             taken.push(Rect::from_center_size(p, vec2(2.0 * r + 4.0, r + 4.0)));
         }
+        let arrows: Vec<[Pos2; 2]> = geo
+            .arrows_px
+            .iter()
+            .map(|[a, b]| {
+                [
+                    pos2(a.0 * px_to_pt, a.1 * px_to_pt),
+                    pos2(b.0 * px_to_pt, b.1 * px_to_pt),
+                ]
+            })
+            .collect();
         let screen = Rect::from_min_size(Pos2::ZERO, lay.size);
         let mut place = |anchor: Pos2, r: f32, size: Vec2| -> Pos2 {
             let gap = r + 6.0;
@@ -279,7 +317,16 @@ pub(crate) fn paint(
                 .copied()
                 .find(|c| {
                     let rr = rect_at(*c);
-                    screen.contains_rect(rr) && !taken.iter().any(|t| t.intersects(rr))
+                    screen.contains_rect(rr)
+                        && !taken.iter().any(|t| t.intersects(rr))
+                        && !arrows.iter().any(|&[a, b]| segment_meets_rect(a, b, rr))
+                })
+                .or_else(|| {
+                    // Crowded: an arrow is the least bad thing to cover.
+                    cands.iter().copied().find(|c| {
+                        let rr = rect_at(*c);
+                        screen.contains_rect(rr) && !taken.iter().any(|t| t.intersects(rr))
+                    })
                 })
                 .unwrap_or(cands[0]);
             taken.push(rect_at(best));
@@ -682,5 +729,28 @@ fn fmt_grid(s: f32) -> String {
         group_thousands(s as f64)
     } else {
         format!("{s}")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_arrow_meets_a_label_only_where_it_crosses_it() {
+        let r = Rect::from_min_max(pos2(10.0, 10.0), pos2(50.0, 20.0));
+        // Through the middle, from outside to outside.
+        assert!(segment_meets_rect(pos2(0.0, 15.0), pos2(60.0, 15.0), r));
+        // Ending inside.
+        assert!(segment_meets_rect(pos2(30.0, 0.0), pos2(30.0, 12.0), r));
+        // Passing above, beyond the 4-point margin, and a vertical one beside it.
+        assert!(!segment_meets_rect(pos2(0.0, 2.0), pos2(60.0, 2.0), r));
+        assert!(!segment_meets_rect(pos2(60.0, 0.0), pos2(60.0, 40.0), r));
+        // Within the margin counts (the arrow has a width and a head).
+        assert!(segment_meets_rect(pos2(0.0, 7.0), pos2(60.0, 7.0), r));
+        // A diagonal that misses the corner.
+        assert!(!segment_meets_rect(pos2(0.0, 40.0), pos2(40.0, 80.0), r));
+        // A point arrow inside.
+        assert!(segment_meets_rect(pos2(20.0, 15.0), pos2(20.0, 15.0), r));
     }
 }

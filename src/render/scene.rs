@@ -336,6 +336,8 @@ pub(crate) struct FrameGeometry {
     pub labels: Vec<Label>,
     /// Rotation point on screen (px) and the radius of its ring (px), for its label.
     pub point_px: Option<(f32, f32, f32)>,
+    /// Thrust arrows on screen (px, start and end): labels are kept off them.
+    pub arrows_px: Vec<[(f32, f32); 2]>,
     /// Normal of the current grid plane: the rotation axis.
     pub grid_normal: Vec3,
 }
@@ -668,6 +670,9 @@ pub(crate) fn build_frame(
                     .map(|(a, b)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt())
                     .unwrap_or(0.0);
                 let head = head.min(len_px * 0.8);
+                if let (Some(a), Some(b)) = (cam.project(start), cam.project(end)) {
+                    f.arrows_px.push([(a.0, a.1), (b.0, b.1)]);
+                }
                 push_line(
                     &mut f.lines,
                     start,
