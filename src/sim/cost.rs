@@ -93,6 +93,39 @@ pub fn phi(t: f64) -> f64 {
     }
 }
 
+/// Defines a method `$name` that runs the `#[inline(always)]` method `$body` compiled for
+/// AVX-512 (F, DQ) or AVX2 where the CPU has them (detected at run time), and for the baseline
+/// otherwise: the same operations in wider lanes, no FMA, so every result is rounded as in the
+/// SSE2 build. (A closure inside `$body` would not inherit the features: write plain loops.)
+macro_rules! simd_dispatch {
+    (fn $name:ident $(<const $c:ident: $ct:ty>)? ($($arg:ident: $ty:ty),* $(,)?) -> $ret:ty => $body:ident) => {
+        fn $name $(<const $c: $ct>)? (&self, $($arg: $ty),*) -> $ret {
+            #[cfg(target_arch = "x86_64")]
+            {
+                #[target_feature(enable = "avx512f,avx512dq")]
+                fn avx512 $(<const $c: $ct>)? (f: &PlanarFormation, $($arg: $ty),*) -> $ret {
+                    f.$body $(::<$c>)? ($($arg),*)
+                }
+                #[target_feature(enable = "avx2")]
+                fn avx2 $(<const $c: $ct>)? (f: &PlanarFormation, $($arg: $ty),*) -> $ret {
+                    f.$body $(::<$c>)? ($($arg),*)
+                }
+                if std::arch::is_x86_feature_detected!("avx512f")
+                    && std::arch::is_x86_feature_detected!("avx512dq")
+                {
+                    // SAFETY: the CPU has AVX-512 F and DQ, checked just above.
+                    return unsafe { avx512 $(::<$c>)? (self, $($arg),*) };
+                }
+                if std::arch::is_x86_feature_detected!("avx2") {
+                    // SAFETY: the CPU has AVX2, checked just above.
+                    return unsafe { avx2 $(::<$c>)? (self, $($arg),*) };
+                }
+            }
+            self.$body $(::<$c>)? ($($arg),*)
+        }
+    };
+}
+
 /// What the entropy term of one evaluation needs besides the per-spacecraft values: U = sum of
 /// the fuel used (= k P), S0 = sum f0 and S = S0 - U.
 #[derive(Clone, Copy, Debug)]
@@ -614,82 +647,17 @@ impl PlanarFormation {
         (!dry).then_some(sums)
     }
 
-    fn limits_lanes(&self, uv: [f64; 2], range: std::ops::Range<usize>) -> (f64, f64) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512dq")
-            {
-                // SAFETY: the CPU has AVX-512 F and DQ, checked just above.
-                return unsafe { self.limits_lanes_avx512(uv, range) };
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2, checked just above.
-                return unsafe { self.limits_lanes_avx2(uv, range) };
-            }
-        }
-        self.limits_lanes_body(uv, range)
+    simd_dispatch! {
+        fn limits_lanes(uv: [f64; 2], range: std::ops::Range<usize>) -> (f64, f64) => limits_lanes_body
     }
 
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512dq")]
-    fn limits_lanes_avx512(&self, uv: [f64; 2], range: std::ops::Range<usize>) -> (f64, f64) {
-        self.limits_lanes_body(uv, range)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn limits_lanes_avx2(&self, uv: [f64; 2], range: std::ops::Range<usize>) -> (f64, f64) {
-        self.limits_lanes_body(uv, range)
-    }
-
-    fn fuel_sums_lanes(
-        &self,
-        uv: [f64; 2],
-        k: f64,
-        totals: Totals,
-        range: std::ops::Range<usize>,
-    ) -> Option<[f64; 5]> {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512dq")
-            {
-                // SAFETY: the CPU has AVX-512 F and DQ, checked just above.
-                return unsafe { self.fuel_sums_lanes_avx512(uv, k, totals, range) };
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2, checked just above.
-                return unsafe { self.fuel_sums_lanes_avx2(uv, k, totals, range) };
-            }
-        }
-        self.fuel_sums_lanes_body(uv, k, totals, range)
-    }
-
-    /// The same operations in 512-bit or 256-bit registers (no FMA: every result is rounded as in
-    /// the SSE2 build; only the lanes are wider).
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512dq")]
-    fn fuel_sums_lanes_avx512(
-        &self,
-        uv: [f64; 2],
-        k: f64,
-        totals: Totals,
-        range: std::ops::Range<usize>,
-    ) -> Option<[f64; 5]> {
-        self.fuel_sums_lanes_body(uv, k, totals, range)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn fuel_sums_lanes_avx2(
-        &self,
-        uv: [f64; 2],
-        k: f64,
-        totals: Totals,
-        range: std::ops::Range<usize>,
-    ) -> Option<[f64; 5]> {
-        self.fuel_sums_lanes_body(uv, k, totals, range)
+    simd_dispatch! {
+        fn fuel_sums_lanes(
+            uv: [f64; 2],
+            k: f64,
+            totals: Totals,
+            range: std::ops::Range<usize>,
+        ) -> Option<[f64; 5]> => fuel_sums_lanes_body
     }
 
     /// One block (at most `BLOCK` spacecraft) of the one-pass evaluation, in `LANES` lanes: a
@@ -838,45 +806,11 @@ impl PlanarFormation {
         m
     }
 
-    fn range_moments<const ENTROPY: bool>(
-        &self,
-        uv: [f64; 2],
-        range: std::ops::Range<usize>,
-    ) -> Moments {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512dq")
-            {
-                // SAFETY: the CPU has AVX-512 F and DQ, checked just above.
-                return unsafe { self.range_moments_avx512::<ENTROPY>(uv, range) };
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2, checked just above.
-                return unsafe { self.range_moments_avx2::<ENTROPY>(uv, range) };
-            }
-        }
-        self.range_moments_body::<ENTROPY>(uv, range)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512dq")]
-    fn range_moments_avx512<const ENTROPY: bool>(
-        &self,
-        uv: [f64; 2],
-        range: std::ops::Range<usize>,
-    ) -> Moments {
-        self.range_moments_body::<ENTROPY>(uv, range)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn range_moments_avx2<const ENTROPY: bool>(
-        &self,
-        uv: [f64; 2],
-        range: std::ops::Range<usize>,
-    ) -> Moments {
-        self.range_moments_body::<ENTROPY>(uv, range)
+    simd_dispatch! {
+        fn range_moments<const ENTROPY: bool>(
+            uv: [f64; 2],
+            range: std::ops::Range<usize>,
+        ) -> Moments => range_moments_body
     }
 
     /// sum f0_l phi(t_l) with t_l = beta (xbar - x_l), element by element (the second pass of
@@ -928,51 +862,13 @@ impl PlanarFormation {
         rel.iter().sum::<f64>() + (whole..a.len()).map(|i| f0[i] * phi(t_of(i))).sum::<f64>()
     }
 
-    fn relative_entropy(
-        &self,
-        uv: [f64; 2],
-        beta: f64,
-        xbar: f64,
-        range: std::ops::Range<usize>,
-    ) -> f64 {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512dq")
-            {
-                // SAFETY: the CPU has AVX-512 F and DQ, checked just above.
-                return unsafe { self.relative_entropy_avx512(uv, beta, xbar, range) };
-            }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2, checked just above.
-                return unsafe { self.relative_entropy_avx2(uv, beta, xbar, range) };
-            }
-        }
-        self.relative_entropy_body(uv, beta, xbar, range)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx512f,avx512dq")]
-    fn relative_entropy_avx512(
-        &self,
-        uv: [f64; 2],
-        beta: f64,
-        xbar: f64,
-        range: std::ops::Range<usize>,
-    ) -> f64 {
-        self.relative_entropy_body(uv, beta, xbar, range)
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn relative_entropy_avx2(
-        &self,
-        uv: [f64; 2],
-        beta: f64,
-        xbar: f64,
-        range: std::ops::Range<usize>,
-    ) -> f64 {
-        self.relative_entropy_body(uv, beta, xbar, range)
+    simd_dispatch! {
+        fn relative_entropy(
+            uv: [f64; 2],
+            beta: f64,
+            xbar: f64,
+            range: std::ops::Range<usize>,
+        ) -> f64 => relative_entropy_body
     }
 
     /// The sums of `fuel_sums` from one pass over memory (`Moments`), for a formation with no
