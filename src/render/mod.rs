@@ -29,7 +29,9 @@ pub use gpu::{GpuContext, GpuInfo, instance_flags as gpu_instance_flags};
 pub use headless::{PendingFrame, Renderer};
 /// The fonts shipped in `assets/fonts`, for the viewer's widgets.
 pub(crate) use overlay::font_definitions;
-pub use painter::{DEPTH_FORMAT, FramePainter, PreparedFrame, TARGET_FORMAT, background};
+pub use painter::{
+    DEPTH_FORMAT, FramePainter, PreparedFrame, TARGET_FORMAT, background, begin_frame_pass,
+};
 pub use scene::SceneStatics;
 pub use sequence::{
     Progress, SequenceOptions, SequenceReport, check_dir_writable, frame_time, frame_times,

@@ -21,7 +21,7 @@ use winit::window::{Window, WindowId};
 use super::script::{Action, Button, Event};
 use super::ui::Viewer;
 use crate::render::{
-    AntiAliasing, BackendChoice, DEPTH_FORMAT, EguiPainter, FramePainter, background,
+    AntiAliasing, BackendChoice, DEPTH_FORMAT, EguiPainter, FramePainter, begin_frame_pass,
 };
 
 struct Gfx {
@@ -622,29 +622,7 @@ impl App {
         };
         for view in std::iter::once(&surface_view).chain(offscreen_view.as_ref()) {
             // Cleared to the 3-D view's background; the panels paint their own.
-            let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("pivot view window"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(background()),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
+            let mut pass = begin_frame_pass(&mut enc, "pivot view window", view, None, &depth);
             if let Some(p) = &prepared {
                 g.painter.record(&mut pass, p, [x0, y0]);
             }
