@@ -900,9 +900,19 @@ fn a_window_too_small_for_the_panels_is_refused() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("--size 320x240") && err.contains("640x400 or more"),
+        err.contains("--size 320x240") && err.contains("from 640x400"),
         "{err}"
     );
+    // Not a size at all: the form is what is wrong.
+    let out = Command::new(BIN)
+        .arg("view")
+        .arg(scene_path("default.toml"))
+        .args(["--size", "big"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--size big") && err.contains("WxH"), "{err}");
 }
 
 #[test]

@@ -65,22 +65,28 @@ fn no_display() -> Option<String> {
 /// Runs the viewer on `scene_path`; returns what to print when it ends (frames/s).
 pub fn run(scene_path: &Path, args: &ViewArgs) -> Result<String, RenderJobError> {
     let scene = Scene::load(scene_path).map_err(|e| failure(e.to_string(), 2))?;
-    let (w, h) = parse_size(&args.size)
-        .filter(|&(w, h)| {
-            (MIN_SIZE.0..=8192).contains(&w) && (MIN_SIZE.1..=8192).contains(&h)
-        })
-        .ok_or_else(|| {
-            failure(
-                format!(
-                    "--size {}: give the window size as WxH, e.g. 1280x800 ({}x{} or more: the side panel alone is {} pixels wide)",
-                    args.size,
-                    MIN_SIZE.0,
-                    MIN_SIZE.1,
-                    ui::SIDE_WIDTH
-                ),
-                2,
-            )
-        })?;
+    let (w, h) = parse_size(&args.size).ok_or_else(|| {
+        failure(
+            format!(
+                "--size {}: give the window size as WxH, e.g. 1280x800",
+                args.size
+            ),
+            2,
+        )
+    })?;
+    let fits = |v: u32, least: u32| (least..=8192).contains(&v);
+    if !fits(w, MIN_SIZE.0) || !fits(h, MIN_SIZE.1) {
+        return Err(failure(
+            format!(
+                "--size {}: the window must be from {}x{} (the side panel alone is {} pixels wide) to 8192x8192",
+                args.size,
+                MIN_SIZE.0,
+                MIN_SIZE.1,
+                ui::SIDE_WIDTH
+            ),
+            2,
+        ));
+    }
     let backend = BackendChoice::parse(&args.backend).ok_or_else(|| {
         failure(
             format!("--backend {}: allowed: gl, vulkan, auto", args.backend),
