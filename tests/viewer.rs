@@ -547,7 +547,29 @@ fn wheel_dollies_and_right_or_shift_drag_pans() {
     assert!(d1 < 0.9 * d0, "three notches in: distance {d0} -> {d1}");
     assert!((d1 / d0 - f(&cams[1], "dolly")).abs() < 1e-4, "{}", cams[1]);
     assert_eq!(f(&cams[1], "fov_deg"), f(&cams[0], "fov_deg"));
-    assert!(norm(sub(vec3(&cams[1]["target"]), vec3(&cams[0]["target"]))) < 1e-6 * d0);
+    // Towards the pointer: the point of the target's plane under it stays under it, and the
+    // target moves towards that point by the dolly's factor.
+    let rect = view_rect(&cams[0]);
+    let under = |c: &serde_json::Value| -> [f64; 3] {
+        let (right, up, mpp) = (vec3(&c["right"]), vec3(&c["up"]), f(c, "metres_per_pixel"));
+        let at = &c["target_px"];
+        let (dx, dy) = (x - at[0].as_f64().unwrap(), y - at[1].as_f64().unwrap());
+        let t = vec3(&c["target"]);
+        [0, 1, 2].map(|i| t[i] + (right[i] * dx - up[i] * dy) * mpp)
+    };
+    let (p0, p1) = (under(&cams[0]), under(&cams[1]));
+    let mpp0 = f(&cams[0], "metres_per_pixel");
+    assert!(
+        norm(sub(p1, p0)) <= mpp0,
+        "the point under the pointer moved from {p0:?} to {p1:?} (a pixel is {mpp0} m)"
+    );
+    let (t0, t1) = (vec3(&cams[0]["target"]), vec3(&cams[1]["target"]));
+    let shrink = norm(sub(t1, p0)) / norm(sub(t0, p0));
+    assert!(
+        (shrink - d1 / d0).abs() < 1e-3,
+        "target {t0:?} -> {t1:?}: {shrink} of the way left, dolly {}",
+        d1 / d0
+    );
     let dir0 = sub(vec3(&cams[0]["eye"]), vec3(&cams[0]["target"]));
     let dir1 = sub(vec3(&cams[1]["eye"]), vec3(&cams[1]["target"]));
     for i in 0..3 {
@@ -556,10 +578,9 @@ fn wheel_dollies_and_right_or_shift_drag_pans() {
             "{dir0:?} vs {dir1:?}"
         );
     }
-    let rect = view_rect(&cams[0]);
     let zoomed = differing(&view_crop(&s0, rect), &view_crop(&s1, rect));
     assert!(zoomed > 5000, "zooming in changed only {zoomed} pixels");
-    // Scroll down as much: back where it was.
+    // Scroll down as much at the same place: back where it was.
     same_camera(&cams[2], &cams[0]).unwrap_or_else(|e| panic!("after zooming back out: {e}"));
     // Right drag by (100, 50) px: the scene follows the pointer, the target moves the other way
     // by the dragged distance at the target.

@@ -1058,7 +1058,26 @@ impl Viewer {
         if resp.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
             if scroll != 0.0 {
+                let cam = self.camera(w, h);
+                let before = self.orbit.dolly;
                 self.orbit.scroll(scroll);
+                // Towards the pointer: the point of the target's plane under it stays there.
+                // The view of that plane scales by `before / dolly` about the target's pixel,
+                // so the target moves (1 - dolly / before) of the way to the point.
+                if let (Some(p), Some((tx, ty, _))) =
+                    (ui.input(|i| i.pointer.hover_pos()), cam.project(cam.target))
+                {
+                    let p = to_px(p);
+                    let depth = (cam.target - cam.eye).dot(cam.forward).max(1e-6);
+                    let wpp = cam.world_per_pixel(depth);
+                    let right = cam.view.row(0).truncate();
+                    let up = cam.view.row(1).truncate();
+                    let to_point = right * ((p.x - tx) * wpp) - up * ((p.y - ty) * wpp);
+                    let pull = 1.0 - self.orbit.dolly / before;
+                    if pull.is_finite() {
+                        self.orbit.pan += to_point * pull;
+                    }
+                }
             }
         }
         moved
@@ -1088,6 +1107,11 @@ impl Viewer {
             "right": cam.view.row(0).truncate().to_array(),
             "up": cam.view.row(1).truncate().to_array(),
             "metres_per_pixel": wpp,
+            // Where the target is drawn, in window pixels (the framing may put it off the
+            // view's centre).
+            "target_px": cam
+                .project(cam.target)
+                .map(|(x, y, _)| [view[0] as f32 + x, view[1] as f32 + y]),
         })
     }
 }
