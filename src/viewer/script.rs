@@ -25,7 +25,7 @@
 //! | `select I` | select spacecraft I (0-based); `select none` |
 //! | `screenshot PATH` | the window's presented frame as PNG, and `PATH.json` with the 3-D view's rectangle and camera |
 //! | `plan-json PATH` | the plan panel's numbers as JSON |
-//! | `camera-json PATH` | the 3-D view's camera as JSON: azimuth, elevation, dolly, distance, target, eye, metres per pixel |
+//! | `camera-json PATH` | the 3-D view's camera as JSON: azimuth, elevation, dolly, pan, distance, target (and the pixel it is drawn at), eye, right and up, metres per pixel |
 //! | `export` | the whole maneuver through the headless path into out/view-export/ (the script waits for it) |
 //! | `quit` | close the window (prints frames/s) |
 
