@@ -404,6 +404,12 @@ impl PlanarFormation {
         } else {
             (0.0, 0.0)
         };
+        let burn: Vec<f64> = spacecraft.iter().map(|s| s.gamma * s.mass).collect();
+        let burn_per_fuel = burn
+            .iter()
+            .zip(&fuel)
+            .map(|(&s, &f)| if f > 0.0 { s / f } else { 0.0 })
+            .collect();
         PlanarFormation {
             origin,
             axis: *axis,
@@ -415,21 +421,12 @@ impl PlanarFormation {
                 .iter()
                 .map(|s| s.inverse_acceleration())
                 .collect(),
-            burn: spacecraft.iter().map(|s| s.gamma * s.mass).collect(),
+            burn,
             entropy_slope: fuel
                 .iter()
                 .map(|&f| if f > 0.0 { f.ln() - mean_ln } else { 0.0 })
                 .collect(),
-            burn_per_fuel: spacecraft
-                .iter()
-                .map(|s| {
-                    if s.fuel > 0.0 {
-                        s.gamma * s.mass / s.fuel
-                    } else {
-                        0.0
-                    }
-                })
-                .collect(),
+            burn_per_fuel,
             any_empty_tank: fuel.iter().any(|&f| f <= 0.0),
             fuel_dev_initial: fuel.iter().map(|&f| f - fuel_mean).sum(),
             fuel_dev2_initial: fuel
@@ -830,10 +827,6 @@ impl PlanarFormation {
         let f0 = &self.fuel[range];
         let whole = a.len() / LANES * LANES;
         let mut rel = [0.0_f64; LANES];
-        let t_of = |i: usize| {
-            let x = q[i] * ((a[i] - u) * (a[i] - u) + (b[i] - v) * (b[i] - v)).sqrt();
-            beta * (xbar - x)
-        };
         for j in (0..whole).step_by(LANES) {
             let (a, b, q, f0) = (
                 &a[j..j + LANES],
@@ -842,16 +835,17 @@ impl PlanarFormation {
                 &f0[j..j + LANES],
             );
             let mut long = false;
+            let mut ts = [0.0_f64; LANES];
             for l in 0..LANES {
                 let x = q[l] * ((a[l] - u) * (a[l] - u) + (b[l] - v) * (b[l] - v)).sqrt();
                 let t = beta * (xbar - x);
+                ts[l] = t;
                 long |= t.abs() > PHI_SHORT_SERIES_MAX;
                 let tc = t.clamp(-PHI_SHORT_SERIES_MAX, PHI_SHORT_SERIES_MAX);
                 rel[l] += f0[l] * phi_series(tc, 8);
             }
             if long {
-                for l in 0..LANES {
-                    let t = t_of(j + l);
+                for (l, &t) in ts.iter().enumerate() {
                     if t.abs() > PHI_SHORT_SERIES_MAX {
                         let tc = t.clamp(-PHI_SHORT_SERIES_MAX, PHI_SHORT_SERIES_MAX);
                         rel[l] += f0[l] * phi(t) - f0[l] * phi_series(tc, 8);
@@ -859,7 +853,13 @@ impl PlanarFormation {
                 }
             }
         }
-        rel.iter().sum::<f64>() + (whole..a.len()).map(|i| f0[i] * phi(t_of(i))).sum::<f64>()
+        let tail: f64 = (whole..a.len())
+            .map(|i| {
+                let x = q[i] * ((a[i] - u) * (a[i] - u) + (b[i] - v) * (b[i] - v)).sqrt();
+                f0[i] * phi(beta * (xbar - x))
+            })
+            .sum();
+        rel.iter().sum::<f64>() + tail
     }
 
     simd_dispatch! {
