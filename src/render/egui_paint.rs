@@ -45,33 +45,8 @@ impl EguiPainter {
             label: Some("overlay"),
             source: wgpu::ShaderSource::Wgsl(OVERLAY_WGSL.into()),
         });
-        let screen = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("overlay screen"),
-            size: 16,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let screen_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("overlay screen"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
-        let screen_bg = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("overlay screen"),
-            layout: &screen_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: screen.as_entire_binding(),
-            }],
-        });
+        let (screen, screen_layout, screen_bg) =
+            super::gpu::uniform_binding(device, "overlay screen", 16, wgpu::ShaderStages::VERTEX);
         let tex_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("overlay texture"),
             entries: &[

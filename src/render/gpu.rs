@@ -153,3 +153,41 @@ pub fn instance_flags() -> wgpu::InstanceFlags {
         wgpu::InstanceFlags::empty()
     }
 }
+
+/// A uniform buffer of `size` bytes at binding 0 of its own bind group, seen by `visibility`:
+/// the buffer (written each frame), the group's layout (for the pipeline) and the group.
+pub(crate) fn uniform_binding(
+    device: &wgpu::Device,
+    label: &str,
+    size: u64,
+    visibility: wgpu::ShaderStages,
+) -> (wgpu::Buffer, wgpu::BindGroupLayout, wgpu::BindGroup) {
+    let buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some(label),
+        size,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some(label),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    });
+    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some(label),
+        layout: &layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: buffer.as_entire_binding(),
+        }],
+    });
+    (buffer, layout, group)
+}

@@ -123,33 +123,12 @@ impl FramePainter {
     /// `format` is the format of the views that [`Self::draw`] will record into.
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, aa: AntiAliasing) -> Self {
         let sample_count = aa.sample_count();
-        let globals = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("pivot globals"),
-            size: std::mem::size_of::<Globals>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("pivot globals"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("pivot globals"),
-            layout: &bgl,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
-            }],
-        });
+        let (globals, bgl, bind_group) = super::gpu::uniform_binding(
+            device,
+            "pivot globals",
+            std::mem::size_of::<Globals>() as u64,
+            wgpu::ShaderStages::VERTEX_FRAGMENT,
+        );
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("pivot"),
             bind_group_layouts: &[Some(&bgl)],
