@@ -1,5 +1,10 @@
 #![allow(dead_code)]
-//! Shared builders for the integration tests.
+//! Shared helpers of the integration tests: the binary, temp folders, the backend under test,
+//! and builders of the papers' formations.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use nalgebra::Vector3;
 use pivot::sim::engine::Integration;
@@ -115,4 +120,36 @@ pub fn scene_timeline(file: &str, closed_loop: bool) -> SceneTimeline {
     let scene = pivot::scene::Scene::load(&path).unwrap();
     let plan = scene.plan(&mut |_| {}).unwrap();
     SceneTimeline(pivot::render_job::timeline_for(&scene, plan, closed_loop))
+}
+
+/// The repository's root (where `scenes/` and `tests/snapshots/` are).
+pub fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// A shipped scene file, by its file name (`"default.toml"`).
+pub fn scene_path(file: &str) -> PathBuf {
+    root().join("scenes").join(file)
+}
+
+/// Runs the `pivot` binary in the repository's root.
+pub fn pivot(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pivot"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("run pivot")
+}
+
+/// A fresh, empty folder, unique to this process and call, named after `label`.
+pub fn temp_dir(label: &str) -> PathBuf {
+    static N: AtomicUsize = AtomicUsize::new(0);
+    let dir = std::env::temp_dir().join(format!(
+        "pivot-test-{label}-{}-{}",
+        std::process::id(),
+        N.fetch_add(1, Ordering::Relaxed)
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    dir
 }

@@ -1,0 +1,256 @@
+//! Every range a scene field, a command-line flag or the renderer accepts, defined once.
+//!
+//! The scene validator, the CLI and the renderer all check against these values, so a number
+//! that one of them accepts is never refused by another. Each range describes itself in words
+//! ("1 to 150 degrees") for the one-line error a user sees.
+//!
+//! ```
+//! use pivot::limits::{FOV_DEG, IMAGE_SIZE};
+//! assert!(FOV_DEG.contains(35.0));
+//! assert!(!FOV_DEG.contains(160.0));
+//! assert_eq!(IMAGE_SIZE.parse("1280x720"), Ok((1280, 720)));
+//! assert!(IMAGE_SIZE.parse("8x8").is_err());
+//! ```
+
+use std::fmt;
+
+/// Whether an end of a [`Span`] belongs to it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum End {
+    Closed,
+    Open,
+}
+
+/// A range of real numbers with a unit, e.g. `(0, 1000] frames per second`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Span {
+    pub min: f64,
+    pub min_end: End,
+    pub max: f64,
+    pub max_end: End,
+    /// The unit in words, after the numbers ("degrees"); empty for none.
+    pub unit: &'static str,
+}
+
+impl Span {
+    /// `[min, max]`.
+    pub const fn closed(min: f64, max: f64, unit: &'static str) -> Self {
+        Self {
+            min,
+            min_end: End::Closed,
+            max,
+            max_end: End::Closed,
+            unit,
+        }
+    }
+
+    /// `(min, max]`.
+    pub const fn open_closed(min: f64, max: f64, unit: &'static str) -> Self {
+        Self {
+            min,
+            min_end: End::Open,
+            max,
+            max_end: End::Closed,
+            unit,
+        }
+    }
+
+    /// True for a finite `v` inside the range.
+    pub fn contains(&self, v: f64) -> bool {
+        let above = match self.min_end {
+            End::Closed => v >= self.min,
+            End::Open => v > self.min,
+        };
+        let below = match self.max_end {
+            End::Closed => v <= self.max,
+            End::Open => v < self.max,
+        };
+        v.is_finite() && above && below
+    }
+
+    /// `v` if it lies in the range, else the words of the range (for "allowed: ...").
+    pub fn check(&self, v: f64) -> Result<f64, String> {
+        if self.contains(v) {
+            Ok(v)
+        } else {
+            Err(self.to_string())
+        }
+    }
+}
+
+impl fmt::Display for Span {
+    /// `1 to 150 degrees` for a closed range, `(0, 1000] frames per second` otherwise.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let unit = if self.unit.is_empty() {
+            String::new()
+        } else {
+            format!(" {}", self.unit)
+        };
+        match (self.min_end, self.max_end) {
+            (End::Closed, End::Closed) => write!(f, "{} to {}{unit}", self.min, self.max),
+            (lo, hi) => {
+                let l = if lo == End::Closed { '[' } else { '(' };
+                let h = if hi == End::Closed { ']' } else { ')' };
+                write!(f, "{l}{}, {}{h}{unit}", self.min, self.max)
+            }
+        }
+    }
+}
+
+/// A range of whole numbers, both ends included.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Count {
+    pub min: u64,
+    pub max: u64,
+}
+
+impl Count {
+    pub fn contains(&self, v: u64) -> bool {
+        (self.min..=self.max).contains(&v)
+    }
+
+    pub fn check(&self, v: u64) -> Result<u64, String> {
+        if self.contains(v) {
+            Ok(v)
+        } else {
+            Err(self.to_string())
+        }
+    }
+}
+
+impl fmt::Display for Count {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} to {}", self.min, self.max)
+    }
+}
+
+/// A range of picture sizes in pixels, `min` to `max` on each side.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PixelSize {
+    pub min: (u32, u32),
+    pub max: (u32, u32),
+}
+
+impl PixelSize {
+    pub fn contains(&self, (w, h): (u32, u32)) -> bool {
+        (self.min.0..=self.max.0).contains(&w) && (self.min.1..=self.max.1).contains(&h)
+    }
+
+    /// `(w, h)` if it lies in the range, else the words of the range.
+    pub fn check(&self, size: (u32, u32)) -> Result<(u32, u32), String> {
+        if self.contains(size) {
+            Ok(size)
+        } else {
+            Err(self.to_string())
+        }
+    }
+
+    /// Parses `WxH` (or `WXH`) and checks the range. The error says which is wrong: the form
+    /// or the range.
+    pub fn parse(&self, s: &str) -> Result<(u32, u32), SizeError> {
+        let parsed = s.split_once(['x', 'X']).and_then(|(w, h)| {
+            Some((w.trim().parse::<u32>().ok()?, h.trim().parse::<u32>().ok()?))
+        });
+        let size = parsed.ok_or(SizeError::Form)?;
+        self.check(size).map_err(|_| SizeError::Range(*self))
+    }
+}
+
+impl fmt::Display for PixelSize {
+    /// `16x16 to 8192x8192 pixels`.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "{}x{} to {}x{} pixels",
+            self.min.0, self.min.1, self.max.0, self.max.1
+        )
+    }
+}
+
+/// Why a `WxH` text is not a size in its range.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SizeError {
+    #[error("expected WIDTHxHEIGHT in pixels, e.g. 1280x720")]
+    Form,
+    #[error("allowed: {0}")]
+    Range(PixelSize),
+}
+
+/// Largest side of any picture (the software rasterisers allow 8192 or more).
+pub const MAX_SIDE: u32 = 8192;
+
+/// A rendered image (`pivot render`, `[render] size`).
+pub const IMAGE_SIZE: PixelSize = PixelSize {
+    min: (16, 16),
+    max: (MAX_SIDE, MAX_SIDE),
+};
+
+/// The viewer's window: smaller windows leave no room for its panels.
+pub const WINDOW_SIZE: PixelSize = PixelSize {
+    min: (640, 400),
+    max: (MAX_SIDE, MAX_SIDE),
+};
+
+/// A figure (`pivot figure`): below 160 pixels the axes' labels do not fit.
+pub const FIGURE_SIZE: PixelSize = PixelSize {
+    min: (160, 160),
+    max: (4096, 4096),
+};
+
+/// Vertical field of view of the perspective camera.
+pub const FOV_DEG: Span = Span::closed(1.0, 150.0, "degrees");
+
+/// Camera elevation above the plane perpendicular to the axis.
+pub const ELEVATION_DEG: Span = Span::closed(-90.0, 90.0, "degrees");
+
+/// Frames per second of a rendered sequence.
+pub const FPS: Span = Span::open_closed(0.0, 1000.0, "frames per second");
+
+/// Frames of a rendered sequence.
+pub const FRAMES: Count = Count {
+    min: 1,
+    max: 1_000_000,
+};
+
+/// Spacecraft in one formation.
+pub const SPACECRAFT: Count = Count {
+    min: 1,
+    max: 1_000_000,
+};
+
+/// Rotations in one sequence.
+pub const ROTATIONS: Count = Count {
+    min: 1,
+    max: 10_000,
+};
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn words_of_each_kind_of_range() {
+        assert_eq!(FOV_DEG.to_string(), "1 to 150 degrees");
+        assert_eq!(FPS.to_string(), "(0, 1000] frames per second");
+        assert_eq!(FRAMES.to_string(), "1 to 1000000");
+        assert_eq!(WINDOW_SIZE.to_string(), "640x400 to 8192x8192 pixels");
+    }
+
+    #[test]
+    fn ends_are_respected() {
+        assert!(FPS.contains(1000.0) && !FPS.contains(0.0));
+        assert!(FOV_DEG.contains(1.0) && FOV_DEG.contains(150.0));
+        assert!(!FOV_DEG.contains(f64::NAN) && !FPS.contains(f64::INFINITY));
+    }
+
+    #[test]
+    fn sizes_tell_form_from_range() {
+        assert_eq!(WINDOW_SIZE.parse("640X400"), Ok((640, 400)));
+        assert_eq!(
+            WINDOW_SIZE.parse("600x400"),
+            Err(SizeError::Range(WINDOW_SIZE))
+        );
+        assert_eq!(WINDOW_SIZE.parse("wide"), Err(SizeError::Form));
+        assert_eq!(IMAGE_SIZE.parse("-5x10"), Err(SizeError::Form));
+    }
+}
