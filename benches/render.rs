@@ -6,7 +6,7 @@ use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use image::ImageEncoder;
-use pivot::render::{BackendChoice, RenderOptions, Renderer};
+use pivot::render::{Backend, RenderOptions, Renderer};
 use pivot::render_job::timeline_for;
 use pivot::scene::Scene;
 use pivot::sim::snapshot::Timeline;
@@ -24,8 +24,8 @@ fn timeline(file: &str) -> Box<dyn Timeline> {
 
 fn renderer() -> Option<Renderer> {
     let backend = match std::env::var("PIVOT_BENCH_BACKEND").as_deref() {
-        Ok("vulkan") => BackendChoice::Vulkan,
-        _ => BackendChoice::Gl,
+        Ok("vulkan") => Backend::Vulkan,
+        _ => Backend::Gl,
     };
     match Renderer::new(&RenderOptions {
         backend,

@@ -1,17 +1,21 @@
 // Shared by every pivot shader: the per-frame uniforms and colour helpers.
 // Colours are written gamma-encoded into an Rgba8Unorm target (the same convention as egui).
+// The flag constants (SPHERE_*, LINE_*, FRAME_*) are generated from src/render/style.rs and put
+// before this file.
 
 struct Globals {
     view: mat4x4<f32>,
     proj: mat4x4<f32>,
     view_proj: mat4x4<f32>,
-    // xyz: eye position (world, relative to the scene origin); w: 1 for an orthographic camera.
-    eye: vec4<f32>,
+    // Eye position (world, relative to the scene origin).
+    eye: vec3<f32>,
+    // FRAME_* bits.
+    flags: u32,
     // width, height, 1/width, 1/height (pixels).
     viewport: vec4<f32>,
     // xyz: light direction in view space (towards the light); w: minimum sphere radius (px).
     light: vec4<f32>,
-    // x: pixel scale of lines; y: 1 for analytic anti-aliasing, 0 for hard edges.
+    // x: pixel scale of lines.
     misc: vec4<f32>,
 };
 
@@ -31,8 +35,12 @@ fn linear_to_srgb(c: vec3<f32>) -> vec3<f32> {
 }
 
 // Coverage of an edge at signed distance `d` (pixels, negative inside).
+fn orthographic() -> bool {
+    return (g.flags & FRAME_ORTHOGRAPHIC) != 0u;
+}
+
 fn edge_coverage(d: f32) -> f32 {
-    if (g.misc.y > 0.5) {
+    if ((g.flags & FRAME_ANALYTIC_AA) != 0u) {
         return clamp(0.5 - d, 0.0, 1.0);
     }
     return select(0.0, 1.0, d <= 0.0);

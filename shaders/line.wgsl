@@ -8,8 +8,10 @@ struct LineIn {
     @location(1) p1: vec4<f32>,
     @location(2) c0: vec4<f32>,
     @location(3) c1: vec4<f32>,
-    // x: 1 for round caps; y: dash length (px), 0 for solid.
-    @location(4) style: vec4<f32>,
+    // LINE_* bits.
+    @location(4) flags: u32,
+    // Dash length (px), 0 for solid.
+    @location(5) dash: f32,
 };
 
 struct LineOut {
@@ -52,7 +54,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, inst: LineIn) -> LineOut {
     let hw = 0.5 * max(inst.p0.w, 1.0);
     let head = inst.p1.w;
     let side = max(hw, 0.45 * head) + 1.5;
-    let round = inst.style.x > 0.5;
+    let round = (inst.flags & LINE_ROUND_CAPS) != 0u;
     let cap = select(0.0, hw + 1.5, round);
     let end_sel = f32(vi & 1u);
     let side_sel = f32((vi >> 1u) & 1u) * 2.0 - 1.0;
@@ -67,7 +69,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, inst: LineIn) -> LineOut {
     o.local = vec3<f32>(along, across, len);
     o.color = mix(inst.c0, inst.c1, clamp(along / max(len, 1e-4), 0.0, 1.0));
     // Lines thinner than a pixel are drawn 1 px wide and fainter.
-    o.params = vec4<f32>(hw, head, inst.style.x, inst.style.y);
+    o.params = vec4<f32>(hw, head, select(0.0, 1.0, round), inst.dash);
     o.color.a = o.color.a * min(inst.p0.w, 1.0);
     return o;
 }

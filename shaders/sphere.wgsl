@@ -4,8 +4,10 @@
 struct SphereIn {
     @location(0) center_radius: vec4<f32>,
     @location(1) color: vec4<f32>,
-    // x: style (0 body, 1 ghost, 2 marker, 3 dry); y: outline strength.
-    @location(2) style: vec4<f32>,
+    // SPHERE_* bits (none: a body).
+    @location(2) flags: u32,
+    // Strength of a white outline.
+    @location(3) outline: f32,
 };
 
 struct SphereOut {
@@ -14,7 +16,8 @@ struct SphereOut {
     @location(1) @interpolate(flat) center_r: vec4<f32>,
     // Linear colour (converted once per vertex) and opacity.
     @location(2) @interpolate(flat) color: vec4<f32>,
-    @location(3) @interpolate(flat) style: vec4<f32>,
+    @location(3) @interpolate(flat) flags: u32,
+    @location(4) @interpolate(flat) outline: f32,
 };
 
 @vertex
@@ -22,7 +25,7 @@ fn vs_main(@builtin(vertex_index) vi: u32, inst: SphereIn) -> SphereOut {
     var o: SphereOut;
     let corner = vec2<f32>(f32(vi & 1u) * 2.0 - 1.0, f32((vi >> 1u) & 1u) * 2.0 - 1.0);
     let c = (g.view * vec4<f32>(inst.center_radius.xyz, 1.0)).xyz;
-    let ortho = g.eye.w > 0.5;
+    let ortho = orthographic();
     let depth = max(-c.z, 1e-6);
     // World size of one pixel at the sphere's depth.
     let wpp = select(2.0 * depth, 2.0, ortho) / (g.proj[1][1] * g.viewport.y);
@@ -53,7 +56,8 @@ fn vs_main(@builtin(vertex_index) vi: u32, inst: SphereIn) -> SphereOut {
     o.view_pos = p;
     o.center_r = vec4<f32>(c, r);
     o.color = vec4<f32>(srgb_to_linear(inst.color.rgb), inst.color.a);
-    o.style = inst.style;
+    o.flags = inst.flags;
+    o.outline = inst.outline;
     return o;
 }
 
@@ -64,7 +68,7 @@ struct FragOut {
 
 @fragment
 fn fs_main(in: SphereOut) -> FragOut {
-    let ortho = g.eye.w > 0.5;
+    let ortho = orthographic();
     let c = in.center_r.xyz;
     let r = in.center_r.w;
     var ro = vec3<f32>(0.0);
@@ -108,24 +112,23 @@ fn fs_main(in: SphereOut) -> FragOut {
     let rv = 1.0 - clamp(dot(n, v), 0.0, 1.0);
     let rim = rv * rv * rv;
     let base = in.color.rgb;
-    let style = in.style.x;
     var lin = base * (0.10 + 0.95 * diffuse2) + vec3<f32>(0.45) * spec + base * rim * 0.35;
     var alpha = in.color.a;
-    if (style > 0.5 && style < 1.5) {
+    if ((in.flags & SPHERE_GHOST) != 0u) {
         // Ghost: mostly an outline with a faint fill.
         lin = base * (0.55 + 0.45 * diffuse);
         alpha = in.color.a * (0.30 + 0.70 * smoothstep(0.55, 1.0, dist / r));
-    } else if (style > 1.5 && style < 2.5) {
+    } else if ((in.flags & SPHERE_MARKER) != 0u) {
         // Marker: bright and nearly flat.
         lin = base * (0.55 + 0.55 * diffuse) + vec3<f32>(0.3) * spec;
-    } else if (style > 2.5) {
+    } else if ((in.flags & SPHERE_DRY) != 0u) {
         // Dry tank: dull grey body with a red rim.
         let grey = vec3<f32>(0.09, 0.09, 0.10) * (0.25 + 0.9 * diffuse2) + vec3<f32>(0.15) * spec;
         let ring = smoothstep(0.70, 0.80, dist / r);
         lin = mix(grey, vec3<f32>(0.85, 0.05, 0.04), ring);
     }
     // Optional outline (limiting spacecraft, ghosts).
-    let outline = in.style.y * (1.0 - clamp(abs(sd + 1.2) - 0.6, 0.0, 1.0));
+    let outline = in.outline * (1.0 - clamp(abs(sd + 1.2) - 0.6, 0.0, 1.0));
     lin = mix(lin, vec3<f32>(1.0), clamp(outline, 0.0, 1.0));
     var o: FragOut;
     let a = cov * alpha;

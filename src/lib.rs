@@ -3,6 +3,7 @@
 
 pub mod figure;
 pub mod limits;
+pub mod output;
 pub mod render;
 pub mod render_job;
 pub mod report;

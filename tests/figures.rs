@@ -5,14 +5,17 @@
 //! Snapshot: `tests/snapshots/figures/cost_figure4a.png`. A pixel differs when one of its channels
 //! differs by more than `CHANNEL_TOLERANCE`; the test fails when more than `PIXEL_BUDGET` of the
 //! pixels differ (a contour edge moving by one pixel on another machine stays within it). On
-//! failure it writes `cost_figure4a.new.png` (what was drawn) and `cost_figure4a.diff.png`
-//! (differing pixels in red over a faded copy) next to the golden. Regenerate the golden with
-//! `UPDATE_SNAPSHOTS=1 cargo test --release --test figures`.
+//! failure the shared snapshot helper (tests/common/snapshot.rs) writes `cost_figure4a.new.png`
+//! (what was drawn) and `cost_figure4a.diff.png` (differing pixels in magenta) next to the
+//! golden. Regenerate the golden with `UPDATE_SNAPSHOTS=1 cargo test --release --test figures`.
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod common;
+
+use common::snapshot::{Tolerance, check_snapshot};
 use pivot::figure::{Image, cost};
 use pivot::scene::Scene;
 
@@ -227,77 +230,21 @@ fn cost_minimum_pixel_is_at_the_optimum() {
     }
 }
 
-/// Writes a diff image: differing pixels red, the rest a faded copy of the golden.
-fn diff_image(a: &Image, b: &Image) -> Image {
-    let mut d = Image::new(a.width, a.height);
-    for k in 0..(a.width * a.height) as usize {
-        let (pa, pb) = (&a.rgb[3 * k..3 * k + 3], &b.rgb[3 * k..3 * k + 3]);
-        let differs = pa
-            .iter()
-            .zip(pb)
-            .any(|(x, y)| x.abs_diff(*y) > CHANNEL_TOLERANCE);
-        let px: [u8; 3] = if differs {
-            [255, 0, 0]
-        } else {
-            let g = (pa[0] as u32 + pa[1] as u32 + pa[2] as u32) / 3;
-            let g = (200 + g * 55 / 255) as u8;
-            [g, g, g]
-        };
-        d.rgb[3 * k..3 * k + 3].copy_from_slice(&px);
-    }
-    d
-}
-
 #[test]
 fn cost_figure4a_snapshot() {
-    let golden = root().join("tests/snapshots/figures/cost_figure4a.png");
-    let new = golden.with_file_name("cost_figure4a.new.png");
-    let diff = golden.with_file_name("cost_figure4a.diff.png");
+    let dir = root().join("tests/snapshots/figures");
     let scene = Scene::load(&scene_path("jgcd-figure4a")).unwrap();
     let case = cost::cost_case(&scene, 1).unwrap();
     let (img, _) = cost::render(&case, (480, 440)).unwrap();
-    if std::env::var_os("UPDATE_SNAPSHOTS").is_some_and(|v| v == "1") {
-        std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
-        img.write_png(&golden).unwrap();
-        let _ = std::fs::remove_file(&new);
-        let _ = std::fs::remove_file(&diff);
-        return;
-    }
-    let want = Image::read_png(&golden).unwrap_or_else(|e| {
-        img.write_png(&new).unwrap();
-        panic!(
-            "{e}: no golden; wrote {} (regenerate with UPDATE_SNAPSHOTS=1)",
-            new.display()
-        )
+    let rgba = image::RgbaImage::from_fn(img.width, img.height, |x, y| {
+        let k = 3 * (y * img.width + x) as usize;
+        image::Rgba([img.rgb[k], img.rgb[k + 1], img.rgb[k + 2], 255])
     });
-    assert_eq!(
-        (img.width, img.height),
-        (want.width, want.height),
-        "size changed"
-    );
-    let differing = img
-        .rgb
-        .chunks_exact(3)
-        .zip(want.rgb.chunks_exact(3))
-        .filter(|(a, b)| {
-            a.iter()
-                .zip(*b)
-                .any(|(x, y)| x.abs_diff(*y) > CHANNEL_TOLERANCE)
-        })
-        .count();
-    let budget = (PIXEL_BUDGET * (img.width * img.height) as f64) as usize;
-    if differing > budget {
-        img.write_png(&new).unwrap();
-        diff_image(&img, &want).write_png(&diff).unwrap();
-        panic!(
-            "{differing} pixels differ by more than {CHANNEL_TOLERANCE} (budget {budget}); wrote {} and {}; \
-             regenerate with UPDATE_SNAPSHOTS=1 if the change is wanted",
-            new.display(),
-            diff.display()
-        );
-    }
-    let _ = std::fs::remove_file(&new);
-    let _ = std::fs::remove_file(&diff);
+    let tol = Tolerance {
+        channel_threshold: CHANNEL_TOLERANCE,
+        max_differing_pixels: (PIXEL_BUDGET * (img.width * img.height) as f64) as usize,
+    };
+    check_snapshot(&dir, "cost_figure4a", &rgba, tol).unwrap_or_else(|e| panic!("{e}"));
 }
 
 fn assert_clean_failure(args: &[&str], status: i32, needle: &str) {

@@ -7,8 +7,7 @@ mod common;
 
 use common::scene_timeline;
 use pivot::render::{
-    BackendChoice, CameraOptions, RenderError, RenderOptions, Renderer, SequenceOptions,
-    render_sequence,
+    Backend, CameraOptions, RenderError, RenderOptions, Renderer, SequenceOptions, render_sequence,
 };
 use pivot::sim::snapshot::{Phase, Snapshot, SpacecraftState, Timeline, TimelineInfo};
 
@@ -18,7 +17,7 @@ fn renderer() -> &'static Mutex<Renderer> {
         let opts = RenderOptions {
             width: 320,
             height: 180,
-            backend: BackendChoice::Gl,
+            backend: Backend::Gl,
             ..Default::default()
         };
         Mutex::new(Renderer::new(&opts).expect("GL adapter"))

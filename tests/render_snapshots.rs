@@ -1,16 +1,18 @@
 //! Image snapshot tests. The GL backend (llvmpipe here, no install needed) is the default, with
 //! goldens in tests/snapshots/gl/; `PIVOT_TEST_BACKEND=vulkan` runs the lavapipe set in
 //! tests/snapshots/vulkan/ (backends differ slightly, so each has its own goldens).
-//! Regenerate with `UPDATE_SNAPSHOTS=1 cargo test --test snapshots`.
+//! Regenerate with `UPDATE_SNAPSHOTS=1 cargo test --test render_snapshots`. The snapshot helper
+//! itself (tests/common/snapshot.rs) is tested here too.
 
 use std::path::PathBuf;
 use std::sync::{Mutex, OnceLock};
 
 mod common;
 
+use common::frames::expected_bodies;
 use common::scene_timeline;
-use pivot::render::testing::{Tolerance, check_not_blank, check_snapshot};
-use pivot::render::{BackendChoice, CameraOptions, RenderOptions, Renderer};
+use common::snapshot::{Tolerance, check_not_blank, check_snapshot};
+use pivot::render::{Backend, CameraOptions, RenderOptions, Renderer};
 use pivot::sim::snapshot::Timeline;
 
 const W: u32 = 480;
@@ -32,10 +34,10 @@ fn renderer() -> &'static Mutex<Renderer> {
     })
 }
 
-fn backend() -> (&'static str, BackendChoice) {
+fn backend() -> (&'static str, Backend) {
     match std::env::var("PIVOT_TEST_BACKEND").as_deref() {
-        Ok("vulkan") => ("vulkan", BackendChoice::Vulkan),
-        _ => ("gl", BackendChoice::Gl),
+        Ok("vulkan") => ("vulkan", Backend::Vulkan),
+        _ => ("gl", Backend::Gl),
     }
 }
 
@@ -49,7 +51,7 @@ fn snapshot(name: &str, tl: &dyn Timeline, t: f64, camera: CameraOptions) {
     let mut r = renderer().lock().unwrap_or_else(|p| p.into_inner());
     r.set_camera(camera).unwrap();
     let img = r.render(tl, t).unwrap();
-    let bodies = r.expected_bodies(tl, t);
+    let bodies = expected_bodies(&mut r, tl, t);
     assert!(!bodies.is_empty() || tl.info().spacecraft_names.is_empty());
     // Never accept a blank or broken image as a golden.
     check_not_blank(&img, 300, &bodies).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -136,4 +138,80 @@ fn top_view_mid() {
         20_000.0,
         cam,
     );
+}
+
+mod snapshot_helper {
+    use super::common::snapshot::*;
+    use image::{Rgba, RgbaImage};
+
+    fn img(w: u32, h: u32, c: [u8; 4]) -> RgbaImage {
+        RgbaImage::from_pixel(w, h, Rgba(c))
+    }
+
+    #[test]
+    fn compare_counts_pixels_over_the_threshold() {
+        let a = img(4, 4, [10, 10, 10, 255]);
+        let mut b = a.clone();
+        b.put_pixel(0, 0, [13, 10, 10, 255].into());
+        b.put_pixel(1, 0, [20, 10, 10, 255].into());
+        let c = compare(&a, &b, 3).unwrap();
+        assert_eq!(c.differing_pixels, 1);
+        assert_eq!(c.max_channel_delta, 10);
+        assert_eq!(c.diff.get_pixel(1, 0), &Rgba([255, 0, 255, 255]));
+        assert!(compare(&a, &img(4, 5, [0; 4]), 3).is_none());
+    }
+
+    #[test]
+    fn failing_snapshot_writes_new_and_diff() {
+        if update_requested() {
+            return;
+        }
+        let dir = super::common::temp_dir("snap");
+        let golden = img(8, 8, [0, 0, 0, 255]);
+        golden.save(golden_path(&dir, "x")).unwrap();
+        let tol = Tolerance {
+            channel_threshold: 2,
+            max_differing_pixels: 3,
+        };
+        assert!(check_snapshot(&dir, "x", &golden, tol).is_ok());
+        let mut other = golden.clone();
+        for x in 0..4 {
+            other.put_pixel(x, 0, [50, 0, 0, 255].into());
+        }
+        let e = check_snapshot(&dir, "x", &other, tol).unwrap_err();
+        assert!(e.contains("4 pixels differ"), "{e}");
+        assert!(dir.join("x.new.png").is_file());
+        assert!(dir.join("x.diff.png").is_file());
+        // Passing again removes the artefacts.
+        assert!(check_snapshot(&dir, "x", &golden, tol).is_ok());
+        assert!(!dir.join("x.new.png").exists());
+        // A missing golden is an error that leaves the render to look at.
+        assert!(check_snapshot(&dir, "missing", &golden, tol).is_err());
+        assert!(dir.join("missing.new.png").is_file());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn blank_images_are_rejected() {
+        let black = img(64, 64, [0, 0, 0, 255]);
+        assert!(check_not_blank(&black, 10, &[]).is_err());
+        let mut noisy = black.clone();
+        for (i, p) in noisy.pixels_mut().enumerate() {
+            *p = Rgba([(i % 256) as u8, (i / 256) as u8, 0, 255]);
+        }
+        assert!(check_not_blank(&noisy, 10, &[]).is_ok());
+        let body = ExpectedBody {
+            x: 10.0,
+            y: 10.0,
+            r_px: 5.0,
+            rgb: [0.3, 0.64, 1.0],
+        };
+        assert!(check_not_blank(&noisy, 10, &[body]).is_err());
+        for y in 7..14 {
+            for x in 7..14 {
+                noisy.put_pixel(x, y, [77, 163, 255, 255].into());
+            }
+        }
+        assert!(check_not_blank(&noisy, 10, &[body]).is_ok());
+    }
 }

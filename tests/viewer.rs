@@ -18,7 +18,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use pivot::render::testing::{Tolerance, compare};
+mod common;
+use common::snapshot::{Tolerance, compare};
 use pivot::render::{BackendChoice, RenderOptions, Renderer};
 use pivot::render_job::{RenderArgs, render_options, timeline_for};
 use pivot::scene::Scene;
@@ -374,7 +375,7 @@ fn click_selects_and_keys_drive_playback() {
         ..RenderOptions::default()
     })
     .unwrap();
-    let bodies = r.expected_bodies(timeline.as_ref(), t);
+    let bodies = common::frames::expected_bodies(&mut r, timeline.as_ref(), t);
     let b = &bodies[2];
     let (cx, cy) = (v[0] as f32 + b.x, v[1] as f32 + b.y);
     let out = dir.join("after.json");
@@ -689,7 +690,7 @@ fn dragging_a_spacecraft_in_the_top_view_moves_and_replans_it() {
         ..RenderOptions::default()
     })
     .unwrap();
-    let b = r.expected_bodies(timeline.as_ref(), 0.0)[2];
+    let b = common::frames::expected_bodies(&mut r, timeline.as_ref(), 0.0)[2];
     let (x, y) = (
         (rect[0] as f32 + b.x).round(),
         (rect[1] as f32 + b.y).round(),
@@ -818,7 +819,7 @@ fn dragging_a_spacecraft_after_the_turn_moves_its_start_back_through_the_turn() 
         ..RenderOptions::default()
     })
     .unwrap();
-    let b = r.expected_bodies(timeline.as_ref(), end)[2];
+    let b = common::frames::expected_bodies(&mut r, timeline.as_ref(), end)[2];
     let (x, y) = (
         (rect[0] as f32 + b.x).round(),
         (rect[1] as f32 + b.y).round(),

@@ -1,19 +1,12 @@
-//! The automatic camera: framed once on the whole maneuver, the same for every frame.
+//! The automatic camera: framed once on the whole maneuver, the same for every frame. It frames
+//! the scene inside a region of the image it is given; where that region comes from (the space
+//! the overlay leaves) is not its concern.
 
 use glam::{Mat4, Vec3, Vec4};
 
 use super::CameraOptions;
-use super::scene::SceneStatics;
-
-/// The part of the image where the 3-D scene is framed (pixels, y down), the rest being left to
-/// the overlay panels.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Framing {
-    pub x0: f32,
-    pub y0: f32,
-    pub x1: f32,
-    pub y1: f32,
-}
+use super::scene::{SceneStatics, axis_basis};
+pub use super::view::Framing;
 
 /// How an interactive viewer moves the automatic camera: a dolly along the line of sight and a
 /// shift of the point it looks at. The default moves nothing.
@@ -49,26 +42,209 @@ pub struct Camera {
     pub height: u32,
 }
 
-/// An orthonormal basis (e1, e2, axis) of the axis frame.
-pub(crate) fn axis_basis(axis: Vec3) -> (Vec3, Vec3, Vec3) {
-    let a = if axis.is_finite() && axis.length_squared() > 1e-12 {
-        axis.normalize()
+/// Margin around the framed maneuver.
+const MARGIN: f32 = 1.10;
+
+/// The camera's axes and the maneuver's extents along them, before the eye is placed.
+struct Aim {
+    fwd: Vec3,
+    up: Vec3,
+    right: Vec3,
+    /// Centre of the extents (local frame).
+    target: Vec3,
+    /// xmin, xmax, ymin, ymax along `right` and `up`, padded by a body's size.
+    ext: [f32; 4],
+    pad: f32,
+    radius: f32,
+    /// Width over height of the region.
+    aspect: f32,
+    /// How far the shift can bring a framed point towards or away from the eye.
+    reach: f32,
+}
+
+/// The eye's direction (forward) and up vector: down the axis in the top view, else from the
+/// azimuth and elevation in the axis frame.
+fn look_direction(statics: &SceneStatics, opts: &CameraOptions) -> (Vec3, Vec3) {
+    let (e1, e2, a) = axis_basis(statics.axis0);
+    if opts.top_view {
+        (-a, e2)
     } else {
-        Vec3::Z
-    };
-    // Take world x projected onto the plane as e1 when possible, so that z-axis scenes keep x/y.
-    let mut e1 = Vec3::X - a * a.dot(Vec3::X);
-    if e1.length_squared() < 1e-6 {
-        e1 = Vec3::Y - a * a.dot(Vec3::Y);
+        let az = (opts.azimuth_deg as f32).to_radians();
+        let el = (opts.elevation_deg as f32).clamp(-89.0, 89.0).to_radians();
+        let to_eye = (e1 * az.sin() - e2 * az.cos()) * el.cos() + a * el.sin();
+        (-to_eye.normalize(), a)
     }
-    let e1 = e1.normalize();
-    let e2 = a.cross(e1);
-    (e1, e2, a)
+}
+
+impl Aim {
+    fn new(statics: &SceneStatics, opts: &CameraOptions, aspect: f32, reach: f32) -> Self {
+        let radius = statics.radius.max(1e-3);
+        let (fwd, up) = look_direction(statics, opts);
+        let right = fwd.cross(up).normalize();
+        let up = right.cross(fwd).normalize();
+        let mut ext = [
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+        ];
+        for p in &statics.frame_points {
+            let (x, y) = (p.dot(right), p.dot(up));
+            ext = [ext[0].min(x), ext[1].max(x), ext[2].min(y), ext[3].max(y)];
+        }
+        if !ext[0].is_finite() || !ext[2].is_finite() {
+            ext = [-radius, radius, -radius, radius];
+        }
+        let pad = statics.sphere_radius * 2.0;
+        let ext = [ext[0] - pad, ext[1] + pad, ext[2] - pad, ext[3] + pad];
+        let target = right * (0.5 * (ext[0] + ext[1])) + up * (0.5 * (ext[2] + ext[3]));
+        Self {
+            fwd,
+            up,
+            right,
+            target,
+            ext,
+            pad,
+            radius,
+            aspect,
+            reach,
+        }
+    }
+
+    /// The top view: (view, projection of the region, eye, target).
+    fn orthographic(&self, distance: Option<f64>, mv: CameraMove) -> (Mat4, Mat4, Vec3, Vec3) {
+        let half_w = 0.5 * (self.ext[1] - self.ext[0]) * MARGIN;
+        let half_h = 0.5 * (self.ext[3] - self.ext[2]) * MARGIN;
+        let mut hh = half_h.max(half_w / self.aspect).max(1e-3);
+        if let Some(d) = distance {
+            // In the top view "distance" sets the half height of the view (m).
+            hh = (d as f32).max(1e-3);
+        }
+        let hh = (hh * mv.dolly).max(1e-3);
+        let hw = hh * self.aspect;
+        let target = self.target + mv.shift;
+        let (radius, reach) = (self.radius, self.reach);
+        let dist = radius * 4.0 + 1.0 + reach;
+        let eye = target - self.fwd * dist;
+        let view = Mat4::look_at_rh(eye, target, self.up);
+        let proj = Mat4::orthographic_rh(-hw, hw, -hh, hh, 0.0, dist + radius * 4.0 + 1.0 + reach);
+        (view, proj, eye, target)
+    }
+
+    /// Smallest distance at which every point is inside the view.
+    fn fit_distance(&self, points: &[Vec3], tan: (f32, f32)) -> f32 {
+        let mut need = 0.0f32;
+        for p in points {
+            let q = *p - self.target;
+            let x = q.dot(self.right).abs() * MARGIN;
+            let y = q.dot(self.up).abs() * MARGIN;
+            let z = q.dot(self.fwd);
+            need = need.max(x / tan.0 - z).max(y / tan.1 - z);
+        }
+        need.max(self.radius * 0.5) + self.pad
+    }
+
+    /// Refines target and distance on the projected extents: centres them in the region and
+    /// fills it.
+    fn refine(&self, points: &[Vec3], tan: (f32, f32), dist: f32) -> (Vec3, f32) {
+        let (tan_x, tan_y) = tan;
+        let (mut target, mut dist) = (self.target, dist);
+        for _ in 0..4 {
+            let mut b = [
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+                f32::INFINITY,
+                f32::NEG_INFINITY,
+            ];
+            for p in points {
+                let q = *p - target;
+                let z = dist + q.dot(self.fwd);
+                if z <= dist * 0.02 {
+                    continue;
+                }
+                let x = q.dot(self.right) / (z * tan_x);
+                let y = q.dot(self.up) / (z * tan_y);
+                b = [b[0].min(x), b[1].max(x), b[2].min(y), b[3].max(y)];
+            }
+            if !b.iter().all(|v| v.is_finite()) {
+                break;
+            }
+            let padx = self.pad / (dist * tan_x);
+            let pady = self.pad / (dist * tan_y);
+            let (cx, cy) = (0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]));
+            let ex = 0.5 * (b[1] - b[0]) + padx;
+            let ey = 0.5 * (b[3] - b[2]) + pady;
+            let scale = ex.max(ey) * MARGIN;
+            if !(scale.is_finite() && scale > 1e-6) {
+                break;
+            }
+            target += self.right * (cx * dist * tan_x) + self.up * (cy * dist * tan_y);
+            dist = (dist * scale).max(self.radius * 0.05);
+        }
+        (target, dist)
+    }
+
+    /// A perspective view: (view, projection of the region, eye, target).
+    fn perspective(
+        &self,
+        points: &[Vec3],
+        opts: &CameraOptions,
+        mv: CameraMove,
+    ) -> (Mat4, Mat4, Vec3, Vec3) {
+        let fov = (opts.fov_deg as f32).to_radians();
+        let tan_y = (0.5 * fov).tan();
+        let tan = (tan_y * self.aspect, tan_y);
+        let (target, dist) = match opts.distance {
+            Some(d) => (self.target, d as f32),
+            None => self.refine(points, tan, self.fit_distance(points, tan)),
+        };
+        let target = target + mv.shift;
+        let dist = dist * mv.dolly;
+        let eye = target - self.fwd * dist;
+        let view = Mat4::look_at_rh(eye, target, self.up);
+        let (radius, reach) = (self.radius, self.reach);
+        let near = (dist - radius * 6.0 - reach).max(dist * 0.01).max(1e-3);
+        let far = dist + radius * 6.0 + 1.0 + reach;
+        let proj = Mat4::perspective_rh(fov, self.aspect, near, far);
+        (view, proj, eye, target)
+    }
+}
+
+/// The matrix that squeezes a projection of the whole image into `region` (NDC y up, pixels y
+/// down).
+fn squeeze(region: Framing, w: f32, h: f32) -> Mat4 {
+    let nx0 = region.x0 / w * 2.0 - 1.0;
+    let nx1 = region.x1 / w * 2.0 - 1.0;
+    let ny0 = 1.0 - region.y1 / h * 2.0;
+    let ny1 = 1.0 - region.y0 / h * 2.0;
+    Mat4::from_cols(
+        Vec4::new(0.5 * (nx1 - nx0), 0.0, 0.0, 0.0),
+        Vec4::new(0.0, 0.5 * (ny1 - ny0), 0.0, 0.0),
+        Vec4::new(0.0, 0.0, 1.0, 0.0),
+        Vec4::new(0.5 * (nx0 + nx1), 0.5 * (ny0 + ny1), 0.0, 1.0),
+    )
+}
+
+/// A usable move: a dolly that is not positive or finite, or a shift that is not finite, moves
+/// nothing.
+fn sane(mv: CameraMove) -> CameraMove {
+    CameraMove {
+        dolly: if mv.dolly.is_finite() && mv.dolly > 0.0 {
+            mv.dolly
+        } else {
+            1.0
+        },
+        shift: if mv.shift.is_finite() {
+            mv.shift
+        } else {
+            Vec3::ZERO
+        },
+    }
 }
 
 impl Camera {
-    /// Frames `points` (local frame) from the options, inside `region` of a `width` x `height`
-    /// image.
+    /// Frames the maneuver of `statics` from the options, inside `region` of a `width` x
+    /// `height` image.
     pub fn frame(
         statics: &SceneStatics,
         opts: &CameraOptions,
@@ -88,165 +264,23 @@ impl Camera {
         region: Framing,
         mv: CameraMove,
     ) -> Camera {
-        let dolly = if mv.dolly.is_finite() && mv.dolly > 0.0 {
-            mv.dolly
-        } else {
-            1.0
-        };
-        let shift = if mv.shift.is_finite() {
-            mv.shift
-        } else {
-            Vec3::ZERO
-        };
-        // How far the shift can bring a framed point towards or away from the eye.
-        let reach = shift.length();
+        let mv = sane(mv);
         let w = width.max(1) as f32;
         let h = height.max(1) as f32;
         let rw = (region.x1 - region.x0).max(8.0);
         let rh = (region.y1 - region.y0).max(8.0);
-        let aspect = rw / rh;
-        let (e1, e2, a) = axis_basis(statics.axis0);
-        let radius = statics.radius.max(1e-3);
-        let points = &statics.frame_points;
-
-        let (fwd, up) = if opts.top_view {
-            (-a, e2)
-        } else {
-            let az = (opts.azimuth_deg as f32).to_radians();
-            let el = (opts.elevation_deg as f32).clamp(-89.0, 89.0).to_radians();
-            let to_eye = (e1 * az.sin() - e2 * az.cos()) * el.cos() + a * el.sin();
-            (-to_eye.normalize(), a)
-        };
-        let right = fwd.cross(up).normalize();
-        let up = right.cross(fwd).normalize();
-
-        // Extents of the maneuver in the camera's screen axes, about the framed centre.
-        let mut xmin = f32::INFINITY;
-        let mut xmax = f32::NEG_INFINITY;
-        let mut ymin = f32::INFINITY;
-        let mut ymax = f32::NEG_INFINITY;
-        for p in points {
-            let x = p.dot(right);
-            let y = p.dot(up);
-            xmin = xmin.min(x);
-            xmax = xmax.max(x);
-            ymin = ymin.min(y);
-            ymax = ymax.max(y);
-        }
-        if !xmin.is_finite() || !ymin.is_finite() {
-            xmin = -radius;
-            xmax = radius;
-            ymin = -radius;
-            ymax = radius;
-        }
-        let pad = statics.sphere_radius * 2.0;
-        xmin -= pad;
-        xmax += pad;
-        ymin -= pad;
-        ymax += pad;
-        let target = right * (0.5 * (xmin + xmax)) + up * (0.5 * (ymin + ymax));
-        let margin = 1.10;
-
+        let aim = Aim::new(statics, opts, rw / rh, mv.shift.length());
         let (view, proj_region, eye, target) = if opts.top_view {
-            let half_w = 0.5 * (xmax - xmin) * margin;
-            let half_h = 0.5 * (ymax - ymin) * margin;
-            let mut hh = half_h.max(half_w / aspect).max(1e-3);
-            if let Some(d) = opts.distance {
-                // In the top view "distance" sets the half height of the view (m).
-                hh = (d as f32).max(1e-3);
-            }
-            let hh = (hh * dolly).max(1e-3);
-            let hw = hh * aspect;
-            let target = target + shift;
-            let dist = radius * 4.0 + 1.0 + reach;
-            let eye = target - fwd * dist;
-            let view = Mat4::look_at_rh(eye, target, up);
-            let proj =
-                Mat4::orthographic_rh(-hw, hw, -hh, hh, 0.0, dist + radius * 4.0 + 1.0 + reach);
-            (view, proj, eye, target)
+            aim.orthographic(opts.distance, mv)
         } else {
-            let fov = (opts.fov_deg as f32).to_radians();
-            let tan_y = (0.5 * fov).tan();
-            let tan_x = tan_y * aspect;
-            let dist = match opts.distance {
-                Some(d) => d as f32,
-                None => {
-                    // Smallest distance at which every point is inside the view.
-                    let mut need = 0.0f32;
-                    for p in points {
-                        let q = *p - target;
-                        let x = q.dot(right).abs() * margin;
-                        let y = q.dot(up).abs() * margin;
-                        let z = q.dot(fwd);
-                        need = need.max(x / tan_x - z).max(y / tan_y - z);
-                    }
-                    need.max(radius * 0.5) + pad
-                }
-            };
-            let mut target = target;
-            let mut dist = dist;
-            if opts.distance.is_none() {
-                // Refine on the projected extents: centre them in the region and fill it.
-                for _ in 0..4 {
-                    let mut b = [
-                        f32::INFINITY,
-                        f32::NEG_INFINITY,
-                        f32::INFINITY,
-                        f32::NEG_INFINITY,
-                    ];
-                    for p in points {
-                        let q = *p - target;
-                        let z = dist + q.dot(fwd);
-                        if z <= dist * 0.02 {
-                            continue;
-                        }
-                        let x = q.dot(right) / (z * tan_x);
-                        let y = q.dot(up) / (z * tan_y);
-                        b = [b[0].min(x), b[1].max(x), b[2].min(y), b[3].max(y)];
-                    }
-                    if !b.iter().all(|v| v.is_finite()) {
-                        break;
-                    }
-                    let padx = pad / (dist * tan_x);
-                    let pady = pad / (dist * tan_y);
-                    let (cx, cy) = (0.5 * (b[0] + b[1]), 0.5 * (b[2] + b[3]));
-                    let ex = 0.5 * (b[1] - b[0]) + padx;
-                    let ey = 0.5 * (b[3] - b[2]) + pady;
-                    let scale = ex.max(ey) * margin;
-                    if !(scale.is_finite() && scale > 1e-6) {
-                        break;
-                    }
-                    target += right * (cx * dist * tan_x) + up * (cy * dist * tan_y);
-                    dist = (dist * scale).max(radius * 0.05);
-                }
-            }
-            let target = target + shift;
-            let dist = dist * dolly;
-            let eye = target - fwd * dist;
-            let view = Mat4::look_at_rh(eye, target, up);
-            let near = (dist - radius * 6.0 - reach).max(dist * 0.01).max(1e-3);
-            let far = dist + radius * 6.0 + 1.0 + reach;
-            let proj = Mat4::perspective_rh(fov, aspect, near, far);
-            (view, proj, eye, target)
+            aim.perspective(&statics.frame_points, opts, mv)
         };
-
-        // Squeeze the projection into the region (NDC y up, pixels y down).
-        let nx0 = region.x0 / w * 2.0 - 1.0;
-        let nx1 = region.x1 / w * 2.0 - 1.0;
-        let ny0 = 1.0 - region.y1 / h * 2.0;
-        let ny1 = 1.0 - region.y0 / h * 2.0;
-        let squeeze = Mat4::from_cols(
-            Vec4::new(0.5 * (nx1 - nx0), 0.0, 0.0, 0.0),
-            Vec4::new(0.0, 0.5 * (ny1 - ny0), 0.0, 0.0),
-            Vec4::new(0.0, 0.0, 1.0, 0.0),
-            Vec4::new(0.5 * (nx0 + nx1), 0.5 * (ny0 + ny1), 0.0, 1.0),
-        );
         Camera {
             view,
-            proj: squeeze * proj_region,
+            proj: squeeze(region, w, h) * proj_region,
             eye,
             target,
-            forward: fwd,
+            forward: aim.fwd,
             ortho: opts.top_view,
             width,
             height,

@@ -31,6 +31,154 @@ pub(crate) struct EguiPainter {
     draws: Vec<([u32; 4], std::ops::Range<u32>, i32, TextureId)>,
 }
 
+/// Blending of egui's premultiplied colours.
+const PREMULTIPLIED: wgpu::BlendState = wgpu::BlendState {
+    color: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    },
+    alpha: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::OneMinusDstAlpha,
+        dst_factor: wgpu::BlendFactor::One,
+        operation: wgpu::BlendOperation::Add,
+    },
+};
+
+/// Where egui's vertex fields are.
+const VERTEX_ATTRS: [wgpu::VertexAttribute; 3] = [
+    wgpu::VertexAttribute {
+        format: wgpu::VertexFormat::Float32x2,
+        offset: std::mem::offset_of!(Vertex, pos) as u64,
+        shader_location: 0,
+    },
+    wgpu::VertexAttribute {
+        format: wgpu::VertexFormat::Float32x2,
+        offset: std::mem::offset_of!(Vertex, uv) as u64,
+        shader_location: 1,
+    },
+    wgpu::VertexAttribute {
+        format: wgpu::VertexFormat::Unorm8x4,
+        offset: std::mem::offset_of!(Vertex, color) as u64,
+        shader_location: 2,
+    },
+];
+
+/// The layout of a texture's bind group: the texture and its sampler.
+fn texture_layout(device: &wgpu::Device) -> wgpu::BindGroupLayout {
+    device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("overlay texture"),
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
+        ],
+    })
+}
+
+/// The colour target and depth attachment a painter draws with.
+struct PassFormat {
+    format: wgpu::TextureFormat,
+    depth_format: Option<wgpu::TextureFormat>,
+    sample_count: u32,
+}
+
+fn pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    module: &wgpu::ShaderModule,
+    pass: &PassFormat,
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("overlay"),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(wgpu::VertexBufferLayout {
+                array_stride: std::mem::size_of::<Vertex>() as u64,
+                step_mode: wgpu::VertexStepMode::Vertex,
+                attributes: &VERTEX_ATTRS,
+            })],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: pass.depth_format.map(|format| wgpu::DepthStencilState {
+            format,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(wgpu::CompareFunction::Always),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: wgpu::MultisampleState {
+            count: pass.sample_count,
+            ..Default::default()
+        },
+        fragment: Some(wgpu::FragmentState {
+            module,
+            entry_point: Some(if pass.format.is_srgb() {
+                "fs_main_srgb"
+            } else {
+                "fs_main"
+            }),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format: pass.format,
+                blend: Some(PREMULTIPLIED),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+/// Writes `bytes` into the buffer of `slot`, made anew (a power of two, with `usage`) when it is
+/// missing or too small.
+fn write_growing(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    slot: &mut Option<(wgpu::Buffer, u64)>,
+    (bytes, usage, label): (&[u8], wgpu::BufferUsages, &str),
+) {
+    let need = (bytes.len() as u64).max(4).next_multiple_of(4);
+    match slot {
+        Some((b, cap)) if *cap >= need => queue.write_buffer(b, 0, bytes),
+        _ => {
+            let cap = need.next_power_of_two();
+            let b = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size: cap,
+                usage: usage | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+            queue.write_buffer(&b, 0, bytes);
+            *slot = Some((b, cap));
+        }
+    }
+}
+
+fn extent(w: u32, h: u32) -> wgpu::Extent3d {
+    wgpu::Extent3d {
+        width: w,
+        height: h,
+        depth_or_array_layers: 1,
+    }
+}
+
 impl EguiPainter {
     /// A painter for passes whose colour target has `format` (an sRGB format gets linear output,
     /// as egui's colours are gamma-encoded), with a depth attachment of `depth_format` (never
@@ -47,103 +195,17 @@ impl EguiPainter {
         });
         let (screen, screen_layout, screen_bg) =
             super::gpu::uniform_binding(device, "overlay screen", 16, wgpu::ShaderStages::VERTEX);
-        let tex_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("overlay texture"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
-        });
+        let tex_layout = texture_layout(device);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("overlay"),
             bind_group_layouts: &[Some(&screen_layout), Some(&tex_layout)],
             immediate_size: 0,
         });
-        let attrs = [
-            wgpu::VertexAttribute {
-                format: wgpu::VertexFormat::Float32x2,
-                offset: std::mem::offset_of!(Vertex, pos) as u64,
-                shader_location: 0,
-            },
-            wgpu::VertexAttribute {
-                format: wgpu::VertexFormat::Float32x2,
-                offset: std::mem::offset_of!(Vertex, uv) as u64,
-                shader_location: 1,
-            },
-            wgpu::VertexAttribute {
-                format: wgpu::VertexFormat::Unorm8x4,
-                offset: std::mem::offset_of!(Vertex, color) as u64,
-                shader_location: 2,
-            },
-        ];
-        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("overlay"),
-            layout: Some(&layout),
-            vertex: wgpu::VertexState {
-                module: &module,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<Vertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &attrs,
-                })],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: depth_format.map(|format| wgpu::DepthStencilState {
-                format,
-                depth_write_enabled: Some(false),
-                depth_compare: Some(wgpu::CompareFunction::Always),
-                stencil: Default::default(),
-                bias: Default::default(),
-            }),
-            multisample: wgpu::MultisampleState {
-                count: sample_count,
-                ..Default::default()
-            },
-            fragment: Some(wgpu::FragmentState {
-                module: &module,
-                entry_point: Some(if format.is_srgb() {
-                    "fs_main_srgb"
-                } else {
-                    "fs_main"
-                }),
-                compilation_options: Default::default(),
-                targets: &[Some(wgpu::ColorTargetState {
-                    format,
-                    // egui's colours are premultiplied.
-                    blend: Some(wgpu::BlendState {
-                        color: wgpu::BlendComponent {
-                            src_factor: wgpu::BlendFactor::One,
-                            dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                            operation: wgpu::BlendOperation::Add,
-                        },
-                        alpha: wgpu::BlendComponent {
-                            src_factor: wgpu::BlendFactor::OneMinusDstAlpha,
-                            dst_factor: wgpu::BlendFactor::One,
-                            operation: wgpu::BlendOperation::Add,
-                        },
-                    }),
-                    write_mask: wgpu::ColorWrites::ALL,
-                })],
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
+        let pass = PassFormat {
+            format,
+            depth_format,
+            sample_count,
+        };
         let sampler = |f: wgpu::FilterMode| {
             device.create_sampler(&wgpu::SamplerDescriptor {
                 label: Some("overlay"),
@@ -155,7 +217,7 @@ impl EguiPainter {
             })
         };
         Self {
-            pipeline,
+            pipeline: pipeline(device, &layout, &module, &pass),
             screen,
             screen_bg,
             tex_layout,
@@ -168,6 +230,109 @@ impl EguiPainter {
         }
     }
 
+    /// The one path for egui's texture changes of a frame: applies the textures it sets (before
+    /// painting) and returns the ones it frees, to be given to [`Self::free_textures`] once the
+    /// frame is painted.
+    pub fn set_textures_delta(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        mut delta: epaint::textures::TexturesDelta,
+    ) -> Vec<TextureId> {
+        let set = std::mem::take(&mut delta.set)
+            .into_iter()
+            .flat_map(|(id, deltas)| deltas.into_iter().map(move |d| (id, d)))
+            .collect();
+        self.set_textures(device, queue, set);
+        std::mem::take(&mut delta.free).into_iter().collect()
+    }
+
+    /// A new texture `id` holding `delta`'s whole image.
+    fn create_texture(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        id: TextureId,
+        delta: &epaint::ImageDelta,
+    ) {
+        let epaint::ImageData::Color(img) = &delta.image;
+        let [w, h] = img.resolution().map(|v| v as u32);
+        let texture = device.create_texture_with_data(
+            queue,
+            &wgpu::TextureDescriptor {
+                label: Some("egui texture"),
+                size: extent(w, h),
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Rgba8Unorm,
+                usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+                view_formats: &[],
+            },
+            wgpu::util::TextureDataOrder::LayerMajor,
+            bytemuck::cast_slice(img.pixels()),
+        );
+        let view = texture.create_view(&Default::default());
+        let sampler = if delta.options.magnification == epaint::textures::TextureFilter::Nearest {
+            &self.nearest
+        } else {
+            &self.linear
+        };
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("egui texture"),
+            layout: &self.tex_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(sampler),
+                },
+            ],
+        });
+        let tex = Tex {
+            texture,
+            bind_group,
+            size: [w, h],
+        };
+        self.textures.insert(id, tex);
+    }
+
+    /// Writes `delta`'s image at `[x, y]` of texture `id` (a patch that must fit in it).
+    fn patch_texture(
+        &self,
+        queue: &wgpu::Queue,
+        id: TextureId,
+        delta: &epaint::ImageDelta,
+        [x, y]: [u32; 2],
+    ) {
+        let epaint::ImageData::Color(img) = &delta.image;
+        let [w, h] = img.resolution().map(|v| v as u32);
+        let Some(t) = self.textures.get(&id) else {
+            return;
+        };
+        if x + w > t.size[0] || y + h > t.size[1] {
+            return;
+        }
+        queue.write_texture(
+            wgpu::TexelCopyTextureInfo {
+                texture: &t.texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d { x, y, z: 0 },
+                aspect: wgpu::TextureAspect::All,
+            },
+            bytemuck::cast_slice(img.pixels()),
+            wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(4 * w),
+                rows_per_image: Some(h),
+            },
+            extent(w, h),
+        );
+    }
+
     /// Applies egui's texture changes that come before painting.
     pub(crate) fn set_textures(
         &mut self,
@@ -178,100 +343,12 @@ impl EguiPainter {
         for (id, delta) in set {
             let epaint::ImageData::Color(img) = &delta.image;
             let [w, h] = img.resolution();
-            let (w, h) = (w as u32, h as u32);
             if w == 0 || h == 0 {
                 continue;
             }
-            let bytes: &[u8] = bytemuck::cast_slice(img.pixels());
-            let origin = match delta.pos {
-                Some([x, y]) => {
-                    // A patch of an existing texture.
-                    let Some(t) = self.textures.get(&id) else {
-                        continue;
-                    };
-                    if x as u32 + w > t.size[0] || y as u32 + h > t.size[1] {
-                        continue;
-                    }
-                    wgpu::Origin3d {
-                        x: x as u32,
-                        y: y as u32,
-                        z: 0,
-                    }
-                }
-                None => {
-                    let texture = device.create_texture_with_data(
-                        queue,
-                        &wgpu::TextureDescriptor {
-                            label: Some("egui texture"),
-                            size: wgpu::Extent3d {
-                                width: w,
-                                height: h,
-                                depth_or_array_layers: 1,
-                            },
-                            mip_level_count: 1,
-                            sample_count: 1,
-                            dimension: wgpu::TextureDimension::D2,
-                            format: wgpu::TextureFormat::Rgba8Unorm,
-                            usage: wgpu::TextureUsages::TEXTURE_BINDING
-                                | wgpu::TextureUsages::COPY_DST,
-                            view_formats: &[],
-                        },
-                        wgpu::util::TextureDataOrder::LayerMajor,
-                        bytes,
-                    );
-                    let view = texture.create_view(&Default::default());
-                    let sampler = if delta.options.magnification
-                        == epaint::textures::TextureFilter::Nearest
-                    {
-                        &self.nearest
-                    } else {
-                        &self.linear
-                    };
-                    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                        label: Some("egui texture"),
-                        layout: &self.tex_layout,
-                        entries: &[
-                            wgpu::BindGroupEntry {
-                                binding: 0,
-                                resource: wgpu::BindingResource::TextureView(&view),
-                            },
-                            wgpu::BindGroupEntry {
-                                binding: 1,
-                                resource: wgpu::BindingResource::Sampler(sampler),
-                            },
-                        ],
-                    });
-                    self.textures.insert(
-                        id,
-                        Tex {
-                            texture,
-                            bind_group,
-                            size: [w, h],
-                        },
-                    );
-                    continue;
-                }
-            };
-            if let Some(t) = self.textures.get(&id) {
-                queue.write_texture(
-                    wgpu::TexelCopyTextureInfo {
-                        texture: &t.texture,
-                        mip_level: 0,
-                        origin,
-                        aspect: wgpu::TextureAspect::All,
-                    },
-                    bytes,
-                    wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(4 * w),
-                        rows_per_image: Some(h),
-                    },
-                    wgpu::Extent3d {
-                        width: w,
-                        height: h,
-                        depth_or_array_layers: 1,
-                    },
-                );
+            match delta.pos {
+                Some([x, y]) => self.patch_texture(queue, id, &delta, [x as u32, y as u32]),
+                None => self.create_texture(device, queue, id, &delta),
             }
         }
     }
@@ -324,25 +401,8 @@ impl EguiPainter {
                 m.texture_id,
             ));
         }
-        let put = |slot: &mut Option<(wgpu::Buffer, u64)>,
-                   bytes: &[u8],
-                   usage: wgpu::BufferUsages,
-                   label: &str| {
-            let need = (bytes.len() as u64).max(4).next_multiple_of(4);
-            match slot {
-                Some((b, cap)) if *cap >= need => queue.write_buffer(b, 0, bytes),
-                _ => {
-                    let cap = need.next_power_of_two();
-                    let b = device.create_buffer(&wgpu::BufferDescriptor {
-                        label: Some(label),
-                        size: cap,
-                        usage: usage | wgpu::BufferUsages::COPY_DST,
-                        mapped_at_creation: false,
-                    });
-                    queue.write_buffer(&b, 0, bytes);
-                    *slot = Some((b, cap));
-                }
-            }
+        let put = |slot: &mut Option<(wgpu::Buffer, u64)>, bytes: &[u8], usage, label| {
+            write_growing(device, queue, slot, (bytes, usage, label));
         };
         if !verts.is_empty() {
             put(
@@ -396,34 +456,24 @@ impl EguiPainter {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::{BackendChoice, GpuContext};
+    use crate::render::{Backend, GpuContext, Readback};
 
-    /// Paints `prims` into a `w` x `h` target of `format` cleared to black; returns RGBA bytes.
+    /// Paints `full` into a `w` x `h` target of `format` cleared to black; returns the image.
     fn paint_into(
         gpu: &GpuContext,
         format: wgpu::TextureFormat,
         ctx: &egui::Context,
         full: egui::FullOutput,
-        w: u32,
-        h: u32,
-    ) -> (Vec<u8>, usize) {
+        (w, h): (u32, u32),
+    ) -> image::RgbaImage {
         let (device, queue) = (&gpu.device, &gpu.queue);
         let mut p = EguiPainter::new(device, format, None, 1);
-        let mut textures = full.textures_delta;
-        let set: Vec<_> = std::mem::take(&mut textures.set)
-            .into_iter()
-            .flat_map(|(id, d)| d.into_iter().map(move |d| (id, d)))
-            .collect();
-        p.set_textures(device, queue, set);
+        let free = p.set_textures_delta(device, queue, full.textures_delta);
         let prims = ctx.tessellate(full.shapes, full.pixels_per_point);
         p.upload(device, queue, &prims, w, h, full.pixels_per_point);
         let tex = device.create_texture(&wgpu::TextureDescriptor {
             label: None,
-            size: wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
+            size: extent(w, h),
             mip_level_count: 1,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
@@ -432,13 +482,7 @@ mod tests {
             view_formats: &[],
         });
         let view = tex.create_view(&Default::default());
-        let padded = (w * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-        let buf = device.create_buffer(&wgpu::BufferDescriptor {
-            label: None,
-            size: (padded * h) as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
+        let mut readback = Readback::new(device, w, h, format);
         let mut enc = device.create_command_encoder(&Default::default());
         {
             let mut pass = enc.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -459,31 +503,19 @@ mod tests {
             });
             p.paint(&mut pass, [0, 0], w, h);
         }
-        enc.copy_texture_to_buffer(
-            tex.as_image_copy(),
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buf,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: Some(h),
-                },
-            },
-            tex.size(),
-        );
-        queue.submit([enc.finish()]);
-        buf.map_async(wgpu::MapMode::Read, .., |r| r.unwrap());
-        device.poll(wgpu::PollType::wait_indefinitely()).unwrap();
-        let data = buf.get_mapped_range(..).unwrap().to_vec();
+        readback.copy_from(&mut enc, &tex);
+        readback.start_map(queue.submit([enc.finish()]));
+        let mut img = image::RgbaImage::new(1, 1);
+        readback.read_into(device, &mut img).unwrap();
         let n = p.textures.len();
-        p.free_textures(std::mem::take(&mut textures.free));
+        p.free_textures(free);
         assert!(p.textures.len() <= n);
-        (data, padded as usize)
+        img
     }
 
     #[test]
     fn gamma_and_srgb_targets_show_the_same_colours_inside_the_clip() {
-        let gpu = GpuContext::new(BackendChoice::Gl).expect("a GL adapter (llvmpipe)");
+        let gpu = GpuContext::new(Backend::Gl).expect("a GL adapter (llvmpipe)");
         let (w, h) = (64u32, 32u32);
         let ctx = egui::Context::default();
         let raw = egui::RawInput {
@@ -509,8 +541,8 @@ mod tests {
             wgpu::TextureFormat::Rgba8Unorm,
             wgpu::TextureFormat::Rgba8UnormSrgb,
         ] {
-            let (data, row) = paint_into(&gpu, format, &ctx, full.clone(), w, h);
-            let px = |x: usize, y: usize| &data[y * row + 4 * x..y * row + 4 * x + 3];
+            let img = paint_into(&gpu, format, &ctx, full.clone(), (w, h));
+            let px = |x: u32, y: u32| &img.get_pixel(x, y).0[..3];
             // Inside the clip: egui's gamma colour, whatever the target's encoding.
             for c in px(10, 16).iter().zip([200u8, 100, 30]) {
                 assert!(

@@ -1,23 +1,21 @@
-//! The offscreen renderer: a device, a target texture and a padded readback buffer.
+//! The offscreen renderer: a device, two target textures and their readbacks.
 
 use std::sync::Arc;
 
 use image::RgbaImage;
 
+use super::frame::Frame;
+use super::gpu::Readback;
 use super::painter::{FramePainter, TARGET_FORMAT};
 use super::scene::SceneStatics;
+use super::view::ViewTarget;
 use super::{Camera, CameraOptions, GpuContext, GpuInfo, Layers, RenderError, RenderOptions};
 use crate::sim::snapshot::{Timeline, TimelineInfo};
 
 struct Slot {
     target: wgpu::Texture,
     view: wgpu::TextureView,
-    readback: wgpu::Buffer,
-    /// Submission and map result of the frame in flight in this slot.
-    pending: Option<(
-        wgpu::SubmissionIndex,
-        std::sync::mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
-    )>,
+    readback: Readback,
 }
 
 /// A frame submitted with [`Renderer::submit`], to be read back with [`Renderer::read_back`].
@@ -35,9 +33,30 @@ pub struct Renderer {
     /// Two targets, so that frame N+1 can be recorded and submitted before frame N is read back.
     slots: [Slot; 2],
     next_slot: usize,
-    padded_row: u32,
     /// Statics of the last timeline, keyed by its address and info.
     cache: Option<(usize, TimelineInfo, Arc<SceneStatics>)>,
+}
+
+fn slot(gpu: &GpuContext, width: u32, height: u32) -> Slot {
+    let target = gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("pivot target"),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: TARGET_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    Slot {
+        view: target.create_view(&Default::default()),
+        readback: Readback::new(&gpu.device, width, height, TARGET_FORMAT),
+        target,
+    }
 }
 
 impl Renderer {
@@ -52,38 +71,10 @@ impl Renderer {
             )));
         }
         let painter = FramePainter::new(&gpu.device, TARGET_FORMAT, opts.aa);
-        let padded_row = (opts.width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let slot = || {
-            let target = gpu.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("pivot target"),
-                size: wgpu::Extent3d {
-                    width: opts.width,
-                    height: opts.height,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: TARGET_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
-            let view = target.create_view(&Default::default());
-            let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("pivot readback"),
-                size: padded_row as u64 * opts.height as u64,
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            });
-            Slot {
-                target,
-                view,
-                readback,
-                pending: None,
-            }
-        };
-        let slots = [slot(), slot()];
+        let slots = [
+            slot(&gpu, opts.width, opts.height),
+            slot(&gpu, opts.width, opts.height),
+        ];
         gpu.take_errors()?;
         Ok(Self {
             gpu,
@@ -91,7 +82,6 @@ impl Renderer {
             opts: opts.clone(),
             slots,
             next_slot: 0,
-            padded_row,
             cache: None,
         })
     }
@@ -144,49 +134,38 @@ impl Renderer {
         self.cache = None;
     }
 
-    /// The camera used for `timeline` (the same for every frame).
-    pub fn camera(&mut self, timeline: &dyn Timeline) -> Camera {
+    /// The view of `timeline`'s frames (the same for every frame).
+    pub fn view(&mut self, timeline: &dyn Timeline) -> ViewTarget {
         let st = self.statics(timeline);
-        FramePainter::camera_moved(
+        let o = &self.opts;
+        ViewTarget::framed(
             &st,
-            &self.opts.camera,
-            &self.opts.layers,
-            self.opts.width,
-            self.opts.height,
-            self.opts.camera_move,
+            &o.camera,
+            &o.layers,
+            (o.width, o.height),
+            o.camera_move,
         )
     }
 
-    /// Where the spacecraft bodies (not dry) of the frame at `t` land in the image, for
-    /// [`super::testing::check_not_blank`].
-    pub fn expected_bodies(
-        &mut self,
-        timeline: &dyn Timeline,
-        t: f64,
-    ) -> Vec<super::testing::ExpectedBody> {
+    /// The camera used for `timeline` (the same for every frame).
+    pub fn camera(&mut self, timeline: &dyn Timeline) -> Camera {
+        self.view(timeline).camera
+    }
+
+    /// The time of a frame: `t` clamped to the timeline.
+    fn clamp_time(st: &SceneStatics, t: f64) -> f64 {
+        if t.is_finite() {
+            t.clamp(0.0, st.duration)
+        } else {
+            0.0
+        }
+    }
+
+    /// The plain data of the frame at `t` (clamped to the timeline): what [`Self::render`] draws.
+    pub fn frame(&mut self, timeline: &dyn Timeline, t: f64) -> Frame {
         let st = self.statics(timeline);
-        let cam = self.camera(timeline);
-        let snap = timeline.snapshot(t);
-        let min_px = 3.0
-            * (self.opts.height as f32 / 720.0)
-                .min(self.opts.width as f32 / 1280.0)
-                .max(0.75);
-        snap.spacecraft
-            .iter()
-            .enumerate()
-            .take(st.n)
-            .filter(|(_, s)| !s.dry && s.fuel > 0.0)
-            .filter_map(|(i, s)| {
-                let (x, y, depth) = cam.project(st.local(&s.position))?;
-                let r_px = (st.sphere_radius / cam.world_per_pixel(depth)).max(min_px);
-                Some(super::testing::ExpectedBody {
-                    x,
-                    y,
-                    r_px,
-                    rgb: st.colors[i],
-                })
-            })
-            .collect()
+        let snap = timeline.snapshot(Self::clamp_time(&st, t));
+        Frame::build(&st, &snap, &self.view(timeline), &self.opts.layers)
     }
 
     /// Renders the maneuver at time `t` (clamped to the timeline) into an image.
@@ -211,82 +190,28 @@ impl Renderer {
     /// in flight: read the older one back before submitting a third.
     pub fn submit(&mut self, timeline: &dyn Timeline, t: f64) -> Result<PendingFrame, RenderError> {
         let st = self.statics(timeline);
-        let t = if t.is_finite() {
-            t.clamp(0.0, st.duration)
-        } else {
-            0.0
-        };
-        let snap = timeline.snapshot(t);
-        let (w, h) = (self.opts.width, self.opts.height);
+        let snap = timeline.snapshot(Self::clamp_time(&st, t));
         let k = self.next_slot;
-        if self.slots[k].pending.is_some() {
+        if self.slots[k].readback.is_pending() {
             return Err(RenderError::Gpu(
                 "two frames already in flight: read one back first".into(),
             ));
         }
-        let dev = &self.gpu.device;
+        let frame = Frame::build(&st, &snap, &self.view(timeline), &self.opts.layers);
+        let (dev, queue) = (&self.gpu.device, &self.gpu.queue);
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("pivot frame"),
         });
-        let slot = &self.slots[k];
-        let cam = FramePainter::camera_moved(
-            &st,
-            &self.opts.camera,
-            &self.opts.layers,
-            w,
-            h,
-            self.opts.camera_move,
-        );
-        self.painter.draw_with_camera(
-            dev,
-            &self.gpu.queue,
-            &mut enc,
-            &slot.view,
-            w,
-            h,
-            &st,
-            &snap,
-            &cam,
-            &self.opts.layers,
-        )?;
-        enc.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: &slot.target,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &slot.readback,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(self.padded_row),
-                    rows_per_image: Some(h),
-                },
-            },
-            wgpu::Extent3d {
-                width: w,
-                height: h,
-                depth_or_array_layers: 1,
-            },
-        );
-        let index = self.gpu.queue.submit([enc.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        slot.readback.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
+        let slot = &mut self.slots[k];
+        self.painter
+            .draw_frame((dev, queue), &mut enc, &slot.view, (&st, &snap), &frame)?;
+        slot.readback.copy_from(&mut enc, &slot.target);
+        slot.readback.start_map(queue.submit([enc.finish()]));
         if let Err(e) = self.gpu.take_errors() {
             // Leave the slot free for the next frame.
-            let _ = dev.poll(wgpu::PollType::Wait {
-                submission_index: Some(index),
-                timeout: None,
-            });
-            if let Ok(Ok(())) = rx.try_recv() {
-                slot.readback.unmap();
-            }
+            slot.readback.discard(dev);
             return Err(e);
         }
-        self.slots[k].pending = Some((index, rx));
         self.next_slot = 1 - k;
         Ok(PendingFrame { slot: k })
     }
@@ -297,39 +222,9 @@ impl Renderer {
         frame: PendingFrame,
         img: &mut RgbaImage,
     ) -> Result<(), RenderError> {
-        let (w, h) = (self.opts.width, self.opts.height);
-        let slot = &mut self.slots[frame.slot];
-        let Some((index, rx)) = slot.pending.take() else {
-            return Err(RenderError::Gpu("this frame was already read back".into()));
-        };
-        self.gpu
-            .device
-            .poll(wgpu::PollType::Wait {
-                submission_index: Some(index),
-                timeout: None,
-            })
-            .map_err(|e| RenderError::Gpu(e.to_string()))?;
-        let mapped = rx
-            .recv()
-            .map_err(|_| RenderError::Gpu("readback was dropped".into()))?;
-        mapped.map_err(|e| RenderError::Gpu(format!("readback failed: {e}")))?;
-        let copied = match slot.readback.get_mapped_range(..) {
-            Ok(data) => {
-                if img.width() != w || img.height() != h {
-                    *img = RgbaImage::new(w, h);
-                }
-                let row = (w * 4) as usize;
-                let out: &mut [u8] = img;
-                for (y, dst) in out.chunks_exact_mut(row).enumerate() {
-                    let s = y * self.padded_row as usize;
-                    dst.copy_from_slice(&data[s..s + row]);
-                }
-                Ok(())
-            }
-            Err(e) => Err(RenderError::Gpu(format!("readback failed: {e}"))),
-        };
-        slot.readback.unmap();
-        copied?;
+        self.slots[frame.slot]
+            .readback
+            .read_into(&self.gpu.device, img)?;
         self.gpu.take_errors()
     }
 }

@@ -1,66 +1,63 @@
-//! Headless renderer of a maneuver (issue 3): the one draw path of the project.
+//! The renderer of a maneuver: the one draw path of the project, in two layers.
 //!
-//! * [`Renderer`] owns a wgpu device and an offscreen target and turns `(timeline, t)` into an
-//!   [`image::RgbaImage`].
-//! * [`FramePainter`] is the device-independent part: it records a whole frame (3-D scene and
-//!   egui overlay) into any [`wgpu::TextureView`], so a window can draw exactly the same image
-//!   into its surface.
+//! * The CPU layer turns (snapshot, [`SceneStatics`], [`ViewTarget`]) into a [`Frame`]: sphere
+//!   instances, [`LineBatch`]es, labels and the overlay's [`OverlayLayout`], as plain data that
+//!   needs no device ([`Frame::build`]).
+//! * The GPU layer: one [`GpuContext`] (instance, adapter, device; the [`Backend`] is chosen in
+//!   one place) shared by the headless path and the window, the one [`Readback`], and the
+//!   painters. [`FramePainter`] uploads a frame and records it (3-D scene and egui overlay) into
+//!   any [`wgpu::TextureView`], so a window draws exactly the image [`Renderer`] reads back.
 //! * [`render_sequence`] streams a whole maneuver to `frame_0000.png` ... (PNG encoding on its
-//!   own thread), with an optional animated GIF and MP4 (through `ffmpeg`).
+//!   own thread), with an optional animated GIF and MP4; the files are [`crate::output`]'s.
 //!
 //! The renderer reads only the types of [`crate::sim::snapshot`].
 
+mod backend;
 mod camera;
 mod egui_paint;
 mod error;
+mod frame;
 mod gpu;
 mod headless;
+mod layout;
+mod lines;
 mod overlay;
 mod painter;
+mod palette;
 mod scene;
 mod sequence;
-pub mod testing;
+mod style;
+mod view;
 
-pub use camera::{Camera, CameraMove, Framing};
+pub use backend::{Backend, UnknownBackend};
+pub use camera::{Camera, CameraMove};
 /// egui's meshes through the project's own pipeline, for the viewer's panels.
 pub(crate) use egui_paint::EguiPainter;
 pub use error::RenderError;
-pub use gpu::{GpuContext, GpuInfo, instance_flags as gpu_instance_flags};
+pub use frame::{Body, Frame, Label};
+pub use gpu::{GpuContext, GpuInfo, Readback, instance_flags as gpu_instance_flags};
 pub use headless::{PendingFrame, Renderer};
+pub use layout::{OverlayLayout, pixels_per_point};
+pub use lines::{LineBatch, SegmentBuilder};
 /// The fonts shipped in `assets/fonts`, for the viewer's widgets.
 pub(crate) use overlay::font_definitions;
 pub use painter::{
     DEPTH_FORMAT, FramePainter, PreparedFrame, TARGET_FORMAT, background, begin_frame_pass,
 };
+pub use palette::phase_color;
 pub use scene::SceneStatics;
 pub use sequence::{
-    Progress, SequenceOptions, SequenceReport, check_dir_writable, frame_time, frame_times,
-    render_sequence, write_png_atomic,
+    Progress, SequenceOptions, SequenceReport, frame_time, frame_times, render_sequence,
 };
+pub use style::{FrameFlags, LineFlags, LineInstance, SphereFlags, SphereInstance};
+pub use view::{Framing, Projection, ViewTarget};
 
-/// Which wgpu backend to render with.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum BackendChoice {
-    /// OpenGL ES through EGL (Mesa llvmpipe on a machine without GPU).
-    Gl,
-    /// Vulkan (Mesa lavapipe on a machine without GPU).
-    Vulkan,
-    /// Vulkan if an adapter is found, else GL.
-    #[default]
-    Auto,
-}
-
-impl BackendChoice {
-    /// Parses `gl`, `vulkan` (or `vk`) and `auto`.
-    pub fn parse(s: &str) -> Option<Self> {
-        match s.to_ascii_lowercase().as_str() {
-            "gl" | "gles" | "opengl" => Some(Self::Gl),
-            "vulkan" | "vk" => Some(Self::Vulkan),
-            "auto" => Some(Self::Auto),
-            _ => None,
-        }
-    }
-}
+// shim: old path, removed when the callers move
+pub use crate::output::{check_dir_writable, write_png_atomic};
+// shim: old path, removed when the callers move
+pub use crate::limits::MAX_SIDE;
+// shim: old path, removed when the callers move
+pub type BackendChoice = Backend;
 
 /// Anti-aliasing of the 3-D scene. Text and bars are always anti-aliased by egui's feathering.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -149,7 +146,7 @@ pub struct RenderOptions {
     pub camera: CameraOptions,
     /// The viewer's zoom and pan on top of `camera` (none by default; no CLI flag sets it).
     pub camera_move: CameraMove,
-    pub backend: BackendChoice,
+    pub backend: Backend,
     pub aa: AntiAliasing,
     pub layers: Layers,
 }
@@ -161,22 +158,20 @@ impl Default for RenderOptions {
             height: 720,
             camera: CameraOptions::default(),
             camera_move: CameraMove::default(),
-            backend: BackendChoice::Auto,
+            backend: Backend::Auto,
             aa: AntiAliasing::Analytic,
             layers: Layers::default(),
         }
     }
 }
 
-/// Largest image side accepted (the software rasterisers allow 8192 or more).
-pub const MAX_SIDE: u32 = 8192;
-
 impl RenderOptions {
-    /// Checks the options that do not depend on the device.
+    /// Checks the options that do not depend on the device, against [`crate::limits`].
     pub fn validate(&self) -> Result<(), RenderError> {
-        if self.width < 16 || self.height < 16 || self.width > MAX_SIDE || self.height > MAX_SIDE {
+        use crate::limits::{FOV_DEG, IMAGE_SIZE};
+        if !IMAGE_SIZE.contains((self.width, self.height)) {
             return Err(RenderError::InvalidOptions(format!(
-                "image size {}x{} is out of range (16..={MAX_SIDE} on each side)",
+                "image size {}x{} is out of range (allowed: {IMAGE_SIZE})",
                 self.width, self.height
             )));
         }
@@ -186,9 +181,9 @@ impl RenderOptions {
                 "camera azimuth and elevation must be finite".into(),
             ));
         }
-        if !(c.fov_deg.is_finite() && c.fov_deg >= 1.0 && c.fov_deg <= 150.0) {
+        if !FOV_DEG.contains(c.fov_deg) {
             return Err(RenderError::InvalidOptions(format!(
-                "field of view {} deg is out of range (1..=150)",
+                "field of view {} deg is out of range (allowed: {FOV_DEG})",
                 c.fov_deg
             )));
         }

@@ -1,4 +1,5 @@
-//! The 2-D overlay drawn with egui: caption, phase strip, fuel bars, labels and legend.
+//! The 2-D overlay drawn with egui: caption, phase strip, fuel bars, labels and legend, where
+//! the frame's [`OverlayLayout`] puts them.
 
 use std::sync::Arc;
 
@@ -7,10 +8,11 @@ use egui::{
     vec2,
 };
 
-use super::Layers;
-use super::camera::Framing;
-use super::scene::{AXIS_COLOR, FrameGeometry, PATH_COLOR, SceneStatics, THRUST_COLOR};
-use crate::sim::snapshot::{Phase, Snapshot};
+use super::frame::{Frame, Label};
+use super::layout::{MARGIN, OverlayLayout, row_height};
+use super::palette::{AXIS_COLOR, PATH_COLOR, THRUST_COLOR, phase_color};
+use super::scene::{SWARM, SceneStatics};
+use crate::sim::snapshot::Snapshot;
 
 static FONT_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static FONT_MONO: &[u8] = include_bytes!("../../assets/fonts/DejaVuSansMono.ttf");
@@ -35,88 +37,9 @@ pub(crate) fn font_definitions() -> egui::FontDefinitions {
     fonts
 }
 
-/// Where the overlay puts things, in egui points, and the region left to the 3-D scene.
-#[derive(Clone, Debug)]
-pub(crate) struct OverlayLayout {
-    pub ppp: f32,
-    pub size: Vec2,
-    pub compact: bool,
-    pub panel: Option<Rect>,
-    pub rows: usize,
-    pub caption: Option<Rect>,
-    pub scene: Framing,
-}
-
-const MARGIN: f32 = 10.0;
-
-pub(crate) fn layout(width: u32, height: u32, layers: &Layers, n: usize) -> OverlayLayout {
-    let w = width.max(1) as f32;
-    let h = height.max(1) as f32;
-    // Text stays legible on small images: never below 0.75 px per point.
-    let ppp = (h / 720.0).min(w / 1280.0).max(0.75);
-    let size = vec2(w / ppp, h / ppp);
-    let compact = size.y < 500.0 || size.x < 900.0;
-    let panel_w = if compact { 168.0 } else { 236.0 };
-    let row_h = if compact { 27.0 } else { 38.0 };
-    let head_h = if compact { 20.0 } else { 28.0 };
-    let max_rows = (((size.y - 2.0 * MARGIN - head_h - 20.0) / row_h).floor() as usize).max(1);
-    // A swarm gets its emptiest tanks and a summary, not a wall of bars.
-    let max_rows = if n > super::scene::SWARM {
-        max_rows.min(6)
-    } else {
-        max_rows
-    };
-    let (panel, rows) = if layers.fuel_bars && n > 0 {
-        let rows = n.min(max_rows);
-        let more = if n > rows { 18.0 } else { 0.0 };
-        let ph = head_h + rows as f32 * row_h + more + 8.0;
-        (
-            Some(Rect::from_min_size(
-                pos2(size.x - MARGIN - panel_w, MARGIN),
-                vec2(panel_w, ph),
-            )),
-            rows,
-        )
-    } else {
-        (None, 0)
-    };
-    let caption = layers.caption.then(|| {
-        let cw = if compact { 250.0 } else { 330.0 };
-        let ch = if compact { 80.0 } else { 118.0 };
-        Rect::from_min_size(pos2(MARGIN, MARGIN), vec2(cw, ch))
-    });
-    let right = panel.map(|p| p.min.x - MARGIN).unwrap_or(size.x);
-    let top = caption.map(|c| c.max.y * 0.75).unwrap_or(0.0);
-    let bottom = if compact { size.y } else { size.y - 26.0 };
-    let scene = Framing {
-        x0: 0.0,
-        y0: top * ppp,
-        x1: right * ppp,
-        y1: bottom * ppp,
-    };
-    OverlayLayout {
-        ppp,
-        size,
-        compact,
-        panel,
-        rows,
-        caption,
-        scene,
-    }
-}
-
 fn c32(c: [f32; 3], a: f32) -> Color32 {
     let u = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
     Color32::from_rgba_unmultiplied(u(c[0]), u(c[1]), u(c[2]), u(a))
-}
-
-fn phase_color(p: Phase) -> Color32 {
-    match p {
-        Phase::SpinUp => Color32::from_rgb(0xf7, 0xb9, 0x55),
-        Phase::Coast => Color32::from_rgb(0x5d, 0xad, 0xe2),
-        Phase::SpinDown => Color32::from_rgb(0xc3, 0x9b, 0xf3),
-        Phase::Done => Color32::from_rgb(0x9a, 0xa5, 0xb1),
-    }
 }
 
 /// Fuel colour from full (green) through yellow and orange to empty (red).
@@ -257,38 +180,71 @@ fn segment_meets_rect(a: Pos2, b: Pos2, r: Rect) -> bool {
     t0 <= t1
 }
 
-/// Draws the whole overlay of one frame.
-pub(crate) fn paint(
-    painter: &egui::Painter,
-    lay: &OverlayLayout,
-    st: &SceneStatics,
-    snap: &Snapshot,
-    geo: &FrameGeometry,
-    layers: &Layers,
-) {
-    let px_to_pt = 1.0 / lay.ppp;
-    let k = if lay.compact { 0.82 } else { 1.0 };
-    let sans = |s: f32| FontId::proportional(s * k);
-    let mono = |s: f32| FontId::monospace(s * k);
+/// The painter of one overlay, with its layout and the fonts' scale.
+struct Pen<'a> {
+    painter: &'a egui::Painter,
+    lay: &'a OverlayLayout,
+    /// Font scale: smaller in a compact layout.
+    k: f32,
+}
 
-    // Labels next to the bodies, placed where they do not overlap bodies, panels or each other.
+impl Pen<'_> {
+    fn sans(&self, s: f32) -> FontId {
+        FontId::proportional(s * self.k)
+    }
+
+    fn mono(&self, s: f32) -> FontId {
+        FontId::monospace(s * self.k)
+    }
+}
+
+/// Draws the whole overlay of `frame` (of `snap`, a snapshot of `st`'s timeline).
+pub(crate) fn paint(painter: &egui::Painter, frame: &Frame, st: &SceneStatics, snap: &Snapshot) {
+    let lay = &frame.layout;
+    let pen = Pen {
+        painter,
+        lay,
+        k: if lay.compact { 0.82 } else { 1.0 },
+    };
+    let layers = &frame.layers;
     if layers.labels {
+        paint_labels(&pen, frame, st);
+    }
+    if let Some(cap) = lay.caption {
+        paint_caption(&pen, cap, st, snap);
+    }
+    if let Some(panel) = lay.panel {
+        paint_fuel(&pen, panel, st, snap);
+    }
+    if !lay.compact && layers.caption {
+        paint_legend(&pen, st, layers);
+    }
+}
+
+/// Places labels where they cover no body, panel, other label nor (unless crowded) arrow.
+struct Placer {
+    taken: Vec<Rect>,
+    arrows: Vec<[Pos2; 2]>,
+    screen: Rect,
+}
+
+impl Placer {
+    /// Label space of `frame`: panels, bodies and the rotation point's ring are taken.
+    fn new(frame: &Frame, point: Option<(Pos2, f32)>) -> Self {
+        let lay = &frame.layout;
+        let px_to_pt = 1.0 / lay.ppp;
         let mut taken: Vec<Rect> = Vec::new();
         taken.extend(lay.caption);
         taken.extend(lay.panel);
-        for l in &geo.labels {
+        for l in &frame.labels {
             let p = pos2(l.x * px_to_pt, l.y * px_to_pt);
             let r = l.r_px * px_to_pt + 2.0;
             taken.push(Rect::from_center_size(p, vec2(2.0 * r, 2.0 * r)));
         }
-        let point = geo
-            .point_px
-            .filter(|_| layers.rotation_point)
-            .map(|(x, y, r)| (pos2(x * px_to_pt, y * px_to_pt), r * px_to_pt));
         if let Some((p, r)) = point {
             taken.push(Rect::from_center_size(p, vec2(2.0 * r + 4.0, r + 4.0)));
         }
-        let arrows: Vec<[Pos2; 2]> = geo
+        let arrows = frame
             .arrows_px
             .iter()
             .map(|[a, b]| {
@@ -298,158 +254,163 @@ pub(crate) fn paint(
                 ]
             })
             .collect();
-        let screen = Rect::from_min_size(Pos2::ZERO, lay.size);
-        let mut place = |anchor: Pos2, r: f32, size: Vec2| -> Pos2 {
-            let gap = r + 6.0;
-            let cands = [
-                pos2(anchor.x + gap, anchor.y - size.y * 0.5),
-                pos2(anchor.x - gap - size.x, anchor.y - size.y * 0.5),
-                pos2(anchor.x - size.x * 0.5, anchor.y - gap - size.y),
-                pos2(anchor.x - size.x * 0.5, anchor.y + gap),
-                pos2(anchor.x + gap * 0.7, anchor.y - gap * 0.7 - size.y),
-                pos2(anchor.x + gap * 0.7, anchor.y + gap * 0.7),
-                pos2(anchor.x - gap * 0.7 - size.x, anchor.y - gap * 0.7 - size.y),
-                pos2(anchor.x - gap * 0.7 - size.x, anchor.y + gap * 0.7),
-            ];
-            let rect_at = |c: Pos2| Rect::from_min_size(c, size).expand(2.0);
-            let best = cands
-                .iter()
-                .copied()
-                .find(|c| {
-                    let rr = rect_at(*c);
-                    screen.contains_rect(rr)
-                        && !taken.iter().any(|t| t.intersects(rr))
-                        && !arrows.iter().any(|&[a, b]| segment_meets_rect(a, b, rr))
-                })
-                .or_else(|| {
-                    // Crowded: an arrow is the least bad thing to cover.
-                    cands.iter().copied().find(|c| {
-                        let rr = rect_at(*c);
-                        screen.contains_rect(rr) && !taken.iter().any(|t| t.intersects(rr))
-                    })
-                })
-                .unwrap_or(cands[0]);
-            taken.push(rect_at(best));
-            best
-        };
-        for l in &geo.labels {
-            let p = pos2(l.x * px_to_pt, l.y * px_to_pt);
-            let r = l.r_px * px_to_pt;
-            if l.limiting {
-                painter.circle_stroke(
-                    p,
-                    r + 4.0,
-                    Stroke::new(1.6, Color32::from_rgb(0xff, 0xd7, 0x00)),
-                );
-            }
-            if l.dry {
-                // A red cross over the body: unmistakable even without colour.
-                let d = (r + 3.0) * 0.75;
-                let s = Stroke::new(2.0, DRY_RED);
-                painter.line_segment([p + vec2(-d, -d), p + vec2(d, d)], s);
-                painter.line_segment([p + vec2(-d, d), p + vec2(d, -d)], s);
-            }
-            let mut text = l.text.clone();
-            if l.limiting {
-                text.push_str(" ★");
-            }
-            if l.dry {
-                text.push_str("  DRY");
-            }
-            let color = if l.dry { DRY_RED } else { c32(l.color, 1.0) };
-            let galley = painter.layout_no_wrap(text, sans(13.0), color);
-            let at = place(
-                p,
-                r + if l.limiting { 4.0 } else { 0.0 },
-                galley.size() + vec2(6.0, 2.0),
-            ) + vec2(3.0, 1.0);
-            let bg = Rect::from_min_size(at - vec2(3.0, 1.0), galley.size() + vec2(6.0, 2.0));
-            painter.rect_filled(
-                bg,
-                CornerRadius::same(3),
-                Color32::from_rgba_premultiplied(5, 8, 16, 150),
-            );
-            painter.galley(at, galley, color);
-        }
-        if let Some((p, r)) = point
-            && !lay.compact
-            && st.n <= super::scene::SWARM
-        {
-            let galley = painter.layout_no_wrap("rotation point".into(), sans(11.0), TEXT_DIM);
-            let at = place(p, r + 2.0, galley.size());
-            painter.galley(at, galley, TEXT_DIM);
+        Self {
+            taken,
+            arrows,
+            screen: Rect::from_min_size(Pos2::ZERO, lay.size),
         }
     }
 
-    if let Some(cap) = lay.caption {
-        paint_caption(painter, lay, cap, st, snap, &sans, &mono);
-    }
-    if let Some(panel) = lay.panel {
-        paint_fuel(painter, lay, panel, st, snap, &sans, &mono);
-    }
-    if !lay.compact && layers.caption {
-        paint_legend(painter, lay, st, layers, &sans);
+    /// Top-left corner of a label of `size` next to a body of radius `r` at `anchor`.
+    fn place(&mut self, anchor: Pos2, r: f32, size: Vec2) -> Pos2 {
+        let gap = r + 6.0;
+        let cands = [
+            pos2(anchor.x + gap, anchor.y - size.y * 0.5),
+            pos2(anchor.x - gap - size.x, anchor.y - size.y * 0.5),
+            pos2(anchor.x - size.x * 0.5, anchor.y - gap - size.y),
+            pos2(anchor.x - size.x * 0.5, anchor.y + gap),
+            pos2(anchor.x + gap * 0.7, anchor.y - gap * 0.7 - size.y),
+            pos2(anchor.x + gap * 0.7, anchor.y + gap * 0.7),
+            pos2(anchor.x - gap * 0.7 - size.x, anchor.y - gap * 0.7 - size.y),
+            pos2(anchor.x - gap * 0.7 - size.x, anchor.y + gap * 0.7),
+        ];
+        let rect_at = |c: Pos2| Rect::from_min_size(c, size).expand(2.0);
+        let free = |c: &Pos2| {
+            let rr = rect_at(*c);
+            self.screen.contains_rect(rr) && !self.taken.iter().any(|t| t.intersects(rr))
+        };
+        let off_arrows = |c: &Pos2| {
+            let rr = rect_at(*c);
+            !self
+                .arrows
+                .iter()
+                .any(|&[a, b]| segment_meets_rect(a, b, rr))
+        };
+        let best = cands
+            .iter()
+            .copied()
+            .find(|c| free(c) && off_arrows(c))
+            // Crowded: an arrow is the least bad thing to cover.
+            .or_else(|| cands.iter().copied().find(|c| free(c)))
+            .unwrap_or(cands[0]);
+        self.taken.push(rect_at(best));
+        best
     }
 }
 
-fn paint_caption(
-    painter: &egui::Painter,
-    lay: &OverlayLayout,
-    cap: Rect,
-    st: &SceneStatics,
-    snap: &Snapshot,
-    sans: &dyn Fn(f32) -> FontId,
-    mono: &dyn Fn(f32) -> FontId,
-) {
-    painter.rect_filled(cap, CornerRadius::same(6), PANEL_BG);
-    let x = cap.min.x + 10.0;
-    let mut y = cap.min.y + 7.0;
+/// Labels next to the bodies, and the rotation point's.
+fn paint_labels(pen: &Pen, frame: &Frame, st: &SceneStatics) {
+    let px_to_pt = 1.0 / pen.lay.ppp;
+    let point = frame
+        .point_px
+        .filter(|_| frame.layers.rotation_point)
+        .map(|(x, y, r)| (pos2(x * px_to_pt, y * px_to_pt), r * px_to_pt));
+    let mut placer = Placer::new(frame, point);
+    for l in &frame.labels {
+        paint_label(pen, l, &mut placer);
+    }
+    if let Some((p, r)) = point
+        && !pen.lay.compact
+        && st.n <= SWARM
+    {
+        let galley = pen
+            .painter
+            .layout_no_wrap("rotation point".into(), pen.sans(11.0), TEXT_DIM);
+        let at = placer.place(p, r + 2.0, galley.size());
+        pen.painter.galley(at, galley, TEXT_DIM);
+    }
+}
+
+fn paint_label(pen: &Pen, l: &Label, placer: &mut Placer) {
+    let painter = pen.painter;
+    let px_to_pt = 1.0 / pen.lay.ppp;
+    let p = pos2(l.x * px_to_pt, l.y * px_to_pt);
+    let r = l.r_px * px_to_pt;
+    if l.limiting {
+        painter.circle_stroke(
+            p,
+            r + 4.0,
+            Stroke::new(1.6, Color32::from_rgb(0xff, 0xd7, 0x00)),
+        );
+    }
+    if l.dry {
+        // A red cross over the body: unmistakable even without colour.
+        let d = (r + 3.0) * 0.75;
+        let s = Stroke::new(2.0, DRY_RED);
+        painter.line_segment([p + vec2(-d, -d), p + vec2(d, d)], s);
+        painter.line_segment([p + vec2(-d, d), p + vec2(d, -d)], s);
+    }
+    let mut text = l.text.clone();
+    if l.limiting {
+        text.push_str(" ★");
+    }
+    if l.dry {
+        text.push_str("  DRY");
+    }
+    let color = if l.dry { DRY_RED } else { c32(l.color, 1.0) };
+    let galley = painter.layout_no_wrap(text, pen.sans(13.0), color);
+    let ring = if l.limiting { 4.0 } else { 0.0 };
+    let at = placer.place(p, r + ring, galley.size() + vec2(6.0, 2.0)) + vec2(3.0, 1.0);
+    let bg = Rect::from_min_size(at - vec2(3.0, 1.0), galley.size() + vec2(6.0, 2.0));
+    painter.rect_filled(
+        bg,
+        CornerRadius::same(3),
+        Color32::from_rgba_premultiplied(5, 8, 16, 150),
+    );
+    painter.galley(at, galley, color);
+}
+
+/// The scene's name in the caption: a smaller font first, then an ellipsis, until it fits.
+fn paint_title(pen: &Pen, cap: Rect, st: &SceneStatics, at: Pos2) -> f32 {
+    let painter = pen.painter;
     let title = if st.info.scene_name.trim().is_empty() {
         "maneuver".to_string()
     } else {
         st.info.scene_name.clone()
     };
-    // The scene's name fits the panel: a smaller font first, then an ellipsis.
     let room = cap.width() - 20.0;
     let mut size = 17.0;
-    let mut galley = painter.layout_no_wrap(title.clone(), sans(size), TEXT);
+    let mut galley = painter.layout_no_wrap(title.clone(), pen.sans(size), TEXT);
     while galley.size().x > room && size > 12.0 {
         size -= 1.0;
-        galley = painter.layout_no_wrap(title.clone(), sans(size), TEXT);
+        galley = painter.layout_no_wrap(title.clone(), pen.sans(size), TEXT);
     }
     let mut chars: Vec<char> = title.chars().collect();
     while galley.size().x > room && chars.len() > 1 {
         chars.pop();
         let cut: String = chars.iter().collect::<String>().trim_end().to_string() + "…";
-        galley = painter.layout_no_wrap(cut, sans(size), TEXT);
+        galley = painter.layout_no_wrap(cut, pen.sans(size), TEXT);
     }
-    let r = Rect::from_min_size(pos2(x, y), galley.size());
-    painter.galley(pos2(x, y), galley, TEXT);
-    y = r.max.y + 3.0;
-    let line_h = if lay.compact { 14.0 } else { 19.0 };
+    let r = Rect::from_min_size(at, galley.size());
+    painter.galley(at, galley, TEXT);
+    r.max.y
+}
+
+fn paint_caption(pen: &Pen, cap: Rect, st: &SceneStatics, snap: &Snapshot) {
+    let painter = pen.painter;
+    painter.rect_filled(cap, CornerRadius::same(6), PANEL_BG);
+    let x = cap.min.x + 10.0;
+    let mut y = paint_title(pen, cap, st, pos2(x, cap.min.y + 7.0)) + 3.0;
+    let line_h = if pen.lay.compact { 14.0 } else { 19.0 };
 
     let t = format!(
         "t {} s / {} s",
         group_thousands(snap.t),
         group_thousands(st.duration)
     );
-    painter.text(pos2(x, y), Align2::LEFT_TOP, t, mono(13.0), TEXT);
+    painter.text(pos2(x, y), Align2::LEFT_TOP, t, pen.mono(13.0), TEXT);
     y += line_h;
 
     let phi = snap.angle_turned.to_degrees();
     let tot = snap.angle_total.to_degrees();
     let ang = format!("φ {phi:6.1}° / {tot:.1}°");
-    let r = painter.text(pos2(x, y), Align2::LEFT_TOP, ang, mono(13.0), TEXT);
+    let r = painter.text(pos2(x, y), Align2::LEFT_TOP, ang, pen.mono(13.0), TEXT);
     // Phase chip.
-    let pc = phase_color(snap.phase);
-    let g = painter.layout_no_wrap(
-        snap.phase.label().to_string(),
-        sans(12.0),
-        Color32::from_rgb(10, 12, 20),
-    );
+    let dark = Color32::from_rgb(10, 12, 20);
+    let g = painter.layout_no_wrap(snap.phase.label().to_string(), pen.sans(12.0), dark);
     let chip = Rect::from_min_size(pos2(r.max.x + 10.0, r.min.y), g.size() + vec2(10.0, 2.0));
-    painter.rect_filled(chip, CornerRadius::same(4), pc);
-    painter.galley(chip.min + vec2(5.0, 1.0), g, Color32::from_rgb(10, 12, 20));
+    painter.rect_filled(chip, CornerRadius::same(4), phase_color(snap.phase));
+    painter.galley(chip.min + vec2(5.0, 1.0), g, dark);
     y += line_h;
 
     let rotations = st.info.rotation_boundaries.len().saturating_sub(1);
@@ -461,31 +422,36 @@ fn paint_caption(
             rotations
         ));
     }
-    painter.text(pos2(x, y), Align2::LEFT_TOP, info, sans(12.0), TEXT_DIM);
+    painter.text(pos2(x, y), Align2::LEFT_TOP, info, pen.sans(12.0), TEXT_DIM);
     y += line_h;
-
-    // Phase strip with a cursor at t.
     let strip = Rect::from_min_max(
         pos2(x, y + 2.0),
         pos2(cap.max.x - 10.0, (y + 8.0).min(cap.max.y - 5.0)),
     );
-    if st.duration > 0.0 && strip.height() > 2.0 {
-        painter.rect_filled(strip, CornerRadius::same(2), Color32::from_rgb(40, 46, 62));
-        let sx = |t: f64| strip.min.x + strip.width() * (t / st.duration).clamp(0.0, 1.0) as f32;
-        for &(a, b, p) in &st.phase_spans {
-            if a.is_finite() && b.is_finite() && b > a {
-                let rr = Rect::from_min_max(pos2(sx(a), strip.min.y), pos2(sx(b), strip.max.y));
-                painter.rect_filled(rr, CornerRadius::ZERO, phase_color(p).gamma_multiply(0.85));
-            }
-        }
-        let cx = sx(snap.t);
-        painter.line_segment(
-            [pos2(cx, strip.min.y - 3.0), pos2(cx, strip.max.y + 3.0)],
-            Stroke::new(2.0, Color32::WHITE),
-        );
-    }
+    paint_phase_strip(painter, strip, st, snap.t);
 }
 
+/// The phase strip with a cursor at `t`.
+fn paint_phase_strip(painter: &egui::Painter, strip: Rect, st: &SceneStatics, t: f64) {
+    if !(st.duration > 0.0 && strip.height() > 2.0) {
+        return;
+    }
+    painter.rect_filled(strip, CornerRadius::same(2), Color32::from_rgb(40, 46, 62));
+    let sx = |t: f64| strip.min.x + strip.width() * (t / st.duration).clamp(0.0, 1.0) as f32;
+    for &(a, b, p) in &st.phase_spans {
+        if a.is_finite() && b.is_finite() && b > a {
+            let rr = Rect::from_min_max(pos2(sx(a), strip.min.y), pos2(sx(b), strip.max.y));
+            painter.rect_filled(rr, CornerRadius::ZERO, phase_color(p).gamma_multiply(0.85));
+        }
+    }
+    let cx = sx(t);
+    painter.line_segment(
+        [pos2(cx, strip.min.y - 3.0), pos2(cx, strip.max.y + 3.0)],
+        Stroke::new(2.0, Color32::WHITE),
+    );
+}
+
+/// How overlay text shows mu: up to four decimals in [1e-3, 1e4), else `1.000e5`.
 fn fmt_mu(mu: f64) -> String {
     if !mu.is_finite() {
         "–".into()
@@ -498,109 +464,39 @@ fn fmt_mu(mu: f64) -> String {
     }
 }
 
-fn paint_fuel(
-    painter: &egui::Painter,
-    lay: &OverlayLayout,
-    panel: Rect,
-    st: &SceneStatics,
-    snap: &Snapshot,
-    sans: &dyn Fn(f32) -> FontId,
-    mono: &dyn Fn(f32) -> FontId,
-) {
+/// Fraction of spacecraft `i`'s tank left (0 where unknown).
+fn fuel_fraction(st: &SceneStatics, snap: &Snapshot, i: usize) -> f32 {
+    let f0 = st.info.initial_fuel.get(i).copied().unwrap_or(f64::NAN);
+    let f = snap.spacecraft[i].fuel;
+    if f0.is_finite() && f0 > 0.0 && f.is_finite() {
+        (f / f0).clamp(0.0, 1.0) as f32
+    } else {
+        0.0
+    }
+}
+
+fn paint_fuel(pen: &Pen, panel: Rect, st: &SceneStatics, snap: &Snapshot) {
+    let (painter, lay) = (pen.painter, pen.lay);
     painter.rect_filled(panel, CornerRadius::same(6), PANEL_BG);
-    let x0 = panel.min.x + 10.0;
-    let x1 = panel.max.x - 10.0;
+    let (x0, x1) = (panel.min.x + 10.0, panel.max.x - 10.0);
     let mut y = panel.min.y + 6.0;
-    painter.text(pos2(x0, y), Align2::LEFT_TOP, "Fuel", sans(15.0), TEXT);
+    painter.text(pos2(x0, y), Align2::LEFT_TOP, "Fuel", pen.sans(15.0), TEXT);
     y += if lay.compact { 20.0 } else { 28.0 };
     let n = st.n.min(snap.spacecraft.len());
-    let frac_of = |i: usize| -> f32 {
-        let f0 = st.info.initial_fuel.get(i).copied().unwrap_or(f64::NAN);
-        let f = snap.spacecraft[i].fuel;
-        if f0.is_finite() && f0 > 0.0 && f.is_finite() {
-            (f / f0).clamp(0.0, 1.0) as f32
-        } else {
-            0.0
-        }
-    };
     // Too many for the panel: show the emptiest, as they matter most.
     let mut order: Vec<usize> = (0..n).collect();
     if n > lay.rows {
-        order.sort_by(|&a, &b| frac_of(a).total_cmp(&frac_of(b)));
+        order.sort_by(|&a, &b| fuel_fraction(st, snap, a).total_cmp(&fuel_fraction(st, snap, b)));
     }
-    let row_h = if lay.compact { 27.0 } else { 38.0 };
-    let bar_h = if lay.compact { 6.0 } else { 9.0 };
     for &i in order.iter().take(lay.rows) {
-        let sc = &snap.spacecraft[i];
-        let frac = frac_of(i);
-        let dry = sc.dry || (sc.fuel.is_finite() && sc.fuel <= 0.0);
-        let col = c32(st.colors[i], 1.0);
-        painter.circle_filled(
-            pos2(x0 + 4.0, y + 7.0 * if lay.compact { 0.85 } else { 1.0 }),
-            4.0,
-            col,
-        );
-        let mut name = st.names[i].clone();
-        if snap.limiting_spacecraft == i && n > 1 {
-            name.push_str(" ★");
-        }
-        let name_color = if dry { DRY_RED } else { TEXT };
-        let name_rect = painter.text(
-            pos2(x0 + 13.0, y),
-            Align2::LEFT_TOP,
-            name,
-            sans(13.0),
-            name_color,
-        );
-        let right = if dry {
-            "DRY".to_string()
-        } else {
-            let f0 = st.info.initial_fuel.get(i).copied().unwrap_or(f64::NAN);
-            let full = fuel_text(sc.fuel, f0, lay.compact);
-            // A long name leaves room for the percentage only.
-            let width = painter
-                .layout_no_wrap(full.clone(), mono(12.0), TEXT)
-                .size()
-                .x;
-            if name_rect.max.x + 6.0 + width > x1 {
-                fuel_text(sc.fuel, f0, true)
-            } else {
-                full
-            }
-        };
-        painter.text(
-            pos2(x1, y),
-            Align2::RIGHT_TOP,
-            right,
-            if dry { sans(13.0) } else { mono(12.0) },
-            if dry { DRY_RED } else { TEXT },
-        );
-        let by = y + if lay.compact { 15.0 } else { 20.0 };
-        let bar = Rect::from_min_max(pos2(x0, by), pos2(x1, by + bar_h));
-        painter.rect_filled(bar, CornerRadius::same(2), Color32::from_rgb(34, 40, 56));
-        if dry {
-            // Hatched red frame: an empty tank cannot be mistaken for a low one.
-            painter.rect_stroke(
-                bar,
-                CornerRadius::same(2),
-                Stroke::new(1.5, DRY_RED),
-                StrokeKind::Inside,
-            );
-            let mut hx = bar.min.x + 4.0;
-            while hx < bar.max.x {
-                let a = pos2(hx, bar.max.y);
-                let b = pos2((hx + bar_h).min(bar.max.x), bar.min.y);
-                painter.line_segment([a, b], Stroke::new(1.2, DRY_RED.gamma_multiply(0.8)));
-                hx += 7.0;
-            }
-        } else {
-            let fill = Rect::from_min_max(bar.min, pos2(bar.min.x + bar.width() * frac, bar.max.y));
-            painter.rect_filled(fill, CornerRadius::same(2), fuel_color(frac));
-        }
-        y += row_h;
+        paint_fuel_row(pen, (x0, x1, y), st, snap, i);
+        y += row_height(lay.compact);
     }
     if n > lay.rows {
-        let median = order.get(n / 2).map(|&i| frac_of(i)).unwrap_or(0.0);
+        let median = order
+            .get(n / 2)
+            .map(|&i| fuel_fraction(st, snap, i))
+            .unwrap_or(0.0);
         let dry_count = (0..n)
             .filter(|&i| snap.spacecraft[i].dry || snap.spacecraft[i].fuel <= 0.0)
             .count();
@@ -613,35 +509,157 @@ fn paint_fuel(
         if dry_count > 0 {
             s.push_str(&format!(" · {dry_count} dry"));
         }
-        painter.text(pos2(x0, y), Align2::LEFT_TOP, s, sans(11.0), TEXT_DIM);
+        painter.text(pos2(x0, y), Align2::LEFT_TOP, s, pen.sans(11.0), TEXT_DIM);
     }
 }
 
-fn paint_legend(
-    painter: &egui::Painter,
-    lay: &OverlayLayout,
+/// One row of the fuel panel, from `x0` to `x1` at `y`: dot, name, fuel left and its bar.
+fn paint_fuel_row(
+    pen: &Pen,
+    (x0, x1, y): (f32, f32, f32),
     st: &SceneStatics,
-    layers: &Layers,
-    sans: &dyn Fn(f32) -> FontId,
+    snap: &Snapshot,
+    i: usize,
 ) {
-    let y = lay.size.y - 16.0;
-    let mut x = MARGIN + 4.0;
-    let font = sans(11.5);
-    let item = |x: &mut f32, draw: &dyn Fn(Pos2), text: String| {
-        draw(pos2(*x, y));
-        let r = painter.text(
-            pos2(*x + 22.0, y),
+    let (painter, compact) = (pen.painter, pen.lay.compact);
+    let n = st.n.min(snap.spacecraft.len());
+    let sc = &snap.spacecraft[i];
+    let dry = sc.dry || (sc.fuel.is_finite() && sc.fuel <= 0.0);
+    let dot_y = y + 7.0 * if compact { 0.85 } else { 1.0 };
+    painter.circle_filled(pos2(x0 + 4.0, dot_y), 4.0, c32(st.colors[i], 1.0));
+    let mut name = st.names[i].clone();
+    if snap.limiting_spacecraft == i && n > 1 {
+        name.push_str(" ★");
+    }
+    let name_color = if dry { DRY_RED } else { TEXT };
+    let name_rect = painter.text(
+        pos2(x0 + 13.0, y),
+        Align2::LEFT_TOP,
+        name,
+        pen.sans(13.0),
+        name_color,
+    );
+    let right = if dry {
+        "DRY".to_string()
+    } else {
+        let f0 = st.info.initial_fuel.get(i).copied().unwrap_or(f64::NAN);
+        let full = fuel_text(sc.fuel, f0, compact);
+        // A long name leaves room for the percentage only.
+        let width = painter
+            .layout_no_wrap(full.clone(), pen.mono(12.0), TEXT)
+            .size()
+            .x;
+        if name_rect.max.x + 6.0 + width > x1 {
+            fuel_text(sc.fuel, f0, true)
+        } else {
+            full
+        }
+    };
+    painter.text(
+        pos2(x1, y),
+        Align2::RIGHT_TOP,
+        right,
+        if dry { pen.sans(13.0) } else { pen.mono(12.0) },
+        if dry { DRY_RED } else { TEXT },
+    );
+    let by = y + if compact { 15.0 } else { 20.0 };
+    let bar_h = if compact { 6.0 } else { 9.0 };
+    let bar = Rect::from_min_max(pos2(x0, by), pos2(x1, by + bar_h));
+    paint_fuel_bar(painter, (bar, bar_h), dry, fuel_fraction(st, snap, i));
+}
+
+/// A fuel bar (`bar`, `bar_h` high) filled to `frac`, or hatched red when dry.
+fn paint_fuel_bar(painter: &egui::Painter, (bar, bar_h): (Rect, f32), dry: bool, frac: f32) {
+    painter.rect_filled(bar, CornerRadius::same(2), Color32::from_rgb(34, 40, 56));
+    if dry {
+        // Hatched red frame: an empty tank cannot be mistaken for a low one.
+        painter.rect_stroke(
+            bar,
+            CornerRadius::same(2),
+            Stroke::new(1.5, DRY_RED),
+            StrokeKind::Inside,
+        );
+        let mut hx = bar.min.x + 4.0;
+        while hx < bar.max.x {
+            let a = pos2(hx, bar.max.y);
+            let b = pos2((hx + bar_h).min(bar.max.x), bar.min.y);
+            painter.line_segment([a, b], Stroke::new(1.2, DRY_RED.gamma_multiply(0.8)));
+            hx += 7.0;
+        }
+    } else {
+        let fill = Rect::from_min_max(bar.min, pos2(bar.min.x + bar.width() * frac, bar.max.y));
+        painter.rect_filled(fill, CornerRadius::same(2), fuel_color(frac));
+    }
+}
+
+/// A row of legend items along the bottom edge: each a small drawing and its words.
+struct Legend<'a> {
+    painter: &'a egui::Painter,
+    font: FontId,
+    x: f32,
+    y: f32,
+}
+
+impl Legend<'_> {
+    fn item(&mut self, draw: impl FnOnce(&egui::Painter, Pos2), text: String) {
+        draw(self.painter, pos2(self.x, self.y));
+        let r = self.painter.text(
+            pos2(self.x + 22.0, self.y),
             Align2::LEFT_CENTER,
             text,
-            font.clone(),
+            self.font.clone(),
             TEXT_DIM,
         );
-        *x = r.max.x + 16.0;
+        self.x = r.max.x + 16.0;
+    }
+}
+
+fn legend_point(painter: &egui::Painter, p: Pos2, moves: bool) {
+    let c = p + vec2(8.0, 0.0);
+    painter.circle_stroke(c, 6.0, Stroke::new(1.4, Color32::WHITE));
+    painter.circle_filled(c, 2.5, Color32::WHITE);
+    if moves {
+        let pc = c32(PATH_COLOR, 1.0);
+        painter.line_segment(
+            [c + vec2(-9.0, 5.0), c + vec2(-6.0, 3.0)],
+            Stroke::new(1.6, pc),
+        );
+    }
+}
+
+fn legend_thrust(painter: &egui::Painter, p: Pos2) {
+    let c = c32([THRUST_COLOR[0], THRUST_COLOR[1], THRUST_COLOR[2]], 1.0);
+    painter.line_segment([p, p + vec2(11.0, 0.0)], Stroke::new(2.5, c));
+    painter.add(egui::Shape::convex_polygon(
+        vec![
+            p + vec2(17.0, 0.0),
+            p + vec2(10.0, -4.0),
+            p + vec2(10.0, 4.0),
+        ],
+        c,
+        Stroke::NONE,
+    ));
+}
+
+fn legend_grid(painter: &egui::Painter, p: Pos2) {
+    let s = Stroke::new(1.0, Color32::from_rgb(0x6b, 0x85, 0xb8));
+    for i in 0..3 {
+        let o = i as f32 * 6.0;
+        painter.line_segment([p + vec2(2.0 + o, -6.0), p + vec2(2.0 + o, 6.0)], s);
+        painter.line_segment([p + vec2(2.0, -6.0 + o), p + vec2(14.0, -6.0 + o)], s);
+    }
+}
+
+fn paint_legend(pen: &Pen, st: &SceneStatics, layers: &super::Layers) {
+    let mut legend = Legend {
+        painter: pen.painter,
+        font: pen.sans(11.5),
+        x: MARGIN + 4.0,
+        y: pen.lay.size.y - 16.0,
     };
     if layers.axis {
-        item(
-            &mut x,
-            &|p| {
+        legend.item(
+            |painter, p| {
                 painter.line_segment(
                     [p, p + vec2(16.0, 0.0)],
                     Stroke::new(2.0, c32(AXIS_COLOR, 0.9)),
@@ -651,31 +669,16 @@ fn paint_legend(
         );
     }
     if layers.rotation_point {
-        item(
-            &mut x,
-            &|p| {
-                let c = p + vec2(8.0, 0.0);
-                painter.circle_stroke(c, 6.0, Stroke::new(1.4, Color32::WHITE));
-                painter.circle_filled(c, 2.5, Color32::WHITE);
-                if st.point_moves {
-                    let pc = c32(PATH_COLOR, 1.0);
-                    painter.line_segment(
-                        [c + vec2(-9.0, 5.0), c + vec2(-6.0, 3.0)],
-                        Stroke::new(1.6, pc),
-                    );
-                }
-            },
-            if st.point_moves {
-                "rotation point and its path".into()
-            } else {
-                "rotation point".into()
-            },
-        );
+        let text = if st.point_moves {
+            "rotation point and its path"
+        } else {
+            "rotation point"
+        };
+        legend.item(|pt, p| legend_point(pt, p, st.point_moves), text.into());
     }
-    if layers.ghosts && st.n <= 64 {
-        item(
-            &mut x,
-            &|p| {
+    if layers.ghosts && st.n <= SWARM {
+        legend.item(
+            |painter, p| {
                 painter.circle_filled(p + vec2(4.0, 0.0), 5.0, Color32::from_white_alpha(40));
                 painter.circle_stroke(
                     p + vec2(16.0, 0.0),
@@ -687,40 +690,14 @@ fn paint_legend(
         );
     }
     if layers.thrust && st.thrust_max > 0.0 {
-        item(
-            &mut x,
-            &|p| {
-                let c = c32([THRUST_COLOR[0], THRUST_COLOR[1], THRUST_COLOR[2]], 1.0);
-                painter.line_segment([p, p + vec2(11.0, 0.0)], Stroke::new(2.5, c));
-                painter.add(egui::Shape::convex_polygon(
-                    vec![
-                        p + vec2(17.0, 0.0),
-                        p + vec2(10.0, -4.0),
-                        p + vec2(10.0, 4.0),
-                    ],
-                    c,
-                    Stroke::NONE,
-                ));
-            },
-            format!(
-                "thrust (length ∝ √T, longest {})",
-                fmt_newton(st.thrust_max)
-            ),
+        let text = format!(
+            "thrust (length ∝ √T, longest {})",
+            fmt_newton(st.thrust_max)
         );
+        legend.item(legend_thrust, text);
     }
     if layers.grid {
-        item(
-            &mut x,
-            &|p| {
-                let s = Stroke::new(1.0, Color32::from_rgb(0x6b, 0x85, 0xb8));
-                for i in 0..3 {
-                    let o = i as f32 * 6.0;
-                    painter.line_segment([p + vec2(2.0 + o, -6.0), p + vec2(2.0 + o, 6.0)], s);
-                    painter.line_segment([p + vec2(2.0, -6.0 + o), p + vec2(14.0, -6.0 + o)], s);
-                }
-            },
-            format!("grid {} m", fmt_grid(st.grid_spacing)),
-        );
+        legend.item(legend_grid, format!("grid {} m", fmt_grid(st.grid_spacing)));
     }
 }
 

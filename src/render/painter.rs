@@ -1,13 +1,16 @@
-//! Records one frame (3-D scene, then the egui overlay) into any texture view: the offscreen
-//! target of [`super::Renderer`] or, later, a window's surface.
+//! The GPU layer's frame painter: uploads a [`Frame`] (3-D instances and the egui overlay) and
+//! records it into any texture view: the offscreen target of [`super::Renderer`] or a window's
+//! surface.
 
-use bytemuck::{Pod, Zeroable};
 use glam::Vec3;
 
 use super::camera::{Camera, CameraMove};
 use super::egui_paint::EguiPainter;
+use super::frame::Frame;
 use super::overlay;
-use super::scene::{self, LineInstance, SceneStatics, SphereInstance};
+use super::scene::SceneStatics;
+use super::style::{FrameFlags, Globals, LineInstance, SphereInstance, wgsl_constants};
+use super::view::{Projection, ViewTarget};
 use super::{AntiAliasing, CameraOptions, Layers, RenderError};
 use crate::sim::snapshot::Snapshot;
 
@@ -22,18 +25,6 @@ pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 static COMMON_WGSL: &str = include_str!("../../shaders/common.wgsl");
 static SPHERE_WGSL: &str = include_str!("../../shaders/sphere.wgsl");
 static LINE_WGSL: &str = include_str!("../../shaders/line.wgsl");
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct Globals {
-    view: [[f32; 4]; 4],
-    proj: [[f32; 4]; 4],
-    view_proj: [[f32; 4]; 4],
-    eye: [f32; 4],
-    viewport: [f32; 4],
-    light: [f32; 4],
-    misc: [f32; 4],
-}
 
 struct InstanceBuffer {
     buf: wgpu::Buffer,
@@ -87,9 +78,7 @@ pub struct FramePainter {
     sample_count: u32,
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
-    spheres: wgpu::RenderPipeline,
-    ghosts: wgpu::RenderPipeline,
-    lines: wgpu::RenderPipeline,
+    pipelines: Pipelines,
     sphere_buf: InstanceBuffer,
     ghost_buf: InstanceBuffer,
     line_buf: InstanceBuffer,
@@ -101,6 +90,7 @@ pub struct FramePainter {
     pending_free: Vec<egui::TextureId>,
 }
 
+/// Vertex attributes at consecutive locations, packed in order.
 fn vertex_attrs<const N: usize>(formats: [wgpu::VertexFormat; N]) -> [wgpu::VertexAttribute; N] {
     let mut offset = 0;
     let mut out = [wgpu::VertexAttribute {
@@ -119,8 +109,136 @@ fn vertex_attrs<const N: usize>(formats: [wgpu::VertexFormat; N]) -> [wgpu::Vert
     out
 }
 
+/// Source alpha over the target (straight alpha).
+const BLEND: wgpu::BlendState = wgpu::BlendState {
+    color: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::SrcAlpha,
+        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    },
+    alpha: wgpu::BlendComponent {
+        src_factor: wgpu::BlendFactor::One,
+        dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
+        operation: wgpu::BlendOperation::Add,
+    },
+};
+
+/// The three pipelines of the 3-D scene.
+struct Pipelines {
+    spheres: wgpu::RenderPipeline,
+    ghosts: wgpu::RenderPipeline,
+    lines: wgpu::RenderPipeline,
+}
+
+/// One instanced pipeline: its shader, instance layout and depth test.
+struct PipelineSpec<'a> {
+    label: &'a str,
+    module: &'a wgpu::ShaderModule,
+    instances: wgpu::VertexBufferLayout<'a>,
+    depth_write: bool,
+    compare: wgpu::CompareFunction,
+}
+
+/// What every pipeline of a painter shares.
+struct PipelineBase<'a> {
+    device: &'a wgpu::Device,
+    layout: wgpu::PipelineLayout,
+    format: wgpu::TextureFormat,
+    sample_count: u32,
+}
+
+impl PipelineBase<'_> {
+    fn module(&self, label: &str, src: &str) -> wgpu::ShaderModule {
+        let text = format!("{}\n{COMMON_WGSL}\n{src}", wgsl_constants());
+        self.device
+            .create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some(label),
+                source: wgpu::ShaderSource::Wgsl(text.into()),
+            })
+    }
+
+    fn pipeline(&self, spec: PipelineSpec) -> wgpu::RenderPipeline {
+        self.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some(spec.label),
+                layout: Some(&self.layout),
+                vertex: wgpu::VertexState {
+                    module: spec.module,
+                    entry_point: Some("vs_main"),
+                    compilation_options: Default::default(),
+                    buffers: &[Some(spec.instances)],
+                },
+                primitive: wgpu::PrimitiveState {
+                    topology: wgpu::PrimitiveTopology::TriangleStrip,
+                    ..Default::default()
+                },
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(spec.depth_write),
+                    depth_compare: Some(spec.compare),
+                    stencil: Default::default(),
+                    bias: Default::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: self.sample_count,
+                    ..Default::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: spec.module,
+                    entry_point: Some("fs_main"),
+                    compilation_options: Default::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: self.format,
+                        blend: Some(BLEND),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
+
+    fn pipelines(&self) -> Pipelines {
+        use wgpu::VertexFormat::{Float32, Float32x4, Uint32};
+        let sphere_mod = self.module("sphere", SPHERE_WGSL);
+        let line_mod = self.module("line", LINE_WGSL);
+        let sphere_attrs = vertex_attrs([Float32x4, Float32x4, Uint32, Float32]);
+        let line_attrs =
+            vertex_attrs([Float32x4, Float32x4, Float32x4, Float32x4, Uint32, Float32]);
+        let sphere_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<SphereInstance>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &sphere_attrs,
+        };
+        let line_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<LineInstance>() as u64,
+            step_mode: wgpu::VertexStepMode::Instance,
+            attributes: &line_attrs,
+        };
+        let spec = |label, module, instances, depth_write, compare| PipelineSpec {
+            label,
+            module,
+            instances,
+            depth_write,
+            compare,
+        };
+        use wgpu::CompareFunction::{Less, LessEqual};
+        Pipelines {
+            spheres: self.pipeline(spec(
+                "spheres",
+                &sphere_mod,
+                sphere_layout.clone(),
+                true,
+                Less,
+            )),
+            ghosts: self.pipeline(spec("ghosts", &sphere_mod, sphere_layout, false, LessEqual)),
+            lines: self.pipeline(spec("lines", &line_mod, line_layout, false, LessEqual)),
+        }
+    }
+}
+
 impl FramePainter {
-    /// `format` is the format of the views that [`Self::draw`] will record into.
+    /// `format` is the format of the views that the frames will be recorded into.
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, aa: AntiAliasing) -> Self {
         let sample_count = aa.sample_count();
         let (globals, bgl, bind_group) = super::gpu::uniform_binding(
@@ -134,144 +252,29 @@ impl FramePainter {
             bind_group_layouts: &[Some(&bgl)],
             immediate_size: 0,
         });
-        let module = |label: &str, src: &str| {
-            device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some(label),
-                source: wgpu::ShaderSource::Wgsl(format!("{COMMON_WGSL}\n{src}").into()),
-            })
+        let base = PipelineBase {
+            device,
+            layout,
+            format,
+            sample_count,
         };
-        let sphere_mod = module("sphere", SPHERE_WGSL);
-        let line_mod = module("line", LINE_WGSL);
-
-        let blend = wgpu::BlendState {
-            color: wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::SrcAlpha,
-                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                operation: wgpu::BlendOperation::Add,
-            },
-            alpha: wgpu::BlendComponent {
-                src_factor: wgpu::BlendFactor::One,
-                dst_factor: wgpu::BlendFactor::OneMinusSrcAlpha,
-                operation: wgpu::BlendOperation::Add,
-            },
-        };
-        let sphere_attrs = vertex_attrs([
-            wgpu::VertexFormat::Float32x4,
-            wgpu::VertexFormat::Float32x4,
-            wgpu::VertexFormat::Float32x4,
-        ]);
-        let line_attrs = vertex_attrs([
-            wgpu::VertexFormat::Float32x4,
-            wgpu::VertexFormat::Float32x4,
-            wgpu::VertexFormat::Float32x4,
-            wgpu::VertexFormat::Float32x4,
-            wgpu::VertexFormat::Float32x4,
-        ]);
-        let pipeline = |label: &str,
-                        module: &wgpu::ShaderModule,
-                        buffers: &[Option<wgpu::VertexBufferLayout>],
-                        topology: wgpu::PrimitiveTopology,
-                        depth_write: bool,
-                        compare: wgpu::CompareFunction,
-                        blend: Option<wgpu::BlendState>| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&layout),
-                vertex: wgpu::VertexState {
-                    module,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers,
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(depth_write),
-                    depth_compare: Some(compare),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: wgpu::MultisampleState {
-                    count: sample_count,
-                    ..Default::default()
-                },
-                fragment: Some(wgpu::FragmentState {
-                    module,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend,
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
-        let sphere_layout = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<SphereInstance>() as u64,
-            step_mode: wgpu::VertexStepMode::Instance,
-            attributes: &sphere_attrs,
-        };
-        let line_layout = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<LineInstance>() as u64,
-            step_mode: wgpu::VertexStepMode::Instance,
-            attributes: &line_attrs,
-        };
-        let strip = wgpu::PrimitiveTopology::TriangleStrip;
-        let spheres = pipeline(
-            "spheres",
-            &sphere_mod,
-            &[Some(sphere_layout.clone())],
-            strip,
-            true,
-            wgpu::CompareFunction::Less,
-            Some(blend),
-        );
-        let ghosts = pipeline(
-            "ghosts",
-            &sphere_mod,
-            &[Some(sphere_layout)],
-            strip,
-            false,
-            wgpu::CompareFunction::LessEqual,
-            Some(blend),
-        );
-        let lines = pipeline(
-            "lines",
-            &line_mod,
-            &[Some(line_layout)],
-            strip,
-            false,
-            wgpu::CompareFunction::LessEqual,
-            Some(blend),
-        );
-
         let egui_ctx = egui::Context::default();
         egui_ctx.set_fonts(overlay::font_definitions());
         egui_ctx.set_visuals(egui::Visuals::dark());
-        let egui_painter = EguiPainter::new(device, format, Some(DEPTH_FORMAT), sample_count);
-
         Self {
             format,
             aa,
             sample_count,
             globals,
             bind_group,
-            spheres,
-            ghosts,
-            lines,
+            pipelines: base.pipelines(),
             sphere_buf: InstanceBuffer::new(device, "spheres"),
             ghost_buf: InstanceBuffer::new(device, "ghosts"),
             line_buf: InstanceBuffer::new(device, "lines"),
             grid_buf: InstanceBuffer::new(device, "grid"),
             targets: None,
             egui_ctx,
-            egui_painter,
+            egui_painter: EguiPainter::new(device, format, Some(DEPTH_FORMAT), sample_count),
             pending_free: Vec::new(),
         }
     }
@@ -291,37 +294,26 @@ impl FramePainter {
         {
             return;
         }
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
-        let depth = device
-            .create_texture(&wgpu::TextureDescriptor {
-                label: Some("pivot depth"),
-                size,
-                mip_level_count: 1,
-                sample_count: self.sample_count,
-                dimension: wgpu::TextureDimension::D2,
-                format: DEPTH_FORMAT,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                view_formats: &[],
-            })
-            .create_view(&Default::default());
-        let msaa = (self.sample_count > 1).then(|| {
+        let attachment = |label, format| {
             device
                 .create_texture(&wgpu::TextureDescriptor {
-                    label: Some("pivot msaa"),
-                    size,
+                    label: Some(label),
+                    size: wgpu::Extent3d {
+                        width,
+                        height,
+                        depth_or_array_layers: 1,
+                    },
                     mip_level_count: 1,
                     sample_count: self.sample_count,
                     dimension: wgpu::TextureDimension::D2,
-                    format: self.format,
+                    format,
                     usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
                     view_formats: &[],
                 })
                 .create_view(&Default::default())
-        });
+        };
+        let depth = attachment("pivot depth", DEPTH_FORMAT);
+        let msaa = (self.sample_count > 1).then(|| attachment("pivot msaa", self.format));
         self.targets = Some(Targets {
             width,
             height,
@@ -330,18 +322,9 @@ impl FramePainter {
         });
     }
 
-    /// The camera a frame of `width` x `height` uses for `statics` (the same for every t).
-    pub fn camera(
-        statics: &SceneStatics,
-        opts: &CameraOptions,
-        layers: &Layers,
-        width: u32,
-        height: u32,
-    ) -> Camera {
-        Self::camera_moved(statics, opts, layers, width, height, CameraMove::default())
-    }
-
-    /// [`Self::camera`] dollied and shifted by `mv` (the viewer's zoom and pan).
+    /// The camera a frame of `width` x `height` uses for `statics`, dollied and shifted by `mv`
+    /// (the viewer's zoom and pan).
+    // shim: old path, removed when the callers move (use `ViewTarget::framed`)
     pub fn camera_moved(
         statics: &SceneStatics,
         opts: &CameraOptions,
@@ -350,56 +333,25 @@ impl FramePainter {
         height: u32,
         mv: CameraMove,
     ) -> Camera {
-        let lay = overlay::layout(width, height, layers, statics.n);
-        Camera::frame_moved(statics, opts, width, height, lay.scene, mv)
+        ViewTarget::framed(statics, opts, layers, (width, height), mv).camera
     }
 
-    /// Records the frame at `snap` into `target` (of the format given to [`Self::new`]).
-    /// The caller submits `encoder`.
-    #[allow(clippy::too_many_arguments)]
-    pub fn draw(
+    /// Uploads `frame` and records it into `target` (of the format given to [`Self::new`]), with
+    /// the overlay of `snap`, a snapshot of `statics`' timeline. The caller submits `encoder`.
+    pub fn draw_frame(
         &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
+        (device, queue): (&wgpu::Device, &wgpu::Queue),
         encoder: &mut wgpu::CommandEncoder,
         target: &wgpu::TextureView,
-        width: u32,
-        height: u32,
-        statics: &SceneStatics,
-        snap: &Snapshot,
-        camera_opts: &CameraOptions,
-        layers: &Layers,
+        (statics, snap): (&SceneStatics, &Snapshot),
+        frame: &Frame,
     ) -> Result<(), RenderError> {
-        if width == 0 || height == 0 {
-            return Err(RenderError::InvalidOptions("empty target".into()));
-        }
-        let cam = Self::camera(statics, camera_opts, layers, width, height);
-        self.draw_with_camera(
-            device, queue, encoder, target, width, height, statics, snap, &cam, layers,
-        )
-    }
-
-    /// Like [`Self::draw`] with a camera of the caller's (for example [`Self::camera`] panned and
-    /// zoomed by a viewer). With `Self::camera(..)` unchanged it records exactly what `draw` does.
-    #[allow(clippy::too_many_arguments)]
-    pub fn draw_with_camera(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        encoder: &mut wgpu::CommandEncoder,
-        target: &wgpu::TextureView,
-        width: u32,
-        height: u32,
-        statics: &SceneStatics,
-        snap: &Snapshot,
-        cam: &Camera,
-        layers: &Layers,
-    ) -> Result<(), RenderError> {
+        let (width, height) = (frame.view.width, frame.view.height);
         if width == 0 || height == 0 {
             return Err(RenderError::InvalidOptions("empty target".into()));
         }
         self.ensure_targets(device, width, height);
-        let frame = self.prepare(device, queue, width, height, statics, snap, cam, layers)?;
+        let prepared = self.prepare_frame((device, queue), statics, snap, frame)?;
         let targets = self
             .targets
             .as_ref()
@@ -410,7 +362,7 @@ impl FramePainter {
                 None => (target, None),
             };
             let mut pass = begin_frame_pass(encoder, "pivot frame", view, resolve, &targets.depth);
-            self.record(&mut pass, &frame, [0, 0]);
+            self.record(&mut pass, &prepared, [0, 0]);
         }
         self.egui_painter
             .free_textures(std::mem::take(&mut self.pending_free));
@@ -438,9 +390,8 @@ impl FramePainter {
             .ok_or_else(|| RenderError::Gpu("no targets".into()))
     }
 
-    /// Builds and uploads the frame at `snap` for a `width` x `height` view (its geometry, egui's
-    /// overlay, textures): what [`Self::record`] then draws. Textures that the previous frame's
-    /// overlay no longer needs are freed first.
+    /// Builds and uploads the frame at `snap` for a `width` x `height` view seen by `cam`.
+    // shim: old path, removed when the callers move (use `Frame::build` and `prepare_frame`)
     #[allow(clippy::too_many_arguments)]
     pub fn prepare(
         &mut self,
@@ -453,33 +404,42 @@ impl FramePainter {
         cam: &Camera,
         layers: &Layers,
     ) -> Result<PreparedFrame, RenderError> {
-        if width == 0 || height == 0 {
-            return Err(RenderError::InvalidOptions("empty target".into()));
-        }
-        self.egui_painter
-            .free_textures(std::mem::take(&mut self.pending_free));
-        let lay = overlay::layout(width, height, layers, statics.n);
-        let cam = cam.clone();
-        let px = lay.ppp;
-        let geo = scene::build_frame(statics, snap, &cam, layers, px);
+        let view = ViewTarget {
+            width,
+            height,
+            pixels_per_point: super::layout::pixels_per_point(width, height),
+            projection: if cam.ortho {
+                Projection::Orthographic
+            } else {
+                Projection::Perspective
+            },
+            camera: cam.clone(),
+        };
+        let frame = Frame::build(statics, snap, &view, layers);
+        self.prepare_frame((device, queue), statics, snap, &frame)
+    }
 
-        // Globals.
-        let vp = cam.view_proj();
-        let nrm = geo.grid_normal;
-        let light_world = (Vec3::new(-0.45, -0.35, 0.0) + nrm * 0.85).normalize();
+    /// The per-frame uniforms of `frame`.
+    fn globals(&self, frame: &Frame) -> Globals {
+        let cam = &frame.view.camera;
+        let (width, height) = (frame.view.width, frame.view.height);
+        let px = frame.view.pixels_per_point;
+        let light_world = (Vec3::new(-0.45, -0.35, 0.0) + frame.grid_normal * 0.85).normalize();
         let light_view = cam.view.transform_vector3(light_world).normalize();
         // Tilt the light towards the viewer so the lit side faces the camera.
         let light_view = (light_view + Vec3::new(-0.3, 0.5, 0.9)).normalize();
-        let globals = Globals {
+        let mut flags = FrameFlags::empty();
+        flags.set(
+            FrameFlags::ORTHOGRAPHIC,
+            frame.view.projection == Projection::Orthographic,
+        );
+        flags.set(FrameFlags::ANALYTIC_AA, self.aa != AntiAliasing::Off);
+        Globals {
             view: cam.view.to_cols_array_2d(),
             proj: cam.proj.to_cols_array_2d(),
-            view_proj: vp.to_cols_array_2d(),
-            eye: [
-                cam.eye.x,
-                cam.eye.y,
-                cam.eye.z,
-                if cam.ortho { 1.0 } else { 0.0 },
-            ],
+            view_proj: cam.view_proj().to_cols_array_2d(),
+            eye: cam.eye.to_array(),
+            flags,
             viewport: [
                 width as f32,
                 height as f32,
@@ -487,31 +447,21 @@ impl FramePainter {
                 1.0 / height as f32,
             ],
             light: [light_view.x, light_view.y, light_view.z, 3.0 * px],
-            misc: [
-                px,
-                if self.aa == AntiAliasing::Off {
-                    0.0
-                } else {
-                    1.0
-                },
-                0.0,
-                0.0,
-            ],
-        };
-        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
-        self.sphere_buf
-            .upload(device, queue, bytemuck::cast_slice(&geo.spheres));
-        self.ghost_buf
-            .upload(device, queue, bytemuck::cast_slice(&geo.ghosts));
-        self.line_buf
-            .upload(device, queue, bytemuck::cast_slice(&geo.lines));
-        self.grid_buf
-            .upload(device, queue, bytemuck::cast_slice(&geo.grid));
+            misc: [px, 0.0, 0.0, 0.0],
+        }
+    }
 
-        // egui overlay: shapes, textures, buffers.
-        let size_pts = lay.size;
+    /// Runs egui over the overlay of `frame` and uploads its textures and meshes.
+    fn prepare_overlay(
+        &mut self,
+        (device, queue): (&wgpu::Device, &wgpu::Queue),
+        statics: &SceneStatics,
+        snap: &Snapshot,
+        frame: &Frame,
+    ) {
+        let lay = &frame.layout;
         let mut raw = egui::RawInput {
-            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, size_pts)),
+            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, lay.size)),
             max_texture_side: Some(device.limits().max_texture_dimension_2d as usize),
             ..Default::default()
         };
@@ -521,34 +471,65 @@ impl FramePainter {
             .native_pixels_per_point = Some(lay.ppp);
         let full = self.egui_ctx.run_pass(raw, |ctx| {
             let painter = ctx.layer_painter(egui::LayerId::background());
-            overlay::paint(&painter, &lay, statics, snap, &geo, layers);
+            overlay::paint(&painter, frame, statics, snap);
         });
         let ppp = full.pixels_per_point;
-        let mut textures = full.textures_delta;
-        let set: Vec<_> = std::mem::take(&mut textures.set)
-            .into_iter()
-            .flat_map(|(id, deltas)| deltas.into_iter().map(move |d| (id, d)))
-            .collect();
-        self.egui_painter.set_textures(device, queue, set);
-        self.pending_free.extend(std::mem::take(&mut textures.free));
+        let free = self
+            .egui_painter
+            .set_textures_delta(device, queue, full.textures_delta);
+        self.pending_free.extend(free);
         let prims = self.egui_ctx.tessellate(full.shapes, ppp);
+        let (width, height) = (frame.view.width, frame.view.height);
         self.egui_painter
             .upload(device, queue, &prims, width, height, ppp);
+    }
+
+    /// Uploads `frame` (its instances, egui's overlay of `snap`, textures): what
+    /// [`Self::record`] then draws. Textures that the previous frame's overlay no longer needs
+    /// are freed first.
+    pub fn prepare_frame(
+        &mut self,
+        (device, queue): (&wgpu::Device, &wgpu::Queue),
+        statics: &SceneStatics,
+        snap: &Snapshot,
+        frame: &Frame,
+    ) -> Result<PreparedFrame, RenderError> {
+        let (width, height) = (frame.view.width, frame.view.height);
+        if width == 0 || height == 0 {
+            return Err(RenderError::InvalidOptions("empty target".into()));
+        }
+        self.egui_painter
+            .free_textures(std::mem::take(&mut self.pending_free));
+        let globals = self.globals(frame);
+        queue.write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
+        let upload = |buf: &mut InstanceBuffer, bytes: &[u8]| buf.upload(device, queue, bytes);
+        upload(&mut self.sphere_buf, bytemuck::cast_slice(&frame.spheres));
+        upload(&mut self.ghost_buf, bytemuck::cast_slice(&frame.ghosts));
+        upload(
+            &mut self.line_buf,
+            bytemuck::cast_slice(&frame.lines.segments),
+        );
+        upload(
+            &mut self.grid_buf,
+            bytemuck::cast_slice(&frame.grid.segments),
+        );
+        self.prepare_overlay((device, queue), statics, snap, frame);
         Ok(PreparedFrame {
             width,
             height,
-            grid: geo.grid.len() as u32,
-            spheres: geo.spheres.len() as u32,
-            lines: geo.lines.len() as u32,
-            ghosts: geo.ghosts.len() as u32,
+            grid: frame.grid.len() as u32,
+            spheres: frame.spheres.len() as u32,
+            lines: frame.lines.len() as u32,
+            ghosts: frame.ghosts.len() as u32,
         })
     }
 
-    /// Draws the frame of the last [`Self::prepare`] into `pass`, in the `width` x `height`
-    /// rectangle at `origin` (pixels of the pass's target, which it must fit in). The pass has
-    /// this painter's format and sample count and a depth attachment of [`Self::depth_view`]'s
-    /// format, cleared to 1; its colour under the rectangle is painted over. The image inside
-    /// the rectangle is the one [`Self::draw_with_camera`] makes of the same frame.
+    /// Draws the frame of the last [`Self::prepare_frame`] into `pass`, in the `width` x
+    /// `height` rectangle at `origin` (pixels of the pass's target, which it must fit in). The
+    /// pass has this painter's format and sample count and a depth attachment of
+    /// [`Self::depth_view`]'s format, cleared to 1; its colour under the rectangle is painted
+    /// over. The image inside the rectangle is the one [`Self::draw_frame`] makes of the same
+    /// frame.
     pub fn record(&self, pass: &mut wgpu::RenderPass<'_>, frame: &PreparedFrame, origin: [u32; 2]) {
         let (w, h) = (frame.width, frame.height);
         pass.set_viewport(
@@ -561,11 +542,12 @@ impl FramePainter {
         );
         pass.set_scissor_rect(origin[0], origin[1], w, h);
         pass.set_bind_group(0, &self.bind_group, &[]);
+        let p = &self.pipelines;
         let draws = [
-            (frame.grid, &self.lines, &self.grid_buf),
-            (frame.spheres, &self.spheres, &self.sphere_buf),
-            (frame.lines, &self.lines, &self.line_buf),
-            (frame.ghosts, &self.ghosts, &self.ghost_buf),
+            (frame.grid, &p.lines, &self.grid_buf),
+            (frame.spheres, &p.spheres, &self.sphere_buf),
+            (frame.lines, &p.lines, &self.line_buf),
+            (frame.ghosts, &p.ghosts, &self.ghost_buf),
         ];
         for (n, pipeline, buf) in draws {
             if n > 0 {
@@ -579,7 +561,7 @@ impl FramePainter {
     }
 }
 
-/// What [`FramePainter::prepare`] uploaded: the size of the view and its instance counts.
+/// What [`FramePainter::prepare_frame`] uploaded: the size of the view and its instance counts.
 #[derive(Clone, Debug)]
 pub struct PreparedFrame {
     width: u32,

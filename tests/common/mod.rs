@@ -2,6 +2,9 @@
 //! Shared helpers of the integration tests: the binary, temp folders, the backend under test,
 //! and builders of the papers' formations.
 
+pub mod frames;
+pub mod snapshot;
+
 use std::path::PathBuf;
 use std::process::{Command, Output};
 use std::sync::atomic::{AtomicUsize, Ordering};

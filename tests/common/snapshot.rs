@@ -1,5 +1,6 @@
-//! Image snapshot test helpers (in the spirit of egui_kittest and rerun's): compare a render
-//! with a golden PNG under a per-pixel colour threshold and a budget of differing pixels.
+//! The one image snapshot helper of the tests (in the spirit of egui_kittest and rerun's): compare
+//! a render or a figure with a golden PNG under a per-pixel colour threshold and a budget of
+//! differing pixels.
 //!
 //! * On failure `NAME.new.png` (the render) and `NAME.diff.png` (differences in magenta) are
 //!   written beside the golden.
@@ -67,7 +68,8 @@ pub fn golden_path(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!("{name}.png"))
 }
 
-fn update_requested() -> bool {
+/// `UPDATE_SNAPSHOTS` is set (and not `0`): goldens are rewritten instead of compared.
+pub fn update_requested() -> bool {
     std::env::var("UPDATE_SNAPSHOTS").is_ok_and(|v| !v.is_empty() && v != "0")
 }
 
@@ -197,82 +199,4 @@ pub fn check_not_blank(
         }
     }
     Ok(())
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn img(w: u32, h: u32, c: [u8; 4]) -> RgbaImage {
-        RgbaImage::from_pixel(w, h, Rgba(c))
-    }
-
-    #[test]
-    fn compare_counts_pixels_over_the_threshold() {
-        let a = img(4, 4, [10, 10, 10, 255]);
-        let mut b = a.clone();
-        b.put_pixel(0, 0, [13, 10, 10, 255].into());
-        b.put_pixel(1, 0, [20, 10, 10, 255].into());
-        let c = compare(&a, &b, 3).unwrap();
-        assert_eq!(c.differing_pixels, 1);
-        assert_eq!(c.max_channel_delta, 10);
-        assert_eq!(c.diff.get_pixel(1, 0), &Rgba([255, 0, 255, 255]));
-        assert!(compare(&a, &img(4, 5, [0; 4]), 3).is_none());
-    }
-
-    #[test]
-    fn failing_snapshot_writes_new_and_diff() {
-        if update_requested() {
-            return;
-        }
-        let dir = std::env::temp_dir().join(format!("pivot-snap-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        let golden = img(8, 8, [0, 0, 0, 255]);
-        golden.save(golden_path(&dir, "x")).unwrap();
-        let tol = Tolerance {
-            channel_threshold: 2,
-            max_differing_pixels: 3,
-        };
-        assert!(check_snapshot(&dir, "x", &golden, tol).is_ok());
-        let mut other = golden.clone();
-        for x in 0..4 {
-            other.put_pixel(x, 0, [50, 0, 0, 255].into());
-        }
-        let e = check_snapshot(&dir, "x", &other, tol).unwrap_err();
-        assert!(e.contains("4 pixels differ"), "{e}");
-        assert!(dir.join("x.new.png").is_file());
-        assert!(dir.join("x.diff.png").is_file());
-        // Passing again removes the artefacts.
-        assert!(check_snapshot(&dir, "x", &golden, tol).is_ok());
-        assert!(!dir.join("x.new.png").exists());
-        // A missing golden is an error that leaves the render to look at.
-        assert!(check_snapshot(&dir, "missing", &golden, tol).is_err());
-        assert!(dir.join("missing.new.png").is_file());
-        std::fs::remove_dir_all(&dir).unwrap();
-    }
-
-    #[test]
-    fn blank_images_are_rejected() {
-        let black = img(64, 64, [0, 0, 0, 255]);
-        assert!(check_not_blank(&black, 10, &[]).is_err());
-        let mut noisy = black.clone();
-        for (i, p) in noisy.pixels_mut().enumerate() {
-            *p = Rgba([(i % 256) as u8, (i / 256) as u8, 0, 255]);
-        }
-        assert!(check_not_blank(&noisy, 10, &[]).is_ok());
-        let body = ExpectedBody {
-            x: 10.0,
-            y: 10.0,
-            r_px: 5.0,
-            rgb: [0.3, 0.64, 1.0],
-        };
-        assert!(check_not_blank(&noisy, 10, &[body]).is_err());
-        for y in 7..14 {
-            for x in 7..14 {
-                noisy.put_pixel(x, y, [77, 163, 255, 255].into());
-            }
-        }
-        assert!(check_not_blank(&noisy, 10, &[body]).is_ok());
-    }
 }

@@ -1,0 +1,644 @@
+//! The CPU layer: (snapshot, scene statics, view) to a [`Frame`], the plain data of everything
+//! drawn (sphere instances, line batches, labels and the overlay's layout). No device is needed:
+//! the GPU layer ([`super::FramePainter`]) only uploads and draws it.
+
+use glam::Vec3;
+
+use super::Layers;
+use super::camera::Camera;
+use super::layout::OverlayLayout;
+use super::lines::LineBatch;
+use super::palette::{AXIS_COLOR, GRID_COLOR, PATH_COLOR, POINT_COLOR, THRUST_COLOR, rgba};
+use super::scene::{SWARM, SWARM_DETAIL, SceneStatics, axis_basis, unit_axis};
+use super::style::{SphereFlags, SphereInstance};
+use super::view::ViewTarget;
+use crate::sim::snapshot::Snapshot;
+
+/// A name drawn next to a spacecraft by the overlay.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Label {
+    /// Position of the body on screen (px, y down).
+    pub x: f32,
+    pub y: f32,
+    /// Projected radius of the body (px).
+    pub r_px: f32,
+    pub text: String,
+    pub color: [f32; 3],
+    pub limiting: bool,
+    pub dry: bool,
+}
+
+/// A spacecraft's body as drawn, in spacecraft order (the sphere list is sorted by depth).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Body {
+    /// Index of the spacecraft.
+    pub spacecraft: usize,
+    /// Centre (local frame).
+    pub center: Vec3,
+    pub dry: bool,
+}
+
+/// Everything drawn in one frame, as plain data.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub view: ViewTarget,
+    pub layers: Layers,
+    pub layout: OverlayLayout,
+    /// Opaque spheres (bodies, the rotation point's marker), back to front.
+    pub spheres: Vec<SphereInstance>,
+    /// Start and end ghosts, back to front, drawn last.
+    pub ghosts: Vec<SphereInstance>,
+    /// The reference grid (drawn first, under everything).
+    pub grid: LineBatch,
+    /// Axis, rotation point, trails and thrust arrows.
+    pub lines: LineBatch,
+    pub labels: Vec<Label>,
+    pub bodies: Vec<Body>,
+    /// Rotation point on screen (px) and the radius of its ring (px), for its label.
+    pub point_px: Option<(f32, f32, f32)>,
+    /// Thrust arrows on screen (px, start and end): labels are kept off them.
+    pub arrows_px: Vec<[(f32, f32); 2]>,
+    /// Normal of the current grid plane: the rotation axis.
+    pub grid_normal: Vec3,
+}
+
+/// What every part of the frame reads.
+struct Ctx<'a> {
+    st: &'a SceneStatics,
+    snap: &'a Snapshot,
+    cam: &'a Camera,
+    /// Pixel scale of line widths.
+    px: f32,
+    n: usize,
+    swarm: bool,
+    /// In a swarm, every `stride`-th spacecraft gets a trail and an arrow.
+    stride: usize,
+    point: Vec3,
+    axis: Vec3,
+    r_body: f32,
+}
+
+impl Ctx<'_> {
+    /// In a swarm, trails and thrust arrows of every spacecraft would be noise: draw them for an
+    /// evenly spread subset (always with the limiting spacecraft).
+    fn detailed(&self, i: usize) -> bool {
+        i.is_multiple_of(self.stride) || i == self.snap.limiting_spacecraft
+    }
+}
+
+/// Reference grid in the plane through the rotation point perpendicular to the axis. Its lines
+/// are fixed in the inertial frame (a moving rotation point slides over them) and fade out
+/// radially about the centre of the maneuver.
+fn grid(c: &Ctx, out: &mut LineBatch) {
+    let (axis, px) = (c.axis, c.px);
+    let plane_o = if c.point.is_finite() {
+        c.point
+    } else {
+        Vec3::ZERO
+    };
+    let (u, v, _) = axis_basis(axis);
+    // The maneuver centre (local origin) projected onto the plane.
+    let centre = axis * axis.dot(plane_o);
+    let spacing = c.st.grid_spacing;
+    let rg = c.st.radius * 1.45;
+    let m = (rg / spacing).ceil() as i32;
+    let seg = 10;
+    let fade = |p: Vec3| -> f32 {
+        let r = (p - centre).length() / rg;
+        let x = ((r - 0.45) / 0.55).clamp(0.0, 1.0);
+        1.0 - x * x * (3.0 - 2.0 * x)
+    };
+    for (dir, other) in [(u, v), (v, u)] {
+        for k in -m..=m {
+            let (alpha, width) = if k.rem_euclid(5) == 0 {
+                (0.42, 1.4 * px)
+            } else {
+                (0.2, 1.0 * px)
+            };
+            let off = dir * (k as f32 * spacing);
+            for j in 0..seg {
+                let s0 = -rg + 2.0 * rg * j as f32 / seg as f32;
+                let s1 = -rg + 2.0 * rg * (j + 1) as f32 / seg as f32;
+                let a = centre + off + other * s0;
+                let b = centre + off + other * s1;
+                let (fa, fb) = (fade(a), fade(b));
+                if fa <= 0.0 && fb <= 0.0 {
+                    continue;
+                }
+                let _ = out
+                    .add_segment(a, b)
+                    .width_px(width)
+                    .colors(rgba(GRID_COLOR, alpha * fa), rgba(GRID_COLOR, alpha * fb));
+            }
+        }
+    }
+}
+
+/// Rotation axis: through the point, past the formation on both sides of the plane.
+fn axis(c: &Ctx, out: &mut LineBatch) {
+    let (point, px) = (c.point, c.px);
+    let up = point + c.axis * c.st.radius * 0.85;
+    let down = point - c.axis * c.st.radius * 0.55;
+    let _ = out
+        .add_segment(down, point)
+        .width_px(2.0 * px)
+        .colors(rgba(AXIS_COLOR, 0.0), rgba(AXIS_COLOR, 0.55));
+    let _ = out
+        .add_segment(point, up)
+        .width_px(2.4 * px)
+        .color(rgba(AXIS_COLOR, 0.9))
+        .arrow_head(14.0 * px);
+}
+
+/// The rotation point's path: travelled solid, to come dashed.
+fn point_path(c: &Ctx, out: &mut LineBatch) {
+    let (st, px) = (c.st, c.px);
+    let k_now = st.sample_t.partition_point(|&s| s <= c.snap.t);
+    let solid = |out: &mut LineBatch, a: Vec3, b: Vec3| {
+        let _ = out
+            .add_segment(a, b)
+            .width_px(2.0 * px)
+            .color(rgba(PATH_COLOR, 0.75))
+            .round_caps();
+    };
+    for k in 1..st.point_path.len() {
+        let (a, b) = (st.point_path[k - 1], st.point_path[k]);
+        if k < k_now {
+            solid(out, a, b);
+        } else {
+            let _ = out
+                .add_segment(a, b)
+                .width_px(1.5 * px)
+                .color(rgba(PATH_COLOR, 0.35))
+                .dashed(5.0 * px);
+        }
+    }
+    if k_now > 0 && k_now <= st.point_path.len() {
+        solid(out, st.point_path[k_now - 1], c.point);
+    }
+}
+
+/// The rotation point's marker: a white ball inside a ring lying in the plane.
+fn point_marker(c: &Ctx, f: &mut Frame) {
+    let (e1, e2, _) = axis_basis(c.axis);
+    let ring = c.r_body * 1.5;
+    let color = rgba(POINT_COLOR, 0.95);
+    let k = 40;
+    for j in 0..k {
+        let a0 = j as f32 / k as f32 * std::f32::consts::TAU;
+        let a1 = (j + 1) as f32 / k as f32 * std::f32::consts::TAU;
+        let p0 = c.point + (e1 * a0.cos() + e2 * a0.sin()) * ring;
+        let p1 = c.point + (e1 * a1.cos() + e2 * a1.sin()) * ring;
+        let _ = f
+            .lines
+            .add_segment(p0, p1)
+            .width_px(2.0 * c.px)
+            .color(color)
+            .round_caps();
+    }
+    f.spheres.push(SphereInstance {
+        center: c.point.to_array(),
+        radius: c.r_body * 0.45,
+        color: [1.0, 1.0, 1.0, 1.0],
+        flags: SphereFlags::MARKER,
+        ..Default::default()
+    });
+    f.point_px = c
+        .cam
+        .project(c.point)
+        .map(|(x, y, depth)| (x, y, ring / c.cam.world_per_pixel(depth)));
+}
+
+/// Trails: where each spacecraft has been, fading with age.
+fn trails(c: &Ctx, out: &mut LineBatch) {
+    let (st, snap) = (c.st, c.snap);
+    let k_now = st.sample_t.partition_point(|&s| s < snap.t);
+    // In a sequence, the trail covers the rotation under way and the one before: fifteen
+    // rotations of history would hide the formation.
+    let t_from = snap
+        .rotation_index
+        .checked_sub(1)
+        .and_then(|k| st.info.rotation_boundaries.get(k))
+        .copied()
+        .unwrap_or(0.0);
+    let k_from = st.sample_t.partition_point(|&s| s < t_from).min(k_now);
+    let width = if c.swarm { 1.0 * c.px } else { 2.4 * c.px };
+    let a_max = if c.swarm { 0.35 } else { 0.9 };
+    let age_alpha = |t: f64| -> f32 {
+        let u = if snap.t > t_from {
+            ((t - t_from) / (snap.t - t_from)) as f32
+        } else {
+            1.0
+        };
+        a_max * (0.08 + 0.92 * u.clamp(0.0, 1.0))
+    };
+    for i in (0..c.n).filter(|&i| c.detailed(i)) {
+        let col = st.colors[i];
+        let mut prev: Option<(Vec3, f32)> = None;
+        for k in k_from..k_now {
+            let (p, a) = (st.sample_pos[k * st.n + i], age_alpha(st.sample_t[k]));
+            if let Some((q, qa)) = prev {
+                let _ = out
+                    .add_segment(q, p)
+                    .width_px(width)
+                    .colors(rgba(col, qa), rgba(col, a));
+            }
+            prev = Some((p, a));
+        }
+        if let Some((q, qa)) = prev {
+            let now = st.local(&snap.spacecraft[i].position);
+            let _ = out
+                .add_segment(q, now)
+                .width_px(width)
+                .colors(rgba(col, qa), rgba(col, a_max));
+        }
+    }
+}
+
+/// Ghosts of where each spacecraft starts and ends.
+fn ghosts(c: &Ctx, out: &mut Vec<SphereInstance>) {
+    for i in 0..c.n {
+        let col = c.st.colors[i];
+        let now = c.st.local(&c.snap.spacecraft[i].position);
+        for (p, alpha, outline) in [(c.st.start_pos[i], 0.22, 0.0), (c.st.end_pos[i], 0.45, 0.5)] {
+            if p.is_finite() && (!now.is_finite() || (p - now).length() > c.r_body * 1.2) {
+                out.push(SphereInstance {
+                    center: p.to_array(),
+                    radius: c.r_body,
+                    color: rgba(col, alpha),
+                    flags: SphereFlags::GHOST,
+                    outline,
+                    ..Default::default()
+                });
+            }
+        }
+    }
+}
+
+/// The thrust arrow of spacecraft `i` at `p` (square-root scale: coast thrust, a few % of the
+/// peak, stays readable).
+fn thrust_arrow(c: &Ctx, i: usize, p: Vec3, f: &mut Frame) {
+    let (st, cam) = (c.st, c.cam);
+    let sc = &c.snap.spacecraft[i];
+    let t = Vec3::new(sc.thrust.x as f32, sc.thrust.y as f32, sc.thrust.z as f32);
+    let m = sc.thrust.norm();
+    if !(m.is_finite() && m > st.thrust_max * 1e-4 && t.is_finite()) {
+        return;
+    }
+    let dir = t / t.length().max(1e-30);
+    let len = st.radius * 0.32 * ((m / st.thrust_max) as f32).sqrt();
+    let start = p + dir * c.r_body * 1.05;
+    let end = start + dir * len;
+    let (w, head) = if c.swarm {
+        (1.2 * c.px, 0.0)
+    } else {
+        (3.0 * c.px, 13.0 * c.px)
+    };
+    let ends = cam.project(start).zip(cam.project(end));
+    // A very short arrow keeps a readable head.
+    let len_px = ends
+        .map(|(a, b)| ((a.0 - b.0).powi(2) + (a.1 - b.1).powi(2)).sqrt())
+        .unwrap_or(0.0);
+    if let Some((a, b)) = ends {
+        f.arrows_px.push([(a.0, a.1), (b.0, b.1)]);
+    }
+    let _ = f
+        .lines
+        .add_segment(start, end)
+        .width_px(w)
+        .color(THRUST_COLOR)
+        .arrow_head(head.min(len_px * 0.8));
+}
+
+/// Bodies, thrust arrows and labels.
+fn bodies(c: &Ctx, layers: &Layers, f: &mut Frame) {
+    let (st, snap) = (c.st, c.snap);
+    for i in 0..c.n {
+        let sc = &snap.spacecraft[i];
+        let p = st.local(&sc.position);
+        if !p.is_finite() {
+            continue;
+        }
+        let limiting = snap.limiting_spacecraft == i && c.n > 1;
+        let dry = sc.dry || (sc.fuel.is_finite() && sc.fuel <= 0.0);
+        let col = st.colors[i];
+        f.bodies.push(Body {
+            spacecraft: i,
+            center: p,
+            dry,
+        });
+        f.spheres.push(SphereInstance {
+            center: p.to_array(),
+            radius: c.r_body,
+            color: rgba(col, 1.0),
+            flags: if dry {
+                SphereFlags::DRY
+            } else {
+                SphereFlags::empty()
+            },
+            ..Default::default()
+        });
+        if layers.thrust && st.thrust_max > 0.0 && !dry && c.detailed(i) {
+            thrust_arrow(c, i, p, f);
+        }
+        if layers.labels
+            && !c.swarm
+            && let Some((x, y, depth)) = c.cam.project(p)
+        {
+            f.labels.push(Label {
+                x,
+                y,
+                r_px: (c.r_body / c.cam.world_per_pixel(depth)).max(3.0),
+                text: st.names[i].clone(),
+                color: col,
+                limiting,
+                dry,
+            });
+        }
+    }
+}
+
+impl Frame {
+    /// A frame of `view` showing nothing yet.
+    fn empty(view: &ViewTarget, layers: &Layers, n: usize, grid_normal: Vec3) -> Frame {
+        Frame {
+            view: view.clone(),
+            layers: *layers,
+            layout: OverlayLayout::new(view.width, view.height, layers, n),
+            spheres: Vec::new(),
+            ghosts: Vec::new(),
+            grid: LineBatch::default(),
+            lines: LineBatch::default(),
+            labels: Vec::new(),
+            bodies: Vec::new(),
+            point_px: None,
+            arrows_px: Vec::new(),
+            grid_normal,
+        }
+    }
+
+    /// Builds the frame of `snap` (a snapshot of the timeline of `statics`) seen by `view`.
+    pub fn build(
+        statics: &SceneStatics,
+        snap: &Snapshot,
+        view: &ViewTarget,
+        layers: &Layers,
+    ) -> Frame {
+        let n = statics.n.min(snap.spacecraft.len());
+        let stride = if n > SWARM {
+            n.div_ceil(SWARM_DETAIL)
+        } else {
+            1
+        };
+        let c = Ctx {
+            st: statics,
+            snap,
+            cam: &view.camera,
+            px: view.pixels_per_point,
+            n,
+            swarm: n > SWARM,
+            stride,
+            point: statics.local(&snap.rotation_point),
+            axis: unit_axis(&snap.axis, statics.axis0),
+            r_body: statics.sphere_radius,
+        };
+        let mut f = Frame::empty(view, layers, statics.n, c.axis);
+        if layers.grid {
+            grid(&c, &mut f.grid);
+        }
+        if layers.axis && c.point.is_finite() {
+            axis(&c, &mut f.lines);
+        }
+        if layers.rotation_point && c.point.is_finite() {
+            if statics.point_moves && statics.point_path.len() > 1 {
+                point_path(&c, &mut f.lines);
+            }
+            point_marker(&c, &mut f);
+        }
+        if layers.trails && statics.duration > 0.0 {
+            trails(&c, &mut f.lines);
+        }
+        if layers.ghosts && !c.swarm {
+            ghosts(&c, &mut f.ghosts);
+        }
+        bodies(&c, layers, &mut f);
+        // Opaque bodies back to front, so that their anti-aliased edges blend over what is behind.
+        let fwd = view.camera.forward;
+        let depth_of = |s: &SphereInstance| -> f32 { Vec3::from(s.center).dot(fwd) };
+        f.spheres
+            .sort_by(|a, b| depth_of(b).total_cmp(&depth_of(a)));
+        f.ghosts.sort_by(|a, b| depth_of(b).total_cmp(&depth_of(a)));
+        f
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use nalgebra::Vector3;
+
+    use super::*;
+    use crate::render::style::LineFlags;
+    use crate::render::{CameraMove, CameraOptions};
+    use crate::sim::snapshot::{Phase, SpacecraftState, Timeline, TimelineInfo};
+
+    /// Two spacecraft turning a quarter turn about +z around a fixed point in 100 s, far from the
+    /// world's origin; the second one thrusts.
+    struct Turn {
+        info: TimelineInfo,
+    }
+
+    const CENTRE: [f64; 3] = [7000e3, -20e3, 5e3];
+
+    impl Turn {
+        fn new() -> Self {
+            Self {
+                info: TimelineInfo {
+                    scene_name: "turn".into(),
+                    spacecraft_names: vec!["A".into(), "B".into()],
+                    initial_fuel: vec![1.0, 1.0],
+                    max_thrust: vec![1e-3, 1e-3],
+                    mu: 0.0,
+                    model: "jgcd".into(),
+                    rotation_boundaries: vec![0.0, 100.0],
+                },
+            }
+        }
+    }
+
+    impl Timeline for Turn {
+        fn info(&self) -> &TimelineInfo {
+            &self.info
+        }
+        fn snapshot(&self, t: f64) -> Snapshot {
+            let a = std::f64::consts::FRAC_PI_2 * t / 100.0;
+            let centre = Vector3::from(CENTRE);
+            let at = |r: f64, phase: f64| {
+                centre + Vector3::new(r * (a + phase).cos(), r * (a + phase).sin(), 0.0)
+            };
+            let state = |p: Vector3<f64>, thrust: f64| SpacecraftState {
+                position: p,
+                velocity: Vector3::zeros(),
+                thrust: Vector3::new(0.0, thrust, 0.0),
+                fuel: 0.5,
+                dry: false,
+            };
+            Snapshot {
+                t,
+                rotation_index: 0,
+                spacecraft: vec![state(at(100.0, 0.0), 0.0), state(at(50.0, 2.0), 1e-3)],
+                rotation_point: centre,
+                rotation_point_velocity: Vector3::zeros(),
+                axis: Vector3::z(),
+                angle_turned: a,
+                angle_total: std::f64::consts::FRAC_PI_2,
+                phase: Phase::Coast,
+                limiting_spacecraft: 0,
+            }
+        }
+        fn phase_spans(&self) -> Vec<(f64, f64, Phase)> {
+            vec![(0.0, 100.0, Phase::Coast)]
+        }
+    }
+
+    fn only(f: impl FnOnce(&mut Layers)) -> Layers {
+        let mut l = Layers {
+            grid: false,
+            axis: false,
+            rotation_point: false,
+            trails: false,
+            ghosts: false,
+            thrust: false,
+            labels: false,
+            fuel_bars: false,
+            caption: false,
+        };
+        f(&mut l);
+        l
+    }
+
+    fn frame_at(t: f64, layers: Layers) -> (SceneStatics, Snapshot, Frame) {
+        let tl = Turn::new();
+        let st = SceneStatics::new(&tl);
+        let snap = tl.snapshot(t);
+        let view = ViewTarget::framed(
+            &st,
+            &CameraOptions::default(),
+            &layers,
+            (640, 360),
+            CameraMove::default(),
+        );
+        let frame = Frame::build(&st, &snap, &view, &layers);
+        (st, snap, frame)
+    }
+
+    #[test]
+    fn bodies_sit_at_the_snapshot_positions_minus_the_origin() {
+        let (st, snap, f) = frame_at(50.0, Layers::default());
+        assert_eq!(f.bodies.len(), 2);
+        for b in &f.bodies {
+            let p = snap.spacecraft[b.spacecraft].position - st.origin;
+            let want = Vec3::new(p.x as f32, p.y as f32, p.z as f32);
+            assert!((b.center - want).length() < 1e-3, "{b:?} vs {want}");
+            // Its sphere is there too, with the spacecraft's colour.
+            let s = f
+                .spheres
+                .iter()
+                .find(|s| Vec3::from(s.center) == b.center)
+                .expect("a sphere at the body");
+            assert_eq!(s.flags, SphereFlags::empty());
+            assert_eq!(&s.color[..3], &st.colors[b.spacecraft]);
+        }
+        // Local coordinates are small although the world's are thousands of kilometres.
+        assert!(
+            f.spheres
+                .iter()
+                .all(|s| Vec3::from(s.center).length() < 1e3)
+        );
+        // The marker of the rotation point, the only other sphere, lies at the centre.
+        let marker: Vec<_> = f
+            .spheres
+            .iter()
+            .filter(|s| s.flags == SphereFlags::MARKER)
+            .collect();
+        assert_eq!(marker.len(), 1);
+        let c = Vector3::from(CENTRE) - st.origin;
+        assert!(
+            (Vec3::from(marker[0].center) - Vec3::new(c.x as f32, c.y as f32, c.z as f32)).length()
+                < 1e-3
+        );
+        assert_eq!(f.spheres.len(), 3);
+    }
+
+    #[test]
+    fn each_layer_adds_its_own_lines_and_nothing_when_off() {
+        let none = frame_at(50.0, only(|_| {})).2;
+        assert!(none.grid.is_empty() && none.lines.is_empty());
+        assert!(none.labels.is_empty() && none.ghosts.is_empty() && none.arrows_px.is_empty());
+        // Bodies are always drawn.
+        assert_eq!(none.bodies.len(), 2);
+
+        // The axis: a fading stub below the plane and an arrow above it.
+        let axis = frame_at(50.0, only(|l| l.axis = true)).2;
+        assert_eq!(axis.lines.len(), 2);
+        assert!(axis.lines.segments[1].head_px > 0.0);
+        assert!(axis.grid.is_empty());
+
+        // A fixed rotation point: its 40-segment ring, round-capped, and no path.
+        let point = frame_at(50.0, only(|l| l.rotation_point = true)).2;
+        assert_eq!(point.lines.len(), 40);
+        assert!(
+            point
+                .lines
+                .segments
+                .iter()
+                .all(|s| s.flags == LineFlags::ROUND_CAPS)
+        );
+        assert!(point.point_px.is_some());
+
+        // One thrust arrow (the second spacecraft's), kept for the labels.
+        let thrust = frame_at(50.0, only(|l| l.thrust = true)).2;
+        assert_eq!((thrust.lines.len(), thrust.arrows_px.len()), (1, 1));
+
+        // Trails: one segment per sample passed (and one to the body) for each spacecraft.
+        let (st, _, trails) = frame_at(50.0, only(|l| l.trails = true));
+        let passed = st.sample_t.partition_point(|&s| s < 50.0);
+        assert_eq!(trails.lines.len(), 2 * passed);
+
+        // The grid goes to its own batch, drawn under everything.
+        let grid = frame_at(50.0, only(|l| l.grid = true)).2;
+        assert!(grid.lines.is_empty() && grid.grid.len() > 50);
+
+        // Labels and ghosts (the bodies have moved off their start and end).
+        let labels = frame_at(50.0, only(|l| l.labels = true)).2;
+        assert_eq!(labels.labels.len(), 2);
+        assert_eq!(labels.labels[1].text, "B");
+        let ghosts = frame_at(50.0, only(|l| l.ghosts = true)).2;
+        assert_eq!(ghosts.ghosts.len(), 4);
+        assert!(ghosts.ghosts.iter().all(|g| g.flags == SphereFlags::GHOST));
+    }
+
+    #[test]
+    fn the_view_and_layout_travel_with_the_frame() {
+        let (_, _, f) = frame_at(0.0, Layers::default());
+        assert_eq!((f.view.width, f.view.height), (640, 360));
+        assert_eq!(f.view.pixels_per_point, 0.75);
+        assert_eq!(f.layout.ppp, f.view.pixels_per_point);
+        assert!(f.layout.panel.is_some() && f.layout.caption.is_some());
+        let top = frame_at(
+            0.0,
+            Layers {
+                fuel_bars: false,
+                ..Layers::default()
+            },
+        )
+        .2;
+        assert!(top.layout.panel.is_none());
+        // Every body is projected inside the image.
+        for l in &f.labels {
+            assert!(
+                (0.0..640.0).contains(&l.x) && (0.0..360.0).contains(&l.y),
+                "{l:?}"
+            );
+        }
+    }
+}
