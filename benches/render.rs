@@ -1,12 +1,16 @@
 //! Renderer frames: one 1280x720 frame of the default scene (render + readback), the same with
 //! PNG encoding, and a frame of the 10 000-spacecraft swarm. GL backend (Mesa llvmpipe), as the
-//! README's test command; `PIVOT_BENCH_BACKEND=vulkan` for lavapipe.
+//! README's test command; `PIVOT_BENCH_BACKEND=vulkan` for lavapipe. Also the CPU layer alone:
+//! building the swarm's `Frame` (no device).
 
 use std::path::Path;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use image::ImageEncoder;
-use pivot::render::{Backend, RenderOptions, Renderer};
+use pivot::render::{
+    Backend, CameraMove, CameraOptions, Frame, Layers, RenderOptions, Renderer, SceneStatics,
+    ViewTarget,
+};
 use pivot::render_job::timeline_for;
 use pivot::scene::Scene;
 use pivot::sim::snapshot::Timeline;
@@ -83,5 +87,19 @@ fn frames(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, frames);
+/// The CPU layer alone: the swarm's frame as plain data (instances, lines, labels, layout).
+fn frame_build(c: &mut Criterion) {
+    let swarm = timeline("swarm-10000.toml");
+    let ds = swarm.info().duration();
+    let st = SceneStatics::new(swarm.as_ref());
+    let layers = Layers::default();
+    let opts = CameraOptions::default();
+    let view = ViewTarget::framed(&st, &opts, &layers, (1280, 720), CameraMove::default());
+    let snap = swarm.snapshot(0.5 * ds);
+    c.bench_function("frame_build_swarm_10000", |b| {
+        b.iter(|| Frame::build(&st, &snap, &view, &layers))
+    });
+}
+
+criterion_group!(benches, frames, frame_build);
 criterion_main!(benches);

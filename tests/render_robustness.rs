@@ -154,9 +154,37 @@ fn no_adapter_message_says_what_to_install() {
     assert!(s.contains("EGL"), "{s}");
 }
 
+fn ffmpeg_on_path() -> bool {
+    std::env::var_os("PATH")
+        .map(|p| std::env::split_paths(&p).any(|d| d.join("ffmpeg").is_file()))
+        .unwrap_or(false)
+}
+
+#[test]
+fn the_field_of_view_range_is_the_scene_validators() {
+    use pivot::limits::FOV_DEG;
+    let mut o = RenderOptions::default();
+    for (fov, ok) in [
+        (FOV_DEG.min, true),
+        (FOV_DEG.max, true),
+        (160.0, false),
+        (0.5, false),
+    ] {
+        o.camera.fov_deg = fov;
+        assert_eq!(o.validate().is_ok(), ok, "{fov}");
+    }
+    o.camera.fov_deg = 160.0;
+    let e = o.validate().unwrap_err().to_string();
+    assert!(e.contains("1 to 150 degrees"), "{e}");
+    o.camera.fov_deg = 35.0;
+    o.width = pivot::limits::MAX_SIDE + 1;
+    let e = o.validate().unwrap_err().to_string();
+    assert!(e.contains("16x16 to 8192x8192"), "{e}");
+}
+
 #[test]
 fn unwritable_out_dir_fails_before_rendering() {
-    let tmp = std::env::temp_dir().join(format!("pivot-test-file-{}", std::process::id()));
+    let tmp = common::temp_dir("file").join("not-a-dir");
     std::fs::write(&tmp, b"not a dir").unwrap();
     let opts = SequenceOptions {
         out_dir: Some(tmp.join("frames")),
@@ -177,21 +205,17 @@ fn unwritable_out_dir_fails_before_rendering() {
 
 #[test]
 fn mp4_without_ffmpeg_is_a_clear_error() {
-    let on_path = std::env::var_os("PATH")
-        .map(|p| std::env::split_paths(&p).any(|d| d.join("ffmpeg").is_file()))
-        .unwrap_or(false);
-    if on_path {
+    if ffmpeg_on_path() {
         eprintln!("ffmpeg is installed: skipping the missing-ffmpeg check");
         return;
     }
-    let dir = std::env::temp_dir().join(format!("pivot-test-mp4-{}", std::process::id()));
+    let dir = common::temp_dir("mp4");
     let opts = SequenceOptions {
         out_dir: None,
         frames: 2,
         mp4: Some(dir.join("x.mp4")),
         ..Default::default()
     };
-    std::fs::create_dir_all(&dir).unwrap();
     let tl = scene_timeline("default.toml", false);
     let mut r = renderer().lock().unwrap_or_else(|p| p.into_inner());
     let res = render_sequence(&mut r, &tl, &opts, &mut |_| {});
@@ -203,8 +227,7 @@ fn mp4_without_ffmpeg_is_a_clear_error() {
 
 #[test]
 fn sequence_writes_all_frames_atomically_with_gif() {
-    let dir = std::env::temp_dir().join(format!("pivot-test-seq-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = common::temp_dir("seq");
     let opts = SequenceOptions {
         out_dir: Some(dir.clone()),
         frames: 6,
@@ -252,15 +275,11 @@ fn sequence_writes_all_frames_atomically_with_gif() {
 
 #[test]
 fn mp4_is_written_when_ffmpeg_is_there() {
-    let on_path = std::env::var_os("PATH")
-        .map(|p| std::env::split_paths(&p).any(|d| d.join("ffmpeg").is_file()))
-        .unwrap_or(false);
-    if !on_path {
+    if !ffmpeg_on_path() {
         eprintln!("no ffmpeg: skipping the MP4 check");
         return;
     }
-    let dir = std::env::temp_dir().join(format!("pivot-test-mp4ok-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = common::temp_dir("mp4ok");
     let opts = SequenceOptions {
         out_dir: None,
         frames: 5,

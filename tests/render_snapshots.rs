@@ -11,8 +11,8 @@ mod common;
 
 use common::frames::expected_bodies;
 use common::scene_timeline;
-use common::snapshot::{Tolerance, check_not_blank, check_snapshot};
-use pivot::render::{Backend, CameraOptions, RenderOptions, Renderer};
+use common::snapshot::{Tolerance, check_not_blank, check_snapshot, test_backend as backend};
+use pivot::render::{CameraOptions, RenderOptions, Renderer};
 use pivot::sim::snapshot::Timeline;
 
 const W: u32 = 480;
@@ -34,17 +34,8 @@ fn renderer() -> &'static Mutex<Renderer> {
     })
 }
 
-fn backend() -> (&'static str, Backend) {
-    match std::env::var("PIVOT_TEST_BACKEND").as_deref() {
-        Ok("vulkan") => ("vulkan", Backend::Vulkan),
-        _ => ("gl", Backend::Gl),
-    }
-}
-
 fn dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("tests/snapshots")
-        .join(backend().0)
+    common::root().join("tests/snapshots").join(backend().0)
 }
 
 fn snapshot(name: &str, tl: &dyn Timeline, t: f64, camera: CameraOptions) {

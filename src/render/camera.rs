@@ -6,7 +6,16 @@ use glam::{Mat4, Vec3, Vec4};
 
 use super::CameraOptions;
 use super::scene::{SceneStatics, axis_basis};
-pub use super::view::Framing;
+
+/// The part of the image where the 3-D scene is framed (pixels, y down), the rest being left to
+/// the overlay panels.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Framing {
+    pub x0: f32,
+    pub y0: f32,
+    pub x1: f32,
+    pub y1: f32,
+}
 
 /// How an interactive viewer moves the automatic camera: a dolly along the line of sight and a
 /// shift of the point it looks at. The default moves nothing.

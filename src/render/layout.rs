@@ -4,8 +4,8 @@
 use egui::{Rect, Vec2, pos2, vec2};
 
 use super::Layers;
+use super::camera::Framing;
 use super::scene::SWARM;
-use super::view::Framing;
 
 /// Space between the panels and the image's edges (points).
 pub(crate) const MARGIN: f32 = 10.0;

@@ -30,7 +30,7 @@ mod style;
 mod view;
 
 pub use backend::{Backend, UnknownBackend};
-pub use camera::{Camera, CameraMove};
+pub use camera::{Camera, CameraMove, Framing};
 /// egui's meshes through the project's own pipeline, for the viewer's panels.
 pub(crate) use egui_paint::EguiPainter;
 pub use error::RenderError;
@@ -50,7 +50,7 @@ pub use sequence::{
     Progress, SequenceOptions, SequenceReport, frame_time, frame_times, render_sequence,
 };
 pub use style::{FrameFlags, LineFlags, LineInstance, SphereFlags, SphereInstance};
-pub use view::{Framing, Projection, ViewTarget};
+pub use view::{Projection, ViewTarget};
 
 // shim: old path, removed when the callers move
 pub use crate::output::{check_dir_writable, write_png_atomic};

@@ -6,16 +6,6 @@ use super::layout::{self, OverlayLayout};
 use super::scene::SceneStatics;
 use super::{CameraOptions, Layers};
 
-/// The part of the image where the 3-D scene is framed (pixels, y down), the rest being left to
-/// the overlay panels.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Framing {
-    pub x0: f32,
-    pub y0: f32,
-    pub x1: f32,
-    pub y1: f32,
-}
-
 /// How the camera projects.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Projection {

@@ -11,6 +11,16 @@ use std::path::{Path, PathBuf};
 
 use image::{Rgba, RgbaImage};
 
+/// The backend under test and the name of its goldens' folder: GL (llvmpipe) unless
+/// `PIVOT_TEST_BACKEND=vulkan` (lavapipe). Backends differ slightly, so each has its goldens.
+pub fn test_backend() -> (&'static str, pivot::render::Backend) {
+    use pivot::render::Backend;
+    match std::env::var("PIVOT_TEST_BACKEND").as_deref() {
+        Ok("vulkan") => ("vulkan", Backend::Vulkan),
+        _ => ("gl", Backend::Gl),
+    }
+}
+
 /// How close a render must be to its golden.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Tolerance {
