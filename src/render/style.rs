@@ -134,10 +134,11 @@ mod tests {
             assert!(text.contains(name), "{name} is not used by the shaders");
         }
         for word in text.split(|c: char| !(c.is_ascii_alphanumeric() || c == '_')) {
-            if ["SPHERE_", "LINE_", "FRAME_"]
+            // (`SPHERE_*` in a comment names them all.)
+            let named = ["SPHERE_", "LINE_", "FRAME_"]
                 .iter()
-                .any(|p| word.starts_with(p))
-            {
+                .any(|p| word.starts_with(p));
+            if named && !word.ends_with('_') {
                 assert!(defined.contains(&word), "{word} is not a generated flag");
             }
         }
