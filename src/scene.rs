@@ -8,9 +8,9 @@ use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use serde::Deserialize;
 
-use crate::sim::engine::{Integration, TrackingGains};
+use crate::sim::engine::{Integration, PdGains};
 use crate::sim::model::{
-    Cost, Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Search, Spacecraft,
+    Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Spacecraft, UnknownName,
 };
 
 /// The built-in default scene: `cargo run --release` plans and renders it.
@@ -205,18 +205,14 @@ struct RawScene {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimulationSettings {
     pub integration: Integration,
-    /// None: `TrackingGains::for_duration` of each rotation.
+    /// None: `PdGains::tracking` of each rotation.
     pub tracking_kp: Option<f64>,
     pub tracking_kd: Option<f64>,
 }
 
 impl SimulationSettings {
-    pub fn tracking_for(&self, duration: f64) -> TrackingGains {
-        let d = TrackingGains::for_duration(duration);
-        TrackingGains {
-            kp: self.tracking_kp.unwrap_or(d.kp),
-            kd: self.tracking_kd.unwrap_or(d.kd),
-        }
+    pub fn tracking_for(&self, duration: f64) -> PdGains {
+        PdGains::tracking(duration).with(self.tracking_kp, self.tracking_kd)
     }
 }
 
@@ -530,6 +526,16 @@ struct Validator<'a> {
 impl Validator<'_> {
     fn err(&self, field: impl AsRef<str>, message: impl AsRef<str>) -> SceneError {
         SceneError::new(self.file, field, message)
+    }
+
+    /// A named choice (`Model`, `Cost`, `Search`) from its one spelling.
+    fn choice<T: std::str::FromStr<Err = UnknownName>>(
+        &self,
+        field: &str,
+        word: &str,
+    ) -> Result<T, SceneError> {
+        word.parse()
+            .map_err(|e: UnknownName| self.err(field, e.to_string()))
     }
 
     fn positive(&self, field: &str, value: f64, unit: &str) -> Result<f64, SceneError> {
@@ -899,47 +905,16 @@ impl Validator<'_> {
     fn plan(&self, raw: RawPlan) -> Result<PlanSettings, SceneError> {
         let mut p = PlanSettings::default();
         if let Some(m) = raw.model.as_deref() {
-            p.model = match m {
-                "jgcd" => Model::Jgcd,
-                "acc-fixed" => Model::AccFixed,
-                "acc-dynamic" => Model::AccDynamic,
-                other => {
-                    return Err(self.err(
-                        "plan.model",
-                        format!(
-                            "is \"{other}\"; allowed: \"jgcd\", \"acc-fixed\", \"acc-dynamic\""
-                        ),
-                    ));
-                }
-            };
+            p.model = self.choice("plan.model", m)?;
         }
         if let Some(mu) = raw.mu {
             p.mu = self.non_negative("plan.mu", mu, "weight of the equalising term")?;
         }
         if let Some(c) = raw.cost.as_deref() {
-            p.cost = match c {
-                "entropy" => Cost::Entropy,
-                "pairwise" => Cost::Pairwise,
-                other => {
-                    return Err(self.err(
-                        "plan.cost",
-                        format!("is \"{other}\"; allowed: \"entropy\", \"pairwise\""),
-                    ));
-                }
-            };
+            p.cost = self.choice("plan.cost", c)?;
         }
         if let Some(s) = raw.search.as_deref() {
-            p.search = match s {
-                "auto" => Search::Auto,
-                "local" => Search::Local,
-                "global" => Search::Global,
-                other => {
-                    return Err(self.err(
-                        "plan.search",
-                        format!("is \"{other}\"; allowed: \"auto\", \"local\", \"global\""),
-                    ));
-                }
-            };
+            p.search = self.choice("plan.search", s)?;
         }
         match raw.rotation_point {
             None => {}

@@ -5,18 +5,16 @@
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use super::engine::{
-    DryEvent, FuelNorm, Integration, PointGains, PointMotion, RotationRun, Sample, TrackingGains,
-};
+use super::engine::{DryEvent, Integration, PdGains, PointMotion, RotationRun, Sample};
 use super::model::Model;
-use super::plan::ManeuverPlan;
+use super::plan::{ManeuverPlan, fuel_norm, point_gains};
 use super::timeline::{SampledTimeline, info_for, segments_for};
 
 /// Knobs of a closed-loop run.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimulationOptions {
     pub integration: Integration,
-    /// Gains per rotation duration (None: `TrackingGains::for_duration`).
+    /// Gains per rotation duration (None: `PdGains::tracking`).
     pub tracking_kp: Option<f64>,
     pub tracking_kd: Option<f64>,
 }
@@ -70,10 +68,7 @@ pub fn simulate(
     on_rotation_done: &mut dyn FnMut(usize),
 ) -> SimulationResult {
     let n = plan.spacecraft.len();
-    let norm = match plan.settings.model {
-        Model::Jgcd => FuelNorm::AxialRadialTransverse,
-        _ => FuelNorm::Euclidean,
-    };
+    let norm = fuel_norm(plan.settings.model);
     let mut positions: Vec<Vector3<f64>> = plan.spacecraft.iter().map(|s| s.position).collect();
     let mut velocities = vec![Vector3::zeros(); n];
     let mut fuel: Vec<f64> = plan.spacecraft.iter().map(|s| s.fuel).collect();
@@ -82,18 +77,11 @@ pub fn simulate(
     let mut dry = Vec::new();
     let mut max_err = 0.0_f64;
     for r in &plan.rotations {
-        let d = TrackingGains::for_duration(r.profile.duration);
-        let tracking = TrackingGains {
-            kp: options.tracking_kp.unwrap_or(d.kp),
-            kd: options.tracking_kd.unwrap_or(d.kd),
-        };
+        let tracking =
+            PdGains::tracking(r.profile.duration).with(options.tracking_kp, options.tracking_kd);
         let (motion, point, point_velocity, template) = match plan.settings.model {
             Model::AccDynamic => {
-                let g = PointGains::for_duration(r.profile.duration);
-                let gains = PointGains {
-                    kp: plan.settings.point_kp.unwrap_or(g.kp),
-                    kd: plan.settings.point_kd.unwrap_or(g.kd),
-                };
+                let gains = point_gains(&plan.settings, r.profile.duration);
                 let (p, v) = point_state.unwrap_or((r.rotation_point, Vector3::zeros()));
                 // The template of a dynamic point starts where the spacecraft actually are.
                 (PointMotion::Dynamic(gains), p, v, positions.clone())

@@ -178,10 +178,11 @@ pub fn centre_of_unavailable_fuel(positions: &[Vector3<f64>], fuel: &[f64]) -> V
 /// `centre_of_unavailable_fuel` of the actual positions and fuel in an integration state, with the
 /// same operations in the same order, without collecting them (it runs four times per RK4 step).
 fn centre_of_unavailable_fuel_in_state(y: &[f64], n: usize) -> Vector3<f64> {
+    let y = State(y);
     let (mut empty_sum, mut empty) = (Vector3::zeros(), 0usize);
     for i in 0..n {
-        if y[HEAD + PER * i + 9] <= 0.0 {
-            empty_sum += v3(y, HEAD + PER * i + 3);
+        if y.fuel(i) <= 0.0 {
+            empty_sum += y.position(i);
             empty += 1;
         }
     }
@@ -190,45 +191,46 @@ fn centre_of_unavailable_fuel_in_state(y: &[f64], n: usize) -> Vector3<f64> {
     }
     let (mut s, mut w) = (Vector3::zeros(), 0.0);
     for i in 0..n {
-        let (p, f) = (v3(y, HEAD + PER * i + 3), y[HEAD + PER * i + 9]);
+        let (p, f) = (y.position(i), y.fuel(i));
         s += p / f;
         w += 1.0 / f;
     }
     s / w
 }
 
-/// Gains of the spacecraft's PD tracking law (closed loop).
+/// Gains of a critically damped PD law: the spacecraft's tracking (closed loop) and the dynamic
+/// rotation point a_R = k_p (r_uf - r_R) - k_d v_R (ACC section 4).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct TrackingGains {
+pub struct PdGains {
     pub kp: f64,
     pub kd: f64,
 }
 
-impl TrackingGains {
-    /// Critically damped at 20 rad per maneuver: fast against the rotation, slow against a step.
-    pub fn for_duration(duration: f64) -> Self {
-        let w = 20.0 / duration;
-        TrackingGains {
-            kp: w * w,
-            kd: 2.0 * w,
+impl PdGains {
+    /// k_p = omega^2, k_d = 2 omega.
+    pub fn critically_damped(omega: f64) -> Self {
+        PdGains {
+            kp: omega * omega,
+            kd: 2.0 * omega,
         }
     }
-}
 
-/// Gains of the dynamic rotation point a_R = k_p (r_uf - r_R) - k_d v_R (ACC section 4).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PointGains {
-    pub kp: f64,
-    pub kd: f64,
-}
+    /// Tracking: critically damped at 20 rad per maneuver, fast against the rotation, slow
+    /// against a step.
+    pub fn tracking(duration: f64) -> Self {
+        Self::critically_damped(20.0 / duration)
+    }
 
-impl PointGains {
-    /// Critically damped with omega_n = 16 / t_f: settles (2 %) in about 0.36 t_f.
-    pub fn for_duration(duration: f64) -> Self {
-        let w = 16.0 / duration;
-        PointGains {
-            kp: w * w,
-            kd: 2.0 * w,
+    /// The dynamic rotation point: omega_n = 16 / t_f, settles (2 %) in about 0.36 t_f.
+    pub fn rotation_point(duration: f64) -> Self {
+        Self::critically_damped(16.0 / duration)
+    }
+
+    /// These gains with each given one in its place.
+    pub fn with(self, kp: Option<f64>, kd: Option<f64>) -> Self {
+        PdGains {
+            kp: kp.unwrap_or(self.kp),
+            kd: kd.unwrap_or(self.kd),
         }
     }
 }
@@ -237,7 +239,7 @@ impl PointGains {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum PointMotion {
     Fixed,
-    Dynamic(PointGains),
+    Dynamic(PdGains),
 }
 
 /// Inputs of one rotation's integration.
@@ -258,7 +260,7 @@ pub struct RotationRun<'a> {
     pub norm: FuelNorm,
     /// None: every spacecraft flies its reference exactly (the planner's model). Some: PD tracking
     /// with thrust saturated at tau_l.
-    pub tracking: Option<TrackingGains>,
+    pub tracking: Option<PdGains>,
     pub integration: Integration,
     /// Absolute time of the rotation's start and its index in the sequence.
     pub t0: f64,
@@ -276,9 +278,94 @@ pub struct RotationOutcome {
     pub point_velocity: Vector3<f64>,
 }
 
-/// State layout: [r_R (3), v_R (3), per spacecraft: template p (3), actual r (3), actual v (3), f].
-const HEAD: usize = 6;
-const PER: usize = 10;
+/// The integration state's layout: the rotation point's position r_R and velocity v_R, then per
+/// spacecraft its template point p, actual position r, actual velocity v and fuel f. Every index
+/// into a state vector goes through these offsets.
+mod layout {
+    /// r_R (3), v_R (3).
+    pub const POINT: usize = 0;
+    pub const POINT_VELOCITY: usize = 3;
+    const HEAD: usize = 6;
+    /// p (3), r (3), v (3), f (1) per spacecraft.
+    const PER: usize = 10;
+
+    pub const fn len(n: usize) -> usize {
+        HEAD + PER * n
+    }
+    pub const fn template(i: usize) -> usize {
+        HEAD + PER * i
+    }
+    pub const fn position(i: usize) -> usize {
+        HEAD + PER * i + 3
+    }
+    pub const fn velocity(i: usize) -> usize {
+        HEAD + PER * i + 6
+    }
+    pub const fn fuel(i: usize) -> usize {
+        HEAD + PER * i + 9
+    }
+}
+
+/// A read-only view of an integration state (see [`layout`]).
+#[derive(Clone, Copy)]
+struct State<'a>(&'a [f64]);
+
+impl State<'_> {
+    #[inline(always)]
+    fn point(self) -> Vector3<f64> {
+        v3(self.0, layout::POINT)
+    }
+    #[inline(always)]
+    fn point_velocity(self) -> Vector3<f64> {
+        v3(self.0, layout::POINT_VELOCITY)
+    }
+    #[inline(always)]
+    fn template(self, i: usize) -> Vector3<f64> {
+        v3(self.0, layout::template(i))
+    }
+    #[inline(always)]
+    fn position(self, i: usize) -> Vector3<f64> {
+        v3(self.0, layout::position(i))
+    }
+    #[inline(always)]
+    fn velocity(self, i: usize) -> Vector3<f64> {
+        v3(self.0, layout::velocity(i))
+    }
+    #[inline(always)]
+    fn fuel(self, i: usize) -> f64 {
+        self.0[layout::fuel(i)]
+    }
+}
+
+/// A writable view of an integration state or of its derivative (see [`layout`]).
+struct StateMut<'a>(&'a mut [f64]);
+
+impl StateMut<'_> {
+    #[inline(always)]
+    fn set_point(&mut self, v: &Vector3<f64>) {
+        put(self.0, layout::POINT, v);
+    }
+    #[inline(always)]
+    fn set_point_velocity(&mut self, v: &Vector3<f64>) {
+        put(self.0, layout::POINT_VELOCITY, v);
+    }
+    #[inline(always)]
+    fn set_template(&mut self, i: usize, v: &Vector3<f64>) {
+        put(self.0, layout::template(i), v);
+    }
+    #[inline(always)]
+    fn set_position(&mut self, i: usize, v: &Vector3<f64>) {
+        put(self.0, layout::position(i), v);
+    }
+    #[inline(always)]
+    fn set_velocity(&mut self, i: usize, v: &Vector3<f64>) {
+        put(self.0, layout::velocity(i), v);
+    }
+    #[inline(always)]
+    fn fuel_mut(&mut self, i: usize) -> &mut f64 {
+        &mut self.0[layout::fuel(i)]
+    }
+}
 
 #[inline(always)]
 fn v3(y: &[f64], i: usize) -> Vector3<f64> {
@@ -310,8 +397,8 @@ impl RotationRun<'_> {
             z,
             w: z * self.profile.rate_at(t),
             dw: z * phase_acceleration,
-            r_r: v3(y, 0),
-            v_r: v3(y, 3),
+            r_r: State(y).point(),
+            v_r: State(y).point_velocity(),
         }
     }
 
@@ -331,16 +418,16 @@ impl RotationRun<'_> {
     #[inline(always)]
     fn thrust(&self, stage: &Stage, y: &[f64], i: usize) -> (Vector3<f64>, Vector3<f64>) {
         let sc = &self.spacecraft[i];
-        let base = HEAD + PER * i;
-        let p = v3(y, base);
+        let y = State(y);
+        let p = y.template(i);
         let (v_ref, a_ref) = Self::reference(stage, &p);
-        if y[base + 9] <= 0.0 {
+        if y.fuel(i) <= 0.0 {
             return (Vector3::zeros(), v_ref);
         }
         let u = match self.tracking {
             None => a_ref * sc.mass,
             Some(g) => {
-                let (r, v) = (v3(y, base + 3), v3(y, base + 6));
+                let (r, v) = (y.position(i), y.velocity(i));
                 let u = (a_ref + (p - r) * g.kp + (v_ref - v) * g.kd) * sc.mass;
                 let n = u.norm();
                 if n > sc.max_thrust {
@@ -357,40 +444,44 @@ impl RotationRun<'_> {
         let stage = self.stage(t, phase_acceleration, y);
         let (z, r_r, v_r) = (stage.z, stage.r_r, stage.v_r);
         let n = self.spacecraft.len();
+        let state = State(y);
+        let mut dy = StateMut(dy);
         match self.motion {
-            PointMotion::Fixed => dy[..HEAD].fill(0.0),
+            PointMotion::Fixed => {
+                dy.set_point(&Vector3::zeros());
+                dy.set_point_velocity(&Vector3::zeros());
+            }
             PointMotion::Dynamic(g) => {
                 let r_uf = centre_of_unavailable_fuel_in_state(y, n);
                 let a = (r_uf - r_r) * g.kp - v_r * g.kd;
                 // Motion along z changes nothing (ERRATA.md choice 2): keep the point in its plane.
                 let a = a - z * a.dot(&z);
-                put(dy, 0, &v_r);
-                put(dy, 3, &a);
+                dy.set_point(&v_r);
+                dy.set_point_velocity(&a);
             }
         }
         for i in 0..n {
             let sc = &self.spacecraft[i];
-            let base = HEAD + PER * i;
             let (u, v_ref) = self.thrust(&stage, y, i);
-            put(dy, base, &v_ref);
+            dy.set_template(i, &v_ref);
             match self.tracking {
                 None => {
-                    put(dy, base + 3, &v_ref);
+                    dy.set_position(i, &v_ref);
                     let a = u / sc.mass;
-                    put(dy, base + 6, &a);
+                    dy.set_velocity(i, &a);
                 }
                 Some(_) => {
-                    let v = v3(y, base + 6);
-                    put(dy, base + 3, &v);
-                    put(dy, base + 6, &(u / sc.mass));
+                    let v = state.velocity(i);
+                    dy.set_position(i, &v);
+                    dy.set_velocity(i, &(u / sc.mass));
                 }
             }
-            dy[base + 9] = if y[base + 9] > 0.0 {
+            *dy.fuel_mut(i) = if state.fuel(i) > 0.0 {
                 let norm = match self.norm {
                     // The 2-norm needs no offset from the axis.
                     FuelNorm::Euclidean => u.norm(),
                     FuelNorm::AxialRadialTransverse => {
-                        let rel = v3(y, base + 3) - r_r;
+                        let rel = state.position(i) - r_r;
                         thrust_norm(self.norm, &u, &rel, &z)
                     }
                 };
@@ -406,22 +497,22 @@ impl RotationRun<'_> {
         let stage = self.stage(t, self.profile.acceleration_at(t), y);
         let spacecraft = (0..n)
             .map(|i| {
-                let base = HEAD + PER * i;
                 let (thrust, _) = self.thrust(&stage, y, i);
+                let state = State(y);
                 SampleSpacecraft {
-                    position: v3(y, base + 3),
-                    velocity: v3(y, base + 6),
+                    position: state.position(i),
+                    velocity: state.velocity(i),
                     thrust,
-                    fuel: y[base + 9].max(0.0),
-                    dry: y[base + 9] <= 0.0,
+                    fuel: state.fuel(i).max(0.0),
+                    dry: state.fuel(i) <= 0.0,
                 }
             })
             .collect();
         Sample {
             t: self.t0 + t,
             spacecraft,
-            rotation_point: v3(y, 0),
-            rotation_point_velocity: v3(y, 3),
+            rotation_point: State(y).point(),
+            rotation_point_velocity: State(y).point_velocity(),
             angle_turned: self.profile.angle_at(t),
             phase: if t >= self.profile.duration {
                 Phase::Done
@@ -434,15 +525,15 @@ impl RotationRun<'_> {
     /// Integrates the rotation.
     pub fn run(&self) -> RotationOutcome {
         let n = self.spacecraft.len();
-        let mut y = vec![0.0; HEAD + PER * n];
-        put(&mut y, 0, &self.point);
-        put(&mut y, 3, &self.point_velocity);
+        let mut y = vec![0.0; layout::len(n)];
+        let mut start = StateMut(&mut y);
+        start.set_point(&self.point);
+        start.set_point_velocity(&self.point_velocity);
         for i in 0..n {
-            let base = HEAD + PER * i;
-            put(&mut y, base, &self.template[i]);
-            put(&mut y, base + 3, &self.positions[i]);
-            put(&mut y, base + 6, &self.velocities[i]);
-            y[base + 9] = self.fuel[i];
+            start.set_template(i, &self.template[i]);
+            start.set_position(i, &self.positions[i]);
+            start.set_velocity(i, &self.velocities[i]);
+            *start.fuel_mut(i) = self.fuel[i];
         }
         let mut scratch: [Vec<f64>; 5] = Default::default();
         let mut samples = vec![self.sample(0.0, &y)];
@@ -459,11 +550,12 @@ impl RotationRun<'_> {
             for k in 0..steps {
                 let t = a + k as f64 * dt;
                 for (i, b) in before.iter_mut().enumerate() {
-                    *b = y[HEAD + PER * i + 9];
+                    *b = State(&y).fuel(i);
                 }
                 rk4_step(&mut f, t, dt, &mut y, &mut scratch);
+                let mut after = StateMut(&mut y);
                 for i in 0..n {
-                    let fi = &mut y[HEAD + PER * i + 9];
+                    let fi = after.fuel_mut(i);
                     if !was_dry[i] && *fi <= 0.0 {
                         // The tank ran out inside the step: time by linear interpolation.
                         let s = if before[i] > *fi {
@@ -495,12 +587,13 @@ impl RotationRun<'_> {
                 .iter_mut()
                 .for_each(|sc| sc.thrust = Vector3::zeros());
         }
-        let positions = (0..n).map(|i| v3(&y, HEAD + PER * i + 3)).collect();
+        let end = State(&y);
+        let positions = (0..n).map(|i| end.position(i)).collect();
         let velocities = (0..n)
             .map(|i| match self.tracking {
                 // The planner's formation stops exactly.
                 None => Vector3::zeros(),
-                Some(_) => v3(&y, HEAD + PER * i + 6),
+                Some(_) => end.velocity(i),
             })
             .collect();
         RotationOutcome {
@@ -508,9 +601,9 @@ impl RotationRun<'_> {
             dry,
             positions,
             velocities,
-            fuel: (0..n).map(|i| y[HEAD + PER * i + 9].max(0.0)).collect(),
-            point: v3(&y, 0),
-            point_velocity: v3(&y, 3),
+            fuel: (0..n).map(|i| end.fuel(i).max(0.0)).collect(),
+            point: end.point(),
+            point_velocity: end.point_velocity(),
         }
     }
 }

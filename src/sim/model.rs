@@ -103,6 +103,81 @@ impl Rotation {
     }
 }
 
+/// Why a word is not one of a named choice's spellings.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("is \"{given}\"; allowed: {}", quoted(allowed))]
+pub struct UnknownName {
+    pub given: String,
+    /// Every spelling of the choice, in order.
+    pub allowed: &'static [&'static str],
+}
+
+/// `"a", "b", "c"`: the spellings as a scene file writes them.
+pub fn quoted(words: &[&str]) -> String {
+    words
+        .iter()
+        .map(|w| format!("\"{w}\""))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// One spelling per variant, shared by the scene file, the command line (`clap::ValueEnum`), JSON
+/// and `Display`: `as_str` is the only place a variant's name is written.
+macro_rules! named_choice {
+    ($ty:ident { $($variant:ident => $name:literal),+ $(,)? }) => {
+        impl $ty {
+            /// Every variant, in the order the spellings are listed.
+            pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
+            /// Every spelling, in the order of [`Self::ALL`].
+            pub const NAMES: &'static [&'static str] = &[$($name),+];
+
+            /// The one spelling of this choice (scene files, flags, JSON, labels).
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name),+
+                }
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+
+        impl std::str::FromStr for $ty {
+            type Err = UnknownName;
+
+            fn from_str(s: &str) -> Result<Self, UnknownName> {
+                Self::ALL
+                    .iter()
+                    .copied()
+                    .find(|v| v.as_str() == s)
+                    .ok_or_else(|| UnknownName {
+                        given: s.to_string(),
+                        allowed: Self::NAMES,
+                    })
+            }
+        }
+
+        impl clap::ValueEnum for $ty {
+            fn value_variants<'a>() -> &'a [Self] {
+                Self::ALL
+            }
+
+            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+                Some(clap::builder::PossibleValue::new(self.as_str()))
+            }
+        }
+
+        impl serde::Serialize for $ty {
+            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                s.serialize_str(self.as_str())
+            }
+        }
+    };
+}
+
 /// Which paper's planner places the rotation point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Model {
@@ -114,13 +189,24 @@ pub enum Model {
     AccDynamic,
 }
 
+named_choice!(Model {
+    Jgcd => "jgcd",
+    AccFixed => "acc-fixed",
+    AccDynamic => "acc-dynamic",
+});
+
 impl Model {
+    // shim: old path, removed when the callers move
     pub fn name(self) -> &'static str {
-        match self {
-            Model::Jgcd => "jgcd",
-            Model::AccFixed => "acc-fixed",
-            Model::AccDynamic => "acc-dynamic",
-        }
+        self.as_str()
+    }
+}
+
+// shim: old path, removed when the callers move (a test builds `TimelineInfo { model: "x".into() }`;
+// text that names no model reads as JGCD).
+impl From<&str> for Model {
+    fn from(s: &str) -> Self {
+        s.parse().unwrap_or(Model::Jgcd)
     }
 }
 
@@ -133,6 +219,11 @@ pub enum Cost {
     Pairwise,
 }
 
+named_choice!(Cost {
+    Entropy => "entropy",
+    Pairwise => "pairwise",
+});
+
 /// How the optimal rotation point is searched.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Search {
@@ -143,6 +234,12 @@ pub enum Search {
     /// A coarse scan of the plane, then Nelder-Mead from the best cells and from eq. 17.
     Global,
 }
+
+named_choice!(Search {
+    Auto => "auto",
+    Local => "local",
+    Global => "global",
+});
 
 /// Where the rotation point goes.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -5,9 +5,7 @@ use nalgebra::{Rotation3, Vector3};
 use serde::Serialize;
 
 use super::cost::{CostSpec, FuelModel, PlanarFormation, PulseHint, equalising_term_of};
-use super::engine::{
-    DryEvent, FuelNorm, Integration, PointGains, PointMotion, RotationRun, Sample,
-};
+use super::engine::{DryEvent, FuelNorm, Integration, PdGains, PointMotion, RotationRun, Sample};
 use super::model::{Model, PlanSettings, Rotation, RotationPointChoice, Search, Spacecraft};
 use super::optimise::{Minimum, global_minimum, nelder_mead_restarted, scan_box};
 use super::profile::{Profile, PulseEquation, RootCase, tf_min_by_recursion};
@@ -110,11 +108,18 @@ impl ManeuverPlan {
     }
 }
 
-fn fuel_norm(model: Model) -> FuelNorm {
+/// The thrust norm whose integral is each model's fuel (JGCD: axial + radial + transverse, docs/errata.md,
+/// item 22; ACC: the 2-norm).
+pub fn fuel_norm(model: Model) -> FuelNorm {
     match model {
         Model::Jgcd => FuelNorm::AxialRadialTransverse,
         Model::AccFixed | Model::AccDynamic => FuelNorm::Euclidean,
     }
+}
+
+/// The dynamic rotation point's gains: the scene's, else `PdGains::rotation_point`.
+pub fn point_gains(settings: &PlanSettings, duration: f64) -> PdGains {
+    PdGains::rotation_point(duration).with(settings.point_kp, settings.point_kd)
 }
 
 /// The fuel model that the planner of `settings.model` optimises (the dynamic point: the one that
@@ -395,14 +400,7 @@ pub fn plan_rotation(
                         at_best_point: false,
                     })?;
             let profile = Profile::new(rotation.angle, rotation.duration, c * rotation.duration);
-            let gains = PointGains {
-                kp: settings
-                    .point_kp
-                    .unwrap_or(PointGains::for_duration(rotation.duration).kp),
-                kd: settings
-                    .point_kd
-                    .unwrap_or(PointGains::for_duration(rotation.duration).kd),
-            };
+            let gains = point_gains(settings, rotation.duration);
             let point_velocity = point_start.map(|(_, v)| v).unwrap_or_else(Vector3::zeros);
             let velocities = vec![Vector3::zeros(); spacecraft.len()];
             let run = RotationRun {

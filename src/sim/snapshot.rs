@@ -5,6 +5,8 @@
 use nalgebra::Vector3;
 use serde::Serialize;
 
+use super::model::Model;
+
 /// Phase of the bang-off-bang profile (JGCD eq. 7, ACC eq. 6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -77,8 +79,8 @@ pub struct TimelineInfo {
     pub max_thrust: Vec<f64>,
     /// Weight mu of the cost (JGCD eq. 2).
     pub mu: f64,
-    /// "jgcd", "acc-fixed" or "acc-dynamic".
-    pub model: String,
+    /// The planner; `Display` gives its one spelling.
+    pub model: Model,
     /// Start time of each rotation and the end of the last one (s): len = rotations + 1.
     pub rotation_boundaries: Vec<f64>,
 }

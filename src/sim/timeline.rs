@@ -48,7 +48,7 @@ pub(crate) fn info_for(plan: &ManeuverPlan) -> TimelineInfo {
         initial_fuel: plan.spacecraft.iter().map(|s| s.fuel).collect(),
         max_thrust: plan.spacecraft.iter().map(|s| s.max_thrust).collect(),
         mu: plan.settings.mu,
-        model: plan.settings.model.name().to_string(),
+        model: plan.settings.model,
         rotation_boundaries: bounds,
     }
 }
