@@ -3,12 +3,14 @@
 use std::fmt::Write as _;
 use std::io::Write;
 
+use serde::Serialize;
 use serde_json::{Value, json};
 
 use crate::scene::Scene;
 use crate::sim::closed_loop::SimulationResult;
-use crate::sim::model::{Cost, Model, Search};
-use crate::sim::plan::ManeuverPlan;
+use crate::sim::engine::DryEvent;
+use crate::sim::model::{Cost, Model};
+use crate::sim::plan::{ManeuverPlan, RotationPlan};
 use crate::sim::snapshot::Timeline;
 
 fn v3(v: &nalgebra::Vector3<f64>) -> String {
@@ -19,138 +21,158 @@ fn v3(v: &nalgebra::Vector3<f64>) -> String {
 pub fn plan_text(scene: &Scene, plan: &ManeuverPlan) -> String {
     let mut s = String::new();
     let names: Vec<&str> = plan.spacecraft.iter().map(|s| s.name.as_str()).collect();
+    plan_header(&mut s, scene, plan);
+    for r in &plan.rotations {
+        rotation_block(&mut s, plan, r, &names);
+    }
+    if plan.rotations.len() > 1 {
+        sequence_totals(&mut s, plan, &names);
+    }
+    s
+}
+
+/// The scene, the model and its settings.
+fn plan_header(s: &mut String, scene: &Scene, plan: &ManeuverPlan) {
     let settings = &plan.settings;
     let _ = writeln!(s, "{}  ({})", scene.name, scene.file);
     let _ = writeln!(
         s,
         "model {}, cost {}, mu = {}, {} spacecraft, {} rotation{}{}",
-        settings.model.name(),
+        settings.model,
         match settings.cost {
             Cost::Entropy => "entropy (eq. 2)",
             Cost::Pairwise => "pairwise (eq. 3)",
         },
         settings.mu,
-        names.len(),
+        plan.spacecraft.len(),
         plan.rotations.len(),
         if plan.rotations.len() == 1 { "" } else { "s" },
-        match (settings.model, settings.search) {
-            (Model::AccDynamic, _) => String::new(),
-            (_, Search::Auto) => ", search auto".into(),
-            (_, Search::Local) => ", search local".into(),
-            (_, Search::Global) => ", search global".into(),
+        // The dynamic point is not searched for.
+        match settings.model {
+            Model::AccDynamic => String::new(),
+            _ => format!(", search {}", settings.search),
         }
     );
-    for r in &plan.rotations {
-        let z = r.rotation.axis;
-        let _ = writeln!(
-            s,
-            "\nrotation {} of {}: {:.3} deg about [{:.4}, {:.4}, {:.4}], t_f = {:.1} s{}",
-            r.index + 1,
-            plan.rotations.len(),
-            r.rotation.angle.to_degrees(),
-            z.x,
-            z.y,
-            z.z,
-            r.profile.duration,
-            if settings.model == Model::AccFixed && settings.lambda > 0.0 {
-                format!(
-                    " (from the fuel/time trade-off, lambda = {})",
-                    settings.lambda
-                )
-            } else {
-                String::new()
-            }
-        );
-        let _ = writeln!(s, "  rotation point          {} m", v3(&r.rotation_point));
-        if settings.model == Model::AccDynamic {
-            let _ = writeln!(
-                s,
-                "  rotation point at end   {} m",
-                v3(&r.rotation_point_final)
-            );
+}
+
+/// One rotation: where the point is, the profile, t_f,min, J and each spacecraft's fuel.
+fn rotation_block(s: &mut String, plan: &ManeuverPlan, r: &RotationPlan, names: &[&str]) {
+    let settings = &plan.settings;
+    let z = r.rotation.axis;
+    let _ = writeln!(
+        s,
+        "\nrotation {} of {}: {:.3} deg about [{:.4}, {:.4}, {:.4}], t_f = {:.1} s{}",
+        r.index + 1,
+        plan.rotations.len(),
+        r.rotation.angle.to_degrees(),
+        z.x,
+        z.y,
+        z.z,
+        r.profile.duration,
+        if settings.model == Model::AccFixed && settings.lambda > 0.0 {
+            format!(
+                " (from the fuel/time trade-off, lambda = {})",
+                settings.lambda
+            )
+        } else {
+            String::new()
         }
+    );
+    let _ = writeln!(s, "  rotation point          {} m", v3(&r.rotation_point));
+    if settings.model == Model::AccDynamic {
         let _ = writeln!(
             s,
-            "  centre of inverse fuel  {} m (eq. 17)",
-            v3(&r.centre_of_inverse_fuel_mass)
+            "  rotation point at end   {} m",
+            v3(&r.rotation_point_final)
         );
-        let _ = writeln!(
-            s,
-            "  limiting spacecraft     {} (||d|| = {:.3} m)",
-            names[r.limiting_spacecraft], r.distances[r.limiting_spacecraft]
-        );
-        let _ = writeln!(
-            s,
-            "  pulse fraction c        {:.9} (case {}: {})",
-            r.profile.pulse_fraction(),
-            r.root_case.number(),
-            r.root_case.describe()
-        );
-        let _ = writeln!(
-            s,
-            "  pulse width t_w         {:.3} s",
-            r.profile.pulse_width
-        );
-        let _ = writeln!(
-            s,
-            "  angular acceleration    {:.6e} rad/s^2",
-            r.profile.angular_acceleration
-        );
-        let _ = writeln!(
-            s,
-            "  t_f,min                 {:.3} s at this rotation point (recursion (14)-(15): {:.3} s), t_f,4 = {:.3} s",
-            r.tf_min, r.tf_min_recursion, r.tf4
-        );
-        let _ = writeln!(s, "  cost J                  {:.9e}", r.cost);
-        let width = names.iter().map(|n| n.len()).max().unwrap_or(4).max(10);
-        let _ = writeln!(
-            s,
-            "  {:<width$}  {:>12}  {:>14}  {:>14}  {:>14}",
-            "spacecraft", "||d|| (m)", "before (kg)", "burnt (kg)", "after (kg)"
-        );
-        for (i, n) in names.iter().enumerate() {
-            let _ = writeln!(
-                s,
-                "  {:<width$}  {:>12.3}  {:>14.9}  {:>14.9}  {:>14.9}",
-                n, r.distances[i], r.fuel_initial[i], r.fuel_used[i], r.fuel_final[i]
-            );
-        }
-        let (a, b, c): (f64, f64, f64) = (
-            r.fuel_initial.iter().sum(),
-            r.fuel_used.iter().sum(),
-            r.fuel_final.iter().sum(),
-        );
-        let _ = writeln!(
-            s,
-            "  {:<width$}  {:>12}  {:>14.9}  {:>14.9}  {:>14.9}",
-            "total", "", a, b, c
-        );
-        for d in &r.dry {
-            let _ = writeln!(s, "  ran dry: {} at t = {:.1} s", d.name, d.t);
-        }
     }
-    if plan.rotations.len() > 1 {
-        let used = plan.cumulative_fuel_used();
+    let _ = writeln!(
+        s,
+        "  centre of inverse fuel  {} m (eq. 17)",
+        v3(&r.centre_of_inverse_fuel_mass)
+    );
+    let _ = writeln!(
+        s,
+        "  limiting spacecraft     {} (||d|| = {:.3} m)",
+        names[r.limiting_spacecraft], r.distances[r.limiting_spacecraft]
+    );
+    let _ = writeln!(
+        s,
+        "  pulse fraction c        {:.9} (case {}: {})",
+        r.profile.pulse_fraction(),
+        r.root_case.number(),
+        r.root_case.describe()
+    );
+    let _ = writeln!(
+        s,
+        "  pulse width t_w         {:.3} s",
+        r.profile.pulse_width
+    );
+    let _ = writeln!(
+        s,
+        "  angular acceleration    {:.6e} rad/s^2",
+        r.profile.angular_acceleration
+    );
+    let _ = writeln!(
+        s,
+        "  t_f,min                 {:.3} s at this rotation point (recursion (14)-(15): {:.3} s), t_f,4 = {:.3} s",
+        r.tf_min, r.tf_min_recursion, r.tf4
+    );
+    let _ = writeln!(s, "  cost J                  {:.9e}", r.cost);
+    fuel_table(s, r, names);
+    for d in &r.dry {
+        let _ = writeln!(s, "  ran dry: {} at t = {:.1} s", d.name, d.t);
+    }
+}
+
+/// Each spacecraft's distance and fuel before, burnt and after one rotation, and the totals.
+fn fuel_table(s: &mut String, r: &RotationPlan, names: &[&str]) {
+    let width = names.iter().map(|n| n.len()).max().unwrap_or(4).max(10);
+    let _ = writeln!(
+        s,
+        "  {:<width$}  {:>12}  {:>14}  {:>14}  {:>14}",
+        "spacecraft", "||d|| (m)", "before (kg)", "burnt (kg)", "after (kg)"
+    );
+    for (i, n) in names.iter().enumerate() {
         let _ = writeln!(
             s,
-            "\nsequence: {} rotations in {:.1} s",
-            plan.rotations.len(),
-            plan.duration()
+            "  {:<width$}  {:>12.3}  {:>14.9}  {:>14.9}  {:>14.9}",
+            n, r.distances[i], r.fuel_initial[i], r.fuel_used[i], r.fuel_final[i]
         );
-        for (i, n) in names.iter().enumerate() {
-            let f0 = plan.spacecraft[i].fuel;
-            let _ = writeln!(
-                s,
-                "  {:<10}  before {:>14.9}  burnt {:>14.9}  after {:>14.9} kg",
-                n,
-                f0,
-                used[i],
-                f0 - used[i]
-            );
-        }
-        let _ = writeln!(s, "  total burnt {:.9} kg", used.iter().sum::<f64>());
     }
-    s
+    let (a, b, c): (f64, f64, f64) = (
+        r.fuel_initial.iter().sum(),
+        r.fuel_used.iter().sum(),
+        r.fuel_final.iter().sum(),
+    );
+    let _ = writeln!(
+        s,
+        "  {:<width$}  {:>12}  {:>14.9}  {:>14.9}  {:>14.9}",
+        "total", "", a, b, c
+    );
+}
+
+/// A sequence's fuel over all its rotations.
+fn sequence_totals(s: &mut String, plan: &ManeuverPlan, names: &[&str]) {
+    let used = plan.cumulative_fuel_used();
+    let _ = writeln!(
+        s,
+        "\nsequence: {} rotations in {:.1} s",
+        plan.rotations.len(),
+        plan.duration()
+    );
+    for (i, n) in names.iter().enumerate() {
+        let f0 = plan.spacecraft[i].fuel;
+        let _ = writeln!(
+            s,
+            "  {:<10}  before {:>14.9}  burnt {:>14.9}  after {:>14.9} kg",
+            n,
+            f0,
+            used[i],
+            f0 - used[i]
+        );
+    }
+    let _ = writeln!(s, "  total burnt {:.9} kg", used.iter().sum::<f64>());
 }
 
 /// The plan as one JSON object (the keys `pivot plan --json` promises).
@@ -159,7 +181,7 @@ pub fn plan_json(scene: &Scene, plan: &ManeuverPlan) -> Value {
     let rotations: Vec<Value> = plan
         .rotations
         .iter()
-        .map(|r| serde_json::to_value(r.report(&names)).unwrap_or(Value::Null))
+        .map(|r| serde_json::to_value(RotationReport::of(r, &names)).unwrap_or(Value::Null))
         .collect();
     let used = plan.cumulative_fuel_used();
     let totals: Vec<Value> = (0..names.len())
@@ -176,7 +198,7 @@ pub fn plan_json(scene: &Scene, plan: &ManeuverPlan) -> Value {
     if let Value::Object(m) = &mut top {
         m.insert("scene".into(), json!(scene.name));
         m.insert("file".into(), json!(scene.file));
-        m.insert("model".into(), json!(plan.settings.model.name()));
+        m.insert("model".into(), json!(plan.settings.model.as_str()));
         m.insert("mu".into(), json!(plan.settings.mu));
         m.insert("duration_total".into(), json!(plan.duration()));
         m.insert("rotations".into(), Value::Array(rotations));
@@ -313,4 +335,74 @@ pub fn simulation_json(result: &SimulationResult) -> Value {
         "spacecraft": result.summary(),
         "samples": samples,
     })
+}
+
+/// A JSON-ready summary of a rotation plan (the keys `pivot plan --json` promises).
+#[derive(Clone, Debug, Serialize)]
+pub struct RotationReport {
+    pub rotation_point: [f64; 3],
+    pub rotation_point_final: [f64; 3],
+    pub centre_of_inverse_fuel_mass: [f64; 3],
+    pub limiting_spacecraft: String,
+    pub axis: [f64; 3],
+    pub angle_deg: f64,
+    pub duration: f64,
+    pub pulse_fraction: f64,
+    pub root_case: u8,
+    pub pulse_width: f64,
+    pub angular_acceleration: f64,
+    pub tf_min: f64,
+    pub tf_min_recursion: f64,
+    pub tf4: f64,
+    pub k: f64,
+    pub cost: f64,
+    pub fuel_used_total: f64,
+    pub spacecraft: Vec<SpacecraftReport>,
+    pub ran_dry: Vec<DryEvent>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct SpacecraftReport {
+    pub name: String,
+    pub distance_to_axis: f64,
+    pub fuel_initial: f64,
+    pub fuel_used: f64,
+    pub fuel_final: f64,
+}
+
+impl RotationReport {
+    /// The report of `plan`, whose spacecraft are called `names`.
+    pub fn of(plan: &RotationPlan, names: &[String]) -> RotationReport {
+        let this = plan;
+        let arr = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+        RotationReport {
+            rotation_point: arr(&this.rotation_point),
+            rotation_point_final: arr(&this.rotation_point_final),
+            centre_of_inverse_fuel_mass: arr(&this.centre_of_inverse_fuel_mass),
+            limiting_spacecraft: names[this.limiting_spacecraft].clone(),
+            axis: arr(&this.rotation.axis),
+            angle_deg: this.rotation.angle.to_degrees(),
+            duration: this.profile.duration,
+            pulse_fraction: this.profile.pulse_fraction(),
+            root_case: this.root_case.number(),
+            pulse_width: this.profile.pulse_width,
+            angular_acceleration: this.profile.angular_acceleration,
+            tf_min: this.tf_min,
+            tf_min_recursion: this.tf_min_recursion,
+            tf4: this.tf4,
+            k: this.k,
+            cost: this.cost,
+            fuel_used_total: this.fuel_used.iter().sum(),
+            spacecraft: (0..names.len())
+                .map(|i| SpacecraftReport {
+                    name: names[i].clone(),
+                    distance_to_axis: this.distances[i],
+                    fuel_initial: this.fuel_initial[i],
+                    fuel_used: this.fuel_used[i],
+                    fuel_final: this.fuel_final[i],
+                })
+                .collect(),
+            ran_dry: this.dry.clone(),
+        }
+    }
 }

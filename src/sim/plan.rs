@@ -2,7 +2,6 @@
 //! each spacecraft burns (JGCD Algorithm 1; ACC sections 3 and 4).
 
 use nalgebra::{Rotation3, Vector3};
-use serde::Serialize;
 
 use super::cost::{CostSpec, FuelModel, PlanarFormation, PulseHint, equalising_term_of};
 use super::engine::{DryEvent, FuelNorm, Integration, PdGains, PointMotion, RotationRun, Sample};
@@ -205,6 +204,346 @@ fn optimise(formation: &PlanarFormation, spec: &CostSpec, search: Search) -> Min
     m
 }
 
+/// The timing of one rotation: its profile and the numbers eq. 12 and t_f,min give.
+struct Timing {
+    profile: Profile,
+    /// K of eq. 12 (the acceleration bound of the model in use).
+    k: f64,
+    root_case: RootCase,
+    tf_min: f64,
+    tf_min_recursion: f64,
+    tf4: f64,
+}
+
+/// Where the formation, its fuel and the rotation point are when a rotation ends.
+struct Flight {
+    fuel_used: Vec<f64>,
+    fuel_final: Vec<f64>,
+    end_positions: Vec<Vector3<f64>>,
+    rotation_point_final: Vector3<f64>,
+    samples: Vec<Sample>,
+    dry: Vec<DryEvent>,
+}
+
+/// What one rotation's planning knows before its timing: the formation in the rotation's plane,
+/// where the point is, and the errors it reports against.
+struct Setup<'a> {
+    spacecraft: &'a [Spacecraft],
+    rotation: &'a Rotation,
+    settings: &'a PlanSettings,
+    index: usize,
+    formation: PlanarFormation,
+    model: FuelModel,
+    uv: [f64; 2],
+    evaluations: usize,
+    at_best_point: bool,
+    /// rho = max_l (M_l/tau_l) ||d_l|| and its spacecraft beta (eq. 5).
+    rho: f64,
+    beta: usize,
+    distances: Vec<f64>,
+    fuel_initial: Vec<f64>,
+    start_positions: Vec<Vector3<f64>>,
+}
+
+impl<'a> Setup<'a> {
+    fn new(
+        spacecraft: &'a [Spacecraft],
+        rotation: &'a Rotation,
+        settings: &'a PlanSettings,
+        index: usize,
+        point_start: Option<(Vector3<f64>, Vector3<f64>)>,
+    ) -> Result<Self, PlanError> {
+        let formation = PlanarFormation::new(spacecraft, &rotation.axis);
+        let model = fuel_model(settings, rotation);
+        let spec = CostSpec {
+            model,
+            cost: settings.cost,
+            mu: settings.mu,
+        };
+        // Where the point is (or starts).
+        let (uv, evaluations) = match (point_start, settings.rotation_point) {
+            (Some((p, _)), _) if settings.model == Model::AccDynamic => {
+                (formation.coordinates(&p), 0)
+            }
+            (_, RotationPointChoice::Fixed(p)) => (formation.coordinates(&p), 0),
+            (_, RotationPointChoice::Optimal) => {
+                let m = optimise(&formation, &spec, settings.search);
+                (m.x, m.evaluations)
+            }
+        };
+        let at_best_point =
+            matches!(settings.rotation_point, RotationPointChoice::Optimal) && evaluations > 0;
+        let (rho, beta) = rho_at(&formation, uv);
+        if rho == 0.0 {
+            return Err(PlanError::AllOnAxis { rotation: index });
+        }
+        let distances = (0..formation.len())
+            .map(|i| (formation.a[i] - uv[0]).hypot(formation.b[i] - uv[1]))
+            .collect();
+        Ok(Setup {
+            spacecraft,
+            rotation,
+            settings,
+            index,
+            model,
+            uv,
+            evaluations,
+            at_best_point,
+            rho,
+            beta,
+            distances,
+            fuel_initial: spacecraft.iter().map(|s| s.fuel).collect(),
+            start_positions: spacecraft.iter().map(|s| s.position).collect(),
+            formation,
+        })
+    }
+
+    fn equation(&self) -> PulseEquation {
+        PulseEquation::new(self.rotation.angle)
+    }
+
+    /// The duration is below t_f,min: at the best point, the least t_f,min over every point.
+    fn too_short(&self, tf_min: f64) -> PlanError {
+        PlanError::DurationTooShort {
+            rotation: self.index,
+            duration: self.rotation.duration,
+            tf_min: if self.at_best_point {
+                self.equation().tf_min(least_rho(&self.formation).value)
+            } else {
+                tf_min
+            },
+            at_best_point: self.at_best_point,
+        }
+    }
+
+    /// The spacecraft short of the most fuel, if any is.
+    fn short_of_fuel(&self, used: &[f64]) -> Option<PlanError> {
+        let f0 = &self.fuel_initial;
+        let worst = (0..used.len())
+            .filter(|&i| used[i] > f0[i])
+            .max_by(|&i, &j| (used[i] - f0[i]).total_cmp(&(used[j] - f0[j])));
+        worst.map(|i| PlanError::InsufficientFuel {
+            rotation: self.index,
+            name: self.spacecraft[i].name.clone(),
+            needed: used[i],
+            available: f0[i],
+            at_best_point: self.at_best_point,
+        })
+    }
+
+    /// A fixed point's timing: JGCD eq. 12, or ACC eqs. 9-10 (trade-off) / eq. 7 (fixed time).
+    fn fixed_timing(&self) -> Result<Timing, PlanError> {
+        let rho = self.rho;
+        match self.model {
+            FuelModel::Jgcd { equation, duration } => {
+                let k = PulseEquation::k(duration, rho);
+                let tf_min = equation.tf_min(rho);
+                let (c, root_case) = equation
+                    .pulse_fraction(k)
+                    .map_err(|_| self.too_short(tf_min))?;
+                Ok(Timing {
+                    profile: Profile::new(self.rotation.angle, duration, c * duration),
+                    k,
+                    root_case,
+                    tf_min,
+                    tf_min_recursion: tf_min_by_recursion(self.rotation.angle, rho).0,
+                    tf4: equation.tf4(rho),
+                })
+            }
+            FuelModel::AccTradeOff { angle, lambda } => {
+                let burn_sum: f64 = (0..self.formation.len())
+                    .map(|i| self.formation.burn[i] * self.distances[i])
+                    .sum();
+                // Eq. 10 gives F, then t_w = F / (2 sum gamma alpha) and eq. 9 gives t_f.
+                let a = 1.0 / rho;
+                let tw = (lambda * angle / (a * (2.0 * a * burn_sum + lambda))).sqrt();
+                let tf = angle / (a * tw) + tw;
+                Ok(acc_timing(angle, tf, tw, rho))
+            }
+            FuelModel::AccFixedTime { angle, duration } => {
+                let a = 1.0 / rho;
+                let disc = duration * duration / 4.0 - angle / a;
+                if disc < 0.0 {
+                    return Err(self.too_short(acc_tf_min(angle, rho)));
+                }
+                let tw = (angle / a) / (duration / 2.0 + disc.sqrt());
+                Ok(acc_timing(angle, duration, tw, rho))
+            }
+        }
+    }
+
+    /// A fixed point's fuel and end positions: the rigid rotation about it.
+    fn fixed_flight(&self, profile: &Profile) -> Result<Flight, PlanError> {
+        let (formation, distances) = (&self.formation, &self.distances);
+        let fuel_used: Vec<f64> = match self.model {
+            FuelModel::Jgcd { .. } => {
+                let per_unit = profile.jgcd_fuel_per_unit();
+                (0..formation.len())
+                    .map(|i| per_unit * formation.burn[i] * distances[i])
+                    .collect()
+            }
+            // ACC eq. 8: f_i(t_f) = f_i(0) - 2 gamma t_w alpha_i, alpha_i = A M_i ||d_i|| (eq. 5).
+            _ => (0..formation.len())
+                .map(|i| 2.0 * profile.pulse_width * formation.burn[i] * distances[i] / self.rho)
+                .collect(),
+        };
+        if let Some(e) = self.short_of_fuel(&fuel_used) {
+            return Err(e);
+        }
+        let fuel_final = (0..formation.len())
+            .map(|i| self.fuel_initial[i] - fuel_used[i])
+            .collect();
+        let point = formation.point(self.uv);
+        let rot = Rotation3::from_axis_angle(&self.rotation.axis, self.rotation.angle);
+        let end_positions = self
+            .start_positions
+            .iter()
+            .map(|p| point + rot * (p - point))
+            .collect();
+        Ok(Flight {
+            fuel_used,
+            fuel_final,
+            end_positions,
+            rotation_point_final: point,
+            samples: Vec::new(),
+            dry: Vec::new(),
+        })
+    }
+
+    /// The dynamic point's timing (ACC section 4): t_w from a_max = r_max sqrt(...), with r_max
+    /// the largest distance between two spacecraft in the plane and a_max the least tau/M.
+    fn dynamic_timing(&self) -> Result<Timing, PlanError> {
+        let formation = &self.formation;
+        let mut r_max = 0.0_f64;
+        for i in 0..formation.len() {
+            for j in i + 1..formation.len() {
+                r_max = r_max
+                    .max((formation.a[i] - formation.a[j]).hypot(formation.b[i] - formation.b[j]));
+            }
+        }
+        let a_max = self
+            .spacecraft
+            .iter()
+            .map(|s| s.max_thrust / s.mass)
+            .fold(f64::INFINITY, f64::min);
+        let rho_dyn = r_max / a_max;
+        let (angle, duration) = (self.rotation.angle, self.rotation.duration);
+        let equation = self.equation();
+        let k = PulseEquation::k(duration, rho_dyn);
+        let tf_min = equation.tf_min(rho_dyn);
+        let (c, root_case) =
+            equation
+                .pulse_fraction(k)
+                .map_err(|_| PlanError::DurationTooShort {
+                    rotation: self.index,
+                    duration,
+                    tf_min,
+                    at_best_point: false,
+                })?;
+        Ok(Timing {
+            profile: Profile::new(angle, duration, c * duration),
+            k,
+            root_case,
+            tf_min,
+            tf_min_recursion: tf_min_by_recursion(angle, rho_dyn).0,
+            tf4: equation.tf4(rho_dyn),
+        })
+    }
+
+    /// The dynamic point's flight: the plan is an integration of the model (ACC section 4).
+    fn dynamic_flight(
+        &self,
+        profile: Profile,
+        start_time: f64,
+        point_velocity: Vector3<f64>,
+        integration: Integration,
+    ) -> Flight {
+        let velocities = vec![Vector3::zeros(); self.spacecraft.len()];
+        let run = RotationRun {
+            spacecraft: self.spacecraft,
+            template: &self.start_positions,
+            positions: &self.start_positions,
+            velocities: &velocities,
+            fuel: &self.fuel_initial,
+            axis: self.rotation.axis,
+            profile,
+            point: self.formation.point(self.uv),
+            point_velocity,
+            motion: PointMotion::Dynamic(point_gains(self.settings, self.rotation.duration)),
+            norm: fuel_norm(self.settings.model),
+            tracking: None,
+            integration,
+            t0: start_time,
+            rotation_index: self.index,
+        };
+        let out = run.run();
+        Flight {
+            fuel_used: (0..out.fuel.len())
+                .map(|i| self.fuel_initial[i] - out.fuel[i])
+                .collect(),
+            fuel_final: out.fuel,
+            end_positions: out.positions,
+            rotation_point_final: out.point,
+            samples: out.samples,
+            dry: out.dry,
+        }
+    }
+
+    /// The plan from its timing and flight.
+    fn into_plan(self, start_time: f64, timing: Timing, flight: Flight) -> RotationPlan {
+        let squares: f64 = flight.fuel_used.iter().map(|u| u * u).sum();
+        let cost =
+            squares + self.settings.mu * equalising_term_of(self.settings.cost, &flight.fuel_final);
+        let formation = &self.formation;
+        RotationPlan {
+            index: self.index,
+            rotation: Rotation {
+                duration: timing.profile.duration,
+                ..self.rotation.clone()
+            },
+            start_time,
+            rotation_point: formation.point(self.uv),
+            rotation_point_final: flight.rotation_point_final,
+            centre_of_inverse_fuel_mass: formation.point(formation.centre_of_inverse_fuel_mass()),
+            limiting_spacecraft: self.beta,
+            distances: self.distances,
+            k: timing.k,
+            profile: timing.profile,
+            root_case: timing.root_case,
+            tf_min: timing.tf_min,
+            tf_min_recursion: timing.tf_min_recursion,
+            tf4: timing.tf4,
+            cost,
+            fuel_initial: self.fuel_initial,
+            fuel_used: flight.fuel_used,
+            fuel_final: flight.fuel_final,
+            start_positions: self.start_positions,
+            end_positions: flight.end_positions,
+            evaluations: self.evaluations,
+            samples: flight.samples,
+            dry: flight.dry,
+        }
+    }
+}
+
+/// t_f,min of the ACC bang-bang profile: 2 sqrt(phi-hat rho).
+fn acc_tf_min(angle: f64, rho: f64) -> f64 {
+    2.0 * (angle * rho).sqrt()
+}
+
+/// An ACC profile's timing (t_f,min has one closed form there, so all three agree).
+fn acc_timing(angle: f64, tf: f64, tw: f64, rho: f64) -> Timing {
+    let tf_min = acc_tf_min(angle, rho);
+    Timing {
+        profile: Profile::new(angle, tf, tw),
+        k: (tf * tf / rho).powi(2),
+        root_case: acc_case(tw, tf),
+        tf_min,
+        tf_min_recursion: tf_min,
+        tf4: tf_min,
+    }
+}
+
 /// Plans one rotation of the formation `spacecraft` (positions and fuel as they are at its start).
 pub fn plan_rotation(
     spacecraft: &[Spacecraft],
@@ -215,246 +554,22 @@ pub fn plan_rotation(
     point_start: Option<(Vector3<f64>, Vector3<f64>)>,
     integration: Integration,
 ) -> Result<RotationPlan, PlanError> {
-    let formation = PlanarFormation::new(spacecraft, &rotation.axis);
-    let model = fuel_model(settings, rotation);
-    let spec = CostSpec {
-        model,
-        cost: settings.cost,
-        mu: settings.mu,
-    };
-    // Where the point is (or starts).
-    let (uv, evaluations) = match (point_start, settings.rotation_point) {
-        (Some((p, _)), _) if settings.model == Model::AccDynamic => (formation.coordinates(&p), 0),
-        (_, RotationPointChoice::Fixed(p)) => (formation.coordinates(&p), 0),
-        (_, RotationPointChoice::Optimal) => {
-            let m = optimise(&formation, &spec, settings.search);
-            (m.x, m.evaluations)
-        }
-    };
-    let at_best_point =
-        matches!(settings.rotation_point, RotationPointChoice::Optimal) && evaluations > 0;
-    let rotation_point = formation.point(uv);
-    let (rho, beta) = rho_at(&formation, uv);
-    if rho == 0.0 {
-        return Err(PlanError::AllOnAxis { rotation: index });
-    }
-    let distances: Vec<f64> = (0..formation.len())
-        .map(|i| (formation.a[i] - uv[0]).hypot(formation.b[i] - uv[1]))
-        .collect();
-    let fuel_initial: Vec<f64> = spacecraft.iter().map(|s| s.fuel).collect();
-    let start_positions: Vec<Vector3<f64>> = spacecraft.iter().map(|s| s.position).collect();
-    let equation = PulseEquation::new(rotation.angle);
-
-    let too_short = |tf_min: f64| PlanError::DurationTooShort {
-        rotation: index,
-        duration: rotation.duration,
-        tf_min: if at_best_point {
-            equation.tf_min(least_rho(&formation).value)
-        } else {
-            tf_min
-        },
-        at_best_point,
-    };
-    let short_of_fuel = |used: &[f64]| {
-        let worst = (0..used.len())
-            .filter(|&i| used[i] > fuel_initial[i])
-            .max_by(|&i, &j| (used[i] - fuel_initial[i]).total_cmp(&(used[j] - fuel_initial[j])));
-        worst.map(|i| PlanError::InsufficientFuel {
-            rotation: index,
-            name: spacecraft[i].name.clone(),
-            needed: used[i],
-            available: fuel_initial[i],
-            at_best_point,
-        })
-    };
-
-    let plan = match settings.model {
+    let setup = Setup::new(spacecraft, rotation, settings, index, point_start)?;
+    let (timing, flight) = match settings.model {
         Model::Jgcd | Model::AccFixed => {
-            let burn_sum: f64 = (0..formation.len())
-                .map(|i| formation.burn[i] * distances[i])
-                .sum();
-            let (profile, k, root_case, tf_min, tf4, tf_min_recursion) = match model {
-                FuelModel::Jgcd { equation, duration } => {
-                    let k = PulseEquation::k(duration, rho);
-                    let tf_min = equation.tf_min(rho);
-                    let (c, case) = equation.pulse_fraction(k).map_err(|_| too_short(tf_min))?;
-                    let profile = Profile::new(rotation.angle, duration, c * duration);
-                    let (rec, _) = tf_min_by_recursion(rotation.angle, rho);
-                    (profile, k, case, tf_min, equation.tf4(rho), rec)
-                }
-                FuelModel::AccTradeOff { angle, lambda } => {
-                    // Eq. 10 gives F, then t_w = F / (2 sum gamma alpha) and eq. 9 gives t_f.
-                    let a = 1.0 / rho;
-                    let tw = (lambda * angle / (a * (2.0 * a * burn_sum + lambda))).sqrt();
-                    let tf = angle / (a * tw) + tw;
-                    let profile = Profile::new(angle, tf, tw);
-                    let tf_min = 2.0 * (angle * rho).sqrt();
-                    (
-                        profile,
-                        (tf * tf / rho).powi(2),
-                        acc_case(tw, tf),
-                        tf_min,
-                        tf_min,
-                        tf_min,
-                    )
-                }
-                FuelModel::AccFixedTime { angle, duration } => {
-                    let tf_min = 2.0 * (angle * rho).sqrt();
-                    let a = 1.0 / rho;
-                    let disc = duration * duration / 4.0 - angle / a;
-                    if disc < 0.0 {
-                        return Err(too_short(tf_min));
-                    }
-                    let tw = (angle / a) / (duration / 2.0 + disc.sqrt());
-                    let profile = Profile::new(angle, duration, tw);
-                    (
-                        profile,
-                        (duration * duration / rho).powi(2),
-                        acc_case(tw, duration),
-                        tf_min,
-                        tf_min,
-                        tf_min,
-                    )
-                }
-            };
-            let fuel_used: Vec<f64> = match model {
-                FuelModel::Jgcd { .. } => {
-                    let per_unit = profile.jgcd_fuel_per_unit();
-                    (0..formation.len())
-                        .map(|i| per_unit * formation.burn[i] * distances[i])
-                        .collect()
-                }
-                // ACC eq. 8: f_i(t_f) = f_i(0) - 2 gamma t_w alpha_i, alpha_i = A M_i ||d_i|| (eq. 5).
-                _ => (0..formation.len())
-                    .map(|i| 2.0 * profile.pulse_width * formation.burn[i] * distances[i] / rho)
-                    .collect(),
-            };
-            if let Some(e) = short_of_fuel(&fuel_used) {
-                return Err(e);
-            }
-            let fuel_final: Vec<f64> = (0..formation.len())
-                .map(|i| fuel_initial[i] - fuel_used[i])
-                .collect();
-            let rot = Rotation3::from_axis_angle(&rotation.axis, rotation.angle);
-            let end_positions = start_positions
-                .iter()
-                .map(|p| rotation_point + rot * (p - rotation_point))
-                .collect();
-            let rotation_out = Rotation {
-                duration: profile.duration,
-                ..rotation.clone()
-            };
-            let squares: f64 = fuel_used.iter().map(|u| u * u).sum();
-            RotationPlan {
-                index,
-                rotation: rotation_out,
-                start_time,
-                rotation_point,
-                rotation_point_final: rotation_point,
-                centre_of_inverse_fuel_mass: formation
-                    .point(formation.centre_of_inverse_fuel_mass()),
-                limiting_spacecraft: beta,
-                distances,
-                k,
-                profile,
-                root_case,
-                tf_min,
-                tf_min_recursion,
-                tf4,
-                cost: squares + settings.mu * equalising_term_of(settings.cost, &fuel_final),
-                fuel_initial,
-                fuel_used,
-                fuel_final,
-                start_positions,
-                end_positions,
-                evaluations,
-                samples: Vec::new(),
-                dry: Vec::new(),
-            }
+            let timing = setup.fixed_timing()?;
+            let flight = setup.fixed_flight(&timing.profile)?;
+            (timing, flight)
         }
         Model::AccDynamic => {
-            // ACC section 4: t_w from a_max = r_max sqrt(...) with r_max the largest distance between
-            // two spacecraft (in the plane of rotation) and a_max the least tau/M.
-            let mut r_max = 0.0_f64;
-            for i in 0..formation.len() {
-                for j in i + 1..formation.len() {
-                    r_max = r_max.max(
-                        (formation.a[i] - formation.a[j]).hypot(formation.b[i] - formation.b[j]),
-                    );
-                }
-            }
-            let a_max = spacecraft
-                .iter()
-                .map(|s| s.max_thrust / s.mass)
-                .fold(f64::INFINITY, f64::min);
-            let rho_dyn = r_max / a_max;
-            let k = PulseEquation::k(rotation.duration, rho_dyn);
-            let tf_min = equation.tf_min(rho_dyn);
-            let (c, root_case) =
-                equation
-                    .pulse_fraction(k)
-                    .map_err(|_| PlanError::DurationTooShort {
-                        rotation: index,
-                        duration: rotation.duration,
-                        tf_min,
-                        at_best_point: false,
-                    })?;
-            let profile = Profile::new(rotation.angle, rotation.duration, c * rotation.duration);
-            let gains = point_gains(settings, rotation.duration);
+            let timing = setup.dynamic_timing()?;
             let point_velocity = point_start.map(|(_, v)| v).unwrap_or_else(Vector3::zeros);
-            let velocities = vec![Vector3::zeros(); spacecraft.len()];
-            let run = RotationRun {
-                spacecraft,
-                template: &start_positions,
-                positions: &start_positions,
-                velocities: &velocities,
-                fuel: &fuel_initial,
-                axis: rotation.axis,
-                profile,
-                point: rotation_point,
-                point_velocity,
-                motion: PointMotion::Dynamic(gains),
-                norm: fuel_norm(settings.model),
-                tracking: None,
-                integration,
-                t0: start_time,
-                rotation_index: index,
-            };
-            let out = run.run();
-            let fuel_final = out.fuel.clone();
-            let fuel_used: Vec<f64> = (0..fuel_final.len())
-                .map(|i| fuel_initial[i] - fuel_final[i])
-                .collect();
-            let squares: f64 = fuel_used.iter().map(|u| u * u).sum();
-            RotationPlan {
-                index,
-                rotation: rotation.clone(),
-                start_time,
-                rotation_point,
-                rotation_point_final: out.point,
-                centre_of_inverse_fuel_mass: formation
-                    .point(formation.centre_of_inverse_fuel_mass()),
-                limiting_spacecraft: beta,
-                distances,
-                k,
-                profile,
-                root_case,
-                tf_min,
-                tf_min_recursion: tf_min_by_recursion(rotation.angle, rho_dyn).0,
-                tf4: equation.tf4(rho_dyn),
-                cost: squares + settings.mu * equalising_term_of(settings.cost, &fuel_final),
-                fuel_initial,
-                fuel_used,
-                fuel_final,
-                start_positions,
-                end_positions: out.positions,
-                evaluations,
-                samples: out.samples,
-                dry: out.dry,
-            }
+            let flight =
+                setup.dynamic_flight(timing.profile, start_time, point_velocity, integration);
+            (timing, flight)
         }
     };
-    Ok(plan)
+    Ok(setup.into_plan(start_time, timing, flight))
 }
 
 /// The root case an ACC profile corresponds to: t_w < t_f / 2 is one pulse fraction below 1/2.
@@ -510,72 +625,4 @@ pub fn plan_sequence(
         settings: settings.clone(),
         rotations: plans,
     })
-}
-
-/// A JSON-ready summary of a rotation plan (the keys `pivot plan --json` promises).
-#[derive(Clone, Debug, Serialize)]
-pub struct RotationReport {
-    pub rotation_point: [f64; 3],
-    pub rotation_point_final: [f64; 3],
-    pub centre_of_inverse_fuel_mass: [f64; 3],
-    pub limiting_spacecraft: String,
-    pub axis: [f64; 3],
-    pub angle_deg: f64,
-    pub duration: f64,
-    pub pulse_fraction: f64,
-    pub root_case: u8,
-    pub pulse_width: f64,
-    pub angular_acceleration: f64,
-    pub tf_min: f64,
-    pub tf_min_recursion: f64,
-    pub tf4: f64,
-    pub k: f64,
-    pub cost: f64,
-    pub fuel_used_total: f64,
-    pub spacecraft: Vec<SpacecraftReport>,
-    pub ran_dry: Vec<DryEvent>,
-}
-
-#[derive(Clone, Debug, Serialize)]
-pub struct SpacecraftReport {
-    pub name: String,
-    pub distance_to_axis: f64,
-    pub fuel_initial: f64,
-    pub fuel_used: f64,
-    pub fuel_final: f64,
-}
-
-impl RotationPlan {
-    pub fn report(&self, names: &[String]) -> RotationReport {
-        let arr = |v: &Vector3<f64>| [v.x, v.y, v.z];
-        RotationReport {
-            rotation_point: arr(&self.rotation_point),
-            rotation_point_final: arr(&self.rotation_point_final),
-            centre_of_inverse_fuel_mass: arr(&self.centre_of_inverse_fuel_mass),
-            limiting_spacecraft: names[self.limiting_spacecraft].clone(),
-            axis: arr(&self.rotation.axis),
-            angle_deg: self.rotation.angle.to_degrees(),
-            duration: self.profile.duration,
-            pulse_fraction: self.profile.pulse_fraction(),
-            root_case: self.root_case.number(),
-            pulse_width: self.profile.pulse_width,
-            angular_acceleration: self.profile.angular_acceleration,
-            tf_min: self.tf_min,
-            tf_min_recursion: self.tf_min_recursion,
-            tf4: self.tf4,
-            k: self.k,
-            cost: self.cost,
-            fuel_used_total: self.fuel_used.iter().sum(),
-            spacecraft: (0..names.len())
-                .map(|i| SpacecraftReport {
-                    name: names[i].clone(),
-                    distance_to_axis: self.distances[i],
-                    fuel_initial: self.fuel_initial[i],
-                    fuel_used: self.fuel_used[i],
-                    fuel_final: self.fuel_final[i],
-                })
-                .collect(),
-            ran_dry: self.dry.clone(),
-        }
-    }
 }
