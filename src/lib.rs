@@ -2,6 +2,7 @@
 //! Beard, McLain and Hadaegh (JGCD, and ACC 1998).
 
 pub mod figure;
+pub mod format;
 pub mod limits;
 pub mod render;
 pub mod render_job;

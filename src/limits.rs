@@ -69,11 +69,11 @@ impl Span {
     }
 
     /// `v` if it lies in the range, else the words of the range (for "allowed: ...").
-    pub fn check(&self, v: f64) -> Result<f64, String> {
+    pub fn check(&self, v: f64) -> Result<f64, OutOfRange> {
         if self.contains(v) {
             Ok(v)
         } else {
-            Err(self.to_string())
+            Err(OutOfRange(self.to_string()))
         }
     }
 }
@@ -109,11 +109,11 @@ impl Count {
         (self.min..=self.max).contains(&v)
     }
 
-    pub fn check(&self, v: u64) -> Result<u64, String> {
+    pub fn check(&self, v: u64) -> Result<u64, OutOfRange> {
         if self.contains(v) {
             Ok(v)
         } else {
-            Err(self.to_string())
+            Err(OutOfRange(self.to_string()))
         }
     }
 }
@@ -137,11 +137,11 @@ impl PixelSize {
     }
 
     /// `(w, h)` if it lies in the range, else the words of the range.
-    pub fn check(&self, size: (u32, u32)) -> Result<(u32, u32), String> {
+    pub fn check(&self, size: (u32, u32)) -> Result<(u32, u32), OutOfRange> {
         if self.contains(size) {
             Ok(size)
         } else {
-            Err(self.to_string())
+            Err(OutOfRange(self.to_string()))
         }
     }
 
@@ -166,6 +166,11 @@ impl fmt::Display for PixelSize {
         )
     }
 }
+
+/// A value outside its range; displays the range's words ("1 to 150 degrees"), for "allowed: ...".
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{0}")]
+pub struct OutOfRange(pub String);
 
 /// Why a `WxH` text is not a size in its range.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]

@@ -6,40 +6,76 @@ use super::fuel::Quantity;
 use super::{FigureError, Image, cost, fuel, load_scene, paths};
 use crate::scene::Scene;
 
+/// Which figure of which paper a job stands for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PaperFigure {
+    /// JGCD Figures 4 and 5: J over the plane.
+    JgcdFigures4And5,
+    /// A cost map the papers do not show.
+    CostMap,
+    /// JGCD Figure 6: fuel used.
+    JgcdFigure6,
+    /// ACC Figure 2: fuel left at the fixed point.
+    AccFigure2,
+    /// ACC Figure 3: the dynamic point's paths.
+    AccFigure3,
+    /// ACC Figure 4: fuel left with the dynamic point.
+    AccFigure4,
+    /// Paths about the fixed point (ACC section 3), not a figure of the papers.
+    FixedPointPaths,
+}
+
+impl PaperFigure {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            PaperFigure::JgcdFigures4And5 => "JGCD Figures 4 and 5",
+            PaperFigure::CostMap => "J over the plane (not in the papers)",
+            PaperFigure::JgcdFigure6 => "JGCD Figure 6",
+            PaperFigure::AccFigure2 => "ACC Figure 2",
+            PaperFigure::AccFigure3 => "ACC Figure 3",
+            PaperFigure::AccFigure4 => "ACC Figure 4",
+            PaperFigure::FixedPointPaths => "the fixed point (ACC section 3)",
+        }
+    }
+}
+
 /// One figure to make.
 pub enum Job {
     /// The cost map of rotation 1 of a scene.
-    Cost { scene: &'static str },
+    Cost {
+        scene: &'static str,
+        figure: PaperFigure,
+    },
     /// Bars of several scenes side by side.
     Fuel {
         name: &'static str,
         scenes: &'static [&'static str],
         quantity: Quantity,
+        figure: PaperFigure,
     },
     /// The top view of a scene's paths.
-    Paths { scene: &'static str },
+    Paths {
+        scene: &'static str,
+        figure: PaperFigure,
+    },
 }
 
 impl Job {
     /// The PNG's file name.
     pub fn file_name(&self) -> String {
         match self {
-            Job::Cost { scene } => format!("cost-{scene}.png"),
+            Job::Cost { scene, .. } => format!("cost-{scene}.png"),
             Job::Fuel { name, .. } => format!("fuel-{name}.png"),
-            Job::Paths { scene } => format!("paths-{scene}.png"),
+            Job::Paths { scene, .. } => format!("paths-{scene}.png"),
         }
     }
 
     /// Which figure of which paper it stands for.
     pub fn paper_figure(&self) -> &'static str {
         match self {
-            Job::Cost { scene } if scene.starts_with("jgcd-figure4") => "JGCD Figures 4 and 5",
-            Job::Cost { .. } => "J over the plane (not in the papers)",
-            Job::Fuel { name, .. } if name.starts_with("jgcd") => "JGCD Figure 6",
-            Job::Fuel { name, .. } if name.contains("dynamic") => "ACC Figure 4",
-            Job::Fuel { .. } => "ACC Figure 2",
-            Job::Paths { scene } if scene.contains("dynamic") => "ACC Figure 3",
-            Job::Paths { .. } => "the fixed point (ACC section 3)",
+            Job::Cost { figure, .. } | Job::Fuel { figure, .. } | Job::Paths { figure, .. } => {
+                figure.as_str()
+            }
         }
     }
 }
@@ -48,18 +84,23 @@ impl Job {
 pub const JOBS: &[Job] = &[
     Job::Cost {
         scene: "jgcd-figure4a",
+        figure: PaperFigure::JgcdFigures4And5,
     },
     Job::Cost {
         scene: "jgcd-figure4b",
+        figure: PaperFigure::JgcdFigures4And5,
     },
     Job::Cost {
         scene: "jgcd-figure4c",
+        figure: PaperFigure::JgcdFigures4And5,
     },
     Job::Cost {
         scene: "jgcd-figure4d",
+        figure: PaperFigure::JgcdFigures4And5,
     },
     Job::Cost {
         scene: "jgcd-simulation-90deg-mu100",
+        figure: PaperFigure::CostMap,
     },
     Job::Fuel {
         name: "jgcd-simulation-90deg",
@@ -69,6 +110,7 @@ pub const JOBS: &[Job] = &[
             "jgcd-simulation-90deg-mu1e5",
         ],
         quantity: Quantity::Used,
+        figure: PaperFigure::JgcdFigure6,
     },
     Job::Fuel {
         name: "jgcd-random-15",
@@ -78,12 +120,15 @@ pub const JOBS: &[Job] = &[
             "jgcd-random-15-mu1e5",
         ],
         quantity: Quantity::Used,
+        figure: PaperFigure::JgcdFigure6,
     },
     Job::Cost {
         scene: "acc-fixed-mu0",
+        figure: PaperFigure::CostMap,
     },
     Job::Cost {
         scene: "acc-fixed-mu1e5",
+        figure: PaperFigure::CostMap,
     },
     Job::Fuel {
         name: "acc-fixed",
@@ -94,24 +139,31 @@ pub const JOBS: &[Job] = &[
             "acc-fixed-mu1e5",
         ],
         quantity: Quantity::Left,
+        figure: PaperFigure::AccFigure2,
     },
     Job::Paths {
         scene: "acc-fixed-mu0",
+        figure: PaperFigure::FixedPointPaths,
     },
     Job::Paths {
         scene: "acc-fixed-mu1e5",
+        figure: PaperFigure::FixedPointPaths,
     },
     Job::Paths {
         scene: "acc-dynamic-a",
+        figure: PaperFigure::AccFigure3,
     },
     Job::Paths {
         scene: "acc-dynamic-b",
+        figure: PaperFigure::AccFigure3,
     },
     Job::Paths {
         scene: "acc-dynamic-c",
+        figure: PaperFigure::AccFigure3,
     },
     Job::Paths {
         scene: "acc-dynamic-d",
+        figure: PaperFigure::AccFigure3,
     },
     Job::Fuel {
         name: "acc-dynamic",
@@ -122,6 +174,7 @@ pub const JOBS: &[Job] = &[
             "acc-dynamic-d",
         ],
         quantity: Quantity::Left,
+        figure: PaperFigure::AccFigure4,
     },
 ];
 
@@ -132,7 +185,7 @@ fn scene(dir: &Path, stem: &str) -> Result<Scene, FigureError> {
 /// Renders one job from the scenes in `scenes`.
 pub fn render(job: &Job, scenes: &Path) -> Result<Image, FigureError> {
     match job {
-        Job::Cost { scene: s } => {
+        Job::Cost { scene: s, .. } => {
             let case = cost::cost_case(&scene(scenes, s)?, 1)?;
             Ok(cost::render(&case, cost::DEFAULT_SIZE)?.0)
         }
@@ -153,7 +206,7 @@ pub fn render(job: &Job, scenes: &Path) -> Result<Image, FigureError> {
                 fuel::DEFAULT_SIZE,
             )
         }
-        Job::Paths { scene: s } => {
+        Job::Paths { scene: s, .. } => {
             let sc = scene(scenes, s)?;
             let plan = sc.plan(&mut |_| {})?;
             paths::render(&sc, &plan, paths::DEFAULT_SIZE)

@@ -73,10 +73,15 @@ pub enum FigureCommand {
     },
 }
 
-fn parse_mu(s: &str) -> Result<f64, String> {
+/// A `--mu` value that is not a weight.
+#[derive(Debug, thiserror::Error)]
+#[error("'{0}': mu must be a number >= 0 (e.g. 0,100,1e5)")]
+pub struct BadMu(String);
+
+fn parse_mu(s: &str) -> Result<f64, BadMu> {
     match s.trim().parse::<f64>() {
         Ok(v) if v.is_finite() && v >= 0.0 => Ok(v),
-        _ => Err(format!("'{s}': mu must be a number >= 0 (e.g. 0,100,1e5)")),
+        _ => Err(BadMu(s.to_string())),
     }
 }
 

@@ -21,6 +21,8 @@ use std::path::{Path, PathBuf};
 
 pub use cli::{FigureArgs, run};
 
+pub(crate) use crate::format::{fmt_mu, fmt_num};
+use crate::limits::{FIGURE_SIZE, SizeError};
 use crate::scene::{Scene, SceneError};
 
 /// Why a figure could not be made.
@@ -48,6 +50,14 @@ impl FigureError {
             FigureError::Write { .. } | FigureError::Draw(_) => 1,
         }
     }
+}
+
+/// A PNG that cannot be read: the file and why.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {message}", path.display())]
+pub struct ReadPngError {
+    pub path: PathBuf,
+    pub message: String,
 }
 
 pub(crate) fn draw_error<E: std::fmt::Display>(e: E) -> FigureError {
@@ -128,17 +138,17 @@ impl Image {
     }
 
     /// Reads a PNG written by [`Image::write_png`] (or any 8-bit RGB/RGBA/indexed/grey PNG).
-    pub fn read_png(path: &Path) -> Result<Image, String> {
-        let file = std::fs::File::open(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    pub fn read_png(path: &Path) -> Result<Image, ReadPngError> {
+        let bad = |e: &dyn std::fmt::Display| ReadPngError {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        };
+        let file = std::fs::File::open(path).map_err(|e| bad(&e))?;
         let mut dec = png::Decoder::new(std::io::BufReader::new(file));
         dec.set_transformations(png::Transformations::EXPAND | png::Transformations::STRIP_16);
-        let mut reader = dec
-            .read_info()
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut reader = dec.read_info().map_err(|e| bad(&e))?;
         let mut buf = vec![0; reader.output_buffer_size()];
-        let info = reader
-            .next_frame(&mut buf)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let info = reader.next_frame(&mut buf).map_err(|e| bad(&e))?;
         let channels = info.color_type.samples();
         let mut rgb = Vec::with_capacity(info.width as usize * info.height as usize * 3);
         for px in buf[..info.buffer_size()].chunks_exact(channels) {
@@ -211,72 +221,14 @@ pub fn load_scene(path: &Path) -> Result<Scene, FigureError> {
     Ok(Scene::load(path)?)
 }
 
-/// Parses `WxH` (each 160 to 4096 pixels).
-pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let bad = || format!("'{s}': expected WIDTHxHEIGHT in pixels, e.g. 720x640 (160 to 4096 each)");
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let w: u32 = w.trim().parse().map_err(|_| bad())?;
-    let h: u32 = h.trim().parse().map_err(|_| bad())?;
-    if !(160..=4096).contains(&w) || !(160..=4096).contains(&h) {
-        return Err(bad());
-    }
-    Ok((w, h))
-}
-
-/// A number for a label: 3 significant digits, exponent form when very large or small.
-pub(crate) fn fmt_num(v: f64) -> String {
-    if v == 0.0 {
-        return "0".into();
-    }
-    if !v.is_finite() {
-        return format!("{v}");
-    }
-    let a = v.abs();
-    if !(1e-2..1e5).contains(&a) {
-        let s = format!("{v:.2e}");
-        // 1.00e5 -> 1e5, 2.50e-3 -> 2.5e-3
-        match s.split_once('e') {
-            Some((m, e)) => {
-                let m = m.trim_end_matches('0').trim_end_matches('.');
-                format!("{m}e{e}")
-            }
-            None => s,
-        }
-    } else {
-        let digits = (2 - a.log10().floor() as i32).max(0) as usize;
-        let s = format!("{v:.digits$}");
-        if s.contains('.') {
-            s.trim_end_matches('0').trim_end_matches('.').to_string()
-        } else {
-            s
-        }
-    }
-}
-
-/// mu as the papers write it: 0, 100, 1000, 1e5.
-pub(crate) fn fmt_mu(mu: f64) -> String {
-    if mu != 0.0 && mu.abs() >= 1e4 && (mu.log10().fract()).abs() < 1e-12 {
-        format!("1e{}", mu.log10().round() as i32)
-    } else {
-        fmt_num(mu)
-    }
+/// Parses a figure's `WxH` ([`FIGURE_SIZE`]).
+pub fn parse_size(s: &str) -> Result<(u32, u32), SizeError> {
+    FIGURE_SIZE.parse(s)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn numbers() {
-        assert_eq!(fmt_num(0.0), "0");
-        assert_eq!(fmt_num(0.00213), "2.13e-3");
-        assert_eq!(fmt_num(516.6), "517");
-        assert_eq!(fmt_num(1.5), "1.5");
-        assert_eq!(fmt_num(-138629.4), "-1.39e5");
-        assert_eq!(fmt_mu(1e5), "1e5");
-        assert_eq!(fmt_mu(100.0), "100");
-        assert_eq!(fmt_mu(3000.0), "3000");
-    }
 
     #[test]
     fn sizes() {
