@@ -8,18 +8,20 @@ use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use serde::Deserialize;
 
+use crate::limits::{ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, ROTATIONS, SPACECRAFT};
 use crate::sim::engine::{Integration, PdGains};
 use crate::sim::model::{
-    Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Spacecraft, UnknownName,
+    Cost, Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Search, Spacecraft,
+    UnknownName, quoted,
 };
 
 /// The built-in default scene: `cargo run --release` plans and renders it.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
 pub const DEFAULT_SCENE_NAME: &str = "scenes/default.toml (built in)";
 
-/// At most this many spacecraft and rotations in a scene.
-pub const MAX_SPACECRAFT: usize = 1_000_000;
-pub const MAX_ROTATIONS: usize = 10_000;
+/// At most this many spacecraft and rotations in a scene ([`SPACECRAFT`], [`ROTATIONS`]).
+pub const MAX_SPACECRAFT: usize = SPACECRAFT.max as usize;
+pub const MAX_ROTATIONS: usize = ROTATIONS.max as usize;
 
 /// A scene that cannot be used: which file, which field, and what is allowed.
 ///
@@ -399,9 +401,37 @@ fn serde_wording(message: &str) -> String {
 }
 
 /// What a field accepts, for type errors, from its path (see docs/scenes.md).
-fn allowed_hint(field: &str) -> Option<&'static str> {
+fn allowed_hint(field: &str) -> Option<String> {
     let leaf = field.rsplit('.').next().unwrap_or(field);
     let leaf = leaf.split('[').next().unwrap_or(leaf);
+    let ranged = match leaf {
+        "count" => format!("an integer from {ROTATIONS}"),
+        "model" => one_of(Model::NAMES),
+        "cost" => one_of(Cost::NAMES),
+        "search" => one_of(Search::NAMES),
+        "elevation_deg" => format!("a number from {ELEVATION_DEG}"),
+        "fov_deg" => format!("a number from {FOV_DEG}"),
+        "size" => format!(
+            "[width, height]: integers from {} to {} (pixels)",
+            IMAGE_SIZE.min.0, IMAGE_SIZE.max.0
+        ),
+        "fps" => format!("a number in {FPS}"),
+        "frames" => format!("an integer from {FRAMES}"),
+        _ => return fixed_hint(field, leaf).map(str::to_string),
+    };
+    Some(ranged)
+}
+
+/// `"a", "b" or "c"`.
+fn one_of(words: &[&str]) -> String {
+    match words.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or \"{last}\"", quoted(rest)),
+        _ => quoted(words),
+    }
+}
+
+/// The hints that no limit or named choice defines.
+fn fixed_hint(field: &str, leaf: &str) -> Option<&'static str> {
     let in_random = field.starts_with("random_rotations");
     Some(match leaf {
         "name" | "description" => "a string",
@@ -419,13 +449,9 @@ fn allowed_hint(field: &str) -> Option<&'static str> {
         "angle_deg" if in_random => "[min, max] in degrees, 0 < min <= max <= 360",
         "angle_deg" => "a number in (0, 360] (degrees)",
         "duration" => "a finite number > 0 (s)",
-        "count" => "an integer from 1 to 10000",
         "seed" => "an integer from 0 to 18446744073709551615",
-        "model" => "\"jgcd\", \"acc-fixed\" or \"acc-dynamic\"",
         "mu" => "a finite number >= 0",
-        "cost" => "\"entropy\" or \"pairwise\"",
         "rotation_point" => "\"optimal\" or a point [x, y, z] (m)",
-        "search" => "\"auto\", \"local\" or \"global\"",
         "lambda" => "a finite number > 0 (kg/s)",
         "final_time" => "\"trade-off\" or \"duration\"",
         "point_kp" | "tracking_kp" => "a finite number >= 0 (1/s^2)",
@@ -433,13 +459,8 @@ fn allowed_hint(field: &str) -> Option<&'static str> {
         "steps" => "an integer from 30 to 10000000",
         "sample_every" => "an integer from 1 to steps",
         "azimuth_deg" => "a finite number (degrees)",
-        "elevation_deg" => "a number from -90 to 90 (degrees)",
         "distance" => "a finite number > 0 (m)",
-        "fov_deg" => "a number between 1 and 170 (degrees)",
         "top_view" => "true or false",
-        "size" => "[width, height]: integers from 16 to 8192 (pixels)",
-        "fps" => "a number in (0, 1000] (frames per second)",
-        "frames" => "an integer from 1 to 1000000",
         _ => return None,
     })
 }
@@ -1109,44 +1130,39 @@ impl Validator<'_> {
             ));
         }
         if let Some(v) = r.elevation_deg
-            && !(v.is_finite() && (-90.0..=90.0).contains(&v))
+            && !ELEVATION_DEG.contains(v)
         {
             return Err(self.err(
                 "render.elevation_deg",
-                format!("is {v:?}; allowed: -90 to 90 degrees"),
+                format!("is {v:?}; allowed: {ELEVATION_DEG}"),
             ));
         }
         if let Some(v) = r.distance {
             self.positive("render.distance", v, "m")?;
         }
         if let Some(v) = r.fov_deg
-            && !(v.is_finite() && v > 1.0 && v < 170.0)
+            && !FOV_DEG.contains(v)
         {
-            return Err(self.err(
-                "render.fov_deg",
-                format!("is {v:?}; allowed: between 1 and 170 degrees"),
-            ));
+            return Err(self.err("render.fov_deg", format!("is {v:?}; allowed: {FOV_DEG}")));
         }
         if let Some([w, h]) = r.size
-            && (!(16..=8192).contains(&w) || !(16..=8192).contains(&h))
+            && !IMAGE_SIZE.contains((w, h))
         {
+            let (lo, hi) = (IMAGE_SIZE.min.0, IMAGE_SIZE.max.0);
             return Err(self.err(
                 "render.size",
-                format!("is [{w}, {h}]; each side must be 16 to 8192 pixels"),
+                format!("is [{w}, {h}]; each side must be {lo} to {hi} pixels"),
             ));
         }
         if let Some(v) = r.fps
-            && !(v.is_finite() && v > 0.0 && v <= 1000.0)
+            && !FPS.contains(v)
         {
-            return Err(self.err(
-                "render.fps",
-                format!("is {v:?}; allowed: (0, 1000] frames per second"),
-            ));
+            return Err(self.err("render.fps", format!("is {v:?}; allowed: {FPS}")));
         }
         if let Some(v) = r.frames
-            && (v == 0 || v > 1_000_000)
+            && !FRAMES.contains(v as u64)
         {
-            return Err(self.err("render.frames", format!("is {v}; allowed: 1 to 1000000")));
+            return Err(self.err("render.frames", format!("is {v}; allowed: {FRAMES}")));
         }
         Ok(())
     }

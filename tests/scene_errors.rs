@@ -811,7 +811,12 @@ fn cases() -> Vec<(String, String, Vec<String>)> {
         bad(
             "render-fov",
             &table("render", "fov_deg = 0.5"),
-            &["render.fov_deg", "between 1 and 170"],
+            &["render.fov_deg", "is 0.5; allowed: 1 to 150 degrees"],
+        ),
+        bad(
+            "render-fov-too-wide",
+            &table("render", "fov_deg = 160.0"),
+            &["render.fov_deg", "is 160.0; allowed: 1 to 150 degrees"],
         ),
         bad(
             "render-elevation",
