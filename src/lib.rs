@@ -1,6 +1,7 @@
 //! pivot: plans, simulates and shows fuel-optimal rotations of spacecraft formations, after
 //! Beard, McLain and Hadaegh (JGCD, and ACC 1998).
 
+pub mod cli;
 pub mod figure;
 pub mod format;
 pub mod limits;

@@ -7,9 +7,10 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use pivot::render_job::{RenderArgs, RenderJobError, run_render, timeline_for};
+use pivot::cli::CliError;
+use pivot::render_job::{RenderArgs, run_render};
 use pivot::report;
-use pivot::scene::{Scene, SceneError};
+use pivot::scene::Scene;
 use pivot::sim::closed_loop::simulate;
 
 /// Plans, simulates and shows fuel-optimal rotations of spacecraft formations.
@@ -63,34 +64,11 @@ enum Command {
     },
 }
 
-/// An error and the exit status it gives: 2 for bad input, 1 for anything else.
-struct Failure {
-    message: String,
-    status: u8,
-}
-
-impl From<RenderJobError> for Failure {
-    fn from(e: RenderJobError) -> Self {
-        Failure {
-            message: e.message,
-            status: e.status,
-        }
-    }
-}
-
-impl From<SceneError> for Failure {
-    fn from(e: SceneError) -> Self {
-        Failure {
-            message: e.to_string(),
-            status: 2,
-        }
-    }
-}
-
-fn io_failure(path: &Path, what: &str, e: std::io::Error) -> Failure {
-    Failure {
-        message: format!("{}: cannot {what}: {e}", path.display()),
-        status: 1,
+fn io_failure(path: &Path, what: &'static str, e: std::io::Error) -> CliError {
+    CliError::Io {
+        path: path.to_path_buf(),
+        what,
+        source: e,
     }
 }
 
@@ -106,7 +84,7 @@ fn progress(len: usize, what: &str) -> ProgressBar {
     bar
 }
 
-fn plan_scene(scene: &Scene) -> Result<pivot::sim::plan::ManeuverPlan, Failure> {
+fn plan_scene(scene: &Scene) -> Result<pivot::sim::plan::ManeuverPlan, CliError> {
     let bar = progress(scene.rotations.len(), "planning");
     let plan = scene.plan(&mut |_| bar.inc(1));
     bar.finish_and_clear();
@@ -118,7 +96,7 @@ fn plan_scene(scene: &Scene) -> Result<pivot::sim::plan::ManeuverPlan, Failure> 
 fn write_atomic(
     path: &Path,
     write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
-) -> Result<(), Failure> {
+) -> Result<(), CliError> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -143,19 +121,15 @@ fn write_atomic(
 }
 
 /// Fails before any work if `path` cannot be created.
-fn check_writable(path: &Path) -> Result<(), Failure> {
+fn check_writable(path: &Path) -> Result<(), CliError> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
     if !dir.is_dir() {
-        return Err(Failure {
-            message: format!(
-                "{}: cannot write: folder {} does not exist",
-                path.display(),
-                dir.display()
-            ),
-            status: 1,
+        return Err(CliError::NoFolder {
+            path: path.to_path_buf(),
+            folder: dir.to_path_buf(),
         });
     }
     let probe = dir.join(format!(".pivot-probe-{}", std::process::id()));
@@ -166,19 +140,16 @@ fn check_writable(path: &Path) -> Result<(), Failure> {
 
 /// Writes the report to stdout; a closed pipe (`pivot plan x | head`) ends quietly instead of
 /// panicking in `print!`.
-fn emit(text: &str) -> Result<(), Failure> {
+fn emit(text: &str) -> Result<(), CliError> {
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        Err(e) => Err(Failure {
-            message: format!("cannot write to standard output: {e}"),
-            status: 1,
-        }),
+        Err(e) => Err(CliError::Stdout(e)),
     }
 }
 
-fn run(cli: Cli) -> Result<(), Failure> {
+fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         None => {
             let scene = Scene::default_scene();
@@ -189,14 +160,14 @@ fn run(cli: Cli) -> Result<(), Failure> {
                 backend: "auto".into(),
                 ..RenderArgs::default()
             };
-            let timeline = timeline_for(&scene, plan, false);
+            let timeline = scene.timeline(plan, false);
             let done = run_render(&scene, timeline.as_ref(), &args)?;
             emit(&format!("\n{}", done.text))?;
         }
         Some(Command::Render { scene, args }) => {
             let scene = Scene::load(&scene)?;
             let plan = plan_scene(&scene)?;
-            let timeline = timeline_for(&scene, plan, args.closed_loop);
+            let timeline = scene.timeline(plan, args.closed_loop);
             let done = run_render(&scene, timeline.as_ref(), &args)?;
             emit(&done.text)?;
         }
@@ -235,10 +206,7 @@ fn run(cli: Cli) -> Result<(), Failure> {
             emit(&report::simulation_text(&result))?;
         }
         Some(Command::Figure(args)) => {
-            let text = pivot::figure::run(&args).map_err(|e| Failure {
-                message: e.to_string(),
-                status: e.status(),
-            })?;
+            let text = pivot::figure::run(&args)?;
             emit(&text)?;
         }
     }
@@ -260,8 +228,8 @@ fn main() -> ExitCode {
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {
-            let _ = writeln!(std::io::stderr(), "error: {}", f.message);
-            ExitCode::from(f.status)
+            let _ = writeln!(std::io::stderr(), "error: {f}");
+            ExitCode::from(f.status())
         }
     }
 }

@@ -6,15 +6,15 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use crate::cli::CliError;
+use crate::limits::{FPS, FRAMES, IMAGE_SIZE, SizeError};
 use crate::render::{
     AntiAliasing, BackendChoice, CameraOptions, RenderError, RenderOptions, Renderer,
     SequenceOptions, check_dir_writable, render_sequence, write_png_atomic,
 };
 use crate::scene::Scene;
-use crate::sim::closed_loop::simulate;
 use crate::sim::plan::ManeuverPlan;
 use crate::sim::snapshot::Timeline;
-use crate::sim::timeline::plan_timeline;
 
 /// Options of `pivot render` (every one overrides the scene's `[render]` table).
 #[derive(Args, Debug, Clone, Default)]
@@ -70,6 +70,91 @@ pub struct RenderArgs {
     pub closed_loop: bool,
 }
 
+/// Overrides of a scene's `[render]` table: None keeps the scene's value (or the default). The
+/// viewer passes `RenderOverrides::default()` for the scene's own camera.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct RenderOverrides {
+    pub size: Option<(u32, u32)>,
+    pub azimuth_deg: Option<f64>,
+    pub elevation_deg: Option<f64>,
+    pub distance: Option<f64>,
+    pub fov_deg: Option<f64>,
+    pub top_view: Option<bool>,
+    pub msaa: Option<bool>,
+    pub backend: Option<BackendChoice>,
+}
+
+impl RenderOverrides {
+    /// The render options of `scene` with these overrides, checked by the renderer.
+    pub fn options(&self, scene: &Scene) -> Result<RenderOptions, RenderError> {
+        let r = &scene.render;
+        let d = CameraOptions::default();
+        let (width, height) = self
+            .size
+            .or(r.size.map(|[w, h]| (w, h)))
+            .unwrap_or((1280, 720));
+        let options = RenderOptions {
+            width,
+            height,
+            camera: CameraOptions {
+                azimuth_deg: self.azimuth_deg.or(r.azimuth_deg).unwrap_or(d.azimuth_deg),
+                elevation_deg: self
+                    .elevation_deg
+                    .or(r.elevation_deg)
+                    .unwrap_or(d.elevation_deg),
+                distance: self.distance.or(r.distance),
+                fov_deg: self.fov_deg.or(r.fov_deg).unwrap_or(d.fov_deg),
+                top_view: self.top_view.or(r.top_view).unwrap_or(false),
+            },
+            backend: self.backend.unwrap_or_default(),
+            aa: if self.msaa.unwrap_or(false) {
+                AntiAliasing::AnalyticMsaa4
+            } else {
+                AntiAliasing::Analytic
+            },
+            ..RenderOptions::default()
+        };
+        options.validate()?;
+        Ok(options)
+    }
+}
+
+impl RenderArgs {
+    /// The flags as overrides; a size or backend that cannot be used is named by its flag.
+    pub fn overrides(&self) -> Result<RenderOverrides, CliError> {
+        let size = match &self.size {
+            Some(s) => Some(IMAGE_SIZE.parse(s).map_err(|e| match e {
+                SizeError::Form => CliError::flag(
+                    "--size",
+                    s,
+                    format!(
+                        "give the image size as WxH, e.g. 1280x720 ({} to {} pixels a side)",
+                        IMAGE_SIZE.min.0, IMAGE_SIZE.max.0
+                    ),
+                ),
+                SizeError::Range(_) => CliError::flag("--size", s, e),
+            })?),
+            None => None,
+        };
+        let backend = BackendChoice::parse(&self.backend).ok_or_else(|| {
+            CliError::flag("--backend", &self.backend, "allowed: gl, vulkan, auto")
+        })?;
+        Ok(RenderOverrides {
+            size,
+            azimuth_deg: self.azimuth,
+            elevation_deg: self.elevation,
+            distance: self.distance,
+            fov_deg: self.fov,
+            // A flag can only switch the top view on.
+            top_view: self.top.then_some(true),
+            msaa: Some(self.msaa),
+            backend: Some(backend),
+        })
+    }
+}
+
+// shim: old path, removed when the callers move (the viewer's `failure()` builds one; the CLI
+// error is `crate::cli::CliError`).
 /// Why a render job failed, and its exit status (2: bad input, 1: anything else).
 #[derive(Debug, thiserror::Error)]
 #[error("{message}")]
@@ -78,82 +163,51 @@ pub struct RenderJobError {
     pub status: u8,
 }
 
-impl From<RenderError> for RenderJobError {
-    fn from(e: RenderError) -> Self {
-        let status = match e {
-            RenderError::InvalidOptions(_) => 2,
-            _ => 1,
-        };
+// shim: old path, removed when the callers move
+impl From<CliError> for RenderJobError {
+    fn from(e: CliError) -> Self {
         RenderJobError {
             message: e.to_string(),
-            status,
+            status: e.status(),
         }
     }
 }
 
-fn bad(message: String) -> RenderJobError {
-    RenderJobError { message, status: 2 }
+// shim: old path, removed when the callers move
+impl From<RenderJobError> for CliError {
+    fn from(e: RenderJobError) -> Self {
+        CliError::Other {
+            message: e.message,
+            status: e.status,
+        }
+    }
 }
 
+// shim: old path, removed when the callers move
+impl From<RenderError> for RenderJobError {
+    fn from(e: RenderError) -> Self {
+        CliError::from(e).into()
+    }
+}
+
+// shim: old path, removed when the callers move (the viewer's window size: `WINDOW_SIZE.parse`).
 /// Parses `WxH`.
 pub fn parse_size(s: &str) -> Option<(u32, u32)> {
-    let (w, h) = s
-        .to_ascii_lowercase()
-        .split_once('x')
-        .map(|(a, b)| (a.to_string(), b.to_string()))?;
+    let (w, h) = s.split_once(['x', 'X'])?;
     Some((w.trim().parse().ok()?, h.trim().parse().ok()?))
 }
 
+// shim: old path, removed when the callers move (`args.overrides()?.options(scene)`, or
+// `RenderOverrides::default().options(scene)` for the scene's own camera).
 /// The render options of a scene with the command line's overrides.
 pub fn render_options(scene: &Scene, args: &RenderArgs) -> Result<RenderOptions, RenderJobError> {
-    let r = &scene.render;
-    let d = CameraOptions::default();
-    let (width, height) = match &args.size {
-        Some(s) => parse_size(s).ok_or_else(|| {
-            bad(format!(
-                "--size {s}: give the image size as WxH, e.g. 1280x720 (16 to 8192 pixels a side)"
-            ))
-        })?,
-        None => r.size.map(|[w, h]| (w, h)).unwrap_or((1280, 720)),
-    };
-    let backend = BackendChoice::parse(&args.backend).ok_or_else(|| {
-        bad(format!(
-            "--backend {}: allowed: gl, vulkan, auto",
-            args.backend
-        ))
-    })?;
-    let options = RenderOptions {
-        width,
-        height,
-        camera: CameraOptions {
-            azimuth_deg: args.azimuth.or(r.azimuth_deg).unwrap_or(d.azimuth_deg),
-            elevation_deg: args
-                .elevation
-                .or(r.elevation_deg)
-                .unwrap_or(d.elevation_deg),
-            distance: args.distance.or(r.distance),
-            fov_deg: args.fov.or(r.fov_deg).unwrap_or(d.fov_deg),
-            top_view: args.top || r.top_view.unwrap_or(false),
-        },
-        backend,
-        aa: if args.msaa {
-            AntiAliasing::AnalyticMsaa4
-        } else {
-            AntiAliasing::Analytic
-        },
-        ..RenderOptions::default()
-    };
-    options.validate()?;
-    Ok(options)
+    Ok(args.overrides()?.options(scene).map_err(CliError::from)?)
 }
 
+// shim: old path, removed when the callers move (`Scene::timeline`)
 /// The time line to draw: the plan, or its closed-loop flight.
 pub fn timeline_for(scene: &Scene, plan: ManeuverPlan, closed_loop: bool) -> Box<dyn Timeline> {
-    if closed_loop {
-        Box::new(simulate(&plan, &scene.simulation_options(), &mut |_| {}).timeline)
-    } else {
-        plan_timeline(plan)
-    }
+    scene.timeline(plan, closed_loop)
 }
 
 /// What a render job wrote.
@@ -161,27 +215,31 @@ pub struct RenderSummary {
     pub text: String,
 }
 
-fn frames_for(scene: &Scene, args: &RenderArgs) -> Result<(usize, f64), RenderJobError> {
+fn frames_for(scene: &Scene, args: &RenderArgs) -> Result<(usize, f64), CliError> {
     let fps = args.fps.or(scene.render.fps).unwrap_or(30.0);
-    if !(fps.is_finite() && fps > 0.0 && fps <= 1000.0) {
-        return Err(bad(format!(
-            "--fps {fps}: allowed: (0, 1000] frames per second"
-        )));
+    if !FPS.contains(fps) {
+        return Err(CliError::flag("--fps", fps, format!("allowed: {FPS}")));
     }
     let frames = match (args.frames, args.duration) {
         (Some(n), _) => n,
         (None, Some(d)) => {
             if !(d.is_finite() && d > 0.0) {
-                return Err(bad(format!(
-                    "--duration {d}: allowed: > 0 seconds of video"
-                )));
+                return Err(CliError::flag(
+                    "--duration",
+                    d,
+                    "allowed: > 0 seconds of video",
+                ));
             }
             (fps * d).round().max(1.0) as usize
         }
         (None, None) => scene.render.frames.unwrap_or(120),
     };
-    if frames == 0 || frames > 1_000_000 {
-        return Err(bad(format!("--frames {frames}: allowed: 1 to 1000000")));
+    if !FRAMES.contains(frames as u64) {
+        return Err(CliError::flag(
+            "--frames",
+            frames,
+            format!("allowed: {FRAMES}"),
+        ));
     }
     Ok((frames, fps))
 }
@@ -191,13 +249,13 @@ pub fn run_render(
     scene: &Scene,
     timeline: &dyn Timeline,
     args: &RenderArgs,
-) -> Result<RenderSummary, RenderJobError> {
-    let options = render_options(scene, args)?;
+) -> Result<RenderSummary, CliError> {
+    let options = args.overrides()?.options(scene)?;
     let (frames, fps) = frames_for(scene, args)?;
     if let Some(t) = args.at
         && !t.is_finite()
     {
-        return Err(bad(format!("--at {t}: give a finite time in seconds")));
+        return Err(CliError::flag("--at", t, "give a finite time in seconds"));
     }
     for file in args.gif.iter().chain(args.mp4.iter()) {
         check_parent_writable(file)?;
@@ -262,13 +320,13 @@ pub fn run_render(
     Ok(RenderSummary { text })
 }
 
-fn check_parent_writable(file: &Path) -> Result<(), RenderJobError> {
+fn check_parent_writable(file: &Path) -> Result<(), CliError> {
     let dir = file
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    check_dir_writable(dir).map_err(|e| RenderJobError {
-        message: format!("{}: {e}", file.display()),
-        status: 1,
+    check_dir_writable(dir).map_err(|source| CliError::Output {
+        path: file.to_path_buf(),
+        source,
     })
 }

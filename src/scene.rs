@@ -1301,6 +1301,16 @@ impl Scene {
         }
     }
 
+    /// The time line to draw: the plan, or (`closed_loop`) its flight with `[simulation]`'s options.
+    pub fn timeline(
+        &self,
+        plan: crate::sim::plan::ManeuverPlan,
+        closed_loop: bool,
+    ) -> Box<dyn crate::sim::snapshot::Timeline> {
+        let options = self.simulation_options();
+        crate::sim::timeline::maneuver_timeline(plan, closed_loop.then_some(&options))
+    }
+
     /// Closed-loop options from `[simulation]`.
     pub fn simulation_options(&self) -> crate::sim::closed_loop::SimulationOptions {
         crate::sim::closed_loop::SimulationOptions {

@@ -290,3 +290,16 @@ pub fn plan_timeline(plan: ManeuverPlan) -> Box<dyn Timeline> {
         Box::new(PlanTimeline::new(plan))
     }
 }
+
+/// The maneuver's time line: the plan as planned, or (with options) its closed-loop flight.
+pub fn maneuver_timeline(
+    plan: ManeuverPlan,
+    closed_loop: Option<&super::closed_loop::SimulationOptions>,
+) -> Box<dyn Timeline> {
+    match closed_loop {
+        Some(options) => {
+            Box::new(super::closed_loop::simulate(&plan, options, &mut |_| {}).timeline)
+        }
+        None => plan_timeline(plan),
+    }
+}

@@ -119,7 +119,7 @@ pub fn scene_timeline(file: &str, closed_loop: bool) -> SceneTimeline {
         .join(file);
     let scene = pivot::scene::Scene::load(&path).unwrap();
     let plan = scene.plan(&mut |_| {}).unwrap();
-    SceneTimeline(pivot::render_job::timeline_for(&scene, plan, closed_loop))
+    SceneTimeline(scene.timeline(plan, closed_loop))
 }
 
 /// The repository's root (where `scenes/` and `tests/snapshots/` are).

@@ -1,0 +1,71 @@
+//! The command line's one error type: every failure of a `pivot` command, its one-line message
+//! (naming the flag where a flag's value is wrong) and its exit status (2: bad input, 1: anything
+//! else).
+
+use std::path::PathBuf;
+
+use crate::figure::FigureError;
+use crate::render::RenderError;
+use crate::scene::SceneError;
+
+/// Why a `pivot` command failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CliError {
+    /// The scene file is missing or wrong, or it cannot be planned.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error(transparent)]
+    Figure(#[from] FigureError),
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    /// A flag's value that cannot be used: `--fps 0: allowed: (0, 1000] frames per second`.
+    #[error("{flag} {value}: {reason}")]
+    Flag {
+        flag: &'static str,
+        value: String,
+        reason: String,
+    },
+    /// A file that cannot be written (or its folder).
+    #[error("{}: cannot {what}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        what: &'static str,
+        source: std::io::Error,
+    },
+    #[error("{}: cannot write: folder {} does not exist", path.display(), folder.display())]
+    NoFolder { path: PathBuf, folder: PathBuf },
+    /// An output file whose folder the renderer cannot write to.
+    #[error("{}: {source}", path.display())]
+    Output { path: PathBuf, source: RenderError },
+    #[error("cannot write to standard output: {0}")]
+    Stdout(std::io::Error),
+    /// A message and status made elsewhere (the viewer's).
+    #[error("{message}")]
+    Other { message: String, status: u8 },
+}
+
+impl CliError {
+    /// A flag's value that cannot be used.
+    pub fn flag(flag: &'static str, value: impl ToString, reason: impl ToString) -> Self {
+        CliError::Flag {
+            flag,
+            value: value.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+
+    /// The exit status: 2 for bad input (scene, flags, options), 1 for anything else.
+    pub fn status(&self) -> u8 {
+        match self {
+            CliError::Scene(_) | CliError::Flag { .. } => 2,
+            CliError::Figure(e) => e.status(),
+            CliError::Render(RenderError::InvalidOptions(_)) => 2,
+            CliError::Render(_)
+            | CliError::Io { .. }
+            | CliError::NoFolder { .. }
+            | CliError::Output { .. }
+            | CliError::Stdout(_) => 1,
+            CliError::Other { status, .. } => *status,
+        }
+    }
+}
