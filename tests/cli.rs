@@ -1,14 +1,8 @@
 //! The command line, as a user runs it.
 
-use std::process::Command;
+mod common;
 
-fn pivot(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_pivot"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .unwrap()
-}
+use common::{pivot, temp_dir};
 
 #[test]
 fn no_arguments_plans_the_default_scene() {
@@ -89,8 +83,7 @@ fn plan_json_has_the_promised_keys() {
 
 #[test]
 fn simulate_writes_csv_and_json() {
-    let dir = std::env::temp_dir().join(format!("pivot-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = temp_dir("cli-simulate");
     let csv = dir.join("run.csv");
     let json = dir.join("run.json");
     let out = pivot(&[
@@ -123,8 +116,8 @@ fn simulate_writes_csv_and_json() {
 
 #[test]
 fn render_writes_a_still_and_frames_and_refuses_an_unwritable_folder() {
-    let dir = std::env::temp_dir().join(format!("pivot-cli-render-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    // A folder that does not exist yet: `render` creates it.
+    let dir = temp_dir("cli-render").join("out");
     let d = dir.to_str().unwrap();
     let out = pivot(&[
         "render",
@@ -171,7 +164,7 @@ fn render_writes_a_still_and_frames_and_refuses_an_unwritable_folder() {
     assert!(String::from_utf8_lossy(&out.stdout).contains("rendered 5 frames"));
     std::fs::remove_dir_all(&dir).unwrap();
     // A file where the folder should be: an error before any rendering, no frame written.
-    let file = std::env::temp_dir().join(format!("pivot-cli-file-{}", std::process::id()));
+    let file = temp_dir("cli-file").join("file");
     std::fs::write(&file, b"x").unwrap();
     let target = file.join("frames");
     let out = pivot(&[
@@ -207,8 +200,7 @@ fn render_writes_a_still_and_frames_and_refuses_an_unwritable_folder() {
 
 #[test]
 fn render_closed_loop_shows_the_tank_that_ran_dry() {
-    let dir = std::env::temp_dir().join(format!("pivot-cli-dry-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+    let dir = temp_dir("cli-dry").join("out");
     let out = pivot(&[
         "render",
         "scenes/fault-sc3-runs-dry.toml",

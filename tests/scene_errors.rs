@@ -2,10 +2,18 @@
 //! stdout and exactly one line on stderr that names the file, the field (and the spacecraft) and
 //! what is allowed, and never panic.
 
+mod common;
+
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::process::Output;
+
+use common::pivot;
+
+/// A fresh folder for this file's scenes.
+fn temp_dir() -> PathBuf {
+    common::temp_dir("scene-errors")
+}
 
 /// A valid scene; every case below breaks it in one place.
 const BASE: &str = r#"name = "scene_errors base"
@@ -39,25 +47,6 @@ duration = 40000.0
 model = "jgcd"
 mu = 100.0
 "#;
-
-/// A fresh folder under the system's temp dir, unique to this process and call.
-fn temp_dir() -> PathBuf {
-    static N: AtomicUsize = AtomicUsize::new(0);
-    let dir = std::env::temp_dir().join(format!(
-        "pivot-scene-errors-{}-{}",
-        std::process::id(),
-        N.fetch_add(1, Ordering::Relaxed)
-    ));
-    std::fs::create_dir_all(&dir).expect("temp dir");
-    dir
-}
-
-fn pivot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pivot"))
-        .args(args)
-        .output()
-        .expect("run pivot")
-}
 
 /// `BASE` with `old` (which must occur exactly once) replaced by `new`.
 fn edit(old: &str, new: &str) -> String {

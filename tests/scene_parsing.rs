@@ -1,6 +1,8 @@
 //! Scene files that are right: every shipped scene loads and plans, defaults apply, the two
 //! rotation forms agree, random rotations are reproducible, and `Scene::parse` never panics.
 
+mod common;
+
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
@@ -10,7 +12,7 @@ use pivot::sim::model::{Cost, Model, Rotation, RotationPointChoice, Search};
 use proptest::prelude::*;
 
 fn scenes_dir() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes")
+    common::root().join("scenes")
 }
 
 /// Other people add scenes while this is written: whatever is in scenes/ must work.
@@ -470,9 +472,7 @@ proptest! {
 /// The complete example of docs/scenes.md is a valid scene.
 #[test]
 fn the_documented_example_plans() {
-    let doc =
-        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/scenes.md"))
-            .unwrap();
+    let doc = std::fs::read_to_string(common::root().join("docs/scenes.md")).unwrap();
     let start = doc.rfind("```toml\n").expect("a toml block") + "```toml\n".len();
     let end = start + doc[start..].find("```").unwrap();
     let scene = Scene::parse(&doc[start..end], "docs/scenes.md").unwrap();
