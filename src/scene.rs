@@ -674,20 +674,8 @@ impl Validator<'_> {
         let mut out = Vec::with_capacity(raw.len());
         let mut names = std::collections::HashMap::new();
         for (i, s) in raw.iter().enumerate() {
-            let name = s.name.clone().unwrap_or_else(|| format!("SC{}", i + 1));
+            let name = self.spacecraft_name(i, s)?;
             let at = format!("spacecraft[{}] ({name})", i + 1);
-            if name.trim().is_empty() {
-                return Err(self.err(
-                    format!("spacecraft[{}].name", i + 1),
-                    "is empty; give a name or leave it out",
-                ));
-            }
-            if name.chars().any(char::is_control) {
-                return Err(self.err(
-                    format!("{at}.name"),
-                    "contains a control character (a newline, tab, ...); allowed: printable text",
-                ));
-            }
             if let Some(j) = names.insert(name.clone(), i) {
                 return Err(self.err(
                     format!("{at}.name"),
@@ -697,55 +685,7 @@ impl Validator<'_> {
                     ),
                 ));
             }
-            let position = s.position.ok_or_else(|| {
-                self.err(
-                    format!("{at}.position"),
-                    "is missing; give [x, y, z] in metres",
-                )
-            })?;
-            let position = self.finite3(&format!("{at}.position"), position, "m")?;
-            let get = |field: &str, own: Option<f64>, default: Option<f64>| {
-                own.or(default).ok_or_else(|| {
-                    self.err(
-                        format!("{at}.{field}"),
-                        "is missing; give it here or in [defaults]",
-                    )
-                })
-            };
-            let mass = self.positive(
-                &format!("{at}.mass"),
-                get("mass", s.mass, defaults.mass)?,
-                "kg",
-            )?;
-            let max_thrust = self.positive(
-                &format!("{at}.max_thrust"),
-                get("max_thrust", s.max_thrust, defaults.max_thrust)?,
-                "N",
-            )?;
-            let fuel = self.non_negative(
-                &format!("{at}.fuel"),
-                get("fuel", s.fuel, defaults.fuel)?,
-                "kg",
-            )?;
-            let gamma = self.positive(
-                &format!("{at}.gamma"),
-                get("gamma", s.gamma, defaults.gamma)?,
-                "s/m",
-            )?;
-            let burn_rate = self.positive(
-                &format!("{at}.burn_rate"),
-                s.burn_rate.or(defaults.burn_rate).unwrap_or(1.0),
-                "a factor on gamma",
-            )?;
-            out.push(Spacecraft {
-                name,
-                position,
-                mass,
-                max_thrust,
-                fuel,
-                gamma,
-                burn_rate,
-            });
+            out.push(self.one_spacecraft(i, name, s, defaults)?);
         }
         if let Some((i, j)) = coincident(&out) {
             return Err(self.err(
@@ -759,6 +699,85 @@ impl Validator<'_> {
             ));
         }
         Ok(out)
+    }
+
+    /// Spacecraft `i`'s name (SC<i> when it has none), one printable line.
+    fn spacecraft_name(&self, i: usize, s: &RawSpacecraftFields) -> Result<String, SceneError> {
+        let name = s.name.clone().unwrap_or_else(|| format!("SC{}", i + 1));
+        let at = format!("spacecraft[{}] ({name})", i + 1);
+        if name.trim().is_empty() {
+            return Err(self.err(
+                format!("spacecraft[{}].name", i + 1),
+                "is empty; give a name or leave it out",
+            ));
+        }
+        if name.chars().any(char::is_control) {
+            return Err(self.err(
+                format!("{at}.name"),
+                "contains a control character (a newline, tab, ...); allowed: printable text",
+            ));
+        }
+        Ok(name)
+    }
+
+    /// Spacecraft `i` of the list, with `[defaults]` for the fields it leaves out.
+    fn one_spacecraft(
+        &self,
+        i: usize,
+        name: String,
+        s: &RawSpacecraftFields,
+        defaults: &RawSpacecraftFields,
+    ) -> Result<Spacecraft, SceneError> {
+        let at = format!("spacecraft[{}] ({name})", i + 1);
+        let position = s.position.ok_or_else(|| {
+            self.err(
+                format!("{at}.position"),
+                "is missing; give [x, y, z] in metres",
+            )
+        })?;
+        let position = self.finite3(&format!("{at}.position"), position, "m")?;
+        let get = |field: &str, own: Option<f64>, default: Option<f64>| {
+            own.or(default).ok_or_else(|| {
+                self.err(
+                    format!("{at}.{field}"),
+                    "is missing; give it here or in [defaults]",
+                )
+            })
+        };
+        let mass = self.positive(
+            &format!("{at}.mass"),
+            get("mass", s.mass, defaults.mass)?,
+            "kg",
+        )?;
+        let max_thrust = self.positive(
+            &format!("{at}.max_thrust"),
+            get("max_thrust", s.max_thrust, defaults.max_thrust)?,
+            "N",
+        )?;
+        let fuel = self.non_negative(
+            &format!("{at}.fuel"),
+            get("fuel", s.fuel, defaults.fuel)?,
+            "kg",
+        )?;
+        let gamma = self.positive(
+            &format!("{at}.gamma"),
+            get("gamma", s.gamma, defaults.gamma)?,
+            "s/m",
+        )?;
+        let burn_rate = self.positive(
+            &format!("{at}.burn_rate"),
+            s.burn_rate.or(defaults.burn_rate).unwrap_or(1.0),
+            "a factor on gamma",
+        )?;
+        Ok(Spacecraft {
+            name,
+            position,
+            mass,
+            max_thrust,
+            fuel,
+            gamma,
+            burn_rate,
+        })
     }
 
     /// Positions uniform in the box, named S00001...; every other field comes from [defaults].
@@ -876,24 +895,7 @@ impl Validator<'_> {
             out.push(rotation);
         }
         if let Some(r) = random {
-            let at = "random_rotations";
-            if r.count == 0 || r.count > MAX_ROTATIONS {
-                return Err(self.err(
-                    format!("{at}.count"),
-                    format!("is {}; it must be in 1..={MAX_ROTATIONS}", r.count),
-                ));
-            }
-            let duration = self.positive(&format!("{at}.duration"), r.duration, "s")?;
-            let [lo, hi] = r.angle_deg.unwrap_or([10.0, 180.0]);
-            if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi && hi <= 360.0) {
-                return Err(self.err(
-                    format!("{at}.angle_deg"),
-                    format!(
-                        "is [{lo:?}, {hi:?}]; it must be [min, max] with 0 < min <= max <= 360 degrees"
-                    ),
-                ));
-            }
-            out.extend(random_rotations(r.count, r.seed, lo, hi, duration));
+            out.extend(self.random_rotations(r)?);
         }
         if out.is_empty() {
             return Err(self.err(
@@ -908,6 +910,28 @@ impl Validator<'_> {
             ));
         }
         Ok(out)
+    }
+
+    /// The `[random_rotations]` table's rotations.
+    fn random_rotations(&self, r: &RawRandomRotations) -> Result<Vec<Rotation>, SceneError> {
+        let at = "random_rotations";
+        if r.count == 0 || r.count > MAX_ROTATIONS {
+            return Err(self.err(
+                format!("{at}.count"),
+                format!("is {}; it must be in 1..={MAX_ROTATIONS}", r.count),
+            ));
+        }
+        let duration = self.positive(&format!("{at}.duration"), r.duration, "s")?;
+        let [lo, hi] = r.angle_deg.unwrap_or([10.0, 180.0]);
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi && hi <= 360.0) {
+            return Err(self.err(
+                format!("{at}.angle_deg"),
+                format!(
+                    "is [{lo:?}, {hi:?}]; it must be [min, max] with 0 < min <= max <= 360 degrees"
+                ),
+            ));
+        }
+        Ok(random_rotations(r.count, r.seed, lo, hi, duration))
     }
 
     fn rotation_error(&self, field: &str, e: RotationError, finite: bool) -> SceneError {
