@@ -165,74 +165,18 @@ pub fn render(
     let (w, h) = size;
     let fs = font_px(w, 13.0);
     let mut img = Image::new(w, h);
-    let n = cases.first().map(|c| c.names.len()).unwrap_or(0);
-    if cases.is_empty() || n == 0 || cases.iter().any(|c| c.names.len() != n) {
-        return Err(FigureError::Input(
-            "the cases to compare must all have the same, non-zero number of spacecraft".into(),
-        ));
-    }
-    let values: Vec<Vec<f64>> = cases
-        .iter()
-        .map(|c| match quantity {
-            Quantity::Left => c.fin.clone(),
-            Quantity::Used => c.used(),
-        })
-        .collect();
-    let mut ymax = values.iter().flatten().copied().fold(0.0_f64, f64::max);
-    if quantity == Quantity::Left {
-        ymax = cases
-            .iter()
-            .flat_map(|c| c.initial.iter())
-            .copied()
-            .fold(ymax, f64::max);
-    }
-    if ymax <= 0.0 {
-        ymax = 1.0;
-    }
-    let ymax = ymax * 1.15;
+    let (values, ymax) = bar_values(cases, quantity)?;
     {
         let root = BitMapBackend::with_buffer(&mut img.rgb, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_error)?;
-        let items: Vec<LegendItem> = cases
-            .iter()
-            .enumerate()
-            .map(|(k, c)| {
-                let used: f64 = c.used().iter().sum();
-                let left: f64 = c.fin.iter().sum();
-                LegendItem {
-                    swatch: Swatch::Filled(categorical(k)),
-                    label: format!(
-                        "{}: used {} kg in all, {} kg left",
-                        c.label,
-                        fmt_kg(used, 3),
-                        fmt_kg(left, 4)
-                    ),
-                }
-            })
-            .chain((quantity == Quantity::Left).then(|| LegendItem {
-                swatch: Swatch::Line(BLACK),
-                label: "f(t_0), before the maneuver".into(),
-            }))
-            .collect();
+        let items = legend_items(cases, quantity);
         let lfs = fs * 0.9;
         let legend_w = w.saturating_sub((1.2 * fs) as u32);
         let legend_h = draw::legend_height(&items, legend_w, lfs) as i32;
+        titles(&root, title, quantity, w, fs)?;
         let top = (3.6 * fs) as i32;
         let bottom = legend_h + (0.8 * fs) as i32;
-        let st = style(fs * 1.1, &BLACK, HPos::Center, VPos::Center);
-        draw::text(
-            &root,
-            &draw::fit(title, fs * 1.1, w.saturating_sub(8)),
-            (w as i32 / 2, (1.1 * fs) as i32),
-            &st,
-        )?;
-        let sub = match quantity {
-            Quantity::Left => "Fuel left per spacecraft after the maneuver, f(t_f)",
-            Quantity::Used => "Fuel used per spacecraft over the maneuver, f(t_0) − f(t_f)",
-        };
-        let st2 = style(fs * 0.92, &BLACK, HPos::Center, VPos::Center);
-        draw::text(&root, sub, (w as i32 / 2, (2.5 * fs) as i32), &st2)?;
-
+        let n = cases[0].names.len();
         let label = TextStyle::from((draw::FONT, fs * 0.92).into_font()).color(&BLACK);
         let mut chart = ChartBuilder::on(&root)
             .margin_top(top)
@@ -260,44 +204,7 @@ pub fn render(
             .y_label_formatter(&|v| fmt_num(*v))
             .draw()
             .map_err(draw_error)?;
-        let m = cases.len() as f64;
-        let group = 0.8;
-        let bar = group / m;
-        let vst = style(fs * 0.72, &BLACK, HPos::Center, VPos::Bottom);
-        for (k, vals) in values.iter().enumerate() {
-            for (i, &v) in vals.iter().enumerate() {
-                let x0 = i as f64 + 0.5 - group / 2.0 + k as f64 * bar;
-                let x1 = x0 + bar * 0.92;
-                chart
-                    .draw_series(std::iter::once(Rectangle::new(
-                        [(x0, 0.0), (x1, v.max(0.0))],
-                        categorical(k).filled(),
-                    )))
-                    .map_err(draw_error)?;
-                // The value on top of the bar, where it fits.
-                let text = fmt_num(v);
-                let (px0, py) = chart.backend_coord(&(x0, v.max(0.0)));
-                let (px1, _) = chart.backend_coord(&(x1, 0.0));
-                if draw::text_width(&text, fs * 0.72) as i32 <= px1 - px0 + 2 {
-                    draw::text(&root, &text, ((px0 + px1) / 2, py - 2), &vst)?;
-                }
-            }
-        }
-        if quantity == Quantity::Left {
-            // f(t_0) of each bar, as a bar-wide black tick.
-            for (k, c) in cases.iter().enumerate() {
-                for (i, &f0) in c.initial.iter().enumerate() {
-                    let x0 = i as f64 + 0.5 - group / 2.0 + k as f64 * bar;
-                    let (a, y) = chart.backend_coord(&(x0, f0));
-                    let (b, _) = chart.backend_coord(&(x0 + bar * 0.92, f0));
-                    root.draw(&PathElement::new(
-                        vec![(a, y), (b, y)],
-                        BLACK.stroke_width(2),
-                    ))
-                    .map_err(draw_error)?;
-                }
-            }
-        }
+        bars(&root, &mut chart, cases, &values, quantity, fs)?;
         let nst = style(fs * 0.95, &BLACK, HPos::Center, VPos::Top);
         for (i, name) in cases[0].names.iter().enumerate() {
             let (x, y) = chart.backend_coord(&(i as f64 + 0.5, 0.0));
@@ -313,6 +220,140 @@ pub fn render(
         root.present().map_err(draw_error)?;
     }
     Ok(img)
+}
+
+/// Each case's bar heights and the top of the value axis (15 % above the highest bar or f(t_0)).
+fn bar_values(cases: &[FuelCase], quantity: Quantity) -> Result<(Vec<Vec<f64>>, f64), FigureError> {
+    let n = cases.first().map(|c| c.names.len()).unwrap_or(0);
+    if cases.is_empty() || n == 0 || cases.iter().any(|c| c.names.len() != n) {
+        return Err(FigureError::Input(
+            "the cases to compare must all have the same, non-zero number of spacecraft".into(),
+        ));
+    }
+    let values: Vec<Vec<f64>> = cases
+        .iter()
+        .map(|c| match quantity {
+            Quantity::Left => c.fin.clone(),
+            Quantity::Used => c.used(),
+        })
+        .collect();
+    let mut ymax = values.iter().flatten().copied().fold(0.0_f64, f64::max);
+    if quantity == Quantity::Left {
+        ymax = cases
+            .iter()
+            .flat_map(|c| c.initial.iter())
+            .copied()
+            .fold(ymax, f64::max);
+    }
+    if ymax <= 0.0 {
+        ymax = 1.0;
+    }
+    Ok((values, ymax * 1.15))
+}
+
+/// One legend line per case (its totals), and f(t_0)'s tick when the bars show fuel left.
+fn legend_items(cases: &[FuelCase], quantity: Quantity) -> Vec<LegendItem> {
+    cases
+        .iter()
+        .enumerate()
+        .map(|(k, c)| {
+            let used: f64 = c.used().iter().sum();
+            let left: f64 = c.fin.iter().sum();
+            LegendItem {
+                swatch: Swatch::Filled(categorical(k)),
+                label: format!(
+                    "{}: used {} kg in all, {} kg left",
+                    c.label,
+                    fmt_kg(used, 3),
+                    fmt_kg(left, 4)
+                ),
+            }
+        })
+        .chain((quantity == Quantity::Left).then(|| LegendItem {
+            swatch: Swatch::Line(BLACK),
+            label: "f(t_0), before the maneuver".into(),
+        }))
+        .collect()
+}
+
+/// The title and the line under it that says what the bars show.
+fn titles(
+    root: &draw::Area,
+    title: &str,
+    quantity: Quantity,
+    w: u32,
+    fs: f64,
+) -> Result<(), FigureError> {
+    let st = style(fs * 1.1, &BLACK, HPos::Center, VPos::Center);
+    draw::text(
+        root,
+        &draw::fit(title, fs * 1.1, w.saturating_sub(8)),
+        (w as i32 / 2, (1.1 * fs) as i32),
+        &st,
+    )?;
+    let sub = match quantity {
+        Quantity::Left => "Fuel left per spacecraft after the maneuver, f(t_f)",
+        Quantity::Used => "Fuel used per spacecraft over the maneuver, f(t_0) − f(t_f)",
+    };
+    let st2 = style(fs * 0.92, &BLACK, HPos::Center, VPos::Center);
+    draw::text(root, sub, (w as i32 / 2, (2.5 * fs) as i32), &st2)
+}
+
+type BarChart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The bars, grouped by spacecraft, each with its value on top where it fits, and for fuel left
+/// a bar-wide black tick at f(t_0).
+fn bars(
+    root: &draw::Area,
+    chart: &mut BarChart,
+    cases: &[FuelCase],
+    values: &[Vec<f64>],
+    quantity: Quantity,
+    fs: f64,
+) -> Result<(), FigureError> {
+    let m = cases.len() as f64;
+    let group = 0.8;
+    let bar = group / m;
+    let vst = style(fs * 0.72, &BLACK, HPos::Center, VPos::Bottom);
+    for (k, vals) in values.iter().enumerate() {
+        for (i, &v) in vals.iter().enumerate() {
+            let x0 = i as f64 + 0.5 - group / 2.0 + k as f64 * bar;
+            let x1 = x0 + bar * 0.92;
+            chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(x0, 0.0), (x1, v.max(0.0))],
+                    categorical(k).filled(),
+                )))
+                .map_err(draw_error)?;
+            // The value on top of the bar, where it fits.
+            let text = fmt_num(v);
+            let (px0, py) = chart.backend_coord(&(x0, v.max(0.0)));
+            let (px1, _) = chart.backend_coord(&(x1, 0.0));
+            if draw::text_width(&text, fs * 0.72) as i32 <= px1 - px0 + 2 {
+                draw::text(root, &text, ((px0 + px1) / 2, py - 2), &vst)?;
+            }
+        }
+    }
+    if quantity == Quantity::Left {
+        // f(t_0) of each bar, as a bar-wide black tick.
+        for (k, c) in cases.iter().enumerate() {
+            for (i, &f0) in c.initial.iter().enumerate() {
+                let x0 = i as f64 + 0.5 - group / 2.0 + k as f64 * bar;
+                let (a, y) = chart.backend_coord(&(x0, f0));
+                let (b, _) = chart.backend_coord(&(x0 + bar * 0.92, f0));
+                root.draw(&PathElement::new(
+                    vec![(a, y), (b, y)],
+                    BLACK.stroke_width(2),
+                ))
+                .map_err(draw_error)?;
+            }
+        }
+    }
+    Ok(())
 }
 
 /// `pivot figure fuel`: loads, plans and renders.
