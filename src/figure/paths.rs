@@ -87,107 +87,14 @@ pub fn render(scene: &Scene, plan: &ManeuverPlan, size: (u32, u32)) -> Result<Im
     {
         let root = BitMapBackend::with_buffer(&mut img.rgb, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_error)?;
-        let mut items: Vec<LegendItem> = names
-            .iter()
-            .enumerate()
-            .map(|(i, n)| LegendItem {
-                swatch: Swatch::Line(categorical(i)),
-                label: format!("{n} (used {} kg)", fmt_kg(used[i], 3)),
-            })
-            .collect();
-        items.push(LegendItem {
-            swatch: Swatch::Cross(BLACK, WHITE),
-            label: "start".into(),
-        });
-        items.push(LegendItem {
-            swatch: Swatch::Ring(BLACK, WHITE),
-            label: "end".into(),
-        });
-        let (first, last) = (p.point[0], *p.point.last().unwrap_or(&p.point[0]));
-        if p.fixed_point {
-            items.push(LegendItem {
-                swatch: Swatch::Star(POINT, BLACK),
-                label: format!("fixed rotation point ({:.1}, {:.1}) m", first[0], first[1]),
-            });
-        } else {
-            items.push(LegendItem {
-                swatch: Swatch::Line(BLACK),
-                label: format!(
-                    "rotation point: x ({:.1}, {:.1}) → * ({:.1}, {:.1}) m",
-                    first[0], first[1], last[0], last[1]
-                ),
-            });
-        }
+        let items = legend_items(&p, &names, &used);
         let lfs = fs * 0.9;
         let legend_w = w.saturating_sub((1.2 * fs) as u32);
         let legend_h = draw::legend_height(&items, legend_w, lfs) as i32;
-        let top = (3.8 * fs) as i32;
-        let left = (5.6 * fs) as i32;
-        let right = (1.2 * fs) as i32;
-        let bottom = (3.0 * fs) as i32 + legend_h + (0.6 * fs) as i32;
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for q in p.spacecraft.iter().flatten().chain(&p.point) {
-            lo = [lo[0].min(q[0]), lo[1].min(q[1])];
-            hi = [hi[0].max(q[0]), hi[1].max(q[1])];
-        }
-        let m = 0.08 * (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-6);
-        let frame = EqualFrame::new(
-            (
-                left,
-                top,
-                (w as i32 - left - right).max(16),
-                (h as i32 - top - bottom).max(16),
-            ),
-            [lo[0] - m, lo[1] - m],
-            [hi[0] + m, hi[1] + m],
-        );
+        let frame = frame_of(&p, (w, h), fs, legend_h);
         draw::axes(&root, &frame, (w, h), &p.labels.0, &p.labels.1, fs * 0.92)?;
-        // A light grid helps read positions.
-        let px = |q: &[f64; 2]| frame.to_pxi(*q);
-        for (i, path) in p.spacecraft.iter().enumerate() {
-            let pts: Vec<(i32, i32)> = path.iter().map(px).collect();
-            root.draw(&PathElement::new(pts, categorical(i).stroke_width(2)))
-                .map_err(draw_error)?;
-        }
-        let r = (0.45 * fs).round() as i32;
-        if p.fixed_point {
-            draw::star(&root, px(&first), 1.6 * r as f64, POINT, BLACK)?;
-        } else {
-            let pts: Vec<(i32, i32)> = p.point.iter().map(px).collect();
-            root.draw(&PathElement::new(pts, BLACK.stroke_width(2)))
-                .map_err(draw_error)?;
-            draw::cross(&root, px(&first), r, POINT, BLACK)?;
-            draw::star(&root, px(&last), 1.6 * r as f64, POINT, BLACK)?;
-        }
-        let st = style(fs * 0.92, &BLACK, HPos::Left, VPos::Bottom);
-        for (i, path) in p.spacecraft.iter().enumerate() {
-            let (s, e) = (px(&path[0]), px(path.last().unwrap_or(&path[0])));
-            draw::cross(&root, s, r, BLACK, WHITE)?;
-            draw::ring(&root, e, r, BLACK, WHITE)?;
-            draw::text_halo(&root, &names[i], (s.0 + r + 2, s.1 - r - 1), &st, WHITE)?;
-        }
-        let tst = style(fs * 1.1, &BLACK, HPos::Center, VPos::Center);
-        draw::text(
-            &root,
-            &draw::fit(&scene.name, fs * 1.1, w.saturating_sub(8)),
-            (w as i32 / 2, (1.1 * fs) as i32),
-            &tst,
-        )?;
-        let total: f64 = used.iter().sum();
-        let line2 = format!(
-            "Top view of the trajectories: {} rotation{}, {} s, total fuel used {} kg",
-            plan.rotations.len(),
-            if plan.rotations.len() == 1 { "" } else { "s" },
-            fmt_num(plan.duration()),
-            fmt_kg(total, 3)
-        );
-        let st2 = style(fs * 0.92, &BLACK, HPos::Center, VPos::Center);
-        draw::text(
-            &root,
-            &draw::fit(&line2, fs * 0.92, w.saturating_sub(8)),
-            (w as i32 / 2, (2.6 * fs) as i32),
-            &st2,
-        )?;
+        draw_paths(&root, &frame, &p, &names, fs)?;
+        titles(&root, scene, plan, &used, w, fs)?;
         draw::legend(
             &root,
             &items,
@@ -198,6 +105,134 @@ pub fn render(scene: &Scene, plan: &ManeuverPlan, size: (u32, u32)) -> Result<Im
         root.present().map_err(draw_error)?;
     }
     Ok(img)
+}
+
+/// One line per spacecraft (its fuel used), the start and end marks, and the rotation point.
+fn legend_items(p: &Paths, names: &[String], used: &[f64]) -> Vec<LegendItem> {
+    let mut items: Vec<LegendItem> = names
+        .iter()
+        .enumerate()
+        .map(|(i, n)| LegendItem {
+            swatch: Swatch::Line(categorical(i)),
+            label: format!("{n} (used {} kg)", fmt_kg(used[i], 3)),
+        })
+        .collect();
+    items.push(LegendItem {
+        swatch: Swatch::Cross(BLACK, WHITE),
+        label: "start".into(),
+    });
+    items.push(LegendItem {
+        swatch: Swatch::Ring(BLACK, WHITE),
+        label: "end".into(),
+    });
+    let (first, last) = (p.point[0], *p.point.last().unwrap_or(&p.point[0]));
+    if p.fixed_point {
+        items.push(LegendItem {
+            swatch: Swatch::Star(POINT, BLACK),
+            label: format!("fixed rotation point ({:.1}, {:.1}) m", first[0], first[1]),
+        });
+    } else {
+        items.push(LegendItem {
+            swatch: Swatch::Line(BLACK),
+            label: format!(
+                "rotation point: x ({:.1}, {:.1}) → * ({:.1}, {:.1}) m",
+                first[0], first[1], last[0], last[1]
+            ),
+        });
+    }
+    items
+}
+
+/// The plot's frame: every path and the point, 8 % margin, equal scales, room for the legend.
+fn frame_of(p: &Paths, (w, h): (u32, u32), fs: f64, legend_h: i32) -> EqualFrame {
+    let top = (3.8 * fs) as i32;
+    let left = (5.6 * fs) as i32;
+    let right = (1.2 * fs) as i32;
+    let bottom = (3.0 * fs) as i32 + legend_h + (0.6 * fs) as i32;
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for q in p.spacecraft.iter().flatten().chain(&p.point) {
+        lo = [lo[0].min(q[0]), lo[1].min(q[1])];
+        hi = [hi[0].max(q[0]), hi[1].max(q[1])];
+    }
+    let m = 0.08 * (hi[0] - lo[0]).max(hi[1] - lo[1]).max(1e-6);
+    EqualFrame::new(
+        (
+            left,
+            top,
+            (w as i32 - left - right).max(16),
+            (h as i32 - top - bottom).max(16),
+        ),
+        [lo[0] - m, lo[1] - m],
+        [hi[0] + m, hi[1] + m],
+    )
+}
+
+/// The spacecraft's paths with their start and end marks and names, and the rotation point's.
+fn draw_paths(
+    root: &draw::Area,
+    frame: &EqualFrame,
+    p: &Paths,
+    names: &[String],
+    fs: f64,
+) -> Result<(), FigureError> {
+    let (first, last) = (p.point[0], *p.point.last().unwrap_or(&p.point[0]));
+    let px = |q: &[f64; 2]| frame.to_pxi(*q);
+    for (i, path) in p.spacecraft.iter().enumerate() {
+        let pts: Vec<(i32, i32)> = path.iter().map(px).collect();
+        root.draw(&PathElement::new(pts, categorical(i).stroke_width(2)))
+            .map_err(draw_error)?;
+    }
+    let r = (0.45 * fs).round() as i32;
+    if p.fixed_point {
+        draw::star(root, px(&first), 1.6 * r as f64, POINT, BLACK)?;
+    } else {
+        let pts: Vec<(i32, i32)> = p.point.iter().map(px).collect();
+        root.draw(&PathElement::new(pts, BLACK.stroke_width(2)))
+            .map_err(draw_error)?;
+        draw::cross(root, px(&first), r, POINT, BLACK)?;
+        draw::star(root, px(&last), 1.6 * r as f64, POINT, BLACK)?;
+    }
+    let st = style(fs * 0.92, &BLACK, HPos::Left, VPos::Bottom);
+    for (i, path) in p.spacecraft.iter().enumerate() {
+        let (s, e) = (px(&path[0]), px(path.last().unwrap_or(&path[0])));
+        draw::cross(root, s, r, BLACK, WHITE)?;
+        draw::ring(root, e, r, BLACK, WHITE)?;
+        draw::text_halo(root, &names[i], (s.0 + r + 2, s.1 - r - 1), &st, WHITE)?;
+    }
+    Ok(())
+}
+
+/// The scene's name and the line under it: rotations, duration and fuel used.
+fn titles(
+    root: &draw::Area,
+    scene: &Scene,
+    plan: &ManeuverPlan,
+    used: &[f64],
+    w: u32,
+    fs: f64,
+) -> Result<(), FigureError> {
+    let tst = style(fs * 1.1, &BLACK, HPos::Center, VPos::Center);
+    draw::text(
+        root,
+        &draw::fit(&scene.name, fs * 1.1, w.saturating_sub(8)),
+        (w as i32 / 2, (1.1 * fs) as i32),
+        &tst,
+    )?;
+    let total: f64 = used.iter().sum();
+    let line2 = format!(
+        "Top view of the trajectories: {} rotation{}, {} s, total fuel used {} kg",
+        plan.rotations.len(),
+        if plan.rotations.len() == 1 { "" } else { "s" },
+        fmt_num(plan.duration()),
+        fmt_kg(total, 3)
+    );
+    let st2 = style(fs * 0.92, &BLACK, HPos::Center, VPos::Center);
+    draw::text(
+        root,
+        &draw::fit(&line2, fs * 0.92, w.saturating_sub(8)),
+        (w as i32 / 2, (2.6 * fs) as i32),
+        &st2,
+    )
 }
 
 const POINT: RGBColor = RGBColor(235, 35, 35);
