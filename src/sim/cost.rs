@@ -741,47 +741,7 @@ impl PlanarFormation {
             return m;
         }
         let mean = m.mean();
-        // One accumulator per moment and lane, each its own local so that they stay in
-        // registers (an array of them is kept in memory, and the loop does not vectorise).
-        let z = [0.0_f64; LANES];
-        let (mut m1, mut m2, mut m3, mut m4, mut m5) = (z, z, z, z, z);
-        let (mut m6, mut m7, mut m8, mut m9) = (z, z, z, z);
-        for j in (0..whole).step_by(LANES) {
-            let f0: &[f64; LANES] = f0[j..j + LANES].try_into().unwrap();
-            let xs: &[f64; LANES] = xs[j..j + LANES].try_into().unwrap();
-            for l in 0..LANES {
-                let y = xs[l] - mean;
-                let p1 = f0[l] * y;
-                let p2 = p1 * y;
-                let p3 = p2 * y;
-                let p4 = p3 * y;
-                let p5 = p4 * y;
-                let p6 = p5 * y;
-                let p7 = p6 * y;
-                let p8 = p7 * y;
-                let p9 = p8 * y;
-                m1[l] += p1;
-                m2[l] += p2;
-                m3[l] += p3;
-                m4[l] += p4;
-                m5[l] += p5;
-                m6[l] += p6;
-                m7[l] += p7;
-                m8[l] += p8;
-                m9[l] += p9;
-            }
-        }
-        for (o, lanes) in [m1, m2, m3, m4, m5, m6, m7, m8, m9].iter().enumerate() {
-            m.central[o + 1] = lanes.iter().sum();
-        }
-        for i in whole..n {
-            let y = xs[i] - mean;
-            let mut power = f0[i] * y;
-            for c in &mut m.central[1..] {
-                *c += power;
-                power *= y;
-            }
-        }
+        central_moments(f0, &xs[..n], mean, &mut m.central);
         m
     }
 
@@ -1165,6 +1125,55 @@ pub fn equalising_term_of(cost: Cost, final_fuel: &[f64]) -> f64 {
     let m = total / n.max(1) as f64;
     let dev2: f64 = final_fuel.iter().map(|f| (f - m) * (f - m)).sum();
     equalising_term(cost, n, total, f_ln_f, dev2, 0.0)
+}
+
+/// The central moments sum f0_l (x_l - mean)^o, o = 1..9, of one block's x_l (entropy only):
+/// `LANES` lanes, one local accumulator per moment (see `block_moments`).
+#[inline(always)]
+fn central_moments(f0: &[f64], xs: &[f64], mean: f64, central: &mut [f64; MOMENTS]) {
+    let n = xs.len();
+    let whole = n / LANES * LANES;
+    // One accumulator per moment and lane, each its own local so that they stay in
+    // registers (an array of them is kept in memory, and the loop does not vectorise).
+    let z = [0.0_f64; LANES];
+    let (mut m1, mut m2, mut m3, mut m4, mut m5) = (z, z, z, z, z);
+    let (mut m6, mut m7, mut m8, mut m9) = (z, z, z, z);
+    for j in (0..whole).step_by(LANES) {
+        let f0: &[f64; LANES] = f0[j..j + LANES].try_into().unwrap();
+        let xs: &[f64; LANES] = xs[j..j + LANES].try_into().unwrap();
+        for l in 0..LANES {
+            let y = xs[l] - mean;
+            let p1 = f0[l] * y;
+            let p2 = p1 * y;
+            let p3 = p2 * y;
+            let p4 = p3 * y;
+            let p5 = p4 * y;
+            let p6 = p5 * y;
+            let p7 = p6 * y;
+            let p8 = p7 * y;
+            let p9 = p8 * y;
+            m1[l] += p1;
+            m2[l] += p2;
+            m3[l] += p3;
+            m4[l] += p4;
+            m5[l] += p5;
+            m6[l] += p6;
+            m7[l] += p7;
+            m8[l] += p8;
+            m9[l] += p9;
+        }
+    }
+    for (o, lanes) in [m1, m2, m3, m4, m5, m6, m7, m8, m9].iter().enumerate() {
+        central[o + 1] = lanes.iter().sum();
+    }
+    for i in whole..n {
+        let y = xs[i] - mean;
+        let mut power = f0[i] * y;
+        for c in &mut central[1..] {
+            *c += power;
+            power *= y;
+        }
+    }
 }
 
 #[cfg(test)]
