@@ -1,4 +1,4 @@
-//! Benchmarks of the planner against the targets of issue 2 ("Performance"); the numbers are in
+//! Benchmarks of the planner against its performance targets; the numbers are in
 //! docs/performance.md. Run with `cargo bench --bench planner`.
 
 use std::f64::consts::FRAC_PI_2;

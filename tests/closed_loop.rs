@@ -144,7 +144,7 @@ fn the_dynamic_point_in_closed_loop_matches_its_plan() {
 
 #[test]
 fn the_acc_fixed_model_ignores_centripetal_thrust_that_the_closed_loop_pays() {
-    // ERRATA.md choice 7: eq. 8 counts the tangential pulses only; flying it costs more.
+    // docs/errata.md, item 25: eq. 8 counts the tangential pulses only; flying it costs more.
     let s = Scene::load(Path::new("scenes/acc-fixed-mu0.toml")).unwrap();
     let p = s.plan(&mut |_| {}).unwrap();
     let result = simulate(&p, &s.simulation_options(), &mut |_| {});

@@ -25,7 +25,7 @@ fn settings(mu: f64) -> PlanSettings {
 
 #[test]
 fn journal_fuel_totals_for_one_quarter_turn() {
-    // JGCD simulation section with Table 1's masses (ERRATA.md): 0.0014, 0.0015, 0.0016 kg.
+    // JGCD simulation section with Table 1's masses (docs/errata.md, item 9): 0.0014, 0.0015, 0.0016 kg.
     let reported = [(0.0, 0.0014), (100.0, 0.0015), (1e5, 0.0016)];
     let mut totals = Vec::new();
     let mut spreads = Vec::new();
@@ -56,7 +56,7 @@ fn journal_fuel_totals_for_one_quarter_turn() {
 
 #[test]
 fn stated_masses_of_200_kg_burn_three_times_the_reported_fuel() {
-    // Why ERRATA.md reads the masses from Table 1: with M = 200 kg each the totals are 2.7-3x.
+    // Why docs/errata.md (item 9) reads the masses from Table 1: with M = 200 kg each the totals are 2.7-3x.
     let p = plan(
         &table1([200.0; 4], [1.0; 4]),
         &[quarter_turn_z(40000.0)],
@@ -123,7 +123,7 @@ fn table1_half_turn_is_feasible_with_table1_masses_only() {
         )
         .is_ok()
     );
-    // ERRATA.md: with M = 200 kg each it is impossible in 40000 s for every r_R.
+    // docs/errata.md, item 9: with M = 200 kg each it is impossible in 40000 s for every r_R.
     match plan(&table1([200.0; 4], [1.0; 4]), &[half], &settings(0.0)) {
         Err(PlanError::DurationTooShort {
             tf_min,

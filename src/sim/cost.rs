@@ -1,5 +1,5 @@
 //! The cost J of a rotation point (JGCD eq. 2 or 3), evaluated fast over the plane perpendicular
-//! to the axis (ERRATA.md choice 2: moving r_R along z changes no d_l).
+//! to the axis (docs/errata.md, item 20: moving r_R along z changes no d_l).
 
 use nalgebra::{Unit, Vector3};
 use rayon::prelude::*;
@@ -79,6 +79,16 @@ fn phi_series(t: f64, terms: usize) -> f64 {
 /// phi(t) = (1 + t) ln(1 + t) - t >= 0 for t >= -1 (phi(-1) = 1, the limit), to a few ulps of
 /// itself: the relative entropy of the final fuel against the initial one is sum p0 phi(t).
 /// Near 0 phi ~ t^2/2 and the closed form would lose the digits that pin the optimum down.
+///
+/// ```
+/// use pivot::sim::cost::phi;
+/// // An empty tank (t = -1) and a doubled one (t = 1, 2 ln 2 - 1).
+/// assert_eq!(phi(-1.0), 1.0);
+/// assert!((phi(1.0) - (2.0 * 2f64.ln() - 1.0)).abs() < 1e-15);
+/// // JGCD Table 1's plan burns about 3e-4 of each 1 kg tank: phi is t^2/2 to every digit.
+/// let t = -3.17235e-4;
+/// assert!((phi(t) / (t * t / 2.0 - t * t * t / 6.0) - 1.0).abs() < 1e-12);
+/// ```
 #[inline]
 pub fn phi(t: f64) -> f64 {
     let a = t.abs();
@@ -497,7 +507,7 @@ impl PlanarFormation {
     }
 
     /// Sums over spacecraft of (used^2, used g, f0 phi(t), (f - mean)^2, f - mean) (see
-    /// `fuel_terms`), or None if a tank would run dry (ERRATA.md choice 5).
+    /// `fuel_terms`), or None if a tank would run dry (docs/errata.md, item 23).
     fn fuel_sums(
         &self,
         uv: [f64; 2],
@@ -1008,7 +1018,7 @@ impl PlanarFormation {
     }
 
     /// J at plane coordinates uv: eq. 2 (entropy) or eq. 2 with eq. 3 (pairwise), keeping the
-    /// squares of the first term (ERRATA.md). +infinity where infeasible. This is the paper's
+    /// squares of the first term (docs/errata.md, item 7). +infinity where infeasible. This is the paper's
     /// value; the optimiser minimises `shifted_cost`, which differs from it by the constant
     /// mu H0 and is far better conditioned.
     pub fn cost(&self, uv: [f64; 2], spec: &CostSpec) -> f64 {

@@ -12,7 +12,7 @@ use super::snapshot::Phase;
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FuelNorm {
     /// JGCD eq. 1: |T_a| + |T_r| + |T_t| in the axial, radial, transverse frame of the spacecraft
-    /// relative to the rotation axis (ERRATA.md choice 4).
+    /// relative to the rotation axis (docs/errata.md, item 22).
     AxialRadialTransverse,
     /// ACC eq. 1: the 2-norm.
     Euclidean,
@@ -161,7 +161,7 @@ pub struct DryEvent {
 }
 
 /// The centre of unavailable fuel mass r_uf = sum(r_i / f_i) / sum(1 / f_i) (ACC section 4,
-/// corrected as in ERRATA.md); an empty tank pulls it onto that spacecraft.
+/// corrected as in docs/errata.md, item 16); an empty tank pulls it onto that spacecraft.
 pub fn centre_of_unavailable_fuel(positions: &[Vector3<f64>], fuel: &[f64]) -> Vector3<f64> {
     let empty: Vec<usize> = (0..fuel.len()).filter(|&i| fuel[i] <= 0.0).collect();
     if !empty.is_empty() {
@@ -403,7 +403,7 @@ impl RotationRun<'_> {
     }
 
     /// Reference velocity and acceleration of a template point p about the (moving) rotation point:
-    /// v = w x (p - r_R), a = dw/dt x (p - r_R) + w x (v - v_R) (ERRATA.md choice 6).
+    /// v = w x (p - r_R), a = dw/dt x (p - r_R) + w x (v - v_R) (docs/errata.md, item 24).
     #[inline(always)]
     fn reference(stage: &Stage, p: &Vector3<f64>) -> (Vector3<f64>, Vector3<f64>) {
         let rel = p - stage.r_r;
@@ -454,7 +454,7 @@ impl RotationRun<'_> {
             PointMotion::Dynamic(g) => {
                 let r_uf = centre_of_unavailable_fuel_in_state(y, n);
                 let a = (r_uf - r_r) * g.kp - v_r * g.kd;
-                // Motion along z changes nothing (ERRATA.md choice 2): keep the point in its plane.
+                // Motion along z changes nothing (docs/errata.md, item 20): keep the point in its plane.
                 let a = a - z * a.dot(&z);
                 dy.set_point(&v_r);
                 dy.set_point_velocity(&a);

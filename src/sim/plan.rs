@@ -582,7 +582,7 @@ fn acc_case(tw: f64, tf: f64) -> RootCase {
 }
 
 /// Plans a sequence: each rotation starts from the positions and fuel the one before left and
-/// re-optimises its rotation point for that fuel (ERRATA.md choice 8).
+/// re-optimises its rotation point for that fuel (docs/errata.md, item 26).
 pub fn plan_sequence(
     scene_name: &str,
     spacecraft: &[Spacecraft],

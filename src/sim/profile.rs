@@ -39,7 +39,7 @@ const DOUBLE_ROOT_TOLERANCE: f64 = 1e-12;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PulseEquation {
     pub angle: f64,
-    /// c*: the minimiser of g on (0, 1/2], root of 2 (1 + phi^2) c^3 - 5 c^2 + 4 c - 1 (ERRATA.md).
+    /// c*: the minimiser of g on (0, 1/2], root of 2 (1 + phi^2) c^3 - 5 c^2 + 4 c - 1 (docs/errata.md, item 18).
     pub c_star: f64,
     /// g(c*): K at t_f = t_f,min.
     pub g_star: f64,
@@ -125,6 +125,19 @@ impl PulseEquation {
 
     /// The pulse fraction c: the smallest real root of Psi (eq. 12, corrected) in (0, 1/2], found as
     /// the root of g(c) = K on (0, c*] where g decreases, by safeguarded Newton on h = g^(-1/2).
+    ///
+    /// ```
+    /// use pivot::sim::profile::{PulseEquation, RootCase};
+    /// // JGCD Table 1, 90 degrees in t_f = 40000 s: the limiting SC3 (M = 50 kg, tau = 700 uN)
+    /// // is 623.301 m from the best rotation point for mu = 100 (`pivot plan scenes/default.toml`).
+    /// let eq = PulseEquation::new(std::f64::consts::FRAC_PI_2);
+    /// let rho = 50.0 * 623.301 / 700e-6;
+    /// let (c, case) = eq.pulse_fraction(PulseEquation::k(40000.0, rho)).unwrap();
+    /// assert!((c - 0.045944661).abs() < 1e-7, "{c}");
+    /// assert_eq!(case, RootCase::One);
+    /// // Below t_f,min there is no root.
+    /// assert!(eq.pulse_fraction(PulseEquation::k(19000.0, rho)).is_err());
+    /// ```
     pub fn pulse_fraction(&self, k: f64) -> Result<(f64, RootCase), TooShort> {
         // g >= phi^2 / c^2, so c = phi / sqrt(K) lies left of the root.
         self.pulse_fraction_with(k, |target| self.angle * target)
@@ -185,12 +198,27 @@ impl PulseEquation {
         Ok((c, case))
     }
 
-    /// t_f,min = [rho^2 g(c*)]^(1/4) with rho = M_beta ||d_beta|| / tau_beta (ERRATA.md shortcut).
+    /// t_f,min = [rho^2 g(c*)]^(1/4) with rho = M_beta ||d_beta|| / tau_beta (docs/errata.md,
+    /// item 18).
+    ///
+    /// ```
+    /// use pivot::sim::profile::{PulseEquation, tf_min_by_recursion};
+    /// // JGCD Table 1, 90 degrees, the limiting SC3 (M = 50 kg, tau = 700 uN) 623.301 m from the
+    /// // rotation point: t_f,min = 19991.317 s, as the recursion of eqs. 14-15 finds it; t_f,4 is
+    /// // where that recursion starts.
+    /// let angle = std::f64::consts::FRAC_PI_2;
+    /// let eq = PulseEquation::new(angle);
+    /// let rho = 50.0 * 623.301 / 700e-6;
+    /// assert!((eq.tf_min(rho) - 19991.317).abs() < 0.01, "{}", eq.tf_min(rho));
+    /// assert!((tf_min_by_recursion(angle, rho).0 / eq.tf_min(rho) - 1.0).abs() < 1e-9);
+    /// assert!((eq.tf4(rho) - 22823.162).abs() < 0.01, "{}", eq.tf4(rho));
+    /// ```
     pub fn tf_min(&self, rho: f64) -> f64 {
         (rho * rho * self.g_star).sqrt().sqrt()
     }
 
-    /// t_f,4 = 2 sqrt(rho phi sqrt(1 + phi^2)) (JGCD, corrected as in ERRATA.md): one root is 1/2.
+    /// t_f,4 = 2 sqrt(rho phi sqrt(1 + phi^2)) (JGCD, corrected as in docs/errata.md, item 6): one
+    /// root is 1/2.
     pub fn tf4(&self, rho: f64) -> f64 {
         2.0 * (rho * self.angle * (1.0 + self.angle * self.angle).sqrt()).sqrt()
     }
