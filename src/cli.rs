@@ -15,7 +15,7 @@ pub enum CliError {
     #[error(transparent)]
     Scene(#[from] SceneError),
     #[error(transparent)]
-    Figure(#[from] FigureError),
+    Figure(FigureError),
     #[error(transparent)]
     Render(#[from] RenderError),
     /// A flag's value that cannot be used: `--fps 0: allowed: (0, 1000] frames per second`.
@@ -42,6 +42,34 @@ pub enum CliError {
     /// A message and status made elsewhere (the viewer's).
     #[error("{message}")]
     Other { message: String, status: u8 },
+}
+
+impl From<FigureError> for CliError {
+    /// The figure errors that a flag's value caused are told by the flag's name.
+    fn from(e: FigureError) -> Self {
+        match e {
+            FigureError::NoSuchRotation {
+                rotation,
+                file,
+                count,
+            } => CliError::flag(
+                "--rotation",
+                rotation,
+                format!(
+                    "the scene {file} has {count} rotation{} (1 to {count})",
+                    if count == 1 { "" } else { "s" }
+                ),
+            ),
+            FigureError::NoScenes { path } => CliError::Other {
+                message: format!(
+                    "{}: no such folder of scenes (give --scenes DIR, the folder holding jgcd-figure4a.toml and the others)",
+                    path.display()
+                ),
+                status: 2,
+            },
+            e => CliError::Figure(e),
+        }
+    }
 }
 
 impl CliError {

@@ -217,10 +217,9 @@ pub fn render(job: &Job, scenes: &Path) -> Result<Image, FigureError> {
 /// Writes every figure into `out` (created if missing); returns the files written.
 pub fn all(scenes: &Path, out: &Path) -> Result<Vec<PathBuf>, FigureError> {
     if !scenes.is_dir() {
-        return Err(FigureError::Input(format!(
-            "{}: no such folder of scenes (give --scenes DIR, the folder holding jgcd-figure4a.toml and the others)",
-            scenes.display()
-        )));
+        return Err(FigureError::NoScenes {
+            path: scenes.to_path_buf(),
+        });
     }
     std::fs::create_dir_all(out).map_err(|e| FigureError::Write {
         path: out.to_path_buf(),

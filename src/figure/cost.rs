@@ -115,11 +115,11 @@ fn axis_labels(f: &PlanarFormation) -> (String, String) {
 pub fn cost_case(scene: &Scene, rotation: usize) -> Result<CostCase, FigureError> {
     let n = scene.rotations.len();
     if rotation == 0 || rotation > n {
-        return Err(FigureError::Input(format!(
-            "--rotation {rotation}: the scene {} has {n} rotation{} (1 to {n})",
-            scene.file,
-            if n == 1 { "" } else { "s" }
-        )));
+        return Err(FigureError::NoSuchRotation {
+            rotation,
+            file: scene.file.clone(),
+            count: n,
+        });
     }
     let plan = scene.plan(&mut |_| {});
     let (spacecraft, planned, plan_error): (Vec<Spacecraft>, _, _) = match &plan {
