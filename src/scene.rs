@@ -11,8 +11,8 @@ use serde::Deserialize;
 use crate::limits::{ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, ROTATIONS, SPACECRAFT};
 use crate::sim::engine::{Integration, PdGains};
 use crate::sim::model::{
-    Cost, Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Search, Spacecraft,
-    UnknownName, quoted,
+    Cost, FinalTime, Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Search,
+    Spacecraft, UnknownName, quoted,
 };
 
 /// The built-in default scene: `cargo run --release` plans and renders it.
@@ -977,9 +977,19 @@ impl Validator<'_> {
         }
         // ACC section 5: "lambda is always set equal to one"; t_f is then an output of J2.
         p.lambda = if p.model == Model::Jgcd { 0.0 } else { 1.0 };
-        match raw.final_time.as_deref() {
-            None | Some("trade-off") => {}
-            Some("duration") if p.model == Model::AccFixed => {
+        let final_time = match raw.final_time.as_deref().map(str::parse::<FinalTime>) {
+            None => None,
+            Some(Ok(f)) => Some(f),
+            Some(Err(e)) => {
+                return Err(self.err(
+                    "plan.final_time",
+                    format!("is \"{}\"; allowed: \"trade-off\" (t_f from J2 = F + lambda t_f, ACC eqs. 9-10) or \"duration\" (t_f is the rotation's duration, ACC eq. 7)", e.given.escape_debug()),
+                ));
+            }
+        };
+        match final_time {
+            None | Some(FinalTime::TradeOff) => {}
+            Some(FinalTime::Duration) if p.model == Model::AccFixed => {
                 if raw.lambda.is_some() {
                     return Err(self.err(
                         "plan.lambda",
@@ -988,16 +998,10 @@ impl Validator<'_> {
                 }
                 p.lambda = 0.0;
             }
-            Some("duration") => {
+            Some(FinalTime::Duration) => {
                 return Err(self.err(
                     "plan.final_time",
                     "is used only by model = \"acc-fixed\"; remove it",
-                ));
-            }
-            Some(other) => {
-                return Err(self.err(
-                    "plan.final_time",
-                    format!("is \"{}\"; allowed: \"trade-off\" (t_f from J2 = F + lambda t_f, ACC eqs. 9-10) or \"duration\" (t_f is the rotation's duration, ACC eq. 7)", other.escape_debug()),
                 ));
             }
         }

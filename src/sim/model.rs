@@ -241,6 +241,20 @@ named_choice!(Search {
     Global => "global",
 });
 
+/// How an ACC fixed point's t_f is chosen (the scene's `plan.final_time`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FinalTime {
+    /// t_f from the trade-off J2 = F + lambda t_f (ACC eqs. 9-10).
+    TradeOff,
+    /// t_f is the rotation's duration (ACC eq. 7).
+    Duration,
+}
+
+named_choice!(FinalTime {
+    TradeOff => "trade-off",
+    Duration => "duration",
+});
+
 /// Where the rotation point goes.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum RotationPointChoice {
