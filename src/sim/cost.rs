@@ -85,9 +85,11 @@ fn phi_series(t: f64, terms: usize) -> f64 {
 /// // An empty tank (t = -1) and a doubled one (t = 1, 2 ln 2 - 1).
 /// assert_eq!(phi(-1.0), 1.0);
 /// assert!((phi(1.0) - (2.0 * 2f64.ln() - 1.0)).abs() < 1e-15);
-/// // JGCD Table 1's plan burns about 3e-4 of each 1 kg tank: phi is t^2/2 to every digit.
+/// // JGCD Table 1's plan burns about 3e-4 of each 1 kg tank, where phi is t^2/2 - t^3/6 +
+/// // t^4/12 - ... (the closed form would keep only the first few digits of it).
 /// let t = -3.17235e-4;
-/// assert!((phi(t) / (t * t / 2.0 - t * t * t / 6.0) - 1.0).abs() < 1e-12);
+/// let series = t * t / 2.0 - t * t * t / 6.0 + t * t * t * t / 12.0;
+/// assert!((phi(t) / series - 1.0).abs() < 1e-10);
 /// ```
 #[inline]
 pub fn phi(t: f64) -> f64 {
