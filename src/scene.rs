@@ -961,23 +961,43 @@ impl Validator<'_> {
         if let Some(s) = raw.search.as_deref() {
             p.search = self.choice("plan.search", s)?;
         }
-        match raw.rotation_point {
-            None => {}
-            Some(RawPoint::Word(w)) if w == "optimal" => {}
-            Some(RawPoint::Word(w)) => {
-                return Err(self.err(
-                    "plan.rotation_point",
-                    format!("is \"{w}\"; allowed: \"optimal\" or a point [x, y, z] in metres"),
-                ));
-            }
-            Some(RawPoint::Point(x)) => {
-                p.rotation_point =
-                    RotationPointChoice::Fixed(self.finite3("plan.rotation_point", x, "m")?);
-            }
+        if let Some(point) = raw.rotation_point {
+            p.rotation_point = self.rotation_point(point)?;
         }
+        p.lambda = self.lambda(p.model, raw.final_time.as_deref(), raw.lambda)?;
+        self.point_gains(p.model, raw.point_kp, raw.point_kd)?;
+        p.point_kp = raw.point_kp;
+        p.point_kd = raw.point_kd;
+        Ok(p)
+    }
+
+    /// `plan.rotation_point`: "optimal" or a point.
+    fn rotation_point(&self, raw: RawPoint) -> Result<RotationPointChoice, SceneError> {
+        match raw {
+            RawPoint::Word(w) if w == "optimal" => Ok(RotationPointChoice::Optimal),
+            RawPoint::Word(w) => Err(self.err(
+                "plan.rotation_point",
+                format!("is \"{w}\"; allowed: \"optimal\" or a point [x, y, z] in metres"),
+            )),
+            RawPoint::Point(x) => Ok(RotationPointChoice::Fixed(self.finite3(
+                "plan.rotation_point",
+                x,
+                "m",
+            )?)),
+        }
+    }
+
+    /// lambda of J2 = F + lambda t_f from `plan.final_time` and `plan.lambda` (0: t_f is the
+    /// rotation's duration, and for JGCD, which has no trade-off).
+    fn lambda(
+        &self,
+        model: Model,
+        final_time: Option<&str>,
+        lambda: Option<f64>,
+    ) -> Result<f64, SceneError> {
         // ACC section 5: "lambda is always set equal to one"; t_f is then an output of J2.
-        p.lambda = if p.model == Model::Jgcd { 0.0 } else { 1.0 };
-        let final_time = match raw.final_time.as_deref().map(str::parse::<FinalTime>) {
+        let mut out = if model == Model::Jgcd { 0.0 } else { 1.0 };
+        let parsed = match final_time.map(str::parse::<FinalTime>) {
             None => None,
             Some(Ok(f)) => Some(f),
             Some(Err(e)) => {
@@ -987,65 +1007,60 @@ impl Validator<'_> {
                 ));
             }
         };
-        match final_time {
+        let only_acc_fixed = || {
+            self.err(
+                "plan.final_time",
+                "is used only by model = \"acc-fixed\"; remove it",
+            )
+        };
+        match parsed {
             None | Some(FinalTime::TradeOff) => {}
-            Some(FinalTime::Duration) if p.model == Model::AccFixed => {
-                if raw.lambda.is_some() {
+            Some(FinalTime::Duration) if model == Model::AccFixed => {
+                if lambda.is_some() {
                     return Err(self.err(
                         "plan.lambda",
                         "cannot be given with final_time = \"duration\": t_f is the rotation's duration then; remove one",
                     ));
                 }
-                p.lambda = 0.0;
+                out = 0.0;
             }
-            Some(FinalTime::Duration) => {
-                return Err(self.err(
-                    "plan.final_time",
-                    "is used only by model = \"acc-fixed\"; remove it",
-                ));
-            }
+            Some(FinalTime::Duration) => return Err(only_acc_fixed()),
         }
-        if raw.final_time.is_some() && p.model != Model::AccFixed {
-            return Err(self.err(
-                "plan.final_time",
-                "is used only by model = \"acc-fixed\"; remove it",
-            ));
+        if final_time.is_some() && model != Model::AccFixed {
+            return Err(only_acc_fixed());
         }
-        if let Some(l) = raw.lambda {
+        if let Some(l) = lambda {
             // acc-fixed: the fuel/time trade-off J2 = F + lambda t_f (ACC eqs. 9-10); acc-dynamic:
             // where an "optimal" dynamic point starts (the fixed-point algorithm, ACC section 5).
-            if p.model == Model::Jgcd {
+            if model == Model::Jgcd {
                 return Err(self.err(
                     "plan.lambda",
                     "is used only by model = \"acc-fixed\" (the fuel/time trade-off) and \"acc-dynamic\" (where an optimal point starts); remove it for model = \"jgcd\"",
                 ));
             }
-            p.lambda = self.positive("plan.lambda", l, "kg/s")?;
+            out = self.positive("plan.lambda", l, "kg/s")?;
         }
-        for (field, v) in [
-            ("plan.point_kp", raw.point_kp),
-            ("plan.point_kd", raw.point_kd),
-        ] {
+        Ok(out)
+    }
+
+    /// `plan.point_kp` and `plan.point_kd`: the dynamic point's gains, >= 0.
+    fn point_gains(
+        &self,
+        model: Model,
+        kp: Option<f64>,
+        kd: Option<f64>,
+    ) -> Result<(), SceneError> {
+        for (field, v, unit) in [("plan.point_kp", kp, "1/s^2"), ("plan.point_kd", kd, "1/s")] {
             if let Some(v) = v {
-                if p.model != Model::AccDynamic {
+                if model != Model::AccDynamic {
                     return Err(
                         self.err(field, "is used only by model = \"acc-dynamic\"; remove it")
                     );
                 }
-                self.non_negative(
-                    field,
-                    v,
-                    if field.ends_with("kp") {
-                        "1/s^2"
-                    } else {
-                        "1/s"
-                    },
-                )?;
+                self.non_negative(field, v, unit)?;
             }
         }
-        p.point_kp = raw.point_kp;
-        p.point_kd = raw.point_kd;
-        Ok(p)
+        Ok(())
     }
 
     /// Rejects a rotation that moves no spacecraft: with the rotation point optimised (or moving), a
