@@ -155,11 +155,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let scene = Scene::default_scene();
             let plan = plan_scene(&scene)?;
             emit(&report::plan_text(&scene, &plan))?;
-            let args = RenderArgs {
-                out: PathBuf::from("out"),
-                backend: "auto".into(),
-                ..RenderArgs::default()
-            };
+            let args = RenderArgs::default();
             let timeline = scene.timeline(plan, false);
             let done = run_render(&scene, timeline.as_ref(), &args)?;
             emit(&format!("\n{}", done.text))?;

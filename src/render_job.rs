@@ -17,7 +17,7 @@ use crate::sim::plan::ManeuverPlan;
 use crate::sim::snapshot::Timeline;
 
 /// Options of `pivot render` (every one overrides the scene's `[render]` table).
-#[derive(Args, Debug, Clone, Default)]
+#[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
     /// Folder for frame_0000.png ... (created if missing; checked before rendering).
     #[arg(long, value_name = "DIR", default_value = "out")]
@@ -68,6 +68,30 @@ pub struct RenderArgs {
     /// instead of the plan.
     #[arg(long)]
     pub closed_loop: bool,
+}
+
+impl Default for RenderArgs {
+    /// The command line's defaults (`--out out`, `--backend auto`), nothing overridden.
+    fn default() -> Self {
+        RenderArgs {
+            out: PathBuf::from("out"),
+            fps: None,
+            duration: None,
+            frames: None,
+            size: None,
+            at: None,
+            backend: "auto".into(),
+            gif: None,
+            mp4: None,
+            azimuth: None,
+            elevation: None,
+            distance: None,
+            fov: None,
+            top: false,
+            msaa: false,
+            closed_loop: false,
+        }
+    }
 }
 
 /// Overrides of a scene's `[render]` table: None keeps the scene's value (or the default). The
@@ -329,4 +353,38 @@ fn check_parent_writable(file: &Path) -> Result<(), CliError> {
         path: file.to_path_buf(),
         source,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::Parser;
+
+    #[derive(Parser)]
+    struct Flags {
+        #[command(flatten)]
+        args: RenderArgs,
+    }
+
+    #[test]
+    fn the_default_is_the_command_lines() {
+        let parsed = Flags::parse_from(["pivot"]).args;
+        assert_eq!(
+            format!("{parsed:?}"),
+            format!("{:?}", RenderArgs::default())
+        );
+    }
+
+    #[test]
+    fn no_overrides_keep_the_scenes_camera() {
+        let scene = Scene::default_scene();
+        let a = RenderOverrides::default().options(&scene).unwrap();
+        let b = RenderArgs::default()
+            .overrides()
+            .unwrap()
+            .options(&scene)
+            .unwrap();
+        assert_eq!(a.camera, b.camera);
+        assert_eq!((a.width, a.height), (b.width, b.height));
+    }
 }
