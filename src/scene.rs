@@ -8,18 +8,20 @@ use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use serde::Deserialize;
 
-use crate::sim::engine::{Integration, TrackingGains};
+use crate::limits::{ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, ROTATIONS, SPACECRAFT};
+use crate::sim::engine::{Integration, PdGains};
 use crate::sim::model::{
-    Cost, Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Search, Spacecraft,
+    Cost, FinalTime, Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Search,
+    Spacecraft, UnknownName, quoted,
 };
 
 /// The built-in default scene: `cargo run --release` plans and renders it.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
 pub const DEFAULT_SCENE_NAME: &str = "scenes/default.toml (built in)";
 
-/// At most this many spacecraft and rotations in a scene.
-pub const MAX_SPACECRAFT: usize = 1_000_000;
-pub const MAX_ROTATIONS: usize = 10_000;
+/// At most this many spacecraft and rotations in a scene ([`SPACECRAFT`], [`ROTATIONS`]).
+pub const MAX_SPACECRAFT: usize = SPACECRAFT.max as usize;
+pub const MAX_ROTATIONS: usize = ROTATIONS.max as usize;
 
 /// A scene that cannot be used: which file, which field, and what is allowed.
 ///
@@ -205,18 +207,14 @@ struct RawScene {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimulationSettings {
     pub integration: Integration,
-    /// None: `TrackingGains::for_duration` of each rotation.
+    /// None: `PdGains::tracking` of each rotation.
     pub tracking_kp: Option<f64>,
     pub tracking_kd: Option<f64>,
 }
 
 impl SimulationSettings {
-    pub fn tracking_for(&self, duration: f64) -> TrackingGains {
-        let d = TrackingGains::for_duration(duration);
-        TrackingGains {
-            kp: self.tracking_kp.unwrap_or(d.kp),
-            kd: self.tracking_kd.unwrap_or(d.kd),
-        }
+    pub fn tracking_for(&self, duration: f64) -> PdGains {
+        PdGains::tracking(duration).with(self.tracking_kp, self.tracking_kd)
     }
 }
 
@@ -403,9 +401,37 @@ fn serde_wording(message: &str) -> String {
 }
 
 /// What a field accepts, for type errors, from its path (see docs/scenes.md).
-fn allowed_hint(field: &str) -> Option<&'static str> {
+fn allowed_hint(field: &str) -> Option<String> {
     let leaf = field.rsplit('.').next().unwrap_or(field);
     let leaf = leaf.split('[').next().unwrap_or(leaf);
+    let ranged = match leaf {
+        "count" => format!("an integer from {ROTATIONS}"),
+        "model" => one_of(Model::NAMES),
+        "cost" => one_of(Cost::NAMES),
+        "search" => one_of(Search::NAMES),
+        "elevation_deg" => format!("a number from {ELEVATION_DEG}"),
+        "fov_deg" => format!("a number from {FOV_DEG}"),
+        "size" => format!(
+            "[width, height]: integers from {} to {} (pixels)",
+            IMAGE_SIZE.min.0, IMAGE_SIZE.max.0
+        ),
+        "fps" => format!("a number in {FPS}"),
+        "frames" => format!("an integer from {FRAMES}"),
+        _ => return fixed_hint(field, leaf).map(str::to_string),
+    };
+    Some(ranged)
+}
+
+/// `"a", "b" or "c"`.
+fn one_of(words: &[&str]) -> String {
+    match words.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or \"{last}\"", quoted(rest)),
+        _ => quoted(words),
+    }
+}
+
+/// The hints that no limit or named choice defines.
+fn fixed_hint(field: &str, leaf: &str) -> Option<&'static str> {
     let in_random = field.starts_with("random_rotations");
     Some(match leaf {
         "name" | "description" => "a string",
@@ -423,13 +449,9 @@ fn allowed_hint(field: &str) -> Option<&'static str> {
         "angle_deg" if in_random => "[min, max] in degrees, 0 < min <= max <= 360",
         "angle_deg" => "a number in (0, 360] (degrees)",
         "duration" => "a finite number > 0 (s)",
-        "count" => "an integer from 1 to 10000",
         "seed" => "an integer from 0 to 18446744073709551615",
-        "model" => "\"jgcd\", \"acc-fixed\" or \"acc-dynamic\"",
         "mu" => "a finite number >= 0",
-        "cost" => "\"entropy\" or \"pairwise\"",
         "rotation_point" => "\"optimal\" or a point [x, y, z] (m)",
-        "search" => "\"auto\", \"local\" or \"global\"",
         "lambda" => "a finite number > 0 (kg/s)",
         "final_time" => "\"trade-off\" or \"duration\"",
         "point_kp" | "tracking_kp" => "a finite number >= 0 (1/s^2)",
@@ -437,13 +459,8 @@ fn allowed_hint(field: &str) -> Option<&'static str> {
         "steps" => "an integer from 30 to 10000000",
         "sample_every" => "an integer from 1 to steps",
         "azimuth_deg" => "a finite number (degrees)",
-        "elevation_deg" => "a number from -90 to 90 (degrees)",
         "distance" => "a finite number > 0 (m)",
-        "fov_deg" => "a number between 1 and 170 (degrees)",
         "top_view" => "true or false",
-        "size" => "[width, height]: integers from 16 to 8192 (pixels)",
-        "fps" => "a number in (0, 1000] (frames per second)",
-        "frames" => "an integer from 1 to 1000000",
         _ => return None,
     })
 }
@@ -530,6 +547,16 @@ struct Validator<'a> {
 impl Validator<'_> {
     fn err(&self, field: impl AsRef<str>, message: impl AsRef<str>) -> SceneError {
         SceneError::new(self.file, field, message)
+    }
+
+    /// A named choice (`Model`, `Cost`, `Search`) from its one spelling.
+    fn choice<T: std::str::FromStr<Err = UnknownName>>(
+        &self,
+        field: &str,
+        word: &str,
+    ) -> Result<T, SceneError> {
+        word.parse()
+            .map_err(|e: UnknownName| self.err(field, e.to_string()))
     }
 
     fn positive(&self, field: &str, value: f64, unit: &str) -> Result<f64, SceneError> {
@@ -647,20 +674,8 @@ impl Validator<'_> {
         let mut out = Vec::with_capacity(raw.len());
         let mut names = std::collections::HashMap::new();
         for (i, s) in raw.iter().enumerate() {
-            let name = s.name.clone().unwrap_or_else(|| format!("SC{}", i + 1));
+            let name = self.spacecraft_name(i, s)?;
             let at = format!("spacecraft[{}] ({name})", i + 1);
-            if name.trim().is_empty() {
-                return Err(self.err(
-                    format!("spacecraft[{}].name", i + 1),
-                    "is empty; give a name or leave it out",
-                ));
-            }
-            if name.chars().any(char::is_control) {
-                return Err(self.err(
-                    format!("{at}.name"),
-                    "contains a control character (a newline, tab, ...); allowed: printable text",
-                ));
-            }
             if let Some(j) = names.insert(name.clone(), i) {
                 return Err(self.err(
                     format!("{at}.name"),
@@ -670,55 +685,7 @@ impl Validator<'_> {
                     ),
                 ));
             }
-            let position = s.position.ok_or_else(|| {
-                self.err(
-                    format!("{at}.position"),
-                    "is missing; give [x, y, z] in metres",
-                )
-            })?;
-            let position = self.finite3(&format!("{at}.position"), position, "m")?;
-            let get = |field: &str, own: Option<f64>, default: Option<f64>| {
-                own.or(default).ok_or_else(|| {
-                    self.err(
-                        format!("{at}.{field}"),
-                        "is missing; give it here or in [defaults]",
-                    )
-                })
-            };
-            let mass = self.positive(
-                &format!("{at}.mass"),
-                get("mass", s.mass, defaults.mass)?,
-                "kg",
-            )?;
-            let max_thrust = self.positive(
-                &format!("{at}.max_thrust"),
-                get("max_thrust", s.max_thrust, defaults.max_thrust)?,
-                "N",
-            )?;
-            let fuel = self.non_negative(
-                &format!("{at}.fuel"),
-                get("fuel", s.fuel, defaults.fuel)?,
-                "kg",
-            )?;
-            let gamma = self.positive(
-                &format!("{at}.gamma"),
-                get("gamma", s.gamma, defaults.gamma)?,
-                "s/m",
-            )?;
-            let burn_rate = self.positive(
-                &format!("{at}.burn_rate"),
-                s.burn_rate.or(defaults.burn_rate).unwrap_or(1.0),
-                "a factor on gamma",
-            )?;
-            out.push(Spacecraft {
-                name,
-                position,
-                mass,
-                max_thrust,
-                fuel,
-                gamma,
-                burn_rate,
-            });
+            out.push(self.one_spacecraft(i, name, s, defaults)?);
         }
         if let Some((i, j)) = coincident(&out) {
             return Err(self.err(
@@ -732,6 +699,85 @@ impl Validator<'_> {
             ));
         }
         Ok(out)
+    }
+
+    /// Spacecraft `i`'s name (SC<i> when it has none), one printable line.
+    fn spacecraft_name(&self, i: usize, s: &RawSpacecraftFields) -> Result<String, SceneError> {
+        let name = s.name.clone().unwrap_or_else(|| format!("SC{}", i + 1));
+        let at = format!("spacecraft[{}] ({name})", i + 1);
+        if name.trim().is_empty() {
+            return Err(self.err(
+                format!("spacecraft[{}].name", i + 1),
+                "is empty; give a name or leave it out",
+            ));
+        }
+        if name.chars().any(char::is_control) {
+            return Err(self.err(
+                format!("{at}.name"),
+                "contains a control character (a newline, tab, ...); allowed: printable text",
+            ));
+        }
+        Ok(name)
+    }
+
+    /// Spacecraft `i` of the list, with `[defaults]` for the fields it leaves out.
+    fn one_spacecraft(
+        &self,
+        i: usize,
+        name: String,
+        s: &RawSpacecraftFields,
+        defaults: &RawSpacecraftFields,
+    ) -> Result<Spacecraft, SceneError> {
+        let at = format!("spacecraft[{}] ({name})", i + 1);
+        let position = s.position.ok_or_else(|| {
+            self.err(
+                format!("{at}.position"),
+                "is missing; give [x, y, z] in metres",
+            )
+        })?;
+        let position = self.finite3(&format!("{at}.position"), position, "m")?;
+        let get = |field: &str, own: Option<f64>, default: Option<f64>| {
+            own.or(default).ok_or_else(|| {
+                self.err(
+                    format!("{at}.{field}"),
+                    "is missing; give it here or in [defaults]",
+                )
+            })
+        };
+        let mass = self.positive(
+            &format!("{at}.mass"),
+            get("mass", s.mass, defaults.mass)?,
+            "kg",
+        )?;
+        let max_thrust = self.positive(
+            &format!("{at}.max_thrust"),
+            get("max_thrust", s.max_thrust, defaults.max_thrust)?,
+            "N",
+        )?;
+        let fuel = self.non_negative(
+            &format!("{at}.fuel"),
+            get("fuel", s.fuel, defaults.fuel)?,
+            "kg",
+        )?;
+        let gamma = self.positive(
+            &format!("{at}.gamma"),
+            get("gamma", s.gamma, defaults.gamma)?,
+            "s/m",
+        )?;
+        let burn_rate = self.positive(
+            &format!("{at}.burn_rate"),
+            s.burn_rate.or(defaults.burn_rate).unwrap_or(1.0),
+            "a factor on gamma",
+        )?;
+        Ok(Spacecraft {
+            name,
+            position,
+            mass,
+            max_thrust,
+            fuel,
+            gamma,
+            burn_rate,
+        })
     }
 
     /// Positions uniform in the box, named S00001...; every other field comes from [defaults].
@@ -849,24 +895,7 @@ impl Validator<'_> {
             out.push(rotation);
         }
         if let Some(r) = random {
-            let at = "random_rotations";
-            if r.count == 0 || r.count > MAX_ROTATIONS {
-                return Err(self.err(
-                    format!("{at}.count"),
-                    format!("is {}; it must be in 1..={MAX_ROTATIONS}", r.count),
-                ));
-            }
-            let duration = self.positive(&format!("{at}.duration"), r.duration, "s")?;
-            let [lo, hi] = r.angle_deg.unwrap_or([10.0, 180.0]);
-            if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi && hi <= 360.0) {
-                return Err(self.err(
-                    format!("{at}.angle_deg"),
-                    format!(
-                        "is [{lo:?}, {hi:?}]; it must be [min, max] with 0 < min <= max <= 360 degrees"
-                    ),
-                ));
-            }
-            out.extend(random_rotations(r.count, r.seed, lo, hi, duration));
+            out.extend(self.random_rotations(r)?);
         }
         if out.is_empty() {
             return Err(self.err(
@@ -881,6 +910,28 @@ impl Validator<'_> {
             ));
         }
         Ok(out)
+    }
+
+    /// The `[random_rotations]` table's rotations.
+    fn random_rotations(&self, r: &RawRandomRotations) -> Result<Vec<Rotation>, SceneError> {
+        let at = "random_rotations";
+        if r.count == 0 || r.count > MAX_ROTATIONS {
+            return Err(self.err(
+                format!("{at}.count"),
+                format!("is {}; it must be in 1..={MAX_ROTATIONS}", r.count),
+            ));
+        }
+        let duration = self.positive(&format!("{at}.duration"), r.duration, "s")?;
+        let [lo, hi] = r.angle_deg.unwrap_or([10.0, 180.0]);
+        if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi && hi <= 360.0) {
+            return Err(self.err(
+                format!("{at}.angle_deg"),
+                format!(
+                    "is [{lo:?}, {hi:?}]; it must be [min, max] with 0 < min <= max <= 360 degrees"
+                ),
+            ));
+        }
+        Ok(random_rotations(r.count, r.seed, lo, hi, duration))
     }
 
     fn rotation_error(&self, field: &str, e: RotationError, finite: bool) -> SceneError {
@@ -899,129 +950,117 @@ impl Validator<'_> {
     fn plan(&self, raw: RawPlan) -> Result<PlanSettings, SceneError> {
         let mut p = PlanSettings::default();
         if let Some(m) = raw.model.as_deref() {
-            p.model = match m {
-                "jgcd" => Model::Jgcd,
-                "acc-fixed" => Model::AccFixed,
-                "acc-dynamic" => Model::AccDynamic,
-                other => {
-                    return Err(self.err(
-                        "plan.model",
-                        format!(
-                            "is \"{other}\"; allowed: \"jgcd\", \"acc-fixed\", \"acc-dynamic\""
-                        ),
-                    ));
-                }
-            };
+            p.model = self.choice("plan.model", m)?;
         }
         if let Some(mu) = raw.mu {
             p.mu = self.non_negative("plan.mu", mu, "weight of the equalising term")?;
         }
         if let Some(c) = raw.cost.as_deref() {
-            p.cost = match c {
-                "entropy" => Cost::Entropy,
-                "pairwise" => Cost::Pairwise,
-                other => {
-                    return Err(self.err(
-                        "plan.cost",
-                        format!("is \"{other}\"; allowed: \"entropy\", \"pairwise\""),
-                    ));
-                }
-            };
+            p.cost = self.choice("plan.cost", c)?;
         }
         if let Some(s) = raw.search.as_deref() {
-            p.search = match s {
-                "auto" => Search::Auto,
-                "local" => Search::Local,
-                "global" => Search::Global,
-                other => {
-                    return Err(self.err(
-                        "plan.search",
-                        format!("is \"{other}\"; allowed: \"auto\", \"local\", \"global\""),
-                    ));
-                }
-            };
+            p.search = self.choice("plan.search", s)?;
         }
-        match raw.rotation_point {
-            None => {}
-            Some(RawPoint::Word(w)) if w == "optimal" => {}
-            Some(RawPoint::Word(w)) => {
+        if let Some(point) = raw.rotation_point {
+            p.rotation_point = self.rotation_point(point)?;
+        }
+        p.lambda = self.lambda(p.model, raw.final_time.as_deref(), raw.lambda)?;
+        self.point_gains(p.model, raw.point_kp, raw.point_kd)?;
+        p.point_kp = raw.point_kp;
+        p.point_kd = raw.point_kd;
+        Ok(p)
+    }
+
+    /// `plan.rotation_point`: "optimal" or a point.
+    fn rotation_point(&self, raw: RawPoint) -> Result<RotationPointChoice, SceneError> {
+        match raw {
+            RawPoint::Word(w) if w == "optimal" => Ok(RotationPointChoice::Optimal),
+            RawPoint::Word(w) => Err(self.err(
+                "plan.rotation_point",
+                format!("is \"{w}\"; allowed: \"optimal\" or a point [x, y, z] in metres"),
+            )),
+            RawPoint::Point(x) => Ok(RotationPointChoice::Fixed(self.finite3(
+                "plan.rotation_point",
+                x,
+                "m",
+            )?)),
+        }
+    }
+
+    /// lambda of J2 = F + lambda t_f from `plan.final_time` and `plan.lambda` (0: t_f is the
+    /// rotation's duration, and for JGCD, which has no trade-off).
+    fn lambda(
+        &self,
+        model: Model,
+        final_time: Option<&str>,
+        lambda: Option<f64>,
+    ) -> Result<f64, SceneError> {
+        // ACC section 5: "lambda is always set equal to one"; t_f is then an output of J2.
+        let mut out = if model == Model::Jgcd { 0.0 } else { 1.0 };
+        let parsed = match final_time.map(str::parse::<FinalTime>) {
+            None => None,
+            Some(Ok(f)) => Some(f),
+            Some(Err(e)) => {
                 return Err(self.err(
-                    "plan.rotation_point",
-                    format!("is \"{w}\"; allowed: \"optimal\" or a point [x, y, z] in metres"),
+                    "plan.final_time",
+                    format!("is \"{}\"; allowed: \"trade-off\" (t_f from J2 = F + lambda t_f, ACC eqs. 9-10) or \"duration\" (t_f is the rotation's duration, ACC eq. 7)", e.given.escape_debug()),
                 ));
             }
-            Some(RawPoint::Point(x)) => {
-                p.rotation_point =
-                    RotationPointChoice::Fixed(self.finite3("plan.rotation_point", x, "m")?);
-            }
-        }
-        // ACC section 5: "lambda is always set equal to one"; t_f is then an output of J2.
-        p.lambda = if p.model == Model::Jgcd { 0.0 } else { 1.0 };
-        match raw.final_time.as_deref() {
-            None | Some("trade-off") => {}
-            Some("duration") if p.model == Model::AccFixed => {
-                if raw.lambda.is_some() {
+        };
+        let only_acc_fixed = || {
+            self.err(
+                "plan.final_time",
+                "is used only by model = \"acc-fixed\"; remove it",
+            )
+        };
+        match parsed {
+            None | Some(FinalTime::TradeOff) => {}
+            Some(FinalTime::Duration) if model == Model::AccFixed => {
+                if lambda.is_some() {
                     return Err(self.err(
                         "plan.lambda",
                         "cannot be given with final_time = \"duration\": t_f is the rotation's duration then; remove one",
                     ));
                 }
-                p.lambda = 0.0;
+                out = 0.0;
             }
-            Some("duration") => {
-                return Err(self.err(
-                    "plan.final_time",
-                    "is used only by model = \"acc-fixed\"; remove it",
-                ));
-            }
-            Some(other) => {
-                return Err(self.err(
-                    "plan.final_time",
-                    format!("is \"{}\"; allowed: \"trade-off\" (t_f from J2 = F + lambda t_f, ACC eqs. 9-10) or \"duration\" (t_f is the rotation's duration, ACC eq. 7)", other.escape_debug()),
-                ));
-            }
+            Some(FinalTime::Duration) => return Err(only_acc_fixed()),
         }
-        if raw.final_time.is_some() && p.model != Model::AccFixed {
-            return Err(self.err(
-                "plan.final_time",
-                "is used only by model = \"acc-fixed\"; remove it",
-            ));
+        if final_time.is_some() && model != Model::AccFixed {
+            return Err(only_acc_fixed());
         }
-        if let Some(l) = raw.lambda {
+        if let Some(l) = lambda {
             // acc-fixed: the fuel/time trade-off J2 = F + lambda t_f (ACC eqs. 9-10); acc-dynamic:
             // where an "optimal" dynamic point starts (the fixed-point algorithm, ACC section 5).
-            if p.model == Model::Jgcd {
+            if model == Model::Jgcd {
                 return Err(self.err(
                     "plan.lambda",
                     "is used only by model = \"acc-fixed\" (the fuel/time trade-off) and \"acc-dynamic\" (where an optimal point starts); remove it for model = \"jgcd\"",
                 ));
             }
-            p.lambda = self.positive("plan.lambda", l, "kg/s")?;
+            out = self.positive("plan.lambda", l, "kg/s")?;
         }
-        for (field, v) in [
-            ("plan.point_kp", raw.point_kp),
-            ("plan.point_kd", raw.point_kd),
-        ] {
+        Ok(out)
+    }
+
+    /// `plan.point_kp` and `plan.point_kd`: the dynamic point's gains, >= 0.
+    fn point_gains(
+        &self,
+        model: Model,
+        kp: Option<f64>,
+        kd: Option<f64>,
+    ) -> Result<(), SceneError> {
+        for (field, v, unit) in [("plan.point_kp", kp, "1/s^2"), ("plan.point_kd", kd, "1/s")] {
             if let Some(v) = v {
-                if p.model != Model::AccDynamic {
+                if model != Model::AccDynamic {
                     return Err(
                         self.err(field, "is used only by model = \"acc-dynamic\"; remove it")
                     );
                 }
-                self.non_negative(
-                    field,
-                    v,
-                    if field.ends_with("kp") {
-                        "1/s^2"
-                    } else {
-                        "1/s"
-                    },
-                )?;
+                self.non_negative(field, v, unit)?;
             }
         }
-        p.point_kp = raw.point_kp;
-        p.point_kd = raw.point_kd;
-        Ok(p)
+        Ok(())
     }
 
     /// Rejects a rotation that moves no spacecraft: with the rotation point optimised (or moving), a
@@ -1134,44 +1173,39 @@ impl Validator<'_> {
             ));
         }
         if let Some(v) = r.elevation_deg
-            && !(v.is_finite() && (-90.0..=90.0).contains(&v))
+            && !ELEVATION_DEG.contains(v)
         {
             return Err(self.err(
                 "render.elevation_deg",
-                format!("is {v:?}; allowed: -90 to 90 degrees"),
+                format!("is {v:?}; allowed: {ELEVATION_DEG}"),
             ));
         }
         if let Some(v) = r.distance {
             self.positive("render.distance", v, "m")?;
         }
         if let Some(v) = r.fov_deg
-            && !(v.is_finite() && v > 1.0 && v < 170.0)
+            && !FOV_DEG.contains(v)
         {
-            return Err(self.err(
-                "render.fov_deg",
-                format!("is {v:?}; allowed: between 1 and 170 degrees"),
-            ));
+            return Err(self.err("render.fov_deg", format!("is {v:?}; allowed: {FOV_DEG}")));
         }
         if let Some([w, h]) = r.size
-            && (!(16..=8192).contains(&w) || !(16..=8192).contains(&h))
+            && !IMAGE_SIZE.contains((w, h))
         {
+            let (lo, hi) = (IMAGE_SIZE.min.0, IMAGE_SIZE.max.0);
             return Err(self.err(
                 "render.size",
-                format!("is [{w}, {h}]; each side must be 16 to 8192 pixels"),
+                format!("is [{w}, {h}]; each side must be {lo} to {hi} pixels"),
             ));
         }
         if let Some(v) = r.fps
-            && !(v.is_finite() && v > 0.0 && v <= 1000.0)
+            && !FPS.contains(v)
         {
-            return Err(self.err(
-                "render.fps",
-                format!("is {v:?}; allowed: (0, 1000] frames per second"),
-            ));
+            return Err(self.err("render.fps", format!("is {v:?}; allowed: {FPS}")));
         }
         if let Some(v) = r.frames
-            && (v == 0 || v > 1_000_000)
+            && !FRAMES.contains(v as u64)
         {
-            return Err(self.err("render.frames", format!("is {v}; allowed: 1 to 1000000")));
+            return Err(self.err("render.frames", format!("is {v}; allowed: {FRAMES}")));
         }
         Ok(())
     }
@@ -1308,6 +1342,16 @@ impl Scene {
                 index + 1
             )
         }
+    }
+
+    /// The time line to draw: the plan, or (`closed_loop`) its flight with `[simulation]`'s options.
+    pub fn timeline(
+        &self,
+        plan: crate::sim::plan::ManeuverPlan,
+        closed_loop: bool,
+    ) -> Box<dyn crate::sim::snapshot::Timeline> {
+        let options = self.simulation_options();
+        crate::sim::timeline::maneuver_timeline(plan, closed_loop.then_some(&options))
     }
 
     /// Closed-loop options from `[simulation]`.

@@ -1,5 +1,5 @@
 //! The cost J of a rotation point (JGCD eq. 2 or 3), evaluated fast over the plane perpendicular
-//! to the axis (ERRATA.md choice 2: moving r_R along z changes no d_l).
+//! to the axis (docs/errata.md, item 20: moving r_R along z changes no d_l).
 
 use nalgebra::{Unit, Vector3};
 use rayon::prelude::*;
@@ -79,6 +79,18 @@ fn phi_series(t: f64, terms: usize) -> f64 {
 /// phi(t) = (1 + t) ln(1 + t) - t >= 0 for t >= -1 (phi(-1) = 1, the limit), to a few ulps of
 /// itself: the relative entropy of the final fuel against the initial one is sum p0 phi(t).
 /// Near 0 phi ~ t^2/2 and the closed form would lose the digits that pin the optimum down.
+///
+/// ```
+/// use pivot::sim::cost::phi;
+/// // An empty tank (t = -1) and a doubled one (t = 1, 2 ln 2 - 1).
+/// assert_eq!(phi(-1.0), 1.0);
+/// assert!((phi(1.0) - (2.0 * 2f64.ln() - 1.0)).abs() < 1e-15);
+/// // JGCD Table 1's plan burns about 3e-4 of each 1 kg tank, where phi is t^2/2 - t^3/6 +
+/// // t^4/12 - ... (the closed form would keep only the first few digits of it).
+/// let t = -3.17235e-4;
+/// let series = t * t / 2.0 - t * t * t / 6.0 + t * t * t * t / 12.0;
+/// assert!((phi(t) / series - 1.0).abs() < 1e-10);
+/// ```
 #[inline]
 pub fn phi(t: f64) -> f64 {
     let a = t.abs();
@@ -497,7 +509,7 @@ impl PlanarFormation {
     }
 
     /// Sums over spacecraft of (used^2, used g, f0 phi(t), (f - mean)^2, f - mean) (see
-    /// `fuel_terms`), or None if a tank would run dry (ERRATA.md choice 5).
+    /// `fuel_terms`), or None if a tank would run dry (docs/errata.md, item 23).
     fn fuel_sums(
         &self,
         uv: [f64; 2],
@@ -741,47 +753,7 @@ impl PlanarFormation {
             return m;
         }
         let mean = m.mean();
-        // One accumulator per moment and lane, each its own local so that they stay in
-        // registers (an array of them is kept in memory, and the loop does not vectorise).
-        let z = [0.0_f64; LANES];
-        let (mut m1, mut m2, mut m3, mut m4, mut m5) = (z, z, z, z, z);
-        let (mut m6, mut m7, mut m8, mut m9) = (z, z, z, z);
-        for j in (0..whole).step_by(LANES) {
-            let f0: &[f64; LANES] = f0[j..j + LANES].try_into().unwrap();
-            let xs: &[f64; LANES] = xs[j..j + LANES].try_into().unwrap();
-            for l in 0..LANES {
-                let y = xs[l] - mean;
-                let p1 = f0[l] * y;
-                let p2 = p1 * y;
-                let p3 = p2 * y;
-                let p4 = p3 * y;
-                let p5 = p4 * y;
-                let p6 = p5 * y;
-                let p7 = p6 * y;
-                let p8 = p7 * y;
-                let p9 = p8 * y;
-                m1[l] += p1;
-                m2[l] += p2;
-                m3[l] += p3;
-                m4[l] += p4;
-                m5[l] += p5;
-                m6[l] += p6;
-                m7[l] += p7;
-                m8[l] += p8;
-                m9[l] += p9;
-            }
-        }
-        for (o, lanes) in [m1, m2, m3, m4, m5, m6, m7, m8, m9].iter().enumerate() {
-            m.central[o + 1] = lanes.iter().sum();
-        }
-        for i in whole..n {
-            let y = xs[i] - mean;
-            let mut power = f0[i] * y;
-            for c in &mut m.central[1..] {
-                *c += power;
-                power *= y;
-            }
-        }
+        central_moments(f0, &xs[..n], mean, &mut m.central);
         m
     }
 
@@ -1048,7 +1020,7 @@ impl PlanarFormation {
     }
 
     /// J at plane coordinates uv: eq. 2 (entropy) or eq. 2 with eq. 3 (pairwise), keeping the
-    /// squares of the first term (ERRATA.md). +infinity where infeasible. This is the paper's
+    /// squares of the first term (docs/errata.md, item 7). +infinity where infeasible. This is the paper's
     /// value; the optimiser minimises `shifted_cost`, which differs from it by the constant
     /// mu H0 and is far better conditioned.
     pub fn cost(&self, uv: [f64; 2], spec: &CostSpec) -> f64 {
@@ -1165,6 +1137,55 @@ pub fn equalising_term_of(cost: Cost, final_fuel: &[f64]) -> f64 {
     let m = total / n.max(1) as f64;
     let dev2: f64 = final_fuel.iter().map(|f| (f - m) * (f - m)).sum();
     equalising_term(cost, n, total, f_ln_f, dev2, 0.0)
+}
+
+/// The central moments sum f0_l (x_l - mean)^o, o = 1..9, of one block's x_l (entropy only):
+/// `LANES` lanes, one local accumulator per moment (see `block_moments`).
+#[inline(always)]
+fn central_moments(f0: &[f64], xs: &[f64], mean: f64, central: &mut [f64; MOMENTS]) {
+    let n = xs.len();
+    let whole = n / LANES * LANES;
+    // One accumulator per moment and lane, each its own local so that they stay in
+    // registers (an array of them is kept in memory, and the loop does not vectorise).
+    let z = [0.0_f64; LANES];
+    let (mut m1, mut m2, mut m3, mut m4, mut m5) = (z, z, z, z, z);
+    let (mut m6, mut m7, mut m8, mut m9) = (z, z, z, z);
+    for j in (0..whole).step_by(LANES) {
+        let f0: &[f64; LANES] = f0[j..j + LANES].try_into().unwrap();
+        let xs: &[f64; LANES] = xs[j..j + LANES].try_into().unwrap();
+        for l in 0..LANES {
+            let y = xs[l] - mean;
+            let p1 = f0[l] * y;
+            let p2 = p1 * y;
+            let p3 = p2 * y;
+            let p4 = p3 * y;
+            let p5 = p4 * y;
+            let p6 = p5 * y;
+            let p7 = p6 * y;
+            let p8 = p7 * y;
+            let p9 = p8 * y;
+            m1[l] += p1;
+            m2[l] += p2;
+            m3[l] += p3;
+            m4[l] += p4;
+            m5[l] += p5;
+            m6[l] += p6;
+            m7[l] += p7;
+            m8[l] += p8;
+            m9[l] += p9;
+        }
+    }
+    for (o, lanes) in [m1, m2, m3, m4, m5, m6, m7, m8, m9].iter().enumerate() {
+        central[o + 1] = lanes.iter().sum();
+    }
+    for i in whole..n {
+        let y = xs[i] - mean;
+        let mut power = f0[i] * y;
+        for c in &mut central[1..] {
+            *c += power;
+            power *= y;
+        }
+    }
 }
 
 #[cfg(test)]

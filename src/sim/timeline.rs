@@ -48,7 +48,7 @@ pub(crate) fn info_for(plan: &ManeuverPlan) -> TimelineInfo {
         initial_fuel: plan.spacecraft.iter().map(|s| s.fuel).collect(),
         max_thrust: plan.spacecraft.iter().map(|s| s.max_thrust).collect(),
         mu: plan.settings.mu,
-        model: plan.settings.model.name().to_string(),
+        model: plan.settings.model,
         rotation_boundaries: bounds,
     }
 }
@@ -288,5 +288,18 @@ pub fn plan_timeline(plan: ManeuverPlan) -> Box<dyn Timeline> {
         Box::new(SampledTimeline::from_plan(&plan))
     } else {
         Box::new(PlanTimeline::new(plan))
+    }
+}
+
+/// The maneuver's time line: the plan as planned, or (with options) its closed-loop flight.
+pub fn maneuver_timeline(
+    plan: ManeuverPlan,
+    closed_loop: Option<&super::closed_loop::SimulationOptions>,
+) -> Box<dyn Timeline> {
+    match closed_loop {
+        Some(options) => {
+            Box::new(super::closed_loop::simulate(&plan, options, &mut |_| {}).timeline)
+        }
+        None => plan_timeline(plan),
     }
 }

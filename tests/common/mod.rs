@@ -122,7 +122,7 @@ pub fn scene_timeline(file: &str, closed_loop: bool) -> SceneTimeline {
         .join(file);
     let scene = pivot::scene::Scene::load(&path).unwrap();
     let plan = scene.plan(&mut |_| {}).unwrap();
-    SceneTimeline(pivot::render_job::timeline_for(&scene, plan, closed_loop))
+    SceneTimeline(scene.timeline(plan, closed_loop))
 }
 
 /// The repository's root (where `scenes/` and `tests/snapshots/` are).
@@ -155,4 +155,28 @@ pub fn temp_dir(label: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("temp dir");
     dir
+}
+
+/// The backend under test: `PIVOT_TEST_BACKEND=vulkan` for lavapipe, GL otherwise; the name
+/// is also the folder of that backend's goldens under `tests/snapshots/`.
+pub fn backend() -> (&'static str, pivot::render::BackendChoice) {
+    match std::env::var("PIVOT_TEST_BACKEND").as_deref() {
+        Ok("vulkan") => ("vulkan", pivot::render::BackendChoice::Vulkan),
+        _ => ("gl", pivot::render::BackendChoice::Gl),
+    }
+}
+
+/// Whether `xvfb-run` is on the PATH (the window tests need a display); says so when not.
+pub fn have_xvfb() -> bool {
+    let ok = Command::new("sh")
+        .args(["-c", "command -v xvfb-run"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    if !ok {
+        eprintln!(
+            "NOTICE: xvfb-run is not installed (apt-get install xvfb): viewer window test skipped"
+        );
+    }
+    ok
 }
