@@ -17,7 +17,7 @@ pub enum CliError {
     #[error(transparent)]
     Figure(FigureError),
     #[error(transparent)]
-    Render(#[from] RenderError),
+    Render(RenderError),
     /// A flag's value that cannot be used: `--fps 0: allowed: (0, 1000] frames per second`.
     #[error("{flag} {value}: {reason}")]
     Flag {
@@ -68,6 +68,21 @@ impl From<FigureError> for CliError {
                 status: 2,
             },
             e => CliError::Figure(e),
+        }
+    }
+}
+
+impl From<RenderError> for CliError {
+    /// The renderer's errors that a flag can mend are told with that flag.
+    fn from(e: RenderError) -> Self {
+        let hint = match e {
+            RenderError::NoAdapter { .. } => "choose another with --backend gl or --backend vulkan",
+            RenderError::FfmpegMissing => "or leave out --mp4 (PNG frames and --gif need nothing)",
+            e => return CliError::Render(e),
+        };
+        CliError::Other {
+            message: format!("{e}; {hint}"),
+            status: 1,
         }
     }
 }

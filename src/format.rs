@@ -1,12 +1,20 @@
 //! Numbers as figures and the overlay print them, defined once.
 
-/// A number for a label: 3 significant digits, exponent form when very large or small.
+/// A number for a label: 3 significant digits, exponent form when very large or small; a dash
+/// where there is no number (a label never shows `inf` or `NaN`).
+///
+/// ```
+/// use pivot::format::{fmt_mu, fmt_num};
+/// assert_eq!(fmt_num(0.00213), "2.13e-3");
+/// assert_eq!(fmt_num(f64::NAN), "–");
+/// assert_eq!(fmt_mu(1e5), "1e5");
+/// ```
 pub fn fmt_num(v: f64) -> String {
     if v == 0.0 {
         return "0".into();
     }
     if !v.is_finite() {
-        return format!("{v}");
+        return "–".into();
     }
     let a = v.abs();
     if !(1e-2..1e5).contains(&a) {

@@ -60,7 +60,7 @@ fn weird(spacecraft: Vec<SpacecraftState>, duration: f64, axis: Vector3<f64>) ->
             initial_fuel: vec![0.0, f64::NAN],
             max_thrust: vec![],
             mu: f64::NAN,
-            model: "x".into(),
+            model: pivot::sim::model::Model::Jgcd,
             rotation_boundaries: vec![0.0, duration],
         },
         snap: Snapshot {
@@ -152,6 +152,10 @@ fn no_adapter_message_says_what_to_install() {
     assert!(s.contains("vulkan, gl"), "{s}");
     assert!(s.contains("mesa-vulkan-drivers libvulkan1"), "{s}");
     assert!(s.contains("EGL"), "{s}");
+    // The library names no flag and says it in one line; the command line adds the flag.
+    assert!(!s.contains('\n') && !s.contains("--"), "{s}");
+    let cli = pivot::cli::CliError::from(e).to_string();
+    assert!(cli.starts_with(&s) && cli.contains("--backend gl"), "{cli}");
 }
 
 fn ffmpeg_on_path() -> bool {

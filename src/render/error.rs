@@ -3,10 +3,11 @@ use std::path::PathBuf;
 /// Everything that can go wrong while rendering. No input makes the renderer panic.
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
+    /// `details` says what each backend tried answered ("gl: no adapter; vulkan: ...").
     #[error(
-        "no graphics adapter found (tried: {tried}).\n  For Vulkan install Mesa's lavapipe: \
-         `apt-get install -y mesa-vulkan-drivers libvulkan1`.\n  For GL, Mesa's EGL is needed \
-         (`apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri`).\n  Choose one with --backend gl|vulkan.{details}"
+        "no graphics adapter found (tried: {tried}{details}); Vulkan needs Mesa's lavapipe \
+         (`apt-get install -y mesa-vulkan-drivers libvulkan1`), GL needs Mesa's EGL \
+         (`apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri`)"
     )]
     NoAdapter { tried: String, details: String },
 
@@ -35,8 +36,8 @@ pub enum RenderError {
     Encode { what: String, message: String },
 
     #[error(
-        "--mp4 needs `ffmpeg` on the PATH, and it was not found. Install it (`apt-get install -y ffmpeg`) \
-         or leave out --mp4 (PNG frames and --gif need nothing)."
+        "writing MP4 needs `ffmpeg` on the PATH, and it was not found; install it \
+         (`apt-get install -y ffmpeg`)"
     )]
     FfmpegMissing,
 

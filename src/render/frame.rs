@@ -458,7 +458,7 @@ mod tests {
                     initial_fuel: vec![1.0, 1.0],
                     max_thrust: vec![1e-3, 1e-3],
                     mu: 0.0,
-                    model: "jgcd".into(),
+                    model: crate::sim::model::Model::Jgcd,
                     rotation_boundaries: vec![0.0, 100.0],
                 },
             }

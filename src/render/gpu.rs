@@ -111,10 +111,10 @@ impl GpuContext {
             let desc = wgpu::InstanceDescriptor::new_without_display_handle();
             match Self::open(Self::instance(desc, backend), backend, None) {
                 Ok(ctx) => return Ok(ctx),
-                Err(Refusal::NoAdapter) => details.push_str(&format!("\n  {backend}: no adapter")),
+                Err(Refusal::NoAdapter) => details.push_str(&format!("; {backend}: no adapter")),
                 Err(Refusal::Device { adapter, message }) => {
                     details.push_str(&format!(
-                        "\n  {backend}: {adapter} refused a device: {message}"
+                        "; {backend}: {adapter} refused a device: {message}"
                     ));
                     if choice != Backend::Auto {
                         return Err(RenderError::Device { adapter, message });

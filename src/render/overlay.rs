@@ -12,6 +12,7 @@ use super::frame::{Frame, Label};
 use super::layout::{MARGIN, OverlayLayout, row_height};
 use super::palette::{AXIS_COLOR, PATH_COLOR, THRUST_COLOR, phase_color};
 use super::scene::{SWARM, SceneStatics};
+use crate::format::fmt_mu;
 use crate::sim::snapshot::Snapshot;
 
 static FONT_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -449,19 +450,6 @@ fn paint_phase_strip(painter: &egui::Painter, strip: Rect, st: &SceneStatics, t:
         [pos2(cx, strip.min.y - 3.0), pos2(cx, strip.max.y + 3.0)],
         Stroke::new(2.0, Color32::WHITE),
     );
-}
-
-/// How overlay text shows mu: up to four decimals in [1e-3, 1e4), else `1.000e5`.
-fn fmt_mu(mu: f64) -> String {
-    if !mu.is_finite() {
-        "–".into()
-    } else if mu == 0.0 || (1e-3..1e4).contains(&mu.abs()) {
-        let s = format!("{mu:.4}");
-        let s = s.trim_end_matches('0').trim_end_matches('.');
-        s.to_string()
-    } else {
-        format!("{mu:.3e}")
-    }
 }
 
 /// Fraction of spacecraft `i`'s tank left (0 where unknown).

@@ -202,14 +202,6 @@ impl Model {
     }
 }
 
-// shim: old path, removed when the callers move (a test builds `TimelineInfo { model: "x".into() }`;
-// text that names no model reads as JGCD).
-impl From<&str> for Model {
-    fn from(s: &str) -> Self {
-        s.parse().unwrap_or(Model::Jgcd)
-    }
-}
-
 /// The fuel-equalising term of the cost.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Cost {

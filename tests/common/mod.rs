@@ -157,15 +157,6 @@ pub fn temp_dir(label: &str) -> PathBuf {
     dir
 }
 
-/// The backend under test: `PIVOT_TEST_BACKEND=vulkan` for lavapipe, GL otherwise; the name
-/// is also the folder of that backend's goldens under `tests/snapshots/`.
-pub fn backend() -> (&'static str, pivot::render::BackendChoice) {
-    match std::env::var("PIVOT_TEST_BACKEND").as_deref() {
-        Ok("vulkan") => ("vulkan", pivot::render::BackendChoice::Vulkan),
-        _ => ("gl", pivot::render::BackendChoice::Gl),
-    }
-}
-
 /// Whether `xvfb-run` is on the PATH (the window tests need a display); says so when not.
 pub fn have_xvfb() -> bool {
     let ok = Command::new("sh")
