@@ -125,7 +125,7 @@ fn grid(c: &Ctx, out: &mut LineBatch) {
                 if fa <= 0.0 && fb <= 0.0 {
                     continue;
                 }
-                let _ = out
+                out
                     .add_segment(a, b)
                     .width_px(width)
                     .colors(rgba(GRID_COLOR, alpha * fa), rgba(GRID_COLOR, alpha * fb));
@@ -139,11 +139,11 @@ fn axis(c: &Ctx, out: &mut LineBatch) {
     let (point, px) = (c.point, c.px);
     let up = point + c.axis * c.st.radius * 0.85;
     let down = point - c.axis * c.st.radius * 0.55;
-    let _ = out
+    out
         .add_segment(down, point)
         .width_px(2.0 * px)
         .colors(rgba(AXIS_COLOR, 0.0), rgba(AXIS_COLOR, 0.55));
-    let _ = out
+    out
         .add_segment(point, up)
         .width_px(2.4 * px)
         .color(rgba(AXIS_COLOR, 0.9))
@@ -155,7 +155,7 @@ fn point_path(c: &Ctx, out: &mut LineBatch) {
     let (st, px) = (c.st, c.px);
     let k_now = st.sample_t.partition_point(|&s| s <= c.snap.t);
     let solid = |out: &mut LineBatch, a: Vec3, b: Vec3| {
-        let _ = out
+        out
             .add_segment(a, b)
             .width_px(2.0 * px)
             .color(rgba(PATH_COLOR, 0.75))
@@ -166,7 +166,7 @@ fn point_path(c: &Ctx, out: &mut LineBatch) {
         if k < k_now {
             solid(out, a, b);
         } else {
-            let _ = out
+            out
                 .add_segment(a, b)
                 .width_px(1.5 * px)
                 .color(rgba(PATH_COLOR, 0.35))
@@ -189,7 +189,7 @@ fn point_marker(c: &Ctx, f: &mut Frame) {
         let a1 = (j + 1) as f32 / k as f32 * std::f32::consts::TAU;
         let p0 = c.point + (e1 * a0.cos() + e2 * a0.sin()) * ring;
         let p1 = c.point + (e1 * a1.cos() + e2 * a1.sin()) * ring;
-        let _ = f
+        f
             .lines
             .add_segment(p0, p1)
             .width_px(2.0 * c.px)
@@ -238,7 +238,7 @@ fn trails(c: &Ctx, out: &mut LineBatch) {
         for k in k_from..k_now {
             let (p, a) = (st.sample_pos[k * st.n + i], age_alpha(st.sample_t[k]));
             if let Some((q, qa)) = prev {
-                let _ = out
+                out
                     .add_segment(q, p)
                     .width_px(width)
                     .colors(rgba(col, qa), rgba(col, a));
@@ -247,7 +247,7 @@ fn trails(c: &Ctx, out: &mut LineBatch) {
         }
         if let Some((q, qa)) = prev {
             let now = st.local(&snap.spacecraft[i].position);
-            let _ = out
+            out
                 .add_segment(q, now)
                 .width_px(width)
                 .colors(rgba(col, qa), rgba(col, a_max));
@@ -302,7 +302,7 @@ fn thrust_arrow(c: &Ctx, i: usize, p: Vec3, f: &mut Frame) {
     if let Some((a, b)) = ends {
         f.arrows_px.push([(a.0, a.1), (b.0, b.1)]);
     }
-    let _ = f
+    f
         .lines
         .add_segment(start, end)
         .width_px(w)

@@ -39,7 +39,6 @@ impl LineBatch {
 }
 
 /// The style of the segment just added by [`LineBatch::add_segment`].
-#[must_use = "a segment is styled through the builder"]
 pub struct SegmentBuilder<'a>(Option<&'a mut LineInstance>);
 
 impl SegmentBuilder<'_> {
@@ -89,15 +88,15 @@ mod tests {
     #[test]
     fn segments_take_their_style_and_broken_ones_are_dropped() {
         let mut b = LineBatch::default();
-        let _ = b
+        b
             .add_segment(Vec3::ZERO, Vec3::X)
             .width_px(2.0)
             .colors([1.0, 0.0, 0.0, 1.0], [0.0, 0.0, 1.0, 0.5])
             .round_caps()
             .dashed(5.0)
             .arrow_head(9.0);
-        let _ = b.add_segment(Vec3::NAN, Vec3::X).width_px(3.0);
-        let _ = b.add_segment(Vec3::Y, Vec3::Z);
+        b.add_segment(Vec3::NAN, Vec3::X).width_px(3.0);
+        b.add_segment(Vec3::Y, Vec3::Z);
         assert_eq!(b.len(), 2);
         let s = b.segments[0];
         assert_eq!((s.width_px, s.dash_px, s.head_px), (2.0, 5.0, 9.0));
