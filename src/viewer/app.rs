@@ -18,10 +18,16 @@ use winit::event_loop::{ActiveEventLoop, ControlFlow};
 use winit::keyboard::ModifiersState;
 use winit::window::{Window, WindowId};
 
+use egui::Rect;
+
+use super::command::Command;
+use super::error::ViewerError;
 use super::script::{Action, Button, Event};
-use super::ui::Viewer;
+use super::ui::{Viewer, tf_is_output};
+use crate::limits::WINDOW_SIZE;
 use crate::render::{
-    AntiAliasing, BackendChoice, DEPTH_FORMAT, EguiPainter, FramePainter, begin_frame_pass,
+    AntiAliasing, BackendChoice, DEPTH_FORMAT, EguiPainter, FramePainter, PreparedFrame,
+    RenderError, begin_frame_pass,
 };
 
 struct Gfx {
@@ -61,6 +67,18 @@ struct Profile {
 impl Profile {
     fn enabled() -> bool {
         std::env::var_os("PIVOT_VIEW_PROFILE").is_some_and(|v| !v.is_empty() && v != "0")
+    }
+
+    /// Adds a frame's times: its start, then the ends of the UI, acquire, record, submit, gpu
+    /// and present.
+    fn add(&mut self, marks: [Instant; 7]) {
+        let secs = |k: usize| (marks[k + 1] - marks[k]).as_secs_f64();
+        self.ui += secs(0);
+        self.acquire += secs(1);
+        self.record += secs(2);
+        self.submit += secs(3);
+        self.gpu += secs(4);
+        self.present += secs(5);
     }
 
     fn report(&self, frames: u64) -> String {
@@ -194,7 +212,7 @@ pub(crate) struct App {
     backend: BackendChoice,
     size: (u32, u32),
     gfx: Option<Gfx>,
-    pub error: Option<String>,
+    pub error: Option<ViewerError>,
     script: Option<VecDeque<Event>>,
     /// Pointer and key events of the script, one frame's worth each, to feed on the next frames.
     pending_input: VecDeque<Vec<Input>>,
@@ -236,56 +254,22 @@ impl App {
         }
     }
 
-    fn init(&mut self, event_loop: &ActiveEventLoop) -> Result<(), String> {
+    fn init(&mut self, event_loop: &ActiveEventLoop) -> Result<(), ViewerError> {
+        let min = WINDOW_SIZE.min;
         let attrs = Window::default_attributes()
             .with_title(format!("pivot view: {}", self.viewer.scene.name))
             .with_inner_size(winit::dpi::PhysicalSize::new(self.size.0, self.size.1))
-            .with_min_inner_size(winit::dpi::LogicalSize::new(
-                super::MIN_SIZE.0,
-                super::MIN_SIZE.1,
-            ));
+            .with_min_inner_size(winit::dpi::LogicalSize::new(min.0, min.1));
         let window = Arc::new(
             event_loop
                 .create_window(attrs)
-                .map_err(|e| format!("cannot open a window: {e}"))?,
+                .map_err(ViewerError::Window)?,
         );
-        let backends = match self.backend {
-            BackendChoice::Gl => wgpu::Backends::GL,
-            BackendChoice::Vulkan => wgpu::Backends::VULKAN,
-            BackendChoice::Auto => wgpu::Backends::VULKAN | wgpu::Backends::GL,
-        };
-        let mut desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
-            event_loop.owned_display_handle(),
-        ));
-        desc.backends = backends;
-        desc.flags = crate::render::gpu_instance_flags();
-        let instance = wgpu::Instance::new(desc);
+        let (instance, backends) = window_instance(event_loop, self.backend);
         let surface = instance
             .create_surface(window.clone())
-            .map_err(|e| format!("cannot create a wgpu surface for the window: {e}"))?;
-        // Vulkan first (as the headless renderer's auto), then GL.
-        let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
-        adapters.retain(|a| a.is_surface_supported(&surface));
-        adapters.sort_by_key(|a| {
-            let i = a.get_info();
-            let b = if i.backend == wgpu::Backend::Vulkan {
-                0
-            } else {
-                1
-            };
-            let d = match i.device_type {
-                wgpu::DeviceType::DiscreteGpu => 0,
-                wgpu::DeviceType::IntegratedGpu => 1,
-                wgpu::DeviceType::VirtualGpu => 2,
-                wgpu::DeviceType::Cpu => 3,
-                wgpu::DeviceType::Other => 4,
-            };
-            (b, d)
-        });
-        let adapter = adapters
-            .into_iter()
-            .next()
-            .ok_or("no wgpu adapter can draw into this window (tried the chosen backends)")?;
+            .map_err(ViewerError::Surface)?;
+        let adapter = window_adapter(&instance, &surface, backends)?;
         let ainfo = adapter.get_info();
         let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -295,13 +279,550 @@ impl App {
             memory_hints: wgpu::MemoryHints::Performance,
             ..Default::default()
         }))
-        .map_err(|e| format!("{}: no device: {e}", ainfo.name))?;
+        .map_err(|source| ViewerError::Device {
+            adapter: ainfo.name.clone(),
+            source,
+        })?;
         let sz = window.inner_size();
+        let present_mode = if self.script.is_some() {
+            wgpu::PresentMode::AutoNoVsync
+        } else {
+            wgpu::PresentMode::AutoVsync
+        };
+        let target = SurfaceTarget::new(&surface, &adapter, (sz.width, sz.height), present_mode)?;
+        surface.configure(&device, &target.config);
+        let painter = FramePainter::new(&device, target.view_format, AntiAliasing::Analytic);
+        let egui_painter = EguiPainter::new(&device, target.view_format, Some(DEPTH_FORMAT), 1);
+        let egui_state = panels_state(&window, &device);
+        let info = format!("{:?} on {}", ainfo.backend, ainfo.name);
+        self.viewer.gpu = info.clone();
+        self.gfx = Some(Gfx {
+            window,
+            surface,
+            device,
+            queue,
+            config: target.config,
+            view_format: target.view_format,
+            copy_src: target.copy_src,
+            painter,
+            egui_painter,
+            egui_state,
+            info,
+        });
+        Ok(())
+    }
+
+    /// True while the script must wait for the input of its earlier lines to be delivered.
+    fn input_pending(&self) -> bool {
+        !self.pending_input.is_empty() || self.scrolling
+    }
+
+    /// Runs the script's events due at this frame (before the UI). An error names the line.
+    fn script_before(&mut self) -> Result<(), ViewerError> {
+        if self.input_pending() {
+            return Ok(());
+        }
+        let Some(script) = &mut self.script else {
+            return Ok(());
+        };
+        while let Some(ev) = script.front() {
+            if ev.frame > self.frame || ev.action.after_frame() || !self.pending_input.is_empty() {
+                break;
+            }
+            let ev = script.pop_front().expect("front exists");
+            let v = &mut self.viewer;
+            match ev.action {
+                Action::Apply(Command::Duration(_)) if tf_is_output(&v.scene.plan) => {
+                    return Err(ViewerError::DurationIsOutput(ev.line));
+                }
+                Action::Apply(cmd) => {
+                    if v.apply(cmd) {
+                        v.replan();
+                    }
+                }
+                Action::Click(..)
+                | Action::DoubleClick(..)
+                | Action::Drag { .. }
+                | Action::Scroll { .. }
+                | Action::Key(_) => self.pending_input.extend(inputs(&ev.action)),
+                Action::Screenshot(_)
+                | Action::PlanJson(_)
+                | Action::CameraJson(_)
+                | Action::Quit => {}
+            }
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self) {
+        let Some(s) = self.started else { return };
+        let secs = s.elapsed().as_secs_f64();
+        let fps = if secs > 0.0 {
+            self.frames_timed as f64 / secs
+        } else {
+            0.0
+        };
+        let (w, h) = self
+            .gfx
+            .as_ref()
+            .map(|g| (g.config.width, g.config.height))
+            .unwrap_or((0, 0));
+        let info = self
+            .gfx
+            .as_ref()
+            .map(|g| g.info.clone())
+            .unwrap_or_default();
+        self.summary = format!(
+            "{} frames in {secs:.2} s: {fps:.1} frames/s ({w}x{h} window, {info})\n",
+            self.frames_timed
+        );
+        if let Some(p) = &self.profile {
+            self.summary.push_str(&p.report(self.frames_timed));
+        }
+    }
+
+    /// Stops the viewer with `e`.
+    fn fail(&mut self, event_loop: &ActiveEventLoop, e: ViewerError) {
+        self.error = Some(e);
+        event_loop.exit();
+    }
+
+    /// The newest plan, if one arrived; while the script runs it waits for a re-plan under way,
+    /// so that its next events see the new plan.
+    fn receive_plan(&mut self) {
+        let a = if self.script.is_some() && self.viewer.planner.busy() {
+            self.viewer.planner.wait(Duration::from_secs(60))
+        } else {
+            self.viewer.planner.poll()
+        };
+        self.viewer.receive(a);
+    }
+
+    /// Playback and the frame rate over the last second.
+    fn tick(&mut self) {
+        let now = Instant::now();
+        let dt = (now - self.last).as_secs_f64().min(0.25);
+        self.last = now;
+        self.viewer.advance(dt);
+        self.fps_window.push_back(now);
+        while self
+            .fps_window
+            .front()
+            .is_some_and(|t| now.duration_since(*t) > Duration::from_secs(1))
+        {
+            self.fps_window.pop_front();
+        }
+        self.viewer.fps = self.fps_window.len() as f64;
+    }
+
+    /// The screenshot to take of this frame: the script's, else the panel's "save frame PNG";
+    /// and what else the script's events after the frame ask for.
+    fn shot_and_after(&mut self, view: [u32; 4]) -> (Option<Shot>, After) {
+        let saved = self.viewer.requests.save_view.take().map(|path| Shot {
+            path,
+            view_only: true,
+        });
+        let waiting = self.input_pending();
+        let mut after = match &mut self.script {
+            Some(script) if !waiting => script_after(script, self.frame, &self.viewer, view),
+            _ => After::default(),
+        };
+        (after.shot.take().or(saved), after)
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        let t_start = Instant::now();
+        self.receive_plan();
+        if let Err(e) = self.script_before() {
+            return self.fail(event_loop, e);
+        }
+        self.tick();
+        let Some(g) = &mut self.gfx else { return };
+        // The script's input of this frame: window events through egui-winit, as a user's.
+        let input = self.pending_input.pop_front().unwrap_or_default();
+        let full = g.run_ui(&mut self.viewer, input);
+        self.scrolling = g.egui_state.egui_ctx().input(|i| i.is_scrolling());
+        let view = g.view_px(self.viewer.view_rect, full.pixels_per_point);
+        self.viewer.view_px = (view[2], view[3]);
+        let repaint = full
+            .viewport_output
+            .get(&egui::ViewportId::ROOT)
+            .map(|v| v.repaint_delay)
+            .unwrap_or(Duration::MAX);
+        let t_ui = Instant::now();
+        let Some(frame) = g.acquire() else { return };
+        let t_acquired = Instant::now();
+        let prepared = g.prepare_view(&mut self.viewer, (view[2], view[3]));
+        let free = g.upload_panels(full);
+        let (shot, after) = self.shot_and_after(view);
+        let Some(g) = &mut self.gfx else { return };
+        let recorded = g.record(
+            &frame,
+            prepared.as_ref(),
+            [view[0], view[1]],
+            free,
+            shot.is_some(),
+        );
+        let (cmds, readback) = match recorded {
+            Ok(r) => r,
+            Err(e) => return self.fail(event_loop, e.into()),
+        };
+        let t_recorded = Instant::now();
+        let index = g.queue.submit([cmds]);
+        let t_submitted = Instant::now();
+        if self.profile.is_some() {
+            let _ = g.device.poll(wgpu::PollType::Wait {
+                submission_index: Some(index.clone()),
+                timeout: None,
+            });
+        }
+        let t_drawn = Instant::now();
+        g.window.pre_present_notify();
+        g.queue.present(frame);
+        if let Some(p) = self.profile.as_mut().filter(|_| self.started.is_some()) {
+            p.add([
+                t_start,
+                t_ui,
+                t_acquired,
+                t_recorded,
+                t_submitted,
+                t_drawn,
+                Instant::now(),
+            ]);
+        }
+        let image = readback.and_then(|(buf, padded)| {
+            let (sw, sh) = (g.config.width, g.config.height);
+            read_buffer(&g.device, &buf, index, padded, (sw, sh), g.view_format)
+        });
+        if self.started.is_none() {
+            self.started = Some(Instant::now());
+        } else {
+            self.frames_timed += 1;
+        }
+        if let Some(s) = shot {
+            self.save(event_loop, image.as_ref(), &s, view);
+        }
+        self.end_frame(event_loop, after, repaint);
+    }
+
+    /// Saves screenshot `shot` of the frame read back (none: it could not be); in the script a
+    /// failure stops the viewer.
+    fn save(
+        &mut self,
+        event_loop: &ActiveEventLoop,
+        image: Option<&RgbaImage>,
+        shot: &Shot,
+        view: [u32; 4],
+    ) {
+        let result = match image {
+            Some(img) => save_shot(img, shot, view, &self.viewer),
+            None => Err(ViewerError::Readback(shot.path.clone())),
+        };
+        match result {
+            Ok(msg) => self.viewer.status = msg,
+            Err(e) => {
+                self.viewer.status = e.to_string();
+                if self.script.is_some() {
+                    self.fail(event_loop, e);
+                }
+            }
+        }
+    }
+
+    /// The script's errors and end after the frame; when to draw the next one.
+    fn end_frame(&mut self, event_loop: &ActiveEventLoop, after: After, repaint: Duration) {
+        if let Some(e) = after.error {
+            self.error = Some(e);
+        }
+        if after.quit {
+            self.finish();
+            event_loop.exit();
+        }
+        self.frame += 1;
+        if self.script.as_ref().is_some_and(|s| s.is_empty())
+            && !self.input_pending()
+            && !event_loop.exiting()
+        {
+            self.finish();
+            event_loop.exit();
+        }
+        if let Some(g) = &self.gfx {
+            if self.script.is_some()
+                || self.viewer.playing
+                || self.viewer.export.is_some()
+                || self.viewer.planner.busy()
+                || repaint.is_zero()
+            {
+                g.window.request_redraw();
+            } else if repaint < Duration::from_secs(3600) {
+                event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + repaint));
+            }
+        }
+    }
+}
+
+impl Gfx {
+    /// egui's pass over the viewer, with `script_input` delivered first: window events through
+    /// egui-winit as a user's, keys straight to egui.
+    fn run_ui(&mut self, viewer: &mut Viewer, script_input: Vec<Input>) -> egui::FullOutput {
+        let mut direct = Vec::new();
+        for input in script_input {
+            match input {
+                Input::Window(ev) => {
+                    let _ = self.egui_state.on_window_event(&self.window, &ev);
+                }
+                Input::Egui(ev) => direct.push(ev),
+            }
+        }
+        let mut raw = self.egui_state.take_egui_input(&self.window);
+        raw.events.extend(direct);
+        let ctx = self.egui_state.egui_ctx().clone();
+        let mut full = ctx.run_ui(raw, |ui| viewer.ui(ui));
+        let platform = std::mem::take(&mut full.platform_output);
+        self.egui_state
+            .handle_platform_output(&self.window, platform);
+        full
+    }
+
+    /// The 3-D view's rectangle `r` (points) in window pixels, `[x, y, w, h]`, inside the
+    /// window and at least one pixel.
+    fn view_px(&self, r: Rect, ppp: f32) -> [u32; 4] {
+        let (sw, sh) = (self.config.width, self.config.height);
+        let px = |v: f32| (v * ppp).round().max(0.0) as u32;
+        let x0 = px(r.min.x).min(sw.saturating_sub(1));
+        let y0 = px(r.min.y).min(sh.saturating_sub(1));
+        let x1 = px(r.max.x).min(sw);
+        let y1 = px(r.max.y).min(sh);
+        [
+            x0,
+            y0,
+            x1.saturating_sub(x0).max(1),
+            y1.saturating_sub(y0).max(1),
+        ]
+    }
+
+    /// The surface's next texture; none (and another redraw asked for) when there is none now.
+    fn acquire(&mut self) -> Option<wgpu::SurfaceTexture> {
+        match self.surface.get_current_texture() {
+            wgpu::CurrentSurfaceTexture::Success(f) => Some(f),
+            wgpu::CurrentSurfaceTexture::Suboptimal(f) => Some(f),
+            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+                self.surface.configure(&self.device, &self.config);
+                self.window.request_redraw();
+                None
+            }
+            _ => {
+                self.window.request_redraw();
+                None
+            }
+        }
+    }
+
+    /// The 3-D view, prepared for its `w` x `h` rectangle and drawn straight into the window's
+    /// pass (no offscreen image to copy: on a software rasteriser that copy cost ~3 ms a frame).
+    fn prepare_view(&mut self, viewer: &mut Viewer, (w, h): (u32, u32)) -> Option<PreparedFrame> {
+        let snap = viewer.snapshot();
+        let cam = viewer.camera(w, h);
+        let prepared = self.painter.prepare(
+            &self.device,
+            &self.queue,
+            w,
+            h,
+            &viewer.shown.statics,
+            &snap,
+            &cam,
+            &viewer.layers,
+        );
+        prepared
+            .map_err(|e| viewer.status = format!("draw failed: {e}"))
+            .ok()
+    }
+
+    /// The panels: egui's texture changes and meshes, uploaded before painting. Returns the
+    /// textures to free after painting.
+    fn upload_panels(&mut self, full: egui::FullOutput) -> Vec<egui::TextureId> {
+        let mut textures = full.textures_delta;
+        let set: Vec<_> = std::mem::take(&mut textures.set)
+            .into_iter()
+            .flat_map(|(id, deltas)| deltas.into_iter().map(move |d| (id, d)))
+            .collect();
+        self.egui_painter
+            .set_textures(&self.device, &self.queue, set);
+        let ppp = full.pixels_per_point;
+        let prims = self.egui_state.egui_ctx().tessellate(full.shapes, ppp);
+        let (sw, sh) = (self.config.width, self.config.height);
+        self.egui_painter
+            .upload(&self.device, &self.queue, &prims, sw, sh, ppp);
+        std::mem::take(&mut textures.free).into_iter().collect()
+    }
+
+    /// Records the frame: the 3-D view at `at` and the panels, into the surface and, for a
+    /// screenshot (`shot`), the copy of the frame into a buffer (with its padded row length).
+    fn record(
+        &mut self,
+        frame: &wgpu::SurfaceTexture,
+        prepared: Option<&PreparedFrame>,
+        at: [u32; 2],
+        free: Vec<egui::TextureId>,
+        shot: bool,
+    ) -> Result<(wgpu::CommandBuffer, Option<(wgpu::Buffer, u32)>), RenderError> {
+        let (sw, sh) = (self.config.width, self.config.height);
+        let surface_view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
+            format: Some(self.view_format),
+            ..Default::default()
+        });
+        let mut enc = self
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("pivot view frame"),
+            });
+        // Where a screenshot is copied from: the surface texture itself, or (a surface without
+        // COPY_SRC, as on GL) an offscreen texture the very same commands are recorded into.
+        let offscreen = (shot && !self.copy_src).then(|| self.offscreen_texture());
+        let offscreen_view = offscreen
+            .as_ref()
+            .map(|t| t.create_view(&Default::default()));
+        let depth = self.painter.depth_view(&self.device, sw, sh)?;
+        for view in std::iter::once(&surface_view).chain(offscreen_view.as_ref()) {
+            // Cleared to the 3-D view's background; the panels paint their own.
+            let mut pass = begin_frame_pass(&mut enc, "pivot view window", view, None, &depth);
+            if let Some(p) = prepared {
+                self.painter.record(&mut pass, p, at);
+            }
+            self.egui_painter.paint(&mut pass, [0, 0], sw, sh);
+        }
+        // Textures egui no longer needs, after painting.
+        self.egui_painter.free_textures(free);
+        let source = offscreen.as_ref().unwrap_or(&frame.texture);
+        let readback = shot.then(|| self.copy_out(&mut enc, source));
+        Ok((enc.finish(), readback))
+    }
+
+    /// A texture like the surface's, that can be copied from.
+    fn offscreen_texture(&self) -> wgpu::Texture {
+        self.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("pivot view screenshot"),
+            size: self.extent(),
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: self.view_format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        })
+    }
+
+    fn extent(&self) -> wgpu::Extent3d {
+        wgpu::Extent3d {
+            width: self.config.width,
+            height: self.config.height,
+            depth_or_array_layers: 1,
+        }
+    }
+
+    /// Records the copy of `source` into a new buffer; returns it with its padded row length.
+    fn copy_out(
+        &self,
+        enc: &mut wgpu::CommandEncoder,
+        source: &wgpu::Texture,
+    ) -> (wgpu::Buffer, u32) {
+        let (sw, sh) = (self.config.width, self.config.height);
+        let padded = (sw * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("pivot view screenshot"),
+            size: padded as u64 * sh as u64,
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        enc.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: source,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buf,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(padded),
+                    rows_per_image: Some(sh),
+                },
+            },
+            self.extent(),
+        );
+        (buf, padded)
+    }
+}
+
+/// A wgpu instance of the chosen backends, for the event loop's display.
+fn window_instance(
+    event_loop: &ActiveEventLoop,
+    choice: BackendChoice,
+) -> (wgpu::Instance, wgpu::Backends) {
+    let backends = match choice {
+        BackendChoice::Gl => wgpu::Backends::GL,
+        BackendChoice::Vulkan => wgpu::Backends::VULKAN,
+        BackendChoice::Auto => wgpu::Backends::VULKAN | wgpu::Backends::GL,
+    };
+    let mut desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
+        event_loop.owned_display_handle(),
+    ));
+    desc.backends = backends;
+    desc.flags = crate::render::gpu_instance_flags();
+    (wgpu::Instance::new(desc), backends)
+}
+
+/// The adapter that draws into `surface`: Vulkan first (as the headless renderer's auto), then
+/// GL; a discrete GPU before an integrated one, before a software rasteriser.
+fn window_adapter(
+    instance: &wgpu::Instance,
+    surface: &wgpu::Surface<'_>,
+    backends: wgpu::Backends,
+) -> Result<wgpu::Adapter, ViewerError> {
+    let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
+    adapters.retain(|a| a.is_surface_supported(surface));
+    adapters.sort_by_key(|a| {
+        let i = a.get_info();
+        let b = if i.backend == wgpu::Backend::Vulkan {
+            0
+        } else {
+            1
+        };
+        let d = match i.device_type {
+            wgpu::DeviceType::DiscreteGpu => 0,
+            wgpu::DeviceType::IntegratedGpu => 1,
+            wgpu::DeviceType::VirtualGpu => 2,
+            wgpu::DeviceType::Cpu => 3,
+            wgpu::DeviceType::Other => 4,
+        };
+        (b, d)
+    });
+    adapters.into_iter().next().ok_or(ViewerError::NoAdapter)
+}
+
+/// How the window's surface is configured.
+struct SurfaceTarget {
+    config: wgpu::SurfaceConfiguration,
+    /// The format the frame is drawn in: not sRGB, so that the window's pixels equal the
+    /// headless renderer's.
+    view_format: wgpu::TextureFormat,
+    /// The surface texture can be copied from (screenshots).
+    copy_src: bool,
+}
+
+impl SurfaceTarget {
+    fn new(
+        surface: &wgpu::Surface<'_>,
+        adapter: &wgpu::Adapter,
+        (w, h): (u32, u32),
+        present_mode: wgpu::PresentMode,
+    ) -> Result<Self, ViewerError> {
         let mut config = surface
-            .get_default_config(&adapter, sz.width.max(1), sz.height.max(1))
-            .ok_or("the window's surface is not supported by the adapter")?;
-        let caps = surface.get_capabilities(&adapter);
-        // A non-sRGB view so the window's pixels equal the headless renderer's.
+            .get_default_config(adapter, w.max(1), h.max(1))
+            .ok_or(ViewerError::SurfaceUnsupported)?;
+        let caps = surface.get_capabilities(adapter);
         let plain = caps.formats.iter().copied().find(|f| {
             matches!(
                 f,
@@ -324,431 +845,30 @@ impl App {
         if copy_src {
             config.usage |= wgpu::TextureUsages::COPY_SRC;
         }
-        config.present_mode = if self.script.is_some() {
-            wgpu::PresentMode::AutoNoVsync
-        } else {
-            wgpu::PresentMode::AutoVsync
-        };
+        config.present_mode = present_mode;
         config.alpha_mode = caps.alpha_modes[0];
-        surface.configure(&device, &config);
-        let painter = FramePainter::new(&device, view_format, AntiAliasing::Analytic);
-        let egui_painter = EguiPainter::new(&device, view_format, Some(DEPTH_FORMAT), 1);
-        let ctx = egui::Context::default();
-        ctx.set_fonts(crate::render::font_definitions());
-        ctx.set_visuals(egui::Visuals::dark());
-        let max_side = device.limits().max_texture_dimension_2d as usize;
-        let egui_state = egui_winit::State::new(
-            ctx,
-            egui::ViewportId::ROOT,
-            &window,
-            Some(window.scale_factor() as f32),
-            None,
-            Some(max_side),
-        );
-        let info = format!("{:?} on {}", ainfo.backend, ainfo.name);
-        self.viewer.gpu = info.clone();
-        self.gfx = Some(Gfx {
-            window,
-            surface,
-            device,
-            queue,
+        Ok(Self {
             config,
             view_format,
             copy_src,
-            painter,
-            egui_painter,
-            egui_state,
-            info,
-        });
-        Ok(())
+        })
     }
+}
 
-    /// True while the script must wait for the input of its earlier lines to be delivered.
-    fn input_pending(&self) -> bool {
-        !self.pending_input.is_empty() || self.scrolling
-    }
-
-    /// Runs the script's events due at this frame (before the UI). An error names the line.
-    fn script_before(&mut self) -> Result<(), String> {
-        if self.input_pending() {
-            return Ok(());
-        }
-        let Some(script) = &mut self.script else {
-            return Ok(());
-        };
-        while let Some(ev) = script.front() {
-            if ev.frame > self.frame || ev.action.after_frame() || !self.pending_input.is_empty() {
-                break;
-            }
-            let ev = script.pop_front().expect("front exists");
-            let v = &mut self.viewer;
-            match ev.action {
-                Action::Time(t) => {
-                    v.playing = false;
-                    v.set_time(t);
-                }
-                Action::Play => v.playing = true,
-                Action::Pause => v.playing = false,
-                Action::Speed(s) => v.speed = s.clamp(0.1, 1000.0),
-                Action::Click(..)
-                | Action::DoubleClick(..)
-                | Action::Drag { .. }
-                | Action::Scroll { .. }
-                | Action::Key(_) => self.pending_input.extend(inputs(&ev.action)),
-                Action::Mu(mu) => {
-                    v.scene.plan.mu = mu;
-                    v.replan();
-                }
-                Action::Duration(d) => {
-                    if super::ui::tf_is_output(&v.scene.plan) {
-                        return Err(format!(
-                            "script line {}: duration: under model acc-fixed with the fuel/time trade-off, t_f is an output (ACC eq. 9), not a setting; the panel shows it read-only",
-                            ev.line
-                        ));
-                    }
-                    let k = v
-                        .rotation_now()
-                        .min(v.scene.rotations.len().saturating_sub(1));
-                    if let Some(r) = v.scene.rotations.get_mut(k) {
-                        r.duration = d;
-                    }
-                    v.replan();
-                }
-                Action::Cost(c) => {
-                    v.scene.plan.cost = c;
-                    v.replan();
-                }
-                Action::Model(m) => {
-                    v.scene.plan.model = m;
-                    v.replan();
-                }
-                Action::Select(i) => v.selected = i,
-                Action::Export => v.start_export(),
-                Action::Screenshot(_)
-                | Action::PlanJson(_)
-                | Action::CameraJson(_)
-                | Action::Quit => {}
-            }
-        }
-        Ok(())
-    }
-
-    fn finish(&mut self) {
-        if let Some(s) = self.started {
-            let secs = s.elapsed().as_secs_f64();
-            let fps = if secs > 0.0 {
-                self.frames_timed as f64 / secs
-            } else {
-                0.0
-            };
-            let (w, h) = self
-                .gfx
-                .as_ref()
-                .map(|g| (g.config.width, g.config.height))
-                .unwrap_or((0, 0));
-            let info = self
-                .gfx
-                .as_ref()
-                .map(|g| g.info.clone())
-                .unwrap_or_default();
-            self.summary = format!(
-                "{} frames in {secs:.2} s: {fps:.1} frames/s ({w}x{h} window, {info})\n",
-                self.frames_timed
-            );
-            if let Some(p) = &self.profile {
-                self.summary.push_str(&p.report(self.frames_timed));
-            }
-        }
-    }
-
-    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
-        let t_start = Instant::now();
-        // Hold the script while a re-plan is under way, so its next events see the new plan.
-        if self.script.is_some() && self.viewer.planner.busy() {
-            let a = self.viewer.planner.wait(Duration::from_secs(60));
-            self.viewer.receive(a);
-        } else {
-            let a = self.viewer.planner.poll();
-            self.viewer.receive(a);
-        }
-        if let Err(e) = self.script_before() {
-            self.error = Some(e);
-            event_loop.exit();
-            return;
-        }
-        let now = Instant::now();
-        let dt = (now - self.last).as_secs_f64().min(0.25);
-        self.last = now;
-        self.viewer.advance(dt);
-        self.fps_window.push_back(now);
-        while self
-            .fps_window
-            .front()
-            .is_some_and(|t| now.duration_since(*t) > Duration::from_secs(1))
-        {
-            self.fps_window.pop_front();
-        }
-        self.viewer.fps = self.fps_window.len() as f64;
-
-        let Some(g) = &mut self.gfx else { return };
-        // The script's input of this frame: window events through egui-winit, as a user's.
-        let mut direct = Vec::new();
-        for input in self.pending_input.pop_front().unwrap_or_default() {
-            match input {
-                Input::Window(ev) => {
-                    let _ = g.egui_state.on_window_event(&g.window, &ev);
-                }
-                Input::Egui(ev) => direct.push(ev),
-            }
-        }
-        let mut raw = g.egui_state.take_egui_input(&g.window);
-        raw.events.extend(direct);
-        let ctx = g.egui_state.egui_ctx().clone();
-        let viewer = &mut self.viewer;
-        let full = ctx.run_ui(raw, |ui| viewer.ui(ui));
-        self.scrolling = ctx.input(|i| i.is_scrolling());
-        g.egui_state
-            .handle_platform_output(&g.window, full.platform_output);
-        let ppp = full.pixels_per_point;
-
-        // The 3-D view's rectangle in pixels.
-        let (sw, sh) = (g.config.width, g.config.height);
-        let r = self.viewer.view_rect;
-        let x0 = ((r.min.x * ppp).round().max(0.0) as u32).min(sw.saturating_sub(1));
-        let y0 = ((r.min.y * ppp).round().max(0.0) as u32).min(sh.saturating_sub(1));
-        let x1 = ((r.max.x * ppp).round().max(0.0) as u32).min(sw);
-        let y1 = ((r.max.y * ppp).round().max(0.0) as u32).min(sh);
-        let (vw, vh) = (x1.saturating_sub(x0).max(1), y1.saturating_sub(y0).max(1));
-        self.viewer.view_px = (vw, vh);
-
-        let t_ui = Instant::now();
-        let frame = match g.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f) => f,
-            wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                g.surface.configure(&g.device, &g.config);
-                g.window.request_redraw();
-                return;
-            }
-            _ => {
-                g.window.request_redraw();
-                return;
-            }
-        };
-        let t_acquired = Instant::now();
-        let surface_view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(g.view_format),
-            ..Default::default()
-        });
-        let mut enc = g
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("pivot view frame"),
-            });
-        // The 3-D view: prepared for its rectangle, drawn straight into the window's pass (no
-        // offscreen image to copy: on a software rasteriser that copy cost ~3 ms a frame).
-        let snap = self.viewer.snapshot();
-        let cam = self.viewer.camera(vw, vh);
-        let prepared = match g.painter.prepare(
-            &g.device,
-            &g.queue,
-            vw,
-            vh,
-            &self.viewer.shown.statics,
-            &snap,
-            &cam,
-            &self.viewer.layers,
-        ) {
-            Ok(p) => Some(p),
-            Err(e) => {
-                self.viewer.status = format!("draw failed: {e}");
-                None
-            }
-        };
-        // The panels: egui's texture changes before painting, its meshes.
-        let mut textures = full.textures_delta;
-        let set: Vec<_> = std::mem::take(&mut textures.set)
-            .into_iter()
-            .flat_map(|(id, deltas)| deltas.into_iter().map(move |d| (id, d)))
-            .collect();
-        g.egui_painter.set_textures(&g.device, &g.queue, set);
-        let prims = ctx.tessellate(full.shapes, ppp);
-        g.egui_painter
-            .upload(&g.device, &g.queue, &prims, sw, sh, ppp);
-        // Screenshots: of the script, or the panel's "save frame PNG".
-        let mut shot = None;
-        if let Some(p) = self.viewer.requests.save_view.take() {
-            shot = Some(Shot {
-                path: p,
-                view_only: true,
-            });
-        }
-        let after = match &mut self.script {
-            Some(_) if !self.pending_input.is_empty() || self.scrolling => After::default(),
-            Some(script) => script_after(script, self.frame, &self.viewer, [x0, y0, vw, vh]),
-            None => After::default(),
-        };
-        if after.shot.is_some() {
-            shot = after.shot;
-        }
-        // Where a screenshot is copied from: the surface texture itself, or (a surface without
-        // COPY_SRC, as on GL) an offscreen texture the very same commands are recorded into.
-        let offscreen = (shot.is_some() && !g.copy_src).then(|| {
-            g.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("pivot view screenshot"),
-                size: wgpu::Extent3d {
-                    width: sw,
-                    height: sh,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: g.view_format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            })
-        });
-        let offscreen_view = offscreen
-            .as_ref()
-            .map(|t| t.create_view(&Default::default()));
-        let depth = match g.painter.depth_view(&g.device, sw, sh) {
-            Ok(d) => d,
-            Err(e) => {
-                self.error = Some(e.to_string());
-                event_loop.exit();
-                return;
-            }
-        };
-        for view in std::iter::once(&surface_view).chain(offscreen_view.as_ref()) {
-            // Cleared to the 3-D view's background; the panels paint their own.
-            let mut pass = begin_frame_pass(&mut enc, "pivot view window", view, None, &depth);
-            if let Some(p) = &prepared {
-                g.painter.record(&mut pass, p, [x0, y0]);
-            }
-            g.egui_painter.paint(&mut pass, [0, 0], sw, sh);
-        }
-        // Textures egui no longer needs, after painting.
-        g.egui_painter
-            .free_textures(std::mem::take(&mut textures.free));
-        let source = offscreen.as_ref().unwrap_or(&frame.texture);
-        let readback = if shot.is_some() {
-            let padded = (sw * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-                * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-            let buf = g.device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("pivot view screenshot"),
-                size: padded as u64 * sh as u64,
-                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-                mapped_at_creation: false,
-            });
-            enc.copy_texture_to_buffer(
-                wgpu::TexelCopyTextureInfo {
-                    texture: source,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
-                wgpu::TexelCopyBufferInfo {
-                    buffer: &buf,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(padded),
-                        rows_per_image: Some(sh),
-                    },
-                },
-                wgpu::Extent3d {
-                    width: sw,
-                    height: sh,
-                    depth_or_array_layers: 1,
-                },
-            );
-            Some((buf, padded))
-        } else {
-            None
-        };
-        let cmds = enc.finish();
-        let t_recorded = Instant::now();
-        let index = g.queue.submit([cmds]);
-        let t_submitted = Instant::now();
-        if self.profile.is_some() {
-            let _ = g.device.poll(wgpu::PollType::Wait {
-                submission_index: Some(index.clone()),
-                timeout: None,
-            });
-        }
-        let t_drawn = Instant::now();
-        g.window.pre_present_notify();
-        g.queue.present(frame);
-        if let Some(p) = self.profile.as_mut().filter(|_| self.started.is_some()) {
-            let t_presented = Instant::now();
-            p.ui += (t_ui - t_start).as_secs_f64();
-            p.acquire += (t_acquired - t_ui).as_secs_f64();
-            p.record += (t_recorded - t_acquired).as_secs_f64();
-            p.submit += (t_submitted - t_recorded).as_secs_f64();
-            p.gpu += (t_drawn - t_submitted).as_secs_f64();
-            p.present += (t_presented - t_drawn).as_secs_f64();
-        }
-        let image = readback.and_then(|(buf, padded)| {
-            read_buffer(&g.device, &buf, index, padded, sw, sh, g.view_format)
-        });
-
-        if self.started.is_none() {
-            self.started = Some(Instant::now());
-        } else {
-            self.frames_timed += 1;
-        }
-        if let Some(s) = shot {
-            let result = match &image {
-                Some(img) => save_shot(img, &s, [x0, y0, vw, vh], &self.viewer),
-                None => Err(format!(
-                    "{}: the frame could not be read back from the GPU",
-                    s.path.display()
-                )),
-            };
-            match result {
-                Ok(msg) => self.viewer.status = msg,
-                Err(e) => {
-                    self.viewer.status = e.clone();
-                    if self.script.is_some() {
-                        self.error = Some(e);
-                        event_loop.exit();
-                    }
-                }
-            }
-        }
-        if let Some(e) = after.error {
-            self.error = Some(e);
-        }
-        if after.quit {
-            self.finish();
-            event_loop.exit();
-        }
-        self.frame += 1;
-        if self.script.as_ref().is_some_and(|s| s.is_empty())
-            && !self.input_pending()
-            && !event_loop.exiting()
-        {
-            self.finish();
-            event_loop.exit();
-        }
-        let repaint = full
-            .viewport_output
-            .get(&egui::ViewportId::ROOT)
-            .map(|v| v.repaint_delay)
-            .unwrap_or(Duration::MAX);
-        if let Some(g) = &self.gfx {
-            if self.script.is_some()
-                || self.viewer.playing
-                || self.viewer.export.is_some()
-                || self.viewer.planner.busy()
-                || repaint.is_zero()
-            {
-                g.window.request_redraw();
-            } else if repaint < Duration::from_secs(3600) {
-                event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + repaint));
-            }
-        }
-    }
+/// egui-winit's state for the panels: the project's fonts, dark visuals.
+fn panels_state(window: &Window, device: &wgpu::Device) -> egui_winit::State {
+    let ctx = egui::Context::default();
+    ctx.set_fonts(crate::render::font_definitions());
+    ctx.set_visuals(egui::Visuals::dark());
+    let max_side = device.limits().max_texture_dimension_2d as usize;
+    egui_winit::State::new(
+        ctx,
+        egui::ViewportId::ROOT,
+        window,
+        Some(window.scale_factor() as f32),
+        None,
+        Some(max_side),
+    )
 }
 
 /// What the script's events due after a frame ask for.
@@ -756,7 +876,7 @@ impl App {
 struct After {
     shot: Option<Shot>,
     quit: bool,
-    error: Option<String>,
+    error: Option<ViewerError>,
 }
 
 /// Runs the script's events due after frame `frame`: `plan-json` at once, at most one
@@ -809,11 +929,17 @@ fn script_after(
     out
 }
 
-fn write_file(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    if let Some(d) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(d).map_err(|e| format!("{}: {e}", d.display()))?;
+/// Makes the folder of `path`, if it has one.
+fn make_parent(path: &Path) -> Result<(), ViewerError> {
+    match path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        Some(d) => std::fs::create_dir_all(d).map_err(ViewerError::io(d)),
+        None => Ok(()),
     }
-    std::fs::write(path, bytes).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ViewerError> {
+    make_parent(path)?;
+    std::fs::write(path, bytes).map_err(ViewerError::io(path))
 }
 
 fn read_buffer(
@@ -821,8 +947,7 @@ fn read_buffer(
     buf: &wgpu::Buffer,
     index: wgpu::SubmissionIndex,
     padded: u32,
-    w: u32,
-    h: u32,
+    (w, h): (u32, u32),
     format: wgpu::TextureFormat,
 ) -> Option<RgbaImage> {
     let (tx, rx) = std::sync::mpsc::channel();
@@ -859,17 +984,20 @@ fn read_buffer(
     Some(img)
 }
 
-fn save_shot(img: &RgbaImage, shot: &Shot, view: [u32; 4], v: &Viewer) -> Result<String, String> {
+fn save_shot(
+    img: &RgbaImage,
+    shot: &Shot,
+    view: [u32; 4],
+    v: &Viewer,
+) -> Result<String, ViewerError> {
     let [x, y, w, h] = view;
     let out = if shot.view_only {
         image::imageops::crop_imm(img, x, y, w, h).to_image()
     } else {
         img.clone()
     };
-    if let Some(d) = shot.path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(d).map_err(|e| format!("{}: {e}", d.display()))?;
-    }
-    crate::render::write_png_atomic(&out, &shot.path, true).map_err(|e| e.to_string())?;
+    make_parent(&shot.path)?;
+    crate::render::write_png_atomic(&out, &shot.path, true)?;
     if !shot.view_only {
         let meta = serde_json::json!({
             "window": [img.width(), img.height()],

@@ -1,12 +1,16 @@
-//! `pivot view SCENE` (issue 4): an interactive window over a maneuver, drawn by the same
+//! `pivot view SCENE`: an interactive window over a maneuver, drawn by the same
 //! `FramePainter` as `pivot render`, with a timeline, an orbit camera, live re-planning and a
 //! scripted mode for tests.
 //!
-//! * [`ui`]: the state and the egui widgets; [`planner`]: re-planning off the UI thread;
+//! * [`ui`]: the state and the egui widgets; [`command`]: the viewer's actions, which the
+//!   widgets, the keys and the script all produce; [`planner`]: re-planning off the UI thread;
 //! * [`app`]: winit, the wgpu surface, egui-winit, the frame (3-D view and panels in one pass,
-//!   through the renderer's `FramePainter` and egui pipeline); [`script`]: `--script FILE`.
+//!   through the renderer's `FramePainter` and egui pipeline); [`script`]: `--script FILE`;
+//!   [`error`]: why the viewer stopped.
 
 mod app;
+mod command;
+mod error;
 mod planner;
 mod script;
 mod ui;
@@ -15,8 +19,11 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
+pub use error::ViewerError;
+
+use crate::limits::{SizeError, WINDOW_SIZE};
 use crate::render::BackendChoice;
-use crate::render_job::{RenderArgs, RenderJobError, parse_size, render_options};
+use crate::render_job::{RenderArgs, RenderJobError, render_options};
 use crate::scene::Scene;
 
 /// Options of `pivot view`.
@@ -38,65 +45,34 @@ pub struct ViewArgs {
     pub closed_loop: bool,
 }
 
-/// The smallest window (pixels) that leaves the 3-D view room beside the side panel and above
-/// the timeline; the window cannot be resized below it either.
-pub(crate) const MIN_SIZE: (u32, u32) = (640, 400);
-
-fn failure(message: String, status: u8) -> RenderJobError {
-    RenderJobError { message, status }
+/// Why there is no display to open a window on, if there is none.
+fn no_display() -> Option<ViewerError> {
+    let set = |v: &str| std::env::var_os(v).is_some_and(|s| !s.is_empty());
+    (!set("DISPLAY")).then_some(ViewerError::NoDisplay)
 }
 
-const NO_DISPLAY: &str = "`pivot view` needs a display to open its window, and there is none";
-
-/// Why there is no display to open a window on, if there is none.
-fn no_display() -> Option<String> {
-    let set = |v: &str| std::env::var_os(v).is_some_and(|s| !s.is_empty());
-    if set("DISPLAY") {
-        None
-    } else {
-        Some(format!(
-            "{NO_DISPLAY} (DISPLAY is not set; this build opens X11 windows). Without a display, \
-             render images headless with `pivot render SCENE --at T` (a still) or `pivot render \
-             SCENE` (PNG frames, --gif, --mp4), or run the viewer under `xvfb-run -a pivot view ...`"
-        ))
-    }
+/// The window's size in pixels, from `--size WxH`.
+fn window_size(args: &ViewArgs) -> Result<(u32, u32), ViewerError> {
+    WINDOW_SIZE.parse(&args.size).map_err(|e| match e {
+        SizeError::Form => ViewerError::SizeForm(args.size.clone()),
+        SizeError::Range(_) => ViewerError::SizeRange {
+            given: args.size.clone(),
+        },
+    })
 }
 
 /// Runs the viewer on `scene_path`; returns what to print when it ends (frames/s).
 pub fn run(scene_path: &Path, args: &ViewArgs) -> Result<String, RenderJobError> {
-    let scene = Scene::load(scene_path).map_err(|e| failure(e.to_string(), 2))?;
-    let (w, h) = parse_size(&args.size).ok_or_else(|| {
-        failure(
-            format!(
-                "--size {}: give the window size as WxH, e.g. 1280x800",
-                args.size
-            ),
-            2,
-        )
-    })?;
-    let fits = |v: u32, least: u32| (least..=8192).contains(&v);
-    if !fits(w, MIN_SIZE.0) || !fits(h, MIN_SIZE.1) {
-        return Err(failure(
-            format!(
-                "--size {}: the window must be from {}x{} (the side panel alone is {} pixels wide) to 8192x8192",
-                args.size,
-                MIN_SIZE.0,
-                MIN_SIZE.1,
-                ui::SIDE_WIDTH
-            ),
-            2,
-        ));
-    }
-    let backend = BackendChoice::parse(&args.backend).ok_or_else(|| {
-        failure(
-            format!("--backend {}: allowed: gl, vulkan, auto", args.backend),
-            2,
-        )
-    })?;
-    let events = match &args.script {
-        Some(p) => Some(script::load(p).map_err(|e| failure(e, 2))?),
-        None => None,
-    };
+    Ok(open(scene_path, args)?)
+}
+
+/// [`run`], with the viewer's own error (its [`ViewerError::status`] is the exit status).
+pub fn open(scene_path: &Path, args: &ViewArgs) -> Result<String, ViewerError> {
+    let scene = Scene::load(scene_path)?;
+    let size = window_size(args)?;
+    let backend = BackendChoice::parse(&args.backend)
+        .ok_or_else(|| ViewerError::Backend(args.backend.clone()))?;
+    let events = args.script.as_deref().map(script::load).transpose()?;
     let camera = render_options(
         &scene,
         &RenderArgs {
@@ -105,27 +81,20 @@ pub fn run(scene_path: &Path, args: &ViewArgs) -> Result<String, RenderJobError>
         },
     )?
     .camera;
-    if let Some(msg) = no_display() {
-        return Err(failure(msg, 1));
+    if let Some(e) = no_display() {
+        return Err(e);
     }
     // The first plan: an infeasible scene cannot be shown at all.
-    let shown = planner::plan_scene(&scene, args.closed_loop).map_err(|e| failure(e, 2))?;
+    let shown = planner::plan_scene(&scene, args.closed_loop)?;
     let mut viewer = ui::Viewer::new(scene, args.closed_loop, shown, camera);
     viewer.backend = backend;
-    let event_loop = winit::event_loop::EventLoop::new().map_err(|e| {
-        failure(
-            format!(
-                "{NO_DISPLAY}: {e}. Without a display, render images headless with `pivot render SCENE --at T` or `pivot render SCENE`"
-            ),
-            1,
-        )
-    })?;
-    let mut app = app::App::new(viewer, backend, (w, h), events);
+    let event_loop = winit::event_loop::EventLoop::new().map_err(ViewerError::EventLoop)?;
+    let mut app = app::App::new(viewer, backend, size, events);
     event_loop
         .run_app(&mut app)
-        .map_err(|e| failure(format!("the window's event loop failed: {e}"), 1))?;
+        .map_err(ViewerError::EventLoopRun)?;
     if let Some(e) = app.error.take() {
-        return Err(failure(e, 1));
+        return Err(e);
     }
     Ok(app.summary.clone())
 }

@@ -8,7 +8,7 @@ use std::time::{Duration, Instant};
 
 use crate::render::SceneStatics;
 use crate::render_job::timeline_for;
-use crate::scene::Scene;
+use crate::scene::{Scene, SceneError};
 use crate::sim::plan::ManeuverPlan;
 use crate::sim::snapshot::Timeline;
 
@@ -22,9 +22,9 @@ pub(crate) struct Planned {
 
 /// Plans `scene`; the error is the scene's message (it names t_f,min when the duration is too
 /// short).
-pub(crate) fn plan_scene(scene: &Scene, closed_loop: bool) -> Result<Planned, String> {
+pub(crate) fn plan_scene(scene: &Scene, closed_loop: bool) -> Result<Planned, SceneError> {
     let start = Instant::now();
-    let plan = scene.plan(&mut |_| {}).map_err(|e| e.to_string())?;
+    let plan = scene.plan(&mut |_| {})?;
     let timeline: Arc<dyn Timeline> = Arc::from(timeline_for(scene, plan.clone(), closed_loop));
     let statics = Arc::new(SceneStatics::new(timeline.as_ref()));
     Ok(Planned {
@@ -38,7 +38,7 @@ pub(crate) fn plan_scene(scene: &Scene, closed_loop: bool) -> Result<Planned, St
 /// The answer to request `generation`.
 pub(crate) struct Answer {
     pub generation: u64,
-    pub result: Result<Planned, String>,
+    pub result: Result<Planned, SceneError>,
 }
 
 /// The worker and its channels.

@@ -31,7 +31,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::sim::model::{Cost, Model};
+use super::command::{Command, cost_named, model_named};
+use super::error::ViewerError;
 
 /// A mouse button of `drag`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -43,10 +44,8 @@ pub(crate) enum Button {
 
 #[derive(Clone, Debug, PartialEq)]
 pub(crate) enum Action {
-    Time(f64),
-    Play,
-    Pause,
-    Speed(f64),
+    /// One of the viewer's commands, as the panel's widgets give them.
+    Apply(Command),
     Click(f32, f32),
     DoubleClick(f32, f32),
     Drag {
@@ -61,15 +60,9 @@ pub(crate) enum Action {
         notches: f32,
     },
     Key(egui::Key),
-    Mu(f64),
-    Duration(f64),
-    Cost(Cost),
-    Model(Model),
-    Select(Option<usize>),
     Screenshot(PathBuf),
     PlanJson(PathBuf),
     CameraJson(PathBuf),
-    Export,
     Quit,
 }
 
@@ -91,20 +84,56 @@ impl Action {
     }
 }
 
-fn num<T: std::str::FromStr>(s: Option<&str>, line: usize, what: &str) -> Result<T, String> {
-    s.and_then(|v| v.parse().ok())
-        .ok_or_else(|| format!("line {line}: {what} needs a number"))
+/// The words after a line's command, and the line's number for messages.
+struct Words<'a> {
+    line: usize,
+    rest: &'a [&'a str],
 }
 
-/// A finite window coordinate (pixels; a point outside the window is allowed).
-fn coord(s: Option<&str>, line: usize, what: &str) -> Result<f32, String> {
-    let v: f32 = num(s, line, what)?;
-    if v.is_finite() && v.abs() <= 1e6 {
-        Ok(v)
-    } else {
-        Err(format!(
-            "line {line}: {what}: {v} is not a window coordinate (pixels)"
-        ))
+impl Words<'_> {
+    fn get(&self, i: usize) -> Option<&str> {
+        self.rest.get(i).copied()
+    }
+
+    /// Word `i` as a number.
+    fn num<T: std::str::FromStr>(&self, i: usize, what: &'static str) -> Result<T, ViewerError> {
+        self.get(i)
+            .and_then(|v| v.parse().ok())
+            .ok_or(ViewerError::NeedsNumber {
+                line: self.line,
+                what,
+            })
+    }
+
+    /// Word `i` as a finite window coordinate (pixels; a point outside the window is allowed).
+    fn coord(&self, i: usize, what: &'static str) -> Result<f32, ViewerError> {
+        let v: f32 = self.num(i, what)?;
+        if v.is_finite() && v.abs() <= 1e6 {
+            Ok(v)
+        } else {
+            Err(ViewerError::NotACoordinate {
+                line: self.line,
+                what,
+                value: v,
+            })
+        }
+    }
+
+    /// Words `i` and `i + 1` as a point of the window.
+    fn point(&self, i: usize, what: &'static str) -> Result<(f32, f32), ViewerError> {
+        Ok((self.coord(i, what)?, self.coord(i + 1, what)?))
+    }
+
+    /// All the words as a path (it may hold spaces).
+    fn path(&self, command: &'static str) -> Result<PathBuf, ViewerError> {
+        if self.rest.is_empty() {
+            Err(ViewerError::NeedsPath {
+                line: self.line,
+                command,
+            })
+        } else {
+            Ok(PathBuf::from(self.rest.join(" ")))
+        }
     }
 }
 
@@ -128,25 +157,19 @@ fn key_named(name: &str) -> Option<egui::Key> {
     short.or_else(|| egui::Key::from_name(name))
 }
 
-fn parse_drag(rest: &[&str], line: usize) -> Result<Action, String> {
-    const USAGE: &str = "drag X0 Y0 X1 Y1 [left|right|middle] [shift] [steps N]";
-    if rest.len() < 4 {
-        return Err(format!("line {line}: {USAGE}"));
+fn parse_drag(w: &Words) -> Result<Action, ViewerError> {
+    const USAGE: &str = super::error::DRAG_USAGE;
+    let line = w.line;
+    if w.rest.len() < 4 {
+        return Err(ViewerError::DragUsage(line));
     }
-    let from = (
-        coord(Some(rest[0]), line, USAGE)?,
-        coord(Some(rest[1]), line, USAGE)?,
-    );
-    let to = (
-        coord(Some(rest[2]), line, USAGE)?,
-        coord(Some(rest[3]), line, USAGE)?,
-    );
+    let (from, to) = (w.point(0, USAGE)?, w.point(2, USAGE)?);
     let mut button = Button::Left;
     let mut shift = false;
     let mut steps = 5u32;
-    let mut it = rest[4..].iter();
-    while let Some(&w) = it.next() {
-        match w.to_ascii_lowercase().as_str() {
+    let mut it = w.rest[4..].iter();
+    while let Some(&word) = it.next() {
+        match word.to_ascii_lowercase().as_str() {
             "left" => button = Button::Left,
             "right" => button = Button::Right,
             "middle" => button = Button::Middle,
@@ -156,14 +179,11 @@ fn parse_drag(rest: &[&str], line: usize) -> Result<Action, String> {
                     .next()
                     .and_then(|v| v.parse().ok())
                     .filter(|n| (1..=1000).contains(n))
-                    .ok_or_else(|| {
-                        format!("line {line}: drag ... steps N needs a whole number from 1 to 1000")
-                    })?;
+                    .ok_or(ViewerError::DragSteps(line))?;
             }
             other => {
-                return Err(format!(
-                    "line {line}: drag: unknown option `{other}` ({USAGE})"
-                ));
+                let option = other.to_string();
+                return Err(ViewerError::DragOption { line, option });
             }
         }
     }
@@ -176,120 +196,114 @@ fn parse_drag(rest: &[&str], line: usize) -> Result<Action, String> {
     })
 }
 
+fn parse_scroll(w: &Words) -> Result<Action, ViewerError> {
+    let at = w.point(0, "scroll X Y N")?;
+    let notches: f32 = w.num(2, "scroll X Y N")?;
+    if !(notches.is_finite() && notches.abs() <= 1000.0) {
+        return Err(ViewerError::Notches(w.line));
+    }
+    Ok(Action::Scroll { at, notches })
+}
+
+fn parse_key(w: &Words) -> Result<Action, ViewerError> {
+    let name = w.get(0).ok_or(ViewerError::KeyName(w.line))?;
+    let key = key_named(name).ok_or_else(|| ViewerError::NotAKey {
+        line: w.line,
+        name: name.to_string(),
+    })?;
+    Ok(Action::Key(key))
+}
+
+/// The action of command `cmd` with its words `w`.
+fn action(cmd: &str, w: &Words) -> Result<Action, ViewerError> {
+    let line = w.line;
+    let apply = |c: Command| Ok(Action::Apply(c));
+    match cmd {
+        "time" => apply(Command::Seek(w.num(0, "time")?)),
+        "play" => apply(Command::Play),
+        "pause" => apply(Command::Pause),
+        "speed" => apply(Command::Speed(w.num(0, "speed")?)),
+        "click" => w.point(0, "click X Y").map(|(x, y)| Action::Click(x, y)),
+        "dblclick" => w
+            .point(0, "dblclick X Y")
+            .map(|(x, y)| Action::DoubleClick(x, y)),
+        "drag" => parse_drag(w),
+        "scroll" => parse_scroll(w),
+        "key" => parse_key(w),
+        "mu" => apply(Command::Mu(w.num(0, "mu")?)),
+        "duration" => apply(Command::Duration(w.num(0, "duration")?)),
+        "cost" => apply(Command::Cost(
+            w.get(0)
+                .and_then(cost_named)
+                .ok_or(ViewerError::CostName(line))?,
+        )),
+        "model" => apply(Command::Model(
+            w.get(0)
+                .and_then(model_named)
+                .ok_or(ViewerError::ModelName(line))?,
+        )),
+        "select" => apply(Command::Select(match w.get(0) {
+            Some("none") => None,
+            _ => Some(w.num(0, "select")?),
+        })),
+        "screenshot" => w.path("screenshot").map(Action::Screenshot),
+        "plan-json" => w.path("plan-json").map(Action::PlanJson),
+        "camera-json" => w.path("camera-json").map(Action::CameraJson),
+        "export" => apply(Command::Export),
+        "quit" => Ok(Action::Quit),
+        other => Err(ViewerError::UnknownCommand {
+            line,
+            command: other.to_string(),
+        }),
+    }
+}
+
+/// One line of the script (comment and blanks removed): `FRAME COMMAND [ARGS]`.
+fn parse_line(line: usize, body: &str) -> Result<Event, ViewerError> {
+    let mut it = body.split_whitespace();
+    let frame: u64 = it
+        .next()
+        .and_then(|f| f.parse().ok())
+        .ok_or(ViewerError::NoFrame(line))?;
+    let cmd = it.next().unwrap_or("");
+    let rest: Vec<&str> = it.collect();
+    let action = action(cmd, &Words { line, rest: &rest })?;
+    Ok(Event {
+        frame,
+        line,
+        action,
+    })
+}
+
 /// Parses a script; the message names the line.
-pub(crate) fn parse(text: &str) -> Result<Vec<Event>, String> {
+pub(crate) fn parse(text: &str) -> Result<Vec<Event>, ViewerError> {
     let mut events = Vec::new();
     for (k, raw) in text.lines().enumerate() {
-        let line = k + 1;
         let body = raw.split('#').next().unwrap_or("").trim();
-        if body.is_empty() {
-            continue;
+        if !body.is_empty() {
+            events.push(parse_line(k + 1, body)?);
         }
-        let mut it = body.split_whitespace();
-        let frame: u64 = it
-            .next()
-            .and_then(|f| f.parse().ok())
-            .ok_or_else(|| format!("line {line}: starts with a frame number, e.g. `10 time 5`"))?;
-        let cmd = it.next().unwrap_or("");
-        let rest: Vec<&str> = it.collect();
-        let arg = rest.first().copied();
-        let path = || -> Result<PathBuf, String> {
-            if rest.is_empty() {
-                Err(format!("line {line}: {cmd} needs a path"))
-            } else {
-                Ok(PathBuf::from(rest.join(" ")))
-            }
-        };
-        let xy = |what: &str| -> Result<(f32, f32), String> {
-            Ok((
-                coord(arg, line, what)?,
-                coord(rest.get(1).copied(), line, what)?,
-            ))
-        };
-        let action = match cmd {
-            "time" => Action::Time(num(arg, line, "time")?),
-            "play" => Action::Play,
-            "pause" => Action::Pause,
-            "speed" => Action::Speed(num(arg, line, "speed")?),
-            "click" => {
-                let (x, y) = xy("click X Y")?;
-                Action::Click(x, y)
-            }
-            "dblclick" => {
-                let (x, y) = xy("dblclick X Y")?;
-                Action::DoubleClick(x, y)
-            }
-            "drag" => parse_drag(&rest, line)?,
-            "scroll" => {
-                let at = xy("scroll X Y N")?;
-                let notches: f32 = num(rest.get(2).copied(), line, "scroll X Y N")?;
-                if !(notches.is_finite() && notches.abs() <= 1000.0) {
-                    return Err(format!(
-                        "line {line}: scroll X Y N: N is a number of wheel notches, -1000 to 1000"
-                    ));
-                }
-                Action::Scroll { at, notches }
-            }
-            "key" => {
-                let name = arg.ok_or_else(|| format!("line {line}: key needs a name"))?;
-                Action::Key(key_named(name).ok_or_else(|| {
-                    format!(
-                        "line {line}: key `{name}` is not a key (space, left, right, home, end, f, t, or an egui key name)"
-                    )
-                })?)
-            }
-            "mu" => Action::Mu(num(arg, line, "mu")?),
-            "duration" => Action::Duration(num(arg, line, "duration")?),
-            "cost" => Action::Cost(match arg {
-                Some("entropy") => Cost::Entropy,
-                Some("pairwise") => Cost::Pairwise,
-                _ => return Err(format!("line {line}: cost needs entropy or pairwise")),
-            }),
-            "model" => Action::Model(match arg {
-                Some("jgcd") => Model::Jgcd,
-                Some("acc-fixed") => Model::AccFixed,
-                Some("acc-dynamic") => Model::AccDynamic,
-                _ => {
-                    return Err(format!(
-                        "line {line}: model needs jgcd, acc-fixed or acc-dynamic"
-                    ));
-                }
-            }),
-            "select" => match arg {
-                Some("none") => Action::Select(None),
-                _ => Action::Select(Some(num(arg, line, "select")?)),
-            },
-            "screenshot" => Action::Screenshot(path()?),
-            "plan-json" => Action::PlanJson(path()?),
-            "camera-json" => Action::CameraJson(path()?),
-            "export" => Action::Export,
-            "quit" => Action::Quit,
-            other => {
-                return Err(format!(
-                    "line {line}: unknown command `{other}` (time, play, pause, speed, click, dblclick, drag, scroll, key, mu, duration, cost, model, select, screenshot, plan-json, camera-json, export, quit)"
-                ));
-            }
-        };
-        events.push(Event {
-            frame,
-            line,
-            action,
-        });
     }
     // Stable: a frame's events keep the script's order.
     events.sort_by_key(|e| e.frame);
     Ok(events)
 }
 
-pub(crate) fn load(path: &Path) -> Result<Vec<Event>, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{}: cannot read the script: {e}", path.display()))?;
-    parse(&text).map_err(|e| format!("{}: {e}", path.display()))
+pub(crate) fn load(path: &Path) -> Result<Vec<Event>, ViewerError> {
+    let text = std::fs::read_to_string(path).map_err(|source| ViewerError::ScriptRead {
+        path: path.to_path_buf(),
+        source,
+    })?;
+    parse(&text).map_err(|e| ViewerError::InScript {
+        path: path.to_path_buf(),
+        source: Box::new(e),
+    })
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::sim::model::Model;
 
     #[test]
     fn parses_and_sorts() {
@@ -297,7 +311,7 @@ mod tests {
             "# c\n5 screenshot out/a b.png\n1 time 2.5\n2 click 10 20\n3 key Space\n9 quit\n",
         )
         .unwrap();
-        assert_eq!(ev[0].action, Action::Time(2.5));
+        assert_eq!(ev[0].action, Action::Apply(Command::Seek(2.5)));
         assert_eq!(ev[0].line, 3);
         assert_eq!(ev[1].action, Action::Click(10.0, 20.0));
         assert_eq!(ev[2].action, Action::Key(egui::Key::Space));
@@ -356,7 +370,7 @@ mod tests {
 
     #[test]
     fn rejects_bad_lines() {
-        let err = |s: &str| parse(s).unwrap_err();
+        let err = |s: &str| parse(s).unwrap_err().to_string();
         assert!(err("x time 1").contains("line 1"));
         assert!(parse("1 time").is_err());
         assert!(err("1 jump").contains("unknown command"));
@@ -374,7 +388,7 @@ mod tests {
         assert!(err("1 model acc").contains("jgcd, acc-fixed or acc-dynamic"));
         assert_eq!(
             parse("1 model acc-dynamic").unwrap()[0].action,
-            Action::Model(Model::AccDynamic)
+            Action::Apply(Command::Model(Model::AccDynamic))
         );
     }
 }

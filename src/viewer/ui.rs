@@ -7,15 +7,21 @@ use std::rc::Rc;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use egui::{Color32, Key, PointerButton, Rect, RichText, Sense, Ui, pos2, vec2};
+use egui::{Color32, PointerButton, Rect, RichText, Sense, Ui, pos2, vec2};
 use glam::Vec3;
 use serde_json::json;
 
+use super::command::{COSTS, Command, Field, KEY_COMMANDS, MODELS, cost_name};
+use super::error::ViewerError;
 use super::planner::{Planned, Planner};
-use crate::render::{Camera, CameraMove, CameraOptions, FramePainter, Layers, SceneStatics};
-use crate::scene::Scene;
-use crate::sim::model::{Cost, Model};
-use crate::sim::snapshot::{Phase, Snapshot};
+use crate::limits::IMAGE_SIZE;
+use crate::render::{
+    Camera, CameraMove, CameraOptions, FramePainter, Layers, RenderOptions, Renderer, SceneStatics,
+    SequenceOptions, render_sequence,
+};
+use crate::scene::{Scene, SceneError};
+use crate::sim::model::Model;
+use crate::sim::snapshot::{Phase, Snapshot, Timeline};
 
 /// Width of the side panel and height of the timeline (points): fixed, so the 3-D view's size
 /// follows from the window's.
@@ -82,11 +88,15 @@ impl Orbit {
 
     /// The camera of a `w` x `h` view: the renderer's, dollied and panned.
     pub fn camera(&self, statics: &SceneStatics, layers: &Layers, w: u32, h: u32) -> Camera {
-        let mv = CameraMove {
+        FramePainter::camera_moved(statics, &self.options(), layers, w, h, self.camera_move())
+    }
+
+    /// The dolly and pan, as the renderer takes them.
+    pub fn camera_move(&self) -> CameraMove {
+        CameraMove {
             dolly: self.dolly,
             shift: self.pan,
-        };
-        FramePainter::camera_moved(statics, &self.options(), layers, w, h, mv)
+        }
     }
 }
 
@@ -119,6 +129,55 @@ struct Drag {
     camera: Camera,
     /// The local frame's origin of `camera` (it moves with each re-plan).
     frame_origin: nalgebra::Vector3<f64>,
+}
+
+/// The 3-D view's rectangle (points) and the pixels per point it is drawn at.
+struct ViewPixels {
+    rect: Rect,
+    ppp: f32,
+}
+
+impl ViewPixels {
+    /// Its size in pixels (at least 1 x 1).
+    fn size(&self) -> (u32, u32) {
+        (
+            (self.rect.width() * self.ppp).round().max(1.0) as u32,
+            (self.rect.height() * self.ppp).round().max(1.0) as u32,
+        )
+    }
+
+    /// The pixel of the view at window point `p`.
+    fn of(&self, p: egui::Pos2) -> egui::Pos2 {
+        pos2(
+            (p.x - self.rect.min.x) * self.ppp,
+            (p.y - self.rect.min.y) * self.ppp,
+        )
+    }
+}
+
+/// A camera's screen axes in the scene and the size of a pixel at its target: how a move on the
+/// screen maps into the target's plane.
+struct ScreenAxes {
+    right: Vec3,
+    up: Vec3,
+    metres_per_pixel: f32,
+}
+
+impl ScreenAxes {
+    fn of(cam: &Camera) -> Self {
+        let depth = (cam.target - cam.eye).dot(cam.forward).max(1e-6);
+        Self {
+            right: cam.view.row(0).truncate(),
+            up: cam.view.row(1).truncate(),
+            metres_per_pixel: cam.world_per_pixel(depth),
+        }
+    }
+
+    /// The move in the target's plane of one of (`dx`, `dy`) pixels (y down).
+    fn along(&self, dx: f32, dy: f32) -> Vec3 {
+        let wpp = self.metres_per_pixel;
+        self.right * (dx * wpp) - self.up * (dy * wpp)
+    }
 }
 
 /// A headless export of the whole maneuver, on its own thread.
@@ -157,7 +216,7 @@ pub(crate) struct Viewer {
     /// The scene `shown` was planned from.
     pub shown_scene: Scene,
     /// Why the edited scene cannot be planned (the last feasible plan stays on screen).
-    pub error: Option<String>,
+    pub error: Option<SceneError>,
     pub planner: Planner,
     pub t: f64,
     pub playing: bool,
@@ -189,6 +248,38 @@ pub(crate) struct Viewer {
 /// fuel/time trade-off (`final_time = "trade-off"`, lambda > 0; ACC eqs. 9-10).
 pub(crate) fn tf_is_output(settings: &crate::sim::model::PlanSettings) -> bool {
     settings.model == Model::AccFixed && settings.lambda > 0.0
+}
+
+/// Frames of an export of the whole maneuver.
+const EXPORT_FRAMES: usize = 120;
+
+/// Playback speeds (times real time) of the slider and the script.
+const SPEED_RANGE: (f64, f64) = (0.1, 1000.0);
+
+/// Renders the maneuver headless into out/view-export/, counting the frames done in `done`;
+/// returns what the status line says.
+fn export_frames(
+    opts: &RenderOptions,
+    timeline: &dyn Timeline,
+    done: &AtomicUsize,
+) -> Result<String, ViewerError> {
+    let out = PathBuf::from("out").join("view-export");
+    std::fs::create_dir_all(&out).map_err(ViewerError::io(&out))?;
+    let mut r = Renderer::new(opts)?;
+    let seq = SequenceOptions {
+        out_dir: Some(out.clone()),
+        frames: EXPORT_FRAMES,
+        ..Default::default()
+    };
+    let rep = render_sequence(&mut r, timeline, &seq, &mut |p| {
+        done.store(p.done, Ordering::Relaxed)
+    })?;
+    Ok(format!(
+        "exported {} frames to {}/ ({:.1} frames/s)",
+        rep.frames,
+        out.display(),
+        rep.fps
+    ))
 }
 
 fn fmt_v(v: &nalgebra::Vector3<f64>) -> String {
@@ -306,17 +397,76 @@ impl Viewer {
         self.t = t;
     }
 
-    pub fn key(&mut self, name: &str) {
-        match name {
-            "space" => self.toggle_play(),
-            "left" => self.set_time(self.t - self.step()),
-            "right" => self.set_time(self.t + self.step()),
-            "home" => self.set_time(0.0),
-            "end" => self.set_time(self.duration()),
-            "f" => self.orbit.frame_all(),
-            "t" => self.orbit.top_view = !self.orbit.top_view,
-            _ => {}
+    /// Carries out `cmd`; true when it edited the scene (the caller re-plans).
+    pub fn apply(&mut self, cmd: Command) -> bool {
+        match cmd {
+            Command::Seek(t) => {
+                self.playing = false;
+                self.set_time(t);
+            }
+            Command::Scrub(t) => self.set_time(t),
+            Command::Play => self.playing = true,
+            Command::Pause => self.playing = false,
+            Command::TogglePlay => self.toggle_play(),
+            Command::StepBack => self.set_time(self.t - self.step()),
+            Command::StepForward => self.set_time(self.t + self.step()),
+            Command::ToStart => self.set_time(0.0),
+            Command::ToEnd => self.set_time(self.duration()),
+            Command::Speed(s) => self.speed = s.clamp(SPEED_RANGE.0, SPEED_RANGE.1),
+            Command::Looping(on) => self.looping = on,
+            Command::FrameAll => self.orbit.frame_all(),
+            Command::ToggleTopView => self.orbit.top_view = !self.orbit.top_view,
+            Command::Layers(l) => self.layers = l,
+            Command::Select(i) => self.selected = i,
+            Command::SaveView => {
+                let p = PathBuf::from("out").join(format!("view-t{:.2}.png", self.t));
+                self.requests.save_view = Some(p);
+            }
+            Command::Export => self.start_export(),
+            edit => return self.edit(edit),
         }
+        false
+    }
+
+    /// The commands that edit the scene; true when one did.
+    fn edit(&mut self, cmd: Command) -> bool {
+        match cmd {
+            Command::Mu(mu) => self.scene.plan.mu = mu,
+            Command::Duration(d) => {
+                let k = self.edited_rotation();
+                if let Some(r) = self.scene.rotations.get_mut(k) {
+                    r.duration = d;
+                }
+            }
+            Command::Cost(c) => self.scene.plan.cost = c,
+            Command::Model(m) => self.scene.plan.model = m,
+            Command::SpacecraftValue {
+                index,
+                field,
+                value,
+            } => {
+                let Some(sc) = self.scene.spacecraft.get_mut(index) else {
+                    return false;
+                };
+                *match field {
+                    Field::Fuel => &mut sc.fuel,
+                    Field::Mass => &mut sc.mass,
+                    Field::MaxThrust => &mut sc.max_thrust,
+                } = value;
+            }
+            Command::MoveSpacecraft { index, to } => match self.scene.spacecraft.get_mut(index) {
+                Some(sc) => sc.position = to,
+                None => return false,
+            },
+            _ => return false,
+        }
+        true
+    }
+
+    /// The rotation whose duration an edit sets: the one under way.
+    fn edited_rotation(&self) -> usize {
+        self.rotation_now()
+            .min(self.scene.rotations.len().saturating_sub(1))
     }
 
     fn toggle_play(&mut self) {
@@ -367,7 +517,7 @@ impl Viewer {
             "cost": r.cost,
             "fuel_now": snap.spacecraft.iter().map(|s| s.fuel).collect::<Vec<_>>(),
             "fuel_end": final_fuel,
-            "error": self.error,
+            "error": self.error.as_ref().map(|e| e.to_string()),
             "edited_mu": self.scene.plan.mu,
             "selected": self.selected,
             "top_view": self.orbit.top_view,
@@ -411,18 +561,9 @@ impl Viewer {
             self.paint_selection(ui, rect);
         });
         if !ui.ctx().egui_wants_keyboard_input() {
-            let keys = [
-                (Key::Space, "space"),
-                (Key::ArrowLeft, "left"),
-                (Key::ArrowRight, "right"),
-                (Key::Home, "home"),
-                (Key::End, "end"),
-                (Key::F, "f"),
-                (Key::T, "t"),
-            ];
-            for (k, name) in keys {
+            for (k, cmd) in KEY_COMMANDS {
                 if ui.input(|i| i.key_pressed(k)) {
-                    self.key(name);
+                    dirty |= self.apply(cmd);
                 }
             }
         }
@@ -432,9 +573,16 @@ impl Viewer {
     }
 
     fn timeline(&mut self, ui: &mut Ui) {
-        let d = self.duration();
         ui.add_space(4.0);
-        // The bar: phases shaded, rotation boundaries marked, the cursor.
+        self.timeline_bar(ui);
+        ui.add_space(3.0);
+        // Wraps onto a second row in a narrow window (the panel grows to fit).
+        ui.horizontal_wrapped(|ui| self.playback_row(ui));
+    }
+
+    /// The bar: phases shaded, rotation boundaries marked, the cursor; a click or drag scrubs.
+    fn timeline_bar(&mut self, ui: &mut Ui) {
+        let d = self.duration();
         let (bar, resp) =
             ui.allocate_exact_size(vec2(ui.available_width(), 20.0), Sense::click_and_drag());
         let painter = ui.painter_at(bar);
@@ -463,105 +611,130 @@ impl Viewer {
             && let Some(p) = resp.interact_pointer_pos()
         {
             let f = ((p.x - bar.min.x) / bar.width().max(1.0)).clamp(0.0, 1.0) as f64;
-            self.t = f * d;
+            self.apply(Command::Scrub(f * d));
         }
-        ui.add_space(3.0);
-        // Wraps onto a second row in a narrow window (the panel grows to fit).
-        ui.horizontal_wrapped(|ui| {
-            if ui.button("|<").on_hover_text("start (Home)").clicked() {
-                self.key("home");
+    }
+
+    /// Start, step, play, step, end; loop, speed and where the time is.
+    fn playback_row(&mut self, ui: &mut Ui) {
+        let play = if self.playing { "Pause" } else { "Play" };
+        let buttons = [
+            ("|<", "start (Home)", Command::ToStart),
+            ("<", "step back (Left)", Command::StepBack),
+            (play, "Space", Command::TogglePlay),
+            (">", "step (Right)", Command::StepForward),
+            (">|", "end (End)", Command::ToEnd),
+        ];
+        for (label, hover, cmd) in buttons {
+            if ui.button(label).on_hover_text(hover).clicked() {
+                self.apply(cmd);
             }
-            if ui.button("<").on_hover_text("step back (Left)").clicked() {
-                self.key("left");
-            }
-            let label = if self.playing { "Pause" } else { "Play" };
-            if ui.button(label).on_hover_text("Space").clicked() {
-                self.toggle_play();
-            }
-            if ui.button(">").on_hover_text("step (Right)").clicked() {
-                self.key("right");
-            }
-            if ui.button(">|").on_hover_text("end (End)").clicked() {
-                self.key("end");
-            }
-            ui.checkbox(&mut self.looping, "loop");
-            ui.label("speed");
-            ui.add(
-                egui::Slider::new(&mut self.speed, 0.1..=1000.0)
-                    .logarithmic(true)
-                    .max_decimals(1)
-                    .suffix("x"),
-            );
-            let snap = self.snapshot();
-            // Whole: where the row is too narrow it goes onto the next one.
-            ui.add(
-                egui::Label::new(
-                    RichText::new(format!(
-                        "t = {:.2} / {:.2} s   rotation {}/{}   {}",
-                        self.t,
-                        d,
-                        snap.rotation_index + 1,
-                        self.shown.plan.rotations.len(),
-                        snap.phase.label()
-                    ))
-                    .monospace(),
-                )
-                .wrap_mode(egui::TextWrapMode::Extend),
-            );
-        });
+        }
+        let mut looping = self.looping;
+        if ui.checkbox(&mut looping, "loop").changed() {
+            self.apply(Command::Looping(looping));
+        }
+        ui.label("speed");
+        let mut speed = self.speed;
+        let slider = egui::Slider::new(&mut speed, SPEED_RANGE.0..=SPEED_RANGE.1)
+            .logarithmic(true)
+            .max_decimals(1)
+            .suffix("x");
+        if ui.add(slider).changed() {
+            self.apply(Command::Speed(speed));
+        }
+        let snap = self.snapshot();
+        // Whole: where the row is too narrow it goes onto the next one.
+        ui.add(
+            egui::Label::new(
+                RichText::new(format!(
+                    "t = {:.2} / {:.2} s   rotation {}/{}   {}",
+                    self.t,
+                    self.duration(),
+                    snap.rotation_index + 1,
+                    self.shown.plan.rotations.len(),
+                    snap.phase.label()
+                ))
+                .monospace(),
+            )
+            .wrap_mode(egui::TextWrapMode::Extend),
+        );
     }
 
     /// The side panel; true when the scene was edited.
     fn side(&mut self, ui: &mut Ui) -> bool {
-        let mut dirty = false;
+        self.plan_summary(ui);
+        ui.separator();
+        let mut dirty = self.plan_controls(ui);
+        ui.separator();
+        self.fuel_table(ui);
+        if let Some(i) = self.selected.filter(|&i| i < self.scene.spacecraft.len()) {
+            ui.separator();
+            dirty |= self.selected_panel(ui, i);
+        }
+        ui.separator();
+        self.layers_panel(ui);
+        ui.separator();
+        self.output_panel(ui);
+        dirty
+    }
+
+    /// The name of spacecraft `i` of the shown plan.
+    fn name_of(&self, i: usize) -> &str {
+        self.shown
+            .plan
+            .spacecraft
+            .get(i)
+            .map_or("", |s| s.name.as_str())
+    }
+
+    /// The scene, the model and the shown rotation's numbers; why the edited scene cannot be
+    /// planned.
+    fn plan_summary(&self, ui: &mut Ui) {
         let k = self.rotation_now();
         let plan = &self.shown.plan;
         let r = &plan.rotations[k];
-        let names: Vec<String> = plan.spacecraft.iter().map(|s| s.name.clone()).collect();
-        let tf_shown = r.profile.duration;
         ui.heading(RichText::new(&self.scene.name).size(15.0));
+        let flight = if self.closed_loop {
+            "closed loop"
+        } else {
+            "plan"
+        };
         ui.label(format!(
-            "{} · rotation {}/{} · {}",
+            "{} · rotation {}/{} · {flight}",
             plan.settings.model.name(),
             k + 1,
             plan.rotations.len(),
-            if self.closed_loop {
-                "closed loop"
-            } else {
-                "plan"
-            }
         ));
+        let rows = [
+            ("rotation point", fmt_v(&r.rotation_point)),
+            ("limiting", self.name_of(r.limiting_spacecraft).to_string()),
+            (
+                "c, case",
+                format!(
+                    "{:.6}, case {}",
+                    r.profile.pulse_fraction(),
+                    r.root_case.number()
+                ),
+            ),
+            ("t_f,min", format!("{:.3} s", r.tf_min)),
+            ("t_f", format!("{:.3} s", r.profile.duration)),
+            ("J", format!("{:.6}", r.cost)),
+        ];
         egui::Grid::new("plan")
             .num_columns(2)
             .spacing([8.0, 2.0])
             .show(ui, |ui| {
-                ui.label("rotation point");
-                ui.label(RichText::new(fmt_v(&r.rotation_point)).monospace());
-                ui.end_row();
-                ui.label("limiting");
-                ui.label(
-                    names
-                        .get(r.limiting_spacecraft)
-                        .cloned()
-                        .unwrap_or_default(),
-                );
-                ui.end_row();
-                ui.label("c, case");
-                ui.label(format!(
-                    "{:.6}, case {}",
-                    r.profile.pulse_fraction(),
-                    r.root_case.number()
-                ));
-                ui.end_row();
-                ui.label("t_f,min");
-                ui.label(format!("{:.3} s", r.tf_min));
-                ui.end_row();
-                ui.label("t_f");
-                ui.label(format!("{:.3} s", r.profile.duration));
-                ui.end_row();
-                ui.label("J");
-                ui.label(format!("{:.6}", r.cost));
-                ui.end_row();
+                for (i, (label, value)) in rows.into_iter().enumerate() {
+                    ui.label(label);
+                    // The rotation point lines its digits up.
+                    if i == 0 {
+                        ui.label(RichText::new(value).monospace());
+                    } else {
+                        ui.label(value);
+                    }
+                    ui.end_row();
+                }
             });
         if let Some(e) = &self.error {
             ui.colored_label(
@@ -569,90 +742,113 @@ impl Viewer {
                 format!("cannot plan: {e}\n(showing the last feasible plan)"),
             );
         }
-        ui.separator();
-        // Controls that re-plan at once.
+    }
+
+    /// The controls that re-plan at once: mu, the duration, the cost and the model; true when
+    /// one changed.
+    fn plan_controls(&mut self, ui: &mut Ui) -> bool {
+        let mut dirty = false;
         egui::Grid::new("controls")
             .num_columns(2)
             .spacing([8.0, 3.0])
             .show(ui, |ui| {
                 ui.label("mu");
-                let speed = self.scene.plan.mu.abs().max(1.0) * 0.01;
-                dirty |= ui
-                    .add(
-                        egui::DragValue::new(&mut self.scene.plan.mu)
-                            .speed(speed)
-                            .range(0.0..=1e12),
-                    )
-                    .changed();
-                ui.end_row();
-                let nrot = self.scene.rotations.len();
-                self.edit_rotation = k.min(nrot.saturating_sub(1));
-                ui.label(if nrot > 1 {
-                    format!("duration {}", self.edit_rotation + 1)
-                } else {
-                    "duration".to_string()
-                });
-                if tf_is_output(&self.scene.plan) {
-                    // ACC's trade-off chooses t_f itself (eq. 9): shown, not edited.
-                    ui.label(RichText::new(format!("{tf_shown:.3} s")).monospace())
-                        .on_hover_text(
-                            "t_f is an output here: the fuel/time trade-off J2 = F + lambda t_f \
-                             (ACC eqs. 9-10) chooses it. Set final_time = \"duration\" in the \
-                             scene to give it.",
-                        );
-                    ui.end_row();
-                    ui.label("");
-                    ui.label(RichText::new("set by the trade-off").small().weak());
-                } else if let Some(rot) = self.scene.rotations.get_mut(self.edit_rotation) {
-                    let speed = rot.duration.abs().max(1.0) * 0.005;
-                    dirty |= ui
-                        .add(
-                            egui::DragValue::new(&mut rot.duration)
-                                .speed(speed)
-                                .range(1e-3..=1e9)
-                                .suffix(" s"),
-                        )
-                        .changed();
+                let mut mu = self.scene.plan.mu;
+                let speed = mu.abs().max(1.0) * 0.01;
+                let drag = egui::DragValue::new(&mut mu).speed(speed).range(0.0..=1e12);
+                if ui.add(drag).changed() {
+                    dirty |= self.apply(Command::Mu(mu));
                 }
                 ui.end_row();
+                dirty |= self.duration_row(ui);
+                ui.end_row();
                 ui.label("cost");
+                let cost = self.scene.plan.cost;
                 ui.horizontal(|ui| {
-                    dirty |= ui
-                        .selectable_value(&mut self.scene.plan.cost, Cost::Entropy, "entropy")
-                        .changed();
-                    dirty |= ui
-                        .selectable_value(&mut self.scene.plan.cost, Cost::Pairwise, "pairwise")
-                        .changed();
+                    dirty |= self.choice(ui, (COSTS, cost), cost_name, Command::Cost)
                 });
                 ui.end_row();
                 ui.label("model");
-                ui.horizontal(|ui| {
-                    for (m, label) in [
-                        (Model::Jgcd, "jgcd"),
-                        (Model::AccFixed, "acc-fixed"),
-                        (Model::AccDynamic, "acc-dyn"),
-                    ] {
-                        dirty |= ui
-                            .selectable_value(&mut self.scene.plan.model, m, label)
-                            .changed();
-                    }
+                let model = self.scene.plan.model;
+                // Wraps where the names do not fit on one row.
+                ui.horizontal_wrapped(|ui| {
+                    dirty |= self.choice(ui, (MODELS, model), Model::name, Command::Model)
                 });
                 ui.end_row();
             });
-        ui.label(
-            RichText::new(if self.planner.busy() {
-                "planning ...".to_string()
-            } else {
-                format!(
-                    "planned in {:.2} ms",
-                    self.shown.elapsed.as_secs_f64() * 1e3
-                )
-            })
-            .small()
-            .weak(),
-        );
-        ui.separator();
-        // Fuel now and at the end.
+        let planned = if self.planner.busy() {
+            "planning ...".to_string()
+        } else {
+            format!(
+                "planned in {:.2} ms",
+                self.shown.elapsed.as_secs_f64() * 1e3
+            )
+        };
+        ui.label(RichText::new(planned).small().weak());
+        dirty
+    }
+
+    /// One selectable button per value of `all`, `current` selected; true when another was
+    /// chosen.
+    fn choice<T: Copy + PartialEq, const N: usize>(
+        &mut self,
+        ui: &mut Ui,
+        (all, current): ([T; N], T),
+        name: fn(T) -> &'static str,
+        command: fn(T) -> Command,
+    ) -> bool {
+        let mut dirty = false;
+        for v in all {
+            if ui.selectable_label(v == current, name(v)).clicked() && v != current {
+                dirty |= self.apply(command(v));
+            }
+        }
+        dirty
+    }
+
+    /// The duration of the rotation under way: edited, or shown where t_f is an output.
+    fn duration_row(&mut self, ui: &mut Ui) -> bool {
+        let nrot = self.scene.rotations.len();
+        self.edit_rotation = self.edited_rotation();
+        ui.label(if nrot > 1 {
+            format!("duration {}", self.edit_rotation + 1)
+        } else {
+            "duration".to_string()
+        });
+        if tf_is_output(&self.scene.plan) {
+            // ACC's trade-off chooses t_f itself (eq. 9): shown, not edited.
+            let tf = self.shown.plan.rotations[self.rotation_now()]
+                .profile
+                .duration;
+            ui.label(RichText::new(format!("{tf:.3} s")).monospace())
+                .on_hover_text(
+                    "t_f is an output here: the fuel/time trade-off J2 = F + lambda t_f \
+                     (ACC eqs. 9-10) chooses it. Set final_time = \"duration\" in the \
+                     scene to give it.",
+                );
+            ui.end_row();
+            ui.label("");
+            ui.label(RichText::new("set by the trade-off").small().weak());
+            return false;
+        }
+        let Some(mut d) = self
+            .scene
+            .rotations
+            .get(self.edit_rotation)
+            .map(|r| r.duration)
+        else {
+            return false;
+        };
+        let speed = d.abs().max(1.0) * 0.005;
+        let drag = egui::DragValue::new(&mut d)
+            .speed(speed)
+            .range(1e-3..=1e9)
+            .suffix(" s");
+        ui.add(drag).changed() && self.apply(Command::Duration(d))
+    }
+
+    /// Fuel now and at the end, a row a spacecraft (the first 12); a click on a name selects it.
+    fn fuel_table(&mut self, ui: &mut Ui) {
         let snap = self.snapshot();
         let used = self.shown.plan.cumulative_fuel_used();
         ui.label(RichText::new("fuel (kg): now / end").strong());
@@ -660,16 +856,16 @@ impl Viewer {
             .num_columns(3)
             .spacing([10.0, 1.0])
             .show(ui, |ui| {
-                let n = names.len();
+                let n = self.shown.plan.spacecraft.len();
                 let shown = n.min(12);
-                for i in 0..shown {
+                for (i, u) in used.iter().enumerate().take(shown) {
                     let sel = self.selected == Some(i);
-                    if ui.selectable_label(sel, &names[i]).clicked() {
-                        self.selected = if sel { None } else { Some(i) };
+                    if ui.selectable_label(sel, self.name_of(i)).clicked() {
+                        self.apply(Command::Select(if sel { None } else { Some(i) }));
                     }
                     let f0 = self.shown.plan.spacecraft[i].fuel;
                     ui.label(RichText::new(format!("{:.4}", snap.spacecraft[i].fuel)).monospace());
-                    ui.label(RichText::new(format!("{:.4}", f0 - used[i])).monospace());
+                    ui.label(RichText::new(format!("{:.4}", f0 - u)).monospace());
                     ui.end_row();
                 }
                 if n > shown {
@@ -677,53 +873,78 @@ impl Viewer {
                     ui.end_row();
                 }
             });
-        // The selected spacecraft.
-        if let Some(i) = self.selected.filter(|&i| i < self.scene.spacecraft.len()) {
-            ui.separator();
-            let s = &snap.spacecraft[i];
-            ui.label(RichText::new(format!("selected: {}", names[i])).strong());
-            ui.label(RichText::new(format!("r  {}", fmt_v(&s.position))).monospace());
-            ui.label(RichText::new(format!("v  {}", fmt_v(&s.velocity))).monospace());
-            ui.label(RichText::new(format!("T  {} N", fmt_v(&s.thrust))).monospace());
-            let d = r.distances.get(i).copied().unwrap_or(0.0);
-            ui.label(format!(
-                "distance to axis {d:.3} m{}",
-                if s.dry { ", dry" } else { "" }
-            ));
-            let sc = &mut self.scene.spacecraft[i];
-            egui::Grid::new("edit")
-                .num_columns(2)
-                .spacing([8.0, 2.0])
-                .show(ui, |ui| {
-                    let field = |ui: &mut Ui, label: &str, v: &mut f64, lo: f64| {
-                        ui.label(label);
-                        let speed = v.abs().max(0.1) * 0.01;
-                        let c = ui
-                            .add(egui::DragValue::new(v).speed(speed).range(lo..=1e12))
-                            .changed();
-                        ui.end_row();
-                        c
-                    };
-                    dirty |= field(ui, "fuel (kg)", &mut sc.fuel, 0.0);
-                    dirty |= field(ui, "mass (kg)", &mut sc.mass, 1e-6);
-                    dirty |= field(ui, "thrust limit (N)", &mut sc.max_thrust, 1e-9);
-                });
-            ui.horizontal(|ui| {
-                ui.label("r0 (m)");
-                for c in 0..3 {
-                    dirty |= ui
-                        .add(
-                            egui::DragValue::new(&mut sc.position[c])
-                                .speed(0.05)
-                                .max_decimals(2),
-                        )
-                        .changed();
+    }
+
+    /// The selected spacecraft `i`: its state now, and its numbers to edit; true when edited.
+    fn selected_panel(&mut self, ui: &mut Ui, i: usize) -> bool {
+        let snap = self.snapshot();
+        let s = &snap.spacecraft[i];
+        ui.label(RichText::new(format!("selected: {}", self.name_of(i))).strong());
+        ui.label(RichText::new(format!("r  {}", fmt_v(&s.position))).monospace());
+        ui.label(RichText::new(format!("v  {}", fmt_v(&s.velocity))).monospace());
+        ui.label(RichText::new(format!("T  {} N", fmt_v(&s.thrust))).monospace());
+        let r = &self.shown.plan.rotations[self.rotation_now()];
+        let d = r.distances.get(i).copied().unwrap_or(0.0);
+        let dry = if s.dry { ", dry" } else { "" };
+        ui.label(format!("distance to axis {d:.3} m{dry}"));
+        let mut dirty = false;
+        egui::Grid::new("edit")
+            .num_columns(2)
+            .spacing([8.0, 2.0])
+            .show(ui, |ui| {
+                for (label, field, lo) in [
+                    ("fuel (kg)", Field::Fuel, 0.0),
+                    ("mass (kg)", Field::Mass, 1e-6),
+                    ("thrust limit (N)", Field::MaxThrust, 1e-9),
+                ] {
+                    dirty |= self.field_row(ui, i, label, field, lo);
                 }
             });
+        let mut to = self.scene.spacecraft[i].position;
+        let moved = ui
+            .horizontal(|ui| {
+                ui.label("r0 (m)");
+                let mut changed = false;
+                for c in 0..3 {
+                    let drag = egui::DragValue::new(&mut to[c]).speed(0.05).max_decimals(2);
+                    changed |= ui.add(drag).changed();
+                }
+                changed
+            })
+            .inner;
+        if moved {
+            dirty |= self.apply(Command::MoveSpacecraft { index: i, to });
         }
-        ui.separator();
+        dirty
+    }
+
+    /// A row of the selected spacecraft's numbers: at least `lo`; true when edited.
+    fn field_row(&mut self, ui: &mut Ui, index: usize, label: &str, field: Field, lo: f64) -> bool {
+        let sc = &self.scene.spacecraft[index];
+        let mut value = match field {
+            Field::Fuel => sc.fuel,
+            Field::Mass => sc.mass,
+            Field::MaxThrust => sc.max_thrust,
+        };
+        ui.label(label);
+        let speed = value.abs().max(0.1) * 0.01;
+        let drag = egui::DragValue::new(&mut value)
+            .speed(speed)
+            .range(lo..=1e12);
+        let changed = ui.add(drag).changed();
+        ui.end_row();
+        changed
+            && self.apply(Command::SpacecraftValue {
+                index,
+                field,
+                value,
+            })
+    }
+
+    /// What the 3-D view draws, the top view, framing, and what the mouse does.
+    fn layers_panel(&mut self, ui: &mut Ui) {
         ui.label(RichText::new("layers").strong());
-        let l = &mut self.layers;
+        let mut l = self.layers;
         egui::Grid::new("layers")
             .num_columns(3)
             .spacing([6.0, 1.0])
@@ -741,10 +962,16 @@ impl Viewer {
                 ui.checkbox(&mut l.rotation_point, "point");
                 ui.end_row();
             });
+        if l != self.layers {
+            self.apply(Command::Layers(l));
+        }
         ui.horizontal(|ui| {
-            ui.checkbox(&mut self.orbit.top_view, "top view (T)");
+            let mut top = self.orbit.top_view;
+            if ui.checkbox(&mut top, "top view (T)").changed() {
+                self.apply(Command::ToggleTopView);
+            }
             if ui.button("frame all (F)").clicked() {
-                self.orbit.frame_all();
+                self.apply(Command::FrameAll);
             }
         });
         ui.label(
@@ -756,18 +983,20 @@ impl Viewer {
             .small()
             .weak(),
         );
-        ui.separator();
+    }
+
+    /// Saving a frame, the export and its progress, the status line and the frame rate.
+    fn output_panel(&mut self, ui: &mut Ui) {
         ui.horizontal(|ui| {
             if ui.button("save frame PNG").clicked() {
-                let p = PathBuf::from("out").join(format!("view-t{:.2}.png", self.t));
-                self.requests.save_view = Some(p);
+                self.apply(Command::SaveView);
             }
             let running = self.export.is_some();
             if ui
                 .add_enabled(!running, egui::Button::new("export maneuver"))
                 .clicked()
             {
-                self.start_export();
+                self.apply(Command::Export);
             }
         });
         if let Some(ex) = &self.export {
@@ -786,7 +1015,6 @@ impl Viewer {
                 .small()
                 .weak(),
         );
-        dirty
     }
 
     pub fn poll_export(&mut self) {
@@ -801,7 +1029,36 @@ impl Viewer {
 
     /// Renders the whole maneuver headless (`render_sequence`) into out/view-export/.
     pub fn start_export(&mut self) {
-        // The size of the window's 3-D view, so that the frames are what it shows.
+        let opts = self.export_options();
+        let timeline = self.shown.timeline.clone();
+        let export = Export {
+            done: Arc::new(AtomicUsize::new(0)),
+            total: EXPORT_FRAMES,
+            finished: Arc::new(AtomicBool::new(false)),
+            result: Arc::new(std::sync::Mutex::new(None)),
+        };
+        let (done, finished, result) = (
+            export.done.clone(),
+            export.finished.clone(),
+            export.result.clone(),
+        );
+        let spawned = std::thread::Builder::new()
+            .name("pivot-view-export".into())
+            .spawn(move || {
+                let msg = export_frames(&opts, timeline.as_ref(), &done);
+                if let Ok(mut m) = result.lock() {
+                    *m = Some(msg.unwrap_or_else(|e| format!("export failed: {e}")));
+                }
+                finished.store(true, Ordering::Release);
+            });
+        match spawned {
+            Ok(_) => self.export = Some(export),
+            Err(e) => self.status = format!("export failed: {e}"),
+        }
+    }
+
+    /// The headless renderer's options for what the window's 3-D view shows, at its size.
+    fn export_options(&self) -> RenderOptions {
         let (w, h) = match self.view_px {
             (0, _) | (_, 0) => (
                 self.view_rect.width().round() as u32,
@@ -809,68 +1066,15 @@ impl Viewer {
             ),
             px => px,
         };
-        let (w, h) = (
-            w.clamp(16, crate::render::MAX_SIDE),
-            h.clamp(16, crate::render::MAX_SIDE),
-        );
-        let total = 120;
-        let opts = crate::render::RenderOptions {
-            width: w,
-            height: h,
+        RenderOptions {
+            width: w.clamp(IMAGE_SIZE.min.0, IMAGE_SIZE.max.0),
+            height: h.clamp(IMAGE_SIZE.min.1, IMAGE_SIZE.max.1),
             camera: self.orbit.options(),
             // What the window shows: its zoom and pan too.
-            camera_move: CameraMove {
-                dolly: self.orbit.dolly,
-                shift: self.orbit.pan,
-            },
+            camera_move: self.orbit.camera_move(),
             backend: self.backend,
             layers: self.layers,
             ..Default::default()
-        };
-        let timeline = self.shown.timeline.clone();
-        let done = Arc::new(AtomicUsize::new(0));
-        let finished = Arc::new(AtomicBool::new(false));
-        let result = Arc::new(std::sync::Mutex::new(None));
-        let (d2, f2, r2) = (done.clone(), finished.clone(), result.clone());
-        let spawned = std::thread::Builder::new()
-            .name("pivot-view-export".into())
-            .spawn(move || {
-                let out = PathBuf::from("out").join("view-export");
-                let msg = (|| -> Result<String, String> {
-                    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
-                    let mut r = crate::render::Renderer::new(&opts).map_err(|e| e.to_string())?;
-                    let seq = crate::render::SequenceOptions {
-                        out_dir: Some(out.clone()),
-                        frames: total,
-                        ..Default::default()
-                    };
-                    let rep =
-                        crate::render::render_sequence(&mut r, timeline.as_ref(), &seq, &mut |p| {
-                            d2.store(p.done, Ordering::Relaxed)
-                        })
-                        .map_err(|e| e.to_string())?;
-                    Ok(format!(
-                        "exported {} frames to {}/ ({:.1} frames/s)",
-                        rep.frames,
-                        out.display(),
-                        rep.fps
-                    ))
-                })();
-                if let Ok(mut m) = r2.lock() {
-                    *m = Some(msg.unwrap_or_else(|e| format!("export failed: {e}")));
-                }
-                f2.store(true, Ordering::Release);
-            });
-        match spawned {
-            Ok(_) => {
-                self.export = Some(Export {
-                    done,
-                    total,
-                    finished,
-                    result,
-                })
-            }
-            Err(e) => self.status = format!("export failed: {e}"),
         }
     }
 
@@ -903,10 +1107,7 @@ impl Viewer {
     fn paint_selection(&self, ui: &Ui, rect: Rect) {
         let Some(i) = self.selected else { return };
         let ppp = ui.ctx().pixels_per_point();
-        let (w, h) = (
-            (rect.width() * ppp).round().max(1.0) as u32,
-            (rect.height() * ppp).round().max(1.0) as u32,
-        );
+        let (w, h) = ViewPixels { rect, ppp }.size();
         let cam = self.camera(w, h);
         let st = &self.shown.statics;
         let snap = self.snapshot();
@@ -965,92 +1166,32 @@ impl Viewer {
     /// middle drag and shift + left drag pan, the wheel dollies, a click selects, a double click
     /// frames everything.
     fn view_input(&mut self, ui: &Ui, resp: &egui::Response, rect: Rect) -> bool {
-        let ppp = ui.ctx().pixels_per_point();
-        let (w, h) = (
-            (rect.width() * ppp).round().max(1.0) as u32,
-            (rect.height() * ppp).round().max(1.0) as u32,
-        );
-        let to_px = |p: egui::Pos2| pos2((p.x - rect.min.x) * ppp, (p.y - rect.min.y) * ppp);
-        let shift = ui.input(|i| i.modifiers.shift);
-        let mut moved = false;
+        let view = ViewPixels {
+            rect,
+            ppp: ui.ctx().pixels_per_point(),
+        };
         if resp.double_clicked() {
-            self.orbit.frame_all();
+            self.apply(Command::FrameAll);
         } else if resp.clicked()
             && let Some(p) = resp.interact_pointer_pos()
         {
-            let cam = self.camera(w, h);
-            self.selected = self.pick(&cam, to_px(p));
+            let (w, h) = view.size();
+            let picked = self.pick(&self.camera(w, h), view.of(p));
+            self.apply(Command::Select(picked));
         }
         if resp.drag_started()
             && let Some(origin) = ui
                 .input(|i| i.pointer.press_origin())
                 .or(resp.interact_pointer_pos())
         {
-            let camera = self.camera(w, h);
-            let primary = resp.dragged_by(PointerButton::Primary);
-            let secondary =
-                resp.dragged_by(PointerButton::Secondary) || resp.dragged_by(PointerButton::Middle);
-            let grabbed = (primary && !shift && self.orbit.top_view)
-                .then(|| self.pick(&camera, to_px(origin)))
-                .flatten()
-                .filter(|&i| i < self.scene.spacecraft.len());
-            let kind = if let Some(index) = grabbed {
-                self.selected = Some(index);
-                Some(DragKind::Move {
-                    index,
-                    start: self.scene.spacecraft[index].position,
-                    undo_turn: self.attitude().inverse(),
-                })
-            } else if secondary || (primary && (shift || self.orbit.top_view)) {
-                Some(DragKind::Pan)
-            } else if primary {
-                Some(DragKind::Orbit)
-            } else {
-                None
-            };
-            self.drag = kind.map(|kind| Drag {
-                origin,
-                kind,
-                orbit: self.orbit.clone(),
-                camera,
-                frame_origin: self.shown.statics.origin,
-            });
+            let shift = ui.input(|i| i.modifiers.shift);
+            self.start_drag(resp, origin, shift, &view);
         }
+        let mut moved = false;
         if resp.dragged()
-            && let (Some(d), Some(p)) = (&self.drag, resp.interact_pointer_pos())
+            && let Some(p) = resp.interact_pointer_pos()
         {
-            let dp = (p - d.origin) * ppp;
-            let cam = &d.camera;
-            let right = cam.view.row(0).truncate();
-            let up = cam.view.row(1).truncate();
-            let depth = (cam.target - cam.eye).dot(cam.forward).max(1e-6);
-            let wpp = cam.world_per_pixel(depth);
-            match &d.kind {
-                DragKind::Orbit => {
-                    self.orbit.azimuth_deg = d.orbit.azimuth_deg - dp.x as f64 * ORBIT_DEG_PER_PX;
-                    self.orbit.elevation_deg =
-                        (d.orbit.elevation_deg + dp.y as f64 * ORBIT_DEG_PER_PX).clamp(-89.0, 89.0);
-                }
-                DragKind::Pan => {
-                    // The scene follows the pointer: the target moves the other way.
-                    self.orbit.pan = d.orbit.pan - right * (dp.x * wpp) + up * (dp.y * wpp);
-                }
-                DragKind::Move {
-                    index,
-                    start,
-                    undo_turn,
-                } => {
-                    let m = right * (dp.x * wpp) - up * (dp.y * wpp);
-                    let to = start
-                        + undo_turn * nalgebra::Vector3::new(m.x as f64, m.y as f64, m.z as f64);
-                    if let Some(sc) = self.scene.spacecraft.get_mut(*index)
-                        && sc.position != to
-                    {
-                        sc.position = to;
-                        moved = true;
-                    }
-                }
-            }
+            moved = self.drag_to(p, view.ppp);
         }
         if !resp.dragged() {
             self.drag = None;
@@ -1058,29 +1199,103 @@ impl Viewer {
         if resp.hovered() {
             let scroll = ui.input(|i| i.smooth_scroll_delta.y);
             if scroll != 0.0 {
-                let cam = self.camera(w, h);
-                let before = self.orbit.dolly;
-                self.orbit.scroll(scroll);
-                // Towards the pointer: the point of the target's plane under it stays there.
-                // The view of that plane scales by `before / dolly` about the target's pixel,
-                // so the target moves (1 - dolly / before) of the way to the point.
-                if let (Some(p), Some((tx, ty, _))) =
-                    (ui.input(|i| i.pointer.hover_pos()), cam.project(cam.target))
-                {
-                    let p = to_px(p);
-                    let depth = (cam.target - cam.eye).dot(cam.forward).max(1e-6);
-                    let wpp = cam.world_per_pixel(depth);
-                    let right = cam.view.row(0).truncate();
-                    let up = cam.view.row(1).truncate();
-                    let to_point = right * ((p.x - tx) * wpp) - up * ((p.y - ty) * wpp);
-                    let pull = 1.0 - self.orbit.dolly / before;
-                    if pull.is_finite() {
-                        self.orbit.pan += to_point * pull;
-                    }
-                }
+                self.zoom(scroll, ui.input(|i| i.pointer.hover_pos()), &view);
             }
         }
         moved
+    }
+
+    /// A drag pressed at `origin` (points): what it does follows from the button, shift and
+    /// what is under the pointer.
+    fn start_drag(
+        &mut self,
+        resp: &egui::Response,
+        origin: egui::Pos2,
+        shift: bool,
+        view: &ViewPixels,
+    ) {
+        let (w, h) = view.size();
+        let camera = self.camera(w, h);
+        let primary = resp.dragged_by(PointerButton::Primary);
+        let secondary =
+            resp.dragged_by(PointerButton::Secondary) || resp.dragged_by(PointerButton::Middle);
+        let grabbed = (primary && !shift && self.orbit.top_view)
+            .then(|| self.pick(&camera, view.of(origin)))
+            .flatten()
+            .filter(|&i| i < self.scene.spacecraft.len());
+        let kind = if let Some(index) = grabbed {
+            self.apply(Command::Select(Some(index)));
+            Some(DragKind::Move {
+                index,
+                start: self.scene.spacecraft[index].position,
+                undo_turn: self.attitude().inverse(),
+            })
+        } else if secondary || (primary && (shift || self.orbit.top_view)) {
+            Some(DragKind::Pan)
+        } else if primary {
+            Some(DragKind::Orbit)
+        } else {
+            None
+        };
+        self.drag = kind.map(|kind| Drag {
+            origin,
+            kind,
+            orbit: self.orbit.clone(),
+            camera,
+            frame_origin: self.shown.statics.origin,
+        });
+    }
+
+    /// The drag under way is at `p` (points): orbit, pan or move by what it moved since the
+    /// press; true when a spacecraft moved.
+    fn drag_to(&mut self, p: egui::Pos2, ppp: f32) -> bool {
+        let Some(d) = &self.drag else { return false };
+        let dp = (p - d.origin) * ppp;
+        let ax = ScreenAxes::of(&d.camera);
+        let wpp = ax.metres_per_pixel;
+        let (index, to) = match &d.kind {
+            DragKind::Orbit => {
+                self.orbit.azimuth_deg = d.orbit.azimuth_deg - dp.x as f64 * ORBIT_DEG_PER_PX;
+                self.orbit.elevation_deg =
+                    (d.orbit.elevation_deg + dp.y as f64 * ORBIT_DEG_PER_PX).clamp(-89.0, 89.0);
+                return false;
+            }
+            DragKind::Pan => {
+                // The scene follows the pointer: the target moves the other way.
+                self.orbit.pan = d.orbit.pan - ax.right * (dp.x * wpp) + ax.up * (dp.y * wpp);
+                return false;
+            }
+            DragKind::Move {
+                index,
+                start,
+                undo_turn,
+            } => {
+                let m = ax.along(dp.x, dp.y);
+                let m = nalgebra::Vector3::new(m.x as f64, m.y as f64, m.z as f64);
+                (*index, start + undo_turn * m)
+            }
+        };
+        let moves = (self.scene.spacecraft.get(index)).is_some_and(|sc| sc.position != to);
+        moves && self.apply(Command::MoveSpacecraft { index, to })
+    }
+
+    /// The wheel turned by `scroll` points with the pointer at `pointer`: dolly towards it, so
+    /// that the point of the target's plane under it stays there.
+    fn zoom(&mut self, scroll: f32, pointer: Option<egui::Pos2>, view: &ViewPixels) {
+        let (w, h) = view.size();
+        let cam = self.camera(w, h);
+        let before = self.orbit.dolly;
+        self.orbit.scroll(scroll);
+        // The view of that plane scales by `before / dolly` about the target's pixel, so the
+        // target moves (1 - dolly / before) of the way to the point.
+        if let (Some(p), Some((tx, ty, _))) = (pointer, cam.project(cam.target)) {
+            let p = view.of(p);
+            let to_point = ScreenAxes::of(&cam).along(p.x - tx, p.y - ty);
+            let pull = 1.0 - self.orbit.dolly / before;
+            if pull.is_finite() {
+                self.orbit.pan += to_point * pull;
+            }
+        }
     }
 
     /// The 3-D view's camera (what `camera-json` writes): `view` is its rectangle in window
@@ -1090,8 +1305,8 @@ impl Viewer {
         let cam = self.camera(w.max(1), h.max(1));
         let o = &self.shown.statics.origin;
         let world = |v: Vec3| [o.x + v.x as f64, o.y + v.y as f64, o.z + v.z as f64];
-        let depth = (cam.target - cam.eye).dot(cam.forward).max(1e-6);
-        let wpp = cam.world_per_pixel(depth);
+        let ax = ScreenAxes::of(&cam);
+        let wpp = ax.metres_per_pixel;
         json!({
             "view": view,
             "azimuth_deg": self.orbit.azimuth_deg,
@@ -1104,8 +1319,8 @@ impl Viewer {
             "half_height": wpp * h as f32 * 0.5,
             "target": world(cam.target),
             "eye": world(cam.eye),
-            "right": cam.view.row(0).truncate().to_array(),
-            "up": cam.view.row(1).truncate().to_array(),
+            "right": ax.right.to_array(),
+            "up": ax.up.to_array(),
             "metres_per_pixel": wpp,
             // Where the target is drawn, in window pixels (the framing may put it off the
             // view's centre).

@@ -1,0 +1,174 @@
+//! Why the viewer stopped, or why a script line, a file or a frame failed: one type for the
+//! whole viewer, with the exit status each case gives.
+
+use std::path::PathBuf;
+
+use crate::limits::WINDOW_SIZE;
+use crate::render::RenderError;
+use crate::render_job::RenderJobError;
+use crate::scene::SceneError;
+use crate::sim::model::{Cost, Model};
+
+use super::command::cost_name;
+use super::ui::SIDE_WIDTH;
+
+/// What `pivot view` says when there is no display to open its window on.
+pub(crate) const NO_DISPLAY: &str =
+    "`pivot view` needs a display to open its window, and there is none";
+
+/// The usage of a script's `drag` line.
+pub(crate) const DRAG_USAGE: &str = "drag X0 Y0 X1 Y1 [left|right|middle] [shift] [steps N]";
+
+#[derive(Debug, thiserror::Error)]
+pub enum ViewerError {
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+    #[error("--size {0}: give the window size as WxH, e.g. 1280x800")]
+    SizeForm(String),
+    #[error(
+        "--size {given}: the window must be from {min_w}x{min_h} (the side panel alone is {side} pixels wide) to {max_w}x{max_h}",
+        min_w = WINDOW_SIZE.min.0, min_h = WINDOW_SIZE.min.1,
+        max_w = WINDOW_SIZE.max.0, max_h = WINDOW_SIZE.max.1, side = SIDE_WIDTH
+    )]
+    SizeRange { given: String },
+    #[error("--backend {0}: allowed: gl, vulkan, auto")]
+    Backend(String),
+    /// The camera of the scene's `[render]` table.
+    #[error(transparent)]
+    Camera(#[from] RenderJobError),
+    #[error(
+        "{none} (DISPLAY is not set; this build opens X11 windows). Without a display, \
+         render images headless with `pivot render SCENE --at T` (a still) or `pivot render \
+         SCENE` (PNG frames, --gif, --mp4), or run the viewer under `xvfb-run -a pivot view ...`",
+        none = NO_DISPLAY
+    )]
+    NoDisplay,
+    #[error(
+        "{none}: {0}. Without a display, render images headless with `pivot render SCENE --at T` or `pivot render SCENE`",
+        none = NO_DISPLAY
+    )]
+    EventLoop(winit::error::EventLoopError),
+    #[error("the window's event loop failed: {0}")]
+    EventLoopRun(winit::error::EventLoopError),
+
+    // The window and its GPU.
+    #[error("cannot open a window: {0}")]
+    Window(winit::error::OsError),
+    #[error("cannot create a wgpu surface for the window: {0}")]
+    Surface(wgpu::CreateSurfaceError),
+    #[error("no wgpu adapter can draw into this window (tried the chosen backends)")]
+    NoAdapter,
+    #[error("{adapter}: no device: {source}")]
+    Device {
+        adapter: String,
+        source: wgpu::RequestDeviceError,
+    },
+    #[error("the window's surface is not supported by the adapter")]
+    SurfaceUnsupported,
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error("{0}: the frame could not be read back from the GPU")]
+    Readback(PathBuf),
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+
+    // The script.
+    #[error("{path}: cannot read the script: {source}")]
+    ScriptRead {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    /// A line of the script file `path` is wrong.
+    #[error("{path}: {source}")]
+    InScript {
+        path: PathBuf,
+        source: Box<ViewerError>,
+    },
+    #[error("line {0}: starts with a frame number, e.g. `10 time 5`")]
+    NoFrame(usize),
+    #[error(
+        "line {line}: unknown command `{command}` (time, play, pause, speed, click, dblclick, drag, scroll, key, mu, duration, cost, model, select, screenshot, plan-json, camera-json, export, quit)"
+    )]
+    UnknownCommand { line: usize, command: String },
+    #[error("line {line}: {what} needs a number")]
+    NeedsNumber { line: usize, what: &'static str },
+    #[error("line {line}: {what}: {value} is not a window coordinate (pixels)")]
+    NotACoordinate {
+        line: usize,
+        what: &'static str,
+        value: f32,
+    },
+    #[error("line {line}: {command} needs a path")]
+    NeedsPath { line: usize, command: &'static str },
+    #[error("line {0}: {usage}", usage = DRAG_USAGE)]
+    DragUsage(usize),
+    #[error("line {0}: drag ... steps N needs a whole number from 1 to 1000")]
+    DragSteps(usize),
+    #[error("line {line}: drag: unknown option `{option}` ({usage})", usage = DRAG_USAGE)]
+    DragOption { line: usize, option: String },
+    #[error("line {0}: scroll X Y N: N is a number of wheel notches, -1000 to 1000")]
+    Notches(usize),
+    #[error("line {0}: key needs a name")]
+    KeyName(usize),
+    #[error(
+        "line {line}: key `{name}` is not a key (space, left, right, home, end, f, t, or an egui key name)"
+    )]
+    NotAKey { line: usize, name: String },
+    #[error(
+        "line {0}: cost needs {a} or {b}",
+        a = cost_name(Cost::Entropy), b = cost_name(Cost::Pairwise)
+    )]
+    CostName(usize),
+    #[error(
+        "line {0}: model needs {a}, {b} or {c}",
+        a = Model::Jgcd.name(), b = Model::AccFixed.name(), c = Model::AccDynamic.name()
+    )]
+    ModelName(usize),
+    #[error(
+        "script line {0}: duration: under model {m} with the fuel/time trade-off, t_f is an output (ACC eq. 9), not a setting; the panel shows it read-only",
+        m = Model::AccFixed.name()
+    )]
+    DurationIsOutput(usize),
+}
+
+impl ViewerError {
+    /// The exit status: 2 for what the command line, the scene or the script got wrong, 1 for
+    /// the window, the GPU and files written.
+    pub fn status(&self) -> u8 {
+        use ViewerError::*;
+        match self {
+            Camera(e) => e.status,
+            NoDisplay
+            | EventLoop(_)
+            | EventLoopRun(_)
+            | Window(_)
+            | Surface(_)
+            | NoAdapter
+            | Device { .. }
+            | SurfaceUnsupported
+            | Render(_)
+            | Readback(_)
+            | Io { .. }
+            | DurationIsOutput(_) => 1,
+            _ => 2,
+        }
+    }
+
+    /// A file that could not be written or read.
+    pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> Self {
+        let path = path.into();
+        move |source| Self::Io { path, source }
+    }
+}
+
+impl From<ViewerError> for RenderJobError {
+    fn from(e: ViewerError) -> Self {
+        RenderJobError {
+            status: e.status(),
+            message: e.to_string(),
+        }
+    }
+}
