@@ -15,13 +15,17 @@
 //! Needs `xvfb-run` (package xvfb); without it the window tests print a notice and pass.
 //! The backend is GL (llvmpipe) unless `PIVOT_TEST_BACKEND=vulkan` (lavapipe).
 
-use std::path::{Path, PathBuf};
+mod common;
+
+use std::path::Path;
 use std::process::Command;
 
+use common::{pivot, scene_path, temp_dir};
 use pivot::render::testing::{Tolerance, compare};
-use pivot::render::{BackendChoice, RenderOptions, Renderer};
+use pivot::render::{BackendChoice, CameraOptions, RenderOptions, Renderer};
 use pivot::render_job::{RenderArgs, render_options, timeline_for};
 use pivot::scene::Scene;
+use pivot::sim::snapshot::Timeline;
 
 const BIN: &str = env!("CARGO_BIN_EXE_pivot");
 
@@ -44,13 +48,6 @@ fn have_xvfb() -> bool {
         );
     }
     ok
-}
-
-fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("pivot-viewer-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
 }
 
 /// Runs `pivot view SCENE --script` under Xvfb and checks that it succeeded.
@@ -90,6 +87,55 @@ fn view_output(scene: &Path, script: &str, dir: &Path, size: &str) -> std::proce
 fn read_json(p: &Path) -> serde_json::Value {
     let text = std::fs::read_to_string(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     serde_json::from_str(&text).unwrap()
+}
+
+/// Runs `script` as [`view`] does, then reads the JSON files it wrote, in the order given.
+fn view_json(
+    scene: &Path,
+    script: &str,
+    dir: &Path,
+    size: &str,
+    written: &[&Path],
+) -> Vec<serde_json::Value> {
+    view(scene, script, dir, size);
+    written.iter().map(|p| read_json(p)).collect()
+}
+
+/// The scene's time line, as `pivot render` plans it.
+fn scene_timeline(sc: &Scene) -> Box<dyn Timeline> {
+    timeline_for(sc, sc.plan(&mut |_| {}).unwrap(), false)
+}
+
+/// The camera `pivot render` gives the scene.
+fn render_camera(sc: &Scene) -> CameraOptions {
+    render_options(
+        sc,
+        &RenderArgs {
+            backend: "auto".into(),
+            ..RenderArgs::default()
+        },
+    )
+    .unwrap()
+    .camera
+}
+
+/// The headless renderer of a `w` x `h` image with `camera`, on the backend under test.
+fn headless(w: u32, h: u32, camera: CameraOptions) -> Renderer {
+    Renderer::new(&RenderOptions {
+        width: w,
+        height: h,
+        backend: backend().1,
+        camera,
+        ..RenderOptions::default()
+    })
+    .unwrap()
+}
+
+/// The headless renderer of the scene's top view at `w` x `h`.
+fn top_view(sc: &Scene, w: u32, h: u32) -> Renderer {
+    let mut camera = render_camera(sc);
+    camera.top_view = true;
+    headless(w, h, camera)
 }
 
 fn f(v: &serde_json::Value, key: &str) -> f64 {
@@ -157,18 +203,12 @@ fn same_camera(a: &serde_json::Value, b: &serde_json::Value) -> Result<(), Strin
     Ok(())
 }
 
-fn scene_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(name)
-}
-
 #[test]
 fn window_frame_matches_the_headless_render() {
     if !have_xvfb() {
         return;
     }
-    let dir = scratch("frame");
+    let dir = temp_dir("frame");
     let scene = scene_path("jgcd-simulation-90deg-mu100.toml");
     let t = 37.5;
     let shot = dir.join("window.png");
@@ -180,40 +220,16 @@ fn window_frame_matches_the_headless_render() {
     );
     let window = image::open(&shot).unwrap().to_rgba8();
     assert_eq!(window.dimensions(), (1100, 700));
-    let meta: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("window.png.json")).unwrap())
-            .unwrap();
-    let v: Vec<u32> = meta["view"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_u64().unwrap() as u32)
-        .collect();
-    let (x, y, w, h) = (v[0], v[1], v[2], v[3]);
+    let meta = read_json(&dir.join("window.png.json"));
+    let [x, y, w, h] = view_rect(&meta);
     assert!(w >= 600 && h >= 500, "3-D view too small: {w}x{h}");
     assert_eq!(meta["t"].as_f64(), Some(t));
-    let crop = image::imageops::crop_imm(&window, x, y, w, h).to_image();
+    let crop = view_crop(&shot, [x, y, w, h]);
 
     // The headless render of the same scene, time, size and camera.
     let sc = Scene::load(&scene).unwrap();
-    let plan = sc.plan(&mut |_| {}).unwrap();
-    let timeline = timeline_for(&sc, plan, false);
-    let base = render_options(
-        &sc,
-        &RenderArgs {
-            backend: "auto".into(),
-            ..RenderArgs::default()
-        },
-    )
-    .unwrap();
-    let opts = RenderOptions {
-        width: w,
-        height: h,
-        backend: backend().1,
-        camera: base.camera,
-        ..RenderOptions::default()
-    };
-    let mut r = Renderer::new(&opts).unwrap();
+    let timeline = scene_timeline(&sc);
+    let mut r = headless(w, h, render_camera(&sc));
     let headless = r.render(timeline.as_ref(), t).unwrap();
     let tol = Tolerance::default();
     let c = compare(&crop, &headless, tol.channel_threshold).unwrap();
@@ -239,11 +255,11 @@ fn editing_mu_replans_the_panel() {
     if !have_xvfb() {
         return;
     }
-    let dir = scratch("mu");
+    let dir = temp_dir("mu");
     let scene = scene_path("jgcd-simulation-90deg-mu100.toml");
     let before = dir.join("before.json");
     let after = dir.join("after.json");
-    view(
+    let [b, a] = view_json(
         &scene,
         &format!(
             "1 plan-json {}\n2 mu 1000\n3 plan-json {}\n4 quit\n",
@@ -252,10 +268,10 @@ fn editing_mu_replans_the_panel() {
         ),
         &dir,
         "900x600",
-    );
-    let read = |p: &Path| -> serde_json::Value {
-        serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
-    };
+        &[&before, &after],
+    )
+    .try_into()
+    .unwrap();
     let point = |v: &serde_json::Value| -> Vec<f64> {
         v["rotation_point"]
             .as_array()
@@ -264,7 +280,6 @@ fn editing_mu_replans_the_panel() {
             .map(|x| x.as_f64().unwrap())
             .collect()
     };
-    let (b, a) = (read(&before), read(&after));
     assert_eq!(b["mu"].as_f64(), Some(100.0));
     assert_eq!(a["mu"].as_f64(), Some(1000.0));
     assert!(a["error"].is_null());
@@ -294,17 +309,17 @@ fn infeasible_duration_is_shown_not_fatal() {
     if !have_xvfb() {
         return;
     }
-    let dir = scratch("tfmin");
+    let dir = temp_dir("tfmin");
     let scene = scene_path("jgcd-simulation-90deg-mu100.toml");
     let out = dir.join("plan.json");
-    view(
+    let v = view_json(
         &scene,
         &format!("1 duration 1\n2 plan-json {}\n3 quit\n", out.display()),
         &dir,
         "900x600",
-    );
-    let v: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        &[&out],
+    )
+    .remove(0);
     let e = v["error"].as_str().expect("an error is shown");
     assert!(e.contains("t_f,min"), "{e}");
     let _ = std::fs::remove_dir_all(&dir);
@@ -331,7 +346,7 @@ fn click_selects_and_keys_drive_playback() {
     if !have_xvfb() {
         return;
     }
-    let dir = scratch("click");
+    let dir = temp_dir("click");
     let scene = scene_path("default.toml");
     let t = 120.0;
     // Where the 3-D view is, from a first run.
@@ -345,40 +360,18 @@ fn click_selects_and_keys_drive_playback() {
         &dir,
         "1000x700",
     );
-    let meta: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.join("w.png.json")).unwrap()).unwrap();
-    let v: Vec<u32> = meta["view"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_u64().unwrap() as u32)
-        .collect();
+    let meta = read_json(&dir.join("w.png.json"));
+    let v = view_rect(&meta);
     assert_eq!(meta["camera"]["top_view"].as_bool(), Some(true));
     // Where spacecraft 2 is drawn in the headless top view of the same size.
     let sc = Scene::load(&scene).unwrap();
-    let timeline = timeline_for(&sc, sc.plan(&mut |_| {}).unwrap(), false);
-    let mut base = render_options(
-        &sc,
-        &RenderArgs {
-            backend: "auto".into(),
-            ..RenderArgs::default()
-        },
-    )
-    .unwrap();
-    base.camera.top_view = true;
-    let mut r = Renderer::new(&RenderOptions {
-        width: v[2],
-        height: v[3],
-        backend: backend().1,
-        camera: base.camera,
-        ..RenderOptions::default()
-    })
-    .unwrap();
+    let timeline = scene_timeline(&sc);
+    let mut r = top_view(&sc, v[2], v[3]);
     let bodies = r.expected_bodies(timeline.as_ref(), t);
     let b = &bodies[2];
     let (cx, cy) = (v[0] as f32 + b.x, v[1] as f32 + b.y);
     let out = dir.join("after.json");
-    view(
+    let a = view_json(
         &scene,
         &format!(
             "1 time {t}\n2 key t\n4 click {cx} {cy}\n6 key end\n7 key space\n8 key space\n9 plan-json {}\n10 quit\n",
@@ -386,9 +379,9 @@ fn click_selects_and_keys_drive_playback() {
         ),
         &dir,
         "1000x700",
-    );
-    let a: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+        &[&out],
+    )
+    .remove(0);
     assert_eq!(a["selected"].as_u64(), Some(2), "{a}");
     assert_eq!(a["top_view"].as_bool(), Some(true));
     assert_eq!(a["playing"].as_bool(), Some(false));
@@ -402,10 +395,10 @@ fn export_renders_the_whole_maneuver_headless() {
     if !have_xvfb() {
         return;
     }
-    let dir = scratch("export");
+    let dir = temp_dir("export");
     // Orbited, zoomed and panned first: the export shows what the window shows.
     let (shot, cam) = (dir.join("w.png"), dir.join("c.json"));
-    view(
+    let c = view_json(
         &scene_path("default.toml"),
         &format!(
             "1 drag 300 300 340 280\n2 scroll 300 300 2\n3 drag 300 300 330 320 right\n4 camera-json {}\n4 screenshot {}\n5 export\n6 quit\n",
@@ -414,8 +407,9 @@ fn export_renders_the_whole_maneuver_headless() {
         ),
         &dir,
         "800x600",
-    );
-    let c = read_json(&cam);
+        &[&cam],
+    )
+    .remove(0);
     assert!(f(&c, "dolly") < 0.9 && f(&c, "azimuth_deg") != -35.0, "{c}");
     let frames = dir.join("out").join("view-export");
     assert!(frames.join("frame_0119.png").is_file());
@@ -438,7 +432,7 @@ fn orbit_drag_turns_the_camera_as_pivot_render_would() {
     if !have_xvfb() {
         return;
     }
-    let dir = scratch("orbit");
+    let dir = temp_dir("orbit");
     let scene = scene_path("jgcd-simulation-90deg-mu100.toml");
     let t = 37.5;
     let (c0, c1) = (dir.join("c0.json"), dir.join("c1.json"));
@@ -446,7 +440,7 @@ fn orbit_drag_turns_the_camera_as_pivot_render_would() {
     // 1000x700: the 3-D view is the window less the side panel (~300) and the timeline (~62);
     // checked below.
     let (x, y, dx, dy) = (300.0, 320.0, 60.0, 40.0);
-    view(
+    let [a, b] = view_json(
         &scene,
         &format!(
             "1 time {t}\n2 camera-json {}\n2 screenshot {}\n3 drag {x} {y} {} {}\n4 camera-json {}\n4 screenshot {}\n5 quit\n",
@@ -459,8 +453,10 @@ fn orbit_drag_turns_the_camera_as_pivot_render_would() {
         ),
         &dir,
         "1000x700",
-    );
-    let (a, b) = (read_json(&c0), read_json(&c1));
+        &[&c0, &c1],
+    )
+    .try_into()
+    .unwrap();
     let rect = view_rect(&a);
     assert!(
         x > rect[0] as f64 && x + dx < (rect[0] + rect[2]) as f64,
@@ -483,26 +479,11 @@ fn orbit_drag_turns_the_camera_as_pivot_render_would() {
     assert!(changed > 5000, "the orbit changed only {changed} pixels");
     // ... into the headless render at the new angles (--azimuth/--elevation mean the same).
     let sc = Scene::load(&scene).unwrap();
-    let timeline = timeline_for(&sc, sc.plan(&mut |_| {}).unwrap(), false);
-    let mut cam = render_options(
-        &sc,
-        &RenderArgs {
-            backend: "auto".into(),
-            ..RenderArgs::default()
-        },
-    )
-    .unwrap()
-    .camera;
+    let timeline = scene_timeline(&sc);
+    let mut cam = render_camera(&sc);
     cam.azimuth_deg = f(&b, "azimuth_deg");
     cam.elevation_deg = f(&b, "elevation_deg");
-    let mut r = Renderer::new(&RenderOptions {
-        width: rect[2],
-        height: rect[3],
-        backend: backend().1,
-        camera: cam,
-        ..RenderOptions::default()
-    })
-    .unwrap();
+    let mut r = headless(rect[2], rect[3], cam);
     let headless = r.render(timeline.as_ref(), t).unwrap();
     let n = differing(&v1, &headless);
     assert!(
@@ -517,12 +498,14 @@ fn wheel_dollies_and_right_or_shift_drag_pans() {
     if !have_xvfb() {
         return;
     }
-    let dir = scratch("zoom");
+    let dir = temp_dir("zoom");
     let scene = scene_path("default.toml");
     let c = |i: usize| dir.join(format!("c{i}.json"));
     let (s0, s1) = (dir.join("s0.png"), dir.join("s1.png"));
     let (x, y) = (350.0, 300.0);
-    view(
+    let paths: Vec<_> = (0..5).map(c).collect();
+    let written: Vec<&Path> = paths.iter().map(|p| p.as_path()).collect();
+    let cams = view_json(
         &scene,
         &format!(
             "1 time 120\n2 camera-json {}\n2 screenshot {}\n3 scroll {x} {y} 3\n4 camera-json {}\n4 screenshot {}\n5 scroll {x} {y} -3\n6 camera-json {}\n7 drag {x} {y} {} {} right\n8 camera-json {}\n9 drag {x} {y} {} {} shift steps 1\n10 camera-json {}\n11 quit\n",
@@ -540,8 +523,8 @@ fn wheel_dollies_and_right_or_shift_drag_pans() {
         ),
         &dir,
         "1000x700",
+        &written,
     );
-    let cams: Vec<_> = (0..5).map(|i| read_json(&c(i))).collect();
     // Scroll up: a dolly towards the target, not a change of the projection.
     let (d0, d1) = (f(&cams[0], "distance"), f(&cams[1], "distance"));
     assert!(d1 < 0.9 * d0, "three notches in: distance {d0} -> {d1}");
@@ -610,12 +593,14 @@ fn double_click_and_f_frame_everything_again() {
     if !have_xvfb() {
         return;
     }
-    let dir = scratch("frameall");
+    let dir = temp_dir("frameall");
     let scene = scene_path("default.toml");
     let c = |i: usize| dir.join(format!("c{i}.json"));
     let s = |i: usize| dir.join(format!("s{i}.png"));
     let (x, y) = (350.0, 300.0);
-    view(
+    let paths: Vec<_> = (0..5).map(c).collect();
+    let written: Vec<&Path> = paths.iter().map(|p| p.as_path()).collect();
+    let cams = view_json(
         &scene,
         &format!(
             "1 time 120\n2 camera-json {}\n2 screenshot {}\n3 scroll {x} {y} 4\n4 drag {x} {y} 420 250 right\n5 camera-json {}\n6 dblclick {x} {y}\n7 camera-json {}\n7 screenshot {}\n8 scroll {x} {y} -2\n9 drag {x} {y} 300 330 shift\n10 camera-json {}\n11 key f\n12 camera-json {}\n12 screenshot {}\n13 quit\n",
@@ -630,8 +615,8 @@ fn double_click_and_f_frame_everything_again() {
         ),
         &dir,
         "1000x700",
+        &written,
     );
-    let cams: Vec<_> = (0..5).map(|i| read_json(&c(i))).collect();
     assert!(
         same_camera(&cams[1], &cams[0]).is_err(),
         "zoom and pan did nothing"
@@ -655,40 +640,25 @@ fn dragging_a_spacecraft_in_the_top_view_moves_and_replans_it() {
     if !have_xvfb() {
         return;
     }
-    let dir = scratch("move");
+    let dir = temp_dir("move");
     let scene = scene_path("default.toml");
     let size = "1000x700";
     // Where the 3-D view is, from a first run.
     let c0 = dir.join("c0.json");
-    view(
+    let first = view_json(
         &scene,
         &format!("1 key t\n3 camera-json {}\n4 quit\n", c0.display()),
         &dir,
         size,
+        &[&c0],
     );
-    let rect = view_rect(&read_json(&c0));
+    let rect = view_rect(&first[0]);
     let (vw, vh) = (rect[2], rect[3]);
     // Where spacecraft SC3 (index 2) is drawn at t = 0 in the top view, from the headless camera
     // of the view's size.
     let sc = Scene::load(&scene).unwrap();
-    let timeline = timeline_for(&sc, sc.plan(&mut |_| {}).unwrap(), false);
-    let mut base = render_options(
-        &sc,
-        &RenderArgs {
-            backend: "auto".into(),
-            ..RenderArgs::default()
-        },
-    )
-    .unwrap();
-    base.camera.top_view = true;
-    let mut r = Renderer::new(&RenderOptions {
-        width: vw,
-        height: vh,
-        backend: backend().1,
-        camera: base.camera,
-        ..RenderOptions::default()
-    })
-    .unwrap();
+    let timeline = scene_timeline(&sc);
+    let mut r = top_view(&sc, vw, vh);
     let b = r.expected_bodies(timeline.as_ref(), 0.0)[2];
     let (x, y) = (
         (rect[0] as f32 + b.x).round(),
@@ -696,7 +666,7 @@ fn dragging_a_spacecraft_in_the_top_view_moves_and_replans_it() {
     );
     let (dx, dy) = (-80.0f32, 50.0f32);
     let (p0, p1) = (dir.join("before.json"), dir.join("after.json"));
-    view(
+    let [before, after, cam] = view_json(
         &scene,
         &format!(
             "1 key t\n3 plan-json {}\n3 camera-json {}\n4 drag {x} {y} {} {} steps 4\n5 plan-json {}\n6 quit\n",
@@ -708,8 +678,10 @@ fn dragging_a_spacecraft_in_the_top_view_moves_and_replans_it() {
         ),
         &dir,
         size,
-    );
-    let (before, after, cam) = (read_json(&p0), read_json(&p1), read_json(&c0));
+        &[&p0, &p1, &c0],
+    )
+    .try_into()
+    .unwrap();
     assert_eq!(view_rect(&cam), rect);
     assert_eq!(cam["top_view"].as_bool(), Some(true));
     assert_eq!(after["selected"].as_u64(), Some(2), "{after}");
@@ -745,12 +717,7 @@ fn dragging_a_spacecraft_in_the_top_view_moves_and_replans_it() {
     assert_ne!(moved, text);
     let moved_scene = dir.join("moved.toml");
     std::fs::write(&moved_scene, moved).unwrap();
-    let out = Command::new(BIN)
-        .arg("plan")
-        .arg(&moved_scene)
-        .arg("--json")
-        .output()
-        .unwrap();
+    let out = pivot(&["plan", moved_scene.to_str().unwrap(), "--json"]);
     assert!(
         out.status.success(),
         "{}",
@@ -783,11 +750,11 @@ fn dragging_a_spacecraft_after_the_turn_moves_its_start_back_through_the_turn() 
     // At the end of the default scene's 90 degree turn about z, the spacecraft drawn under the
     // pointer is its initial position turned by 90 degrees: a drag of D on screen must move the
     // initial position by the turn's inverse applied to D, so that it follows the pointer.
-    let dir = scratch("move-end");
+    let dir = temp_dir("move-end");
     let scene = scene_path("default.toml");
     let size = "1000x700";
     let c0 = dir.join("c0.json");
-    view(
+    let cam = view_json(
         &scene,
         &format!(
             "1 key t\n2 key end\n4 camera-json {}\n5 quit\n",
@@ -795,29 +762,14 @@ fn dragging_a_spacecraft_after_the_turn_moves_its_start_back_through_the_turn() 
         ),
         &dir,
         size,
-    );
-    let cam = read_json(&c0);
+        &[&c0],
+    )
+    .remove(0);
     let rect = view_rect(&cam);
     let sc = Scene::load(&scene).unwrap();
-    let timeline = timeline_for(&sc, sc.plan(&mut |_| {}).unwrap(), false);
+    let timeline = scene_timeline(&sc);
     let end = timeline.info().duration();
-    let mut base = render_options(
-        &sc,
-        &RenderArgs {
-            backend: "auto".into(),
-            ..RenderArgs::default()
-        },
-    )
-    .unwrap();
-    base.camera.top_view = true;
-    let mut r = Renderer::new(&RenderOptions {
-        width: rect[2],
-        height: rect[3],
-        backend: backend().1,
-        camera: base.camera,
-        ..RenderOptions::default()
-    })
-    .unwrap();
+    let mut r = top_view(&sc, rect[2], rect[3]);
     let b = r.expected_bodies(timeline.as_ref(), end)[2];
     let (x, y) = (
         (rect[0] as f32 + b.x).round(),
@@ -825,7 +777,7 @@ fn dragging_a_spacecraft_after_the_turn_moves_its_start_back_through_the_turn() 
     );
     let (dx, dy) = (60.0f32, 40.0f32);
     let (p0, p1) = (dir.join("before.json"), dir.join("after.json"));
-    view(
+    let [before, after] = view_json(
         &scene,
         &format!(
             "1 key t\n2 key end\n4 plan-json {}\n5 drag {x} {y} {} {} steps 4\n6 plan-json {}\n7 quit\n",
@@ -836,8 +788,10 @@ fn dragging_a_spacecraft_after_the_turn_moves_its_start_back_through_the_turn() 
         ),
         &dir,
         size,
-    );
-    let (before, after) = (read_json(&p0), read_json(&p1));
+        &[&p0, &p1],
+    )
+    .try_into()
+    .unwrap();
     assert_eq!(after["selected"].as_u64(), Some(2), "{after}");
     let (right, up, mpp) = (
         vec3(&cam["right"]),
@@ -871,16 +825,17 @@ fn duration_is_read_only_where_tf_is_an_output() {
     if !have_xvfb() {
         return;
     }
-    let dir = scratch("tfout");
+    let dir = temp_dir("tfout");
     let scene = scene_path("acc-fixed-mu1000.toml");
     let out = dir.join("plan.json");
-    view(
+    let v = view_json(
         &scene,
         &format!("1 plan-json {}\n2 quit\n", out.display()),
         &dir,
         "960x600",
-    );
-    let v = read_json(&out);
+        &[&out],
+    )
+    .remove(0);
     assert_eq!(v["duration_editable"].as_bool(), Some(false), "{v}");
     let sc = Scene::load(&scene).unwrap();
     let tf = sc.plan(&mut |_| {}).unwrap().rotations[0].profile.duration;
@@ -900,24 +855,20 @@ fn duration_is_read_only_where_tf_is_an_output() {
     assert!(!err.contains("panicked"), "{err}");
     // Where it is an input (JGCD), it is editable.
     let j = dir.join("jgcd.json");
-    view(
+    let jgcd = view_json(
         &scene_path("default.toml"),
         &format!("1 plan-json {}\n2 quit\n", j.display()),
         &dir,
         "960x600",
+        &[&j],
     );
-    assert_eq!(read_json(&j)["duration_editable"].as_bool(), Some(true));
+    assert_eq!(jgcd[0]["duration_editable"].as_bool(), Some(true));
     let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
 fn a_window_too_small_for_the_panels_is_refused() {
-    let out = Command::new(BIN)
-        .arg("view")
-        .arg(scene_path("default.toml"))
-        .args(["--size", "320x240"])
-        .output()
-        .unwrap();
+    let out = pivot(&["view", "scenes/default.toml", "--size", "320x240"]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -925,12 +876,7 @@ fn a_window_too_small_for_the_panels_is_refused() {
         "{err}"
     );
     // Not a size at all: the form is what is wrong.
-    let out = Command::new(BIN)
-        .arg("view")
-        .arg(scene_path("default.toml"))
-        .args(["--size", "big"])
-        .output()
-        .unwrap();
+    let out = pivot(&["view", "scenes/default.toml", "--size", "big"]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--size big") && err.contains("WxH"), "{err}");
@@ -938,7 +884,7 @@ fn a_window_too_small_for_the_panels_is_refused() {
 
 #[test]
 fn a_bad_script_line_is_named() {
-    let dir = scratch("badscript");
+    let dir = temp_dir("badscript");
     let s = dir.join("bad.txt");
     for (script, want) in [
         ("1 play\n2 drag 1 2 3\n", "line 2: drag X0 Y0 X1 Y1"),
@@ -948,13 +894,12 @@ fn a_bad_script_line_is_named() {
         ("1 key hyperspace\n", "key `hyperspace`"),
     ] {
         std::fs::write(&s, script).unwrap();
-        let out = Command::new(BIN)
-            .arg("view")
-            .arg(scene_path("default.toml"))
-            .arg("--script")
-            .arg(&s)
-            .output()
-            .unwrap();
+        let out = pivot(&[
+            "view",
+            "scenes/default.toml",
+            "--script",
+            s.to_str().unwrap(),
+        ]);
         assert_eq!(out.status.code(), Some(2), "{script}");
         let err = String::from_utf8_lossy(&out.stderr);
         assert!(err.contains(want), "{script}: {err}");
