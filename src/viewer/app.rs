@@ -430,15 +430,10 @@ impl App {
         (after.shot.take().or(saved), after)
     }
 
-    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
-        let t_start = Instant::now();
-        self.receive_plan();
-        if let Err(e) = self.script_before() {
-            return self.fail(event_loop, e);
-        }
-        self.tick();
-        let Some(g) = &mut self.gfx else { return };
-        // The script's input of this frame: window events through egui-winit, as a user's.
+    /// egui's pass, with the script's input of this frame (window events through egui-winit, as
+    /// a user's); the 3-D view's rectangle in window pixels and when egui wants the next frame.
+    fn ui_pass(&mut self) -> Option<(egui::FullOutput, [u32; 4], Duration)> {
+        let g = self.gfx.as_mut()?;
         let input = self.pending_input.pop_front().unwrap_or_default();
         let full = g.run_ui(&mut self.viewer, input);
         self.scrolling = g.egui_state.egui_ctx().input(|i| i.is_scrolling());
@@ -449,7 +444,21 @@ impl App {
             .get(&egui::ViewportId::ROOT)
             .map(|v| v.repaint_delay)
             .unwrap_or(Duration::MAX);
+        Some((full, view, repaint))
+    }
+
+    fn redraw(&mut self, event_loop: &ActiveEventLoop) {
+        let t_start = Instant::now();
+        self.receive_plan();
+        if let Err(e) = self.script_before() {
+            return self.fail(event_loop, e);
+        }
+        self.tick();
+        let Some((full, view, repaint)) = self.ui_pass() else {
+            return;
+        };
         let t_ui = Instant::now();
+        let Some(g) = &mut self.gfx else { return };
         let Some(frame) = g.acquire() else { return };
         let t_acquired = Instant::now();
         let prepared = g.prepare_view(&mut self.viewer, (view[2], view[3]));
@@ -468,36 +477,27 @@ impl App {
             Err(e) => return self.fail(event_loop, e.into()),
         };
         let t_recorded = Instant::now();
-        let index = g.queue.submit([cmds]);
-        let t_submitted = Instant::now();
-        if self.profile.is_some() {
-            let _ = g.device.poll(wgpu::PollType::Wait {
-                submission_index: Some(index.clone()),
-                timeout: None,
-            });
-        }
-        let t_drawn = Instant::now();
-        g.window.pre_present_notify();
-        g.queue.present(frame);
+        let (index, [t_submitted, t_drawn, t_presented]) =
+            g.submit_and_present(frame, cmds, self.profile.is_some());
         if let Some(p) = self.profile.as_mut().filter(|_| self.started.is_some()) {
-            p.add([
+            let m = [
                 t_start,
                 t_ui,
                 t_acquired,
                 t_recorded,
                 t_submitted,
                 t_drawn,
-                Instant::now(),
-            ]);
+                t_presented,
+            ];
+            p.add(m);
         }
         let image = readback.and_then(|(buf, padded)| {
             let (sw, sh) = (g.config.width, g.config.height);
             read_buffer(&g.device, &buf, index, padded, (sw, sh), g.view_format)
         });
-        if self.started.is_none() {
-            self.started = Some(Instant::now());
-        } else {
-            self.frames_timed += 1;
+        match self.started {
+            None => self.started = Some(Instant::now()),
+            Some(_) => self.frames_timed += 1,
         }
         if let Some(s) = shot {
             self.save(event_loop, image.as_ref(), &s, view);
@@ -599,6 +599,28 @@ impl Gfx {
             x1.saturating_sub(x0).max(1),
             y1.saturating_sub(y0).max(1),
         ]
+    }
+
+    /// Submits the frame's commands and presents it; with `wait_for_gpu` (profiling) the GPU's
+    /// work is waited for before presenting. Returns when it was submitted, drawn and presented.
+    fn submit_and_present(
+        &mut self,
+        frame: wgpu::SurfaceTexture,
+        cmds: wgpu::CommandBuffer,
+        wait_for_gpu: bool,
+    ) -> (wgpu::SubmissionIndex, [Instant; 3]) {
+        let index = self.queue.submit([cmds]);
+        let submitted = Instant::now();
+        if wait_for_gpu {
+            let _ = self.device.poll(wgpu::PollType::Wait {
+                submission_index: Some(index.clone()),
+                timeout: None,
+            });
+        }
+        let drawn = Instant::now();
+        self.window.pre_present_notify();
+        self.queue.present(frame);
+        (index, [submitted, drawn, Instant::now()])
     }
 
     /// The surface's next texture; none (and another redraw asked for) when there is none now.
