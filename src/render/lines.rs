@@ -88,8 +88,7 @@ mod tests {
     #[test]
     fn segments_take_their_style_and_broken_ones_are_dropped() {
         let mut b = LineBatch::default();
-        b
-            .add_segment(Vec3::ZERO, Vec3::X)
+        b.add_segment(Vec3::ZERO, Vec3::X)
             .width_px(2.0)
             .colors([1.0, 0.0, 0.0, 1.0], [0.0, 0.0, 1.0, 0.5])
             .round_caps()

@@ -1,5 +1,8 @@
 //! The viewer's state and its egui widgets: the timeline at the bottom, the plan and its controls on
 //! the right, the 3-D view (drawn by the renderer's `FramePainter`) in the middle.
+//!
+//! Here: the state, [`Viewer::apply`] (every [`Command`] is carried out there), the camera and
+//! the JSON the script writes; [`panels`]: the widgets; [`pointer`]: the mouse on the 3-D view.
 
 use std::cell::RefCell;
 use std::path::PathBuf;
@@ -7,15 +10,25 @@ use std::rc::Rc;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use egui::{Color32, Key, PointerButton, Rect, RichText, Sense, Ui, pos2, vec2};
+use egui::{Color32, PointerButton, Rect, RichText, Sense, Ui, pos2, vec2};
 use glam::Vec3;
 use serde_json::json;
 
+use super::command::{COSTS, Command, Field, KEY_COMMANDS, MODELS, cost_name};
+use super::error::ViewerError;
 use super::planner::{Planned, Planner};
-use crate::render::{Camera, CameraMove, CameraOptions, FramePainter, Layers, SceneStatics};
-use crate::scene::Scene;
-use crate::sim::model::{Cost, Model};
-use crate::sim::snapshot::{Phase, Snapshot};
+use crate::limits::IMAGE_SIZE;
+use crate::render::{
+    Camera, CameraMove, CameraOptions, FramePainter, Layers, RenderOptions, Renderer, SceneStatics,
+    SequenceOptions, render_sequence,
+};
+use crate::scene::{Scene, SceneError};
+use crate::sim::model::Model;
+use crate::sim::snapshot::{Phase, Snapshot, Timeline};
+use pointer::{Drag, DragKind, ScreenAxes};
+
+mod panels;
+mod pointer;
 
 /// Width of the side panel and height of the timeline (points): fixed, so the 3-D view's size
 /// follows from the window's.
@@ -82,43 +95,16 @@ impl Orbit {
 
     /// The camera of a `w` x `h` view: the renderer's, dollied and panned.
     pub fn camera(&self, statics: &SceneStatics, layers: &Layers, w: u32, h: u32) -> Camera {
-        let mv = CameraMove {
+        FramePainter::camera_moved(statics, &self.options(), layers, w, h, self.camera_move())
+    }
+
+    /// The dolly and pan, as the renderer takes them.
+    pub fn camera_move(&self) -> CameraMove {
+        CameraMove {
             dolly: self.dolly,
             shift: self.pan,
-        };
-        FramePainter::camera_moved(statics, &self.options(), layers, w, h, mv)
+        }
     }
-}
-
-/// What a drag on the 3-D view does, from where it was pressed.
-#[derive(Clone, Debug)]
-enum DragKind {
-    Orbit,
-    Pan,
-    /// Moves spacecraft `index` (top view), whose initial position was `start`. `undo_turn`
-    /// takes a displacement of the drawn position at the press's time back to one of the initial
-    /// position (the inverse of the attitude turned by then), so that the spacecraft follows the
-    /// pointer at any time, not only at t = 0.
-    Move {
-        index: usize,
-        start: nalgebra::Vector3<f64>,
-        undo_turn: nalgebra::Rotation3<f64>,
-    },
-}
-
-/// A drag under way: everything is measured from the press, so no pixel is lost to egui's drag
-/// threshold and the result does not depend on how the motion was split into frames.
-#[derive(Clone, Debug)]
-struct Drag {
-    /// Where the button went down (points).
-    origin: egui::Pos2,
-    kind: DragKind,
-    /// The orbit and camera at the press. While a spacecraft moves, the view keeps this camera
-    /// (re-plans would re-frame it under the pointer otherwise).
-    orbit: Orbit,
-    camera: Camera,
-    /// The local frame's origin of `camera` (it moves with each re-plan).
-    frame_origin: nalgebra::Vector3<f64>,
 }
 
 /// A headless export of the whole maneuver, on its own thread.
@@ -157,7 +143,7 @@ pub(crate) struct Viewer {
     /// The scene `shown` was planned from.
     pub shown_scene: Scene,
     /// Why the edited scene cannot be planned (the last feasible plan stays on screen).
-    pub error: Option<String>,
+    pub error: Option<SceneError>,
     pub planner: Planner,
     pub t: f64,
     pub playing: bool,
@@ -191,17 +177,36 @@ pub(crate) fn tf_is_output(settings: &crate::sim::model::PlanSettings) -> bool {
     settings.model == Model::AccFixed && settings.lambda > 0.0
 }
 
-fn fmt_v(v: &nalgebra::Vector3<f64>) -> String {
-    format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z)
-}
+/// Frames of an export of the whole maneuver.
+const EXPORT_FRAMES: usize = 120;
 
-fn phase_fill(p: Phase) -> Color32 {
-    match p {
-        Phase::SpinUp => Color32::from_rgb(70, 120, 190),
-        Phase::Coast => Color32::from_rgb(60, 70, 90),
-        Phase::SpinDown => Color32::from_rgb(190, 110, 60),
-        Phase::Done => Color32::from_rgb(40, 45, 55),
-    }
+/// Playback speeds (times real time) of the slider and the script.
+const SPEED_RANGE: (f64, f64) = (0.1, 1000.0);
+
+/// Renders the maneuver headless into out/view-export/, counting the frames done in `done`;
+/// returns what the status line says.
+fn export_frames(
+    opts: &RenderOptions,
+    timeline: &dyn Timeline,
+    done: &AtomicUsize,
+) -> Result<String, ViewerError> {
+    let out = PathBuf::from("out").join("view-export");
+    std::fs::create_dir_all(&out).map_err(ViewerError::io(&out))?;
+    let mut r = Renderer::new(opts)?;
+    let seq = SequenceOptions {
+        out_dir: Some(out.clone()),
+        frames: EXPORT_FRAMES,
+        ..Default::default()
+    };
+    let rep = render_sequence(&mut r, timeline, &seq, &mut |p| {
+        done.store(p.done, Ordering::Relaxed)
+    })?;
+    Ok(format!(
+        "exported {} frames to {}/ ({:.1} frames/s)",
+        rep.frames,
+        out.display(),
+        rep.fps
+    ))
 }
 
 impl Viewer {
@@ -306,17 +311,76 @@ impl Viewer {
         self.t = t;
     }
 
-    pub fn key(&mut self, name: &str) {
-        match name {
-            "space" => self.toggle_play(),
-            "left" => self.set_time(self.t - self.step()),
-            "right" => self.set_time(self.t + self.step()),
-            "home" => self.set_time(0.0),
-            "end" => self.set_time(self.duration()),
-            "f" => self.orbit.frame_all(),
-            "t" => self.orbit.top_view = !self.orbit.top_view,
-            _ => {}
+    /// Carries out `cmd`; true when it edited the scene (the caller re-plans).
+    pub fn apply(&mut self, cmd: Command) -> bool {
+        match cmd {
+            Command::Seek(t) => {
+                self.playing = false;
+                self.set_time(t);
+            }
+            Command::Scrub(t) => self.set_time(t),
+            Command::Play => self.playing = true,
+            Command::Pause => self.playing = false,
+            Command::TogglePlay => self.toggle_play(),
+            Command::StepBack => self.set_time(self.t - self.step()),
+            Command::StepForward => self.set_time(self.t + self.step()),
+            Command::ToStart => self.set_time(0.0),
+            Command::ToEnd => self.set_time(self.duration()),
+            Command::Speed(s) => self.speed = s.clamp(SPEED_RANGE.0, SPEED_RANGE.1),
+            Command::Looping(on) => self.looping = on,
+            Command::FrameAll => self.orbit.frame_all(),
+            Command::ToggleTopView => self.orbit.top_view = !self.orbit.top_view,
+            Command::Layers(l) => self.layers = l,
+            Command::Select(i) => self.selected = i,
+            Command::SaveView => {
+                let p = PathBuf::from("out").join(format!("view-t{:.2}.png", self.t));
+                self.requests.save_view = Some(p);
+            }
+            Command::Export => self.start_export(),
+            edit => return self.edit(edit),
         }
+        false
+    }
+
+    /// The commands that edit the scene; true when one did.
+    fn edit(&mut self, cmd: Command) -> bool {
+        match cmd {
+            Command::Mu(mu) => self.scene.plan.mu = mu,
+            Command::Duration(d) => {
+                let k = self.edited_rotation();
+                if let Some(r) = self.scene.rotations.get_mut(k) {
+                    r.duration = d;
+                }
+            }
+            Command::Cost(c) => self.scene.plan.cost = c,
+            Command::Model(m) => self.scene.plan.model = m,
+            Command::SpacecraftValue {
+                index,
+                field,
+                value,
+            } => {
+                let Some(sc) = self.scene.spacecraft.get_mut(index) else {
+                    return false;
+                };
+                *match field {
+                    Field::Fuel => &mut sc.fuel,
+                    Field::Mass => &mut sc.mass,
+                    Field::MaxThrust => &mut sc.max_thrust,
+                } = value;
+            }
+            Command::MoveSpacecraft { index, to } => match self.scene.spacecraft.get_mut(index) {
+                Some(sc) => sc.position = to,
+                None => return false,
+            },
+            _ => return false,
+        }
+        true
+    }
+
+    /// The rotation whose duration an edit sets: the one under way.
+    fn edited_rotation(&self) -> usize {
+        self.rotation_now()
+            .min(self.scene.rotations.len().saturating_sub(1))
     }
 
     fn toggle_play(&mut self) {
@@ -367,7 +431,7 @@ impl Viewer {
             "cost": r.cost,
             "fuel_now": snap.spacecraft.iter().map(|s| s.fuel).collect::<Vec<_>>(),
             "fuel_end": final_fuel,
-            "error": self.error,
+            "error": self.error.as_ref().map(|e| e.to_string()),
             "edited_mu": self.scene.plan.mu,
             "selected": self.selected,
             "top_view": self.orbit.top_view,
@@ -411,382 +475,15 @@ impl Viewer {
             self.paint_selection(ui, rect);
         });
         if !ui.ctx().egui_wants_keyboard_input() {
-            let keys = [
-                (Key::Space, "space"),
-                (Key::ArrowLeft, "left"),
-                (Key::ArrowRight, "right"),
-                (Key::Home, "home"),
-                (Key::End, "end"),
-                (Key::F, "f"),
-                (Key::T, "t"),
-            ];
-            for (k, name) in keys {
+            for (k, cmd) in KEY_COMMANDS {
                 if ui.input(|i| i.key_pressed(k)) {
-                    self.key(name);
+                    dirty |= self.apply(cmd);
                 }
             }
         }
         if dirty {
             self.replan();
         }
-    }
-
-    fn timeline(&mut self, ui: &mut Ui) {
-        let d = self.duration();
-        ui.add_space(4.0);
-        // The bar: phases shaded, rotation boundaries marked, the cursor.
-        let (bar, resp) =
-            ui.allocate_exact_size(vec2(ui.available_width(), 20.0), Sense::click_and_drag());
-        let painter = ui.painter_at(bar);
-        painter.rect_filled(bar, 3.0, Color32::from_rgb(30, 34, 44));
-        let x_of = |t: f64| bar.min.x + (t / d.max(1e-12)) as f32 * bar.width();
-        for (t0, t1, p) in self.shown.timeline.phase_spans() {
-            let r = Rect::from_min_max(
-                pos2(x_of(t0), bar.min.y + 3.0),
-                pos2(x_of(t1), bar.max.y - 3.0),
-            );
-            painter.rect_filled(r, 0.0, phase_fill(p));
-        }
-        for &b in &self.shown.statics.info.rotation_boundaries {
-            let x = x_of(b);
-            painter.line_segment(
-                [pos2(x, bar.min.y), pos2(x, bar.max.y)],
-                egui::Stroke::new(2.0, Color32::from_rgb(230, 230, 240)),
-            );
-        }
-        let x = x_of(self.t);
-        painter.line_segment(
-            [pos2(x, bar.min.y - 1.0), pos2(x, bar.max.y + 1.0)],
-            egui::Stroke::new(3.0, Color32::from_rgb(255, 210, 80)),
-        );
-        if (resp.dragged() || resp.clicked())
-            && let Some(p) = resp.interact_pointer_pos()
-        {
-            let f = ((p.x - bar.min.x) / bar.width().max(1.0)).clamp(0.0, 1.0) as f64;
-            self.t = f * d;
-        }
-        ui.add_space(3.0);
-        // Wraps onto a second row in a narrow window (the panel grows to fit).
-        ui.horizontal_wrapped(|ui| {
-            if ui.button("|<").on_hover_text("start (Home)").clicked() {
-                self.key("home");
-            }
-            if ui.button("<").on_hover_text("step back (Left)").clicked() {
-                self.key("left");
-            }
-            let label = if self.playing { "Pause" } else { "Play" };
-            if ui.button(label).on_hover_text("Space").clicked() {
-                self.toggle_play();
-            }
-            if ui.button(">").on_hover_text("step (Right)").clicked() {
-                self.key("right");
-            }
-            if ui.button(">|").on_hover_text("end (End)").clicked() {
-                self.key("end");
-            }
-            ui.checkbox(&mut self.looping, "loop");
-            ui.label("speed");
-            ui.add(
-                egui::Slider::new(&mut self.speed, 0.1..=1000.0)
-                    .logarithmic(true)
-                    .max_decimals(1)
-                    .suffix("x"),
-            );
-            let snap = self.snapshot();
-            // Whole: where the row is too narrow it goes onto the next one.
-            ui.add(
-                egui::Label::new(
-                    RichText::new(format!(
-                        "t = {:.2} / {:.2} s   rotation {}/{}   {}",
-                        self.t,
-                        d,
-                        snap.rotation_index + 1,
-                        self.shown.plan.rotations.len(),
-                        snap.phase.label()
-                    ))
-                    .monospace(),
-                )
-                .wrap_mode(egui::TextWrapMode::Extend),
-            );
-        });
-    }
-
-    /// The side panel; true when the scene was edited.
-    fn side(&mut self, ui: &mut Ui) -> bool {
-        let mut dirty = false;
-        let k = self.rotation_now();
-        let plan = &self.shown.plan;
-        let r = &plan.rotations[k];
-        let names: Vec<String> = plan.spacecraft.iter().map(|s| s.name.clone()).collect();
-        let tf_shown = r.profile.duration;
-        ui.heading(RichText::new(&self.scene.name).size(15.0));
-        ui.label(format!(
-            "{} · rotation {}/{} · {}",
-            plan.settings.model.name(),
-            k + 1,
-            plan.rotations.len(),
-            if self.closed_loop {
-                "closed loop"
-            } else {
-                "plan"
-            }
-        ));
-        egui::Grid::new("plan")
-            .num_columns(2)
-            .spacing([8.0, 2.0])
-            .show(ui, |ui| {
-                ui.label("rotation point");
-                ui.label(RichText::new(fmt_v(&r.rotation_point)).monospace());
-                ui.end_row();
-                ui.label("limiting");
-                ui.label(
-                    names
-                        .get(r.limiting_spacecraft)
-                        .cloned()
-                        .unwrap_or_default(),
-                );
-                ui.end_row();
-                ui.label("c, case");
-                ui.label(format!(
-                    "{:.6}, case {}",
-                    r.profile.pulse_fraction(),
-                    r.root_case.number()
-                ));
-                ui.end_row();
-                ui.label("t_f,min");
-                ui.label(format!("{:.3} s", r.tf_min));
-                ui.end_row();
-                ui.label("t_f");
-                ui.label(format!("{:.3} s", r.profile.duration));
-                ui.end_row();
-                ui.label("J");
-                ui.label(format!("{:.6}", r.cost));
-                ui.end_row();
-            });
-        if let Some(e) = &self.error {
-            ui.colored_label(
-                Color32::from_rgb(255, 120, 110),
-                format!("cannot plan: {e}\n(showing the last feasible plan)"),
-            );
-        }
-        ui.separator();
-        // Controls that re-plan at once.
-        egui::Grid::new("controls")
-            .num_columns(2)
-            .spacing([8.0, 3.0])
-            .show(ui, |ui| {
-                ui.label("mu");
-                let speed = self.scene.plan.mu.abs().max(1.0) * 0.01;
-                dirty |= ui
-                    .add(
-                        egui::DragValue::new(&mut self.scene.plan.mu)
-                            .speed(speed)
-                            .range(0.0..=1e12),
-                    )
-                    .changed();
-                ui.end_row();
-                let nrot = self.scene.rotations.len();
-                self.edit_rotation = k.min(nrot.saturating_sub(1));
-                ui.label(if nrot > 1 {
-                    format!("duration {}", self.edit_rotation + 1)
-                } else {
-                    "duration".to_string()
-                });
-                if tf_is_output(&self.scene.plan) {
-                    // ACC's trade-off chooses t_f itself (eq. 9): shown, not edited.
-                    ui.label(RichText::new(format!("{tf_shown:.3} s")).monospace())
-                        .on_hover_text(
-                            "t_f is an output here: the fuel/time trade-off J2 = F + lambda t_f \
-                             (ACC eqs. 9-10) chooses it. Set final_time = \"duration\" in the \
-                             scene to give it.",
-                        );
-                    ui.end_row();
-                    ui.label("");
-                    ui.label(RichText::new("set by the trade-off").small().weak());
-                } else if let Some(rot) = self.scene.rotations.get_mut(self.edit_rotation) {
-                    let speed = rot.duration.abs().max(1.0) * 0.005;
-                    dirty |= ui
-                        .add(
-                            egui::DragValue::new(&mut rot.duration)
-                                .speed(speed)
-                                .range(1e-3..=1e9)
-                                .suffix(" s"),
-                        )
-                        .changed();
-                }
-                ui.end_row();
-                ui.label("cost");
-                ui.horizontal(|ui| {
-                    dirty |= ui
-                        .selectable_value(&mut self.scene.plan.cost, Cost::Entropy, "entropy")
-                        .changed();
-                    dirty |= ui
-                        .selectable_value(&mut self.scene.plan.cost, Cost::Pairwise, "pairwise")
-                        .changed();
-                });
-                ui.end_row();
-                ui.label("model");
-                ui.horizontal(|ui| {
-                    for (m, label) in [
-                        (Model::Jgcd, "jgcd"),
-                        (Model::AccFixed, "acc-fixed"),
-                        (Model::AccDynamic, "acc-dyn"),
-                    ] {
-                        dirty |= ui
-                            .selectable_value(&mut self.scene.plan.model, m, label)
-                            .changed();
-                    }
-                });
-                ui.end_row();
-            });
-        ui.label(
-            RichText::new(if self.planner.busy() {
-                "planning ...".to_string()
-            } else {
-                format!(
-                    "planned in {:.2} ms",
-                    self.shown.elapsed.as_secs_f64() * 1e3
-                )
-            })
-            .small()
-            .weak(),
-        );
-        ui.separator();
-        // Fuel now and at the end.
-        let snap = self.snapshot();
-        let used = self.shown.plan.cumulative_fuel_used();
-        ui.label(RichText::new("fuel (kg): now / end").strong());
-        egui::Grid::new("fuel")
-            .num_columns(3)
-            .spacing([10.0, 1.0])
-            .show(ui, |ui| {
-                let n = names.len();
-                let shown = n.min(12);
-                for i in 0..shown {
-                    let sel = self.selected == Some(i);
-                    if ui.selectable_label(sel, &names[i]).clicked() {
-                        self.selected = if sel { None } else { Some(i) };
-                    }
-                    let f0 = self.shown.plan.spacecraft[i].fuel;
-                    ui.label(RichText::new(format!("{:.4}", snap.spacecraft[i].fuel)).monospace());
-                    ui.label(RichText::new(format!("{:.4}", f0 - used[i])).monospace());
-                    ui.end_row();
-                }
-                if n > shown {
-                    ui.label(format!("... {} more", n - shown));
-                    ui.end_row();
-                }
-            });
-        // The selected spacecraft.
-        if let Some(i) = self.selected.filter(|&i| i < self.scene.spacecraft.len()) {
-            ui.separator();
-            let s = &snap.spacecraft[i];
-            ui.label(RichText::new(format!("selected: {}", names[i])).strong());
-            ui.label(RichText::new(format!("r  {}", fmt_v(&s.position))).monospace());
-            ui.label(RichText::new(format!("v  {}", fmt_v(&s.velocity))).monospace());
-            ui.label(RichText::new(format!("T  {} N", fmt_v(&s.thrust))).monospace());
-            let d = r.distances.get(i).copied().unwrap_or(0.0);
-            ui.label(format!(
-                "distance to axis {d:.3} m{}",
-                if s.dry { ", dry" } else { "" }
-            ));
-            let sc = &mut self.scene.spacecraft[i];
-            egui::Grid::new("edit")
-                .num_columns(2)
-                .spacing([8.0, 2.0])
-                .show(ui, |ui| {
-                    let field = |ui: &mut Ui, label: &str, v: &mut f64, lo: f64| {
-                        ui.label(label);
-                        let speed = v.abs().max(0.1) * 0.01;
-                        let c = ui
-                            .add(egui::DragValue::new(v).speed(speed).range(lo..=1e12))
-                            .changed();
-                        ui.end_row();
-                        c
-                    };
-                    dirty |= field(ui, "fuel (kg)", &mut sc.fuel, 0.0);
-                    dirty |= field(ui, "mass (kg)", &mut sc.mass, 1e-6);
-                    dirty |= field(ui, "thrust limit (N)", &mut sc.max_thrust, 1e-9);
-                });
-            ui.horizontal(|ui| {
-                ui.label("r0 (m)");
-                for c in 0..3 {
-                    dirty |= ui
-                        .add(
-                            egui::DragValue::new(&mut sc.position[c])
-                                .speed(0.05)
-                                .max_decimals(2),
-                        )
-                        .changed();
-                }
-            });
-        }
-        ui.separator();
-        ui.label(RichText::new("layers").strong());
-        let l = &mut self.layers;
-        egui::Grid::new("layers")
-            .num_columns(3)
-            .spacing([6.0, 1.0])
-            .show(ui, |ui| {
-                ui.checkbox(&mut l.trails, "trails");
-                ui.checkbox(&mut l.ghosts, "ghosts");
-                ui.checkbox(&mut l.thrust, "thrust");
-                ui.end_row();
-                ui.checkbox(&mut l.axis, "axis");
-                ui.checkbox(&mut l.grid, "grid");
-                ui.checkbox(&mut l.labels, "labels");
-                ui.end_row();
-                ui.checkbox(&mut l.fuel_bars, "fuel bars");
-                ui.checkbox(&mut l.caption, "caption");
-                ui.checkbox(&mut l.rotation_point, "point");
-                ui.end_row();
-            });
-        ui.horizontal(|ui| {
-            ui.checkbox(&mut self.orbit.top_view, "top view (T)");
-            if ui.button("frame all (F)").clicked() {
-                self.orbit.frame_all();
-            }
-        });
-        ui.label(
-            RichText::new(if self.orbit.top_view {
-                "drag a spacecraft: move it (re-plans) · drag: pan · wheel: zoom · double-click: frame all"
-            } else {
-                "drag: orbit · right or shift drag: pan · wheel: zoom · double-click: frame all"
-            })
-            .small()
-            .weak(),
-        );
-        ui.separator();
-        ui.horizontal(|ui| {
-            if ui.button("save frame PNG").clicked() {
-                let p = PathBuf::from("out").join(format!("view-t{:.2}.png", self.t));
-                self.requests.save_view = Some(p);
-            }
-            let running = self.export.is_some();
-            if ui
-                .add_enabled(!running, egui::Button::new("export maneuver"))
-                .clicked()
-            {
-                self.start_export();
-            }
-        });
-        if let Some(ex) = &self.export {
-            let done = ex.done.load(Ordering::Relaxed);
-            ui.add(
-                egui::ProgressBar::new(done as f32 / ex.total.max(1) as f32)
-                    .text(format!("{done}/{} frames", ex.total)),
-            );
-        }
-        self.poll_export();
-        if !self.status.is_empty() {
-            ui.label(RichText::new(&self.status).small());
-        }
-        ui.label(
-            RichText::new(format!("{:.0} frames/s · {}", self.fps, self.gpu))
-                .small()
-                .weak(),
-        );
-        dirty
     }
 
     pub fn poll_export(&mut self) {
@@ -801,7 +498,36 @@ impl Viewer {
 
     /// Renders the whole maneuver headless (`render_sequence`) into out/view-export/.
     pub fn start_export(&mut self) {
-        // The size of the window's 3-D view, so that the frames are what it shows.
+        let opts = self.export_options();
+        let timeline = self.shown.timeline.clone();
+        let export = Export {
+            done: Arc::new(AtomicUsize::new(0)),
+            total: EXPORT_FRAMES,
+            finished: Arc::new(AtomicBool::new(false)),
+            result: Arc::new(std::sync::Mutex::new(None)),
+        };
+        let (done, finished, result) = (
+            export.done.clone(),
+            export.finished.clone(),
+            export.result.clone(),
+        );
+        let spawned = std::thread::Builder::new()
+            .name("pivot-view-export".into())
+            .spawn(move || {
+                let msg = export_frames(&opts, timeline.as_ref(), &done);
+                if let Ok(mut m) = result.lock() {
+                    *m = Some(msg.unwrap_or_else(|e| format!("export failed: {e}")));
+                }
+                finished.store(true, Ordering::Release);
+            });
+        match spawned {
+            Ok(_) => self.export = Some(export),
+            Err(e) => self.status = format!("export failed: {e}"),
+        }
+    }
+
+    /// The headless renderer's options for what the window's 3-D view shows, at its size.
+    fn export_options(&self) -> RenderOptions {
         let (w, h) = match self.view_px {
             (0, _) | (_, 0) => (
                 self.view_rect.width().round() as u32,
@@ -809,68 +535,15 @@ impl Viewer {
             ),
             px => px,
         };
-        let (w, h) = (
-            w.clamp(16, crate::render::MAX_SIDE),
-            h.clamp(16, crate::render::MAX_SIDE),
-        );
-        let total = 120;
-        let opts = crate::render::RenderOptions {
-            width: w,
-            height: h,
+        RenderOptions {
+            width: w.clamp(IMAGE_SIZE.min.0, IMAGE_SIZE.max.0),
+            height: h.clamp(IMAGE_SIZE.min.1, IMAGE_SIZE.max.1),
             camera: self.orbit.options(),
             // What the window shows: its zoom and pan too.
-            camera_move: CameraMove {
-                dolly: self.orbit.dolly,
-                shift: self.orbit.pan,
-            },
+            camera_move: self.orbit.camera_move(),
             backend: self.backend,
             layers: self.layers,
             ..Default::default()
-        };
-        let timeline = self.shown.timeline.clone();
-        let done = Arc::new(AtomicUsize::new(0));
-        let finished = Arc::new(AtomicBool::new(false));
-        let result = Arc::new(std::sync::Mutex::new(None));
-        let (d2, f2, r2) = (done.clone(), finished.clone(), result.clone());
-        let spawned = std::thread::Builder::new()
-            .name("pivot-view-export".into())
-            .spawn(move || {
-                let out = PathBuf::from("out").join("view-export");
-                let msg = (|| -> Result<String, String> {
-                    std::fs::create_dir_all(&out).map_err(|e| format!("{}: {e}", out.display()))?;
-                    let mut r = crate::render::Renderer::new(&opts).map_err(|e| e.to_string())?;
-                    let seq = crate::render::SequenceOptions {
-                        out_dir: Some(out.clone()),
-                        frames: total,
-                        ..Default::default()
-                    };
-                    let rep =
-                        crate::render::render_sequence(&mut r, timeline.as_ref(), &seq, &mut |p| {
-                            d2.store(p.done, Ordering::Relaxed)
-                        })
-                        .map_err(|e| e.to_string())?;
-                    Ok(format!(
-                        "exported {} frames to {}/ ({:.1} frames/s)",
-                        rep.frames,
-                        out.display(),
-                        rep.fps
-                    ))
-                })();
-                if let Ok(mut m) = r2.lock() {
-                    *m = Some(msg.unwrap_or_else(|e| format!("export failed: {e}")));
-                }
-                f2.store(true, Ordering::Release);
-            });
-        match spawned {
-            Ok(_) => {
-                self.export = Some(Export {
-                    done,
-                    total,
-                    finished,
-                    result,
-                })
-            }
-            Err(e) => self.status = format!("export failed: {e}"),
         }
     }
 
@@ -898,191 +571,6 @@ impl Viewer {
         cam
     }
 
-    /// A ring around the selected spacecraft (window only; the 3-D view itself stays the
-    /// renderer's image).
-    fn paint_selection(&self, ui: &Ui, rect: Rect) {
-        let Some(i) = self.selected else { return };
-        let ppp = ui.ctx().pixels_per_point();
-        let (w, h) = (
-            (rect.width() * ppp).round().max(1.0) as u32,
-            (rect.height() * ppp).round().max(1.0) as u32,
-        );
-        let cam = self.camera(w, h);
-        let st = &self.shown.statics;
-        let snap = self.snapshot();
-        let Some(s) = snap.spacecraft.get(i) else {
-            return;
-        };
-        if let Some((x, y, depth)) = cam.project(st.local(&s.position)) {
-            let r = (st.sphere_radius / cam.world_per_pixel(depth)).max(6.0) / ppp + 5.0;
-            let c = rect.min + vec2(x / ppp, y / ppp);
-            ui.painter_at(rect).circle_stroke(
-                c,
-                r,
-                egui::Stroke::new(2.0, Color32::from_rgb(240, 240, 255)),
-            );
-        }
-    }
-
-    /// Index of the spacecraft drawn under `p` (pixels of the view), if any.
-    fn pick(&self, cam: &Camera, p: egui::Pos2) -> Option<usize> {
-        let st = &self.shown.statics;
-        let snap = self.snapshot();
-        let mut best = None;
-        for (i, s) in snap.spacecraft.iter().enumerate().take(st.n) {
-            let Some((x, y, depth)) = cam.project(st.local(&s.position)) else {
-                continue;
-            };
-            let r = (st.sphere_radius / cam.world_per_pixel(depth)).max(10.0);
-            let d = ((x - p.x).powi(2) + (y - p.y).powi(2)).sqrt();
-            if d <= r && best.is_none_or(|(_, bd)| d < bd) {
-                best = Some((i, d));
-            }
-        }
-        best.map(|(i, _)| i)
-    }
-
-    /// The attitude the formation has turned through by the current time: the rotations of the
-    /// sequence done so far, then the current one's angle turned. A rigid turn about a fixed
-    /// point moves a displacement of the initial position by this rotation.
-    fn attitude(&self) -> nalgebra::Rotation3<f64> {
-        let snap = self.snapshot();
-        let rotations = &self.scene.rotations;
-        let done = snap.rotation_index.min(rotations.len());
-        let mut turn = nalgebra::Rotation3::identity();
-        for r in &rotations[..done] {
-            turn = nalgebra::Rotation3::from_axis_angle(&r.axis, r.angle) * turn;
-        }
-        if let Some(axis) = nalgebra::Unit::try_new(snap.axis, 1e-12) {
-            turn = nalgebra::Rotation3::from_axis_angle(&axis, snap.angle_turned) * turn;
-        }
-        turn
-    }
-
-    /// Mouse on the 3-D view; true when a spacecraft was moved.
-    ///
-    /// Left drag orbits (in the top view it moves the spacecraft pressed on, or pans), right or
-    /// middle drag and shift + left drag pan, the wheel dollies, a click selects, a double click
-    /// frames everything.
-    fn view_input(&mut self, ui: &Ui, resp: &egui::Response, rect: Rect) -> bool {
-        let ppp = ui.ctx().pixels_per_point();
-        let (w, h) = (
-            (rect.width() * ppp).round().max(1.0) as u32,
-            (rect.height() * ppp).round().max(1.0) as u32,
-        );
-        let to_px = |p: egui::Pos2| pos2((p.x - rect.min.x) * ppp, (p.y - rect.min.y) * ppp);
-        let shift = ui.input(|i| i.modifiers.shift);
-        let mut moved = false;
-        if resp.double_clicked() {
-            self.orbit.frame_all();
-        } else if resp.clicked()
-            && let Some(p) = resp.interact_pointer_pos()
-        {
-            let cam = self.camera(w, h);
-            self.selected = self.pick(&cam, to_px(p));
-        }
-        if resp.drag_started()
-            && let Some(origin) = ui
-                .input(|i| i.pointer.press_origin())
-                .or(resp.interact_pointer_pos())
-        {
-            let camera = self.camera(w, h);
-            let primary = resp.dragged_by(PointerButton::Primary);
-            let secondary =
-                resp.dragged_by(PointerButton::Secondary) || resp.dragged_by(PointerButton::Middle);
-            let grabbed = (primary && !shift && self.orbit.top_view)
-                .then(|| self.pick(&camera, to_px(origin)))
-                .flatten()
-                .filter(|&i| i < self.scene.spacecraft.len());
-            let kind = if let Some(index) = grabbed {
-                self.selected = Some(index);
-                Some(DragKind::Move {
-                    index,
-                    start: self.scene.spacecraft[index].position,
-                    undo_turn: self.attitude().inverse(),
-                })
-            } else if secondary || (primary && (shift || self.orbit.top_view)) {
-                Some(DragKind::Pan)
-            } else if primary {
-                Some(DragKind::Orbit)
-            } else {
-                None
-            };
-            self.drag = kind.map(|kind| Drag {
-                origin,
-                kind,
-                orbit: self.orbit.clone(),
-                camera,
-                frame_origin: self.shown.statics.origin,
-            });
-        }
-        if resp.dragged()
-            && let (Some(d), Some(p)) = (&self.drag, resp.interact_pointer_pos())
-        {
-            let dp = (p - d.origin) * ppp;
-            let cam = &d.camera;
-            let right = cam.view.row(0).truncate();
-            let up = cam.view.row(1).truncate();
-            let depth = (cam.target - cam.eye).dot(cam.forward).max(1e-6);
-            let wpp = cam.world_per_pixel(depth);
-            match &d.kind {
-                DragKind::Orbit => {
-                    self.orbit.azimuth_deg = d.orbit.azimuth_deg - dp.x as f64 * ORBIT_DEG_PER_PX;
-                    self.orbit.elevation_deg =
-                        (d.orbit.elevation_deg + dp.y as f64 * ORBIT_DEG_PER_PX).clamp(-89.0, 89.0);
-                }
-                DragKind::Pan => {
-                    // The scene follows the pointer: the target moves the other way.
-                    self.orbit.pan = d.orbit.pan - right * (dp.x * wpp) + up * (dp.y * wpp);
-                }
-                DragKind::Move {
-                    index,
-                    start,
-                    undo_turn,
-                } => {
-                    let m = right * (dp.x * wpp) - up * (dp.y * wpp);
-                    let to = start
-                        + undo_turn * nalgebra::Vector3::new(m.x as f64, m.y as f64, m.z as f64);
-                    if let Some(sc) = self.scene.spacecraft.get_mut(*index)
-                        && sc.position != to
-                    {
-                        sc.position = to;
-                        moved = true;
-                    }
-                }
-            }
-        }
-        if !resp.dragged() {
-            self.drag = None;
-        }
-        if resp.hovered() {
-            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-            if scroll != 0.0 {
-                let cam = self.camera(w, h);
-                let before = self.orbit.dolly;
-                self.orbit.scroll(scroll);
-                // Towards the pointer: the point of the target's plane under it stays there.
-                // The view of that plane scales by `before / dolly` about the target's pixel,
-                // so the target moves (1 - dolly / before) of the way to the point.
-                if let (Some(p), Some((tx, ty, _))) =
-                    (ui.input(|i| i.pointer.hover_pos()), cam.project(cam.target))
-                {
-                    let p = to_px(p);
-                    let depth = (cam.target - cam.eye).dot(cam.forward).max(1e-6);
-                    let wpp = cam.world_per_pixel(depth);
-                    let right = cam.view.row(0).truncate();
-                    let up = cam.view.row(1).truncate();
-                    let to_point = right * ((p.x - tx) * wpp) - up * ((p.y - ty) * wpp);
-                    let pull = 1.0 - self.orbit.dolly / before;
-                    if pull.is_finite() {
-                        self.orbit.pan += to_point * pull;
-                    }
-                }
-            }
-        }
-        moved
-    }
-
     /// The 3-D view's camera (what `camera-json` writes): `view` is its rectangle in window
     /// pixels. Positions are world coordinates (m).
     pub fn camera_json(&self, view: [u32; 4]) -> serde_json::Value {
@@ -1090,8 +578,8 @@ impl Viewer {
         let cam = self.camera(w.max(1), h.max(1));
         let o = &self.shown.statics.origin;
         let world = |v: Vec3| [o.x + v.x as f64, o.y + v.y as f64, o.z + v.z as f64];
-        let depth = (cam.target - cam.eye).dot(cam.forward).max(1e-6);
-        let wpp = cam.world_per_pixel(depth);
+        let ax = ScreenAxes::of(&cam);
+        let wpp = ax.metres_per_pixel;
         json!({
             "view": view,
             "azimuth_deg": self.orbit.azimuth_deg,
@@ -1104,8 +592,8 @@ impl Viewer {
             "half_height": wpp * h as f32 * 0.5,
             "target": world(cam.target),
             "eye": world(cam.eye),
-            "right": cam.view.row(0).truncate().to_array(),
-            "up": cam.view.row(1).truncate().to_array(),
+            "right": ax.right.to_array(),
+            "up": ax.up.to_array(),
             "metres_per_pixel": wpp,
             // Where the target is drawn, in window pixels (the framing may put it off the
             // view's centre).
