@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 use crate::figure::FigureError;
+use crate::output::OutputError;
 use crate::render::RenderError;
 use crate::scene::SceneError;
 
@@ -34,9 +35,9 @@ pub enum CliError {
     },
     #[error("{}: cannot write: folder {} does not exist", path.display(), folder.display())]
     NoFolder { path: PathBuf, folder: PathBuf },
-    /// An output file whose folder the renderer cannot write to.
+    /// An output file whose folder cannot be written to.
     #[error("{}: {source}", path.display())]
-    Output { path: PathBuf, source: RenderError },
+    Output { path: PathBuf, source: OutputError },
     #[error("cannot write to standard output: {0}")]
     Stdout(std::io::Error),
     /// A message and status made elsewhere (the viewer's).
@@ -77,13 +78,21 @@ impl From<RenderError> for CliError {
     fn from(e: RenderError) -> Self {
         let hint = match e {
             RenderError::NoAdapter { .. } => "choose another with --backend gl or --backend vulkan",
-            RenderError::FfmpegMissing => "or leave out --mp4 (PNG frames and --gif need nothing)",
+            RenderError::Output(OutputError::FfmpegMissing) => {
+                "or leave out --mp4 (PNG frames and --gif need nothing)"
+            }
             e => return CliError::Render(e),
         };
         CliError::Other {
             message: format!("{e}; {hint}"),
             status: 1,
         }
+    }
+}
+
+impl From<OutputError> for CliError {
+    fn from(e: OutputError) -> Self {
+        RenderError::from(e).into()
     }
 }
 

@@ -10,18 +10,59 @@ use image::ImageEncoder;
 use image::RgbaImage;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 
-use crate::render::{RenderError, SequenceOptions};
+/// Everything that can go wrong while writing images, GIFs and videos.
+#[derive(Debug, thiserror::Error)]
+pub enum OutputError {
+    #[error("output directory {path} is not writable: {source}")]
+    OutDirNotWritable {
+        path: PathBuf,
+        source: std::io::Error,
+    },
 
-fn io_err(path: &Path, source: std::io::Error) -> RenderError {
-    RenderError::Io {
+    #[error("could not write {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+
+    #[error("could not encode {what}: {message}")]
+    Encode { what: String, message: String },
+
+    #[error(
+        "writing MP4 needs `ffmpeg` on the PATH, and it was not found; install it \
+         (`apt-get install -y ffmpeg`)"
+    )]
+    FfmpegMissing,
+
+    #[error("ffmpeg failed: {0}")]
+    Ffmpeg(String),
+}
+
+/// The files a sequence of frames goes to; each is optional.
+#[derive(Clone, Copy, Debug)]
+pub struct SinkSpec<'a> {
+    /// Folder of `frame_0000.png` ...
+    pub out_dir: Option<&'a Path>,
+    pub fast_png: bool,
+    /// Animated GIF, `gif_width` wide, at `gif_fps` out of the sequence's `fps`.
+    pub gif: Option<&'a Path>,
+    pub gif_width: u32,
+    pub gif_fps: f64,
+    /// MP4 through `ffmpeg`, at `fps`.
+    pub mp4: Option<&'a Path>,
+    pub fps: f64,
+}
+
+fn io_err(path: &Path, source: std::io::Error) -> OutputError {
+    OutputError::Io {
         path: path.to_path_buf(),
         source,
     }
 }
 
 /// Creates `dir` if needed and proves it is writable (a file is created and removed).
-pub fn check_dir_writable(dir: &Path) -> Result<(), RenderError> {
-    let fail = |source| RenderError::OutDirNotWritable {
+pub fn check_dir_writable(dir: &Path) -> Result<(), OutputError> {
+    let fail = |source| OutputError::OutDirNotWritable {
         path: dir.to_path_buf(),
         source,
     };
@@ -59,12 +100,12 @@ fn encode_png(img: &RgbaImage, w: impl Write, fast: bool) -> image::ImageResult<
 
 /// Writes `img` as PNG to `path` atomically: a temporary file in the same directory, then a
 /// rename, so that an interrupted run never leaves a truncated PNG.
-pub fn write_png_atomic(img: &RgbaImage, path: &Path, fast: bool) -> Result<(), RenderError> {
+pub fn write_png_atomic(img: &RgbaImage, path: &Path, fast: bool) -> Result<(), OutputError> {
     let tmp = temp_path(path);
     let result = (|| {
         let f = File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
         let mut w = BufWriter::with_capacity(1 << 20, f);
-        encode_png(img, &mut w, fast).map_err(|e| RenderError::Encode {
+        encode_png(img, &mut w, fast).map_err(|e| OutputError::Encode {
             what: path.display().to_string(),
             message: e.to_string(),
         })?;
@@ -93,7 +134,7 @@ struct Mp4 {
     path: PathBuf,
 }
 
-fn start_ffmpeg(exe: &Path, path: &Path, (w, h): (u32, u32), fps: f64) -> Result<Mp4, RenderError> {
+fn start_ffmpeg(exe: &Path, path: &Path, (w, h): (u32, u32), fps: f64) -> Result<Mp4, OutputError> {
     let tmp = temp_path(path);
     let child = Command::new(exe)
         .args([
@@ -128,7 +169,7 @@ fn start_ffmpeg(exe: &Path, path: &Path, (w, h): (u32, u32), fps: f64) -> Result
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
-        .map_err(|e| RenderError::Ffmpeg(format!("could not start {}: {e}", exe.display())))?;
+        .map_err(|e| OutputError::Ffmpeg(format!("could not start {}: {e}", exe.display())))?;
     Ok(Mp4 {
         child,
         tmp,
@@ -137,26 +178,26 @@ fn start_ffmpeg(exe: &Path, path: &Path, (w, h): (u32, u32), fps: f64) -> Result
 }
 
 impl Mp4 {
-    fn write(&mut self, img: &RgbaImage) -> Result<(), RenderError> {
+    fn write(&mut self, img: &RgbaImage) -> Result<(), OutputError> {
         let stdin = self
             .child
             .stdin
             .as_mut()
-            .ok_or_else(|| RenderError::Ffmpeg("stdin closed".into()))?;
+            .ok_or_else(|| OutputError::Ffmpeg("stdin closed".into()))?;
         stdin
             .write_all(img.as_raw())
-            .map_err(|e| RenderError::Ffmpeg(format!("writing frames: {e}")))
+            .map_err(|e| OutputError::Ffmpeg(format!("writing frames: {e}")))
     }
 
-    fn finish(mut self) -> Result<PathBuf, RenderError> {
+    fn finish(mut self) -> Result<PathBuf, OutputError> {
         drop(self.child.stdin.take());
         let out = self
             .child
             .wait_with_output()
-            .map_err(|e| RenderError::Ffmpeg(e.to_string()))?;
+            .map_err(|e| OutputError::Ffmpeg(e.to_string()))?;
         if !out.status.success() {
             let _ = std::fs::remove_file(&self.tmp);
-            return Err(RenderError::Ffmpeg(format!(
+            return Err(OutputError::Ffmpeg(format!(
                 "exit status {}: {}",
                 out.status,
                 String::from_utf8_lossy(&out.stderr).trim()
@@ -185,12 +226,12 @@ struct Gif {
 }
 
 impl Gif {
-    fn start(path: &Path, width: u32, fps: f64, gif_fps: f64) -> Result<Gif, RenderError> {
+    fn start(path: &Path, width: u32, fps: f64, gif_fps: f64) -> Result<Gif, OutputError> {
         let tmp = temp_path(path);
         let f = File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
         let mut enc = image::codecs::gif::GifEncoder::new_with_speed(BufWriter::new(f), 20);
         enc.set_repeat(image::codecs::gif::Repeat::Infinite)
-            .map_err(|e| RenderError::Encode {
+            .map_err(|e| OutputError::Encode {
                 what: path.display().to_string(),
                 message: e.to_string(),
             })?;
@@ -211,7 +252,7 @@ impl Gif {
         })
     }
 
-    fn add(&mut self, i: usize, img: &RgbaImage) -> Result<(), RenderError> {
+    fn add(&mut self, i: usize, img: &RgbaImage) -> Result<(), OutputError> {
         if !i.is_multiple_of(self.stride) {
             return Ok(());
         }
@@ -229,13 +270,13 @@ impl Gif {
         );
         self.enc
             .encode_frame(frame)
-            .map_err(|e| RenderError::Encode {
+            .map_err(|e| OutputError::Encode {
                 what: self.path.display().to_string(),
                 message: e.to_string(),
             })
     }
 
-    fn finish(self) -> Result<PathBuf, RenderError> {
+    fn finish(self) -> Result<PathBuf, OutputError> {
         let Gif { enc, tmp, path, .. } = self;
         drop(enc);
         std::fs::rename(&tmp, &path).map_err(|e| io_err(&path, e))?;
@@ -253,7 +294,7 @@ pub(crate) struct Sinks {
 
 impl Sinks {
     /// Writes frame `i` to every sink.
-    pub(crate) fn frame(&mut self, i: usize, img: &RgbaImage) -> Result<(), RenderError> {
+    pub(crate) fn frame(&mut self, i: usize, img: &RgbaImage) -> Result<(), OutputError> {
         if let Some(dir) = &self.out_dir {
             write_png_atomic(img, &dir.join(format!("frame_{i:04}.png")), self.fast_png)?;
         }
@@ -267,7 +308,7 @@ impl Sinks {
     }
 
     /// Closes the GIF and the MP4: (GIF, MP4) paths.
-    pub(crate) fn finish(self) -> Result<(Option<PathBuf>, Option<PathBuf>), RenderError> {
+    pub(crate) fn finish(self) -> Result<(Option<PathBuf>, Option<PathBuf>), OutputError> {
         let gif = self.gif.map(Gif::finish).transpose()?;
         let mp4 = self.mp4.map(Mp4::finish).transpose()?;
         Ok((gif, mp4))
@@ -289,8 +330,8 @@ impl Sinks {
 impl Sinks {
     /// Opens the sinks `opts` asks for, for `w` x `h` frames. Fails before anything is rendered
     /// where an output is not writable or `ffmpeg` is missing.
-    pub(crate) fn open(opts: &SequenceOptions, w: u32, h: u32) -> Result<Sinks, RenderError> {
-        if let Some(dir) = &opts.out_dir {
+    pub(crate) fn open(opts: &SinkSpec<'_>, w: u32, h: u32) -> Result<Sinks, OutputError> {
+        if let Some(dir) = opts.out_dir {
             check_dir_writable(dir)?;
         }
         for p in opts.gif.iter().chain(opts.mp4.iter()) {
@@ -300,20 +341,20 @@ impl Sinks {
             };
             check_dir_writable(&dir)?;
         }
-        let ffmpeg = match &opts.mp4 {
-            Some(_) => Some(find_ffmpeg().ok_or(RenderError::FfmpegMissing)?),
+        let ffmpeg = match opts.mp4 {
+            Some(_) => Some(find_ffmpeg().ok_or(OutputError::FfmpegMissing)?),
             None => None,
         };
-        let gif = match &opts.gif {
+        let gif = match opts.gif {
             Some(p) => Some(Gif::start(p, opts.gif_width, opts.fps, opts.gif_fps)?),
             None => None,
         };
-        let mp4 = match (&opts.mp4, &ffmpeg) {
+        let mp4 = match (opts.mp4, &ffmpeg) {
             (Some(p), Some(exe)) => Some(start_ffmpeg(exe, p, (w, h), opts.fps)?),
             _ => None,
         };
         Ok(Sinks {
-            out_dir: opts.out_dir.clone(),
+            out_dir: opts.out_dir.map(Path::to_path_buf),
             fast_png: opts.fast_png,
             gif,
             mp4,

@@ -284,10 +284,6 @@ pub fn run_render(
     for file in args.gif.iter().chain(args.mp4.iter()) {
         check_parent_writable(file)?;
     }
-    std::fs::create_dir_all(&args.out).map_err(|e| RenderError::OutDirNotWritable {
-        path: args.out.clone(),
-        source: e,
-    })?;
     check_dir_writable(&args.out)?;
     let mut renderer = Renderer::new(&options)?;
     let gpu = renderer.gpu_info().to_string();

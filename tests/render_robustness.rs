@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 mod common;
 
 use common::scene_timeline;
+use pivot::output::OutputError;
 use pivot::render::{
     Backend, CameraOptions, RenderError, RenderOptions, Renderer, SequenceOptions, render_sequence,
 };
@@ -200,7 +201,10 @@ fn unwritable_out_dir_fails_before_rendering() {
     let mut calls = 0;
     let res = render_sequence(&mut r, &tl, &opts, &mut |_| calls += 1);
     assert!(
-        matches!(res, Err(RenderError::OutDirNotWritable { .. })),
+        matches!(
+            res,
+            Err(RenderError::Output(OutputError::OutDirNotWritable { .. }))
+        ),
         "{res:?}"
     );
     assert_eq!(calls, 0, "no frame may be rendered");
@@ -224,7 +228,7 @@ fn mp4_without_ffmpeg_is_a_clear_error() {
     let mut r = renderer().lock().unwrap_or_else(|p| p.into_inner());
     let res = render_sequence(&mut r, &tl, &opts, &mut |_| {});
     let e = res.unwrap_err();
-    assert!(matches!(e, RenderError::FfmpegMissing));
+    assert!(matches!(e, RenderError::Output(OutputError::FfmpegMissing)));
     assert!(e.to_string().contains("ffmpeg"));
     std::fs::remove_dir_all(&dir).unwrap();
 }

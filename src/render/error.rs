@@ -1,4 +1,4 @@
-use std::path::PathBuf;
+use crate::output::OutputError;
 
 /// Everything that can go wrong while rendering. No input makes the renderer panic.
 #[derive(Debug, thiserror::Error)]
@@ -20,27 +20,7 @@ pub enum RenderError {
     #[error("invalid render options: {0}")]
     InvalidOptions(String),
 
-    #[error("output directory {path} is not writable: {source}")]
-    OutDirNotWritable {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-
-    #[error("could not write {path}: {source}")]
-    Io {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-
-    #[error("could not encode {what}: {message}")]
-    Encode { what: String, message: String },
-
-    #[error(
-        "writing MP4 needs `ffmpeg` on the PATH, and it was not found; install it \
-         (`apt-get install -y ffmpeg`)"
-    )]
-    FfmpegMissing,
-
-    #[error("ffmpeg failed: {0}")]
-    Ffmpeg(String),
+    /// An image, GIF or video file could not be written.
+    #[error(transparent)]
+    Output(#[from] OutputError),
 }

@@ -9,7 +9,7 @@ use image::RgbaImage;
 
 use super::headless::PendingFrame;
 use super::{RenderError, Renderer};
-use crate::output::Sinks;
+use crate::output::{OutputError, SinkSpec, Sinks};
 use crate::sim::snapshot::Timeline;
 
 /// How to render a sequence.
@@ -36,6 +36,21 @@ pub struct SequenceOptions {
     pub fast_png: bool,
     /// Frames in flight between the renderer and the encoder thread.
     pub queue_depth: usize,
+}
+
+impl SequenceOptions {
+    /// The files the frames go to.
+    fn sinks(&self) -> SinkSpec<'_> {
+        SinkSpec {
+            out_dir: self.out_dir.as_deref(),
+            fast_png: self.fast_png,
+            gif: self.gif.as_deref(),
+            gif_width: self.gif_width,
+            gif_fps: self.gif_fps,
+            mp4: self.mp4.as_deref(),
+            fps: self.fps,
+        }
+    }
 }
 
 impl Default for SequenceOptions {
@@ -130,7 +145,7 @@ fn time_span(timeline: &dyn Timeline, opts: &SequenceOptions) -> (f64, f64) {
 }
 
 /// The encoder thread's result: its sinks, or the error that stopped it with them.
-type EncoderResult = Result<Sinks, Box<(RenderError, Sinks)>>;
+type EncoderResult = Result<Sinks, Box<(OutputError, Sinks)>>;
 
 /// The encoder thread: writes the frames it receives and sends their images back for reuse.
 fn spawn_encoder(
@@ -149,9 +164,12 @@ fn spawn_encoder(
             }
             Ok(sinks)
         })
-        .map_err(|e| RenderError::Encode {
-            what: "frames".into(),
-            message: format!("could not start the encoder thread: {e}"),
+        .map_err(|e| {
+            OutputError::Encode {
+                what: "frames".into(),
+                message: format!("could not start the encoder thread: {e}"),
+            }
+            .into()
         })
 }
 
@@ -233,7 +251,7 @@ pub fn render_sequence(
     validate(opts)?;
     let (w, h) = (renderer.options().width, renderer.options().height);
     // Fails before rendering anything: unwritable outputs, missing ffmpeg.
-    let sinks = Sinks::open(opts, w, h)?;
+    let sinks = Sinks::open(&opts.sinks(), w, h)?;
     let (t0, t1) = time_span(timeline, opts);
     let total = opts.frames;
     let (tx, rx) = mpsc::sync_channel::<(usize, RgbaImage)>(opts.queue_depth.max(1));
@@ -249,7 +267,7 @@ pub fn render_sequence(
     };
     let render_err = feed.run(timeline, (t0, t1, total), progress);
     drop(feed);
-    let joined = encoder.join().map_err(|_| RenderError::Encode {
+    let joined = encoder.join().map_err(|_| OutputError::Encode {
         what: "frames".into(),
         message: "the encoder thread panicked".into(),
     })?;
@@ -258,7 +276,7 @@ pub fn render_sequence(
         Err(b) => {
             let (e, s) = *b;
             s.abort();
-            return Err(e);
+            return Err(e.into());
         }
     };
     if let Some(e) = render_err {

@@ -1019,7 +1019,7 @@ fn save_shot(
         img.clone()
     };
     make_parent(&shot.path)?;
-    crate::render::write_png_atomic(&out, &shot.path, true)?;
+    crate::output::write_png_atomic(&out, &shot.path, true).map_err(RenderError::from)?;
     if !shot.view_only {
         let meta = serde_json::json!({
             "window": [img.width(), img.height()],
