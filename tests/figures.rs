@@ -11,37 +11,26 @@
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 mod common;
 
 use common::snapshot::{Tolerance, check_snapshot};
+use common::{pivot, root};
 use pivot::figure::{Image, cost};
 use pivot::scene::Scene;
 
 const CHANNEL_TOLERANCE: u8 = 48;
 const PIXEL_BUDGET: f64 = 0.005;
 
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+/// A shipped scene by its stem (`"jgcd-figure4a"`).
+fn scene(stem: &str) -> PathBuf {
+    common::scene_path(&format!("{stem}.toml"))
 }
 
-fn scene_path(stem: &str) -> PathBuf {
-    root().join("scenes").join(format!("{stem}.toml"))
-}
-
+/// A path in this process's own fresh temp folder.
 fn tmp(name: &str) -> PathBuf {
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("figures");
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
-}
-
-fn pivot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pivot"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run pivot")
+    static DIR: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    DIR.get_or_init(|| common::temp_dir("figures")).join(name)
 }
 
 fn distinct_colours(img: &Image) -> usize {
@@ -78,7 +67,7 @@ fn check_command(args: &[&str], out: &Path, size: (u32, u32), min_colours: usize
 #[test]
 fn cost_command_renders_the_asked_size() {
     let out = tmp("cost.png");
-    let s = scene_path("jgcd-figure4c");
+    let s = scene("jgcd-figure4c");
     check_command(
         &[
             "figure",
@@ -98,7 +87,7 @@ fn cost_command_renders_the_asked_size() {
 #[test]
 fn cost_command_of_a_later_rotation() {
     let out = tmp("cost-k3.png");
-    let s = scene_path("jgcd-random-15-mu100");
+    let s = scene("jgcd-random-15-mu100");
     check_command(
         &[
             "figure",
@@ -120,7 +109,7 @@ fn cost_command_of_a_later_rotation() {
 #[test]
 fn fuel_command_renders_the_asked_size() {
     let out = tmp("fuel.png");
-    let a = scene_path("acc-fixed-mu0");
+    let a = scene("acc-fixed-mu0");
     check_command(
         &[
             "figure",
@@ -141,7 +130,7 @@ fn fuel_command_renders_the_asked_size() {
     let b: Vec<String> = ["mu0", "mu100", "mu1e5"]
         .iter()
         .map(|m| {
-            scene_path(&format!("jgcd-simulation-90deg-{m}"))
+            scene(&format!("jgcd-simulation-90deg-{m}"))
                 .to_string_lossy()
                 .into_owned()
         })
@@ -156,7 +145,7 @@ fn fuel_command_renders_the_asked_size() {
 fn paths_command_renders_the_asked_size() {
     for stem in ["acc-dynamic-c", "acc-fixed-mu1e5"] {
         let out = tmp(&format!("paths-{stem}.png"));
-        let s = scene_path(stem);
+        let s = scene(stem);
         check_command(
             &[
                 "figure",
@@ -209,7 +198,7 @@ fn cost_minimum_pixel_is_at_the_optimum() {
         "acc-fixed-mu0",
         "acc-fixed-mu1000",
     ] {
-        let scene = Scene::load(&scene_path(stem)).unwrap();
+        let scene = Scene::load(&scene(stem)).unwrap();
         let case = cost::cost_case(&scene, 1).unwrap();
         let (_, map) = cost::render(&case, (480, 440)).unwrap();
         let (i, j) = map.argmin().expect("a feasible pixel");
@@ -233,7 +222,7 @@ fn cost_minimum_pixel_is_at_the_optimum() {
 #[test]
 fn cost_figure4a_snapshot() {
     let dir = root().join("tests/snapshots/figures");
-    let scene = Scene::load(&scene_path("jgcd-figure4a")).unwrap();
+    let scene = Scene::load(&scene("jgcd-figure4a")).unwrap();
     let case = cost::cost_case(&scene, 1).unwrap();
     let (img, _) = cost::render(&case, (480, 440)).unwrap();
     let rgba = image::RgbaImage::from_fn(img.width, img.height, |x, y| {
@@ -259,7 +248,7 @@ fn assert_clean_failure(args: &[&str], status: i32, needle: &str) {
 fn bad_input_is_a_clear_error() {
     let out = tmp("never.png");
     let out_s = out.to_str().unwrap();
-    let s = scene_path("jgcd-figure4a");
+    let s = scene("jgcd-figure4a");
     let s = s.to_str().unwrap();
     assert_clean_failure(
         &["figure", "cost", "no/such/scene.toml", "--out", out_s],
@@ -322,7 +311,7 @@ fn bad_input_is_a_clear_error() {
 /// tank that would run dry (SC2 with 0.6 g of fuel, JGCD Figure 4 (c) otherwise).
 #[test]
 fn cost_map_tells_the_infeasible_kinds_apart() {
-    let text = std::fs::read_to_string(scene_path("jgcd-figure4c"))
+    let text = std::fs::read_to_string(scene("jgcd-figure4c"))
         .unwrap()
         .replace("fuel = 0.01", "fuel = 0.0006");
     let scene = Scene::parse(&text, "dry.toml").unwrap();
