@@ -11,7 +11,6 @@ use pivot::render::{
     Backend, CameraMove, CameraOptions, Frame, Layers, RenderOptions, Renderer, SceneStatics,
     ViewTarget,
 };
-use pivot::render_job::timeline_for;
 use pivot::scene::Scene;
 use pivot::sim::snapshot::Timeline;
 
@@ -23,7 +22,7 @@ fn timeline(file: &str) -> Box<dyn Timeline> {
     )
     .unwrap();
     let plan = scene.plan(&mut |_| {}).unwrap();
-    timeline_for(&scene, plan, false)
+    scene.timeline(plan, false)
 }
 
 fn renderer() -> Option<Renderer> {

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 use crate::figure::FigureError;
 use crate::render::RenderError;
 use crate::scene::SceneError;
+use crate::viewer::ViewerError;
 
 /// Why a `pivot` command failed.
 #[derive(Debug, thiserror::Error)]
@@ -39,7 +40,10 @@ pub enum CliError {
     Output { path: PathBuf, source: RenderError },
     #[error("cannot write to standard output: {0}")]
     Stdout(std::io::Error),
-    /// A message and status made elsewhere (the viewer's).
+    /// `pivot view`: the viewer's own error, with its own exit status.
+    #[error(transparent)]
+    Viewer(#[from] ViewerError),
+    /// A message made here with its status (a renderer's error with the flag that mends it).
     #[error("{message}")]
     Other { message: String, status: u8 },
 }
@@ -108,6 +112,7 @@ impl CliError {
             | CliError::NoFolder { .. }
             | CliError::Output { .. }
             | CliError::Stdout(_) => 1,
+            CliError::Viewer(e) => e.status(),
             CliError::Other { status, .. } => *status,
         }
     }

@@ -168,7 +168,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             emit(&done.text)?;
         }
         Some(Command::View { scene, args }) => {
-            let text = pivot::viewer::run(&scene, &args)?;
+            let text = pivot::viewer::open(&scene, &args)?;
             emit(&text)?;
         }
         Some(Command::Plan { scene, json }) => {

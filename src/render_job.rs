@@ -8,12 +8,12 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::cli::CliError;
 use crate::limits::{FPS, FRAMES, IMAGE_SIZE, SizeError};
+use crate::output::{check_dir_writable, write_png_atomic};
 use crate::render::{
-    AntiAliasing, BackendChoice, CameraOptions, RenderError, RenderOptions, Renderer,
-    SequenceOptions, check_dir_writable, render_sequence, write_png_atomic,
+    AntiAliasing, Backend, CameraOptions, RenderError, RenderOptions, Renderer, SequenceOptions,
+    render_sequence,
 };
 use crate::scene::Scene;
-use crate::sim::plan::ManeuverPlan;
 use crate::sim::snapshot::Timeline;
 
 /// Options of `pivot render` (every one overrides the scene's `[render]` table).
@@ -38,8 +38,8 @@ pub struct RenderArgs {
     #[arg(long, value_name = "T", conflicts_with_all = ["frames", "duration", "gif", "mp4"])]
     pub at: Option<f64>,
     /// wgpu backend: gl (Mesa EGL, no install), vulkan (lavapipe) or auto.
-    #[arg(long, default_value = "auto")]
-    pub backend: String,
+    #[arg(long, default_value = "auto", value_parser = str::parse::<Backend>)]
+    pub backend: Backend,
     /// Also write an animated GIF (pure Rust, 640 px wide, 15 frames/s).
     #[arg(long, value_name = "FILE")]
     pub gif: Option<PathBuf>,
@@ -80,7 +80,7 @@ impl Default for RenderArgs {
             frames: None,
             size: None,
             at: None,
-            backend: "auto".into(),
+            backend: Backend::Auto,
             gif: None,
             mp4: None,
             azimuth: None,
@@ -105,7 +105,7 @@ pub struct RenderOverrides {
     pub fov_deg: Option<f64>,
     pub top_view: Option<bool>,
     pub msaa: Option<bool>,
-    pub backend: Option<BackendChoice>,
+    pub backend: Option<Backend>,
 }
 
 impl RenderOverrides {
@@ -160,9 +160,6 @@ impl RenderArgs {
             })?),
             None => None,
         };
-        let backend = BackendChoice::parse(&self.backend).ok_or_else(|| {
-            CliError::flag("--backend", &self.backend, "allowed: gl, vulkan, auto")
-        })?;
         Ok(RenderOverrides {
             size,
             azimuth_deg: self.azimuth,
@@ -172,66 +169,9 @@ impl RenderArgs {
             // A flag can only switch the top view on.
             top_view: self.top.then_some(true),
             msaa: Some(self.msaa),
-            backend: Some(backend),
+            backend: Some(self.backend),
         })
     }
-}
-
-// shim: old path, removed when the callers move (the viewer's `failure()` builds one; the CLI
-// error is `crate::cli::CliError`).
-/// Why a render job failed, and its exit status (2: bad input, 1: anything else).
-#[derive(Debug, thiserror::Error)]
-#[error("{message}")]
-pub struct RenderJobError {
-    pub message: String,
-    pub status: u8,
-}
-
-// shim: old path, removed when the callers move
-impl From<CliError> for RenderJobError {
-    fn from(e: CliError) -> Self {
-        RenderJobError {
-            message: e.to_string(),
-            status: e.status(),
-        }
-    }
-}
-
-// shim: old path, removed when the callers move
-impl From<RenderJobError> for CliError {
-    fn from(e: RenderJobError) -> Self {
-        CliError::Other {
-            message: e.message,
-            status: e.status,
-        }
-    }
-}
-
-// shim: old path, removed when the callers move
-impl From<RenderError> for RenderJobError {
-    fn from(e: RenderError) -> Self {
-        CliError::from(e).into()
-    }
-}
-
-// shim: old path, removed when the callers move (the viewer's window size: `WINDOW_SIZE.parse`).
-/// Parses `WxH`.
-pub fn parse_size(s: &str) -> Option<(u32, u32)> {
-    let (w, h) = s.split_once(['x', 'X'])?;
-    Some((w.trim().parse().ok()?, h.trim().parse().ok()?))
-}
-
-// shim: old path, removed when the callers move (`args.overrides()?.options(scene)`, or
-// `RenderOverrides::default().options(scene)` for the scene's own camera).
-/// The render options of a scene with the command line's overrides.
-pub fn render_options(scene: &Scene, args: &RenderArgs) -> Result<RenderOptions, RenderJobError> {
-    Ok(args.overrides()?.options(scene).map_err(CliError::from)?)
-}
-
-// shim: old path, removed when the callers move (`Scene::timeline`)
-/// The time line to draw: the plan, or its closed-loop flight.
-pub fn timeline_for(scene: &Scene, plan: ManeuverPlan, closed_loop: bool) -> Box<dyn Timeline> {
-    scene.timeline(plan, closed_loop)
 }
 
 /// What a render job wrote.

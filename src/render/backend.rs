@@ -40,14 +40,9 @@ impl Backend {
             Self::Auto => wgpu::Backends::VULKAN | wgpu::Backends::GL,
         }
     }
-
-    /// Parses `gl` (or `gles`, `opengl`), `vulkan` (or `vk`) and `auto`, in any case.
-    // shim: old path, removed when the callers move
-    pub fn parse(s: &str) -> Option<Self> {
-        s.parse().ok()
-    }
 }
 
+/// Parses `gl` (or `gles`, `opengl`), `vulkan` (or `vk`) and `auto`, in any case.
 impl FromStr for Backend {
     type Err = UnknownBackend;
 
@@ -90,7 +85,6 @@ mod tests {
             ("Auto", Backend::Auto),
         ] {
             assert_eq!(s.parse::<Backend>(), Ok(b));
-            assert_eq!(Backend::parse(s), Some(b));
             assert!(<Backend as ValueEnum>::from_str(s, true).is_ok(), "{s}");
         }
         assert!("metal".parse::<Backend>().is_err());

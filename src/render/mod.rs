@@ -52,13 +52,6 @@ pub use sequence::{
 pub use style::{FrameFlags, LineFlags, LineInstance, SphereFlags, SphereInstance};
 pub use view::{Projection, ViewTarget};
 
-// shim: old path, removed when the callers move
-pub use crate::output::{check_dir_writable, write_png_atomic};
-// shim: old path, removed when the callers move
-pub use crate::limits::MAX_SIDE;
-// shim: old path, removed when the callers move
-pub type BackendChoice = Backend;
-
 /// Anti-aliasing of the 3-D scene. Text and bars are always anti-aliased by egui's feathering.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum AntiAliasing {

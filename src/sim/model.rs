@@ -195,13 +195,6 @@ named_choice!(Model {
     AccDynamic => "acc-dynamic",
 });
 
-impl Model {
-    // shim: old path, removed when the callers move
-    pub fn name(self) -> &'static str {
-        self.as_str()
-    }
-}
-
 /// The fuel-equalising term of the cost.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Cost {

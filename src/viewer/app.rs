@@ -26,8 +26,8 @@ use super::script::{Action, Button, Event};
 use super::ui::{Viewer, tf_is_output};
 use crate::limits::WINDOW_SIZE;
 use crate::render::{
-    AntiAliasing, BackendChoice, DEPTH_FORMAT, EguiPainter, FramePainter, PreparedFrame,
-    RenderError, begin_frame_pass,
+    AntiAliasing, Backend, DEPTH_FORMAT, EguiPainter, FramePainter, PreparedFrame, RenderError,
+    begin_frame_pass,
 };
 
 struct Gfx {
@@ -209,7 +209,7 @@ struct Shot {
 
 pub(crate) struct App {
     pub viewer: Viewer,
-    backend: BackendChoice,
+    backend: Backend,
     size: (u32, u32),
     gfx: Option<Gfx>,
     pub error: Option<ViewerError>,
@@ -231,7 +231,7 @@ pub(crate) struct App {
 impl App {
     pub fn new(
         viewer: Viewer,
-        backend: BackendChoice,
+        backend: Backend,
         size: (u32, u32),
         script: Option<Vec<Event>>,
     ) -> Self {
@@ -781,12 +781,12 @@ impl Gfx {
 /// A wgpu instance of the chosen backends, for the event loop's display.
 fn window_instance(
     event_loop: &ActiveEventLoop,
-    choice: BackendChoice,
+    choice: Backend,
 ) -> (wgpu::Instance, wgpu::Backends) {
     let backends = match choice {
-        BackendChoice::Gl => wgpu::Backends::GL,
-        BackendChoice::Vulkan => wgpu::Backends::VULKAN,
-        BackendChoice::Auto => wgpu::Backends::VULKAN | wgpu::Backends::GL,
+        Backend::Gl => wgpu::Backends::GL,
+        Backend::Vulkan => wgpu::Backends::VULKAN,
+        Backend::Auto => wgpu::Backends::VULKAN | wgpu::Backends::GL,
     };
     let mut desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
         event_loop.owned_display_handle(),
@@ -1019,7 +1019,7 @@ fn save_shot(
         img.clone()
     };
     make_parent(&shot.path)?;
-    crate::render::write_png_atomic(&out, &shot.path, true)?;
+    crate::output::write_png_atomic(&out, &shot.path, true)?;
     if !shot.view_only {
         let meta = serde_json::json!({
             "window": [img.width(), img.height()],

@@ -7,30 +7,6 @@ use nalgebra::Vector3;
 use crate::render::Layers;
 use crate::sim::model::{Cost, Model};
 
-/// Every planner model, in the panel's order.
-pub(crate) const MODELS: [Model; 3] = [Model::Jgcd, Model::AccFixed, Model::AccDynamic];
-
-/// Every fuel-equalising cost, in the panel's order.
-pub(crate) const COSTS: [Cost; 2] = [Cost::Entropy, Cost::Pairwise];
-
-/// A cost's name, as the scene file and the script spell it.
-pub(crate) fn cost_name(cost: Cost) -> &'static str {
-    match cost {
-        Cost::Entropy => "entropy",
-        Cost::Pairwise => "pairwise",
-    }
-}
-
-/// The model spelled `name` (the spelling of [`Model::name`]).
-pub(crate) fn model_named(name: &str) -> Option<Model> {
-    MODELS.into_iter().find(|m| m.name() == name)
-}
-
-/// The cost spelled `name` (the spelling of [`cost_name`]).
-pub(crate) fn cost_named(name: &str) -> Option<Cost> {
-    COSTS.into_iter().find(|&c| cost_name(c) == name)
-}
-
 /// A number of a spacecraft that the panel edits.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Field {
@@ -98,17 +74,6 @@ pub(crate) const KEY_COMMANDS: [(Key, Command); 7] = [
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn names_round_trip() {
-        for m in MODELS {
-            assert_eq!(model_named(m.name()), Some(m));
-        }
-        for c in COSTS {
-            assert_eq!(cost_named(cost_name(c)), Some(c));
-        }
-        assert_eq!(model_named("acc-dyn"), None);
-    }
 
     #[test]
     fn each_key_does_one_thing() {

@@ -5,11 +5,9 @@ use std::path::PathBuf;
 
 use crate::limits::WINDOW_SIZE;
 use crate::render::RenderError;
-use crate::render_job::RenderJobError;
 use crate::scene::SceneError;
 use crate::sim::model::{Cost, Model};
 
-use super::command::cost_name;
 use super::ui::SIDE_WIDTH;
 
 /// What `pivot view` says when there is no display to open its window on.
@@ -31,11 +29,9 @@ pub enum ViewerError {
         max_w = WINDOW_SIZE.max.0, max_h = WINDOW_SIZE.max.1, side = SIDE_WIDTH
     )]
     SizeRange { given: String },
-    #[error("--backend {0}: allowed: gl, vulkan, auto")]
-    Backend(String),
     /// The camera of the scene's `[render]` table.
     #[error(transparent)]
-    Camera(#[from] RenderJobError),
+    Camera(RenderError),
     #[error(
         "{none} (DISPLAY is not set; this build opens X11 windows). Without a display, \
          render images headless with `pivot render SCENE --at T` (a still) or `pivot render \
@@ -119,17 +115,17 @@ pub enum ViewerError {
     NotAKey { line: usize, name: String },
     #[error(
         "line {0}: cost needs {a} or {b}",
-        a = cost_name(Cost::Entropy), b = cost_name(Cost::Pairwise)
+        a = Cost::Entropy, b = Cost::Pairwise
     )]
     CostName(usize),
     #[error(
         "line {0}: model needs {a}, {b} or {c}",
-        a = Model::Jgcd.name(), b = Model::AccFixed.name(), c = Model::AccDynamic.name()
+        a = Model::Jgcd, b = Model::AccFixed, c = Model::AccDynamic
     )]
     ModelName(usize),
     #[error(
         "script line {0}: duration: under model {m} with the fuel/time trade-off, t_f is an output (ACC eq. 9), not a setting; the panel shows it read-only",
-        m = Model::AccFixed.name()
+        m = Model::AccFixed
     )]
     DurationIsOutput(usize),
 }
@@ -140,7 +136,6 @@ impl ViewerError {
     pub fn status(&self) -> u8 {
         use ViewerError::*;
         match self {
-            Camera(e) => e.status,
             NoDisplay
             | EventLoop(_)
             | EventLoopRun(_)
@@ -161,14 +156,5 @@ impl ViewerError {
     pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> Self {
         let path = path.into();
         move |source| Self::Io { path, source }
-    }
-}
-
-impl From<ViewerError> for RenderJobError {
-    fn from(e: ViewerError) -> Self {
-        RenderJobError {
-            status: e.status(),
-            message: e.to_string(),
-        }
     }
 }

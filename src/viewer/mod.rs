@@ -22,8 +22,8 @@ use clap::Args;
 pub use error::ViewerError;
 
 use crate::limits::{SizeError, WINDOW_SIZE};
-use crate::render::BackendChoice;
-use crate::render_job::{RenderArgs, RenderJobError, render_options};
+use crate::render::Backend;
+use crate::render_job::RenderOverrides;
 use crate::scene::Scene;
 
 /// Options of `pivot view`.
@@ -35,8 +35,8 @@ pub struct ViewArgs {
     #[arg(long, value_name = "FILE")]
     pub script: Option<PathBuf>,
     /// wgpu backend: gl, vulkan or auto.
-    #[arg(long, default_value = "auto")]
-    pub backend: String,
+    #[arg(long, default_value = "auto", value_parser = str::parse::<Backend>)]
+    pub backend: Backend,
     /// Window size in pixels, WxH.
     #[arg(long, value_name = "WxH", default_value = "1280x800")]
     pub size: String,
@@ -61,26 +61,17 @@ fn window_size(args: &ViewArgs) -> Result<(u32, u32), ViewerError> {
     })
 }
 
-/// Runs the viewer on `scene_path`; returns what to print when it ends (frames/s).
-pub fn run(scene_path: &Path, args: &ViewArgs) -> Result<String, RenderJobError> {
-    Ok(open(scene_path, args)?)
-}
-
-/// [`run`], with the viewer's own error (its [`ViewerError::status`] is the exit status).
+/// Runs the viewer on `scene_path`; returns what to print when it ends (frames/s). The error's
+/// [`ViewerError::status`] is the exit status.
 pub fn open(scene_path: &Path, args: &ViewArgs) -> Result<String, ViewerError> {
     let scene = Scene::load(scene_path)?;
     let size = window_size(args)?;
-    let backend = BackendChoice::parse(&args.backend)
-        .ok_or_else(|| ViewerError::Backend(args.backend.clone()))?;
+    let backend = args.backend;
     let events = args.script.as_deref().map(script::load).transpose()?;
-    let camera = render_options(
-        &scene,
-        &RenderArgs {
-            backend: "auto".into(),
-            ..RenderArgs::default()
-        },
-    )?
-    .camera;
+    let camera = RenderOverrides::default()
+        .options(&scene)
+        .map_err(ViewerError::Camera)?
+        .camera;
     if let Some(e) = no_display() {
         return Err(e);
     }

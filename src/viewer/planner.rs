@@ -7,7 +7,6 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::time::{Duration, Instant};
 
 use crate::render::SceneStatics;
-use crate::render_job::timeline_for;
 use crate::scene::{Scene, SceneError};
 use crate::sim::plan::ManeuverPlan;
 use crate::sim::snapshot::Timeline;
@@ -25,7 +24,7 @@ pub(crate) struct Planned {
 pub(crate) fn plan_scene(scene: &Scene, closed_loop: bool) -> Result<Planned, SceneError> {
     let start = Instant::now();
     let plan = scene.plan(&mut |_| {})?;
-    let timeline: Arc<dyn Timeline> = Arc::from(timeline_for(scene, plan.clone(), closed_loop));
+    let timeline: Arc<dyn Timeline> = Arc::from(scene.timeline(plan.clone(), closed_loop));
     let statics = Arc::new(SceneStatics::new(timeline.as_ref()));
     Ok(Planned {
         plan,

@@ -31,7 +31,7 @@
 
 use std::path::{Path, PathBuf};
 
-use super::command::{Command, cost_named, model_named};
+use super::command::Command;
 use super::error::ViewerError;
 
 /// A mouse button of `drag`.
@@ -234,12 +234,12 @@ fn action(cmd: &str, w: &Words) -> Result<Action, ViewerError> {
         "duration" => apply(Command::Duration(w.num(0, "duration")?)),
         "cost" => apply(Command::Cost(
             w.get(0)
-                .and_then(cost_named)
+                .and_then(|s| s.parse().ok())
                 .ok_or(ViewerError::CostName(line))?,
         )),
         "model" => apply(Command::Model(
             w.get(0)
-                .and_then(model_named)
+                .and_then(|s| s.parse().ok())
                 .ok_or(ViewerError::ModelName(line))?,
         )),
         "select" => apply(Command::Select(match w.get(0) {

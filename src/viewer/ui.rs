@@ -14,7 +14,7 @@ use egui::{Color32, PointerButton, Rect, RichText, Sense, Ui, pos2, vec2};
 use glam::Vec3;
 use serde_json::json;
 
-use super::command::{COSTS, Command, Field, KEY_COMMANDS, MODELS, cost_name};
+use super::command::{Command, Field, KEY_COMMANDS};
 use super::error::ViewerError;
 use super::planner::{Planned, Planner};
 use crate::limits::IMAGE_SIZE;
@@ -23,7 +23,7 @@ use crate::render::{
     SequenceOptions, render_sequence,
 };
 use crate::scene::{Scene, SceneError};
-use crate::sim::model::Model;
+use crate::sim::model::{Cost, Model};
 use crate::sim::snapshot::{Phase, Snapshot, Timeline};
 use pointer::{Drag, DragKind, ScreenAxes};
 
@@ -160,7 +160,7 @@ pub(crate) struct Viewer {
     pub view_px: (u32, u32),
     pub status: String,
     pub export: Option<Export>,
-    pub backend: crate::render::BackendChoice,
+    pub backend: crate::render::Backend,
     pub requests: Requests,
     pub fps: f64,
     pub gpu: String,
@@ -230,7 +230,7 @@ impl Viewer {
             view_px: (0, 0),
             status: String::new(),
             export: None,
-            backend: crate::render::BackendChoice::Auto,
+            backend: crate::render::Backend::Auto,
             requests: Requests::default(),
             fps: 0.0,
             gpu: String::new(),
@@ -421,7 +421,7 @@ impl Viewer {
         json!({
             "t": self.t,
             "mu": self.shown.plan.settings.mu,
-            "model": self.shown.plan.settings.model.name(),
+            "model": self.shown.plan.settings.model.as_str(),
             "rotation": k,
             "rotation_point": [r.rotation_point.x, r.rotation_point.y, r.rotation_point.z],
             "limiting_spacecraft": names.get(r.limiting_spacecraft),

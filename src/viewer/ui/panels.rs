@@ -147,7 +147,7 @@ impl Viewer {
         };
         ui.label(format!(
             "{} · rotation {}/{} · {flight}",
-            plan.settings.model.name(),
+            plan.settings.model,
             k + 1,
             plan.rotations.len(),
         ));
@@ -210,14 +210,14 @@ impl Viewer {
                 ui.label("cost");
                 let cost = self.scene.plan.cost;
                 ui.horizontal(|ui| {
-                    dirty |= self.choice(ui, (COSTS, cost), cost_name, Command::Cost)
+                    dirty |= self.choice(ui, (Cost::ALL, cost), Cost::as_str, Command::Cost)
                 });
                 ui.end_row();
                 ui.label("model");
                 let model = self.scene.plan.model;
                 // Wraps where the names do not fit on one row.
                 ui.horizontal_wrapped(|ui| {
-                    dirty |= self.choice(ui, (MODELS, model), Model::name, Command::Model)
+                    dirty |= self.choice(ui, (Model::ALL, model), Model::as_str, Command::Model)
                 });
                 ui.end_row();
             });
@@ -235,15 +235,15 @@ impl Viewer {
 
     /// One selectable button per value of `all`, `current` selected; true when another was
     /// chosen.
-    fn choice<T: Copy + PartialEq, const N: usize>(
+    fn choice<T: Copy + PartialEq>(
         &mut self,
         ui: &mut Ui,
-        (all, current): ([T; N], T),
+        (all, current): (&[T], T),
         name: fn(T) -> &'static str,
         command: fn(T) -> Command,
     ) -> bool {
         let mut dirty = false;
-        for v in all {
+        for &v in all {
             if ui.selectable_label(v == current, name(v)).clicked() && v != current {
                 dirty |= self.apply(command(v));
             }
