@@ -334,7 +334,7 @@ impl EguiPainter {
     }
 
     /// Applies egui's texture changes that come before painting.
-    pub(crate) fn set_textures(
+    fn set_textures(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,

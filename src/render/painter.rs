@@ -4,14 +4,13 @@
 
 use glam::Vec3;
 
-use super::camera::{Camera, CameraMove};
 use super::egui_paint::EguiPainter;
 use super::frame::Frame;
 use super::overlay;
 use super::scene::SceneStatics;
 use super::style::{FrameFlags, Globals, LineInstance, SphereInstance, wgsl_constants};
-use super::view::{Projection, ViewTarget};
-use super::{AntiAliasing, CameraOptions, Layers, RenderError};
+use super::view::Projection;
+use super::{AntiAliasing, RenderError};
 use crate::sim::snapshot::Snapshot;
 
 /// Format of the offscreen target. Colours are gamma-encoded by the shaders, as egui expects
@@ -322,20 +321,6 @@ impl FramePainter {
         });
     }
 
-    /// The camera a frame of `width` x `height` uses for `statics`, dollied and shifted by `mv`
-    /// (the viewer's zoom and pan).
-    // shim: old path, removed when the callers move (use `ViewTarget::framed`)
-    pub fn camera_moved(
-        statics: &SceneStatics,
-        opts: &CameraOptions,
-        layers: &Layers,
-        width: u32,
-        height: u32,
-        mv: CameraMove,
-    ) -> Camera {
-        ViewTarget::framed(statics, opts, layers, (width, height), mv).camera
-    }
-
     /// Uploads `frame` and records it into `target` (of the format given to [`Self::new`]), with
     /// the overlay of `snap`, a snapshot of `statics`' timeline. The caller submits `encoder`.
     pub fn draw_frame(
@@ -388,35 +373,6 @@ impl FramePainter {
             .as_ref()
             .map(|t| t.depth.clone())
             .ok_or_else(|| RenderError::Gpu("no targets".into()))
-    }
-
-    /// Builds and uploads the frame at `snap` for a `width` x `height` view seen by `cam`.
-    // shim: old path, removed when the callers move (use `Frame::build` and `prepare_frame`)
-    #[allow(clippy::too_many_arguments)]
-    pub fn prepare(
-        &mut self,
-        device: &wgpu::Device,
-        queue: &wgpu::Queue,
-        width: u32,
-        height: u32,
-        statics: &SceneStatics,
-        snap: &Snapshot,
-        cam: &Camera,
-        layers: &Layers,
-    ) -> Result<PreparedFrame, RenderError> {
-        let view = ViewTarget {
-            width,
-            height,
-            pixels_per_point: super::layout::pixels_per_point(width, height),
-            projection: if cam.ortho {
-                Projection::Orthographic
-            } else {
-                Projection::Perspective
-            },
-            camera: cam.clone(),
-        };
-        let frame = Frame::build(statics, snap, &view, layers);
-        self.prepare_frame((device, queue), statics, snap, &frame)
     }
 
     /// The per-frame uniforms of `frame`.

@@ -26,15 +26,15 @@ use super::script::{Action, Button, Event};
 use super::ui::{Viewer, tf_is_output};
 use crate::limits::WINDOW_SIZE;
 use crate::render::{
-    AntiAliasing, Backend, DEPTH_FORMAT, EguiPainter, FramePainter, PreparedFrame, RenderError,
-    begin_frame_pass,
+    AntiAliasing, Backend, DEPTH_FORMAT, EguiPainter, Frame, FramePainter, GpuContext,
+    PreparedFrame, Readback, RenderError, ViewTarget, begin_frame_pass,
 };
 
 struct Gfx {
     window: Arc<Window>,
     surface: wgpu::Surface<'static>,
-    device: wgpu::Device,
-    queue: wgpu::Queue,
+    /// The renderer's GPU context, opened for this window's surface.
+    gpu: GpuContext,
     config: wgpu::SurfaceConfiguration,
     view_format: wgpu::TextureFormat,
     copy_src: bool,
@@ -265,42 +265,26 @@ impl App {
                 .create_window(attrs)
                 .map_err(ViewerError::Window)?,
         );
-        let (instance, backends) = window_instance(event_loop, self.backend);
-        let surface = instance
-            .create_surface(window.clone())
-            .map_err(ViewerError::Surface)?;
-        let adapter = window_adapter(&instance, &surface, backends)?;
-        let ainfo = adapter.get_info();
-        let limits = wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits());
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("pivot-view"),
-            required_features: wgpu::Features::empty(),
-            required_limits: limits,
-            memory_hints: wgpu::MemoryHints::Performance,
-            ..Default::default()
-        }))
-        .map_err(|source| ViewerError::Device {
-            adapter: ainfo.name.clone(),
-            source,
-        })?;
+        let (surface, gpu) = window_gpu(event_loop, &window, self.backend)?;
+        let device = &gpu.device;
         let sz = window.inner_size();
         let present_mode = if self.script.is_some() {
             wgpu::PresentMode::AutoNoVsync
         } else {
             wgpu::PresentMode::AutoVsync
         };
-        let target = SurfaceTarget::new(&surface, &adapter, (sz.width, sz.height), present_mode)?;
-        surface.configure(&device, &target.config);
-        let painter = FramePainter::new(&device, target.view_format, AntiAliasing::Analytic);
-        let egui_painter = EguiPainter::new(&device, target.view_format, Some(DEPTH_FORMAT), 1);
-        let egui_state = panels_state(&window, &device);
-        let info = format!("{:?} on {}", ainfo.backend, ainfo.name);
+        let size = (sz.width, sz.height);
+        let target = SurfaceTarget::new(&surface, &gpu.adapter, size, present_mode)?;
+        surface.configure(device, &target.config);
+        let painter = FramePainter::new(device, target.view_format, AntiAliasing::Analytic);
+        let egui_painter = EguiPainter::new(device, target.view_format, Some(DEPTH_FORMAT), 1);
+        let egui_state = panels_state(&window, device);
+        let info = format!("{} on {}", gpu.info.backend, gpu.info.adapter);
         self.viewer.gpu = info.clone();
         self.gfx = Some(Gfx {
             window,
             surface,
-            device,
-            queue,
+            gpu,
             config: target.config,
             view_format: target.view_format,
             copy_src: target.copy_src,
@@ -479,6 +463,9 @@ impl App {
         let t_recorded = Instant::now();
         let (index, [t_submitted, t_drawn, t_presented]) =
             g.submit_and_present(frame, cmds, self.profile.is_some());
+        if let Err(e) = g.gpu.take_errors() {
+            return self.fail(event_loop, e.into());
+        }
         if let Some(p) = self.profile.as_mut().filter(|_| self.started.is_some()) {
             let m = [
                 t_start,
@@ -491,10 +478,7 @@ impl App {
             ];
             p.add(m);
         }
-        let image = readback.and_then(|(buf, padded)| {
-            let (sw, sh) = (g.config.width, g.config.height);
-            read_buffer(&g.device, &buf, index, padded, (sw, sh), g.view_format)
-        });
+        let image = readback.and_then(|r| read_shot(&g.gpu.device, r, index));
         match self.started {
             None => self.started = Some(Instant::now()),
             Some(_) => self.frames_timed += 1,
@@ -609,17 +593,17 @@ impl Gfx {
         cmds: wgpu::CommandBuffer,
         wait_for_gpu: bool,
     ) -> (wgpu::SubmissionIndex, [Instant; 3]) {
-        let index = self.queue.submit([cmds]);
+        let index = self.gpu.queue.submit([cmds]);
         let submitted = Instant::now();
         if wait_for_gpu {
-            let _ = self.device.poll(wgpu::PollType::Wait {
+            let _ = self.gpu.device.poll(wgpu::PollType::Wait {
                 submission_index: Some(index.clone()),
                 timeout: None,
             });
         }
         let drawn = Instant::now();
         self.window.pre_present_notify();
-        self.queue.present(frame);
+        self.gpu.queue.present(frame);
         (index, [submitted, drawn, Instant::now()])
     }
 
@@ -629,7 +613,7 @@ impl Gfx {
             wgpu::CurrentSurfaceTexture::Success(f) => Some(f),
             wgpu::CurrentSurfaceTexture::Suboptimal(f) => Some(f),
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                self.surface.configure(&self.device, &self.config);
+                self.surface.configure(&self.gpu.device, &self.config);
                 self.window.request_redraw();
                 None
             }
@@ -644,17 +628,11 @@ impl Gfx {
     /// pass (no offscreen image to copy: on a software rasteriser that copy cost ~3 ms a frame).
     fn prepare_view(&mut self, viewer: &mut Viewer, (w, h): (u32, u32)) -> Option<PreparedFrame> {
         let snap = viewer.snapshot();
-        let cam = viewer.camera(w, h);
-        let prepared = self.painter.prepare(
-            &self.device,
-            &self.queue,
-            w,
-            h,
-            &viewer.shown.statics,
-            &snap,
-            &cam,
-            &viewer.layers,
-        );
+        let view = ViewTarget::new(viewer.camera(w, h));
+        let statics = &viewer.shown.statics;
+        let frame = Frame::build(statics, &snap, &view, &viewer.layers);
+        let gpu = (&self.gpu.device, &self.gpu.queue);
+        let prepared = self.painter.prepare_frame(gpu, statics, &snap, &frame);
         prepared
             .map_err(|e| viewer.status = format!("draw failed: {e}"))
             .ok()
@@ -663,23 +641,19 @@ impl Gfx {
     /// The panels: egui's texture changes and meshes, uploaded before painting. Returns the
     /// textures to free after painting.
     fn upload_panels(&mut self, full: egui::FullOutput) -> Vec<egui::TextureId> {
-        let mut textures = full.textures_delta;
-        let set: Vec<_> = std::mem::take(&mut textures.set)
-            .into_iter()
-            .flat_map(|(id, deltas)| deltas.into_iter().map(move |d| (id, d)))
-            .collect();
-        self.egui_painter
-            .set_textures(&self.device, &self.queue, set);
+        let (device, queue) = (&self.gpu.device, &self.gpu.queue);
+        let free = self
+            .egui_painter
+            .set_textures_delta(device, queue, full.textures_delta);
         let ppp = full.pixels_per_point;
         let prims = self.egui_state.egui_ctx().tessellate(full.shapes, ppp);
         let (sw, sh) = (self.config.width, self.config.height);
-        self.egui_painter
-            .upload(&self.device, &self.queue, &prims, sw, sh, ppp);
-        std::mem::take(&mut textures.free).into_iter().collect()
+        self.egui_painter.upload(device, queue, &prims, sw, sh, ppp);
+        free
     }
 
     /// Records the frame: the 3-D view at `at` and the panels, into the surface and, for a
-    /// screenshot (`shot`), the copy of the frame into a buffer (with its padded row length).
+    /// screenshot (`shot`), the copy of the frame for its readback.
     fn record(
         &mut self,
         frame: &wgpu::SurfaceTexture,
@@ -687,24 +661,23 @@ impl Gfx {
         at: [u32; 2],
         free: Vec<egui::TextureId>,
         shot: bool,
-    ) -> Result<(wgpu::CommandBuffer, Option<(wgpu::Buffer, u32)>), RenderError> {
+    ) -> Result<(wgpu::CommandBuffer, Option<Readback>), RenderError> {
         let (sw, sh) = (self.config.width, self.config.height);
         let surface_view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
             format: Some(self.view_format),
             ..Default::default()
         });
-        let mut enc = self
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("pivot view frame"),
-            });
+        let device = &self.gpu.device;
+        let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("pivot view frame"),
+        });
         // Where a screenshot is copied from: the surface texture itself, or (a surface without
         // COPY_SRC, as on GL) an offscreen texture the very same commands are recorded into.
         let offscreen = (shot && !self.copy_src).then(|| self.offscreen_texture());
         let offscreen_view = offscreen
             .as_ref()
             .map(|t| t.create_view(&Default::default()));
-        let depth = self.painter.depth_view(&self.device, sw, sh)?;
+        let depth = self.painter.depth_view(device, sw, sh)?;
         for view in std::iter::once(&surface_view).chain(offscreen_view.as_ref()) {
             // Cleared to the 3-D view's background; the panels paint their own.
             let mut pass = begin_frame_pass(&mut enc, "pivot view window", view, None, &depth);
@@ -716,13 +689,17 @@ impl Gfx {
         // Textures egui no longer needs, after painting.
         self.egui_painter.free_textures(free);
         let source = offscreen.as_ref().unwrap_or(&frame.texture);
-        let readback = shot.then(|| self.copy_out(&mut enc, source));
+        let readback = shot.then(|| {
+            let r = Readback::new(device, sw, sh, self.view_format);
+            r.copy_from(&mut enc, source);
+            r
+        });
         Ok((enc.finish(), readback))
     }
 
     /// A texture like the surface's, that can be copied from.
     fn offscreen_texture(&self) -> wgpu::Texture {
-        self.device.create_texture(&wgpu::TextureDescriptor {
+        self.gpu.device.create_texture(&wgpu::TextureDescriptor {
             label: Some("pivot view screenshot"),
             size: self.extent(),
             mip_level_count: 1,
@@ -741,87 +718,29 @@ impl Gfx {
             depth_or_array_layers: 1,
         }
     }
-
-    /// Records the copy of `source` into a new buffer; returns it with its padded row length.
-    fn copy_out(
-        &self,
-        enc: &mut wgpu::CommandEncoder,
-        source: &wgpu::Texture,
-    ) -> (wgpu::Buffer, u32) {
-        let (sw, sh) = (self.config.width, self.config.height);
-        let padded = (sw * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
-            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-        let buf = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("pivot view screenshot"),
-            size: padded as u64 * sh as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        enc.copy_texture_to_buffer(
-            wgpu::TexelCopyTextureInfo {
-                texture: source,
-                mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
-                aspect: wgpu::TextureAspect::All,
-            },
-            wgpu::TexelCopyBufferInfo {
-                buffer: &buf,
-                layout: wgpu::TexelCopyBufferLayout {
-                    offset: 0,
-                    bytes_per_row: Some(padded),
-                    rows_per_image: Some(sh),
-                },
-            },
-            self.extent(),
-        );
-        (buf, padded)
-    }
 }
 
-/// A wgpu instance of the chosen backends, for the event loop's display.
-fn window_instance(
+/// The window's surface and the renderer's GPU context for it: the instance is made for the
+/// event loop's display, the surface from that instance, then an adapter that can present to it.
+fn window_gpu(
     event_loop: &ActiveEventLoop,
-    choice: Backend,
-) -> (wgpu::Instance, wgpu::Backends) {
-    let backends = match choice {
-        Backend::Gl => wgpu::Backends::GL,
-        Backend::Vulkan => wgpu::Backends::VULKAN,
-        Backend::Auto => wgpu::Backends::VULKAN | wgpu::Backends::GL,
-    };
-    let mut desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
+    window: &Arc<Window>,
+    backend: Backend,
+) -> Result<(wgpu::Surface<'static>, GpuContext), ViewerError> {
+    let desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
         event_loop.owned_display_handle(),
     ));
-    desc.backends = backends;
-    desc.flags = crate::render::gpu_instance_flags();
-    (wgpu::Instance::new(desc), backends)
-}
-
-/// The adapter that draws into `surface`: Vulkan first (as the headless renderer's auto), then
-/// GL; a discrete GPU before an integrated one, before a software rasteriser.
-fn window_adapter(
-    instance: &wgpu::Instance,
-    surface: &wgpu::Surface<'_>,
-    backends: wgpu::Backends,
-) -> Result<wgpu::Adapter, ViewerError> {
-    let mut adapters = pollster::block_on(instance.enumerate_adapters(backends));
-    adapters.retain(|a| a.is_surface_supported(surface));
-    adapters.sort_by_key(|a| {
-        let i = a.get_info();
-        let b = if i.backend == wgpu::Backend::Vulkan {
-            0
-        } else {
-            1
-        };
-        let d = match i.device_type {
-            wgpu::DeviceType::DiscreteGpu => 0,
-            wgpu::DeviceType::IntegratedGpu => 1,
-            wgpu::DeviceType::VirtualGpu => 2,
-            wgpu::DeviceType::Cpu => 3,
-            wgpu::DeviceType::Other => 4,
-        };
-        (b, d)
-    });
-    adapters.into_iter().next().ok_or(ViewerError::NoAdapter)
+    let instance = GpuContext::instance(desc, backend);
+    let surface = instance
+        .create_surface(window.clone())
+        .map_err(ViewerError::Surface)?;
+    let gpu =
+        GpuContext::from_instance(instance, backend, Some(&surface)).map_err(|e| match e {
+            RenderError::NoAdapter { .. } => ViewerError::NoAdapter,
+            RenderError::Device { adapter, message } => ViewerError::Device { adapter, message },
+            e => ViewerError::Render(e),
+        })?;
+    Ok((surface, gpu))
 }
 
 /// How the window's surface is configured.
@@ -964,45 +883,17 @@ fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ViewerError> {
     std::fs::write(path, bytes).map_err(ViewerError::io(path))
 }
 
-fn read_buffer(
+/// Waits for the screenshot's copy (submission `index`) and reads it; opaque, as the window
+/// shows it. None: it could not be read back.
+fn read_shot(
     device: &wgpu::Device,
-    buf: &wgpu::Buffer,
+    mut readback: Readback,
     index: wgpu::SubmissionIndex,
-    padded: u32,
-    (w, h): (u32, u32),
-    format: wgpu::TextureFormat,
 ) -> Option<RgbaImage> {
-    let (tx, rx) = std::sync::mpsc::channel();
-    buf.map_async(wgpu::MapMode::Read, .., move |r| {
-        let _ = tx.send(r);
-    });
-    device
-        .poll(wgpu::PollType::Wait {
-            submission_index: Some(index),
-            timeout: None,
-        })
-        .ok()?;
-    rx.recv().ok()?.ok()?;
-    let data = buf.get_mapped_range(..).ok()?;
-    let bgra = matches!(
-        format,
-        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
-    );
-    let mut img = RgbaImage::new(w, h);
-    let row = (w * 4) as usize;
-    let out: &mut [u8] = &mut img;
-    for (y, dst) in out.chunks_exact_mut(row).enumerate() {
-        let s = y * padded as usize;
-        dst.copy_from_slice(&data[s..s + row]);
-        for px in dst.chunks_exact_mut(4) {
-            if bgra {
-                px.swap(0, 2);
-            }
-            px[3] = 255;
-        }
-    }
-    drop(data);
-    buf.unmap();
+    readback.start_map(index);
+    let mut img = RgbaImage::new(0, 0);
+    readback.read_into(device, &mut img).ok()?;
+    img.pixels_mut().for_each(|px| px[3] = 255);
     Some(img)
 }
 
@@ -1067,7 +958,7 @@ impl ApplicationHandler for App {
                 if size.width > 0 && size.height > 0 {
                     g.config.width = size.width;
                     g.config.height = size.height;
-                    g.surface.configure(&g.device, &g.config);
+                    g.surface.configure(&g.gpu.device, &g.config);
                 }
                 g.window.request_redraw();
             }

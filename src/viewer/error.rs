@@ -54,11 +54,8 @@ pub enum ViewerError {
     Surface(wgpu::CreateSurfaceError),
     #[error("no wgpu adapter can draw into this window (tried the chosen backends)")]
     NoAdapter,
-    #[error("{adapter}: no device: {source}")]
-    Device {
-        adapter: String,
-        source: wgpu::RequestDeviceError,
-    },
+    #[error("{adapter}: no device: {message}")]
+    Device { adapter: String, message: String },
     #[error("the window's surface is not supported by the adapter")]
     SurfaceUnsupported,
     #[error(transparent)]

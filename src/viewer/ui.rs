@@ -19,12 +19,12 @@ use super::error::ViewerError;
 use super::planner::{Planned, Planner};
 use crate::limits::IMAGE_SIZE;
 use crate::render::{
-    Camera, CameraMove, CameraOptions, FramePainter, Layers, RenderOptions, Renderer, SceneStatics,
-    SequenceOptions, render_sequence,
+    Camera, CameraMove, CameraOptions, Layers, RenderOptions, Renderer, SceneStatics,
+    SequenceOptions, ViewTarget, render_sequence,
 };
 use crate::scene::{Scene, SceneError};
 use crate::sim::model::{Cost, Model};
-use crate::sim::snapshot::{Phase, Snapshot, Timeline};
+use crate::sim::snapshot::{Snapshot, Timeline};
 use pointer::{Drag, DragKind, ScreenAxes};
 
 mod panels;
@@ -95,7 +95,8 @@ impl Orbit {
 
     /// The camera of a `w` x `h` view: the renderer's, dollied and panned.
     pub fn camera(&self, statics: &SceneStatics, layers: &Layers, w: u32, h: u32) -> Camera {
-        FramePainter::camera_moved(statics, &self.options(), layers, w, h, self.camera_move())
+        let mv = self.camera_move();
+        ViewTarget::framed(statics, &self.options(), layers, (w, h), mv).camera
     }
 
     /// The dolly and pan, as the renderer takes them.

@@ -7,15 +7,6 @@ fn fmt_v(v: &nalgebra::Vector3<f64>) -> String {
     format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z)
 }
 
-fn phase_fill(p: Phase) -> Color32 {
-    match p {
-        Phase::SpinUp => Color32::from_rgb(70, 120, 190),
-        Phase::Coast => Color32::from_rgb(60, 70, 90),
-        Phase::SpinDown => Color32::from_rgb(190, 110, 60),
-        Phase::Done => Color32::from_rgb(40, 45, 55),
-    }
-}
-
 impl Viewer {
     pub(super) fn timeline(&mut self, ui: &mut Ui) {
         ui.add_space(4.0);
@@ -38,7 +29,7 @@ impl Viewer {
                 pos2(x_of(t0), bar.min.y + 3.0),
                 pos2(x_of(t1), bar.max.y - 3.0),
             );
-            painter.rect_filled(r, 0.0, phase_fill(p));
+            painter.rect_filled(r, 0.0, crate::render::phase_color(p));
         }
         for &b in &self.shown.statics.info.rotation_boundaries {
             let x = x_of(b);
