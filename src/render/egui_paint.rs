@@ -471,16 +471,7 @@ mod tests {
         let free = p.set_textures_delta(device, queue, full.textures_delta);
         let prims = ctx.tessellate(full.shapes, full.pixels_per_point);
         p.upload(device, queue, &prims, w, h, full.pixels_per_point);
-        let tex = device.create_texture(&wgpu::TextureDescriptor {
-            label: None,
-            size: extent(w, h),
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        });
+        let tex = crate::render::copyable_target(device, "egui test", (w, h), format);
         let view = tex.create_view(&Default::default());
         let mut readback = Readback::new(device, w, h, format);
         let mut enc = device.create_command_encoder(&Default::default());

@@ -196,12 +196,36 @@ impl GpuContext {
 
 /// wgpu instance flags for every instance of the project (headless and window): validation in
 /// debug builds only, since it costs time per draw call.
-pub fn instance_flags() -> wgpu::InstanceFlags {
+fn instance_flags() -> wgpu::InstanceFlags {
     if cfg!(debug_assertions) {
         wgpu::InstanceFlags::VALIDATION
     } else {
         wgpu::InstanceFlags::empty()
     }
+}
+
+/// A colour target of `width` x `height` in `format` that can be drawn into and copied from
+/// (for a [`Readback`]): the headless renderer's targets and the window's screenshots.
+pub fn copyable_target(
+    device: &wgpu::Device,
+    label: &str,
+    (width, height): (u32, u32),
+    format: wgpu::TextureFormat,
+) -> wgpu::Texture {
+    device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    })
 }
 
 /// A uniform buffer of `size` bytes at binding 0 of its own bind group, seen by `visibility`:

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use image::RgbaImage;
 
 use super::frame::Frame;
-use super::gpu::Readback;
+use super::gpu::{Readback, copyable_target};
 use super::painter::{FramePainter, TARGET_FORMAT};
 use super::scene::SceneStatics;
 use super::view::ViewTarget;
@@ -38,20 +38,7 @@ pub struct Renderer {
 }
 
 fn slot(gpu: &GpuContext, width: u32, height: u32) -> Slot {
-    let target = gpu.device.create_texture(&wgpu::TextureDescriptor {
-        label: Some("pivot target"),
-        size: wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: TARGET_FORMAT,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
+    let target = copyable_target(&gpu.device, "pivot target", (width, height), TARGET_FORMAT);
     Slot {
         view: target.create_view(&Default::default()),
         readback: Readback::new(&gpu.device, width, height, TARGET_FORMAT),

@@ -35,12 +35,12 @@ pub use camera::{Camera, CameraMove, Framing};
 pub(crate) use egui_paint::EguiPainter;
 pub use error::RenderError;
 pub use frame::{Body, Frame, Label};
-pub use gpu::{GpuContext, GpuInfo, Readback, instance_flags as gpu_instance_flags};
+pub use gpu::{GpuContext, GpuInfo, Readback, copyable_target};
 pub use headless::{PendingFrame, Renderer};
 pub use layout::{OverlayLayout, pixels_per_point};
 pub use lines::{LineBatch, SegmentBuilder};
-/// The fonts shipped in `assets/fonts`, for the viewer's widgets.
-pub(crate) use overlay::font_definitions;
+/// egui with the project's fonts and look, for the overlay and the viewer's widgets.
+pub(crate) use overlay::egui_context;
 pub use painter::{
     DEPTH_FORMAT, FramePainter, PreparedFrame, TARGET_FORMAT, background, begin_frame_pass,
 };

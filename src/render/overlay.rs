@@ -18,8 +18,16 @@ use crate::sim::snapshot::Snapshot;
 static FONT_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 static FONT_MONO: &[u8] = include_bytes!("../../assets/fonts/DejaVuSansMono.ttf");
 
+/// An egui context with the project's fonts and dark visuals: the overlay's and the viewer's.
+pub(crate) fn egui_context() -> egui::Context {
+    let ctx = egui::Context::default();
+    ctx.set_fonts(font_definitions());
+    ctx.set_visuals(egui::Visuals::dark());
+    ctx
+}
+
 /// Fonts shipped in `assets/` (DejaVu, free licence in `assets/DejaVu-LICENSE.txt`).
-pub(crate) fn font_definitions() -> egui::FontDefinitions {
+fn font_definitions() -> egui::FontDefinitions {
     let mut fonts = egui::FontDefinitions::empty();
     fonts.font_data.insert(
         "sans".into(),

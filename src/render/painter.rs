@@ -257,9 +257,7 @@ impl FramePainter {
             format,
             sample_count,
         };
-        let egui_ctx = egui::Context::default();
-        egui_ctx.set_fonts(overlay::font_definitions());
-        egui_ctx.set_visuals(egui::Visuals::dark());
+        let egui_ctx = overlay::egui_context();
         Self {
             format,
             aa,

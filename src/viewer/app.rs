@@ -27,7 +27,7 @@ use super::ui::{Viewer, tf_is_output};
 use crate::limits::WINDOW_SIZE;
 use crate::render::{
     AntiAliasing, Backend, DEPTH_FORMAT, EguiPainter, Frame, FramePainter, GpuContext,
-    PreparedFrame, Readback, RenderError, ViewTarget, begin_frame_pass,
+    PreparedFrame, Readback, RenderError, ViewTarget, begin_frame_pass, copyable_target,
 };
 
 struct Gfx {
@@ -699,24 +699,13 @@ impl Gfx {
 
     /// A texture like the surface's, that can be copied from.
     fn offscreen_texture(&self) -> wgpu::Texture {
-        self.gpu.device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("pivot view screenshot"),
-            size: self.extent(),
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: self.view_format,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-            view_formats: &[],
-        })
-    }
-
-    fn extent(&self) -> wgpu::Extent3d {
-        wgpu::Extent3d {
-            width: self.config.width,
-            height: self.config.height,
-            depth_or_array_layers: 1,
-        }
+        let size = (self.config.width, self.config.height);
+        copyable_target(
+            &self.gpu.device,
+            "pivot view screenshot",
+            size,
+            self.view_format,
+        )
     }
 }
 
@@ -798,9 +787,7 @@ impl SurfaceTarget {
 
 /// egui-winit's state for the panels: the project's fonts, dark visuals.
 fn panels_state(window: &Window, device: &wgpu::Device) -> egui_winit::State {
-    let ctx = egui::Context::default();
-    ctx.set_fonts(crate::render::font_definitions());
-    ctx.set_visuals(egui::Visuals::dark());
+    let ctx = crate::render::egui_context();
     let max_side = device.limits().max_texture_dimension_2d as usize;
     egui_winit::State::new(
         ctx,
