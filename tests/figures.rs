@@ -11,20 +11,16 @@
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 mod common;
 
 use common::snapshot::{Tolerance, check_snapshot};
+use common::{pivot, root};
 use pivot::figure::{Image, cost};
 use pivot::scene::Scene;
 
 const CHANNEL_TOLERANCE: u8 = 48;
 const PIXEL_BUDGET: f64 = 0.005;
-
-fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 fn scene_path(stem: &str) -> PathBuf {
     root().join("scenes").join(format!("{stem}.toml"))
@@ -34,14 +30,6 @@ fn tmp(name: &str) -> PathBuf {
     let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("figures");
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
-}
-
-fn pivot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pivot"))
-        .args(args)
-        .current_dir(root())
-        .output()
-        .expect("run pivot")
 }
 
 fn distinct_colours(img: &Image) -> usize {

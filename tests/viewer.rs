@@ -21,13 +21,11 @@ use std::path::Path;
 use std::process::Command;
 
 use common::snapshot::{Tolerance, compare, test_backend as backend};
-use common::{have_xvfb, pivot, scene_path, temp_dir};
+use common::{PIVOT, have_xvfb, pivot, scene_path, temp_dir, timeline_of};
 use pivot::render::{CameraOptions, RenderOptions, Renderer};
 use pivot::render_job::RenderOverrides;
 use pivot::scene::Scene;
 use pivot::sim::snapshot::Timeline;
-
-const BIN: &str = env!("CARGO_BIN_EXE_pivot");
 
 /// Runs `pivot view SCENE --script` under Xvfb and checks that it succeeded.
 fn view(scene: &Path, script: &str, dir: &Path, size: &str) -> std::process::Output {
@@ -52,7 +50,7 @@ fn view_output(scene: &Path, script: &str, dir: &Path, size: &str) -> std::proce
     Command::new("timeout")
         .arg("300")
         .args(["xvfb-run", "-a", "-s", "-screen 0 1600x1000x24"])
-        .arg(BIN)
+        .arg(PIVOT)
         .arg("view")
         .arg(scene)
         .arg("--script")
@@ -78,11 +76,6 @@ fn view_json(
 ) -> Vec<serde_json::Value> {
     view(scene, script, dir, size);
     written.iter().map(|p| read_json(p)).collect()
-}
-
-/// The scene's time line, as `pivot render` plans it.
-fn scene_timeline(sc: &Scene) -> Box<dyn Timeline> {
-    sc.timeline(sc.plan(&mut |_| {}).unwrap(), false)
 }
 
 /// The camera `pivot render` gives the scene.
@@ -199,9 +192,9 @@ fn window_frame_matches_the_headless_render() {
 
     // The headless render of the same scene, time, size and camera.
     let sc = Scene::load(&scene).unwrap();
-    let timeline = scene_timeline(&sc);
+    let timeline = timeline_of(&sc, false);
     let mut r = headless(w, h, render_camera(&sc));
-    let headless = r.render(timeline.as_ref(), t).unwrap();
+    let headless = r.render(&timeline, t).unwrap();
     let tol = Tolerance::default();
     let c = compare(&crop, &headless, tol.channel_threshold).unwrap();
     if c.differing_pixels > tol.max_differing_pixels {
@@ -298,7 +291,7 @@ fn infeasible_duration_is_shown_not_fatal() {
 
 #[test]
 fn without_a_display_it_names_pivot_render() {
-    let out = Command::new(BIN)
+    let out = Command::new(PIVOT)
         .arg("view")
         .arg(scene_path("default.toml"))
         .env_remove("DISPLAY")
@@ -336,9 +329,9 @@ fn click_selects_and_keys_drive_playback() {
     assert_eq!(meta["camera"]["top_view"].as_bool(), Some(true));
     // Where spacecraft 2 is drawn in the headless top view of the same size.
     let sc = Scene::load(&scene).unwrap();
-    let timeline = scene_timeline(&sc);
+    let timeline = timeline_of(&sc, false);
     let mut r = top_view(&sc, v[2], v[3]);
-    let bodies = common::frames::expected_bodies(&mut r, timeline.as_ref(), t);
+    let bodies = common::frames::expected_bodies(&mut r, &timeline, t);
     let b = &bodies[2];
     let (cx, cy) = (v[0] as f32 + b.x, v[1] as f32 + b.y);
     let out = dir.join("after.json");
@@ -450,12 +443,12 @@ fn orbit_drag_turns_the_camera_as_pivot_render_would() {
     assert!(changed > 5000, "the orbit changed only {changed} pixels");
     // ... into the headless render at the new angles (--azimuth/--elevation mean the same).
     let sc = Scene::load(&scene).unwrap();
-    let timeline = scene_timeline(&sc);
+    let timeline = timeline_of(&sc, false);
     let mut cam = render_camera(&sc);
     cam.azimuth_deg = f(&b, "azimuth_deg");
     cam.elevation_deg = f(&b, "elevation_deg");
     let mut r = headless(rect[2], rect[3], cam);
-    let headless = r.render(timeline.as_ref(), t).unwrap();
+    let headless = r.render(&timeline, t).unwrap();
     let n = differing(&v1, &headless);
     assert!(
         n <= Tolerance::default().max_differing_pixels,
@@ -628,9 +621,9 @@ fn dragging_a_spacecraft_in_the_top_view_moves_and_replans_it() {
     // Where spacecraft SC3 (index 2) is drawn at t = 0 in the top view, from the headless camera
     // of the view's size.
     let sc = Scene::load(&scene).unwrap();
-    let timeline = scene_timeline(&sc);
+    let timeline = timeline_of(&sc, false);
     let mut r = top_view(&sc, vw, vh);
-    let b = common::frames::expected_bodies(&mut r, timeline.as_ref(), 0.0)[2];
+    let b = common::frames::expected_bodies(&mut r, &timeline, 0.0)[2];
     let (x, y) = (
         (rect[0] as f32 + b.x).round(),
         (rect[1] as f32 + b.y).round(),
@@ -738,10 +731,10 @@ fn dragging_a_spacecraft_after_the_turn_moves_its_start_back_through_the_turn() 
     .remove(0);
     let rect = view_rect(&cam);
     let sc = Scene::load(&scene).unwrap();
-    let timeline = scene_timeline(&sc);
+    let timeline = timeline_of(&sc, false);
     let end = timeline.info().duration();
     let mut r = top_view(&sc, rect[2], rect[3]);
-    let b = common::frames::expected_bodies(&mut r, timeline.as_ref(), end)[2];
+    let b = common::frames::expected_bodies(&mut r, &timeline, end)[2];
     let (x, y) = (
         (rect[0] as f32 + b.x).round(),
         (rect[1] as f32 + b.y).round(),

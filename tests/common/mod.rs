@@ -117,10 +117,14 @@ impl pivot::sim::snapshot::Timeline for SceneTimeline {
 }
 
 pub fn scene_timeline(file: &str, closed_loop: bool) -> SceneTimeline {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("scenes")
-        .join(file);
-    let scene = pivot::scene::Scene::load(&path).unwrap();
+    timeline_of(
+        &pivot::scene::Scene::load(&scene_path(file)).unwrap(),
+        closed_loop,
+    )
+}
+
+/// A scene's time line (its plan, or its closed-loop flight), as the CLI builds it.
+pub fn timeline_of(scene: &pivot::scene::Scene, closed_loop: bool) -> SceneTimeline {
     let plan = scene.plan(&mut |_| {}).unwrap();
     SceneTimeline(scene.timeline(plan, closed_loop))
 }
@@ -135,9 +139,12 @@ pub fn scene_path(file: &str) -> PathBuf {
     root().join("scenes").join(file)
 }
 
+/// The `pivot` binary under test.
+pub const PIVOT: &str = env!("CARGO_BIN_EXE_pivot");
+
 /// Runs the `pivot` binary in the repository's root.
 pub fn pivot(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pivot"))
+    Command::new(PIVOT)
         .args(args)
         .current_dir(root())
         .output()
