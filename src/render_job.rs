@@ -221,30 +221,12 @@ pub fn run_render(
     {
         return Err(CliError::flag("--at", t, "give a finite time in seconds"));
     }
-    for file in args.gif.iter().chain(args.mp4.iter()) {
-        check_parent_writable(file)?;
-    }
-    std::fs::create_dir_all(&args.out).map_err(|e| RenderError::OutDirNotWritable {
-        path: args.out.clone(),
-        source: e,
-    })?;
-    check_dir_writable(&args.out)?;
+    check_outputs(args)?;
     let mut renderer = Renderer::new(&options)?;
-    let gpu = renderer.gpu_info().to_string();
     if let Some(t) = args.at {
-        let image = renderer.render(timeline, t)?;
-        let path = args.out.join("still.png");
-        write_png_atomic(&image, &path, false)?;
-        return Ok(RenderSummary {
-            text: format!(
-                "rendered t = {t} s of {:.1} s at {}x{} with {gpu}: {}\n",
-                timeline.info().duration(),
-                options.width,
-                options.height,
-                path.display()
-            ),
-        });
+        return render_still(&mut renderer, timeline, t, &args.out);
     }
+    let gpu = renderer.gpu_info().to_string();
     let sequence = SequenceOptions {
         out_dir: Some(args.out.clone()),
         frames,
@@ -282,6 +264,42 @@ pub fn run_render(
         text += &format!("MP4: {}\n", m.display());
     }
     Ok(RenderSummary { text })
+}
+
+/// The files and folder to write can be written (the folder is created); before any rendering.
+fn check_outputs(args: &RenderArgs) -> Result<(), CliError> {
+    for file in args.gif.iter().chain(args.mp4.iter()) {
+        check_parent_writable(file)?;
+    }
+    std::fs::create_dir_all(&args.out).map_err(|e| RenderError::OutDirNotWritable {
+        path: args.out.clone(),
+        source: e,
+    })?;
+    check_dir_writable(&args.out)?;
+    Ok(())
+}
+
+/// One still at time `t` into `out/still.png`.
+fn render_still(
+    renderer: &mut Renderer,
+    timeline: &dyn Timeline,
+    t: f64,
+    out: &Path,
+) -> Result<RenderSummary, CliError> {
+    let image = renderer.render(timeline, t)?;
+    let path = out.join("still.png");
+    write_png_atomic(&image, &path, false)?;
+    let o = renderer.options();
+    Ok(RenderSummary {
+        text: format!(
+            "rendered t = {t} s of {:.1} s at {}x{} with {}: {}\n",
+            timeline.info().duration(),
+            o.width,
+            o.height,
+            renderer.gpu_info(),
+            path.display()
+        ),
+    })
 }
 
 fn check_parent_writable(file: &Path) -> Result<(), CliError> {
