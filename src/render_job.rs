@@ -38,7 +38,7 @@ pub struct RenderArgs {
     #[arg(long, value_name = "T", conflicts_with_all = ["frames", "duration", "gif", "mp4"])]
     pub at: Option<f64>,
     /// wgpu backend: gl (Mesa EGL, no install), vulkan (lavapipe) or auto.
-    #[arg(long, default_value = "auto", value_parser = str::parse::<Backend>)]
+    #[arg(long, default_value_t = Backend::Auto, value_parser = str::parse::<Backend>)]
     pub backend: Backend,
     /// Also write an animated GIF (pure Rust, 640 px wide, 15 frames/s).
     #[arg(long, value_name = "FILE")]

@@ -35,7 +35,7 @@ pub struct ViewArgs {
     #[arg(long, value_name = "FILE")]
     pub script: Option<PathBuf>,
     /// wgpu backend: gl, vulkan or auto.
-    #[arg(long, default_value = "auto", value_parser = str::parse::<Backend>)]
+    #[arg(long, default_value_t = Backend::Auto, value_parser = str::parse::<Backend>)]
     pub backend: Backend,
     /// Window size in pixels, WxH.
     #[arg(long, value_name = "WxH", default_value = "1280x800")]
