@@ -35,12 +35,12 @@ pub use camera::{Camera, CameraMove, Framing};
 pub(crate) use egui_paint::EguiPainter;
 pub use error::RenderError;
 pub use frame::{Body, Frame, Label};
-pub use gpu::{GpuContext, GpuInfo, Readback, instance_flags as gpu_instance_flags};
+pub use gpu::{GpuContext, GpuInfo, Readback, copyable_target};
 pub use headless::{PendingFrame, Renderer};
 pub use layout::{OverlayLayout, pixels_per_point};
 pub use lines::{LineBatch, SegmentBuilder};
-/// The fonts shipped in `assets/fonts`, for the viewer's widgets.
-pub(crate) use overlay::font_definitions;
+/// egui with the project's fonts and look, for the overlay and the viewer's widgets.
+pub(crate) use overlay::egui_context;
 pub use painter::{
     DEPTH_FORMAT, FramePainter, PreparedFrame, TARGET_FORMAT, background, begin_frame_pass,
 };
@@ -51,13 +51,6 @@ pub use sequence::{
 };
 pub use style::{FrameFlags, LineFlags, LineInstance, SphereFlags, SphereInstance};
 pub use view::{Projection, ViewTarget};
-
-// shim: old path, removed when the callers move
-pub use crate::output::{check_dir_writable, write_png_atomic};
-// shim: old path, removed when the callers move
-pub use crate::limits::MAX_SIDE;
-// shim: old path, removed when the callers move
-pub type BackendChoice = Backend;
 
 /// Anti-aliasing of the 3-D scene. Text and bars are always anti-aliased by egui's feathering.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

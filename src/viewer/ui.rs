@@ -14,17 +14,17 @@ use egui::{Color32, PointerButton, Rect, RichText, Sense, Ui, pos2, vec2};
 use glam::Vec3;
 use serde_json::json;
 
-use super::command::{COSTS, Command, Field, KEY_COMMANDS, MODELS, cost_name};
+use super::command::{Command, Field, KEY_COMMANDS};
 use super::error::ViewerError;
 use super::planner::{Planned, Planner};
 use crate::limits::IMAGE_SIZE;
 use crate::render::{
-    Camera, CameraMove, CameraOptions, FramePainter, Layers, RenderOptions, Renderer, SceneStatics,
-    SequenceOptions, render_sequence,
+    Camera, CameraMove, CameraOptions, Layers, RenderOptions, Renderer, SceneStatics,
+    SequenceOptions, ViewTarget, render_sequence,
 };
 use crate::scene::{Scene, SceneError};
-use crate::sim::model::Model;
-use crate::sim::snapshot::{Phase, Snapshot, Timeline};
+use crate::sim::model::{Cost, Model};
+use crate::sim::snapshot::{Snapshot, Timeline};
 use pointer::{Drag, DragKind, ScreenAxes};
 
 mod panels;
@@ -95,7 +95,8 @@ impl Orbit {
 
     /// The camera of a `w` x `h` view: the renderer's, dollied and panned.
     pub fn camera(&self, statics: &SceneStatics, layers: &Layers, w: u32, h: u32) -> Camera {
-        FramePainter::camera_moved(statics, &self.options(), layers, w, h, self.camera_move())
+        let mv = self.camera_move();
+        ViewTarget::framed(statics, &self.options(), layers, (w, h), mv).camera
     }
 
     /// The dolly and pan, as the renderer takes them.
@@ -160,7 +161,7 @@ pub(crate) struct Viewer {
     pub view_px: (u32, u32),
     pub status: String,
     pub export: Option<Export>,
-    pub backend: crate::render::BackendChoice,
+    pub backend: crate::render::Backend,
     pub requests: Requests,
     pub fps: f64,
     pub gpu: String,
@@ -230,7 +231,7 @@ impl Viewer {
             view_px: (0, 0),
             status: String::new(),
             export: None,
-            backend: crate::render::BackendChoice::Auto,
+            backend: crate::render::Backend::Auto,
             requests: Requests::default(),
             fps: 0.0,
             gpu: String::new(),
@@ -421,7 +422,7 @@ impl Viewer {
         json!({
             "t": self.t,
             "mu": self.shown.plan.settings.mu,
-            "model": self.shown.plan.settings.model.name(),
+            "model": self.shown.plan.settings.model.as_str(),
             "rotation": k,
             "rotation_point": [r.rotation_point.x, r.rotation_point.y, r.rotation_point.z],
             "limiting_spacecraft": names.get(r.limiting_spacecraft),

@@ -7,15 +7,6 @@ fn fmt_v(v: &nalgebra::Vector3<f64>) -> String {
     format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z)
 }
 
-fn phase_fill(p: Phase) -> Color32 {
-    match p {
-        Phase::SpinUp => Color32::from_rgb(70, 120, 190),
-        Phase::Coast => Color32::from_rgb(60, 70, 90),
-        Phase::SpinDown => Color32::from_rgb(190, 110, 60),
-        Phase::Done => Color32::from_rgb(40, 45, 55),
-    }
-}
-
 impl Viewer {
     pub(super) fn timeline(&mut self, ui: &mut Ui) {
         ui.add_space(4.0);
@@ -38,7 +29,7 @@ impl Viewer {
                 pos2(x_of(t0), bar.min.y + 3.0),
                 pos2(x_of(t1), bar.max.y - 3.0),
             );
-            painter.rect_filled(r, 0.0, phase_fill(p));
+            painter.rect_filled(r, 0.0, crate::render::phase_color(p));
         }
         for &b in &self.shown.statics.info.rotation_boundaries {
             let x = x_of(b);
@@ -147,7 +138,7 @@ impl Viewer {
         };
         ui.label(format!(
             "{} · rotation {}/{} · {flight}",
-            plan.settings.model.name(),
+            plan.settings.model,
             k + 1,
             plan.rotations.len(),
         ));
@@ -210,14 +201,14 @@ impl Viewer {
                 ui.label("cost");
                 let cost = self.scene.plan.cost;
                 ui.horizontal(|ui| {
-                    dirty |= self.choice(ui, (COSTS, cost), cost_name, Command::Cost)
+                    dirty |= self.choice(ui, (Cost::ALL, cost), Cost::as_str, Command::Cost)
                 });
                 ui.end_row();
                 ui.label("model");
                 let model = self.scene.plan.model;
                 // Wraps where the names do not fit on one row.
                 ui.horizontal_wrapped(|ui| {
-                    dirty |= self.choice(ui, (MODELS, model), Model::name, Command::Model)
+                    dirty |= self.choice(ui, (Model::ALL, model), Model::as_str, Command::Model)
                 });
                 ui.end_row();
             });
@@ -235,15 +226,15 @@ impl Viewer {
 
     /// One selectable button per value of `all`, `current` selected; true when another was
     /// chosen.
-    fn choice<T: Copy + PartialEq, const N: usize>(
+    fn choice<T: Copy + PartialEq>(
         &mut self,
         ui: &mut Ui,
-        (all, current): ([T; N], T),
+        (all, current): (&[T], T),
         name: fn(T) -> &'static str,
         command: fn(T) -> Command,
     ) -> bool {
         let mut dirty = false;
-        for v in all {
+        for &v in all {
             if ui.selectable_label(v == current, name(v)).clicked() && v != current {
                 dirty |= self.apply(command(v));
             }
