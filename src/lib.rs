@@ -18,6 +18,7 @@ pub mod limits;
 pub mod output;
 pub mod render;
 pub mod render_job;
+pub mod render_setup;
 pub mod report;
 pub mod scene;
 pub mod sim;

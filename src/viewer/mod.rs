@@ -23,7 +23,7 @@ pub use error::ViewerError;
 
 use crate::limits::{SizeError, WINDOW_SIZE};
 use crate::render::Backend;
-use crate::render_job::RenderOverrides;
+use crate::render_setup::RenderOverrides;
 use crate::scene::Scene;
 
 /// Options of `pivot view`.
