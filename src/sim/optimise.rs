@@ -35,82 +35,146 @@ fn nelder_mead_until(
     max_evaluations: usize,
     size_only: bool,
 ) -> Minimum {
-    let mut evaluations = 0;
-    let mut eval = |x: [f64; 2], evaluations: &mut usize| {
-        *evaluations += 1;
+    let stop = Stop {
+        x_tolerance2: x_tolerance * x_tolerance,
+        max_evaluations,
+        size_only,
+    };
+    let mut simplex = Simplex::new(f, x0, step);
+    loop {
+        simplex.sort();
+        if simplex.converged(&stop) {
+            break;
+        }
+        simplex.iterate(f);
+    }
+    Minimum {
+        x: simplex.x[0],
+        value: simplex.values[0],
+        evaluations: simplex.evaluations,
+    }
+}
+
+/// When `nelder_mead_until` stops: the squared size tolerance, the budget of evaluations and
+/// whether the size alone decides.
+struct Stop {
+    x_tolerance2: f64,
+    max_evaluations: usize,
+    size_only: bool,
+}
+
+/// The point a fraction `t` of the way from `a` to `b`; a negative `t` reflects through `a`.
+fn lerp(a: [f64; 2], b: [f64; 2], t: f64) -> [f64; 2] {
+    [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+}
+
+/// The working simplex: three vertices, their values (after `sort`: best, middle, worst) and the
+/// evaluations of the objective so far.
+struct Simplex {
+    x: [[f64; 2]; 3],
+    values: [f64; 3],
+    evaluations: usize,
+}
+
+impl Simplex {
+    /// The first simplex: x0 and a step of `step` along each axis.
+    fn new(f: &mut impl FnMut([f64; 2]) -> f64, x0: [f64; 2], step: f64) -> Self {
+        let mut simplex = Simplex {
+            x: [x0, [x0[0] + step, x0[1]], [x0[0], x0[1] + step]],
+            values: [0.0; 3],
+            evaluations: 0,
+        };
+        for i in 0..3 {
+            simplex.values[i] = simplex.eval(f, simplex.x[i]);
+        }
+        simplex
+    }
+
+    /// The objective at x, counted; NaN (a point where J is undefined) counts as infeasible, so
+    /// as +inf: worse than any finite value, and never compared unordered.
+    fn eval(&mut self, f: &mut impl FnMut([f64; 2]) -> f64, x: [f64; 2]) -> f64 {
+        self.evaluations += 1;
         let v = f(x);
         if v.is_nan() { f64::INFINITY } else { v }
-    };
-    let x_tolerance2 = x_tolerance * x_tolerance;
-    let mut simplex = [x0, [x0[0] + step, x0[1]], [x0[0], x0[1] + step]];
-    let mut values = simplex.map(|x| eval(x, &mut evaluations));
-    let lerp =
-        |a: [f64; 2], b: [f64; 2], t: f64| [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])];
-    loop {
-        // Order: best, middle, worst.
+    }
+
+    /// Orders the vertices best, middle, worst.
+    fn sort(&mut self) {
         let mut order = [0, 1, 2];
-        order.sort_by(|&i, &j| values[i].total_cmp(&values[j]));
-        simplex = order.map(|i| simplex[i]);
-        values = order.map(|i| values[i]);
-        // The size is compared squared: no square root (or hypot) per iteration.
+        order.sort_by(|&i, &j| self.values[i].total_cmp(&self.values[j]));
+        self.x = order.map(|i| self.x[i]);
+        self.values = order.map(|i| self.values[i]);
+    }
+
+    /// Whether to stop: out of evaluations, or small enough (squared size against the squared
+    /// tolerance: no square root per iteration) with values that agree, or far below the tolerance.
+    fn converged(&self, stop: &Stop) -> bool {
         let size2 = (1..3)
             .map(|i| {
-                let (du, dv) = (simplex[i][0] - simplex[0][0], simplex[i][1] - simplex[0][1]);
+                let (du, dv) = (self.x[i][0] - self.x[0][0], self.x[i][1] - self.x[0][1]);
                 du * du + dv * dv
             })
             .fold(0.0_f64, f64::max);
-        let spread = values[2] - values[0];
-        let f_tolerance = 1e-15 * values[0].abs().max(1e-300);
-        if evaluations >= max_evaluations
-            || (size2 <= x_tolerance2
-                && (size_only || spread <= f_tolerance || !spread.is_finite()))
-            || size2 <= x_tolerance2 * 1e-6
-        {
-            break;
-        }
-        let centroid = lerp(simplex[0], simplex[1], 0.5);
-        let reflected = lerp(centroid, simplex[2], -1.0);
-        let fr = eval(reflected, &mut evaluations);
-        if fr < values[0] {
-            let expanded = lerp(centroid, simplex[2], -2.0);
-            let fe = eval(expanded, &mut evaluations);
+        let spread = self.values[2] - self.values[0];
+        let f_tolerance = 1e-15 * self.values[0].abs().max(1e-300);
+        self.evaluations >= stop.max_evaluations
+            || (size2 <= stop.x_tolerance2
+                && (stop.size_only || spread <= f_tolerance || !spread.is_finite()))
+            || size2 <= stop.x_tolerance2 * 1e-6
+    }
+
+    /// Replaces the worst vertex.
+    fn replace_worst(&mut self, x: [f64; 2], value: f64) {
+        self.x[2] = x;
+        self.values[2] = value;
+    }
+
+    /// One step of a sorted simplex: reflect the worst vertex through the centroid of the other
+    /// two, expand if that is a new best, else contract, else shrink.
+    fn iterate(&mut self, f: &mut impl FnMut([f64; 2]) -> f64) {
+        let centroid = lerp(self.x[0], self.x[1], 0.5);
+        let reflected = lerp(centroid, self.x[2], -1.0);
+        let fr = self.eval(f, reflected);
+        if fr < self.values[0] {
+            let expanded = lerp(centroid, self.x[2], -2.0);
+            let fe = self.eval(f, expanded);
             if fe < fr {
-                simplex[2] = expanded;
-                values[2] = fe;
+                self.replace_worst(expanded, fe);
             } else {
-                simplex[2] = reflected;
-                values[2] = fr;
+                self.replace_worst(reflected, fr);
             }
-            continue;
-        }
-        if fr < values[1] {
-            simplex[2] = reflected;
-            values[2] = fr;
-            continue;
-        }
-        // Contract, outside if the reflection helped a little, inside otherwise.
-        let (contracted, fc) = if fr < values[2] {
-            let c = lerp(centroid, simplex[2], -0.5);
-            (c, eval(c, &mut evaluations))
-        } else {
-            let c = lerp(centroid, simplex[2], 0.5);
-            (c, eval(c, &mut evaluations))
-        };
-        if fc < values[2].min(fr) {
-            simplex[2] = contracted;
-            values[2] = fc;
-            continue;
-        }
-        // Shrink towards the best vertex.
-        for i in 1..3 {
-            simplex[i] = lerp(simplex[0], simplex[i], 0.5);
-            values[i] = eval(simplex[i], &mut evaluations);
+        } else if fr < self.values[1] {
+            self.replace_worst(reflected, fr);
+        } else if !self.contract(f, centroid, fr) {
+            self.shrink(f);
         }
     }
-    Minimum {
-        x: simplex[0],
-        value: values[0],
-        evaluations,
+
+    /// Contracts, outside if the reflection (value `fr`) helped a little, inside otherwise;
+    /// false where the contracted point is no better than both the worst vertex and the reflection.
+    fn contract(
+        &mut self,
+        f: &mut impl FnMut([f64; 2]) -> f64,
+        centroid: [f64; 2],
+        fr: f64,
+    ) -> bool {
+        let t = if fr < self.values[2] { -0.5 } else { 0.5 };
+        let contracted = lerp(centroid, self.x[2], t);
+        let fc = self.eval(f, contracted);
+        if fc < self.values[2].min(fr) {
+            self.replace_worst(contracted, fc);
+            true
+        } else {
+            false
+        }
+    }
+
+    /// Shrinks the two other vertices half-way towards the best one.
+    fn shrink(&mut self, f: &mut impl FnMut([f64; 2]) -> f64) {
+        for i in 1..3 {
+            self.x[i] = lerp(self.x[0], self.x[i], 0.5);
+            self.values[i] = self.eval(f, self.x[i]);
+        }
     }
 }
 
