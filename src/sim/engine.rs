@@ -524,6 +524,17 @@ impl RotationRun<'_> {
 
     /// Integrates the rotation.
     pub fn run(&self) -> RotationOutcome {
+        let mut progress = self.start();
+        let every = self.integration.sample_every.max(1);
+        for (a, b, steps) in phase_grid(&self.profile, self.integration.steps.max(3)) {
+            self.integrate_phase(&mut progress, (a, b, steps), every);
+        }
+        progress.end_samples_done();
+        self.outcome(progress)
+    }
+
+    /// The state at the start (see [`layout`]) and the first sample.
+    fn start(&self) -> Progress {
         let n = self.spacecraft.len();
         let mut y = vec![0.0; layout::len(n)];
         let mut start = StateMut(&mut y);
@@ -535,59 +546,70 @@ impl RotationRun<'_> {
             start.set_velocity(i, &self.velocities[i]);
             *start.fuel_mut(i) = self.fuel[i];
         }
-        let mut scratch: [Vec<f64>; 5] = Default::default();
-        let mut samples = vec![self.sample(0.0, &y)];
-        let mut dry = Vec::new();
-        let mut was_dry: Vec<bool> = (0..n).map(|i| self.fuel[i] <= 0.0).collect();
-        let mut count = 0usize;
-        let mut before = vec![0.0; n];
-        let every = self.integration.sample_every.max(1);
-        for (a, b, steps) in phase_grid(&self.profile, self.integration.steps.max(3)) {
-            let dt = (b - a) / steps as f64;
-            let phase_acceleration = self.profile.acceleration_at(0.5 * (a + b));
-            let mut f =
-                |t: f64, y: &[f64], dy: &mut [f64]| self.derivative(t, phase_acceleration, y, dy);
-            for k in 0..steps {
-                let t = a + k as f64 * dt;
-                for (i, b) in before.iter_mut().enumerate() {
-                    *b = State(&y).fuel(i);
-                }
-                rk4_step(&mut f, t, dt, &mut y, &mut scratch);
-                let mut after = StateMut(&mut y);
-                for i in 0..n {
-                    let fi = after.fuel_mut(i);
-                    if !was_dry[i] && *fi <= 0.0 {
-                        // The tank ran out inside the step: time by linear interpolation.
-                        let s = if before[i] > *fi {
-                            before[i] / (before[i] - *fi)
-                        } else {
-                            1.0
-                        };
-                        *fi = 0.0;
-                        was_dry[i] = true;
-                        dry.push(DryEvent {
-                            spacecraft: i,
-                            name: self.spacecraft[i].name.clone(),
-                            t: self.t0 + t + s * dt,
-                            rotation: self.rotation_index,
-                        });
-                    }
-                }
-                count += 1;
-                let last = k + 1 == steps;
-                if count.is_multiple_of(every) || last {
-                    samples.push(self.sample(t + dt, &y));
-                }
+        let samples = vec![self.sample(0.0, &y)];
+        Progress {
+            y,
+            scratch: Default::default(),
+            samples,
+            dry: Vec::new(),
+            was_dry: (0..n).map(|i| self.fuel[i] <= 0.0).collect(),
+            before: vec![0.0; n],
+            count: 0,
+        }
+    }
+
+    /// RK4 over one phase `(a, b, steps)` of the grid, with that phase's phi'' held fixed (a
+    /// stage at the phase's end must not see the next phase's value); samples every `every` steps
+    /// and at the phase's end.
+    fn integrate_phase(&self, p: &mut Progress, (a, b, steps): (f64, f64, usize), every: usize) {
+        let dt = (b - a) / steps as f64;
+        let phase_acceleration = self.profile.acceleration_at(0.5 * (a + b));
+        let mut f =
+            |t: f64, y: &[f64], dy: &mut [f64]| self.derivative(t, phase_acceleration, y, dy);
+        for k in 0..steps {
+            let t = a + k as f64 * dt;
+            for (i, b) in p.before.iter_mut().enumerate() {
+                *b = State(&p.y).fuel(i);
+            }
+            rk4_step(&mut f, t, dt, &mut p.y, &mut p.scratch);
+            self.record_dry(p, t, dt);
+            p.count += 1;
+            let last = k + 1 == steps;
+            if p.count.is_multiple_of(every) || last {
+                p.samples.push(self.sample(t + dt, &p.y));
             }
         }
-        // The phase of the final sample is Done.
-        if let Some(s) = samples.last_mut() {
-            s.phase = Phase::Done;
-            s.spacecraft
-                .iter_mut()
-                .for_each(|sc| sc.thrust = Vector3::zeros());
+    }
+
+    /// After the step from t to t + dt: empties each tank that ran out inside the step and
+    /// records when, by linear interpolation of its fuel over the step.
+    fn record_dry(&self, p: &mut Progress, t: f64, dt: f64) {
+        let mut after = StateMut(&mut p.y);
+        for i in 0..self.spacecraft.len() {
+            let fi = after.fuel_mut(i);
+            if !p.was_dry[i] && *fi <= 0.0 {
+                let before = p.before[i];
+                let s = if before > *fi {
+                    before / (before - *fi)
+                } else {
+                    1.0
+                };
+                *fi = 0.0;
+                p.was_dry[i] = true;
+                p.dry.push(DryEvent {
+                    spacecraft: i,
+                    name: self.spacecraft[i].name.clone(),
+                    t: self.t0 + t + s * dt,
+                    rotation: self.rotation_index,
+                });
+            }
         }
-        let end = State(&y);
+    }
+
+    /// The formation, the fuel and the rotation point where the integration ended.
+    fn outcome(&self, p: Progress) -> RotationOutcome {
+        let n = self.spacecraft.len();
+        let end = State(&p.y);
         let positions = (0..n).map(|i| end.position(i)).collect();
         let velocities = (0..n)
             .map(|i| match self.tracking {
@@ -597,13 +619,38 @@ impl RotationRun<'_> {
             })
             .collect();
         RotationOutcome {
-            samples,
-            dry,
+            samples: p.samples,
+            dry: p.dry,
             positions,
             velocities,
             fuel: (0..n).map(|i| end.fuel(i).max(0.0)).collect(),
             point: end.point(),
             point_velocity: end.point_velocity(),
+        }
+    }
+}
+
+/// What `RotationRun::run` carries from step to step: the state and RK4's scratch, the samples
+/// and dry events so far, which tanks are empty, each tank's fuel before the current step, and
+/// the steps taken.
+struct Progress {
+    y: Vec<f64>,
+    scratch: [Vec<f64>; 5],
+    samples: Vec<Sample>,
+    dry: Vec<DryEvent>,
+    was_dry: Vec<bool>,
+    before: Vec<f64>,
+    count: usize,
+}
+
+impl Progress {
+    /// The final sample's phase is Done and it shows no thrust.
+    fn end_samples_done(&mut self) {
+        if let Some(s) = self.samples.last_mut() {
+            s.phase = Phase::Done;
+            s.spacecraft
+                .iter_mut()
+                .for_each(|sc| sc.thrust = Vector3::zeros());
         }
     }
 }
