@@ -828,6 +828,8 @@ impl Validator<'_> {
             .collect())
     }
 
+    /// The `[[rotation]]` list followed by the `[random_rotations]` table's rotations: at least
+    /// one, at most `MAX_ROTATIONS`.
     fn rotations(
         &self,
         raw: &[RawRotation],
@@ -838,61 +840,7 @@ impl Validator<'_> {
         let mut out = Vec::new();
         for (i, r) in raw.iter().enumerate() {
             let at = format!("rotation[{}]", i + 1);
-            let duration = match r.duration {
-                Some(d) => self.positive(&format!("{at}.duration"), d, "s")?,
-                None if duration_free => 1.0,
-                None => {
-                    return Err(self.err(
-                        format!("{at}.duration"),
-                        "is missing; give t_f in seconds (> 0)",
-                    ));
-                }
-            };
-            let rotation = match (r.quaternion, r.axis, r.angle_deg) {
-                (Some(q), None, None) => Rotation::from_quaternion(q, duration).map_err(|e| {
-                    self.rotation_error(
-                        &format!("{at}.quaternion"),
-                        e,
-                        q.iter().all(|c| c.is_finite()),
-                    )
-                })?,
-                (None, Some(axis), Some(angle)) => {
-                    let axis = self.finite3(&format!("{at}.axis"), axis, "a direction")?;
-                    // Any non-zero length: scale first so that neither 1e300 nor 1e-300 over- or
-                    // underflows the norm.
-                    let largest = axis.amax();
-                    let axis = if largest > 0.0 { axis / largest } else { axis };
-                    Rotation::from_axis_angle(axis, angle, duration).map_err(|e| match e {
-                        RotationError::ZeroAxis => self.err(format!("{at}.axis"), e.to_string()),
-                        _ => self.err(format!("{at}.angle_deg"), e.to_string()),
-                    })?
-                }
-                (None, Some(_), None) => {
-                    return Err(self.err(
-                        format!("{at}.angle_deg"),
-                        "is missing; an axis needs an angle in degrees, in (0, 360]",
-                    ));
-                }
-                (None, None, Some(_)) => {
-                    return Err(self.err(
-                        format!("{at}.axis"),
-                        "is missing; an angle needs an axis [x, y, z]",
-                    ));
-                }
-                (None, None, None) => {
-                    return Err(self.err(
-                        &at,
-                        "has no rotation; give quaternion = [x, y, z, w] or axis = [x, y, z] with angle_deg",
-                    ));
-                }
-                _ => {
-                    return Err(self.err(
-                        format!("{at}.quaternion"),
-                        "cannot be given together with axis/angle_deg; give one or the other",
-                    ));
-                }
-            };
-            out.push(rotation);
+            out.push(self.one_rotation(&at, r, duration_free)?);
         }
         if let Some(r) = random {
             out.extend(self.random_rotations(r)?);
@@ -910,6 +858,88 @@ impl Validator<'_> {
             ));
         }
         Ok(out)
+    }
+
+    /// One `[[rotation]]` table (`at` names it): its duration, then a quaternion or an axis with
+    /// an angle.
+    fn one_rotation(
+        &self,
+        at: &str,
+        r: &RawRotation,
+        duration_free: bool,
+    ) -> Result<Rotation, SceneError> {
+        let duration = self.rotation_duration(at, r.duration, duration_free)?;
+        match (r.quaternion, r.axis, r.angle_deg) {
+            (Some(q), None, None) => Rotation::from_quaternion(q, duration).map_err(|e| {
+                self.rotation_error(
+                    &format!("{at}.quaternion"),
+                    e,
+                    q.iter().all(|c| c.is_finite()),
+                )
+            }),
+            (None, Some(axis), Some(angle)) => self.axis_angle_rotation(at, axis, angle, duration),
+            _ => Err(self.rotation_fields_error(at, r)),
+        }
+    }
+
+    /// t_f of a rotation; it may be left out only for the fixed point's trade-off J2 = F +
+    /// lambda t_f (ACC eqs. 9-10, lambda > 0), where t_f is an output (the 1.0 is a placeholder).
+    fn rotation_duration(
+        &self,
+        at: &str,
+        duration: Option<f64>,
+        duration_free: bool,
+    ) -> Result<f64, SceneError> {
+        match duration {
+            Some(d) => self.positive(&format!("{at}.duration"), d, "s"),
+            None if duration_free => Ok(1.0),
+            None => Err(self.err(
+                format!("{at}.duration"),
+                "is missing; give t_f in seconds (> 0)",
+            )),
+        }
+    }
+
+    /// A rotation from an axis of any non-zero length and an angle in degrees.
+    fn axis_angle_rotation(
+        &self,
+        at: &str,
+        axis: [f64; 3],
+        angle: f64,
+        duration: f64,
+    ) -> Result<Rotation, SceneError> {
+        let axis = self.finite3(&format!("{at}.axis"), axis, "a direction")?;
+        // Any non-zero length: scale first so that neither 1e300 nor 1e-300 over- or
+        // underflows the norm.
+        let largest = axis.amax();
+        let axis = if largest > 0.0 { axis / largest } else { axis };
+        Rotation::from_axis_angle(axis, angle, duration).map_err(|e| match e {
+            RotationError::ZeroAxis => self.err(format!("{at}.axis"), e.to_string()),
+            _ => self.err(format!("{at}.angle_deg"), e.to_string()),
+        })
+    }
+
+    /// A `[[rotation]]` that gives neither a quaternion alone nor an axis with an angle: the
+    /// field that is missing, or the quaternion that is given with axis/angle_deg.
+    fn rotation_fields_error(&self, at: &str, r: &RawRotation) -> SceneError {
+        match (r.quaternion, r.axis, r.angle_deg) {
+            (None, Some(_), None) => self.err(
+                format!("{at}.angle_deg"),
+                "is missing; an axis needs an angle in degrees, in (0, 360]",
+            ),
+            (None, None, Some(_)) => self.err(
+                format!("{at}.axis"),
+                "is missing; an angle needs an axis [x, y, z]",
+            ),
+            (None, None, None) => self.err(
+                at,
+                "has no rotation; give quaternion = [x, y, z, w] or axis = [x, y, z] with angle_deg",
+            ),
+            _ => self.err(
+                format!("{at}.quaternion"),
+                "cannot be given together with axis/angle_deg; give one or the other",
+            ),
+        }
     }
 
     /// The `[random_rotations]` table's rotations.
