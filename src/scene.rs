@@ -1280,85 +1280,108 @@ impl Scene {
     /// A planning failure as an error against the field that would fix it.
     fn plan_error(&self, e: crate::sim::plan::PlanError) -> SceneError {
         use crate::sim::plan::PlanError;
-        let of = |rotation: usize| {
-            if self.rotations.len() == 1 {
-                "the rotation".to_string()
-            } else {
-                format!("rotation {} of {}", rotation + 1, self.rotations.len())
-            }
-        };
         match e {
             PlanError::DurationTooShort {
                 rotation,
                 duration,
                 tf_min,
                 at_best_point,
-            } => {
-                let basis = if self.plan.model == Model::AccDynamic {
-                    "for the dynamic point (ACC section 4: the widest spread and the least tau/M)"
-                } else if at_best_point {
-                    "at the best rotation point (the least t_f,min over every rotation point)"
-                } else {
-                    "at the given rotation point"
-                };
-                let overflow = if tf_min.is_finite() {
-                    ""
-                } else {
-                    " (t_f,min overflows: the formation's size, masses or thrusts are out of range)"
-                };
-                SceneError::new(
-                    &self.file,
-                    self.rotation_field(rotation, "duration"),
-                    format!(
-                        "is {duration:?} s, below t_f,min = {tf_min:?} s of {} {basis}; allowed: a duration >= t_f,min = {tf_min:?} s{overflow}",
-                        of(rotation)
-                    ),
-                )
-            }
+            } => self.duration_error(rotation, duration, tf_min, at_best_point),
             PlanError::InsufficientFuel {
                 rotation,
                 name,
                 needed,
                 available,
                 at_best_point,
-            } => {
-                let i = self
-                    .spacecraft
-                    .iter()
-                    .position(|s| s.name == name)
-                    .unwrap_or(0);
-                let basis = if at_best_point {
-                    "even at the best rotation point (no rotation point keeps every tank from running dry)"
-                } else {
-                    "at the given rotation point"
-                };
-                let has = if rotation == 0 {
-                    format!("is {available:?} kg")
-                } else {
-                    format!(
-                        "is {:?} kg, of which {available:?} kg is left when {} starts",
-                        self.spacecraft[i].fuel,
-                        of(rotation)
-                    )
-                };
-                SceneError::new(
-                    &self.file,
-                    format!("spacecraft[{}] ({name}).fuel", i + 1),
-                    format!(
-                        "{has}, but {} needs {needed:?} kg of spacecraft {name} {basis}; allowed: enough fuel for the plan (or another rotation point or duration)",
-                        of(rotation)
-                    ),
-                )
-            }
+            } => self.fuel_error(rotation, &name, needed, available, at_best_point),
             PlanError::AllOnAxis { rotation } => SceneError::new(
                 &self.file,
                 self.rotation_field(rotation, "axis"),
                 format!(
                     "every spacecraft lies on the axis of {}: nothing would move; allowed: an axis that moves at least one spacecraft",
-                    of(rotation)
+                    self.rotation_of(rotation)
                 ),
             ),
         }
+    }
+
+    /// "the rotation" of a one-rotation scene, else "rotation k of n".
+    fn rotation_of(&self, rotation: usize) -> String {
+        if self.rotations.len() == 1 {
+            "the rotation".to_string()
+        } else {
+            format!("rotation {} of {}", rotation + 1, self.rotations.len())
+        }
+    }
+
+    /// A duration below t_f,min (below it eq. 12 has no root; ACC section 4 for the dynamic
+    /// point), against the rotation's duration, naming the rotation point t_f,min was taken at.
+    fn duration_error(
+        &self,
+        rotation: usize,
+        duration: f64,
+        tf_min: f64,
+        at_best_point: bool,
+    ) -> SceneError {
+        let basis = if self.plan.model == Model::AccDynamic {
+            "for the dynamic point (ACC section 4: the widest spread and the least tau/M)"
+        } else if at_best_point {
+            "at the best rotation point (the least t_f,min over every rotation point)"
+        } else {
+            "at the given rotation point"
+        };
+        let overflow = if tf_min.is_finite() {
+            ""
+        } else {
+            " (t_f,min overflows: the formation's size, masses or thrusts are out of range)"
+        };
+        SceneError::new(
+            &self.file,
+            self.rotation_field(rotation, "duration"),
+            format!(
+                "is {duration:?} s, below t_f,min = {tf_min:?} s of {} {basis}; allowed: a duration >= t_f,min = {tf_min:?} s{overflow}",
+                self.rotation_of(rotation)
+            ),
+        )
+    }
+
+    /// A tank too small for a rotation, against the fuel of spacecraft `name`; after the first
+    /// rotation it says how much of the tank the earlier rotations left.
+    fn fuel_error(
+        &self,
+        rotation: usize,
+        name: &str,
+        needed: f64,
+        available: f64,
+        at_best_point: bool,
+    ) -> SceneError {
+        let i = self
+            .spacecraft
+            .iter()
+            .position(|s| s.name == name)
+            .unwrap_or(0);
+        let basis = if at_best_point {
+            "even at the best rotation point (no rotation point keeps every tank from running dry)"
+        } else {
+            "at the given rotation point"
+        };
+        let has = if rotation == 0 {
+            format!("is {available:?} kg")
+        } else {
+            format!(
+                "is {:?} kg, of which {available:?} kg is left when {} starts",
+                self.spacecraft[i].fuel,
+                self.rotation_of(rotation)
+            )
+        };
+        SceneError::new(
+            &self.file,
+            format!("spacecraft[{}] ({name}).fuel", i + 1),
+            format!(
+                "{has}, but {} needs {needed:?} kg of spacecraft {name} {basis}; allowed: enough fuel for the plan (or another rotation point or duration)",
+                self.rotation_of(rotation)
+            ),
+        )
     }
 
     /// `rotation[k].field`, or `random_rotations.field` for a generated rotation.
