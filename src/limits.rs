@@ -211,6 +211,18 @@ pub const ELEVATION_DEG: Span = Span::closed(-90.0, 90.0, "degrees");
 /// Frames per second of a rendered sequence.
 pub const FPS: Span = Span::open_closed(0.0, 1000.0, "frames per second");
 
+/// A time on the maneuver's clock (`pivot render --at`): from its start to the end of its last
+/// rotation, `duration` seconds.
+pub fn maneuver_time(duration: f64) -> Span {
+    Span::closed(0.0, duration, "seconds (the maneuver's duration)")
+}
+
+/// Seconds of video (`pivot render --duration`) at `fps`: at least one frame, at most
+/// [`FRAMES`]`.max` frames.
+pub fn video_seconds(fps: f64) -> Span {
+    Span::open_closed(0.0, FRAMES.max as f64 / fps, "seconds of video")
+}
+
 /// Frames of a rendered sequence.
 pub const FRAMES: Count = Count {
     min: 1,

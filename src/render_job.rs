@@ -7,7 +7,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use crate::cli::CliError;
-use crate::limits::{FPS, FRAMES, IMAGE_SIZE, SizeError};
+use crate::limits::{FPS, FRAMES, IMAGE_SIZE, SizeError, maneuver_time, video_seconds};
 use crate::output::{check_dir_writable, write_png_atomic};
 use crate::render::{Backend, Renderer, SequenceOptions, render_sequence};
 use crate::render_setup::RenderOverrides;
@@ -21,10 +21,15 @@ pub struct RenderArgs {
     #[arg(long, value_name = "DIR", default_value = "out")]
     pub out: PathBuf,
     /// Frames per second of the video (default 30).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub fps: Option<f64>,
     /// Seconds of video: frames = fps x duration.
-    #[arg(long, value_name = "SECONDS", conflicts_with = "frames")]
+    #[arg(
+        long,
+        value_name = "SECONDS",
+        conflicts_with = "frames",
+        allow_hyphen_values = true
+    )]
     pub duration: Option<f64>,
     /// Number of frames over the whole maneuver (default 120).
     #[arg(long)]
@@ -33,7 +38,12 @@ pub struct RenderArgs {
     #[arg(long, value_name = "WxH")]
     pub size: Option<String>,
     /// One still at maneuver time T (s) instead of a sequence: writes DIR/still.png.
-    #[arg(long, value_name = "T", conflicts_with_all = ["frames", "duration", "gif", "mp4"])]
+    #[arg(
+        long,
+        value_name = "T",
+        conflicts_with_all = ["frames", "duration", "gif", "mp4"],
+        allow_hyphen_values = true
+    )]
     pub at: Option<f64>,
     /// wgpu backend: gl (Mesa EGL, no install), vulkan (lavapipe) or auto.
     #[arg(long, default_value_t = Backend::Auto, value_parser = str::parse::<Backend>)]
@@ -136,11 +146,12 @@ fn frames_for(scene: &Scene, args: &RenderArgs) -> Result<(usize, f64), CliError
     let frames = match (args.frames, args.duration) {
         (Some(n), _) => n,
         (None, Some(d)) => {
-            if !(d.is_finite() && d > 0.0) {
+            let allowed = video_seconds(fps);
+            if !allowed.contains(d) {
                 return Err(CliError::flag(
                     "--duration",
                     d,
-                    "allowed: > 0 seconds of video",
+                    format!("allowed: {allowed} at {fps} frames per second"),
                 ));
             }
             (fps * d).round().max(1.0) as usize
@@ -165,11 +176,7 @@ pub fn run_render(
 ) -> Result<RenderSummary, CliError> {
     let options = args.overrides()?.options(scene)?;
     let (frames, fps) = frames_for(scene, args)?;
-    if let Some(t) = args.at
-        && !t.is_finite()
-    {
-        return Err(CliError::flag("--at", t, "give a finite time in seconds"));
-    }
+    check_at(args.at, timeline)?;
     check_outputs(args)?;
     let mut renderer = Renderer::new(&options)?;
     if let Some(t) = args.at {
@@ -213,6 +220,17 @@ pub fn run_render(
         text += &format!("MP4: {}\n", m.display());
     }
     Ok(RenderSummary { text })
+}
+
+/// `--at` lies on the maneuver's clock, 0 to its duration.
+fn check_at(at: Option<f64>, timeline: &dyn Timeline) -> Result<(), CliError> {
+    let Some(t) = at else { return Ok(()) };
+    let allowed = maneuver_time(timeline.info().duration());
+    if allowed.contains(t) {
+        Ok(())
+    } else {
+        Err(CliError::flag("--at", t, format!("allowed: {allowed}")))
+    }
 }
 
 /// The files and folder to write can be written (the folder is created); before any rendering.

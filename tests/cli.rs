@@ -228,3 +228,80 @@ fn render_closed_loop_shows_the_tank_that_ran_dry() {
     assert!(red > 30, "{red} red pixels");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--at` outside the maneuver's clock: one line naming the flag, the value and the range taken
+/// from the plan (scenes/default.toml lasts 40000 s), status 2, nothing rendered.
+#[test]
+fn render_at_outside_the_maneuver_is_refused_before_rendering() {
+    let dir = temp_dir("cli-at");
+    let out_dir = dir.join("out");
+    let out_arg = out_dir.to_str().unwrap();
+    for at in [
+        "--at=-5",
+        "--at=40000.5",
+        "--at=1e300",
+        "--at=-0.001",
+        "--at=inf",
+        "--at=NaN",
+    ] {
+        let out = pivot(&["render", "scenes/default.toml", at, "--out", out_arg]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{at}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{at}: {err}");
+        let value = at.trim_start_matches("--at=");
+        assert!(
+            err.contains(&format!("--at {value}"))
+                || err.contains(&format!("--at {}", value.parse::<f64>().unwrap())),
+            "{at}: {err}"
+        );
+        assert!(
+            err.contains("allowed: 0 to 40000 seconds (the maneuver's duration)"),
+            "{at}: {err}"
+        );
+        assert!(!out_dir.join("still.png").exists(), "{at}");
+    }
+    // Without `=`, a negative time is the same error, not a parse error of clap's.
+    let out = pivot(&[
+        "render",
+        "scenes/default.toml",
+        "--at",
+        "-5",
+        "--out",
+        out_arg,
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("--at -5: allowed: 0 to 40000"), "{err}");
+}
+
+/// `--duration` (seconds of video) must give 1 to FRAMES.max frames at the chosen fps.
+#[test]
+fn render_duration_outside_its_range_names_the_range() {
+    let dir = temp_dir("cli-duration");
+    let out_arg = dir.join("out");
+    let out_arg = out_arg.to_str().unwrap();
+    for d in [
+        "--duration=-5",
+        "--duration=0",
+        "--duration=40000.1",
+        "--duration=inf",
+    ] {
+        let out = pivot(&[
+            "render",
+            "scenes/default.toml",
+            d,
+            "--fps",
+            "25",
+            "--out",
+            out_arg,
+        ]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{d}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{d}: {err}");
+        // 1 000 000 frames at 25 frames per second.
+        assert!(
+            err.contains("allowed: (0, 40000] seconds of video at 25 frames per second"),
+            "{d}: {err}"
+        );
+    }
+}
