@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use pivot::cli::CliError;
+use pivot::output;
 use pivot::render_job::{RenderArgs, run_render};
 use pivot::report;
 use pivot::scene::Scene;
@@ -91,37 +92,21 @@ fn plan_scene(scene: &Scene) -> Result<pivot::sim::plan::ManeuverPlan, CliError>
     Ok(plan?)
 }
 
-/// Writes `contents` to `path` through a temporary file in the same folder, so a failed or
-/// interrupted run leaves no partial file.
+/// Writes `path` whole or not at all (a temporary file and a rename), naming it in any error.
 fn write_atomic(
     path: &Path,
-    write: impl FnOnce(&mut std::io::BufWriter<std::fs::File>) -> std::io::Result<()>,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<(), CliError> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-    let result = (|| {
-        let file = std::fs::File::create(&tmp)?;
-        let mut w = std::io::BufWriter::new(file);
-        write(&mut w)?;
-        w.flush()?;
-        w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
-        std::fs::rename(&tmp, path)
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        io_failure(path, "write", e)
-    })
+    output::write_atomic(path, write).map_err(|e| io_failure(path, "write", e))
 }
 
-/// Fails before any work if `path` cannot be created.
+/// Fails before any work if `path` cannot be written: a device or pipe is opened, a regular
+/// file's folder gets a probe file.
 fn check_writable(path: &Path) -> Result<(), CliError> {
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        let opened = std::fs::OpenOptions::new().write(true).open(path);
+        return opened.map(drop).map_err(|e| io_failure(path, "write", e));
+    }
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -132,15 +117,14 @@ fn check_writable(path: &Path) -> Result<(), CliError> {
             folder: dir.to_path_buf(),
         });
     }
-    let probe = dir.join(format!(".pivot-probe-{}", std::process::id()));
-    std::fs::File::create(&probe).map_err(|e| io_failure(path, "write", e))?;
-    let _ = std::fs::remove_file(probe);
-    Ok(())
+    let probe = output::TempFile::create(&dir.join(".pivot-probe"));
+    probe.map(drop).map_err(|e| io_failure(path, "write", e))
 }
 
 /// Writes the report to stdout; a closed pipe (`pivot plan x | head`) ends quietly instead of
 /// panicking in `print!`.
 fn emit(text: &str) -> Result<(), CliError> {
+    let _whole = output::hold_interrupts();
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
         Ok(()) => Ok(()),
@@ -191,12 +175,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let result = simulate(&plan, &scene.simulation_options(), &mut |_| bar.inc(1));
             bar.finish_and_clear();
             if let Some(p) = &csv {
-                write_atomic(p, |w| report::write_simulation_csv(&result, w))?;
+                write_atomic(p, |mut w| report::write_simulation_csv(&result, &mut w))?;
             }
             if let Some(p) = &json {
                 let v = report::simulation_json(&result);
                 write_atomic(p, |w| {
-                    serde_json::to_writer(&mut *w, &v).map_err(std::io::Error::other)
+                    serde_json::to_writer(w, &v).map_err(std::io::Error::other)
                 })?;
             }
             emit(&report::simulation_text(&result))?;
@@ -207,6 +191,29 @@ fn run(cli: Cli) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// SIGINT and SIGTERM end pivot with 130 and 143, removing its temporary files and keeping
+/// every finished one (`output::abandon_and_exit`).
+fn end_cleanly_on_signals() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM]) else {
+        return; // the default handling (no cleanup) is all that is left
+    };
+    std::thread::spawn(move || {
+        if let Some(signal) = signals.forever().next() {
+            let name = if signal == SIGINT {
+                "SIGINT"
+            } else {
+                "SIGTERM"
+            };
+            let _ = writeln!(
+                std::io::stderr(),
+                "interrupted by {name}: unfinished files removed, finished ones kept"
+            );
+            output::abandon_and_exit(128 + signal);
+        }
+    });
 }
 
 fn main() -> ExitCode {
@@ -221,6 +228,7 @@ fn main() -> ExitCode {
         }
     }
     let cli = Cli::parse();
+    end_cleanly_on_signals();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(f) => {

@@ -5,6 +5,7 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+use std::sync::{Arc, Mutex, MutexGuard, PoisonError};
 
 use image::ImageEncoder;
 use image::RgbaImage;
@@ -60,6 +61,17 @@ fn io_err(path: &Path, source: std::io::Error) -> OutputError {
     }
 }
 
+/// An encoder's error: a failed write is told as one (naming `path`), anything else as encoding.
+fn encode_err(path: &Path, e: image::ImageError) -> OutputError {
+    match e {
+        image::ImageError::IoError(e) => io_err(path, e),
+        e => OutputError::Encode {
+            what: path.display().to_string(),
+            message: e.to_string(),
+        },
+    }
+}
+
 /// Creates `dir` if needed and proves it is writable (a file is created and removed).
 pub fn check_dir_writable(dir: &Path) -> Result<(), OutputError> {
     let fail = |source| OutputError::OutDirNotWritable {
@@ -67,11 +79,9 @@ pub fn check_dir_writable(dir: &Path) -> Result<(), OutputError> {
         source,
     };
     std::fs::create_dir_all(dir).map_err(fail)?;
-    let probe = dir.join(format!(".pivot-write-test-{}", std::process::id()));
-    let mut f = File::create(&probe).map_err(fail)?;
+    let (probe, mut f) = TempFile::create(&dir.join(".pivot-write-test")).map_err(fail)?;
     let r = f.write_all(b"ok").and_then(|_| f.sync_all());
-    drop(f);
-    let _ = std::fs::remove_file(&probe);
+    drop((f, probe));
     r.map_err(fail)
 }
 
@@ -82,6 +92,155 @@ fn temp_path(path: &Path) -> PathBuf {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "out".into());
     path.with_file_name(format!(".{name}.{}.tmp", std::process::id()))
+}
+
+/// The temporary files being written and the encoders (ffmpeg) writing them, for
+/// [`abandon_and_exit`]. Every change happens under the lock, so an interrupt sees each output
+/// either as a temporary (removed) or as a finished file (kept).
+struct Pending {
+    files: Vec<PathBuf>,
+    children: Vec<u32>,
+}
+
+static PENDING: Mutex<Pending> = Mutex::new(Pending {
+    files: Vec::new(),
+    children: Vec::new(),
+});
+
+fn pending() -> MutexGuard<'static, Pending> {
+    PENDING.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// A temporary file next to its target: renamed onto it by [`TempFile::commit`], removed when
+/// dropped uncommitted or when the process is interrupted.
+pub struct TempFile {
+    tmp: PathBuf,
+    path: PathBuf,
+    committed: bool,
+}
+
+impl TempFile {
+    /// Creates the temporary file for `path` (registered before it exists).
+    pub fn create(path: &Path) -> std::io::Result<(TempFile, File)> {
+        let temp = TempFile::reserve(path);
+        let file = {
+            let _held = pending();
+            File::create(&temp.tmp)?
+        };
+        Ok((temp, file))
+    }
+
+    /// Registers the temporary name for `path` without creating it (an encoder will).
+    fn reserve(path: &Path) -> TempFile {
+        let tmp = temp_path(path);
+        pending().files.push(tmp.clone());
+        TempFile {
+            tmp,
+            path: path.to_path_buf(),
+            committed: false,
+        }
+    }
+
+    pub fn tmp(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Renames the temporary onto the target; on failure the temporary is removed.
+    pub fn commit(mut self) -> std::io::Result<()> {
+        let mut held = pending();
+        let renamed = std::fs::rename(&self.tmp, &self.path);
+        if renamed.is_err() {
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+        held.files.retain(|f| f != &self.tmp);
+        self.committed = true;
+        renamed
+    }
+}
+
+impl Drop for TempFile {
+    fn drop(&mut self) {
+        if !self.committed {
+            let mut held = pending();
+            let _ = std::fs::remove_file(&self.tmp);
+            held.files.retain(|f| f != &self.tmp);
+        }
+    }
+}
+
+/// Holds off [`abandon_and_exit`] while alive: what is written meanwhile (a report on standard
+/// output) is written whole or, if the interrupt came first, not at all.
+pub struct HoldInterrupts(#[allow(dead_code)] MutexGuard<'static, Pending>);
+
+pub fn hold_interrupts() -> HoldInterrupts {
+    HoldInterrupts(pending())
+}
+
+/// Ends the process after SIGINT or SIGTERM with `status`: kills the encoders, removes every
+/// temporary file and keeps every finished one. The lock is held to the end, so no temporary is
+/// created or renamed meanwhile; `_exit` skips the atexit handlers that other threads (the GPU
+/// driver's) may still be using.
+pub fn abandon_and_exit(status: i32) -> ! {
+    let held = pending();
+    for &pid in &held.children {
+        // Sound: plain system calls on a child of ours that is not yet reaped.
+        unsafe {
+            libc::kill(pid as libc::pid_t, libc::SIGKILL);
+            libc::waitpid(pid as libc::pid_t, std::ptr::null_mut(), 0);
+        }
+    }
+    for f in &held.files {
+        let _ = std::fs::remove_file(f);
+    }
+    // Sound: ends the process; nothing after it runs.
+    unsafe { libc::_exit(status) }
+}
+
+/// Writes `path` whole or not at all: through a temporary file in the same folder and a rename.
+/// A target that exists and is not a regular file (`/dev/full`, a pipe) is written directly.
+pub fn write_atomic(
+    path: &Path,
+    write: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> std::io::Result<()> {
+    let special = std::fs::metadata(path).is_ok_and(|m| !m.is_file());
+    if special {
+        let mut w = BufWriter::new(std::fs::OpenOptions::new().write(true).open(path)?);
+        write(&mut w)?;
+        return w.flush();
+    }
+    let (temp, file) = TempFile::create(path)?;
+    let mut w = BufWriter::new(file);
+    write(&mut w)?;
+    w.into_inner().map_err(|e| e.into_error())?.sync_all()?;
+    temp.commit()
+}
+
+/// A writer that keeps its first error, for encoders that flush when dropped and drop the error.
+struct Latch<W> {
+    inner: W,
+    error: Arc<Mutex<Option<std::io::Error>>>,
+}
+
+impl<W: Write> Latch<W> {
+    fn keep<T>(&mut self, r: std::io::Result<T>) -> std::io::Result<T> {
+        if let Err(e) = &r {
+            let mut slot = self.error.lock().unwrap_or_else(PoisonError::into_inner);
+            slot.get_or_insert_with(|| std::io::Error::new(e.kind(), e.to_string()));
+        }
+        r
+    }
+}
+
+impl<W: Write> Write for Latch<W> {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        let r = self.inner.write(buf);
+        self.keep(r)
+    }
+
+    fn flush(&mut self) -> std::io::Result<()> {
+        let r = self.inner.flush();
+        self.keep(r)
+    }
 }
 
 fn encode_png(img: &RgbaImage, w: impl Write, fast: bool) -> image::ImageResult<()> {
@@ -101,22 +260,11 @@ fn encode_png(img: &RgbaImage, w: impl Write, fast: bool) -> image::ImageResult<
 /// Writes `img` as PNG to `path` atomically: a temporary file in the same directory, then a
 /// rename, so that an interrupted run never leaves a truncated PNG.
 pub fn write_png_atomic(img: &RgbaImage, path: &Path, fast: bool) -> Result<(), OutputError> {
-    let tmp = temp_path(path);
-    let result = (|| {
-        let f = File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
-        let mut w = BufWriter::with_capacity(1 << 20, f);
-        encode_png(img, &mut w, fast).map_err(|e| OutputError::Encode {
-            what: path.display().to_string(),
-            message: e.to_string(),
-        })?;
-        let f = w.into_inner().map_err(|e| io_err(&tmp, e.into_error()))?;
-        drop(f);
-        std::fs::rename(&tmp, path).map_err(|e| io_err(path, e))
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    let (temp, f) = TempFile::create(path).map_err(|e| io_err(path, e))?;
+    let mut w = BufWriter::with_capacity(1 << 20, f);
+    encode_png(img, &mut w, fast).map_err(|e| encode_err(path, e))?;
+    w.into_inner().map_err(|e| io_err(path, e.into_error()))?;
+    temp.commit().map_err(|e| io_err(path, e))
 }
 
 /// Looks for `ffmpeg` on the PATH.
@@ -130,12 +278,12 @@ pub(crate) fn find_ffmpeg() -> Option<PathBuf> {
 /// An MP4 being written by `ffmpeg` from raw frames on its stdin.
 struct Mp4 {
     child: Child,
-    tmp: PathBuf,
-    path: PathBuf,
+    temp: TempFile,
 }
 
 fn start_ffmpeg(exe: &Path, path: &Path, (w, h): (u32, u32), fps: f64) -> Result<Mp4, OutputError> {
-    let tmp = temp_path(path);
+    let temp = TempFile::reserve(path);
+    let mut held = pending();
     let child = Command::new(exe)
         .args([
             "-hide_banner",
@@ -164,17 +312,20 @@ fn start_ffmpeg(exe: &Path, path: &Path, (w, h): (u32, u32), fps: f64) -> Result
             "yuv420p",
         ])
         .args(["-crf", "18", "-movflags", "+faststart", "-f", "mp4"])
-        .arg(&tmp)
+        .arg(&temp.tmp)
         .stdin(Stdio::piped())
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
         .map_err(|e| OutputError::Ffmpeg(format!("could not start {}: {e}", exe.display())))?;
-    Ok(Mp4 {
-        child,
-        tmp,
-        path: path.to_path_buf(),
-    })
+    held.children.push(child.id());
+    drop(held);
+    Ok(Mp4 { child, temp })
+}
+
+/// Forgets a reaped encoder, so an interrupt does not signal its (reusable) id.
+fn forget_child(id: u32) {
+    pending().children.retain(|&c| c != id);
 }
 
 impl Mp4 {
@@ -189,37 +340,42 @@ impl Mp4 {
             .map_err(|e| OutputError::Ffmpeg(format!("writing frames: {e}")))
     }
 
+    /// Waits for ffmpeg and renames its file; the temporary is removed on any failure.
     fn finish(mut self) -> Result<PathBuf, OutputError> {
         drop(self.child.stdin.take());
-        let out = self
-            .child
-            .wait_with_output()
-            .map_err(|e| OutputError::Ffmpeg(e.to_string()))?;
+        let id = self.child.id();
+        let Mp4 { child, temp } = self;
+        let out = child.wait_with_output();
+        forget_child(id);
+        let out = out.map_err(|e| OutputError::Ffmpeg(e.to_string()))?;
         if !out.status.success() {
-            let _ = std::fs::remove_file(&self.tmp);
             return Err(OutputError::Ffmpeg(format!(
                 "exit status {}: {}",
                 out.status,
                 String::from_utf8_lossy(&out.stderr).trim()
             )));
         }
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| io_err(&self.path, e))?;
-        Ok(self.path)
+        let path = temp.path.clone();
+        temp.commit().map_err(|e| io_err(&path, e))?;
+        Ok(path)
     }
 
+    /// Stops ffmpeg; dropping the temporary removes its file.
     fn abort(mut self) {
         drop(self.child.stdin.take());
         let _ = self.child.kill();
         let _ = self.child.wait();
-        let _ = std::fs::remove_file(&self.tmp);
+        forget_child(self.child.id());
     }
 }
 
 /// An animated GIF being written (every `stride`-th frame, downscaled to `width`).
 struct Gif {
-    enc: image::codecs::gif::GifEncoder<BufWriter<File>>,
-    tmp: PathBuf,
-    path: PathBuf,
+    enc: image::codecs::gif::GifEncoder<BufWriter<Latch<File>>>,
+    /// The first write error, kept by the writer (the encoder's drop writes the trailer and
+    /// drops any error).
+    error: Arc<Mutex<Option<std::io::Error>>>,
+    temp: TempFile,
     width: u32,
     stride: usize,
     delay_ms: u32,
@@ -227,14 +383,15 @@ struct Gif {
 
 impl Gif {
     fn start(path: &Path, width: u32, fps: f64, gif_fps: f64) -> Result<Gif, OutputError> {
-        let tmp = temp_path(path);
-        let f = File::create(&tmp).map_err(|e| io_err(&tmp, e))?;
-        let mut enc = image::codecs::gif::GifEncoder::new_with_speed(BufWriter::new(f), 20);
+        let (temp, f) = TempFile::create(path).map_err(|e| io_err(path, e))?;
+        let error = Arc::new(Mutex::new(None));
+        let latch = Latch {
+            inner: f,
+            error: Arc::clone(&error),
+        };
+        let mut enc = image::codecs::gif::GifEncoder::new_with_speed(BufWriter::new(latch), 20);
         enc.set_repeat(image::codecs::gif::Repeat::Infinite)
-            .map_err(|e| OutputError::Encode {
-                what: path.display().to_string(),
-                message: e.to_string(),
-            })?;
+            .map_err(|e| encode_err(path, e))?;
         let gif_fps = if gif_fps.is_finite() && gif_fps > 0.0 {
             gif_fps.min(50.0)
         } else {
@@ -244,8 +401,8 @@ impl Gif {
         let delay_ms = ((1000.0 * stride as f64 / fps.max(1e-3)).round() as u32).clamp(20, 10_000);
         Ok(Gif {
             enc,
-            tmp,
-            path: path.to_path_buf(),
+            error,
+            temp,
             width: width.max(16),
             stride,
             delay_ms,
@@ -270,16 +427,21 @@ impl Gif {
         );
         self.enc
             .encode_frame(frame)
-            .map_err(|e| OutputError::Encode {
-                what: self.path.display().to_string(),
-                message: e.to_string(),
-            })
+            .map_err(|e| encode_err(&self.temp.path, e))
     }
 
+    /// Writes the trailer and renames the file, unless a write failed.
     fn finish(self) -> Result<PathBuf, OutputError> {
-        let Gif { enc, tmp, path, .. } = self;
+        let Gif {
+            enc, error, temp, ..
+        } = self;
         drop(enc);
-        std::fs::rename(&tmp, &path).map_err(|e| io_err(&path, e))?;
+        let path = temp.path.clone();
+        let failed = error.lock().unwrap_or_else(PoisonError::into_inner).take();
+        if let Some(e) = failed {
+            return Err(io_err(&path, e));
+        }
+        temp.commit().map_err(|e| io_err(&path, e))?;
         Ok(path)
     }
 }
@@ -316,11 +478,7 @@ impl Sinks {
 
     /// Removes the unfinished GIF and MP4.
     pub(crate) fn abort(self) {
-        if let Some(g) = self.gif {
-            let tmp = g.tmp.clone();
-            drop(g);
-            let _ = std::fs::remove_file(tmp);
-        }
+        drop(self.gif);
         if let Some(m) = self.mp4 {
             m.abort();
         }
