@@ -519,3 +519,131 @@ impl Sinks {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A disk that fills up after `room` bytes.
+    struct Full {
+        room: usize,
+    }
+
+    impl Write for Full {
+        fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+            if self.room == 0 {
+                return Err(std::io::Error::from(std::io::ErrorKind::StorageFull));
+            }
+            let n = buf.len().min(self.room);
+            self.room -= n;
+            Ok(n)
+        }
+
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+
+    fn folder(label: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("pivot-output-{label}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_write_that_fails_midway_leaves_the_older_file_and_no_temporary() {
+        let dir = folder("fails");
+        let path = dir.join("series.csv");
+        std::fs::write(&path, "older").unwrap();
+        let r = write_atomic(&path, |w| {
+            w.write_all(b"t,x\n")?;
+            // Half of the rows reach the disk, then it is full.
+            let mut disk = Full { room: 1000 };
+            disk.write_all(&[b'1'; 4000])
+        });
+        assert_eq!(r.unwrap_err().kind(), std::io::ErrorKind::StorageFull);
+        assert_eq!(names(&dir), ["series.csv"]);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "older");
+        assert!(!pending().files.iter().any(|f| f.starts_with(&dir)));
+    }
+
+    #[test]
+    fn a_write_that_succeeds_replaces_the_file_whole() {
+        let dir = folder("succeeds");
+        let path = dir.join("series.json");
+        std::fs::write(&path, "older").unwrap();
+        write_atomic(&path, |w| w.write_all(b"{\"t\": [0, 1]}")).unwrap();
+        assert_eq!(names(&dir), ["series.json"]);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "{\"t\": [0, 1]}");
+    }
+
+    #[test]
+    fn a_png_encoder_on_a_full_disk_reports_the_write() {
+        let img = RgbaImage::from_pixel(64, 64, image::Rgba([10, 20, 30, 255]));
+        let mut whole = Vec::new();
+        encode_png(&img, &mut whole, false).unwrap();
+        let err = encode_png(
+            &img,
+            Full {
+                room: whole.len() / 2,
+            },
+            false,
+        )
+        .unwrap_err();
+        let err = encode_err(Path::new("out/frame_0007.png"), err);
+        assert!(matches!(&err, OutputError::Io { path, .. } if path.ends_with("frame_0007.png")));
+        assert!(
+            err.to_string()
+                .starts_with("could not write out/frame_0007.png: "),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn the_latch_keeps_the_first_error_an_encoder_drops() {
+        let error = Arc::new(Mutex::new(None));
+        let latch = Latch {
+            inner: Full { room: 10 },
+            error: Arc::clone(&error),
+        };
+        let mut w = BufWriter::new(latch);
+        w.write_all(&[0; 100]).unwrap(); // buffered: no error yet
+        drop(w); // the flush on drop fails and its error is dropped, but kept by the latch
+        let kept = error.lock().unwrap().take().expect("the error was kept");
+        assert_eq!(kept.kind(), std::io::ErrorKind::StorageFull);
+    }
+
+    #[test]
+    fn a_png_into_a_missing_folder_names_the_file_and_leaves_nothing() {
+        let dir = folder("missing");
+        let path = dir.join("no-such-folder").join("still.png");
+        let img = RgbaImage::new(16, 16);
+        let err = write_png_atomic(&img, &path, true).unwrap_err();
+        assert!(
+            err.to_string().contains("no-such-folder/still.png"),
+            "{err}"
+        );
+        assert_eq!(names(&dir), Vec::<String>::new());
+    }
+
+    #[test]
+    fn a_device_target_is_written_in_place_and_its_error_is_the_disks() {
+        let full = Path::new("/dev/full");
+        if !full.exists() {
+            return; // not every system has one
+        }
+        let r = write_atomic(full, |w| w.write_all(&[b'x'; 1 << 16]));
+        assert_eq!(r.unwrap_err().kind(), std::io::ErrorKind::StorageFull);
+        assert!(!names(Path::new("/dev")).iter().any(|n| n.contains(".full")));
+    }
+}

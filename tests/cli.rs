@@ -305,3 +305,47 @@ fn render_duration_outside_its_range_names_the_range() {
         );
     }
 }
+
+/// A full disk (`/dev/full`) as the target of simulate's CSV and JSON and of plan's standard
+/// output: one line naming the file (or standard output) and the cause, status 1, nothing left
+/// next to the target.
+#[test]
+fn a_full_disk_is_one_line_naming_the_target() {
+    if !std::path::Path::new("/dev/full").exists() {
+        eprintln!("no /dev/full here: skipped");
+        return;
+    }
+    let scene = "scenes/jgcd-simulation-90deg-mu100.toml";
+    for flag in ["--csv", "--json"] {
+        let out = pivot(&["simulate", scene, flag, "/dev/full"]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{flag}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{flag}: {err}");
+        assert!(
+            err.starts_with("error: /dev/full: cannot write: No space left on device"),
+            "{flag}: {err}"
+        );
+    }
+    let full = std::fs::OpenOptions::new()
+        .write(true)
+        .open("/dev/full")
+        .unwrap();
+    let out = std::process::Command::new(common::PIVOT)
+        .args(["plan", scene, "--json"])
+        .current_dir(common::root())
+        .stdout(full)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.starts_with("error: cannot write to standard output: No space left on device"),
+        "{err}"
+    );
+    let dev: Vec<String> = std::fs::read_dir("/dev")
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp") || n.starts_with(".pivot") || n.starts_with(".full"))
+        .collect();
+    assert_eq!(dev, Vec::<String>::new());
+}
