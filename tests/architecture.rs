@@ -14,7 +14,7 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("sim", &[]),
     ("scene", &["sim", "limits"]),
     ("report", &["sim", "scene"]),
-    ("figure", &["sim", "scene", "format", "limits"]),
+    ("figure", &["sim", "scene", "format", "limits", "output"]),
     ("render", &["sim", "limits", "format", "output"]),
     ("render_setup", &["render", "scene"]),
     (

@@ -180,19 +180,12 @@ impl Image {
         })
     }
 
-    /// Writes the image as PNG through a temporary file in the same folder (no partial file).
+    /// Writes the image as PNG through the output's temporary file and rename, so neither an
+    /// error nor an interrupt leaves a partial file.
     pub fn write_png(&self, path: &Path) -> Result<(), FigureError> {
         check_writable(path)?;
         let bytes = self.png_bytes()?;
-        let dir = parent_of(path);
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-        let result = std::fs::write(&tmp, &bytes).and_then(|()| std::fs::rename(&tmp, path));
-        result.map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
+        crate::output::write_atomic(path, |w| std::io::Write::write_all(w, &bytes)).map_err(|e| {
             FigureError::Write {
                 path: path.to_path_buf(),
                 message: e.to_string(),
