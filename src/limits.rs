@@ -86,15 +86,27 @@ impl fmt::Display for Span {
         } else {
             format!(" {}", self.unit)
         };
+        let (min, max) = (bound(self.min), bound(self.max));
         match (self.min_end, self.max_end) {
-            (End::Closed, End::Closed) => write!(f, "{} to {}{unit}", self.min, self.max),
+            (End::Closed, End::Closed) => write!(f, "{min} to {max}{unit}"),
             (lo, hi) => {
                 let l = if lo == End::Closed { '[' } else { '(' };
                 let h = if hi == End::Closed { ']' } else { ')' };
-                write!(f, "{l}{}, {}{h}{unit}", self.min, self.max)
+                write!(f, "{l}{min}, {max}{h}{unit}")
             }
         }
     }
+}
+
+/// An end of a range as a user reads it: whole numbers as they are, others to 9 significant
+/// digits (a bound computed as 1e6 / 30 reads 33333.3333, not 33333.333333333336).
+fn bound(v: f64) -> String {
+    if v.fract() == 0.0 && v.abs() < 1e15 {
+        return format!("{v}");
+    }
+    let digits = (8 - v.abs().log10().floor() as i32).max(0) as usize;
+    let s = format!("{v:.digits$}");
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// A range of whole numbers, both ends included.
@@ -251,6 +263,12 @@ mod tests {
         assert_eq!(FPS.to_string(), "(0, 1000] frames per second");
         assert_eq!(FRAMES.to_string(), "1 to 1000000");
         assert_eq!(WINDOW_SIZE.to_string(), "640x400 to 8192x8192 pixels");
+        let computed = Span::open_closed(0.0, 1e6 / 30.0, "seconds");
+        assert_eq!(computed.to_string(), "(0, 33333.3333] seconds");
+        assert_eq!(
+            Span::closed(0.25, 1e-3 / 3.0, "").to_string(),
+            "0.25 to 0.000333333333"
+        );
     }
 
     #[test]
