@@ -1,6 +1,7 @@
 //! The simulation core: planning (JGCD, ACC), the dynamic rotation point, closed-loop simulation
 //! and the time-sampled result. Imports nothing of the renderer's stack.
 
+pub mod campaign;
 pub mod closed_loop;
 pub mod cost;
 pub mod engine;

@@ -1,0 +1,540 @@
+//! Campaigns: a schedule of retargets, each one JGCD rotation planned by `sim::plan`, flown from
+//! the positions and fuel the one before left, until a tank reaches its reserve (docs/campaigns.md).
+
+use nalgebra::{Unit, Vector3};
+
+use super::engine::Integration;
+use super::model::{Model, PlanSettings, Rotation, RotationPointChoice, Spacecraft, UnknownName};
+use super::plan::{PlanError, RotationPlan, plan_rotation};
+
+/// At most this many retargets in one strategy's campaign (a `repeat` campaign whose legs cost
+/// almost nothing would otherwise run for ever).
+pub const MAX_CAMPAIGN_RETARGETS: usize = 100_000;
+
+/// Below this |b x t| with b . t < 0 the target is the boresight's antipode.
+const ANTIPODE_SINE: f64 = 1e-12;
+
+/// Below this angle (rad) a retarget is empty: the boresight already points at the target.
+const EMPTY_ANGLE: f64 = 1e-12;
+
+macro_rules! campaign_choice {
+    ($ty:ident { $($variant:ident => $name:literal),+ $(,)? }) => {
+        impl $ty {
+            /// Every variant, in the order the spellings are listed.
+            pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
+            /// Every spelling, in the order of [`Self::ALL`].
+            pub const NAMES: &'static [&'static str] = &[$($name),+];
+
+            /// The one spelling of this choice (scene files, flags, JSON, tables).
+            pub fn as_str(self) -> &'static str {
+                match self {
+                    $($ty::$variant => $name),+
+                }
+            }
+        }
+
+        impl std::fmt::Display for $ty {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+
+        impl std::str::FromStr for $ty {
+            type Err = UnknownName;
+
+            fn from_str(s: &str) -> Result<Self, UnknownName> {
+                Self::ALL
+                    .iter()
+                    .copied()
+                    .find(|v| v.as_str() == s)
+                    .ok_or_else(|| UnknownName {
+                        given: s.to_string(),
+                        allowed: Self::NAMES,
+                    })
+            }
+        }
+
+        impl clap::ValueEnum for $ty {
+            fn value_variants<'a>() -> &'a [Self] {
+                Self::ALL
+            }
+
+            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
+                Some(clap::builder::PossibleValue::new(self.as_str()))
+            }
+        }
+    };
+}
+
+/// Where each retarget's rotation point goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Strategy {
+    /// The formation's centroid (unweighted mean of the positions): the naive baseline.
+    Centroid,
+    /// The optimal point of J with mu = 0 (JGCD eq. 2 without its equalising term).
+    MinFuel,
+    /// The optimal point of J with the scene's mu and cost (JGCD eq. 2 or 3).
+    Equalised,
+    /// The ACC moving point: not available in a campaign (refused, docs/campaigns.md).
+    Dynamic,
+}
+
+campaign_choice!(Strategy {
+    Centroid => "centroid",
+    MinFuel => "min-fuel",
+    Equalised => "equalised",
+    Dynamic => "dynamic",
+});
+
+/// Which member of the family R b = t a retarget takes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Roll {
+    /// The minimal rotation about b x t.
+    Minimal,
+    /// A roll about t searched jointly with the rotation point (not available yet).
+    Optimal,
+}
+
+campaign_choice!(Roll {
+    Minimal => "minimal",
+    Optimal => "optimal",
+});
+
+/// The order the targets are visited in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Order {
+    Given,
+    /// A visiting order chosen for lifetime (not available yet).
+    Optimised,
+}
+
+campaign_choice!(Order {
+    Given => "given",
+    Optimised => "optimised",
+});
+
+/// A campaign as the scene's `[campaign]` table gives it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CampaignSpec {
+    /// The line of sight at t0, fixed in the formation.
+    pub boresight: Unit<Vector3<f64>>,
+    pub targets: Vec<Unit<Vector3<f64>>>,
+    /// t_f of every retarget (s).
+    pub slew_duration: f64,
+    /// Fuel every tank must keep (kg).
+    pub reserve: f64,
+    pub repeat: bool,
+    pub order: Order,
+    pub roll: Roll,
+    pub strategies: Vec<Strategy>,
+}
+
+/// Why a campaign cannot be run (an exhausted tank is an outcome, not one of these).
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum CampaignError {
+    #[error("roll \"optimal\" is not available yet; use \"minimal\"")]
+    RollNotAvailable,
+    #[error("order \"optimised\" is not available yet; use \"given\"")]
+    OrderNotAvailable,
+    #[error(
+        "strategy \"dynamic\" is not available in a campaign (the ACC moving point is planar); use centroid, min-fuel or equalised"
+    )]
+    DynamicNotAvailable,
+    #[error(
+        "plan.model \"acc-dynamic\" is not available in a campaign; use \"jgcd\" or \"acc-fixed\""
+    )]
+    DynamicModel,
+    #[error("no targets: give targets or random_targets")]
+    NoTargets,
+    #[error(
+        "retarget {retarget} ({strategy}): slew_duration {duration} s is below t_f,min = {tf_min:.6} s{where_}",
+        where_ = if *at_best_point { " (the least over every rotation point)" } else { " at the centroid" }
+    )]
+    SlewTooShort {
+        strategy: Strategy,
+        /// 1-based.
+        retarget: usize,
+        duration: f64,
+        tf_min: f64,
+        at_best_point: bool,
+    },
+    #[error("retarget {retarget} ({strategy}): every spacecraft lies on the rotation axis")]
+    AllOnAxis { strategy: Strategy, retarget: usize },
+}
+
+/// The minimal rotation taking unit vector `b` onto unit vector `t`: its axis and angle (rad), or
+/// None when `t = b`. For `t = -b` the axis is `b x e_k` normalised, with e_k the coordinate axis
+/// least aligned with `b` (the first such on a tie).
+pub fn minimal_rotation(
+    b: &Unit<Vector3<f64>>,
+    t: &Unit<Vector3<f64>>,
+) -> Option<(Unit<Vector3<f64>>, f64)> {
+    let cross = b.cross(t);
+    let sine = cross.norm();
+    let angle = sine.atan2(b.dot(t));
+    if angle < EMPTY_ANGLE {
+        return None;
+    }
+    if sine < ANTIPODE_SINE {
+        return Some((antipode_axis(b), std::f64::consts::PI));
+    }
+    Some((Unit::new_normalize(cross), angle))
+}
+
+/// The deterministic axis of a half-turn onto the antipode (see `minimal_rotation`).
+fn antipode_axis(b: &Unit<Vector3<f64>>) -> Unit<Vector3<f64>> {
+    let mut k = 0;
+    for i in 1..3 {
+        if b[i].abs() < b[k].abs() {
+            k = i;
+        }
+    }
+    Unit::new_normalize(b.cross(&Vector3::ith(k, 1.0)))
+}
+
+/// One retarget as flown.
+#[derive(Clone, Debug)]
+pub struct Retarget {
+    /// Index into the spec's targets.
+    pub target_index: usize,
+    pub target: Unit<Vector3<f64>>,
+    pub boresight_before: Unit<Vector3<f64>>,
+    pub boresight_after: Unit<Vector3<f64>>,
+    /// None for an empty retarget (t = b).
+    pub axis: Option<Unit<Vector3<f64>>>,
+    /// rad (0 for an empty retarget).
+    pub angle: f64,
+    /// psi about t (rad): 0 with `roll = "minimal"`.
+    pub roll: f64,
+    /// None for an empty retarget.
+    pub rotation_point: Option<Vector3<f64>>,
+    pub fuel_before: Vec<f64>,
+    pub fuel_used: Vec<f64>,
+    pub fuel_after: Vec<f64>,
+    /// The rotation's plan (None for an empty retarget), planned on the usable fuel f - reserve.
+    pub plan: Option<RotationPlan>,
+}
+
+/// The first tank that could not keep its reserve.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Exhaustion {
+    pub spacecraft: usize,
+    pub name: String,
+    /// 1-based: the retarget no feasible point could do.
+    pub at_retarget: usize,
+}
+
+/// One strategy's campaign.
+#[derive(Clone, Debug)]
+pub struct StrategyRun {
+    pub strategy: Strategy,
+    pub retargets: Vec<Retarget>,
+    /// None if the schedule ended first.
+    pub exhausted: Option<Exhaustion>,
+    pub fuel_initial: Vec<f64>,
+    pub fuel_final: Vec<f64>,
+}
+
+impl StrategyRun {
+    pub fn completed(&self) -> usize {
+        self.retargets.len()
+    }
+
+    pub fn fuel_used_total(&self) -> f64 {
+        self.retargets.iter().flat_map(|r| r.fuel_used.iter()).sum()
+    }
+}
+
+/// Every strategy's campaign over the same schedule.
+#[derive(Clone, Debug)]
+pub struct CampaignResult {
+    pub spacecraft: Vec<Spacecraft>,
+    pub reserve: f64,
+    /// Target indices as visited in one pass of the schedule.
+    pub order: Vec<usize>,
+    pub runs: Vec<StrategyRun>,
+}
+
+impl CampaignResult {
+    /// Lifetime gain over `centroid` in percent (retargets completed), for every other strategy;
+    /// None where there is no centroid run or it completed none.
+    pub fn lifetime_gain_percent(&self, run: &StrategyRun) -> Option<f64> {
+        let base = self
+            .runs
+            .iter()
+            .find(|r| r.strategy == Strategy::Centroid)?
+            .completed();
+        (base > 0).then(|| 100.0 * (run.completed() as f64 - base as f64) / base as f64)
+    }
+}
+
+/// Refuses what a campaign cannot do before any planning.
+fn check(spec: &CampaignSpec, settings: &PlanSettings) -> Result<(), CampaignError> {
+    if spec.roll == Roll::Optimal {
+        return Err(CampaignError::RollNotAvailable);
+    }
+    if spec.order == Order::Optimised {
+        return Err(CampaignError::OrderNotAvailable);
+    }
+    if spec.strategies.contains(&Strategy::Dynamic) {
+        return Err(CampaignError::DynamicNotAvailable);
+    }
+    if settings.model == Model::AccDynamic {
+        return Err(CampaignError::DynamicModel);
+    }
+    if spec.targets.is_empty() {
+        return Err(CampaignError::NoTargets);
+    }
+    Ok(())
+}
+
+/// Runs every strategy of `spec` from the formation `spacecraft`; `on_retarget` is called after
+/// each retarget flown (any strategy).
+pub fn run_campaign(
+    spacecraft: &[Spacecraft],
+    spec: &CampaignSpec,
+    settings: &PlanSettings,
+    integration: Integration,
+    on_retarget: &(dyn Fn() + Sync),
+) -> Result<CampaignResult, CampaignError> {
+    use rayon::prelude::*;
+    check(spec, settings)?;
+    // Each strategy is sequential; the strategies run side by side (same result on any pool).
+    let runs = spec
+        .strategies
+        .par_iter()
+        .map(|&s| Flight::new(spacecraft, spec, settings, integration, s).run(on_retarget))
+        .collect::<Result<Vec<_>, _>>()?;
+    Ok(CampaignResult {
+        spacecraft: spacecraft.to_vec(),
+        reserve: spec.reserve,
+        order: (0..spec.targets.len()).collect(),
+        runs,
+    })
+}
+
+/// One strategy's campaign in flight.
+struct Flight<'a> {
+    spec: &'a CampaignSpec,
+    settings: PlanSettings,
+    integration: Integration,
+    strategy: Strategy,
+    current: Vec<Spacecraft>,
+    boresight: Unit<Vector3<f64>>,
+    fuel_initial: Vec<f64>,
+    retargets: Vec<Retarget>,
+}
+
+/// What one retarget's planning came to.
+enum Leg {
+    Flown(Box<Retarget>),
+    Exhausted(Exhaustion),
+}
+
+impl<'a> Flight<'a> {
+    fn new(
+        spacecraft: &[Spacecraft],
+        spec: &'a CampaignSpec,
+        settings: &PlanSettings,
+        integration: Integration,
+        strategy: Strategy,
+    ) -> Self {
+        let mut settings = settings.clone();
+        if strategy == Strategy::MinFuel {
+            settings.mu = 0.0;
+        }
+        Flight {
+            spec,
+            settings,
+            integration,
+            strategy,
+            current: spacecraft.to_vec(),
+            boresight: spec.boresight,
+            fuel_initial: spacecraft.iter().map(|s| s.fuel).collect(),
+            retargets: Vec::new(),
+        }
+    }
+
+    fn run(mut self, on_retarget: &(dyn Fn() + Sync)) -> Result<StrategyRun, CampaignError> {
+        let n = self.spec.targets.len();
+        let mut exhausted = None;
+        let mut k = 0;
+        while k < MAX_CAMPAIGN_RETARGETS && (self.spec.repeat || k < n) {
+            match self.leg(k % n, k)? {
+                Leg::Flown(r) => self.fly(*r),
+                Leg::Exhausted(e) => {
+                    exhausted = Some(e);
+                    break;
+                }
+            }
+            on_retarget();
+            k += 1;
+            if self.spec.repeat && k % n == 0 && self.last_cycle_free(n) {
+                break;
+            }
+        }
+        Ok(StrategyRun {
+            strategy: self.strategy,
+            fuel_final: self.current.iter().map(|s| s.fuel).collect(),
+            fuel_initial: self.fuel_initial,
+            retargets: self.retargets,
+            exhausted,
+        })
+    }
+
+    /// A whole cycle that burnt nothing would repeat for ever.
+    fn last_cycle_free(&self, n: usize) -> bool {
+        self.retargets[self.retargets.len() - n..]
+            .iter()
+            .all(|r| r.fuel_used.iter().all(|&u| u == 0.0))
+    }
+
+    /// Moves the formation, its fuel and its boresight to where the retarget left them.
+    fn fly(&mut self, r: Retarget) {
+        if let Some(plan) = &r.plan {
+            for (i, sc) in self.current.iter_mut().enumerate() {
+                sc.position = plan.end_positions[i];
+            }
+        }
+        for (sc, f) in self.current.iter_mut().zip(&r.fuel_after) {
+            sc.fuel = *f;
+        }
+        self.boresight = r.boresight_after;
+        self.retargets.push(r);
+    }
+
+    /// Plans retarget `k` (0-based) onto target `index`.
+    fn leg(&self, index: usize, k: usize) -> Result<Leg, CampaignError> {
+        let target = self.spec.targets[index];
+        let fuel_before: Vec<f64> = self.current.iter().map(|s| s.fuel).collect();
+        let empty = Retarget {
+            target_index: index,
+            target,
+            boresight_before: self.boresight,
+            boresight_after: self.boresight,
+            axis: None,
+            angle: 0.0,
+            roll: 0.0,
+            rotation_point: None,
+            fuel_used: vec![0.0; fuel_before.len()],
+            fuel_after: fuel_before.clone(),
+            fuel_before,
+            plan: None,
+        };
+        let Some((axis, angle)) = minimal_rotation(&self.boresight, &target) else {
+            return Ok(Leg::Flown(Box::new(empty)));
+        };
+        let rotation = Rotation {
+            axis,
+            angle,
+            duration: self.spec.slew_duration,
+        };
+        let plan = match self.plan(&rotation, k) {
+            Ok(plan) => plan,
+            Err(e) => return self.failed(e, k),
+        };
+        let r = nalgebra::Rotation3::from_axis_angle(&axis, angle);
+        let fuel_used = plan.fuel_used.clone();
+        Ok(Leg::Flown(Box::new(Retarget {
+            axis: Some(axis),
+            angle,
+            boresight_after: Unit::new_normalize(r * self.boresight.into_inner()),
+            rotation_point: Some(plan.rotation_point),
+            fuel_after: (0..fuel_used.len())
+                .map(|i| empty.fuel_before[i] - fuel_used[i])
+                .collect(),
+            fuel_used,
+            plan: Some(plan),
+            ..empty
+        })))
+    }
+
+    /// The rotation planned on the usable fuel f - reserve, so that a point at which a tank would
+    /// end below its reserve is infeasible for the optimiser (reserve 0 plans on f itself).
+    fn plan(&self, rotation: &Rotation, k: usize) -> Result<RotationPlan, PlanError> {
+        let reserve = self.spec.reserve;
+        let usable: Vec<Spacecraft> = self
+            .current
+            .iter()
+            .map(|s| Spacecraft {
+                fuel: if reserve > 0.0 {
+                    (s.fuel - reserve).max(0.0)
+                } else {
+                    s.fuel
+                },
+                ..s.clone()
+            })
+            .collect();
+        let mut settings = self.settings.clone();
+        if self.strategy == Strategy::Centroid {
+            settings.rotation_point = RotationPointChoice::Fixed(centroid(&usable));
+        }
+        plan_rotation(&usable, rotation, &settings, k, 0.0, None, self.integration)
+    }
+
+    /// A failed plan: a tank that cannot keep its reserve ends the campaign; a slew too short for
+    /// every point is an error.
+    fn failed(&self, e: PlanError, k: usize) -> Result<Leg, CampaignError> {
+        let (strategy, retarget) = (self.strategy, k + 1);
+        match e {
+            PlanError::InsufficientFuel { name, .. } => Ok(Leg::Exhausted(Exhaustion {
+                spacecraft: self
+                    .current
+                    .iter()
+                    .position(|s| s.name == name)
+                    .unwrap_or(0),
+                name,
+                at_retarget: retarget,
+            })),
+            PlanError::DurationTooShort {
+                duration,
+                tf_min,
+                at_best_point,
+                ..
+            } if tf_min > duration || !at_best_point => Err(CampaignError::SlewTooShort {
+                strategy,
+                retarget,
+                duration,
+                tf_min,
+                at_best_point,
+            }),
+            // The optimiser found no point with fuel enough although some point is fast enough.
+            PlanError::DurationTooShort { .. } => Ok(Leg::Exhausted(self.least_fuel(k))),
+            PlanError::AllOnAxis { .. } => Err(CampaignError::AllOnAxis { strategy, retarget }),
+        }
+    }
+
+    /// The spacecraft with the least fuel (names an exhaustion the optimiser reported as a
+    /// too-short slew: no point it tried had fuel enough).
+    fn least_fuel(&self, k: usize) -> Exhaustion {
+        let worst = (0..self.current.len())
+            .min_by(|&i, &j| self.current[i].fuel.total_cmp(&self.current[j].fuel))
+            .unwrap_or(0);
+        Exhaustion {
+            spacecraft: worst,
+            name: self.current[worst].name.clone(),
+            at_retarget: k + 1,
+        }
+    }
+}
+
+/// The unweighted mean of the positions.
+pub fn centroid(spacecraft: &[Spacecraft]) -> Vector3<f64> {
+    let sum: Vector3<f64> = spacecraft.iter().map(|s| s.position).sum();
+    sum / spacecraft.len().max(1) as f64
+}
+
+/// `count` directions uniform on the sphere from a seeded ChaCha8 generator, drawn as
+/// `[random_rotations]` draws its axes: the same seed gives the same targets on every machine.
+pub fn random_targets(count: usize, seed: u64) -> Vec<Unit<Vector3<f64>>> {
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    (0..count)
+        .map(|_| {
+            let z: f64 = 2.0 * rng.random::<f64>() - 1.0;
+            let lon: f64 = std::f64::consts::TAU * rng.random::<f64>();
+            let s = (1.0 - z * z).max(0.0).sqrt();
+            Unit::new_normalize(Vector3::new(s * lon.cos(), s * lon.sin(), z))
+        })
+        .collect()
+}

@@ -1,0 +1,320 @@
+//! Campaigns: each retarget is the planner's rotation, maps the boresight onto its target, and the
+//! fuel, the exhaustion and the strategies' lifetimes are what the planner says.
+
+mod common;
+
+use common::{TABLE1_MASSES, plan, table1};
+use nalgebra::{Rotation3, Unit, Vector3};
+use pivot::sim::campaign::{
+    CampaignError, CampaignResult, CampaignSpec, Order, Roll, Strategy, centroid, minimal_rotation,
+    random_targets, run_campaign,
+};
+use pivot::sim::engine::Integration;
+use pivot::sim::model::{Cost, PlanSettings, Rotation, RotationPointChoice, Spacecraft};
+use pivot::sim::plan::{PlanError, plan_rotation};
+
+fn unit(x: f64, y: f64, z: f64) -> Unit<Vector3<f64>> {
+    Unit::new_normalize(Vector3::new(x, y, z))
+}
+
+fn equalising() -> PlanSettings {
+    PlanSettings {
+        mu: 100.0,
+        cost: Cost::Entropy,
+        ..PlanSettings::default()
+    }
+}
+
+fn spec(targets: Vec<Unit<Vector3<f64>>>, reserve: f64, repeat: bool) -> CampaignSpec {
+    CampaignSpec {
+        boresight: unit(0.0, 0.0, 1.0),
+        targets,
+        slew_duration: 40000.0,
+        reserve,
+        repeat,
+        order: Order::Given,
+        roll: Roll::Minimal,
+        strategies: vec![Strategy::Centroid, Strategy::MinFuel, Strategy::Equalised],
+    }
+}
+
+fn run(sc: &[Spacecraft], spec: &CampaignSpec) -> CampaignResult {
+    run_campaign(sc, spec, &equalising(), Integration::default(), &|| {}).unwrap()
+}
+
+/// Table 1 with SC3 (the light, far one) short of fuel.
+fn low_fuel() -> Vec<Spacecraft> {
+    table1(TABLE1_MASSES, [0.02, 0.02, 0.004, 0.02])
+}
+
+#[test]
+fn one_target_is_the_planners_rotation_to_the_last_digit() {
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let s = spec(vec![unit(1.0, 0.0, 0.0)], 0.0, false);
+    let out = run(&sc, &s);
+    for r in &out.runs {
+        let leg = &r.retargets[0];
+        let (axis, angle) = (leg.axis.unwrap(), leg.angle);
+        assert!((angle - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
+        assert!((axis.into_inner() - Vector3::y()).norm() < 1e-15);
+        let mut settings = equalising();
+        match r.strategy {
+            Strategy::MinFuel => settings.mu = 0.0,
+            Strategy::Centroid => {
+                settings.rotation_point = RotationPointChoice::Fixed(centroid(&sc))
+            }
+            _ => {}
+        }
+        let rotation = Rotation {
+            axis,
+            angle,
+            duration: 40000.0,
+        };
+        let p = plan(&sc, &[rotation], &settings).unwrap();
+        let want = &p.rotations[0];
+        assert_eq!(leg.fuel_used, want.fuel_used, "{}", r.strategy);
+        assert_eq!(leg.fuel_after, want.fuel_final, "{}", r.strategy);
+        assert_eq!(leg.rotation_point, Some(want.rotation_point));
+        assert_eq!(leg.plan.as_ref().unwrap().cost, want.cost);
+        assert_eq!(r.exhausted, None);
+    }
+}
+
+#[test]
+fn every_retarget_maps_the_boresight_onto_its_target() {
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let out = run(&sc, &spec(random_targets(40, 3), 0.0, false));
+    for r in &out.runs {
+        assert_eq!(r.completed(), 40, "{}", r.strategy);
+        for leg in &r.retargets {
+            let rot = Rotation3::from_axis_angle(&leg.axis.unwrap(), leg.angle);
+            let mapped = rot * leg.boresight_before.into_inner();
+            let err = mapped
+                .cross(&leg.target)
+                .norm()
+                .atan2(mapped.dot(&leg.target));
+            assert!(err < 1e-9, "{}: {err} rad", r.strategy);
+            assert!(leg.boresight_after.angle(&leg.target) < 1e-9);
+            // The formation turns rigidly: the boresight and the positions by the same rotation.
+            let p = leg.plan.as_ref().unwrap();
+            let (a, b) = (
+                p.end_positions[0] - p.end_positions[1],
+                p.start_positions[0] - p.start_positions[1],
+            );
+            assert!((a - rot * b).norm() < 1e-9 * b.norm());
+        }
+    }
+}
+
+#[test]
+fn remaining_fuel_is_initial_less_the_recorded_burns() {
+    let sc = low_fuel();
+    let out = run(&sc, &spec(random_targets(20, 11), 0.001, true));
+    for r in &out.runs {
+        for (i, s) in sc.iter().enumerate() {
+            let burnt: f64 = r.retargets.iter().map(|l| l.fuel_used[i]).sum();
+            let want = s.fuel - burnt;
+            assert!((r.fuel_final[i] - want).abs() < 1e-15, "{}", r.strategy);
+            assert!(r.fuel_final[i] >= 0.001 - 1e-15, "reserve kept");
+        }
+        for w in r.retargets.windows(2) {
+            assert_eq!(w[0].fuel_after, w[1].fuel_before);
+        }
+        assert!(
+            r.exhausted.is_some(),
+            "{}: repeat ends at a tank",
+            r.strategy
+        );
+    }
+}
+
+/// The rotation the campaign could not do, planned at every point of a grid in its plane.
+fn feasible_anywhere(sc: &[Spacecraft], reserve: f64, rotation: &Rotation) -> usize {
+    let usable: Vec<Spacecraft> = sc
+        .iter()
+        .map(|s| Spacecraft {
+            fuel: s.fuel - reserve,
+            ..s.clone()
+        })
+        .collect();
+    let (u, v) = pivot::sim::cost::plane_basis(&rotation.axis);
+    let c = centroid(sc);
+    let mut feasible = 0;
+    for i in -40..=40 {
+        for j in -40..=40 {
+            let p = c + u * (25.0 * i as f64) + v * (25.0 * j as f64);
+            let settings = PlanSettings {
+                rotation_point: RotationPointChoice::Fixed(p),
+                ..equalising()
+            };
+            match plan_rotation(
+                &usable,
+                rotation,
+                &settings,
+                0,
+                0.0,
+                None,
+                Integration::default(),
+            ) {
+                Ok(_) => feasible += 1,
+                Err(PlanError::InsufficientFuel { .. } | PlanError::DurationTooShort { .. }) => {}
+                Err(e) => panic!("{e}"),
+            }
+        }
+    }
+    feasible
+}
+
+#[test]
+fn at_exhaustion_no_point_of_a_grid_can_do_the_next_retarget() {
+    let sc = low_fuel();
+    let reserve = 0.001;
+    let s = spec(random_targets(20, 11), reserve, true);
+    let out = run(&sc, &s);
+    for r in &out.runs {
+        let e = r.exhausted.as_ref().unwrap();
+        assert_eq!(e.at_retarget, r.completed() + 1);
+        // Rebuild the formation as the last retarget left it.
+        let last = r.retargets.last().unwrap();
+        let p = r
+            .retargets
+            .iter()
+            .rev()
+            .find_map(|l| l.plan.as_ref())
+            .unwrap();
+        let now: Vec<Spacecraft> = (0..sc.len())
+            .map(|i| Spacecraft {
+                position: p.end_positions[i],
+                fuel: last.fuel_after[i],
+                ..sc[i].clone()
+            })
+            .collect();
+        let next = s.targets[r.completed() % s.targets.len()];
+        let (axis, angle) = minimal_rotation(&last.boresight_after, &next).unwrap();
+        let rotation = Rotation {
+            axis,
+            angle,
+            duration: s.slew_duration,
+        };
+        if r.strategy == Strategy::Centroid {
+            // The strategy's own point fails for the named spacecraft.
+            let settings = PlanSettings {
+                rotation_point: RotationPointChoice::Fixed(centroid(&now)),
+                ..equalising()
+            };
+            let usable: Vec<Spacecraft> = now
+                .iter()
+                .map(|x| Spacecraft {
+                    fuel: x.fuel - reserve,
+                    ..x.clone()
+                })
+                .collect();
+            match plan_rotation(
+                &usable,
+                &rotation,
+                &settings,
+                0,
+                0.0,
+                None,
+                Integration::default(),
+            ) {
+                Err(PlanError::InsufficientFuel { name, .. }) => assert_eq!(name, e.name),
+                other => panic!("{other:?}"),
+            }
+        } else {
+            assert_eq!(
+                feasible_anywhere(&now, reserve, &rotation),
+                0,
+                "{}",
+                r.strategy
+            );
+        }
+    }
+}
+
+#[test]
+fn equalised_outlives_centroid_when_one_tank_is_low() {
+    let sc = low_fuel();
+    let out = run(&sc, &spec(random_targets(30, 5), 0.0, true));
+    let life = |s: Strategy| {
+        out.runs
+            .iter()
+            .find(|r| r.strategy == s)
+            .unwrap()
+            .completed()
+    };
+    assert!(life(Strategy::Equalised) >= life(Strategy::Centroid));
+    assert!(life(Strategy::Equalised) > 0);
+    let equalised = out
+        .runs
+        .iter()
+        .find(|r| r.strategy == Strategy::Equalised)
+        .unwrap();
+    assert!(out.lifetime_gain_percent(equalised).unwrap() >= 0.0);
+}
+
+#[test]
+fn same_seed_same_campaign_on_any_thread_count() {
+    let sc = low_fuel();
+    let s = spec(random_targets(25, 9), 0.0005, true);
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| format!("{:?}", run(&sc, &s).runs))
+    };
+    let one = on(1);
+    assert_eq!(one, on(4));
+    assert_eq!(random_targets(25, 9), random_targets(25, 9));
+}
+
+#[test]
+fn the_boresight_itself_is_empty_and_its_antipode_a_half_turn() {
+    let b = unit(0.3, -0.2, 0.9);
+    assert!(minimal_rotation(&b, &b).is_none());
+    let minus = Unit::new_unchecked(-b.into_inner());
+    let (axis, angle) = minimal_rotation(&b, &minus).unwrap();
+    assert_eq!(angle, std::f64::consts::PI);
+    assert!(axis.dot(&b).abs() < 1e-15);
+    let mapped = Rotation3::from_axis_angle(&axis, angle) * b.into_inner();
+    assert!((mapped + b.into_inner()).norm() < 1e-12);
+    // The least-aligned coordinate axis of (0.3, -0.2, 0.9) is y: the axis is b x e_y.
+    let want = b.cross(&Vector3::y()).normalize();
+    assert!((axis.into_inner() - want).norm() < 1e-15);
+    // An empty retarget burns nothing and leaves the boresight.
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let mut s = spec(vec![unit(0.0, 0.0, 1.0)], 0.0, false);
+    s.boresight = unit(0.0, 0.0, 2.0);
+    let out = run(&sc, &s);
+    assert!(
+        out.runs
+            .iter()
+            .all(|r| r.completed() == 1 && r.fuel_used_total() == 0.0)
+    );
+}
+
+#[test]
+fn what_a_campaign_cannot_do_is_refused() {
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let go = |s: &CampaignSpec| {
+        run_campaign(&sc, s, &equalising(), Integration::default(), &|| {}).unwrap_err()
+    };
+    let mut s = spec(vec![unit(1.0, 0.0, 0.0)], 0.0, false);
+    s.roll = Roll::Optimal;
+    assert_eq!(go(&s), CampaignError::RollNotAvailable);
+    s.roll = Roll::Minimal;
+    s.order = Order::Optimised;
+    assert_eq!(go(&s), CampaignError::OrderNotAvailable);
+    s.order = Order::Given;
+    s.strategies.push(Strategy::Dynamic);
+    assert_eq!(go(&s), CampaignError::DynamicNotAvailable);
+    s.strategies.pop();
+    s.slew_duration = 100.0;
+    match go(&s) {
+        CampaignError::SlewTooShort {
+            tf_min, duration, ..
+        } => assert!(tf_min > duration),
+        e => panic!("{e}"),
+    }
+}
