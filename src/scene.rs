@@ -9,6 +9,10 @@ use rand::{RngExt, SeedableRng};
 use serde::Deserialize;
 
 use crate::limits::{ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, ROTATIONS, SPACECRAFT};
+use crate::sim::campaign::{
+    CampaignError, CampaignResult, CampaignSpec, Order, Roll, Strategy, minimal_rotation,
+    random_targets,
+};
 use crate::sim::engine::{Integration, PdGains};
 use crate::sim::model::{
     Cost, FinalTime, Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Search,
@@ -201,6 +205,29 @@ struct RawScene {
     plan: Option<RawPlan>,
     simulation: Option<RawSimulation>,
     render: Option<RenderSettings>,
+    campaign: Option<RawCampaign>,
+}
+
+/// `[campaign]`: a retargeting schedule (docs/campaigns.md).
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct RawCampaign {
+    boresight: [f64; 3],
+    targets: Option<Vec<[f64; 3]>>,
+    random_targets: Option<RawRandomTargets>,
+    slew_duration: f64,
+    reserve: Option<f64>,
+    repeat: Option<bool>,
+    order: Option<String>,
+    roll: Option<String>,
+    strategies: Option<Vec<String>>,
+}
+
+#[derive(Deserialize, Debug)]
+#[serde(deny_unknown_fields)]
+struct RawRandomTargets {
+    count: usize,
+    seed: u64,
 }
 
 /// Closed-loop simulation settings (`[simulation]`).
@@ -232,6 +259,8 @@ pub struct Scene {
     pub plan: PlanSettings,
     pub simulation: SimulationSettings,
     pub render: RenderSettings,
+    /// `[campaign]`; its first pass in the given order is `rotations` (for plan, render, view).
+    pub campaign: Option<CampaignSpec>,
 }
 
 impl Scene {
@@ -627,7 +656,9 @@ impl Validator<'_> {
         }
         let spacecraft = self.spacecraft(&listed, &defaults)?;
         let plan = self.plan(raw.plan.unwrap_or_default())?;
-        let rotations = self.rotations(&raw.rotation, raw.random_rotations.as_ref(), &plan)?;
+        let given = (&raw.rotation[..], raw.random_rotations.as_ref());
+        let (rotations, campaign) =
+            self.schedule(given, raw.campaign.as_ref(), &spacecraft, &plan)?;
         self.geometry(&spacecraft, &rotations, &plan)?;
         let simulation = self.simulation(raw.simulation.unwrap_or_default())?;
         let render = raw.render.unwrap_or_default();
@@ -648,6 +679,7 @@ impl Validator<'_> {
             plan,
             simulation,
             render,
+            campaign,
         })
     }
 
@@ -1384,10 +1416,16 @@ impl Scene {
         )
     }
 
-    /// `rotation[k].field`, or `random_rotations.field` for a generated rotation.
+    /// `rotation[k].field`, or `random_rotations.field` for a generated rotation (a campaign's
+    /// retarget: `campaign.slew_duration`).
     fn rotation_field(&self, index: usize, field: &str) -> String {
         let explicit = self.explicit_rotations;
-        if index < explicit {
+        if self.campaign.is_some() {
+            format!(
+                "campaign.slew_duration (retarget {} of the first pass)",
+                index + 1
+            )
+        } else if index < explicit {
             format!("rotation[{}].{field}", index + 1)
         } else {
             format!(
@@ -1414,5 +1452,226 @@ impl Scene {
             tracking_kp: self.simulation.tracking_kp,
             tracking_kd: self.simulation.tracking_kd,
         }
+    }
+}
+
+/// `[campaign]`: its fields checked one by one; its first pass as the scene's rotations.
+impl Validator<'_> {
+    /// The rotations and the campaign: a scene has `[campaign]` or rotations, never both.
+    fn schedule(
+        &self,
+        (listed, random): (&[RawRotation], Option<&RawRandomRotations>),
+        campaign: Option<&RawCampaign>,
+        sc: &[Spacecraft],
+        plan: &PlanSettings,
+    ) -> Result<(Vec<Rotation>, Option<CampaignSpec>), SceneError> {
+        let Some(c) = campaign else {
+            return Ok((self.rotations(listed, random, plan)?, None));
+        };
+        if !listed.is_empty() || random.is_some() {
+            return Err(self.err(
+                "campaign",
+                "a scene has either [campaign] or [[rotation]]/[random_rotations], never both; remove one",
+            ));
+        }
+        let spec = self.campaign(c, sc, plan)?;
+        Ok((first_pass(&spec), Some(spec)))
+    }
+
+    fn campaign(
+        &self,
+        c: &RawCampaign,
+        sc: &[Spacecraft],
+        plan: &PlanSettings,
+    ) -> Result<CampaignSpec, SceneError> {
+        if plan.model == Model::AccDynamic {
+            return Err(self.err("plan.model", CampaignError::DynamicModel.to_string()));
+        }
+        let order = self.choice("campaign.order", c.order.as_deref().unwrap_or("given"))?;
+        if order == Order::Optimised {
+            return Err(self.err(
+                "campaign.order",
+                CampaignError::OrderNotAvailable.to_string(),
+            ));
+        }
+        let roll = self.choice("campaign.roll", c.roll.as_deref().unwrap_or("minimal"))?;
+        if roll == Roll::Optimal {
+            return Err(self.err("campaign.roll", CampaignError::RollNotAvailable.to_string()));
+        }
+        Ok(CampaignSpec {
+            boresight: self.direction("campaign.boresight", c.boresight)?,
+            targets: self.targets(c)?,
+            slew_duration: self.positive("campaign.slew_duration", c.slew_duration, "s")?,
+            reserve: self.reserve(c.reserve.unwrap_or(0.0), sc)?,
+            repeat: c.repeat.unwrap_or(false),
+            order,
+            roll,
+            strategies: self.strategies(c.strategies.as_deref())?,
+        })
+    }
+
+    /// A direction: finite and not zero (normalised).
+    fn direction(
+        &self,
+        field: &str,
+        v: [f64; 3],
+    ) -> Result<nalgebra::Unit<Vector3<f64>>, SceneError> {
+        let v = self.finite3(field, v, "a direction")?;
+        let n = v.norm();
+        if !(n.is_finite() && n > 1e-12) {
+            return Err(self.err(
+                field,
+                format!("is {:?}; it must be a non-zero direction", [v.x, v.y, v.z]),
+            ));
+        }
+        Ok(nalgebra::Unit::new_normalize(v))
+    }
+
+    /// `targets` then `random_targets`: at least one, at most `MAX_ROTATIONS`.
+    fn targets(&self, c: &RawCampaign) -> Result<Vec<nalgebra::Unit<Vector3<f64>>>, SceneError> {
+        let mut out = Vec::new();
+        for (i, t) in c.targets.iter().flatten().enumerate() {
+            out.push(self.direction(&format!("campaign.targets[{}]", i + 1), *t)?);
+        }
+        if let Some(r) = &c.random_targets {
+            if r.count == 0 || r.count > MAX_ROTATIONS {
+                return Err(self.err(
+                    "campaign.random_targets.count",
+                    format!("is {}; it must be in 1..={MAX_ROTATIONS}", r.count),
+                ));
+            }
+            out.extend(random_targets(r.count, r.seed));
+        }
+        if out.is_empty() {
+            return Err(self.err(
+                "campaign.targets",
+                "none given; give targets, random_targets or both",
+            ));
+        }
+        if out.len() > MAX_ROTATIONS {
+            return Err(self.err(
+                "campaign.targets",
+                format!("{} given; at most {MAX_ROTATIONS}", out.len()),
+            ));
+        }
+        Ok(out)
+    }
+
+    /// The reserve: >= 0 and below every spacecraft's fuel.
+    fn reserve(&self, reserve: f64, sc: &[Spacecraft]) -> Result<f64, SceneError> {
+        let reserve = self.non_negative("campaign.reserve", reserve, "kg")?;
+        let least = sc.iter().min_by(|a, b| a.fuel.total_cmp(&b.fuel));
+        match least {
+            Some(s) if reserve > 0.0 && reserve >= s.fuel => Err(self.err(
+                "campaign.reserve",
+                format!(
+                    "is {reserve:?} kg; it must be below every spacecraft's fuel ({} has {:?} kg)",
+                    s.name, s.fuel
+                ),
+            )),
+            _ => Ok(reserve),
+        }
+    }
+
+    /// The strategies: default every one that applies; each at most once; not "dynamic".
+    fn strategies(&self, words: Option<&[String]>) -> Result<Vec<Strategy>, SceneError> {
+        let field = "campaign.strategies";
+        let Some(words) = words else {
+            return Ok(vec![
+                Strategy::Centroid,
+                Strategy::MinFuel,
+                Strategy::Equalised,
+            ]);
+        };
+        if words.is_empty() {
+            return Err(self.err(
+                field,
+                "is empty; give at least one of \"centroid\", \"min-fuel\", \"equalised\"",
+            ));
+        }
+        let mut out = Vec::new();
+        for w in words {
+            let s: Strategy = self.choice(field, w)?;
+            if s == Strategy::Dynamic {
+                return Err(self.err(field, CampaignError::DynamicNotAvailable.to_string()));
+            }
+            if out.contains(&s) {
+                return Err(self.err(field, format!("lists \"{s}\" twice; give each once")));
+            }
+            out.push(s);
+        }
+        Ok(out)
+    }
+}
+
+/// The campaign's first pass in the given order with the minimal roll, as rotations (empty
+/// retargets left out): what `pivot plan`, `render` and `view` show of a campaign scene.
+fn first_pass(spec: &CampaignSpec) -> Vec<Rotation> {
+    let mut b = spec.boresight;
+    let mut out = Vec::new();
+    for t in &spec.targets {
+        if let Some((axis, angle)) = minimal_rotation(&b, t) {
+            let r = nalgebra::Rotation3::from_axis_angle(&axis, angle);
+            b = nalgebra::Unit::new_normalize(r * b.into_inner());
+            out.push(Rotation {
+                axis,
+                angle,
+                duration: spec.slew_duration,
+            });
+        }
+    }
+    out
+}
+
+impl Scene {
+    /// Runs the scene's campaign (`strategies`: the scene's when None); a slew too short for every
+    /// rotation point is an error against `campaign.slew_duration`.
+    pub fn run_campaign(
+        &self,
+        strategies: Option<&[Strategy]>,
+        on_retarget: &(dyn Fn() + Sync),
+    ) -> Result<CampaignResult, SceneError> {
+        let Some(spec) = &self.campaign else {
+            return Err(SceneError::new(
+                &self.file,
+                "campaign",
+                "the scene has no [campaign] table; add one (docs/campaigns.md)",
+            ));
+        };
+        let mut spec = spec.clone();
+        if let Some(s) = strategies {
+            spec.strategies = s.to_vec();
+        }
+        crate::sim::campaign::run_campaign(
+            &self.spacecraft,
+            &spec,
+            &self.plan,
+            self.simulation.integration,
+            on_retarget,
+        )
+        .map_err(|e| self.campaign_error(e))
+    }
+
+    fn campaign_error(&self, e: CampaignError) -> SceneError {
+        let field = match e {
+            CampaignError::SlewTooShort {
+                duration, tf_min, ..
+            } => {
+                return SceneError::new(
+                    &self.file,
+                    "campaign.slew_duration",
+                    format!(
+                        "is {duration:?} s: {e}; allowed: a slew_duration >= t_f,min = {tf_min:?} s"
+                    ),
+                );
+            }
+            CampaignError::RollNotAvailable => "campaign.roll",
+            CampaignError::OrderNotAvailable => "campaign.order",
+            CampaignError::DynamicNotAvailable => "campaign.strategies",
+            CampaignError::DynamicModel => "plan.model",
+            CampaignError::NoTargets => "campaign.targets",
+            CampaignError::AllOnAxis { .. } => "campaign.targets",
+        };
+        SceneError::new(&self.file, field, e.to_string())
     }
 }

@@ -1076,3 +1076,195 @@ fn simulate_with_a_bad_scene_exits_2_and_writes_nothing() {
     check_failure("simulate-bad", &scene, &out, &["defaults.mass", "> 0"]).unwrap();
     assert!(!csv.exists());
 }
+
+/// `BASE` without its rotation, with a `[campaign]` table of `lines`.
+fn campaign(lines: &str) -> String {
+    let without = edit(
+        "[[rotation]]\naxis = [0.0, 0.0, 1.0]\nangle_deg = 90.0\nduration = 40000.0\n",
+        "",
+    );
+    format!("{without}\n[campaign]\n{lines}\n")
+}
+
+const CAMPAIGN: &str = "boresight = [0.0, 0.0, 1.0]\ntargets = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.2]]\nslew_duration = 40000.0";
+
+/// `CAMPAIGN` with `old` replaced by `new` (or a line added when `old` is empty).
+fn campaign_edit(old: &str, new: &str) -> String {
+    if old.is_empty() {
+        campaign(&format!("{CAMPAIGN}\n{new}"))
+    } else {
+        campaign(&edit_of(CAMPAIGN, old, new))
+    }
+}
+
+fn campaign_cases() -> Vec<(String, String, Vec<String>)> {
+    let slew = "slew_duration = 40000.0";
+    let targets = "targets = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.2]]";
+    vec![
+        bad(
+            "campaign-and-rotation",
+            &format!("{BASE}\n[campaign]\n{CAMPAIGN}\n"),
+            &["campaign", "never both"],
+        ),
+        bad(
+            "campaign-boresight-zero",
+            &campaign_edit("boresight = [0.0, 0.0, 1.0]", "boresight = [0.0, 0.0, 0.0]"),
+            &["campaign.boresight", "non-zero"],
+        ),
+        bad(
+            "campaign-boresight-nan",
+            &campaign_edit("boresight = [0.0, 0.0, 1.0]", "boresight = [0.0, nan, 1.0]"),
+            &["campaign.boresight", "finite"],
+        ),
+        bad(
+            "campaign-boresight-short",
+            &campaign_edit("boresight = [0.0, 0.0, 1.0]", "boresight = [0.0, 1.0]"),
+            &["campaign.boresight"],
+        ),
+        bad(
+            "campaign-boresight-missing",
+            &campaign_edit("boresight = [0.0, 0.0, 1.0]\n", ""),
+            &["campaign", "boresight"],
+        ),
+        bad(
+            "campaign-target-zero",
+            &campaign_edit(targets, "targets = [[1.0, 0.0, 0.0], [0.0, 0.0, 0.0]]"),
+            &["campaign.targets[2]", "non-zero"],
+        ),
+        bad(
+            "campaign-target-inf",
+            &campaign_edit(targets, "targets = [[inf, 0.0, 0.0]]"),
+            &["campaign.targets[1]", "finite"],
+        ),
+        bad(
+            "campaign-targets-type",
+            &campaign_edit(targets, "targets = \"stars\""),
+            &["campaign.targets"],
+        ),
+        bad(
+            "campaign-no-targets",
+            &campaign_edit(targets, ""),
+            &["campaign.targets", "none given"],
+        ),
+        bad(
+            "campaign-random-count-0",
+            &campaign_edit("", "random_targets = { count = 0, seed = 7 }"),
+            &["campaign.random_targets.count", "1..="],
+        ),
+        bad(
+            "campaign-random-count-big",
+            &campaign_edit("", "random_targets = { count = 100000000, seed = 7 }"),
+            &["campaign.random_targets.count", "1..="],
+        ),
+        bad(
+            "campaign-random-seed",
+            &campaign_edit("", "random_targets = { count = 3, seed = -1 }"),
+            &["campaign.random_targets"],
+        ),
+        bad(
+            "campaign-random-unknown",
+            &campaign_edit("", "random_targets = { count = 3, seed = 1, spread = 2 }"),
+            &["campaign.random_targets", "spread"],
+        ),
+        bad(
+            "campaign-slew-zero",
+            &campaign_edit(slew, "slew_duration = 0.0"),
+            &["campaign.slew_duration", "> 0"],
+        ),
+        bad(
+            "campaign-slew-missing",
+            &campaign_edit("\nslew_duration = 40000.0", ""),
+            &["campaign", "slew_duration"],
+        ),
+        bad(
+            "campaign-slew-too-short",
+            &campaign_edit(slew, "slew_duration = 100.0"),
+            &["campaign.slew_duration", "t_f,min"],
+        ),
+        bad(
+            "campaign-reserve-negative",
+            &campaign_edit("", "reserve = -0.1"),
+            &["campaign.reserve", ">= 0"],
+        ),
+        bad(
+            "campaign-reserve-above-fuel",
+            &campaign_edit("", "reserve = 1.0"),
+            &["campaign.reserve", "below every spacecraft's fuel"],
+        ),
+        bad(
+            "campaign-repeat-type",
+            &campaign_edit("", "repeat = \"yes\""),
+            &["campaign.repeat"],
+        ),
+        bad(
+            "campaign-order-unknown",
+            &campaign_edit("", "order = \"random\""),
+            &["campaign.order", "given"],
+        ),
+        bad(
+            "campaign-order-optimised",
+            &campaign_edit("", "order = \"optimised\""),
+            &["campaign.order", "not available yet"],
+        ),
+        bad(
+            "campaign-roll-unknown",
+            &campaign_edit("", "roll = \"free\""),
+            &["campaign.roll", "minimal"],
+        ),
+        bad(
+            "campaign-roll-optimal",
+            &campaign_edit("", "roll = \"optimal\""),
+            &["campaign.roll", "not available yet"],
+        ),
+        bad(
+            "campaign-strategy-unknown",
+            &campaign_edit("", "strategies = [\"best\"]"),
+            &["campaign.strategies", "equalised"],
+        ),
+        bad(
+            "campaign-strategy-dynamic",
+            &campaign_edit("", "strategies = [\"dynamic\"]"),
+            &["campaign.strategies", "dynamic", "not available"],
+        ),
+        bad(
+            "campaign-strategy-twice",
+            &campaign_edit("", "strategies = [\"centroid\", \"centroid\"]"),
+            &["campaign.strategies", "twice"],
+        ),
+        bad(
+            "campaign-strategy-none",
+            &campaign_edit("", "strategies = []"),
+            &["campaign.strategies", "empty"],
+        ),
+        bad(
+            "campaign-unknown-field",
+            &campaign_edit("", "stars = 3"),
+            &["campaign", "stars"],
+        ),
+        bad(
+            "campaign-dynamic-model",
+            &campaign(CAMPAIGN).replace("model = \"jgcd\"", "model = \"acc-dynamic\""),
+            &["plan.model", "campaign"],
+        ),
+    ]
+}
+
+#[test]
+fn every_bad_campaign_field_exits_2_with_one_line_naming_file_and_field() {
+    let (_, out) = run_scene("campaign-base", &campaign(CAMPAIGN));
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut failures = Vec::new();
+    for (label, text, contains) in &campaign_cases() {
+        let (path, out) = run_scene(label, text);
+        let contains: Vec<&str> = contains.iter().map(String::as_str).collect();
+        if let Err(e) = check_failure(label, &path, &out, &contains) {
+            failures.push(e);
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
