@@ -11,6 +11,7 @@
 //! Equation numbers in the code are the papers'; the misprints corrected and the modelling
 //! choices made are listed in `docs/errata.md`, cited as "docs/errata.md, item N".
 
+pub mod campaign_report;
 pub mod cli;
 pub mod figure;
 pub mod format;

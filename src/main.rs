@@ -11,6 +11,7 @@ use pivot::cli::CliError;
 use pivot::render_job::{RenderArgs, run_render};
 use pivot::report;
 use pivot::scene::Scene;
+use pivot::sim::campaign::Strategy;
 use pivot::sim::closed_loop::simulate;
 
 /// Plans, simulates and shows fuel-optimal rotations of spacecraft formations.
@@ -46,6 +47,9 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         json: Option<PathBuf>,
     },
+    /// Run the scene's [campaign]: retargets until a tank reaches its reserve, strategy against
+    /// strategy (docs/campaigns.md).
+    Campaign(CampaignArgs),
     /// Draw the papers' figures as PNG images (cost map, fuel bars, paths, or all of them).
     Figure(pivot::figure::FigureArgs),
     /// Render the maneuver headless (wgpu offscreen) to PNG frames, a still, a GIF or an MP4.
@@ -62,6 +66,21 @@ enum Command {
         #[command(flatten)]
         args: pivot::viewer::ViewArgs,
     },
+}
+
+#[derive(clap::Args)]
+struct CampaignArgs {
+    /// Scene file with a [campaign] table (TOML, see docs/scenes.md).
+    scene: PathBuf,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Write one row per strategy, retarget and spacecraft as CSV to this file.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Run only these strategies, in this order (repeatable; default: the scene's).
+    #[arg(long = "strategy", value_name = "NAME", value_enum)]
+    strategies: Vec<Strategy>,
 }
 
 fn io_failure(path: &Path, what: &'static str, e: std::io::Error) -> CliError {
@@ -149,6 +168,50 @@ fn emit(text: &str) -> Result<(), CliError> {
     }
 }
 
+/// `pivot campaign`: the table (or JSON) on stdout, the CSV written atomically.
+fn run_campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
+    let (json, csv) = (args.json, args.csv.as_deref());
+    let mut strategies = Vec::new();
+    for s in &args.strategies {
+        if !strategies.contains(s) {
+            strategies.push(*s);
+        }
+    }
+    if strategies.contains(&Strategy::Dynamic) {
+        return Err(CliError::Flag {
+            flag: "--strategy",
+            value: "dynamic".into(),
+            reason: pivot::sim::campaign::CampaignError::DynamicNotAvailable.to_string(),
+        });
+    }
+    if let Some(p) = csv {
+        check_writable(p)?;
+    }
+    let scene = Scene::load(&args.scene)?;
+    let bar = ProgressBar::no_length();
+    bar.set_style(
+        ProgressStyle::with_template("{msg} {pos} retargets [{elapsed_precise}]")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    bar.set_message("campaign");
+    bar.enable_steady_tick(std::time::Duration::from_millis(250));
+    let chosen = (!strategies.is_empty()).then_some(&strategies[..]);
+    let result = scene.run_campaign(chosen, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let result = result?;
+    if let Some(p) = csv {
+        write_atomic(p, |w| {
+            pivot::campaign_report::write_campaign_csv(&result, w)
+        })?;
+    }
+    if json {
+        let v = pivot::campaign_report::campaign_json(&result);
+        emit(&(serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"))
+    } else {
+        emit(&pivot::campaign_report::campaign_text(&scene, &result))
+    }
+}
+
 fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         None => {
@@ -201,6 +264,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             }
             emit(&report::simulation_text(&result))?;
         }
+        Some(Command::Campaign(args)) => run_campaign_command(&args)?,
         Some(Command::Figure(args)) => {
             let text = pivot::figure::run(&args)?;
             emit(&text)?;

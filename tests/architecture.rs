@@ -14,6 +14,7 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("sim", &[]),
     ("scene", &["sim", "limits"]),
     ("report", &["sim", "scene"]),
+    ("campaign_report", &["sim", "scene"]),
     ("figure", &["sim", "scene", "format", "limits"]),
     ("render", &["sim", "limits", "format", "output"]),
     ("render_setup", &["render", "scene"]),

@@ -318,3 +318,152 @@ fn what_a_campaign_cannot_do_is_refused() {
         e => panic!("{e}"),
     }
 }
+
+/// The Table 1 formation (f = 1 kg) with `tail` appended: a `[[rotation]]` or a `[campaign]`.
+fn table1_scene(label: &str, tail: &str) -> std::path::PathBuf {
+    let text =
+        std::fs::read_to_string(common::scene_path("jgcd-simulation-90deg-mu100.toml")).unwrap();
+    let (head, plan) = text.split_once("[[rotation]]").unwrap();
+    let plan = &plan[plan.find("[plan]").unwrap()..];
+    let path = common::temp_dir("campaign").join(format!("{label}.toml"));
+    std::fs::write(&path, format!("{head}{tail}\n{plan}")).unwrap();
+    path
+}
+
+fn stdout_json(args: &[&str]) -> serde_json::Value {
+    let out = common::pivot(args);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+#[test]
+fn a_one_target_campaign_prints_what_pivot_plan_prints_of_its_rotation() {
+    let plan = table1_scene(
+        "plan",
+        "[[rotation]]\naxis = [1.0, 0.0, 0.0]\nangle_deg = 90.0\nduration = 40000.0\n",
+    );
+    let camp = table1_scene(
+        "one-target",
+        "[campaign]\nboresight = [0.0, 0.0, 1.0]\ntargets = [[0.0, -1.0, 0.0]]\nslew_duration = 40000.0\nstrategies = [\"equalised\"]\n",
+    );
+    let p = stdout_json(&["plan", plan.to_str().unwrap(), "--json"]);
+    let c = stdout_json(&["campaign", camp.to_str().unwrap(), "--json"]);
+    let leg = &c["strategies"][0]["retargets"][0];
+    let rot = &p["rotations"][0];
+    let used: Vec<serde_json::Value> = (0..4)
+        .map(|i| rot["spacecraft"][i]["fuel_used"].clone())
+        .collect();
+    assert_eq!(leg["fuel_used"], serde_json::Value::from(used));
+    assert_eq!(leg["rotation_point"], rot["rotation_point"]);
+    assert_eq!(leg["axis"], rot["axis"]);
+    assert_eq!(leg["angle_deg"], rot["angle_deg"]);
+    assert_eq!(
+        c["strategies"][0]["fuel_used_total"],
+        rot["fuel_used_total"]
+    );
+    // The campaign scene's own plan is its first pass: the same rotation.
+    let own = stdout_json(&["plan", camp.to_str().unwrap(), "--json"]);
+    assert_eq!(own["rotations"][0]["spacecraft"], rot["spacecraft"]);
+}
+
+#[test]
+fn the_json_has_the_documented_keys_and_the_csv_one_row_per_strategy_retarget_spacecraft() {
+    let dir = common::temp_dir("campaign-out");
+    let csv = dir.join("legs.csv");
+    let scene = common::scene_path("campaign-low-fuel-sc3.toml");
+    let v = stdout_json(&[
+        "campaign",
+        scene.to_str().unwrap(),
+        "--json",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    let keys = |v: &serde_json::Value| {
+        let mut k: Vec<String> = v.as_object().unwrap().keys().cloned().collect();
+        k.sort();
+        k
+    };
+    assert_eq!(keys(&v), ["lifetime_gain_percent", "order", "strategies"]);
+    assert_eq!(keys(&v["lifetime_gain_percent"]), ["equalised", "min-fuel"]);
+    let mut rows = 0;
+    for s in v["strategies"].as_array().unwrap() {
+        assert_eq!(
+            keys(s),
+            [
+                "exhausted",
+                "fuel_remaining",
+                "fuel_used_total",
+                "retargets",
+                "retargets_completed",
+                "strategy"
+            ]
+        );
+        let legs = s["retargets"].as_array().unwrap();
+        assert_eq!(
+            legs.len() as u64,
+            s["retargets_completed"].as_u64().unwrap()
+        );
+        assert_eq!(
+            keys(&legs[0]),
+            [
+                "angle_deg",
+                "axis",
+                "boresight_after",
+                "fuel_used",
+                "roll_deg",
+                "rotation_point",
+                "target"
+            ]
+        );
+        assert_eq!(
+            s["exhausted"]["at_retarget"].as_u64().unwrap(),
+            legs.len() as u64 + 1
+        );
+        rows += legs.len() * 4;
+    }
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), rows + 1);
+    assert!(text.starts_with("strategy,retarget,target_index,spacecraft,"));
+    let left: Vec<_> = std::fs::read_dir(&dir).unwrap().collect();
+    assert_eq!(left.len(), 1, "no temporary file may remain");
+    // The text table: one row per strategy, the gain of equalised over centroid.
+    let out = common::pivot(&[
+        "campaign",
+        scene.to_str().unwrap(),
+        "--strategy",
+        "centroid",
+        "--strategy",
+        "equalised",
+    ]);
+    let table = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        table
+            .lines()
+            .any(|l| l.starts_with("equalised ") && l.contains('%'))
+    );
+    assert!(!table.contains("min-fuel"));
+    let words: Vec<&str> = table.split_whitespace().collect();
+    assert!(
+        !words
+            .iter()
+            .any(|w| w.contains("NaN") || w.trim_start_matches(['+', '-']) == "inf")
+    );
+}
+
+#[test]
+fn a_bad_strategy_flag_and_a_scene_without_campaign_exit_2() {
+    let scene = common::scene_path("campaign-low-fuel-sc3.toml");
+    let out = common::pivot(&["campaign", scene.to_str().unwrap(), "--strategy", "dynamic"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--strategy dynamic"));
+    let plain = common::scene_path("default.toml");
+    let out = common::pivot(&["campaign", plain.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("campaign") && err.contains("default.toml") && err.lines().count() == 1);
+}

@@ -213,6 +213,8 @@ pub struct Retarget {
     pub fuel_after: Vec<f64>,
     /// The rotation's plan (None for an empty retarget), planned on the usable fuel f - reserve.
     pub plan: Option<RotationPlan>,
+    /// The optimiser's point was infeasible and the best of the fallback points was taken.
+    pub fallback: bool,
 }
 
 /// The first tank that could not keep its reserve.
@@ -420,6 +422,7 @@ impl<'a> Flight<'a> {
             fuel_after: fuel_before.clone(),
             fuel_before,
             plan: None,
+            fallback: false,
         };
         let Some((axis, angle)) = minimal_rotation(&self.boresight, &target) else {
             return Ok(Leg::Flown(Box::new(empty)));
@@ -429,9 +432,12 @@ impl<'a> Flight<'a> {
             angle,
             duration: self.spec.slew_duration,
         };
-        let plan = match self.plan(&rotation, k) {
-            Ok(plan) => plan,
-            Err(e) => return self.failed(e, k),
+        let (plan, fallback) = match self.plan(&rotation, k) {
+            Ok(plan) => (plan, false),
+            Err(e) => match self.fallback(&rotation, k, e) {
+                Ok(plan) => (plan, true),
+                Err(e) => return self.failed(e, k),
+            },
         };
         let r = nalgebra::Rotation3::from_axis_angle(&axis, angle);
         let fuel_used = plan.fuel_used.clone();
@@ -445,16 +451,15 @@ impl<'a> Flight<'a> {
                 .collect(),
             fuel_used,
             plan: Some(plan),
+            fallback,
             ..empty
         })))
     }
 
-    /// The rotation planned on the usable fuel f - reserve, so that a point at which a tank would
-    /// end below its reserve is infeasible for the optimiser (reserve 0 plans on f itself).
-    fn plan(&self, rotation: &Rotation, k: usize) -> Result<RotationPlan, PlanError> {
+    /// The formation with its usable fuel f - reserve (f itself for reserve 0).
+    fn usable(&self) -> Vec<Spacecraft> {
         let reserve = self.spec.reserve;
-        let usable: Vec<Spacecraft> = self
-            .current
+        self.current
             .iter()
             .map(|s| Spacecraft {
                 fuel: if reserve > 0.0 {
@@ -464,12 +469,51 @@ impl<'a> Flight<'a> {
                 },
                 ..s.clone()
             })
-            .collect();
+            .collect()
+    }
+
+    /// The rotation planned on the usable fuel, so that a point at which a tank would end below
+    /// its reserve is infeasible for the optimiser.
+    fn plan(&self, rotation: &Rotation, k: usize) -> Result<RotationPlan, PlanError> {
+        let usable = self.usable();
         let mut settings = self.settings.clone();
         if self.strategy == Strategy::Centroid {
             settings.rotation_point = RotationPointChoice::Fixed(centroid(&usable));
         }
         plan_rotation(&usable, rotation, &settings, k, 0.0, None, self.integration)
+    }
+
+    /// Where the optimiser found no feasible point, the feasible one of least J (the strategy's mu
+    /// and cost) of the mu = 0 optimum and the centroid; the optimiser's error if neither is.
+    fn fallback(
+        &self,
+        rotation: &Rotation,
+        k: usize,
+        e: PlanError,
+    ) -> Result<RotationPlan, PlanError> {
+        if self.strategy == Strategy::Centroid || matches!(e, PlanError::AllOnAxis { .. }) {
+            return Err(e);
+        }
+        let usable = self.usable();
+        let plan_at = |settings: &PlanSettings| {
+            plan_rotation(&usable, rotation, settings, k, 0.0, None, self.integration).ok()
+        };
+        let mu0 = PlanSettings {
+            mu: 0.0,
+            ..self.settings.clone()
+        };
+        let mut points = vec![centroid(&usable)];
+        points.extend(plan_at(&mu0).map(|p| p.rotation_point));
+        points
+            .into_iter()
+            .filter_map(|p| {
+                plan_at(&PlanSettings {
+                    rotation_point: RotationPointChoice::Fixed(p),
+                    ..self.settings.clone()
+                })
+            })
+            .min_by(|a, b| a.cost.total_cmp(&b.cost))
+            .ok_or(e)
     }
 
     /// A failed plan: a tank that cannot keep its reserve ends the campaign; a slew too short for
