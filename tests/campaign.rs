@@ -467,3 +467,34 @@ fn a_bad_strategy_flag_and_a_scene_without_campaign_exit_2() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("campaign") && err.contains("default.toml") && err.lines().count() == 1);
 }
+
+#[test]
+fn on_the_shipped_low_fuel_scene_equalised_outlives_centroid() {
+    let scene =
+        pivot::scene::Scene::load(&common::scene_path("campaign-low-fuel-sc3.toml")).unwrap();
+    let out = scene.run_campaign(None, &|| {}).unwrap();
+    let life = |s: Strategy| {
+        out.runs
+            .iter()
+            .find(|r| r.strategy == s)
+            .unwrap()
+            .completed()
+    };
+    assert!(life(Strategy::Equalised) >= life(Strategy::Centroid));
+    // Every run ends at a tank, SC3's for the centroid (it is the far, low one).
+    let centroid = out
+        .runs
+        .iter()
+        .find(|r| r.strategy == Strategy::Centroid)
+        .unwrap();
+    assert_eq!(centroid.exhausted.as_ref().unwrap().name, "SC3");
+    for r in &out.runs {
+        for f in &r.fuel_final {
+            assert!(
+                *f >= 0.01 - 1e-12,
+                "{}: {f} kg is below the reserve",
+                r.strategy
+            );
+        }
+    }
+}
