@@ -10,8 +10,7 @@ use serde::Deserialize;
 
 use crate::limits::{ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, ROTATIONS, SPACECRAFT};
 use crate::sim::campaign::{
-    CampaignError, CampaignResult, CampaignSpec, Order, Roll, Strategy, minimal_rotation,
-    random_targets,
+    CampaignError, CampaignResult, CampaignSpec, Order, Strategy, minimal_rotation, random_targets,
 };
 use crate::sim::engine::{Integration, PdGains};
 use crate::sim::model::{
@@ -1495,9 +1494,6 @@ impl Validator<'_> {
             ));
         }
         let roll = self.choice("campaign.roll", c.roll.as_deref().unwrap_or("minimal"))?;
-        if roll == Roll::Optimal {
-            return Err(self.err("campaign.roll", CampaignError::RollNotAvailable.to_string()));
-        }
         Ok(CampaignSpec {
             boresight: self.direction("campaign.boresight", c.boresight)?,
             targets: self.targets(c)?,
@@ -1665,7 +1661,6 @@ impl Scene {
                     ),
                 );
             }
-            CampaignError::RollNotAvailable => "campaign.roll",
             CampaignError::OrderNotAvailable => "campaign.order",
             CampaignError::DynamicNotAvailable => "campaign.strategies",
             CampaignError::DynamicModel => "plan.model",

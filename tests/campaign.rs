@@ -17,6 +17,11 @@ fn unit(x: f64, y: f64, z: f64) -> Unit<Vector3<f64>> {
     Unit::new_normalize(Vector3::new(x, y, z))
 }
 
+/// The angle between two vectors, accurate near 0 (acos is not).
+fn between(a: &Vector3<f64>, b: &Vector3<f64>) -> f64 {
+    a.cross(b).norm().atan2(a.dot(b))
+}
+
 fn equalising() -> PlanSettings {
     PlanSettings {
         mu: 100.0,
@@ -301,9 +306,6 @@ fn what_a_campaign_cannot_do_is_refused() {
         run_campaign(&sc, s, &equalising(), Integration::default(), &|| {}).unwrap_err()
     };
     let mut s = spec(vec![unit(1.0, 0.0, 0.0)], 0.0, false);
-    s.roll = Roll::Optimal;
-    assert_eq!(go(&s), CampaignError::RollNotAvailable);
-    s.roll = Roll::Minimal;
     s.order = Order::Optimised;
     assert_eq!(go(&s), CampaignError::OrderNotAvailable);
     s.order = Order::Given;
@@ -497,4 +499,62 @@ fn on_the_shipped_low_fuel_scene_equalised_outlives_centroid() {
             );
         }
     }
+}
+
+#[test]
+fn the_optimal_roll_never_has_a_higher_j_per_retarget_than_the_minimal_one() {
+    let sc = table1(TABLE1_MASSES, [1.0, 1.0, 0.2, 1.0]);
+    let mut s = spec(random_targets(15, 21), 0.0, false);
+    s.roll = Roll::Optimal;
+    let out = run(&sc, &s);
+    let mut rolled = 0;
+    for r in &out.runs {
+        assert_eq!(r.completed(), 15, "{}", r.strategy);
+        let mut now = sc.clone();
+        for leg in &r.retargets {
+            let p = leg.plan.as_ref().unwrap();
+            // The boresight lands on the target whatever the roll.
+            let rot = Rotation3::from_axis_angle(&leg.axis.unwrap(), leg.angle);
+            let mapped = rot * leg.boresight_before.into_inner();
+            assert!(between(&mapped, &leg.target) < 1e-9);
+            // psi = 0 from the same state: the minimal rotation, planned as the campaign plans it.
+            let (axis, angle) = minimal_rotation(&leg.boresight_before, &leg.target).unwrap();
+            let mut settings = equalising();
+            match r.strategy {
+                Strategy::MinFuel => settings.mu = 0.0,
+                Strategy::Centroid => {
+                    settings.rotation_point = RotationPointChoice::Fixed(centroid(&now))
+                }
+                _ => {}
+            }
+            let minimal = Rotation {
+                axis,
+                angle,
+                duration: s.slew_duration,
+            };
+            let m = plan_rotation(
+                &now,
+                &minimal,
+                &settings,
+                0,
+                0.0,
+                None,
+                Integration::default(),
+            )
+            .unwrap();
+            assert!(
+                p.cost <= m.cost,
+                "{}: J {} > {} of the minimal roll",
+                r.strategy,
+                p.cost,
+                m.cost
+            );
+            rolled += usize::from(leg.roll != 0.0);
+            for (i, x) in now.iter_mut().enumerate() {
+                x.position = p.end_positions[i];
+                x.fuel = leg.fuel_after[i];
+            }
+        }
+    }
+    assert!(rolled > 0, "some retarget takes a roll other than 0");
 }

@@ -1212,11 +1212,6 @@ fn campaign_cases() -> Vec<(String, String, Vec<String>)> {
             &["campaign.roll", "minimal"],
         ),
         bad(
-            "campaign-roll-optimal",
-            &campaign_edit("", "roll = \"optimal\""),
-            &["campaign.roll", "not available yet"],
-        ),
-        bad(
             "campaign-strategy-unknown",
             &campaign_edit("", "strategies = [\"best\"]"),
             &["campaign.strategies", "equalised"],

@@ -14,6 +14,11 @@ pub const MAX_CAMPAIGN_RETARGETS: usize = 100_000;
 /// Below this |b x t| with b . t < 0 the target is the boresight's antipode.
 const ANTIPODE_SINE: f64 = 1e-12;
 
+/// `roll = "optimal"`: psi is scanned at this many points of the circle, then refined by this many
+/// golden-section steps about the best.
+const ROLL_GRID: usize = 36;
+const ROLL_REFINEMENTS: usize = 12;
+
 /// Below this angle (rad) a retarget is empty: the boresight already points at the target.
 const EMPTY_ANGLE: f64 = 1e-12;
 
@@ -91,7 +96,7 @@ campaign_choice!(Strategy {
 pub enum Roll {
     /// The minimal rotation about b x t.
     Minimal,
-    /// A roll about t searched jointly with the rotation point (not available yet).
+    /// The roll psi about t of least J, searched jointly with the rotation point.
     Optimal,
 }
 
@@ -132,8 +137,6 @@ pub struct CampaignSpec {
 /// Why a campaign cannot be run (an exhausted tank is an outcome, not one of these).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CampaignError {
-    #[error("roll \"optimal\" is not available yet; use \"minimal\"")]
-    RollNotAvailable,
     #[error("order \"optimised\" is not available yet; use \"given\"")]
     OrderNotAvailable,
     #[error(
@@ -272,9 +275,6 @@ impl CampaignResult {
 
 /// Refuses what a campaign cannot do before any planning.
 fn check(spec: &CampaignSpec, settings: &PlanSettings) -> Result<(), CampaignError> {
-    if spec.roll == Roll::Optimal {
-        return Err(CampaignError::RollNotAvailable);
-    }
     if spec.order == Order::Optimised {
         return Err(CampaignError::OrderNotAvailable);
     }
@@ -325,6 +325,49 @@ struct Flight<'a> {
     boresight: Unit<Vector3<f64>>,
     fuel_initial: Vec<f64>,
     retargets: Vec<Retarget>,
+}
+
+/// A member of the family R b = t with its plan.
+#[derive(Clone)]
+struct Candidate {
+    roll: f64,
+    rotation: Rotation,
+    plan: RotationPlan,
+    fallback: bool,
+}
+
+/// The one of least J (the first on a tie).
+fn better(a: Option<Candidate>, b: Option<Candidate>) -> Option<Candidate> {
+    match (a, b) {
+        (Some(a), Some(b)) if b.plan.cost < a.plan.cost => Some(b),
+        (Some(a), _) => Some(a),
+        (None, b) => b,
+    }
+}
+
+/// Golden-section refinement of the roll over [centre - step, centre + step], keeping `best`
+/// unless a refined roll has a lower J.
+fn golden_roll(
+    centre: f64,
+    step: f64,
+    mut best: Option<Candidate>,
+    at: &dyn Fn(f64) -> Option<Candidate>,
+) -> Option<Candidate> {
+    let ratio = 0.5 * (5f64.sqrt() - 1.0);
+    let cost = |c: &Option<Candidate>| c.as_ref().map_or(f64::INFINITY, |c| c.plan.cost);
+    let (mut lo, mut hi) = (centre - step, centre + step);
+    for _ in 0..ROLL_REFINEMENTS {
+        let (x1, x2) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
+        let (c1, c2) = (at(x1), at(x2));
+        if cost(&c1) <= cost(&c2) {
+            hi = x2;
+            best = better(best, c1);
+        } else {
+            lo = x1;
+            best = better(best, c2);
+        }
+    }
+    best
 }
 
 /// What one retarget's planning came to.
@@ -427,23 +470,17 @@ impl<'a> Flight<'a> {
         let Some((axis, angle)) = minimal_rotation(&self.boresight, &target) else {
             return Ok(Leg::Flown(Box::new(empty)));
         };
-        let rotation = Rotation {
-            axis,
-            angle,
-            duration: self.spec.slew_duration,
+        let chosen = match self.choose(&target, axis, angle, k) {
+            Ok(c) => c,
+            Err(e) => return self.failed(e, k),
         };
-        let (plan, fallback) = match self.plan(&rotation, k) {
-            Ok(plan) => (plan, false),
-            Err(e) => match self.fallback(&rotation, k, e) {
-                Ok(plan) => (plan, true),
-                Err(e) => return self.failed(e, k),
-            },
-        };
-        let r = nalgebra::Rotation3::from_axis_angle(&axis, angle);
+        let (plan, rotation) = (chosen.plan, chosen.rotation);
+        let r = nalgebra::Rotation3::from_axis_angle(&rotation.axis, rotation.angle);
         let fuel_used = plan.fuel_used.clone();
         Ok(Leg::Flown(Box::new(Retarget {
-            axis: Some(axis),
-            angle,
+            axis: Some(rotation.axis),
+            angle: rotation.angle,
+            roll: chosen.roll,
             boresight_after: Unit::new_normalize(r * self.boresight.into_inner()),
             rotation_point: Some(plan.rotation_point),
             fuel_after: (0..fuel_used.len())
@@ -451,11 +488,79 @@ impl<'a> Flight<'a> {
                 .collect(),
             fuel_used,
             plan: Some(plan),
-            fallback,
+            fallback: chosen.fallback,
             ..empty
         })))
     }
 
+    /// The rotation planned, or at the fallback point where the optimiser's is infeasible.
+    fn planned(&self, rotation: Rotation, roll: f64, k: usize) -> Result<Candidate, PlanError> {
+        let (plan, fallback) = match self.plan(&rotation, k) {
+            Ok(plan) => (plan, false),
+            Err(e) => (self.fallback(&rotation, k, e)?, true),
+        };
+        Ok(Candidate {
+            roll,
+            rotation,
+            plan,
+            fallback,
+        })
+    }
+
+    /// The member of the family R b = t with roll `psi` about t: Rot(t, psi) Rot(axis, angle).
+    fn rolled(
+        &self,
+        target: &Unit<Vector3<f64>>,
+        axis: Unit<Vector3<f64>>,
+        angle: f64,
+        psi: f64,
+    ) -> Option<Rotation> {
+        use nalgebra::Rotation3;
+        let r = Rotation3::from_axis_angle(target, psi) * Rotation3::from_axis_angle(&axis, angle);
+        r.axis_angle().map(|(axis, angle)| Rotation {
+            axis,
+            angle,
+            duration: self.spec.slew_duration,
+        })
+    }
+
+    /// The minimal rotation; with `roll = "optimal"` the roll of least J over a grid of psi
+    /// (which holds psi = 0, the minimal rotation), refined by golden section about the best.
+    fn choose(
+        &self,
+        target: &Unit<Vector3<f64>>,
+        axis: Unit<Vector3<f64>>,
+        angle: f64,
+        k: usize,
+    ) -> Result<Candidate, PlanError> {
+        let duration = self.spec.slew_duration;
+        let minimal = self.planned(
+            Rotation {
+                axis,
+                angle,
+                duration,
+            },
+            0.0,
+            k,
+        );
+        if self.spec.roll == Roll::Minimal {
+            return minimal;
+        }
+        let at = |psi: f64| {
+            self.rolled(target, axis, angle, psi)
+                .and_then(|r| self.planned(r, psi, k).ok())
+        };
+        let step = std::f64::consts::TAU / ROLL_GRID as f64;
+        let mut best = minimal.as_ref().ok().cloned();
+        let half = ROLL_GRID as i32 / 2;
+        for j in (-half..half).filter(|&j| j != 0) {
+            best = better(best, at(j as f64 * step));
+        }
+        let Some(centre) = best.as_ref().map(|c| c.roll) else {
+            return minimal;
+        };
+        golden_roll(centre, step, best, &at).map_or(minimal, Ok)
+    }
     /// The formation with its usable fuel f - reserve (f itself for reserve 0).
     fn usable(&self) -> Vec<Spacecraft> {
         let reserve = self.spec.reserve;
