@@ -306,6 +306,9 @@ pub fn run_campaign(
         .strategies
         .par_iter()
         .map(|&s| Flight::new(spacecraft, spec, settings, integration, s).run(on_retarget))
+        .collect::<Vec<_>>()
+        // The first error in the strategies' order, whichever thread met it first.
+        .into_iter()
         .collect::<Result<Vec<_>, _>>()?;
     Ok(CampaignResult {
         spacecraft: spacecraft.to_vec(),
