@@ -10,7 +10,7 @@ use serde::Deserialize;
 
 use crate::limits::{ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, ROTATIONS, SPACECRAFT};
 use crate::sim::campaign::{
-    CampaignError, CampaignResult, CampaignSpec, Order, Strategy, minimal_rotation, random_targets,
+    CampaignError, CampaignResult, CampaignSpec, Strategy, minimal_rotation, random_targets,
 };
 use crate::sim::engine::{Integration, PdGains};
 use crate::sim::model::{
@@ -1487,12 +1487,6 @@ impl Validator<'_> {
             return Err(self.err("plan.model", CampaignError::DynamicModel.to_string()));
         }
         let order = self.choice("campaign.order", c.order.as_deref().unwrap_or("given"))?;
-        if order == Order::Optimised {
-            return Err(self.err(
-                "campaign.order",
-                CampaignError::OrderNotAvailable.to_string(),
-            ));
-        }
         let roll = self.choice("campaign.roll", c.roll.as_deref().unwrap_or("minimal"))?;
         Ok(CampaignSpec {
             boresight: self.direction("campaign.boresight", c.boresight)?,
@@ -1661,7 +1655,6 @@ impl Scene {
                     ),
                 );
             }
-            CampaignError::OrderNotAvailable => "campaign.order",
             CampaignError::DynamicNotAvailable => "campaign.strategies",
             CampaignError::DynamicModel => "plan.model",
             CampaignError::NoTargets => "campaign.targets",

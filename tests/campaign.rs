@@ -306,9 +306,6 @@ fn what_a_campaign_cannot_do_is_refused() {
         run_campaign(&sc, s, &equalising(), Integration::default(), &|| {}).unwrap_err()
     };
     let mut s = spec(vec![unit(1.0, 0.0, 0.0)], 0.0, false);
-    s.order = Order::Optimised;
-    assert_eq!(go(&s), CampaignError::OrderNotAvailable);
-    s.order = Order::Given;
     s.strategies.push(Strategy::Dynamic);
     assert_eq!(go(&s), CampaignError::DynamicNotAvailable);
     s.strategies.pop();
@@ -557,4 +554,41 @@ fn the_optimal_roll_never_has_a_higher_j_per_retarget_than_the_minimal_one() {
         }
     }
     assert!(rolled > 0, "some retarget takes a roll other than 0");
+}
+
+#[test]
+fn the_optimised_order_never_scores_worse_than_the_given_one() {
+    for (fuel, repeat, seed) in [([0.02, 0.02, 0.004, 0.02], true, 5), ([1.0; 4], false, 8)] {
+        let sc = table1(TABLE1_MASSES, fuel);
+        let mut s = spec(random_targets(12, seed), 0.0, repeat);
+        let given = run(&sc, &s);
+        s.order = Order::Optimised;
+        let optimised = run(&sc, &s);
+        let mut order = optimised.order.clone();
+        order.sort();
+        assert_eq!(
+            order,
+            (0..12).collect::<Vec<_>>(),
+            "a permutation of the targets"
+        );
+        // Scored on the equalised campaign: more retargets, then less fuel.
+        let pick = |c: &CampaignResult| {
+            let r = c
+                .runs
+                .iter()
+                .find(|r| r.strategy == Strategy::Equalised)
+                .unwrap();
+            (r.completed(), r.fuel_used_total())
+        };
+        let (a, b) = (pick(&optimised), pick(&given));
+        assert!(
+            a.0 > b.0 || (a.0 == b.0 && a.1 <= b.1),
+            "{a:?} against {b:?}"
+        );
+        for r in &optimised.runs {
+            for (k, leg) in r.retargets.iter().enumerate() {
+                assert_eq!(leg.target_index, optimised.order[k % 12]);
+            }
+        }
+    }
 }

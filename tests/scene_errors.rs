@@ -1202,11 +1202,6 @@ fn campaign_cases() -> Vec<(String, String, Vec<String>)> {
             &["campaign.order", "given"],
         ),
         bad(
-            "campaign-order-optimised",
-            &campaign_edit("", "order = \"optimised\""),
-            &["campaign.order", "not available yet"],
-        ),
-        bad(
             "campaign-roll-unknown",
             &campaign_edit("", "roll = \"free\""),
             &["campaign.roll", "minimal"],

@@ -109,7 +109,7 @@ campaign_choice!(Roll {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Order {
     Given,
-    /// A visiting order chosen for lifetime (not available yet).
+    /// Greedy (least fuel per leg), kept where it scores better than the given order.
     Optimised,
 }
 
@@ -137,8 +137,6 @@ pub struct CampaignSpec {
 /// Why a campaign cannot be run (an exhausted tank is an outcome, not one of these).
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CampaignError {
-    #[error("order \"optimised\" is not available yet; use \"given\"")]
-    OrderNotAvailable,
     #[error(
         "strategy \"dynamic\" is not available in a campaign (the ACC moving point is planar); use centroid, min-fuel or equalised"
     )]
@@ -275,9 +273,6 @@ impl CampaignResult {
 
 /// Refuses what a campaign cannot do before any planning.
 fn check(spec: &CampaignSpec, settings: &PlanSettings) -> Result<(), CampaignError> {
-    if spec.order == Order::Optimised {
-        return Err(CampaignError::OrderNotAvailable);
-    }
     if spec.strategies.contains(&Strategy::Dynamic) {
         return Err(CampaignError::DynamicNotAvailable);
     }
@@ -301,11 +296,16 @@ pub fn run_campaign(
 ) -> Result<CampaignResult, CampaignError> {
     use rayon::prelude::*;
     check(spec, settings)?;
+    let order = choose_order(spacecraft, spec, settings, integration)?;
     // Each strategy is sequential; the strategies run side by side (same result on any pool).
     let runs = spec
         .strategies
         .par_iter()
-        .map(|&s| Flight::new(spacecraft, spec, settings, integration, s).run(on_retarget))
+        .map(|&s| {
+            Flight::new(spacecraft, spec, settings, integration, s)
+                .with_order(order.clone())
+                .run(on_retarget)
+        })
         .collect::<Vec<_>>()
         // The first error in the strategies' order, whichever thread met it first.
         .into_iter()
@@ -313,9 +313,48 @@ pub fn run_campaign(
     Ok(CampaignResult {
         spacecraft: spacecraft.to_vec(),
         reserve: spec.reserve,
-        order: (0..spec.targets.len()).collect(),
+        order,
         runs,
     })
+}
+
+/// The strategy that scores a visiting order: `equalised` where the campaign runs it, else its
+/// first.
+fn scoring_strategy(spec: &CampaignSpec) -> Strategy {
+    if spec.strategies.contains(&Strategy::Equalised) {
+        Strategy::Equalised
+    } else {
+        spec.strategies
+            .first()
+            .copied()
+            .unwrap_or(Strategy::Equalised)
+    }
+}
+
+/// The objective of an order: more retargets before a tank reaches its reserve, then less fuel.
+fn beats(a: &StrategyRun, b: &StrategyRun) -> bool {
+    a.completed() > b.completed()
+        || (a.completed() == b.completed() && a.fuel_used_total() < b.fuel_used_total())
+}
+
+/// The visiting order: the given one, or (`order = "optimised"`) the greedy one where the scoring
+/// strategy's whole campaign in it beats the given order's.
+fn choose_order(
+    spacecraft: &[Spacecraft],
+    spec: &CampaignSpec,
+    settings: &PlanSettings,
+    integration: Integration,
+) -> Result<Vec<usize>, CampaignError> {
+    let given: Vec<usize> = (0..spec.targets.len()).collect();
+    if spec.order == Order::Given {
+        return Ok(given);
+    }
+    let strategy = scoring_strategy(spec);
+    let flight = || Flight::new(spacecraft, spec, settings, integration, strategy);
+    let greedy = flight().greedy_order()?;
+    let ours = flight().with_order(greedy.clone()).run(&|| {})?;
+    let theirs = flight().with_order(given.clone()).run(&|| {})?;
+    Ok(if beats(&ours, &theirs) { greedy } else { given })
 }
 
 /// One strategy's campaign in flight.
@@ -328,6 +367,8 @@ struct Flight<'a> {
     boresight: Unit<Vector3<f64>>,
     fuel_initial: Vec<f64>,
     retargets: Vec<Retarget>,
+    /// Target indices in visiting order.
+    order: Vec<usize>,
 }
 
 /// A member of the family R b = t with its plan.
@@ -400,7 +441,38 @@ impl<'a> Flight<'a> {
             boresight: spec.boresight,
             fuel_initial: spacecraft.iter().map(|s| s.fuel).collect(),
             retargets: Vec::new(),
+            order: (0..spec.targets.len()).collect(),
         }
+    }
+
+    fn with_order(self, order: Vec<usize>) -> Self {
+        Flight { order, ..self }
+    }
+
+    /// Greedy construction: from the state the visits so far left, the unvisited target whose
+    /// leg burns the least fuel in all (the first on a tie); targets no feasible point can reach
+    /// when none is left follow in the given order.
+    fn greedy_order(mut self) -> Result<Vec<usize>, CampaignError> {
+        let mut left: Vec<usize> = (0..self.spec.targets.len()).collect();
+        let mut order = Vec::with_capacity(left.len());
+        while !left.is_empty() {
+            let mut best: Option<(usize, f64, Box<Retarget>)> = None;
+            for (j, &index) in left.iter().enumerate() {
+                if let Leg::Flown(r) = self.leg(index, order.len())? {
+                    let used: f64 = r.fuel_used.iter().sum();
+                    if best.as_ref().is_none_or(|b| used < b.1) {
+                        best = Some((j, used, r));
+                    }
+                }
+            }
+            let Some((j, _, r)) = best else {
+                break;
+            };
+            order.push(left.remove(j));
+            self.fly(*r);
+        }
+        order.extend(left);
+        Ok(order)
     }
 
     fn run(mut self, on_retarget: &(dyn Fn() + Sync)) -> Result<StrategyRun, CampaignError> {
@@ -408,7 +480,7 @@ impl<'a> Flight<'a> {
         let mut exhausted = None;
         let mut k = 0;
         while k < MAX_CAMPAIGN_RETARGETS && (self.spec.repeat || k < n) {
-            match self.leg(k % n, k)? {
+            match self.leg(self.order[k % n], k)? {
                 Leg::Flown(r) => self.fly(*r),
                 Leg::Exhausted(e) => {
                     exhausted = Some(e);
