@@ -236,5 +236,33 @@ fn dynamic(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, small, medium, large, dynamic);
+/// One pass over the 150 targets of `scenes/campaign-table1-150.toml` (repeat off), all three
+/// strategies, with the minimal and the optimal roll.
+fn campaign(c: &mut Criterion) {
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenes/campaign-table1-150.toml"
+    );
+    let text = std::fs::read_to_string(path).expect("the shipped campaign scene");
+    let once = text.replace("repeat = true", "repeat = false");
+    let minimal = pivot::scene::Scene::parse(&once, path).expect("campaign scene");
+    let optimal = pivot::scene::Scene::parse(
+        &once.replace("roll = \"minimal\"", "roll = \"optimal\""),
+        path,
+    )
+    .expect("campaign scene, optimal roll");
+    let mut g = c.benchmark_group("campaign150");
+    g.sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(3));
+    g.bench_function("three_strategies_minimal_roll", |b| {
+        b.iter(|| minimal.run_campaign(None, &|| {}).unwrap())
+    });
+    g.bench_function("three_strategies_optimal_roll", |b| {
+        b.iter(|| optimal.run_campaign(None, &|| {}).unwrap())
+    });
+    g.finish();
+}
+
+criterion_group!(benches, small, medium, large, dynamic, campaign);
 criterion_main!(benches);
