@@ -4,7 +4,9 @@
 use nalgebra::{Unit, Vector3};
 
 use super::engine::Integration;
-use super::model::{Model, PlanSettings, Rotation, RotationPointChoice, Spacecraft, UnknownName};
+use super::model::{
+    Model, PlanSettings, Rotation, RotationPointChoice, Spacecraft, UnknownName, named_choice,
+};
 use super::plan::{PlanError, RotationPlan, plan_rotation};
 
 /// At most this many retargets in one strategy's campaign (a `repeat` campaign whose legs cost
@@ -22,55 +24,6 @@ const ROLL_REFINEMENTS: usize = 12;
 /// Below this angle (rad) a retarget is empty: the boresight already points at the target.
 const EMPTY_ANGLE: f64 = 1e-12;
 
-macro_rules! campaign_choice {
-    ($ty:ident { $($variant:ident => $name:literal),+ $(,)? }) => {
-        impl $ty {
-            /// Every variant, in the order the spellings are listed.
-            pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
-            /// Every spelling, in the order of [`Self::ALL`].
-            pub const NAMES: &'static [&'static str] = &[$($name),+];
-
-            /// The one spelling of this choice (scene files, flags, JSON, tables).
-            pub fn as_str(self) -> &'static str {
-                match self {
-                    $($ty::$variant => $name),+
-                }
-            }
-        }
-
-        impl std::fmt::Display for $ty {
-            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str(self.as_str())
-            }
-        }
-
-        impl std::str::FromStr for $ty {
-            type Err = UnknownName;
-
-            fn from_str(s: &str) -> Result<Self, UnknownName> {
-                Self::ALL
-                    .iter()
-                    .copied()
-                    .find(|v| v.as_str() == s)
-                    .ok_or_else(|| UnknownName {
-                        given: s.to_string(),
-                        allowed: Self::NAMES,
-                    })
-            }
-        }
-
-        impl clap::ValueEnum for $ty {
-            fn value_variants<'a>() -> &'a [Self] {
-                Self::ALL
-            }
-
-            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-                Some(clap::builder::PossibleValue::new(self.as_str()))
-            }
-        }
-    };
-}
-
 /// Where each retarget's rotation point goes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Strategy {
@@ -84,7 +37,7 @@ pub enum Strategy {
     Dynamic,
 }
 
-campaign_choice!(Strategy {
+named_choice!(Strategy {
     Centroid => "centroid",
     MinFuel => "min-fuel",
     Equalised => "equalised",
@@ -100,7 +53,7 @@ pub enum Roll {
     Optimal,
 }
 
-campaign_choice!(Roll {
+named_choice!(Roll {
     Minimal => "minimal",
     Optimal => "optimal",
 });
@@ -113,7 +66,7 @@ pub enum Order {
     Optimised,
 }
 
-campaign_choice!(Order {
+named_choice!(Order {
     Given => "given",
     Optimised => "optimised",
 });

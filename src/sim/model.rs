@@ -177,6 +177,7 @@ macro_rules! named_choice {
         }
     };
 }
+pub(crate) use named_choice;
 
 /// Which paper's planner places the rotation point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
