@@ -1278,10 +1278,7 @@ pub fn random_rotations(count: usize, seed: u64, lo: f64, hi: f64, duration: f64
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     (0..count)
         .map(|_| {
-            let z: f64 = 2.0 * rng.random::<f64>() - 1.0;
-            let lon: f64 = std::f64::consts::TAU * rng.random::<f64>();
-            let s = (1.0 - z * z).max(0.0).sqrt();
-            let axis = Vector3::new(s * lon.cos(), s * lon.sin(), z);
+            let axis = crate::sim::campaign::uniform_direction(&mut rng);
             let angle = lo + (hi - lo) * rng.random::<f64>();
             Rotation::from_axis_angle(axis, angle.max(1e-9), duration)
                 .expect("a unit axis and an angle in range")

@@ -704,14 +704,19 @@ pub fn centroid(spacecraft: &[Spacecraft]) -> Vector3<f64> {
 /// `count` directions uniform on the sphere from a seeded ChaCha8 generator, drawn as
 /// `[random_rotations]` draws its axes: the same seed gives the same targets on every machine.
 pub fn random_targets(count: usize, seed: u64) -> Vec<Unit<Vector3<f64>>> {
-    use rand::{RngExt, SeedableRng};
+    use rand::SeedableRng;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     (0..count)
-        .map(|_| {
-            let z: f64 = 2.0 * rng.random::<f64>() - 1.0;
-            let lon: f64 = std::f64::consts::TAU * rng.random::<f64>();
-            let s = (1.0 - z * z).max(0.0).sqrt();
-            Unit::new_normalize(Vector3::new(s * lon.cos(), s * lon.sin(), z))
-        })
+        .map(|_| Unit::new_normalize(uniform_direction(&mut rng)))
         .collect()
+}
+
+/// A direction uniform on the unit sphere: z uniform in [-1, 1], then the longitude (two draws,
+/// in that order, so the targets and the random rotations' axes come from one rule).
+pub fn uniform_direction(rng: &mut rand_chacha::ChaCha8Rng) -> Vector3<f64> {
+    use rand::RngExt;
+    let z: f64 = 2.0 * rng.random::<f64>() - 1.0;
+    let lon: f64 = std::f64::consts::TAU * rng.random::<f64>();
+    let s = (1.0 - z * z).max(0.0).sqrt();
+    Vector3::new(s * lon.cos(), s * lon.sin(), z)
 }
