@@ -44,9 +44,18 @@ pub enum CliError {
     /// `pivot view`: the viewer's own error, with its own exit status.
     #[error(transparent)]
     Viewer(#[from] ViewerError),
-    /// A message made here with its status (a renderer's error with the flag that mends it).
-    #[error("{message}")]
-    Other { message: String, status: u8 },
+    /// `pivot figure all`: the folder of the papers' scenes is not there.
+    #[error(
+        "{}: no such folder of scenes (give --scenes DIR, the folder holding jgcd-figure4a.toml and the others)",
+        path.display()
+    )]
+    NoScenes { path: PathBuf },
+    /// A renderer's error that a flag can mend, told with that flag.
+    #[error("{source}; {hint}")]
+    Hinted {
+        source: RenderError,
+        hint: &'static str,
+    },
 }
 
 impl From<FigureError> for CliError {
@@ -65,13 +74,7 @@ impl From<FigureError> for CliError {
                     if count == 1 { "" } else { "s" }
                 ),
             ),
-            FigureError::NoScenes { path } => CliError::Other {
-                message: format!(
-                    "{}: no such folder of scenes (give --scenes DIR, the folder holding jgcd-figure4a.toml and the others)",
-                    path.display()
-                ),
-                status: 2,
-            },
+            FigureError::NoScenes { path } => CliError::NoScenes { path },
             e => CliError::Figure(e),
         }
     }
@@ -87,10 +90,7 @@ impl From<RenderError> for CliError {
             }
             e => return CliError::Render(e),
         };
-        CliError::Other {
-            message: format!("{e}; {hint}"),
-            status: 1,
-        }
+        CliError::Hinted { source: e, hint }
     }
 }
 
@@ -113,16 +113,16 @@ impl CliError {
     /// The exit status: 2 for bad input (scene, flags, options), 1 for anything else.
     pub fn status(&self) -> u8 {
         match self {
-            CliError::Scene(_) | CliError::Flag { .. } => 2,
+            CliError::Scene(_) | CliError::Flag { .. } | CliError::NoScenes { .. } => 2,
             CliError::Figure(e) => e.status(),
             CliError::Render(RenderError::InvalidOptions(_)) => 2,
             CliError::Render(_)
             | CliError::Io { .. }
             | CliError::NoFolder { .. }
             | CliError::Output { .. }
-            | CliError::Stdout(_) => 1,
+            | CliError::Stdout(_)
+            | CliError::Hinted { .. } => 1,
             CliError::Viewer(e) => e.status(),
-            CliError::Other { status, .. } => *status,
         }
     }
 }
