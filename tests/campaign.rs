@@ -30,6 +30,18 @@ fn equalising() -> PlanSettings {
     }
 }
 
+/// The plan settings a strategy means for formation `sc`, written out here on their own so the
+/// tests compare the campaign against the planner, not against the campaign's own mapping.
+fn strategy_settings(strategy: Strategy, sc: &[Spacecraft]) -> PlanSettings {
+    let mut settings = equalising();
+    match strategy {
+        Strategy::MinFuel => settings.mu = 0.0,
+        Strategy::Centroid => settings.rotation_point = RotationPointChoice::Fixed(centroid(sc)),
+        _ => {}
+    }
+    settings
+}
+
 fn spec(targets: Vec<Unit<Vector3<f64>>>, reserve: f64, repeat: bool) -> CampaignSpec {
     CampaignSpec {
         boresight: unit(0.0, 0.0, 1.0),
@@ -62,14 +74,7 @@ fn one_target_is_the_planners_rotation_to_the_last_digit() {
         let (axis, angle) = (leg.axis.unwrap(), leg.angle);
         assert!((angle - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
         assert!((axis.into_inner() - Vector3::y()).norm() < 1e-15);
-        let mut settings = equalising();
-        match r.strategy {
-            Strategy::MinFuel => settings.mu = 0.0,
-            Strategy::Centroid => {
-                settings.rotation_point = RotationPointChoice::Fixed(centroid(&sc))
-            }
-            _ => {}
-        }
+        let settings = strategy_settings(r.strategy, &sc);
         let rotation = Rotation {
             axis,
             angle,
@@ -516,14 +521,7 @@ fn the_optimal_roll_never_has_a_higher_j_per_retarget_than_the_minimal_one() {
             assert!(between(&mapped, &leg.target) < 1e-9);
             // psi = 0 from the same state: the minimal rotation, planned as the campaign plans it.
             let (axis, angle) = minimal_rotation(&leg.boresight_before, &leg.target).unwrap();
-            let mut settings = equalising();
-            match r.strategy {
-                Strategy::MinFuel => settings.mu = 0.0,
-                Strategy::Centroid => {
-                    settings.rotation_point = RotationPointChoice::Fixed(centroid(&now))
-                }
-                _ => {}
-            }
+            let settings = strategy_settings(r.strategy, &now);
             let minimal = Rotation {
                 axis,
                 angle,
