@@ -5,9 +5,12 @@
 use nalgebra::Vector3;
 use serde::Serialize;
 
-use super::engine::{DryEvent, Integration, PdGains, PointMotion, RotationRun, Sample};
+use super::engine::{
+    DryEvent, Hooks, Integration, NoNoise, NoiseSource, PdGains, PointMotion, RotationOutcome,
+    RotationRun, Sample,
+};
 use super::model::Model;
-use super::plan::{ManeuverPlan, fuel_norm, point_gains};
+use super::plan::{ManeuverPlan, RotationPlan, fuel_norm, point_gains};
 use super::timeline::{SampledTimeline, info_for, segments_for};
 
 /// Knobs of a closed-loop run.
@@ -67,32 +70,76 @@ pub fn simulate(
     options: &SimulationOptions,
     on_rotation_done: &mut dyn FnMut(usize),
 ) -> SimulationResult {
+    let start = FlightStart::planned(plan);
+    let mut samples: Vec<Sample> = Vec::new();
+    let mut max_err = 0.0_f64;
+    let mut each = |r: &RotationPlan, out: RotationOutcome| {
+        max_err = max_err.max(tracking_error(&out.samples, r, plan.settings.model));
+        on_rotation_done(r.index);
+        // Drop the first sample of later rotations: it repeats the last of the one before.
+        let skip = usize::from(!samples.is_empty());
+        samples.extend(out.samples.into_iter().skip(skip));
+    };
+    let end = fly_rotations::<NoNoise>(plan, options, &start, &Hooks::NONE, None, &mut each);
+    SimulationResult {
+        timeline: SampledTimeline::new(info_for(plan), segments_for(plan), samples),
+        dry: end.dry,
+        fuel_initial: plan.spacecraft.iter().map(|s| s.fuel).collect(),
+        fuel_final: end.fuel,
+        max_tracking_error: max_err,
+    }
+}
+
+/// The true state a flight starts from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlightStart {
+    pub positions: Vec<Vector3<f64>>,
+    pub velocities: Vec<Vector3<f64>>,
+    pub fuel: Vec<f64>,
+}
+
+impl FlightStart {
+    /// The plan's formation at rest with its planned fuel.
+    pub fn planned(plan: &ManeuverPlan) -> Self {
+        FlightStart {
+            positions: plan.spacecraft.iter().map(|s| s.position).collect(),
+            velocities: vec![Vector3::zeros(); plan.spacecraft.len()],
+            fuel: plan.spacecraft.iter().map(|s| s.fuel).collect(),
+        }
+    }
+}
+
+/// Where a flight ended, without samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FlightEnd {
+    pub positions: Vec<Vector3<f64>>,
+    pub fuel: Vec<f64>,
+    pub dry: Vec<DryEvent>,
+    /// Per spacecraft, its largest distance from its reference at any step (m).
+    pub worst_tracking: Vec<f64>,
+}
+
+/// Flies the plan from `start` with `hooks` (truth, dynamics) and navigation noise, handing
+/// each rotation's outcome to `each` before the next starts from its end.
+pub fn fly_rotations<N: NoiseSource>(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    start: &FlightStart,
+    hooks: &Hooks,
+    mut noise: Option<&mut N>,
+    each: &mut dyn FnMut(&RotationPlan, RotationOutcome),
+) -> FlightEnd {
     let n = plan.spacecraft.len();
     let norm = fuel_norm(plan.settings.model);
-    let mut positions: Vec<Vector3<f64>> = plan.spacecraft.iter().map(|s| s.position).collect();
-    let mut velocities = vec![Vector3::zeros(); n];
-    let mut fuel: Vec<f64> = plan.spacecraft.iter().map(|s| s.fuel).collect();
+    let (mut positions, mut velocities) = (start.positions.clone(), start.velocities.clone());
+    let mut fuel = start.fuel.clone();
     let mut point_state: Option<(Vector3<f64>, Vector3<f64>)> = None;
-    let mut samples: Vec<Sample> = Vec::new();
-    let mut dry = Vec::new();
-    let mut max_err = 0.0_f64;
+    let (mut dry, mut worst) = (Vec::new(), vec![0.0_f64; n]);
     for r in &plan.rotations {
         let tracking =
             PdGains::tracking(r.profile.duration).with(options.tracking_kp, options.tracking_kd);
-        let (motion, point, point_velocity, template) = match plan.settings.model {
-            Model::AccDynamic => {
-                let gains = point_gains(&plan.settings, r.profile.duration);
-                let (p, v) = point_state.unwrap_or((r.rotation_point, Vector3::zeros()));
-                // The template of a dynamic point starts where the spacecraft actually are.
-                (PointMotion::Dynamic(gains), p, v, positions.clone())
-            }
-            _ => (
-                PointMotion::Fixed,
-                r.rotation_point,
-                Vector3::zeros(),
-                r.start_positions.clone(),
-            ),
-        };
+        let (motion, point, point_velocity, template) =
+            rotation_start(plan, r, &positions, point_state);
         let run = RotationRun {
             spacecraft: &plan.spacecraft,
             template: &template,
@@ -110,29 +157,51 @@ pub fn simulate(
             t0: r.start_time,
             rotation_index: r.index,
         };
-        let out = run.run();
-        max_err = max_err.max(tracking_error(&out.samples, r, plan.settings.model));
-        positions = out.positions;
-        velocities = out.velocities;
-        fuel = out.fuel;
+        let mut out = run.run_with(hooks, noise.as_deref_mut());
+        positions = std::mem::take(&mut out.positions);
+        velocities = std::mem::take(&mut out.velocities);
+        fuel = std::mem::take(&mut out.fuel);
         point_state = Some((out.point, out.point_velocity));
-        dry.extend(out.dry);
-        on_rotation_done(r.index);
-        // Drop the first sample of later rotations: it repeats the last of the one before.
-        let skip = usize::from(!samples.is_empty());
-        samples.extend(out.samples.into_iter().skip(skip));
+        dry.append(&mut out.dry);
+        worst
+            .iter_mut()
+            .zip(&out.worst_tracking)
+            .for_each(|(w, &o)| *w = w.max(o));
+        each(r, out);
     }
-    SimulationResult {
-        timeline: SampledTimeline::new(info_for(plan), segments_for(plan), samples),
+    FlightEnd {
+        positions,
+        fuel,
         dry,
-        fuel_initial: plan.spacecraft.iter().map(|s| s.fuel).collect(),
-        fuel_final: fuel,
-        max_tracking_error: max_err,
+        worst_tracking: worst,
+    }
+}
+
+/// How rotation `r` moves its point, where the point starts and moves, and the template.
+fn rotation_start(
+    plan: &ManeuverPlan,
+    r: &RotationPlan,
+    positions: &[Vector3<f64>],
+    point_state: Option<(Vector3<f64>, Vector3<f64>)>,
+) -> (PointMotion, Vector3<f64>, Vector3<f64>, Vec<Vector3<f64>>) {
+    match plan.settings.model {
+        Model::AccDynamic => {
+            let gains = point_gains(&plan.settings, r.profile.duration);
+            let (p, v) = point_state.unwrap_or((r.rotation_point, Vector3::zeros()));
+            // The template of a dynamic point starts where the spacecraft actually are.
+            (PointMotion::Dynamic(gains), p, v, positions.to_vec())
+        }
+        _ => (
+            PointMotion::Fixed,
+            r.rotation_point,
+            Vector3::zeros(),
+            r.start_positions.clone(),
+        ),
     }
 }
 
 /// Largest distance from the rigid reference of a fixed-point plan (dynamic: not defined, 0).
-fn tracking_error(samples: &[Sample], r: &super::plan::RotationPlan, model: Model) -> f64 {
+fn tracking_error(samples: &[Sample], r: &RotationPlan, model: Model) -> f64 {
     if model == Model::AccDynamic {
         return 0.0;
     }

@@ -2,7 +2,7 @@
 //! simulation: classical RK4 on fixed steps, each phase of the bang-off-bang profile divided into
 //! whole steps so that no step straddles a switch of phi''.
 
-use nalgebra::{Rotation3, Unit, Vector3};
+use nalgebra::{Matrix3, Rotation3, Unit, Vector3};
 
 use super::model::Spacecraft;
 use super::profile::Profile;
@@ -242,6 +242,94 @@ pub enum PointMotion {
     Dynamic(PdGains),
 }
 
+/// The motion of each spacecraft when no thrust acts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Dynamics {
+    /// The papers' free space: r'' = T / M.
+    Free,
+    /// Clohessy-Wiltshire (Hill) motion relative to a circular reference orbit of mean motion n
+    /// (rad/s). The scene's x, y and z are the radial, along-track and cross-track axes.
+    Hill { mean_motion: f64 },
+}
+
+impl Dynamics {
+    /// The acceleration that the dynamics add to T / M at relative position r and velocity v
+    /// (CW: x'' = 3 n^2 x + 2 n y', y'' = -2 n x', z'' = -n^2 z).
+    #[inline(always)]
+    pub fn acceleration(self, r: &Vector3<f64>, v: &Vector3<f64>) -> Option<Vector3<f64>> {
+        match self {
+            Dynamics::Free => None,
+            Dynamics::Hill { mean_motion: n } => {
+                let n2 = n * n;
+                Some(Vector3::new(
+                    3.0 * n2 * r.x + 2.0 * n * v.y,
+                    -2.0 * n * v.x,
+                    -n2 * r.z,
+                ))
+            }
+        }
+    }
+}
+
+/// What one spacecraft really is, against what the plan and the controller assume.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Truth {
+    /// True mass (kg); the controller divides by the planned one.
+    pub mass: f64,
+    /// Factor on the magnitude of the thrust delivered (after saturation at tau_l).
+    pub thrust_scale: f64,
+    /// Fixed rotation of the delivered thrust against the commanded one (None: aligned).
+    pub misalignment: Option<Matrix3<f64>>,
+    /// Factor on gamma * burn_rate.
+    pub burn_rate: f64,
+}
+
+impl Truth {
+    /// The spacecraft exactly as planned.
+    pub fn exact(sc: &Spacecraft) -> Self {
+        Truth {
+            mass: sc.mass,
+            thrust_scale: 1.0,
+            misalignment: None,
+            burn_rate: 1.0,
+        }
+    }
+
+    /// The thrust delivered for the commanded `u`.
+    #[inline(always)]
+    fn delivered(&self, u: Vector3<f64>) -> Vector3<f64> {
+        let u = u * self.thrust_scale;
+        match &self.misalignment {
+            Some(m) => m * u,
+            None => u,
+        }
+    }
+}
+
+/// Navigation noise on the measured state, one draw per spacecraft and RK4 step.
+pub trait NoiseSource {
+    /// Position and velocity noise of one spacecraft for the next step.
+    fn draw(&mut self) -> (Vector3<f64>, Vector3<f64>);
+}
+
+/// How a flight differs from the plan: per-spacecraft truth (None: exactly as planned), the
+/// dynamics, and whether to keep samples (a Monte Carlo run needs none).
+#[derive(Clone, Copy)]
+pub struct Hooks<'a> {
+    pub truth: Option<&'a [Truth]>,
+    pub dynamics: Dynamics,
+    pub record_samples: bool,
+}
+
+impl Hooks<'_> {
+    /// Today's `pivot simulate`: as planned, free space, samples kept.
+    pub const NONE: Hooks<'static> = Hooks {
+        truth: None,
+        dynamics: Dynamics::Free,
+        record_samples: true,
+    };
+}
+
 /// Inputs of one rotation's integration.
 pub struct RotationRun<'a> {
     pub spacecraft: &'a [Spacecraft],
@@ -276,6 +364,8 @@ pub struct RotationOutcome {
     pub fuel: Vec<f64>,
     pub point: Vector3<f64>,
     pub point_velocity: Vector3<f64>,
+    /// Per spacecraft, the largest distance from its reference at the end of any step (m).
+    pub worst_tracking: Vec<f64>,
 }
 
 /// The integration state's layout: the rotation point's position r_R and velocity v_R, then per
@@ -412,11 +502,18 @@ impl RotationRun<'_> {
         (v, a)
     }
 
-    /// Thrust of spacecraft i (zero when empty) and the template's velocity.
+    /// Commanded thrust of spacecraft i (zero when empty) and the template's velocity. The
+    /// controller sees the measured state: the true one plus `noise` (position, velocity).
     /// The stage's phi'' is that of the phase being integrated: a stage evaluated at the end
     /// of a phase must not see the next phase's value, or RK4 drops to first order.
     #[inline(always)]
-    fn thrust(&self, stage: &Stage, y: &[f64], i: usize) -> (Vector3<f64>, Vector3<f64>) {
+    fn thrust(
+        &self,
+        stage: &Stage,
+        y: &[f64],
+        i: usize,
+        noise: Option<&(Vector3<f64>, Vector3<f64>)>,
+    ) -> (Vector3<f64>, Vector3<f64>) {
         let sc = &self.spacecraft[i];
         let y = State(y);
         let p = y.template(i);
@@ -427,7 +524,11 @@ impl RotationRun<'_> {
         let u = match self.tracking {
             None => a_ref * sc.mass,
             Some(g) => {
-                let (r, v) = (y.position(i), y.velocity(i));
+                let (mut r, mut v) = (y.position(i), y.velocity(i));
+                if let Some((dr, dv)) = noise {
+                    r += dr;
+                    v += dv;
+                }
                 let u = (a_ref + (p - r) * g.kp + (v_ref - v) * g.kd) * sc.mass;
                 let n = u.norm();
                 if n > sc.max_thrust {
@@ -440,41 +541,57 @@ impl RotationRun<'_> {
         (u, v_ref)
     }
 
-    fn derivative(&self, t: f64, phase_acceleration: f64, y: &[f64], dy: &mut [f64]) {
-        let stage = self.stage(t, phase_acceleration, y);
-        let (z, r_r, v_r) = (stage.z, stage.r_r, stage.v_r);
-        let n = self.spacecraft.len();
-        let state = State(y);
-        let mut dy = StateMut(dy);
+    /// The rotation point's derivative: still, or the PD law toward r_uf (ACC section 4).
+    #[inline(always)]
+    fn point_derivative(&self, stage: &Stage, y: &[f64], dy: &mut StateMut) {
         match self.motion {
             PointMotion::Fixed => {
                 dy.set_point(&Vector3::zeros());
                 dy.set_point_velocity(&Vector3::zeros());
             }
             PointMotion::Dynamic(g) => {
-                let r_uf = centre_of_unavailable_fuel_in_state(y, n);
-                let a = (r_uf - r_r) * g.kp - v_r * g.kd;
+                let r_uf = centre_of_unavailable_fuel_in_state(y, self.spacecraft.len());
+                let a = (r_uf - stage.r_r) * g.kp - stage.v_r * g.kd;
                 // Motion along z changes nothing (docs/errata.md, item 20): keep the point in its plane.
-                let a = a - z * a.dot(&z);
-                dy.set_point(&v_r);
+                let a = a - stage.z * a.dot(&stage.z);
+                dy.set_point(&stage.v_r);
                 dy.set_point_velocity(&a);
             }
         }
-        for i in 0..n {
+    }
+
+    fn derivative(
+        &self,
+        t: f64,
+        phase_acceleration: f64,
+        step: &StepInputs,
+        y: &[f64],
+        dy: &mut [f64],
+    ) {
+        let stage = self.stage(t, phase_acceleration, y);
+        let (z, r_r) = (stage.z, stage.r_r);
+        let state = State(y);
+        let mut dy = StateMut(dy);
+        self.point_derivative(&stage, y, &mut dy);
+        for i in 0..self.spacecraft.len() {
             let sc = &self.spacecraft[i];
-            let (u, v_ref) = self.thrust(&stage, y, i);
+            let (u, v_ref) = self.thrust(&stage, y, i, step.noise.get(i));
             dy.set_template(i, &v_ref);
-            match self.tracking {
-                None => {
-                    dy.set_position(i, &v_ref);
-                    let a = u / sc.mass;
-                    dy.set_velocity(i, &a);
-                }
-                Some(_) => {
-                    let v = state.velocity(i);
-                    dy.set_position(i, &v);
-                    dy.set_velocity(i, &(u / sc.mass));
-                }
+            let truth = step.truth.map(|t| &t[i]);
+            // The dynamics see the delivered thrust and the true mass.
+            let (u, mass, burn) = match truth {
+                None => (u, sc.mass, sc.burn_rate),
+                Some(t) => (t.delivered(u), t.mass, sc.burn_rate * t.burn_rate),
+            };
+            let v = match self.tracking {
+                None => v_ref,
+                Some(_) => state.velocity(i),
+            };
+            dy.set_position(i, &v);
+            let a = u / mass;
+            match step.dynamics.acceleration(&state.position(i), &v) {
+                None => dy.set_velocity(i, &a),
+                Some(extra) => dy.set_velocity(i, &(a + extra)),
             }
             *dy.fuel_mut(i) = if state.fuel(i) > 0.0 {
                 let norm = match self.norm {
@@ -485,7 +602,7 @@ impl RotationRun<'_> {
                         thrust_norm(self.norm, &u, &rel, &z)
                     }
                 };
-                -sc.gamma * sc.burn_rate * norm
+                -sc.gamma * burn * norm
             } else {
                 0.0
             };
@@ -497,7 +614,7 @@ impl RotationRun<'_> {
         let stage = self.stage(t, self.profile.acceleration_at(t), y);
         let spacecraft = (0..n)
             .map(|i| {
-                let (thrust, _) = self.thrust(&stage, y, i);
+                let (thrust, _) = self.thrust(&stage, y, i, None);
                 let state = State(y);
                 SampleSpacecraft {
                     position: state.position(i),
@@ -522,19 +639,31 @@ impl RotationRun<'_> {
         }
     }
 
-    /// Integrates the rotation.
+    /// Integrates the rotation as planned, in free space, keeping samples.
     pub fn run(&self) -> RotationOutcome {
-        let mut progress = self.start();
+        self.run_with::<NoNoise>(&Hooks::NONE, None)
+    }
+
+    /// Integrates the rotation with `hooks` and, if given, navigation noise drawn once per step.
+    pub fn run_with<N: NoiseSource>(
+        &self,
+        hooks: &Hooks,
+        mut noise: Option<&mut N>,
+    ) -> RotationOutcome {
+        let mut progress = self.start(hooks.record_samples);
+        if noise.is_some() {
+            progress.noise = vec![(Vector3::zeros(), Vector3::zeros()); self.spacecraft.len()];
+        }
         let every = self.integration.sample_every.max(1);
-        for (a, b, steps) in phase_grid(&self.profile, self.integration.steps.max(3)) {
-            self.integrate_phase(&mut progress, (a, b, steps), every);
+        for phase in phase_grid(&self.profile, self.integration.steps.max(3)) {
+            self.integrate_phase(&mut progress, phase, every, hooks, &mut noise);
         }
         progress.end_samples_done();
         self.outcome(progress)
     }
 
-    /// The state at the start (see [`layout`]) and the first sample.
-    fn start(&self) -> Progress {
+    /// The state at the start (see [`layout`]) and, if kept, the first sample.
+    fn start(&self, record: bool) -> Progress {
         let n = self.spacecraft.len();
         let mut y = vec![0.0; layout::len(n)];
         let mut start = StateMut(&mut y);
@@ -546,36 +675,62 @@ impl RotationRun<'_> {
             start.set_velocity(i, &self.velocities[i]);
             *start.fuel_mut(i) = self.fuel[i];
         }
-        let samples = vec![self.sample(0.0, &y)];
+        let samples = if record {
+            vec![self.sample(0.0, &y)]
+        } else {
+            Vec::new()
+        };
         Progress {
             y,
             scratch: Default::default(),
             samples,
+            record,
             dry: Vec::new(),
             was_dry: (0..n).map(|i| self.fuel[i] <= 0.0).collect(),
             before: vec![0.0; n],
+            worst: vec![0.0; n],
+            noise: Vec::new(),
             count: 0,
         }
     }
 
     /// RK4 over one phase `(a, b, steps)` of the grid, with that phase's phi'' held fixed (a
     /// stage at the phase's end must not see the next phase's value); samples every `every` steps
-    /// and at the phase's end.
-    fn integrate_phase(&self, p: &mut Progress, (a, b, steps): (f64, f64, usize), every: usize) {
+    /// and at the phase's end. The navigation noise is drawn once per step and held over its four
+    /// stages: RK4 integrates a derivative that is smooth over the step, and noise that changed
+    /// from stage to stage would be no function of (t, y) at all.
+    fn integrate_phase<N: NoiseSource>(
+        &self,
+        p: &mut Progress,
+        (a, b, steps): (f64, f64, usize),
+        every: usize,
+        hooks: &Hooks,
+        noise: &mut Option<&mut N>,
+    ) {
         let dt = (b - a) / steps as f64;
         let phase_acceleration = self.profile.acceleration_at(0.5 * (a + b));
-        let mut f =
-            |t: f64, y: &[f64], dy: &mut [f64]| self.derivative(t, phase_acceleration, y, dy);
         for k in 0..steps {
             let t = a + k as f64 * dt;
+            if let Some(source) = noise.as_deref_mut() {
+                p.noise.iter_mut().for_each(|slot| *slot = source.draw());
+            }
             for (i, b) in p.before.iter_mut().enumerate() {
                 *b = State(&p.y).fuel(i);
             }
+            let step = StepInputs {
+                truth: hooks.truth,
+                dynamics: hooks.dynamics,
+                noise: &p.noise,
+            };
+            let mut f = |t: f64, y: &[f64], dy: &mut [f64]| {
+                self.derivative(t, phase_acceleration, &step, y, dy)
+            };
             rk4_step(&mut f, t, dt, &mut p.y, &mut p.scratch);
             self.record_dry(p, t, dt);
+            p.record_tracking();
             p.count += 1;
             let last = k + 1 == steps;
-            if p.count.is_multiple_of(every) || last {
+            if p.record && (p.count.is_multiple_of(every) || last) {
                 p.samples.push(self.sample(t + dt, &p.y));
             }
         }
@@ -626,24 +781,53 @@ impl RotationRun<'_> {
             fuel: (0..n).map(|i| end.fuel(i).max(0.0)).collect(),
             point: end.point(),
             point_velocity: end.point_velocity(),
+            worst_tracking: p.worst,
         }
     }
 }
 
 /// What `RotationRun::run` carries from step to step: the state and RK4's scratch, the samples
 /// and dry events so far, which tanks are empty, each tank's fuel before the current step, and
-/// the steps taken.
+/// the steps taken; whether samples are kept, each spacecraft's largest distance from its
+/// reference so far, and this step's navigation noise (empty without noise).
 struct Progress {
     y: Vec<f64>,
     scratch: [Vec<f64>; 5],
     samples: Vec<Sample>,
+    record: bool,
     dry: Vec<DryEvent>,
     was_dry: Vec<bool>,
     before: Vec<f64>,
+    worst: Vec<f64>,
+    noise: Vec<(Vector3<f64>, Vector3<f64>)>,
     count: usize,
 }
 
+/// What the derivative reads besides the state.
+struct StepInputs<'a> {
+    truth: Option<&'a [Truth]>,
+    dynamics: Dynamics,
+    noise: &'a [(Vector3<f64>, Vector3<f64>)],
+}
+
+/// No navigation noise.
+pub struct NoNoise;
+
+impl NoiseSource for NoNoise {
+    fn draw(&mut self) -> (Vector3<f64>, Vector3<f64>) {
+        (Vector3::zeros(), Vector3::zeros())
+    }
+}
+
 impl Progress {
+    /// Each spacecraft's distance from its reference (the template) after a step.
+    fn record_tracking(&mut self) {
+        let y = State(&self.y);
+        for (i, w) in self.worst.iter_mut().enumerate() {
+            *w = w.max((y.position(i) - y.template(i)).norm());
+        }
+    }
+
     /// The final sample's phase is Done and it shows no thrust.
     fn end_samples_done(&mut self) {
         if let Some(s) = self.samples.last_mut() {

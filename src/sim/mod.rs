@@ -4,8 +4,10 @@
 pub mod campaign;
 pub mod closed_loop;
 pub mod cost;
+pub mod dispersion;
 pub mod engine;
 pub mod model;
+pub mod montecarlo;
 pub mod optimise;
 pub mod plan;
 pub mod polynomial;

@@ -1,0 +1,333 @@
+//! Monte Carlo robustness of the closed loop: each run draws its errors (`dispersion`), flies the
+//! nominal plan without re-planning and records fuel, pointing and tracking; the summary gives
+//! each quantity's distribution and the probability that a tank runs dry (docs/montecarlo.md).
+
+use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use nalgebra::{Matrix3, Vector3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use super::closed_loop::{FlightEnd, FlightStart, SimulationOptions, fly_rotations};
+use super::dispersion::{Dispersions, draw_run};
+use super::engine::{Dynamics, Hooks, NoNoise, Truth};
+use super::plan::ManeuverPlan;
+
+/// mu of the Earth (m^3/s^2, EGM96/WGS 84), for `orbit_radius`: n = sqrt(mu / r^3).
+pub const MU_EARTH: f64 = 3.986_004_418e14;
+
+/// The mean motion (rad/s) of a circular Earth orbit of radius `r` (m).
+pub fn mean_motion_of_radius(r: f64) -> f64 {
+    (MU_EARTH / (r * r * r)).sqrt()
+}
+
+/// `[dispersions]` and `[environment]` of a scene.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MonteCarloSpec {
+    pub dispersions: Dispersions,
+    pub runs: u64,
+    pub seed: u64,
+    pub dynamics: Dynamics,
+}
+
+/// Runs when neither the scene nor the command line says.
+pub const DEFAULT_RUNS: u64 = 1000;
+
+impl Default for MonteCarloSpec {
+    fn default() -> Self {
+        MonteCarloSpec {
+            dispersions: Dispersions::NONE,
+            runs: DEFAULT_RUNS,
+            seed: 0,
+            dynamics: Dynamics::Free,
+        }
+    }
+}
+
+/// What one run left behind (per spacecraft in the plan's order).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub run: u64,
+    pub fuel_initial: Vec<f64>,
+    pub fuel_used: Vec<f64>,
+    pub fuel_used_total: f64,
+    pub final_attitude_error_deg: f64,
+    /// Distance of each spacecraft's final position from the planned one (m).
+    pub final_position_error: Vec<f64>,
+    /// Largest distance of each spacecraft from its reference at any step (m).
+    pub max_tracking_error: Vec<f64>,
+    /// When each tank ran dry (s since the start), if it did.
+    pub dry_at: Vec<Option<f64>>,
+}
+
+impl RunRecord {
+    /// The spacecraft with the least fuel left as a fraction of its initial fuel (the first of
+    /// equals): the one that limits this run.
+    pub fn limiting(&self) -> usize {
+        let left = |i: usize| {
+            let f0 = self.fuel_initial[i];
+            if f0 > 0.0 {
+                (f0 - self.fuel_used[i]) / f0
+            } else {
+                0.0
+            }
+        };
+        (0..self.fuel_used.len()).fold(0, |best, i| if left(i) < left(best) { i } else { best })
+    }
+}
+
+/// Flies run `run`: its errors drawn from (seed, run), the plan flown once in closed loop.
+pub fn fly_run(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    spec: &MonteCarloSpec,
+    run: u64,
+) -> RunRecord {
+    let mut errors = draw_run(&spec.dispersions, &plan.spacecraft, spec.seed, run);
+    let hooks = Hooks {
+        truth: Some(&errors.truth),
+        dynamics: spec.dynamics,
+        record_samples: false,
+    };
+    let end = fly_rotations(
+        plan,
+        options,
+        &errors.start,
+        &hooks,
+        errors.noise.as_mut(),
+        &mut |_, _| {},
+    );
+    record(plan, run, &errors.start, &end)
+}
+
+/// The run with every error zero, under `dynamics`.
+pub fn fly_nominal(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    dynamics: Dynamics,
+) -> RunRecord {
+    let truth: Vec<Truth> = plan.spacecraft.iter().map(Truth::exact).collect();
+    let start = FlightStart::planned(plan);
+    let hooks = Hooks {
+        truth: Some(&truth),
+        dynamics,
+        record_samples: false,
+    };
+    let end = fly_rotations::<NoNoise>(plan, options, &start, &hooks, None, &mut |_, _| {});
+    record(plan, 0, &start, &end)
+}
+
+fn record(plan: &ManeuverPlan, run: u64, start: &FlightStart, end: &FlightEnd) -> RunRecord {
+    let n = plan.spacecraft.len();
+    let planned_end: Vec<Vector3<f64>> = match plan.rotations.last() {
+        Some(r) => r.end_positions.clone(),
+        None => plan.spacecraft.iter().map(|s| s.position).collect(),
+    };
+    let fuel_used: Vec<f64> = (0..n).map(|i| start.fuel[i] - end.fuel[i]).collect();
+    RunRecord {
+        run,
+        fuel_initial: start.fuel.clone(),
+        fuel_used_total: fuel_used.iter().sum(),
+        fuel_used,
+        final_attitude_error_deg: attitude_error_deg(&planned_end, &end.positions),
+        final_position_error: (0..n)
+            .map(|i| (end.positions[i] - planned_end[i]).norm())
+            .collect(),
+        max_tracking_error: end.worst_tracking.clone(),
+        dry_at: (0..n)
+            .map(|i| end.dry.iter().find(|d| d.spacecraft == i).map(|d| d.t))
+            .collect(),
+    }
+}
+
+/// The angle (degrees) of the best-fit rotation (Kabsch: the SVD of the cross-covariance, with
+/// the sign of its determinant fixed so that it is a proper rotation) that takes the planned
+/// positions about their centroid onto the actual ones about theirs. Where the planned formation
+/// is a line, only the line's direction is defined and the angle is that between the lines.
+pub fn attitude_error_deg(planned: &[Vector3<f64>], actual: &[Vector3<f64>]) -> f64 {
+    let n = planned.len().max(1) as f64;
+    let cp = planned.iter().sum::<Vector3<f64>>() / n;
+    let ca = actual.iter().sum::<Vector3<f64>>() / n;
+    let mut h = Matrix3::zeros();
+    for (p, a) in planned.iter().zip(actual) {
+        h += (p - cp) * (a - ca).transpose();
+    }
+    let svd = h.svd(true, true);
+    let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
+        return 0.0;
+    };
+    let s = svd.singular_values;
+    let (i0, _) = s.argmax();
+    let rest = s.iter().enumerate().filter(|&(i, _)| i != i0);
+    let second = rest.map(|(_, &x)| x).fold(0.0_f64, f64::max);
+    let cos = if second <= 1e-12 * s[i0] {
+        let (pu, pv) = (u.column(i0), v_t.row(i0).transpose());
+        pu.dot(&pv)
+    } else {
+        let d = (v_t.transpose() * u.transpose()).determinant().signum();
+        // The sign fix goes on the smallest singular value's direction.
+        let mut fix = Matrix3::identity();
+        let (imin, _) = s.argmin();
+        fix[(imin, imin)] = d;
+        let r = v_t.transpose() * fix * u.transpose();
+        (r.trace() - 1.0) / 2.0
+    };
+    let angle = cos.clamp(-1.0, 1.0).acos().to_degrees();
+    if angle.is_finite() { angle } else { 0.0 }
+}
+
+/// The run indices of shard `k` of `count` (1-based): the contiguous block
+/// [floor((k - 1) runs / count), floor(k runs / count)).
+pub fn shard_range(runs: u64, k: u64, count: u64) -> Range<u64> {
+    let at = |j: u64| ((j as u128 * runs as u128) / count as u128) as u64;
+    at(k - 1)..at(k)
+}
+
+/// Flies the runs of `indices` on rayon's threads, calling `tick` after each. A run that has not
+/// started when `stop` is set is skipped; the records come back in run order.
+pub fn fly_runs(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    spec: &MonteCarloSpec,
+    indices: Range<u64>,
+    stop: &AtomicBool,
+    tick: &(dyn Fn() + Sync),
+) -> Vec<RunRecord> {
+    let done: Vec<Option<RunRecord>> = indices
+        .into_par_iter()
+        .map(|run| {
+            if stop.load(Ordering::Relaxed) {
+                return None;
+            }
+            let r = fly_run(plan, options, spec, run);
+            tick();
+            Some(r)
+        })
+        .collect();
+    done.into_iter().flatten().collect()
+}
+
+/// mean, standard deviation (n - 1), nearest-rank percentiles and maximum of a sample.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Stats {
+    pub mean: f64,
+    pub std: f64,
+    pub p5: f64,
+    pub p50: f64,
+    pub p95: f64,
+    pub p99: f64,
+    pub max: f64,
+}
+
+impl Stats {
+    /// The statistics of `x` (summed in the given order); None for no values.
+    pub fn of(x: &[f64]) -> Option<Stats> {
+        let n = x.len();
+        if n == 0 {
+            return None;
+        }
+        let mean = x.iter().sum::<f64>() / n as f64;
+        let var = if n > 1 {
+            x.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64
+        } else {
+            0.0
+        };
+        let mut sorted = x.to_vec();
+        sorted.sort_by(f64::total_cmp);
+        Some(Stats {
+            mean,
+            std: var.sqrt(),
+            p5: nearest_rank(&sorted, 5.0),
+            p50: nearest_rank(&sorted, 50.0),
+            p95: nearest_rank(&sorted, 95.0),
+            p99: nearest_rank(&sorted, 99.0),
+            max: sorted[n - 1],
+        })
+    }
+}
+
+/// The nearest-rank percentile: the smallest value with at least p % of the sample at or below
+/// it, x[ceil(p n / 100) - 1] of the sorted sample.
+pub fn nearest_rank(sorted: &[f64], p: f64) -> f64 {
+    let n = sorted.len();
+    let rank = ((p / 100.0) * n as f64).ceil() as usize;
+    sorted[rank.clamp(1, n) - 1]
+}
+
+/// The 95 % Wilson score interval of k successes in n trials.
+pub fn wilson95(k: usize, n: usize) -> (f64, f64) {
+    if n == 0 {
+        return (0.0, 1.0);
+    }
+    let z = 1.959_963_984_540_054;
+    let (nf, p) = (n as f64, k as f64 / n as f64);
+    let denom = 1.0 + z * z / nf;
+    let centre = (p + z * z / (2.0 * nf)) / denom;
+    let half = z * (p * (1.0 - p) / nf + z * z / (4.0 * nf * nf)).sqrt() / denom;
+    ((centre - half).max(0.0), (centre + half).min(1.0))
+}
+
+/// The summary of a set of runs (in run order).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Summary {
+    pub runs: usize,
+    pub fuel_used_total: Option<Stats>,
+    pub final_attitude_error_deg: Option<Stats>,
+    pub fuel_used: Vec<Option<Stats>>,
+    pub final_position_error: Vec<Option<Stats>>,
+    pub max_tracking_error: Vec<Option<Stats>>,
+    /// Runs in which each tank ran dry, and in which any did.
+    pub dry_count: Vec<usize>,
+    pub any_dry: usize,
+    /// Runs that each spacecraft limited ([`RunRecord::limiting`]).
+    pub limiting_count: Vec<usize>,
+}
+
+impl Summary {
+    pub fn of(records: &[RunRecord], n: usize) -> Summary {
+        let column = |f: &dyn Fn(&RunRecord) -> f64| -> Option<Stats> {
+            Stats::of(&records.iter().map(f).collect::<Vec<_>>())
+        };
+        let mut limiting_count = vec![0; n];
+        for r in records {
+            limiting_count[r.limiting()] += 1;
+        }
+        Summary {
+            runs: records.len(),
+            fuel_used_total: column(&|r| r.fuel_used_total),
+            final_attitude_error_deg: column(&|r| r.final_attitude_error_deg),
+            fuel_used: (0..n).map(|i| column(&|r| r.fuel_used[i])).collect(),
+            final_position_error: (0..n)
+                .map(|i| column(&|r| r.final_position_error[i]))
+                .collect(),
+            max_tracking_error: (0..n)
+                .map(|i| column(&|r| r.max_tracking_error[i]))
+                .collect(),
+            dry_count: (0..n)
+                .map(|i| records.iter().filter(|r| r.dry_at[i].is_some()).count())
+                .collect(),
+            any_dry: records
+                .iter()
+                .filter(|r| r.dry_at.iter().any(Option::is_some))
+                .count(),
+            limiting_count,
+        }
+    }
+
+    /// P(any tank dry) and its 95 % Wilson interval.
+    pub fn p_any_dry(&self) -> (f64, (f64, f64)) {
+        let p = if self.runs > 0 {
+            self.any_dry as f64 / self.runs as f64
+        } else {
+            0.0
+        };
+        (p, wilson95(self.any_dry, self.runs))
+    }
+
+    /// The spacecraft that limited the most runs (the first of equals).
+    pub fn most_often_limiting(&self) -> usize {
+        let c = &self.limiting_count;
+        (0..c.len()).fold(0, |best, i| if c[i] > c[best] { i } else { best })
+    }
+}
