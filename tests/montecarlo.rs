@@ -202,3 +202,51 @@ fn truth_hooks_change_the_flight_as_the_physics_says() {
         );
     }
 }
+
+/// CPU time of this thread (s): steadier than the wall clock on a shared machine.
+fn thread_cpu() -> f64 {
+    let mut t = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // Sound: a plain system call writing into a local.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
+}
+
+#[test]
+#[ignore]
+fn time_one_run() {
+    let (scene, plan) = table1_scene();
+    let options = scene.simulation_options();
+    let k = 40;
+    let t = thread_cpu();
+    for _ in 0..k {
+        simulate(&plan, &options, &mut |_| {});
+    }
+    eprintln!("simulate: {:.3} ms", (thread_cpu() - t) * 1e3 / k as f64);
+    let full = Dispersions {
+        thrust_scale: 0.02,
+        thrust_misalignment_deg: 0.5,
+        mass: 0.01,
+        fuel: 0.01,
+        burn_rate: 0.02,
+        position_noise: 0.01,
+        velocity_noise: 1e-5,
+        initial_position: 0.1,
+        initial_velocity: 1e-5,
+        ..Dispersions::NONE
+    };
+    let quiet = Dispersions {
+        position_noise: 0.0,
+        velocity_noise: 0.0,
+        ..full
+    };
+    for (what, d) in [("zero", Dispersions::NONE), ("no noise", quiet), ("dispersed", full)] {
+        let t = thread_cpu();
+        for run in 0..k {
+            fly_run(&plan, &options, &spec(d, Dynamics::Free), run);
+        }
+        eprintln!("fly_run {what}: {:.3} ms", (thread_cpu() - t) * 1e3 / k as f64);
+    }
+}

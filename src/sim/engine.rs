@@ -19,6 +19,9 @@ pub enum FuelNorm {
 }
 
 /// The norm of thrust `u` for a spacecraft at offset `r` from the axis through the rotation point.
+/// Inlined: the closed loop evaluates it per spacecraft and RK4 stage, and the spacecraft's
+/// independent chains of square root and divisions then overlap.
+#[inline(always)]
 pub fn thrust_norm(norm: FuelNorm, u: &Vector3<f64>, r: &Vector3<f64>, z: &Vector3<f64>) -> f64 {
     match norm {
         FuelNorm::Euclidean => u.norm(),
