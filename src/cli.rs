@@ -5,6 +5,7 @@
 use std::path::PathBuf;
 
 use crate::figure::FigureError;
+use crate::montecarlo_report::MergeError;
 use crate::output::OutputError;
 use crate::render::RenderError;
 use crate::scene::SceneError;
@@ -50,6 +51,15 @@ pub enum CliError {
         path.display()
     )]
     NoScenes { path: PathBuf },
+    /// `pivot montecarlo merge`: shards that do not make one job.
+    #[error(transparent)]
+    Merge(#[from] MergeError),
+    /// A Monte Carlo job stopped by SIGINT or SIGTERM after finishing `done` runs of `of`.
+    #[error(
+        "interrupted by {}: stopped after {done} of {of} runs; the summary and the CSV cover those {done}",
+        if *signal == 2 { "SIGINT" } else { "SIGTERM" }
+    )]
+    Interrupted { signal: i32, done: usize, of: u64 },
     /// A renderer's error that a flag can mend, told with that flag.
     #[error("{source}; {hint}")]
     Hinted {
@@ -123,6 +133,8 @@ impl CliError {
             | CliError::Stdout(_)
             | CliError::Hinted { .. } => 1,
             CliError::Viewer(e) => e.status(),
+            CliError::Merge(_) => 2,
+            CliError::Interrupted { signal, .. } => (128 + signal) as u8,
         }
     }
 }

@@ -16,6 +16,7 @@ pub mod cli;
 pub mod figure;
 pub mod format;
 pub mod limits;
+pub mod montecarlo_report;
 pub mod output;
 pub mod render;
 pub mod render_job;

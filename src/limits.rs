@@ -253,6 +253,39 @@ pub const ROTATIONS: Count = Count {
     max: 10_000,
 };
 
+/// Runs of one Monte Carlo job (`[dispersions] runs`, `pivot montecarlo --runs`).
+pub const MC_RUNS: Count = Count {
+    min: 1,
+    max: 100_000_000,
+};
+
+/// Shards of one Monte Carlo job (`--shard K/N`: N).
+pub const MC_SHARDS: Count = Count {
+    min: 1,
+    max: 1_000_000,
+};
+
+/// A relative 1-sigma error (thrust scale, mass, fuel, burn rate): at 4 sigma a factor stays
+/// at least 0.2, so no mass, thrust or burn rate reaches zero.
+pub const DISPERSION_RELATIVE: Span = Span::closed(0.0, 0.2, "(1-sigma, relative)");
+
+/// The 1-sigma pointing error of a thruster.
+pub const DISPERSION_MISALIGNMENT_DEG: Span = Span::closed(0.0, 10.0, "degrees (1-sigma)");
+
+/// 1-sigma errors of positions (navigation or initial).
+pub const DISPERSION_POSITION: Span = Span::closed(0.0, 1000.0, "m (1-sigma)");
+
+/// 1-sigma errors of velocities (navigation or initial).
+pub const DISPERSION_VELOCITY: Span = Span::closed(0.0, 1.0, "m/s (1-sigma)");
+
+/// Mean motion of the reference orbit (`[environment] mean_motion`); 0.0012 rad/s is an orbit
+/// at the Earth's surface.
+pub const MEAN_MOTION: Span = Span::closed(0.0, 0.01, "rad/s");
+
+/// Radius of a circular Earth reference orbit (`[environment] orbit_radius`), from the Earth's
+/// surface out.
+pub const ORBIT_RADIUS: Span = Span::closed(6.378_137e6, 1.0e10, "m from the Earth's centre");
+
 #[cfg(test)]
 mod tests {
     use super::*;

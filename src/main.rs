@@ -51,6 +51,10 @@ enum Command {
     /// Run the scene's [campaign]: retargets until a tank reaches its reserve, strategy against
     /// strategy (docs/campaigns.md).
     Campaign(CampaignArgs),
+    /// Fly the plan many times with drawn errors ([dispersions], [environment]): fuel, pointing,
+    /// tracking and dry tanks as distributions (docs/montecarlo.md).
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+    Montecarlo(MonteCarloArgs),
     /// Draw the papers' figures as PNG images (cost map, fuel bars, paths, or all of them).
     Figure(pivot::figure::FigureArgs),
     /// Render the maneuver headless (wgpu offscreen) to PNG frames, a still, a GIF or an MP4.
@@ -82,6 +86,43 @@ struct CampaignArgs {
     /// Run only these strategies, in this order (repeatable; default: the scene's).
     #[arg(long = "strategy", value_name = "NAME", value_enum)]
     strategies: Vec<Strategy>,
+}
+
+#[derive(clap::Args)]
+struct MonteCarloArgs {
+    #[command(subcommand)]
+    merge: Option<MonteCarloMerge>,
+    /// Scene file (TOML, see docs/scenes.md and docs/montecarlo.md).
+    #[arg(required = true)]
+    scene: Option<PathBuf>,
+    /// Runs (default: the scene's [dispersions] runs, else 1000).
+    #[arg(long, value_name = "N")]
+    runs: Option<u64>,
+    /// Seed of the draws (default: the scene's [dispersions] seed, else 0).
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// Print one JSON object instead of the table.
+    #[arg(long)]
+    json: bool,
+    /// Write one row per run as CSV to this file.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Fly only shard K of N: the runs floor((K-1) runs / N) to floor(K runs / N) - 1.
+    #[arg(long, value_name = "K/N")]
+    shard: Option<String>,
+}
+
+#[derive(Subcommand)]
+enum MonteCarloMerge {
+    /// Merge the --json outputs of the shards of one job into that job's summary.
+    Merge {
+        /// The shards' JSON files.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+    },
 }
 
 fn io_failure(path: &Path, what: &'static str, e: std::io::Error) -> CliError {
@@ -249,12 +290,126 @@ fn run(cli: Cli) -> Result<(), CliError> {
             emit(&report::simulation_text(&result))?;
         }
         Some(Command::Campaign(args)) => run_campaign_command(&args)?,
+        Some(Command::Montecarlo(args)) => montecarlo::run(&args)?,
         Some(Command::Figure(args)) => {
             let text = pivot::figure::run(&args)?;
             emit(&text)?;
         }
     }
     Ok(())
+}
+
+mod montecarlo {
+    use super::*;
+    use pivot::limits::{MC_RUNS, MC_SHARDS};
+    use pivot::montecarlo_report::{self as mr, Job, JobHeader};
+    use pivot::sim::engine::Dynamics;
+    use pivot::sim::montecarlo::{fly_nominal, fly_runs, shard_range};
+
+    pub(super) fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
+        match (&args.merge, &args.scene) {
+            (Some(MonteCarloMerge::Merge { files, json }), _) => merge(files, *json),
+            (None, Some(scene)) => fly(args, scene),
+            (None, None) => Err(CliError::flag(
+                "SCENE",
+                "",
+                "give a scene file or `merge FILE...`",
+            )),
+        }
+    }
+
+    /// `--shard K/N`: 1 <= K <= N, N in [`MC_SHARDS`].
+    fn parse_shard(text: &str) -> Result<(u64, u64), CliError> {
+        let bad = |why: String| CliError::flag("--shard", text, why);
+        let (k, n) = text
+            .split_once('/')
+            .and_then(|(k, n)| Some((k.trim().parse::<u64>().ok()?, n.trim().parse::<u64>().ok()?)))
+            .ok_or_else(|| bad("expected K/N, two whole numbers, e.g. 1/4".into()))?;
+        MC_SHARDS
+            .check(n)
+            .map_err(|r| bad(format!("N (the number of shards) allowed: {r}")))?;
+        if !(1..=n).contains(&k) {
+            return Err(bad(format!("K (this shard) allowed: 1 to N ({n})")));
+        }
+        Ok((k, n))
+    }
+
+    fn fly(args: &MonteCarloArgs, path: &Path) -> Result<(), CliError> {
+        let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+        if let Some(r) = args.runs {
+            MC_RUNS
+                .check(r)
+                .map_err(|a| CliError::flag("--runs", r, format!("allowed: {a}")))?;
+        }
+        if let Some(p) = &args.csv {
+            check_writable(p)?;
+        }
+        let scene = Scene::load(path)?;
+        let plan = plan_scene(&scene)?;
+        let mut spec = scene.montecarlo;
+        spec.runs = args.runs.unwrap_or(spec.runs);
+        spec.seed = args.seed.unwrap_or(spec.seed);
+        let options = scene.simulation_options();
+        let nominal = fly_nominal(&plan, &options, spec.dynamics);
+        let nominal_free_space = match spec.dynamics {
+            Dynamics::Free => nominal.clone(),
+            Dynamics::Hill { .. } => fly_nominal(&plan, &options, Dynamics::Free),
+        };
+        let range = shard.map_or(0..spec.runs, |(k, n)| shard_range(spec.runs, k, n));
+        let stop = output::cooperative_stop();
+        let bar = progress((range.end - range.start) as usize, "runs");
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{msg} {bar:30} {pos}/{len} [{per_sec}, {elapsed_precise}, {eta} left]",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        let records = fly_runs(&plan, &options, &spec, range.clone(), stop.flag(), &|| {
+            bar.inc(1)
+        });
+        bar.finish_and_clear();
+        let job = Job {
+            header: JobHeader::new(&scene, spec.seed, spec.runs),
+            records,
+            nominal,
+            nominal_free_space,
+            shard,
+        };
+        finish(&job, args.csv.as_deref(), args.json)?;
+        match stop.signal() {
+            Some(signal) => Err(CliError::Interrupted {
+                signal,
+                done: job.records.len(),
+                of: range.end - range.start,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// The CSV (atomic) and the summary on stdout.
+    fn finish(job: &Job, csv: Option<&Path>, json: bool) -> Result<(), CliError> {
+        if let Some(p) = csv {
+            write_atomic(p, |w| mr::write_runs_csv(job, w))?;
+        }
+        if json {
+            let v = mr::job_json(job);
+            emit(&(serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"))
+        } else {
+            emit(&mr::job_text(job))
+        }
+    }
+
+    fn merge(files: &[PathBuf], json: bool) -> Result<(), CliError> {
+        let mut shards = Vec::new();
+        for f in files {
+            let text = std::fs::read_to_string(f).map_err(|e| io_failure(f, "read", e))?;
+            let name = f.display().to_string();
+            let job = mr::parse_shard(&name, &text)?;
+            shards.push((name, job));
+        }
+        let job = mr::merge(shards)?;
+        finish(&job, None, json)
+    }
 }
 
 /// SIGINT and SIGTERM end pivot with 130 and 143, removing its temporary files and keeping
@@ -265,12 +420,19 @@ fn end_cleanly_on_signals() {
         return; // the default handling (no cleanup) is all that is left
     };
     std::thread::spawn(move || {
-        if let Some(signal) = signals.forever().next() {
+        for signal in signals.forever() {
             let name = if signal == SIGINT {
                 "SIGINT"
             } else {
                 "SIGTERM"
             };
+            if output::request_stop(signal) {
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "{name}: stopping after the runs in progress (again to stop at once)"
+                );
+                continue;
+            }
             let _ = writeln!(
                 std::io::stderr(),
                 "interrupted by {name}: unfinished files removed, finished ones kept"

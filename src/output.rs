@@ -520,6 +520,58 @@ impl Sinks {
     }
 }
 
+use std::sync::atomic::{AtomicBool, AtomicI32, AtomicUsize, Ordering};
+
+/// Jobs that hold a [`CooperativeStop`], the stop they were asked for and the signal that asked.
+static COOPERATIVE: AtomicUsize = AtomicUsize::new(0);
+static STOP: AtomicBool = AtomicBool::new(false);
+static STOP_SIGNAL: AtomicI32 = AtomicI32::new(0);
+
+/// While alive, SIGINT and SIGTERM ask the job to stop (its workers poll [`Self::flag`] between
+/// units of work) instead of ending the process: the job then writes what it finished. A second
+/// signal ends the process at once, as without the guard.
+pub struct CooperativeStop(());
+
+pub fn cooperative_stop() -> CooperativeStop {
+    COOPERATIVE.fetch_add(1, Ordering::SeqCst);
+    CooperativeStop(())
+}
+
+impl CooperativeStop {
+    /// Set once a signal asked the job to stop.
+    pub fn flag(&self) -> &'static AtomicBool {
+        &STOP
+    }
+
+    /// The signal that asked, if one did.
+    pub fn signal(&self) -> Option<i32> {
+        let s = STOP_SIGNAL.load(Ordering::SeqCst);
+        (s != 0).then_some(s)
+    }
+}
+
+impl Drop for CooperativeStop {
+    fn drop(&mut self) {
+        COOPERATIVE.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
+/// For the signal handler: true if a job holding a [`CooperativeStop`] will stop by itself (the
+/// first signal only); false if the process should end now ([`abandon_and_exit`]).
+pub fn request_stop(signal: i32) -> bool {
+    if COOPERATIVE.load(Ordering::SeqCst) == 0 {
+        return false;
+    }
+    if STOP_SIGNAL
+        .compare_exchange(0, signal, Ordering::SeqCst, Ordering::SeqCst)
+        .is_err()
+    {
+        return false;
+    }
+    STOP.store(true, Ordering::SeqCst);
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

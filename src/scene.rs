@@ -8,15 +8,21 @@ use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use serde::Deserialize;
 
+use crate::limits::{
+    DISPERSION_MISALIGNMENT_DEG, DISPERSION_POSITION, DISPERSION_RELATIVE, DISPERSION_VELOCITY,
+    MC_RUNS, MEAN_MOTION, ORBIT_RADIUS, Span,
+};
 use crate::limits::{ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, ROTATIONS, SPACECRAFT};
 use crate::sim::campaign::{
     CampaignError, CampaignResult, CampaignSpec, Strategy, minimal_rotation, random_targets,
 };
-use crate::sim::engine::{Integration, PdGains};
+use crate::sim::dispersion::Dispersions;
+use crate::sim::engine::{Dynamics, Integration, PdGains};
 use crate::sim::model::{
     Cost, FinalTime, Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Search,
     Spacecraft, UnknownName, quoted,
 };
+use crate::sim::montecarlo::{DynamicsKind, MonteCarloSpec, mean_motion_of_radius};
 
 /// The built-in default scene: `cargo run --release` plans and renders it.
 pub const DEFAULT_SCENE: &str = include_str!("../scenes/default.toml");
@@ -205,6 +211,8 @@ struct RawScene {
     simulation: Option<RawSimulation>,
     render: Option<RenderSettings>,
     campaign: Option<RawCampaign>,
+    dispersions: Option<RawDispersions>,
+    environment: Option<RawEnvironment>,
 }
 
 /// `[campaign]`: a retargeting schedule (docs/campaigns.md).
@@ -260,6 +268,8 @@ pub struct Scene {
     pub render: RenderSettings,
     /// `[campaign]`; its first pass in the given order is `rotations` (for plan, render, view).
     pub campaign: Option<CampaignSpec>,
+    /// `[dispersions]` and `[environment]` (`pivot montecarlo`, docs/montecarlo.md).
+    pub montecarlo: MonteCarloSpec,
 }
 
 impl Scene {
@@ -430,6 +440,9 @@ fn serde_wording(message: &str) -> String {
 
 /// What a field accepts, for type errors, from its path (see docs/scenes.md).
 fn allowed_hint(field: &str) -> Option<String> {
+    if let Some(hint) = montecarlo_hint(field) {
+        return Some(hint.to_string());
+    }
     let leaf = field.rsplit('.').next().unwrap_or(field);
     let leaf = leaf.split('[').next().unwrap_or(leaf);
     let ranged = match leaf {
@@ -662,6 +675,7 @@ impl Validator<'_> {
         let simulation = self.simulation(raw.simulation.unwrap_or_default())?;
         let render = raw.render.unwrap_or_default();
         self.render(&render)?;
+        let montecarlo = self.montecarlo(raw.dispersions, raw.environment)?;
         let name = raw.name.unwrap_or_else(|| {
             Path::new(self.file)
                 .file_stem()
@@ -679,6 +693,7 @@ impl Validator<'_> {
             simulation,
             render,
             campaign,
+            montecarlo,
         })
     }
 
@@ -1658,5 +1673,152 @@ impl Scene {
             CampaignError::AllOnAxis { .. } => "campaign.targets",
         };
         SceneError::new(&self.file, field, e.to_string())
+    }
+}
+
+/// `[dispersions]`: the 1-sigma errors of `pivot montecarlo` (docs/montecarlo.md).
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+struct RawDispersions {
+    runs: Option<u64>,
+    seed: Option<u64>,
+    thrust_scale: Option<f64>,
+    thrust_misalignment_deg: Option<f64>,
+    mass: Option<f64>,
+    fuel: Option<f64>,
+    burn_rate: Option<f64>,
+    position_noise: Option<f64>,
+    velocity_noise: Option<f64>,
+    initial_position: Option<f64>,
+    initial_velocity: Option<f64>,
+    distribution: Option<String>,
+}
+
+/// `[environment]`: the dynamics the closed loop flies in.
+#[derive(Deserialize, Debug, Default)]
+#[serde(deny_unknown_fields)]
+struct RawEnvironment {
+    dynamics: Option<String>,
+    mean_motion: Option<f64>,
+    orbit_radius: Option<f64>,
+}
+
+/// What a field of `[dispersions]` or `[environment]` accepts, for type errors.
+fn montecarlo_hint(field: &str) -> Option<&'static str> {
+    let (table, leaf) = field.split_once('.')?;
+    Some(match (table, leaf) {
+        ("dispersions", "runs") => "an integer from 1 to 100000000",
+        ("dispersions", "seed") => "an integer from 0 to 18446744073709551615",
+        ("dispersions", "thrust_scale" | "mass" | "fuel" | "burn_rate") => {
+            "a number from 0 to 0.2 (1-sigma, relative)"
+        }
+        ("dispersions", "thrust_misalignment_deg") => "a number from 0 to 10 (degrees, 1-sigma)",
+        ("dispersions", "position_noise" | "initial_position") => {
+            "a number from 0 to 1000 (m, 1-sigma)"
+        }
+        ("dispersions", "velocity_noise" | "initial_velocity") => {
+            "a number from 0 to 1 (m/s, 1-sigma)"
+        }
+        ("dispersions", "distribution") => "\"normal\" or \"uniform\"",
+        ("environment", "dynamics") => "\"free\" or \"hill\"",
+        ("environment", "mean_motion") => "a number from 0 to 0.01 (rad/s)",
+        ("environment", "orbit_radius") => "a number from 6378137 to 10000000000 (m)",
+        _ => return None,
+    })
+}
+
+/// `[dispersions]` and `[environment]`, each value checked against `limits`.
+impl Validator<'_> {
+    fn montecarlo(
+        &self,
+        d: Option<RawDispersions>,
+        e: Option<RawEnvironment>,
+    ) -> Result<MonteCarloSpec, SceneError> {
+        let d = d.unwrap_or_default();
+        let mut spec = MonteCarloSpec::default();
+        if let Some(runs) = d.runs {
+            spec.runs = MC_RUNS
+                .check(runs)
+                .map_err(|r| self.err("dispersions.runs", format!("is {runs}; allowed: {r}")))?;
+        }
+        spec.seed = d.seed.unwrap_or(0);
+        spec.dispersions = self.dispersions(&d)?;
+        spec.dynamics = self.dynamics(e.unwrap_or_default())?;
+        Ok(spec)
+    }
+
+    fn dispersions(&self, d: &RawDispersions) -> Result<Dispersions, SceneError> {
+        let check = |name: &str, v: Option<f64>, span: Span| -> Result<f64, SceneError> {
+            let Some(v) = v else { return Ok(0.0) };
+            span.check(v).map_err(|r| {
+                self.err(
+                    format!("dispersions.{name}"),
+                    format!("is {v:?}; allowed: {r}"),
+                )
+            })
+        };
+        let mut out = Dispersions {
+            thrust_scale: check("thrust_scale", d.thrust_scale, DISPERSION_RELATIVE)?,
+            thrust_misalignment_deg: check(
+                "thrust_misalignment_deg",
+                d.thrust_misalignment_deg,
+                DISPERSION_MISALIGNMENT_DEG,
+            )?,
+            mass: check("mass", d.mass, DISPERSION_RELATIVE)?,
+            fuel: check("fuel", d.fuel, DISPERSION_RELATIVE)?,
+            burn_rate: check("burn_rate", d.burn_rate, DISPERSION_RELATIVE)?,
+            position_noise: check("position_noise", d.position_noise, DISPERSION_POSITION)?,
+            velocity_noise: check("velocity_noise", d.velocity_noise, DISPERSION_VELOCITY)?,
+            initial_position: check("initial_position", d.initial_position, DISPERSION_POSITION)?,
+            initial_velocity: check("initial_velocity", d.initial_velocity, DISPERSION_VELOCITY)?,
+            ..Dispersions::NONE
+        };
+        if let Some(w) = d.distribution.as_deref() {
+            out.distribution = self.choice("dispersions.distribution", w)?;
+        }
+        Ok(out)
+    }
+
+    fn dynamics(&self, e: RawEnvironment) -> Result<Dynamics, SceneError> {
+        let kind = match e.dynamics.as_deref() {
+            Some(w) => self.choice("environment.dynamics", w)?,
+            None => DynamicsKind::Free,
+        };
+        let given = |name: &str| -> SceneError {
+            self.err(
+                format!("environment.{name}"),
+                "needs dynamics = \"hill\" (free space has no reference orbit)",
+            )
+        };
+        let n = match (e.mean_motion, e.orbit_radius) {
+            (Some(_), Some(_)) => {
+                return Err(self.err(
+                    "environment.orbit_radius",
+                    "give mean_motion or orbit_radius, not both",
+                ));
+            }
+            (Some(n), None) => MEAN_MOTION.check(n).map_err(|r| {
+                self.err("environment.mean_motion", format!("is {n:?}; allowed: {r}"))
+            })?,
+            (None, Some(r)) => mean_motion_of_radius(ORBIT_RADIUS.check(r).map_err(|a| {
+                self.err(
+                    "environment.orbit_radius",
+                    format!("is {r:?}; allowed: {a}"),
+                )
+            })?),
+            (None, None) if kind == DynamicsKind::Hill => {
+                return Err(self.err(
+                    "environment.mean_motion",
+                    "dynamics = \"hill\" needs mean_motion (rad/s) or orbit_radius (m)",
+                ));
+            }
+            (None, None) => 0.0,
+        };
+        match kind {
+            DynamicsKind::Free if e.mean_motion.is_some() => Err(given("mean_motion")),
+            DynamicsKind::Free if e.orbit_radius.is_some() => Err(given("orbit_radius")),
+            DynamicsKind::Free => Ok(Dynamics::Free),
+            DynamicsKind::Hill => Ok(Dynamics::Hill { mean_motion: n }),
+        }
     }
 }

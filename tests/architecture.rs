@@ -15,6 +15,7 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("scene", &["sim", "limits"]),
     ("report", &["sim", "scene"]),
     ("campaign_report", &["sim", "scene"]),
+    ("montecarlo_report", &["sim", "scene"]),
     ("figure", &["sim", "scene", "format", "limits", "output"]),
     ("render", &["sim", "limits", "format", "output"]),
     ("render_setup", &["render", "scene"]),
@@ -30,7 +31,17 @@ const LAYERS: &[(&str, &[&str])] = &[
             "format",
         ],
     ),
-    ("cli", &["scene", "figure", "render", "output", "viewer"]),
+    (
+        "cli",
+        &[
+            "scene",
+            "figure",
+            "render",
+            "output",
+            "viewer",
+            "montecarlo_report",
+        ],
+    ),
     (
         "render_job",
         &[

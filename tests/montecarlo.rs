@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use nalgebra::{Unit, Vector3};
 use pivot::scene::Scene;
 use pivot::sim::closed_loop::{FlightStart, simulate};
-use pivot::sim::dispersion::Dispersions;
+use pivot::sim::dispersion::{Dispersions, draw_run};
 use pivot::sim::engine::{
     Dynamics, FuelNorm, Hooks, Integration, NoNoise, PointMotion, RotationRun, Truth,
 };
@@ -17,6 +17,43 @@ use pivot::sim::model::Spacecraft;
 use pivot::sim::montecarlo::{MonteCarloSpec, fly_nominal, fly_run};
 use pivot::sim::plan::ManeuverPlan;
 use pivot::sim::profile::Profile;
+
+/// The dispersed Table 1 scene in GEO with 2000 RK4 steps (ten times fewer than the default, so
+/// that the command-line tests stay fast), written to a fresh folder.
+fn quick_scene(label: &str, extra: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo("scenes/montecarlo-table1-geo.toml")).unwrap();
+    let path = common::temp_dir(label).join("quick.toml");
+    std::fs::write(
+        &path,
+        format!("{text}\n[simulation]\nsteps = 2000\n{extra}"),
+    )
+    .unwrap();
+    path
+}
+
+fn run_ok(args: &[&str], threads: &str) -> Vec<u8> {
+    let out = std::process::Command::new(common::PIVOT)
+        .args(args)
+        .env("RAYON_NUM_THREADS", threads)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{args:?}: {err}");
+    out.stdout
+}
+
+/// A failing run: status 2, one line on stderr that contains each of `contains`.
+fn run_bad(args: &[&str], contains: &[&str]) {
+    let out = common::pivot(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert!(out.stdout.is_empty(), "{args:?}");
+    assert_eq!(err.matches('\n').count(), 1, "{args:?}: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+    for c in contains {
+        assert!(err.contains(c), "{args:?}: {err:?} lacks {c:?}");
+    }
+}
 
 fn repo(path: &str) -> PathBuf {
     common::root().join(path)
@@ -203,6 +240,213 @@ fn truth_hooks_change_the_flight_as_the_physics_says() {
     }
 }
 
+#[test]
+fn with_only_fuel_dispersed_the_mean_initial_fuel_lies_within_4_sigma_of_nominal() {
+    let (_, plan) = table1_scene();
+    let d = Dispersions {
+        fuel: 0.01,
+        ..Dispersions::NONE
+    };
+    let n = 20_000;
+    for i in 0..plan.spacecraft.len() {
+        let nominal = plan.spacecraft[i].fuel;
+        let draws: Vec<f64> = (0..n)
+            .map(|run| draw_run(&d, &plan.spacecraft, 11, run).start.fuel[i])
+            .collect();
+        let mean = draws.iter().sum::<f64>() / n as f64;
+        let sigma = 0.01 * nominal;
+        assert!(
+            (mean - nominal).abs() < 4.0 * sigma / (n as f64).sqrt(),
+            "{i}: {mean}"
+        );
+        let worst = draws
+            .iter()
+            .map(|f| (f - nominal).abs())
+            .fold(0.0, f64::max);
+        assert!(
+            worst <= 4.0 * sigma * (1.0 + 1e-12),
+            "truncated at 4 sigma: {worst}"
+        );
+        assert!(
+            worst > 3.0 * sigma,
+            "20 000 draws reach beyond 3 sigma: {worst}"
+        );
+    }
+}
+
+#[test]
+fn the_same_seed_gives_the_same_bytes_on_one_and_two_threads() {
+    let scene = quick_scene("mc-threads", "");
+    let dir = scene.parent().unwrap();
+    let (a, b) = (dir.join("a.csv"), dir.join("b.csv"));
+    let args = |csv: &PathBuf| {
+        let v = [
+            "montecarlo",
+            scene.to_str().unwrap(),
+            "--runs",
+            "16",
+            "--json",
+            "--csv",
+        ];
+        let mut v: Vec<String> = v.iter().map(|s| s.to_string()).collect();
+        v.push(csv.to_str().unwrap().to_string());
+        v
+    };
+    let (aa, ba) = (args(&a), args(&b));
+    let one = run_ok(&aa.iter().map(String::as_str).collect::<Vec<_>>(), "1");
+    let two = run_ok(&ba.iter().map(String::as_str).collect::<Vec<_>>(), "2");
+    assert_eq!(one, two);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    let csv = std::fs::read_to_string(&a).unwrap();
+    assert_eq!(csv.lines().count(), 17);
+    let v: serde_json::Value = serde_json::from_slice(&one).unwrap();
+    assert_eq!(v["runs"], 16);
+    assert_eq!(v["seed"], 1);
+    for key in ["fuel_used_total", "final_attitude_error_deg"] {
+        for s in ["mean", "std", "p5", "p50", "p95", "p99", "max"] {
+            assert!(v[key][s].as_f64().unwrap().is_finite(), "{key}.{s}");
+        }
+    }
+    assert_eq!(v["fuel_used"].as_array().unwrap().len(), 4);
+    assert!(v["p_any_dry_ci95"][1].as_f64().unwrap() > 0.0);
+    // GEO: the gravity gradient costs fuel that free space does not.
+    assert!(v["extra_fuel_vs_free_space"].as_f64().unwrap() > 0.0);
+    assert!(v["nominal"]["fuel_used_total"].as_f64().unwrap() > 0.0);
+}
+
+fn shard_files(scene: &std::path::Path, runs: &str, seed: &str, count: u64) -> Vec<PathBuf> {
+    (1..=count)
+        .map(|k| {
+            let shard = format!("{k}/{count}");
+            let s = scene.to_str().unwrap();
+            let args = [
+                "montecarlo",
+                s,
+                "--runs",
+                runs,
+                "--seed",
+                seed,
+                "--json",
+                "--shard",
+                &shard,
+            ];
+            let out = run_ok(&args, "2");
+            let name = format!("shard-{runs}-{seed}-{k}-of-{count}.json");
+            let path = scene.with_file_name(name);
+            std::fs::write(&path, out).unwrap();
+            path
+        })
+        .collect()
+}
+
+#[test]
+fn four_shards_merged_equal_one_run_and_bad_merges_are_refused() {
+    let scene = quick_scene("mc-shards", "");
+    let s = scene.to_str().unwrap();
+    let whole = run_ok(
+        &["montecarlo", s, "--runs", "10", "--seed", "5", "--json"],
+        "2",
+    );
+    let files = shard_files(&scene, "10", "5", 4);
+    let f: Vec<&str> = files.iter().map(|p| p.to_str().unwrap()).collect();
+    let merged = run_ok(
+        &["montecarlo", "merge", f[0], f[1], f[2], f[3], "--json"],
+        "1",
+    );
+    assert_eq!(
+        String::from_utf8_lossy(&merged),
+        String::from_utf8_lossy(&whole)
+    );
+    let text = run_ok(&["montecarlo", "merge", f[3], f[1], f[0], f[2]], "1");
+    assert!(String::from_utf8_lossy(&text).contains("10 of 10 runs (seed 5)"));
+    run_bad(
+        &["montecarlo", "merge", f[0], f[1], f[2]],
+        &["shard 4/4 is missing"],
+    );
+    run_bad(
+        &["montecarlo", "merge", f[0], f[1], f[1], f[2], f[3]],
+        &["shard 2/4 is given twice"],
+    );
+    let other_seed = shard_files(&scene, "10", "6", 4);
+    let o = other_seed[0].to_str().unwrap();
+    run_bad(
+        &["montecarlo", "merge", o, f[1], f[2], f[3]],
+        &["the seed differs"],
+    );
+    let other_scene = quick_scene("mc-shards-other", "tracking_kp = 1e-6\n");
+    let other = shard_files(&other_scene, "10", "5", 4);
+    let o = other[0].to_str().unwrap();
+    run_bad(
+        &["montecarlo", "merge", o, f[1], f[2], f[3]],
+        &["the scene differs"],
+    );
+    let runs = shard_files(&scene, "12", "5", 4);
+    let o = runs[0].to_str().unwrap();
+    run_bad(
+        &["montecarlo", "merge", o, f[1], f[2], f[3]],
+        &["the number of runs differs"],
+    );
+    let halves = shard_files(&scene, "10", "5", 2);
+    let o = halves[0].to_str().unwrap();
+    run_bad(
+        &["montecarlo", "merge", o, f[1], f[2], f[3]],
+        &["the number of shards differs"],
+    );
+    let not_json = scene.with_file_name("plain.json");
+    std::fs::write(&not_json, "{}").unwrap();
+    run_bad(
+        &["montecarlo", "merge", not_json.to_str().unwrap()],
+        &["plain.json", "not the JSON"],
+    );
+}
+
+#[test]
+fn bad_flags_exit_2_naming_the_flag_and_what_is_allowed() {
+    let s = repo("scenes/montecarlo-table1.toml");
+    let s = s.to_str().unwrap();
+    run_bad(
+        &["montecarlo", s, "--shard", "0/4"],
+        &["--shard 0/4", "1 to N (4)"],
+    );
+    run_bad(
+        &["montecarlo", s, "--shard", "5/4"],
+        &["--shard 5/4", "1 to N (4)"],
+    );
+    run_bad(
+        &["montecarlo", s, "--shard", "1/0"],
+        &["--shard 1/0", "1 to 1000000"],
+    );
+    run_bad(
+        &["montecarlo", s, "--shard", "2-4"],
+        &["--shard 2-4", "K/N"],
+    );
+    run_bad(
+        &["montecarlo", s, "--runs", "0"],
+        &["--runs 0", "1 to 100000000"],
+    );
+    run_bad(
+        &["montecarlo", s, "--runs", "1000000000"],
+        &["--runs 1000000000", "1 to 100000000"],
+    );
+    // clap's own messages (with its usage lines) for what is no number at all.
+    for args in [["--runs", "-1"], ["--seed", "x"]] {
+        let out = common::pivot(&["montecarlo", s, args[0], args[1]]);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(String::from_utf8_lossy(&out.stderr).contains(args[1]));
+    }
+    for (args, says) in [
+        (&["montecarlo", "merge"][..], "FILES"),
+        (&["montecarlo"][..], "SCENE"),
+    ] {
+        let out = common::pivot(args);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        assert!(
+            String::from_utf8_lossy(&out.stderr).contains(says),
+            "{args:?}"
+        );
+    }
+}
+
 /// CPU time of this thread (s): steadier than the wall clock on a shared machine.
 fn thread_cpu() -> f64 {
     let mut t = libc::timespec {
@@ -242,11 +486,18 @@ fn time_one_run() {
         velocity_noise: 0.0,
         ..full
     };
-    for (what, d) in [("zero", Dispersions::NONE), ("no noise", quiet), ("dispersed", full)] {
+    for (what, d) in [
+        ("zero", Dispersions::NONE),
+        ("no noise", quiet),
+        ("dispersed", full),
+    ] {
         let t = thread_cpu();
         for run in 0..k {
             fly_run(&plan, &options, &spec(d, Dynamics::Free), run);
         }
-        eprintln!("fly_run {what}: {:.3} ms", (thread_cpu() - t) * 1e3 / k as f64);
+        eprintln!(
+            "fly_run {what}: {:.3} ms",
+            (thread_cpu() - t) * 1e3 / k as f64
+        );
     }
 }

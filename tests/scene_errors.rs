@@ -838,6 +838,104 @@ fn cases() -> Vec<(String, String, Vec<String>)> {
         ),
         bad("empty-file", "", &["spacecraft", "0 given"]),
     ]
+    .into_iter()
+    .chain(montecarlo_cases())
+    .collect()
+}
+
+/// Bad `[dispersions]` and `[environment]` tables.
+fn montecarlo_cases() -> Vec<(String, String, Vec<String>)> {
+    let d = |line: &str| table("dispersions", line);
+    let e = |lines: &str| table("environment", lines);
+    let mut cases = vec![
+        bad(
+            "mc-runs-0",
+            &d("runs = 0"),
+            &["dispersions.runs", "1 to 100000000"],
+        ),
+        bad(
+            "mc-runs-huge",
+            &d("runs = 1000000000"),
+            &["dispersions.runs", "1 to 100000000"],
+        ),
+        bad("mc-runs-negative", &d("runs = -3"), &["dispersions.runs"]),
+        bad(
+            "mc-seed-text",
+            &d("seed = \"one\""),
+            &["dispersions.seed", "integer"],
+        ),
+        bad(
+            "mc-distribution",
+            &d("distribution = \"cauchy\""),
+            &["dispersions.distribution", "\"normal\", \"uniform\""],
+        ),
+        bad(
+            "mc-unknown-field",
+            &d("thrust_bias = 0.1"),
+            &["dispersions", "thrust_bias"],
+        ),
+        bad(
+            "mc-dynamics",
+            &e("dynamics = \"kepler\""),
+            &["environment.dynamics", "\"free\", \"hill\""],
+        ),
+        bad(
+            "mc-hill-without-orbit",
+            &e("dynamics = \"hill\""),
+            &["environment.mean_motion", "orbit_radius"],
+        ),
+        bad(
+            "mc-mean-motion-negative",
+            &e("dynamics = \"hill\"\nmean_motion = -1e-3"),
+            &["environment.mean_motion", "0 to 0.01 rad/s"],
+        ),
+        bad(
+            "mc-mean-motion-huge",
+            &e("dynamics = \"hill\"\nmean_motion = 1.0"),
+            &["environment.mean_motion", "0 to 0.01 rad/s"],
+        ),
+        bad(
+            "mc-orbit-inside-earth",
+            &e("dynamics = \"hill\"\norbit_radius = 1000.0"),
+            &["environment.orbit_radius", "6378137 to 10000000000"],
+        ),
+        bad(
+            "mc-both-orbit-fields",
+            &e("dynamics = \"hill\"\nmean_motion = 1e-3\norbit_radius = 7e6"),
+            &["environment.orbit_radius", "not both"],
+        ),
+        bad(
+            "mc-free-with-mean-motion",
+            &e("mean_motion = 1e-3"),
+            &["environment.mean_motion", "hill"],
+        ),
+        bad(
+            "mc-mean-motion-text",
+            &e("dynamics = \"hill\"\nmean_motion = \"fast\""),
+            &["environment.mean_motion", "rad/s"],
+        ),
+    ];
+    for (field, bad_value, allowed) in [
+        ("thrust_scale", "0.5", "0 to 0.2"),
+        ("mass", "-0.01", "0 to 0.2"),
+        ("fuel", "nan", "0 to 0.2"),
+        ("burn_rate", "inf", "0 to 0.2"),
+        ("thrust_misalignment_deg", "45.0", "0 to 10 degrees"),
+        ("position_noise", "-1.0", "0 to 1000 m"),
+        ("initial_position", "1e9", "0 to 1000 m"),
+        ("velocity_noise", "2.0", "0 to 1 m/s"),
+        ("initial_velocity", "-1e-5", "0 to 1 m/s"),
+        ("fuel", "\"lots\"", "0 to 0.2"),
+    ] {
+        let label = format!("mc-{field}-{}", cases.len());
+        let at = format!("dispersions.{field}");
+        cases.push(bad(
+            &label,
+            &d(&format!("{field} = {bad_value}")),
+            &[&at, allowed],
+        ));
+    }
+    cases
 }
 
 #[test]

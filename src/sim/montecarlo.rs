@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 use super::closed_loop::{FlightEnd, FlightStart, SimulationOptions, fly_rotations};
 use super::dispersion::{Dispersions, draw_run};
 use super::engine::{Dynamics, Hooks, NoNoise, Truth};
+use super::model::{UnknownName, named_choice};
 use super::plan::ManeuverPlan;
 
 /// mu of the Earth (m^3/s^2, EGM96/WGS 84), for `orbit_radius`: n = sqrt(mu / r^3).
@@ -21,6 +22,18 @@ pub const MU_EARTH: f64 = 3.986_004_418e14;
 pub fn mean_motion_of_radius(r: f64) -> f64 {
     (MU_EARTH / (r * r * r)).sqrt()
 }
+
+/// The words of `[environment] dynamics`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DynamicsKind {
+    Free,
+    Hill,
+}
+
+named_choice!(DynamicsKind {
+    Free => "free",
+    Hill => "hill",
+});
 
 /// `[dispersions]` and `[environment]` of a scene.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -161,9 +174,9 @@ pub fn attitude_error_deg(planned: &[Vector3<f64>], actual: &[Vector3<f64>]) -> 
     let (i0, _) = s.argmax();
     let rest = s.iter().enumerate().filter(|&(i, _)| i != i0);
     let second = rest.map(|(_, &x)| x).fold(0.0_f64, f64::max);
-    let cos = if second <= 1e-12 * s[i0] {
+    let angle = if second <= 1e-12 * s[i0] {
         let (pu, pv) = (u.column(i0), v_t.row(i0).transpose());
-        pu.dot(&pv)
+        pu.dot(&pv).clamp(-1.0, 1.0).acos().to_degrees()
     } else {
         let d = (v_t.transpose() * u.transpose()).determinant().signum();
         // The sign fix goes on the smallest singular value's direction.
@@ -171,9 +184,17 @@ pub fn attitude_error_deg(planned: &[Vector3<f64>], actual: &[Vector3<f64>]) -> 
         let (imin, _) = s.argmin();
         fix[(imin, imin)] = d;
         let r = v_t.transpose() * fix * u.transpose();
-        (r.trace() - 1.0) / 2.0
+        // atan2 of sin (from the skew part) and cos (from the trace) keeps small angles exact,
+        // where acos of a cosine near 1 would round them to 0.
+        let skew = Vector3::new(
+            r[(2, 1)] - r[(1, 2)],
+            r[(0, 2)] - r[(2, 0)],
+            r[(1, 0)] - r[(0, 1)],
+        );
+        (0.5 * skew.norm())
+            .atan2(0.5 * (r.trace() - 1.0))
+            .to_degrees()
     };
-    let angle = cos.clamp(-1.0, 1.0).acos().to_degrees();
     if angle.is_finite() { angle } else { 0.0 }
 }
 

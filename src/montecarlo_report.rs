@@ -1,0 +1,468 @@
+//! `pivot montecarlo`: the job (its header, the runs it flew, the nominal runs), its summary as a
+//! table and as JSON, its runs as CSV, and the merge of shards (docs/montecarlo.md).
+
+use std::fmt::Write as _;
+use std::io::Write;
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+use crate::scene::Scene;
+use crate::sim::engine::Dynamics;
+use crate::sim::montecarlo::{RunRecord, Stats, Summary};
+
+/// What identifies a job: the scene (its name, a fingerprint of its parsed values, its
+/// spacecraft), the seed, the runs asked for and the dynamics. Shards merge only if these agree.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct JobHeader {
+    pub scene: String,
+    pub fingerprint: String,
+    pub spacecraft: Vec<String>,
+    pub seed: u64,
+    pub runs_requested: u64,
+    pub dynamics: String,
+    pub mean_motion: f64,
+}
+
+impl JobHeader {
+    pub fn new(scene: &Scene, seed: u64, runs: u64) -> Self {
+        let (dynamics, mean_motion) = match scene.montecarlo.dynamics {
+            Dynamics::Free => ("free", 0.0),
+            Dynamics::Hill { mean_motion } => ("hill", mean_motion),
+        };
+        JobHeader {
+            scene: scene.name.clone(),
+            fingerprint: fingerprint(scene),
+            spacecraft: scene.spacecraft.iter().map(|s| s.name.clone()).collect(),
+            seed,
+            runs_requested: runs,
+            dynamics: dynamics.into(),
+            mean_motion,
+        }
+    }
+}
+
+/// FNV-1a (64 bits) of the scene's parsed values as `Debug` writes them (every f64 exactly):
+/// the same for the same scene however its file is spelled or commented.
+pub fn fingerprint(scene: &Scene) -> String {
+    let text = format!(
+        "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+        scene.spacecraft,
+        scene.rotations,
+        scene.plan,
+        scene.simulation,
+        scene.montecarlo.dispersions,
+        scene.montecarlo.dynamics
+    );
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// The part of shard K of N that merge needs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ShardPart {
+    pub index: u64,
+    pub count: u64,
+    pub records: Vec<RunRecord>,
+}
+
+/// A job's outcome: its header, the runs flown (in run order), the nominal run under the chosen
+/// dynamics and in free space, and the shard it was, if any.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Job {
+    pub header: JobHeader,
+    pub records: Vec<RunRecord>,
+    pub nominal: RunRecord,
+    pub nominal_free_space: RunRecord,
+    pub shard: Option<(u64, u64)>,
+}
+
+fn stats_json(s: &Option<Stats>) -> Value {
+    serde_json::to_value(s).unwrap_or(Value::Null)
+}
+
+fn per_spacecraft(names: &[String], stats: &[Option<Stats>]) -> Value {
+    let rows = names.iter().zip(stats).map(|(name, s)| {
+        let mut v = stats_json(s);
+        match v.as_object_mut() {
+            Some(o) => {
+                o.insert("spacecraft".into(), json!(name));
+            }
+            None => v = json!({ "spacecraft": name }),
+        }
+        v
+    });
+    Value::Array(rows.collect())
+}
+
+fn record_json(r: &RunRecord) -> Value {
+    json!({
+        "fuel_used_total": r.fuel_used_total,
+        "final_attitude_error_deg": r.final_attitude_error_deg,
+        "fuel_used": r.fuel_used,
+        "final_position_error": r.final_position_error,
+        "max_tracking_error": r.max_tracking_error,
+        "dry_at": r.dry_at,
+    })
+}
+
+/// The summary as one JSON object; a shard's also carries its runs (`shard`) for merge.
+pub fn job_json(job: &Job) -> Value {
+    let h = &job.header;
+    let s = Summary::of(&job.records, h.spacecraft.len());
+    let (p, (lo, hi)) = s.p_any_dry();
+    let limiting = s.most_often_limiting();
+    let mut v = json!({
+        "scene": h.scene,
+        "runs": s.runs,
+        "runs_requested": h.runs_requested,
+        "seed": h.seed,
+        "dynamics": h.dynamics,
+        "mean_motion": h.mean_motion,
+        "fuel_used_total": stats_json(&s.fuel_used_total),
+        "final_attitude_error_deg": stats_json(&s.final_attitude_error_deg),
+        "fuel_used": per_spacecraft(&h.spacecraft, &s.fuel_used),
+        "final_position_error": per_spacecraft(&h.spacecraft, &s.final_position_error),
+        "max_tracking_error": per_spacecraft(&h.spacecraft, &s.max_tracking_error),
+        "p_any_dry": p,
+        "p_any_dry_ci95": [lo, hi],
+        "dry_runs": h.spacecraft.iter().zip(&s.dry_count)
+            .map(|(n, c)| json!({"spacecraft": n, "runs": c})).collect::<Vec<_>>(),
+        "most_often_limiting": json!({
+            "spacecraft": h.spacecraft.get(limiting),
+            "runs": s.limiting_count.get(limiting).copied().unwrap_or(0),
+        }),
+        "nominal": record_json(&job.nominal),
+        "nominal_free_space_fuel_used_total": job.nominal_free_space.fuel_used_total,
+        "extra_fuel_vs_free_space": extra_fuel(job),
+        "job": h,
+    });
+    if let (Some((index, count)), Some(o)) = (job.shard, v.as_object_mut()) {
+        let part = ShardPart {
+            index,
+            count,
+            records: job.records.clone(),
+        };
+        o.insert("shard".into(), json!(part));
+        o.insert(
+            "nominal_runs".into(),
+            json!([job.nominal, job.nominal_free_space]),
+        );
+    }
+    v
+}
+
+/// The nominal run's fuel under the chosen dynamics less that in free space (kg).
+fn extra_fuel(job: &Job) -> f64 {
+    job.nominal.fuel_used_total - job.nominal_free_space.fuel_used_total
+}
+
+/// A number for the table: 4 significant digits, or a dash where there is none.
+fn num(v: f64) -> String {
+    if !v.is_finite() {
+        return "-".into();
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    format!("{v:.4e}")
+}
+
+fn table_row(out: &mut String, label: &str, s: &Option<Stats>, nominal: f64) {
+    let cells = match s {
+        Some(s) => [s.mean, s.std, s.p5, s.p50, s.p95, s.p99, s.max].map(num),
+        None => std::array::from_fn(|_| "-".to_string()),
+    };
+    let _ = write!(out, "{label:<34}");
+    for c in cells.iter().chain(std::iter::once(&num(nominal))) {
+        let _ = write!(out, " {c:>11}");
+    }
+    out.push('\n');
+}
+
+/// The human-readable summary.
+pub fn job_text(job: &Job) -> String {
+    let h = &job.header;
+    let s = Summary::of(&job.records, h.spacecraft.len());
+    let mut out = String::new();
+    let dynamics = match h.dynamics.as_str() {
+        "hill" => format!("hill (Clohessy-Wiltshire, n = {:e} rad/s)", h.mean_motion),
+        d => d.to_string(),
+    };
+    let _ = writeln!(out, "Monte Carlo of {}", h.scene);
+    let _ = writeln!(
+        out,
+        "{} of {} runs (seed {}), dynamics: {dynamics}",
+        s.runs, h.runs_requested, h.seed
+    );
+    let _ = write!(out, "{:<34}", "quantity");
+    for c in ["mean", "std", "p5", "p50", "p95", "p99", "max", "nominal"] {
+        let _ = write!(out, " {c:>11}");
+    }
+    out.push('\n');
+    let nom = &job.nominal;
+    table_row(
+        &mut out,
+        "fuel used, total (kg)",
+        &s.fuel_used_total,
+        nom.fuel_used_total,
+    );
+    let att = nom.final_attitude_error_deg;
+    table_row(
+        &mut out,
+        "final attitude error (deg)",
+        &s.final_attitude_error_deg,
+        att,
+    );
+    for (i, name) in h.spacecraft.iter().enumerate() {
+        table_row(
+            &mut out,
+            &format!("{name} fuel used (kg)"),
+            &s.fuel_used[i],
+            nom.fuel_used[i],
+        );
+        let (pe, te) = (&s.final_position_error[i], &s.max_tracking_error[i]);
+        let label = format!("{name} final position error (m)");
+        table_row(&mut out, &label, pe, nom.final_position_error[i]);
+        let label = format!("{name} largest tracking error (m)");
+        table_row(&mut out, &label, te, nom.max_tracking_error[i]);
+    }
+    dry_lines(&mut out, job, &s);
+    out
+}
+
+fn dry_lines(out: &mut String, job: &Job, s: &Summary) {
+    let h = &job.header;
+    let (p, (lo, hi)) = s.p_any_dry();
+    let _ = writeln!(
+        out,
+        "P(any tank dry) = {p:.4} (95 % Wilson interval {lo:.4} to {hi:.4}); dry runs: {}",
+        h.spacecraft
+            .iter()
+            .zip(&s.dry_count)
+            .map(|(n, c)| format!("{n} {c}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
+    let l = s.most_often_limiting();
+    if s.runs > 0 {
+        let _ = writeln!(
+            out,
+            "most often limiting (least fuel left): {} ({} of {} runs)",
+            h.spacecraft[l], s.limiting_count[l], s.runs
+        );
+    }
+    let free = job.nominal_free_space.fuel_used_total;
+    let extra = extra_fuel(job);
+    let pct = if free > 0.0 {
+        100.0 * extra / free
+    } else {
+        0.0
+    };
+    let _ = writeln!(
+        out,
+        "nominal fuel in {} dynamics against free space: {} kg ({pct:+.3} %)",
+        h.dynamics,
+        format_args!("{extra:+.4e}")
+    );
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+/// One row per run: the run index, the totals, then per spacecraft its initial fuel, fuel used,
+/// final position error, largest tracking error and when its tank ran dry (empty: never).
+pub fn write_runs_csv(job: &Job, out: &mut dyn Write) -> std::io::Result<()> {
+    let mut header = String::from("run,fuel_used_total,final_attitude_error_deg");
+    for n in &job.header.spacecraft {
+        for f in [
+            "fuel_initial",
+            "fuel_used",
+            "final_position_error",
+            "max_tracking_error",
+            "dry_at",
+        ] {
+            let _ = write!(header, ",{}", csv_field(&format!("{n}_{f}")));
+        }
+    }
+    writeln!(out, "{header}")?;
+    for r in &job.records {
+        let mut row = format!(
+            "{},{},{}",
+            r.run, r.fuel_used_total, r.final_attitude_error_deg
+        );
+        for i in 0..r.fuel_used.len() {
+            let dry = r.dry_at[i].map(|t| t.to_string()).unwrap_or_default();
+            let _ = write!(
+                row,
+                ",{},{},{},{},{dry}",
+                r.fuel_initial[i],
+                r.fuel_used[i],
+                r.final_position_error[i],
+                r.max_tracking_error[i]
+            );
+        }
+        writeln!(out, "{row}")?;
+    }
+    Ok(())
+}
+
+/// Why shards cannot be merged.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    #[error("{file}: not the JSON of a `pivot montecarlo --shard K/N --json` run: {reason}")]
+    NotAShard { file: String, reason: String },
+    #[error(
+        "{file}: {what} differs from {first}'s ({this} against {other}); shards merge only from one job"
+    )]
+    Mismatch {
+        file: String,
+        first: String,
+        what: &'static str,
+        this: String,
+        other: String,
+    },
+    #[error("{file}: shard {index}/{count} is given twice")]
+    Overlap {
+        file: String,
+        index: u64,
+        count: u64,
+    },
+    #[error("shard {index}/{count} is missing (or incomplete: {have} of its {want} runs)")]
+    Missing {
+        index: u64,
+        count: u64,
+        have: usize,
+        want: u64,
+    },
+}
+
+/// One shard file's job, as merge reads it.
+pub fn parse_shard(file: &str, text: &str) -> Result<Job, MergeError> {
+    let bad = |reason: String| MergeError::NotAShard {
+        file: file.to_string(),
+        reason,
+    };
+    let v: Value = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+    let take = |key: &str| {
+        v.get(key)
+            .cloned()
+            .ok_or_else(|| bad(format!("no \"{key}\"")))
+    };
+    let header: JobHeader = serde_json::from_value(take("job")?).map_err(|e| bad(e.to_string()))?;
+    let part: ShardPart = serde_json::from_value(take("shard")?).map_err(|e| bad(e.to_string()))?;
+    let [nominal, nominal_free_space]: [RunRecord; 2] =
+        serde_json::from_value(take("nominal_runs")?).map_err(|e| bad(e.to_string()))?;
+    Ok(Job {
+        header,
+        records: part.records,
+        nominal,
+        nominal_free_space,
+        shard: Some((part.index, part.count)),
+    })
+}
+
+/// The shards of one job as that job run whole: refused if they come from different jobs, if a
+/// shard is given twice, or if one is missing or incomplete.
+pub fn merge(shards: Vec<(String, Job)>) -> Result<Job, MergeError> {
+    let Some((first_file, first)) = shards.first().cloned() else {
+        return Err(MergeError::Missing {
+            index: 1,
+            count: 1,
+            have: 0,
+            want: 0,
+        });
+    };
+    let count = first.shard.map_or(1, |s| s.1);
+    let mut by_index: Vec<Option<Job>> = vec![None; count as usize];
+    for (file, job) in shards {
+        check_same(&file, &first_file, &first, &job)?;
+        let (index, c) = job.shard.unwrap_or((1, 1));
+        if index == 0 || index > c {
+            return Err(MergeError::NotAShard {
+                file,
+                reason: format!("shard {index}/{c} is not one of 1/{c} to {c}/{c}"),
+            });
+        }
+        let slot = &mut by_index[index as usize - 1];
+        if slot.is_some() {
+            return Err(MergeError::Overlap { file, index, count });
+        }
+        *slot = Some(job);
+    }
+    let runs = first.header.runs_requested;
+    let mut records = Vec::with_capacity(runs as usize);
+    for (k, job) in by_index.into_iter().enumerate() {
+        let index = k as u64 + 1;
+        let want = crate::sim::montecarlo::shard_range(runs, index, count);
+        let have = job.map(|j| j.records).unwrap_or_default();
+        let complete = have.len() as u64 == want.end - want.start
+            && have.iter().zip(want.clone()).all(|(r, i)| r.run == i);
+        if !complete {
+            return Err(MergeError::Missing {
+                index,
+                count,
+                have: have.len(),
+                want: want.end - want.start,
+            });
+        }
+        records.extend(have);
+    }
+    Ok(Job {
+        records,
+        shard: None,
+        ..first
+    })
+}
+
+/// `job` (from `file`) belongs to the same job as `first` (from `first_file`).
+fn check_same(file: &str, first_file: &str, first: &Job, job: &Job) -> Result<(), MergeError> {
+    let (a, b) = (&first.header, &job.header);
+    let differs = |what: &'static str, this: String, other: String| MergeError::Mismatch {
+        file: file.to_string(),
+        first: first_file.to_string(),
+        what,
+        this,
+        other,
+    };
+    if a.fingerprint != b.fingerprint || a.scene != b.scene {
+        return Err(differs(
+            "the scene",
+            b.fingerprint.clone(),
+            a.fingerprint.clone(),
+        ));
+    }
+    if a.seed != b.seed {
+        return Err(differs("the seed", b.seed.to_string(), a.seed.to_string()));
+    }
+    if a.runs_requested != b.runs_requested {
+        let (t, o) = (b.runs_requested.to_string(), a.runs_requested.to_string());
+        return Err(differs("the number of runs", t, o));
+    }
+    let (ca, cb) = (first.shard.map_or(1, |s| s.1), job.shard.map_or(1, |s| s.1));
+    if ca != cb {
+        return Err(differs(
+            "the number of shards",
+            cb.to_string(),
+            ca.to_string(),
+        ));
+    }
+    if a != b || first.nominal != job.nominal || first.nominal_free_space != job.nominal_free_space
+    {
+        return Err(differs(
+            "the job",
+            b.fingerprint.clone(),
+            a.fingerprint.clone(),
+        ));
+    }
+    Ok(())
+}
