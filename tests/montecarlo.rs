@@ -501,3 +501,88 @@ fn time_one_run() {
         );
     }
 }
+
+/// Starts a long job, signals it once the runs are under way and returns (status, stdout,
+/// stderr, CSV).
+fn interrupted(
+    signal: libc::c_int,
+    json: bool,
+) -> (std::process::ExitStatus, String, String, String) {
+    use std::process::{Command, Stdio};
+    let scene = quick_scene("mc-interrupt", "");
+    let csv = scene.with_file_name("runs.csv");
+    let mut args = vec![
+        "montecarlo".to_string(),
+        scene.display().to_string(),
+        "--runs".into(),
+        "100000".into(),
+        "--csv".into(),
+        csv.display().to_string(),
+    ];
+    if json {
+        args.push("--json".into());
+    }
+    let child = Command::new(common::PIVOT)
+        .args(&args)
+        .env("RAYON_NUM_THREADS", "2")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Planning takes some 0.05 s; a run some 2 ms.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // Sound: a plain system call on our own child, not yet reaped.
+    assert_eq!(unsafe { libc::kill(child.id() as libc::pid_t, signal) }, 0);
+    let out = child.wait_with_output().unwrap();
+    let leftovers: Vec<_> = std::fs::read_dir(scene.parent().unwrap())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains(".tmp"))
+        .collect();
+    assert!(leftovers.is_empty(), "temporaries left: {leftovers:?}");
+    (
+        out.status,
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+        std::fs::read_to_string(&csv).unwrap_or_default(),
+    )
+}
+
+/// Every row of the CSV complete, the runs distinct and in order; returns how many.
+fn complete_rows(csv: &str) -> usize {
+    let mut lines = csv.lines();
+    let fields = lines.next().expect("a header").split(',').count();
+    assert_eq!(fields, 3 + 4 * 5);
+    let mut last = None;
+    let mut n = 0;
+    for row in lines {
+        assert_eq!(row.split(',').count(), fields, "row {row:?}");
+        let run: u64 = row.split(',').next().unwrap().parse().unwrap();
+        assert!(last.is_none_or(|l| run > l), "runs out of order");
+        last = Some(run);
+        n += 1;
+    }
+    assert!(csv.ends_with('\n'));
+    n
+}
+
+#[test]
+fn sigint_stops_after_the_runs_in_progress_and_keeps_every_finished_one() {
+    let (status, stdout, stderr, csv) = interrupted(libc::SIGINT, false);
+    assert_eq!(status.code(), Some(130), "{stderr}");
+    let n = complete_rows(&csv);
+    assert!(n > 0 && n < 100_000, "{n} runs");
+    assert!(stdout.contains(&format!("{n} of 100000 runs")), "{stdout}");
+    let said = format!("interrupted by SIGINT: stopped after {n} of 100000 runs");
+    assert!(stderr.contains(&said), "{stderr}");
+}
+
+#[test]
+fn sigterm_stops_too_and_the_json_counts_the_runs_it_covers() {
+    let (status, stdout, stderr, csv) = interrupted(libc::SIGTERM, true);
+    assert_eq!(status.code(), Some(143), "{stderr}");
+    let n = complete_rows(&csv);
+    let v: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(v["runs"].as_u64(), Some(n as u64));
+    assert_eq!(v["runs_requested"], 100_000);
+}
