@@ -83,12 +83,44 @@ fn unit(rng: &mut ChaCha8Rng) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// A draw of zero mean and unit sigma: Marsaglia's polar method (both values of a pair used),
-/// rejected beyond [`TRUNCATION`]; or uniform on [-sqrt(3), sqrt(3)].
+/// The layers of the ziggurat (Marsaglia and Tsang, 2000): 256 of equal area under
+/// exp(-x^2 / 2), the base one with the tail beyond [`ZIGGURAT_R`].
+const LAYERS: usize = 256;
+const ZIGGURAT_R: f64 = 3.654_152_885_361_009;
+const ZIGGURAT_V: f64 = 4.928_673_233_99e-3;
+
+/// x_i (the right edge of layer i) and f(x_i), with x_0 = V / f(R) (the base layer's width if it
+/// were a rectangle) and x_256 = 0.
+struct Ziggurat {
+    x: [f64; LAYERS + 1],
+    f: [f64; LAYERS + 1],
+}
+
+fn density(x: f64) -> f64 {
+    (-0.5 * x * x).exp()
+}
+
+fn ziggurat() -> &'static Ziggurat {
+    static TABLE: std::sync::OnceLock<Ziggurat> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut x = [0.0; LAYERS + 1];
+        x[0] = ZIGGURAT_V / density(ZIGGURAT_R);
+        x[1] = ZIGGURAT_R;
+        for i in 2..LAYERS {
+            x[i] = (-2.0 * (ZIGGURAT_V / x[i - 1] + density(x[i - 1])).ln()).sqrt();
+        }
+        x[LAYERS] = 0.0;
+        let f = x.map(density);
+        Ziggurat { x, f }
+    })
+}
+
+/// A draw of zero mean and unit sigma: the ziggurat for the normal, rejected beyond
+/// [`TRUNCATION`]; or uniform on [-sqrt(3), sqrt(3)].
 pub struct Standard {
     rng: ChaCha8Rng,
     distribution: Distribution,
-    spare: Option<f64>,
+    table: &'static Ziggurat,
 }
 
 impl Standard {
@@ -96,10 +128,11 @@ impl Standard {
         Standard {
             rng,
             distribution,
-            spare: None,
+            table: ziggurat(),
         }
     }
 
+    #[inline]
     pub fn draw(&mut self) -> f64 {
         match self.distribution {
             Distribution::Uniform => (2.0 * unit(&mut self.rng) - 1.0) * 3.0_f64.sqrt(),
@@ -112,22 +145,43 @@ impl Standard {
         }
     }
 
+    /// One normal draw: a layer from the low 8 bits, a signed position in it from the top 53;
+    /// inside the next layer's width it is accepted at once (about 99 % of draws).
+    #[inline]
     fn gaussian(&mut self) -> f64 {
-        if let Some(x) = self.spare.take() {
-            return x;
-        }
+        let z = self.table;
         loop {
-            let u = 2.0 * unit(&mut self.rng) - 1.0;
-            let v = 2.0 * unit(&mut self.rng) - 1.0;
-            let s = u * u + v * v;
-            if s > 0.0 && s < 1.0 {
-                let k = (-2.0 * s.ln() / s).sqrt();
-                self.spare = Some(v * k);
-                return u * k;
+            let bits = self.rng.next_u64();
+            let i = (bits & 0xff) as usize;
+            let u = 2.0 * ((bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)) - 1.0;
+            let x = u * z.x[i];
+            if x.abs() < z.x[i + 1] {
+                return x;
+            }
+            if i == 0 {
+                return self.tail(u < 0.0);
+            }
+            let y = z.f[i + 1] + (z.f[i] - z.f[i + 1]) * unit(&mut self.rng);
+            if y < density(x) {
+                return x;
             }
         }
     }
 
+    /// Beyond R (Marsaglia, 1964).
+    #[cold]
+    fn tail(&mut self, negative: bool) -> f64 {
+        loop {
+            let x = -(1.0 - unit(&mut self.rng)).ln() / ZIGGURAT_R;
+            let y = -(1.0 - unit(&mut self.rng)).ln();
+            if 2.0 * y >= x * x {
+                let v = ZIGGURAT_R + x;
+                return if negative { -v } else { v };
+            }
+        }
+    }
+
+    #[inline]
     fn vector(&mut self, sigma: f64) -> Vector3<f64> {
         let (x, y, z) = (self.draw(), self.draw(), self.draw());
         Vector3::new(x, y, z) * sigma
@@ -223,6 +277,35 @@ mod tests {
             (var - 0.998930).abs() < 4.0 * (2.0 / n as f64).sqrt(),
             "var {var}"
         );
+    }
+
+    #[test]
+    fn the_ziggurat_layers_have_equal_area_and_close_at_zero() {
+        let z = ziggurat();
+        for i in 1..LAYERS - 1 {
+            let area = z.x[i] * (z.f[i + 1] - z.f[i]);
+            assert!((area - ZIGGURAT_V).abs() < 1e-12, "layer {i}: {area}");
+        }
+        // The top layer's edge x_255 leaves the area V above it up to f = 1.
+        let top = z.x[LAYERS - 1] * (1.0 - z.f[LAYERS - 1]);
+        assert!((top - ZIGGURAT_V).abs() < 1e-9, "top {top}");
+    }
+
+    #[test]
+    fn normal_draws_fill_each_tail_as_the_normal_does() {
+        // P(|x| > 2) = 0.0455 and P(|x| > 3.654) = 2.58e-4 (the ziggurat's tail), truncated at 4.
+        let mut s = Standard::new(run_rng(9, 1), Distribution::Normal);
+        let n = 400_000;
+        let x: Vec<f64> = (0..n).map(|_| s.draw()).collect();
+        let beyond = |c: f64| x.iter().filter(|v| v.abs() > c).count() as f64 / n as f64;
+        let p2 = 0.045_500_263_896_358_4 - 6.334e-5;
+        assert!(
+            (beyond(2.0) - p2).abs() < 4.0 * (p2 / n as f64).sqrt(),
+            "{}",
+            beyond(2.0)
+        );
+        let pr = 2.58e-4 - 6.334e-5;
+        assert!((beyond(ZIGGURAT_R) - pr).abs() < 4.0 * (pr / n as f64).sqrt());
     }
 
     #[test]

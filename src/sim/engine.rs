@@ -472,6 +472,9 @@ fn put(y: &mut [f64], i: usize, v: &Vector3<f64>) {
     y[i + 2] = v.z;
 }
 
+/// Spacecraft per block of the derivative (see `RotationRun::derivative`).
+const BLOCK: usize = 8;
+
 /// What every spacecraft of one RK4 stage shares: the axis, w = z phi' and dw/dt = z phi'',
 /// and the rotation point's position and velocity (computed once per stage, not per spacecraft).
 struct Stage {
@@ -572,44 +575,72 @@ impl RotationRun<'_> {
         dy: &mut [f64],
     ) {
         let stage = self.stage(t, phase_acceleration, y);
-        let (z, r_r) = (stage.z, stage.r_r);
-        let state = State(y);
         let mut dy = StateMut(dy);
         self.point_derivative(&stage, y, &mut dy);
-        for i in 0..self.spacecraft.len() {
-            let sc = &self.spacecraft[i];
-            let (u, v_ref) = self.thrust(&stage, y, i, step.noise.get(i));
-            dy.set_template(i, &v_ref);
-            let truth = step.truth.map(|t| &t[i]);
-            // The dynamics see the delivered thrust and the true mass.
-            let (u, mass, burn) = match truth {
-                None => (u, sc.mass, sc.burn_rate),
-                Some(t) => (t.delivered(u), t.mass, sc.burn_rate * t.burn_rate),
-            };
-            let v = match self.tracking {
-                None => v_ref,
-                Some(_) => state.velocity(i),
-            };
-            dy.set_position(i, &v);
-            let a = u / mass;
-            match step.dynamics.acceleration(&state.position(i), &v) {
-                None => dy.set_velocity(i, &a),
-                Some(extra) => dy.set_velocity(i, &(a + extra)),
+        // In blocks: first every thrust of the block, then every fuel rate, so that the
+        // spacecraft's independent chains of square roots and divisions overlap in the CPU.
+        let n = self.spacecraft.len();
+        let mut thrust = [(Vector3::zeros(), 0.0); BLOCK];
+        for start in (0..n).step_by(BLOCK) {
+            let block = start..(start + BLOCK).min(n);
+            for (slot, i) in thrust.iter_mut().zip(block.clone()) {
+                *slot = self.motion_derivative(&stage, step, y, &mut dy, i);
             }
-            *dy.fuel_mut(i) = if state.fuel(i) > 0.0 {
-                let norm = match self.norm {
-                    // The 2-norm needs no offset from the axis.
-                    FuelNorm::Euclidean => u.norm(),
-                    FuelNorm::AxialRadialTransverse => {
-                        let rel = state.position(i) - r_r;
-                        thrust_norm(self.norm, &u, &rel, &z)
-                    }
-                };
-                -sc.gamma * burn * norm
-            } else {
-                0.0
-            };
+            for (&(u, burn), i) in thrust.iter().zip(block) {
+                *dy.fuel_mut(i) = self.fuel_rate(&stage, y, i, &u, burn);
+            }
         }
+    }
+
+    /// Spacecraft i's derivatives of template, position and velocity; returns the delivered
+    /// thrust and the burn-rate factor.
+    #[inline(always)]
+    fn motion_derivative(
+        &self,
+        stage: &Stage,
+        step: &StepInputs,
+        y: &[f64],
+        dy: &mut StateMut,
+        i: usize,
+    ) -> (Vector3<f64>, f64) {
+        let sc = &self.spacecraft[i];
+        let state = State(y);
+        let (u, v_ref) = self.thrust(stage, y, i, step.noise.get(i));
+        dy.set_template(i, &v_ref);
+        // The dynamics see the delivered thrust and the true mass.
+        let (u, mass, burn) = match step.truth.map(|t| &t[i]) {
+            None => (u, sc.mass, sc.burn_rate),
+            Some(t) => (t.delivered(u), t.mass, sc.burn_rate * t.burn_rate),
+        };
+        let v = match self.tracking {
+            None => v_ref,
+            Some(_) => state.velocity(i),
+        };
+        dy.set_position(i, &v);
+        let a = u / mass;
+        match step.dynamics.acceleration(&state.position(i), &v) {
+            None => dy.set_velocity(i, &a),
+            Some(extra) => dy.set_velocity(i, &(a + extra)),
+        }
+        (u, burn)
+    }
+
+    /// df/dt of spacecraft i for delivered thrust `u` (eq. 1; zero once the tank is empty).
+    #[inline(always)]
+    fn fuel_rate(&self, stage: &Stage, y: &[f64], i: usize, u: &Vector3<f64>, burn: f64) -> f64 {
+        let state = State(y);
+        if state.fuel(i) <= 0.0 {
+            return 0.0;
+        }
+        let norm = match self.norm {
+            // The 2-norm needs no offset from the axis.
+            FuelNorm::Euclidean => u.norm(),
+            FuelNorm::AxialRadialTransverse => {
+                let rel = state.position(i) - stage.r_r;
+                thrust_norm(self.norm, u, &rel, &stage.z)
+            }
+        };
+        -self.spacecraft[i].gamma * burn * norm
     }
 
     fn sample(&self, t: f64, y: &[f64]) -> Sample {
