@@ -110,6 +110,9 @@ struct MonteCarloArgs {
     /// Fly only shard K of N: the runs floor((K-1) runs / N) to floor(K runs / N) - 1.
     #[arg(long, value_name = "K/N")]
     shard: Option<String>,
+    /// Also fly the same drawn errors under the centroid, min-fuel and equalised rotation points.
+    #[arg(long)]
+    compare: bool,
 }
 
 #[derive(Subcommand)]
@@ -302,9 +305,12 @@ fn run(cli: Cli) -> Result<(), CliError> {
 mod montecarlo {
     use super::*;
     use pivot::limits::{MC_RUNS, MC_SHARDS};
-    use pivot::montecarlo_report::{self as mr, Job, JobHeader};
+    use pivot::montecarlo_report::{self as mr, CompareEntry, Job, JobHeader};
+    use pivot::sim::campaign::centroid;
     use pivot::sim::engine::Dynamics;
-    use pivot::sim::montecarlo::{fly_nominal, fly_runs, shard_range};
+    use pivot::sim::model::{Model, RotationPointChoice};
+    use pivot::sim::montecarlo::{MonteCarloSpec, RunRecord, fly_nominal, fly_runs, shard_range};
+    use pivot::sim::plan::ManeuverPlan;
 
     pub(super) fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
         match (&args.merge, &args.scene) {
@@ -336,6 +342,14 @@ mod montecarlo {
 
     fn fly(args: &MonteCarloArgs, path: &Path) -> Result<(), CliError> {
         let shard = args.shard.as_deref().map(parse_shard).transpose()?;
+        if args.compare && shard.is_some() {
+            let why = "--compare flies whole jobs only (merge reads no comparison)";
+            return Err(CliError::flag(
+                "--shard",
+                args.shard.as_deref().unwrap_or(""),
+                why,
+            ));
+        }
         if let Some(r) = args.runs {
             MC_RUNS
                 .check(r)
@@ -368,12 +382,18 @@ mod montecarlo {
             bar.inc(1)
         });
         bar.finish_and_clear();
+        let compare = match args.compare {
+            true => compare(&scene, (&plan, &records), &spec, range.clone(), &stop, &bar)?,
+            false => Vec::new(),
+        };
+        bar.finish_and_clear();
         let job = Job {
             header: JobHeader::new(&scene, spec.seed, spec.runs),
             records,
             nominal,
             nominal_free_space,
             shard,
+            compare,
         };
         finish(&job, args.csv.as_deref(), args.json)?;
         match stop.signal() {
@@ -394,9 +414,63 @@ mod montecarlo {
         if json {
             let v = mr::job_json(job);
             emit(&(serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"))
-        } else {
+        } else if job.compare.is_empty() {
             emit(&mr::job_text(job))
+        } else {
+            emit(&(mr::job_text(job) + &mr::compare_text(job)))
         }
+    }
+
+    /// `--compare`: the scene's runs again under each rotation-point choice (each planned once),
+    /// with the same draws: run i's errors depend on (seed, i) alone.
+    fn compare(
+        scene: &Scene,
+        (plan, records): (&ManeuverPlan, &[RunRecord]),
+        spec: &MonteCarloSpec,
+        range: std::ops::Range<u64>,
+        stop: &output::CooperativeStop,
+        bar: &ProgressBar,
+    ) -> Result<Vec<CompareEntry>, CliError> {
+        if scene.plan.model == Model::AccDynamic {
+            let why = "needs plan.model \"jgcd\" or \"acc-fixed\": the dynamic point is no choice";
+            return Err(CliError::flag(
+                "--compare",
+                format!("with {}", scene.file),
+                why,
+            ));
+        }
+        let mut plans = Vec::new();
+        for strategy in [Strategy::Centroid, Strategy::MinFuel, Strategy::Equalised] {
+            let mut s = scene.clone();
+            s.plan.rotation_point = match strategy {
+                Strategy::Centroid => RotationPointChoice::Fixed(centroid(&s.spacecraft)),
+                _ => RotationPointChoice::Optimal,
+            };
+            if strategy == Strategy::MinFuel {
+                s.plan.mu = 0.0;
+            }
+            plans.push((strategy.as_str(), plan_scene(&s)?));
+        }
+        bar.set_length(bar.length().unwrap_or(0) * (1 + plans.len() as u64));
+        let options = scene.simulation_options();
+        let point = |p: &ManeuverPlan| {
+            p.rotations
+                .first()
+                .map_or([0.0; 3], |r| r.rotation_point.into())
+        };
+        let mut entries = vec![CompareEntry {
+            strategy: "scene".into(),
+            rotation_point: point(plan),
+            records: records.to_vec(),
+        }];
+        entries.extend(plans.iter().map(|(name, p)| CompareEntry {
+            strategy: name.to_string(),
+            rotation_point: point(p),
+            records: fly_runs(p, &options, spec, range.clone(), stop.flag(), &|| {
+                bar.inc(1)
+            }),
+        }));
+        Ok(entries)
     }
 
     fn merge(files: &[PathBuf], json: bool) -> Result<(), CliError> {

@@ -9,7 +9,7 @@ use serde_json::{Value, json};
 
 use crate::scene::Scene;
 use crate::sim::engine::Dynamics;
-use crate::sim::montecarlo::{RunRecord, Stats, Summary};
+use crate::sim::montecarlo::{RunRecord, Stats, Summary, paired_difference};
 
 /// What identifies a job: the scene (its name, a fingerprint of its parsed values, its
 /// spacecraft), the seed, the runs asked for and the dynamics. Shards merge only if these agree.
@@ -79,6 +79,19 @@ pub struct Job {
     pub nominal: RunRecord,
     pub nominal_free_space: RunRecord,
     pub shard: Option<(u64, u64)>,
+    /// `--compare`: the same runs under each rotation-point choice (empty without it).
+    #[serde(default)]
+    pub compare: Vec<CompareEntry>,
+}
+
+/// One rotation-point choice of `--compare`, flown over the same drawn errors as the scene's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CompareEntry {
+    /// `scene`, `centroid`, `min-fuel` or `equalised`.
+    pub strategy: String,
+    /// The first rotation's planned point.
+    pub rotation_point: [f64; 3],
+    pub records: Vec<RunRecord>,
 }
 
 fn stats_json(s: &Option<Stats>) -> Value {
@@ -141,6 +154,9 @@ pub fn job_json(job: &Job) -> Value {
         "extra_fuel_vs_free_space": extra_fuel(job),
         "job": h,
     });
+    if let (false, Some(o)) = (job.compare.is_empty(), v.as_object_mut()) {
+        o.insert("compare".into(), compare_json(job));
+    }
     if let (Some((index, count)), Some(o)) = (job.shard, v.as_object_mut()) {
         let part = ShardPart {
             index,
@@ -368,6 +384,7 @@ pub fn parse_shard(file: &str, text: &str) -> Result<Job, MergeError> {
         nominal,
         nominal_free_space,
         shard: Some((part.index, part.count)),
+        compare: Vec::new(),
     })
 }
 
@@ -420,6 +437,7 @@ pub fn merge(shards: Vec<(String, Job)>) -> Result<Job, MergeError> {
     Ok(Job {
         records,
         shard: None,
+        compare: Vec::new(),
         ..first
     })
 }
@@ -465,4 +483,59 @@ fn check_same(file: &str, first_file: &str, first: &Job, job: &Job) -> Result<()
         ));
     }
     Ok(())
+}
+
+/// Per choice: its summary and the paired difference of its total fuel against the scene's.
+fn compare_json(job: &Job) -> Value {
+    let n = job.header.spacecraft.len();
+    let rows = job.compare.iter().map(|e| {
+        let s = Summary::of(&e.records, n);
+        let (p, (lo, hi)) = s.p_any_dry();
+        let d = paired_difference(&job.records, &e.records, |r| r.fuel_used_total);
+        json!({
+            "strategy": e.strategy,
+            "rotation_point": e.rotation_point,
+            "runs": s.runs,
+            "fuel_used_total": stats_json(&s.fuel_used_total),
+            "final_attitude_error_deg": stats_json(&s.final_attitude_error_deg),
+            "fuel_used": per_spacecraft(&job.header.spacecraft, &s.fuel_used),
+            "p_any_dry": p,
+            "p_any_dry_ci95": [lo, hi],
+            "fuel_used_total_minus_scene": d.map(|(m, (a, b))| json!({"mean": m, "ci95": [a, b]})),
+        })
+    });
+    Value::Array(rows.collect())
+}
+
+/// The `--compare` table: one row per choice, paired against the scene's.
+pub fn compare_text(job: &Job) -> String {
+    let n = job.header.spacecraft.len();
+    let mut out = String::from(
+        "\nrotation-point choices over the same drawn errors (paired against the scene's):\n",
+    );
+    let _ = writeln!(
+        out,
+        "{:<10} {:>11} {:>11} {:>11} {:>9} {:>12}  95 % interval",
+        "choice", "fuel mean", "fuel p95", "att. p95", "P(dry)", "fuel - scene"
+    );
+    for e in &job.compare {
+        let s = Summary::of(&e.records, n);
+        let pick = |st: &Option<Stats>, f: fn(&Stats) -> f64| st.as_ref().map_or(f64::NAN, f);
+        let d = paired_difference(&job.records, &e.records, |r| r.fuel_used_total);
+        let (dm, ci) = match d {
+            Some((m, (a, b))) => (num(m), format!("{} to {}", num(a), num(b))),
+            None => ("-".into(), "-".into()),
+        };
+        let _ = writeln!(
+            out,
+            "{:<10} {:>11} {:>11} {:>11} {:>9.4} {:>12}  {ci}",
+            e.strategy,
+            num(pick(&s.fuel_used_total, |s| s.mean)),
+            num(pick(&s.fuel_used_total, |s| s.p95)),
+            num(pick(&s.final_attitude_error_deg, |s| s.p95)),
+            s.p_any_dry().0,
+            dm,
+        );
+    }
+    out
 }

@@ -21,7 +21,11 @@ use pivot::sim::profile::Profile;
 /// The dispersed Table 1 scene in GEO with 2000 RK4 steps (ten times fewer than the default, so
 /// that the command-line tests stay fast), written to a fresh folder.
 fn quick_scene(label: &str, extra: &str) -> PathBuf {
-    let text = std::fs::read_to_string(repo("scenes/montecarlo-table1-geo.toml")).unwrap();
+    quick_scene_of("scenes/montecarlo-table1-geo.toml", label, extra)
+}
+
+fn quick_scene_of(file: &str, label: &str, extra: &str) -> PathBuf {
+    let text = std::fs::read_to_string(repo(file)).unwrap();
     let path = common::temp_dir(label).join("quick.toml");
     std::fs::write(
         &path,
@@ -445,6 +449,42 @@ fn bad_flags_exit_2_naming_the_flag_and_what_is_allowed() {
             "{args:?}"
         );
     }
+}
+
+#[test]
+fn compare_flies_the_same_errors_under_each_rotation_point_choice() {
+    let scene = quick_scene_of("scenes/montecarlo-table1.toml", "mc-compare", "");
+    let s = scene.to_str().unwrap();
+    let out = run_ok(
+        &["montecarlo", s, "--runs", "12", "--compare", "--json"],
+        "2",
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out).unwrap();
+    let rows = v["compare"].as_array().unwrap();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["strategy"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["scene", "centroid", "min-fuel", "equalised"]);
+    let diff = |i: usize| &rows[i]["fuel_used_total_minus_scene"];
+    // The scene's point is the equalised optimum: the same plan over the same draws.
+    assert_eq!(diff(0)["mean"], 0.0);
+    assert_eq!(diff(3)["mean"], 0.0);
+    assert_eq!(rows[3]["fuel_used_total"], v["fuel_used_total"]);
+    // Paired, the difference of the centroid's fuel is far from noise: its whole interval > 0.
+    assert!(diff(1)["ci95"][0].as_f64().unwrap() > 0.0, "{}", diff(1));
+    // mu = 0 minimises the total fuel.
+    assert!(diff(2)["ci95"][1].as_f64().unwrap() < 0.0, "{}", diff(2));
+    run_bad(
+        &["montecarlo", s, "--compare", "--shard", "1/2"],
+        &["--shard 1/2", "--compare"],
+    );
+    let dynamic = repo("scenes/acc-dynamic-a.toml");
+    let d = dynamic.to_str().unwrap();
+    run_bad(
+        &["montecarlo", d, "--runs", "2", "--compare"],
+        &["--compare", "acc-dynamic-a.toml"],
+    );
 }
 
 /// CPU time of this thread (s): steadier than the wall clock on a shared machine.

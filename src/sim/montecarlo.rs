@@ -352,3 +352,29 @@ impl Summary {
         (0..c.len()).fold(0, |best, i| if c[i] > c[best] { i } else { best })
     }
 }
+
+/// The mean of the paired differences b_i - a_i of `value` over the runs both sets flew (matched
+/// by run index), and its 95 % interval (mean +- 1.96 s / sqrt(n), the normal approximation);
+/// None where fewer than two runs pair.
+pub fn paired_difference(
+    a: &[RunRecord],
+    b: &[RunRecord],
+    value: impl Fn(&RunRecord) -> f64,
+) -> Option<(f64, (f64, f64))> {
+    let mut d = Vec::with_capacity(a.len());
+    let mut j = 0;
+    for r in a {
+        while j < b.len() && b[j].run < r.run {
+            j += 1;
+        }
+        if j < b.len() && b[j].run == r.run {
+            d.push(value(&b[j]) - value(r));
+        }
+    }
+    if d.len() < 2 {
+        return None;
+    }
+    let s = Stats::of(&d)?;
+    let half = 1.959_963_984_540_054 * s.std / (d.len() as f64).sqrt();
+    Some((s.mean, (s.mean - half, s.mean + half)))
+}

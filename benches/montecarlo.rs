@@ -1,0 +1,51 @@
+//! Benchmarks of `pivot montecarlo` (docs/performance.md, "Monte Carlo"): one closed-loop run of
+//! the Table 1 maneuver (N = 4, 20 000 RK4 steps), without and with dispersions, and 100 dispersed
+//! runs on rayon's threads. Run with `cargo bench --bench montecarlo`.
+
+use std::hint::black_box;
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+
+use pivot::scene::Scene;
+use pivot::sim::closed_loop::simulate;
+use pivot::sim::dispersion::Dispersions;
+use pivot::sim::montecarlo::{MonteCarloSpec, fly_run, fly_runs};
+
+fn montecarlo(c: &mut Criterion) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/montecarlo-table1.toml");
+    let scene = Scene::load(&path).expect("the shipped scene");
+    let plan = scene.plan(&mut |_| {}).expect("it plans");
+    let options = scene.simulation_options();
+    let spec = scene.montecarlo;
+    let zero = MonteCarloSpec {
+        dispersions: Dispersions::NONE,
+        ..spec
+    };
+    let mut g = c.benchmark_group("montecarlo");
+    g.sample_size(20).measurement_time(Duration::from_secs(5));
+    g.bench_function("simulate_with_samples", |b| {
+        b.iter(|| simulate(black_box(&plan), &options, &mut |_| {}))
+    });
+    g.bench_function("one_run_no_dispersion", |b| {
+        b.iter(|| fly_run(black_box(&plan), &options, &zero, 0))
+    });
+    let mut run = 0;
+    g.bench_function("one_run_dispersed", |b| {
+        b.iter(|| {
+            run += 1;
+            fly_run(black_box(&plan), &options, &spec, run)
+        })
+    });
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
+    let stop = AtomicBool::new(false);
+    g.bench_function("100_dispersed_runs", |b| {
+        b.iter(|| fly_runs(black_box(&plan), &options, &spec, 0..100, &stop, &|| {}))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, montecarlo);
+criterion_main!(benches);
