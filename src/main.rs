@@ -306,10 +306,11 @@ mod montecarlo {
     use super::*;
     use pivot::limits::{MC_RUNS, MC_SHARDS};
     use pivot::montecarlo_report::{self as mr, CompareEntry, Job, JobHeader};
-    use pivot::sim::campaign::centroid;
     use pivot::sim::engine::Dynamics;
-    use pivot::sim::model::{Model, RotationPointChoice};
-    use pivot::sim::montecarlo::{MonteCarloSpec, RunRecord, fly_nominal, fly_runs, shard_range};
+    use pivot::sim::model::Model;
+    use pivot::sim::montecarlo::{
+        MonteCarloSpec, RunRecord, choice_settings, fly_nominal, fly_runs, shard_range,
+    };
     use pivot::sim::plan::ManeuverPlan;
 
     pub(super) fn run(args: &MonteCarloArgs) -> Result<(), CliError> {
@@ -440,15 +441,9 @@ mod montecarlo {
             ));
         }
         let mut plans = Vec::new();
-        for strategy in [Strategy::Centroid, Strategy::MinFuel, Strategy::Equalised] {
+        for (strategy, settings) in choice_settings(&scene.plan, &scene.spacecraft) {
             let mut s = scene.clone();
-            s.plan.rotation_point = match strategy {
-                Strategy::Centroid => RotationPointChoice::Fixed(centroid(&s.spacecraft)),
-                _ => RotationPointChoice::Optimal,
-            };
-            if strategy == Strategy::MinFuel {
-                s.plan.mu = 0.0;
-            }
+            s.plan = settings;
             plans.push((strategy.as_str(), plan_scene(&s)?));
         }
         bar.set_length(bar.length().unwrap_or(0) * (1 + plans.len() as u64));

@@ -9,10 +9,11 @@ use nalgebra::{Matrix3, Vector3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
+use super::campaign::{Strategy, centroid};
 use super::closed_loop::{FlightEnd, FlightStart, SimulationOptions, fly_rotations};
 use super::dispersion::{Dispersions, draw_run};
 use super::engine::{Dynamics, Hooks, NoNoise, Truth};
-use super::model::{UnknownName, named_choice};
+use super::model::{PlanSettings, RotationPointChoice, Spacecraft, UnknownName, named_choice};
 use super::plan::ManeuverPlan;
 
 /// mu of the Earth (m^3/s^2, EGM96/WGS 84), for `orbit_radius`: n = sqrt(mu / r^3).
@@ -229,6 +230,34 @@ pub fn fly_runs(
     done.into_iter().flatten().collect()
 }
 
+/// The plan settings of `--compare`'s three rotation-point choices (docs/campaigns.md): the
+/// centroid of `spacecraft` as a fixed point, the optimum with mu = 0, and the optimum with the
+/// scene's mu and cost.
+pub fn choice_settings(
+    settings: &PlanSettings,
+    spacecraft: &[Spacecraft],
+) -> [(Strategy, PlanSettings); 3] {
+    let with = |point: RotationPointChoice, mu: f64| PlanSettings {
+        rotation_point: point,
+        mu,
+        ..settings.clone()
+    };
+    [
+        (
+            Strategy::Centroid,
+            with(
+                RotationPointChoice::Fixed(centroid(spacecraft)),
+                settings.mu,
+            ),
+        ),
+        (Strategy::MinFuel, with(RotationPointChoice::Optimal, 0.0)),
+        (
+            Strategy::Equalised,
+            with(RotationPointChoice::Optimal, settings.mu),
+        ),
+    ]
+}
+
 /// mean, standard deviation (n - 1), nearest-rank percentiles and maximum of a sample.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct Stats {
@@ -287,8 +316,16 @@ pub fn wilson95(k: usize, n: usize) -> (f64, f64) {
     let centre = (p + z * z / (2.0 * nf)) / denom;
     let half = z * (p * (1.0 - p) / nf + z * z / (4.0 * nf * nf)).sqrt() / denom;
     // At k = 0 (k = n) the bound is 0 (1) exactly; keep rounding from moving it.
-    let lo = if k == 0 { 0.0 } else { (centre - half).max(0.0) };
-    let hi = if k == n { 1.0 } else { (centre + half).min(1.0) };
+    let lo = if k == 0 {
+        0.0
+    } else {
+        (centre - half).max(0.0)
+    };
+    let hi = if k == n {
+        1.0
+    } else {
+        (centre + half).min(1.0)
+    };
     (lo, hi)
 }
 
