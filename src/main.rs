@@ -341,15 +341,13 @@ mod montecarlo {
         Ok((k, n))
     }
 
-    fn fly(args: &MonteCarloArgs, path: &Path) -> Result<(), CliError> {
+    /// The flags checked before any work: the shard (if any), runs, the CSV's folder.
+    fn check_flags(args: &MonteCarloArgs) -> Result<Option<(u64, u64)>, CliError> {
         let shard = args.shard.as_deref().map(parse_shard).transpose()?;
         if args.compare && shard.is_some() {
             let why = "--compare flies whole jobs only (merge reads no comparison)";
-            return Err(CliError::flag(
-                "--shard",
-                args.shard.as_deref().unwrap_or(""),
-                why,
-            ));
+            let value = args.shard.as_deref().unwrap_or("");
+            return Err(CliError::flag("--shard", value, why));
         }
         if let Some(r) = args.runs {
             MC_RUNS
@@ -359,6 +357,23 @@ mod montecarlo {
         if let Some(p) = &args.csv {
             check_writable(p)?;
         }
+        Ok(shard)
+    }
+
+    /// Runs done, runs/s and the time left (shown only on a terminal and after a while).
+    fn runs_bar(len: u64) -> ProgressBar {
+        let bar = progress(len as usize, "runs");
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{msg} {bar:30} {pos}/{len} [{per_sec}, {elapsed_precise}, {eta} left]",
+            )
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+        );
+        bar
+    }
+
+    fn fly(args: &MonteCarloArgs, path: &Path) -> Result<(), CliError> {
+        let shard = check_flags(args)?;
         let scene = Scene::load(path)?;
         let plan = plan_scene(&scene)?;
         let mut spec = scene.montecarlo;
@@ -372,17 +387,10 @@ mod montecarlo {
         };
         let range = shard.map_or(0..spec.runs, |(k, n)| shard_range(spec.runs, k, n));
         let stop = output::cooperative_stop();
-        let bar = progress((range.end - range.start) as usize, "runs");
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{msg} {bar:30} {pos}/{len} [{per_sec}, {elapsed_precise}, {eta} left]",
-            )
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-        );
+        let bar = runs_bar(range.end - range.start);
         let records = fly_runs(&plan, &options, &spec, range.clone(), stop.flag(), &|| {
             bar.inc(1)
         });
-        bar.finish_and_clear();
         let compare = match args.compare {
             true => compare(&scene, (&plan, &records), &spec, range.clone(), &stop, &bar)?,
             false => Vec::new(),

@@ -487,6 +487,34 @@ fn compare_flies_the_same_errors_under_each_rotation_point_choice() {
     );
 }
 
+#[test]
+fn the_figure_draws_histograms_and_box_plots_into_a_png() {
+    let scene = quick_scene_of("scenes/montecarlo-table1.toml", "mc-figure", "");
+    let s = scene.to_str().unwrap();
+    let png = scene.with_file_name("mc.png");
+    let p = png.to_str().unwrap();
+    let args = [
+        "figure",
+        "montecarlo",
+        s,
+        "--runs",
+        "6",
+        "--compare",
+        "--out",
+        p,
+    ];
+    let out = run_ok(&args, "2");
+    assert!(String::from_utf8_lossy(&out).contains("mc.png"));
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    // The IHDR chunk: width and height, big-endian, after the 8-byte signature and 8 bytes.
+    let be = |i: usize| u32::from_be_bytes(bytes[i..i + 4].try_into().unwrap());
+    assert_eq!((be(16), be(20)), (960, 720));
+    let bad = common::pivot(&["figure", "montecarlo", s, "--runs", "0", "--out", p]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--runs 0: allowed: 1 to 100000000"));
+}
+
 /// CPU time of this thread (s): steadier than the wall clock on a shared machine.
 fn thread_cpu() -> f64 {
     let mut t = libc::timespec {

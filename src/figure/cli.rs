@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 
 use super::fuel::Quantity;
-use super::{FigureError, all, check_writable, cost, fuel, parse_size, paths};
+use super::{FigureError, all, check_writable, cost, fuel, montecarlo, parse_size, paths};
 
 /// Draw the papers' figures as PNG images.
 #[derive(Args, Debug)]
@@ -62,6 +62,24 @@ pub enum FigureCommand {
         #[arg(long, value_name = "WxH", value_parser = parse_size)]
         size: Option<(u32, u32)>,
     },
+    /// Monte Carlo of a scene's [dispersions] (docs/montecarlo.md): histograms of total fuel and
+    /// final attitude error (nominal and p95 marked) and box plots of each spacecraft's fuel.
+    Montecarlo {
+        /// Scene file (TOML).
+        scene: PathBuf,
+        /// PNG file to write.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        /// Runs (default: the scene's [dispersions] runs, else 1000).
+        #[arg(long, value_name = "N")]
+        runs: Option<u64>,
+        /// Also the same runs under the centroid, min-fuel and equalised points, one colour each.
+        #[arg(long)]
+        compare: bool,
+        /// Image size in pixels.
+        #[arg(long, value_name = "WxH", value_parser = parse_size)]
+        size: Option<(u32, u32)>,
+    },
     /// Every figure of every case the papers show, from the shipped scenes.
     All {
         /// Folder to write the PNGs into (created if missing).
@@ -114,6 +132,24 @@ pub fn run(args: &FigureArgs) -> Result<String, FigureError> {
         FigureCommand::Paths { scene, out, size } => {
             check_writable(out)?;
             let img = paths::figure(scene, size.unwrap_or(paths::DEFAULT_SIZE))?;
+            img.write_png(out)?;
+            Ok(format!("wrote {}\n", out.display()))
+        }
+        FigureCommand::Montecarlo {
+            scene,
+            out,
+            runs,
+            compare,
+            size,
+        } => {
+            if let Some(r) = runs {
+                crate::limits::MC_RUNS
+                    .check(*r)
+                    .map_err(|a| FigureError::Input(format!("--runs {r}: allowed: {a}")))?;
+            }
+            check_writable(out)?;
+            let size = size.unwrap_or(montecarlo::DEFAULT_SIZE);
+            let img = montecarlo::figure(scene, *runs, *compare, size)?;
             img.write_png(out)?;
             Ok(format!("wrote {}\n", out.display()))
         }

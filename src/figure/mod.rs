@@ -15,6 +15,7 @@ mod colour;
 pub mod cost;
 mod draw;
 pub mod fuel;
+pub mod montecarlo;
 pub mod paths;
 
 use std::path::{Path, PathBuf};

@@ -1,0 +1,324 @@
+//! `pivot figure montecarlo`: the distributions of a Monte Carlo job (docs/montecarlo.md) as
+//! histograms of the total fuel and of the final attitude error, the nominal value and the p95
+//! marked, and box plots of each spacecraft's fuel; with `--compare`, one colour per
+//! rotation-point choice.
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, VPos};
+
+use super::colour::{blend, categorical, rgb};
+use super::draw::{self, LegendItem, Swatch, font_px, style};
+use super::{FigureError, Image, draw_error, fmt_num};
+use crate::scene::Scene;
+use crate::sim::montecarlo::{RunRecord, choice_settings, fly_nominal, fly_runs, nearest_rank};
+use crate::sim::plan::ManeuverPlan;
+
+pub const DEFAULT_SIZE: (u32, u32) = (960, 720);
+
+/// Bins of each histogram.
+const BINS: usize = 30;
+
+/// One set of runs to draw: its label and the runs.
+pub struct Series {
+    pub label: String,
+    pub records: Vec<RunRecord>,
+}
+
+/// What the figure shows: the series (the scene's first), the nominal run and the names.
+pub struct McFigure {
+    pub title: String,
+    pub names: Vec<String>,
+    pub series: Vec<Series>,
+    pub nominal: RunRecord,
+}
+
+/// Flies `runs` runs of the scene (and, with `compare`, the same runs under each rotation-point
+/// choice).
+pub fn flights(scene: &Scene, runs: Option<u64>, compare: bool) -> Result<McFigure, FigureError> {
+    let mut spec = scene.montecarlo;
+    spec.runs = runs.unwrap_or(spec.runs);
+    let options = scene.simulation_options();
+    let never = AtomicBool::new(false);
+    let plan = scene.plan(&mut |_| {})?;
+    let fly = |p: &ManeuverPlan| fly_runs(p, &options, &spec, 0..spec.runs, &never, &|| {});
+    let mut series = vec![Series {
+        label: "scene".into(),
+        records: fly(&plan),
+    }];
+    if compare && scene.plan.model == crate::sim::model::Model::AccDynamic {
+        return Err(FigureError::Input(format!(
+            "--compare with {}: needs plan.model \"jgcd\" or \"acc-fixed\": the dynamic point is no choice",
+            scene.file
+        )));
+    }
+    if compare {
+        for (strategy, settings) in choice_settings(&scene.plan, &scene.spacecraft) {
+            let mut s = scene.clone();
+            s.plan = settings;
+            let p = s.plan(&mut |_| {})?;
+            series.push(Series {
+                label: strategy.as_str().into(),
+                records: fly(&p),
+            });
+        }
+    }
+    Ok(McFigure {
+        title: format!("{}: {} runs, seed {}", scene.name, spec.runs, spec.seed),
+        names: scene.spacecraft.iter().map(|s| s.name.clone()).collect(),
+        series,
+        nominal: fly_nominal(&plan, &options, spec.dynamics),
+    })
+}
+
+/// The smallest and largest of `values`, widened where they are equal.
+fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+        (a.min(v), b.max(v))
+    });
+    if !lo.is_finite() || !hi.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = if hi > lo {
+        0.04 * (hi - lo)
+    } else {
+        lo.abs().max(1e-12) * 0.05
+    };
+    (lo - pad, hi + pad)
+}
+
+/// Counts of `x` in `BINS` equal bins over [lo, hi].
+fn histogram(x: &[f64], (lo, hi): (f64, f64)) -> Vec<usize> {
+    let mut counts = vec![0; BINS];
+    for &v in x {
+        let k = ((v - lo) / (hi - lo) * BINS as f64).floor();
+        counts[(k.max(0.0) as usize).min(BINS - 1)] += 1;
+    }
+    counts
+}
+
+fn sorted(mut x: Vec<f64>) -> Vec<f64> {
+    x.sort_by(f64::total_cmp);
+    x
+}
+
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    BitMapBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+fn chart<'a, 'b>(
+    area: &'a draw::Area<'b>,
+    x: (f64, f64),
+    y: (f64, f64),
+    (xdesc, ydesc): (&str, &str),
+    fs: f64,
+) -> Result<Chart<'a, 'b>, FigureError> {
+    // The box plots' x axis is the spacecraft, named under it instead of numbered.
+    let x_labels = if xdesc.is_empty() { 0 } else { 6 };
+    let label = TextStyle::from((draw::FONT, fs * 0.85).into_font()).color(&BLACK);
+    let mut c = ChartBuilder::on(area)
+        .margin((0.8 * fs) as i32)
+        .x_label_area_size((2.6 * fs) as i32)
+        .y_label_area_size((4.6 * fs) as i32)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(draw_error)?;
+    c.configure_mesh()
+        .light_line_style(WHITE)
+        .bold_line_style(RGBColor(230, 230, 230))
+        .x_labels(x_labels)
+        .y_labels(5)
+        .x_desc(xdesc)
+        .y_desc(ydesc)
+        .label_style(label.clone())
+        .axis_desc_style(label)
+        .x_label_formatter(&|v| fmt_num(*v))
+        .y_label_formatter(&|v| fmt_num(*v))
+        .draw()
+        .map_err(draw_error)?;
+    Ok(c)
+}
+
+/// A vertical line from the bottom to the top of the chart at x.
+fn marker(
+    c: &mut Chart,
+    x: f64,
+    top: f64,
+    colour: RGBColor,
+    width: u32,
+) -> Result<(), FigureError> {
+    c.draw_series(std::iter::once(PathElement::new(
+        vec![(x, 0.0), (x, top)],
+        colour.stroke_width(width),
+    )))
+    .map_err(draw_error)?;
+    Ok(())
+}
+
+/// Histograms of `value` per series, one translucent colour each, the nominal value as a black
+/// line and each series' p95 as a line of its colour.
+fn hist_panel(
+    area: &draw::Area,
+    fig: &McFigure,
+    value: fn(&RunRecord) -> f64,
+    xdesc: &str,
+    fs: f64,
+) -> Result<(), FigureError> {
+    let all = fig.series.iter().flat_map(|s| s.records.iter().map(value));
+    let x = span(all.chain(std::iter::once(value(&fig.nominal))));
+    let counts: Vec<Vec<usize>> = fig
+        .series
+        .iter()
+        .map(|s| histogram(&s.records.iter().map(value).collect::<Vec<_>>(), x))
+        .collect();
+    let top = counts.iter().flatten().copied().max().unwrap_or(1).max(1) as f64 * 1.1;
+    let mut c = chart(area, x, (0.0, top), (xdesc, "runs"), fs)?;
+    let width = (x.1 - x.0) / BINS as f64;
+    for (k, h) in counts.iter().enumerate() {
+        let colour = categorical(k);
+        let fill = rgb(blend([colour.0, colour.1, colour.2], [255, 255, 255], 0.45));
+        let bars = h
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| **n > 0)
+            .map(|(b, &n)| {
+                let x0 = x.0 + b as f64 * width;
+                Rectangle::new([(x0, 0.0), (x0 + width, n as f64)], fill.filled())
+            });
+        c.draw_series(bars).map_err(draw_error)?;
+    }
+    for (k, s) in fig.series.iter().enumerate() {
+        let v = sorted(s.records.iter().map(value).collect());
+        if !v.is_empty() {
+            marker(&mut c, nearest_rank(&v, 95.0), top, categorical(k), 2)?;
+        }
+    }
+    marker(&mut c, value(&fig.nominal), top, BLACK, 2)
+}
+
+/// Per spacecraft, one box per series: p25 to p75, the median, whiskers from p5 to p95.
+fn box_panel(area: &draw::Area, fig: &McFigure, fs: f64) -> Result<(), FigureError> {
+    let n = fig.names.len();
+    let all = fig
+        .series
+        .iter()
+        .flat_map(|s| s.records.iter().flat_map(|r| r.fuel_used.iter().copied()));
+    let y = span(all.chain(fig.nominal.fuel_used.iter().copied()));
+    let mut c = chart(area, (0.0, n as f64), y, ("", "fuel used (kg)"), fs)?;
+    let m = fig.series.len() as f64;
+    let slot = 0.8 / m;
+    for (k, s) in fig.series.iter().enumerate() {
+        let colour = categorical(k);
+        for i in 0..n {
+            let v = sorted(s.records.iter().map(|r| r.fuel_used[i]).collect());
+            if v.is_empty() {
+                continue;
+            }
+            let q = |p: f64| nearest_rank(&v, p);
+            let x0 = i as f64 + 0.1 + k as f64 * slot;
+            let (x1, xm) = (x0 + 0.8 * slot, x0 + 0.4 * slot);
+            let fill = rgb(blend([colour.0, colour.1, colour.2], [255, 255, 255], 0.45));
+            c.draw_series([
+                Rectangle::new([(x0, q(25.0)), (x1, q(75.0))], fill.filled()),
+                Rectangle::new([(x0, q(25.0)), (x1, q(75.0))], colour.stroke_width(1)),
+            ])
+            .map_err(draw_error)?;
+            let lines = [
+                vec![(x0, q(50.0)), (x1, q(50.0))],
+                vec![(xm, q(5.0)), (xm, q(25.0))],
+                vec![(xm, q(75.0)), (xm, q(95.0))],
+            ];
+            c.draw_series(
+                lines
+                    .into_iter()
+                    .map(|l| PathElement::new(l, colour.stroke_width(2))),
+            )
+            .map_err(draw_error)?;
+        }
+    }
+    for (i, name) in fig.names.iter().enumerate() {
+        let f = fig.nominal.fuel_used[i];
+        let line = vec![(i as f64 + 0.05, f), (i as f64 + 0.95, f)];
+        c.draw_series(std::iter::once(PathElement::new(
+            line,
+            BLACK.stroke_width(1),
+        )))
+        .map_err(draw_error)?;
+        // backend_coord is in the image's pixels, the text in the panel's.
+        let (px, py) = c.backend_coord(&(i as f64 + 0.5, y.0));
+        let (bx, by) = area.get_base_pixel();
+        let st = style(fs * 0.9, &BLACK, HPos::Center, VPos::Top);
+        draw::text(area, name, (px - bx, py - by + (0.4 * fs) as i32), &st)?;
+    }
+    Ok(())
+}
+
+/// The legend: each series' colour, the nominal line and what the p95 lines are.
+fn legend_items(fig: &McFigure) -> Vec<LegendItem> {
+    let mut items: Vec<LegendItem> = fig
+        .series
+        .iter()
+        .enumerate()
+        .map(|(k, s)| LegendItem {
+            swatch: Swatch::Filled(categorical(k)),
+            label: format!("{} ({} runs; its p95 as a line)", s.label, s.records.len()),
+        })
+        .collect();
+    items.push(LegendItem {
+        swatch: Swatch::Line(BLACK),
+        label: "nominal: the scene's plan with no dispersion".into(),
+    });
+    items.push(LegendItem {
+        swatch: Swatch::Filled(RGBColor(160, 160, 160)),
+        label: "boxes: p25 to p75, median; whiskers p5 to p95".into(),
+    });
+    items
+}
+
+pub fn render(fig: &McFigure, size: (u32, u32)) -> Result<Image, FigureError> {
+    draw::register_font()?;
+    let (w, h) = size;
+    let fs = font_px(w, 12.0);
+    let mut img = Image::new(w, h);
+    {
+        let root = BitMapBackend::with_buffer(&mut img.rgb, (w, h)).into_drawing_area();
+        root.fill(&WHITE).map_err(draw_error)?;
+        let items = legend_items(fig);
+        let legend_w = w.saturating_sub((1.6 * fs) as u32);
+        let legend_h = draw::legend_height(&items, legend_w, fs * 0.9) as i32;
+        let st = style(fs * 1.1, &BLACK, HPos::Center, VPos::Center);
+        let title = draw::fit(&fig.title, fs * 1.1, w.saturating_sub(8));
+        draw::text(&root, &title, (w as i32 / 2, (1.1 * fs) as i32), &st)?;
+        let body = root.margin((2.2 * fs) as i32, legend_h + (0.8 * fs) as i32, 0, 0);
+        let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 / 2);
+        let (left, right) = top.split_horizontally(w / 2);
+        hist_panel(
+            &left,
+            fig,
+            |r| r.fuel_used_total,
+            "total fuel used (kg)",
+            fs,
+        )?;
+        let att = |r: &RunRecord| r.final_attitude_error_deg;
+        hist_panel(&right, fig, att, "final attitude error (deg)", fs)?;
+        box_panel(&bottom, fig, fs)?;
+        let at = ((0.8 * fs) as i32, h as i32 - legend_h - (0.4 * fs) as i32);
+        draw::legend(&root, &items, at, legend_w, fs * 0.9)?;
+        root.present().map_err(draw_error)?;
+    }
+    Ok(img)
+}
+
+/// `pivot figure montecarlo`: loads, flies and renders.
+pub fn figure(
+    scene: &Path,
+    runs: Option<u64>,
+    compare: bool,
+    size: (u32, u32),
+) -> Result<Image, FigureError> {
+    let scene = super::load_scene(scene)?;
+    render(&flights(&scene, runs, compare)?, size)
+}
