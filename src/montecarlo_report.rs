@@ -210,10 +210,26 @@ pub fn job_text(job: &Job) -> String {
         d => d.to_string(),
     };
     let _ = writeln!(out, "Monte Carlo of {}", h.scene);
+    let of = match job.shard {
+        Some((k, n)) => {
+            let r = crate::sim::montecarlo::shard_range(h.runs_requested, k, n);
+            let whole = h.runs_requested;
+            match r.is_empty() {
+                true => format!("0 runs, shard {k}/{n}: none of the {whole}"),
+                false => format!(
+                    "{} runs, shard {k}/{n}: runs {} to {} of {whole}",
+                    r.end - r.start,
+                    r.start,
+                    r.end - 1
+                ),
+            }
+        }
+        None => format!("{} runs", h.runs_requested),
+    };
     let _ = writeln!(
         out,
-        "{} of {} runs (seed {}), dynamics: {dynamics}",
-        s.runs, h.runs_requested, h.seed
+        "{} of {of} (seed {}), dynamics: {dynamics}",
+        s.runs, h.seed
     );
     let _ = write!(out, "{:<34}", "quantity");
     for c in ["mean", "std", "p5", "p50", "p95", "p99", "max", "nominal"] {
