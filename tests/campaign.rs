@@ -590,3 +590,83 @@ fn the_optimised_order_never_scores_worse_than_the_given_one() {
         }
     }
 }
+
+/// The optimum of J on the shipped low-fuel scene lies on the boundary t_f,min = t_f at some
+/// retargets, where J's rho and the plan's round differently: the optimiser's point must still be
+/// one the plan accepts, so no retarget falls back, and at the state where one used to (the
+/// equalised campaign's retarget 309) the optimal point's J is below every fallback point's.
+#[test]
+fn the_optimisers_point_is_feasible_where_its_optimum_is_on_the_boundary() {
+    let scene =
+        pivot::scene::Scene::load(&common::scene_path("campaign-low-fuel-sc3.toml")).unwrap();
+    let out = scene.run_campaign(None, &|| {}).unwrap();
+    let mut boundary = 0;
+    for r in &out.runs {
+        let fallbacks = r.retargets.iter().filter(|l| l.fallback).count();
+        assert_eq!(
+            fallbacks, 0,
+            "{}: retargets at a fallback point",
+            r.strategy
+        );
+        for leg in &r.retargets {
+            let p = leg.plan.as_ref().unwrap();
+            // t_f,min's closed form and the root case K decides by agree to ~1e-12.
+            assert!(
+                p.tf_min <= p.rotation.duration * (1.0 + 1e-9),
+                "{}",
+                r.strategy
+            );
+            boundary += usize::from(p.tf_min > p.rotation.duration * (1.0 - 1e-9));
+            assert!(leg.fuel_after.iter().all(|&f| f >= 0.01), "{}", r.strategy);
+        }
+    }
+    assert!(
+        boundary > 0,
+        "some optimum lies on the boundary t_f,min = t_f"
+    );
+    let equalised = out
+        .runs
+        .iter()
+        .find(|r| r.strategy == Strategy::Equalised)
+        .unwrap();
+    let leg = &equalised.retargets[308];
+    let usable: Vec<Spacecraft> = scene
+        .spacecraft
+        .iter()
+        .enumerate()
+        .map(|(i, s)| Spacecraft {
+            position: equalised.retargets[307]
+                .plan
+                .as_ref()
+                .unwrap()
+                .end_positions[i],
+            fuel: leg.fuel_before[i] - 0.01,
+            ..s.clone()
+        })
+        .collect();
+    let rotation = leg.plan.as_ref().unwrap().rotation.clone();
+    let at = |settings: &PlanSettings| {
+        plan_rotation(
+            &usable,
+            &rotation,
+            settings,
+            0,
+            0.0,
+            None,
+            Integration::default(),
+        )
+    };
+    let optimal = at(&scene.plan).unwrap();
+    let fixed = |p: Vector3<f64>| PlanSettings {
+        rotation_point: RotationPointChoice::Fixed(p),
+        ..scene.plan.clone()
+    };
+    let mu0 = at(&PlanSettings {
+        mu: 0.0,
+        ..scene.plan.clone()
+    })
+    .unwrap();
+    for p in [centroid(&usable), mu0.rotation_point] {
+        assert!(optimal.cost <= at(&fixed(p)).unwrap().cost);
+    }
+}

@@ -9,6 +9,9 @@ use super::model::{Model, PlanSettings, Rotation, RotationPointChoice, Search, S
 use super::optimise::{Minimum, global_minimum, nelder_mead_restarted, scan_box};
 use super::profile::{Profile, PulseEquation, RootCase, tf_min_by_recursion};
 
+/// Bisection steps of `Setup::pull_inside`: the segment is halved down to 2^-60 of its length.
+const FEASIBLE_BISECTIONS: usize = 60;
+
 /// With `Search::Auto`, the global scan is used up to this many spacecraft.
 pub const GLOBAL_AUTO_MAX_SPACECRAFT: usize = 2_000;
 
@@ -410,6 +413,64 @@ impl<'a> Setup<'a> {
         })
     }
 
+    /// A fixed point's timing and flight, or why the point cannot do the rotation.
+    fn fixed(&self) -> Result<(Timing, Flight), PlanError> {
+        let timing = self.fixed_timing()?;
+        let flight = self.fixed_flight(&timing.profile)?;
+        Ok((timing, flight))
+    }
+
+    /// Puts the point at plane coordinates `uv`.
+    fn move_to(&mut self, uv: [f64; 2]) {
+        let formation = &self.formation;
+        (self.rho, self.beta) = rho_at(formation, uv);
+        self.distances = (0..formation.len())
+            .map(|i| (formation.a[i] - uv[0]).hypot(formation.b[i] - uv[1]))
+            .collect();
+        self.uv = uv;
+    }
+
+    /// The optimum of J often lies on the boundary of the feasible set (t_f,min = t_f, or a tank
+    /// that ends exactly at its reserve). J and the plan compute rho and the fuel by formulas that
+    /// round differently, so a point J calls feasible may fail the plan's own test by an ulp. Then
+    /// the point is moved, by bisection on the segment towards an anchor the plan accepts (the
+    /// point of least rho, else the centre of inverse fuel mass, eq. 17), to the feasible end
+    /// nearest the optimum: within ~1e-15 of the formation of it. False, with the point where it
+    /// was, when neither anchor is feasible.
+    fn pull_inside(&mut self) -> bool {
+        let optimum = self.uv;
+        let anchors = [
+            least_rho(&self.formation).x,
+            self.formation.centre_of_inverse_fuel_mass(),
+        ];
+        let Some(anchor) = anchors.into_iter().find(|&x| {
+            self.move_to(x);
+            self.rho > 0.0 && self.fixed().is_ok()
+        }) else {
+            self.move_to(optimum);
+            return false;
+        };
+        let at = |t: f64| {
+            [
+                optimum[0] + t * (anchor[0] - optimum[0]),
+                optimum[1] + t * (anchor[1] - optimum[1]),
+            ]
+        };
+        // Invariant: at(lo) fails, at(hi) is feasible.
+        let (mut lo, mut hi) = (0.0_f64, 1.0_f64);
+        for _ in 0..FEASIBLE_BISECTIONS {
+            let mid = 0.5 * (lo + hi);
+            self.move_to(at(mid));
+            if self.rho > 0.0 && self.fixed().is_ok() {
+                hi = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        self.move_to(at(hi));
+        true
+    }
+
     /// The dynamic point's timing (ACC section 4): t_w from a_max = r_max sqrt(...), with r_max
     /// the largest distance between two spacecraft in the plane and a_max the least tau/M.
     fn dynamic_timing(&self) -> Result<Timing, PlanError> {
@@ -554,13 +615,13 @@ pub fn plan_rotation(
     point_start: Option<(Vector3<f64>, Vector3<f64>)>,
     integration: Integration,
 ) -> Result<RotationPlan, PlanError> {
-    let setup = Setup::new(spacecraft, rotation, settings, index, point_start)?;
+    let mut setup = Setup::new(spacecraft, rotation, settings, index, point_start)?;
     let (timing, flight) = match settings.model {
-        Model::Jgcd | Model::AccFixed => {
-            let timing = setup.fixed_timing()?;
-            let flight = setup.fixed_flight(&timing.profile)?;
-            (timing, flight)
-        }
+        Model::Jgcd | Model::AccFixed => match setup.fixed() {
+            Ok(fixed) => fixed,
+            Err(e) if setup.at_best_point && setup.pull_inside() => setup.fixed().map_err(|_| e)?,
+            Err(e) => return Err(e),
+        },
         Model::AccDynamic => {
             let timing = setup.dynamic_timing()?;
             let point_velocity = point_start.map(|(_, v)| v).unwrap_or_else(Vector3::zeros);
