@@ -237,7 +237,7 @@ fn dynamic(c: &mut Criterion) {
 }
 
 /// One pass over the 150 targets of `scenes/campaign-table1-150.toml` (repeat off), all three
-/// strategies, with the minimal and the optimal roll.
+/// strategies, with the minimal and the optimal roll, and with the order optimised.
 fn campaign(c: &mut Criterion) {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
@@ -251,6 +251,11 @@ fn campaign(c: &mut Criterion) {
         path,
     )
     .expect("campaign scene, optimal roll");
+    let ordered = pivot::scene::Scene::parse(
+        &once.replace("order = \"given\"", "order = \"optimised\""),
+        path,
+    )
+    .expect("campaign scene, optimised order");
     let mut g = c.benchmark_group("campaign150");
     g.sample_size(10)
         .warm_up_time(Duration::from_millis(500))
@@ -260,6 +265,10 @@ fn campaign(c: &mut Criterion) {
     });
     g.bench_function("three_strategies_optimal_roll", |b| {
         b.iter(|| optimal.run_campaign(None, &|| {}).unwrap())
+    });
+    // The order's choice (greedy, 2-opt/or-opt, the flights that confirm them), then the flights.
+    g.bench_function("order_optimised_minimal_roll", |b| {
+        b.iter(|| ordered.run_campaign(None, &|| {}).unwrap())
     });
     g.finish();
 }

@@ -266,16 +266,23 @@ fn equalised_outlives_centroid_when_one_tank_is_low() {
 #[test]
 fn same_seed_same_campaign_on_any_thread_count() {
     let sc = low_fuel();
-    let s = spec(random_targets(25, 9), 0.0005, true);
-    let on = |threads: usize| {
+    let mut s = spec(random_targets(25, 9), 0.0005, true);
+    let on = |s: &CampaignSpec, threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
-        pool.install(|| format!("{:?}", run(&sc, &s).runs))
+        pool.install(|| {
+            let out = run(&sc, s);
+            format!("{:?} {:?}", out.order, out.runs)
+        })
     };
-    let one = on(1);
-    assert_eq!(one, on(4));
+    let one = on(&s, 1);
+    assert_eq!(one, on(&s, 4));
+    // The optimised order (greedy, then the surrogate's moves confirmed by flights) too.
+    s.order = Order::Optimised;
+    s.repeat = false;
+    assert_eq!(on(&s, 1), on(&s, 3));
     assert_eq!(random_targets(25, 9), random_targets(25, 9));
 }
 
@@ -556,7 +563,13 @@ fn the_optimal_roll_never_has_a_higher_j_per_retarget_than_the_minimal_one() {
 
 #[test]
 fn the_optimised_order_never_scores_worse_than_the_given_one() {
-    for (fuel, repeat, seed) in [([0.02, 0.02, 0.004, 0.02], true, 5), ([1.0; 4], false, 8)] {
+    for (fuel, repeat, seed) in [
+        ([0.02, 0.02, 0.004, 0.02], true, 5),
+        ([1.0; 4], false, 8),
+        ([1.0; 4], false, 13),
+        ([0.05, 0.05, 0.01, 0.05], true, 21),
+        ([0.3, 1.0, 0.1, 1.0], false, 34),
+    ] {
         let sc = table1(TABLE1_MASSES, fuel);
         let mut s = spec(random_targets(12, seed), 0.0, repeat);
         let given = run(&sc, &s);
@@ -668,5 +681,31 @@ fn the_optimisers_point_is_feasible_where_its_optimum_is_on_the_boundary() {
     .unwrap();
     for p in [centroid(&usable), mu0.rotation_point] {
         assert!(optimal.cost <= at(&fixed(p)).unwrap().cost);
+    }
+}
+
+/// Near a half turn every member of the roll family turns by almost pi, where reading a rotation
+/// matrix back as an axis and angle lost the angle (NaN, then NaN positions and fuel): each
+/// rolled retarget stays finite and lands on its target.
+#[test]
+fn the_optimal_roll_is_finite_next_to_a_half_turn() {
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let tilt = 1e-7;
+    let targets = vec![
+        unit(tilt, 0.0, -1.0),
+        unit(0.0, tilt, 1.0),
+        unit(-tilt, tilt, -1.0),
+        unit(tilt, -tilt, 1.0),
+    ];
+    let mut s = spec(targets, 0.0, false);
+    s.roll = Roll::Optimal;
+    let out = run(&sc, &s);
+    for r in &out.runs {
+        assert_eq!(r.completed(), 4, "{}", r.strategy);
+        for leg in &r.retargets {
+            assert!(leg.angle.is_finite() && leg.angle > 3.0, "{}", leg.angle);
+            assert!(leg.fuel_after.iter().all(|f| f.is_finite()));
+            assert!(between(&leg.boresight_after, &leg.target) < 1e-9);
+        }
     }
 }

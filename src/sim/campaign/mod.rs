@@ -5,9 +5,13 @@ use nalgebra::{Unit, Vector3};
 
 use super::engine::Integration;
 use super::model::{
-    Model, PlanSettings, Rotation, RotationPointChoice, Spacecraft, UnknownName, named_choice,
+    Model, PlanSettings, Rotation, RotationPointChoice, Search, Spacecraft, UnknownName,
+    named_choice,
 };
 use super::plan::{PlanError, RotationPlan, plan_rotation};
+
+mod order;
+use order::choose_order;
 
 /// At most this many retargets in one strategy's campaign (a `repeat` campaign whose legs cost
 /// almost nothing would otherwise run for ever).
@@ -271,45 +275,6 @@ pub fn run_campaign(
     })
 }
 
-/// The strategy that scores a visiting order: `equalised` where the campaign runs it, else its
-/// first.
-fn scoring_strategy(spec: &CampaignSpec) -> Strategy {
-    if spec.strategies.contains(&Strategy::Equalised) {
-        Strategy::Equalised
-    } else {
-        spec.strategies
-            .first()
-            .copied()
-            .unwrap_or(Strategy::Equalised)
-    }
-}
-
-/// The objective of an order: more retargets before a tank reaches its reserve, then less fuel.
-fn beats(a: &StrategyRun, b: &StrategyRun) -> bool {
-    a.completed() > b.completed()
-        || (a.completed() == b.completed() && a.fuel_used_total() < b.fuel_used_total())
-}
-
-/// The visiting order: the given one, or (`order = "optimised"`) the greedy one where the scoring
-/// strategy's whole campaign in it beats the given order's.
-fn choose_order(
-    spacecraft: &[Spacecraft],
-    spec: &CampaignSpec,
-    settings: &PlanSettings,
-    integration: Integration,
-) -> Result<Vec<usize>, CampaignError> {
-    let given: Vec<usize> = (0..spec.targets.len()).collect();
-    if spec.order == Order::Given {
-        return Ok(given);
-    }
-    let strategy = scoring_strategy(spec);
-    let flight = || Flight::new(spacecraft, spec, settings, integration, strategy);
-    let greedy = flight().greedy_order()?;
-    let ours = flight().with_order(greedy.clone()).run(&|| {})?;
-    let theirs = flight().with_order(given.clone()).run(&|| {})?;
-    Ok(if beats(&ours, &theirs) { greedy } else { given })
-}
-
 /// One strategy's campaign in flight.
 struct Flight<'a> {
     spec: &'a CampaignSpec,
@@ -335,6 +300,8 @@ struct Candidate {
 
 /// The one of least J (the first on a tie).
 fn better(a: Option<Candidate>, b: Option<Candidate>) -> Option<Candidate> {
+    // A J that is not finite is no candidate (it would beat nothing and hide what follows).
+    let (a, b) = (finite(a), finite(b));
     match (a, b) {
         (Some(a), Some(b)) if b.plan.cost < a.plan.cost => Some(b),
         (Some(a), _) => Some(a),
@@ -342,8 +309,12 @@ fn better(a: Option<Candidate>, b: Option<Candidate>) -> Option<Candidate> {
     }
 }
 
-/// Golden-section refinement of the roll over [centre - step, centre + step], keeping `best`
-/// unless a refined roll has a lower J.
+fn finite(c: Option<Candidate>) -> Option<Candidate> {
+    c.filter(|c| c.plan.cost.is_finite() && c.rotation.angle.is_finite())
+}
+
+/// Golden-section refinement of the roll over [centre - step, centre + step] (one new roll per
+/// step: the interior point kept is reused), keeping `best` unless a refined roll has a lower J.
 fn golden_roll(
     centre: f64,
     step: f64,
@@ -353,18 +324,24 @@ fn golden_roll(
     let ratio = 0.5 * (5f64.sqrt() - 1.0);
     let cost = |c: &Option<Candidate>| c.as_ref().map_or(f64::INFINITY, |c| c.plan.cost);
     let (mut lo, mut hi) = (centre - step, centre + step);
+    let (mut x1, mut x2) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
+    let (mut c1, mut c2) = (at(x1), at(x2));
     for _ in 0..ROLL_REFINEMENTS {
-        let (x1, x2) = (hi - ratio * (hi - lo), lo + ratio * (hi - lo));
-        let (c1, c2) = (at(x1), at(x2));
         if cost(&c1) <= cost(&c2) {
-            hi = x2;
-            best = better(best, c1);
-        } else {
-            lo = x1;
+            (hi, x2) = (x2, x1);
             best = better(best, c2);
+            c2 = c1;
+            x1 = hi - ratio * (hi - lo);
+            c1 = at(x1);
+        } else {
+            (lo, x1) = (x1, x2);
+            best = better(best, c1);
+            c1 = c2;
+            x2 = lo + ratio * (hi - lo);
+            c2 = at(x2);
         }
     }
-    best
+    better(better(best, c1), c2)
 }
 
 /// What one retarget's planning came to.
@@ -400,32 +377,6 @@ impl<'a> Flight<'a> {
 
     fn with_order(self, order: Vec<usize>) -> Self {
         Flight { order, ..self }
-    }
-
-    /// Greedy construction: from the state the visits so far left, the unvisited target whose
-    /// leg burns the least fuel in all (the first on a tie); targets no feasible point can reach
-    /// when none is left follow in the given order.
-    fn greedy_order(mut self) -> Result<Vec<usize>, CampaignError> {
-        let mut left: Vec<usize> = (0..self.spec.targets.len()).collect();
-        let mut order = Vec::with_capacity(left.len());
-        while !left.is_empty() {
-            let mut best: Option<(usize, f64, Box<Retarget>)> = None;
-            for (j, &index) in left.iter().enumerate() {
-                if let Leg::Flown(r) = self.leg(index, order.len())? {
-                    let used: f64 = r.fuel_used.iter().sum();
-                    if best.as_ref().is_none_or(|b| used < b.1) {
-                        best = Some((j, used, r));
-                    }
-                }
-            }
-            let Some((j, _, r)) = best else {
-                break;
-            };
-            order.push(left.remove(j));
-            self.fly(*r);
-        }
-        order.extend(left);
-        Ok(order)
     }
 
     fn run(mut self, on_retarget: &(dyn Fn() + Sync)) -> Result<StrategyRun, CampaignError> {
@@ -523,7 +474,7 @@ impl<'a> Flight<'a> {
 
     /// The rotation planned, or at the fallback point where the optimiser's is infeasible.
     fn planned(&self, rotation: Rotation, roll: f64, k: usize) -> Result<Candidate, PlanError> {
-        let (plan, fallback) = match self.plan(&rotation, k) {
+        let (plan, fallback) = match self.plan(&rotation, k, &self.settings) {
             Ok(plan) => (plan, false),
             Err(e) => (self.fallback(&rotation, k, e)?, true),
         };
@@ -535,7 +486,25 @@ impl<'a> Flight<'a> {
         })
     }
 
-    /// The member of the family R b = t with roll `psi` about t: Rot(t, psi) Rot(axis, angle).
+    /// The rotation planned with a local search of the point only (no global scan, no
+    /// fallback): the roll scan's cheap score, an upper bound on J at that roll.
+    fn quick(&self, rotation: Rotation, roll: f64, k: usize) -> Option<Candidate> {
+        let settings = PlanSettings {
+            search: Search::Local,
+            ..self.settings.clone()
+        };
+        let plan = self.plan(&rotation, k, &settings).ok()?;
+        Some(Candidate {
+            roll,
+            rotation,
+            plan,
+            fallback: false,
+        })
+    }
+
+    /// The member of the family R b = t with roll `psi` about t: Rot(t, psi) Rot(axis, angle),
+    /// composed as quaternions and read back as 2 atan2(|v|, w), which stays finite and accurate
+    /// near a half turn (a rotation matrix's acos of its trace does not: it gave NaN there).
     fn rolled(
         &self,
         target: &Unit<Vector3<f64>>,
@@ -543,17 +512,23 @@ impl<'a> Flight<'a> {
         angle: f64,
         psi: f64,
     ) -> Option<Rotation> {
-        use nalgebra::Rotation3;
-        let r = Rotation3::from_axis_angle(target, psi) * Rotation3::from_axis_angle(&axis, angle);
-        r.axis_angle().map(|(axis, angle)| Rotation {
-            axis,
+        use nalgebra::UnitQuaternion;
+        let q = UnitQuaternion::from_axis_angle(target, psi)
+            * UnitQuaternion::from_axis_angle(&axis, angle);
+        let (v, w) = (q.imag(), q.w);
+        let (v, w) = if w < 0.0 { (-v, -w) } else { (v, w) };
+        let angle = 2.0 * v.norm().atan2(w);
+        (angle >= EMPTY_ANGLE).then(|| Rotation {
+            axis: Unit::new_normalize(v),
             angle,
             duration: self.spec.slew_duration,
         })
     }
 
-    /// The minimal rotation; with `roll = "optimal"` the roll of least J over a grid of psi
-    /// (which holds psi = 0, the minimal rotation), refined by golden section about the best.
+    /// The minimal rotation; with `roll = "optimal"` the roll of least J: psi is scored on a
+    /// grid of the circle (psi = 0 among it) and refined by golden section about the best, each
+    /// psi with a local search of the point (`quick`); the roll found is then planned with the
+    /// strategy's own search and kept only if its J is below the minimal rotation's.
     fn choose(
         &self,
         target: &Unit<Vector3<f64>>,
@@ -562,24 +537,21 @@ impl<'a> Flight<'a> {
         k: usize,
     ) -> Result<Candidate, PlanError> {
         let duration = self.spec.slew_duration;
-        let minimal = self.planned(
-            Rotation {
-                axis,
-                angle,
-                duration,
-            },
-            0.0,
-            k,
-        );
+        let minimal_rotation = Rotation {
+            axis,
+            angle,
+            duration,
+        };
+        let minimal = self.planned(minimal_rotation.clone(), 0.0, k);
         if self.spec.roll == Roll::Minimal {
             return minimal;
         }
         let at = |psi: f64| {
             self.rolled(target, axis, angle, psi)
-                .and_then(|r| self.planned(r, psi, k).ok())
+                .and_then(|r| self.quick(r, psi, k))
         };
         let step = std::f64::consts::TAU / ROLL_GRID as f64;
-        let mut best = minimal.as_ref().ok().cloned();
+        let mut best = self.quick(minimal_rotation, 0.0, k);
         let half = ROLL_GRID as i32 / 2;
         for j in (-half..half).filter(|&j| j != 0) {
             best = better(best, at(j as f64 * step));
@@ -587,8 +559,13 @@ impl<'a> Flight<'a> {
         let Some(centre) = best.as_ref().map(|c| c.roll) else {
             return minimal;
         };
-        golden_roll(centre, step, best, &at).map_or(minimal, Ok)
+        let found = golden_roll(centre, step, best, &at)
+            .filter(|c| c.roll != 0.0)
+            .and_then(|c| self.planned(c.rotation, c.roll, k).ok())
+            .filter(|c| !c.fallback);
+        better(minimal.as_ref().ok().cloned(), found).map_or(minimal, Ok)
     }
+
     /// The formation with its usable fuel f - reserve (f itself for reserve 0).
     fn usable(&self) -> Vec<Spacecraft> {
         let reserve = self.spec.reserve;
@@ -607,9 +584,14 @@ impl<'a> Flight<'a> {
 
     /// The rotation planned on the usable fuel, so that a point at which a tank would end below
     /// its reserve is infeasible for the optimiser.
-    fn plan(&self, rotation: &Rotation, k: usize) -> Result<RotationPlan, PlanError> {
+    fn plan(
+        &self,
+        rotation: &Rotation,
+        k: usize,
+        settings: &PlanSettings,
+    ) -> Result<RotationPlan, PlanError> {
         let usable = self.usable();
-        let mut settings = self.settings.clone();
+        let mut settings = settings.clone();
         if self.strategy == Strategy::Centroid {
             settings.rotation_point = RotationPointChoice::Fixed(centroid(&usable));
         }
