@@ -253,6 +253,61 @@ pub const ROTATIONS: Count = Count {
     max: 10_000,
 };
 
+// The numbers of a scene: the ranges in which pivot computes correctly (docs/reliability.md,
+// "Ranges of the scene's numbers", derives them). Each input stays within a factor of about
+// 1e9 to 1e12 of its everyday unit, so that every product the planner and the engine form (rho =
+// M d / tau, K = (t_f^2 / rho)^2, the fuel u = k gamma M d, the sum of u^2 over a million
+// spacecraft, mu times the equalising term, the engine's tau / M) lies within 1e-80 to 1e80,
+// far from f64's overflow and underflow.
+
+/// A spacecraft's mass M.
+pub const MASS_KG: Span = Span::closed(1e-3, 1e9, "kg");
+
+/// A thruster's limit tau.
+pub const THRUST_N: Span = Span::closed(1e-9, 1e6, "N");
+
+/// Fuel in a tank (and a campaign's reserve).
+pub const FUEL_KG: Span = Span::closed(0.0, 1e9, "kg");
+
+/// gamma, the fuel per unit impulse (1 / exhaust velocity).
+pub const GAMMA_S_PER_M: Span = Span::closed(1e-9, 1e3, "s/m");
+
+/// A spacecraft's factor on gamma.
+pub const BURN_RATE: Span = Span::closed(1e-6, 1e6, "(a factor on gamma)");
+
+/// Each coordinate of a position (and of a fixed rotation point or a swarm's centre).
+pub const COORDINATE_M: Span = Span::closed(-1e9, 1e9, "m");
+
+/// The formation's size (the largest extent of its bounding box) must be at least this fraction
+/// of its largest coordinate: the distances the planner forms then keep 1e-10 of their value
+/// (a coordinate's rounding is 1.1e-16 of it).
+pub const FORMATION_SIZE_RELATIVE: f64 = 1e-6;
+
+/// Two spacecraft closer than this fraction of the larger of their distances from the origin are
+/// at one position as far as f64 coordinates and the planner's distances can tell.
+pub const COINCIDENT_RELATIVE: f64 = 1e-12;
+
+/// t_f of a rotation, a random rotation or a campaign's retarget.
+pub const DURATION_S: Span = Span::closed(1e-3, 1e9, "s");
+
+/// mu, the weight of the equalising term (eq. 2).
+pub const MU: Span = Span::closed(0.0, 1e12, "(weight of the equalising term)");
+
+/// lambda of the ACC trade-off J2 = F + lambda t_f.
+pub const LAMBDA: Span = Span::open_closed(0.0, 1e9, "kg/s");
+
+/// A proportional gain (the dynamic point's or the tracking loop's).
+pub const GAIN_KP: Span = Span::closed(0.0, 1e6, "1/s^2");
+
+/// A derivative gain.
+pub const GAIN_KD: Span = Span::closed(0.0, 1e6, "1/s");
+
+/// Campaign targets (given and random together).
+pub const CAMPAIGN_TARGETS: Count = Count {
+    min: 1,
+    max: 10_000,
+};
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -8,6 +8,11 @@ use nalgebra::Vector3;
 use rand::{RngExt, SeedableRng};
 use serde::Deserialize;
 
+use crate::limits::{
+    BURN_RATE, CAMPAIGN_TARGETS, COINCIDENT_RELATIVE, COORDINATE_M, DURATION_S,
+    FORMATION_SIZE_RELATIVE, FUEL_KG, GAIN_KD, GAIN_KP, GAMMA_S_PER_M, LAMBDA, MASS_KG, MU, Span,
+    THRUST_N,
+};
 use crate::limits::{ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, ROTATIONS, SPACECRAFT};
 use crate::sim::campaign::{
     CampaignError, CampaignResult, CampaignSpec, Strategy, minimal_rotation, random_targets,
@@ -532,11 +537,10 @@ fn syntax_field(text: &str, at: usize) -> String {
     }
 }
 
-/// Two spacecraft (i < j) within 1e-9 of the formation's size of each other: a sweep along the
-/// coordinate of largest spread, O(n log n) unless the formation is degenerate.
+/// Two spacecraft (i < j) closer than `COINCIDENT_RELATIVE` of the larger of their distances
+/// from the origin (real distances, so the answer does not depend on where the others are): a
+/// sweep along the coordinate of largest spread, O(n log n) unless the formation is degenerate.
 fn coincident(sc: &[Spacecraft]) -> Option<(usize, usize)> {
-    let scale = sc.iter().map(|s| s.position.amax()).fold(1.0_f64, f64::max);
-    let tol = 1e-9 * scale;
     let spread = |k: usize| {
         let (lo, hi) = sc
             .iter()
@@ -552,11 +556,13 @@ fn coincident(sc: &[Spacecraft]) -> Option<(usize, usize)> {
     order.sort_by(|&a, &b| sc[a].position[k].total_cmp(&sc[b].position[k]));
     let mut found: Option<(usize, usize)> = None;
     for (n, &a) in order.iter().enumerate() {
+        // A pair that coincides is within tol (1 + tol) |p_a| of p_a along k.
+        let reach = 2.0 * COINCIDENT_RELATIVE * sc[a].position.norm();
         for &b in &order[n + 1..] {
-            if sc[b].position[k] - sc[a].position[k] > tol {
+            if sc[b].position[k] - sc[a].position[k] > reach {
                 break;
             }
-            if (sc[a].position - sc[b].position).amax() <= tol {
+            if at_one_position(&sc[a].position, &sc[b].position) {
                 let pair = (a.min(b), a.max(b));
                 // Report the first pair in file order.
                 if found.is_none_or(|f| (pair.1, pair.0) < (f.1, f.0)) {
@@ -566,6 +572,11 @@ fn coincident(sc: &[Spacecraft]) -> Option<(usize, usize)> {
         }
     }
     found
+}
+
+/// Whether two positions are one as far as their coordinates can tell (`COINCIDENT_RELATIVE`).
+fn at_one_position(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
+    (a - b).norm() <= COINCIDENT_RELATIVE * a.norm().max(b.norm())
 }
 
 struct Validator<'a> {
@@ -620,6 +631,58 @@ impl Validator<'_> {
         }
     }
 
+    /// `value` (already finite and of the right sign) inside `span`, the range in which pivot
+    /// computes correctly.
+    fn within(&self, field: &str, value: f64, span: &Span) -> Result<f64, SceneError> {
+        span.check(value).map_err(|range| {
+            self.err(
+                field,
+                format!("is {value:?}; allowed: {range} (where pivot computes correctly)"),
+            )
+        })
+    }
+
+    /// A point whose every coordinate lies in `COORDINATE_M`.
+    fn coordinates(&self, field: &str, p: Vector3<f64>) -> Result<Vector3<f64>, SceneError> {
+        if p.iter().all(|c| COORDINATE_M.contains(*c)) {
+            return Ok(p);
+        }
+        Err(self.err(
+            field,
+            format!(
+                "is {:?}; allowed: every coordinate {COORDINATE_M} (where pivot computes correctly)",
+                [p.x, p.y, p.z]
+            ),
+        ))
+    }
+
+    /// The formation's size against its distance from the origin (`FORMATION_SIZE_RELATIVE`).
+    fn formation_size(&self, sc: &[Spacecraft]) -> Result<(), SceneError> {
+        let (mut lo, mut hi) = (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        );
+        for s in sc {
+            lo = lo.inf(&s.position);
+            hi = hi.sup(&s.position);
+        }
+        let size = (hi - lo).amax();
+        let far = lo
+            .amax()
+            .max(hi.amax())
+            .max(lo.abs().amax())
+            .max(hi.abs().amax());
+        if size >= FORMATION_SIZE_RELATIVE * far {
+            return Ok(());
+        }
+        Err(self.err(
+            "spacecraft",
+            format!(
+                "the formation is {size:e} m across at {far:e} m from the origin; allowed: a size of at least {FORMATION_SIZE_RELATIVE:e} of its largest coordinate (put the origin nearer the formation)"
+            ),
+        ))
+    }
+
     fn scene(&self, raw: RawScene) -> Result<Scene, SceneError> {
         let defaults = raw.defaults.unwrap_or_default();
         if defaults.name.is_some() || defaults.position.is_some() {
@@ -648,6 +711,17 @@ impl Validator<'_> {
         }
         if let Some(f) = defaults.fuel {
             self.non_negative("defaults.fuel", f, "kg")?;
+        }
+        for (field, v, span) in [
+            ("defaults.mass", defaults.mass, &MASS_KG),
+            ("defaults.max_thrust", defaults.max_thrust, &THRUST_N),
+            ("defaults.gamma", defaults.gamma, &GAMMA_S_PER_M),
+            ("defaults.burn_rate", defaults.burn_rate, &BURN_RATE),
+            ("defaults.fuel", defaults.fuel, &FUEL_KG),
+        ] {
+            if let Some(v) = v {
+                self.within(field, v, span)?;
+            }
         }
         let mut listed = raw.spacecraft;
         if let Some(swarm) = &raw.random_spacecraft {
@@ -719,16 +793,24 @@ impl Validator<'_> {
             out.push(self.one_spacecraft(i, name, s, defaults)?);
         }
         if let Some((i, j)) = coincident(&out) {
+            let (p, q) = (out[j].position, out[i].position);
+            let apart = (p - q).norm();
+            let how = if apart == 0.0 {
+                "the position".to_string()
+            } else {
+                format!("{apart:e} m from the position")
+            };
             return Err(self.err(
                 format!("spacecraft[{}] ({}).position", j + 1, out[j].name),
                 format!(
-                    "is {:?}, the position of spacecraft[{}] ({}); two spacecraft cannot be at one position",
-                    [out[j].position.x, out[j].position.y, out[j].position.z],
+                    "is {:?}, {how} of spacecraft[{}] ({}); two spacecraft cannot be at one position (allowed: more than {COINCIDENT_RELATIVE:e} of their distance from the origin apart)",
+                    [p.x, p.y, p.z],
                     i + 1,
                     out[i].name
                 ),
             ));
         }
+        self.formation_size(&out)?;
         Ok(out)
     }
 
@@ -767,6 +849,7 @@ impl Validator<'_> {
             )
         })?;
         let position = self.finite3(&format!("{at}.position"), position, "m")?;
+        let position = self.coordinates(&format!("{at}.position"), position)?;
         let get = |field: &str, own: Option<f64>, default: Option<f64>| {
             own.or(default).ok_or_else(|| {
                 self.err(
@@ -780,26 +863,31 @@ impl Validator<'_> {
             get("mass", s.mass, defaults.mass)?,
             "kg",
         )?;
+        let mass = self.within(&format!("{at}.mass"), mass, &MASS_KG)?;
         let max_thrust = self.positive(
             &format!("{at}.max_thrust"),
             get("max_thrust", s.max_thrust, defaults.max_thrust)?,
             "N",
         )?;
+        let max_thrust = self.within(&format!("{at}.max_thrust"), max_thrust, &THRUST_N)?;
         let fuel = self.non_negative(
             &format!("{at}.fuel"),
             get("fuel", s.fuel, defaults.fuel)?,
             "kg",
         )?;
+        let fuel = self.within(&format!("{at}.fuel"), fuel, &FUEL_KG)?;
         let gamma = self.positive(
             &format!("{at}.gamma"),
             get("gamma", s.gamma, defaults.gamma)?,
             "s/m",
         )?;
+        let gamma = self.within(&format!("{at}.gamma"), gamma, &GAMMA_S_PER_M)?;
         let burn_rate = self.positive(
             &format!("{at}.burn_rate"),
             s.burn_rate.or(defaults.burn_rate).unwrap_or(1.0),
             "a factor on gamma",
         )?;
+        let burn_rate = self.within(&format!("{at}.burn_rate"), burn_rate, &BURN_RATE)?;
         Ok(Spacecraft {
             name,
             position,
@@ -840,6 +928,7 @@ impl Validator<'_> {
             ));
         }
         let centre = self.finite3(&format!("{at}.centre"), r.centre.unwrap_or([0.0; 3]), "m")?;
+        let centre = self.coordinates(&format!("{at}.centre"), centre)?;
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(r.seed);
         let mut coordinate = |half: f64| half * (2.0 * rng.random::<f64>() - 1.0);
         Ok((0..r.count)
@@ -922,7 +1011,10 @@ impl Validator<'_> {
         duration_free: bool,
     ) -> Result<f64, SceneError> {
         match duration {
-            Some(d) => self.positive(&format!("{at}.duration"), d, "s"),
+            Some(d) => {
+                let field = format!("{at}.duration");
+                self.within(&field, self.positive(&field, d, "s")?, &DURATION_S)
+            }
             None if duration_free => Ok(1.0),
             None => Err(self.err(
                 format!("{at}.duration"),
@@ -983,6 +1075,7 @@ impl Validator<'_> {
             ));
         }
         let duration = self.positive(&format!("{at}.duration"), r.duration, "s")?;
+        let duration = self.within(&format!("{at}.duration"), duration, &DURATION_S)?;
         let [lo, hi] = r.angle_deg.unwrap_or([10.0, 180.0]);
         if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi && hi <= 360.0) {
             return Err(self.err(
@@ -1015,6 +1108,7 @@ impl Validator<'_> {
         }
         if let Some(mu) = raw.mu {
             p.mu = self.non_negative("plan.mu", mu, "weight of the equalising term")?;
+            p.mu = self.within("plan.mu", p.mu, &MU)?;
         }
         if let Some(c) = raw.cost.as_deref() {
             p.cost = self.choice("plan.cost", c)?;
@@ -1040,11 +1134,12 @@ impl Validator<'_> {
                 "plan.rotation_point",
                 format!("is \"{w}\"; allowed: \"optimal\" or a point [x, y, z] in metres"),
             )),
-            RawPoint::Point(x) => Ok(RotationPointChoice::Fixed(self.finite3(
-                "plan.rotation_point",
-                x,
-                "m",
-            )?)),
+            RawPoint::Point(x) => {
+                let p = self.finite3("plan.rotation_point", x, "m")?;
+                Ok(RotationPointChoice::Fixed(
+                    self.coordinates("plan.rotation_point", p)?,
+                ))
+            }
         }
     }
 
@@ -1100,6 +1195,7 @@ impl Validator<'_> {
                 ));
             }
             out = self.positive("plan.lambda", l, "kg/s")?;
+            out = self.within("plan.lambda", out, &LAMBDA)?;
         }
         Ok(out)
     }
@@ -1111,14 +1207,18 @@ impl Validator<'_> {
         kp: Option<f64>,
         kd: Option<f64>,
     ) -> Result<(), SceneError> {
-        for (field, v, unit) in [("plan.point_kp", kp, "1/s^2"), ("plan.point_kd", kd, "1/s")] {
+        let gains = [
+            ("plan.point_kp", kp, "1/s^2", &GAIN_KP),
+            ("plan.point_kd", kd, "1/s", &GAIN_KD),
+        ];
+        for (field, v, unit, span) in gains {
             if let Some(v) = v {
                 if model != Model::AccDynamic {
                     return Err(
                         self.err(field, "is used only by model = \"acc-dynamic\"; remove it")
                     );
                 }
-                self.non_negative(field, v, unit)?;
+                self.within(field, self.non_negative(field, v, unit)?, span)?;
             }
         }
         Ok(())
@@ -1212,10 +1312,12 @@ impl Validator<'_> {
             integration.sample_every = s;
         }
         if let Some(v) = raw.tracking_kp {
-            self.non_negative("simulation.tracking_kp", v, "1/s^2")?;
+            let v = self.non_negative("simulation.tracking_kp", v, "1/s^2")?;
+            self.within("simulation.tracking_kp", v, &GAIN_KP)?;
         }
         if let Some(v) = raw.tracking_kd {
-            self.non_negative("simulation.tracking_kd", v, "1/s")?;
+            let v = self.non_negative("simulation.tracking_kd", v, "1/s")?;
+            self.within("simulation.tracking_kd", v, &GAIN_KD)?;
         }
         Ok(SimulationSettings {
             integration,
@@ -1488,7 +1590,11 @@ impl Validator<'_> {
         Ok(CampaignSpec {
             boresight: self.direction("campaign.boresight", c.boresight)?,
             targets: self.targets(c)?,
-            slew_duration: self.positive("campaign.slew_duration", c.slew_duration, "s")?,
+            slew_duration: self.within(
+                "campaign.slew_duration",
+                self.positive("campaign.slew_duration", c.slew_duration, "s")?,
+                &DURATION_S,
+            )?,
             reserve: self.reserve(c.reserve.unwrap_or(0.0), sc)?,
             repeat: c.repeat.unwrap_or(false),
             order,
@@ -1521,10 +1627,10 @@ impl Validator<'_> {
             out.push(self.direction(&format!("campaign.targets[{}]", i + 1), *t)?);
         }
         if let Some(r) = &c.random_targets {
-            if r.count == 0 || r.count > MAX_ROTATIONS {
+            if !CAMPAIGN_TARGETS.contains(r.count as u64) {
                 return Err(self.err(
                     "campaign.random_targets.count",
-                    format!("is {}; it must be in 1..={MAX_ROTATIONS}", r.count),
+                    format!("is {}; allowed: {CAMPAIGN_TARGETS}", r.count),
                 ));
             }
             out.extend(random_targets(r.count, r.seed));
@@ -1535,10 +1641,10 @@ impl Validator<'_> {
                 "none given; give targets, random_targets or both",
             ));
         }
-        if out.len() > MAX_ROTATIONS {
+        if !CAMPAIGN_TARGETS.contains(out.len() as u64) {
             return Err(self.err(
                 "campaign.targets",
-                format!("{} given; at most {MAX_ROTATIONS}", out.len()),
+                format!("{} given; allowed: {CAMPAIGN_TARGETS}", out.len()),
             ));
         }
         Ok(out)
@@ -1547,6 +1653,7 @@ impl Validator<'_> {
     /// The reserve: >= 0 and below every spacecraft's fuel.
     fn reserve(&self, reserve: f64, sc: &[Spacecraft]) -> Result<f64, SceneError> {
         let reserve = self.non_negative("campaign.reserve", reserve, "kg")?;
+        let reserve = self.within("campaign.reserve", reserve, &FUEL_KG)?;
         let least = sc.iter().min_by(|a, b| a.fuel.total_cmp(&b.fuel));
         match least {
             Some(s) if reserve > 0.0 && reserve >= s.fuel => Err(self.err(

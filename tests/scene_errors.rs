@@ -1149,12 +1149,12 @@ fn campaign_cases() -> Vec<(String, String, Vec<String>)> {
         bad(
             "campaign-random-count-0",
             &campaign_edit("", "random_targets = { count = 0, seed = 7 }"),
-            &["campaign.random_targets.count", "1..="],
+            &["campaign.random_targets.count", "allowed: 1 to 10000"],
         ),
         bad(
             "campaign-random-count-big",
             &campaign_edit("", "random_targets = { count = 100000000, seed = 7 }"),
-            &["campaign.random_targets.count", "1..="],
+            &["campaign.random_targets.count", "allowed: 1 to 10000"],
         ),
         bad(
             "campaign-random-seed",
@@ -1257,4 +1257,166 @@ fn every_bad_campaign_field_exits_2_with_one_line_naming_file_and_field() {
         }
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// Finite numbers outside the ranges in which pivot computes correctly (src/limits.rs,
+/// docs/reliability.md): each names its field and the range, as one line with status 2.
+fn extreme_cases() -> Vec<(String, String, Vec<String>)> {
+    let sc1 = |line: &str| spacecraft_field("SC1", line);
+    let far = edit(
+        "position = [500.0, -500.0, 0.0]",
+        "position = [5e9, -500.0, 0.0]",
+    );
+    let tiny_far = edit_of(
+        &edit_of(
+            &edit("position = [110.0, 0.0, 0.0]", "position = [1e8, 0.0, 0.0]"),
+            "position = [0.0, 200.0, 0.0]",
+            "position = [1e8, 1e-3, 0.0]",
+        ),
+        "position = [500.0, -500.0, 0.0]",
+        "position = [1e8, 0.0, 1e-3]",
+    );
+    let duration = |d: &str| edit("duration = 40000.0", &format!("duration = {d}"));
+    vec![
+        bad(
+            "duration-1e300",
+            &duration("1e300"),
+            &["rotation[1].duration", "0.001 to 1000000000 s"],
+        ),
+        bad(
+            "duration-1e-9",
+            &duration("1e-9"),
+            &["rotation[1].duration", "0.001 to"],
+        ),
+        bad(
+            "mass-huge",
+            &sc1("mass = 1e200"),
+            &["spacecraft[1] (SC1).mass", "0.001 to 1000000000 kg"],
+        ),
+        bad(
+            "mass-tiny",
+            &sc1("mass = 1e-200"),
+            &["spacecraft[1] (SC1).mass", "allowed: 0.001 to"],
+        ),
+        bad(
+            "defaults-mass-huge",
+            &edit("mass = 200.0", "mass = 1e300"),
+            &["defaults.mass", "kg"],
+        ),
+        bad(
+            "thrust-huge",
+            &sc1("max_thrust = 1e100"),
+            &["spacecraft[1] (SC1).max_thrust", "0.000000001 to 1000000 N"],
+        ),
+        bad(
+            "thrust-subnormal",
+            &sc1("max_thrust = 5e-324"),
+            &["spacecraft[1] (SC1).max_thrust", "allowed:"],
+        ),
+        bad(
+            "fuel-huge",
+            &sc1("fuel = 1e308"),
+            &["spacecraft[1] (SC1).fuel", "0 to 1000000000 kg"],
+        ),
+        bad(
+            "gamma-huge",
+            &sc1("gamma = 1e30"),
+            &["spacecraft[1] (SC1).gamma", "s/m"],
+        ),
+        bad(
+            "gamma-tiny",
+            &sc1("gamma = 1e-30"),
+            &["spacecraft[1] (SC1).gamma", "allowed:"],
+        ),
+        bad(
+            "burn-rate-huge",
+            &sc1("burn_rate = 1e12"),
+            &[
+                "spacecraft[1] (SC1).burn_rate",
+                "allowed: 0.000001 to 1000000",
+            ],
+        ),
+        bad(
+            "position-far",
+            &far,
+            &[
+                "spacecraft[3] (SC3).position",
+                "-1000000000 to 1000000000 m",
+            ],
+        ),
+        bad(
+            "formation-tiny-far",
+            &tiny_far,
+            &["spacecraft", "across", "allowed: a size of at least 1e-6"],
+        ),
+        bad(
+            "mu-huge",
+            &plan_line("mu = 1e20").replace("mu = 100.0\n", ""),
+            &["plan.mu", "0 to 1000000000000"],
+        ),
+        bad(
+            "point-far",
+            &plan_line("rotation_point = [1e12, 0.0, 0.0]"),
+            &["plan.rotation_point", "every coordinate"],
+        ),
+        bad(
+            "tracking-kp-huge",
+            &table("simulation", "tracking_kp = 1e30"),
+            &["simulation.tracking_kp", "0 to 1000000 1/s^2"],
+        ),
+        bad(
+            "tracking-kd-huge",
+            &table("simulation", "tracking_kd = 1e30"),
+            &["simulation.tracking_kd", "1/s"],
+        ),
+    ]
+}
+
+#[test]
+fn every_extreme_number_exits_2_with_one_line_naming_the_field_and_its_range() {
+    let mut failures = Vec::new();
+    let cases = extreme_cases();
+    for (label, text, contains) in &cases {
+        let (path, out) = run_scene(label, text);
+        let contains: Vec<&str> = contains.iter().map(String::as_str).collect();
+        if let Err(e) = check_failure(label, &path, &out, &contains) {
+            failures.push(e);
+        }
+    }
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// One spacecraft far away (at the edge of the coordinates' range) must not make two others 228 m
+/// apart "one position": the check compares their real distance with their own scale. Two
+/// spacecraft that f64 cannot tell apart are still refused, with their real distance.
+#[test]
+fn the_coincidence_check_is_true_at_every_scale() {
+    let text = edit(
+        "position = [500.0, -500.0, 0.0]",
+        "position = [1e9, -500.0, 0.0]",
+    );
+    let text = edit_of(
+        &text,
+        "position = [0.0, 200.0, 0.0]",
+        "position = [110.0, 228.0, 0.0]",
+    );
+    let (_, out) = run_scene("far-one", &text);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("one position"), "{err}");
+    let same = edit(
+        "position = [0.0, 200.0, 0.0]",
+        "position = [110.00000000000001, 0.0, 0.0]",
+    );
+    let (path, out) = run_scene("indistinguishable", &same);
+    let e = check_failure(
+        "indistinguishable",
+        &path,
+        &out,
+        &[
+            "spacecraft[2] (SC2).position",
+            "m from the position of spacecraft[1] (SC1)",
+            "one position",
+        ],
+    );
+    assert!(e.is_ok(), "{e:?}");
 }
