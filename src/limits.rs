@@ -283,6 +283,10 @@ pub const COORDINATE_M: Span = Span::closed(-1e9, 1e9, "m");
 /// (a coordinate's rounding is 1.1e-16 of it).
 pub const FORMATION_SIZE_RELATIVE: f64 = 1e-6;
 
+/// The formation's least size (m): the limiting distance d of eq. 5 is then at least half of it,
+/// so rho and K (eq. 12) stay finite.
+pub const FORMATION_SIZE_MIN_M: f64 = 1e-3;
+
 /// Two spacecraft closer than this fraction of the larger of their distances from the origin are
 /// at one position as far as f64 coordinates and the planner's distances can tell.
 pub const COINCIDENT_RELATIVE: f64 = 1e-12;

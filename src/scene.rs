@@ -10,8 +10,8 @@ use serde::Deserialize;
 
 use crate::limits::{
     BURN_RATE, CAMPAIGN_TARGETS, COINCIDENT_RELATIVE, COORDINATE_M, DURATION_S,
-    FORMATION_SIZE_RELATIVE, FUEL_KG, GAIN_KD, GAIN_KP, GAMMA_S_PER_M, LAMBDA, MASS_KG, MU, Span,
-    THRUST_N,
+    FORMATION_SIZE_MIN_M, FORMATION_SIZE_RELATIVE, FUEL_KG, GAIN_KD, GAIN_KP, GAMMA_S_PER_M,
+    LAMBDA, MASS_KG, MU, Span, THRUST_N,
 };
 use crate::limits::{ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, ROTATIONS, SPACECRAFT};
 use crate::sim::campaign::{
@@ -672,13 +672,13 @@ impl Validator<'_> {
             .max(hi.amax())
             .max(lo.abs().amax())
             .max(hi.abs().amax());
-        if size >= FORMATION_SIZE_RELATIVE * far {
+        if size >= FORMATION_SIZE_RELATIVE * far && size >= FORMATION_SIZE_MIN_M {
             return Ok(());
         }
         Err(self.err(
             "spacecraft",
             format!(
-                "the formation is {size:e} m across at {far:e} m from the origin; allowed: a size of at least {FORMATION_SIZE_RELATIVE:e} of its largest coordinate (put the origin nearer the formation)"
+                "the formation is {size:e} m across at {far:e} m from the origin; allowed: a size of at least {FORMATION_SIZE_MIN_M} m and {FORMATION_SIZE_RELATIVE:e} of its largest coordinate (put the origin nearer the formation)"
             ),
         ))
     }
