@@ -1277,6 +1277,18 @@ fn extreme_cases() -> Vec<(String, String, Vec<String>)> {
         "position = [1e8, 0.0, 1e-3]",
     );
     let duration = |d: &str| edit("duration = 40000.0", &format!("duration = {d}"));
+    let micro = edit_of(
+        &edit_of(
+            &edit(
+                "position = [110.0, 0.0, 0.0]",
+                "position = [1e-5, 0.0, 0.0]",
+            ),
+            "position = [0.0, 200.0, 0.0]",
+            "position = [0.0, 2e-5, 0.0]",
+        ),
+        "position = [500.0, -500.0, 0.0]",
+        "position = [5e-5, -5e-5, 0.0]",
+    );
     vec![
         bad(
             "duration-1e300",
@@ -1347,7 +1359,16 @@ fn extreme_cases() -> Vec<(String, String, Vec<String>)> {
         bad(
             "formation-tiny-far",
             &tiny_far,
-            &["spacecraft", "across", "allowed: a size of at least 1e-6"],
+            &[
+                "spacecraft",
+                "1e-3 m across at 1e8 m",
+                "allowed: a size of at least 0.001 m and 1e-6 of its largest coordinate",
+            ],
+        ),
+        bad(
+            "formation-micrometres",
+            &micro,
+            &["spacecraft", "across", "at least 0.001 m"],
         ),
         bad(
             "mu-huge",
