@@ -256,21 +256,37 @@ impl Move {
 }
 
 /// Every 2-opt and or-opt move of an order of `n` targets, in a fixed order.
-fn moves(n: usize) -> Vec<Move> {
-    let mut out = Vec::new();
-    for i in 0..n {
-        for j in i + 1..n {
-            out.push(Move::Reverse { i, j });
-        }
-    }
-    for len in 1..=OR_OPT_SEGMENT.min(n.saturating_sub(1)) {
-        for i in 0..=n - len {
-            for to in (0..=n - len).filter(|&to| to != i) {
-                out.push(Move::Shift { i, len, to });
+fn moves(n: usize) -> impl Iterator<Item = Move> {
+    let reversals = (0..n).flat_map(move |i| (i + 1..n).map(move |j| Move::Reverse { i, j }));
+    let shifts = (1..=OR_OPT_SEGMENT.min(n.saturating_sub(1))).flat_map(move |len| {
+        (0..=n - len).flat_map(move |i| {
+            (0..=n - len)
+                .filter(move |&to| to != i)
+                .map(move |to| Move::Shift { i, len, to })
+        })
+    });
+    reversals.chain(shifts)
+}
+
+/// The `keep` moves of largest surrogate gain (beyond `tolerance`), largest first, ties in the
+/// moves' own order; never more than 2 `keep` held at once, whatever the number of moves.
+fn best_moves(s: &Surrogate, order: &[usize], tolerance: f64, keep: usize) -> Vec<Move> {
+    let mut gains: Vec<(f64, usize, Move)> = Vec::new();
+    let trim = |g: &mut Vec<(f64, usize, Move)>| {
+        g.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+        g.truncate(keep);
+    };
+    for (k, m) in moves(order.len()).enumerate() {
+        let d = m.delta(s, order);
+        if d < -tolerance {
+            gains.push((d, k, m));
+            if gains.len() >= 2 * keep.max(1) {
+                trim(&mut gains);
             }
         }
     }
-    out
+    trim(&mut gains);
+    gains.into_iter().map(|g| g.2).collect()
 }
 
 /// Local search from `order`: each round, the moves that lower the surrogate's total are tried
@@ -282,21 +298,11 @@ fn improve(
     mut order: Vec<usize>,
     fly: &mut dyn FnMut(&[usize]) -> Result<StrategyRun, CampaignError>,
 ) -> Result<Vec<usize>, CampaignError> {
-    let all = moves(order.len());
     let mut current = fly(&order)?;
     let mut flights = 1;
     'rounds: while flights < ORDER_FLIGHTS {
         let tolerance = SURROGATE_TOLERANCE * surrogate.total(&order).abs();
-        let mut gains: Vec<(f64, Move)> = all
-            .iter()
-            .map(|&m| (m.delta(surrogate, &order), m))
-            .filter(|(d, _)| *d < -tolerance)
-            .collect();
-        gains.sort_by(|a, b| a.0.total_cmp(&b.0));
-        for (_, m) in gains {
-            if flights >= ORDER_FLIGHTS {
-                break 'rounds;
-            }
+        for m in best_moves(surrogate, &order, tolerance, ORDER_FLIGHTS - flights) {
             let candidate = m.apply(&order);
             let run = fly(&candidate)?;
             flights += 1;
