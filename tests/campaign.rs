@@ -266,16 +266,23 @@ fn equalised_outlives_centroid_when_one_tank_is_low() {
 #[test]
 fn same_seed_same_campaign_on_any_thread_count() {
     let sc = low_fuel();
-    let s = spec(random_targets(25, 9), 0.0005, true);
-    let on = |threads: usize| {
+    let mut s = spec(random_targets(25, 9), 0.0005, true);
+    let on = |s: &CampaignSpec, threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
             .unwrap();
-        pool.install(|| format!("{:?}", run(&sc, &s).runs))
+        pool.install(|| {
+            let out = run(&sc, s);
+            format!("{:?} {:?}", out.order, out.runs)
+        })
     };
-    let one = on(1);
-    assert_eq!(one, on(4));
+    let one = on(&s, 1);
+    assert_eq!(one, on(&s, 4));
+    // The optimised order (greedy, then the surrogate's moves confirmed by flights) too.
+    s.order = Order::Optimised;
+    s.repeat = false;
+    assert_eq!(on(&s, 1), on(&s, 3));
     assert_eq!(random_targets(25, 9), random_targets(25, 9));
 }
 
@@ -556,7 +563,13 @@ fn the_optimal_roll_never_has_a_higher_j_per_retarget_than_the_minimal_one() {
 
 #[test]
 fn the_optimised_order_never_scores_worse_than_the_given_one() {
-    for (fuel, repeat, seed) in [([0.02, 0.02, 0.004, 0.02], true, 5), ([1.0; 4], false, 8)] {
+    for (fuel, repeat, seed) in [
+        ([0.02, 0.02, 0.004, 0.02], true, 5),
+        ([1.0; 4], false, 8),
+        ([1.0; 4], false, 13),
+        ([0.05, 0.05, 0.01, 0.05], true, 21),
+        ([0.3, 1.0, 0.1, 1.0], false, 34),
+    ] {
         let sc = table1(TABLE1_MASSES, fuel);
         let mut s = spec(random_targets(12, seed), 0.0, repeat);
         let given = run(&sc, &s);
@@ -587,6 +600,112 @@ fn the_optimised_order_never_scores_worse_than_the_given_one() {
             for (k, leg) in r.retargets.iter().enumerate() {
                 assert_eq!(leg.target_index, optimised.order[k % 12]);
             }
+        }
+    }
+}
+
+/// The optimum of J on the shipped low-fuel scene lies on the boundary t_f,min = t_f at some
+/// retargets, where J's rho and the plan's round differently: the optimiser's point must still be
+/// one the plan accepts, so no retarget falls back, and at the state where one used to (the
+/// equalised campaign's retarget 309) the optimal point's J is below every fallback point's.
+#[test]
+fn the_optimisers_point_is_feasible_where_its_optimum_is_on_the_boundary() {
+    let scene =
+        pivot::scene::Scene::load(&common::scene_path("campaign-low-fuel-sc3.toml")).unwrap();
+    let out = scene.run_campaign(None, &|| {}).unwrap();
+    let mut boundary = 0;
+    for r in &out.runs {
+        let fallbacks = r.retargets.iter().filter(|l| l.fallback).count();
+        assert_eq!(
+            fallbacks, 0,
+            "{}: retargets at a fallback point",
+            r.strategy
+        );
+        for leg in &r.retargets {
+            let p = leg.plan.as_ref().unwrap();
+            // t_f,min's closed form and the root case K decides by agree to ~1e-12.
+            assert!(
+                p.tf_min <= p.rotation.duration * (1.0 + 1e-9),
+                "{}",
+                r.strategy
+            );
+            boundary += usize::from(p.tf_min > p.rotation.duration * (1.0 - 1e-9));
+            assert!(leg.fuel_after.iter().all(|&f| f >= 0.01), "{}", r.strategy);
+        }
+    }
+    assert!(
+        boundary > 0,
+        "some optimum lies on the boundary t_f,min = t_f"
+    );
+    let equalised = out
+        .runs
+        .iter()
+        .find(|r| r.strategy == Strategy::Equalised)
+        .unwrap();
+    let leg = &equalised.retargets[308];
+    let usable: Vec<Spacecraft> = scene
+        .spacecraft
+        .iter()
+        .enumerate()
+        .map(|(i, s)| Spacecraft {
+            position: equalised.retargets[307]
+                .plan
+                .as_ref()
+                .unwrap()
+                .end_positions[i],
+            fuel: leg.fuel_before[i] - 0.01,
+            ..s.clone()
+        })
+        .collect();
+    let rotation = leg.plan.as_ref().unwrap().rotation.clone();
+    let at = |settings: &PlanSettings| {
+        plan_rotation(
+            &usable,
+            &rotation,
+            settings,
+            0,
+            0.0,
+            None,
+            Integration::default(),
+        )
+    };
+    let optimal = at(&scene.plan).unwrap();
+    let fixed = |p: Vector3<f64>| PlanSettings {
+        rotation_point: RotationPointChoice::Fixed(p),
+        ..scene.plan.clone()
+    };
+    let mu0 = at(&PlanSettings {
+        mu: 0.0,
+        ..scene.plan.clone()
+    })
+    .unwrap();
+    for p in [centroid(&usable), mu0.rotation_point] {
+        assert!(optimal.cost <= at(&fixed(p)).unwrap().cost);
+    }
+}
+
+/// Near a half turn every member of the roll family turns by almost pi, where reading a rotation
+/// matrix back as an axis and angle lost the angle (NaN, then NaN positions and fuel): each
+/// rolled retarget stays finite and lands on its target.
+#[test]
+fn the_optimal_roll_is_finite_next_to_a_half_turn() {
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let tilt = 1e-7;
+    let targets = vec![
+        unit(tilt, 0.0, -1.0),
+        unit(0.0, tilt, 1.0),
+        unit(-tilt, tilt, -1.0),
+        unit(tilt, -tilt, 1.0),
+    ];
+    let mut s = spec(targets, 0.0, false);
+    s.roll = Roll::Optimal;
+    let out = run(&sc, &s);
+    for r in &out.runs {
+        assert_eq!(r.completed(), 4, "{}", r.strategy);
+        for leg in &r.retargets {
+            assert!(leg.angle.is_finite() && leg.angle > 3.0, "{}", leg.angle);
+            assert!(leg.fuel_after.iter().all(|f| f.is_finite()));
+            assert!(between(&leg.boresight_after, &leg.target) < 1e-9);
         }
     }
 }
