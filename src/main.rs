@@ -9,7 +9,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use pivot::cli::CliError;
 use pivot::output;
-use pivot::render_job::{RenderArgs, run_render};
+use pivot::render_job::{RenderArgs, campaign_timeline, run_render};
 use pivot::report;
 use pivot::scene::Scene;
 use pivot::sim::campaign::Strategy;
@@ -209,9 +209,14 @@ fn run(cli: Cli) -> Result<(), CliError> {
         }
         Some(Command::Render { scene, args }) => {
             let scene = Scene::load(&scene)?;
-            let plan = plan_scene(&scene)?;
-            let timeline = scene.timeline(plan, args.closed_loop);
-            let done = run_render(&scene, timeline.as_ref(), &args)?;
+            let done = if scene.campaign.is_some() || args.strategy.is_some() {
+                let timeline = campaign_timeline(&scene, args.strategy, args.closed_loop)?;
+                run_render(&scene, &timeline, &args)?
+            } else {
+                let plan = plan_scene(&scene)?;
+                let timeline = scene.timeline(plan, args.closed_loop);
+                run_render(&scene, timeline.as_ref(), &args)?
+            };
             emit(&done.text)?;
         }
         Some(Command::View { scene, args }) => {

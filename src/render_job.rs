@@ -12,7 +12,9 @@ use crate::output::{check_dir_writable, write_png_atomic};
 use crate::render::{Backend, Renderer, SequenceOptions, render_sequence};
 use crate::render_setup::RenderOverrides;
 use crate::scene::Scene;
+use crate::sim::campaign::Strategy;
 use crate::sim::snapshot::Timeline;
+use crate::sim::timeline::{CampaignTimeline, campaign_strategy};
 
 /// Options of `pivot render` (every one overrides the scene's `[render]` table).
 #[derive(Args, Debug, Clone)]
@@ -76,6 +78,10 @@ pub struct RenderArgs {
     /// instead of the plan.
     #[arg(long)]
     pub closed_loop: bool,
+    /// A campaign scene: the strategy whose campaign to fly (default: equalised where the scene
+    /// lists it, else its first).
+    #[arg(long, value_name = "NAME", value_enum)]
+    pub strategy: Option<Strategy>,
 }
 
 impl Default for RenderArgs {
@@ -98,6 +104,7 @@ impl Default for RenderArgs {
             top: false,
             msaa: false,
             closed_loop: false,
+            strategy: None,
         }
     }
 }
@@ -220,6 +227,41 @@ pub fn run_render(
         text += &format!("MP4: {}\n", m.display());
     }
     Ok(RenderSummary { text })
+}
+
+/// The strategy `--strategy` asks for (or the default) flown through the scene's whole campaign,
+/// once: every frame reads this one time line.
+pub fn campaign_timeline(
+    scene: &Scene,
+    strategy: Option<Strategy>,
+    closed_loop: bool,
+) -> Result<CampaignTimeline, CliError> {
+    let Some(spec) = &scene.campaign else {
+        return Err(CliError::flag(
+            "--strategy",
+            strategy.map_or("", |s| s.as_str()),
+            "allowed: only with a scene that has a [campaign] table",
+        ));
+    };
+    if closed_loop {
+        return Err(crate::scene::SceneError::new(
+            &scene.file,
+            "campaign",
+            "is drawn as planned, not in closed loop; allowed: --closed-loop only for a scene without [campaign]",
+        )
+        .into());
+    }
+    let strategy =
+        campaign_strategy(spec, strategy).map_err(|e| CliError::flag("--strategy", e.asked, e))?;
+    let bar = ProgressBar::no_length();
+    bar.set_style(
+        ProgressStyle::with_template("{msg} {pos} retargets [{elapsed_precise}]")
+            .unwrap_or_else(|_| ProgressStyle::default_spinner()),
+    );
+    bar.set_message(format!("campaign ({strategy})"));
+    let timeline = scene.campaign_timeline(strategy, &|| bar.inc(1));
+    bar.finish_and_clear();
+    Ok(timeline?)
 }
 
 /// `--at` lies on the maneuver's clock, 0 to its duration.

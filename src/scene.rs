@@ -1441,6 +1441,33 @@ impl Scene {
         crate::sim::timeline::maneuver_timeline(plan, closed_loop.then_some(&options))
     }
 
+    /// The campaign's time line for `strategy` (one the scene lists): the whole campaign is run,
+    /// as `pivot campaign` runs it, so that the visiting order is the same.
+    pub fn campaign_timeline(
+        &self,
+        strategy: crate::sim::campaign::Strategy,
+        on_retarget: &(dyn Fn() + Sync),
+    ) -> Result<crate::sim::timeline::CampaignTimeline, SceneError> {
+        let result = self.run_campaign(None, on_retarget)?;
+        let (Some(spec), Some(run)) = (
+            &self.campaign,
+            result.runs.into_iter().find(|r| r.strategy == strategy),
+        ) else {
+            return Err(SceneError::new(
+                &self.file,
+                "campaign.strategies",
+                format!("does not list \"{strategy}\"; allowed: the strategies to draw"),
+            ));
+        };
+        Ok(crate::sim::timeline::CampaignTimeline::new(
+            &self.name,
+            &self.spacecraft,
+            spec,
+            &self.plan,
+            run,
+        ))
+    }
+
     /// Closed-loop options from `[simulation]`.
     pub fn simulation_options(&self) -> crate::sim::closed_loop::SimulationOptions {
         crate::sim::closed_loop::SimulationOptions {

@@ -75,6 +75,7 @@ fn weird(spacecraft: Vec<SpacecraftState>, duration: f64, axis: Vector3<f64>) ->
             angle_total: f64::INFINITY,
             phase: Phase::Done,
             limiting_spacecraft: 99,
+            campaign: None,
         },
     }
 }

@@ -131,6 +131,62 @@ fn top_view_mid() {
     );
 }
 
+/// A campaign scene's time line as `pivot render` flies it (the scene's default strategy).
+fn campaign_timeline(file: &str) -> pivot::sim::timeline::CampaignTimeline {
+    let scene = pivot::scene::Scene::load(&common::scene_path(file)).unwrap();
+    let spec = scene.campaign.as_ref().unwrap();
+    let strategy = pivot::sim::timeline::campaign_strategy(spec, None).unwrap();
+    scene.campaign_timeline(strategy, &|| {}).unwrap()
+}
+
+/// Mid-slew of the fifth retarget (6000 s each): the target's ring, the boresight, and the caption
+/// "retarget 5/36 · equalised".
+#[test]
+fn campaign_mid_retarget() {
+    let tl = campaign_timeline("campaign-acc-planar.toml");
+    let cs = tl.snapshot(27_000.0).campaign.unwrap();
+    assert_eq!((cs.retarget, cs.retargets), (5, 36));
+    snapshot("campaign_mid_retarget", &tl, 27_000.0, persp());
+}
+
+/// `pivot render` of a campaign: the strategy is one the scene lists, a campaign is not flown in
+/// closed loop, and `--strategy` needs a campaign; each a one-line error with status 2 before any
+/// rendering.
+#[test]
+fn campaign_render_flags_are_checked_first() {
+    let out = common::temp_dir("campaign-flags");
+    let out_s = out.to_str().unwrap();
+    let cases: [(&str, &[&str], &str); 3] = [
+        (
+            "campaign-acc-planar.toml",
+            &["--strategy", "dynamic"],
+            "error: --strategy dynamic: allowed: a strategy the scene's [campaign] lists (centroid, min-fuel, equalised)",
+        ),
+        (
+            "default.toml",
+            &["--strategy", "centroid"],
+            "error: --strategy centroid: allowed: only with a scene that has a [campaign] table",
+        ),
+        (
+            "campaign-acc-planar.toml",
+            &["--closed-loop"],
+            "campaign: is drawn as planned, not in closed loop; allowed: --closed-loop only for a scene without [campaign]",
+        ),
+    ];
+    for (file, flags, want) in cases {
+        let scene = common::scene_path(file);
+        let mut args = vec!["render", scene.to_str().unwrap(), "--out", out_s];
+        args.extend_from_slice(flags);
+        let o = common::pivot(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(want), "{err}");
+    }
+    assert!(std::fs::read_dir(&out).unwrap().next().is_none());
+    std::fs::remove_dir_all(&out).unwrap();
+}
+
 mod snapshot_helper {
     use super::common::snapshot::*;
     use image::{Rgba, RgbaImage};

@@ -137,3 +137,133 @@ fn a_simulation_snapshot_agrees_with_the_plan() {
         assert!((a.rotation_point - b.rotation_point).norm() < 1e-9);
     }
 }
+
+/// A shipped campaign scene, its result and the time line of `strategy`.
+fn campaign(
+    file: &str,
+    strategy: pivot::sim::campaign::Strategy,
+) -> (
+    pivot::sim::campaign::StrategyRun,
+    pivot::sim::timeline::CampaignTimeline,
+) {
+    let scene = pivot::scene::Scene::load(&scene_path(file)).unwrap();
+    let result = scene.run_campaign(None, &|| {}).unwrap();
+    let run = result
+        .runs
+        .into_iter()
+        .find(|r| r.strategy == strategy)
+        .unwrap();
+    (run, scene.campaign_timeline(strategy, &|| {}).unwrap())
+}
+
+#[test]
+fn a_campaign_time_line_flies_every_retarget_end_to_end() {
+    use pivot::sim::campaign::Strategy;
+    for file in ["campaign-acc-planar.toml", "campaign-low-fuel-sc3.toml"] {
+        for strategy in [Strategy::Centroid, Strategy::MinFuel, Strategy::Equalised] {
+            let (run, tl) = campaign(file, strategy);
+            let turning: Vec<_> = run.retargets.iter().filter(|r| r.plan.is_some()).collect();
+            let info = tl.info();
+            assert_eq!(info.rotation_boundaries.len(), turning.len() + 1);
+            assert_eq!(info.initial_fuel, run.fuel_initial);
+            let slews: f64 = turning
+                .iter()
+                .map(|r| r.plan.as_ref().unwrap().profile.duration)
+                .sum();
+            assert!((info.duration() - slews).abs() <= 1e-9 * slews, "{file}");
+            let numbers = tl.retarget_numbers();
+            assert!(numbers.windows(2).all(|w| w[0] < w[1]));
+            for (k, r) in turning.iter().enumerate() {
+                let (t0, t1) = (info.rotation_boundaries[k], info.rotation_boundaries[k + 1]);
+                let a = tl.snapshot(t0);
+                let cs = a.campaign.as_ref().unwrap();
+                assert_eq!((cs.retarget, cs.retargets), (numbers[k], run.completed()));
+                assert_eq!(cs.strategy, strategy);
+                assert_eq!(cs.target, r.target.into_inner());
+                // The closed-form fuel at the retarget's end is the campaign's fuel after it.
+                // (1 us before its end: at most 1e-8 kg burnt at the ACC tanks' 0.01 kg/s.)
+                let b = tl.snapshot(t1 - 1e-6);
+                let end = tl.snapshot(t1);
+                for i in 0..4 {
+                    let after = r.fuel_after[i];
+                    let got = if k + 1 == turning.len() { &end } else { &b };
+                    assert!(
+                        (got.spacecraft[i].fuel - after).abs() < 1e-7 + 1e-9 * after,
+                        "{file} {strategy} retarget {}: {} vs {after}",
+                        numbers[k],
+                        got.spacecraft[i].fuel
+                    );
+                    assert!((a.spacecraft[i].fuel - r.fuel_before[i]).abs() < 1e-12);
+                }
+                // Done, the boresight points at the target.
+                let bs = end.campaign.as_ref().unwrap();
+                if k + 1 == turning.len() {
+                    assert!(bs.boresight.dot(&r.target) > 1.0 - 1e-9);
+                }
+            }
+            let last = tl.snapshot(info.duration());
+            for i in 0..4 {
+                assert!((last.spacecraft[i].fuel - run.fuel_final[i]).abs() < 1e-9);
+            }
+        }
+    }
+}
+
+#[test]
+fn a_campaign_burns_fuel_retarget_after_retarget_down_to_the_reserve() {
+    use pivot::sim::campaign::Strategy;
+    let (run, tl) = campaign("campaign-low-fuel-sc3.toml", Strategy::Centroid);
+    assert!(run.exhausted.is_some());
+    let d = tl.info().duration();
+    let mut prev = run.fuel_initial.clone();
+    for k in 0..=4000 {
+        let s = tl.snapshot(d * k as f64 / 4000.0);
+        for i in 0..4 {
+            let f = s.spacecraft[i].fuel;
+            assert!(f <= prev[i] + 1e-15 && f >= 0.01 - 1e-9, "{k} {i}: {f}");
+            prev[i] = f;
+        }
+        // Positions move on between retargets without a jump: the boresight is a unit vector.
+        let cs = s.campaign.unwrap();
+        assert!((cs.boresight.norm() - 1.0).abs() < 1e-9);
+    }
+    // Where the campaign ended, the spacecraft that ran out sits near its reserve.
+    let sc3 = run.exhausted.unwrap().spacecraft;
+    assert!(prev[sc3] < 0.011, "{}", prev[sc3]);
+}
+
+#[test]
+fn consecutive_retargets_join_where_the_one_before_left_the_formation() {
+    use pivot::sim::campaign::Strategy;
+    let (_, tl) = campaign("campaign-acc-planar.toml", Strategy::Equalised);
+    let b = &tl.info().rotation_boundaries;
+    for k in 1..b.len() - 1 {
+        let before = tl.snapshot(b[k] - 1e-7);
+        let at = tl.snapshot(b[k]);
+        assert_eq!(at.rotation_index, k);
+        for i in 0..4 {
+            let d = (before.spacecraft[i].position - at.spacecraft[i].position).norm();
+            assert!(d < 1e-3, "retarget {k}, spacecraft {i}: {d} m");
+        }
+    }
+}
+
+#[test]
+fn the_strategy_drawn_is_the_one_asked_or_equalised_or_the_first_listed() {
+    use pivot::sim::campaign::Strategy;
+    use pivot::sim::timeline::campaign_strategy;
+    let scene = pivot::scene::Scene::load(&scene_path("campaign-table1-150.toml")).unwrap();
+    let mut spec = scene.campaign.unwrap();
+    assert_eq!(campaign_strategy(&spec, None), Ok(Strategy::Equalised));
+    assert_eq!(
+        campaign_strategy(&spec, Some(Strategy::MinFuel)),
+        Ok(Strategy::MinFuel)
+    );
+    spec.strategies = vec![Strategy::MinFuel, Strategy::Centroid];
+    assert_eq!(campaign_strategy(&spec, None), Ok(Strategy::MinFuel));
+    let e = campaign_strategy(&spec, Some(Strategy::Equalised)).unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "allowed: a strategy the scene's [campaign] lists (min-fuel, centroid)"
+    );
+}

@@ -8,8 +8,13 @@ use super::Layers;
 use super::camera::Camera;
 use super::layout::OverlayLayout;
 use super::lines::LineBatch;
-use super::palette::{AXIS_COLOR, GRID_COLOR, PATH_COLOR, POINT_COLOR, THRUST_COLOR, rgba};
-use super::scene::{SWARM, SWARM_DETAIL, SceneStatics, axis_basis, unit_axis};
+use super::palette::{
+    AXIS_COLOR, BORESIGHT_COLOR, GRID_COLOR, PATH_COLOR, POINT_COLOR, TARGET_COLOR, THRUST_COLOR,
+    rgba,
+};
+use super::scene::{
+    SWARM, SWARM_DETAIL, SceneStatics, TARGET_REACH, axis_basis, centre_of, unit_axis,
+};
 use super::style::{SphereFlags, SphereInstance};
 use super::view::ViewTarget;
 use crate::sim::snapshot::Snapshot;
@@ -76,6 +81,8 @@ struct Ctx<'a> {
     point: Vec3,
     axis: Vec3,
     r_body: f32,
+    /// Where the camera's framing is centred (local): the origin, or a campaign's formation.
+    follow: Vec3,
 }
 
 impl Ctx<'_> {
@@ -97,8 +104,8 @@ fn grid(c: &Ctx, out: &mut LineBatch) {
         Vec3::ZERO
     };
     let (u, v, _) = axis_basis(axis);
-    // The maneuver centre (local origin) projected onto the plane.
-    let centre = axis * axis.dot(plane_o);
+    // The framed centre projected onto the plane.
+    let centre = c.follow + axis * axis.dot(plane_o - c.follow);
     let spacing = c.st.grid_spacing;
     let rg = c.st.radius * 1.45;
     let m = (rg / spacing).ceil() as i32;
@@ -203,6 +210,66 @@ fn point_marker(c: &Ctx, f: &mut Frame) {
         .map(|(x, y, depth)| (x, y, ring / c.cam.world_per_pixel(depth)));
 }
 
+/// The formation's centre now (local): the mean of the finite positions.
+fn formation_centre(st: &SceneStatics, snap: &Snapshot, n: usize) -> Vec3 {
+    let ps: Vec<Vec3> = snap.spacecraft[..n]
+        .iter()
+        .map(|s| st.local(&s.position))
+        .collect();
+    centre_of(&ps)
+}
+
+/// A campaign's target: a ring with a cross, across t at `TARGET_REACH` radii from the centre,
+/// a faint dashed sight line to it, and the boresight b(t) as an arrow that meets it when the
+/// retarget is done.
+fn target(c: &Ctx, f: &mut Frame) {
+    let Some(cs) = &c.snap.campaign else { return };
+    let centre = c.follow;
+    let (t, b) = (
+        unit_axis(&cs.target, Vec3::ZERO),
+        unit_axis(&cs.boresight, Vec3::ZERO),
+    );
+    let reach = c.st.radius * TARGET_REACH;
+    let px = c.px;
+    if b != Vec3::ZERO {
+        f.lines
+            .add_segment(centre, centre + b * reach * 0.92)
+            .width_px(2.2 * px)
+            .color(rgba(BORESIGHT_COLOR, 0.9))
+            .arrow_head(12.0 * px);
+    }
+    if t == Vec3::ZERO {
+        return;
+    }
+    let mark = centre + t * reach;
+    let ring = c.r_body * 1.8;
+    let color = rgba(TARGET_COLOR, 0.95);
+    f.lines
+        .add_segment(centre, mark - t * ring)
+        .width_px(1.2 * px)
+        .color(rgba(TARGET_COLOR, 0.45))
+        .dashed(6.0 * px);
+    let (e1, e2, _) = axis_basis(t);
+    let k = 32;
+    for j in 0..k {
+        let a0 = j as f32 / k as f32 * std::f32::consts::TAU;
+        let a1 = (j + 1) as f32 / k as f32 * std::f32::consts::TAU;
+        let p0 = mark + (e1 * a0.cos() + e2 * a0.sin()) * ring;
+        let p1 = mark + (e1 * a1.cos() + e2 * a1.sin()) * ring;
+        f.lines
+            .add_segment(p0, p1)
+            .width_px(2.2 * px)
+            .color(color)
+            .round_caps();
+    }
+    for d in [e1, -e1, e2, -e2] {
+        f.lines
+            .add_segment(mark + d * ring * 0.45, mark + d * ring * 1.6)
+            .width_px(2.2 * px)
+            .color(color);
+    }
+}
+
 /// Trails: where each spacecraft has been, fading with age.
 fn trails(c: &Ctx, out: &mut LineBatch) {
     let (st, snap) = (c.st, c.snap);
@@ -247,12 +314,32 @@ fn trails(c: &Ctx, out: &mut LineBatch) {
     }
 }
 
+/// Where the ghosts stand: the maneuver's ends, or in a campaign those of the retarget under way
+/// (its bounds are sample times, see `SceneStatics::new`).
+fn ghost_ends<'a>(c: &Ctx<'a>) -> (&'a [Vec3], &'a [Vec3]) {
+    let st = c.st;
+    let bounds = &st.info.rotation_boundaries;
+    let k = c.snap.rotation_index;
+    if c.snap.campaign.is_none() || k + 1 >= bounds.len() {
+        return (&st.start_pos, &st.end_pos);
+    }
+    let at = |t: f64| {
+        let j = st
+            .sample_t
+            .partition_point(|&s| s < t)
+            .min(st.sample_t.len() - 1);
+        &st.sample_pos[j * st.n..(j + 1) * st.n]
+    };
+    (at(bounds[k]), at(bounds[k + 1]))
+}
+
 /// Ghosts of where each spacecraft starts and ends.
 fn ghosts(c: &Ctx, out: &mut Vec<SphereInstance>) {
+    let (start, end) = ghost_ends(c);
     for i in 0..c.n {
         let col = c.st.colors[i];
         let now = c.st.local(&c.snap.spacecraft[i].position);
-        for (p, alpha, outline) in [(c.st.start_pos[i], 0.22, 0.0), (c.st.end_pos[i], 0.45, 0.5)] {
+        for (p, alpha, outline) in [(start[i], 0.22, 0.0), (end[i], 0.45, 0.5)] {
             if p.is_finite() && (!now.is_finite() || (p - now).length() > c.r_body * 1.2) {
                 out.push(SphereInstance {
                     center: p.to_array(),
@@ -381,7 +468,23 @@ impl Frame {
         } else {
             1
         };
+        let follow = if statics.follow {
+            formation_centre(statics, snap, n)
+        } else {
+            Vec3::ZERO
+        };
+        let moved;
+        let view = if follow == Vec3::ZERO {
+            view
+        } else {
+            moved = ViewTarget {
+                camera: view.camera.rebased(-follow),
+                ..view.clone()
+            };
+            &moved
+        };
         let c = Ctx {
+            follow,
             st: statics,
             snap,
             cam: &view.camera,
@@ -411,6 +514,9 @@ impl Frame {
         }
         if layers.ghosts && !c.swarm {
             ghosts(&c, &mut f.ghosts);
+        }
+        if layers.target {
+            target(&c, &mut f);
         }
         bodies(&c, layers, &mut f);
         // Opaque bodies back to front, so that their anti-aliased edges blend over what is behind.
@@ -484,11 +590,98 @@ mod tests {
                 angle_total: std::f64::consts::FRAC_PI_2,
                 phase: Phase::Coast,
                 limiting_spacecraft: 0,
+                campaign: None,
             }
         }
         fn phase_spans(&self) -> Vec<(f64, f64, Phase)> {
             vec![(0.0, 100.0, Phase::Coast)]
         }
+    }
+
+    /// `Turn` as a campaign's retarget whose formation drifts along +x (1 m/s): the target is
+    /// +y, the boresight turns from +x onto it.
+    struct Retarget(Turn);
+
+    impl Timeline for Retarget {
+        fn info(&self) -> &TimelineInfo {
+            &self.0.info
+        }
+        fn snapshot(&self, t: f64) -> Snapshot {
+            let mut s = self.0.snapshot(t);
+            for sc in &mut s.spacecraft {
+                sc.position.x += t;
+            }
+            s.rotation_point.x += t;
+            let a = s.angle_turned;
+            s.campaign = Some(crate::sim::snapshot::CampaignState {
+                strategy: crate::sim::campaign::Strategy::Equalised,
+                retarget: 3,
+                retargets: 7,
+                target: Vector3::y(),
+                boresight: Vector3::new(a.cos(), a.sin(), 0.0),
+            });
+            s
+        }
+        fn phase_spans(&self) -> Vec<(f64, f64, Phase)> {
+            self.0.phase_spans()
+        }
+    }
+
+    fn retarget_frame(t: f64, layers: Layers) -> (SceneStatics, Snapshot, Frame) {
+        let tl = Retarget(Turn::new());
+        let st = SceneStatics::new(&tl);
+        let snap = tl.snapshot(t);
+        let view = ViewTarget::framed(
+            &st,
+            &CameraOptions::default(),
+            &layers,
+            (640, 360),
+            CameraMove::default(),
+        );
+        let frame = Frame::build(&st, &snap, &view, &layers);
+        (st, snap, frame)
+    }
+
+    #[test]
+    fn a_campaign_frame_marks_the_target_and_the_boresight_and_follows_the_formation() {
+        let off = retarget_frame(50.0, only(|_| {})).2;
+        assert!(off.lines.is_empty());
+        let (st, snap, f) = retarget_frame(50.0, only(|l| l.target = true));
+        assert!(st.follow && !st.point_moves);
+        // The boresight's arrow, the dashed sight line, the 32-segment ring and its cross.
+        assert_eq!(f.lines.len(), 1 + 1 + 32 + 4);
+        let centre = (0..2)
+            .map(|i| st.local(&snap.spacecraft[i].position))
+            .sum::<Vec3>()
+            / 2.0;
+        let bore = &f.lines.segments[0];
+        assert!(bore.head_px > 0.0);
+        assert!((Vec3::from(bore.p0) - centre).length() < 1e-3);
+        let reach = st.radius * TARGET_REACH;
+        let dir = (Vec3::from(bore.p1) - centre).normalize();
+        let a = snap.angle_turned as f32;
+        assert!((dir - Vec3::new(a.cos(), a.sin(), 0.0)).length() < 1e-4);
+        // The ring lies across t = +y about centre + t reach.
+        for seg in &f.lines.segments[2..34] {
+            let p = Vec3::from(seg.p0) - (centre + Vec3::Y * reach);
+            assert!(p.y.abs() < 1e-2, "{p}");
+            assert!((p.length() - st.sphere_radius * 1.8).abs() < 1e-2);
+        }
+        // The camera follows the formation: its centre lands on the same pixel as it drifts.
+        let px = |t: f64| {
+            let (st, snap, f) = retarget_frame(t, Layers::default());
+            let c = (0..2)
+                .map(|i| st.local(&snap.spacecraft[i].position))
+                .sum::<Vec3>()
+                / 2.0;
+            let (x, y, _) = f.view.camera.project(c).unwrap();
+            (x, y)
+        };
+        let (a, b) = (px(0.0), px(100.0));
+        assert!(
+            (a.0 - b.0).abs() < 0.5 && (a.1 - b.1).abs() < 0.5,
+            "{a:?} {b:?}"
+        );
     }
 
     fn only(f: impl FnOnce(&mut Layers)) -> Layers {
@@ -502,6 +695,7 @@ mod tests {
             labels: false,
             fuel_bars: false,
             caption: false,
+            target: false,
         };
         f(&mut l);
         l

@@ -113,6 +113,8 @@ pub struct Layers {
     pub labels: bool,
     pub fuel_bars: bool,
     pub caption: bool,
+    /// A campaign's target direction and boresight.
+    pub target: bool,
 }
 
 impl Default for Layers {
@@ -127,6 +129,7 @@ impl Default for Layers {
             labels: true,
             fuel_bars: true,
             caption: true,
+            target: true,
         }
     }
 }

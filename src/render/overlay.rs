@@ -10,7 +10,9 @@ use egui::{
 
 use super::frame::{Frame, Label};
 use super::layout::{MARGIN, OverlayLayout, row_height};
-use super::palette::{AXIS_COLOR, PATH_COLOR, THRUST_COLOR, phase_color};
+use super::palette::{
+    AXIS_COLOR, BORESIGHT_COLOR, PATH_COLOR, TARGET_COLOR, THRUST_COLOR, phase_color,
+};
 use super::scene::{SWARM, SceneStatics};
 use crate::format::fmt_mu;
 use crate::sim::snapshot::Snapshot;
@@ -395,6 +397,37 @@ fn paint_title(pen: &Pen, cap: Rect, st: &SceneStatics, at: Pos2) -> f32 {
     r.max.y
 }
 
+/// The caption's settings line: mu and the model, the rotation of a sequence, or a campaign's
+/// retarget and strategy first (mu and the model as far as they fit in `room` points).
+fn caption_info(pen: &Pen, room: f32, st: &SceneStatics, snap: &Snapshot) -> String {
+    let settings = format!("μ = {}  ·  {}", fmt_mu(st.info.mu), st.info.model);
+    let Some(cs) = &snap.campaign else {
+        let rotations = st.info.rotation_boundaries.len().saturating_sub(1);
+        if rotations > 1 {
+            let k = snap.rotation_index + 1;
+            return format!("{settings}  ·  rotation {k}/{rotations}");
+        }
+        return settings;
+    };
+    let head = format!(
+        "retarget {}/{} · {}",
+        cs.retarget, cs.retargets, cs.strategy
+    );
+    let fits = |s: &String| {
+        let g = pen
+            .painter
+            .layout_no_wrap(s.clone(), pen.sans(12.0), TEXT_DIM);
+        g.size().x <= room
+    };
+    [
+        format!("{head}  ·  {settings}"),
+        format!("{head}  ·  μ = {}", fmt_mu(st.info.mu)),
+    ]
+    .into_iter()
+    .find(fits)
+    .unwrap_or(head)
+}
+
 fn paint_caption(pen: &Pen, cap: Rect, st: &SceneStatics, snap: &Snapshot) {
     let painter = pen.painter;
     painter.rect_filled(cap, CornerRadius::same(6), PANEL_BG);
@@ -422,15 +455,7 @@ fn paint_caption(pen: &Pen, cap: Rect, st: &SceneStatics, snap: &Snapshot) {
     painter.galley(chip.min + vec2(5.0, 1.0), g, dark);
     y += line_h;
 
-    let rotations = st.info.rotation_boundaries.len().saturating_sub(1);
-    let mut info = format!("μ = {}  ·  {}", fmt_mu(st.info.mu), st.info.model);
-    if rotations > 1 {
-        info.push_str(&format!(
-            "  ·  rotation {}/{}",
-            snap.rotation_index + 1,
-            rotations
-        ));
-    }
+    let info = caption_info(pen, cap.width() - 20.0, st, snap);
     painter.text(pos2(x, y), Align2::LEFT_TOP, info, pen.sans(12.0), TEXT_DIM);
     y += line_h;
     let strip = Rect::from_min_max(
@@ -646,6 +671,35 @@ fn legend_grid(painter: &egui::Painter, p: Pos2) {
     }
 }
 
+/// A campaign's target marker: a ring with a cross.
+fn legend_target(painter: &egui::Painter, p: Pos2) {
+    let (c, stroke) = (
+        p + vec2(8.0, 0.0),
+        Stroke::new(1.6, c32(TARGET_COLOR, 0.95)),
+    );
+    painter.circle_stroke(c, 5.0, stroke);
+    for d in [
+        vec2(1.0, 0.0),
+        vec2(-1.0, 0.0),
+        vec2(0.0, 1.0),
+        vec2(0.0, -1.0),
+    ] {
+        painter.line_segment([c + d * 2.5, c + d * 8.0], stroke);
+    }
+}
+
+/// The boresight: an arrow.
+fn legend_boresight(painter: &egui::Painter, p: Pos2) {
+    let color = c32(BORESIGHT_COLOR, 0.9);
+    painter.line_segment([p, p + vec2(11.0, 0.0)], Stroke::new(2.0, color));
+    let tip = p + vec2(17.0, 0.0);
+    painter.add(egui::Shape::convex_polygon(
+        vec![tip, tip + vec2(-7.0, -4.0), tip + vec2(-7.0, 4.0)],
+        color,
+        Stroke::NONE,
+    ));
+}
+
 fn paint_legend(pen: &Pen, st: &SceneStatics, layers: &super::Layers) {
     let mut legend = Legend {
         painter: pen.painter,
@@ -671,6 +725,10 @@ fn paint_legend(pen: &Pen, st: &SceneStatics, layers: &super::Layers) {
             "rotation point"
         };
         legend.item(|pt, p| legend_point(pt, p, st.point_moves), text.into());
+    }
+    if layers.target && st.follow {
+        legend.item(legend_target, "target".into());
+        legend.item(legend_boresight, "boresight".into());
     }
     if layers.ghosts && st.n <= SWARM {
         legend.item(

@@ -24,6 +24,9 @@ pub(crate) const AXIS_COLOR: [f32; 3] = [0.62, 0.80, 1.0];
 pub(crate) const POINT_COLOR: [f32; 3] = [1.0, 1.0, 1.0];
 pub(crate) const PATH_COLOR: [f32; 3] = [1.0, 0.55, 0.75];
 pub(crate) const GRID_COLOR: [f32; 3] = [0.45, 0.56, 0.78];
+/// A campaign's target marker and the boresight, apart from the axis's blue and the bodies.
+pub(crate) const TARGET_COLOR: [f32; 3] = [0.45, 1.0, 0.55];
+pub(crate) const BORESIGHT_COLOR: [f32; 3] = [1.0, 0.96, 0.86];
 
 /// Colour of spacecraft `i` of `n`: the palette, or evenly spread hues for a swarm.
 pub(crate) fn spacecraft_color(i: usize, n: usize) -> [f32; 3] {

@@ -38,6 +38,9 @@ pub struct SceneStatics {
     pub phase_spans: Vec<(f64, f64, Phase)>,
     /// Points the camera frames (local).
     pub frame_points: Vec<Vec3>,
+    /// A campaign: the formation wanders from retarget to retarget, so the framing is about its
+    /// centre (local origin) and every frame's camera follows the centre (`Frame::build`).
+    pub follow: bool,
 }
 
 fn finite_vec(v: &Vector3<f64>) -> bool {
@@ -101,15 +104,38 @@ pub(crate) const SWARM: usize = 64;
 /// Spacecraft of a swarm that get a trail and a thrust arrow.
 pub(crate) const SWARM_DETAIL: usize = 400;
 
+/// A campaign's target marker stands this many maneuver radii from the formation's centre.
+pub(crate) const TARGET_REACH: f32 = 0.75;
+/// Trail samples of a campaign in all, and at most this many per retarget.
+const CAMPAIGN_SAMPLES: usize = 60_000;
+const CAMPAIGN_SAMPLES_PER_RETARGET: usize = 16;
+
+/// A campaign's sample times: the same number in every retarget, starting on its start, so that
+/// trails and ghosts follow each retarget however long the campaign is.
+fn campaign_sample_times(bounds: &[f64]) -> Vec<f64> {
+    let rotations = bounds.len().saturating_sub(1);
+    let per = (CAMPAIGN_SAMPLES / rotations.max(1)).clamp(1, CAMPAIGN_SAMPLES_PER_RETARGET);
+    let mut out = Vec::with_capacity(rotations * per + 1);
+    for w in bounds.windows(2) {
+        out.extend((0..per).map(|j| w[0] + (w[1] - w[0]) * j as f64 / per as f64));
+    }
+    out.push(bounds.last().copied().unwrap_or(0.0));
+    out
+}
+
 /// The snapshots at the trail sample times (the first is `first`).
 fn sample(timeline: &dyn Timeline, first: &Snapshot, duration: f64) -> (Vec<f64>, Vec<Snapshot>) {
     let n = first.spacecraft.len();
     // Trail segments cost ~1 us each on llvmpipe: keep ~20 000 of them at most a frame.
     let drawn = if n > SWARM { n.min(SWARM_DETAIL) } else { n };
     let samples = (TRAIL_BUDGET / drawn.max(1)).clamp(12, 240);
-    let sample_t: Vec<f64> = (0..=samples)
-        .map(|k| duration * k as f64 / samples as f64)
-        .collect();
+    let sample_t: Vec<f64> = if first.campaign.is_some() && duration > 0.0 {
+        campaign_sample_times(&timeline.info().rotation_boundaries)
+    } else {
+        (0..=samples)
+            .map(|k| duration * k as f64 / samples as f64)
+            .collect()
+    };
     let snaps = sample_t
         .iter()
         .map(|&t| {
@@ -194,6 +220,55 @@ fn extent(sample_pos: &[Vec3], point_path: &[Vec3]) -> (f32, Vec<Vec3>) {
     (radius, frame_points)
 }
 
+/// The mean of the finite points (zero for none).
+pub(crate) fn centre_of(points: &[Vec3]) -> Vec3 {
+    let finite: Vec<&Vec3> = points.iter().filter(|p| p.is_finite()).collect();
+    if finite.is_empty() {
+        Vec3::ZERO
+    } else {
+        let k = finite.len() as f32;
+        finite.into_iter().sum::<Vec3>() / k
+    }
+}
+
+/// A campaign's radius and framing points about the formation's centre at each sample (the
+/// camera follows it), with the target marker and the boresight's reach.
+fn campaign_extent(
+    snaps: &[Snapshot],
+    sample_pos: &[Vec3],
+    point_path: &[Vec3],
+    n: usize,
+) -> (f32, Vec<Vec3>) {
+    let centres: Vec<Vec3> = (0..snaps.len())
+        .map(|k| centre_of(&sample_pos[k * n..(k + 1) * n]))
+        .collect();
+    let rel_pos: Vec<Vec3> = sample_pos
+        .iter()
+        .enumerate()
+        .map(|(j, p)| *p - centres[j / n.max(1)])
+        .collect();
+    let rel_point: Vec<Vec3> = point_path
+        .iter()
+        .zip(&centres)
+        .map(|(p, c)| *p - *c)
+        .collect();
+    let (radius, mut frame_points) = extent(&rel_pos, &rel_point);
+    let reach = radius * TARGET_REACH;
+    let mut marks = Vec::new();
+    for cs in snaps.iter().filter_map(|s| s.campaign.as_ref()) {
+        for d in [&cs.target, &cs.boresight] {
+            let p = unit_axis(d, Vec3::ZERO) * reach;
+            if p != Vec3::ZERO {
+                marks.push(p);
+            }
+        }
+    }
+    // Extremes are what framing needs; keep the set small for long campaigns.
+    let step = marks.len() / 10_000 + 1;
+    frame_points.extend(marks.into_iter().step_by(step));
+    (radius, frame_points)
+}
+
 fn names(info: &TimelineInfo, n: usize) -> Vec<String> {
     (0..n)
         .map(|i| {
@@ -227,17 +302,25 @@ impl SceneStatics {
                 .filter(|x| x.is_finite() && *x > 0.0)
                 .fold(0.0, f64::max);
         }
-        let (radius, frame_points) = extent(&sample_pos, &point_path);
-        let point_moves = point_path
-            .iter()
-            .filter(|p| p.is_finite())
-            .any(|p| (*p - point_path[0]).length() > 1e-3 * radius);
+        let follow = first.campaign.is_some();
+        let (radius, frame_points) = if follow {
+            campaign_extent(&snaps, &sample_pos, &point_path, n)
+        } else {
+            extent(&sample_pos, &point_path)
+        };
+        // A campaign's point jumps from retarget to retarget: no path to draw.
+        let point_moves = first.campaign.is_none()
+            && point_path
+                .iter()
+                .filter(|p| p.is_finite())
+                .any(|p| (*p - point_path[0]).length() > 1e-3 * radius);
         let sphere_radius = if n <= 16 {
             radius * 0.045
         } else {
             (radius * 0.6 / (n as f32).sqrt()).min(radius * 0.03)
         };
         SceneStatics {
+            follow,
             origin,
             duration,
             n,

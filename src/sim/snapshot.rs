@@ -5,6 +5,7 @@
 use nalgebra::Vector3;
 use serde::Serialize;
 
+use super::campaign::Strategy;
 use super::model::Model;
 
 /// Phase of the bang-off-bang profile (JGCD eq. 7, ACC eq. 6).
@@ -66,6 +67,28 @@ pub struct Snapshot {
     pub phase: Phase,
     /// Index of the limiting spacecraft beta (JGCD eq. 5) of the current rotation.
     pub limiting_spacecraft: usize,
+    /// Where the snapshot is one of a campaign's (None for a scene's plan or its flight).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub campaign: Option<CampaignState>,
+}
+
+/// A campaign's state at t: which retarget is under way, where it points, where it must point.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CampaignState {
+    #[serde(serialize_with = "spelled")]
+    pub strategy: Strategy,
+    /// 1-based number of the retarget under way (0 where the campaign flew none).
+    pub retarget: usize,
+    /// Retargets the strategy completed: the last one is the timeline's end.
+    pub retargets: usize,
+    /// Unit target direction t of the retarget under way.
+    pub target: Vector3<f64>,
+    /// Unit boresight b(t): R(z, phi(t)) b_0, on t once the retarget is done.
+    pub boresight: Vector3<f64>,
+}
+
+fn spelled<S: serde::Serializer>(s: &Strategy, out: S) -> Result<S::Ok, S::Error> {
+    out.serialize_str(s.as_str())
 }
 
 /// What does not change with t: names, capacities, the time line's extent.

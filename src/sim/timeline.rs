@@ -1,11 +1,15 @@
 //! The time-sampled result every front end reads: a snapshot at any t, cheap enough to query every
 //! frame while scrubbing (a binary search and a few multiplications per spacecraft).
 
+mod campaign;
+
+pub use campaign::{CampaignTimeline, campaign_strategy};
+
 use nalgebra::{Unit, Vector3};
 
 use super::engine::{Sample, rigid_reference};
-use super::model::Model;
-use super::plan::ManeuverPlan;
+use super::model::{Model, Spacecraft};
+use super::plan::{ManeuverPlan, RotationPlan};
 use super::profile::Profile;
 use super::snapshot::{Phase, Snapshot, SpacecraftState, Timeline, TimelineInfo};
 
@@ -66,6 +70,51 @@ pub(crate) fn segments_for(plan: &ManeuverPlan) -> Vec<Segment> {
         .collect()
 }
 
+/// The spacecraft `local` seconds into rotation `r` of a fixed point, with `fuel_before` in the
+/// tanks when it starts: positions by rigid rotation (eq. 7), thrust by eq. 18, fuel by the partial
+/// integrals of eq. 16 (JGCD) or eq. 8 (ACC).
+pub(crate) fn rigid_states(
+    r: &RotationPlan,
+    spacecraft: &[Spacecraft],
+    jgcd: bool,
+    fuel_before: &[f64],
+    local: f64,
+) -> Vec<SpacecraftState> {
+    let profile = &r.profile;
+    (0..r.start_positions.len())
+        .map(|i| {
+            let sc = &spacecraft[i];
+            let (position, velocity, acceleration) = rigid_reference(
+                &r.rotation_point,
+                &r.rotation.axis,
+                profile,
+                &r.start_positions[i],
+                local,
+            );
+            let used = if jgcd {
+                sc.gamma * sc.mass * r.distances[i] * profile.jgcd_fuel_integral(local)
+            } else if r.fuel_used[i] > 0.0 {
+                r.fuel_used[i] * profile.pulse_time(local) / (2.0 * profile.pulse_width)
+            } else {
+                0.0
+            };
+            let fuel = (fuel_before[i] - used).max(0.0);
+            let done = local >= profile.duration;
+            SpacecraftState {
+                position,
+                velocity,
+                thrust: if done {
+                    Vector3::zeros()
+                } else {
+                    acceleration * sc.mass
+                },
+                fuel,
+                dry: fuel <= 0.0,
+            }
+        })
+        .collect()
+}
+
 /// The plan of a fixed rotation point, evaluated in closed form: positions by rigid rotation
 /// (eq. 7), thrust by eq. 18, fuel by the partial integrals of eq. 16 (JGCD) or eq. 8 (ACC).
 pub struct PlanTimeline {
@@ -103,38 +152,7 @@ impl Timeline for PlanTimeline {
         let local = t - r.start_time;
         let profile = &r.profile;
         let jgcd = self.plan.settings.model == Model::Jgcd;
-        let spacecraft = (0..r.start_positions.len())
-            .map(|i| {
-                let sc = &self.plan.spacecraft[i];
-                let (position, velocity, acceleration) = rigid_reference(
-                    &r.rotation_point,
-                    &r.rotation.axis,
-                    profile,
-                    &r.start_positions[i],
-                    local,
-                );
-                let used = if jgcd {
-                    sc.gamma * sc.mass * r.distances[i] * profile.jgcd_fuel_integral(local)
-                } else if r.fuel_used[i] > 0.0 {
-                    r.fuel_used[i] * profile.pulse_time(local) / (2.0 * profile.pulse_width)
-                } else {
-                    0.0
-                };
-                let fuel = (r.fuel_initial[i] - used).max(0.0);
-                let done = local >= profile.duration;
-                SpacecraftState {
-                    position,
-                    velocity,
-                    thrust: if done {
-                        Vector3::zeros()
-                    } else {
-                        acceleration * sc.mass
-                    },
-                    fuel,
-                    dry: fuel <= 0.0,
-                }
-            })
-            .collect();
+        let spacecraft = rigid_states(r, &self.plan.spacecraft, jgcd, &r.fuel_initial, local);
         let phase = if k + 1 == self.segments.len() || local < profile.duration {
             profile.phase(local)
         } else {
@@ -151,6 +169,7 @@ impl Timeline for PlanTimeline {
             angle_total: profile.angle,
             phase,
             limiting_spacecraft: r.limiting_spacecraft,
+            campaign: None,
         }
     }
 
@@ -274,6 +293,7 @@ impl Timeline for SampledTimeline {
             angle_total: seg.profile.angle,
             phase,
             limiting_spacecraft: seg.limiting_spacecraft,
+            campaign: None,
         }
     }
 
