@@ -871,3 +871,80 @@ fn a_bad_script_line_is_named() {
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A campaign scene flies its default strategy's whole campaign; the script's `strategy` (the
+/// panel's switch) runs the campaign again for another, and the panel then shows its retargets
+/// and the fuel it leaves, as `pivot campaign` computes them.
+#[test]
+fn a_campaign_flies_its_strategy_and_the_switch_replans_it() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = temp_dir("view-campaign");
+    let scene = scene_path("campaign-acc-planar.toml");
+    let files = ["eq.json", "cen.json", "cen-end.json"].map(|f| dir.join(f));
+    let script = format!(
+        "1 time 27000\n2 plan-json {}\n3 strategy centroid\n4 time 27000\n5 plan-json {}\n6 time 1e12\n7 plan-json {}\n8 quit\n",
+        files[0].display(),
+        files[1].display(),
+        files[2].display()
+    );
+    let written: Vec<&Path> = files.iter().map(|p| p.as_path()).collect();
+    let [eq, cen, end] = view_json(&scene, &script, &dir, "1100x700", &written)
+        .try_into()
+        .unwrap();
+    let sc = Scene::load(&scene).unwrap();
+    let result = sc.run_campaign(None, &|| {}).unwrap();
+    let run = |s: &str| {
+        result
+            .runs
+            .iter()
+            .find(|r| r.strategy.as_str() == s)
+            .unwrap()
+    };
+    assert_eq!(eq["strategy"], "equalised");
+    assert_eq!(eq["retarget"], 5);
+    assert_eq!(eq["retargets"], run("equalised").completed());
+    assert_eq!(cen["strategy"], "centroid");
+    assert_eq!(cen["retargets"], run("centroid").completed());
+    assert!(cen["error"].is_null());
+    // At the campaign's end the tanks hold what the centroid's campaign left.
+    let fuel: Vec<f64> = end["fuel_now"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    for (got, want) in fuel.iter().zip(&run("centroid").fuel_final) {
+        assert!((got - want).abs() < 1e-9, "{got} vs {want}");
+    }
+    assert_ne!(run("centroid").completed(), run("equalised").completed());
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--strategy` names one of the scene's strategies, and needs a campaign; a script's
+/// `strategy` line too. Each is one line with status 2.
+#[test]
+fn a_strategy_the_scene_does_not_list_is_refused() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = temp_dir("view-strategy");
+    let campaign = scene_path("campaign-acc-planar.toml");
+    let plain = scene_path("default.toml");
+    let o = pivot(&["view", plain.to_str().unwrap(), "--strategy", "centroid"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("--strategy centroid: allowed: only with a scene that has a [campaign] table"),
+        "{err}"
+    );
+    let o = view_output(&campaign, "1 strategy dynamic\n2 quit\n", &dir, "900x600");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("strategy dynamic: allowed: a strategy the scene's [campaign] lists"),
+        "{err}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

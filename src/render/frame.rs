@@ -436,6 +436,25 @@ fn bodies(c: &Ctx, layers: &Layers, f: &mut Frame) {
     }
 }
 
+/// Where the camera's framing is centred at `snap` (local): a campaign's formation centre, else
+/// the origin.
+fn follow_point(statics: &SceneStatics, snap: &Snapshot) -> Vec3 {
+    if statics.follow {
+        formation_centre(statics, snap, statics.n.min(snap.spacecraft.len()))
+    } else {
+        Vec3::ZERO
+    }
+}
+
+/// `camera` as `Frame::build` draws `snap` with it (a campaign's camera follows the formation):
+/// what picking a body on screen must project with.
+pub fn followed_camera(statics: &SceneStatics, snap: &Snapshot, camera: &Camera) -> Camera {
+    match follow_point(statics, snap) {
+        Vec3::ZERO => camera.clone(),
+        f => camera.rebased(-f),
+    }
+}
+
 impl Frame {
     /// A frame of `view` showing nothing yet.
     fn empty(view: &ViewTarget, layers: &Layers, n: usize, grid_normal: Vec3) -> Frame {
@@ -468,11 +487,7 @@ impl Frame {
         } else {
             1
         };
-        let follow = if statics.follow {
-            formation_centre(statics, snap, n)
-        } else {
-            Vec3::ZERO
-        };
+        let follow = follow_point(statics, snap);
         let moved;
         let view = if follow == Vec3::ZERO {
             view
@@ -682,6 +697,16 @@ mod tests {
             (a.0 - b.0).abs() < 0.5 && (a.1 - b.1).abs() < 0.5,
             "{a:?} {b:?}"
         );
+        // Picking projects with the camera the frame was drawn with.
+        let view = ViewTarget::framed(
+            &st,
+            &CameraOptions::default(),
+            &f.layers,
+            (640, 360),
+            CameraMove::default(),
+        );
+        let picked = followed_camera(&st, &snap, &view.camera);
+        assert_eq!(picked.project(centre), f.view.camera.project(centre));
     }
 
     fn only(f: impl FnOnce(&mut Layers)) -> Layers {

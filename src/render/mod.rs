@@ -34,7 +34,7 @@ pub use camera::{Camera, CameraMove, Framing};
 /// egui's meshes through the project's own pipeline, for the viewer's panels.
 pub(crate) use egui_paint::EguiPainter;
 pub use error::RenderError;
-pub use frame::{Body, Frame, Label};
+pub use frame::{Body, Frame, Label, followed_camera};
 pub use gpu::{GpuContext, GpuInfo, Readback, copyable_target};
 pub use headless::{PendingFrame, Renderer};
 pub use layout::{OverlayLayout, pixels_per_point};

@@ -3,7 +3,7 @@
 
 mod campaign;
 
-pub use campaign::{CampaignTimeline, campaign_strategy};
+pub use campaign::{CampaignTimeline, StrategyNotListed, campaign_strategy};
 
 use nalgebra::{Unit, Vector3};
 

@@ -319,6 +319,20 @@ impl App {
                 Action::Apply(Command::Duration(_)) if tf_is_output(&v.scene.plan) => {
                     return Err(ViewerError::DurationIsOutput(ev.line));
                 }
+                Action::Apply(Command::Strategy(s)) if !v.strategies().contains(&s) => {
+                    let source = match &v.scene.campaign {
+                        Some(c) => crate::sim::timeline::campaign_strategy(c, Some(s)).err(),
+                        None => None,
+                    };
+                    return Err(match source {
+                        Some(source) => ViewerError::StrategyInScript {
+                            line: ev.line,
+                            asked: s,
+                            source,
+                        },
+                        None => ViewerError::StrategyWithoutCampaign(s),
+                    });
+                }
                 Action::Apply(cmd) => {
                     if v.apply(cmd) {
                         v.replan();

@@ -5,6 +5,7 @@ use egui::Key;
 use nalgebra::Vector3;
 
 use crate::render::Layers;
+use crate::sim::campaign::Strategy;
 use crate::sim::model::{Cost, Model};
 
 /// A number of a spacecraft that the panel edits.
@@ -58,6 +59,8 @@ pub(crate) enum Command {
         index: usize,
         to: Vector3<f64>,
     },
+    /// A campaign scene: fly this strategy's campaign (one the scene lists).
+    Strategy(Strategy),
 }
 
 /// The keys of the window (when no text field has the keyboard) and what each does.

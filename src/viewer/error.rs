@@ -6,7 +6,9 @@ use std::path::PathBuf;
 use crate::limits::WINDOW_SIZE;
 use crate::render::RenderError;
 use crate::scene::SceneError;
+use crate::sim::campaign::Strategy;
 use crate::sim::model::{Cost, Model};
+use crate::sim::timeline::StrategyNotListed;
 
 use super::ui::SIDE_WIDTH;
 
@@ -83,7 +85,7 @@ pub enum ViewerError {
     #[error("line {0}: starts with a frame number, e.g. `10 time 5`")]
     NoFrame(usize),
     #[error(
-        "line {line}: unknown command `{command}` (time, play, pause, speed, click, dblclick, drag, scroll, key, mu, duration, cost, model, select, screenshot, plan-json, camera-json, export, quit)"
+        "line {line}: unknown command `{command}` (time, play, pause, speed, click, dblclick, drag, scroll, key, mu, duration, cost, model, strategy, select, screenshot, plan-json, camera-json, export, quit)"
     )]
     UnknownCommand { line: usize, command: String },
     #[error("line {line}: {what} needs a number")]
@@ -125,6 +127,25 @@ pub enum ViewerError {
         m = Model::AccFixed
     )]
     DurationIsOutput(usize),
+    #[error("line {0}: strategy needs centroid, min-fuel or equalised")]
+    StrategyName(usize),
+    #[error("script line {line}: strategy {asked}: {source}")]
+    StrategyInScript {
+        line: usize,
+        asked: Strategy,
+        source: StrategyNotListed,
+    },
+    #[error("--strategy {asked}: {source}")]
+    StrategyFlag {
+        asked: Strategy,
+        source: StrategyNotListed,
+    },
+    #[error("--strategy {0}: allowed: only with a scene that has a [campaign] table")]
+    StrategyWithoutCampaign(Strategy),
+    #[error(
+        "{0}: campaign: is drawn as planned, not in closed loop; allowed: --closed-loop only for a scene without [campaign]"
+    )]
+    CampaignClosedLoop(String),
 }
 
 impl ViewerError {

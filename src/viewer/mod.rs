@@ -43,6 +43,10 @@ pub struct ViewArgs {
     /// Show the closed-loop flight (`pivot simulate`) instead of the plan.
     #[arg(long)]
     pub closed_loop: bool,
+    /// A campaign scene: the strategy whose campaign to fly (default: equalised where the scene
+    /// lists it, else its first); the panel switches it.
+    #[arg(long, value_name = "NAME", value_enum)]
+    pub strategy: Option<crate::sim::campaign::Strategy>,
 }
 
 /// Why there is no display to open a window on, if there is none.
@@ -61,6 +65,29 @@ fn window_size(args: &ViewArgs) -> Result<(u32, u32), ViewerError> {
     })
 }
 
+/// The strategy a campaign scene is flown with (`--strategy` or the default); None without a
+/// campaign.
+fn campaign_strategy(
+    scene: &Scene,
+    args: &ViewArgs,
+) -> Result<Option<crate::sim::campaign::Strategy>, ViewerError> {
+    let Some(spec) = &scene.campaign else {
+        return match args.strategy {
+            Some(s) => Err(ViewerError::StrategyWithoutCampaign(s)),
+            None => Ok(None),
+        };
+    };
+    if args.closed_loop {
+        return Err(ViewerError::CampaignClosedLoop(scene.file.clone()));
+    }
+    crate::sim::timeline::campaign_strategy(spec, args.strategy)
+        .map(Some)
+        .map_err(|source| ViewerError::StrategyFlag {
+            asked: source.asked,
+            source,
+        })
+}
+
 /// Runs the viewer on `scene_path`; returns what to print when it ends (frames/s). The error's
 /// [`ViewerError::status`] is the exit status.
 pub fn open(scene_path: &Path, args: &ViewArgs) -> Result<String, ViewerError> {
@@ -72,11 +99,12 @@ pub fn open(scene_path: &Path, args: &ViewArgs) -> Result<String, ViewerError> {
         .options(&scene)
         .map_err(ViewerError::Camera)?
         .camera;
+    let strategy = campaign_strategy(&scene, args)?;
     if let Some(e) = no_display() {
         return Err(e);
     }
     // The first plan: an infeasible scene cannot be shown at all.
-    let shown = planner::plan_scene(&scene, args.closed_loop)?;
+    let shown = planner::plan_scene(&scene, args.closed_loop, strategy)?;
     let mut viewer = ui::Viewer::new(scene, args.closed_loop, shown, camera);
     viewer.backend = backend;
     let event_loop = winit::event_loop::EventLoop::new().map_err(ViewerError::EventLoop)?;

@@ -8,12 +8,16 @@ use std::time::{Duration, Instant};
 
 use crate::render::SceneStatics;
 use crate::scene::{Scene, SceneError};
+use crate::sim::campaign::Strategy;
 use crate::sim::plan::ManeuverPlan;
 use crate::sim::snapshot::Timeline;
 
 /// A scene planned, ready to be shown.
 pub(crate) struct Planned {
+    /// A campaign's turning retargets as one sequence (`CampaignTimeline::plan`).
     pub plan: ManeuverPlan,
+    /// The strategy flown, for a campaign scene.
+    pub strategy: Option<Strategy>,
     pub timeline: Arc<dyn Timeline>,
     pub statics: Arc<SceneStatics>,
     pub elapsed: Duration,
@@ -21,18 +25,44 @@ pub(crate) struct Planned {
 
 /// Plans `scene`; the error is the scene's message (it names t_f,min when the duration is too
 /// short).
-pub(crate) fn plan_scene(scene: &Scene, closed_loop: bool) -> Result<Planned, SceneError> {
+pub(crate) fn plan_scene(
+    scene: &Scene,
+    closed_loop: bool,
+    strategy: Option<Strategy>,
+) -> Result<Planned, SceneError> {
     let start = Instant::now();
-    let plan = scene.plan(&mut |_| {})?;
-    let timeline: Arc<dyn Timeline> = Arc::from(scene.timeline(plan.clone(), closed_loop));
+    let (plan, timeline): (ManeuverPlan, Arc<dyn Timeline>) = match strategy {
+        Some(s) if scene.campaign.is_some() => {
+            let tl = scene.campaign_timeline(s, &|| {})?;
+            if tl.plan().rotations.is_empty() {
+                return Err(SceneError::new(
+                    &scene.file,
+                    "campaign",
+                    format!(
+                        "{s}: no retarget turns before a tank reaches its reserve; allowed: a campaign with one retarget at least"
+                    ),
+                ));
+            }
+            (tl.plan().clone(), Arc::new(tl))
+        }
+        _ => {
+            let plan = scene.plan(&mut |_| {})?;
+            let timeline = Arc::from(scene.timeline(plan.clone(), closed_loop));
+            (plan, timeline)
+        }
+    };
     let statics = Arc::new(SceneStatics::new(timeline.as_ref()));
     Ok(Planned {
         plan,
+        strategy: strategy.filter(|_| scene.campaign.is_some()),
         timeline,
         statics,
         elapsed: start.elapsed(),
     })
 }
+
+/// What the worker plans: the edited scene and, for a campaign, the strategy to fly.
+pub(crate) type Job = (Scene, Option<Strategy>);
 
 /// The answer to request `generation`.
 pub(crate) struct Answer {
@@ -42,7 +72,7 @@ pub(crate) struct Answer {
 
 /// The worker and its channels.
 pub(crate) struct Planner {
-    tx: Option<Sender<(u64, Scene)>>,
+    tx: Option<Sender<(u64, Job)>>,
     rx: Receiver<Answer>,
     worker: Option<std::thread::JoinHandle<()>>,
     /// Newest generation asked for and newest answered.
@@ -52,7 +82,7 @@ pub(crate) struct Planner {
 
 impl Planner {
     pub fn new(closed_loop: bool) -> Self {
-        let (tx, worker_rx) = channel::<(u64, Scene)>();
+        let (tx, worker_rx) = channel::<(u64, Job)>();
         let (worker_tx, rx) = channel::<Answer>();
         let worker = std::thread::Builder::new()
             .name("pivot-view-planner".into())
@@ -62,8 +92,8 @@ impl Planner {
                     while let Ok(newer) = worker_rx.try_recv() {
                         job = newer;
                     }
-                    let (generation, scene) = job;
-                    let result = plan_scene(&scene, closed_loop);
+                    let (generation, (scene, strategy)) = job;
+                    let result = plan_scene(&scene, closed_loop, strategy);
                     if worker_tx.send(Answer { generation, result }).is_err() {
                         break;
                     }
@@ -79,11 +109,11 @@ impl Planner {
         }
     }
 
-    /// Asks for `scene` to be planned.
-    pub fn request(&mut self, scene: Scene) {
+    /// Asks for `scene` to be planned (a campaign's for `strategy`).
+    pub fn request(&mut self, scene: Scene, strategy: Option<Strategy>) {
         self.requested += 1;
         if let Some(tx) = &self.tx {
-            let _ = tx.send((self.requested, scene));
+            let _ = tx.send((self.requested, (scene, strategy)));
         }
     }
 

@@ -22,6 +22,7 @@
 //! | `scroll X Y N` | the pointer to (X, Y), then N notches of the mouse wheel (N > 0: away from you, zoom in; fractions allowed) |
 //! | `key NAME` | a key press and release: space, left, right, home, end, f, t (or any egui key name) |
 //! | `mu V`, `duration V`, `cost NAME`, `model NAME` | edit the plan settings (`duration` is refused where t_f is an output) |
+//! | `strategy NAME` | a campaign scene: fly that strategy's campaign (one the scene lists) |
 //! | `select I` | select spacecraft I (0-based); `select none` |
 //! | `screenshot PATH` | the window's presented frame as PNG, and `PATH.json` with the 3-D view's rectangle and camera |
 //! | `plan-json PATH` | the plan panel's numbers as JSON |
@@ -241,6 +242,11 @@ fn action(cmd: &str, w: &Words) -> Result<Action, ViewerError> {
             w.get(0)
                 .and_then(|s| s.parse().ok())
                 .ok_or(ViewerError::ModelName(line))?,
+        )),
+        "strategy" => apply(Command::Strategy(
+            w.get(0)
+                .and_then(|s| s.parse().ok())
+                .ok_or(ViewerError::StrategyName(line))?,
         )),
         "select" => apply(Command::Select(match w.get(0) {
             Some("none") => None,

@@ -167,6 +167,8 @@ pub(crate) struct Viewer {
     pub gpu: String,
     /// Rotation whose duration the panel edits.
     pub edit_rotation: usize,
+    /// A campaign scene: the strategy asked for (the shown one is `shown.strategy`).
+    pub strategy: Option<crate::sim::campaign::Strategy>,
     /// Counts the plans shown (keys `cache`).
     generation: u64,
     cache: RefCell<FrameCache>,
@@ -212,6 +214,7 @@ fn export_frames(
 
 impl Viewer {
     pub fn new(scene: Scene, closed_loop: bool, shown: Planned, camera: CameraOptions) -> Self {
+        let strategy = shown.strategy;
         Self {
             shown_scene: scene.clone(),
             scene,
@@ -236,6 +239,7 @@ impl Viewer {
             fps: 0.0,
             gpu: String::new(),
             edit_rotation: 0,
+            strategy,
             generation: 0,
             cache: RefCell::new(FrameCache::default()),
         }
@@ -272,7 +276,7 @@ impl Viewer {
 
     /// Re-plan the edited scene (on the worker).
     pub fn replan(&mut self) {
-        self.planner.request(self.scene.clone());
+        self.planner.request(self.scene.clone(), self.strategy);
     }
 
     /// Takes a finished plan, if one arrived.
@@ -349,9 +353,18 @@ impl Viewer {
             Command::Mu(mu) => self.scene.plan.mu = mu,
             Command::Duration(d) => {
                 let k = self.edited_rotation();
-                if let Some(r) = self.scene.rotations.get_mut(k) {
+                if let Some(c) = self.scene.campaign.as_mut() {
+                    c.slew_duration = d;
+                } else if let Some(r) = self.scene.rotations.get_mut(k) {
                     r.duration = d;
                 }
+            }
+            Command::Strategy(s) => {
+                let listed = self.strategies().contains(&s);
+                if !listed || self.strategy == Some(s) {
+                    return false;
+                }
+                self.strategy = Some(s);
             }
             Command::Cost(c) => self.scene.plan.cost = c,
             Command::Model(m) => self.scene.plan.model = m,
@@ -389,6 +402,14 @@ impl Viewer {
             self.t = 0.0;
         }
         self.playing = !self.playing;
+    }
+
+    /// The strategies the scene's campaign lists (none without a campaign).
+    pub fn strategies(&self) -> Vec<crate::sim::campaign::Strategy> {
+        self.scene
+            .campaign
+            .as_ref()
+            .map_or_else(Vec::new, |c| c.strategies.clone())
     }
 
     /// The rotation under way at the current time.
@@ -438,6 +459,9 @@ impl Viewer {
             "top_view": self.orbit.top_view,
             "playing": self.playing,
             "t_f": r.profile.duration,
+            "strategy": self.shown.strategy.map(|s| s.as_str()),
+            "retarget": snap.campaign.as_ref().map(|c| c.retarget),
+            "retargets": snap.campaign.as_ref().map(|c| c.retargets),
             "duration_editable": !tf_is_output(&self.scene.plan),
             // Initial positions of the scene the shown plan was made from (m).
             "positions": self

@@ -2,9 +2,43 @@
 //! spacecraft, the layers and the output on the right. Each widget gives a [`Command`].
 
 use super::*;
+use crate::sim::campaign::Strategy;
 
 fn fmt_v(v: &nalgebra::Vector3<f64>) -> String {
     format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z)
+}
+
+/// Retargets between ticks on a bar `px` wide: 1, 2 or 5 times a power of ten, so that ticks
+/// stand at least 4 pixels apart.
+pub(crate) fn tick_stride(retargets: usize, px: f32) -> usize {
+    let mut stride = 1;
+    for k in 0.. {
+        for m in [1, 2, 5] {
+            stride = m * 10usize.pow(k);
+            if retargets as f32 / stride as f32 * 4.0 <= px.max(1.0) || stride >= retargets {
+                return stride.max(1);
+            }
+        }
+    }
+    stride
+}
+
+/// A campaign's retargets on the bar: a thin tick at every `tick_stride`-th retarget's start, a
+/// taller one every fifth of those.
+fn retarget_ticks(painter: &egui::Painter, bar: Rect, bounds: &[f64]) {
+    let d = bounds.last().copied().filter(|d| *d > 0.0);
+    let Some(d) = d else { return };
+    let n = bounds.len().saturating_sub(1);
+    let stride = tick_stride(n, bar.width());
+    for (k, &b) in bounds.iter().enumerate().step_by(stride) {
+        let x = bar.min.x + (b / d) as f32 * bar.width();
+        let major = (k / stride).is_multiple_of(5);
+        let top = if major { bar.min.y } else { bar.min.y + 8.0 };
+        painter.line_segment(
+            [pos2(x, top), pos2(x, bar.max.y)],
+            egui::Stroke::new(1.0, Color32::from_rgba_unmultiplied(230, 230, 240, 170)),
+        );
+    }
 }
 
 impl Viewer {
@@ -31,12 +65,16 @@ impl Viewer {
             );
             painter.rect_filled(r, 0.0, crate::render::phase_color(p));
         }
-        for &b in &self.shown.statics.info.rotation_boundaries {
-            let x = x_of(b);
-            painter.line_segment(
-                [pos2(x, bar.min.y), pos2(x, bar.max.y)],
-                egui::Stroke::new(2.0, Color32::from_rgb(230, 230, 240)),
-            );
+        if self.shown.strategy.is_some() {
+            retarget_ticks(&painter, bar, &self.shown.statics.info.rotation_boundaries);
+        } else {
+            for &b in &self.shown.statics.info.rotation_boundaries {
+                let x = x_of(b);
+                painter.line_segment(
+                    [pos2(x, bar.min.y), pos2(x, bar.max.y)],
+                    egui::Stroke::new(2.0, Color32::from_rgb(230, 230, 240)),
+                );
+            }
         }
         let x = x_of(self.t);
         painter.line_segment(
@@ -84,11 +122,17 @@ impl Viewer {
         ui.add(
             egui::Label::new(
                 RichText::new(format!(
-                    "t = {:.2} / {:.2} s   rotation {}/{}   {}",
+                    "t = {:.2} / {:.2} s   {}   {}",
                     self.t,
                     self.duration(),
-                    snap.rotation_index + 1,
-                    self.shown.plan.rotations.len(),
+                    match &snap.campaign {
+                        Some(c) => format!("retarget {}/{}", c.retarget, c.retargets),
+                        None => format!(
+                            "rotation {}/{}",
+                            snap.rotation_index + 1,
+                            self.shown.plan.rotations.len()
+                        ),
+                    },
                     snap.phase.label()
                 ))
                 .monospace(),
@@ -136,12 +180,19 @@ impl Viewer {
         } else {
             "plan"
         };
-        ui.label(format!(
-            "{} · rotation {}/{} · {flight}",
-            plan.settings.model,
-            k + 1,
-            plan.rotations.len(),
-        ));
+        let snap = self.snapshot();
+        match (&snap.campaign, self.shown.strategy) {
+            (Some(c), Some(s)) => ui.label(format!(
+                "{} · retarget {}/{} · {s}",
+                plan.settings.model, c.retarget, c.retargets
+            )),
+            _ => ui.label(format!(
+                "{} · rotation {}/{} · {flight}",
+                plan.settings.model,
+                k + 1,
+                plan.rotations.len(),
+            )),
+        };
         let rows = [
             ("rotation point", fmt_v(&r.rotation_point)),
             ("limiting", self.name_of(r.limiting_spacecraft).to_string()),
@@ -211,6 +262,7 @@ impl Viewer {
                     dirty |= self.choice(ui, (Model::ALL, model), Model::as_str, Command::Model)
                 });
                 ui.end_row();
+                dirty |= self.strategy_row(ui);
             });
         let planned = if self.planner.busy() {
             "planning ...".to_string()
@@ -221,6 +273,21 @@ impl Viewer {
             )
         };
         ui.label(RichText::new(planned).small().weak());
+        dirty
+    }
+
+    /// A campaign scene: the strategy flown, one button per strategy the scene lists (a click
+    /// runs the campaign for it); true when another was chosen.
+    fn strategy_row(&mut self, ui: &mut Ui) -> bool {
+        let (listed, Some(current)) = (self.strategies(), self.strategy) else {
+            return false;
+        };
+        ui.label("strategy");
+        let mut dirty = false;
+        ui.horizontal_wrapped(|ui| {
+            dirty = self.choice(ui, (&listed, current), Strategy::as_str, Command::Strategy)
+        });
+        ui.end_row();
         dirty
     }
 
@@ -246,6 +313,16 @@ impl Viewer {
     fn duration_row(&mut self, ui: &mut Ui) -> bool {
         let nrot = self.scene.rotations.len();
         self.edit_rotation = self.edited_rotation();
+        if let Some(slew) = self.scene.campaign.as_ref().map(|c| c.slew_duration) {
+            // Every retarget of a campaign takes the one slew duration.
+            ui.label("slew");
+            let mut d = slew;
+            let drag = egui::DragValue::new(&mut d)
+                .speed(slew.abs().max(1.0) * 0.005)
+                .range(1e-3..=1e9)
+                .suffix(" s");
+            return ui.add(drag).changed() && self.apply(Command::Duration(d));
+        }
         ui.label(if nrot > 1 {
             format!("duration {}", self.edit_rotation + 1)
         } else {
@@ -397,6 +474,10 @@ impl Viewer {
                 ui.checkbox(&mut l.caption, "caption");
                 ui.checkbox(&mut l.rotation_point, "point");
                 ui.end_row();
+                if self.shown.strategy.is_some() {
+                    ui.checkbox(&mut l.target, "target");
+                    ui.end_row();
+                }
             });
         if l != self.layers {
             self.apply(Command::Layers(l));
@@ -451,5 +532,22 @@ impl Viewer {
                 .small()
                 .weak(),
         );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::tick_stride;
+
+    #[test]
+    fn retarget_ticks_stand_at_least_four_pixels_apart() {
+        assert_eq!(tick_stride(36, 800.0), 1);
+        assert_eq!(tick_stride(3230, 800.0), 20);
+        assert_eq!(tick_stride(100_000, 1000.0), 500);
+        assert_eq!(tick_stride(3, 0.0), 5);
+        for n in [1, 7, 150, 861, 3230, 99_999] {
+            let s = tick_stride(n, 900.0);
+            assert!(n as f32 / s as f32 * 4.0 <= 900.0 || s >= n, "{n}: {s}");
+        }
     }
 }

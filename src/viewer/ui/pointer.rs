@@ -90,9 +90,9 @@ impl Viewer {
         let Some(i) = self.selected else { return };
         let ppp = ui.ctx().pixels_per_point();
         let (w, h) = ViewPixels { rect, ppp }.size();
-        let cam = self.camera(w, h);
         let st = &self.shown.statics;
         let snap = self.snapshot();
+        let cam = crate::render::followed_camera(st, &snap, &self.camera(w, h));
         let Some(s) = snap.spacecraft.get(i) else {
             return;
         };
@@ -158,7 +158,9 @@ impl Viewer {
             && let Some(p) = resp.interact_pointer_pos()
         {
             let (w, h) = view.size();
-            let picked = self.pick(&self.camera(w, h), view.of(p));
+            let cam = self.camera(w, h);
+            let cam = crate::render::followed_camera(&self.shown.statics, &self.snapshot(), &cam);
+            let picked = self.pick(&cam, view.of(p));
             self.apply(Command::Select(picked));
         }
         if resp.drag_started()
