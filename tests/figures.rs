@@ -332,3 +332,130 @@ fn cost_map_tells_the_infeasible_kinds_apart() {
     let (i, j) = map.argmin().unwrap();
     assert!(map.values[j * map.width + i].is_finite());
 }
+
+/// `pivot figure campaign`: the figure's series are the campaign's fuel after each retarget, its
+/// marks name the tank that reached the reserve, and the PNG is written whole at the asked size.
+#[test]
+fn campaign_figure_draws_the_campaigns_fuel_and_lifetimes() {
+    use pivot::figure::campaign::{CampaignFigure, render};
+    let path = scene("campaign-low-fuel-sc3");
+    let sc = Scene::load(&path).unwrap();
+    let result = sc.run_campaign(None, &|| {}).unwrap();
+    let fig = CampaignFigure::new(&sc.name, &result);
+    assert_eq!(fig.reserve, 0.01);
+    assert_eq!(fig.names, ["SC1", "SC2", "SC3", "SC4"]);
+    assert_eq!(fig.runs.len(), result.runs.len());
+    for (f, run) in fig.runs.iter().zip(&result.runs) {
+        assert_eq!(f.strategy, run.strategy);
+        assert_eq!(f.completed, run.completed());
+        for i in 0..4 {
+            assert_eq!(f.fuel[i].len(), run.completed() + 1);
+            assert_eq!(f.fuel[i][0], run.fuel_initial[i]);
+            assert_eq!(*f.fuel[i].last().unwrap(), run.fuel_final[i]);
+            for (k, r) in run.retargets.iter().enumerate() {
+                assert_eq!(f.fuel[i][k + 1], r.fuel_after[i]);
+            }
+        }
+        let e = run.exhausted.as_ref().unwrap();
+        assert_eq!(
+            fig.exhaustion_label(f).unwrap(),
+            format!("{} at retarget {}", e.name, e.at_retarget)
+        );
+        assert_eq!(e.at_retarget, run.completed() + 1);
+    }
+    // The figure's lifetimes are `pivot campaign`'s: 370, 308 and 861 retargets.
+    let lifetimes: Vec<usize> = fig.runs.iter().map(|r| r.completed).collect();
+    assert_eq!(lifetimes, [370, 308, 861]);
+    assert_eq!(
+        fig.exhaustion_label(&fig.runs[0]).unwrap(),
+        "SC3 at retarget 371"
+    );
+    // The 150-target survey's equalised tanks stay on one line (0.46 g apart at the end), the
+    // centroid's do not; the caption says so.
+    let survey = Scene::load(&scene("campaign-table1-150")).unwrap();
+    let survey = CampaignFigure::new(&survey.name, &survey.run_campaign(None, &|| {}).unwrap());
+    let by = |s: &str| {
+        survey
+            .runs
+            .iter()
+            .find(|r| r.strategy.as_str() == s)
+            .unwrap()
+    };
+    assert!(survey.tanks_coincide(by("equalised")));
+    assert!(!survey.tanks_coincide(by("centroid")));
+    let img = render(&fig, (900, 600)).unwrap();
+    assert_eq!((img.width, img.height), (900, 600));
+
+    let out = tmp("campaign.png");
+    check_command(
+        &[
+            "figure",
+            "campaign",
+            path.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--size",
+            "900x600",
+        ],
+        &out,
+        (900, 600),
+        8,
+    );
+    // Written through a temporary file and a rename: nothing else is left in the folder.
+    let left: Vec<_> = std::fs::read_dir(out.parent().unwrap())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.') || n.contains("tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
+
+#[test]
+fn campaign_figure_bad_input_is_a_clear_error() {
+    let out = tmp("never-campaign.png");
+    let out_s = out.to_str().unwrap();
+    let plain = scene("jgcd-figure4a");
+    let campaign = scene("campaign-acc-planar");
+    assert_clean_failure(
+        &[
+            "figure",
+            "campaign",
+            plain.to_str().unwrap(),
+            "--out",
+            out_s,
+        ],
+        2,
+        "campaign: the scene has no [campaign] table",
+    );
+    assert_clean_failure(
+        &["figure", "campaign", "no/such/scene.toml", "--out", out_s],
+        2,
+        "no/such/scene.toml",
+    );
+    assert_clean_failure(
+        &[
+            "figure",
+            "campaign",
+            campaign.to_str().unwrap(),
+            "--out",
+            out_s,
+            "--size",
+            "10x10",
+        ],
+        2,
+        "--size",
+    );
+    assert_clean_failure(
+        &[
+            "figure",
+            "campaign",
+            campaign.to_str().unwrap(),
+            "--out",
+            "/no/such/folder/c.png",
+        ],
+        1,
+        "does not exist",
+    );
+    assert!(!out.exists());
+}

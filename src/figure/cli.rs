@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::{Args, Subcommand};
 
 use super::fuel::Quantity;
-use super::{FigureError, all, check_writable, cost, fuel, parse_size, paths};
+use super::{FigureError, all, campaign, check_writable, cost, fuel, parse_size, paths};
 
 /// Draw the papers' figures as PNG images.
 #[derive(Args, Debug)]
@@ -54,6 +54,18 @@ pub enum FigureCommand {
     /// (ACC Figure 3).
     Paths {
         /// Scene file (TOML).
+        scene: PathBuf,
+        /// PNG file to write.
+        #[arg(long, value_name = "FILE.png")]
+        out: PathBuf,
+        /// Image size in pixels.
+        #[arg(long, value_name = "WxH", value_parser = parse_size)]
+        size: Option<(u32, u32)>,
+    },
+    /// A [campaign] scene: every spacecraft's fuel against the retarget number, one panel per
+    /// strategy, the reserve and the first tank to reach it marked, and each strategy's lifetime.
+    Campaign {
+        /// Scene file with a [campaign] table (TOML, see docs/campaigns.md).
         scene: PathBuf,
         /// PNG file to write.
         #[arg(long, value_name = "FILE.png")]
@@ -114,6 +126,12 @@ pub fn run(args: &FigureArgs) -> Result<String, FigureError> {
         FigureCommand::Paths { scene, out, size } => {
             check_writable(out)?;
             let img = paths::figure(scene, size.unwrap_or(paths::DEFAULT_SIZE))?;
+            img.write_png(out)?;
+            Ok(format!("wrote {}\n", out.display()))
+        }
+        FigureCommand::Campaign { scene, out, size } => {
+            check_writable(out)?;
+            let img = campaign::figure(scene, size.unwrap_or(campaign::DEFAULT_SIZE))?;
             img.write_png(out)?;
             Ok(format!("wrote {}\n", out.display()))
         }

@@ -6,10 +6,12 @@
 //!   ACC Figures 2 and 4).
 //! - [`paths`]: the top view of the trajectories and of the rotation point (ACC Figure 3).
 //! - [`all`]: every figure of every case the papers show, from the shipped scenes.
+//! - [`campaign`]: a campaign's fuel per strategy against the retarget number, and lifetimes.
 //!
 //! Each figure is drawn into an [`Image`] (RGB, 8 bits) and written as PNG by [`Image::write_png`].
 
 pub mod all;
+pub mod campaign;
 pub mod cli;
 mod colour;
 pub mod cost;
