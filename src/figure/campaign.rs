@@ -168,6 +168,15 @@ fn retarget_max(fig: &CampaignFigure) -> f64 {
         .max(1) as f64
 }
 
+/// A count as an axis label: whole numbers only (a short axis gets no "0 1 1").
+fn whole(v: f64) -> String {
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{}", v.round() as i64)
+    } else {
+        String::new()
+    }
+}
+
 /// The reserve line and the exhaustion marker.
 const MARK: RGBColor = RGBColor(20, 20, 20);
 
@@ -204,7 +213,7 @@ fn fuel_panel(
         .y_desc(if first { "fuel left (kg)" } else { "" })
         .label_style(label.clone())
         .axis_desc_style(label)
-        .x_label_formatter(&|v| format!("{}", v.round() as i64))
+        .x_label_formatter(&|v| whole(*v))
         .y_label_formatter(&|v| fmt_num(*v))
         .draw()
         .map_err(draw_error)?;
@@ -242,9 +251,14 @@ fn exhaustion_marker(
     };
     let at = chart.backend_coord(&(run.completed as f64, f));
     draw::cross(area, at, (0.45 * fs) as i32, MARK, WHITE)?;
-    // Left of the marker, above the reserve line: it sits at the panel's right end.
-    let st = style(fs * 0.9, &MARK, HPos::Right, VPos::Bottom);
-    let at = (at.0 - (0.4 * fs) as i32, at.1 - (0.6 * fs) as i32);
+    // Above the marker, on the side of the panel with room for it.
+    let (h, dx) = if (run.completed as f64) < 0.5 * retarget_max(fig) {
+        (HPos::Left, 0.4 * fs)
+    } else {
+        (HPos::Right, -0.4 * fs)
+    };
+    let st = style(fs * 0.9, &MARK, h, VPos::Bottom);
+    let at = (at.0 + dx as i32, at.1 - (0.6 * fs) as i32);
     draw::text_halo(area, &text, at, &st, WHITE)
 }
 
@@ -274,7 +288,7 @@ fn lifetime_bars(
         .x_labels(0)
         .y_labels(5)
         .label_style(label)
-        .y_label_formatter(&|v| format!("{}", v.round() as i64))
+        .y_label_formatter(&|v| whole(*v))
         .draw()
         .map_err(draw_error)?;
     let vst = style(fs * 0.9, &BLACK, HPos::Center, VPos::Bottom);
