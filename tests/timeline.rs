@@ -226,6 +226,7 @@ fn a_campaign_burns_fuel_retarget_after_retarget_down_to_the_reserve() {
         // Positions move on between retargets without a jump: the boresight is a unit vector.
         let cs = s.campaign.unwrap();
         assert!((cs.boresight.norm() - 1.0).abs() < 1e-9);
+        assert_eq!(cs.reserve, 0.01);
     }
     // Where the campaign ended, the spacecraft that ran out sits near its reserve.
     let sc3 = run.exhausted.unwrap().spacecraft;

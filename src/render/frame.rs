@@ -634,6 +634,7 @@ mod tests {
                 retargets: 7,
                 target: Vector3::y(),
                 boresight: Vector3::new(a.cos(), a.sin(), 0.0),
+                reserve: 0.1,
             });
             s
         }

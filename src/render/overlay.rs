@@ -587,6 +587,23 @@ fn paint_fuel_row(
     let bar_h = if compact { 6.0 } else { 9.0 };
     let bar = Rect::from_min_max(pos2(x0, by), pos2(x1, by + bar_h));
     paint_fuel_bar(painter, (bar, bar_h), dry, fuel_fraction(st, snap, i));
+    paint_reserve(painter, bar, st, snap, i);
+}
+
+/// A campaign's reserve on spacecraft `i`'s bar: a light tick where the campaign must stop.
+fn paint_reserve(painter: &egui::Painter, bar: Rect, st: &SceneStatics, snap: &Snapshot, i: usize) {
+    let Some(reserve) = snap.campaign.as_ref().map(|c| c.reserve) else {
+        return;
+    };
+    let f0 = st.info.initial_fuel.get(i).copied().unwrap_or(f64::NAN);
+    if !(reserve.is_finite() && f0.is_finite() && reserve > 0.0 && f0 > 0.0) {
+        return;
+    }
+    let x = bar.min.x + bar.width() * (reserve / f0).clamp(0.0, 1.0) as f32;
+    painter.line_segment(
+        [pos2(x, bar.min.y - 2.0), pos2(x, bar.max.y + 2.0)],
+        Stroke::new(1.5, Color32::from_rgb(235, 235, 245)),
+    );
 }
 
 /// A fuel bar (`bar`, `bar_h` high) filled to `frac`, or hatched red when dry.

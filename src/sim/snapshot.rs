@@ -85,6 +85,8 @@ pub struct CampaignState {
     pub target: Vector3<f64>,
     /// Unit boresight b(t): R(z, phi(t)) b_0, on t once the retarget is done.
     pub boresight: Vector3<f64>,
+    /// Fuel every tank must keep (kg): the campaign ends before a tank goes below it.
+    pub reserve: f64,
 }
 
 fn spelled<S: serde::Serializer>(s: &Strategy, out: S) -> Result<S::Ok, S::Error> {

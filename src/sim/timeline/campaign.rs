@@ -57,6 +57,7 @@ pub struct CampaignTimeline {
     legs: Vec<Leg>,
     segments: Vec<Segment>,
     completed: usize,
+    reserve: f64,
     /// Before any retarget: the formation at rest, its fuel and the first target.
     rest: (Vec<f64>, Unit<Vector3<f64>>, Unit<Vector3<f64>>),
 }
@@ -122,6 +123,7 @@ impl CampaignTimeline {
             legs,
             segments,
             completed,
+            reserve: spec.reserve,
             rest,
         }
     }
@@ -173,6 +175,7 @@ impl CampaignTimeline {
                 retargets: self.completed,
                 target: target.into_inner(),
                 boresight: boresight.into_inner(),
+                reserve: self.reserve,
             }),
         }
     }
@@ -227,6 +230,7 @@ impl Timeline for CampaignTimeline {
                 retargets: self.completed,
                 target: leg.target.into_inner(),
                 boresight,
+                reserve: self.reserve,
             }),
         }
     }
