@@ -939,6 +939,13 @@ fn a_strategy_the_scene_does_not_list_is_refused() {
         err.contains("--strategy centroid: allowed: only with a scene that has a [campaign] table"),
         "{err}"
     );
+    let o = pivot(&["view", campaign.to_str().unwrap(), "--closed-loop"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("campaign: is drawn as planned, not in closed loop"),
+        "{err}"
+    );
     let o = view_output(&campaign, "1 strategy dynamic\n2 quit\n", &dir, "900x600");
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
