@@ -196,6 +196,20 @@ fn run_campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
     }
 }
 
+/// `pivot render`: a scene's plan (or its flight), or a campaign scene's strategy.
+fn render_command(scene: &Path, args: &RenderArgs) -> Result<(), CliError> {
+    let scene = Scene::load(scene)?;
+    let done = if scene.campaign.is_some() || args.strategy.is_some() {
+        let timeline = campaign_timeline(&scene, args.strategy, args.closed_loop)?;
+        run_render(&scene, &timeline, args)?
+    } else {
+        let plan = plan_scene(&scene)?;
+        let timeline = scene.timeline(plan, args.closed_loop);
+        run_render(&scene, timeline.as_ref(), args)?
+    };
+    emit(&done.text)
+}
+
 fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         None => {
@@ -207,18 +221,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let done = run_render(&scene, timeline.as_ref(), &args)?;
             emit(&format!("\n{}", done.text))?;
         }
-        Some(Command::Render { scene, args }) => {
-            let scene = Scene::load(&scene)?;
-            let done = if scene.campaign.is_some() || args.strategy.is_some() {
-                let timeline = campaign_timeline(&scene, args.strategy, args.closed_loop)?;
-                run_render(&scene, &timeline, &args)?
-            } else {
-                let plan = plan_scene(&scene)?;
-                let timeline = scene.timeline(plan, args.closed_loop);
-                run_render(&scene, timeline.as_ref(), &args)?
-            };
-            emit(&done.text)?;
-        }
+        Some(Command::Render { scene, args }) => render_command(&scene, &args)?,
         Some(Command::View { scene, args }) => {
             let text = pivot::viewer::open(&scene, &args)?;
             emit(&text)?;

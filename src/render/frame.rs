@@ -488,16 +488,11 @@ impl Frame {
             1
         };
         let follow = follow_point(statics, snap);
-        let moved;
-        let view = if follow == Vec3::ZERO {
-            view
-        } else {
-            moved = ViewTarget {
-                camera: view.camera.rebased(-follow),
-                ..view.clone()
-            };
-            &moved
-        };
+        let moved = (follow != Vec3::ZERO).then(|| ViewTarget {
+            camera: view.camera.rebased(-follow),
+            ..view.clone()
+        });
+        let view = moved.as_ref().unwrap_or(view);
         let c = Ctx {
             follow,
             st: statics,

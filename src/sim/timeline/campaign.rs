@@ -3,7 +3,7 @@
 
 use nalgebra::{Rotation3, Unit, Vector3};
 
-use super::{Segment, rigid_states, segment_index, segments_for, spans};
+use super::{Segment, info_for, rigid_states, segment_index, segments_for, spans};
 use crate::sim::campaign::{CampaignSpec, Strategy, StrategyRun, centroid};
 use crate::sim::model::{Model, PlanSettings, Spacecraft};
 use crate::sim::plan::{ManeuverPlan, RotationPlan};
@@ -104,19 +104,11 @@ impl CampaignTimeline {
             rotations,
         };
         let segments = segments_for(&plan);
-        let mut bounds: Vec<f64> = segments.iter().map(|s| s.start).collect();
-        bounds.push(start);
-        let info = TimelineInfo {
-            scene_name: scene_name.to_string(),
-            spacecraft_names: spacecraft.iter().map(|s| s.name.clone()).collect(),
-            initial_fuel: run.fuel_initial,
-            max_thrust: spacecraft.iter().map(|s| s.max_thrust).collect(),
-            mu: strategy_mu(run.strategy, settings.mu),
-            model: settings.model,
-            rotation_boundaries: bounds,
-        };
         CampaignTimeline {
-            info,
+            info: TimelineInfo {
+                initial_fuel: run.fuel_initial,
+                ..info_for(&plan)
+            },
             strategy: run.strategy,
             plan,
             jgcd: settings.model == Model::Jgcd,
