@@ -1441,14 +1441,21 @@ impl Scene {
         crate::sim::timeline::maneuver_timeline(plan, closed_loop.then_some(&options))
     }
 
-    /// The campaign's time line for `strategy` (one the scene lists): the whole campaign is run,
-    /// as `pivot campaign` runs it, so that the visiting order is the same.
+    /// The campaign's time line for `strategy` (one the scene lists), flown as `pivot campaign`
+    /// flies it: in the given order the strategies are independent and only `strategy` is run;
+    /// an optimised order is scored by the scene's strategies, so all of them are.
     pub fn campaign_timeline(
         &self,
         strategy: crate::sim::campaign::Strategy,
         on_retarget: &(dyn Fn() + Sync),
     ) -> Result<crate::sim::timeline::CampaignTimeline, SceneError> {
-        let result = self.run_campaign(None, on_retarget)?;
+        use crate::sim::campaign::Order;
+        let only = [strategy];
+        let given = self
+            .campaign
+            .as_ref()
+            .is_some_and(|c| c.order == Order::Given);
+        let result = self.run_campaign(given.then_some(&only[..]), on_retarget)?;
         let (Some(spec), Some(run)) = (
             &self.campaign,
             result.runs.into_iter().find(|r| r.strategy == strategy),

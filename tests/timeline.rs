@@ -268,3 +268,29 @@ fn the_strategy_drawn_is_the_one_asked_or_equalised_or_the_first_listed() {
         "allowed: a strategy the scene's [campaign] lists (min-fuel, centroid)"
     );
 }
+
+/// With `order = "optimised"` the visiting order is scored by the scene's strategies: the time
+/// line of each strategy is the one `pivot campaign` flies (same retargets, same fuel at the end).
+#[test]
+fn an_optimised_order_is_the_one_pivot_campaign_flies() {
+    use pivot::sim::campaign::{Order, Strategy};
+    let text = std::fs::read_to_string(scene_path("campaign-acc-planar.toml"))
+        .unwrap()
+        .replace("repeat = true", "repeat = true\norder = \"optimised\"");
+    let scene = pivot::scene::Scene::parse(&text, "optimised.toml").unwrap();
+    assert_eq!(scene.campaign.as_ref().unwrap().order, Order::Optimised);
+    let result = scene.run_campaign(None, &|| {}).unwrap();
+    for strategy in [Strategy::Centroid, Strategy::Equalised] {
+        let run = result.runs.iter().find(|r| r.strategy == strategy).unwrap();
+        let tl = scene.campaign_timeline(strategy, &|| {}).unwrap();
+        let turning = run.retargets.iter().filter(|r| r.plan.is_some()).count();
+        assert_eq!(tl.info().rotation_boundaries.len(), turning + 1);
+        let end = tl.snapshot(tl.info().duration());
+        for i in 0..4 {
+            assert!((end.spacecraft[i].fuel - run.fuel_final[i]).abs() < 1e-9);
+        }
+        let first = tl.snapshot(0.0).campaign.unwrap();
+        let k = run.retargets.iter().position(|r| r.plan.is_some()).unwrap();
+        assert_eq!(first.target, run.retargets[k].target.into_inner());
+    }
+}
