@@ -1555,6 +1555,40 @@ impl Scene {
         crate::sim::timeline::maneuver_timeline(plan, closed_loop.then_some(&options))
     }
 
+    /// The campaign's time line for `strategy` (one the scene lists), flown as `pivot campaign`
+    /// flies it: in the given order the strategies are independent and only `strategy` is run;
+    /// an optimised order is scored by the scene's strategies, so all of them are.
+    pub fn campaign_timeline(
+        &self,
+        strategy: crate::sim::campaign::Strategy,
+        on_retarget: &(dyn Fn() + Sync),
+    ) -> Result<crate::sim::timeline::CampaignTimeline, SceneError> {
+        use crate::sim::campaign::Order;
+        let only = [strategy];
+        let given = self
+            .campaign
+            .as_ref()
+            .is_some_and(|c| c.order == Order::Given);
+        let result = self.run_campaign(given.then_some(&only[..]), on_retarget)?;
+        let (Some(spec), Some(run)) = (
+            &self.campaign,
+            result.runs.into_iter().find(|r| r.strategy == strategy),
+        ) else {
+            return Err(SceneError::new(
+                &self.file,
+                "campaign.strategies",
+                format!("does not list \"{strategy}\"; allowed: the strategies to draw"),
+            ));
+        };
+        Ok(crate::sim::timeline::CampaignTimeline::new(
+            &self.name,
+            &self.spacecraft,
+            spec,
+            &self.plan,
+            run,
+        ))
+    }
+
     /// Closed-loop options from `[simulation]`.
     pub fn simulation_options(&self) -> crate::sim::closed_loop::SimulationOptions {
         crate::sim::closed_loop::SimulationOptions {
