@@ -247,6 +247,13 @@ pub const SPACECRAFT: Count = Count {
     max: 1_000_000,
 };
 
+/// RK4 steps of one rotation (`[simulation] steps`): fewer cannot resolve the three phases of
+/// the profile; more only adds time to a run.
+pub const RK4_STEPS: Count = Count {
+    min: 30,
+    max: 10_000_000,
+};
+
 /// Rotations in one sequence.
 pub const ROTATIONS: Count = Count {
     min: 1,

@@ -350,7 +350,7 @@ impl Mp4 {
         let out = out.map_err(|e| OutputError::Ffmpeg(e.to_string()))?;
         if !out.status.success() {
             return Err(OutputError::Ffmpeg(format!(
-                "exit status {}: {}",
+                "{}: {}",
                 out.status,
                 String::from_utf8_lossy(&out.stderr).trim()
             )));

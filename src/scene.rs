@@ -1306,10 +1306,13 @@ impl Validator<'_> {
     fn simulation(&self, raw: RawSimulation) -> Result<SimulationSettings, SceneError> {
         let mut integration = Integration::default();
         if let Some(s) = raw.steps {
-            if !(30..=10_000_000).contains(&s) {
+            if !crate::limits::RK4_STEPS.contains(s as u64) {
                 return Err(self.err(
                     "simulation.steps",
-                    format!("is {s}; allowed: 30 to 10000000 RK4 steps per rotation"),
+                    format!(
+                        "is {s}; allowed: {} RK4 steps per rotation",
+                        crate::limits::RK4_STEPS
+                    ),
                 ));
             }
             integration.steps = s;

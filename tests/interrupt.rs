@@ -217,3 +217,90 @@ fn plan_json_on_standard_output_is_whole_or_absent() {
     assert_eq!(whole + none, 24);
     assert!(none > 0, "no run was interrupted before it printed");
 }
+
+/// A folder holding an `ffmpeg` that stands in for the real one (not installed here): it copies
+/// the raw frames from its stdin into the file named last on its command line, or fails.
+fn fake_ffmpeg(label: &str, body: &str) -> PathBuf {
+    use std::os::unix::fs::PermissionsExt;
+    let bin = temp_dir(label);
+    let exe = bin.join("ffmpeg");
+    std::fs::write(
+        &exe,
+        format!("#!/bin/sh\nfor a; do out=\"$a\"; done\n{body}\n"),
+    )
+    .unwrap();
+    std::fs::set_permissions(&exe, std::fs::Permissions::from_mode(0o755)).unwrap();
+    bin
+}
+
+fn path_with(bin: &Path) -> String {
+    format!(
+        "{}:{}",
+        bin.display(),
+        std::env::var("PATH").unwrap_or_default()
+    )
+}
+
+fn render_mp4(dir: &Path, bin: &Path, frames: &str) -> Child {
+    let mp4 = dir.join("anim.mp4");
+    Command::new(PIVOT)
+        .args([
+            "render",
+            "scenes/default.toml",
+            "--frames",
+            frames,
+            "--size",
+            "64x64",
+        ])
+        .args([
+            "--out",
+            dir.to_str().unwrap(),
+            "--mp4",
+            mp4.to_str().unwrap(),
+        ])
+        .env("PATH", path_with(bin))
+        .current_dir(root())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("start pivot")
+}
+
+#[test]
+fn sigint_while_the_encoder_writes_an_mp4_leaves_the_older_mp4_and_no_temporary() {
+    let bin = fake_ffmpeg("fake-ffmpeg-cat", "exec cat > \"$out\"");
+    let dir = temp_dir("interrupt-mp4");
+    let before = [("anim.mp4", "an older MP4")];
+    plant(&dir, &before);
+    let mut child = render_mp4(&dir, &bin, "100000");
+    wait_until(&mut child, "frame_0003.png", || {
+        dir.join("frame_0003.png").exists()
+    });
+    signal(&child, libc::SIGINT);
+    let (status, err) = finish(child);
+    assert_eq!(status.code(), Some(130), "{status}: {err}");
+    assert_eq!(temporaries(&dir), Vec::<String>::new());
+    assert_kept(&dir, &before);
+}
+
+#[test]
+fn a_failing_encoder_is_one_clear_line_and_leaves_the_older_mp4() {
+    let bin = fake_ffmpeg(
+        "fake-ffmpeg-fails",
+        "cat > /dev/null; echo 'no codec' >&2; exit 1",
+    );
+    let dir = temp_dir("failing-mp4");
+    let before = [("anim.mp4", "an older MP4")];
+    plant(&dir, &before);
+    let (status, err) = finish(render_mp4(&dir, &bin, "3"));
+    // An encoder's failure is a failed write, not bad input: status 1.
+    assert_eq!(status.code(), Some(1), "{err}");
+    let lines: Vec<&str> = err.lines().filter(|l| !l.trim().is_empty()).collect();
+    assert_eq!(lines.len(), 1, "{err}");
+    assert!(
+        lines[0] == "error: ffmpeg failed: exit status: 1: no codec",
+        "{err}"
+    );
+    assert_eq!(temporaries(&dir), Vec::<String>::new());
+    assert_kept(&dir, &before);
+}

@@ -879,9 +879,10 @@ fn make_parent(path: &Path) -> Result<(), ViewerError> {
     }
 }
 
+/// Whole or not at all (a temporary and a rename), like every other file pivot writes.
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ViewerError> {
     make_parent(path)?;
-    std::fs::write(path, bytes).map_err(ViewerError::io(path))
+    crate::output::write_atomic(path, |w| w.write_all(bytes)).map_err(ViewerError::io(path))
 }
 
 /// Waits for the screenshot's copy (submission `index`) and reads it; opaque, as the window
