@@ -286,6 +286,13 @@ pub const MEAN_MOTION: Span = Span::closed(0.0, 0.01, "rad/s");
 /// surface out.
 pub const ORBIT_RADIUS: Span = Span::closed(6.378_137e6, 1.0e10, "m from the Earth's centre");
 
+// The text report of `pivot plan`: beyond this many spacecraft it prints a summary and only the
+// most limiting ones (`--json` still lists all).
+/// Spacecraft listed one per line in the text report of a plan.
+pub const TEXT_REPORT_SPACECRAFT_MAX: usize = 100;
+/// Spacecraft with the least fuel left that a summarised text report still lists.
+pub const TEXT_REPORT_LIMITING_LISTED: usize = 10;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -196,6 +196,21 @@ fn emit(text: &str) -> Result<(), CliError> {
     }
 }
 
+/// Streams a report to stdout through a buffer, whole or not at all under SIGINT/SIGTERM (the
+/// signals wait until it is written); a closed pipe ends quietly, as in [`emit`].
+fn emit_with(
+    write: impl FnOnce(&mut std::io::BufWriter<std::io::StdoutLock>) -> serde_json::Result<()>,
+) -> Result<(), CliError> {
+    let _whole = output::hold_interrupts();
+    let mut out = std::io::BufWriter::with_capacity(1 << 16, std::io::stdout().lock());
+    let written = write(&mut out).map_err(std::io::Error::from);
+    match written.and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        Err(e) => Err(CliError::Stdout(e)),
+    }
+}
+
 /// `pivot campaign`: the table (or JSON) on stdout, the CSV written atomically.
 fn run_campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
     let (json, csv) = (args.json, args.csv.as_deref());
@@ -266,8 +281,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let scene = Scene::load(&scene)?;
             let plan = plan_scene(&scene)?;
             if json {
-                let v = report::plan_json(&scene, &plan);
-                emit(&(serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"))?;
+                emit_with(|out| report::write_plan_json(&scene, &plan, out))?;
             } else {
                 emit(&report::plan_text(&scene, &plan))?;
             }

@@ -6,6 +6,7 @@ use std::io::Write;
 use serde::Serialize;
 use serde_json::{Value, json};
 
+use crate::limits;
 use crate::scene::Scene;
 use crate::sim::closed_loop::SimulationResult;
 use crate::sim::engine::DryEvent;
@@ -120,24 +121,45 @@ fn rotation_block(s: &mut String, plan: &ManeuverPlan, r: &RotationPlan, names: 
     );
     let _ = writeln!(s, "  cost J                  {:.9e}", r.cost);
     fuel_table(s, r, names);
-    for d in &r.dry {
+    // A summarised report names as many dry tanks as it lists spacecraft.
+    let shown = match names.len() {
+        n if n > limits::TEXT_REPORT_SPACECRAFT_MAX => limits::TEXT_REPORT_LIMITING_LISTED,
+        n => n,
+    };
+    for d in r.dry.iter().take(shown) {
         let _ = writeln!(s, "  ran dry: {} at t = {:.1} s", d.name, d.t);
+    }
+    if r.dry.len() > shown {
+        let more = grouped(r.dry.len() - shown);
+        let _ = writeln!(s, "  ... {more} more ran dry; use --json for all");
     }
 }
 
-/// Each spacecraft's distance and fuel before, burnt and after one rotation, and the totals.
+/// Each spacecraft's distance and fuel before, burnt and after one rotation, and the totals;
+/// beyond the cap, the statistics and only the spacecraft with the least fuel left.
 fn fuel_table(s: &mut String, r: &RotationPlan, names: &[&str]) {
-    let width = names.iter().map(|n| n.len()).max().unwrap_or(4).max(10);
+    let listed = listed(&r.fuel_final);
+    if listed.len() < names.len() {
+        spread_line(s, "burnt per spacecraft", &r.fuel_used, names);
+        spread_line(s, "left per spacecraft", &r.fuel_final, names);
+        let _ = writeln!(s, "  the {} with the least fuel left:", listed.len());
+    }
+    let width = listed
+        .iter()
+        .map(|&i| names[i].len())
+        .max()
+        .unwrap_or(4)
+        .max(10);
     let _ = writeln!(
         s,
         "  {:<width$}  {:>12}  {:>14}  {:>14}  {:>14}",
         "spacecraft", "||d|| (m)", "before (kg)", "burnt (kg)", "after (kg)"
     );
-    for (i, n) in names.iter().enumerate() {
+    for &i in &listed {
         let _ = writeln!(
             s,
             "  {:<width$}  {:>12.3}  {:>14.9}  {:>14.9}  {:>14.9}",
-            n, r.distances[i], r.fuel_initial[i], r.fuel_used[i], r.fuel_final[i]
+            names[i], r.distances[i], r.fuel_initial[i], r.fuel_used[i], r.fuel_final[i]
         );
     }
     let (a, b, c): (f64, f64, f64) = (
@@ -150,60 +172,291 @@ fn fuel_table(s: &mut String, r: &RotationPlan, names: &[&str]) {
         "  {:<width$}  {:>12}  {:>14.9}  {:>14.9}  {:>14.9}",
         "total", "", a, b, c
     );
+    not_listed(s, names.len() - listed.len());
 }
 
-/// A sequence's fuel over all its rotations.
+/// The spacecraft a text report lists: all of them up to the cap, beyond it the
+/// [`limits::TEXT_REPORT_LIMITING_LISTED`] with the least fuel `left`.
+fn listed(left: &[f64]) -> Vec<usize> {
+    if left.len() <= limits::TEXT_REPORT_SPACECRAFT_MAX {
+        (0..left.len()).collect()
+    } else {
+        least(left, limits::TEXT_REPORT_LIMITING_LISTED)
+    }
+}
+
+/// The indices of the `k` smallest `values`, smallest first; ties keep the lower index first.
+pub fn least(values: &[f64], k: usize) -> Vec<usize> {
+    let mut best: Vec<usize> = Vec::with_capacity(k + 1);
+    for (i, v) in values.iter().enumerate() {
+        if k == 0 || (best.len() == k && values[best[k - 1]].total_cmp(v).is_le()) {
+            continue;
+        }
+        let at = best.partition_point(|&j| values[j].total_cmp(v).is_le());
+        best.insert(at, i);
+        best.truncate(k);
+    }
+    best
+}
+
+/// One line of statistics of `values` (kg): the least and the most and whose, and the mean.
+fn spread_line(s: &mut String, label: &str, values: &[f64], names: &[&str]) {
+    let (mut lo, mut hi) = (0, 0);
+    for (i, v) in values.iter().enumerate() {
+        if v.total_cmp(&values[lo]).is_lt() {
+            lo = i;
+        }
+        if v.total_cmp(&values[hi]).is_gt() {
+            hi = i;
+        }
+    }
+    let mean = values.iter().sum::<f64>() / values.len().max(1) as f64;
+    let (min, max) = (values.get(lo), values.get(hi));
+    let _ = writeln!(
+        s,
+        "  {label:<22}  min {:.9} kg ({}), mean {mean:.9} kg, max {:.9} kg ({})",
+        min.copied().unwrap_or(0.0),
+        names.get(lo).unwrap_or(&"-"),
+        max.copied().unwrap_or(0.0),
+        names.get(hi).unwrap_or(&"-"),
+    );
+}
+
+/// The line saying how many spacecraft a summarised report left out (none: no line).
+fn not_listed(s: &mut String, more: usize) {
+    if more > 0 {
+        let _ = writeln!(
+            s,
+            "  ... {} more spacecraft not listed; use --json for all",
+            grouped(more)
+        );
+    }
+}
+
+/// `n` with its digits in groups of three: 999 990.
+fn grouped(n: usize) -> String {
+    let digits = n.to_string();
+    let mut out = String::with_capacity(digits.len() * 4 / 3);
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i).is_multiple_of(3) {
+            out.push(' ');
+        }
+        out.push(c);
+    }
+    out
+}
+
+/// A sequence's fuel over all its rotations (beyond the cap: those with the least fuel left).
 fn sequence_totals(s: &mut String, plan: &ManeuverPlan, names: &[&str]) {
     let used = plan.cumulative_fuel_used();
+    let left: Vec<f64> = (0..names.len())
+        .map(|i| plan.spacecraft[i].fuel - used[i])
+        .collect();
     let _ = writeln!(
         s,
         "\nsequence: {} rotations in {:.1} s",
         plan.rotations.len(),
         plan.duration()
     );
-    for (i, n) in names.iter().enumerate() {
-        let f0 = plan.spacecraft[i].fuel;
+    let listed = listed(&left);
+    if listed.len() < names.len() {
+        spread_line(s, "burnt per spacecraft", &used, names);
+        spread_line(s, "left per spacecraft", &left, names);
+        let _ = writeln!(s, "  the {} with the least fuel left:", listed.len());
+    }
+    for &i in &listed {
         let _ = writeln!(
             s,
             "  {:<10}  before {:>14.9}  burnt {:>14.9}  after {:>14.9} kg",
-            n,
-            f0,
-            used[i],
-            f0 - used[i]
+            names[i], plan.spacecraft[i].fuel, used[i], left[i]
         );
     }
     let _ = writeln!(s, "  total burnt {:.9} kg", used.iter().sum::<f64>());
+    not_listed(s, names.len() - listed.len());
 }
 
-/// The plan as one JSON object (the keys `pivot plan --json` promises).
-pub fn plan_json(scene: &Scene, plan: &ManeuverPlan) -> Value {
-    let names: Vec<String> = plan.spacecraft.iter().map(|s| s.name.clone()).collect();
-    let rotations: Vec<Value> = plan
-        .rotations
-        .iter()
-        .map(|r| serde_json::to_value(RotationReport::of(r, &names)).unwrap_or(Value::Null))
-        .collect();
-    let used = plan.cumulative_fuel_used();
-    let totals: Vec<Value> = (0..names.len())
-        .map(|i| {
-            let f0 = plan.spacecraft[i].fuel;
-            json!({"name": names[i], "fuel_initial": f0, "fuel_used": used[i], "fuel_final": f0 - used[i]})
-        })
-        .collect();
-    let mut top = if rotations.len() == 1 {
-        rotations[0].clone()
-    } else {
-        json!({ "spacecraft": totals, "fuel_used_total": used.iter().sum::<f64>() })
-    };
-    if let Value::Object(m) = &mut top {
-        m.insert("scene".into(), json!(scene.name));
-        m.insert("file".into(), json!(scene.file));
-        m.insert("model".into(), json!(plan.settings.model.as_str()));
-        m.insert("mu".into(), json!(plan.settings.mu));
-        m.insert("duration_total".into(), json!(plan.duration()));
-        m.insert("rotations".into(), Value::Array(rotations));
+/// The plan as one pretty-printed JSON object (the keys `pivot plan --json` promises), written
+/// through `out` as it is serialised: no JSON tree of the plan is built. The keys come in
+/// sorted order, as `serde_json::Value`'s map printed them before.
+pub fn write_plan_json(
+    scene: &Scene,
+    plan: &ManeuverPlan,
+    out: &mut impl Write,
+) -> serde_json::Result<()> {
+    serde_json::to_writer_pretty(&mut *out, &PlanJson::of(scene, plan))?;
+    out.write_all(b"\n").map_err(serde_json::Error::io)
+}
+
+/// One value of a JSON report, borrowed from the plan.
+enum Field<'a> {
+    Num(f64),
+    Case(u8),
+    Vec3([f64; 3]),
+    Text(&'a str),
+    /// One rotation's fuel, spacecraft by spacecraft.
+    Fuel(&'a ManeuverPlan, &'a RotationPlan),
+    /// The fuel over the whole sequence (`used` is each spacecraft's total burnt).
+    Totals(&'a ManeuverPlan, &'a [f64]),
+    Dry(&'a [DryEvent]),
+    Rotations(&'a ManeuverPlan),
+}
+
+/// A JSON object as its entries, kept sorted by key.
+struct Entries<'a>(Vec<(&'static str, Field<'a>)>);
+
+impl<'a> Entries<'a> {
+    fn new(mut entries: Vec<(&'static str, Field<'a>)>) -> Self {
+        entries.sort_by_key(|(k, _)| *k);
+        Entries(entries)
     }
-    top
+
+    /// One rotation's entries (the keys of [`RotationReport`]).
+    fn rotation(plan: &'a ManeuverPlan, r: &'a RotationPlan) -> Self {
+        let v = |v: &nalgebra::Vector3<f64>| Field::Vec3([v.x, v.y, v.z]);
+        let limiting = &plan.spacecraft[r.limiting_spacecraft].name;
+        Entries::new(vec![
+            ("rotation_point", v(&r.rotation_point)),
+            ("rotation_point_final", v(&r.rotation_point_final)),
+            (
+                "centre_of_inverse_fuel_mass",
+                v(&r.centre_of_inverse_fuel_mass),
+            ),
+            ("limiting_spacecraft", Field::Text(limiting)),
+            ("axis", v(&r.rotation.axis)),
+            ("angle_deg", Field::Num(r.rotation.angle.to_degrees())),
+            ("duration", Field::Num(r.profile.duration)),
+            ("pulse_fraction", Field::Num(r.profile.pulse_fraction())),
+            ("root_case", Field::Case(r.root_case.number())),
+            ("pulse_width", Field::Num(r.profile.pulse_width)),
+            (
+                "angular_acceleration",
+                Field::Num(r.profile.angular_acceleration),
+            ),
+            ("tf_min", Field::Num(r.tf_min)),
+            ("tf_min_recursion", Field::Num(r.tf_min_recursion)),
+            ("tf4", Field::Num(r.tf4)),
+            ("k", Field::Num(r.k)),
+            ("cost", Field::Num(r.cost)),
+            ("fuel_used_total", Field::Num(r.fuel_used.iter().sum())),
+            ("spacecraft", Field::Fuel(plan, r)),
+            ("ran_dry", Field::Dry(&r.dry)),
+        ])
+    }
+}
+
+/// `pivot plan --json`: a single rotation's entries at the top, or a sequence's totals, and
+/// the scene's, in both cases.
+struct PlanJson<'a> {
+    scene: &'a Scene,
+    plan: &'a ManeuverPlan,
+    used: Vec<f64>,
+}
+
+impl<'a> PlanJson<'a> {
+    fn of(scene: &'a Scene, plan: &'a ManeuverPlan) -> Self {
+        PlanJson {
+            scene,
+            plan,
+            used: plan.cumulative_fuel_used(),
+        }
+    }
+
+    fn entries(&self) -> Entries<'_> {
+        let plan = self.plan;
+        let mut top = match &plan.rotations[..] {
+            [r] => Entries::rotation(plan, r).0,
+            _ => vec![
+                ("spacecraft", Field::Totals(plan, &self.used)),
+                ("fuel_used_total", Field::Num(self.used.iter().sum())),
+            ],
+        };
+        top.extend([
+            ("scene", Field::Text(&self.scene.name)),
+            ("file", Field::Text(&self.scene.file)),
+            ("model", Field::Text(plan.settings.model.as_str())),
+            ("mu", Field::Num(plan.settings.mu)),
+            ("duration_total", Field::Num(plan.duration())),
+            ("rotations", Field::Rotations(plan)),
+        ]);
+        Entries::new(top)
+    }
+}
+
+impl Serialize for PlanJson<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        self.entries().serialize(s)
+    }
+}
+
+impl Serialize for Entries<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_map(self.0.iter().map(|(k, v)| (*k, v)))
+    }
+}
+
+/// A spacecraft's row of a rotation (keys sorted, as [`SpacecraftReport`] printed through a map).
+#[derive(Serialize)]
+struct FuelRow<'a> {
+    distance_to_axis: f64,
+    fuel_final: f64,
+    fuel_initial: f64,
+    fuel_used: f64,
+    name: &'a str,
+}
+
+/// A spacecraft's fuel over a sequence.
+#[derive(Serialize)]
+struct TotalRow<'a> {
+    fuel_final: f64,
+    fuel_initial: f64,
+    fuel_used: f64,
+    name: &'a str,
+}
+
+/// A [`DryEvent`] with its keys sorted.
+#[derive(Serialize)]
+struct DryRow<'a> {
+    name: &'a str,
+    rotation: usize,
+    spacecraft: usize,
+    t: f64,
+}
+
+impl Serialize for Field<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match *self {
+            Field::Num(x) => s.serialize_f64(x),
+            Field::Case(c) => s.serialize_u8(c),
+            Field::Vec3(v) => v.serialize(s),
+            Field::Text(t) => s.serialize_str(t),
+            Field::Fuel(plan, r) => {
+                s.collect_seq(plan.spacecraft.iter().enumerate().map(|(i, c)| FuelRow {
+                    distance_to_axis: r.distances[i],
+                    fuel_final: r.fuel_final[i],
+                    fuel_initial: r.fuel_initial[i],
+                    fuel_used: r.fuel_used[i],
+                    name: &c.name,
+                }))
+            }
+            Field::Totals(plan, used) => {
+                s.collect_seq(plan.spacecraft.iter().zip(used).map(|(c, &u)| TotalRow {
+                    fuel_final: c.fuel - u,
+                    fuel_initial: c.fuel,
+                    fuel_used: u,
+                    name: &c.name,
+                }))
+            }
+            Field::Dry(dry) => s.collect_seq(dry.iter().map(|d| DryRow {
+                name: &d.name,
+                rotation: d.rotation,
+                spacecraft: d.spacecraft,
+                t: d.t,
+            })),
+            Field::Rotations(plan) => {
+                s.collect_seq(plan.rotations.iter().map(|r| Entries::rotation(plan, r)))
+            }
+        }
+    }
 }
 
 /// A short text summary of a closed-loop run.

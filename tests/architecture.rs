@@ -13,7 +13,7 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("output", &[]),
     ("sim", &[]),
     ("scene", &["sim", "limits"]),
-    ("report", &["sim", "scene"]),
+    ("report", &["sim", "scene", "limits"]),
     ("campaign_report", &["sim", "scene"]),
     ("montecarlo_report", &["sim", "scene"]),
     ("figure", &["sim", "scene", "format", "limits", "output"]),
