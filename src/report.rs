@@ -186,7 +186,7 @@ fn listed(left: &[f64]) -> Vec<usize> {
 }
 
 /// The indices of the `k` smallest `values`, smallest first; ties keep the lower index first.
-pub fn least(values: &[f64], k: usize) -> Vec<usize> {
+fn least(values: &[f64], k: usize) -> Vec<usize> {
     let mut best: Vec<usize> = Vec::with_capacity(k + 1);
     for (i, v) in values.iter().enumerate() {
         if k == 0 || (best.len() == k && values[best[k - 1]].total_cmp(v).is_le()) {

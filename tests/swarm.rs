@@ -1,0 +1,228 @@
+//! Reports of swarms: `plan --json` streamed equals the JSON tree built from the same report, and
+//! the capped text report names the spacecraft that truly have the least fuel left.
+
+mod common;
+
+use common::{root, scene_path};
+use pivot::limits::{TEXT_REPORT_LIMITING_LISTED, TEXT_REPORT_SPACECRAFT_MAX};
+use pivot::report::{RotationReport, plan_text, write_plan_json};
+use pivot::scene::Scene;
+use pivot::sim::engine::DryEvent;
+use pivot::sim::plan::ManeuverPlan;
+use serde_json::{Value, json};
+
+/// `scenes/swarm-10000.toml` with `count` spacecraft and, if `second`, a second rotation.
+fn swarm(count: usize, second: bool) -> (Scene, ManeuverPlan) {
+    let text = std::fs::read_to_string(scene_path("swarm-10000.toml")).unwrap();
+    let mut text = text.replace("count = 10000", &format!("count = {count}"));
+    if second {
+        let extra =
+            "[[rotation]]\naxis = [1.0, 0.0, 0.0]\nangle_deg = 30.0\nduration = 80000.0\n\n";
+        text = text.replace("[plan]", &format!("{extra}[plan]"));
+    }
+    let scene = Scene::parse(&text, &format!("swarm-{count}.toml")).unwrap();
+    let plan = scene.plan(&mut |_| ()).unwrap();
+    assert_eq!(plan.spacecraft.len(), count);
+    (scene, plan)
+}
+
+/// The JSON as it was built before it streamed: a `serde_json::Value` tree of the report.
+fn tree_json(scene: &Scene, plan: &ManeuverPlan) -> String {
+    let names: Vec<String> = plan.spacecraft.iter().map(|s| s.name.clone()).collect();
+    let rotations: Vec<Value> = plan
+        .rotations
+        .iter()
+        .map(|r| serde_json::to_value(RotationReport::of(r, &names)).unwrap())
+        .collect();
+    let used = plan.cumulative_fuel_used();
+    let totals: Vec<Value> = (0..names.len())
+        .map(|i| {
+            let f0 = plan.spacecraft[i].fuel;
+            json!({"name": names[i], "fuel_initial": f0, "fuel_used": used[i], "fuel_final": f0 - used[i]})
+        })
+        .collect();
+    let mut top = if rotations.len() == 1 {
+        rotations[0].clone()
+    } else {
+        json!({ "spacecraft": totals, "fuel_used_total": used.iter().sum::<f64>() })
+    };
+    let m = top.as_object_mut().unwrap();
+    m.insert("scene".into(), json!(scene.name));
+    m.insert("file".into(), json!(scene.file));
+    m.insert("model".into(), json!(plan.settings.model.as_str()));
+    m.insert("mu".into(), json!(plan.settings.mu));
+    m.insert("duration_total".into(), json!(plan.duration()));
+    m.insert("rotations".into(), Value::Array(rotations));
+    serde_json::to_string_pretty(&top).unwrap() + "\n"
+}
+
+fn streamed_json(scene: &Scene, plan: &ManeuverPlan) -> String {
+    let mut out = Vec::new();
+    write_plan_json(scene, plan, &mut out).unwrap();
+    String::from_utf8(out).unwrap()
+}
+
+/// Marks `k` spacecraft of rotation `r` as run dry, so that the JSON's `ran_dry` is not empty.
+fn add_dry(plan: &mut ManeuverPlan, r: usize, k: usize) {
+    for i in 0..k {
+        let s = (i * 7919) % plan.spacecraft.len();
+        plan.rotations[r].dry.push(DryEvent {
+            spacecraft: s,
+            name: plan.spacecraft[s].name.clone(),
+            t: 100.0 + i as f64,
+            rotation: r,
+        });
+    }
+}
+
+#[test]
+fn streamed_json_equals_the_tree_for_every_shipped_scene() {
+    let mut files: Vec<_> = std::fs::read_dir(root().join("scenes"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+        .collect();
+    files.sort();
+    assert!(files.len() > 20);
+    for f in files {
+        let scene = Scene::load(&f).unwrap();
+        let plan = scene.plan(&mut |_| ()).unwrap();
+        let streamed = streamed_json(&scene, &plan);
+        assert!(streamed == tree_json(&scene, &plan), "{}", f.display());
+    }
+}
+
+#[test]
+fn streamed_json_equals_the_tree_for_swarms_sequences_and_dry_tanks() {
+    let (scene, mut plan) = swarm(100_000, false);
+    assert!(streamed_json(&scene, &plan) == tree_json(&scene, &plan));
+    add_dry(&mut plan, 0, 3);
+    let streamed = streamed_json(&scene, &plan);
+    assert!(streamed == tree_json(&scene, &plan));
+    assert!(!streamed.contains("null") && !streamed.contains("NaN"));
+    let v: Value = serde_json::from_str(&streamed).unwrap();
+    assert_eq!(v["spacecraft"].as_array().unwrap().len(), 100_000);
+    assert_eq!(v["ran_dry"].as_array().unwrap().len(), 3);
+
+    let (scene, mut plan) = swarm(2_000, true);
+    add_dry(&mut plan, 1, 2);
+    let streamed = streamed_json(&scene, &plan);
+    assert!(streamed == tree_json(&scene, &plan));
+    let v: Value = serde_json::from_str(&streamed).unwrap();
+    assert_eq!(v["rotations"].as_array().unwrap().len(), 2);
+    assert_eq!(v["rotations"][1]["ran_dry"][0]["rotation"], 1);
+}
+
+/// The names of `rows` (objects with `name` and the fuel left under `left`), least fuel left
+/// first, ties by position: what the text report must list.
+fn least_left(rows: &[Value], left: &str) -> Vec<String> {
+    let mut order: Vec<usize> = (0..rows.len()).collect();
+    let fuel = |i: usize| rows[i][left].as_f64().unwrap();
+    order.sort_by(|&a, &b| fuel(a).total_cmp(&fuel(b)).then(a.cmp(&b)));
+    order[..TEXT_REPORT_LIMITING_LISTED]
+        .iter()
+        .map(|&i| rows[i]["name"].as_str().unwrap().to_string())
+        .collect()
+}
+
+/// The first word of each line after `marker`, up to the line starting with `end`.
+fn listed_after(text: &str, marker: &str, end: &str) -> Vec<String> {
+    let from = text.find(marker).unwrap_or_else(|| panic!("{marker}"));
+    text[from..]
+        .lines()
+        .skip(1)
+        .map(str::trim)
+        .filter(|l| !l.starts_with("spacecraft "))
+        .take_while(|l| !l.starts_with(end))
+        .map(|l| l.split_whitespace().next().unwrap().to_string())
+        .collect()
+}
+
+#[test]
+fn capped_text_lists_the_spacecraft_with_the_least_fuel_left() {
+    let (scene, mut plan) = swarm(100_000, false);
+    add_dry(&mut plan, 0, 25);
+    let text = plan_text(&scene, &plan);
+    let v: Value = serde_json::from_str(&streamed_json(&scene, &plan)).unwrap();
+    let rows = v["spacecraft"].as_array().unwrap();
+    let marker = format!("the {TEXT_REPORT_LIMITING_LISTED} with the least fuel left:");
+    let listed = listed_after(&text, &marker, "total");
+    assert_eq!(listed, least_left(rows, "fuel_final"));
+    assert!(text.contains("  ... 99 990 more spacecraft not listed; use --json for all\n"));
+    assert!(text.contains("  ... 15 more ran dry; use --json for all\n"));
+    assert_eq!(
+        text.matches("ran dry: ").count(),
+        TEXT_REPORT_LIMITING_LISTED
+    );
+    assert!(text.contains(", 100000 spacecraft, 1 rotation,"));
+    // The most burnt is the first listed, and the total is over all the spacecraft.
+    let most = &rows
+        .iter()
+        .max_by(|a, b| {
+            a["fuel_used"]
+                .as_f64()
+                .unwrap()
+                .total_cmp(&b["fuel_used"].as_f64().unwrap())
+        })
+        .unwrap();
+    let burnt = text
+        .lines()
+        .find(|l| l.contains("burnt per spacecraft"))
+        .unwrap();
+    let max = format!(
+        "max {:.9} kg ({})",
+        most["fuel_used"].as_f64().unwrap(),
+        most["name"].as_str().unwrap()
+    );
+    assert!(burnt.ends_with(&max), "{burnt} / {max}");
+    let total = format!("{:.9}", v["fuel_used_total"].as_f64().unwrap());
+    let line = text
+        .lines()
+        .find(|l| l.trim_start().starts_with("total "))
+        .unwrap();
+    assert!(line.contains(&total), "{line} / {total}");
+    assert!(!text.contains("inf") && !text.contains("NaN"));
+}
+
+#[test]
+fn capped_sequence_totals_list_the_least_fuel_left_after_the_sequence() {
+    let (scene, plan) = swarm(2_000, true);
+    let text = plan_text(&scene, &plan);
+    let v: Value = serde_json::from_str(&streamed_json(&scene, &plan)).unwrap();
+    let rows = v["spacecraft"].as_array().unwrap();
+    assert_eq!(rows.len(), 2_000);
+    let seq = &text[text.find("\nsequence: 2 rotations").unwrap()..];
+    let marker = format!("the {TEXT_REPORT_LIMITING_LISTED} with the least fuel left:");
+    assert_eq!(
+        listed_after(seq, &marker, "total burnt"),
+        least_left(rows, "fuel_final")
+    );
+    // Each rotation and the sequence say what they left out.
+    assert_eq!(
+        text.matches("  ... 1 990 more spacecraft not listed; use --json for all\n")
+            .count(),
+        3
+    );
+    assert!(!text.contains("inf") && !text.contains("NaN"));
+}
+
+#[test]
+fn the_text_lists_every_spacecraft_up_to_the_cap_and_summarises_beyond() {
+    for (n, summarised) in [
+        (TEXT_REPORT_SPACECRAFT_MAX, false),
+        (TEXT_REPORT_SPACECRAFT_MAX + 1, true),
+    ] {
+        let (scene, plan) = swarm(n, false);
+        let text = plan_text(&scene, &plan);
+        let row = |l: &&str| l.starts_with("  S") && l.as_bytes()[3].is_ascii_digit();
+        let rows = text.lines().filter(row).count();
+        let expected = if summarised {
+            TEXT_REPORT_LIMITING_LISTED
+        } else {
+            n
+        };
+        assert_eq!(rows, expected, "{n} spacecraft");
+        assert_eq!(text.contains("not listed"), summarised);
+        assert_eq!(text.contains("burnt per spacecraft"), summarised);
+    }
+}
