@@ -299,9 +299,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 write_atomic(p, |mut w| report::write_simulation_csv(&result, &mut w))?;
             }
             if let Some(p) = &json {
-                let v = report::simulation_json(&result);
-                write_atomic(p, |w| {
-                    serde_json::to_writer(w, &v).map_err(std::io::Error::other)
+                write_atomic(p, |mut w| {
+                    report::write_simulation_json(&result, &mut w).map_err(std::io::Error::from)
                 })?;
             }
             emit(&report::simulation_text(&result))?;

@@ -4,12 +4,11 @@ use std::fmt::Write as _;
 use std::io::Write;
 
 use serde::Serialize;
-use serde_json::{Value, json};
 
 use crate::limits;
 use crate::scene::Scene;
 use crate::sim::closed_loop::SimulationResult;
-use crate::sim::engine::DryEvent;
+use crate::sim::engine::{DryEvent, Sample, SampleSpacecraft};
 use crate::sim::model::{Cost, Model};
 use crate::sim::plan::{ManeuverPlan, RotationPlan};
 use crate::sim::snapshot::Timeline;
@@ -554,40 +553,114 @@ pub fn write_simulation_csv(
     Ok(())
 }
 
-/// The closed-loop time series as one JSON object.
-pub fn simulation_json(result: &SimulationResult) -> Value {
+/// The closed-loop time series as one compact JSON object, written through `out` as it is
+/// serialised (no JSON tree of the samples is built); keys in sorted order, as
+/// `serde_json::Value`'s map printed them before.
+pub fn write_simulation_json(
+    result: &SimulationResult,
+    out: &mut impl Write,
+) -> serde_json::Result<()> {
     let info = result.timeline.info();
-    let samples: Vec<Value> = result
-        .timeline
-        .samples()
-        .iter()
-        .map(|s| {
-            json!({
-                "t": s.t,
-                "phase": s.phase.label(),
-                "angle_turned": s.angle_turned,
-                "rotation_point": [s.rotation_point.x, s.rotation_point.y, s.rotation_point.z],
-                "rotation_point_velocity": [s.rotation_point_velocity.x, s.rotation_point_velocity.y, s.rotation_point_velocity.z],
-                "spacecraft": s.spacecraft.iter().map(|c| json!({
-                    "position": [c.position.x, c.position.y, c.position.z],
-                    "velocity": [c.velocity.x, c.velocity.y, c.velocity.z],
-                    "thrust": [c.thrust.x, c.thrust.y, c.thrust.z],
-                    "fuel": c.fuel,
-                    "dry": c.dry,
-                })).collect::<Vec<_>>(),
+    let summary = result.summary();
+    let report = SimulationJson {
+        max_tracking_error: result.max_tracking_error,
+        model: info.model,
+        ran_dry: Field::Dry(&result.dry),
+        rotation_boundaries: &info.rotation_boundaries,
+        samples: Samples(result.timeline.samples()),
+        scene: &info.scene_name,
+        spacecraft: summary
+            .iter()
+            .map(|c| SimulatedRow {
+                fuel_final: c.fuel_final,
+                fuel_initial: c.fuel_initial,
+                fuel_used: c.fuel_used,
+                name: &c.name,
+                ran_dry_at: c.ran_dry_at,
             })
-        })
-        .collect();
-    json!({
-        "scene": info.scene_name,
-        "model": info.model,
-        "spacecraft_names": info.spacecraft_names,
-        "rotation_boundaries": info.rotation_boundaries,
-        "max_tracking_error": result.max_tracking_error,
-        "ran_dry": result.dry,
-        "spacecraft": result.summary(),
-        "samples": samples,
-    })
+            .collect(),
+        spacecraft_names: &info.spacecraft_names,
+    };
+    serde_json::to_writer(out, &report)
+}
+
+/// `pivot simulate --json`, its keys sorted.
+#[derive(Serialize)]
+struct SimulationJson<'a> {
+    max_tracking_error: f64,
+    model: Model,
+    ran_dry: Field<'a>,
+    rotation_boundaries: &'a [f64],
+    samples: Samples<'a>,
+    scene: &'a str,
+    spacecraft: Vec<SimulatedRow<'a>>,
+    spacecraft_names: &'a [String],
+}
+
+/// A spacecraft's totals of a run, its keys sorted.
+#[derive(Serialize)]
+struct SimulatedRow<'a> {
+    fuel_final: f64,
+    fuel_initial: f64,
+    fuel_used: f64,
+    name: &'a str,
+    ran_dry_at: Option<f64>,
+}
+
+/// The samples of a run, each serialised when it is written.
+struct Samples<'a>(&'a [Sample]);
+
+/// One sample, its keys sorted.
+#[derive(Serialize)]
+struct SampleRow<'a> {
+    angle_turned: f64,
+    phase: &'static str,
+    rotation_point: [f64; 3],
+    rotation_point_velocity: [f64; 3],
+    spacecraft: Craft<'a>,
+    t: f64,
+}
+
+/// The spacecraft of one sample.
+struct Craft<'a>(&'a [SampleSpacecraft]);
+
+/// One spacecraft of one sample, its keys sorted.
+#[derive(Serialize)]
+struct CraftRow {
+    dry: bool,
+    fuel: f64,
+    position: [f64; 3],
+    thrust: [f64; 3],
+    velocity: [f64; 3],
+}
+
+fn arr(v: &nalgebra::Vector3<f64>) -> [f64; 3] {
+    [v.x, v.y, v.z]
+}
+
+impl Serialize for Samples<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter().map(|x| SampleRow {
+            angle_turned: x.angle_turned,
+            phase: x.phase.label(),
+            rotation_point: arr(&x.rotation_point),
+            rotation_point_velocity: arr(&x.rotation_point_velocity),
+            spacecraft: Craft(&x.spacecraft),
+            t: x.t,
+        }))
+    }
+}
+
+impl Serialize for Craft<'_> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(self.0.iter().map(|c| CraftRow {
+            dry: c.dry,
+            fuel: c.fuel,
+            position: arr(&c.position),
+            thrust: arr(&c.thrust),
+            velocity: arr(&c.velocity),
+        }))
+    }
 }
 
 /// A JSON-ready summary of a rotation plan (the keys `pivot plan --json` promises).

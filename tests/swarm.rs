@@ -5,10 +5,12 @@ mod common;
 
 use common::{root, scene_path};
 use pivot::limits::{TEXT_REPORT_LIMITING_LISTED, TEXT_REPORT_SPACECRAFT_MAX};
-use pivot::report::{RotationReport, plan_text, write_plan_json};
+use pivot::report::{RotationReport, plan_text, write_plan_json, write_simulation_json};
 use pivot::scene::Scene;
+use pivot::sim::closed_loop::{SimulationResult, simulate};
 use pivot::sim::engine::DryEvent;
 use pivot::sim::plan::ManeuverPlan;
+use pivot::sim::snapshot::Timeline;
 use serde_json::{Value, json};
 
 /// `scenes/swarm-10000.toml` with `count` spacecraft and, if `second`, a second rotation.
@@ -224,5 +226,59 @@ fn the_text_lists_every_spacecraft_up_to_the_cap_and_summarises_beyond() {
         assert_eq!(rows, expected, "{n} spacecraft");
         assert_eq!(text.contains("not listed"), summarised);
         assert_eq!(text.contains("burnt per spacecraft"), summarised);
+    }
+}
+
+/// `simulate --json` as it was built before it streamed: a `serde_json::Value` tree.
+fn simulation_tree(result: &SimulationResult) -> String {
+    let info = result.timeline.info();
+    let v3 = |v: &nalgebra::Vector3<f64>| json!([v.x, v.y, v.z]);
+    let samples: Vec<Value> = result
+        .timeline
+        .samples()
+        .iter()
+        .map(|s| {
+            json!({
+                "t": s.t,
+                "phase": s.phase.label(),
+                "angle_turned": s.angle_turned,
+                "rotation_point": v3(&s.rotation_point),
+                "rotation_point_velocity": v3(&s.rotation_point_velocity),
+                "spacecraft": s.spacecraft.iter().map(|c| json!({
+                    "position": v3(&c.position),
+                    "velocity": v3(&c.velocity),
+                    "thrust": v3(&c.thrust),
+                    "fuel": c.fuel,
+                    "dry": c.dry,
+                })).collect::<Vec<_>>(),
+            })
+        })
+        .collect();
+    let v = json!({
+        "scene": info.scene_name,
+        "model": info.model,
+        "spacecraft_names": info.spacecraft_names,
+        "rotation_boundaries": info.rotation_boundaries,
+        "max_tracking_error": result.max_tracking_error,
+        "ran_dry": result.dry,
+        "spacecraft": result.summary(),
+        "samples": samples,
+    });
+    serde_json::to_string(&v).unwrap()
+}
+
+#[test]
+fn streamed_simulation_json_equals_the_tree() {
+    for file in ["fault-sc3-runs-dry.toml", "acc-dynamic-a.toml"] {
+        let scene = Scene::load(&scene_path(file)).unwrap();
+        let plan = scene.plan(&mut |_| ()).unwrap();
+        let result = simulate(&plan, &scene.simulation_options(), &mut |_| ());
+        let mut out = Vec::new();
+        write_simulation_json(&result, &mut out).unwrap();
+        let streamed = String::from_utf8(out).unwrap();
+        assert!(streamed == simulation_tree(&result), "{file}");
+        if file.starts_with("fault") {
+            assert!(!result.dry.is_empty() && streamed.contains("\"ran_dry_at\":1"));
+        }
     }
 }
