@@ -352,6 +352,13 @@ pub const CAMPAIGN_TARGETS: Count = Count {
     max: 10_000,
 };
 
+// The text report of `pivot plan`: beyond this many spacecraft it prints a summary and only the
+// most limiting ones (`--json` still lists all).
+/// Spacecraft listed one per line in the text report of a plan.
+pub const TEXT_REPORT_SPACECRAFT_MAX: usize = 100;
+/// Spacecraft with the least fuel left that a summarised text report still lists.
+pub const TEXT_REPORT_LIMITING_LISTED: usize = 10;
+
 #[cfg(test)]
 mod tests {
     use super::*;
