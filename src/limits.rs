@@ -286,6 +286,22 @@ pub const MEAN_MOTION: Span = Span::closed(0.0, 0.01, "rad/s");
 /// surface out.
 pub const ORBIT_RADIUS: Span = Span::closed(6.378_137e6, 1.0e10, "m from the Earth's centre");
 
+/// `pivot export --step`: the sampling interval (s).
+pub const EXPORT_STEP: Span = Span::closed(1.0e-3, 1.0e9, "s");
+
+/// `pivot export`: at most this many sample times (a `--step` that would need more is refused).
+pub const EXPORT_SAMPLES: Count = Count {
+    min: 2,
+    max: 1_000_000,
+};
+
+/// `[export].origin`: at most this far from the frame's centre (m), where f64 still resolves a
+/// tenth of a millimetre.
+pub const EXPORT_ORIGIN: Span = Span::closed(0.0, 1.0e12, "m from the frame's centre");
+
+/// `[export].center_name`: at most this many characters.
+pub const EXPORT_NAME_LEN: usize = 64;
+
 #[cfg(test)]
 mod tests {
     use super::*;
