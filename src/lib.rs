@@ -13,6 +13,7 @@
 
 pub mod campaign_report;
 pub mod cli;
+pub mod export;
 pub mod figure;
 pub mod format;
 pub mod limits;

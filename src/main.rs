@@ -64,6 +64,8 @@ enum Command {
         #[command(flatten)]
         args: RenderArgs,
     },
+    /// Write the maneuver as CCSDS OEM or AEM (KVN), CZML or binary glTF (docs/exports.md).
+    Export(ExportArgs),
     /// Open the interactive viewer: timeline, orbit camera, live re-planning (needs a display).
     View {
         /// Scene file (TOML, see docs/scenes.md).
@@ -71,6 +73,25 @@ enum Command {
         #[command(flatten)]
         args: pivot::viewer::ViewArgs,
     },
+}
+
+#[derive(clap::Args)]
+struct ExportArgs {
+    /// Scene file (TOML, see docs/scenes.md; its [export] table places it in time and space).
+    scene: PathBuf,
+    /// The file format.
+    #[arg(long, value_enum)]
+    format: pivot::export::ExportFormat,
+    /// The file to write (whole or not at all).
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    /// Export the closed-loop flight (`pivot simulate`) instead of the plan.
+    #[arg(long)]
+    closed_loop: bool,
+    /// Sample every SECONDS (phase boundaries and both ends are kept); default: the timeline's own
+    /// samples.
+    #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
+    step: Option<f64>,
 }
 
 #[derive(clap::Args)]
@@ -240,6 +261,74 @@ fn run_campaign_command(args: &CampaignArgs) -> Result<(), CliError> {
     }
 }
 
+/// The UTC of writing: `SOURCE_DATE_EPOCH` (seconds) where set, for reproducible files.
+fn creation_date() -> pivot::scene::Epoch {
+    let from_env = std::env::var("SOURCE_DATE_EPOCH")
+        .ok()
+        .and_then(|s| s.trim().parse::<i64>().ok());
+    let secs = from_env.unwrap_or_else(|| {
+        let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH);
+        now.map_or(0, |d| d.as_secs() as i64)
+    });
+    pivot::scene::Epoch {
+        micros: secs.saturating_mul(1_000_000),
+    }
+}
+
+/// `pivot export`: the flags and the path checked before any work, the file written atomically.
+fn run_export(args: &ExportArgs) -> Result<(), CliError> {
+    use pivot::export::{ExportError, Header, Style};
+    if let Some(h) = args.step {
+        pivot::limits::EXPORT_STEP
+            .check(h)
+            .map_err(|e| CliError::flag("--step", format!("{h:?}"), format!("allowed: {}", e.0)))?;
+    }
+    // An output path that cannot be written is bad input to this command, told by its flag.
+    check_writable(&args.out).map_err(|e| match e {
+        CliError::Io { source, .. } => CliError::flag(
+            "--out",
+            args.out.display(),
+            format!("cannot write: {source}"),
+        ),
+        CliError::NoFolder { folder, .. } => CliError::flag(
+            "--out",
+            args.out.display(),
+            format!("cannot write: folder {} does not exist", folder.display()),
+        ),
+        e => e,
+    })?;
+    let scene = Scene::load(&args.scene)?;
+    let plan = plan_scene(&scene)?;
+    let statics = pivot::render::SceneStatics::new(scene.timeline(plan.clone(), false).as_ref());
+    let track =
+        pivot::export::track(&scene, plan, args.closed_loop, args.step).map_err(|e| match e {
+            ExportError::Step { .. } | ExportError::TooManySamples { .. } => {
+                CliError::flag("--step", format!("{:?}", args.step.unwrap_or_default()), e)
+            }
+        })?;
+    let style = Style {
+        colors: statics.colors.clone(),
+        sphere_radius: f64::from(statics.sphere_radius),
+        radius: f64::from(statics.radius),
+    };
+    let header = Header {
+        settings: &scene.export,
+        style: &style,
+        created: creation_date(),
+    };
+    write_atomic(&args.out, |w| {
+        pivot::export::write(args.format, &track, &header, w)
+    })?;
+    emit(&format!(
+        "{}: {} of {} spacecraft, {} sample times over {:?} s\n",
+        args.out.display(),
+        args.format,
+        track.names.len(),
+        track.times.len(),
+        track.times.last().copied().unwrap_or(0.0)
+    ))
+}
+
 fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         None => {
@@ -293,6 +382,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             emit(&report::simulation_text(&result))?;
         }
         Some(Command::Campaign(args)) => run_campaign_command(&args)?,
+        Some(Command::Export(args)) => run_export(&args)?,
         Some(Command::Montecarlo(args)) => montecarlo::run(&args)?,
         Some(Command::Figure(args)) => {
             let text = pivot::figure::run(&args)?;

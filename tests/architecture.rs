@@ -16,6 +16,7 @@ const LAYERS: &[(&str, &[&str])] = &[
     ("report", &["sim", "scene"]),
     ("campaign_report", &["sim", "scene"]),
     ("montecarlo_report", &["sim", "scene"]),
+    ("export", &["sim", "scene", "limits"]),
     ("figure", &["sim", "scene", "format", "limits", "output"]),
     ("render", &["sim", "limits", "format", "output"]),
     ("render_setup", &["render", "scene"]),
@@ -118,7 +119,7 @@ fn each_module_imports_only_what_the_architecture_allows() {
 
 #[test]
 fn the_core_and_the_data_layers_use_no_front_end_crate() {
-    for m in ["sim", "scene", "report", "limits", "format"] {
+    for m in ["sim", "scene", "report", "limits", "format", "export"] {
         for text in sources(m) {
             for line in text.lines().map(str::trim) {
                 for ext in FRONT_END {

@@ -1,0 +1,274 @@
+//! Standard interchange files of a maneuver (docs/exports.md): CCSDS OEM 2.0 and AEM 1.0 (KVN),
+//! CZML for Cesium and binary glTF 2.0. Every format writes the same [`Track`]: the timeline
+//! sampled once, with its phase boundaries and both ends always among the sample times.
+
+mod aem;
+mod czml;
+mod gltf;
+mod oem;
+
+use std::io::Write;
+
+use nalgebra::{Unit, UnitQuaternion, Vector3};
+
+use crate::limits::{EXPORT_SAMPLES, EXPORT_STEP};
+use crate::scene::{ExportSettings, Scene};
+use crate::sim::closed_loop::simulate;
+use crate::sim::model::{Model, UnknownName};
+use crate::sim::plan::ManeuverPlan;
+use crate::sim::snapshot::Timeline;
+use crate::sim::timeline::{PlanTimeline, SampledTimeline};
+
+/// The file formats of `pivot export --format`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExportFormat {
+    Oem,
+    Aem,
+    Czml,
+    Gltf,
+}
+
+crate::sim::model::named_choice!(ExportFormat {
+    Oem => "oem",
+    Aem => "aem",
+    Czml => "czml",
+    Gltf => "gltf",
+});
+
+/// Why a track cannot be sampled.
+#[derive(Debug, thiserror::Error)]
+pub enum ExportError {
+    #[error("allowed: {range}")]
+    Step { range: String },
+    #[error(
+        "allowed: a step that gives at most {max} sample times over the {duration:?} s maneuver"
+    )]
+    TooManySamples { max: u64, duration: f64 },
+}
+
+/// Samples closer than this are one (s): two microsecond epochs apart.
+const MIN_SPACING: f64 = 2e-6;
+
+/// How the renderer draws the bodies, handed in by the caller (this layer does not read the
+/// renderer): one sRGB colour per spacecraft, the body radius (m) and the maneuver's radius about
+/// its centre (m), the half-length of the axis drawn.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Style {
+    pub colors: Vec<[f32; 3]>,
+    pub sphere_radius: f64,
+    pub radius: f64,
+}
+
+/// The rotation point's and the axis's colour (sRGB): white, as the renderer's rotation point.
+const MARKER_COLOR: [f32; 3] = [1.0, 1.0, 1.0];
+
+/// The sampled maneuver, in the scene frame (m, m/s, s from t = 0).
+#[derive(Clone, Debug)]
+pub struct Track {
+    pub scene_name: String,
+    pub names: Vec<String>,
+    pub times: Vec<f64>,
+    /// `[k][i]`: spacecraft i at `times[k]`.
+    pub positions: Vec<Vec<Vector3<f64>>>,
+    pub velocities: Vec<Vec<Vector3<f64>>>,
+    pub rotation_point: Vec<Vector3<f64>>,
+    pub axis: Vec<Vector3<f64>>,
+    /// The rigid formation's attitude relative to the scene frame: identity at t = 0, the product
+    /// of the rotations' quaternions done so far (JGCD eq. 7's rotation by phi(t) about z).
+    pub attitude: Vec<UnitQuaternion<f64>>,
+    /// Start and end of every phase (spin-up, coast, spin-down) of every rotation.
+    pub boundaries: Vec<f64>,
+    pub point_moves: bool,
+}
+
+/// What a file needs besides the track.
+pub struct Header<'a> {
+    pub settings: &'a ExportSettings,
+    pub style: &'a Style,
+    /// UTC of writing (CCSDS CREATION_DATE), in microseconds since 1970.
+    pub created: crate::scene::Epoch,
+}
+
+/// Samples the plan (or, with `closed_loop`, its closed-loop flight): at the timeline's own
+/// samples (a fixed point's closed form at the closed loop's sample spacing), or every `step`
+/// seconds; both with every phase boundary and both ends.
+pub fn track(
+    scene: &Scene,
+    plan: ManeuverPlan,
+    closed_loop: bool,
+    step: Option<f64>,
+) -> Result<Track, ExportError> {
+    if let Some(h) = step {
+        EXPORT_STEP
+            .check(h)
+            .map_err(|e| ExportError::Step { range: e.0 })?;
+    }
+    let prefix = attitude_prefix(&plan);
+    let integration = scene.simulation.integration;
+    let rotation_steps: Vec<(f64, f64)> = plan
+        .rotations
+        .iter()
+        .map(|r| {
+            let per = (integration.steps / integration.sample_every.max(1)).max(1);
+            (r.start_time, r.profile.duration / per as f64)
+        })
+        .collect();
+    let (timeline, own): (Box<dyn Timeline>, Vec<f64>) = if closed_loop {
+        let tl = simulate(&plan, &scene.simulation_options(), &mut |_| {}).timeline;
+        let own = tl.samples().iter().map(|s| s.t).collect();
+        (Box::new(tl), own)
+    } else if plan.settings.model == Model::AccDynamic {
+        let tl = SampledTimeline::from_plan(&plan);
+        let own = tl.samples().iter().map(|s| s.t).collect();
+        (Box::new(tl), own)
+    } else {
+        let tl = PlanTimeline::new(plan);
+        let own = grid(&tl, &rotation_steps);
+        (Box::new(tl), own)
+    };
+    let times = sample_times(timeline.as_ref(), step, &own)?;
+    Ok(fill(timeline.as_ref(), times, &prefix))
+}
+
+/// The closed form's samples: each phase cut at the spacing the closed loop samples its rotation
+/// at (`[simulation]` steps / sample_every per rotation).
+fn grid(tl: &dyn Timeline, rotation_steps: &[(f64, f64)]) -> Vec<f64> {
+    let mut out = Vec::new();
+    for (a, b, _) in tl.phase_spans() {
+        let k = rotation_steps
+            .partition_point(|r| r.0 <= a)
+            .saturating_sub(1);
+        let h = rotation_steps.get(k).map_or(b - a, |r| r.1);
+        let n = ((b - a) / h).round().max(1.0) as usize;
+        out.extend((0..n).map(|j| a + (b - a) * j as f64 / n as f64));
+    }
+    out
+}
+
+/// The sorted, de-duplicated sample times: `own` (or every `step` s), every phase boundary and
+/// both ends.
+fn sample_times(
+    tl: &dyn Timeline,
+    step: Option<f64>,
+    own: &[f64],
+) -> Result<Vec<f64>, ExportError> {
+    let duration = tl.info().duration();
+    let t: Vec<f64> = match step {
+        Some(h) => {
+            let n = (duration / h).floor();
+            if n + 2.0 > EXPORT_SAMPLES.max as f64 {
+                return Err(ExportError::TooManySamples {
+                    max: EXPORT_SAMPLES.max,
+                    duration,
+                });
+            }
+            (0..=n as u64).map(|k| k as f64 * h).collect()
+        }
+        None => own.to_vec(),
+    };
+    let mut fixed: Vec<f64> = tl.phase_spans().iter().flat_map(|s| [s.0, s.1]).collect();
+    fixed.extend([0.0, duration]);
+    let mut all: Vec<(f64, bool)> = t.into_iter().map(|x| (x, false)).collect();
+    all.extend(fixed.into_iter().map(|x| (x, true)));
+    all.retain(|x| x.0.is_finite() && (0.0..=duration).contains(&x.0));
+    all.sort_by(|a, b| a.0.total_cmp(&b.0));
+    // Epochs are written to the microsecond: closer samples would share one, so they are one
+    // sample, and a phase boundary wins over a sample beside it.
+    let mut t: Vec<(f64, bool)> = Vec::with_capacity(all.len());
+    for x in all {
+        match t.last_mut() {
+            Some(last) if x.0 - last.0 < MIN_SPACING => {
+                if x.1 && !last.1 {
+                    *last = x;
+                }
+            }
+            _ => t.push(x),
+        }
+    }
+    let t: Vec<f64> = t.into_iter().map(|x| x.0).collect();
+    Ok(t)
+}
+
+/// The attitude at the start of each rotation: the product of the rotations before it.
+fn attitude_prefix(plan: &ManeuverPlan) -> Vec<UnitQuaternion<f64>> {
+    let mut q = UnitQuaternion::identity();
+    let mut out = vec![q];
+    for r in &plan.rotations {
+        q = UnitQuaternion::from_axis_angle(&r.rotation.axis, r.rotation.angle) * q;
+        out.push(q);
+    }
+    out
+}
+
+fn fill(tl: &dyn Timeline, times: Vec<f64>, prefix: &[UnitQuaternion<f64>]) -> Track {
+    let info = tl.info();
+    let mut track = Track {
+        scene_name: info.scene_name.clone(),
+        names: info.spacecraft_names.clone(),
+        times: Vec::with_capacity(times.len()),
+        positions: Vec::with_capacity(times.len()),
+        velocities: Vec::with_capacity(times.len()),
+        rotation_point: Vec::with_capacity(times.len()),
+        axis: Vec::with_capacity(times.len()),
+        attitude: Vec::with_capacity(times.len()),
+        boundaries: tl.phase_spans().iter().flat_map(|s| [s.0, s.1]).collect(),
+        point_moves: false,
+    };
+    track.boundaries.dedup();
+    for t in times {
+        let s = tl.snapshot(t);
+        let axis = Unit::new_normalize(s.axis);
+        let turn = UnitQuaternion::from_axis_angle(&axis, s.angle_turned);
+        track
+            .attitude
+            .push(turn * prefix[s.rotation_index.min(prefix.len() - 1)]);
+        track
+            .positions
+            .push(s.spacecraft.iter().map(|c| c.position).collect());
+        track
+            .velocities
+            .push(s.spacecraft.iter().map(|c| c.velocity).collect());
+        track.rotation_point.push(s.rotation_point);
+        track.axis.push(s.axis);
+        track.times.push(t);
+    }
+    let p0 = track.rotation_point.first().copied().unwrap_or_default();
+    let scale = track.positions[0]
+        .iter()
+        .map(|p| (p - p0).norm())
+        .fold(1.0, f64::max);
+    track.point_moves = track
+        .rotation_point
+        .iter()
+        .any(|p| (p - p0).norm() > 1e-9 * scale);
+    track
+}
+
+/// Writes the track in `format`.
+pub fn write(
+    format: ExportFormat,
+    track: &Track,
+    header: &Header,
+    w: &mut dyn Write,
+) -> std::io::Result<()> {
+    match format {
+        ExportFormat::Oem => oem::write(track, header, w),
+        ExportFormat::Aem => aem::write(track, header, w),
+        ExportFormat::Czml => czml::write(track, header, w),
+        ExportFormat::Gltf => gltf::write(track, header, w),
+    }
+}
+
+/// The name of a spacecraft as a CCSDS value: one line, no leading or trailing blanks.
+fn kvn_value(s: &str) -> String {
+    let v: String = s
+        .chars()
+        .map(|c| if c.is_control() { ' ' } else { c })
+        .collect();
+    let v = v.trim();
+    if v.is_empty() {
+        "UNNAMED".into()
+    } else {
+        v.to_string()
+    }
+}
