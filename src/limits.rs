@@ -295,6 +295,10 @@ pub const EXPORT_SAMPLES: Count = Count {
     max: 1_000_000,
 };
 
+/// `pivot export`: at most this many spacecraft states (sample times x spacecraft), about 1.2 GB
+/// held while writing; the swarm of 10 000 at its own 2001 samples is 20 million.
+pub const EXPORT_STATES: u64 = 25_000_000;
+
 /// `[export].origin`: at most this far from the frame's centre (m), where f64 still resolves a
 /// tenth of a millimetre.
 pub const EXPORT_ORIGIN: Span = Span::closed(0.0, 1.0e12, "m from the frame's centre");

@@ -302,7 +302,9 @@ fn run_export(args: &ExportArgs) -> Result<(), CliError> {
     let statics = pivot::render::SceneStatics::new(scene.timeline(plan.clone(), false).as_ref());
     let track =
         pivot::export::track(&scene, plan, args.closed_loop, args.step).map_err(|e| match e {
-            ExportError::Step { .. } | ExportError::TooManySamples { .. } => {
+            ExportError::Step { .. }
+            | ExportError::TooManySamples { .. }
+            | ExportError::TooManyStates { .. } => {
                 CliError::flag("--step", format!("{:?}", args.step.unwrap_or_default()), e)
             }
         })?;

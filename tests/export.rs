@@ -428,6 +428,9 @@ fn bad_input_is_one_line_with_status_2_and_no_file() {
         let (_, o) = export(&dir, "default.toml", "oem", &["--step", step]);
         refused(&dir, &o, "--step");
     }
+    // 80 001 sample times of 10 000 spacecraft: over the states a file may hold.
+    let (_, o) = export(&dir, "swarm-10000.toml", "oem", &["--step", "1"]);
+    refused(&dir, &o, "states");
     let (_, o) = export(&dir, "default.toml", "kml", &[]);
     assert_eq!(o.status.code(), Some(2));
     let o = pivot(&[

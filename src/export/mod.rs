@@ -11,7 +11,7 @@ use std::io::Write;
 
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 
-use crate::limits::{EXPORT_SAMPLES, EXPORT_STEP};
+use crate::limits::{EXPORT_SAMPLES, EXPORT_STATES, EXPORT_STEP};
 use crate::scene::{ExportSettings, Scene};
 use crate::sim::closed_loop::simulate;
 use crate::sim::model::{Model, UnknownName};
@@ -44,6 +44,14 @@ pub enum ExportError {
         "allowed: a step that gives at most {max} sample times over the {duration:?} s maneuver"
     )]
     TooManySamples { max: u64, duration: f64 },
+    #[error(
+        "{times} sample times of {spacecraft} spacecraft are over {max} states; allowed: a step that gives at most {max} (sample times x spacecraft)"
+    )]
+    TooManyStates {
+        max: u64,
+        times: usize,
+        spacecraft: usize,
+    },
 }
 
 /// Samples closer than this are one (s): two microsecond epochs apart.
@@ -127,6 +135,14 @@ pub fn track(
         (Box::new(tl), own)
     };
     let times = sample_times(timeline.as_ref(), step, &own)?;
+    let spacecraft = timeline.info().spacecraft_names.len();
+    if (times.len() as u64).saturating_mul(spacecraft as u64) > EXPORT_STATES {
+        return Err(ExportError::TooManyStates {
+            max: EXPORT_STATES,
+            times: times.len(),
+            spacecraft,
+        });
+    }
     Ok(fill(timeline.as_ref(), times, &prefix))
 }
 
