@@ -305,7 +305,8 @@ fn run_export(args: &ExportArgs) -> Result<(), CliError> {
             ExportError::Step { .. }
             | ExportError::TooManySamples { .. }
             | ExportError::TooManyStates { .. } => {
-                CliError::flag("--step", format!("{:?}", args.step.unwrap_or_default()), e)
+                let step = args.step.map(|h| format!("{h:?}"));
+                CliError::flag("--step", step.unwrap_or("(not given)".into()), e)
             }
         })?;
     let style = Style {
