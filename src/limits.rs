@@ -359,6 +359,26 @@ pub const TEXT_REPORT_SPACECRAFT_MAX: usize = 100;
 /// Spacecraft with the least fuel left that a summarised text report still lists.
 pub const TEXT_REPORT_LIMITING_LISTED: usize = 10;
 
+/// `pivot export --step`: the sampling interval (s).
+pub const EXPORT_STEP: Span = Span::closed(1.0e-3, 1.0e9, "s");
+
+/// `pivot export`: at most this many sample times (a `--step` that would need more is refused).
+pub const EXPORT_SAMPLES: Count = Count {
+    min: 2,
+    max: 1_000_000,
+};
+
+/// `pivot export`: at most this many spacecraft states (sample times x spacecraft), about 1.2 GB
+/// held while writing; the swarm of 10 000 at its own 2001 samples is 20 million.
+pub const EXPORT_STATES: u64 = 25_000_000;
+
+/// `[export].origin`: at most this far from the frame's centre (m), where f64 still resolves a
+/// tenth of a millimetre.
+pub const EXPORT_ORIGIN: Span = Span::closed(0.0, 1.0e12, "m from the frame's centre");
+
+/// `[export].center_name`: at most this many characters.
+pub const EXPORT_NAME_LEN: usize = 64;
+
 #[cfg(test)]
 mod tests {
     use super::*;
