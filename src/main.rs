@@ -316,6 +316,9 @@ mod montecarlo {
     use pivot::montecarlo_report::{self as mr, CompareEntry, Job, JobHeader};
     use pivot::sim::engine::Dynamics;
     use pivot::sim::model::Model;
+    use pivot::sim::montecarlo::campaign::{
+        CampaignFlights, fly_campaign_nominal, fly_campaign_runs,
+    };
     use pivot::sim::montecarlo::{
         MonteCarloSpec, RunRecord, choice_settings, fly_nominal, fly_runs, shard_range,
     };
@@ -383,6 +386,9 @@ mod montecarlo {
     fn fly(args: &MonteCarloArgs, path: &Path) -> Result<(), CliError> {
         let shard = check_flags(args)?;
         let scene = Scene::load(path)?;
+        if scene.campaign.is_some() {
+            return fly_campaign(args, &scene, shard);
+        }
         let plan = plan_scene(&scene)?;
         let mut spec = scene.montecarlo;
         spec.runs = args.runs.unwrap_or(spec.runs);
@@ -485,15 +491,97 @@ mod montecarlo {
     }
 
     fn merge(files: &[PathBuf], json: bool) -> Result<(), CliError> {
-        let mut shards = Vec::new();
+        let (mut plain, mut campaigns) = (Vec::new(), Vec::new());
         for f in files {
             let text = std::fs::read_to_string(f).map_err(|e| io_failure(f, "read", e))?;
             let name = f.display().to_string();
-            let job = mr::parse_shard(&name, &text)?;
-            shards.push((name, job));
+            match mr::parse_any_shard(&name, &text)? {
+                mr::AnyShard::Plain(job) => plain.push((name, *job)),
+                mr::AnyShard::Campaign(job) => campaigns.push((name, *job)),
+            }
+            if !plain.is_empty() && !campaigns.is_empty() {
+                let why = "mixes campaign and plain shards; merge the shards of one job";
+                return Err(CliError::flag("FILE", f.display(), why));
+            }
         }
-        let job = mr::merge(shards)?;
-        finish(&job, None, json)
+        if campaigns.is_empty() {
+            return finish(&mr::merge(plain)?, None, json);
+        }
+        finish_campaign(&mr::merge_campaign(campaigns)?, None, json)
+    }
+
+    /// A scene with `[campaign]`: each strategy's campaign planned once, then every run flies
+    /// each strategy's retargets in closed loop with the same drawn errors.
+    fn fly_campaign(
+        args: &MonteCarloArgs,
+        scene: &Scene,
+        shard: Option<(u64, u64)>,
+    ) -> Result<(), CliError> {
+        if args.compare {
+            let why = "a campaign flies each of its strategies already; drop --compare";
+            return Err(CliError::flag(
+                "--compare",
+                format!("with {}", scene.file),
+                why,
+            ));
+        }
+        let mut spec = scene.montecarlo;
+        spec.runs = args.runs.unwrap_or(spec.runs);
+        spec.seed = args.seed.unwrap_or(spec.seed);
+        let result = scene.run_campaign(None, &|| {})?;
+        let flights = CampaignFlights::new(&result, &scene.plan);
+        let options = scene.simulation_options();
+        let setup = mr::CampaignSetup {
+            strategies: result.runs.iter().map(|r| r.strategy.to_string()).collect(),
+            nominal_lifetime: flights.flights.iter().map(|f| f.nominal_lifetime).collect(),
+            reserve: flights.reserve,
+            nominal: fly_campaign_nominal(&flights, &options, spec.dynamics),
+        };
+        let range = shard.map_or(0..spec.runs, |(k, n)| shard_range(spec.runs, k, n));
+        let stop = output::cooperative_stop();
+        let bar = runs_bar(range.end - range.start);
+        let records = fly_campaign_runs(
+            &flights,
+            &options,
+            &spec,
+            range.clone(),
+            stop.flag(),
+            &|| bar.inc(1),
+        );
+        bar.finish_and_clear();
+        let job = mr::CampaignJob {
+            header: mr::campaign_header(scene, spec.seed, spec.runs),
+            setup,
+            records,
+            shard,
+        };
+        finish_campaign(&job, args.csv.as_deref(), args.json)?;
+        match stop.signal() {
+            Some(signal) => Err(CliError::Interrupted {
+                signal,
+                done: job.records.len(),
+                of: range.end - range.start,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// The campaign's CSV (atomic) and its summary on stdout.
+    fn finish_campaign(
+        job: &mr::CampaignJob,
+        csv: Option<&Path>,
+        json: bool,
+    ) -> Result<(), CliError> {
+        if let Some(p) = csv {
+            write_atomic(p, |w| mr::write_campaign_csv(job, w))?;
+        }
+        match json {
+            true => {
+                let v = mr::campaign_json(job);
+                emit(&(serde_json::to_string_pretty(&v).unwrap_or_default() + "\n"))
+            }
+            false => emit(&mr::campaign_text(job)),
+        }
     }
 }
 

@@ -9,6 +9,7 @@ use serde_json::{Value, json};
 
 use crate::scene::Scene;
 use crate::sim::engine::Dynamics;
+use crate::sim::montecarlo::campaign::{CampaignRun, LifetimeSummary};
 use crate::sim::montecarlo::{RunRecord, Stats, Summary, paired_difference};
 
 /// What identifies a job: the scene (its name, a fingerprint of its parsed values, its
@@ -415,41 +416,12 @@ pub fn merge(shards: Vec<(String, Job)>) -> Result<Job, MergeError> {
             want: 0,
         });
     };
-    let count = first.shard.map_or(1, |s| s.1);
-    let mut by_index: Vec<Option<Job>> = vec![None; count as usize];
+    let mut parts = Vec::new();
     for (file, job) in shards {
         check_same(&file, &first_file, &first, &job)?;
-        let (index, c) = job.shard.unwrap_or((1, 1));
-        if index == 0 || index > c {
-            return Err(MergeError::NotAShard {
-                file,
-                reason: format!("shard {index}/{c} is not one of 1/{c} to {c}/{c}"),
-            });
-        }
-        let slot = &mut by_index[index as usize - 1];
-        if slot.is_some() {
-            return Err(MergeError::Overlap { file, index, count });
-        }
-        *slot = Some(job);
+        parts.push((file, job.shard.unwrap_or((1, 1)), job.records));
     }
-    let runs = first.header.runs_requested;
-    let mut records = Vec::with_capacity(runs as usize);
-    for (k, job) in by_index.into_iter().enumerate() {
-        let index = k as u64 + 1;
-        let want = crate::sim::montecarlo::shard_range(runs, index, count);
-        let have = job.map(|j| j.records).unwrap_or_default();
-        let complete = have.len() as u64 == want.end - want.start
-            && have.iter().zip(want.clone()).all(|(r, i)| r.run == i);
-        if !complete {
-            return Err(MergeError::Missing {
-                index,
-                count,
-                have: have.len(),
-                want: want.end - want.start,
-            });
-        }
-        records.extend(have);
-    }
+    let records = stitch(parts, first.header.runs_requested, |r| r.run)?;
     Ok(Job {
         records,
         shard: None,
@@ -460,7 +432,28 @@ pub fn merge(shards: Vec<(String, Job)>) -> Result<Job, MergeError> {
 
 /// `job` (from `file`) belongs to the same job as `first` (from `first_file`).
 fn check_same(file: &str, first_file: &str, first: &Job, job: &Job) -> Result<(), MergeError> {
-    let (a, b) = (&first.header, &job.header);
+    let count = |j: &Job| j.shard.map_or(1, |s| s.1);
+    let (a, b) = ((&first.header, count(first)), (&job.header, count(job)));
+    check_header(file, first_file, a, b)?;
+    if first.nominal != job.nominal || first.nominal_free_space != job.nominal_free_space {
+        return Err(MergeError::Mismatch {
+            file: file.to_string(),
+            first: first_file.to_string(),
+            what: "the job",
+            this: job.header.fingerprint.clone(),
+            other: first.header.fingerprint.clone(),
+        });
+    }
+    Ok(())
+}
+
+/// The header and shard count `b` (from `file`) are those of `a` (from `first_file`).
+fn check_header(
+    file: &str,
+    first_file: &str,
+    (a, ca): (&JobHeader, u64),
+    (b, cb): (&JobHeader, u64),
+) -> Result<(), MergeError> {
     let differs = |what: &'static str, this: String, other: String| MergeError::Mismatch {
         file: file.to_string(),
         first: first_file.to_string(),
@@ -482,7 +475,6 @@ fn check_same(file: &str, first_file: &str, first: &Job, job: &Job) -> Result<()
         let (t, o) = (b.runs_requested.to_string(), a.runs_requested.to_string());
         return Err(differs("the number of runs", t, o));
     }
-    let (ca, cb) = (first.shard.map_or(1, |s| s.1), job.shard.map_or(1, |s| s.1));
     if ca != cb {
         return Err(differs(
             "the number of shards",
@@ -490,8 +482,7 @@ fn check_same(file: &str, first_file: &str, first: &Job, job: &Job) -> Result<()
             ca.to_string(),
         ));
     }
-    if a != b || first.nominal != job.nominal || first.nominal_free_space != job.nominal_free_space
-    {
+    if a != b {
         return Err(differs(
             "the job",
             b.fingerprint.clone(),
@@ -554,4 +545,348 @@ pub fn compare_text(job: &Job) -> String {
         );
     }
     out
+}
+
+/// What a campaign job flew besides its header: the strategies in order, the planner's lifetime
+/// of each, the reserve, and every strategy's closed-loop flight without errors.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CampaignSetup {
+    pub strategies: Vec<String>,
+    pub nominal_lifetime: Vec<usize>,
+    pub reserve: f64,
+    pub nominal: CampaignRun,
+}
+
+/// A campaign job's outcome (`pivot montecarlo` of a scene with `[campaign]`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CampaignJob {
+    pub header: JobHeader,
+    pub setup: CampaignSetup,
+    pub records: Vec<CampaignRun>,
+    pub shard: Option<(u64, u64)>,
+}
+
+/// The part of a campaign shard that merge needs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CampaignShardPart {
+    pub index: u64,
+    pub count: u64,
+    pub records: Vec<CampaignRun>,
+}
+
+/// The header of a campaign job: its fingerprint also covers the `[campaign]` table, so shards of
+/// campaigns that differ only there do not merge.
+pub fn campaign_header(scene: &Scene, seed: u64, runs: u64) -> JobHeader {
+    let mut h = JobHeader::new(scene, seed, runs);
+    let text = format!("{}|{:?}", h.fingerprint, scene.campaign);
+    let mut f: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        f ^= u64::from(b);
+        f = f.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h.fingerprint = format!("{f:016x}");
+    h
+}
+
+impl CampaignJob {
+    /// The summary of strategy `k`.
+    pub fn summary(&self, k: usize) -> LifetimeSummary {
+        let centroid = self.setup.strategies.iter().position(|s| s == "centroid");
+        let nominal = self.setup.nominal_lifetime[k];
+        let n = self.header.spacecraft.len();
+        LifetimeSummary::of(&self.records, (k, nominal, centroid), n)
+    }
+}
+
+/// Lifetime statistics with the minimum (retargets).
+fn lifetime_json(s: &LifetimeSummary) -> Value {
+    let mut v = stats_json(&s.lifetime);
+    if let (Some(o), Some(min)) = (v.as_object_mut(), s.min) {
+        o.insert("min".into(), json!(min));
+    }
+    v
+}
+
+/// The campaign summary as one JSON object; a shard's also carries its runs for merge.
+pub fn campaign_json(job: &CampaignJob) -> Value {
+    let (h, setup) = (&job.header, &job.setup);
+    let rows = setup.strategies.iter().enumerate().map(|(k, name)| {
+        let s = job.summary(k);
+        let (p, (lo, hi)) = s.p_below_nominal();
+        json!({
+            "strategy": name,
+            "runs": s.runs,
+            "lifetime": lifetime_json(&s),
+            "nominal_lifetime": setup.nominal_lifetime[k],
+            "nominal_closed_loop_lifetime": setup.nominal.strategies[k].completed,
+            "p_below_nominal": p,
+            "p_below_nominal_ci95": [lo, hi],
+            "censored": s.censored,
+            "exhausted_by": h.spacecraft.iter().zip(&s.exhausted_by)
+                .map(|(n, c)| json!({"spacecraft": n, "runs": c})).collect::<Vec<_>>(),
+            "fuel_used_total": stats_json(&s.fuel_used_total),
+            "lifetime_minus_centroid": s.minus_centroid
+                .map(|(m, (a, b))| json!({"mean": m, "ci95": [a, b]})),
+        })
+    });
+    let mut v = json!({
+        "scene": h.scene,
+        "runs": job.records.len(),
+        "runs_requested": h.runs_requested,
+        "seed": h.seed,
+        "dynamics": h.dynamics,
+        "mean_motion": h.mean_motion,
+        "reserve": setup.reserve,
+        "campaign": rows.collect::<Vec<_>>(),
+        "job": h,
+        "campaign_setup": setup,
+    });
+    if let (Some((index, count)), Some(o)) = (job.shard, v.as_object_mut()) {
+        let part = CampaignShardPart {
+            index,
+            count,
+            records: job.records.clone(),
+        };
+        o.insert("campaign_shard".into(), json!(part));
+    }
+    v
+}
+
+/// A lifetime for the table: whole retargets as integers, a mean or spread to 2 decimals.
+fn life(v: f64) -> String {
+    match v.fract() == 0.0 {
+        true => format!("{v:.0}"),
+        false => format!("{v:.2}"),
+    }
+}
+
+/// The human-readable campaign summary: one row per strategy, then who ended the runs.
+pub fn campaign_text(job: &CampaignJob) -> String {
+    let (h, setup) = (&job.header, &job.setup);
+    let mut out = format!("Monte Carlo of campaign {}\n", h.scene);
+    let _ = writeln!(
+        out,
+        "{} of {} runs (seed {}), dynamics: {}, reserve {} kg; lifetimes in retargets, each run \
+         flying every strategy's nominal retargets in closed loop",
+        job.records.len(),
+        h.runs_requested,
+        h.seed,
+        h.dynamics,
+        setup.reserve
+    );
+    let _ = writeln!(
+        out,
+        "{:<10} {:>7} {:>7} {:>8} {:>7} {:>5} {:>5} {:>5} {:>5} {:>5} {:>5} {:>11} {:>8}  lifetime - centroid, 95 % interval",
+        "strategy",
+        "planned",
+        "closed",
+        "mean",
+        "std",
+        "p5",
+        "p50",
+        "p95",
+        "p99",
+        "min",
+        "max",
+        "P(<planned)",
+        "censored",
+    );
+    for (k, name) in setup.strategies.iter().enumerate() {
+        campaign_row(&mut out, job, k, name);
+    }
+    for (k, name) in setup.strategies.iter().enumerate() {
+        let s = job.summary(k);
+        let by: Vec<String> = h
+            .spacecraft
+            .iter()
+            .zip(&s.exhausted_by)
+            .map(|(n, c)| format!("{n} {c}"))
+            .collect();
+        let _ = writeln!(out, "{name}: runs ended by {}", by.join(", "));
+    }
+    out
+}
+
+fn campaign_row(out: &mut String, job: &CampaignJob, k: usize, name: &str) {
+    let s = job.summary(k);
+    let cells = match &s.lifetime {
+        Some(l) => [
+            l.mean,
+            l.std,
+            l.p5,
+            l.p50,
+            l.p95,
+            l.p99,
+            s.min.unwrap_or(l.p5),
+            l.max,
+        ]
+        .map(life),
+        None => std::array::from_fn(|_| "-".to_string()),
+    };
+    let d = match s.minus_centroid {
+        Some((m, (a, b))) => format!("{m:+.2} ({a:+.2} to {b:+.2})"),
+        None => "-".into(),
+    };
+    let _ = write!(
+        out,
+        "{name:<10} {:>7} {:>7}",
+        job.setup.nominal_lifetime[k], job.setup.nominal.strategies[k].completed
+    );
+    for (c, w) in cells.iter().zip([8, 7, 5, 5, 5, 5, 5, 5]) {
+        let _ = write!(out, " {c:>w$}");
+    }
+    let _ = writeln!(
+        out,
+        " {:>11.4} {:>8}  {d}",
+        s.p_below_nominal().0,
+        s.censored
+    );
+}
+
+/// One row per (run, strategy): the retargets completed, whether the nominal list ran out first
+/// (censored), the spacecraft that ended it, and the fuel used in all and per spacecraft.
+pub fn write_campaign_csv(job: &CampaignJob, out: &mut dyn Write) -> std::io::Result<()> {
+    let names = &job.header.spacecraft;
+    let mut header =
+        String::from("run,strategy,retargets_completed,censored,exhausted_by,fuel_used_total");
+    for n in names {
+        let _ = write!(header, ",{}", csv_field(&format!("{n}_fuel_used")));
+    }
+    writeln!(out, "{header}")?;
+    for r in &job.records {
+        for (k, l) in r.strategies.iter().enumerate() {
+            let by = l
+                .exhausted_by
+                .map(|i| csv_field(&names[i]))
+                .unwrap_or_default();
+            let mut row = format!(
+                "{},{},{},{},{by},{}",
+                r.run,
+                job.setup.strategies[k],
+                l.completed,
+                l.censored(),
+                l.fuel_used_total()
+            );
+            for u in &l.fuel_used {
+                let _ = write!(row, ",{u}");
+            }
+            writeln!(out, "{row}")?;
+        }
+    }
+    Ok(())
+}
+
+/// A shard file's job, plain or campaign, as merge reads it.
+pub enum AnyShard {
+    Plain(Box<Job>),
+    Campaign(Box<CampaignJob>),
+}
+
+/// Reads one shard file: a campaign shard carries `campaign_shard`, a plain one `shard`.
+pub fn parse_any_shard(file: &str, text: &str) -> Result<AnyShard, MergeError> {
+    let bad = |reason: String| MergeError::NotAShard {
+        file: file.to_string(),
+        reason,
+    };
+    let v: Value = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+    if v.get("campaign_shard").is_none() {
+        return parse_shard(file, text).map(|j| AnyShard::Plain(Box::new(j)));
+    }
+    let take = |key: &str| {
+        v.get(key)
+            .cloned()
+            .ok_or_else(|| bad(format!("no \"{key}\"")))
+    };
+    let header: JobHeader = serde_json::from_value(take("job")?).map_err(|e| bad(e.to_string()))?;
+    let setup: CampaignSetup =
+        serde_json::from_value(take("campaign_setup")?).map_err(|e| bad(e.to_string()))?;
+    let part: CampaignShardPart =
+        serde_json::from_value(take("campaign_shard")?).map_err(|e| bad(e.to_string()))?;
+    Ok(AnyShard::Campaign(Box::new(CampaignJob {
+        header,
+        setup,
+        records: part.records,
+        shard: Some((part.index, part.count)),
+    })))
+}
+
+/// The shards of one campaign job as that job run whole (refused as `merge` refuses).
+pub fn merge_campaign(shards: Vec<(String, CampaignJob)>) -> Result<CampaignJob, MergeError> {
+    let Some((first_file, first)) = shards.first().cloned() else {
+        return Err(MergeError::Missing {
+            index: 1,
+            count: 1,
+            have: 0,
+            want: 0,
+        });
+    };
+    let count = |j: &CampaignJob| j.shard.map_or(1, |s| s.1);
+    let mut parts = Vec::new();
+    for (file, job) in shards {
+        let (a, b) = ((&first.header, count(&first)), (&job.header, count(&job)));
+        check_header(&file, &first_file, a, b)?;
+        if job.setup != first.setup {
+            let what = "the campaign's nominal flight";
+            let (t, o) = (
+                job.header.fingerprint.clone(),
+                first.header.fingerprint.clone(),
+            );
+            return Err(MergeError::Mismatch {
+                file,
+                first: first_file,
+                what,
+                this: t,
+                other: o,
+            });
+        }
+        parts.push((file, job.shard.unwrap_or((1, 1)), job.records));
+    }
+    let records = stitch(parts, first.header.runs_requested, |r| r.run)?;
+    Ok(CampaignJob {
+        records,
+        shard: None,
+        ..first
+    })
+}
+
+/// The runs of shards `(file, (index, count), runs)` in run order: refused where a shard is out
+/// of range or given twice, or one is missing or incomplete.
+fn stitch<T>(
+    parts: Vec<(String, (u64, u64), Vec<T>)>,
+    runs: u64,
+    run_of: fn(&T) -> u64,
+) -> Result<Vec<T>, MergeError> {
+    let count = parts.first().map_or(1, |p| p.1.1);
+    let mut by_index: Vec<Option<Vec<T>>> = (0..count).map(|_| None).collect();
+    for (file, (index, c), records) in parts {
+        if index == 0 || index > c {
+            return Err(MergeError::NotAShard {
+                file,
+                reason: format!("shard {index}/{c} is not one of 1/{c} to {c}/{c}"),
+            });
+        }
+        let slot = &mut by_index[index as usize - 1];
+        if slot.is_some() {
+            return Err(MergeError::Overlap { file, index, count });
+        }
+        *slot = Some(records);
+    }
+    let mut out = Vec::with_capacity(runs as usize);
+    for (k, have) in by_index.into_iter().enumerate() {
+        let index = k as u64 + 1;
+        let want = crate::sim::montecarlo::shard_range(runs, index, count);
+        let have = have.unwrap_or_default();
+        let complete = have.len() as u64 == want.end - want.start
+            && have.iter().zip(want.clone()).all(|(r, i)| run_of(r) == i);
+        if !complete {
+            return Err(MergeError::Missing {
+                index,
+                count,
+                have: have.len(),
+                want: want.end - want.start,
+            });
+        }
+        out.extend(have);
+    }
+    Ok(out)
 }

@@ -654,3 +654,177 @@ fn sigterm_stops_too_and_the_json_counts_the_runs_it_covers() {
     assert_eq!(v["runs"].as_u64(), Some(n as u64));
     assert_eq!(v["runs_requested"], 100_000);
 }
+
+const CAMPAIGN_SCENE: &str = "scenes/montecarlo-campaign-acc-planar.toml";
+
+/// The shipped campaign scene, its nominal campaign and its flights.
+fn campaign_flights() -> (
+    Scene,
+    pivot::sim::campaign::CampaignResult,
+    pivot::sim::montecarlo::campaign::CampaignFlights,
+) {
+    use pivot::sim::montecarlo::campaign::CampaignFlights;
+    let scene = Scene::load(&repo(CAMPAIGN_SCENE)).unwrap();
+    let result = scene.run_campaign(None, &|| {}).unwrap();
+    let flights = CampaignFlights::new(&result, &scene.plan);
+    (scene, result, flights)
+}
+
+#[test]
+fn a_campaign_without_dispersions_flies_its_nominal_closed_loop_flight_in_every_run() {
+    use pivot::sim::montecarlo::campaign::{fly_campaign_nominal, fly_campaign_run};
+    let (scene, result, flights) = campaign_flights();
+    let options = scene.simulation_options();
+    let nominal = fly_campaign_nominal(&flights, &options, Dynamics::Free);
+    let mut zero = spec(Dispersions::NONE, Dynamics::Free);
+    zero.seed = 9;
+    for run in 0..3 {
+        let r = fly_campaign_run(&flights, &options, &zero, run);
+        assert_eq!(r.strategies, nominal.strategies, "run {run}");
+    }
+    for (k, (planned, flown)) in result.runs.iter().zip(&nominal.strategies).enumerate() {
+        let reserve = result.reserve;
+        // The planner ends a tank at its reserve where the optimum is on that boundary; the PD loop
+        // tracks the same trajectory from a state that drifts a little and burns a little more, so
+        // closed loop may fall short of the planner's lifetime by the one retarget that ends at the
+        // boundary, never more and never beyond it (the plan is not re-planned).
+        let (n_plan, n_flown) = (planned.completed(), flown.completed);
+        assert!(
+            n_flown <= n_plan && n_flown + 1 >= n_plan,
+            "{k}: {n_flown} of {n_plan}"
+        );
+        let planned_fuel: f64 = planned.retargets[..n_flown]
+            .iter()
+            .flat_map(|r| r.fuel_used.iter())
+            .sum();
+        if flown.censored() {
+            assert_eq!(n_flown, n_plan);
+            assert!(flown.fuel_used_total() >= planned_fuel * (1.0 - 1e-9));
+            assert!((flown.fuel_used_total() - planned_fuel).abs() < 0.02 * planned_fuel);
+        } else {
+            // The retarget that ended it left a tank below the reserve.
+            let i = flown.exhausted_by.unwrap();
+            assert!(
+                flights.spacecraft[i].fuel - flown.fuel_used[i] < reserve,
+                "{k}"
+            );
+        }
+    }
+    // On this scene the min-fuel plan's last retarget ends SC1 on its reserve: closed loop loses it.
+    let lives: Vec<(usize, usize)> = result
+        .runs
+        .iter()
+        .zip(&nominal.strategies)
+        .map(|(p, f)| (p.completed(), f.completed))
+        .collect();
+    assert_eq!(lives, [(7, 7), (8, 7), (8, 8)]);
+}
+
+#[test]
+fn campaign_runs_are_the_same_on_1_and_2_threads_and_2_shards_merge_to_one_run() {
+    let s = repo(CAMPAIGN_SCENE);
+    let s = s.to_str().unwrap();
+    let dir = common::temp_dir("mc-campaign");
+    let (a, b) = (dir.join("a.csv"), dir.join("b.csv"));
+    let args = |csv: &PathBuf| {
+        [
+            "montecarlo",
+            s,
+            "--runs",
+            "6",
+            "--seed",
+            "3",
+            "--json",
+            "--csv",
+        ]
+        .iter()
+        .map(|x| x.to_string())
+        .chain([csv.to_str().unwrap().to_string()])
+        .collect::<Vec<_>>()
+    };
+    let (aa, ba) = (args(&a), args(&b));
+    let one = run_ok(&aa.iter().map(String::as_str).collect::<Vec<_>>(), "1");
+    let two = run_ok(&ba.iter().map(String::as_str).collect::<Vec<_>>(), "2");
+    assert_eq!(one, two);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    // A header, then one row per (run, strategy).
+    assert_eq!(
+        std::fs::read_to_string(&a).unwrap().lines().count(),
+        1 + 6 * 3
+    );
+    let v: serde_json::Value = serde_json::from_slice(&one).unwrap();
+    let rows = v["campaign"].as_array().unwrap();
+    let names: Vec<&str> = rows
+        .iter()
+        .map(|r| r["strategy"].as_str().unwrap())
+        .collect();
+    assert_eq!(names, ["centroid", "min-fuel", "equalised"]);
+    for r in rows {
+        let life = &r["lifetime"];
+        let (min, max) = (life["min"].as_f64().unwrap(), life["max"].as_f64().unwrap());
+        let nominal = r["nominal_lifetime"].as_f64().unwrap();
+        // The nominal list is the cap.
+        assert!(min >= 1.0 && min <= max && max <= nominal, "{r}");
+        let ended: u64 = r["exhausted_by"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|e| e["runs"].as_u64().unwrap())
+            .sum();
+        assert_eq!(ended + r["censored"].as_u64().unwrap(), 6);
+    }
+    // Against itself the paired difference is exactly 0.
+    assert_eq!(rows[0]["lifetime_minus_centroid"]["mean"], 0.0);
+    let files: Vec<PathBuf> = (1..=2)
+        .map(|k| {
+            let shard = format!("{k}/2");
+            let out = run_ok(
+                &[
+                    "montecarlo",
+                    s,
+                    "--runs",
+                    "6",
+                    "--seed",
+                    "3",
+                    "--json",
+                    "--shard",
+                    &shard,
+                ],
+                "2",
+            );
+            let path = dir.join(format!("shard-{k}.json"));
+            std::fs::write(&path, out).unwrap();
+            path
+        })
+        .collect();
+    let f: Vec<&str> = files.iter().map(|p| p.to_str().unwrap()).collect();
+    let merged = run_ok(&["montecarlo", "merge", f[1], f[0], "--json"], "1");
+    assert_eq!(
+        String::from_utf8_lossy(&merged),
+        String::from_utf8_lossy(&one)
+    );
+    run_bad(&["montecarlo", "merge", f[0]], &["shard 2/2 is missing"]);
+    // A plain job's shard does not merge with a campaign's.
+    let plain = quick_scene("mc-campaign-plain", "");
+    let p = shard_files(&plain, "4", "3", 2);
+    run_bad(
+        &["montecarlo", "merge", f[0], p[1].to_str().unwrap()],
+        &["mixes campaign and plain shards"],
+    );
+}
+
+#[test]
+fn a_campaign_refuses_compare_and_its_table_names_every_strategy() {
+    let s = repo(CAMPAIGN_SCENE);
+    let s = s.to_str().unwrap();
+    run_bad(
+        &["montecarlo", s, "--compare", "--runs", "2"],
+        &["--compare", "drop --compare"],
+    );
+    let text = String::from_utf8(run_ok(&["montecarlo", s, "--runs", "3"], "2")).unwrap();
+    assert!(text.contains("3 of 3 runs (seed 1)"), "{text}");
+    for name in ["centroid", "min-fuel", "equalised"] {
+        assert!(text.contains(&format!("{name}: runs ended by")), "{text}");
+    }
+    assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
+}

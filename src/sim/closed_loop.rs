@@ -113,6 +113,8 @@ impl FlightStart {
 #[derive(Clone, Debug, PartialEq)]
 pub struct FlightEnd {
     pub positions: Vec<Vector3<f64>>,
+    /// The true velocities, so that a later flight can start from this one's end.
+    pub velocities: Vec<Vector3<f64>>,
     pub fuel: Vec<f64>,
     pub dry: Vec<DryEvent>,
     /// Per spacecraft, its largest distance from its reference at any step (m).
@@ -171,6 +173,7 @@ pub fn fly_rotations<N: NoiseSource>(
     }
     FlightEnd {
         positions,
+        velocities,
         fuel,
         dry,
         worst_tracking: worst,

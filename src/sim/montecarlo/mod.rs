@@ -16,6 +16,8 @@ use super::engine::{Dynamics, Hooks, NoNoise, Truth};
 use super::model::{PlanSettings, RotationPointChoice, Spacecraft, UnknownName, named_choice};
 use super::plan::ManeuverPlan;
 
+pub mod campaign;
+
 /// mu of the Earth (m^3/s^2, EGM96/WGS 84), for `orbit_radius`: n = sqrt(mu / r^3).
 pub const MU_EARTH: f64 = 3.986_004_418e14;
 
@@ -411,10 +413,16 @@ pub fn paired_difference(
             d.push(value(&b[j]) - value(r));
         }
     }
+    mean_ci95(&d)
+}
+
+/// The mean of `d` and its 95 % interval (mean +- 1.96 s / sqrt(n), the normal approximation);
+/// None for fewer than two values.
+pub fn mean_ci95(d: &[f64]) -> Option<(f64, (f64, f64))> {
     if d.len() < 2 {
         return None;
     }
-    let s = Stats::of(&d)?;
+    let s = Stats::of(d)?;
     let half = 1.959_963_984_540_054 * s.std / (d.len() as f64).sqrt();
     Some((s.mean, (s.mean - half, s.mean + half)))
 }
