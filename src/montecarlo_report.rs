@@ -289,6 +289,10 @@ fn dry_lines(out: &mut String, job: &Job, s: &Summary) {
             h.spacecraft[l], s.limiting_count[l], s.runs
         );
     }
+    // In free space the nominal run is its own free-space run: the line would always say +0.
+    if h.dynamics != "hill" {
+        return;
+    }
     let free = job.nominal_free_space.fuel_used_total;
     let extra = extra_fuel(job);
     let pct = if free > 0.0 {

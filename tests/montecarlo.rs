@@ -828,3 +828,38 @@ fn a_campaign_refuses_compare_and_its_table_names_every_strategy() {
     }
     assert!(!text.contains("NaN") && !text.contains("inf"), "{text}");
 }
+
+#[test]
+fn the_compare_figure_draws_a_choice_equal_to_the_scenes_once_and_names_both() {
+    // Table 1's scene plans with the optimum, mu = 100 and the entropy cost: exactly "equalised".
+    let scene = quick_scene_of("scenes/montecarlo-table1.toml", "mc-figure-same", "");
+    let scene = Scene::load(&scene).unwrap();
+    let fig = pivot::figure::montecarlo::flights(&scene, Some(3), true).unwrap();
+    let labels: Vec<(&str, usize)> = fig
+        .series
+        .iter()
+        .map(|s| (s.label.as_str(), s.colour))
+        .collect();
+    assert_eq!(
+        labels,
+        [("scene = equalised", 0), ("centroid", 1), ("min-fuel", 2)]
+    );
+    // Without --compare the scene alone.
+    let fig = pivot::figure::montecarlo::flights(&scene, Some(2), false).unwrap();
+    assert_eq!(fig.series.len(), 1);
+}
+
+#[test]
+fn the_table_compares_with_free_space_only_in_hill_dynamics() {
+    let free = quick_scene_of("scenes/montecarlo-table1.toml", "mc-free-line", "");
+    let text = run_ok(&["montecarlo", free.to_str().unwrap(), "--runs", "2"], "2");
+    let text = String::from_utf8(text).unwrap();
+    assert!(!text.contains("against free space"), "{text}");
+    let geo = quick_scene("mc-hill-line", "");
+    let text = run_ok(&["montecarlo", geo.to_str().unwrap(), "--runs", "2"], "2");
+    let text = String::from_utf8(text).unwrap();
+    assert!(
+        text.contains("nominal fuel in hill dynamics against free space: +"),
+        "{text}"
+    );
+}

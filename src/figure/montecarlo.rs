@@ -21,9 +21,11 @@ pub const DEFAULT_SIZE: (u32, u32) = (960, 720);
 /// Bins of each histogram.
 const BINS: usize = 30;
 
-/// One set of runs to draw: its label and the runs.
+/// One set of runs to draw: its label, its colour (index of the categorical palette: the scene
+/// 0, then the choices in `choice_settings`' order) and the runs.
 pub struct Series {
     pub label: String,
+    pub colour: usize,
     pub records: Vec<RunRecord>,
 }
 
@@ -46,6 +48,7 @@ pub fn flights(scene: &Scene, runs: Option<u64>, compare: bool) -> Result<McFigu
     let fly = |p: &ManeuverPlan| fly_runs(p, &options, &spec, 0..spec.runs, &never, &|| {});
     let mut series = vec![Series {
         label: "scene".into(),
+        colour: 0,
         records: fly(&plan),
     }];
     if compare && scene.plan.model == crate::sim::model::Model::AccDynamic {
@@ -55,14 +58,23 @@ pub fn flights(scene: &Scene, runs: Option<u64>, compare: bool) -> Result<McFigu
         )));
     }
     if compare {
-        for (strategy, settings) in choice_settings(&scene.plan, &scene.spacecraft) {
+        for (k, (strategy, settings)) in choice_settings(&scene.plan, &scene.spacecraft)
+            .into_iter()
+            .enumerate()
+        {
             let mut s = scene.clone();
             s.plan = settings;
-            let p = s.plan(&mut |_| {})?;
-            series.push(Series {
-                label: strategy.as_str().into(),
-                records: fly(&p),
-            });
+            let records = fly(&s.plan(&mut |_| {})?);
+            // Two choices that fly the same runs are one plan: drawn once, both named, so that
+            // neither's bars hide under the other's.
+            match series.iter_mut().find(|e| e.records == records) {
+                Some(same) => same.label = format!("{} = {strategy}", same.label),
+                None => series.push(Series {
+                    label: strategy.as_str().into(),
+                    colour: k + 1,
+                    records,
+                }),
+            }
         }
     }
     Ok(McFigure {
@@ -158,8 +170,8 @@ fn marker(
     Ok(())
 }
 
-/// Histograms of `value` per series, one translucent colour each, the nominal value as a black
-/// line and each series' p95 as a line of its colour.
+/// Histograms of `value` per series, one colour each, side by side in each bin, the nominal value
+/// as a black line and each series' p95 as a line of its colour.
 fn hist_panel(
     area: &draw::Area,
     fig: &McFigure,
@@ -177,23 +189,32 @@ fn hist_panel(
     let top = counts.iter().flatten().copied().max().unwrap_or(1).max(1) as f64 * 1.1;
     let mut c = chart(area, x, (0.0, top), (xdesc, "runs"), fs)?;
     let width = (x.1 - x.0) / BINS as f64;
-    for (k, h) in counts.iter().enumerate() {
-        let colour = categorical(k);
-        let fill = rgb(blend([colour.0, colour.1, colour.2], [255, 255, 255], 0.45));
+    // Each series takes its own slice of every bin, side by side: overlapping bars of several
+    // series hid one another where their distributions overlap.
+    let slice = width / fig.series.len().max(1) as f64;
+    for (k, (h, s)) in counts.iter().zip(&fig.series).enumerate() {
+        let colour = categorical(s.colour);
+        let fill = rgb(blend([colour.0, colour.1, colour.2], [255, 255, 255], 0.6));
         let bars = h
             .iter()
             .enumerate()
             .filter(|(_, n)| **n > 0)
             .map(|(b, &n)| {
-                let x0 = x.0 + b as f64 * width;
-                Rectangle::new([(x0, 0.0), (x0 + width, n as f64)], fill.filled())
+                let x0 = x.0 + b as f64 * width + k as f64 * slice;
+                Rectangle::new([(x0, 0.0), (x0 + slice, n as f64)], fill.filled())
             });
         c.draw_series(bars).map_err(draw_error)?;
     }
-    for (k, s) in fig.series.iter().enumerate() {
+    for s in &fig.series {
         let v = sorted(s.records.iter().map(value).collect());
         if !v.is_empty() {
-            marker(&mut c, nearest_rank(&v, 95.0), top, categorical(k), 2)?;
+            marker(
+                &mut c,
+                nearest_rank(&v, 95.0),
+                top,
+                categorical(s.colour),
+                2,
+            )?;
         }
     }
     marker(&mut c, value(&fig.nominal), top, BLACK, 2)
@@ -211,7 +232,7 @@ fn box_panel(area: &draw::Area, fig: &McFigure, fs: f64) -> Result<(), FigureErr
     let m = fig.series.len() as f64;
     let slot = 0.8 / m;
     for (k, s) in fig.series.iter().enumerate() {
-        let colour = categorical(k);
+        let colour = categorical(s.colour);
         for i in 0..n {
             let v = sorted(s.records.iter().map(|r| r.fuel_used[i]).collect());
             if v.is_empty() {
@@ -261,9 +282,8 @@ fn legend_items(fig: &McFigure) -> Vec<LegendItem> {
     let mut items: Vec<LegendItem> = fig
         .series
         .iter()
-        .enumerate()
-        .map(|(k, s)| LegendItem {
-            swatch: Swatch::Filled(categorical(k)),
+        .map(|s| LegendItem {
+            swatch: Swatch::Filled(categorical(s.colour)),
             label: format!("{} ({} runs; its p95 as a line)", s.label, s.records.len()),
         })
         .collect();
