@@ -863,3 +863,57 @@ fn the_table_compares_with_free_space_only_in_hill_dynamics() {
         "{text}"
     );
 }
+
+#[test]
+fn an_interrupted_campaign_job_keeps_whole_runs_of_every_strategy() {
+    use std::process::{Command, Stdio};
+    let dir = common::temp_dir("mc-campaign-interrupt");
+    let csv = dir.join("runs.csv");
+    let child = Command::new(common::PIVOT)
+        .args([
+            "montecarlo",
+            repo(CAMPAIGN_SCENE).to_str().unwrap(),
+            "--runs",
+            "100000",
+            "--json",
+            "--csv",
+            csv.to_str().unwrap(),
+        ])
+        .env("RAYON_NUM_THREADS", "2")
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Planning takes some 0.01 s; a run some 30 ms.
+    std::thread::sleep(std::time::Duration::from_millis(1500));
+    // Sound: a plain system call on our own child, not yet reaped.
+    assert_eq!(
+        unsafe { libc::kill(child.id() as libc::pid_t, libc::SIGINT) },
+        0
+    );
+    let out = child.wait_with_output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(130), "{err}");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let n = v["runs"].as_u64().unwrap();
+    assert!(n > 0 && n < 100_000, "{n}");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let rows: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(rows.len() as u64, 3 * n);
+    // Whole runs in ascending order (rayon's blocks each stop where they are), each with its
+    // three strategies in the campaign's order.
+    let run_of = |row: &str| -> u64 { row.split(',').next().unwrap().parse().unwrap() };
+    for (k, three) in rows.chunks(3).enumerate() {
+        let run = run_of(three[0]);
+        assert!(three.iter().all(|r| run_of(r) == run), "{three:?}");
+        let names: Vec<&str> = three.iter().map(|r| r.split(',').nth(1).unwrap()).collect();
+        assert_eq!(names, ["centroid", "min-fuel", "equalised"]);
+        if k > 0 {
+            assert!(run > run_of(rows[3 * k - 1]), "runs out of order");
+        }
+    }
+    assert!(
+        err.contains(&format!("stopped after {n} of 100000 runs")),
+        "{err}"
+    );
+}
