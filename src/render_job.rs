@@ -264,8 +264,8 @@ pub fn campaign_timeline(
     Ok(timeline?)
 }
 
-/// `--at` lies on the maneuver's clock, 0 to its duration.
-fn check_at(at: Option<f64>, timeline: &dyn Timeline) -> Result<(), CliError> {
+/// `--at` lies on the maneuver's clock, 0 to its duration (also the Python package's `render(t)`).
+pub fn check_at(at: Option<f64>, timeline: &dyn Timeline) -> Result<(), CliError> {
     let Some(t) = at else { return Ok(()) };
     let allowed = maneuver_time(timeline.info().duration());
     if allowed.contains(t) {

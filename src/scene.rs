@@ -254,6 +254,17 @@ impl SimulationSettings {
     }
 }
 
+/// A value set from code (the Python package's `Scene.with_*`) in place of the file's.
+#[derive(Clone, Debug, PartialEq)]
+pub enum SceneEdit {
+    /// `plan.mu`.
+    Mu(f64),
+    /// `plan.rotation_point` as a point (m).
+    RotationPoint([f64; 3]),
+    /// Every spacecraft's `position` (m), listed ones first, then the drawn ones.
+    Positions(Vec<[f64; 3]>),
+}
+
 /// A validated scene.
 #[derive(Clone, Debug)]
 pub struct Scene {
@@ -296,7 +307,23 @@ impl Scene {
     /// Parses and validates scene text; `file` names it in messages.
     pub fn parse(text: &str, file: &str) -> Result<Scene, SceneError> {
         let raw: RawScene = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
-        Validator { file }.scene(raw)
+        Validator { file }.scene(raw, None)
+    }
+
+    /// Parses scene text with `edits` applied before validation, so that an edited value is
+    /// checked (and named in an error) exactly as the same value written in the file.
+    pub fn parse_edited(text: &str, file: &str, edits: &[SceneEdit]) -> Result<Scene, SceneError> {
+        let mut raw: RawScene = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
+        let mut positions = None;
+        for edit in edits {
+            let plan = raw.plan.get_or_insert_default();
+            match edit {
+                SceneEdit::Mu(mu) => plan.mu = Some(*mu),
+                SceneEdit::RotationPoint(p) => plan.rotation_point = Some(RawPoint::Point(*p)),
+                SceneEdit::Positions(p) => positions = Some(&p[..]),
+            }
+        }
+        Validator { file }.scene(raw, positions)
     }
 }
 
@@ -693,7 +720,8 @@ impl Validator<'_> {
         ))
     }
 
-    fn scene(&self, raw: RawScene) -> Result<Scene, SceneError> {
+    /// `positions` (from [`Scene::parse_edited`]) replace those of the listed and drawn spacecraft.
+    fn scene(&self, raw: RawScene, positions: Option<&[[f64; 3]]>) -> Result<Scene, SceneError> {
         let defaults = raw.defaults.unwrap_or_default();
         if defaults.name.is_some() || defaults.position.is_some() {
             return Err(self.err(
@@ -736,6 +764,9 @@ impl Validator<'_> {
         let mut listed = raw.spacecraft;
         if let Some(swarm) = &raw.random_spacecraft {
             listed.extend(self.random_spacecraft(swarm, listed.len())?);
+        }
+        if let Some(p) = positions {
+            self.replace_positions(&mut listed, p)?;
         }
         let spacecraft = self.spacecraft(&listed, &defaults)?;
         let plan = self.plan(raw.plan.unwrap_or_default())?;
@@ -1958,5 +1989,29 @@ impl Validator<'_> {
             DynamicsKind::Free => Ok(Dynamics::Free),
             DynamicsKind::Hill => Ok(Dynamics::Hill { mean_motion: n }),
         }
+    }
+}
+
+impl Validator<'_> {
+    /// Sets each spacecraft's position from [`SceneEdit::Positions`]: one for each spacecraft.
+    fn replace_positions(
+        &self,
+        listed: &mut [RawSpacecraftFields],
+        positions: &[[f64; 3]],
+    ) -> Result<(), SceneError> {
+        if positions.len() != listed.len() {
+            return Err(self.err(
+                "spacecraft.position",
+                format!(
+                    "{} positions given for {} spacecraft; allowed: one [x, y, z] for each",
+                    positions.len(),
+                    listed.len()
+                ),
+            ));
+        }
+        for (s, p) in listed.iter_mut().zip(positions) {
+            s.position = Some(*p);
+        }
+        Ok(())
     }
 }
