@@ -30,7 +30,10 @@ pub fn plan<'py>(py: Python<'py>, scene: &Scene) -> PyResult<Bound<'py, PyAny>> 
     let text = py
         .detach(|| {
             let plan = scene.plan(&mut |_| {})?;
-            Ok(to_text(&pivot::report::plan_json(scene, &plan)))
+            // The CLI's own writer; into memory it cannot fail (the plan's numbers are finite).
+            let mut bytes = Vec::new();
+            let _ = pivot::report::write_plan_json(scene, &plan, &mut bytes);
+            Ok(String::from_utf8(bytes).unwrap_or_default())
         })
         .map_err(scene_error)?;
     from_json(py, &text)
