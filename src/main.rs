@@ -353,6 +353,8 @@ fn run_export(args: &ExportArgs) -> Result<(), CliError> {
     let track = track.map_err(step_error)?;
     let style = Style {
         colors: statics.colors.clone(),
+        point_color: pivot::render::POINT_COLOR,
+        axis_color: pivot::render::AXIS_COLOR,
         sphere_radius: f64::from(statics.sphere_radius),
         radius: f64::from(statics.radius),
     };

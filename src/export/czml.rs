@@ -6,7 +6,7 @@ use std::io::Write;
 use nalgebra::Vector3;
 use serde_json::{Value, json};
 
-use super::{Header, MARKER_COLOR, Track};
+use super::{Header, Track};
 
 fn rgba(c: [f32; 3]) -> Value {
     let b = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
@@ -36,7 +36,13 @@ const POINT_PX: f64 = 10.0;
 /// Spacecraft `i`: its sampled position, point, label and path in its renderer colour.
 fn spacecraft(track: &Track, h: &Header, i: usize, interval: &str) -> Value {
     let name = &track.names[i];
-    let color = rgba(h.style.colors.get(i).copied().unwrap_or(MARKER_COLOR));
+    let color = rgba(
+        h.style
+            .colors
+            .get(i)
+            .copied()
+            .unwrap_or(h.style.point_color),
+    );
     json!({
         "id": format!("spacecraft/{i}"),
         "name": name,
@@ -74,13 +80,13 @@ pub(super) fn packets(track: &Track, h: &Header) -> Vec<Value> {
     for i in 0..track.names.len() {
         out.push(spacecraft(track, h, i, &interval));
     }
-    let white = rgba(MARKER_COLOR);
+    let (point, axis) = (rgba(h.style.point_color), rgba(h.style.axis_color));
     out.push(json!({
         "id": "rotation-point",
         "name": "rotation point",
         "availability": interval,
         "position": sampled(track, h, |k| track.rotation_point[k]),
-        "point": { "color": white, "pixelSize": POINT_PX * 0.6 },
+        "point": { "color": point, "pixelSize": POINT_PX * 0.6 },
     }));
     let l = h.style.radius;
     for (id, sign) in [("axis/-", -1.0), ("axis/+", 1.0)] {
@@ -98,7 +104,7 @@ pub(super) fn packets(track: &Track, h: &Header) -> Vec<Value> {
             "positions": { "references": ["axis/-#position", "axis/+#position"] },
             "width": 2.0,
             "arcType": "NONE",
-            "material": { "solidColor": { "color": white } },
+            "material": { "solidColor": { "color": axis } },
         },
     }));
     out

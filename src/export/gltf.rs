@@ -7,7 +7,7 @@ use std::io::Write;
 use nalgebra::Vector3;
 use serde_json::{Value, json};
 
-use super::{Header, MARKER_COLOR, Track};
+use super::{Header, Track};
 
 const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;
@@ -174,7 +174,7 @@ pub(super) fn document(track: &Track, h: &Header) -> (Value, Vec<u8>) {
             .get(i)
             .copied()
             .filter(|_| body)
-            .unwrap_or(MARKER_COLOR);
+            .unwrap_or(h.style.point_color);
         materials.push(material(name, c));
         meshes.push(sphere_mesh(name, (pos, nor, tri), i));
         let start = if body {
@@ -212,7 +212,7 @@ fn axes(
     b: &mut Builder,
     (nodes, meshes, materials): (&mut Vec<Value>, &mut Vec<Value>, &mut Vec<Value>),
 ) {
-    materials.push(material("axis", MARKER_COLOR));
+    materials.push(material("axis", h.style.axis_color));
     let m = materials.len() - 1;
     let mut starts: Vec<usize> = vec![0];
     for (k, w) in track.axis.windows(2).enumerate() {

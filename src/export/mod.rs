@@ -63,12 +63,12 @@ const MIN_SPACING: f64 = 2e-6;
 #[derive(Clone, Debug, PartialEq)]
 pub struct Style {
     pub colors: Vec<[f32; 3]>,
+    /// The rotation point's and the axis's colours (sRGB), as the renderer draws them.
+    pub point_color: [f32; 3],
+    pub axis_color: [f32; 3],
     pub sphere_radius: f64,
     pub radius: f64,
 }
-
-/// The rotation point's and the axis's colour (sRGB): white, as the renderer's rotation point.
-const MARKER_COLOR: [f32; 3] = [1.0, 1.0, 1.0];
 
 /// The sampled maneuver, in the scene frame (m, m/s, s from t = 0).
 #[derive(Clone, Debug)]

@@ -45,6 +45,8 @@ pub use painter::{
     DEPTH_FORMAT, FramePainter, PreparedFrame, TARGET_FORMAT, background, begin_frame_pass,
 };
 pub use palette::phase_color;
+/// The axis's and the rotation point's colours (sRGB), for files that draw them like the renderer.
+pub use palette::{AXIS_COLOR, POINT_COLOR};
 pub use scene::SceneStatics;
 pub use sequence::{
     Progress, SequenceOptions, SequenceReport, frame_time, frame_times, render_sequence,

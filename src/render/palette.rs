@@ -20,8 +20,8 @@ pub(crate) const PALETTE: [[u8; 3]; 10] = [
 ];
 
 pub(crate) const THRUST_COLOR: [f32; 4] = [1.0, 0.85, 0.35, 0.95];
-pub(crate) const AXIS_COLOR: [f32; 3] = [0.62, 0.80, 1.0];
-pub(crate) const POINT_COLOR: [f32; 3] = [1.0, 1.0, 1.0];
+pub const AXIS_COLOR: [f32; 3] = [0.62, 0.80, 1.0];
+pub const POINT_COLOR: [f32; 3] = [1.0, 1.0, 1.0];
 pub(crate) const PATH_COLOR: [f32; 3] = [1.0, 0.55, 0.75];
 pub(crate) const GRID_COLOR: [f32; 3] = [0.45, 0.56, 0.78];
 /// A campaign's target marker and the boresight, apart from the axis's blue and the bodies.
