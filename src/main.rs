@@ -540,14 +540,7 @@ mod montecarlo {
             compare,
         };
         finish(&job, args.csv.as_deref(), args.json)?;
-        match stop.signal() {
-            Some(signal) => Err(CliError::Interrupted {
-                signal,
-                done: job.records.len(),
-                of: range.end - range.start,
-            }),
-            None => Ok(()),
-        }
+        interrupted(&stop, job.records.len(), &range)
     }
 
     /// The CSV (atomic) and the summary on stdout.
@@ -677,10 +670,19 @@ mod montecarlo {
             shard,
         };
         finish_campaign(&job, args.csv.as_deref(), args.json)?;
+        interrupted(&stop, job.records.len(), &range)
+    }
+
+    /// A job a signal stopped is an error that says how many of its runs it covers.
+    fn interrupted(
+        stop: &pivot::output::CooperativeStop,
+        done: usize,
+        range: &std::ops::Range<u64>,
+    ) -> Result<(), CliError> {
         match stop.signal() {
             Some(signal) => Err(CliError::Interrupted {
                 signal,
-                done: job.records.len(),
+                done,
                 of: range.end - range.start,
             }),
             None => Ok(()),

@@ -639,18 +639,7 @@ mod tests {
     }
 
     fn retarget_frame(t: f64, layers: Layers) -> (SceneStatics, Snapshot, Frame) {
-        let tl = Retarget(Turn::new());
-        let st = SceneStatics::new(&tl);
-        let snap = tl.snapshot(t);
-        let view = ViewTarget::framed(
-            &st,
-            &CameraOptions::default(),
-            &layers,
-            (640, 360),
-            CameraMove::default(),
-        );
-        let frame = Frame::build(&st, &snap, &view, &layers);
-        (st, snap, frame)
+        frame_of(&Retarget(Turn::new()), t, layers)
     }
 
     #[test]
@@ -723,8 +712,12 @@ mod tests {
     }
 
     fn frame_at(t: f64, layers: Layers) -> (SceneStatics, Snapshot, Frame) {
-        let tl = Turn::new();
-        let st = SceneStatics::new(&tl);
+        frame_of(&Turn::new(), t, layers)
+    }
+
+    /// The frame of `tl` at `t`, 640x360, framed with the default camera.
+    fn frame_of(tl: &dyn Timeline, t: f64, layers: Layers) -> (SceneStatics, Snapshot, Frame) {
+        let st = SceneStatics::new(tl);
         let snap = tl.snapshot(t);
         let view = ViewTarget::framed(
             &st,
