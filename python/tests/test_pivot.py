@@ -199,19 +199,22 @@ mu = 100.0
 """
 
 
-def test_planning_releases_the_gil():
-    # While one thread plans a large formation, this thread keeps running Python: with the GIL
-    # held it could not run at all until the plan came back.
-    scene = pivot.Scene.from_toml(SWARM.format(count=100_000), name="swarm.toml")
+def test_a_long_call_releases_the_gil():
+    # While one thread flies a long closed loop (two million RK4 steps, few samples, so that
+    # turning the result into arrays takes no time), this thread keeps running Python: with the
+    # GIL held it could not run at all until the flight came back. (A plan of a large formation
+    # would not do: reading its JSON back into a dict holds the GIL for a good part of the call.)
+    text = DEFAULT.read_text() + "\n[simulation]\nsteps = 2000000\nsample_every = 100000\n"
+    scene = pivot.Scene.from_toml(text, name="long.toml")
     done, span = threading.Event(), {}
 
-    def plan():
+    def fly():
         span["start"] = time.perf_counter()
-        scene.plan()
+        scene.simulate(closed_loop=True)
         span["end"] = time.perf_counter()
         done.set()
 
-    worker = threading.Thread(target=plan)
+    worker = threading.Thread(target=fly)
     worker.start()
     ticks = []
     while not done.is_set():
@@ -220,8 +223,8 @@ def test_planning_releases_the_gil():
     worker.join()
     inside = [t for t in ticks if span["start"] < t < span["end"]]
     duration = span["end"] - span["start"]
-    assert duration > 0.2, f"the plan took {duration:.3f} s: too short to tell"
-    assert len(inside) >= 10, f"{len(inside)} ticks during a {duration:.2f} s plan"
+    assert duration > 0.2, f"the flight took {duration:.3f} s: too short to tell"
+    assert len(inside) >= 10, f"{len(inside)} ticks during a {duration:.2f} s flight"
     gaps = np.diff([span["start"], *inside, span["end"]])
     assert gaps.max() < 0.5 * duration, f"longest pause {gaps.max():.3f} s of {duration:.3f} s"
 
