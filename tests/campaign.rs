@@ -246,20 +246,10 @@ fn at_exhaustion_no_point_of_a_grid_can_do_the_next_retarget() {
 fn equalised_outlives_centroid_when_one_tank_is_low() {
     let sc = low_fuel();
     let out = run(&sc, &spec(random_targets(30, 5), 0.0, true));
-    let life = |s: Strategy| {
-        out.runs
-            .iter()
-            .find(|r| r.strategy == s)
-            .unwrap()
-            .completed()
-    };
+    let life = |s: Strategy| out.run(s).unwrap().completed();
     assert!(life(Strategy::Equalised) >= life(Strategy::Centroid));
     assert!(life(Strategy::Equalised) > 0);
-    let equalised = out
-        .runs
-        .iter()
-        .find(|r| r.strategy == Strategy::Equalised)
-        .unwrap();
+    let equalised = out.run(Strategy::Equalised).unwrap();
     assert!(out.lifetime_gain_percent(equalised).unwrap() >= 0.0);
 }
 
@@ -484,20 +474,10 @@ fn on_the_shipped_low_fuel_scene_equalised_outlives_centroid() {
     let scene =
         pivot::scene::Scene::load(&common::scene_path("campaign-low-fuel-sc3.toml")).unwrap();
     let out = scene.run_campaign(None, &|| {}).unwrap();
-    let life = |s: Strategy| {
-        out.runs
-            .iter()
-            .find(|r| r.strategy == s)
-            .unwrap()
-            .completed()
-    };
+    let life = |s: Strategy| out.run(s).unwrap().completed();
     assert!(life(Strategy::Equalised) >= life(Strategy::Centroid));
     // Every run ends at a tank, SC3's for the centroid (it is the far, low one).
-    let centroid = out
-        .runs
-        .iter()
-        .find(|r| r.strategy == Strategy::Centroid)
-        .unwrap();
+    let centroid = out.run(Strategy::Centroid).unwrap();
     assert_eq!(centroid.exhausted.as_ref().unwrap().name, "SC3");
     for r in &out.runs {
         for f in &r.fuel_final {
@@ -584,11 +564,7 @@ fn the_optimised_order_never_scores_worse_than_the_given_one() {
         );
         // Scored on the equalised campaign: more retargets, then less fuel.
         let pick = |c: &CampaignResult| {
-            let r = c
-                .runs
-                .iter()
-                .find(|r| r.strategy == Strategy::Equalised)
-                .unwrap();
+            let r = c.run(Strategy::Equalised).unwrap();
             (r.completed(), r.fuel_used_total())
         };
         let (a, b) = (pick(&optimised), pick(&given));
@@ -637,11 +613,7 @@ fn the_optimisers_point_is_feasible_where_its_optimum_is_on_the_boundary() {
         boundary > 0,
         "some optimum lies on the boundary t_f,min = t_f"
     );
-    let equalised = out
-        .runs
-        .iter()
-        .find(|r| r.strategy == Strategy::Equalised)
-        .unwrap();
+    let equalised = out.run(Strategy::Equalised).unwrap();
     let leg = &equalised.retargets[308];
     let usable: Vec<Spacecraft> = scene
         .spacecraft

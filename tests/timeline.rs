@@ -281,7 +281,7 @@ fn an_optimised_order_is_the_one_pivot_campaign_flies() {
     assert_eq!(scene.campaign.as_ref().unwrap().order, Order::Optimised);
     let result = scene.run_campaign(None, &|| {}).unwrap();
     for strategy in [Strategy::Centroid, Strategy::Equalised] {
-        let run = result.runs.iter().find(|r| r.strategy == strategy).unwrap();
+        let run = result.run(strategy).unwrap();
         let tl = scene.campaign_timeline(strategy, &|| {}).unwrap();
         let turning = run.retargets.iter().filter(|r| r.plan.is_some()).count();
         assert_eq!(tl.info().rotation_boundaries.len(), turning + 1);

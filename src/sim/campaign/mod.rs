@@ -216,14 +216,15 @@ pub struct CampaignResult {
 }
 
 impl CampaignResult {
+    /// The campaign `strategy` flew; None where it was not run.
+    pub fn run(&self, strategy: Strategy) -> Option<&StrategyRun> {
+        self.runs.iter().find(|r| r.strategy == strategy)
+    }
+
     /// Lifetime gain over `centroid` in percent (retargets completed), for every other strategy;
     /// None where there is no centroid run or it completed none.
     pub fn lifetime_gain_percent(&self, run: &StrategyRun) -> Option<f64> {
-        let base = self
-            .runs
-            .iter()
-            .find(|r| r.strategy == Strategy::Centroid)?
-            .completed();
+        let base = self.run(Strategy::Centroid)?.completed();
         (base > 0).then(|| 100.0 * (run.completed() as f64 - base as f64) / base as f64)
     }
 }
