@@ -22,8 +22,8 @@ use crate::sim::campaign::{
 use crate::sim::dispersion::Dispersions;
 use crate::sim::engine::{Dynamics, Integration, PdGains};
 use crate::sim::model::{
-    Cost, FinalTime, Model, PlanSettings, Rotation, RotationError, RotationPointChoice, Search,
-    Spacecraft, UnknownName, quoted,
+    Cost, FinalTime, Fleet, Model, PlanSettings, Rotation, RotationError, RotationPointChoice,
+    Search, Spacecraft, UnknownName, quoted,
 };
 use crate::sim::montecarlo::{DynamicsKind, MonteCarloSpec, mean_motion_of_radius};
 
@@ -274,7 +274,8 @@ pub struct Scene {
     pub file: String,
     pub name: String,
     pub description: String,
-    pub spacecraft: Vec<Spacecraft>,
+    /// Shared with the plans made from this scene (see [`Fleet`]).
+    pub spacecraft: Fleet,
     pub rotations: Vec<Rotation>,
     /// How many of `rotations` came from `[[rotation]]` (the rest from `[random_rotations]`).
     pub explicit_rotations: usize,
@@ -593,14 +594,19 @@ fn coincident(sc: &[Spacecraft]) -> Option<(usize, usize)> {
     let k = (0..3)
         .max_by(|&a, &b| spread(a).total_cmp(&spread(b)))
         .unwrap_or(0);
-    let mut order: Vec<usize> = (0..sc.len()).collect();
-    order.sort_by(|&a, &b| sc[a].position[k].total_cmp(&sc[b].position[k]));
+    // The coordinate beside each index: the sort reads contiguous keys, not the spacecraft.
+    let mut order: Vec<(f64, usize)> = sc
+        .iter()
+        .enumerate()
+        .map(|(i, s)| (s.position[k], i))
+        .collect();
+    order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
     let mut found: Option<(usize, usize)> = None;
-    for (n, &a) in order.iter().enumerate() {
+    for (n, &(at, a)) in order.iter().enumerate() {
         // A pair that coincides is within tol (1 + tol) |p_a| of p_a along k.
         let reach = 2.0 * COINCIDENT_RELATIVE * sc[a].position.norm();
-        for &b in &order[n + 1..] {
-            if sc[b].position[k] - sc[a].position[k] > reach {
+        for &(along, b) in &order[n + 1..] {
+            if along - at > reach {
                 break;
             }
             if at_one_position(&sc[a].position, &sc[b].position) {
@@ -618,6 +624,35 @@ fn coincident(sc: &[Spacecraft]) -> Option<(usize, usize)> {
 /// Whether two positions are one as far as their coordinates can tell (`COINCIDENT_RELATIVE`).
 fn at_one_position(a: &Vector3<f64>, b: &Vector3<f64>) -> bool {
     (a - b).norm() <= COINCIDENT_RELATIVE * a.norm().max(b.norm())
+}
+
+/// The name of the `number`-th drawn spacecraft (from 1): S00001, ..., S99999, S100000, ...
+/// written without the formatting machinery (a million of them are named).
+fn drawn_name(number: usize) -> String {
+    let mut digits = [b'0'; 20];
+    let (mut n, mut at) = (number, digits.len());
+    while n > 0 || at > digits.len() - 5 {
+        at -= 1;
+        digits[at] = b'0' + (n % 10) as u8;
+        n /= 10;
+    }
+    let mut name = String::with_capacity(1 + digits.len() - at);
+    name.push('S');
+    name.extend(digits[at..].iter().map(|&d| char::from(d)));
+    name
+}
+
+/// Which of `count` drawn spacecraft is called `name`, if one is (from 1).
+fn drawn_number(name: &str, count: usize) -> Option<usize> {
+    let digits = name.strip_prefix('S')?;
+    if digits.len() < 5 || !digits.bytes().all(|b| b.is_ascii_digit()) {
+        return None;
+    }
+    let number: usize = digits.parse().ok()?;
+    (1..=count)
+        .contains(&number)
+        .then_some(number)
+        .filter(|&n| drawn_name(n) == name)
 }
 
 struct Validator<'a> {
@@ -766,13 +801,14 @@ impl Validator<'_> {
             }
         }
         let mut listed = raw.spacecraft;
-        if let Some(swarm) = &raw.random_spacecraft {
-            listed.extend(self.random_spacecraft(swarm, listed.len())?);
-        }
+        let mut drawn = match &raw.random_spacecraft {
+            Some(swarm) => self.random_positions(swarm, listed.len())?,
+            None => Vec::new(),
+        };
         if let Some(p) = positions {
-            self.replace_positions(&mut listed, p)?;
+            self.replace_positions(&mut listed, &mut drawn, p)?;
         }
-        let spacecraft = self.spacecraft(&listed, &defaults)?;
+        let spacecraft = self.spacecraft(&listed, &drawn, &defaults)?;
         let plan = self.plan(raw.plan.unwrap_or_default())?;
         let given = (&raw.rotation[..], raw.random_rotations.as_ref());
         let (rotations, campaign) =
@@ -793,7 +829,7 @@ impl Validator<'_> {
             file: self.file.to_string(),
             name,
             description: raw.description.unwrap_or_default(),
-            spacecraft,
+            spacecraft: spacecraft.into(),
             rotations,
             explicit_rotations: raw.rotation.len(),
             plan,
@@ -805,68 +841,94 @@ impl Validator<'_> {
         })
     }
 
+    /// The listed spacecraft, then the drawn ones (at `drawn`, named [`drawn_name`], every other
+    /// field from `[defaults]`), each checked; the first error in file order is reported.
     fn spacecraft(
         &self,
-        raw: &[RawSpacecraftFields],
+        listed: &[RawSpacecraftFields],
+        drawn: &[[f64; 3]],
         defaults: &RawSpacecraftFields,
     ) -> Result<Vec<Spacecraft>, SceneError> {
-        if raw.len() < 2 {
+        let total = listed.len() + drawn.len();
+        if total < 2 {
             return Err(self.err(
                 "spacecraft",
-                format!(
-                    "{} given; a formation needs at least two [[spacecraft]]",
-                    raw.len()
-                ),
+                format!("{total} given; a formation needs at least two [[spacecraft]]"),
             ));
         }
-        if raw.len() > MAX_SPACECRAFT {
+        if total > MAX_SPACECRAFT {
             return Err(self.err(
                 "spacecraft",
-                format!("{} given; at most {MAX_SPACECRAFT}", raw.len()),
+                format!("{total} given; at most {MAX_SPACECRAFT}"),
             ));
         }
-        let mut out = Vec::with_capacity(raw.len());
+        let mut out = Vec::with_capacity(total);
+        // Only the listed names are kept: the drawn ones are distinct by construction.
         let mut names = std::collections::HashMap::new();
-        for (i, s) in raw.iter().enumerate() {
+        for (i, s) in listed.iter().enumerate() {
             let name = self.spacecraft_name(i, s)?;
-            let at = format!("spacecraft[{}] ({name})", i + 1);
             if let Some(j) = names.insert(name.clone(), i) {
-                return Err(self.err(
-                    format!("{at}.name"),
-                    format!(
-                        "is also the name of spacecraft[{}]; names must be unique (a spacecraft without a name is called SC<index>)",
-                        j + 1
-                    ),
-                ));
+                return Err(self.duplicate_name(i, &name, j));
             }
             out.push(self.one_spacecraft(i, name, s, defaults)?);
         }
-        if let Some((i, j)) = coincident(&out) {
-            let (p, q) = (out[j].position, out[i].position);
-            let apart = (p - q).norm();
-            let how = if apart == 0.0 {
-                "the position".to_string()
-            } else {
-                format!("{apart:e} m from the position")
+        let clash = names
+            .iter()
+            .filter_map(|(name, &j)| Some((drawn_number(name, drawn.len())?, j)))
+            .min();
+        for (k, p) in drawn.iter().enumerate() {
+            let (i, name) = (listed.len() + k, drawn_name(k + 1));
+            if let Some((_, j)) = clash.filter(|&(number, _)| number == k + 1) {
+                return Err(self.duplicate_name(i, &name, j));
+            }
+            let s = RawSpacecraftFields {
+                position: Some(*p),
+                ..RawSpacecraftFields::default()
             };
-            return Err(self.err(
-                format!("spacecraft[{}] ({}).position", j + 1, out[j].name),
-                format!(
-                    "is {:?}, {how} of spacecraft[{}] ({}); two spacecraft cannot be at one position (allowed: more than {COINCIDENT_RELATIVE:e} of their distance from the origin apart)",
-                    [p.x, p.y, p.z],
-                    i + 1,
-                    out[i].name
-                ),
-            ));
+            out.push(self.one_spacecraft(i, name, &s, defaults)?);
         }
+        self.apart(&out)?;
         self.formation_size(&out)?;
         Ok(out)
+    }
+
+    /// Spacecraft `i` is called `name` as spacecraft `j` before it is.
+    fn duplicate_name(&self, i: usize, name: &str, j: usize) -> SceneError {
+        self.err(
+            format!("spacecraft[{}] ({name}).name", i + 1),
+            format!(
+                "is also the name of spacecraft[{}]; names must be unique (a spacecraft without a name is called SC<index>)",
+                j + 1
+            ),
+        )
+    }
+
+    /// No two spacecraft at one position.
+    fn apart(&self, out: &[Spacecraft]) -> Result<(), SceneError> {
+        let Some((i, j)) = coincident(out) else {
+            return Ok(());
+        };
+        let (p, q) = (out[j].position, out[i].position);
+        let apart = (p - q).norm();
+        let how = if apart == 0.0 {
+            "the position".to_string()
+        } else {
+            format!("{apart:e} m from the position")
+        };
+        Err(self.err(
+            format!("spacecraft[{}] ({}).position", j + 1, out[j].name),
+            format!(
+                "is {:?}, {how} of spacecraft[{}] ({}); two spacecraft cannot be at one position (allowed: more than {COINCIDENT_RELATIVE:e} of their distance from the origin apart)",
+                [p.x, p.y, p.z],
+                i + 1,
+                out[i].name
+            ),
+        ))
     }
 
     /// Spacecraft `i`'s name (SC<i> when it has none), one printable line.
     fn spacecraft_name(&self, i: usize, s: &RawSpacecraftFields) -> Result<String, SceneError> {
         let name = s.name.clone().unwrap_or_else(|| format!("SC{}", i + 1));
-        let at = format!("spacecraft[{}] ({name})", i + 1);
         if name.trim().is_empty() {
             return Err(self.err(
                 format!("spacecraft[{}].name", i + 1),
@@ -875,14 +937,15 @@ impl Validator<'_> {
         }
         if name.chars().any(char::is_control) {
             return Err(self.err(
-                format!("{at}.name"),
+                format!("spacecraft[{}] ({name}).name", i + 1),
                 "contains a control character (a newline, tab, ...); allowed: printable text",
             ));
         }
         Ok(name)
     }
 
-    /// Spacecraft `i` of the list, with `[defaults]` for the fields it leaves out.
+    /// Spacecraft `i` of the list, with `[defaults]` for the fields it leaves out. A field's
+    /// name is written only for an error (a million spacecraft are checked).
     fn one_spacecraft(
         &self,
         i: usize,
@@ -890,56 +953,53 @@ impl Validator<'_> {
         s: &RawSpacecraftFields,
         defaults: &RawSpacecraftFields,
     ) -> Result<Spacecraft, SceneError> {
-        let at = format!("spacecraft[{}] ({name})", i + 1);
-        let position = s.position.ok_or_else(|| {
-            self.err(
-                format!("{at}.position"),
-                "is missing; give [x, y, z] in metres",
-            )
-        })?;
-        let position = self.finite3(&format!("{at}.position"), position, "m")?;
-        let position = self.coordinates(&format!("{at}.position"), position)?;
-        let get = |field: &str, own: Option<f64>, default: Option<f64>| {
-            own.or(default).ok_or_else(|| {
-                self.err(
-                    format!("{at}.{field}"),
-                    "is missing; give it here or in [defaults]",
-                )
-            })
+        let field = |leaf: &str| format!("spacecraft[{}] ({name}).{leaf}", i + 1);
+        let Some(position) = s.position else {
+            return Err(self.err(field("position"), "is missing; give [x, y, z] in metres"));
         };
-        let mass = self.positive(
-            &format!("{at}.mass"),
-            get("mass", s.mass, defaults.mass)?,
-            "kg",
-        )?;
-        let mass = self.within(&format!("{at}.mass"), mass, &MASS_KG)?;
-        let max_thrust = self.positive(
-            &format!("{at}.max_thrust"),
-            get("max_thrust", s.max_thrust, defaults.max_thrust)?,
-            "N",
-        )?;
-        let max_thrust = self.within(&format!("{at}.max_thrust"), max_thrust, &THRUST_N)?;
-        let fuel = self.non_negative(
-            &format!("{at}.fuel"),
-            get("fuel", s.fuel, defaults.fuel)?,
-            "kg",
-        )?;
-        let fuel = self.within(&format!("{at}.fuel"), fuel, &FUEL_KG)?;
-        let gamma = self.positive(
-            &format!("{at}.gamma"),
-            get("gamma", s.gamma, defaults.gamma)?,
-            "s/m",
-        )?;
-        let gamma = self.within(&format!("{at}.gamma"), gamma, &GAMMA_S_PER_M)?;
-        let burn_rate = self.positive(
-            &format!("{at}.burn_rate"),
-            s.burn_rate.or(defaults.burn_rate).unwrap_or(1.0),
+        if !position.iter().all(|c| COORDINATE_M.contains(*c)) {
+            let at = field("position");
+            let p = self.finite3(&at, position, "m")?;
+            self.coordinates(&at, p)?;
+        }
+        let get = |leaf: &str, own: Option<f64>, default: Option<f64>| {
+            own.or(default)
+                .ok_or_else(|| self.err(field(leaf), "is missing; give it here or in [defaults]"))
+        };
+        // `zero`: whether 0 is allowed (fuel); the messages of `positive` / `non_negative`,
+        // then of `within`.
+        let quantity = |leaf: &str, value: f64, unit: &str, span: &Span, zero: bool| {
+            let signed = if zero { value >= 0.0 } else { value > 0.0 };
+            if signed && span.contains(value) {
+                return Ok(value);
+            }
+            let at = field(leaf);
+            let value = if zero {
+                self.non_negative(&at, value, unit)?
+            } else {
+                self.positive(&at, value, unit)?
+            };
+            self.within(&at, value, span)
+        };
+        let mass = get("mass", s.mass, defaults.mass)?;
+        let mass = quantity("mass", mass, "kg", &MASS_KG, false)?;
+        let max_thrust = get("max_thrust", s.max_thrust, defaults.max_thrust)?;
+        let max_thrust = quantity("max_thrust", max_thrust, "N", &THRUST_N, false)?;
+        let fuel = get("fuel", s.fuel, defaults.fuel)?;
+        let fuel = quantity("fuel", fuel, "kg", &FUEL_KG, true)?;
+        let gamma = get("gamma", s.gamma, defaults.gamma)?;
+        let gamma = quantity("gamma", gamma, "s/m", &GAMMA_S_PER_M, false)?;
+        let burn_rate = s.burn_rate.or(defaults.burn_rate).unwrap_or(1.0);
+        let burn_rate = quantity(
+            "burn_rate",
+            burn_rate,
             "a factor on gamma",
+            &BURN_RATE,
+            false,
         )?;
-        let burn_rate = self.within(&format!("{at}.burn_rate"), burn_rate, &BURN_RATE)?;
         Ok(Spacecraft {
             name,
-            position,
+            position: Vector3::from(position),
             mass,
             max_thrust,
             fuel,
@@ -948,12 +1008,13 @@ impl Validator<'_> {
         })
     }
 
-    /// Positions uniform in the box, named S00001...; every other field comes from [defaults].
-    fn random_spacecraft(
+    /// The drawn spacecraft's positions, uniform in the box; they are named S00001... and every
+    /// other field comes from [defaults].
+    fn random_positions(
         &self,
         r: &RawRandomSpacecraft,
         listed: usize,
-    ) -> Result<Vec<RawSpacecraftFields>, SceneError> {
+    ) -> Result<Vec<[f64; 3]>, SceneError> {
         let at = "random_spacecraft";
         if r.count == 0 || listed + r.count > MAX_SPACECRAFT {
             return Err(self.err(
@@ -981,18 +1042,14 @@ impl Validator<'_> {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(r.seed);
         let mut coordinate = |half: f64| half * (2.0 * rng.random::<f64>() - 1.0);
         Ok((0..r.count)
-            .map(|i| {
+            .map(|_| {
                 let offset = Vector3::new(
                     coordinate(r.extent[0]),
                     coordinate(r.extent[1]),
                     coordinate(r.extent[2]),
                 );
                 let p = centre + offset;
-                RawSpacecraftFields {
-                    name: Some(format!("S{:05}", i + 1)),
-                    position: Some([p.x, p.y, p.z]),
-                    ..RawSpacecraftFields::default()
-                }
+                [p.x, p.y, p.z]
             })
             .collect())
     }
@@ -1447,8 +1504,8 @@ impl Scene {
         &self,
         on_rotation_done: &mut dyn FnMut(usize),
     ) -> Result<crate::sim::plan::ManeuverPlan, SceneError> {
-        use crate::sim::plan::plan_sequence;
-        plan_sequence(
+        use crate::sim::plan::plan_fleet;
+        plan_fleet(
             &self.name,
             &self.spacecraft,
             &self.rotations,
@@ -2196,25 +2253,29 @@ impl Validator<'_> {
 }
 
 impl Validator<'_> {
-    /// Sets each spacecraft's position from [`SceneEdit::Positions`]: one for each spacecraft.
+    /// Sets each spacecraft's position from [`SceneEdit::Positions`]: one for each spacecraft,
+    /// the listed ones first, then the drawn ones.
     fn replace_positions(
         &self,
         listed: &mut [RawSpacecraftFields],
+        drawn: &mut [[f64; 3]],
         positions: &[[f64; 3]],
     ) -> Result<(), SceneError> {
-        if positions.len() != listed.len() {
+        if positions.len() != listed.len() + drawn.len() {
             return Err(self.err(
                 "spacecraft.position",
                 format!(
                     "{} positions given for {} spacecraft; allowed: one [x, y, z] for each",
                     positions.len(),
-                    listed.len()
+                    listed.len() + drawn.len()
                 ),
             ));
         }
-        for (s, p) in listed.iter_mut().zip(positions) {
+        let (first, rest) = positions.split_at(listed.len());
+        for (s, p) in listed.iter_mut().zip(first) {
             s.position = Some(*p);
         }
+        drawn.copy_from_slice(rest);
         Ok(())
     }
 }

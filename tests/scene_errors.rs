@@ -680,6 +680,23 @@ fn cases() -> Vec<(String, String, Vec<String>)> {
             &["random_spacecraft.extent", ">= 0 m"],
         ),
         bad(
+            "random-spacecraft-name-taken",
+            &edit_of(
+                &table("random_spacecraft", "count = 5\nseed = 1\nextent = [10.0, 10.0, 0.0]"),
+                "name = \"SC2\"",
+                "name = \"S00002\"",
+            ),
+            &["spacecraft[5] (S00002).name", "spacecraft[2]", "unique"],
+        ),
+        bad(
+            "random-spacecraft-outside-coordinates",
+            &table(
+                "random_spacecraft",
+                "count = 5\nseed = 1\nextent = [10.0, 10.0, 1e3]\ncentre = [0.0, 0.0, 1e9]",
+            ),
+            &[").position", "(S0000", "every coordinate"],
+        ),
+        bad(
             "point-kd-negative",
             &format!(
                 "{}point_kd = -1.0\n",

@@ -282,3 +282,31 @@ fn streamed_simulation_json_equals_the_tree() {
         }
     }
 }
+
+#[test]
+fn the_plan_shares_the_scenes_spacecraft_and_an_edit_copies_them() {
+    let (mut scene, plan) = swarm(1_000, false);
+    assert!(plan.spacecraft.shares(&scene.spacecraft));
+    let (_, sequence) = swarm(1_000, true);
+    assert_eq!(sequence.spacecraft, scene.spacecraft);
+    // Writing through the scene leaves the plan's formation as it was planned.
+    let before = plan.spacecraft[3].position;
+    scene.spacecraft[3].position.x += 1.0;
+    assert!(!plan.spacecraft.shares(&scene.spacecraft));
+    assert_eq!(plan.spacecraft[3].position, before);
+    assert_eq!(scene.spacecraft[3].position.x, before.x + 1.0);
+    assert_eq!(plan.spacecraft[4], scene.spacecraft[4]);
+}
+
+#[test]
+fn drawn_spacecraft_are_named_by_number_with_five_digits_at_least() {
+    let text = std::fs::read_to_string(scene_path("swarm-10000.toml")).unwrap();
+    let text = text.replace("count = 10000", "count = 100002");
+    let scene = Scene::parse(&text, "swarm.toml").unwrap();
+    for i in [0, 8, 9, 98, 99_998, 99_999, 100_000, 100_001] {
+        assert_eq!(scene.spacecraft[i].name, format!("S{:05}", i + 1));
+    }
+    let names: std::collections::HashSet<&str> =
+        scene.spacecraft.iter().map(|s| s.name.as_str()).collect();
+    assert_eq!(names.len(), 100_002);
+}

@@ -138,7 +138,7 @@ pub fn cost_case(scene: &Scene, rotation: usize) -> Result<CostCase, FigureError
             (sc, Some((r.rotation_point, r.cost)), None)
         }
         // Rotation 1 starts from the scene as written: show why nothing can be planned.
-        Err(e) if rotation == 1 => (scene.spacecraft.clone(), None, Some(e.to_string())),
+        Err(e) if rotation == 1 => (scene.spacecraft.to_vec(), None, Some(e.to_string())),
         Err(e) => return Err(FigureError::Scene(e.clone())),
     };
     let rot = &scene.rotations[rotation - 1];

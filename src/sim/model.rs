@@ -1,5 +1,7 @@
 //! The formation and the maneuver it is asked to make, as the planners see them.
 
+use std::sync::Arc;
+
 use nalgebra::{Unit, Vector3};
 
 /// One spacecraft of the formation at the start of a rotation.
@@ -25,6 +27,72 @@ impl Spacecraft {
     /// M_l / tau_l (s^2/m): the weight of the distance in eq. 5.
     pub fn inverse_acceleration(&self) -> f64 {
         self.mass / self.max_thrust
+    }
+}
+
+/// The formation's spacecraft, held once and shared: a scene and every plan made from it read
+/// the same list (a million spacecraft are ~120 MB; a copy per holder would double the peak).
+/// It reads like a slice; writing through it copies the list only while another holder shares it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Fleet(Arc<[Spacecraft]>);
+
+impl Fleet {
+    /// Whether `self` and `other` are one list in memory (not a copy).
+    pub fn shares(&self, other: &Fleet) -> bool {
+        Arc::ptr_eq(&self.0, &other.0)
+    }
+}
+
+impl std::ops::Deref for Fleet {
+    type Target = [Spacecraft];
+    fn deref(&self) -> &[Spacecraft] {
+        &self.0
+    }
+}
+
+impl std::ops::DerefMut for Fleet {
+    fn deref_mut(&mut self) -> &mut [Spacecraft] {
+        Arc::make_mut(&mut self.0)
+    }
+}
+
+impl From<Vec<Spacecraft>> for Fleet {
+    fn from(v: Vec<Spacecraft>) -> Self {
+        Fleet(v.into())
+    }
+}
+
+impl From<&[Spacecraft]> for Fleet {
+    fn from(v: &[Spacecraft]) -> Self {
+        Fleet(v.into())
+    }
+}
+
+impl FromIterator<Spacecraft> for Fleet {
+    fn from_iter<I: IntoIterator<Item = Spacecraft>>(iter: I) -> Self {
+        Fleet(iter.into_iter().collect())
+    }
+}
+
+impl<'a> IntoIterator for &'a Fleet {
+    type Item = &'a Spacecraft;
+    type IntoIter = std::slice::Iter<'a, Spacecraft>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.0.iter()
+    }
+}
+
+impl<'a> IntoIterator for &'a mut Fleet {
+    type Item = &'a mut Spacecraft;
+    type IntoIter = std::slice::IterMut<'a, Spacecraft>;
+    fn into_iter(self) -> Self::IntoIter {
+        Arc::make_mut(&mut self.0).iter_mut()
+    }
+}
+
+impl PartialEq<Vec<Spacecraft>> for Fleet {
+    fn eq(&self, other: &Vec<Spacecraft>) -> bool {
+        self[..] == other[..]
     }
 }
 

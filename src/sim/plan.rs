@@ -5,7 +5,7 @@ use nalgebra::{Rotation3, Vector3};
 
 use super::cost::{CostSpec, FuelModel, PlanarFormation, PulseHint, equalising_term_of};
 use super::engine::{DryEvent, FuelNorm, Integration, PdGains, PointMotion, RotationRun, Sample};
-use super::model::{Model, PlanSettings, Rotation, RotationPointChoice, Search, Spacecraft};
+use super::model::{Fleet, Model, PlanSettings, Rotation, RotationPointChoice, Search, Spacecraft};
 use super::optimise::{Minimum, global_minimum, nelder_mead_restarted, scan_box};
 use super::profile::{Profile, PulseEquation, RootCase, tf_min_by_recursion};
 
@@ -88,7 +88,8 @@ pub struct RotationPlan {
 #[derive(Clone, Debug)]
 pub struct ManeuverPlan {
     pub scene_name: String,
-    pub spacecraft: Vec<Spacecraft>,
+    /// The formation at the start, shared with the scene it was planned from.
+    pub spacecraft: Fleet,
     pub settings: PlanSettings,
     pub rotations: Vec<RotationPlan>,
 }
@@ -652,13 +653,35 @@ pub fn plan_sequence(
     integration: Integration,
     on_rotation_done: &mut dyn FnMut(usize),
 ) -> Result<ManeuverPlan, PlanError> {
-    let mut current = spacecraft.to_vec();
+    let fleet = Fleet::from(spacecraft);
+    plan_fleet(
+        scene_name,
+        &fleet,
+        rotations,
+        settings,
+        integration,
+        on_rotation_done,
+    )
+}
+
+/// [`plan_sequence`] of a shared formation: the plan holds `spacecraft` itself, not a copy, and
+/// the formation is copied (to move it and spend its fuel) only when a second rotation follows.
+pub fn plan_fleet(
+    scene_name: &str,
+    spacecraft: &Fleet,
+    rotations: &[Rotation],
+    settings: &PlanSettings,
+    integration: Integration,
+    on_rotation_done: &mut dyn FnMut(usize),
+) -> Result<ManeuverPlan, PlanError> {
+    let mut moved: Option<Vec<Spacecraft>> = None;
     let mut plans = Vec::with_capacity(rotations.len());
     let mut t = 0.0;
     let mut point_state: Option<(Vector3<f64>, Vector3<f64>)> = None;
     for (index, rotation) in rotations.iter().enumerate() {
+        let current = moved.as_deref().unwrap_or(spacecraft);
         let plan = plan_rotation(
-            &current,
+            current,
             rotation,
             settings,
             index,
@@ -666,9 +689,12 @@ pub fn plan_sequence(
             point_state,
             integration,
         )?;
-        for (i, sc) in current.iter_mut().enumerate() {
-            sc.position = plan.end_positions[i];
-            sc.fuel = plan.fuel_final[i];
+        if index + 1 < rotations.len() {
+            let next = moved.get_or_insert_with(|| spacecraft.to_vec());
+            for (i, sc) in next.iter_mut().enumerate() {
+                sc.position = plan.end_positions[i];
+                sc.fuel = plan.fuel_final[i];
+            }
         }
         t += plan.profile.duration;
         let v_end = plan
@@ -682,7 +708,7 @@ pub fn plan_sequence(
     }
     Ok(ManeuverPlan {
         scene_name: scene_name.to_string(),
-        spacecraft: spacecraft.to_vec(),
+        spacecraft: spacecraft.clone(),
         settings: settings.clone(),
         rotations: plans,
     })

@@ -40,7 +40,7 @@ impl CampaignFlights {
     pub fn new(result: &CampaignResult, settings: &PlanSettings) -> Self {
         let leg = |p: &super::super::plan::RotationPlan| ManeuverPlan {
             scene_name: String::new(),
-            spacecraft: result.spacecraft.clone(),
+            spacecraft: result.spacecraft.clone().into(),
             settings: settings.clone(),
             // The planner's samples are not flown; dropping them keeps each leg small.
             rotations: vec![super::super::plan::RotationPlan {

@@ -96,7 +96,7 @@ impl CampaignTimeline {
         }
         let plan = ManeuverPlan {
             scene_name: scene_name.to_string(),
-            spacecraft: spacecraft.to_vec(),
+            spacecraft: spacecraft.into(),
             settings: PlanSettings {
                 mu: strategy_mu(run.strategy, settings.mu),
                 ..settings.clone()
