@@ -276,13 +276,16 @@ fn sequence_totals(s: &mut String, plan: &ManeuverPlan, names: &[&str]) {
 
 /// The plan as one pretty-printed JSON object (the keys `pivot plan --json` promises), written
 /// through `out` as it is serialised: no JSON tree of the plan is built. The keys come in
-/// sorted order, as `serde_json::Value`'s map printed them before.
+/// sorted order, as `serde_json::Value`'s map printed them before; the layout is serde_json's
+/// pretty one, byte for byte. The spacecraft rows are formatted in blocks on every thread and
+/// written in order, so the output does not depend on the thread count.
 pub fn write_plan_json(
     scene: &Scene,
     plan: &ManeuverPlan,
     out: &mut impl Write,
 ) -> serde_json::Result<()> {
-    serde_json::to_writer_pretty(&mut *out, &PlanJson::of(scene, plan))?;
+    let top = PlanJson::of(scene, plan);
+    write_object(out, &top.entries(), 0)?;
     out.write_all(b"\n").map_err(serde_json::Error::io)
 }
 
@@ -381,16 +384,195 @@ impl<'a> PlanJson<'a> {
     }
 }
 
-impl Serialize for PlanJson<'_> {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        self.entries().serialize(s)
+/// serde_json's pretty layout (two spaces a level, as `PrettyFormatter`) from `level`: a value
+/// written with it alone comes out byte for byte as it would inside the whole document.
+struct Pretty {
+    level: usize,
+    has_value: bool,
+}
+
+fn indent<W: ?Sized + Write>(w: &mut W, level: usize) -> std::io::Result<()> {
+    (0..level).try_for_each(|_| w.write_all(b"  "))
+}
+
+impl serde_json::ser::Formatter for Pretty {
+    fn begin_array<W: ?Sized + Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.level += 1;
+        self.has_value = false;
+        w.write_all(b"[")
+    }
+
+    fn end_array<W: ?Sized + Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.level -= 1;
+        if self.has_value {
+            w.write_all(b"\n")?;
+            indent(w, self.level)?;
+        }
+        w.write_all(b"]")
+    }
+
+    fn begin_array_value<W: ?Sized + Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        w.write_all(if first { b"\n" } else { b",\n" })?;
+        indent(w, self.level)
+    }
+
+    fn end_array_value<W: ?Sized + Write>(&mut self, _w: &mut W) -> std::io::Result<()> {
+        self.has_value = true;
+        Ok(())
+    }
+
+    fn begin_object<W: ?Sized + Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.level += 1;
+        self.has_value = false;
+        w.write_all(b"{")
+    }
+
+    fn end_object<W: ?Sized + Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        self.level -= 1;
+        if self.has_value {
+            w.write_all(b"\n")?;
+            indent(w, self.level)?;
+        }
+        w.write_all(b"}")
+    }
+
+    fn begin_object_key<W: ?Sized + Write>(
+        &mut self,
+        w: &mut W,
+        first: bool,
+    ) -> std::io::Result<()> {
+        w.write_all(if first { b"\n" } else { b",\n" })?;
+        indent(w, self.level)
+    }
+
+    fn begin_object_value<W: ?Sized + Write>(&mut self, w: &mut W) -> std::io::Result<()> {
+        w.write_all(b": ")
+    }
+
+    fn end_object_value<W: ?Sized + Write>(&mut self, _w: &mut W) -> std::io::Result<()> {
+        self.has_value = true;
+        Ok(())
     }
 }
 
-impl Serialize for Entries<'_> {
-    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        s.collect_map(self.0.iter().map(|(k, v)| (*k, v)))
+/// `v` in the pretty layout, as the value of an entry or element at `level`.
+fn write_value<W: Write, T: Serialize + ?Sized>(
+    out: &mut W,
+    v: &T,
+    level: usize,
+) -> serde_json::Result<()> {
+    let pretty = Pretty {
+        level,
+        has_value: false,
+    };
+    v.serialize(&mut serde_json::Serializer::with_formatter(out, pretty))
+}
+
+/// An object of `entries` as the value at `level`.
+fn write_object(out: &mut impl Write, entries: &Entries, level: usize) -> serde_json::Result<()> {
+    let io = serde_json::Error::io;
+    out.write_all(b"{").map_err(io)?;
+    for (n, (key, field)) in entries.0.iter().enumerate() {
+        out.write_all(if n == 0 { b"\n" } else { b",\n" })
+            .map_err(io)?;
+        indent(out, level + 1).map_err(io)?;
+        serde_json::to_writer(&mut *out, key)?;
+        out.write_all(b": ").map_err(io)?;
+        write_field(out, field, level + 1)?;
     }
+    if !entries.0.is_empty() {
+        out.write_all(b"\n").map_err(io)?;
+        indent(out, level).map_err(io)?;
+    }
+    out.write_all(b"}").map_err(io)
+}
+
+/// One entry's value at `level`.
+fn write_field(out: &mut impl Write, field: &Field, level: usize) -> serde_json::Result<()> {
+    match *field {
+        Field::Num(x) => write_value(out, &x, level),
+        Field::Case(c) => write_value(out, &c, level),
+        Field::Vec3(v) => write_value(out, &v, level),
+        Field::Text(t) => write_value(out, t, level),
+        Field::Fuel(plan, r) => write_rows(out, plan.spacecraft.len(), level, |i| FuelRow {
+            distance_to_axis: r.distances[i],
+            fuel_final: r.fuel_final[i],
+            fuel_initial: r.fuel_initial[i],
+            fuel_used: r.fuel_used[i],
+            name: &plan.spacecraft[i].name,
+        }),
+        Field::Totals(plan, used) => write_rows(out, used.len(), level, |i| {
+            let c = &plan.spacecraft[i];
+            TotalRow {
+                fuel_final: c.fuel - used[i],
+                fuel_initial: c.fuel,
+                fuel_used: used[i],
+                name: &c.name,
+            }
+        }),
+        Field::Dry(dry) => write_value(out, &DryRows(dry), level),
+        Field::Rotations(plan) => {
+            let io = serde_json::Error::io;
+            if plan.rotations.is_empty() {
+                return out.write_all(b"[]").map_err(io);
+            }
+            out.write_all(b"[").map_err(io)?;
+            for (n, r) in plan.rotations.iter().enumerate() {
+                out.write_all(if n == 0 { b"\n" } else { b",\n" })
+                    .map_err(io)?;
+                indent(out, level + 1).map_err(io)?;
+                write_object(out, &Entries::rotation(plan, r), level + 1)?;
+            }
+            out.write_all(b"\n").map_err(io)?;
+            indent(out, level).map_err(io)?;
+            out.write_all(b"]").map_err(io)
+        }
+    }
+}
+
+/// Rows a block of the JSON's spacecraft array holds: formatted in a buffer on one thread.
+const JSON_ROWS_PER_BLOCK: usize = 4096;
+
+/// The array of `row(0..n)` at `level`: blocks formatted in parallel (a few per thread at a
+/// time, so that only those are held) and written in order.
+fn write_rows<R: Serialize>(
+    out: &mut impl Write,
+    n: usize,
+    level: usize,
+    row: impl Fn(usize) -> R + Sync,
+) -> serde_json::Result<()> {
+    use rayon::prelude::*;
+    let io = serde_json::Error::io;
+    if n == 0 {
+        return out.write_all(b"[]").map_err(io);
+    }
+    let block = |b: usize| -> serde_json::Result<Vec<u8>> {
+        let rows = b * JSON_ROWS_PER_BLOCK..((b + 1) * JSON_ROWS_PER_BLOCK).min(n);
+        let mut buf = Vec::with_capacity(rows.len() * 256);
+        for i in rows {
+            buf.extend_from_slice(if i == 0 { b"\n" } else { b",\n" });
+            indent(&mut buf, level + 1).map_err(io)?;
+            write_value(&mut buf, &row(i), level + 1)?;
+        }
+        Ok(buf)
+    };
+    out.write_all(b"[").map_err(io)?;
+    let blocks = n.div_ceil(JSON_ROWS_PER_BLOCK);
+    let at_once = 4 * rayon::current_num_threads();
+    for first in (0..blocks).step_by(at_once) {
+        let group = first..(first + at_once).min(blocks);
+        let written: Vec<_> = group.into_par_iter().map(block).collect();
+        for buf in written {
+            out.write_all(&buf?).map_err(io)?;
+        }
+    }
+    out.write_all(b"\n").map_err(io)?;
+    indent(out, level).map_err(io)?;
+    out.write_all(b"]").map_err(io)
 }
 
 /// A spacecraft's row of a rotation (keys sorted, as [`SpacecraftReport`] printed through a map).
@@ -421,40 +603,17 @@ struct DryRow<'a> {
     t: f64,
 }
 
-impl Serialize for Field<'_> {
+/// The tanks that ran dry, each as a [`DryRow`].
+struct DryRows<'a>(&'a [DryEvent]);
+
+impl Serialize for DryRows<'_> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        match *self {
-            Field::Num(x) => s.serialize_f64(x),
-            Field::Case(c) => s.serialize_u8(c),
-            Field::Vec3(v) => v.serialize(s),
-            Field::Text(t) => s.serialize_str(t),
-            Field::Fuel(plan, r) => {
-                s.collect_seq(plan.spacecraft.iter().enumerate().map(|(i, c)| FuelRow {
-                    distance_to_axis: r.distances[i],
-                    fuel_final: r.fuel_final[i],
-                    fuel_initial: r.fuel_initial[i],
-                    fuel_used: r.fuel_used[i],
-                    name: &c.name,
-                }))
-            }
-            Field::Totals(plan, used) => {
-                s.collect_seq(plan.spacecraft.iter().zip(used).map(|(c, &u)| TotalRow {
-                    fuel_final: c.fuel - u,
-                    fuel_initial: c.fuel,
-                    fuel_used: u,
-                    name: &c.name,
-                }))
-            }
-            Field::Dry(dry) => s.collect_seq(dry.iter().map(|d| DryRow {
-                name: &d.name,
-                rotation: d.rotation,
-                spacecraft: d.spacecraft,
-                t: d.t,
-            })),
-            Field::Rotations(plan) => {
-                s.collect_seq(plan.rotations.iter().map(|r| Entries::rotation(plan, r)))
-            }
-        }
+        s.collect_seq(self.0.iter().map(|d| DryRow {
+            name: &d.name,
+            rotation: d.rotation,
+            spacecraft: d.spacecraft,
+            t: d.t,
+        }))
     }
 }
 
@@ -565,7 +724,7 @@ pub fn write_simulation_json(
     let report = SimulationJson {
         max_tracking_error: result.max_tracking_error,
         model: info.model,
-        ran_dry: Field::Dry(&result.dry),
+        ran_dry: DryRows(&result.dry),
         rotation_boundaries: &info.rotation_boundaries,
         samples: Samples(result.timeline.samples()),
         scene: &info.scene_name,
@@ -589,7 +748,7 @@ pub fn write_simulation_json(
 struct SimulationJson<'a> {
     max_tracking_error: f64,
     model: Model,
-    ran_dry: Field<'a>,
+    ran_dry: DryRows<'a>,
     rotation_boundaries: &'a [f64],
     samples: Samples<'a>,
     scene: &'a str,

@@ -310,3 +310,19 @@ fn drawn_spacecraft_are_named_by_number_with_five_digits_at_least() {
         scene.spacecraft.iter().map(|s| s.name.as_str()).collect();
     assert_eq!(names.len(), 100_002);
 }
+
+#[test]
+fn streamed_json_is_the_same_on_one_thread_and_on_many() {
+    // 20 000 rows: five blocks, so more than one group of blocks on one thread.
+    let (scene, plan) = swarm(20_000, false);
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| streamed_json(&scene, &plan))
+    };
+    let one = on(1);
+    assert!(one == on(5));
+    assert!(one == tree_json(&scene, &plan));
+}
