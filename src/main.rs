@@ -14,6 +14,7 @@ use pivot::report;
 use pivot::scene::Scene;
 use pivot::sim::campaign::Strategy;
 use pivot::sim::closed_loop::simulate;
+use pivot::sim::plan::ManeuverPlan;
 
 /// Plans, simulates and shows fuel-optimal rotations of spacecraft formations.
 ///
@@ -173,7 +174,7 @@ fn progress(len: usize, what: &str) -> ProgressBar {
     bar
 }
 
-fn plan_scene(scene: &Scene) -> Result<pivot::sim::plan::ManeuverPlan, CliError> {
+fn plan_scene(scene: &Scene) -> Result<ManeuverPlan, CliError> {
     let bar = progress(scene.rotations.len(), "planning");
     let plan = scene.plan(&mut |_| bar.inc(1));
     bar.finish_and_clear();
@@ -234,6 +235,45 @@ fn emit_with(
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
         Err(e) => Err(CliError::Stdout(e)),
     }
+}
+
+/// `pivot simulate --csv FILE` alone: the rows are written while the run goes (rotation by
+/// rotation) and not kept; the summary text comes back.
+fn simulate_to_csv(scene: &Scene, plan: &ManeuverPlan, path: &Path) -> Result<String, CliError> {
+    let bar = progress(plan.rotations.len(), "simulating");
+    let options = scene.simulation_options();
+    let mut run = None;
+    write_atomic(path, |w| {
+        let streamed = report::stream_simulation_csv(plan, &options, &mut |_| bar.inc(1), w)?;
+        run = Some(streamed);
+        Ok(())
+    })?;
+    bar.finish_and_clear();
+    Ok(run
+        .map(|r| report::streamed_simulation_text(&r))
+        .unwrap_or_default())
+}
+
+/// `pivot simulate` keeping the samples (for `--json`, which needs them all): the files, then
+/// the summary text.
+fn simulate_and_write(
+    scene: &Scene,
+    plan: &ManeuverPlan,
+    csv: Option<&Path>,
+    json: Option<&Path>,
+) -> Result<String, CliError> {
+    let bar = progress(plan.rotations.len(), "simulating");
+    let result = simulate(plan, &scene.simulation_options(), &mut |_| bar.inc(1));
+    bar.finish_and_clear();
+    if let Some(p) = csv {
+        write_atomic(p, |mut w| report::write_simulation_csv(&result, &mut w))?;
+    }
+    if let Some(p) = json {
+        write_atomic(p, |mut w| {
+            report::write_simulation_json(&result, &mut w).map_err(std::io::Error::from)
+        })?;
+    }
+    Ok(report::simulation_text(&result))
 }
 
 /// `pivot campaign`: the table (or JSON) on stdout, the CSV written atomically.
@@ -407,18 +447,11 @@ fn run(cli: Cli) -> Result<(), CliError> {
             }
             let scene = Scene::load(&scene)?;
             let plan = plan_scene(&scene)?;
-            let bar = progress(plan.rotations.len(), "simulating");
-            let result = simulate(&plan, &scene.simulation_options(), &mut |_| bar.inc(1));
-            bar.finish_and_clear();
-            if let Some(p) = &csv {
-                write_atomic(p, |mut w| report::write_simulation_csv(&result, &mut w))?;
-            }
-            if let Some(p) = &json {
-                write_atomic(p, |mut w| {
-                    report::write_simulation_json(&result, &mut w).map_err(std::io::Error::from)
-                })?;
-            }
-            emit(&report::simulation_text(&result))?;
+            let text = match (&csv, &json) {
+                (Some(p), None) => simulate_to_csv(&scene, &plan, p)?,
+                _ => simulate_and_write(&scene, &plan, csv.as_deref(), json.as_deref())?,
+            };
+            emit(&text)?;
         }
         Some(Command::Campaign(args)) => run_campaign_command(&args)?,
         Some(Command::Export(args)) => run_export(&args)?,

@@ -7,11 +7,13 @@ use serde::Serialize;
 
 use crate::limits;
 use crate::scene::Scene;
-use crate::sim::closed_loop::SimulationResult;
+use crate::sim::closed_loop::{
+    SimulatedSpacecraft, SimulationOptions, SimulationResult, StreamedRun, simulate_streaming,
+};
 use crate::sim::engine::{DryEvent, Sample, SampleSpacecraft};
 use crate::sim::model::{Cost, Model};
 use crate::sim::plan::{ManeuverPlan, RotationPlan};
-use crate::sim::snapshot::Timeline;
+use crate::sim::snapshot::{Timeline, TimelineInfo};
 
 fn v3(v: &nalgebra::Vector3<f64>) -> String {
     format!("[{:.3}, {:.3}, {:.3}]", v.x, v.y, v.z)
@@ -619,15 +621,34 @@ impl Serialize for DryRows<'_> {
 
 /// A short text summary of a closed-loop run.
 pub fn simulation_text(result: &SimulationResult) -> String {
+    let samples = result.timeline.samples().len();
+    let duration = result.timeline.info().duration();
+    run_text(
+        samples,
+        duration,
+        result.max_tracking_error,
+        &result.summary(),
+    )
+}
+
+/// [`simulation_text`] of a run whose samples were streamed (the same text).
+pub fn streamed_simulation_text(run: &StreamedRun) -> String {
+    let duration = run.info.duration();
+    run_text(
+        run.samples,
+        duration,
+        run.max_tracking_error,
+        &run.summary(),
+    )
+}
+
+fn run_text(samples: usize, duration: f64, error: f64, summary: &[SimulatedSpacecraft]) -> String {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "closed loop: {} samples over {:.1} s, largest tracking error {:.3e} m",
-        result.timeline.samples().len(),
-        result.timeline.info().duration(),
-        result.max_tracking_error
+        "closed loop: {samples} samples over {duration:.1} s, largest tracking error {error:.3e} m",
     );
-    for sc in result.summary() {
+    for sc in summary {
         let _ = writeln!(
             s,
             "  {:<10}  before {:>14.9}  burnt {:>14.9}  after {:>14.9} kg{}",
@@ -640,7 +661,7 @@ pub fn simulation_text(result: &SimulationResult) -> String {
                 .unwrap_or_default()
         );
     }
-    let total: f64 = result.summary().iter().map(|s| s.fuel_used).sum();
+    let total: f64 = summary.iter().map(|s| s.fuel_used).sum();
     let _ = writeln!(s, "  total burnt {total:.9} kg");
     s
 }
@@ -660,6 +681,28 @@ pub fn write_simulation_csv(
     out: &mut impl Write,
 ) -> std::io::Result<()> {
     let info = result.timeline.info();
+    write_csv_header(info, out)?;
+    write_csv_rows(&info.rotation_boundaries, result.timeline.samples(), out)
+}
+
+/// `pivot simulate --csv`: the plan flown in closed loop ([`simulate_streaming`]) with the CSV
+/// of [`write_simulation_csv`] written as it goes, each rotation's rows as soon as it is flown;
+/// no sample is kept after its rows are written.
+pub fn stream_simulation_csv(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    on_rotation_done: &mut dyn FnMut(usize),
+    out: &mut dyn Write,
+) -> std::io::Result<StreamedRun> {
+    let info = crate::sim::timeline::info_for(plan);
+    write_csv_header(&info, out)?;
+    let bounds = &info.rotation_boundaries;
+    let mut rows = |samples: &[Sample]| write_csv_rows(bounds, samples, out);
+    simulate_streaming(plan, options, on_rotation_done, &mut rows)
+}
+
+/// The CSV's first line: the columns of the point, then each spacecraft's.
+fn write_csv_header(info: &TimelineInfo, out: &mut (impl Write + ?Sized)) -> std::io::Result<()> {
     let mut header = String::from(
         "t,rotation,phase,angle_turned_deg,rotation_point_x,rotation_point_y,rotation_point_z,rotation_point_vx,rotation_point_vy,rotation_point_vz",
     );
@@ -670,9 +713,16 @@ pub fn write_simulation_csv(
             let _ = write!(header, ",{}", csv_field(&format!("{n}_{f}")));
         }
     }
-    writeln!(out, "{header}")?;
-    let bounds = &info.rotation_boundaries;
-    for s in result.timeline.samples() {
+    writeln!(out, "{header}")
+}
+
+/// One CSV row per sample; `bounds` are the rotations' boundaries (a row's rotation).
+fn write_csv_rows(
+    bounds: &[f64],
+    samples: &[Sample],
+    out: &mut (impl Write + ?Sized),
+) -> std::io::Result<()> {
+    for s in samples {
         let k = bounds
             .partition_point(|b| *b <= s.t)
             .saturating_sub(1)

@@ -5,7 +5,10 @@ mod common;
 
 use common::{root, scene_path};
 use pivot::limits::{TEXT_REPORT_LIMITING_LISTED, TEXT_REPORT_SPACECRAFT_MAX};
-use pivot::report::{RotationReport, plan_text, write_plan_json, write_simulation_json};
+use pivot::report::{
+    RotationReport, plan_text, simulation_text, stream_simulation_csv, streamed_simulation_text,
+    write_plan_json, write_simulation_csv, write_simulation_json,
+};
 use pivot::scene::Scene;
 use pivot::sim::closed_loop::{SimulationResult, simulate};
 use pivot::sim::engine::DryEvent;
@@ -325,4 +328,56 @@ fn streamed_json_is_the_same_on_one_thread_and_on_many() {
     let one = on(1);
     assert!(one == on(5));
     assert!(one == tree_json(&scene, &plan));
+}
+
+#[test]
+fn streamed_simulation_csv_and_text_equal_those_of_the_kept_samples() {
+    let files = [
+        "fault-sc3-runs-dry.toml",
+        "acc-dynamic-a.toml",
+        "jgcd-random-15-mu100.toml",
+    ];
+    for file in files {
+        let scene = Scene::load(&scene_path(file)).unwrap();
+        let plan = scene.plan(&mut |_| ()).unwrap();
+        let options = scene.simulation_options();
+        let result = simulate(&plan, &options, &mut |_| ());
+        let mut kept = Vec::new();
+        write_simulation_csv(&result, &mut kept).unwrap();
+        let (mut streamed, mut rotations) = (Vec::new(), 0);
+        let run =
+            stream_simulation_csv(&plan, &options, &mut |_| rotations += 1, &mut streamed).unwrap();
+        assert!(streamed == kept, "{file}");
+        assert_eq!(rotations, plan.rotations.len());
+        assert_eq!(run.samples, result.timeline.samples().len());
+        let text = streamed_simulation_text(&run);
+        assert_eq!(text, simulation_text(&result), "{file}");
+    }
+}
+
+/// A writer that takes its first `.0` bytes, then fails.
+struct FullAfter(usize);
+
+impl std::io::Write for FullAfter {
+    fn write(&mut self, b: &[u8]) -> std::io::Result<usize> {
+        if b.len() > self.0 {
+            return Err(std::io::Error::other("disk full"));
+        }
+        self.0 -= b.len();
+        Ok(b.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+#[test]
+fn a_streamed_csv_that_cannot_be_written_reports_the_error() {
+    let scene = Scene::load(&scene_path("jgcd-random-15-mu100.toml")).unwrap();
+    let plan = scene.plan(&mut |_| ()).unwrap();
+    let options = scene.simulation_options();
+    for room in [0, 10_000] {
+        let run = stream_simulation_csv(&plan, &options, &mut |_| (), &mut FullAfter(room));
+        assert_eq!(run.err().unwrap().to_string(), "disk full");
+    }
 }

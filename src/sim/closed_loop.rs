@@ -11,6 +11,7 @@ use super::engine::{
 };
 use super::model::Model;
 use super::plan::{ManeuverPlan, RotationPlan, fuel_norm, point_gains};
+use super::snapshot::TimelineInfo;
 use super::timeline::{SampledTimeline, info_for, segments_for};
 
 /// Knobs of a closed-loop run.
@@ -44,22 +45,28 @@ pub struct SimulatedSpacecraft {
 
 impl SimulationResult {
     pub fn summary(&self) -> Vec<SimulatedSpacecraft> {
-        let names = &self.timeline_info_names();
-        (0..self.fuel_final.len())
-            .map(|i| SimulatedSpacecraft {
-                name: names[i].clone(),
-                fuel_initial: self.fuel_initial[i],
-                fuel_used: self.fuel_initial[i] - self.fuel_final[i],
-                fuel_final: self.fuel_final[i],
-                ran_dry_at: self.dry.iter().find(|d| d.spacecraft == i).map(|d| d.t),
-            })
-            .collect()
-    }
-
-    fn timeline_info_names(&self) -> Vec<String> {
         use super::snapshot::Timeline;
-        self.timeline.info().spacecraft_names.clone()
+        let names = &self.timeline.info().spacecraft_names;
+        summarise(names, &self.fuel_initial, &self.fuel_final, &self.dry)
     }
+}
+
+/// Each spacecraft's fuel before and after a run, and when its tank ran dry.
+fn summarise(
+    names: &[String],
+    fuel_initial: &[f64],
+    fuel_final: &[f64],
+    dry: &[DryEvent],
+) -> Vec<SimulatedSpacecraft> {
+    (0..fuel_final.len())
+        .map(|i| SimulatedSpacecraft {
+            name: names[i].clone(),
+            fuel_initial: fuel_initial[i],
+            fuel_used: fuel_initial[i] - fuel_final[i],
+            fuel_final: fuel_final[i],
+            ran_dry_at: dry.iter().find(|d| d.spacecraft == i).map(|d| d.t),
+        })
+        .collect()
 }
 
 /// Flies the plan in closed loop, rotation after rotation: each starts from the actual state the
@@ -70,17 +77,11 @@ pub fn simulate(
     options: &SimulationOptions,
     on_rotation_done: &mut dyn FnMut(usize),
 ) -> SimulationResult {
-    let start = FlightStart::planned(plan);
     let mut samples: Vec<Sample> = Vec::new();
-    let mut max_err = 0.0_f64;
-    let mut each = |r: &RotationPlan, out: RotationOutcome| {
-        max_err = max_err.max(tracking_error(&out.samples, r, plan.settings.model));
-        on_rotation_done(r.index);
-        // Drop the first sample of later rotations: it repeats the last of the one before.
-        let skip = usize::from(!samples.is_empty());
-        samples.extend(out.samples.into_iter().skip(skip));
+    let mut keep = |rotation: Vec<Sample>, skip: usize| {
+        samples.extend(rotation.into_iter().skip(skip));
     };
-    let end = fly_rotations::<NoNoise>(plan, options, &start, &Hooks::NONE, None, &mut each);
+    let (end, max_err) = fly_sampled(plan, options, on_rotation_done, &mut keep);
     SimulationResult {
         timeline: SampledTimeline::new(info_for(plan), segments_for(plan), samples),
         dry: end.dry,
@@ -88,6 +89,79 @@ pub fn simulate(
         fuel_final: end.fuel,
         max_tracking_error: max_err,
     }
+}
+
+/// A closed-loop run whose samples were handed on as it went and not kept.
+pub struct StreamedRun {
+    pub info: TimelineInfo,
+    /// How many samples were handed on.
+    pub samples: usize,
+    pub dry: Vec<DryEvent>,
+    pub fuel_initial: Vec<f64>,
+    pub fuel_final: Vec<f64>,
+    /// Largest distance of a spacecraft from its reference over the run (m).
+    pub max_tracking_error: f64,
+}
+
+impl StreamedRun {
+    pub fn summary(&self) -> Vec<SimulatedSpacecraft> {
+        let names = &self.info.spacecraft_names;
+        summarise(names, &self.fuel_initial, &self.fuel_final, &self.dry)
+    }
+}
+
+/// [`simulate`], handing each rotation's samples to `rows` as soon as the rotation is flown
+/// (the samples [`simulate`] would keep, in order) and keeping none: a long sequence is held
+/// one rotation at a time. After the first error of `rows` nothing more is handed on, and the
+/// error is returned when the run ends.
+pub fn simulate_streaming(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    on_rotation_done: &mut dyn FnMut(usize),
+    rows: &mut dyn FnMut(&[Sample]) -> std::io::Result<()>,
+) -> std::io::Result<StreamedRun> {
+    let (mut count, mut failed) = (0, None);
+    let mut hand_on = |rotation: Vec<Sample>, skip: usize| {
+        if failed.is_none() {
+            let kept = rotation.get(skip..).unwrap_or_default();
+            count += kept.len();
+            failed = rows(kept).err();
+        }
+    };
+    let (end, max_err) = fly_sampled(plan, options, on_rotation_done, &mut hand_on);
+    if let Some(e) = failed {
+        return Err(e);
+    }
+    Ok(StreamedRun {
+        info: info_for(plan),
+        samples: count,
+        dry: end.dry,
+        fuel_initial: plan.spacecraft.iter().map(|s| s.fuel).collect(),
+        fuel_final: end.fuel,
+        max_tracking_error: max_err,
+    })
+}
+
+/// The flight of [`simulate`]: each rotation's samples go to `each` with how many of them to
+/// skip (a later rotation's first sample repeats the last of the one before); the flight's end
+/// and its largest tracking error come back.
+fn fly_sampled(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    on_rotation_done: &mut dyn FnMut(usize),
+    each: &mut dyn FnMut(Vec<Sample>, usize),
+) -> (FlightEnd, f64) {
+    let start = FlightStart::planned(plan);
+    let (mut max_err, mut any) = (0.0_f64, false);
+    let mut one = |r: &RotationPlan, out: RotationOutcome| {
+        max_err = max_err.max(tracking_error(&out.samples, r, plan.settings.model));
+        on_rotation_done(r.index);
+        let skip = usize::from(any);
+        any |= out.samples.len() > skip;
+        each(out.samples, skip);
+    };
+    let end = fly_rotations::<NoNoise>(plan, options, &start, &Hooks::NONE, None, &mut one);
+    (end, max_err)
 }
 
 /// The true state a flight starts from.
