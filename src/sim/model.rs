@@ -34,7 +34,7 @@ impl Spacecraft {
 /// the same list (a million spacecraft are ~120 MB; a copy per holder would double the peak).
 /// It reads like a slice; writing through it copies the list only while another holder shares it.
 #[derive(Clone, Debug, Default, PartialEq)]
-pub struct Fleet(Arc<[Spacecraft]>);
+pub struct Fleet(Arc<Vec<Spacecraft>>);
 
 impl Fleet {
     /// Whether `self` and `other` are one list in memory (not a copy).
@@ -52,25 +52,26 @@ impl std::ops::Deref for Fleet {
 
 impl std::ops::DerefMut for Fleet {
     fn deref_mut(&mut self) -> &mut [Spacecraft] {
-        Arc::make_mut(&mut self.0)
+        Arc::make_mut(&mut self.0).as_mut_slice()
     }
 }
 
 impl From<Vec<Spacecraft>> for Fleet {
+    /// Takes the list as it is (no copy: a scene's list becomes the fleet).
     fn from(v: Vec<Spacecraft>) -> Self {
-        Fleet(v.into())
+        Fleet(Arc::new(v))
     }
 }
 
 impl From<&[Spacecraft]> for Fleet {
     fn from(v: &[Spacecraft]) -> Self {
-        Fleet(v.into())
+        Fleet(Arc::new(v.to_vec()))
     }
 }
 
 impl FromIterator<Spacecraft> for Fleet {
     fn from_iter<I: IntoIterator<Item = Spacecraft>>(iter: I) -> Self {
-        Fleet(iter.into_iter().collect())
+        Fleet(Arc::new(iter.into_iter().collect()))
     }
 }
 
