@@ -583,29 +583,32 @@ fn syntax_field(text: &str, at: usize) -> String {
 /// from the origin (real distances, so the answer does not depend on where the others are): a
 /// sweep along the coordinate of largest spread, O(n log n) unless the formation is degenerate.
 fn coincident(sc: &[Spacecraft]) -> Option<(usize, usize)> {
-    let spread = |k: usize| {
-        let (lo, hi) = sc
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
-                (lo.min(s.position[k]), hi.max(s.position[k]))
-            });
-        hi - lo
-    };
+    let (lo, hi) = sc.iter().fold(
+        (
+            Vector3::repeat(f64::INFINITY),
+            Vector3::repeat(f64::NEG_INFINITY),
+        ),
+        |(lo, hi), s| (lo.inf(&s.position), hi.sup(&s.position)),
+    );
+    let spread = hi - lo;
     let k = (0..3)
-        .max_by(|&a, &b| spread(a).total_cmp(&spread(b)))
+        .max_by(|&a, &b| spread[a].total_cmp(&spread[b]))
         .unwrap_or(0);
-    // The coordinate beside each index: the sort reads contiguous keys, not the spacecraft.
-    let mut order: Vec<(f64, usize)> = sc
+    // The coordinate and the reach beside each index: the sweep reads contiguous entries, and
+    // a spacecraft only for a pair within reach. A pair that coincides is within
+    // tol (1 + tol) |p_a| of p_a along k.
+    let mut order: Vec<(f64, f64, usize)> = sc
         .iter()
         .enumerate()
-        .map(|(i, s)| (s.position[k], i))
+        .map(|(i, s)| {
+            let reach = 2.0 * COINCIDENT_RELATIVE * s.position.norm();
+            (s.position[k], reach, i)
+        })
         .collect();
     order.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
     let mut found: Option<(usize, usize)> = None;
-    for (n, &(at, a)) in order.iter().enumerate() {
-        // A pair that coincides is within tol (1 + tol) |p_a| of p_a along k.
-        let reach = 2.0 * COINCIDENT_RELATIVE * sc[a].position.norm();
-        for &(along, b) in &order[n + 1..] {
+    for (n, &(at, reach, a)) in order.iter().enumerate() {
+        for &(along, _, b) in &order[n + 1..] {
             if along - at > reach {
                 break;
             }
@@ -1345,11 +1348,13 @@ impl Validator<'_> {
         // The direction (times the farthest distance) of the line through `origin` that holds every
         // spacecraft, if there is one; zero if they are all at `origin`.
         let line = |origin: Vector3<f64>| -> Option<Vector3<f64>> {
-            let far = sc
+            let (n, far) = sc
                 .iter()
-                .map(|s| s.position - origin)
-                .max_by(|a, b| a.norm().total_cmp(&b.norm()))?;
-            let n = far.norm();
+                .map(|s| {
+                    let d = s.position - origin;
+                    (d.norm(), d)
+                })
+                .max_by(|a, b| a.0.total_cmp(&b.0))?;
             if n.is_nan() || n <= tol {
                 return Some(Vector3::zeros());
             }
