@@ -146,6 +146,25 @@ pub fn fuel_model(settings: &PlanSettings, rotation: &Rotation) -> FuelModel {
     }
 }
 
+/// ||d_l|| (eq. 4) of every spacecraft at plane coordinates x.
+fn distances_at(formation: &PlanarFormation, uv: [f64; 2]) -> Vec<f64> {
+    (0..formation.len())
+        .map(|i| (formation.a[i] - uv[0]).hypot(formation.b[i] - uv[1]))
+        .collect()
+}
+
+/// [`rho_at`] from the distances already known (the same numbers, one pass fewer).
+fn rho_of(formation: &PlanarFormation, distances: &[f64]) -> (f64, usize) {
+    let mut best = (0.0, 0);
+    for (i, d) in distances.iter().enumerate() {
+        let r = formation.weight[i] * d;
+        if r > best.0 {
+            best = (r, i);
+        }
+    }
+    best
+}
+
 /// rho(x) = max_l (M_l/tau_l) ||d_l|| at plane coordinates x.
 fn rho_at(formation: &PlanarFormation, uv: [f64; 2]) -> (f64, usize) {
     let mut best = (0.0, 0);
@@ -277,13 +296,11 @@ impl<'a> Setup<'a> {
         };
         let at_best_point =
             matches!(settings.rotation_point, RotationPointChoice::Optimal) && evaluations > 0;
-        let (rho, beta) = rho_at(&formation, uv);
+        let distances = distances_at(&formation, uv);
+        let (rho, beta) = rho_of(&formation, &distances);
         if rho == 0.0 {
             return Err(PlanError::AllOnAxis { rotation: index });
         }
-        let distances = (0..formation.len())
-            .map(|i| (formation.a[i] - uv[0]).hypot(formation.b[i] - uv[1]))
-            .collect();
         Ok(Setup {
             spacecraft,
             rotation,
@@ -423,11 +440,8 @@ impl<'a> Setup<'a> {
 
     /// Puts the point at plane coordinates `uv`.
     fn move_to(&mut self, uv: [f64; 2]) {
-        let formation = &self.formation;
-        (self.rho, self.beta) = rho_at(formation, uv);
-        self.distances = (0..formation.len())
-            .map(|i| (formation.a[i] - uv[0]).hypot(formation.b[i] - uv[1]))
-            .collect();
+        self.distances = distances_at(&self.formation, uv);
+        (self.rho, self.beta) = rho_of(&self.formation, &self.distances);
         self.uv = uv;
     }
 
