@@ -379,6 +379,11 @@ pub const EXPORT_ORIGIN: Span = Span::closed(0.0, 1.0e12, "m from the frame's ce
 /// `[export].center_name`: at most this many characters.
 pub const EXPORT_NAME_LEN: usize = 64;
 
+// A closed-loop flight keeps a sample of every spacecraft every `sample_every` steps (88 bytes
+// each, more again in a CSV row). Past this many the memory is the machine's, not the scene's.
+/// Samples times spacecraft a closed-loop flight may keep at once (about 4.4 GB).
+pub const SIMULATION_SAMPLE_ROWS_MAX: u64 = 50_000_000;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -371,6 +371,9 @@ fn run_export(args: &ExportArgs) -> Result<(), CliError> {
         e => e,
     })?;
     let scene = Scene::load(&args.scene)?;
+    if args.closed_loop {
+        scene.check_kept_samples(scene.rotations.len())?;
+    }
     let step_error = |e: ExportError| match e {
         ExportError::Step { .. }
         | ExportError::TooManySamples { .. }
@@ -446,6 +449,8 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 check_writable(p)?;
             }
             let scene = Scene::load(&scene)?;
+            let streams = csv.is_some() && json.is_none();
+            scene.check_kept_samples(if streams { 1 } else { scene.rotations.len() })?;
             let plan = plan_scene(&scene)?;
             let text = match (&csv, &json) {
                 (Some(p), None) => simulate_to_csv(&scene, &plan, p)?,

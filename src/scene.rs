@@ -15,12 +15,12 @@ use crate::limits::{
     LAMBDA, MASS_KG, MC_RUNS, MEAN_MOTION, MU, ORBIT_RADIUS, Span, THRUST_N,
 };
 use crate::limits::{ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, ROTATIONS, SPACECRAFT};
-use crate::limits::{EXPORT_NAME_LEN, EXPORT_ORIGIN};
+use crate::limits::{EXPORT_NAME_LEN, EXPORT_ORIGIN, SIMULATION_SAMPLE_ROWS_MAX};
 use crate::sim::campaign::{
     CampaignError, CampaignResult, CampaignSpec, Strategy, minimal_rotation, random_targets,
 };
 use crate::sim::dispersion::Dispersions;
-use crate::sim::engine::{Dynamics, Integration, PdGains};
+use crate::sim::engine::{Dynamics, Integration, PdGains, SampleSpacecraft};
 use crate::sim::model::{
     Cost, FinalTime, Fleet, Model, PlanSettings, Rotation, RotationError, RotationPointChoice,
     Search, Spacecraft, UnknownName, quoted,
@@ -1688,6 +1688,41 @@ impl Scene {
             spec,
             &self.plan,
             run,
+        ))
+    }
+
+    /// Refuses a closed-loop flight whose samples would not fit in memory: `rotations` of them
+    /// held at once (all for `--json` and the renderer, one when `--csv` streams), each keeping
+    /// `steps / sample_every` samples of every spacecraft ([`SIMULATION_SAMPLE_ROWS_MAX`]).
+    pub fn check_kept_samples(&self, rotations: usize) -> Result<(), SceneError> {
+        let Integration {
+            steps,
+            sample_every,
+        } = self.simulation.integration;
+        let every = sample_every.max(1) as u64;
+        let per_rotation = (steps.max(3) as u64 + 3) / every + 4;
+        let n = self.spacecraft.len() as u64;
+        let rows = per_rotation
+            .saturating_mul(n)
+            .saturating_mul(rotations.max(1) as u64);
+        if rows <= SIMULATION_SAMPLE_ROWS_MAX {
+            return Ok(());
+        }
+        let per_rotation_max = SIMULATION_SAMPLE_ROWS_MAX / (n * rotations.max(1) as u64).max(1);
+        let hint = match (steps.max(3) as u64 + 3).checked_div(per_rotation_max.saturating_sub(4)) {
+            Some(e) if e < steps as u64 => format!("raise it to at least {} or ", e + 1),
+            _ => String::new(),
+        };
+        Err(SceneError::new(
+            &self.file,
+            "simulation.sample_every",
+            format!(
+                "a closed-loop flight would keep {per_rotation} samples of {n} spacecraft \
+                 for each of {} rotation(s) ({rows} in all, about {:.1} GB); at most \
+                 {SIMULATION_SAMPLE_ROWS_MAX} are kept: {hint}fly fewer spacecraft",
+                rotations.max(1),
+                rows as f64 * std::mem::size_of::<SampleSpacecraft>() as f64 / 1e9,
+            ),
         ))
     }
 

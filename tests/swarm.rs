@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{root, scene_path};
+use common::{pivot, root, scene_path, temp_dir};
 use pivot::limits::{TEXT_REPORT_LIMITING_LISTED, TEXT_REPORT_SPACECRAFT_MAX};
 use pivot::report::{
     RotationReport, plan_text, simulation_text, stream_simulation_csv, streamed_simulation_text,
@@ -380,4 +380,54 @@ fn a_streamed_csv_that_cannot_be_written_reports_the_error() {
         let run = stream_simulation_csv(&plan, &options, &mut |_| (), &mut FullAfter(room));
         assert_eq!(run.err().unwrap().to_string(), "disk full");
     }
+}
+
+/// A closed-loop flight of 10^5 spacecraft at the default sampling would keep ~2 * 10^8 samples
+/// (18 GB): `simulate` (streaming or not) and `export --closed-loop` refuse it in one line naming
+/// the field, before planning, and write nothing; a coarser sampling that fits is flown.
+#[test]
+fn a_closed_loop_flight_whose_samples_do_not_fit_is_refused() {
+    let dir = temp_dir("kept-samples");
+    let text = std::fs::read_to_string(scene_path("swarm-10000.toml")).unwrap();
+    let big = text.replace("count = 10000", "count = 100000");
+    let path = dir.join("swarm-100000.toml");
+    std::fs::write(&path, &big).unwrap();
+    let scene = path.to_str().unwrap();
+    let csv = dir.join("flight.csv");
+    let out_file = dir.join("flight.oem");
+    let cases: [&[&str]; 3] = [
+        &["simulate", scene, "--csv", csv.to_str().unwrap()],
+        &["simulate", scene, "--json", csv.to_str().unwrap()],
+        &[
+            "export",
+            scene,
+            "--format",
+            "oem",
+            "--closed-loop",
+            "--out",
+            out_file.to_str().unwrap(),
+        ],
+    ];
+    for args in cases {
+        let out = pivot(args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim().lines().count(), 1, "{err}");
+        assert!(
+            err.contains("swarm-100000.toml: simulation.sample_every:"),
+            "{err}"
+        );
+        assert!(
+            err.contains("100000 spacecraft") && err.contains("raise it to at least 41"),
+            "{err}"
+        );
+        assert!(!csv.exists() && !out_file.exists());
+    }
+    let scene = Scene::parse(&big, "swarm-100000.toml").unwrap();
+    assert!(scene.check_kept_samples(1).is_err());
+    let coarse = big.replace("[plan]", "[simulation]\nsample_every = 41\n\n[plan]");
+    let coarse = Scene::parse(&coarse, "swarm-100000.toml").unwrap();
+    assert_eq!(coarse.check_kept_samples(1), Ok(()));
+    let (small, _) = swarm(10_000, false);
+    assert_eq!(small.check_kept_samples(small.rotations.len()), Ok(()));
 }
