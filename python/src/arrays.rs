@@ -103,6 +103,9 @@ pub fn simulate<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let (series, names) = py
         .detach(|| {
+            if closed_loop {
+                scene.check_kept_samples(scene.rotations.len())?;
+            }
             let plan = scene.plan(&mut |_| {})?;
             let names: Vec<String> = plan.spacecraft.iter().map(|s| s.name.clone()).collect();
             let mut series = Series::new(names.len());

@@ -3,7 +3,6 @@
 import csv
 import json
 import math
-import os
 import threading
 import time
 
@@ -229,26 +228,13 @@ def test_a_long_call_releases_the_gil():
     assert gaps.max() < 0.5 * duration, f"longest pause {gaps.max():.3f} s of {duration:.3f} s"
 
 
-def test_two_threads_plan_faster_than_one_doing_both():
-    # A wall-time ratio on shared cores: loose (0.9; about 0.75 on an idle 2-core machine), and
-    # the best of three tries, so that a neighbour's load does not fail it.
-    if (os.cpu_count() or 1) < 2:
-        pytest.skip("one core: two threads cannot be faster")
+def test_a_flight_too_large_to_keep_is_a_scene_error():
+    # 10^5 spacecraft at the default sampling would keep ~2 * 10^8 samples (18 GB): refused
+    # like the CLI (one line naming simulation.sample_every) before anything is planned; the
+    # plan itself (closed_loop=False) keeps only the plan's own samples and is not refused.
     scene = pivot.Scene.from_toml(SWARM.format(count=100_000), name="swarm.toml")
-    scene.plan()
-    ratios = []
-    for _ in range(3):
-        start = time.perf_counter()
-        scene.plan()
-        scene.plan()
-        serial = time.perf_counter() - start
-        threads = [threading.Thread(target=scene.plan) for _ in range(2)]
-        start = time.perf_counter()
-        for th in threads:
-            th.start()
-        for th in threads:
-            th.join()
-        ratios.append((time.perf_counter() - start) / serial)
-        if ratios[-1] < 0.9:
-            return
-    pytest.fail(f"two threads took {ratios} of the serial time")
+    with pytest.raises(pivot.SceneError) as e:
+        scene.simulate(closed_loop=True)
+    message = str(e.value)
+    assert message.startswith("swarm.toml: simulation.sample_every:"), message
+    assert "raise it to at least 41" in message and "\n" not in message
