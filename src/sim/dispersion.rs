@@ -115,6 +115,96 @@ fn ziggurat() -> &'static Ziggurat {
     })
 }
 
+/// Where the ziggurat takes its 64-bit words: the run's ChaCha8 stream for the drawn errors, a
+/// [`SplitMix`] sequence for the navigation noise's rare rejections.
+trait Words {
+    fn word(&mut self) -> u64;
+}
+
+impl Words for ChaCha8Rng {
+    #[inline]
+    fn word(&mut self) -> u64 {
+        self.next_u64()
+    }
+}
+
+/// SplitMix64 (Steele, Lea and Flood, 2014): word j of the sequence keyed by `key` is the mix of
+/// key + (j + 1) gamma, so any word is computed without the ones before it.
+#[derive(Clone, Copy, Debug)]
+struct SplitMix {
+    key: u64,
+    next: u64,
+}
+
+const SPLITMIX_GAMMA: u64 = 0x9e37_79b9_7f4a_7c15;
+
+/// SplitMix64's output function of `key` advanced by `j + 1` steps.
+#[inline(always)]
+fn splitmix(key: u64, j: u64) -> u64 {
+    let z = key.wrapping_add(j.wrapping_add(1).wrapping_mul(SPLITMIX_GAMMA));
+    let z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    let z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^ (z >> 31)
+}
+
+impl Words for SplitMix {
+    #[inline]
+    fn word(&mut self) -> u64 {
+        let w = splitmix(self.key, self.next);
+        self.next += 1;
+        w
+    }
+}
+
+/// A uniform in [0, 1) from the top 53 bits of a word.
+#[inline(always)]
+fn unit_of(bits: u64) -> f64 {
+    (bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
+}
+
+/// The ziggurat's fast path: a layer from the low 8 bits, a signed position in it from the top 53;
+/// the value, and whether it lies inside the next layer's width (about 99 % of words), where it
+/// is accepted at once.
+#[inline(always)]
+fn ziggurat_candidate(z: &Ziggurat, bits: u64) -> (f64, bool) {
+    let i = (bits & 0xff) as usize;
+    let x = (2.0 * unit_of(bits) - 1.0) * z.x[i];
+    (x, x.abs() < z.x[i + 1])
+}
+
+/// One normal draw by the ziggurat, from the word `bits` on and further words of `w` where the
+/// fast path rejects it.
+fn ziggurat_from(z: &Ziggurat, w: &mut impl Words, mut bits: u64) -> f64 {
+    loop {
+        let (x, inside) = ziggurat_candidate(z, bits);
+        if inside {
+            return x;
+        }
+        let i = (bits & 0xff) as usize;
+        if i == 0 {
+            return tail(w, x < 0.0);
+        }
+        let y = z.f[i + 1] + (z.f[i] - z.f[i + 1]) * unit_of(w.word());
+        if y < density(x) {
+            return x;
+        }
+        bits = w.word();
+    }
+}
+
+/// Beyond R (Marsaglia, 1964).
+#[cold]
+fn tail(w: &mut impl Words, negative: bool) -> f64 {
+    loop {
+        let x = -(1.0 - unit_of(w.word())).ln() / ZIGGURAT_R;
+        let y = -(1.0 - unit_of(w.word())).ln();
+        if 2.0 * y >= x * x {
+            let v = ZIGGURAT_R + x;
+            return if negative { -v } else { v };
+        }
+    }
+}
+
 /// A draw of zero mean and unit sigma: the ziggurat for the normal, rejected beyond
 /// [`TRUNCATION`]; or uniform on [-sqrt(3), sqrt(3)].
 pub struct Standard {
@@ -137,47 +227,12 @@ impl Standard {
         match self.distribution {
             Distribution::Uniform => (2.0 * unit(&mut self.rng) - 1.0) * 3.0_f64.sqrt(),
             Distribution::Normal => loop {
-                let x = self.gaussian();
+                let bits = self.rng.next_u64();
+                let x = ziggurat_from(self.table, &mut self.rng, bits);
                 if x.abs() <= TRUNCATION {
                     return x;
                 }
             },
-        }
-    }
-
-    /// One normal draw: a layer from the low 8 bits, a signed position in it from the top 53;
-    /// inside the next layer's width it is accepted at once (about 99 % of draws).
-    #[inline]
-    fn gaussian(&mut self) -> f64 {
-        let z = self.table;
-        loop {
-            let bits = self.rng.next_u64();
-            let i = (bits & 0xff) as usize;
-            let u = 2.0 * ((bits >> 11) as f64 * (1.0 / (1u64 << 53) as f64)) - 1.0;
-            let x = u * z.x[i];
-            if x.abs() < z.x[i + 1] {
-                return x;
-            }
-            if i == 0 {
-                return self.tail(u < 0.0);
-            }
-            let y = z.f[i + 1] + (z.f[i] - z.f[i + 1]) * unit(&mut self.rng);
-            if y < density(x) {
-                return x;
-            }
-        }
-    }
-
-    /// Beyond R (Marsaglia, 1964).
-    #[cold]
-    fn tail(&mut self, negative: bool) -> f64 {
-        loop {
-            let x = -(1.0 - unit(&mut self.rng)).ln() / ZIGGURAT_R;
-            let y = -(1.0 - unit(&mut self.rng)).ln();
-            if 2.0 * y >= x * x {
-                let v = ZIGGURAT_R + x;
-                return if negative { -v } else { v };
-            }
         }
     }
 
@@ -189,18 +244,96 @@ impl Standard {
 }
 
 /// Navigation noise of one run: per step and spacecraft, three position then three velocity
-/// draws (per axis, sigma each).
+/// draws (per axis, sigma each). Draw j of the run is a function of j alone: SplitMix64 word j of
+/// the run's key (itself drawn from the run's ChaCha8 stream), through the ziggurat's fast path;
+/// the rare words it rejects continue from a second SplitMix64 sequence, in the order of the
+/// draws. So a block of draws is computed at once (in SIMD lanes, without a generator's serial
+/// chain) and equals the same draws taken one by one.
 pub struct NavNoise {
-    standard: Standard,
+    key: u64,
+    /// Draws taken so far.
+    next: u64,
+    retry: SplitMix,
     position: f64,
     velocity: f64,
+    distribution: Distribution,
+    table: &'static Ziggurat,
+}
+
+impl NavNoise {
+    /// The noise of (seed, run) keyed by two words of `rng` (the run's stream after its errors).
+    fn new(rng: &mut ChaCha8Rng, d: &Dispersions) -> Self {
+        NavNoise {
+            key: rng.next_u64(),
+            next: 0,
+            retry: SplitMix {
+                key: rng.next_u64(),
+                next: 0,
+            },
+            position: d.position_noise,
+            velocity: d.velocity_noise,
+            distribution: d.distribution,
+            table: ziggurat(),
+        }
+    }
+
+    /// The 1-sigma noise of a measured position (m) and velocity (m/s).
+    pub fn sigmas(&self) -> (f64, f64) {
+        (self.position, self.velocity)
+    }
+
+    /// The next `out.len()` draws of zero mean and unit sigma. Inlined, so that the loop is
+    /// compiled with its caller's SIMD features.
+    #[inline(always)]
+    pub fn fill(&mut self, out: &mut [f64]) {
+        let (key, base) = (self.key, self.next);
+        self.next += out.len() as u64;
+        if self.distribution == Distribution::Uniform {
+            for (j, o) in out.iter_mut().enumerate() {
+                *o = (2.0 * unit_of(splitmix(key, base + j as u64)) - 1.0) * 3.0_f64.sqrt();
+            }
+            return;
+        }
+        let mut rejected = false;
+        for (j, o) in out.iter_mut().enumerate() {
+            let (x, inside) = ziggurat_candidate(self.table, splitmix(key, base + j as u64));
+            // NaN marks a rejected word (no accepted draw is NaN).
+            *o = if inside { x } else { f64::NAN };
+            rejected |= !inside;
+        }
+        if rejected {
+            self.finish(out, base);
+        }
+    }
+
+    /// The draws of `out` (from draw `base` on) that the fast path rejected, in order.
+    #[cold]
+    #[inline(never)]
+    fn finish(&mut self, out: &mut [f64], base: u64) {
+        for (j, o) in out.iter_mut().enumerate() {
+            if !o.is_nan() {
+                continue;
+            }
+            let bits = splitmix(self.key, base + j as u64);
+            let mut x = ziggurat_from(self.table, &mut self.retry, bits);
+            while x.abs() > TRUNCATION {
+                let bits = self.retry.word();
+                x = ziggurat_from(self.table, &mut self.retry, bits);
+            }
+            *o = x;
+        }
+    }
 }
 
 impl NoiseSource for NavNoise {
     #[inline]
     fn draw(&mut self) -> (Vector3<f64>, Vector3<f64>) {
-        let r = self.standard.vector(self.position);
-        (r, self.standard.vector(self.velocity))
+        let mut d = [0.0; 6];
+        self.fill(&mut d);
+        (
+            Vector3::new(d[0], d[1], d[2]) * self.position,
+            Vector3::new(d[3], d[4], d[5]) * self.velocity,
+        )
     }
 }
 
@@ -214,7 +347,7 @@ pub struct RunErrors {
 
 /// The errors of run `run`. Per spacecraft, in this order: thrust scale, misalignment (axis
 /// uniform on the sphere, then the angle), mass, fuel, burn rate, initial position (x, y, z),
-/// initial velocity (x, y, z); then the navigation noise continues on the same stream. A sigma of
+/// initial velocity (x, y, z); then the two keys of the navigation noise ([`NavNoise`]). A sigma of
 /// 0 still draws, so that one error's sigma never shifts another's draws.
 pub fn draw_run(d: &Dispersions, spacecraft: &[Spacecraft], seed: u64, run: u64) -> RunErrors {
     let mut s = Standard::new(run_rng(seed, run), d.distribution);
@@ -246,11 +379,7 @@ pub fn draw_run(d: &Dispersions, spacecraft: &[Spacecraft], seed: u64, run: u64)
             }
         })
         .collect();
-    let noise = d.has_noise().then(|| NavNoise {
-        position: d.position_noise,
-        velocity: d.velocity_noise,
-        standard: s,
-    });
+    let noise = d.has_noise().then(|| NavNoise::new(&mut s.rng, d));
     RunErrors {
         truth,
         start,
@@ -320,6 +449,81 @@ mod tests {
             (var - 1.0).abs() < 4.0 * (0.8 / n as f64).sqrt(),
             "var {var}"
         );
+    }
+
+    fn noise(seed: u64, run: u64, distribution: Distribution) -> NavNoise {
+        let d = Dispersions {
+            position_noise: 1.0,
+            velocity_noise: 1.0,
+            distribution,
+            ..Dispersions::NONE
+        };
+        NavNoise::new(&mut run_rng(seed, run), &d)
+    }
+
+    /// `n` noise draws in blocks of `block`.
+    fn noise_draws(mut s: NavNoise, n: usize, block: usize) -> Vec<f64> {
+        let mut x = vec![0.0; n];
+        x.chunks_mut(block).for_each(|c| s.fill(c));
+        x
+    }
+
+    #[test]
+    fn noise_drawn_in_blocks_equals_the_draws_one_by_one() {
+        for distribution in [Distribution::Normal, Distribution::Uniform] {
+            let one = noise_draws(noise(3, 8, distribution), 30_000, 1);
+            for block in [6, 24, 97] {
+                let blocks = noise_draws(noise(3, 8, distribution), 30_000, block);
+                assert!(
+                    one.iter()
+                        .zip(&blocks)
+                        .all(|(a, b)| a.to_bits() == b.to_bits())
+                );
+            }
+            let mut pairs = noise(3, 8, distribution);
+            let (r, v) = pairs.draw();
+            assert_eq!([r.x, r.y, r.z, v.x, v.y, v.z], one[..6]);
+        }
+        // Beyond R only the slow path goes: 30 000 draws put about 6 there.
+        let a = noise_draws(noise(3, 8, Distribution::Normal), 30_000, 24);
+        assert!(a.iter().filter(|x| x.abs() >= ZIGGURAT_R).count() > 0);
+    }
+
+    #[test]
+    fn noise_draws_have_unit_sigma_the_normals_tails_and_the_truncation() {
+        let n = 400_000;
+        let x = noise_draws(noise(7, 3, Distribution::Normal), n, 24);
+        let mean = x.iter().sum::<f64>() / n as f64;
+        let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+        assert!(x.iter().all(|v| v.abs() <= TRUNCATION));
+        assert!(mean.abs() < 4.0 / (n as f64).sqrt(), "mean {mean}");
+        assert!(
+            (var - 0.998930).abs() < 4.0 * (2.0 / n as f64).sqrt(),
+            "var {var}"
+        );
+        let beyond = |c: f64| x.iter().filter(|v| v.abs() > c).count() as f64 / n as f64;
+        let p2 = 0.045_500_263_896_358_4 - 6.334e-5;
+        assert!((beyond(2.0) - p2).abs() < 4.0 * (p2 / n as f64).sqrt());
+        let pr = 2.58e-4 - 6.334e-5;
+        assert!((beyond(ZIGGURAT_R) - pr).abs() < 4.0 * (pr / n as f64).sqrt());
+        let u = noise_draws(noise(7, 3, Distribution::Uniform), n, 24);
+        let var = u.iter().map(|v| v * v).sum::<f64>() / n as f64;
+        assert!(u.iter().all(|v| v.abs() <= 3.0_f64.sqrt()));
+        assert!((var - 1.0).abs() < 4.0 * (0.8 / n as f64).sqrt(), "{var}");
+    }
+
+    #[test]
+    fn successive_noise_draws_and_runs_are_uncorrelated() {
+        let n = 200_000;
+        let x = noise_draws(noise(1, 0, Distribution::Normal), n, 24);
+        let y = noise_draws(noise(1, 1, Distribution::Normal), n, 24);
+        let lag1 = x.windows(2).map(|w| w[0] * w[1]).sum::<f64>() / n as f64;
+        let across = x.iter().zip(&y).map(|(a, b)| a * b).sum::<f64>() / n as f64;
+        // Each mean of products of independent unit draws has sigma 1 / sqrt(n).
+        for c in [lag1, across] {
+            assert!(c.abs() < 4.0 / (n as f64).sqrt(), "{c}");
+        }
+        assert_eq!(x, noise_draws(noise(1, 0, Distribution::Normal), n, 24));
     }
 
     #[test]

@@ -17,6 +17,8 @@ use super::model::{PlanSettings, RotationPointChoice, Spacecraft, UnknownName, n
 use super::plan::ManeuverPlan;
 
 pub mod campaign;
+mod lanes;
+pub mod wide;
 
 /// mu of the Earth (m^3/s^2, EGM96/WGS 84), for `orbit_radius`: n = sqrt(mu / r^3).
 pub const MU_EARTH: f64 = 3.986_004_418e14;
@@ -208,8 +210,10 @@ pub fn shard_range(runs: u64, k: u64, count: u64) -> Range<u64> {
     at(k - 1)..at(k)
 }
 
-/// Flies the runs of `indices` on rayon's threads, calling `tick` after each. A run that has not
-/// started when `stop` is set is skipped; the records come back in run order.
+/// Flies the runs of `indices` on rayon's threads, [`wide::LANES`] side by side on each (every
+/// run gives the bits of `fly_run`, whichever runs share its batch), calling `tick` after each.
+/// A batch that has not started when `stop` is set is skipped; the records come back in run
+/// order.
 pub fn fly_runs(
     plan: &ManeuverPlan,
     options: &SimulationOptions,
@@ -218,15 +222,19 @@ pub fn fly_runs(
     stop: &AtomicBool,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<RunRecord> {
-    let done: Vec<Option<RunRecord>> = indices
+    let lanes = wide::LANES as u64;
+    let batches = (indices.end.saturating_sub(indices.start)).div_ceil(lanes);
+    let done: Vec<Vec<RunRecord>> = (0..batches)
         .into_par_iter()
-        .map(|run| {
+        .map(|b| {
             if stop.load(Ordering::Relaxed) {
-                return None;
+                return Vec::new();
             }
-            let r = fly_run(plan, options, spec, run);
-            tick();
-            Some(r)
+            let first = indices.start + b * lanes;
+            let runs: Vec<u64> = (first..(first + lanes).min(indices.end)).collect();
+            let records = lanes::fly_batch(plan, options, spec, &runs);
+            records.iter().for_each(|_| tick());
+            records
         })
         .collect();
     done.into_iter().flatten().collect()

@@ -1,0 +1,560 @@
+//! Monte Carlo runs flown [`LANES`] at a time: the RK4 closed loop of `engine::RotationRun`, with
+//! every state component held as one value per run ([`Wide`]). The runs share the plan, so the
+//! step grid, the axis, phi' and phi'' of each stage are the same in every lane; what differs
+//! (drawn errors, noise, dry tanks, saturation) is per lane, the scalar engine's branches taken as
+//! masks. Each lane performs exactly the scalar engine's operations in its order, so a run gives
+//! the same bits here as in `fly_run` (tests/montecarlo.rs checks it).
+
+use nalgebra::Vector3;
+
+use super::super::closed_loop::{FlightEnd, SimulationOptions};
+use super::super::dispersion::{NavNoise, RunErrors, draw_run};
+use super::super::engine::{DryEvent, Dynamics, FuelNorm, PdGains, PointMotion, phase_grid};
+use super::super::model::{Model, Spacecraft};
+use super::super::plan::{ManeuverPlan, RotationPlan, fuel_norm, point_gains};
+use super::super::profile::Profile;
+use super::wide::{LANES, M3, Mask, V3, Wide};
+use super::{MonteCarloSpec, RunRecord, record};
+
+/// The state's layout: r_R, v_R, then per spacecraft p, r, v, f (as in the scalar engine).
+mod layout {
+    pub const POINT: usize = 0;
+    pub const POINT_VELOCITY: usize = 3;
+    const HEAD: usize = 6;
+    const PER: usize = 10;
+
+    pub const fn len(n: usize) -> usize {
+        HEAD + PER * n
+    }
+    pub const fn template(i: usize) -> usize {
+        HEAD + PER * i
+    }
+    pub const fn position(i: usize) -> usize {
+        HEAD + PER * i + 3
+    }
+    pub const fn velocity(i: usize) -> usize {
+        HEAD + PER * i + 6
+    }
+    pub const fn fuel(i: usize) -> usize {
+        HEAD + PER * i + 9
+    }
+}
+
+/// One spacecraft's drawn truth (`engine::Truth`) in every lane.
+struct LaneTruth {
+    thrust_scale: Wide,
+    /// Lanes with a misalignment, and its matrix (the identity elsewhere, never used there).
+    misaligned: Mask,
+    misalignment: M3,
+    mass: Wide,
+    /// gamma * burn-rate factor, negated: df/dt = burn * |T| (eq. 1).
+    burn: Wide,
+}
+
+impl LaneTruth {
+    fn new(sc: &Spacecraft, i: usize, errors: &[RunErrors]) -> Self {
+        let mut t = LaneTruth {
+            thrust_scale: Wide::ZERO,
+            misaligned: [false; LANES],
+            misalignment: M3([[Wide::ZERO; 3]; 3]),
+            mass: Wide::ZERO,
+            burn: Wide::ZERO,
+        };
+        for (l, e) in errors.iter().enumerate() {
+            let truth = &e.truth[i];
+            t.thrust_scale.0[l] = truth.thrust_scale;
+            t.mass.0[l] = truth.mass;
+            // The scalar engine's -gamma * (burn_rate * factor) * |T|, left to right.
+            t.burn.0[l] = -sc.gamma * (sc.burn_rate * truth.burn_rate);
+            t.misaligned[l] = truth.misalignment.is_some();
+            let m = truth
+                .misalignment
+                .unwrap_or_else(nalgebra::Matrix3::identity);
+            for r in 0..3 {
+                for c in 0..3 {
+                    t.misalignment.0[r][c].0[l] = m[(r, c)];
+                }
+            }
+        }
+        t
+    }
+
+    /// `Truth::delivered`: scaled, then rotated where misaligned.
+    #[inline(always)]
+    fn delivered(&self, u: V3) -> V3 {
+        let u = u * self.thrust_scale;
+        V3::select(self.misaligned, self.misalignment.mul(u), u)
+    }
+}
+
+/// What a batch carries from rotation to rotation, per lane.
+struct Carry {
+    positions: Vec<V3>,
+    velocities: Vec<V3>,
+    fuel: Vec<Wide>,
+    point: Option<(V3, V3)>,
+    dry: Vec<Vec<DryEvent>>,
+    worst: Vec<Wide>,
+}
+
+/// Flies `runs` (at most [`LANES`]) of the plan side by side, each as `fly_run` would, and gives
+/// their records in the order of `runs`.
+pub fn fly_batch(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    spec: &MonteCarloSpec,
+    runs: &[u64],
+) -> Vec<RunRecord> {
+    assert!(!runs.is_empty() && runs.len() <= LANES);
+    // Spare lanes fly the last run again; their records are dropped.
+    let mut errors: Vec<RunErrors> = (0..LANES)
+        .map(|l| {
+            let run = runs[l.min(runs.len() - 1)];
+            draw_run(&spec.dispersions, &plan.spacecraft, spec.seed, run)
+        })
+        .collect();
+    let n = plan.spacecraft.len();
+    let truth: Vec<LaneTruth> = (0..n)
+        .map(|i| LaneTruth::new(&plan.spacecraft[i], i, &errors))
+        .collect();
+    let mut carry = Carry::start(&errors, n);
+    // Every lane has noise or none does: the sigmas are the job's.
+    let mut sources: Vec<NavNoise> = errors.iter_mut().filter_map(|e| e.noise.take()).collect();
+    let mut noise = (sources.len() == LANES).then_some(&mut sources[..]);
+    for r in &plan.rotations {
+        let rotation = LaneRotation::new(plan, r, options, spec.dynamics, &truth);
+        rotation.fly(&mut carry, noise.as_deref_mut());
+    }
+    (0..runs.len())
+        .map(|l| record(plan, runs[l], &errors[l].start, &carry.end(l)))
+        .collect()
+}
+
+impl Carry {
+    fn start(errors: &[RunErrors], n: usize) -> Self {
+        let mut c = Carry {
+            positions: vec![V3::ZERO; n],
+            velocities: vec![V3::ZERO; n],
+            fuel: vec![Wide::ZERO; n],
+            point: None,
+            dry: vec![Vec::new(); LANES],
+            worst: vec![Wide::ZERO; n],
+        };
+        for (l, e) in errors.iter().enumerate() {
+            for i in 0..n {
+                c.positions[i].set_lane(l, &e.start.positions[i]);
+                c.velocities[i].set_lane(l, &e.start.velocities[i]);
+                c.fuel[i].0[l] = e.start.fuel[i];
+            }
+        }
+        c
+    }
+
+    /// Lane `l` as the scalar flight's end.
+    fn end(&self, l: usize) -> FlightEnd {
+        FlightEnd {
+            positions: self.positions.iter().map(|p| p.lane(l)).collect(),
+            velocities: self.velocities.iter().map(|v| v.lane(l)).collect(),
+            fuel: self.fuel.iter().map(|f| f.0[l]).collect(),
+            dry: self.dry[l].clone(),
+            worst_tracking: self.worst.iter().map(|w| w.0[l]).collect(),
+        }
+    }
+}
+
+/// One rotation of the plan, as `closed_loop::fly_rotations` sets it up.
+struct LaneRotation<'a> {
+    spacecraft: &'a [Spacecraft],
+    truth: &'a [LaneTruth],
+    z: Vector3<f64>,
+    profile: Profile,
+    motion: PointMotion,
+    norm: FuelNorm,
+    gains: PdGains,
+    dynamics: Dynamics,
+    steps: usize,
+    /// Fixed point: where it is and the template's start (the same in every lane).
+    fixed: Option<(Vector3<f64>, &'a [Vector3<f64>])>,
+    dynamic_start: Vector3<f64>,
+    t0: f64,
+    rotation_index: usize,
+}
+
+/// What every spacecraft of one RK4 stage shares (w = z phi', dw/dt = z phi'') and the rotation
+/// point in each lane.
+struct Stage {
+    z: V3,
+    w: V3,
+    dw: V3,
+    r_r: V3,
+    v_r: V3,
+}
+
+/// The integration's state and scratch for one rotation.
+struct Progress {
+    y: Vec<Wide>,
+    k: [Vec<Wide>; 4],
+    tmp: Vec<Wide>,
+    was_dry: Vec<Mask>,
+    before: Vec<Wide>,
+    /// This step's navigation noise per spacecraft: position, velocity; and one lane's draws.
+    noise: Vec<[V3; 2]>,
+    draws: Vec<f64>,
+}
+
+impl<'a> LaneRotation<'a> {
+    fn new(
+        plan: &'a ManeuverPlan,
+        r: &'a RotationPlan,
+        options: &SimulationOptions,
+        dynamics: Dynamics,
+        truth: &'a [LaneTruth],
+    ) -> Self {
+        let duration = r.profile.duration;
+        let gains = PdGains::tracking(duration).with(options.tracking_kp, options.tracking_kd);
+        let (motion, fixed) = match plan.settings.model {
+            Model::AccDynamic => (
+                PointMotion::Dynamic(point_gains(&plan.settings, duration)),
+                None,
+            ),
+            _ => (
+                PointMotion::Fixed,
+                Some((r.rotation_point, &r.start_positions[..])),
+            ),
+        };
+        LaneRotation {
+            spacecraft: &plan.spacecraft,
+            truth,
+            z: r.rotation.axis.into_inner(),
+            profile: r.profile,
+            motion,
+            norm: fuel_norm(plan.settings.model),
+            gains,
+            dynamics,
+            steps: options.integration.steps.max(3),
+            fixed,
+            dynamic_start: r.rotation_point,
+            t0: r.start_time,
+            rotation_index: r.index,
+        }
+    }
+
+    /// The start state (`RotationRun::start` with `fly_rotations`' choice of point and template).
+    fn start(&self, c: &Carry) -> Progress {
+        let n = self.spacecraft.len();
+        let mut y = vec![Wide::ZERO; layout::len(n)];
+        let (point, point_velocity) = match (self.fixed, c.point) {
+            (Some((p, _)), _) => (V3::splat(&p), V3::ZERO),
+            (None, Some(state)) => state,
+            (None, None) => (V3::splat(&self.dynamic_start), V3::ZERO),
+        };
+        point.put(&mut y, layout::POINT);
+        point_velocity.put(&mut y, layout::POINT_VELOCITY);
+        for i in 0..n {
+            let template = match self.fixed {
+                Some((_, start)) => V3::splat(&start[i]),
+                None => c.positions[i],
+            };
+            template.put(&mut y, layout::template(i));
+            c.positions[i].put(&mut y, layout::position(i));
+            c.velocities[i].put(&mut y, layout::velocity(i));
+            y[layout::fuel(i)] = c.fuel[i];
+        }
+        let len = y.len();
+        Progress {
+            y,
+            k: std::array::from_fn(|_| vec![Wide::ZERO; len]),
+            tmp: vec![Wide::ZERO; len],
+            was_dry: c.fuel.iter().map(|f| f.le(0.0)).collect(),
+            before: vec![Wide::ZERO; n],
+            noise: vec![[V3::ZERO; 2]; n],
+            draws: vec![0.0; 6 * n],
+        }
+    }
+
+    /// Integrates the rotation and leaves its end in `c` (`RotationRun::outcome`).
+    fn fly(&self, c: &mut Carry, noise: Option<&mut [NavNoise]>) {
+        let mut p = self.start(c);
+        self.integrate(&mut p, c, noise);
+        let n = self.spacecraft.len();
+        for i in 0..n {
+            c.positions[i] = V3::at(&p.y, layout::position(i));
+            c.velocities[i] = V3::at(&p.y, layout::velocity(i));
+            c.fuel[i] = p.y[layout::fuel(i)].max(Wide::ZERO);
+        }
+        c.point = Some((
+            V3::at(&p.y, layout::POINT),
+            V3::at(&p.y, layout::POINT_VELOCITY),
+        ));
+    }
+
+    /// The step loop compiled for AVX-512 or AVX2 where the CPU has them (detected at run time),
+    /// for the baseline otherwise: the same operations in wider registers, no FMA.
+    fn integrate(&self, p: &mut Progress, c: &mut Carry, noise: Option<&mut [NavNoise]>) {
+        #[cfg(target_arch = "x86_64")]
+        {
+            #[target_feature(enable = "avx512f,avx512dq")]
+            fn avx512(
+                r: &LaneRotation,
+                p: &mut Progress,
+                c: &mut Carry,
+                noise: Option<&mut [NavNoise]>,
+            ) {
+                r.integrate_body(p, c, noise)
+            }
+            #[target_feature(enable = "avx2")]
+            fn avx2(
+                r: &LaneRotation,
+                p: &mut Progress,
+                c: &mut Carry,
+                noise: Option<&mut [NavNoise]>,
+            ) {
+                r.integrate_body(p, c, noise)
+            }
+            if std::arch::is_x86_feature_detected!("avx512f")
+                && std::arch::is_x86_feature_detected!("avx512dq")
+            {
+                // SAFETY: the CPU has AVX-512 F and DQ, checked just above.
+                return unsafe { avx512(self, p, c, noise) };
+            }
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the CPU has AVX2, checked just above.
+                return unsafe { avx2(self, p, c, noise) };
+            }
+        }
+        self.integrate_body(p, c, noise)
+    }
+
+    /// `RotationRun::integrate_phase` over every phase: phi'' fixed per phase, the noise drawn
+    /// once per step and held over its four stages.
+    #[inline(always)]
+    fn integrate_body(&self, p: &mut Progress, c: &mut Carry, mut noise: Option<&mut [NavNoise]>) {
+        let n = self.spacecraft.len();
+        for (a, b, steps) in phase_grid(&self.profile, self.steps) {
+            let dt = (b - a) / steps as f64;
+            let phase_acceleration = self.profile.acceleration_at(0.5 * (a + b));
+            for k in 0..steps {
+                let t = a + k as f64 * dt;
+                if let Some(sources) = noise.as_deref_mut() {
+                    draw_noise(sources, &mut p.draws, &mut p.noise);
+                }
+                for i in 0..n {
+                    p.before[i] = p.y[layout::fuel(i)];
+                }
+                self.rk4(p, t, dt, phase_acceleration, noise.is_some());
+                self.record_dry(p, c, t, dt);
+                for i in 0..n {
+                    let off = V3::at(&p.y, layout::position(i)) - V3::at(&p.y, layout::template(i));
+                    c.worst[i] = c.worst[i].max(off.norm());
+                }
+            }
+        }
+    }
+
+    /// `engine::rk4_step`: the same stage inputs and the same weighted sum, one derivative call
+    /// site (it is large once inlined).
+    #[inline(always)]
+    fn rk4(&self, p: &mut Progress, t: f64, dt: f64, phase_acceleration: f64, noisy: bool) {
+        let half = 0.5 * dt;
+        let times = [t, t + 0.5 * dt, t + 0.5 * dt, t + dt];
+        let weights = [0.0, half, half, dt];
+        for s in 0..4 {
+            let (done, rest) = p.k.split_at_mut(s);
+            let input: &[Wide] = if s == 0 {
+                &p.y
+            } else {
+                let (h, prev) = (Wide::splat(weights[s]), &done[s - 1]);
+                for ((t, &yi), &ki) in p.tmp.iter_mut().zip(&p.y).zip(prev) {
+                    *t = yi + h * ki;
+                }
+                &p.tmp
+            };
+            let noise = if noisy { Some(&p.noise[..]) } else { None };
+            self.derivative(times[s], phase_acceleration, input, &mut rest[0], noise);
+        }
+        let sixth = Wide::splat(dt / 6.0);
+        let two = Wide::splat(2.0);
+        let [k1, k2, k3, k4] = &p.k;
+        for ((((yi, &a), &b), &c), &d) in p.y.iter_mut().zip(k1).zip(k2).zip(k3).zip(k4) {
+            *yi = *yi + sixth * (a + two * b + two * c + d);
+        }
+    }
+
+    #[inline(always)]
+    fn derivative(&self, t: f64, acc: f64, y: &[Wide], dy: &mut [Wide], noise: Option<&[[V3; 2]]>) {
+        let z = self.z;
+        let stage = Stage {
+            z: V3::splat(&z),
+            w: V3::splat(&(z * self.profile.rate_at(t))),
+            dw: V3::splat(&(z * acc)),
+            r_r: V3::at(y, layout::POINT),
+            v_r: V3::at(y, layout::POINT_VELOCITY),
+        };
+        self.point_derivative(&stage, y, dy);
+        for i in 0..self.spacecraft.len() {
+            self.spacecraft_derivative(&stage, y, dy, i, noise.map(|all| &all[i]));
+        }
+    }
+
+    /// `RotationRun::point_derivative` with `centre_of_unavailable_fuel_in_state` per lane.
+    #[inline(always)]
+    fn point_derivative(&self, stage: &Stage, y: &[Wide], dy: &mut [Wide]) {
+        let PointMotion::Dynamic(g) = self.motion else {
+            V3::ZERO.put(dy, layout::POINT);
+            V3::ZERO.put(dy, layout::POINT_VELOCITY);
+            return;
+        };
+        let n = self.spacecraft.len();
+        let (mut empty_sum, mut empty) = (V3::ZERO, Wide::ZERO);
+        let (mut s, mut w) = (V3::ZERO, Wide::ZERO);
+        let one = Wide::splat(1.0);
+        for i in 0..n {
+            let (p, f) = (V3::at(y, layout::position(i)), y[layout::fuel(i)]);
+            let dry = f.le(0.0);
+            empty_sum = V3::select(dry, empty_sum + p, empty_sum);
+            empty = Wide::select(dry, empty + one, empty);
+            s = s + p / f;
+            w = w + one / f;
+        }
+        let r_uf = V3::select(empty.gt(0.0), empty_sum / empty, s / w);
+        let a = (r_uf - stage.r_r) * Wide::splat(g.kp) - stage.v_r * Wide::splat(g.kd);
+        // Motion along z changes nothing (docs/errata.md, item 20): keep the point in its plane.
+        let a = a - stage.z * a.dot(stage.z);
+        stage.v_r.put(dy, layout::POINT);
+        a.put(dy, layout::POINT_VELOCITY);
+    }
+
+    /// `RotationRun::thrust`, `motion_derivative` and `fuel_rate` of spacecraft i in every lane.
+    #[inline(always)]
+    fn spacecraft_derivative(
+        &self,
+        stage: &Stage,
+        y: &[Wide],
+        dy: &mut [Wide],
+        i: usize,
+        noise: Option<&[V3; 2]>,
+    ) {
+        let (sc, truth) = (&self.spacecraft[i], &self.truth[i]);
+        let p = V3::at(y, layout::template(i));
+        let (r, v, f) = (
+            V3::at(y, layout::position(i)),
+            V3::at(y, layout::velocity(i)),
+            y[layout::fuel(i)],
+        );
+        // The reference about the moving point (docs/errata.md, item 24).
+        let rel = p - stage.r_r;
+        let v_ref = stage.w.cross(rel);
+        let a_ref = stage.dw.cross(rel) + stage.w.cross(v_ref - stage.v_r);
+        // PD tracking of the measured state, saturated at tau_l, none from an empty tank.
+        let (rm, vm) = match noise {
+            Some([dr, dv]) => (r + *dr, v + *dv),
+            None => (r, v),
+        };
+        let g = self.gains;
+        let u = (a_ref + (p - rm) * Wide::splat(g.kp) + (v_ref - vm) * Wide::splat(g.kd))
+            * Wide::splat(sc.mass);
+        let u = saturate(u, sc.max_thrust);
+        let dry = f.le(0.0);
+        let u = V3::select(dry, V3::ZERO, u);
+        v_ref.put(dy, layout::template(i));
+        // The dynamics see the delivered thrust and the true mass.
+        let u = truth.delivered(u);
+        v.put(dy, layout::position(i));
+        let a = u / truth.mass;
+        let a = match self.dynamics {
+            Dynamics::Free => a,
+            Dynamics::Hill { mean_motion } => a + hill(mean_motion, r, v),
+        };
+        a.put(dy, layout::velocity(i));
+        let norm = match self.norm {
+            FuelNorm::Euclidean => u.norm(),
+            FuelNorm::AxialRadialTransverse => thrust_norm(u, r - stage.r_r, stage.z),
+        };
+        dy[layout::fuel(i)] = Wide::select(dry, Wide::ZERO, truth.burn * norm);
+    }
+
+    /// `RotationRun::record_dry` per lane.
+    fn record_dry(&self, p: &mut Progress, c: &mut Carry, t: f64, dt: f64) {
+        for i in 0..self.spacecraft.len() {
+            let fuel = &mut p.y[layout::fuel(i)];
+            for l in 0..LANES {
+                let fi = &mut fuel.0[l];
+                if !p.was_dry[i][l] && *fi <= 0.0 {
+                    let before = p.before[i].0[l];
+                    let s = if before > *fi {
+                        before / (before - *fi)
+                    } else {
+                        1.0
+                    };
+                    *fi = 0.0;
+                    p.was_dry[i][l] = true;
+                    c.dry[l].push(DryEvent {
+                        spacecraft: i,
+                        name: self.spacecraft[i].name.clone(),
+                        t: self.t0 + t + s * dt,
+                        rotation: self.rotation_index,
+                    });
+                }
+            }
+        }
+    }
+}
+
+/// The step's navigation noise of every lane: the scalar engine's draws (spacecraft after
+/// spacecraft, position then velocity, each times its sigma), a whole step of a lane at once.
+#[inline(always)]
+fn draw_noise(sources: &mut [NavNoise], buffer: &mut [f64], out: &mut [[V3; 2]]) {
+    for (l, source) in sources.iter_mut().enumerate() {
+        source.fill(buffer);
+        let (position, velocity) = source.sigmas();
+        for (slot, d) in out.iter_mut().zip(buffer.chunks_exact(6)) {
+            slot[0].set_lane(l, &(Vector3::new(d[0], d[1], d[2]) * position));
+            slot[1].set_lane(l, &(Vector3::new(d[3], d[4], d[5]) * velocity));
+        }
+    }
+}
+
+/// `Dynamics::acceleration` of Hill's equations, lane by lane.
+#[inline(always)]
+fn hill(n: f64, r: V3, v: V3) -> V3 {
+    let n2 = n * n;
+    V3 {
+        x: Wide::splat(3.0 * n2) * r.x + Wide::splat(2.0 * n) * v.y,
+        y: Wide::splat(-2.0 * n) * v.x,
+        z: Wide::splat(-n2) * r.z,
+    }
+}
+
+/// The engine's saturation at tau_l: `u * (tau_l / |u|)` where |u| > tau_l. The square root and
+/// the division keep the divider busy (it is what bounds this loop), so where every lane is
+/// clearly below tau_l (|u|^2 < 0.999 tau_l^2: sqrt is monotonic and correctly rounded, so no
+/// lane can round above tau_l) neither is computed; u * 1 would be u, bit for bit.
+#[inline(always)]
+fn saturate(u: V3, cap: f64) -> V3 {
+    let square = u.dot(u);
+    if !square.gt(0.999 * (cap * cap)).contains(&true) {
+        return u;
+    }
+    let norm = square.sqrt();
+    u * Wide::select(norm.gt(cap), Wide::splat(cap) / norm, Wide::splat(1.0))
+}
+
+/// `engine::thrust_norm` for JGCD's frame (eq. 1); the on-axis branch (one more square root)
+/// only where some lane is on the axis.
+#[inline(always)]
+fn thrust_norm(u: V3, r: V3, z: V3) -> Wide {
+    let axial = u.dot(z);
+    let d = r - z * r.dot(z);
+    let dn = d.norm();
+    let rest = u - z * axial;
+    let radial_dir = d / dn;
+    let radial = rest.dot(radial_dir);
+    let transverse = rest.dot(z.cross(radial_dir));
+    let framed = axial.abs() + radial.abs() + transverse.abs();
+    let off_axis = dn.gt(0.0);
+    if !off_axis.contains(&false) {
+        return framed;
+    }
+    let on_axis = axial.abs() + rest.norm();
+    Wide::select(off_axis, framed, on_axis)
+}

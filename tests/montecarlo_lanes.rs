@@ -1,0 +1,100 @@
+//! The batched Monte Carlo engine (`fly_runs`, eight runs side by side in SIMD lanes) against the
+//! scalar closed loop (`fly_run`, one run alone): every record the same to the last bit, for each
+//! model's fuel norm and point motion, Hill dynamics, navigation noise and tanks that run dry,
+//! whichever runs share a batch.
+
+mod common;
+
+use std::sync::atomic::AtomicBool;
+
+use pivot::scene::Scene;
+use pivot::sim::dispersion::Dispersions;
+use pivot::sim::montecarlo::{MonteCarloSpec, RunRecord, fly_run, fly_runs};
+
+/// Every dispersion of the shipped Table 1 Monte Carlo scene.
+fn table1_dispersions() -> Dispersions {
+    let scene = Scene::load(&common::scene_path("montecarlo-table1.toml")).unwrap();
+    scene.montecarlo.dispersions
+}
+
+/// `{:?}` prints the shortest representation that reads back to the same bits (and -0 apart
+/// from 0), so equal strings are equal bits.
+fn bits(records: &[RunRecord]) -> Vec<String> {
+    records.iter().map(|r| format!("{r:?}")).collect()
+}
+
+/// `file` flown with `dispersions` (the scene's own where None) at 2000 RK4 steps: runs
+/// `first..end` batched against each flown alone.
+fn batched_equals_alone(file: &str, dispersions: Option<Dispersions>, first: u64, end: u64) {
+    let scene = Scene::load(&common::scene_path(file)).unwrap();
+    let plan = scene.plan(&mut |_| {}).unwrap();
+    let mut options = scene.simulation_options();
+    options.integration.steps = 2000;
+    let spec = MonteCarloSpec {
+        dispersions: dispersions.unwrap_or(scene.montecarlo.dispersions),
+        ..scene.montecarlo
+    };
+    let stop = AtomicBool::new(false);
+    let batched = fly_runs(&plan, &options, &spec, first..end, &stop, &|| {});
+    let alone: Vec<RunRecord> = (first..end)
+        .map(|run| fly_run(&plan, &options, &spec, run))
+        .collect();
+    assert_eq!(batched.len() as u64, end - first, "{file}");
+    assert_eq!(bits(&batched), bits(&alone), "{file}");
+}
+
+#[test]
+fn jgcd_runs_with_every_dispersion_and_noise_give_the_bits_of_a_run_alone() {
+    // 11 runs: one full batch and one of three spare lanes.
+    batched_equals_alone("montecarlo-table1.toml", None, 0, 11);
+    // A shard starting mid-batch puts each run in another lane.
+    batched_equals_alone("montecarlo-table1.toml", None, 5, 9);
+}
+
+#[test]
+fn hill_dynamics_give_the_bits_of_a_run_alone() {
+    batched_equals_alone("montecarlo-table1-leo.toml", None, 0, 8);
+}
+
+#[test]
+fn the_dynamic_point_and_the_2_norm_give_the_bits_of_a_run_alone() {
+    batched_equals_alone("acc-dynamic-d.toml", Some(table1_dispersions()), 0, 9);
+    batched_equals_alone("acc-fixed-mu1000.toml", Some(table1_dispersions()), 0, 9);
+}
+
+#[test]
+fn tanks_that_run_dry_in_some_lanes_only_give_the_bits_of_runs_alone() {
+    // About the fixed point of fault-sc3-runs-dry.toml SC3 of the dispersed Table 1 scene uses
+    // 4.03e-4 +- 0.04e-4 kg: with 4.05e-4 in its tank about half of the runs end dry.
+    let text = std::fs::read_to_string(common::scene_path("montecarlo-table1.toml")).unwrap();
+    let text = text
+        .replacen("mass = 50.0", "mass = 50.0\nfuel = 0.000405", 1)
+        .replacen(
+            "rotation_point = \"optimal\"",
+            "rotation_point = [28.879, -91.884, 0.0]",
+            1,
+        );
+    let path = common::temp_dir("lanes-dry").join("dry.toml");
+    std::fs::write(&path, text).unwrap();
+    let scene = Scene::load(&path).unwrap();
+    let plan = scene.plan(&mut |_| {}).unwrap();
+    let options = scene.simulation_options();
+    let stop = AtomicBool::new(false);
+    let batched = fly_runs(&plan, &options, &scene.montecarlo, 0..16, &stop, &|| {});
+    let alone: Vec<RunRecord> = (0..16)
+        .map(|run| fly_run(&plan, &options, &scene.montecarlo, run))
+        .collect();
+    let dry = alone.iter().filter(|r| r.dry_at[2].is_some()).count();
+    assert!((3..=13).contains(&dry), "{dry} of 16 runs ran dry");
+    assert_eq!(bits(&batched), bits(&alone));
+}
+
+#[test]
+fn zero_dispersion_batches_equal_the_nominal_flight() {
+    batched_equals_alone(
+        "jgcd-simulation-90deg-mu100.toml",
+        Some(Dispersions::NONE),
+        0,
+        3,
+    );
+}
