@@ -247,24 +247,54 @@ impl Standard {
 /// draws (per axis, sigma each). Draw j of the run is a function of j alone: SplitMix64 word j of
 /// the run's key (itself drawn from the run's ChaCha8 stream), through the ziggurat's fast path;
 /// the rare words it rejects continue from a second SplitMix64 sequence, in the order of the
-/// draws. So a block of draws is computed at once (in SIMD lanes, without a generator's serial
-/// chain) and equals the same draws taken one by one.
+/// draws. So draws are computed many at once (a block of one run, or the same draw of several
+/// runs in SIMD lanes), without a generator's serial chain, and equal the draws one by one.
 pub struct NavNoise {
-    key: u64,
+    words: NoiseWords,
     /// Draws taken so far.
     next: u64,
     retry: SplitMix,
     position: f64,
     velocity: f64,
+}
+
+/// The fast path of the noise draws, shared by every run of a job: the run's key and the draw's
+/// index give a value and whether it is final.
+#[derive(Clone, Copy)]
+pub struct NoiseWords {
+    key: u64,
     distribution: Distribution,
     table: &'static Ziggurat,
+}
+
+impl NoiseWords {
+    /// The run's key, for [`NoiseWords::candidate`].
+    pub fn key(&self) -> u64 {
+        self.key
+    }
+
+    /// Draw `j` of the run keyed `key` if the fast path takes it (`true`), else a value to be
+    /// replaced by [`NavNoise::redo`]. Inlined, so that a loop of these is compiled with its
+    /// caller's SIMD features.
+    #[inline(always)]
+    pub fn candidate(&self, key: u64, j: u64) -> (f64, bool) {
+        let bits = splitmix(key, j);
+        match self.distribution {
+            Distribution::Uniform => ((2.0 * unit_of(bits) - 1.0) * 3.0_f64.sqrt(), true),
+            Distribution::Normal => ziggurat_candidate(self.table, bits),
+        }
+    }
 }
 
 impl NavNoise {
     /// The noise of (seed, run) keyed by two words of `rng` (the run's stream after its errors).
     fn new(rng: &mut ChaCha8Rng, d: &Dispersions) -> Self {
         NavNoise {
-            key: rng.next_u64(),
+            words: NoiseWords {
+                key: rng.next_u64(),
+                distribution: d.distribution,
+                table: ziggurat(),
+            },
             next: 0,
             retry: SplitMix {
                 key: rng.next_u64(),
@@ -272,8 +302,6 @@ impl NavNoise {
             },
             position: d.position_noise,
             velocity: d.velocity_noise,
-            distribution: d.distribution,
-            table: ziggurat(),
         }
     }
 
@@ -282,46 +310,49 @@ impl NavNoise {
         (self.position, self.velocity)
     }
 
-    /// The next `out.len()` draws of zero mean and unit sigma. Inlined, so that the loop is
-    /// compiled with its caller's SIMD features.
+    /// The fast path and the key of this run.
+    pub fn words(&self) -> NoiseWords {
+        self.words
+    }
+
+    /// The index of the next draw.
+    pub fn drawn(&self) -> u64 {
+        self.next
+    }
+
+    /// Takes `n` draws computed outside (by [`NoiseWords::candidate`], rejected ones by
+    /// [`NavNoise::redo`] in their order).
+    pub fn advance(&mut self, n: u64) {
+        self.next += n;
+    }
+
+    /// The next `out.len()` draws of zero mean and unit sigma.
     #[inline(always)]
     pub fn fill(&mut self, out: &mut [f64]) {
-        let (key, base) = (self.key, self.next);
+        let (words, base) = (self.words, self.next);
         self.next += out.len() as u64;
-        if self.distribution == Distribution::Uniform {
-            for (j, o) in out.iter_mut().enumerate() {
-                *o = (2.0 * unit_of(splitmix(key, base + j as u64)) - 1.0) * 3.0_f64.sqrt();
-            }
-            return;
-        }
-        let mut rejected = false;
         for (j, o) in out.iter_mut().enumerate() {
-            let (x, inside) = ziggurat_candidate(self.table, splitmix(key, base + j as u64));
-            // NaN marks a rejected word (no accepted draw is NaN).
-            *o = if inside { x } else { f64::NAN };
-            rejected |= !inside;
-        }
-        if rejected {
-            self.finish(out, base);
+            let (x, taken) = words.candidate(words.key, base + j as u64);
+            *o = x;
+            if !taken {
+                *o = self.redo(base + j as u64);
+            }
         }
     }
 
-    /// The draws of `out` (from draw `base` on) that the fast path rejected, in order.
+    /// Draw `j`, which the fast path rejected: the ziggurat from its word on, further words (and
+    /// redraws beyond [`TRUNCATION`]) from the retry sequence. The rejected draws of a run must
+    /// come here in the order of j.
     #[cold]
     #[inline(never)]
-    fn finish(&mut self, out: &mut [f64], base: u64) {
-        for (j, o) in out.iter_mut().enumerate() {
-            if !o.is_nan() {
-                continue;
-            }
-            let bits = splitmix(self.key, base + j as u64);
-            let mut x = ziggurat_from(self.table, &mut self.retry, bits);
-            while x.abs() > TRUNCATION {
-                let bits = self.retry.word();
-                x = ziggurat_from(self.table, &mut self.retry, bits);
-            }
-            *o = x;
+    pub fn redo(&mut self, j: u64) -> f64 {
+        let table = self.words.table;
+        let mut x = ziggurat_from(table, &mut self.retry, splitmix(self.words.key, j));
+        while x.abs() > TRUNCATION {
+            let bits = self.retry.word();
+            x = ziggurat_from(table, &mut self.retry, bits);
         }
+        x
     }
 }
 

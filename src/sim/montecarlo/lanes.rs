@@ -188,6 +188,8 @@ struct Stage {
     dw: V3,
     r_r: V3,
     v_r: V3,
+    /// The reference of a fixed point is the same in every lane: w and dw/dt as one vector.
+    shared: Option<(Vector3<f64>, Vector3<f64>)>,
 }
 
 /// The integration's state and scratch for one rotation.
@@ -197,9 +199,8 @@ struct Progress {
     tmp: Vec<Wide>,
     was_dry: Vec<Mask>,
     before: Vec<Wide>,
-    /// This step's navigation noise per spacecraft: position, velocity; and one lane's draws.
+    /// This step's navigation noise per spacecraft: position, velocity.
     noise: Vec<[V3; 2]>,
-    draws: Vec<f64>,
 }
 
 impl<'a> LaneRotation<'a> {
@@ -268,7 +269,6 @@ impl<'a> LaneRotation<'a> {
             was_dry: c.fuel.iter().map(|f| f.le(0.0)).collect(),
             before: vec![Wide::ZERO; n],
             noise: vec![[V3::ZERO; 2]; n],
-            draws: vec![0.0; 6 * n],
         }
     }
 
@@ -288,20 +288,12 @@ impl<'a> LaneRotation<'a> {
         ));
     }
 
-    /// The step loop compiled for AVX-512 or AVX2 where the CPU has them (detected at run time),
-    /// for the baseline otherwise: the same operations in wider registers, no FMA.
+    /// The step loop compiled for AVX2 where the CPU has it (detected at run time), for the
+    /// baseline otherwise: the same operations in wider registers, no FMA. (AVX-512 was slower
+    /// on this machine's Xeon: 8.4 against 6.3 ms per run, docs/performance.md.)
     fn integrate(&self, p: &mut Progress, c: &mut Carry, noise: Option<&mut [NavNoise]>) {
         #[cfg(target_arch = "x86_64")]
         {
-            #[target_feature(enable = "avx512f,avx512dq")]
-            fn avx512(
-                r: &LaneRotation,
-                p: &mut Progress,
-                c: &mut Carry,
-                noise: Option<&mut [NavNoise]>,
-            ) {
-                r.integrate_body(p, c, noise)
-            }
             #[target_feature(enable = "avx2")]
             fn avx2(
                 r: &LaneRotation,
@@ -310,12 +302,6 @@ impl<'a> LaneRotation<'a> {
                 noise: Option<&mut [NavNoise]>,
             ) {
                 r.integrate_body(p, c, noise)
-            }
-            if std::arch::is_x86_feature_detected!("avx512f")
-                && std::arch::is_x86_feature_detected!("avx512dq")
-            {
-                // SAFETY: the CPU has AVX-512 F and DQ, checked just above.
-                return unsafe { avx512(self, p, c, noise) };
             }
             if std::arch::is_x86_feature_detected!("avx2") {
                 // SAFETY: the CPU has AVX2, checked just above.
@@ -336,7 +322,7 @@ impl<'a> LaneRotation<'a> {
             for k in 0..steps {
                 let t = a + k as f64 * dt;
                 if let Some(sources) = noise.as_deref_mut() {
-                    draw_noise(sources, &mut p.draws, &mut p.noise);
+                    draw_noise(sources, &mut p.noise);
                 }
                 for i in 0..n {
                     p.before[i] = p.y[layout::fuel(i)];
@@ -383,12 +369,14 @@ impl<'a> LaneRotation<'a> {
     #[inline(always)]
     fn derivative(&self, t: f64, acc: f64, y: &[Wide], dy: &mut [Wide], noise: Option<&[[V3; 2]]>) {
         let z = self.z;
+        let (w, dw) = (z * self.profile.rate_at(t), z * acc);
         let stage = Stage {
             z: V3::splat(&z),
-            w: V3::splat(&(z * self.profile.rate_at(t))),
-            dw: V3::splat(&(z * acc)),
+            w: V3::splat(&w),
+            dw: V3::splat(&dw),
             r_r: V3::at(y, layout::POINT),
             v_r: V3::at(y, layout::POINT_VELOCITY),
+            shared: self.fixed.map(|_| (w, dw)),
         };
         self.point_derivative(&stage, y, dy);
         for i in 0..self.spacecraft.len() {
@@ -441,10 +429,7 @@ impl<'a> LaneRotation<'a> {
             V3::at(y, layout::velocity(i)),
             y[layout::fuel(i)],
         );
-        // The reference about the moving point (docs/errata.md, item 24).
-        let rel = p - stage.r_r;
-        let v_ref = stage.w.cross(rel);
-        let a_ref = stage.dw.cross(rel) + stage.w.cross(v_ref - stage.v_r);
+        let (v_ref, a_ref) = reference(stage, p);
         // PD tracking of the measured state, saturated at tau_l, none from an empty tank.
         let (rm, vm) = match noise {
             Some([dr, dv]) => (r + *dr, v + *dv),
@@ -500,17 +485,59 @@ impl<'a> LaneRotation<'a> {
     }
 }
 
-/// The step's navigation noise of every lane: the scalar engine's draws (spacecraft after
-/// spacecraft, position then velocity, each times its sigma), a whole step of a lane at once.
+/// `RotationRun::reference`: the template point's velocity and acceleration about the (moving)
+/// rotation point (docs/errata.md, item 24). About a fixed point the template, the point and so
+/// the reference are the same in every lane (the same operations on the same values): computed
+/// once, as the scalar engine computes it, and copied into each lane.
 #[inline(always)]
-fn draw_noise(sources: &mut [NavNoise], buffer: &mut [f64], out: &mut [[V3; 2]]) {
-    for (l, source) in sources.iter_mut().enumerate() {
-        source.fill(buffer);
-        let (position, velocity) = source.sigmas();
-        for (slot, d) in out.iter_mut().zip(buffer.chunks_exact(6)) {
-            slot[0].set_lane(l, &(Vector3::new(d[0], d[1], d[2]) * position));
-            slot[1].set_lane(l, &(Vector3::new(d[3], d[4], d[5]) * velocity));
+fn reference(stage: &Stage, p: V3) -> (V3, V3) {
+    if let Some((w, dw)) = stage.shared {
+        let rel = p.lane(0) - stage.r_r.lane(0);
+        let v = w.cross(&rel);
+        let a = dw.cross(&rel) + w.cross(&(v - stage.v_r.lane(0)));
+        return (V3::splat(&v), V3::splat(&a));
+    }
+    let rel = p - stage.r_r;
+    let v = stage.w.cross(rel);
+    let a = stage.dw.cross(rel) + stage.w.cross(v - stage.v_r);
+    (v, a)
+}
+
+/// The step's navigation noise of every lane: the scalar engine's draws (spacecraft after
+/// spacecraft, position then velocity, each times its sigma). The lanes' keys differ but the
+/// draw's index is the same, so each draw is computed in every lane at once, without moving
+/// values between lanes; a draw the fast path rejects is redone in its lane, in the lane's order.
+#[inline(always)]
+fn draw_noise(sources: &mut [NavNoise], out: &mut [[V3; 2]]) {
+    let (words, base) = (sources[0].words(), sources[0].drawn());
+    let (position, velocity) = sources[0].sigmas();
+    let mut keys = [0u64; LANES];
+    for l in 0..LANES {
+        keys[l] = sources[l].words().key();
+    }
+    let mut j = base;
+    for slot in out.iter_mut() {
+        for k in 0..6 {
+            let mut x = Wide::ZERO;
+            let mut taken = [false; LANES];
+            for l in 0..LANES {
+                (x.0[l], taken[l]) = words.candidate(keys[l], j);
+            }
+            if taken.contains(&false) {
+                for l in 0..LANES {
+                    if !taken[l] {
+                        x.0[l] = sources[l].redo(j);
+                    }
+                }
+            }
+            let x = x * Wide::splat(if k < 3 { position } else { velocity });
+            let v = &mut slot[k / 3];
+            *[&mut v.x, &mut v.y, &mut v.z][k % 3] = x;
+            j += 1;
         }
+    }
+    for source in sources.iter_mut() {
+        source.advance(j - base);
     }
 }
 
