@@ -166,17 +166,17 @@ fn unit_of(bits: u64) -> f64 {
 /// the value, and whether it lies inside the next layer's width (about 99 % of words), where it
 /// is accepted at once.
 #[inline(always)]
-fn ziggurat_candidate(z: &Ziggurat, bits: u64) -> (f64, bool) {
+fn ziggurat_candidate(z: &Ziggurat, bits: u64, unit: fn(u64) -> f64) -> (f64, bool) {
     let i = (bits & 0xff) as usize;
-    let x = (2.0 * unit_of(bits) - 1.0) * z.x[i];
+    let x = z.x[i] * (2.0 * unit(bits) - 1.0);
     (x, x.abs() < z.x[i + 1])
 }
 
 /// One normal draw by the ziggurat, from the word `bits` on and further words of `w` where the
 /// fast path rejects it.
-fn ziggurat_from(z: &Ziggurat, w: &mut impl Words, mut bits: u64) -> f64 {
+fn ziggurat_from(z: &Ziggurat, w: &mut impl Words, mut bits: u64, unit: fn(u64) -> f64) -> f64 {
     loop {
-        let (x, inside) = ziggurat_candidate(z, bits);
+        let (x, inside) = ziggurat_candidate(z, bits, unit);
         if inside {
             return x;
         }
@@ -228,7 +228,7 @@ impl Standard {
             Distribution::Uniform => (2.0 * unit(&mut self.rng) - 1.0) * 3.0_f64.sqrt(),
             Distribution::Normal => loop {
                 let bits = self.rng.next_u64();
-                let x = ziggurat_from(self.table, &mut self.rng, bits);
+                let x = ziggurat_from(self.table, &mut self.rng, bits, unit_of);
                 if x.abs() <= TRUNCATION {
                     return x;
                 }
@@ -278,12 +278,56 @@ impl NoiseWords {
     /// caller's SIMD features.
     #[inline(always)]
     pub fn candidate(&self, key: u64, j: u64) -> (f64, bool) {
-        let bits = splitmix(key, j);
-        match self.distribution {
-            Distribution::Uniform => ((2.0 * unit_of(bits) - 1.0) * 3.0_f64.sqrt(), true),
-            Distribution::Normal => ziggurat_candidate(self.table, bits),
+        let (mut x, mut taken) = ([0.0], [false]);
+        self.candidates(&[key], j, &mut x, &mut taken);
+        (x[0], taken[0])
+    }
+
+    /// [`NoiseWords::candidate`] of draw `j` of the runs keyed `keys`, one per lane: the words,
+    /// their uniforms and the values in separate loops of the same operation on every lane, so
+    /// that each loop vectorises (only the table lookups stay scalar).
+    #[inline(always)]
+    pub fn candidates<const L: usize>(
+        &self,
+        keys: &[u64; L],
+        j: u64,
+        x: &mut [f64; L],
+        taken: &mut [bool; L],
+    ) {
+        let mut bits = [0u64; L];
+        for l in 0..L {
+            bits[l] = splitmix(keys[l], j);
+        }
+        let mut u = [0.0; L];
+        for l in 0..L {
+            u[l] = 2.0 * unit52(bits[l]) - 1.0;
+        }
+        if self.distribution == Distribution::Uniform {
+            for l in 0..L {
+                x[l] = u[l] * 3.0_f64.sqrt();
+                taken[l] = true;
+            }
+            return;
+        }
+        let mut edge = [0.0; L];
+        for l in 0..L {
+            let i = (bits[l] & 0xff) as usize;
+            x[l] = self.table.x[i];
+            edge[l] = self.table.x[i + 1];
+        }
+        for l in 0..L {
+            x[l] *= u[l];
+            taken[l] = x[l].abs() < edge[l];
         }
     }
+}
+
+/// A uniform in [0, 1) from the top 52 bits of a word, put into the mantissa of a number in
+/// [1, 2): integer operations and one subtraction, which vectorise where a conversion from a
+/// 64-bit integer (none in AVX2) would not.
+#[inline(always)]
+fn unit52(bits: u64) -> f64 {
+    f64::from_bits((bits >> 12) | 0x3ff0_0000_0000_0000) - 1.0
 }
 
 impl NavNoise {
@@ -347,10 +391,11 @@ impl NavNoise {
     #[inline(never)]
     pub fn redo(&mut self, j: u64) -> f64 {
         let table = self.words.table;
-        let mut x = ziggurat_from(table, &mut self.retry, splitmix(self.words.key, j));
+        let bits = splitmix(self.words.key, j);
+        let mut x = ziggurat_from(table, &mut self.retry, bits, unit52);
         while x.abs() > TRUNCATION {
             let bits = self.retry.word();
-            x = ziggurat_from(table, &mut self.retry, bits);
+            x = ziggurat_from(table, &mut self.retry, bits, unit52);
         }
         x
     }

@@ -349,8 +349,10 @@ impl<'a> LaneRotation<'a> {
             let input: &[Wide] = if s == 0 {
                 &p.y
             } else {
-                let (h, prev) = (Wide::splat(weights[s]), &done[s - 1]);
-                for ((t, &yi), &ki) in p.tmp.iter_mut().zip(&p.y).zip(prev) {
+                // Over the state as plain doubles: one contiguous loop, which vectorises as it is
+                // (over the entries of Wide values the compiler vectorised across entries).
+                let (h, prev) = (weights[s], flat(&done[s - 1]));
+                for ((t, &yi), &ki) in flat_mut(&mut p.tmp).iter_mut().zip(flat(&p.y)).zip(prev) {
                     *t = yi + h * ki;
                 }
                 &p.tmp
@@ -358,11 +360,17 @@ impl<'a> LaneRotation<'a> {
             let noise = if noisy { Some(&p.noise[..]) } else { None };
             self.derivative(times[s], phase_acceleration, input, &mut rest[0], noise);
         }
-        let sixth = Wide::splat(dt / 6.0);
-        let two = Wide::splat(2.0);
+        let sixth = dt / 6.0;
         let [k1, k2, k3, k4] = &p.k;
-        for ((((yi, &a), &b), &c), &d) in p.y.iter_mut().zip(k1).zip(k2).zip(k3).zip(k4) {
-            *yi = *yi + sixth * (a + two * b + two * c + d);
+        let (k1, k2, k3, k4) = (flat(k1), flat(k2), flat(k3), flat(k4));
+        for ((((yi, &a), &b), &c), &d) in flat_mut(&mut p.y)
+            .iter_mut()
+            .zip(k1)
+            .zip(k2)
+            .zip(k3)
+            .zip(k4)
+        {
+            *yi += sixth * (a + 2.0 * b + 2.0 * c + d);
         }
     }
 
@@ -485,6 +493,17 @@ impl<'a> LaneRotation<'a> {
     }
 }
 
+/// A state as plain doubles, lane after lane of each entry.
+#[inline(always)]
+fn flat(y: &[Wide]) -> &[f64] {
+    bytemuck::cast_slice(y)
+}
+
+#[inline(always)]
+fn flat_mut(y: &mut [Wide]) -> &mut [f64] {
+    bytemuck::cast_slice_mut(y)
+}
+
 /// `RotationRun::reference`: the template point's velocity and acceleration about the (moving)
 /// rotation point (docs/errata.md, item 24). About a fixed point the template, the point and so
 /// the reference are the same in every lane (the same operations on the same values): computed
@@ -520,9 +539,7 @@ fn draw_noise(sources: &mut [NavNoise], out: &mut [[V3; 2]]) {
         for k in 0..6 {
             let mut x = Wide::ZERO;
             let mut taken = [false; LANES];
-            for l in 0..LANES {
-                (x.0[l], taken[l]) = words.candidate(keys[l], j);
-            }
+            words.candidates(&keys, j, &mut x.0, &mut taken);
             if taken.contains(&false) {
                 for l in 0..LANES {
                     if !taken[l] {

@@ -16,7 +16,8 @@ use nalgebra::Vector3;
 pub const LANES: usize = 8;
 
 /// One value per lane.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
+#[repr(transparent)]
 pub struct Wide(pub [f64; LANES]);
 
 /// One condition per lane.
