@@ -1,6 +1,7 @@
 //! Benchmarks of `pivot montecarlo` (docs/performance.md, "Monte Carlo"): one closed-loop run of
-//! the Table 1 maneuver (N = 4, 20 000 RK4 steps), without and with dispersions, and 100 dispersed
-//! runs on rayon's threads. Run with `cargo bench --bench montecarlo`.
+//! the Table 1 maneuver (N = 4, 20 000 RK4 steps) by the scalar engine, without and with
+//! dispersions; one batch of eight dispersed runs in SIMD lanes on one thread (what `fly_runs`
+//! flies); and 100 dispersed runs on rayon's threads. Run with `cargo bench --bench montecarlo`.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -39,8 +40,28 @@ fn montecarlo(c: &mut Criterion) {
             fly_run(black_box(&plan), &options, &spec, run)
         })
     });
-    g.sample_size(10).measurement_time(Duration::from_secs(10));
     let stop = AtomicBool::new(false);
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let mut first = 0;
+    g.bench_function("8_dispersed_runs_batched_one_thread", |b| {
+        b.iter(|| {
+            first += 8;
+            one.install(|| {
+                fly_runs(
+                    black_box(&plan),
+                    &options,
+                    &spec,
+                    first..first + 8,
+                    &stop,
+                    &|| {},
+                )
+            })
+        })
+    });
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
     g.bench_function("100_dispersed_runs", |b| {
         b.iter(|| fly_runs(black_box(&plan), &options, &spec, 0..100, &stop, &|| {}))
     });

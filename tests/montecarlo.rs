@@ -14,7 +14,7 @@ use pivot::sim::engine::{
     Dynamics, FuelNorm, Hooks, Integration, NoNoise, PointMotion, RotationRun, Truth,
 };
 use pivot::sim::model::Spacecraft;
-use pivot::sim::montecarlo::{MonteCarloSpec, fly_nominal, fly_run};
+use pivot::sim::montecarlo::{MonteCarloSpec, fly_nominal, fly_run, fly_runs};
 use pivot::sim::plan::ManeuverPlan;
 use pivot::sim::profile::Profile;
 
@@ -517,12 +517,17 @@ fn the_figure_draws_histograms_and_box_plots_into_a_png() {
 
 /// CPU time of this thread (s): steadier than the wall clock on a shared machine.
 fn thread_cpu() -> f64 {
+    cpu_clock(libc::CLOCK_THREAD_CPUTIME_ID)
+}
+
+/// CPU time of `clock` (s).
+fn cpu_clock(clock: libc::clockid_t) -> f64 {
     let mut t = libc::timespec {
         tv_sec: 0,
         tv_nsec: 0,
     };
     // Sound: a plain system call writing into a local.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut t) };
+    unsafe { libc::clock_gettime(clock, &mut t) };
     t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
@@ -566,6 +571,27 @@ fn time_one_run() {
         eprintln!(
             "fly_run {what}: {:.3} ms",
             (thread_cpu() - t) * 1e3 / k as f64
+        );
+        // The same runs batched (eight in SIMD lanes) on one pool thread: the process's CPU time.
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        let never = std::sync::atomic::AtomicBool::new(false);
+        let t = cpu_clock(libc::CLOCK_PROCESS_CPUTIME_ID);
+        one.install(|| {
+            fly_runs(
+                &plan,
+                &options,
+                &spec(d, Dynamics::Free),
+                0..k,
+                &never,
+                &|| {},
+            )
+        });
+        eprintln!(
+            "fly_runs {what}: {:.3} ms per run",
+            (cpu_clock(libc::CLOCK_PROCESS_CPUTIME_ID) - t) * 1e3 / k as f64
         );
     }
 }
