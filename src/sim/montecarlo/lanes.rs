@@ -3,7 +3,7 @@
 //! step grid, the axis, phi' and phi'' of each stage are the same in every lane; what differs
 //! (drawn errors, noise, dry tanks, saturation) is per lane, the scalar engine's branches taken as
 //! masks. Each lane performs exactly the scalar engine's operations in its order, so a run gives
-//! the same bits here as in `fly_run` (tests/montecarlo.rs checks it).
+//! the same bits here as in `fly_run` (tests/montecarlo_lanes.rs checks it).
 
 use nalgebra::Vector3;
 

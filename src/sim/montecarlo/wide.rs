@@ -12,7 +12,7 @@ use std::ops::{Add, Div, Mul, Sub};
 
 use nalgebra::Vector3;
 
-/// Runs flown side by side: 8 doubles fill one AVX-512 register, two AVX2 ones.
+/// Runs flown side by side: 8 doubles, two AVX2 registers (4 lanes ran no faster, docs/performance.md).
 pub const LANES: usize = 8;
 
 /// One value per lane.
