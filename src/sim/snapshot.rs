@@ -2,7 +2,7 @@
 //!
 //! Everything is in the inertial frame C_O, SI units (m, m/s, N, kg, rad, s).
 
-use nalgebra::Vector3;
+use nalgebra::{Rotation3, Unit, Vector3};
 use serde::Serialize;
 
 use super::campaign::Strategy;
@@ -116,6 +116,84 @@ impl TimelineInfo {
     }
 }
 
+/// A rigid motion of the whole formation, p -> rotation p + translation: every spacecraft turns
+/// about one axis through one point (JGCD eq. 7), so one motion places them all.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RigidPose {
+    pub rotation: Rotation3<f64>,
+    pub translation: Vector3<f64>,
+}
+
+impl RigidPose {
+    pub fn identity() -> Self {
+        RigidPose {
+            rotation: Rotation3::identity(),
+            translation: Vector3::zeros(),
+        }
+    }
+
+    /// The turn by `angle` (rad) about `axis` through `point`.
+    pub fn turn(point: &Vector3<f64>, axis: &Unit<Vector3<f64>>, angle: f64) -> Self {
+        let rotation = Rotation3::from_axis_angle(axis, angle);
+        RigidPose {
+            rotation,
+            translation: point - rotation * point,
+        }
+    }
+
+    /// `self` done after `first`.
+    pub fn after(&self, first: &RigidPose) -> RigidPose {
+        RigidPose {
+            rotation: self.rotation * first.rotation,
+            translation: self.rotation * first.translation + self.translation,
+        }
+    }
+
+    pub fn apply(&self, p: &Vector3<f64>) -> Vector3<f64> {
+        self.rotation * p + self.translation
+    }
+}
+
+/// Where every spacecraft of a [`SparseSnapshot`] is.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Positions {
+    /// The formation moves as one body: position_l(t) = pose(position_l(0)).
+    Rigid(RigidPose),
+    /// Each spacecraft's own position, in the scene's order.
+    Each(Vec<Vector3<f64>>),
+}
+
+/// A snapshot for a swarm: the states of a few spacecraft, the fuel of all, and where all are
+/// (one rigid motion where the formation is rigid). A swarm's frame reads this, not 10^6 states.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SparseSnapshot {
+    /// Everything of the snapshot, but `spacecraft` holds the states of `which` only, in order.
+    pub snapshot: Snapshot,
+    /// Indices of the spacecraft in `snapshot.spacecraft`.
+    pub which: Vec<usize>,
+    pub positions: Positions,
+    /// f_l(t) of every spacecraft (kg).
+    pub fuel: Vec<f64>,
+    /// Every spacecraft's tank ran empty at or before t.
+    pub dry: Vec<bool>,
+}
+
+impl SparseSnapshot {
+    /// Cut from a whole snapshot (`which` entries past its spacecraft are dropped).
+    pub fn from_full(mut full: Snapshot, which: &[usize]) -> Self {
+        let all = std::mem::take(&mut full.spacecraft);
+        let which: Vec<usize> = which.iter().copied().filter(|&i| i < all.len()).collect();
+        full.spacecraft = which.iter().map(|&i| all[i].clone()).collect();
+        SparseSnapshot {
+            snapshot: full,
+            which,
+            positions: Positions::Each(all.iter().map(|s| s.position).collect()),
+            fuel: all.iter().map(|s| s.fuel).collect(),
+            dry: all.iter().map(|s| s.dry).collect(),
+        }
+    }
+}
+
 /// Anything that can be asked for a snapshot at any t: the plan (analytic) or a simulation (sampled).
 pub trait Timeline: Send + Sync {
     fn info(&self) -> &TimelineInfo;
@@ -123,4 +201,14 @@ pub trait Timeline: Send + Sync {
     fn snapshot(&self, t: f64) -> Snapshot;
     /// Phase switching times of every rotation (s), for shading a time line.
     fn phase_spans(&self) -> Vec<(f64, f64, Phase)>;
+    /// The formation's motion from t = 0 to t (clamped), where it moves as one rigid body (a
+    /// fixed point's plan, eq. 7); `None` where each spacecraft flies on its own.
+    fn pose(&self, _t: f64) -> Option<RigidPose> {
+        None
+    }
+    /// The snapshot at t with the states of `which` only and every spacecraft's fuel and place:
+    /// what a swarm's frame reads. Cut from [`Self::snapshot`] unless a time line knows better.
+    fn sparse_snapshot(&self, t: f64, which: &[usize]) -> SparseSnapshot {
+        SparseSnapshot::from_full(self.snapshot(t), which)
+    }
 }

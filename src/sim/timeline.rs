@@ -11,7 +11,9 @@ use super::engine::{Sample, rigid_reference};
 use super::model::{Model, Spacecraft};
 use super::plan::{ManeuverPlan, RotationPlan};
 use super::profile::Profile;
-use super::snapshot::{Phase, Snapshot, SpacecraftState, Timeline, TimelineInfo};
+use super::snapshot::{
+    Phase, Positions, RigidPose, Snapshot, SpacecraftState, SparseSnapshot, Timeline, TimelineInfo,
+};
 
 /// What a time line knows of one rotation of the sequence.
 #[derive(Clone, Debug)]
@@ -70,6 +72,32 @@ pub(crate) fn segments_for(plan: &ManeuverPlan) -> Vec<Segment> {
         .collect()
 }
 
+/// Fuel used by spacecraft `i` `local` seconds into rotation `r`: the partial integral of eq. 16
+/// (JGCD, `integral` = its time part) or of eq. 8 (ACC, `pulse` = the thrusting time so far).
+fn fuel_used(
+    r: &RotationPlan,
+    sc: &Spacecraft,
+    i: usize,
+    jgcd: bool,
+    (integral, pulse): (f64, f64),
+) -> f64 {
+    if jgcd {
+        sc.gamma * sc.mass * r.distances[i] * integral
+    } else if r.fuel_used[i] > 0.0 {
+        r.fuel_used[i] * pulse / (2.0 * r.profile.pulse_width)
+    } else {
+        0.0
+    }
+}
+
+/// The time parts of the fuel integrals `local` seconds into a rotation (see [`fuel_used`]).
+fn fuel_times(r: &RotationPlan, local: f64) -> (f64, f64) {
+    (
+        r.profile.jgcd_fuel_integral(local),
+        r.profile.pulse_time(local),
+    )
+}
+
 /// The spacecraft `local` seconds into rotation `r` of a fixed point, with `fuel_before` in the
 /// tanks when it starts: positions by rigid rotation (eq. 7), thrust by eq. 18, fuel by the partial
 /// integrals of eq. 16 (JGCD) or eq. 8 (ACC).
@@ -80,9 +108,23 @@ pub(crate) fn rigid_states(
     fuel_before: &[f64],
     local: f64,
 ) -> Vec<SpacecraftState> {
+    let which: Vec<usize> = (0..r.start_positions.len()).collect();
+    rigid_states_of(r, spacecraft, (jgcd, fuel_before), &which, local)
+}
+
+/// [`rigid_states`] of the spacecraft `which` only, in that order.
+fn rigid_states_of(
+    r: &RotationPlan,
+    spacecraft: &[Spacecraft],
+    (jgcd, fuel_before): (bool, &[f64]),
+    which: &[usize],
+    local: f64,
+) -> Vec<SpacecraftState> {
     let profile = &r.profile;
-    (0..r.start_positions.len())
-        .map(|i| {
+    let times = fuel_times(r, local);
+    which
+        .iter()
+        .map(|&i| {
             let sc = &spacecraft[i];
             let (position, velocity, acceleration) = rigid_reference(
                 &r.rotation_point,
@@ -91,14 +133,7 @@ pub(crate) fn rigid_states(
                 &r.start_positions[i],
                 local,
             );
-            let used = if jgcd {
-                sc.gamma * sc.mass * r.distances[i] * profile.jgcd_fuel_integral(local)
-            } else if r.fuel_used[i] > 0.0 {
-                r.fuel_used[i] * profile.pulse_time(local) / (2.0 * profile.pulse_width)
-            } else {
-                0.0
-            };
-            let fuel = (fuel_before[i] - used).max(0.0);
+            let fuel = (fuel_before[i] - fuel_used(r, sc, i, jgcd, times)).max(0.0);
             let done = local >= profile.duration;
             SpacecraftState {
                 position,
@@ -115,12 +150,46 @@ pub(crate) fn rigid_states(
         .collect()
 }
 
+/// Every spacecraft's fuel `local` seconds into rotation `r` (as [`rigid_states`] has it).
+fn rigid_fuel(
+    r: &RotationPlan,
+    spacecraft: &[Spacecraft],
+    (jgcd, fuel_before): (bool, &[f64]),
+    local: f64,
+) -> Vec<f64> {
+    let times = fuel_times(r, local);
+    spacecraft
+        .iter()
+        .enumerate()
+        .map(|(i, sc)| (fuel_before[i] - fuel_used(r, sc, i, jgcd, times)).max(0.0))
+        .collect()
+}
+
+/// The formation's motion from the start of the plan to the start of each rotation: rotation k
+/// turns its start positions (the end of rotation k - 1) by phi-hat_k about its axis (eq. 7).
+fn start_poses(plan: &ManeuverPlan) -> Vec<RigidPose> {
+    let mut out = Vec::with_capacity(plan.rotations.len());
+    let mut pose = RigidPose::identity();
+    for r in &plan.rotations {
+        out.push(pose);
+        let turn = RigidPose::turn(
+            &r.rotation_point,
+            &r.rotation.axis,
+            r.profile.angle_at(r.profile.duration),
+        );
+        pose = turn.after(&pose);
+    }
+    out
+}
+
 /// The plan of a fixed rotation point, evaluated in closed form: positions by rigid rotation
 /// (eq. 7), thrust by eq. 18, fuel by the partial integrals of eq. 16 (JGCD) or eq. 8 (ACC).
 pub struct PlanTimeline {
     plan: ManeuverPlan,
     info: TimelineInfo,
     segments: Vec<Segment>,
+    /// The formation's motion up to the start of each rotation.
+    start_poses: Vec<RigidPose>,
 }
 
 impl PlanTimeline {
@@ -129,30 +198,31 @@ impl PlanTimeline {
         let info = info_for(&plan);
         let segments = segments_for(&plan);
         PlanTimeline {
+            start_poses: start_poses(&plan),
             plan,
             info,
             segments,
         }
     }
 
-    pub fn plan(&self) -> &ManeuverPlan {
-        &self.plan
-    }
-}
-
-impl Timeline for PlanTimeline {
-    fn info(&self) -> &TimelineInfo {
-        &self.info
-    }
-
-    fn snapshot(&self, t: f64) -> Snapshot {
+    /// The rotation under way at t (clamped) and the time into it.
+    fn at(&self, t: f64) -> (f64, usize, f64) {
         let t = t.clamp(0.0, self.info.duration());
         let k = segment_index(&self.segments, t);
+        (t, k, t - self.plan.rotations[k].start_time)
+    }
+
+    /// The snapshot at t with the spacecraft `which`.
+    fn snapshot_of(&self, t: f64, which: Option<&[usize]>) -> Snapshot {
+        let (t, k, local) = self.at(t);
         let r = &self.plan.rotations[k];
-        let local = t - r.start_time;
         let profile = &r.profile;
         let jgcd = self.plan.settings.model == Model::Jgcd;
-        let spacecraft = rigid_states(r, &self.plan.spacecraft, jgcd, &r.fuel_initial, local);
+        let sc = &self.plan.spacecraft;
+        let spacecraft = match which {
+            Some(w) => rigid_states_of(r, sc, (jgcd, &r.fuel_initial), w, local),
+            None => rigid_states(r, sc, jgcd, &r.fuel_initial, local),
+        };
         let phase = if k + 1 == self.segments.len() || local < profile.duration {
             profile.phase(local)
         } else {
@@ -173,8 +243,52 @@ impl Timeline for PlanTimeline {
         }
     }
 
+    pub fn plan(&self) -> &ManeuverPlan {
+        &self.plan
+    }
+}
+
+impl Timeline for PlanTimeline {
+    fn info(&self) -> &TimelineInfo {
+        &self.info
+    }
+
+    fn snapshot(&self, t: f64) -> Snapshot {
+        self.snapshot_of(t, None)
+    }
+
     fn phase_spans(&self) -> Vec<(f64, f64, Phase)> {
         spans(&self.segments)
+    }
+
+    fn pose(&self, t: f64) -> Option<RigidPose> {
+        let (_, k, local) = self.at(t);
+        let r = &self.plan.rotations[k];
+        let turn = RigidPose::turn(
+            &r.rotation_point,
+            &r.rotation.axis,
+            r.profile.angle_at(local),
+        );
+        Some(turn.after(&self.start_poses[k]))
+    }
+
+    fn sparse_snapshot(&self, t: f64, which: &[usize]) -> SparseSnapshot {
+        let n = self.plan.spacecraft.len();
+        let which: Vec<usize> = which.iter().copied().filter(|&i| i < n).collect();
+        let snapshot = self.snapshot_of(t, Some(&which));
+        let (_, k, local) = self.at(t);
+        let r = &self.plan.rotations[k];
+        let jgcd = self.plan.settings.model == Model::Jgcd;
+        let fuel = rigid_fuel(r, &self.plan.spacecraft, (jgcd, &r.fuel_initial), local);
+        let dry = fuel.iter().map(|&f| f <= 0.0).collect();
+        let pose = self.pose(t).unwrap_or_else(RigidPose::identity);
+        SparseSnapshot {
+            snapshot,
+            which,
+            positions: Positions::Rigid(pose),
+            fuel,
+            dry,
+        }
     }
 }
 
