@@ -379,6 +379,13 @@ pub const EXPORT_ORIGIN: Span = Span::closed(0.0, 1.0e12, "m from the frame's ce
 /// `[export].center_name`: at most this many characters.
 pub const EXPORT_NAME_LEN: usize = 64;
 
+/// More spacecraft than this are drawn as a point cloud: positions uploaded once and moved on the
+/// GPU, a sphere, trail and arrow for every k-th spacecraft and the limiting one, fuel as a summary.
+pub const SWARM_POINT_CLOUD: usize = 50_000;
+/// A point cloud marks at most this many dry tanks with a sphere of their own (the fuel panel
+/// counts them all).
+pub const SWARM_DRY_MARKERS: usize = 1_000;
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -11,7 +11,9 @@ mod common;
 
 use common::frames::expected_bodies;
 use common::scene_timeline;
-use common::snapshot::{Tolerance, check_not_blank, check_snapshot, test_backend as backend};
+use common::snapshot::{
+    ExpectedBody, Tolerance, check_not_blank, check_snapshot, test_backend as backend,
+};
 use pivot::render::{CameraOptions, RenderOptions, Renderer};
 use pivot::sim::snapshot::Timeline;
 
@@ -39,10 +41,33 @@ fn dir() -> PathBuf {
 }
 
 fn snapshot(name: &str, tl: &dyn Timeline, t: f64, camera: CameraOptions) {
+    snapshot_of(name, tl, t, camera, |b| b);
+}
+
+/// The bodies of `all` that no other body overlaps on screen: a swarm's detailed bodies crowd
+/// a small image, where a nearer one may hide another.
+fn apart(all: Vec<ExpectedBody>) -> Vec<ExpectedBody> {
+    let far =
+        |a: &ExpectedBody, b: &ExpectedBody| (a.x - b.x).hypot(a.y - b.y) > a.r_px + b.r_px + 1.0;
+    all.iter()
+        .enumerate()
+        .filter(|(i, a)| all.iter().enumerate().all(|(j, b)| j == *i || far(a, b)))
+        .map(|(_, a)| *a)
+        .collect()
+}
+
+/// [`snapshot`], with the bodies the not-blank check looks for picked by `pick`.
+fn snapshot_of(
+    name: &str,
+    tl: &dyn Timeline,
+    t: f64,
+    camera: CameraOptions,
+    pick: impl FnOnce(Vec<ExpectedBody>) -> Vec<ExpectedBody>,
+) {
     let mut r = renderer().lock().unwrap_or_else(|p| p.into_inner());
     r.set_camera(camera).unwrap();
     let img = r.render(tl, t).unwrap();
-    let bodies = expected_bodies(&mut r, tl, t);
+    let bodies = pick(expected_bodies(&mut r, tl, t));
     assert!(!bodies.is_empty() || tl.info().spacecraft_names.is_empty());
     // Never accept a blank or broken image as a golden.
     check_not_blank(&img, 300, &bodies).unwrap_or_else(|e| panic!("{name}: {e}"));
@@ -129,6 +154,21 @@ fn top_view_mid() {
         20_000.0,
         cam,
     );
+}
+
+/// A swarm of 10^5 as a point cloud: every k-th spacecraft in detail, the limiting one labelled,
+/// the fuel panel a summary.
+#[test]
+fn swarm_100000_mid() {
+    let tl = scene_timeline("swarm-100000.toml", false);
+    let t = 0.5 * tl.info().duration();
+    snapshot_of("swarm_100000_mid", &tl, t, persp(), |all| {
+        let n = all.len();
+        let kept = apart(all);
+        // At 480x270 about one detailed body in four stands apart from the others.
+        assert!(kept.len() * 5 > n, "{} of {n} apart", kept.len());
+        kept
+    });
 }
 
 /// A campaign scene's time line as `pivot render` flies it (the scene's default strategy).

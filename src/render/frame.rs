@@ -17,7 +17,12 @@ use super::scene::{
 };
 use super::style::{SphereFlags, SphereInstance};
 use super::view::ViewTarget;
-use crate::sim::snapshot::Snapshot;
+use crate::sim::snapshot::{Snapshot, SparseSnapshot, Timeline};
+
+mod cloud;
+
+pub(crate) use cloud::fuel_fraction;
+pub use cloud::{Cloud, FuelRow, FuelSummary};
 
 /// A name drawn next to a spacecraft by the overlay.
 #[derive(Clone, Debug, PartialEq)]
@@ -65,9 +70,48 @@ pub struct Frame {
     pub arrows_px: Vec<[(f32, f32); 2]>,
     /// Normal of the current grid plane: the rotation axis.
     pub grid_normal: Vec3,
+    /// A swarm's bodies as points (statics of a point cloud only).
+    pub cloud: Option<Cloud>,
+    /// A swarm's fuel panel, summarised here (statics of a point cloud only).
+    pub fuel: Option<FuelSummary>,
+}
+
+/// What a frame is built from: a whole snapshot, or a swarm's sparse one (statics of a cloud).
+#[derive(Clone, Debug)]
+pub enum FrameSnapshot {
+    Full(Snapshot),
+    Sparse(SparseSnapshot),
+}
+
+impl FrameSnapshot {
+    /// The snapshot of `timeline` at `t` that a frame of `statics` needs: a swarm's sparse one,
+    /// with the states of its detailed spacecraft only.
+    pub fn at(statics: &SceneStatics, timeline: &dyn Timeline, t: f64) -> Self {
+        match &statics.cloud {
+            Some(cs) => FrameSnapshot::Sparse(timeline.sparse_snapshot(t, &cs.detail)),
+            None => FrameSnapshot::Full(timeline.snapshot(t)),
+        }
+    }
+
+    /// What the overlay reads (for a swarm, its detailed spacecraft's states only).
+    pub fn snapshot(&self) -> &Snapshot {
+        match self {
+            FrameSnapshot::Full(s) => s,
+            FrameSnapshot::Sparse(s) => &s.snapshot,
+        }
+    }
+
+    /// The frame of this snapshot of `statics`' timeline seen by `view`.
+    pub fn frame(&self, statics: &SceneStatics, view: &ViewTarget, layers: &Layers) -> Frame {
+        match self {
+            FrameSnapshot::Full(s) => Frame::build(statics, s, view, layers),
+            FrameSnapshot::Sparse(s) => Frame::build_sparse(statics, s, view, layers),
+        }
+    }
 }
 
 /// What every part of the frame reads.
+#[derive(Clone, Copy)]
 struct Ctx<'a> {
     st: &'a SceneStatics,
     snap: &'a Snapshot,
@@ -270,47 +314,82 @@ fn target(c: &Ctx, f: &mut Frame) {
     }
 }
 
-/// Trails: where each spacecraft has been, fading with age.
-fn trails(c: &Ctx, out: &mut LineBatch) {
-    let (st, snap) = (c.st, c.snap);
-    let k_now = st.sample_t.partition_point(|&s| s < snap.t);
-    // In a sequence, the trail covers the rotation under way and the one before: fifteen
-    // rotations of history would hide the formation.
-    let t_from = snap
-        .rotation_index
-        .checked_sub(1)
-        .and_then(|k| st.info.rotation_boundaries.get(k))
-        .copied()
-        .unwrap_or(0.0);
-    let k_from = st.sample_t.partition_point(|&s| s < t_from).min(k_now);
-    let width = if c.swarm { 1.0 * c.px } else { 2.4 * c.px };
-    let a_max = if c.swarm { 0.35 } else { 0.9 };
-    let age_alpha = |t: f64| -> f32 {
-        let u = if snap.t > t_from {
-            ((t - t_from) / (snap.t - t_from)) as f32
+/// The trail window of the frame: the samples from `k_from` to `k_now`, their age's opacity and
+/// the trail's width and opacity now.
+struct TrailSpan {
+    k_from: usize,
+    k_now: usize,
+    t_from: f64,
+    width: f32,
+    a_max: f32,
+}
+
+impl TrailSpan {
+    fn new(c: &Ctx) -> Self {
+        let (st, snap) = (c.st, c.snap);
+        let k_now = st.sample_t.partition_point(|&s| s < snap.t);
+        // In a sequence, the trail covers the rotation under way and the one before: fifteen
+        // rotations of history would hide the formation.
+        let t_from = snap
+            .rotation_index
+            .checked_sub(1)
+            .and_then(|k| st.info.rotation_boundaries.get(k))
+            .copied()
+            .unwrap_or(0.0);
+        let k_from = st.sample_t.partition_point(|&s| s < t_from).min(k_now);
+        TrailSpan {
+            k_from,
+            k_now,
+            t_from,
+            width: if c.swarm { 1.0 * c.px } else { 2.4 * c.px },
+            a_max: if c.swarm { 0.35 } else { 0.9 },
+        }
+    }
+
+    fn age_alpha(&self, t: f64, now: f64) -> f32 {
+        let u = if now > self.t_from {
+            ((t - self.t_from) / (now - self.t_from)) as f32
         } else {
             1.0
         };
-        a_max * (0.08 + 0.92 * u.clamp(0.0, 1.0))
-    };
-    for i in (0..c.n).filter(|&i| c.detailed(i)) {
-        let col = st.colors[i];
+        self.a_max * (0.08 + 0.92 * u.clamp(0.0, 1.0))
+    }
+
+    /// The trail of one spacecraft of colour `col`: its sample `k` at `at(k)`, now at `now`.
+    fn draw(
+        &self,
+        c: &Ctx,
+        col: [f32; 3],
+        at: impl Fn(usize) -> Vec3,
+        now: Vec3,
+        out: &mut LineBatch,
+    ) {
+        let st = c.st;
         let mut prev: Option<(Vec3, f32)> = None;
-        for k in k_from..k_now {
-            let (p, a) = (st.sample_pos[k * st.n + i], age_alpha(st.sample_t[k]));
+        for k in self.k_from..self.k_now {
+            let (p, a) = (at(k), self.age_alpha(st.sample_t[k], c.snap.t));
             if let Some((q, qa)) = prev {
                 out.add_segment(q, p)
-                    .width_px(width)
+                    .width_px(self.width)
                     .colors(rgba(col, qa), rgba(col, a));
             }
             prev = Some((p, a));
         }
         if let Some((q, qa)) = prev {
-            let now = st.local(&snap.spacecraft[i].position);
             out.add_segment(q, now)
-                .width_px(width)
-                .colors(rgba(col, qa), rgba(col, a_max));
+                .width_px(self.width)
+                .colors(rgba(col, qa), rgba(col, self.a_max));
         }
+    }
+}
+
+/// Trails: where each spacecraft has been, fading with age.
+fn trails(c: &Ctx, out: &mut LineBatch) {
+    let (st, snap) = (c.st, c.snap);
+    let span = TrailSpan::new(c);
+    for i in (0..c.n).filter(|&i| c.detailed(i)) {
+        let now = st.local(&snap.spacecraft[i].position);
+        span.draw(c, st.colors[i], |k| st.sample_pos[k * st.n + i], now, out);
     }
 }
 
@@ -471,6 +550,8 @@ impl Frame {
             point_px: None,
             arrows_px: Vec::new(),
             grid_normal,
+            cloud: None,
+            fuel: None,
         }
     }
 
@@ -481,19 +562,138 @@ impl Frame {
         view: &ViewTarget,
         layers: &Layers,
     ) -> Frame {
+        match &statics.cloud {
+            Some(cs) => {
+                let sp = SparseSnapshot::from_full(snap.clone(), &cs.detail);
+                Frame::build_sparse(statics, &sp, view, layers)
+            }
+            None => Frame::build_full(statics, snap, view, layers),
+        }
+    }
+
+    /// Builds the frame of `sp`, a sparse snapshot of the spacecraft of `statics.cloud`'s
+    /// `detail` (what [`crate::sim::snapshot::Timeline::sparse_snapshot`] gives): a swarm's
+    /// frame without 10^6 states. Statics of no cloud draw the states `sp` holds as a snapshot.
+    pub fn build_sparse(
+        statics: &SceneStatics,
+        sp: &SparseSnapshot,
+        view: &ViewTarget,
+        layers: &Layers,
+    ) -> Frame {
+        let Some(cs) = &statics.cloud else {
+            return Frame::build_full(statics, &sp.snapshot, view, layers);
+        };
+        let snap = &sp.snapshot;
+        let follow = if statics.follow {
+            let ps: Vec<Vec3> = snap
+                .spacecraft
+                .iter()
+                .map(|s| statics.local(&s.position))
+                .collect();
+            centre_of(&ps)
+        } else {
+            Vec3::ZERO
+        };
+        let view = moved_view(view, follow);
+        let c = Ctx {
+            n: statics.n.min(sp.fuel.len()),
+            stride: cs.stride,
+            swarm: true,
+            ..Ctx::new(statics, snap, &view, follow)
+        };
+        let mut f = Frame::empty(&view, layers, statics.n, c.axis);
+        scenery(&c, &mut f);
+        if layers.trails && statics.duration > 0.0 {
+            cloud::trails(&c, cs, &mut f.lines);
+        }
+        if layers.target {
+            target(&c, &mut f);
+        }
+        cloud::details(&c, cs, layers, &mut f);
+        cloud::bodies(&c, cs, sp, &mut f);
+        sort_by_depth(&mut f, view.camera.forward);
+        f
+    }
+
+    /// [`Self::build`] of every spacecraft's state.
+    fn build_full(
+        statics: &SceneStatics,
+        snap: &Snapshot,
+        view: &ViewTarget,
+        layers: &Layers,
+    ) -> Frame {
+        let follow = follow_point(statics, snap);
+        let view = moved_view(view, follow);
+        let c = Ctx::new(statics, snap, &view, follow);
+        let mut f = Frame::empty(&view, layers, statics.n, c.axis);
+        scenery(&c, &mut f);
+        if layers.trails && statics.duration > 0.0 {
+            trails(&c, &mut f.lines);
+        }
+        if layers.ghosts && !c.swarm {
+            ghosts(&c, &mut f.ghosts);
+        }
+        if layers.target {
+            target(&c, &mut f);
+        }
+        bodies(&c, layers, &mut f);
+        sort_by_depth(&mut f, view.camera.forward);
+        f
+    }
+}
+
+/// `view` with its camera following `follow` (a campaign's formation centre).
+fn moved_view(view: &ViewTarget, follow: Vec3) -> ViewTarget {
+    if follow != Vec3::ZERO {
+        ViewTarget {
+            camera: view.camera.rebased(-follow),
+            ..view.clone()
+        }
+    } else {
+        view.clone()
+    }
+}
+
+/// The grid, the axis and the rotation point: what every frame draws first.
+fn scenery(c: &Ctx, f: &mut Frame) {
+    let layers = f.layers;
+    if layers.grid {
+        grid(c, &mut f.grid);
+    }
+    if layers.axis && c.point.is_finite() {
+        axis(c, &mut f.lines);
+    }
+    if layers.rotation_point && c.point.is_finite() {
+        if c.st.point_moves && c.st.point_path.len() > 1 {
+            point_path(c, &mut f.lines);
+        }
+        point_marker(c, f);
+    }
+}
+
+/// Opaque bodies back to front, so that their anti-aliased edges blend over what is behind.
+fn sort_by_depth(f: &mut Frame, fwd: Vec3) {
+    let depth_of = |s: &SphereInstance| -> f32 { Vec3::from(s.center).dot(fwd) };
+    f.spheres
+        .sort_by(|a, b| depth_of(b).total_cmp(&depth_of(a)));
+    f.ghosts.sort_by(|a, b| depth_of(b).total_cmp(&depth_of(a)));
+}
+
+impl<'a> Ctx<'a> {
+    /// What every part of the frame of `snap` seen by `view` (already following `follow`) reads.
+    fn new(
+        statics: &'a SceneStatics,
+        snap: &'a Snapshot,
+        view: &'a ViewTarget,
+        follow: Vec3,
+    ) -> Ctx<'a> {
         let n = statics.n.min(snap.spacecraft.len());
         let stride = if n > SWARM {
             n.div_ceil(SWARM_DETAIL)
         } else {
             1
         };
-        let follow = follow_point(statics, snap);
-        let moved = (follow != Vec3::ZERO).then(|| ViewTarget {
-            camera: view.camera.rebased(-follow),
-            ..view.clone()
-        });
-        let view = moved.as_ref().unwrap_or(view);
-        let c = Ctx {
+        Ctx {
             follow,
             st: statics,
             snap,
@@ -505,37 +705,7 @@ impl Frame {
             point: statics.local(&snap.rotation_point),
             axis: unit_axis(&snap.axis, statics.axis0),
             r_body: statics.sphere_radius,
-        };
-        let mut f = Frame::empty(view, layers, statics.n, c.axis);
-        if layers.grid {
-            grid(&c, &mut f.grid);
         }
-        if layers.axis && c.point.is_finite() {
-            axis(&c, &mut f.lines);
-        }
-        if layers.rotation_point && c.point.is_finite() {
-            if statics.point_moves && statics.point_path.len() > 1 {
-                point_path(&c, &mut f.lines);
-            }
-            point_marker(&c, &mut f);
-        }
-        if layers.trails && statics.duration > 0.0 {
-            trails(&c, &mut f.lines);
-        }
-        if layers.ghosts && !c.swarm {
-            ghosts(&c, &mut f.ghosts);
-        }
-        if layers.target {
-            target(&c, &mut f);
-        }
-        bodies(&c, layers, &mut f);
-        // Opaque bodies back to front, so that their anti-aliased edges blend over what is behind.
-        let fwd = view.camera.forward;
-        let depth_of = |s: &SphereInstance| -> f32 { Vec3::from(s.center).dot(fwd) };
-        f.spheres
-            .sort_by(|a, b| depth_of(b).total_cmp(&depth_of(a)));
-        f.ghosts.sort_by(|a, b| depth_of(b).total_cmp(&depth_of(a)));
-        f
     }
 }
 

@@ -4,12 +4,13 @@ use std::sync::Arc;
 
 use image::RgbaImage;
 
-use super::frame::Frame;
+use super::frame::{Frame, FrameSnapshot};
 use super::gpu::{Readback, copyable_target};
 use super::painter::{FramePainter, TARGET_FORMAT};
 use super::scene::SceneStatics;
 use super::view::ViewTarget;
 use super::{Camera, CameraOptions, GpuContext, GpuInfo, Layers, RenderError, RenderOptions};
+use crate::limits::SWARM_POINT_CLOUD;
 use crate::sim::snapshot::{Timeline, TimelineInfo};
 
 struct Slot {
@@ -23,6 +24,27 @@ struct Slot {
 #[must_use]
 pub struct PendingFrame {
     slot: usize,
+}
+
+/// Whether `b` is the info `a` was cloned from: equal, but for a swarm's names (10^6 of them,
+/// compared each frame) a spread of 1 000 of them.
+fn same_info(a: &TimelineInfo, b: &TimelineInfo) -> bool {
+    let n = a.spacecraft_names.len();
+    if n <= SWARM_POINT_CLOUD || b.spacecraft_names.len() != n {
+        return a == b;
+    }
+    let step = n / 1000;
+    let names = (0..n)
+        .step_by(step)
+        .chain([n - 1])
+        .all(|i| a.spacecraft_names[i] == b.spacecraft_names[i]);
+    names
+        && a.scene_name == b.scene_name
+        && a.initial_fuel == b.initial_fuel
+        && a.max_thrust == b.max_thrust
+        && a.mu.to_bits() == b.mu.to_bits()
+        && a.model == b.model
+        && a.rotation_boundaries == b.rotation_boundaries
 }
 
 /// Renders frames of a timeline into images. Create once, render many frames.
@@ -106,7 +128,7 @@ impl Renderer {
         let key = timeline as *const dyn Timeline as *const () as usize;
         if let Some((k, info, st)) = &self.cache
             && *k == key
-            && info == timeline.info()
+            && same_info(info, timeline.info())
         {
             return st.clone();
         }
@@ -116,7 +138,8 @@ impl Renderer {
     }
 
     /// Forgets the cached statics. The cache is keyed by the timeline's address and its
-    /// `TimelineInfo`; call this if a timeline's data change behind an unchanged info.
+    /// `TimelineInfo` (of a swarm's names, a spread of 1 000); call this if a timeline's data
+    /// change behind an unchanged info.
     pub fn clear_cache(&mut self) {
         self.cache = None;
     }
@@ -124,14 +147,13 @@ impl Renderer {
     /// The view of `timeline`'s frames (the same for every frame).
     pub fn view(&mut self, timeline: &dyn Timeline) -> ViewTarget {
         let st = self.statics(timeline);
+        self.view_of(&st)
+    }
+
+    /// The view of the frames of `st`.
+    fn view_of(&self, st: &SceneStatics) -> ViewTarget {
         let o = &self.opts;
-        ViewTarget::framed(
-            &st,
-            &o.camera,
-            &o.layers,
-            (o.width, o.height),
-            o.camera_move,
-        )
+        ViewTarget::framed(st, &o.camera, &o.layers, (o.width, o.height), o.camera_move)
     }
 
     /// The camera used for `timeline` (the same for every frame).
@@ -151,8 +173,8 @@ impl Renderer {
     /// The plain data of the frame at `t` (clamped to the timeline): what [`Self::render`] draws.
     pub fn frame(&mut self, timeline: &dyn Timeline, t: f64) -> Frame {
         let st = self.statics(timeline);
-        let snap = timeline.snapshot(Self::clamp_time(&st, t));
-        Frame::build(&st, &snap, &self.view(timeline), &self.opts.layers)
+        let snap = FrameSnapshot::at(&st, timeline, Self::clamp_time(&st, t));
+        snap.frame(&st, &self.view_of(&st), &self.opts.layers)
     }
 
     /// Renders the maneuver at time `t` (clamped to the timeline) into an image.
@@ -177,21 +199,22 @@ impl Renderer {
     /// in flight: read the older one back before submitting a third.
     pub fn submit(&mut self, timeline: &dyn Timeline, t: f64) -> Result<PendingFrame, RenderError> {
         let st = self.statics(timeline);
-        let snap = timeline.snapshot(Self::clamp_time(&st, t));
+        let snap = FrameSnapshot::at(&st, timeline, Self::clamp_time(&st, t));
         let k = self.next_slot;
         if self.slots[k].readback.is_pending() {
             return Err(RenderError::Gpu(
                 "two frames already in flight: read one back first".into(),
             ));
         }
-        let frame = Frame::build(&st, &snap, &self.view(timeline), &self.opts.layers);
+        let frame = snap.frame(&st, &self.view_of(&st), &self.opts.layers);
+        let snap = snap.snapshot();
         let (dev, queue) = (&self.gpu.device, &self.gpu.queue);
         let mut enc = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("pivot frame"),
         });
         let slot = &mut self.slots[k];
         self.painter
-            .draw_frame((dev, queue), &mut enc, &slot.view, (&st, &snap), &frame)?;
+            .draw_frame((dev, queue), &mut enc, &slot.view, (&st, snap), &frame)?;
         slot.readback.copy_from(&mut enc, &slot.target);
         slot.readback.start_map(queue.submit([enc.finish()]));
         if let Err(e) = self.gpu.take_errors() {

@@ -26,6 +26,7 @@ mod painter;
 mod palette;
 mod scene;
 mod sequence;
+mod splat;
 mod style;
 mod view;
 
@@ -34,7 +35,7 @@ pub use camera::{Camera, CameraMove, Framing};
 /// egui's meshes through the project's own pipeline, for the viewer's panels.
 pub(crate) use egui_paint::EguiPainter;
 pub use error::RenderError;
-pub use frame::{Body, Frame, Label, followed_camera};
+pub use frame::{Body, Cloud, Frame, FrameSnapshot, FuelRow, FuelSummary, Label, followed_camera};
 pub use gpu::{GpuContext, GpuInfo, Readback, copyable_target};
 pub use headless::{PendingFrame, Renderer};
 pub use layout::{OverlayLayout, pixels_per_point};
@@ -47,7 +48,7 @@ pub use painter::{
 pub use palette::phase_color;
 /// The axis's and the rotation point's colours (sRGB), for files that draw them like the renderer.
 pub use palette::{AXIS_COLOR, POINT_COLOR};
-pub use scene::SceneStatics;
+pub use scene::{CloudStatics, SceneStatics};
 pub use sequence::{
     Progress, SequenceOptions, SequenceReport, frame_time, frame_times, render_sequence,
 };

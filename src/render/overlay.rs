@@ -9,6 +9,7 @@ use egui::{
 };
 
 use super::frame::{Frame, Label};
+use super::frame::{FuelRow, FuelSummary, fuel_fraction as fraction_of};
 use super::layout::{MARGIN, OverlayLayout, row_height};
 use super::palette::{
     AXIS_COLOR, BORESIGHT_COLOR, PATH_COLOR, TARGET_COLOR, THRUST_COLOR, phase_color,
@@ -225,7 +226,10 @@ pub(crate) fn paint(painter: &egui::Painter, frame: &Frame, st: &SceneStatics, s
         paint_caption(&pen, cap, st, snap);
     }
     if let Some(panel) = lay.panel {
-        paint_fuel(&pen, panel, st, snap);
+        match &frame.fuel {
+            Some(sum) => paint_fuel_summary(&pen, panel, st, snap, sum),
+            None => paint_fuel(&pen, panel, st, snap),
+        }
     }
     if !lay.compact && layers.caption {
         paint_legend(&pen, st, layers);
@@ -487,13 +491,7 @@ fn paint_phase_strip(painter: &egui::Painter, strip: Rect, st: &SceneStatics, t:
 
 /// Fraction of spacecraft `i`'s tank left (0 where unknown).
 fn fuel_fraction(st: &SceneStatics, snap: &Snapshot, i: usize) -> f32 {
-    let f0 = st.info.initial_fuel.get(i).copied().unwrap_or(f64::NAN);
-    let f = snap.spacecraft[i].fuel;
-    if f0.is_finite() && f0 > 0.0 && f.is_finite() {
-        (f / f0).clamp(0.0, 1.0) as f32
-    } else {
-        0.0
-    }
+    fraction_of(st, i, snap.spacecraft[i].fuel)
 }
 
 fn paint_fuel(pen: &Pen, panel: Rect, st: &SceneStatics, snap: &Snapshot) {
@@ -510,7 +508,13 @@ fn paint_fuel(pen: &Pen, panel: Rect, st: &SceneStatics, snap: &Snapshot) {
         order.sort_by(|&a, &b| fuel_fraction(st, snap, a).total_cmp(&fuel_fraction(st, snap, b)));
     }
     for &i in order.iter().take(lay.rows) {
-        paint_fuel_row(pen, (x0, x1, y), st, snap, i);
+        let sc = &snap.spacecraft[i];
+        let row = FuelRow {
+            spacecraft: i,
+            fuel: sc.fuel,
+            dry: sc.dry || (sc.fuel.is_finite() && sc.fuel <= 0.0),
+        };
+        paint_fuel_row(pen, (x0, x1, y, n), st, snap, row);
         y += row_height(lay.compact);
     }
     if n > lay.rows {
@@ -534,18 +538,48 @@ fn paint_fuel(pen: &Pen, panel: Rect, st: &SceneStatics, snap: &Snapshot) {
     }
 }
 
-/// One row of the fuel panel, from `x0` to `x1` at `y`: dot, name, fuel left and its bar.
-fn paint_fuel_row(
+/// A swarm's fuel panel: its emptiest tanks (from the frame's summary) and the rest in a line.
+fn paint_fuel_summary(
     pen: &Pen,
-    (x0, x1, y): (f32, f32, f32),
+    panel: Rect,
     st: &SceneStatics,
     snap: &Snapshot,
-    i: usize,
+    sum: &FuelSummary,
+) {
+    let (painter, lay) = (pen.painter, pen.lay);
+    painter.rect_filled(panel, CornerRadius::same(6), PANEL_BG);
+    let (x0, x1) = (panel.min.x + 10.0, panel.max.x - 10.0);
+    let mut y = panel.min.y + 6.0;
+    painter.text(pos2(x0, y), Align2::LEFT_TOP, "Fuel", pen.sans(15.0), TEXT);
+    y += if lay.compact { 20.0 } else { 28.0 };
+    for row in &sum.rows {
+        paint_fuel_row(pen, (x0, x1, y, sum.n), st, snap, *row);
+        y += row_height(lay.compact);
+    }
+    if sum.n > sum.rows.len() {
+        let median_text = fuel_text(sum.median as f64, 1.0, true);
+        let mut s = format!(
+            "+{} more · median {median_text}",
+            group_thousands((sum.n - sum.rows.len()) as f64)
+        );
+        if sum.dry > 0 {
+            s.push_str(&format!(" · {} dry", group_thousands(sum.dry as f64)));
+        }
+        painter.text(pos2(x0, y), Align2::LEFT_TOP, s, pen.sans(11.0), TEXT_DIM);
+    }
+}
+
+/// One row of the fuel panel, from `x0` to `x1` at `y`, of `n` spacecraft: dot, name, fuel left
+/// and its bar.
+fn paint_fuel_row(
+    pen: &Pen,
+    (x0, x1, y, n): (f32, f32, f32, usize),
+    st: &SceneStatics,
+    snap: &Snapshot,
+    row: FuelRow,
 ) {
     let (painter, compact) = (pen.painter, pen.lay.compact);
-    let n = st.n.min(snap.spacecraft.len());
-    let sc = &snap.spacecraft[i];
-    let dry = sc.dry || (sc.fuel.is_finite() && sc.fuel <= 0.0);
+    let (i, fuel, dry) = (row.spacecraft, row.fuel, row.dry);
     let dot_y = y + 7.0 * if compact { 0.85 } else { 1.0 };
     painter.circle_filled(pos2(x0 + 4.0, dot_y), 4.0, c32(st.colors[i], 1.0));
     let mut name = st.names[i].clone();
@@ -564,14 +598,14 @@ fn paint_fuel_row(
         "DRY".to_string()
     } else {
         let f0 = st.info.initial_fuel.get(i).copied().unwrap_or(f64::NAN);
-        let full = fuel_text(sc.fuel, f0, compact);
+        let full = fuel_text(fuel, f0, compact);
         // A long name leaves room for the percentage only.
         let width = painter
             .layout_no_wrap(full.clone(), pen.mono(12.0), TEXT)
             .size()
             .x;
         if name_rect.max.x + 6.0 + width > x1 {
-            fuel_text(sc.fuel, f0, true)
+            fuel_text(fuel, f0, true)
         } else {
             full
         }
@@ -586,7 +620,7 @@ fn paint_fuel_row(
     let by = y + if compact { 15.0 } else { 20.0 };
     let bar_h = if compact { 6.0 } else { 9.0 };
     let bar = Rect::from_min_max(pos2(x0, by), pos2(x1, by + bar_h));
-    paint_fuel_bar(painter, (bar, bar_h), dry, fuel_fraction(st, snap, i));
+    paint_fuel_bar(painter, (bar, bar_h), dry, fraction_of(st, i, fuel));
     paint_reserve(painter, bar, st, snap, i);
 }
 
@@ -760,6 +794,14 @@ fn paint_legend(pen: &Pen, st: &SceneStatics, layers: &super::Layers) {
             "   start / end".into(),
         );
     }
+    if let Some(cs) = &st.cloud {
+        let text = format!(
+            "{} points · every {} in detail, ★ limiting",
+            group_thousands(st.n as f64),
+            ordinal(cs.stride)
+        );
+        legend.item(legend_cloud, text);
+    }
     if layers.thrust && st.thrust_max > 0.0 {
         let text = format!(
             "thrust (length ∝ √T, longest {})",
@@ -770,6 +812,37 @@ fn paint_legend(pen: &Pen, st: &SceneStatics, layers: &super::Layers) {
     if layers.grid {
         legend.item(legend_grid, format!("grid {} m", fmt_grid(st.grid_spacing)));
     }
+}
+
+/// A swarm's cloud: a few points and a detailed body.
+fn legend_cloud(painter: &egui::Painter, p: Pos2) {
+    for (dx, dy) in [(1.0, -4.0), (4.0, 3.0), (7.0, -1.0), (2.0, 5.0), (9.0, 4.0)] {
+        painter.rect_filled(
+            Rect::from_min_size(p + vec2(dx, dy), vec2(1.5, 1.5)),
+            CornerRadius::ZERO,
+            Color32::from_gray(190),
+        );
+    }
+    painter.circle_filled(
+        p + vec2(14.0, -1.0),
+        3.5,
+        Color32::from_rgb(0x6c, 0xc4, 0xf0),
+    );
+}
+
+/// "every 2 500th": 1 is "every", then the English ordinal suffix.
+fn ordinal(k: usize) -> String {
+    if k <= 1 {
+        return "one".into();
+    }
+    let suffix = match (k % 10, k % 100) {
+        (_, 11..=13) => "th",
+        (1, _) => "st",
+        (2, _) => "nd",
+        (3, _) => "rd",
+        _ => "th",
+    };
+    format!("{}{suffix}", group_thousands(k as f64))
 }
 
 fn fmt_grid(s: f32) -> String {

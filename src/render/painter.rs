@@ -8,6 +8,7 @@ use super::egui_paint::EguiPainter;
 use super::frame::Frame;
 use super::overlay;
 use super::scene::SceneStatics;
+use super::splat::CloudPainter;
 use super::style::{FrameFlags, Globals, LineInstance, SphereInstance, wgsl_constants};
 use super::view::Projection;
 use super::{AntiAliasing, RenderError};
@@ -82,6 +83,7 @@ pub struct FramePainter {
     ghost_buf: InstanceBuffer,
     line_buf: InstanceBuffer,
     grid_buf: InstanceBuffer,
+    cloud: CloudPainter,
     targets: Option<Targets>,
     egui_ctx: egui::Context,
     egui_painter: EguiPainter,
@@ -122,9 +124,12 @@ const BLEND: wgpu::BlendState = wgpu::BlendState {
     },
 };
 
-/// The three pipelines of the 3-D scene.
+/// The pipelines of the 3-D scene.
 struct Pipelines {
     spheres: wgpu::RenderPipeline,
+    /// A swarm's spheres (its detailed bodies, markers): over its cloud of points, whatever
+    /// their depth, as the cloud is a backdrop of one-pixel bodies.
+    spheres_over: wgpu::RenderPipeline,
     ghosts: wgpu::RenderPipeline,
     lines: wgpu::RenderPipeline,
 }
@@ -221,7 +226,7 @@ impl PipelineBase<'_> {
             depth_write,
             compare,
         };
-        use wgpu::CompareFunction::{Less, LessEqual};
+        use wgpu::CompareFunction::{Always, Less, LessEqual};
         Pipelines {
             spheres: self.pipeline(spec(
                 "spheres",
@@ -229,6 +234,13 @@ impl PipelineBase<'_> {
                 sphere_layout.clone(),
                 true,
                 Less,
+            )),
+            spheres_over: self.pipeline(spec(
+                "spheres over a cloud",
+                &sphere_mod,
+                sphere_layout.clone(),
+                true,
+                Always,
             )),
             ghosts: self.pipeline(spec("ghosts", &sphere_mod, sphere_layout, false, LessEqual)),
             lines: self.pipeline(spec("lines", &line_mod, line_layout, false, LessEqual)),
@@ -257,6 +269,7 @@ impl FramePainter {
             format,
             sample_count,
         };
+        let cloud = CloudPainter::new(device, format, sample_count);
         let egui_ctx = overlay::egui_context();
         Self {
             format,
@@ -269,6 +282,7 @@ impl FramePainter {
             ghost_buf: InstanceBuffer::new(device, "ghosts"),
             line_buf: InstanceBuffer::new(device, "lines"),
             grid_buf: InstanceBuffer::new(device, "grid"),
+            cloud,
             targets: None,
             egui_ctx,
             egui_painter: EguiPainter::new(device, format, Some(DEPTH_FORMAT), sample_count),
@@ -467,10 +481,12 @@ impl FramePainter {
             &mut self.grid_buf,
             bytemuck::cast_slice(&frame.grid.segments),
         );
+        let cloud = self.cloud.prepare((device, queue), statics, frame);
         self.prepare_overlay((device, queue), statics, snap, frame);
         Ok(PreparedFrame {
             width,
             height,
+            cloud,
             grid: frame.grid.len() as u32,
             spheres: frame.spheres.len() as u32,
             lines: frame.lines.len() as u32,
@@ -495,11 +511,19 @@ impl FramePainter {
             1.0,
         );
         pass.set_scissor_rect(origin[0], origin[1], w, h);
+        if frame.cloud {
+            self.cloud.record(pass);
+        }
         pass.set_bind_group(0, &self.bind_group, &[]);
         let p = &self.pipelines;
+        let spheres = if frame.cloud {
+            &p.spheres_over
+        } else {
+            &p.spheres
+        };
         let draws = [
             (frame.grid, &p.lines, &self.grid_buf),
-            (frame.spheres, &p.spheres, &self.sphere_buf),
+            (frame.spheres, spheres, &self.sphere_buf),
             (frame.lines, &p.lines, &self.line_buf),
             (frame.ghosts, &p.ghosts, &self.ghost_buf),
         ];
@@ -520,6 +544,8 @@ impl FramePainter {
 pub struct PreparedFrame {
     width: u32,
     height: u32,
+    /// A swarm's cloud was splatted: resolve it first.
+    cloud: bool,
     grid: u32,
     spheres: u32,
     lines: u32,

@@ -5,7 +5,8 @@ use glam::Vec3;
 use nalgebra::{Unit, Vector3};
 
 use super::palette::spacecraft_color;
-use crate::sim::snapshot::{Phase, Snapshot, Timeline, TimelineInfo};
+use crate::limits::SWARM_POINT_CLOUD;
+use crate::sim::snapshot::{Phase, Positions, RigidPose, Snapshot, Timeline, TimelineInfo};
 
 /// What does not change over a timeline: sampled once, shared by every frame.
 #[derive(Clone, Debug)]
@@ -41,6 +42,28 @@ pub struct SceneStatics {
     /// A campaign: the formation wanders from retarget to retarget, so the framing is about its
     /// centre (local origin) and every frame's camera follows the centre (`Frame::build`).
     pub follow: bool,
+    /// A swarm drawn as a point cloud (more than [`crate::limits::SWARM_POINT_CLOUD`]): then
+    /// `sample_pos` holds the positions of `detail` only (`[k * detail.len() + j]`), `start_pos`
+    /// every position at t = 0 (the cloud's base) and `end_pos` is empty (no ghosts).
+    pub cloud: Option<CloudStatics>,
+}
+
+/// What a point cloud's frames share.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CloudStatics {
+    /// The spacecraft drawn in detail (sphere, trail, arrow): every `stride`-th and each
+    /// rotation's limiting one, increasing.
+    pub detail: Vec<usize>,
+    pub stride: usize,
+    /// Tells one cloud's base positions from another's, so a painter uploads them once.
+    pub id: u64,
+}
+
+impl CloudStatics {
+    /// Where spacecraft `i` is in `detail`.
+    pub fn slot(&self, i: usize) -> Option<usize> {
+        self.detail.binary_search(&i).ok()
+    }
 }
 
 fn finite_vec(v: &Vector3<f64>) -> bool {
@@ -269,6 +292,15 @@ fn campaign_extent(
     (radius, frame_points)
 }
 
+/// The longest arrow where nothing thrusts over the samples: the largest thrust limit.
+fn fallback_thrust(info: &TimelineInfo) -> f64 {
+    info.max_thrust
+        .iter()
+        .copied()
+        .filter(|x| x.is_finite() && *x > 0.0)
+        .fold(0.0, f64::max)
+}
+
 fn names(info: &TimelineInfo, n: usize) -> Vec<String> {
     (0..n)
         .map(|i| {
@@ -281,7 +313,201 @@ fn names(info: &TimelineInfo, n: usize) -> Vec<String> {
         .collect()
 }
 
+/// The trail sample times of a swarm of `drawn` detailed spacecraft over `duration`.
+fn sample_times(
+    timeline: &dyn Timeline,
+    first: &Snapshot,
+    duration: f64,
+    drawn: usize,
+) -> Vec<f64> {
+    let samples = (TRAIL_BUDGET / drawn.max(1)).clamp(12, 240);
+    if first.campaign.is_some() && duration > 0.0 {
+        campaign_sample_times(&timeline.info().rotation_boundaries)
+    } else {
+        (0..=samples)
+            .map(|k| duration * k as f64 / samples as f64)
+            .collect()
+    }
+}
+
+/// The detailed spacecraft of a cloud of `n`: every `stride`-th and the limiting one of each
+/// rotation (asked at its middle) and at t = 0.
+fn cloud_detail(timeline: &dyn Timeline, first: &Snapshot, n: usize) -> (Vec<usize>, usize) {
+    let stride = n.div_ceil(SWARM_DETAIL).max(1);
+    let mut detail: Vec<usize> = (0..n).step_by(stride).collect();
+    detail.push(first.limiting_spacecraft);
+    for w in timeline.info().rotation_boundaries.windows(2) {
+        let mid = timeline.sparse_snapshot(0.5 * (w[0] + w[1]), &[]);
+        detail.push(mid.snapshot.limiting_spacecraft);
+    }
+    detail.retain(|&i| i < n);
+    detail.sort_unstable();
+    detail.dedup();
+    (detail, stride)
+}
+
+/// What a cloud keeps of one trail sample: where the detailed spacecraft and the rotation point
+/// are (world), and the formation's rigid motion where it has one.
+struct CloudSample {
+    detail: Vec<Vector3<f64>>,
+    point: Vector3<f64>,
+    pose: Option<RigidPose>,
+}
+
+/// Grows the box `(lo, hi)` by the finite `p`.
+fn grow(b: &mut (Vector3<f64>, Vector3<f64>), p: &Vector3<f64>) {
+    if finite_vec(p) {
+        b.0 = b.0.inf(p);
+        b.1 = b.1.sup(p);
+    }
+}
+
+/// Calls `f` with every spacecraft's world position at sample `t` (`base`: those at t = 0): by
+/// the sample's rigid motion, else from a fresh snapshot (one at a time: memory stays flat).
+fn each_position(
+    timeline: &dyn Timeline,
+    (t, s): (f64, &CloudSample),
+    base: &[Vector3<f64>],
+    mut f: impl FnMut(&Vector3<f64>),
+) {
+    match &s.pose {
+        Some(pose) => base.iter().for_each(|p| f(&pose.apply(p))),
+        None => match timeline.sparse_snapshot(t, &[]).positions {
+            Positions::Rigid(pose) => base.iter().for_each(|p| f(&pose.apply(p))),
+            Positions::Each(ps) => ps.iter().for_each(f),
+        },
+    }
+}
+
+/// The samples of a cloud and its thrust maximum (of the detailed spacecraft).
+fn cloud_samples(
+    timeline: &dyn Timeline,
+    sample_t: &[f64],
+    detail: &[usize],
+) -> (Vec<CloudSample>, f64) {
+    let mut thrust_max: f64 = 0.0;
+    let samples = sample_t
+        .iter()
+        .map(|&t| {
+            let sp = timeline.sparse_snapshot(t, detail);
+            for sc in &sp.snapshot.spacecraft {
+                let m = sc.thrust.norm();
+                if m.is_finite() {
+                    thrust_max = thrust_max.max(m);
+                }
+            }
+            CloudSample {
+                detail: sp.snapshot.spacecraft.iter().map(|s| s.position).collect(),
+                point: sp.snapshot.rotation_point,
+                pose: match sp.positions {
+                    Positions::Rigid(p) => Some(p),
+                    Positions::Each(_) => None,
+                },
+            }
+        })
+        .collect();
+    (samples, thrust_max)
+}
+
+/// A cloud's bounding-box centre, then its radius about it and its (thinned) framing points.
+fn cloud_extent(
+    timeline: &dyn Timeline,
+    (sample_t, samples): (&[f64], &[CloudSample]),
+    base: &[Vector3<f64>],
+) -> (Vector3<f64>, f32, Vec<Vec3>) {
+    let mut bounds = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
+    for (&t, s) in sample_t.iter().zip(samples) {
+        each_position(timeline, (t, s), base, |p| grow(&mut bounds, p));
+        grow(&mut bounds, &s.point);
+    }
+    let origin = if bounds.0.x.is_finite() {
+        (bounds.0 + bounds.1) * 0.5
+    } else {
+        Vector3::zeros()
+    };
+    // The framing set: about 50 000 points spread over every sample.
+    let step = (base.len() * sample_t.len()) / 50_000 + 1;
+    let (mut radius, mut frame_points, mut j) = (0f32, Vec::new(), 0usize);
+    let mut add = |p: &Vector3<f64>, keep: bool| {
+        let q = local(p, &origin);
+        if q.is_finite() {
+            radius = radius.max(q.length());
+            if keep {
+                frame_points.push(q);
+            }
+        }
+    };
+    for (&t, s) in sample_t.iter().zip(samples) {
+        each_position(timeline, (t, s), base, |p| {
+            add(p, j.is_multiple_of(step));
+            j += 1;
+        });
+        add(&s.point, true);
+    }
+    if radius <= 0.0 || !radius.is_finite() {
+        radius = 1.0;
+    }
+    (origin, radius, frame_points)
+}
+
+/// Tells clouds apart (see [`CloudStatics::id`]).
+static CLOUD_IDS: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(1);
+
 impl SceneStatics {
+    /// The statics of a swarm drawn as a point cloud: only the detailed spacecraft are sampled
+    /// for trails; every position is kept once, at t = 0.
+    fn cloud(timeline: &dyn Timeline, info: TimelineInfo, duration: f64, first: Snapshot) -> Self {
+        let n = first.spacecraft.len();
+        let (detail, stride) = cloud_detail(timeline, &first, n);
+        let base: Vec<Vector3<f64>> = first.spacecraft.iter().map(|s| s.position).collect();
+        let sample_t = sample_times(timeline, &first, duration, SWARM_DETAIL.min(n));
+        let (samples, mut thrust_max) = cloud_samples(timeline, &sample_t, &detail);
+        let (origin, radius, frame_points) = cloud_extent(timeline, (&sample_t, &samples), &base);
+        let sample_pos = samples
+            .iter()
+            .flat_map(|s| s.detail.iter().map(|p| local(p, &origin)))
+            .collect();
+        let point_path: Vec<Vec3> = samples.iter().map(|s| local(&s.point, &origin)).collect();
+        if thrust_max <= 0.0 {
+            thrust_max = fallback_thrust(&info);
+        }
+        let point_moves = first.campaign.is_none()
+            && point_path
+                .iter()
+                .filter(|p| p.is_finite())
+                .any(|p| (*p - point_path[0]).length() > 1e-3 * radius);
+        SceneStatics {
+            follow: first.campaign.is_some(),
+            origin,
+            duration,
+            n,
+            start_pos: base.iter().map(|p| local(p, &origin)).collect(),
+            end_pos: Vec::new(),
+            sample_t,
+            sample_pos,
+            point_path,
+            point_moves,
+            thrust_max,
+            axis0: unit_axis(&first.axis, Vec3::Z),
+            radius,
+            sphere_radius: (radius * 0.6 / (n as f32).sqrt()).min(radius * 0.03),
+            grid_spacing: nice_spacing(radius * 2.4, 12.0),
+            colors: (0..n).map(|i| spacecraft_color(i, n)).collect(),
+            names: names(&info, n),
+            phase_spans: timeline.phase_spans(),
+            frame_points,
+            info,
+            cloud: Some(CloudStatics {
+                detail,
+                stride,
+                id: CLOUD_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
+            }),
+        }
+    }
+
     /// Samples the timeline over its whole duration.
     pub fn new(timeline: &dyn Timeline) -> SceneStatics {
         let info = timeline.info().clone();
@@ -291,16 +517,14 @@ impl SceneStatics {
         };
         let first = timeline.snapshot(0.0);
         let n = first.spacecraft.len();
+        if n > SWARM_POINT_CLOUD {
+            return SceneStatics::cloud(timeline, info, duration, first);
+        }
         let (sample_t, snaps) = sample(timeline, &first, duration);
         let origin = origin_of(&snaps);
         let (sample_pos, point_path, mut thrust_max) = sampled_paths(&snaps, n, &origin);
         if thrust_max <= 0.0 {
-            thrust_max = info
-                .max_thrust
-                .iter()
-                .copied()
-                .filter(|x| x.is_finite() && *x > 0.0)
-                .fold(0.0, f64::max);
+            thrust_max = fallback_thrust(&info);
         }
         let follow = first.campaign.is_some();
         let (radius, frame_points) = if follow {
@@ -340,6 +564,7 @@ impl SceneStatics {
             phase_spans: timeline.phase_spans(),
             frame_points,
             info,
+            cloud: None,
         }
     }
 

@@ -254,6 +254,8 @@ pub fn render_sequence(
     let sinks = Sinks::open(&opts.sinks(), w, h)?;
     let (t0, t1) = time_span(timeline, opts);
     let total = opts.frames;
+    // Sampled before the clock starts: the rate is that of the frames, not of the set-up.
+    renderer.statics(timeline);
     let (tx, rx) = mpsc::sync_channel::<(usize, RgbaImage)>(opts.queue_depth.max(1));
     // Used images come back to be reused: no allocation per frame.
     let (back_tx, back_rx) = mpsc::channel::<RgbaImage>();
