@@ -511,12 +511,17 @@ impl FramePainter {
             1.0,
         );
         pass.set_scissor_rect(origin[0], origin[1], w, h);
-        if frame.cloud {
+        if let Some([x, y, rw, rh]) = frame.cloud
+            && rw > 0
+            && rh > 0
+        {
+            pass.set_scissor_rect(origin[0] + x, origin[1] + y, rw, rh);
             self.cloud.record(pass);
+            pass.set_scissor_rect(origin[0], origin[1], w, h);
         }
         pass.set_bind_group(0, &self.bind_group, &[]);
         let p = &self.pipelines;
-        let spheres = if frame.cloud {
+        let spheres = if frame.cloud.is_some() {
             &p.spheres_over
         } else {
             &p.spheres
@@ -544,8 +549,8 @@ impl FramePainter {
 pub struct PreparedFrame {
     width: u32,
     height: u32,
-    /// A swarm's cloud was splatted: resolve it first.
-    cloud: bool,
+    /// A swarm's cloud was splatted: resolve it first, in this rectangle of the view.
+    cloud: Option<[u32; 4]>,
     grid: u32,
     spheres: u32,
     lines: u32,

@@ -55,6 +55,8 @@ pub struct CloudStatics {
     /// rotation's limiting one, increasing.
     pub detail: Vec<usize>,
     pub stride: usize,
+    /// Box of the finite positions at t = 0 (local, min and max): where the cloud can be.
+    pub bounds: [Vec3; 2],
     /// Tells one cloud's base positions from another's, so a painter uploads them once.
     pub id: u64,
 }
@@ -313,14 +315,20 @@ fn names(info: &TimelineInfo, n: usize) -> Vec<String> {
         .collect()
 }
 
-/// The trail sample times of a swarm of `drawn` detailed spacecraft over `duration`.
+/// Spacecraft of a point cloud drawn in detail (sphere, trail, arrow): fewer than a smaller
+/// swarm's, as a cloud's frame has its points to draw too.
+pub(crate) const CLOUD_DETAIL: usize = 200;
+/// Budget of a point cloud's trail segments in one frame (about 1 us each on llvmpipe).
+const CLOUD_TRAIL_BUDGET: usize = 8_000;
+
+/// The trail sample times of a cloud of `drawn` detailed spacecraft over `duration`.
 fn sample_times(
     timeline: &dyn Timeline,
     first: &Snapshot,
     duration: f64,
     drawn: usize,
 ) -> Vec<f64> {
-    let samples = (TRAIL_BUDGET / drawn.max(1)).clamp(12, 240);
+    let samples = (CLOUD_TRAIL_BUDGET / drawn.max(1)).clamp(12, 240);
     if first.campaign.is_some() && duration > 0.0 {
         campaign_sample_times(&timeline.info().rotation_boundaries)
     } else {
@@ -333,7 +341,7 @@ fn sample_times(
 /// The detailed spacecraft of a cloud of `n`: every `stride`-th and the limiting one of each
 /// rotation (asked at its middle) and at t = 0.
 fn cloud_detail(timeline: &dyn Timeline, first: &Snapshot, n: usize) -> (Vec<usize>, usize) {
-    let stride = n.div_ceil(SWARM_DETAIL).max(1);
+    let stride = n.div_ceil(CLOUD_DETAIL).max(1);
     let mut detail: Vec<usize> = (0..n).step_by(stride).collect();
     detail.push(first.limiting_spacecraft);
     for w in timeline.info().rotation_boundaries.windows(2) {
@@ -463,7 +471,7 @@ impl SceneStatics {
         let n = first.spacecraft.len();
         let (detail, stride) = cloud_detail(timeline, &first, n);
         let base: Vec<Vector3<f64>> = first.spacecraft.iter().map(|s| s.position).collect();
-        let sample_t = sample_times(timeline, &first, duration, SWARM_DETAIL.min(n));
+        let sample_t = sample_times(timeline, &first, duration, CLOUD_DETAIL.min(n));
         let (samples, mut thrust_max) = cloud_samples(timeline, &sample_t, &detail);
         let (origin, radius, frame_points) = cloud_extent(timeline, (&sample_t, &samples), &base);
         let sample_pos = samples
@@ -479,12 +487,19 @@ impl SceneStatics {
                 .iter()
                 .filter(|p| p.is_finite())
                 .any(|p| (*p - point_path[0]).length() > 1e-3 * radius);
+        let start_pos: Vec<Vec3> = base.iter().map(|p| local(p, &origin)).collect();
+        let bounds = start_pos
+            .iter()
+            .filter(|p| p.is_finite())
+            .fold([Vec3::INFINITY, Vec3::NEG_INFINITY], |[lo, hi], p| {
+                [lo.min(*p), hi.max(*p)]
+            });
         SceneStatics {
             follow: first.campaign.is_some(),
             origin,
             duration,
             n,
-            start_pos: base.iter().map(|p| local(p, &origin)).collect(),
+            start_pos,
             end_pos: Vec::new(),
             sample_t,
             sample_pos,
@@ -503,6 +518,7 @@ impl SceneStatics {
             cloud: Some(CloudStatics {
                 detail,
                 stride,
+                bounds,
                 id: CLOUD_IDS.fetch_add(1, std::sync::atomic::Ordering::Relaxed),
             }),
         }

@@ -205,20 +205,18 @@ impl CloudPainter {
     }
 
     /// Uploads what `frame`'s cloud needs and splats it (a submission of its own, before the
-    /// frame's). Returns whether the frame has a cloud to resolve.
+    /// frame's). Returns the rectangle of the view to resolve it in, if the frame has a cloud.
     pub(crate) fn prepare(
         &mut self,
         (device, queue): (&wgpu::Device, &wgpu::Queue),
         statics: &SceneStatics,
         frame: &Frame,
-    ) -> bool {
-        let Some(cloud) = &frame.cloud else {
-            return false;
-        };
+    ) -> Option<[u32; 4]> {
+        let cloud = frame.cloud.as_ref()?;
         let n = statics.start_pos.len().min(statics.colors.len());
         let (w, h) = (frame.view.width, frame.view.height);
         self.ensure(device, n as u64, (w, h));
-        let Some(b) = &self.buffers else { return false };
+        let b = self.buffers.as_ref()?;
         let upload = |ps: &[Vec3]| {
             let data: Vec<[f32; 4]> = ps
                 .iter()
@@ -260,7 +258,7 @@ impl CloudPainter {
             pass.dispatch_workgroups(count.div_ceil(WORKGROUP).max(1), 1, 1);
         }
         queue.submit([enc.finish()]);
-        true
+        Some(cloud.rect.unwrap_or([0, 0, w, h]))
     }
 
     /// Writes the splatted pixels into `pass` (its viewport: the frame's rectangle). The caller

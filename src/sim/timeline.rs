@@ -157,10 +157,13 @@ fn rigid_fuel(
     (jgcd, fuel_before): (bool, &[f64]),
     local: f64,
 ) -> Vec<f64> {
+    use rayon::prelude::*;
     let times = fuel_times(r, local);
+    // A swarm's frame asks this every frame: 10^6 tanks, on every core.
     spacecraft
-        .iter()
+        .par_iter()
         .enumerate()
+        .with_min_len(16_384)
         .map(|(i, sc)| (fuel_before[i] - fuel_used(r, sc, i, jgcd, times)).max(0.0))
         .collect()
 }

@@ -7,6 +7,7 @@ use glam::{Mat4, Vec3};
 use super::{Body, Ctx, Frame, Label, TrailSpan, thrust_arrow};
 use crate::limits::SWARM_DRY_MARKERS;
 use crate::render::Layers;
+use crate::render::camera::Camera;
 use crate::render::lines::LineBatch;
 use crate::render::palette::rgba;
 use crate::render::scene::{CloudStatics, SceneStatics};
@@ -23,6 +24,9 @@ pub struct Cloud {
     pub positions: Option<Vec<Vec3>>,
     /// The statics' cloud ([`CloudStatics::id`]): whose base positions to draw.
     pub id: u64,
+    /// Where on screen the cloud can land (x, y, width, height in pixels; `None`: anywhere):
+    /// the only pixels its resolve pass needs to visit.
+    pub rect: Option<[u32; 4]>,
 }
 
 /// One row of a swarm's fuel panel.
@@ -56,25 +60,40 @@ pub(crate) fn fuel_fraction(st: &SceneStatics, i: usize, fuel: f64) -> f32 {
     }
 }
 
-/// The fuel panel of `sp` with `rows` rows.
+/// The `k` smallest of `(fraction, index)` pairs, in order (ties by index).
+fn smallest(fracs: &[f32], k: usize) -> Vec<(f32, u32)> {
+    let key = |a: &(f32, u32), b: &(f32, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+    let mut best: Vec<(f32, u32)> = Vec::with_capacity(k + 1);
+    for (i, &f) in fracs.iter().enumerate() {
+        let e = (f, i as u32);
+        if best.len() == k && best.last().is_none_or(|l| key(&e, l).is_ge()) {
+            continue;
+        }
+        let at = best.partition_point(|b| key(b, &e).is_lt());
+        best.insert(at, e);
+        best.truncate(k);
+    }
+    best
+}
+
+/// The fuel panel of `sp` with `rows` rows: one pass for the fractions, the emptiest and the dry
+/// count, and a selection for the median.
 pub(crate) fn fuel_summary(st: &SceneStatics, sp: &SparseSnapshot, rows: usize) -> FuelSummary {
+    use rayon::prelude::*;
     let n = st.n.min(sp.fuel.len());
     let is_dry = |i: usize| sp.dry.get(i).copied().unwrap_or(false) || sp.fuel[i] <= 0.0;
-    let mut order: Vec<(f32, u32)> = (0..n)
-        .map(|i| (fuel_fraction(st, i, sp.fuel[i]), i as u32))
+    let mut fracs: Vec<f32> = (0..n)
+        .into_par_iter()
+        .with_min_len(16_384)
+        .map(|i| fuel_fraction(st, i, sp.fuel[i]))
         .collect();
-    let cmp = |a: &(f32, u32), b: &(f32, u32)| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1));
+    let first = smallest(&fracs, rows.min(n));
+    let dry = (0..n).into_par_iter().filter(|&i| is_dry(i)).count();
     let median = if n > 0 {
-        order.select_nth_unstable_by(n / 2, cmp).1.0
+        *fracs.select_nth_unstable_by(n / 2, f32::total_cmp).1
     } else {
         0.0
     };
-    let k = rows.min(n);
-    if k > 0 && k < n {
-        order.select_nth_unstable_by(k - 1, cmp);
-    }
-    let mut first = order[..k].to_vec();
-    first.sort_unstable_by(cmp);
     FuelSummary {
         rows: first
             .iter()
@@ -85,7 +104,7 @@ pub(crate) fn fuel_summary(st: &SceneStatics, sp: &SparseSnapshot, rows: usize) 
             })
             .collect(),
         median,
-        dry: (0..n).filter(|&i| is_dry(i)).count(),
+        dry,
         n,
     }
 }
@@ -104,18 +123,59 @@ fn local_transform(st: &SceneStatics, pose: &RigidPose) -> Mat4 {
     ])
 }
 
-/// The cloud of `sp`.
-pub(crate) fn cloud(st: &SceneStatics, cs: &CloudStatics, sp: &SparseSnapshot) -> Cloud {
+/// The pixels of a `width` x `height` view that the box `bounds`, moved by `transform`, can
+/// cover (`None`: the box reaches behind the camera, so anywhere).
+fn screen_rect(
+    cam: &Camera,
+    (width, height): (u32, u32),
+    bounds: [Vec3; 2],
+    transform: Mat4,
+) -> Option<[u32; 4]> {
+    let [lo, hi] = bounds;
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Some([0, 0, 0, 0]);
+    }
+    let (mut x0, mut y0, mut x1, mut y1) = (
+        f32::INFINITY,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::NEG_INFINITY,
+    );
+    for k in 0..8 {
+        let pick = |bit: usize, a: f32, b: f32| if k & bit == 0 { a } else { b };
+        let corner = Vec3::new(
+            pick(1, lo.x, hi.x),
+            pick(2, lo.y, hi.y),
+            pick(4, lo.z, hi.z),
+        );
+        let (x, y, _) = cam.project(transform.transform_point3(corner))?;
+        (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+    }
+    // A pixel of margin: a point lands on the pixel its projection falls in.
+    let clamp = |v: f32, max: u32| (v.max(0.0) as u32).min(max);
+    let (ax, ay) = (clamp(x0 - 1.0, width), clamp(y0 - 1.0, height));
+    let (bx, by) = (clamp(x1 + 2.0, width), clamp(y1 + 2.0, height));
+    Some([ax, ay, bx - ax, by - ay])
+}
+
+/// The cloud of `sp` seen by `cam` in a `size` view.
+pub(crate) fn cloud(c: &Ctx, cs: &CloudStatics, sp: &SparseSnapshot, size: (u32, u32)) -> Cloud {
+    let st = c.st;
     match &sp.positions {
-        Positions::Rigid(pose) => Cloud {
-            transform: local_transform(st, pose),
-            positions: None,
-            id: cs.id,
-        },
+        Positions::Rigid(pose) => {
+            let transform = local_transform(st, pose);
+            Cloud {
+                transform,
+                positions: None,
+                id: cs.id,
+                rect: screen_rect(c.cam, size, cs.bounds, transform),
+            }
+        }
         Positions::Each(ps) => Cloud {
             transform: Mat4::IDENTITY,
             positions: Some(ps.iter().map(|p| st.local(p)).collect()),
             id: cs.id,
+            rect: None,
         },
     }
 }
@@ -222,7 +282,7 @@ pub(crate) fn details(c: &Ctx, cs: &CloudStatics, layers: &Layers, f: &mut Frame
 
 /// The cloud, its dry markers and the fuel summary of `sp`.
 pub(crate) fn bodies(c: &Ctx, cs: &CloudStatics, sp: &SparseSnapshot, f: &mut Frame) {
-    let cloud = cloud(c.st, cs, sp);
+    let cloud = cloud(c, cs, sp, (f.view.width, f.view.height));
     dry_markers(c, sp, &cloud, f);
     f.cloud = Some(cloud);
     if f.layout.panel.is_some() {
