@@ -641,10 +641,19 @@ impl Gfx {
     /// The 3-D view, prepared for its `w` x `h` rectangle and drawn straight into the window's
     /// pass (no offscreen image to copy: on a software rasteriser that copy cost ~3 ms a frame).
     fn prepare_view(&mut self, viewer: &mut Viewer, (w, h): (u32, u32)) -> Option<PreparedFrame> {
-        let snap = viewer.snapshot();
         let view = ViewTarget::new(viewer.camera(w, h));
         let statics = &viewer.shown.statics;
-        let frame = Frame::build(statics, &snap, &view, &viewer.layers);
+        // A swarm's frame reads its sparse snapshot, not 10^6 states.
+        let (frame, snap) = match viewer.sparse() {
+            Some(sp) => (
+                Frame::build_sparse(statics, &sp, &view, &viewer.layers),
+                viewer.now(),
+            ),
+            None => {
+                let snap = viewer.snapshot();
+                (Frame::build(statics, &snap, &view, &viewer.layers), snap)
+            }
+        };
         let gpu = (&self.gpu.device, &self.gpu.queue);
         let prepared = self.painter.prepare_frame(gpu, statics, &snap, &frame);
         prepared

@@ -20,6 +20,9 @@ pub(crate) struct Planned {
     pub strategy: Option<Strategy>,
     pub timeline: Arc<dyn Timeline>,
     pub statics: Arc<SceneStatics>,
+    /// Fuel each spacecraft burns over the whole plan (kg): the fuel table's end column, found
+    /// once rather than each frame (10^6 sums for a swarm).
+    pub fuel_used: Vec<f64>,
     pub elapsed: Duration,
 }
 
@@ -53,6 +56,7 @@ pub(crate) fn plan_scene(
     };
     let statics = Arc::new(SceneStatics::new(timeline.as_ref()));
     Ok(Planned {
+        fuel_used: plan.cumulative_fuel_used(),
         plan,
         strategy: strategy.filter(|_| scene.campaign.is_some()),
         timeline,

@@ -24,7 +24,7 @@ use crate::render::{
 };
 use crate::scene::{Scene, SceneError};
 use crate::sim::model::{Cost, Model};
-use crate::sim::snapshot::{Snapshot, Timeline};
+use crate::sim::snapshot::{Snapshot, SpacecraftState, SparseSnapshot, Timeline};
 use pointer::{Drag, DragKind, ScreenAxes};
 
 mod panels;
@@ -122,6 +122,10 @@ pub(crate) struct Export {
 struct FrameCache {
     /// (plan generation, t) and the snapshot there.
     snap: Option<(u64, f64, Rc<Snapshot>)>,
+    /// A swarm's sparse snapshot: (plan generation, t, selected) and the snapshot there.
+    sparse: Option<(u64, f64, Option<usize>, Rc<SparseSnapshot>)>,
+    /// Its snapshot part (the detailed spacecraft's states) on its own.
+    light: Option<(u64, f64, Rc<Snapshot>)>,
     /// The camera and what it was made for.
     camera: Option<(CameraKey, Camera)>,
 }
@@ -179,6 +183,9 @@ pub(crate) struct Viewer {
 pub(crate) fn tf_is_output(settings: &crate::sim::model::PlanSettings) -> bool {
     settings.model == Model::AccFixed && settings.lambda > 0.0
 }
+
+/// Rows of the fuel table (the first spacecraft).
+pub(crate) const FUEL_TABLE_ROWS: usize = 12;
 
 /// Frames of an export of the whole maneuver.
 const EXPORT_FRAMES: usize = 120;
@@ -247,6 +254,70 @@ impl Viewer {
 
     pub fn duration(&self) -> f64 {
         self.shown.statics.duration
+    }
+
+    /// A swarm's sparse snapshot at the current time (statics of a point cloud only): its
+    /// detailed spacecraft, the fuel table's first rows and the selected one, in index order.
+    pub fn sparse(&self) -> Option<Rc<SparseSnapshot>> {
+        let cs = self.shown.statics.cloud.as_ref()?;
+        let mut c = self.cache.borrow_mut();
+        if let Some((g, t, sel, s)) = &c.sparse
+            && *g == self.generation
+            && t.to_bits() == self.t.to_bits()
+            && *sel == self.selected
+        {
+            return Some(s.clone());
+        }
+        let mut which = cs.detail.clone();
+        which.extend((0..FUEL_TABLE_ROWS).chain(self.selected));
+        which.sort_unstable();
+        which.dedup();
+        let s = Rc::new(self.shown.timeline.sparse_snapshot(self.t, &which));
+        c.sparse = Some((self.generation, self.t, self.selected, s.clone()));
+        Some(s)
+    }
+
+    /// The state of spacecraft `i` now (of a swarm: if it is one the sparse snapshot holds).
+    pub fn state(&self, i: usize) -> Option<SpacecraftState> {
+        match self.sparse() {
+            Some(sp) => sp
+                .which
+                .binary_search(&i)
+                .ok()
+                .and_then(|k| sp.snapshot.spacecraft.get(k).cloned()),
+            None => self.snapshot().spacecraft.get(i).cloned(),
+        }
+    }
+
+    /// Fuel left in spacecraft `i`'s tank now (kg).
+    pub fn fuel_now(&self, i: usize) -> f64 {
+        match self.sparse() {
+            Some(sp) => sp.fuel.get(i).copied().unwrap_or(f64::NAN),
+            None => self
+                .snapshot()
+                .spacecraft
+                .get(i)
+                .map_or(f64::NAN, |s| s.fuel),
+        }
+    }
+
+    /// The snapshot's time, rotation, phase and campaign now, without a swarm's 10^6 states.
+    pub fn now(&self) -> Rc<Snapshot> {
+        match self.sparse() {
+            Some(sp) => {
+                let mut c = self.cache.borrow_mut();
+                if let Some((g, t, s)) = &c.light
+                    && *g == self.generation
+                    && t.to_bits() == self.t.to_bits()
+                {
+                    return s.clone();
+                }
+                let s = Rc::new(sp.snapshot.clone());
+                c.light = Some((self.generation, self.t, s.clone()));
+                s
+            }
+            None => self.snapshot(),
+        }
     }
 
     /// The shown plan's snapshot at the current time.
@@ -415,14 +486,14 @@ impl Viewer {
     /// The rotation under way at the current time.
     pub fn rotation_now(&self) -> usize {
         let n = self.shown.plan.rotations.len();
-        self.snapshot().rotation_index.min(n.saturating_sub(1))
+        self.now().rotation_index.min(n.saturating_sub(1))
     }
 
     /// The plan panel's numbers (what `plan-json` writes).
     pub fn panel_json(&self) -> serde_json::Value {
         let k = self.rotation_now();
         let r = &self.shown.plan.rotations[k];
-        let snap = self.snapshot();
+        let snap = self.now();
         let names: Vec<&str> = self
             .shown
             .plan
@@ -431,7 +502,7 @@ impl Viewer {
             .map(|s| s.name.as_str())
             .collect();
         let final_fuel: Vec<f64> = {
-            let used = self.shown.plan.cumulative_fuel_used();
+            let used = &self.shown.fuel_used;
             self.shown
                 .plan
                 .spacecraft
@@ -451,7 +522,7 @@ impl Viewer {
             "case": r.root_case.number(),
             "tf_min": r.tf_min,
             "cost": r.cost,
-            "fuel_now": snap.spacecraft.iter().map(|s| s.fuel).collect::<Vec<_>>(),
+            "fuel_now": (0..names.len()).map(|i| self.fuel_now(i)).collect::<Vec<_>>(),
             "fuel_end": final_fuel,
             "error": self.error.as_ref().map(|e| e.to_string()),
             "edited_mu": self.scene.plan.mu,

@@ -117,7 +117,7 @@ impl Viewer {
         if ui.add(slider).changed() {
             self.apply(Command::Speed(speed));
         }
-        let snap = self.snapshot();
+        let snap = self.now();
         // Whole: where the row is too narrow it goes onto the next one.
         ui.add(
             egui::Label::new(
@@ -180,7 +180,7 @@ impl Viewer {
         } else {
             "plan"
         };
-        let snap = self.snapshot();
+        let snap = self.now();
         match (&snap.campaign, self.shown.strategy) {
             (Some(c), Some(s)) => ui.label(format!(
                 "{} · retarget {}/{} · {s}",
@@ -362,22 +362,21 @@ impl Viewer {
 
     /// Fuel now and at the end, a row a spacecraft (the first 12); a click on a name selects it.
     fn fuel_table(&mut self, ui: &mut Ui) {
-        let snap = self.snapshot();
-        let used = self.shown.plan.cumulative_fuel_used();
+        let used = self.shown.fuel_used.clone();
         ui.label(RichText::new("fuel (kg): now / end").strong());
         egui::Grid::new("fuel")
             .num_columns(3)
             .spacing([10.0, 1.0])
             .show(ui, |ui| {
                 let n = self.shown.plan.spacecraft.len();
-                let shown = n.min(12);
+                let shown = n.min(FUEL_TABLE_ROWS);
                 for (i, u) in used.iter().enumerate().take(shown) {
                     let sel = self.selected == Some(i);
                     if ui.selectable_label(sel, self.name_of(i)).clicked() {
                         self.apply(Command::Select(if sel { None } else { Some(i) }));
                     }
                     let f0 = self.shown.plan.spacecraft[i].fuel;
-                    ui.label(RichText::new(format!("{:.4}", snap.spacecraft[i].fuel)).monospace());
+                    ui.label(RichText::new(format!("{:.4}", self.fuel_now(i))).monospace());
                     ui.label(RichText::new(format!("{:.4}", f0 - u)).monospace());
                     ui.end_row();
                 }
@@ -390,8 +389,9 @@ impl Viewer {
 
     /// The selected spacecraft `i`: its state now, and its numbers to edit; true when edited.
     fn selected_panel(&mut self, ui: &mut Ui, i: usize) -> bool {
-        let snap = self.snapshot();
-        let s = &snap.spacecraft[i];
+        let Some(s) = self.state(i) else {
+            return false;
+        };
         ui.label(RichText::new(format!("selected: {}", self.name_of(i))).strong());
         ui.label(RichText::new(format!("r  {}", fmt_v(&s.position))).monospace());
         ui.label(RichText::new(format!("v  {}", fmt_v(&s.velocity))).monospace());

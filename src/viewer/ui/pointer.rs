@@ -91,9 +91,8 @@ impl Viewer {
         let ppp = ui.ctx().pixels_per_point();
         let (w, h) = ViewPixels { rect, ppp }.size();
         let st = &self.shown.statics;
-        let snap = self.snapshot();
-        let cam = crate::render::followed_camera(st, &snap, &self.camera(w, h));
-        let Some(s) = snap.spacecraft.get(i) else {
+        let cam = crate::render::followed_camera(st, &self.now(), &self.camera(w, h));
+        let Some(s) = self.state(i) else {
             return;
         };
         if let Some((x, y, depth)) = cam.project(st.local(&s.position)) {
@@ -129,7 +128,7 @@ impl Viewer {
     /// sequence done so far, then the current one's angle turned. A rigid turn about a fixed
     /// point moves a displacement of the initial position by this rotation.
     fn attitude(&self) -> nalgebra::Rotation3<f64> {
-        let snap = self.snapshot();
+        let snap = self.now();
         let rotations = &self.scene.rotations;
         let done = snap.rotation_index.min(rotations.len());
         let mut turn = nalgebra::Rotation3::identity();
