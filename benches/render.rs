@@ -1,7 +1,9 @@
 //! Renderer frames: one 1280x720 frame of the default scene (render + readback), the same with
 //! PNG encoding, and a frame of the 10 000-spacecraft swarm. GL backend (Mesa llvmpipe), as the
 //! README's test command; `PIVOT_BENCH_BACKEND=vulkan` for lavapipe. Also the CPU layer alone:
-//! building the swarm's `Frame` (no device).
+//! building the swarm's `Frame` (no device). `swarm_frames/N` renders a frame of the swarm scene
+//! with N = 10^3 ... 10^6 spacecraft (spheres up to `limits::SWARM_POINT_CLOUD`, a point cloud
+//! past it), the scene planned and the statics sampled outside the timing.
 
 use std::path::Path;
 
@@ -23,6 +25,39 @@ fn timeline(file: &str) -> Box<dyn Timeline> {
     .unwrap();
     let plan = scene.plan(&mut |_| {}).unwrap();
     scene.timeline(plan, false)
+}
+
+/// `scenes/swarm-10000.toml` with `count` spacecraft.
+fn swarm_of(count: usize) -> Box<dyn Timeline> {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/swarm-10000.toml");
+    let text = std::fs::read_to_string(path).unwrap();
+    let text = text.replace("count = 10000", &format!("count = {count}"));
+    let scene = Scene::parse(&text, &format!("swarm-{count}.toml")).unwrap();
+    let plan = scene.plan(&mut |_| {}).unwrap();
+    scene.timeline(plan, false)
+}
+
+/// A 1280x720 frame of the swarm of 10^3 ... 10^6 (render and readback, no PNG).
+fn swarm_frames(c: &mut Criterion) {
+    let Some(mut r) = renderer() else { return };
+    let mut image = image::RgbaImage::new(1280, 720);
+    let mut g = c.benchmark_group("swarm_frames");
+    g.sample_size(10);
+    for n in [1_000, 10_000, 100_000, 1_000_000] {
+        let tl = swarm_of(n);
+        let d = tl.info().duration();
+        r.statics(tl.as_ref());
+        let mut k = 0usize;
+        g.bench_function(format!("{n}"), |b| {
+            b.iter(|| {
+                k += 1;
+                r.render_into(tl.as_ref(), d * (k % 31) as f64 / 30.0, &mut image)
+                    .unwrap();
+            })
+        });
+        r.clear_cache();
+    }
+    g.finish();
 }
 
 fn renderer() -> Option<Renderer> {
@@ -100,5 +135,5 @@ fn frame_build(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, frames, frame_build);
+criterion_group!(benches, frames, frame_build, swarm_frames);
 criterion_main!(benches);
