@@ -185,3 +185,26 @@ fn a_small_swarm_keeps_its_spheres_and_has_no_cloud() {
     // One sphere a body and the rotation point's marker.
     assert_eq!(f.spheres.len(), st.n + 1);
 }
+
+#[test]
+fn a_frame_of_more_spacecraft_than_the_detailed_ones_draws_the_same() {
+    let tl = swarm(SWARM_POINT_CLOUD + 1_000);
+    let st = SceneStatics::new(tl.as_ref());
+    let cs = st.cloud.as_ref().unwrap();
+    let layers = Layers::default();
+    let view = framed(&st, &layers);
+    let t = 0.3 * tl.info().duration();
+    let f = Frame::build_sparse(&st, &tl.sparse_snapshot(t, &cs.detail), &view, &layers);
+    // The viewer also asks for its table's rows and the selected one; any order.
+    let mut more: Vec<usize> = cs.detail.iter().rev().copied().collect();
+    more.extend([3, 11, 5]);
+    let g = Frame::build_sparse(&st, &tl.sparse_snapshot(t, &more), &view, &layers);
+    assert_eq!(
+        (&g.bodies, &g.labels, &g.lines),
+        (&f.bodies, &f.labels, &f.lines)
+    );
+    assert_eq!(
+        (&g.spheres, &g.cloud, &g.fuel),
+        (&f.spheres, &f.cloud, &f.fuel)
+    );
+}

@@ -214,6 +214,54 @@ fn window_frame_matches_the_headless_render() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+/// A swarm past `limits::SWARM_POINT_CLOUD`: the window draws the headless renderer's point
+/// cloud from the sparse snapshot, and the panel's fuel is every tank's, as the timeline has it.
+#[test]
+fn a_swarm_window_draws_the_point_cloud_and_reads_every_tank() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = temp_dir("swarm");
+    let scene = scene_path("swarm-100000.toml");
+    let t = 30_000.0;
+    let (shot, plan) = (dir.join("window.png"), dir.join("plan.json"));
+    let script = format!(
+        "1 time {t}\n3 screenshot {}\n4 select 7\n6 plan-json {}\n7 quit\n",
+        shot.display(),
+        plan.display()
+    );
+    let meta = read_json(&{
+        view(&scene, &script, &dir, "1100x700");
+        dir.join("window.png.json")
+    });
+    let sc = Scene::load(&scene).unwrap();
+    let timeline = timeline_of(&sc, false);
+    let [x, y, w, h] = view_rect(&meta);
+    let crop = view_crop(&shot, [x, y, w, h]);
+    let headless = headless(w, h, render_camera(&sc))
+        .render(&timeline, t)
+        .unwrap();
+    let tol = Tolerance::default();
+    let c = compare(&crop, &headless, tol.channel_threshold).unwrap();
+    assert!(
+        c.differing_pixels <= tol.max_differing_pixels,
+        "window view and headless render differ in {} pixels",
+        c.differing_pixels
+    );
+    let panel = read_json(&plan);
+    assert_eq!(panel["selected"].as_u64(), Some(7));
+    let fuel: Vec<f64> = panel["fuel_now"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    let snap = timeline.snapshot(t);
+    assert_eq!(fuel.len(), 100_000);
+    assert!(fuel.iter().zip(&snap.spacecraft).all(|(a, s)| *a == s.fuel));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 #[test]
 fn editing_mu_replans_the_panel() {
     if !have_xvfb() {

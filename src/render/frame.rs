@@ -584,11 +584,13 @@ impl Frame {
             return Frame::build_full(statics, &sp.snapshot, view, layers);
         };
         let snap = &sp.snapshot;
+        let slots = cloud::detail_slots(cs, sp);
+        // A campaign's camera follows the centre of the detailed spacecraft.
         let follow = if statics.follow {
-            let ps: Vec<Vec3> = snap
-                .spacecraft
+            let ps: Vec<Vec3> = slots
                 .iter()
-                .map(|s| statics.local(&s.position))
+                .flatten()
+                .map(|&k| statics.local(&snap.spacecraft[k].position))
                 .collect();
             centre_of(&ps)
         } else {
@@ -604,12 +606,12 @@ impl Frame {
         let mut f = Frame::empty(&view, layers, statics.n, c.axis);
         scenery(&c, &mut f);
         if layers.trails && statics.duration > 0.0 {
-            cloud::trails(&c, cs, &mut f.lines);
+            cloud::trails(&c, cs, &slots, &mut f.lines);
         }
         if layers.target {
             target(&c, &mut f);
         }
-        cloud::details(&c, cs, layers, &mut f);
+        cloud::details(&c, (cs, &slots), layers, &mut f);
         cloud::bodies(&c, cs, sp, &mut f);
         sort_by_depth(&mut f, view.camera.forward);
         f

@@ -209,21 +209,57 @@ fn dry_markers(c: &Ctx, sp: &SparseSnapshot, cloud: &Cloud, f: &mut Frame) {
     }
 }
 
+/// For each detailed spacecraft (in `cs.detail`'s order), its slot in `sp`'s states, if `sp`
+/// holds it (a caller may ask for more spacecraft than the detailed ones, in any order).
+pub(crate) fn detail_slots(cs: &CloudStatics, sp: &SparseSnapshot) -> Vec<Option<usize>> {
+    let held = sp.snapshot.spacecraft.len().min(sp.which.len());
+    let which = &sp.which[..held];
+    let sorted = which.windows(2).all(|w| w[0] < w[1]);
+    cs.detail
+        .iter()
+        .map(|i| {
+            if sorted {
+                which.binary_search(i).ok()
+            } else {
+                which.iter().position(|w| w == i)
+            }
+        })
+        .collect()
+}
+
+/// The detailed spacecraft that `slots` finds: (place in `detail`, index, state's slot).
+fn held<'a>(
+    cs: &'a CloudStatics,
+    slots: &'a [Option<usize>],
+) -> impl Iterator<Item = (usize, usize, usize)> + 'a {
+    cs.detail
+        .iter()
+        .zip(slots)
+        .enumerate()
+        .filter_map(|(j, (&i, k))| k.map(|k| (j, i, k)))
+}
+
 /// The trails of the detailed spacecraft.
-pub(crate) fn trails(c: &Ctx, cs: &CloudStatics, out: &mut LineBatch) {
+pub(crate) fn trails(c: &Ctx, cs: &CloudStatics, slots: &[Option<usize>], out: &mut LineBatch) {
     let (st, snap) = (c.st, c.snap);
     let span = TrailSpan::new(c);
     let m = cs.detail.len();
-    for (j, (&i, sc)) in cs.detail.iter().zip(&snap.spacecraft).enumerate() {
-        let now = st.local(&sc.position);
-        span.draw(c, st.colors[i], |k| st.sample_pos[k * m + j], now, out);
+    for (j, i, k) in held(cs, slots) {
+        let now = st.local(&snap.spacecraft[k].position);
+        span.draw(c, st.colors[i], |s| st.sample_pos[s * m + j], now, out);
     }
 }
 
 /// The detailed spacecraft: sphere and thrust arrow; the limiting one outlined and labelled.
-pub(crate) fn details(c: &Ctx, cs: &CloudStatics, layers: &Layers, f: &mut Frame) {
+pub(crate) fn details(
+    c: &Ctx,
+    (cs, slots): (&CloudStatics, &[Option<usize>]),
+    layers: &Layers,
+    f: &mut Frame,
+) {
     let (st, snap) = (c.st, c.snap);
-    for (j, (&i, sc)) in cs.detail.iter().zip(&snap.spacecraft).enumerate() {
+    for (_, i, k) in held(cs, slots) {
+        let sc = &snap.spacecraft[k];
         let p = st.local(&sc.position);
         if !p.is_finite() {
             continue;
@@ -258,7 +294,7 @@ pub(crate) fn details(c: &Ctx, cs: &CloudStatics, layers: &Layers, f: &mut Frame
                     r_body: drawn,
                     ..*c
                 },
-                j,
+                k,
                 p,
                 f,
             );
