@@ -29,7 +29,8 @@ fn cs_main(@builtin(global_invocation_id) id: vec3<u32>) {
         return;
     }
     let ndc = clip.xyz / clip.w;
-    if (abs(ndc.x) >= 1.0 || abs(ndc.y) >= 1.0 || ndc.z <= 0.0 || ndc.z >= 1.0) {
+    // Written so that a position that is not a number (every comparison false) is dropped too.
+    if (!(abs(ndc.x) < 1.0 && abs(ndc.y) < 1.0 && ndc.z > 0.0 && ndc.z < 1.0)) {
         return;
     }
     let w = splat.size.x;

@@ -123,6 +123,42 @@ fn broken_inputs_render_without_panic() {
     }
 }
 
+/// A point cloud's worth of spacecraft (past `limits::SWARM_POINT_CLOUD`), a third of them
+/// nowhere, with broken tanks: drawn through the whole snapshot (no rigid motion), no panic.
+#[test]
+fn a_broken_swarm_renders_without_panic() {
+    let n = pivot::limits::SWARM_POINT_CLOUD + 10;
+    let spacecraft = (0..n)
+        .map(|i| {
+            let x = i as f64;
+            let p = if i % 3 == 0 {
+                Vector3::new(f64::NAN, x, 0.0)
+            } else {
+                Vector3::new(x.sin() * 500.0, x.cos() * 500.0, (i % 7) as f64)
+            };
+            let mut s = sc(p, [1.0, -1.0, f64::NAN, 0.0][i % 4]);
+            s.dry = i % 5 == 0;
+            s
+        })
+        .collect();
+    let tl = weird(spacecraft, 100.0, Vector3::z());
+    let mut r = renderer().lock().unwrap_or_else(|p| p.into_inner());
+    r.set_camera(CameraOptions::default()).unwrap();
+    for t in [0.0, 50.0, f64::NAN] {
+        let img = r.render(&tl, t).unwrap_or_else(|e| panic!("t {t}: {e}"));
+        assert_eq!(img.dimensions(), (320, 180));
+    }
+    let f = r.frame(&tl, 50.0);
+    let cloud = f.cloud.expect("a point cloud");
+    assert_eq!(cloud.positions.map(|p| p.len()), Some(n));
+    let fuel = f.fuel.expect("a fuel summary");
+    // Every tank that is empty, below empty or flagged dry counts as dry.
+    let dry = (0..n)
+        .filter(|i| i % 5 == 0 || i % 4 == 1 || i % 4 == 3)
+        .count();
+    assert_eq!(fuel.dry, dry);
+}
+
 #[test]
 fn invalid_options_are_errors() {
     for (w, h) in [(0, 10), (10, 0), (100_000, 100), (15, 15)] {
