@@ -384,6 +384,13 @@ pub const EXPORT_NAME_LEN: usize = 64;
 /// Samples times spacecraft a closed-loop flight may keep at once (about 4.4 GB).
 pub const SIMULATION_SAMPLE_ROWS_MAX: u64 = 50_000_000;
 
+/// More spacecraft than this are drawn as a point cloud: positions uploaded once and moved on the
+/// GPU, a sphere, trail and arrow for every k-th spacecraft and the limiting one, fuel as a summary.
+pub const SWARM_POINT_CLOUD: usize = 50_000;
+/// A point cloud marks at most this many dry tanks with a sphere of their own (the fuel panel
+/// counts them all).
+pub const SWARM_DRY_MARKERS: usize = 1_000;
+
 #[cfg(test)]
 mod tests {
     use super::*;
