@@ -255,6 +255,25 @@ pub struct PulseHint {
     c: Option<f64>,
 }
 
+/// Which rho the scale k of an evaluation uses.
+#[derive(Clone, Copy, Debug)]
+enum Limit {
+    /// rho(x) = max_l (M_l / tau_l) ||d_l|| (eq. 5): J itself.
+    Max,
+    /// A given rho: J with eq. 5's max replaced by this value, smooth in the point and in rho.
+    Given(f64),
+}
+
+impl Limit {
+    /// rho from the evaluation's own max_l (M_l / tau_l)^2 ||d_l||^2, or the given one.
+    fn rho(self, rho2: f64) -> f64 {
+        match self {
+            Limit::Max => rho2.sqrt(),
+            Limit::Given(rho) => rho,
+        }
+    }
+}
+
 /// What one pass over a range of spacecraft gives at a point, with s_l = gamma_l M_l,
 /// x_l = q_l ||d_l|| = s_l ||d_l|| / f0_l and the moments of x weighted by f0 about the range's
 /// own mean (so that they do not cancel). Every sum of `fuel_sums` follows from these once k is
@@ -854,7 +873,13 @@ impl PlanarFormation {
     /// the last exact to an ulp when every |t_l| <= 1/64 (phi's 8-term series, as in the two
     /// passes); beyond that the relative entropy takes a second pass. Near a dry tank
     /// (k max x >= 1 - 1e-12), where only the exact f0 - u < 0 decides, the two passes run.
-    fn one_pass_sums(&self, uv: [f64; 2], spec: &CostSpec, hint: &mut PulseHint) -> OnePass {
+    fn one_pass_sums(
+        &self,
+        uv: [f64; 2],
+        spec: &CostSpec,
+        limit: Limit,
+        hint: &mut PulseHint,
+    ) -> OnePass {
         let entropy = spec.cost == Cost::Entropy;
         let moments = |r: std::ops::Range<usize>| {
             if entropy {
@@ -865,7 +890,7 @@ impl PlanarFormation {
         };
         let m = self.map_ranges(moments, || Moments::EMPTY, Moments::merge);
         let p = m.burn_sum;
-        let Some(k) = spec.model.scale_with_hint(m.rho2.sqrt(), p, hint) else {
+        let Some(k) = spec.model.scale_with_hint(limit.rho(m.rho2), p, hint) else {
             return OnePass::Infeasible;
         };
         let totals = self.totals(k, p);
@@ -947,6 +972,7 @@ impl PlanarFormation {
         &self,
         uv: [f64; 2],
         spec: &CostSpec,
+        limit: Limit,
         hint: &mut PulseHint,
     ) -> Option<([f64; 5], Totals)> {
         let (rho2, p) = self.map_ranges(
@@ -954,7 +980,7 @@ impl PlanarFormation {
             || (0.0, 0.0),
             |x, y| (x.0.max(y.0), x.1 + y.1),
         );
-        let k = spec.model.scale_with_hint(rho2.sqrt(), p, hint)?;
+        let k = spec.model.scale_with_hint(limit.rho(rho2), p, hint)?;
         let totals = self.totals(k, p);
         let sums = self.map_ranges(
             |r| self.fuel_sums_lanes(uv, k, totals, r),
@@ -969,7 +995,7 @@ impl PlanarFormation {
 
     /// The parts of J at uv, or None where infeasible.
     fn parts(&self, uv: [f64; 2], spec: &CostSpec, hint: &mut PulseHint) -> Option<CostParts> {
-        self.parts_by(uv, spec, hint, true)
+        self.parts_by(uv, spec, Limit::Max, hint, true)
     }
 
     /// `parts`, with the one-pass evaluation allowed or not (benchmarks and tests compare).
@@ -977,15 +1003,16 @@ impl PlanarFormation {
         &self,
         uv: [f64; 2],
         spec: &CostSpec,
+        limit: Limit,
         hint: &mut PulseHint,
         one_pass: bool,
     ) -> Option<CostParts> {
         let n = self.len();
         let sums = if n >= LANES_MIN_SPACECRAFT && one_pass && !self.any_empty_tank {
-            match self.one_pass_sums(uv, spec, hint) {
+            match self.one_pass_sums(uv, spec, limit, hint) {
                 OnePass::Sums(sums, totals) => Some((sums, totals)),
                 OnePass::Infeasible => None,
-                OnePass::Fallback => self.two_pass_sums(uv, spec, hint),
+                OnePass::Fallback => self.two_pass_sums(uv, spec, limit, hint),
                 OnePass::RelativeEntropy {
                     mut sums,
                     totals,
@@ -1001,10 +1028,10 @@ impl PlanarFormation {
                 }
             }
         } else if n >= LANES_MIN_SPACECRAFT {
-            self.two_pass_sums(uv, spec, hint)
+            self.two_pass_sums(uv, spec, limit, hint)
         } else {
             let (rho2, p) = self.limits(uv, 0..n);
-            let k = spec.model.scale_with_hint(rho2.sqrt(), p, hint)?;
+            let k = spec.model.scale_with_hint(limit.rho(rho2), p, hint)?;
             let totals = self.totals(k, p);
             self.fuel_sums(uv, k, totals, 0..n).map(|s| (s, totals))
         };
@@ -1057,11 +1084,28 @@ impl PlanarFormation {
         }
     }
 
+    /// `shifted_cost_with_hint` with eq. 5's rho = max_l (M_l / tau_l) ||d_l|| replaced by a given
+    /// `rho`: J's smooth part phi(x, rho), so that J(x) = phi(x, rho(x)). The max over spacecraft
+    /// is J's cusp; phi has none there, so a quadratic model of it in (x, rho) is accurate across
+    /// the boundaries of the regions D_j (`optimise::cusp_newton`). +infinity where infeasible.
+    pub fn shifted_cost_at_rho(
+        &self,
+        uv: [f64; 2],
+        rho: f64,
+        spec: &CostSpec,
+        hint: &mut PulseHint,
+    ) -> f64 {
+        match self.parts_by(uv, spec, Limit::Given(rho), hint, true) {
+            Some(p) => p.squares + spec.mu * p.equalising_change,
+            None => f64::INFINITY,
+        }
+    }
+
     /// `shifted_cost` by the two passes over memory only, never the one-pass evaluation (which
     /// benchmarks and tests compare with it).
     #[doc(hidden)]
     pub fn shifted_cost_two_pass(&self, uv: [f64; 2], spec: &CostSpec) -> f64 {
-        match self.parts_by(uv, spec, &mut PulseHint::default(), false) {
+        match self.parts_by(uv, spec, Limit::Max, &mut PulseHint::default(), false) {
             Some(p) => p.squares + spec.mu * p.equalising_change,
             None => f64::INFINITY,
         }
@@ -1376,7 +1420,7 @@ mod tests {
                 let k = spec.model.scale(rho2.sqrt(), p).unwrap();
                 let totals = f.totals(k, p);
                 let exact = f.fuel_sums(uv, k, totals, 0..n);
-                let one = f.one_pass_sums(uv, &spec, &mut PulseHint::default());
+                let one = f.one_pass_sums(uv, &spec, Limit::Max, &mut PulseHint::default());
                 let (sums, path) = match one {
                     OnePass::Sums(s, t) => {
                         assert!((t.used - totals.used).abs() <= 1e-12 * totals.used);
@@ -1429,6 +1473,61 @@ mod tests {
             }
         }
         assert!(fallbacks > 0);
+    }
+
+    #[test]
+    fn j_at_its_own_rho_is_j_and_grows_with_rho() {
+        // N = 600 takes the sequential path, 3000 the one pass (gamma = 0.004: with the relative
+        // entropy's second pass) and, asked to, the two passes.
+        let spec = CostSpec {
+            model: FuelModel::Jgcd {
+                equation: PulseEquation::new(1.3),
+                duration: 60_000.0,
+            },
+            cost: Cost::Entropy,
+            mu: 100.0,
+        };
+        let mut finite = 0;
+        for (n, gamma, fuel_min) in [
+            (600, 0.000088673, 0.5),
+            (3000, 0.000088673, 0.5),
+            (3000, 0.004, 0.5),
+        ] {
+            let sc = random_formation(n, 77, gamma, fuel_min);
+            let f = PlanarFormation::new(&sc, &Vector3::z_axis());
+            for uv in [[0.0, 0.0], [30.0, -20.0], [-70.0, 45.0]] {
+                let rho = (0..n)
+                    .map(|i| {
+                        f.weight[i]
+                            * f.weight[i]
+                            * ((f.a[i] - uv[0]).powi(2) + (f.b[i] - uv[1]).powi(2))
+                    })
+                    .fold(0.0_f64, f64::max)
+                    .sqrt();
+                let j = f.shifted_cost(uv, &spec);
+                let mut hint = PulseHint::default();
+                let at = |r: f64, hint: &mut PulseHint| f.shifted_cost_at_rho(uv, r, &spec, hint);
+                assert_eq!(at(rho, &mut hint).to_bits(), j.to_bits(), "{n} {uv:?}");
+                let two_pass = f.parts_by(uv, &spec, Limit::Given(rho), &mut hint, false);
+                let two_pass = two_pass.map(|p| p.squares + spec.mu * p.equalising_change);
+                let expected = f.shifted_cost_two_pass(uv, &spec);
+                assert_eq!(
+                    two_pass.unwrap_or(f64::INFINITY).to_bits(),
+                    expected.to_bits()
+                );
+                if !j.is_finite() {
+                    continue;
+                }
+                finite += 1;
+                // A larger rho asks for a longer pulse: more fuel, a larger J.
+                let (below, above) = (
+                    at(rho * (1.0 - 1e-6), &mut hint),
+                    at(rho * (1.0 + 1e-6), &mut hint),
+                );
+                assert!(below < j && j < above, "{n} {uv:?}: {below} {j} {above}");
+            }
+        }
+        assert_eq!(finite, 9);
     }
 
     #[test]

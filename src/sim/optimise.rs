@@ -1,6 +1,9 @@
 //! Minimising J over the plane: Nelder-Mead (JGCD, "Optimization Procedure"), which needs no
 //! gradient and passes over the cusps at the boundaries of the regions D_j, plus a coarse scan for
-//! the global option (J can have several minima).
+//! the global option (J can have several minima), and for long formations Newton steps that
+//! keep J's cusp exact (`cusp_newton`).
+
+use super::cost::{CostSpec, PlanarFormation, PulseHint};
 
 /// The result of a minimisation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -320,6 +323,326 @@ fn polish(
     })
 }
 
+/// From this many spacecraft on, the local search is `cusp_newton`; below it, the restarted
+/// Nelder-Mead of `nelder_mead_restarted`, whose answers the papers' tables pin down (J then costs
+/// about a microsecond, and the plan's other work dominates).
+pub const CUSP_NEWTON_MIN_SPACECRAFT: usize = 1000;
+
+/// The local minimum of J (`PlanarFormation::shifted_cost`) from `start` with a first simplex of
+/// `step`: `cusp_newton` for a long formation, `nelder_mead_restarted` otherwise. The pulse
+/// fraction is warm-started from the last evaluation.
+pub fn local_minimum(
+    formation: &PlanarFormation,
+    spec: &CostSpec,
+    start: [f64; 2],
+    step: f64,
+    x_tolerance: f64,
+) -> Minimum {
+    let mut hint = PulseHint::default();
+    if formation.len() < CUSP_NEWTON_MIN_SPACECRAFT {
+        let mut f = |uv| formation.shifted_cost_with_hint(uv, spec, &mut hint);
+        return nelder_mead_restarted(&mut f, start, step, x_tolerance);
+    }
+    let mut f = |uv, rho: Option<f64>| match rho {
+        None => formation.shifted_cost_with_hint(uv, spec, &mut hint),
+        Some(rho) => formation.shifted_cost_at_rho(uv, rho, spec, &mut hint),
+    };
+    let cusp = Cusp {
+        a: &formation.a,
+        b: &formation.b,
+        weight: &formation.weight,
+    };
+    cusp_newton(&mut f, &cusp, start, step, x_tolerance)
+}
+
+/// The cusp of J: rho(x) = max_i w_i ||x - c_i|| (JGCD eq. 5, w = M/tau), the one max in J. The
+/// rest of J is smooth, phi(x, rho) with J(x) = phi(x, rho(x)) (`PlanarFormation::shifted_cost_at_rho`).
+#[derive(Clone, Copy, Debug)]
+pub struct Cusp<'a> {
+    pub a: &'a [f64],
+    pub b: &'a [f64],
+    pub weight: &'a [f64],
+}
+
+/// One piece of rho near a point: w ||x - c||.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Piece {
+    centre: [f64; 2],
+    weight: f64,
+}
+
+impl Piece {
+    fn at(&self, x: [f64; 2]) -> f64 {
+        self.weight * (x[0] - self.centre[0]).hypot(x[1] - self.centre[1])
+    }
+}
+
+impl Cusp<'_> {
+    /// rho(x) and the weight of the piece that attains it.
+    /// rho(x) and the weight of the piece that attains it; rho as `PlanarFormation` forms it
+    /// (the square root of the max of w^2 ||d||^2), to the bit.
+    fn rho(&self, x: [f64; 2]) -> (f64, f64) {
+        let (u, v) = (x[0], x[1]);
+        let mut best = (0.0, 0.0);
+        for i in 0..self.a.len() {
+            let (a, b, w) = (self.a[i], self.b[i], self.weight[i]);
+            let r2 = w * w * ((a - u) * (a - u) + (b - v) * (b - v));
+            if r2 > best.0 {
+                best = (r2, w);
+            }
+        }
+        (best.0.sqrt(), best.1)
+    }
+
+    /// The pieces that can attain rho somewhere within `radius` of x: w_i ||y - c_i|| moves by at
+    /// most w_i radius, so a piece more than (w_i + w_max) radius below rho(x) never does.
+    fn pieces_near(&self, x: [f64; 2], radius: f64, rho: f64, w_max: f64) -> Vec<Piece> {
+        (0..self.a.len())
+            .filter_map(|i| {
+                let piece = Piece {
+                    centre: [self.a[i], self.b[i]],
+                    weight: self.weight[i],
+                };
+                (piece.at(x) >= rho - (piece.weight + w_max) * radius).then_some(piece)
+            })
+            .collect()
+    }
+}
+
+/// `cusp_newton` runs Nelder-Mead to this multiple of `x_tolerance` before its first model.
+pub const CUSP_COARSENING: f64 = 1e7;
+
+/// The first trust radius of `cusp_newton`, in multiples of `x_tolerance`.
+pub const CUSP_FIRST_RADIUS: f64 = 1e8;
+
+/// `cusp_newton` builds at most this many models.
+pub const CUSP_ITERATIONS: usize = 12;
+
+/// `cusp_newton` gives up (and restarts Nelder-Mead) where more pieces than this may be active.
+pub const CUSP_MAX_PIECES: usize = 64;
+
+/// A quadratic model of phi in (u, v, rho) about (x, rho0): value, gradient and Hessian (upper
+/// triangle by rows: uu, uv, ur, vv, vr, rr).
+#[derive(Clone, Copy, Debug)]
+struct CuspModel {
+    x: [f64; 2],
+    rho: f64,
+    value: f64,
+    gradient: [f64; 3],
+    hessian: [f64; 6],
+}
+
+impl CuspModel {
+    /// The model at y, with rho(y) from the pieces (the cusp kept exact).
+    fn at(&self, y: [f64; 2], pieces: &[Piece]) -> f64 {
+        let r = pieces
+            .iter()
+            .map(|p| p.at(y))
+            .fold(f64::NEG_INFINITY, f64::max);
+        let d = [y[0] - self.x[0], y[1] - self.x[1], r - self.rho];
+        let [huu, huv, hur, hvv, hvr, hrr] = self.hessian;
+        let quad = huu * d[0] * d[0]
+            + hvv * d[1] * d[1]
+            + hrr * d[2] * d[2]
+            + 2.0 * (huv * d[0] * d[1] + hur * d[0] * d[2] + hvr * d[1] * d[2]);
+        self.value
+            + self
+                .gradient
+                .iter()
+                .zip(&d)
+                .map(|(g, d)| g * d)
+                .sum::<f64>()
+            + 0.5 * quad
+    }
+}
+
+/// The quadratic model of phi about (x, rho0) from central differences with steps h in u and v and
+/// `h_rho` in rho (12 evaluations besides `value` = phi(x, rho0)), or None if any is not finite.
+fn cusp_model(
+    f: &mut impl FnMut([f64; 2], Option<f64>) -> f64,
+    x: [f64; 2],
+    rho: f64,
+    value: f64,
+    steps: [f64; 3],
+    evaluations: &mut usize,
+) -> Option<CuspModel> {
+    let mut at = |d: [f64; 3]| {
+        *evaluations += 1;
+        f([x[0] + d[0], x[1] + d[1]], Some(rho + d[2]))
+    };
+    let unit = |i: usize, s: f64| {
+        std::array::from_fn::<f64, 3, _>(|j| if j == i { s * steps[i] } else { 0.0 })
+    };
+    let plus: [f64; 3] = std::array::from_fn(|i| at(unit(i, 1.0)));
+    let minus: [f64; 3] = std::array::from_fn(|i| at(unit(i, -1.0)));
+    let pair = |i: usize, j: usize, s: f64| {
+        let (a, b) = (unit(i, s), unit(j, s));
+        [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
+    };
+    let pairs = [(0, 1), (0, 2), (1, 2)];
+    let both_plus: [f64; 3] = std::array::from_fn(|k| at(pair(pairs[k].0, pairs[k].1, 1.0)));
+    let both_minus: [f64; 3] = std::array::from_fn(|k| at(pair(pairs[k].0, pairs[k].1, -1.0)));
+    let all = plus
+        .iter()
+        .chain(&minus)
+        .chain(&both_plus)
+        .chain(&both_minus);
+    if !value.is_finite() || !all.clone().all(|v| v.is_finite()) {
+        return None;
+    }
+    let gradient = std::array::from_fn(|i| (plus[i] - minus[i]) / (2.0 * steps[i]));
+    let diagonal: [f64; 3] =
+        std::array::from_fn(|i| (plus[i] - 2.0 * value + minus[i]) / (steps[i] * steps[i]));
+    let mixed: [f64; 3] = std::array::from_fn(|k| {
+        let (i, j) = pairs[k];
+        (both_plus[k] - plus[i] - plus[j] + 2.0 * value - minus[i] - minus[j] + both_minus[k])
+            / (2.0 * steps[i] * steps[j])
+    });
+    Some(CuspModel {
+        x,
+        rho,
+        value,
+        gradient,
+        hessian: [
+            diagonal[0],
+            mixed[0],
+            mixed[1],
+            diagonal[1],
+            mixed[2],
+            diagonal[2],
+        ],
+    })
+}
+
+/// Minimisation of J(x) = phi(x, rho(x)) across its cusp, the max over spacecraft of eq. 5 where
+/// the limiting spacecraft changes (docs/errata.md, item 8: J's gradient jumps there). `f(x, None)`
+/// is J, `f(x, Some(rho))` is phi: J with rho given, smooth in both.
+///
+/// Nelder-Mead first, to `CUSP_COARSENING` x_tolerance; then Newton steps on a model that keeps
+/// the cusp exact: a quadratic model of phi in (x, rho) (central differences) composed with
+/// the exact max over the pieces that can be active within a trust radius, minimised over the
+/// disc of that radius (restarted Nelder-Mead on the model, which costs no evaluation of J). Where
+/// the optimum is a kink (two pieces) or a vertex (three) this converges like Newton along it,
+/// as on a smooth minimum. A step that does not lower J shrinks the radius; where the model cannot
+/// be built (an infeasible stencil point, too many pieces) the restarted Nelder-Mead of
+/// `nelder_mead_restarted` finishes from the best point.
+pub fn cusp_newton(
+    f: &mut impl FnMut([f64; 2], Option<f64>) -> f64,
+    cusp: &Cusp,
+    x0: [f64; 2],
+    step: f64,
+    x_tolerance: f64,
+) -> Minimum {
+    let coarse = nelder_mead_until(
+        &mut |x| f(x, None),
+        x0,
+        step,
+        CUSP_COARSENING * x_tolerance,
+        400,
+        true,
+    );
+    let mut evaluations = coarse.evaluations;
+    if let Some(mut m) = newton_across_cusp(f, cusp, &coarse, x_tolerance, &mut evaluations) {
+        m.evaluations = evaluations;
+        return m;
+    }
+    let mut best = restarted(&mut |x| f(x, None), coarse.x, step * 1e-3, x_tolerance);
+    evaluations += best.evaluations;
+    if coarse.value < best.value {
+        best = coarse;
+    }
+    best.evaluations = evaluations;
+    best
+}
+
+/// The Newton iterations of `cusp_newton` from a coarse minimum, or None where they cannot run.
+/// Adds its evaluations to `evaluations` either way.
+fn newton_across_cusp(
+    f: &mut impl FnMut([f64; 2], Option<f64>) -> f64,
+    cusp: &Cusp,
+    start: &Minimum,
+    x_tolerance: f64,
+    evaluations: &mut usize,
+) -> Option<Minimum> {
+    let slack = |v: f64| 8.0 * f64::EPSILON * v.abs();
+    let w_max = cusp.weight.iter().fold(0.0_f64, |m, &w| m.max(w));
+    let h = POLISH_STEP * x_tolerance;
+    let confirm = POLISH_CONFIRM * x_tolerance;
+    let (mut x, mut value) = (start.x, start.value);
+    let mut radius = CUSP_FIRST_RADIUS * x_tolerance;
+    let mut model = None;
+    let mut last_move = f64::INFINITY;
+    for _ in 0..CUSP_ITERATIONS {
+        let (rho, w) = cusp.rho(x);
+        // phi(x, rho(x)) is J(x) itself: the same rho to the bit, so `value` is the centre.
+        let m = match model {
+            Some(m) => m,
+            None => cusp_model(f, x, rho, value, [h, h, w * h], evaluations)?,
+        };
+        model = Some(m);
+        let pieces = loop {
+            let pieces = cusp.pieces_near(x, radius, rho, w_max);
+            if pieces.len() <= CUSP_MAX_PIECES {
+                break pieces;
+            }
+            // A dense formation: fewer pieces within a smaller disc.
+            radius *= 0.25;
+            if radius < confirm {
+                return None;
+            }
+        };
+        let y = model_minimum(&m, &pieces, radius, x_tolerance);
+        let moved = (y[0] - x[0]).hypot(y[1] - x[1]);
+        if moved <= confirm {
+            return Some(Minimum {
+                x,
+                value,
+                evaluations: *evaluations,
+            });
+        }
+        let fy = f(y, None);
+        *evaluations += 1;
+        if fy.is_nan() || fy > value + slack(value) {
+            // The model reached too far: the same model over a smaller disc.
+            radius = 0.25 * moved;
+            continue;
+        }
+        (x, value, model) = (y, fy, None);
+        // Newton's steps shrink at least as fast as their ratio: where the next is predicted
+        // below `confirm`, the point is the minimiser to J's resolution and needs no new model.
+        if last_move.is_finite() && moved * moved <= confirm * last_move {
+            return Some(Minimum {
+                x,
+                value,
+                evaluations: *evaluations,
+            });
+        }
+        last_move = moved;
+        radius = (4.0 * moved).min(CUSP_FIRST_RADIUS * x_tolerance);
+    }
+    None
+}
+
+/// The minimiser of a cusp model over the disc of `radius` about its centre: restarted
+/// Nelder-Mead on the model (cheap: a few pieces, no evaluation of J).
+fn model_minimum(model: &CuspModel, pieces: &[Piece], radius: f64, x_tolerance: f64) -> [f64; 2] {
+    let r2 = radius * radius;
+    let mut m = |y: [f64; 2]| {
+        let (du, dv) = (y[0] - model.x[0], y[1] - model.x[1]);
+        if du * du + dv * dv > r2 {
+            f64::INFINITY
+        } else {
+            model.at(y, pieces)
+        }
+    };
+    let found = restarted(&mut m, model.x, 0.5 * radius, x_tolerance);
+    if found.value <= model.value {
+        found.x
+    } else {
+        model.x
+    }
+}
+
 /// Nelder-Mead from x0, restarted from its own answer with a smaller simplex until a restart no
 /// longer improves.
 fn restarted(
@@ -476,5 +799,70 @@ mod tests {
             }
         }
         assert!(g.value <= grid_best + 1e-12, "{g:?} vs {grid_best}");
+    }
+
+    /// J(x) = rho(x)^2 + c ||x - q||^2 with rho the max of the pieces: phi is smooth, the max is
+    /// the cusp.
+    fn cusp_case(cusp: &Cusp, c: f64, q: [f64; 2]) -> impl FnMut([f64; 2], Option<f64>) -> f64 {
+        let cusp = *cusp;
+        move |x, rho| {
+            let r = rho.unwrap_or_else(|| cusp.rho(x).0);
+            r * r + c * ((x[0] - q[0]).powi(2) + (x[1] - q[1]).powi(2))
+        }
+    }
+
+    #[test]
+    fn cusp_newton_lands_on_a_vertex_and_on_a_kink() {
+        // Three equal pieces at the corners of an equilateral triangle about 0: the minimum is
+        // the vertex 0, where all three are equal, for a weak pull towards q.
+        let s = 3f64.sqrt() / 2.0;
+        let (a, b, w) = ([1.0, -0.5, -0.5], [0.0, s, -s], [2.0, 2.0, 2.0]);
+        let vertex = Cusp {
+            a: &a,
+            b: &b,
+            weight: &w,
+        };
+        // Two pieces at (+-1, 0): on the kink x = 0, J = 4 (1 + y^2) + c (y - 3)^2 + c x^2,
+        // least at y = 3c / (4 + c) = 1 for c = 2.
+        let (a2, b2, w2) = ([-1.0, 1.0], [0.0, 0.0], [2.0, 2.0]);
+        let kink = Cusp {
+            a: &a2,
+            b: &b2,
+            weight: &w2,
+        };
+        for (cusp, c, q, expected) in [
+            (&vertex, 0.1, [0.3, 0.2], [0.0, 0.0]),
+            (&kink, 2.0, [0.0, 3.0], [0.0, 1.0]),
+        ] {
+            let mut f = cusp_case(cusp, c, q);
+            let m = cusp_newton(&mut f, cusp, [0.4, -0.3], 0.5, 1e-10);
+            let error = (m.x[0] - expected[0]).hypot(m.x[1] - expected[1]);
+            assert!(error < 1e-8, "{m:?} vs {expected:?}");
+            // The plain restarted search on the same J: no better (to rounding), and it needs more
+            // evaluations.
+            let mut j = |x| f(x, None);
+            let plain = nelder_mead_restarted(&mut j, [0.4, -0.3], 0.5, 1e-10);
+            assert!(m.value <= plain.value * (1.0 + 1e-12), "{m:?} vs {plain:?}");
+            assert!(m.evaluations < plain.evaluations, "{m:?} vs {plain:?}");
+        }
+    }
+
+    #[test]
+    fn cusp_newton_finds_a_smooth_minimum_inside_one_piece() {
+        // One far piece dominates everywhere near q: J is smooth there, least at
+        // x = c q / (w^2 + c) along the line to the piece's centre (here at the origin).
+        let (a, b, w) = ([0.0], [0.0], [1.0]);
+        let cusp = Cusp {
+            a: &a,
+            b: &b,
+            weight: &w,
+        };
+        let mut f = cusp_case(&cusp, 3.0, [4.0, -2.0]);
+        let m = cusp_newton(&mut f, &cusp, [1.0, 1.0], 1.0, 1e-10);
+        let expected = [3.0, -1.5];
+        assert!(
+            (m.x[0] - expected[0]).hypot(m.x[1] - expected[1]) < 1e-8,
+            "{m:?}"
+        );
     }
 }

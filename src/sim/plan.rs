@@ -6,7 +6,7 @@ use nalgebra::{Rotation3, Vector3};
 use super::cost::{CostSpec, FuelModel, PlanarFormation, PulseHint, equalising_term_of};
 use super::engine::{DryEvent, FuelNorm, Integration, PdGains, PointMotion, RotationRun, Sample};
 use super::model::{Model, PlanSettings, Rotation, RotationPointChoice, Search, Spacecraft};
-use super::optimise::{Minimum, global_minimum, nelder_mead_restarted, scan_box};
+use super::optimise::{Minimum, global_minimum, local_minimum, nelder_mead_restarted, scan_box};
 use super::profile::{Profile, PulseEquation, RootCase, tf_min_by_recursion};
 
 /// Bisection steps of `Setup::pull_inside`: the segment is halved down to 2^-60 of its length.
@@ -187,7 +187,7 @@ fn optimise(formation: &PlanarFormation, spec: &CostSpec, search: Search) -> Min
         Search::Auto => formation.len() <= GLOBAL_AUTO_MAX_SPACECRAFT,
     };
     if !global {
-        let m = nelder_mead_restarted(&mut f, start, 0.1 * scale, tol);
+        let m = local_minimum(formation, spec, start, 0.1 * scale, tol);
         if m.value.is_finite() {
             return m;
         }
