@@ -6,29 +6,19 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
-use nalgebra::Vector3;
-use rand::{RngExt, SeedableRng};
 use rayon::prelude::*;
 
-use pivot::sim::cost::{CostSpec, FuelModel, PlanarFormation};
+use pivot::sim::cost::{CostSpec, FuelModel, PlanarFormation, PulseHint};
 use pivot::sim::engine::Integration;
-use pivot::sim::model::{Cost, Model, PlanSettings, Rotation, Search, Spacecraft};
+use pivot::sim::model::{Cost, Model, PlanSettings, Search, Spacecraft};
+use pivot::sim::optimise::{local_minimum, nelder_mead_restarted, scan_box};
 use pivot::sim::plan::plan_rotation;
 use pivot::sim::profile::PulseEquation;
 
-const DURATION: f64 = 40_000.0;
+#[path = "peer/formation.rs"]
+mod formation;
 
-fn spacecraft(i: usize, position: [f64; 3], mass: f64, fuel: f64) -> Spacecraft {
-    Spacecraft {
-        name: format!("SC{}", i + 1),
-        position: Vector3::from(position),
-        mass,
-        max_thrust: 700e-6,
-        fuel,
-        gamma: 0.000088673,
-        burn_rate: 1.0,
-    }
-}
+use formation::{DURATION, SIZES, random_formation, rotation, settings, spacecraft};
 
 /// JGCD Table 1: positions, masses 200, 100, 50, 200 kg, 1 kg of fuel each.
 fn table1() -> Vec<Spacecraft> {
@@ -44,25 +34,6 @@ fn table1() -> Vec<Spacecraft> {
         .collect()
 }
 
-/// A seeded random formation of n spacecraft in a 500 m square of the x-y plane.
-fn random_formation(n: usize, seed: u64) -> Vec<Spacecraft> {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    (0..n)
-        .map(|i| {
-            let x = 500.0 * rng.random::<f64>() - 250.0;
-            let y = 500.0 * rng.random::<f64>() - 250.0;
-            let z = 100.0 * rng.random::<f64>() - 50.0;
-            let mass = 50.0 + 150.0 * rng.random::<f64>();
-            let fuel = 0.5 + rng.random::<f64>();
-            spacecraft(i, [x, y, z], mass, fuel)
-        })
-        .collect()
-}
-
-fn rotation() -> Rotation {
-    Rotation::from_axis_angle(Vector3::z(), 90.0, DURATION).unwrap()
-}
-
 fn jgcd_spec() -> CostSpec {
     CostSpec {
         model: FuelModel::Jgcd {
@@ -71,16 +42,6 @@ fn jgcd_spec() -> CostSpec {
         },
         cost: Cost::Entropy,
         mu: 100.0,
-    }
-}
-
-fn settings(search: Search) -> PlanSettings {
-    PlanSettings {
-        model: Model::Jgcd,
-        mu: 100.0,
-        cost: Cost::Entropy,
-        search,
-        ..Default::default()
     }
 }
 
@@ -120,29 +81,59 @@ fn small(c: &mut Criterion) {
     g.finish();
 }
 
-fn medium(c: &mut Criterion) {
-    let sc = random_formation(10_000, 7);
-    let rot = rotation();
-    let s = settings(Search::Local);
-    let mut g = c.benchmark_group("n10k");
-    g.sample_size(10)
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(3));
-    g.bench_function("plan_local", |b| {
+/// The local plan (`plan_rotation`, `Search::Local`) of seeded random formations of N = 10^3 to
+/// 10^6 spacecraft (`n1k/plan_local` ... `n1m/plan_local`), and for N = 10^4 the optimiser alone,
+/// as the plan calls it (`cusp_newton`) and as it was (`nelder_mead_restarted` on the same J).
+fn scaling(c: &mut Criterion) {
+    for (n, seed, name) in SIZES {
+        let sc = random_formation(n, seed);
+        let rot = rotation();
+        let s = settings(Search::Local);
+        let mut g = c.benchmark_group(name);
+        g.sample_size(10)
+            .warm_up_time(Duration::from_millis(500))
+            .measurement_time(Duration::from_secs(3));
+        g.bench_function("plan_local", |b| {
+            b.iter(|| {
+                plan_rotation(
+                    black_box(&sc),
+                    &rot,
+                    &s,
+                    0,
+                    0.0,
+                    None,
+                    Integration::default(),
+                )
+                .unwrap()
+            })
+        });
+        if n == 10_000 {
+            optimiser_alone(&mut g, &PlanarFormation::new(&sc, &rot.axis));
+        }
+        g.finish();
+    }
+}
+
+/// The local search of `plan_rotation` by itself: from eq. 17, a first simplex of a tenth of
+/// the formation, tolerance 1e-10 of it (as `sim::plan` sets them).
+fn optimiser_alone(
+    g: &mut criterion::BenchmarkGroup<criterion::measurement::WallTime>,
+    f: &PlanarFormation,
+) {
+    let spec = jgcd_spec();
+    let (lo, hi) = scan_box(&f.a, &f.b);
+    let scale = (hi[0] - lo[0]).max(hi[1] - lo[1]) / 1.5;
+    let start = f.centre_of_inverse_fuel_mass();
+    g.bench_function("optimise_cusp_newton", |b| {
+        b.iter(|| local_minimum(black_box(f), &spec, start, 0.1 * scale, 1e-10 * scale))
+    });
+    g.bench_function("optimise_restarted_nelder_mead", |b| {
         b.iter(|| {
-            plan_rotation(
-                black_box(&sc),
-                &rot,
-                &s,
-                0,
-                0.0,
-                None,
-                Integration::default(),
-            )
-            .unwrap()
+            let mut hint = PulseHint::default();
+            let mut j = |uv| black_box(f).shifted_cost_with_hint(uv, &spec, &mut hint);
+            nelder_mead_restarted(&mut j, start, 0.1 * scale, 1e-10 * scale)
         })
     });
-    g.finish();
 }
 
 fn large(c: &mut Criterion) {
@@ -273,5 +264,5 @@ fn campaign(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, small, medium, large, dynamic, campaign);
+criterion_group!(benches, small, scaling, large, dynamic, campaign);
 criterion_main!(benches);
