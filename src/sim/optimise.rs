@@ -410,10 +410,10 @@ impl Cusp<'_> {
 }
 
 /// `cusp_newton` runs Nelder-Mead to this multiple of `x_tolerance` before its first model.
-pub const CUSP_COARSENING: f64 = 1e7;
+pub const CUSP_COARSENING: f64 = 1e8;
 
 /// The first trust radius of `cusp_newton`, in multiples of `x_tolerance`.
-pub const CUSP_FIRST_RADIUS: f64 = 1e8;
+pub const CUSP_FIRST_RADIUS: f64 = 1e9;
 
 /// `cusp_newton` builds at most this many models.
 pub const CUSP_ITERATIONS: usize = 12;
