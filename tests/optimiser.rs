@@ -8,7 +8,7 @@ use std::path::Path;
 
 use pivot::sim::cost::{CostSpec, FuelModel, PlanarFormation, PulseHint};
 use pivot::sim::engine::Integration;
-use pivot::sim::model::{Search, Spacecraft};
+use pivot::sim::model::{Cost, Search, Spacecraft};
 use pivot::sim::optimise::{Minimum, local_minimum, nelder_mead_restarted, scan_box};
 use pivot::sim::plan::plan_rotation;
 use pivot::sim::profile::PulseEquation;
@@ -38,12 +38,16 @@ fn both(
 }
 
 fn spec_of(rot: &pivot::sim::model::Rotation, mu: f64) -> CostSpec {
+    spec_with(rot, mu, Cost::Entropy)
+}
+
+fn spec_with(rot: &pivot::sim::model::Rotation, mu: f64, cost: Cost) -> CostSpec {
     CostSpec {
         model: FuelModel::Jgcd {
             equation: PulseEquation::new(rot.angle),
             duration: rot.duration,
         },
-        cost: pivot::sim::model::Cost::Entropy,
+        cost,
         mu,
     }
 }
@@ -78,6 +82,38 @@ fn the_cusp_search_matches_the_restarted_search_with_fewer_evaluations() {
     for (n, seed, name) in SIZES.into_iter().filter(|s| s.0 <= 100_000) {
         let (new, old, scale) = both(&random_formation(n, seed), &spec, &rot);
         check(name, &new, &old, scale);
+    }
+}
+
+#[test]
+fn the_cusp_search_is_no_worse_over_weights_costs_and_seeds() {
+    // mu = 0 (fuel only), 100 and 1e5 (equalising), both costs, angles and durations that
+    // range from a relaxed to a nearly limiting rotation.
+    let cases = [
+        (1500, 21, 0.0, Cost::Entropy, 90.0, 40_000.0),
+        (2500, 22, 1e5, Cost::Entropy, 90.0, 40_000.0),
+        (1200, 23, 100.0, Cost::Pairwise, 45.0, 30_000.0),
+        (3000, 24, 1e3, Cost::Pairwise, 180.0, 60_000.0),
+        (2000, 25, 100.0, Cost::Entropy, 120.0, 45_000.0),
+    ];
+    for (n, seed, mu, cost, angle, duration) in cases {
+        let rot = pivot::sim::model::Rotation::from_axis_angle(
+            nalgebra::Vector3::new(0.3, -0.2, 1.0),
+            angle,
+            duration,
+        )
+        .expect("a rotation");
+        let (new, old, scale) = both(&random_formation(n, seed), &spec_with(&rot, mu, cost), &rot);
+        let name = format!("{n} {seed} {mu} {cost:?}");
+        if cost == Cost::Entropy {
+            check(&name, &new, &old, scale);
+        } else {
+            // The pairwise J carries the constant 2 N sum (f0 - m)^2 (eq. 3), 1e5 times its
+            // point-dependent part for fuel spread over 0.5 to 1.5 kg: both searches stop where
+            // J is flat to its rounding, the new one after falling back to the old.
+            let slack = 16.0 * f64::EPSILON * old.value.abs();
+            assert!(new.value <= old.value + slack, "{name}: {new:?} vs {old:?}");
+        }
     }
 }
 

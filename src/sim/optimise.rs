@@ -409,8 +409,9 @@ impl Cusp<'_> {
     }
 }
 
-/// `cusp_newton` runs Nelder-Mead to this multiple of `x_tolerance` before its first model.
-pub const CUSP_COARSENING: f64 = 1e8;
+/// `cusp_newton` runs Nelder-Mead to this multiple of `x_tolerance` (a tenth of the formation:
+/// its first simplex, a few evaluations) before its first model; the trust radius does the rest.
+pub const CUSP_COARSENING: f64 = 1e9;
 
 /// The first trust radius of `cusp_newton`, in multiples of `x_tolerance`.
 pub const CUSP_FIRST_RADIUS: f64 = 1e9;
@@ -519,13 +520,13 @@ fn cusp_model(
 /// is J, `f(x, Some(rho))` is phi: J with rho given, smooth in both.
 ///
 /// Nelder-Mead first, to `CUSP_COARSENING` x_tolerance; then Newton steps on a model that keeps
-/// the cusp exact: a quadratic model of phi in (x, rho) (central differences) composed with
-/// the exact max over the pieces that can be active within a trust radius, minimised over the
-/// disc of that radius (restarted Nelder-Mead on the model, which costs no evaluation of J). Where
-/// the optimum is a kink (two pieces) or a vertex (three) this converges like Newton along it,
-/// as on a smooth minimum. A step that does not lower J shrinks the radius; where the model cannot
-/// be built (an infeasible stencil point, too many pieces) the restarted Nelder-Mead of
-/// `nelder_mead_restarted` finishes from the best point.
+/// the cusp exact: a quadratic model of phi in (x, rho) (central differences, 12 evaluations)
+/// composed with the exact max over the pieces that can be active within a trust radius,
+/// minimised over the disc of that radius (`model_minimum`: no evaluation of J). Where the
+/// optimum is a kink (two pieces) or a vertex (three) this converges like Newton along it, as on
+/// a smooth minimum. A step that does not lower J shrinks the radius; where the model cannot be
+/// built (an infeasible stencil point, too many pieces) or the steps do not settle,
+/// `nelder_mead_restarted` searches again from the best point with a first simplex of `step`.
 pub fn cusp_newton(
     f: &mut impl FnMut([f64; 2], Option<f64>) -> f64,
     cusp: &Cusp,
@@ -542,28 +543,33 @@ pub fn cusp_newton(
         true,
     );
     let mut evaluations = coarse.evaluations;
-    if let Some(mut m) = newton_across_cusp(f, cusp, &coarse, x_tolerance, &mut evaluations) {
-        m.evaluations = evaluations;
-        return m;
-    }
-    let mut best = restarted(&mut |x| f(x, None), coarse.x, step * 1e-3, x_tolerance);
+    let reached = match newton_across_cusp(f, cusp, &coarse, x_tolerance, &mut evaluations) {
+        Ok(mut m) => {
+            m.evaluations = evaluations;
+            return m;
+        }
+        Err(reached) => reached,
+    };
+    // The whole search of before, from the best point so far with a first simplex of full size
+    // (a small one could stall where a coarse start left it).
+    let mut best = nelder_mead_restarted(&mut |x| f(x, None), reached.x, step, x_tolerance);
     evaluations += best.evaluations;
-    if coarse.value < best.value {
-        best = coarse;
+    if reached.value < best.value {
+        best = reached;
     }
     best.evaluations = evaluations;
     best
 }
 
-/// The Newton iterations of `cusp_newton` from a coarse minimum, or None where they cannot run.
-/// Adds its evaluations to `evaluations` either way.
+/// The Newton iterations of `cusp_newton` from a coarse minimum; Err with the best point reached
+/// where they cannot finish. Adds its evaluations to `evaluations` either way.
 fn newton_across_cusp(
     f: &mut impl FnMut([f64; 2], Option<f64>) -> f64,
     cusp: &Cusp,
     start: &Minimum,
     x_tolerance: f64,
     evaluations: &mut usize,
-) -> Option<Minimum> {
+) -> Result<Minimum, Minimum> {
     let slack = |v: f64| 8.0 * f64::EPSILON * v.abs();
     let w_max = cusp.weight.iter().fold(0.0_f64, |m, &w| m.max(w));
     let h = POLISH_STEP * x_tolerance;
@@ -577,7 +583,16 @@ fn newton_across_cusp(
         // phi(x, rho(x)) is J(x) itself: the same rho to the bit, so `value` is the centre.
         let m = match model {
             Some(m) => m,
-            None => cusp_model(f, x, rho, value, [h, h, w * h], evaluations)?,
+            None => match cusp_model(f, x, rho, value, [h, h, w * h], evaluations) {
+                Some(m) => m,
+                None => {
+                    return Err(Minimum {
+                        x,
+                        value,
+                        evaluations: *evaluations,
+                    });
+                }
+            },
         };
         model = Some(m);
         let pieces = loop {
@@ -588,13 +603,17 @@ fn newton_across_cusp(
             // A dense formation: fewer pieces within a smaller disc.
             radius *= 0.25;
             if radius < confirm {
-                return None;
+                return Err(Minimum {
+                    x,
+                    value,
+                    evaluations: *evaluations,
+                });
             }
         };
         let y = model_minimum(&m, &pieces, radius, x_tolerance);
         let moved = (y[0] - x[0]).hypot(y[1] - x[1]);
         if moved <= confirm {
-            return Some(Minimum {
+            return Ok(Minimum {
                 x,
                 value,
                 evaluations: *evaluations,
@@ -611,7 +630,7 @@ fn newton_across_cusp(
         // Newton's steps shrink at least as fast as their ratio: where the next is predicted
         // below `confirm`, the point is the minimiser to J's resolution and needs no new model.
         if last_move.is_finite() && moved * moved <= confirm * last_move {
-            return Some(Minimum {
+            return Ok(Minimum {
                 x,
                 value,
                 evaluations: *evaluations,
@@ -620,28 +639,120 @@ fn newton_across_cusp(
         last_move = moved;
         radius = (4.0 * moved).min(CUSP_FIRST_RADIUS * x_tolerance);
     }
-    None
+    Err(Minimum {
+        x,
+        value,
+        evaluations: *evaluations,
+    })
 }
 
 /// The minimiser of a cusp model over the disc of `radius` about its centre: restarted
-/// Nelder-Mead on the model (cheap: a few pieces, no evaluation of J).
+/// Nelder-Mead on the model (cheap: a few pieces, no evaluation of J), then, where that ends on
+/// a kink of two pieces, a one-dimensional Newton search along the kink (`along_kink`), which
+/// Nelder-Mead approaches only slowly.
 fn model_minimum(model: &CuspModel, pieces: &[Piece], radius: f64, x_tolerance: f64) -> [f64; 2] {
     let r2 = radius * radius;
+    let inside = |y: [f64; 2]| (y[0] - model.x[0]).powi(2) + (y[1] - model.x[1]).powi(2) <= r2;
     let mut m = |y: [f64; 2]| {
-        let (du, dv) = (y[0] - model.x[0], y[1] - model.x[1]);
-        if du * du + dv * dv > r2 {
-            f64::INFINITY
-        } else {
+        if inside(y) {
             model.at(y, pieces)
+        } else {
+            f64::INFINITY
         }
     };
     let found = restarted(&mut m, model.x, 0.5 * radius, x_tolerance);
-    if found.value <= model.value {
+    let mut y = if found.value <= model.value {
         found.x
     } else {
         model.x
+    };
+    if let Some(k) = along_kink(model, pieces, y, x_tolerance)
+        && inside(k)
+        && model.at(k, pieces) <= model.at(y, pieces)
+    {
+        y = k;
     }
+    y
 }
+
+/// The model's minimiser along the kink where the two largest pieces at y are equal, by Newton
+/// steps on the model as a function of the arc (central differences), each point projected
+/// back onto the kink; None unless y lies on such a kink (within `KINK_GAP` of rho, the third
+/// piece clear of it: a vertex needs no search).
+fn along_kink(
+    model: &CuspModel,
+    pieces: &[Piece],
+    y: [f64; 2],
+    x_tolerance: f64,
+) -> Option<[f64; 2]> {
+    let mut order: Vec<(f64, usize)> = pieces
+        .iter()
+        .enumerate()
+        .map(|(i, p)| (p.at(y), i))
+        .collect();
+    order.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let (rho, (p, q)) = (
+        order.first()?.0,
+        (pieces[order.first()?.1], pieces[order.get(1)?.1]),
+    );
+    let on_kink = rho - order[1].0 <= KINK_GAP * rho;
+    if !on_kink || order.get(2).is_some_and(|r| rho - r.0 <= KINK_GAP * rho) {
+        return None;
+    }
+    // g(y) = (w_p ||y - c_p||)^2 - (w_q ||y - c_q||)^2 vanishes on the kink; its gradient.
+    let gradient = |y: [f64; 2]| -> ([f64; 2], f64) {
+        let (dp, dq) = (
+            [y[0] - p.centre[0], y[1] - p.centre[1]],
+            [y[0] - q.centre[0], y[1] - q.centre[1]],
+        );
+        let (wp, wq) = (p.weight * p.weight, q.weight * q.weight);
+        let g = wp * (dp[0] * dp[0] + dp[1] * dp[1]) - wq * (dq[0] * dq[0] + dq[1] * dq[1]);
+        (
+            [
+                2.0 * (wp * dp[0] - wq * dq[0]),
+                2.0 * (wp * dp[1] - wq * dq[1]),
+            ],
+            g,
+        )
+    };
+    let project = |mut y: [f64; 2]| {
+        for _ in 0..3 {
+            let (n, g) = gradient(y);
+            let n2 = n[0] * n[0] + n[1] * n[1];
+            if n2 == 0.0 {
+                break;
+            }
+            y = [y[0] - g * n[0] / n2, y[1] - g * n[1] / n2];
+        }
+        y
+    };
+    let mut y = project(y);
+    let h = POLISH_STEP * x_tolerance;
+    for _ in 0..KINK_STEPS {
+        let (n, _) = gradient(y);
+        let norm = n[0].hypot(n[1]);
+        let t = [-n[1] / norm, n[0] / norm];
+        let at = |s: f64| model.at(project([y[0] + s * t[0], y[1] + s * t[1]]), pieces);
+        let (fm, f0, fp) = (at(-h), at(0.0), at(h));
+        let curvature = (fp - 2.0 * f0 + fm) / (h * h);
+        // Not convex along the kink (or NaN): leave the point to Nelder-Mead's answer.
+        if curvature.is_nan() || curvature <= 0.0 {
+            return None;
+        }
+        let s = -(fp - fm) / (2.0 * h) / curvature;
+        y = project([y[0] + s * t[0], y[1] + s * t[1]]);
+        if s.abs() <= x_tolerance {
+            break;
+        }
+    }
+    Some(y)
+}
+
+/// `along_kink` treats two pieces within this fraction of rho as equal.
+const KINK_GAP: f64 = 1e-9;
+
+/// The most Newton steps of `along_kink`.
+const KINK_STEPS: usize = 8;
 
 /// Nelder-Mead from x0, restarted from its own answer with a smaller simplex until a restart no
 /// longer improves.
