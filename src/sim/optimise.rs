@@ -436,10 +436,12 @@ struct CuspModel {
 impl CuspModel {
     /// The model at y, with rho(y) from the pieces (the cusp kept exact).
     fn at(&self, y: [f64; 2], pieces: &[Piece]) -> f64 {
-        let r = pieces
-            .iter()
-            .map(|p| p.at(y))
-            .fold(f64::NEG_INFINITY, f64::max);
+        // One square root for the max, none per piece: this runs thousands of times per model.
+        let r2 = pieces.iter().fold(0.0_f64, |m, p| {
+            let (du, dv) = (y[0] - p.centre[0], y[1] - p.centre[1]);
+            m.max(p.weight * p.weight * (du * du + dv * dv))
+        });
+        let r = r2.sqrt();
         let d = [y[0] - self.x[0], y[1] - self.x[1], r - self.rho];
         let [huu, huv, hur, hvv, hvr, hrr] = self.hessian;
         let quad = huu * d[0] * d[0]
