@@ -82,8 +82,9 @@ fn small(c: &mut Criterion) {
 }
 
 /// The local plan (`plan_rotation`, `Search::Local`) of seeded random formations of N = 10^3 to
-/// 10^6 spacecraft (`n1k/plan_local` ... `n1m/plan_local`), and for N = 10^4 the optimiser alone,
-/// as the plan calls it (`cusp_newton`) and as it was (`nelder_mead_restarted` on the same J).
+/// 10^6 spacecraft (`n1k/plan_local` ... `n1m/plan_local`), and the optimiser alone as the plan
+/// calls it (`optimise_cusp_newton`) and, up to N = 10^5, as it was
+/// (`optimise_restarted_nelder_mead`: `nelder_mead_restarted` on the same J).
 fn scaling(c: &mut Criterion) {
     for (n, seed, name) in SIZES {
         let sc = random_formation(n, seed);
@@ -107,9 +108,7 @@ fn scaling(c: &mut Criterion) {
                 .unwrap()
             })
         });
-        if n == 10_000 {
-            optimiser_alone(&mut g, &PlanarFormation::new(&sc, &rot.axis));
-        }
+        optimiser_alone(&mut g, &PlanarFormation::new(&sc, &rot.axis), n <= 100_000);
         g.finish();
     }
 }
@@ -119,6 +118,7 @@ fn scaling(c: &mut Criterion) {
 fn optimiser_alone(
     g: &mut criterion::BenchmarkGroup<criterion::measurement::WallTime>,
     f: &PlanarFormation,
+    with_old: bool,
 ) {
     let spec = jgcd_spec();
     let (lo, hi) = scan_box(&f.a, &f.b);
@@ -127,6 +127,9 @@ fn optimiser_alone(
     g.bench_function("optimise_cusp_newton", |b| {
         b.iter(|| local_minimum(black_box(f), &spec, start, 0.1 * scale, 1e-10 * scale))
     });
+    if !with_old {
+        return;
+    }
     g.bench_function("optimise_restarted_nelder_mead", |b| {
         b.iter(|| {
             let mut hint = PulseHint::default();
