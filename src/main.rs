@@ -327,6 +327,9 @@ fn render_command(scene: &Path, args: &RenderArgs) -> Result<(), CliError> {
         let timeline = campaign_timeline(&scene, args.strategy, args.closed_loop)?;
         run_render(&scene, &timeline, args)?
     } else {
+        if args.closed_loop {
+            scene.check_kept_samples(scene.rotations.len())?;
+        }
         let plan = plan_scene(&scene)?;
         let timeline = scene.timeline(plan, args.closed_loop);
         run_render(&scene, timeline.as_ref(), args)?

@@ -383,7 +383,7 @@ fn a_streamed_csv_that_cannot_be_written_reports_the_error() {
 }
 
 /// A closed-loop flight of 10^5 spacecraft at the default sampling would keep ~2 * 10^8 samples
-/// (18 GB): `simulate` (streaming or not) and `export --closed-loop` refuse it in one line naming
+/// (18 GB): `simulate` (streaming or not), `export --closed-loop` and `render --closed-loop` refuse it in one line naming
 /// the field, before planning, and write nothing; a coarser sampling that fits is flown.
 #[test]
 fn a_closed_loop_flight_whose_samples_do_not_fit_is_refused() {
@@ -395,7 +395,8 @@ fn a_closed_loop_flight_whose_samples_do_not_fit_is_refused() {
     let scene = path.to_str().unwrap();
     let csv = dir.join("flight.csv");
     let out_file = dir.join("flight.oem");
-    let cases: [&[&str]; 3] = [
+    let png = dir.join("flight.png");
+    let cases: [&[&str]; 4] = [
         &["simulate", scene, "--csv", csv.to_str().unwrap()],
         &["simulate", scene, "--json", csv.to_str().unwrap()],
         &[
@@ -406,6 +407,15 @@ fn a_closed_loop_flight_whose_samples_do_not_fit_is_refused() {
             "--closed-loop",
             "--out",
             out_file.to_str().unwrap(),
+        ],
+        &[
+            "render",
+            scene,
+            "--closed-loop",
+            "--at",
+            "0.5",
+            "--out",
+            png.to_str().unwrap(),
         ],
     ];
     for args in cases {
@@ -421,7 +431,7 @@ fn a_closed_loop_flight_whose_samples_do_not_fit_is_refused() {
             err.contains("100000 spacecraft") && err.contains("raise it to at least 41"),
             "{err}"
         );
-        assert!(!csv.exists() && !out_file.exists());
+        assert!(!csv.exists() && !out_file.exists() && !png.exists());
     }
     let scene = Scene::parse(&big, "swarm-100000.toml").unwrap();
     assert!(scene.check_kept_samples(1).is_err());

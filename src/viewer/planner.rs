@@ -49,6 +49,9 @@ pub(crate) fn plan_scene(
             (tl.plan().clone(), Arc::new(tl))
         }
         _ => {
+            if closed_loop {
+                scene.check_kept_samples(scene.rotations.len())?;
+            }
             let plan = scene.plan(&mut |_| {})?;
             let timeline = Arc::from(scene.timeline(plan.clone(), closed_loop));
             (plan, timeline)
