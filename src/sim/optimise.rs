@@ -378,7 +378,6 @@ impl Piece {
 }
 
 impl Cusp<'_> {
-    /// rho(x) and the weight of the piece that attains it.
     /// rho(x) and the weight of the piece that attains it; rho as `PlanarFormation` forms it
     /// (the square root of the max of w^2 ||d||^2), to the bit.
     fn rho(&self, x: [f64; 2]) -> (f64, f64) {
