@@ -459,3 +459,88 @@ fn campaign_figure_bad_input_is_a_clear_error() {
     );
     assert!(!out.exists());
 }
+
+#[test]
+fn montecarlo_figure_of_a_campaign_draws_the_lifetimes_pivot_montecarlo_prints() {
+    use pivot::figure::montecarlo::campaign::{flights, render};
+    let path = scene("montecarlo-campaign-acc-planar");
+    let path_s = path.to_str().unwrap();
+    let sc = Scene::load(&path).unwrap();
+    let fig = flights(&sc, Some(8)).unwrap();
+    assert!(
+        fig.title
+            .ends_with(": campaign Monte Carlo, 8 runs, seed 1"),
+        "{}",
+        fig.title
+    );
+    assert_eq!(fig.names, ["SC1", "SC2", "SC3", "SC4"]);
+    let o = pivot(&["montecarlo", path_s, "--runs", "8", "--json"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let printed = json["campaign"].as_array().unwrap();
+    assert_eq!(printed.len(), fig.strategies.len());
+    for (s, p) in fig.strategies.iter().zip(printed) {
+        assert_eq!(p["strategy"], s.strategy.as_str());
+        assert_eq!(s.runs.len(), 8);
+        assert_eq!(p["nominal_lifetime"], s.nominal_lifetime);
+        assert_eq!(p["nominal_closed_loop_lifetime"], s.nominal.completed);
+        let life: Vec<f64> = s.lifetimes().iter().map(|&l| l as f64).collect();
+        let sorted = {
+            let mut v = life.clone();
+            v.sort_by(f64::total_cmp);
+            v
+        };
+        // The figure's runs are the printed job's: the same extremes, percentiles and mean.
+        let stats = &p["lifetime"];
+        assert_eq!(stats["min"], sorted[0]);
+        assert_eq!(stats["max"], sorted[7]);
+        assert_eq!(stats["p5"], sorted[0]);
+        assert_eq!(stats["p50"], sorted[3]);
+        assert_eq!(stats["mean"], life.iter().sum::<f64>() / 8.0);
+        let total: f64 = s.runs.iter().map(|l| l.fuel_used_total()).sum::<f64>() / 8.0;
+        let printed_total = p["fuel_used_total"]["mean"].as_f64().unwrap();
+        assert!(
+            (total - printed_total).abs() <= 1e-12 * total,
+            "{total} {printed_total}"
+        );
+        // Censored runs are exactly those that flew the whole nominal list.
+        let censored = s.runs.iter().filter(|l| l.censored()).count();
+        assert_eq!(p["censored"], censored);
+        for l in &s.runs {
+            assert!(l.completed <= s.nominal_lifetime);
+            assert_eq!(l.censored(), l.completed == s.nominal_lifetime);
+            assert_eq!(l.fuel_used.len(), 4);
+            assert!(l.fuel_used.iter().all(|f| f.is_finite() && *f > 0.0));
+        }
+    }
+    // Lifetimes of this scene at 8 runs, seed 1 (centroid, min-fuel, equalised).
+    let censored: Vec<usize> = fig
+        .strategies
+        .iter()
+        .map(|s| s.summary().censored)
+        .collect();
+    assert_eq!(censored, [4, 3, 8]);
+    let img = render(&fig, (900, 600)).unwrap();
+    assert_eq!((img.width, img.height), (900, 600));
+
+    let out = tmp("montecarlo-campaign.png");
+    let out_s = out.to_str().unwrap();
+    let args = [
+        "figure",
+        "montecarlo",
+        path_s,
+        "--runs",
+        "8",
+        "--size",
+        "900x600",
+    ];
+    check_command(
+        &[&args[..], &["--out", out_s]].concat(),
+        &out,
+        (900, 600),
+        8,
+    );
+    assert!(std::fs::metadata(&out).unwrap().len() > 0);
+    let compare = [&args[..], &["--out", out_s, "--compare"]].concat();
+    assert_clean_failure(&compare, 2, "drop --compare");
+}

@@ -16,6 +16,10 @@ use crate::scene::Scene;
 use crate::sim::montecarlo::{RunRecord, choice_settings, fly_nominal, fly_runs, nearest_rank};
 use crate::sim::plan::ManeuverPlan;
 
+/// A `[campaign]` scene's figure: its lifetimes and fuel per strategy.
+#[path = "montecarlo_campaign.rs"]
+pub mod campaign;
+
 pub const DEFAULT_SIZE: (u32, u32) = (960, 720);
 
 /// Bins of each histogram.
@@ -86,7 +90,7 @@ pub fn flights(scene: &Scene, runs: Option<u64>, compare: bool) -> Result<McFigu
 }
 
 /// The smallest and largest of `values`, widened where they are equal.
-fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(super) fn span(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
         (a.min(v), b.max(v))
     });
@@ -111,18 +115,18 @@ fn histogram(x: &[f64], (lo, hi): (f64, f64)) -> Vec<usize> {
     counts
 }
 
-fn sorted(mut x: Vec<f64>) -> Vec<f64> {
+pub(super) fn sorted(mut x: Vec<f64>) -> Vec<f64> {
     x.sort_by(f64::total_cmp);
     x
 }
 
-type Chart<'a, 'b> = ChartContext<
+pub(super) type Chart<'a, 'b> = ChartContext<
     'a,
     BitMapBackend<'b>,
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
 >;
 
-fn chart<'a, 'b>(
+pub(super) fn chart<'a, 'b>(
     area: &'a draw::Area<'b>,
     x: (f64, f64),
     y: (f64, f64),
@@ -155,7 +159,7 @@ fn chart<'a, 'b>(
 }
 
 /// A vertical line from the bottom to the top of the chart at x.
-fn marker(
+pub(super) fn marker(
     c: &mut Chart,
     x: f64,
     top: f64,
@@ -220,6 +224,39 @@ fn hist_panel(
     marker(&mut c, value(&fig.nominal), top, BLACK, 2)
 }
 
+/// One box of the sorted `v` from x0, `width` wide: p25 to p75, the median, whiskers from p5 to p95;
+/// nothing where `v` is empty.
+pub(super) fn draw_box(
+    c: &mut Chart,
+    v: &[f64],
+    (x0, width): (f64, f64),
+    colour: RGBColor,
+) -> Result<(), FigureError> {
+    if v.is_empty() {
+        return Ok(());
+    }
+    let q = |p: f64| nearest_rank(v, p);
+    let (x1, xm) = (x0 + width, x0 + 0.5 * width);
+    let fill = rgb(blend([colour.0, colour.1, colour.2], [255, 255, 255], 0.45));
+    c.draw_series([
+        Rectangle::new([(x0, q(25.0)), (x1, q(75.0))], fill.filled()),
+        Rectangle::new([(x0, q(25.0)), (x1, q(75.0))], colour.stroke_width(1)),
+    ])
+    .map_err(draw_error)?;
+    let lines = [
+        vec![(x0, q(50.0)), (x1, q(50.0))],
+        vec![(xm, q(5.0)), (xm, q(25.0))],
+        vec![(xm, q(75.0)), (xm, q(95.0))],
+    ];
+    c.draw_series(
+        lines
+            .into_iter()
+            .map(|l| PathElement::new(l, colour.stroke_width(2))),
+    )
+    .map_err(draw_error)?;
+    Ok(())
+}
+
 /// Per spacecraft, one box per series: p25 to p75, the median, whiskers from p5 to p95.
 fn box_panel(area: &draw::Area, fig: &McFigure, fs: f64) -> Result<(), FigureError> {
     let n = fig.names.len();
@@ -235,29 +272,8 @@ fn box_panel(area: &draw::Area, fig: &McFigure, fs: f64) -> Result<(), FigureErr
         let colour = categorical(s.colour);
         for i in 0..n {
             let v = sorted(s.records.iter().map(|r| r.fuel_used[i]).collect());
-            if v.is_empty() {
-                continue;
-            }
-            let q = |p: f64| nearest_rank(&v, p);
             let x0 = i as f64 + 0.1 + k as f64 * slot;
-            let (x1, xm) = (x0 + 0.8 * slot, x0 + 0.4 * slot);
-            let fill = rgb(blend([colour.0, colour.1, colour.2], [255, 255, 255], 0.45));
-            c.draw_series([
-                Rectangle::new([(x0, q(25.0)), (x1, q(75.0))], fill.filled()),
-                Rectangle::new([(x0, q(25.0)), (x1, q(75.0))], colour.stroke_width(1)),
-            ])
-            .map_err(draw_error)?;
-            let lines = [
-                vec![(x0, q(50.0)), (x1, q(50.0))],
-                vec![(xm, q(5.0)), (xm, q(25.0))],
-                vec![(xm, q(75.0)), (xm, q(95.0))],
-            ];
-            c.draw_series(
-                lines
-                    .into_iter()
-                    .map(|l| PathElement::new(l, colour.stroke_width(2))),
-            )
-            .map_err(draw_error)?;
+            draw_box(&mut c, &v, (x0, 0.8 * slot), colour)?;
         }
     }
     for (i, name) in fig.names.iter().enumerate() {
@@ -340,5 +356,14 @@ pub fn figure(
     size: (u32, u32),
 ) -> Result<Image, FigureError> {
     let scene = super::load_scene(scene)?;
+    if scene.campaign.is_some() {
+        if compare {
+            return Err(FigureError::Input(format!(
+                "--compare with {}: a campaign flies each of its strategies already; drop --compare",
+                scene.file
+            )));
+        }
+        return campaign::render(&campaign::flights(&scene, runs)?, size);
+    }
     render(&flights(&scene, runs, compare)?, size)
 }
