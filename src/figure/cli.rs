@@ -77,7 +77,8 @@ pub enum FigureCommand {
         size: Option<(u32, u32)>,
     },
     /// Monte Carlo of a scene's [dispersions] (docs/montecarlo.md): histograms of total fuel and
-    /// final attitude error (nominal and p95 marked) and box plots of each spacecraft's fuel.
+    /// final attitude error (nominal and p95 marked) and box plots of each spacecraft's fuel; for
+    /// a [campaign] scene, the lifetime in retargets per strategy and each spacecraft's campaign fuel.
     Montecarlo {
         /// Scene file (TOML).
         scene: PathBuf,
@@ -87,7 +88,8 @@ pub enum FigureCommand {
         /// Runs (default: the scene's [dispersions] runs, else 1000).
         #[arg(long, value_name = "N")]
         runs: Option<u64>,
-        /// Also the same runs under the centroid, min-fuel and equalised points, one colour each.
+        /// Also the same runs under the centroid, min-fuel and equalised points, one colour each
+        /// (not for a [campaign] scene, which flies each of its strategies already).
         #[arg(long)]
         compare: bool,
         /// Image size in pixels.

@@ -17,7 +17,6 @@ use crate::sim::montecarlo::{RunRecord, choice_settings, fly_nominal, fly_runs, 
 use crate::sim::plan::ManeuverPlan;
 
 /// A `[campaign]` scene's figure: its lifetimes and fuel per strategy.
-#[path = "montecarlo_campaign.rs"]
 pub mod campaign;
 
 pub const DEFAULT_SIZE: (u32, u32) = (960, 720);
