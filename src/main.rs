@@ -452,8 +452,10 @@ fn run(cli: Cli) -> Result<(), CliError> {
                 check_writable(p)?;
             }
             let scene = Scene::load(&scene)?;
-            let streams = csv.is_some() && json.is_none();
-            scene.check_kept_samples(if streams { 1 } else { scene.rotations.len() })?;
+            if json.is_some() || csv.is_none() {
+                // `--csv` alone streams: one sample held at a time.
+                scene.check_kept_samples(scene.rotations.len())?;
+            }
             let plan = plan_scene(&scene)?;
             let text = match (&csv, &json) {
                 (Some(p), None) => simulate_to_csv(&scene, &plan, p)?,

@@ -1692,8 +1692,9 @@ impl Scene {
     }
 
     /// Refuses a closed-loop flight whose samples would not fit in memory: `rotations` of them
-    /// held at once (all for `--json` and the renderer, one when `--csv` streams), each keeping
-    /// `steps / sample_every` samples of every spacecraft ([`SIMULATION_SAMPLE_ROWS_MAX`]).
+    /// held at once (all for `--json` and the renderer; `--csv` alone streams and needs no
+    /// check), each keeping `steps / sample_every` samples of every spacecraft
+    /// ([`SIMULATION_SAMPLE_ROWS_MAX`]).
     pub fn check_kept_samples(&self, rotations: usize) -> Result<(), SceneError> {
         let Integration {
             steps,

@@ -180,3 +180,38 @@ fn a_sequence_is_flown_rotation_after_rotation() {
     let samples = result.timeline.samples();
     assert!(samples.windows(2).all(|w| w[0].t <= w[1].t));
 }
+
+/// A flight that hands its samples to a sink as they are taken keeps none in its outcomes and
+/// hands on exactly the samples a kept flight holds, in order, the last of each rotation marked
+/// Done: a tank that runs dry and a sequence of rotations included.
+#[test]
+fn a_streamed_flight_hands_on_the_samples_a_kept_flight_holds() {
+    use pivot::sim::closed_loop::{FlightStart, fly_rotations, fly_rotations_into};
+    use pivot::sim::engine::{Hooks, NoNoise, Sample};
+    for file in ["fault-sc3-runs-dry.toml", "campaign-acc-planar.toml"] {
+        let scene = Scene::load(&scene_path(file)).unwrap();
+        let plan = scene.plan(&mut |_| {}).unwrap();
+        let options = scene.simulation_options();
+        let start = FlightStart::planned(&plan);
+        let mut kept: Vec<(usize, Sample)> = Vec::new();
+        let mut keep = |r: &pivot::sim::plan::RotationPlan,
+                        out: pivot::sim::engine::RotationOutcome| {
+            kept.extend(out.samples.into_iter().map(|s| (r.index, s)));
+        };
+        let end = fly_rotations::<NoNoise>(&plan, &options, &start, &Hooks::NONE, None, &mut keep);
+        let mut streamed: Vec<(usize, Sample)> = Vec::new();
+        let mut held = 0;
+        let mut done = |_: &pivot::sim::plan::RotationPlan,
+                        out: pivot::sim::engine::RotationOutcome| {
+            held += out.samples.len();
+        };
+        let mut sink = |r: &pivot::sim::plan::RotationPlan, s: Sample| streamed.push((r.index, s));
+        let hooks = (&Hooks::NONE, None::<&mut NoNoise>);
+        let streamed_end =
+            fly_rotations_into(&plan, &options, &start, hooks, &mut done, Some(&mut sink));
+        assert_eq!(held, 0, "{file}");
+        assert!(kept.len() > plan.rotations.len() * 100, "{file}");
+        assert_eq!(streamed, kept, "{file}");
+        assert_eq!(streamed_end, end, "{file}");
+    }
+}

@@ -383,9 +383,9 @@ fn a_streamed_csv_that_cannot_be_written_reports_the_error() {
 }
 
 /// A closed-loop flight of 10^5 spacecraft at the default sampling would keep ~2 * 10^8 samples
-/// (18 GB): `simulate` (streaming or not), `export --closed-loop` and `render --closed-loop`
-/// refuse it in one line naming the field, before planning, and write nothing; a coarser sampling
-/// that fits passes the check.
+/// (18 GB): `simulate` (but with `--csv` alone, which streams), `export --closed-loop` and
+/// `render --closed-loop` refuse it in one line naming the field, before planning, and write
+/// nothing; a coarser sampling that fits passes the check.
 #[test]
 fn a_closed_loop_flight_whose_samples_do_not_fit_is_refused() {
     let dir = temp_dir("kept-samples");
@@ -398,7 +398,7 @@ fn a_closed_loop_flight_whose_samples_do_not_fit_is_refused() {
     let out_file = dir.join("flight.oem");
     let png = dir.join("flight.png");
     let cases: [&[&str]; 4] = [
-        &["simulate", scene, "--csv", csv.to_str().unwrap()],
+        &["simulate", scene],
         &["simulate", scene, "--json", csv.to_str().unwrap()],
         &[
             "export",

@@ -110,25 +110,38 @@ impl StreamedRun {
     }
 }
 
-/// [`simulate`], handing each rotation's samples to `rows` as soon as the rotation is flown
-/// (the samples [`simulate`] would keep, in order) and keeping none: a long sequence is held
-/// one rotation at a time. After the first error of `rows` nothing more is handed on, and the
-/// error is returned when the run ends.
+/// [`simulate`], handing each sample to `rows` as soon as it is taken (the samples [`simulate`]
+/// would keep, in order) and keeping none: a flight holds one sample at a time, however long or
+/// large. After the first error of `rows` nothing more is handed on, and the error is returned
+/// when the run ends.
 pub fn simulate_streaming(
     plan: &ManeuverPlan,
     options: &SimulationOptions,
     on_rotation_done: &mut dyn FnMut(usize),
     rows: &mut dyn FnMut(&[Sample]) -> std::io::Result<()>,
 ) -> std::io::Result<StreamedRun> {
-    let (mut count, mut failed) = (0, None);
-    let mut hand_on = |rotation: Vec<Sample>, skip: usize| {
-        if failed.is_none() {
-            let kept = rotation.get(skip..).unwrap_or_default();
-            count += kept.len();
-            failed = rows(kept).err();
+    let (mut count, mut failed, mut max_err) = (0, None, 0.0_f64);
+    // A later rotation's first sample repeats the last of the one before (as in `fly_sampled`).
+    let (mut any, mut rotation) = (false, None);
+    let mut hand_on = |r: &RotationPlan, sample: Sample| {
+        max_err = max_err.max(tracking_error(
+            std::slice::from_ref(&sample),
+            r,
+            plan.settings.model,
+        ));
+        let first = rotation != Some(r.index);
+        rotation = Some(r.index);
+        if (first && any) || failed.is_some() {
+            return;
         }
+        any = true;
+        count += 1;
+        failed = rows(std::slice::from_ref(&sample)).err();
     };
-    let (end, max_err) = fly_sampled(plan, options, on_rotation_done, &mut hand_on);
+    let start = FlightStart::planned(plan);
+    let mut done = |r: &RotationPlan, _| on_rotation_done(r.index);
+    let hooks = (&Hooks::NONE, None::<&mut NoNoise>);
+    let end = fly_rotations_into(plan, options, &start, hooks, &mut done, Some(&mut hand_on));
     if let Some(e) = failed {
         return Err(e);
     }
@@ -202,8 +215,21 @@ pub fn fly_rotations<N: NoiseSource>(
     options: &SimulationOptions,
     start: &FlightStart,
     hooks: &Hooks,
-    mut noise: Option<&mut N>,
+    noise: Option<&mut N>,
     each: &mut dyn FnMut(&RotationPlan, RotationOutcome),
+) -> FlightEnd {
+    fly_rotations_into(plan, options, start, (hooks, noise), each, None)
+}
+
+/// [`fly_rotations`], handing each kept sample to `sink` with its rotation as it is taken
+/// (`RotationRun::run_into`) instead of keeping it in the outcome.
+pub fn fly_rotations_into<N: NoiseSource>(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    start: &FlightStart,
+    (hooks, mut noise): (&Hooks, Option<&mut N>),
+    each: &mut dyn FnMut(&RotationPlan, RotationOutcome),
+    mut sink: Option<&mut dyn FnMut(&RotationPlan, Sample)>,
 ) -> FlightEnd {
     let n = plan.spacecraft.len();
     let norm = fuel_norm(plan.settings.model);
@@ -233,7 +259,10 @@ pub fn fly_rotations<N: NoiseSource>(
             t0: r.start_time,
             rotation_index: r.index,
         };
-        let mut out = run.run_with(hooks, noise.as_deref_mut());
+        let mut out = match sink.as_deref_mut() {
+            Some(sink) => run.run_into(hooks, noise.as_deref_mut(), Some(&mut |x| sink(r, x))),
+            None => run.run_with(hooks, noise.as_deref_mut()),
+        };
         positions = std::mem::take(&mut out.positions);
         velocities = std::mem::take(&mut out.velocities);
         fuel = std::mem::take(&mut out.fuel);

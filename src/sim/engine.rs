@@ -682,7 +682,20 @@ impl RotationRun<'_> {
     pub fn run_with<N: NoiseSource>(
         &self,
         hooks: &Hooks,
+        noise: Option<&mut N>,
+    ) -> RotationOutcome {
+        self.run_into(hooks, noise, None)
+    }
+
+    /// [`RotationRun::run_with`], handing each kept sample to `sink` (in order) as soon as the
+    /// next one is taken, instead of keeping it (the outcome's `samples` is then empty): a long
+    /// rotation of a large formation need not hold its samples. The last sample waits for the
+    /// end, which marks it Done.
+    pub fn run_into<N: NoiseSource>(
+        &self,
+        hooks: &Hooks,
         mut noise: Option<&mut N>,
+        mut sink: Option<&mut dyn FnMut(Sample)>,
     ) -> RotationOutcome {
         let mut progress = self.start(hooks.record_samples);
         if noise.is_some() {
@@ -690,9 +703,12 @@ impl RotationRun<'_> {
         }
         let every = self.integration.sample_every.max(1);
         for phase in phase_grid(&self.profile, self.integration.steps.max(3)) {
-            self.integrate_phase(&mut progress, phase, every, hooks, &mut noise);
+            self.integrate_phase(&mut progress, phase, (every, hooks), &mut noise, &mut sink);
         }
         progress.end_samples_done();
+        if let Some(sink) = sink {
+            progress.samples.drain(..).for_each(sink);
+        }
         self.outcome(progress)
     }
 
@@ -737,9 +753,9 @@ impl RotationRun<'_> {
         &self,
         p: &mut Progress,
         (a, b, steps): (f64, f64, usize),
-        every: usize,
-        hooks: &Hooks,
+        (every, hooks): (usize, &Hooks),
         noise: &mut Option<&mut N>,
+        sink: &mut Option<&mut dyn FnMut(Sample)>,
     ) {
         let dt = (b - a) / steps as f64;
         let phase_acceleration = self.profile.acceleration_at(0.5 * (a + b));
@@ -766,6 +782,10 @@ impl RotationRun<'_> {
             let last = k + 1 == steps;
             if p.record && (p.count.is_multiple_of(every) || last) {
                 p.samples.push(self.sample(t + dt, &p.y));
+                if let Some(sink) = sink.as_deref_mut() {
+                    let held = p.samples.len() - 1;
+                    p.samples.drain(..held).for_each(&mut *sink);
+                }
             }
         }
     }
