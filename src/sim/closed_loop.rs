@@ -221,6 +221,9 @@ pub fn fly_rotations<N: NoiseSource>(
     fly_rotations_into(plan, options, start, (hooks, noise), each, None)
 }
 
+/// Where a streamed flight's samples go, each with its rotation.
+pub type SampleSink<'a> = dyn FnMut(&RotationPlan, Sample) + 'a;
+
 /// [`fly_rotations`], handing each kept sample to `sink` with its rotation as it is taken
 /// (`RotationRun::run_into`) instead of keeping it in the outcome.
 pub fn fly_rotations_into<N: NoiseSource>(
@@ -229,7 +232,7 @@ pub fn fly_rotations_into<N: NoiseSource>(
     start: &FlightStart,
     (hooks, mut noise): (&Hooks, Option<&mut N>),
     each: &mut dyn FnMut(&RotationPlan, RotationOutcome),
-    mut sink: Option<&mut dyn FnMut(&RotationPlan, Sample)>,
+    mut sink: Option<&mut SampleSink>,
 ) -> FlightEnd {
     let n = plan.spacecraft.len();
     let norm = fuel_norm(plan.settings.model);
