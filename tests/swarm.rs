@@ -398,7 +398,14 @@ fn a_closed_loop_flight_whose_samples_do_not_fit_is_refused() {
     let out_file = dir.join("flight.oem");
     let png = dir.join("flight.png");
     let cases: [&[&str]; 4] = [
-        &["simulate", scene],
+        &[
+            "simulate",
+            scene,
+            "--csv",
+            csv.to_str().unwrap(),
+            "--json",
+            png.to_str().unwrap(),
+        ],
         &["simulate", scene, "--json", csv.to_str().unwrap()],
         &[
             "export",
