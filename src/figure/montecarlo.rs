@@ -314,34 +314,40 @@ fn legend_items(fig: &McFigure) -> Vec<LegendItem> {
 }
 
 pub fn render(fig: &McFigure, size: (u32, u32)) -> Result<Image, FigureError> {
+    page(&fig.title, &legend_items(fig), size, |body, fs| {
+        let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 / 2);
+        let (left, right) = top.split_horizontally(body.dim_in_pixel().0 / 2);
+        let total = |r: &RunRecord| r.fuel_used_total;
+        hist_panel(&left, fig, total, "total fuel used (kg)", fs)?;
+        let att = |r: &RunRecord| r.final_attitude_error_deg;
+        hist_panel(&right, fig, att, "final attitude error (deg)", fs)?;
+        box_panel(&bottom, fig, fs)
+    })
+}
+
+/// A Monte Carlo figure's page: the title on top, the legend along the bottom, and `panels`
+/// drawing the body between them (given the font size).
+fn page(
+    title: &str,
+    items: &[LegendItem],
+    (w, h): (u32, u32),
+    panels: impl FnOnce(&draw::Area, f64) -> Result<(), FigureError>,
+) -> Result<Image, FigureError> {
     draw::register_font()?;
-    let (w, h) = size;
     let fs = font_px(w, 12.0);
     let mut img = Image::new(w, h);
     {
         let root = BitMapBackend::with_buffer(&mut img.rgb, (w, h)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_error)?;
-        let items = legend_items(fig);
         let legend_w = w.saturating_sub((1.6 * fs) as u32);
-        let legend_h = draw::legend_height(&items, legend_w, fs * 0.9) as i32;
+        let legend_h = draw::legend_height(items, legend_w, fs * 0.9) as i32;
         let st = style(fs * 1.1, &BLACK, HPos::Center, VPos::Center);
-        let title = draw::fit(&fig.title, fs * 1.1, w.saturating_sub(8));
+        let title = draw::fit(title, fs * 1.1, w.saturating_sub(8));
         draw::text(&root, &title, (w as i32 / 2, (1.1 * fs) as i32), &st)?;
         let body = root.margin((2.2 * fs) as i32, legend_h + (0.8 * fs) as i32, 0, 0);
-        let (top, bottom) = body.split_vertically(body.dim_in_pixel().1 / 2);
-        let (left, right) = top.split_horizontally(w / 2);
-        hist_panel(
-            &left,
-            fig,
-            |r| r.fuel_used_total,
-            "total fuel used (kg)",
-            fs,
-        )?;
-        let att = |r: &RunRecord| r.final_attitude_error_deg;
-        hist_panel(&right, fig, att, "final attitude error (deg)", fs)?;
-        box_panel(&bottom, fig, fs)?;
+        panels(&body, fs)?;
         let at = ((0.8 * fs) as i32, h as i32 - legend_h - (0.4 * fs) as i32);
-        draw::legend(&root, &items, at, legend_w, fs * 0.9)?;
+        draw::legend(&root, items, at, legend_w, fs * 0.9)?;
         root.present().map_err(draw_error)?;
     }
     Ok(img)

@@ -9,9 +9,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use super::super::colour::{blend, categorical, rgb};
-use super::super::draw::{self, LegendItem, Swatch, font_px, style};
+use super::super::draw::{self, LegendItem, Swatch, style};
 use super::super::{FigureError, Image, draw_error, fmt_num};
-use super::{Chart, chart, draw_box, sorted, span};
+use super::{Chart, chart, draw_box, page, sorted, span};
 use crate::scene::Scene;
 use crate::sim::campaign::Strategy;
 use crate::sim::montecarlo::campaign::{
@@ -320,26 +320,9 @@ fn legend_items(fig: &CampaignMcFigure) -> Vec<LegendItem> {
 }
 
 pub fn render(fig: &CampaignMcFigure, size: (u32, u32)) -> Result<Image, FigureError> {
-    draw::register_font()?;
-    let (w, h) = size;
-    let fs = font_px(w, 12.0);
-    let mut img = Image::new(w, h);
-    {
-        let root = BitMapBackend::with_buffer(&mut img.rgb, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(draw_error)?;
-        let items = legend_items(fig);
-        let legend_w = w.saturating_sub((1.6 * fs) as u32);
-        let legend_h = draw::legend_height(&items, legend_w, fs * 0.9) as i32;
-        let st = style(fs * 1.1, &BLACK, HPos::Center, VPos::Center);
-        let title = draw::fit(&fig.title, fs * 1.1, w.saturating_sub(8));
-        draw::text(&root, &title, (w as i32 / 2, (1.1 * fs) as i32), &st)?;
-        let body = root.margin((2.2 * fs) as i32, legend_h + (0.8 * fs) as i32, 0, 0);
-        let (left, right) = body.split_horizontally(w * 11 / 20);
+    page(&fig.title, &legend_items(fig), size, |body, fs| {
+        let (left, right) = body.split_horizontally(body.dim_in_pixel().0 * 11 / 20);
         lifetime_panel(&left, fig, fs)?;
-        fuel_panel(&right, fig, fs)?;
-        let at = ((0.8 * fs) as i32, h as i32 - legend_h - (0.4 * fs) as i32);
-        draw::legend(&root, &items, at, legend_w, fs * 0.9)?;
-        root.present().map_err(draw_error)?;
-    }
-    Ok(img)
+        fuel_panel(&right, fig, fs)
+    })
 }
