@@ -23,7 +23,29 @@ pub(crate) struct Planned {
     /// Fuel each spacecraft burns over the whole plan (kg): the fuel table's end column, found
     /// once rather than each frame (10^6 sums for a swarm).
     pub fuel_used: Vec<f64>,
+    /// The fuel table's rows: every spacecraft up to [`FUEL_TABLE_ROWS`], else the ones with
+    /// the least fuel at the end, least first (of a swarm, those a user looks for).
+    pub table_rows: Vec<usize>,
     pub elapsed: Duration,
+}
+
+/// Rows of the fuel table.
+pub(crate) const FUEL_TABLE_ROWS: usize = 12;
+
+/// [`Planned::table_rows`]: `0..n` for a short list; else the `FUEL_TABLE_ROWS` spacecraft whose
+/// fuel at the end (`fuel - used`) is least, least first, ties by index.
+fn table_rows(plan: &ManeuverPlan, used: &[f64]) -> Vec<usize> {
+    let n = plan.spacecraft.len();
+    if n <= FUEL_TABLE_ROWS {
+        return (0..n).collect();
+    }
+    let end = |i: usize| plan.spacecraft[i].fuel - used[i];
+    let order = |a: &usize, b: &usize| end(*a).total_cmp(&end(*b)).then(a.cmp(b));
+    let mut rows: Vec<usize> = (0..n).collect();
+    rows.select_nth_unstable_by(FUEL_TABLE_ROWS - 1, order);
+    rows.truncate(FUEL_TABLE_ROWS);
+    rows.sort_unstable_by(order);
+    rows
 }
 
 /// Plans `scene`; the error is the scene's message (it names t_f,min when the duration is too
@@ -58,8 +80,10 @@ pub(crate) fn plan_scene(
         }
     };
     let statics = Arc::new(SceneStatics::new(timeline.as_ref()));
+    let fuel_used = plan.cumulative_fuel_used();
     Ok(Planned {
-        fuel_used: plan.cumulative_fuel_used(),
+        table_rows: table_rows(&plan, &fuel_used),
+        fuel_used,
         plan,
         strategy: strategy.filter(|_| scene.campaign.is_some()),
         timeline,
@@ -168,5 +192,36 @@ impl Drop for Planner {
         if let Some(w) = self.worker.take() {
             let _ = w.join();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A swarm's table lists the 12 with the least fuel at the end, least first; nobody left out
+    /// has less than the last row; a short list is every spacecraft in order.
+    #[test]
+    fn a_long_fuel_table_lists_the_least_fuel_at_the_end() {
+        let text =
+            include_str!("../../scenes/swarm-10000.toml").replace("count = 10000", "count = 500");
+        let scene = Scene::parse(&text, "swarm-500.toml").unwrap();
+        let plan = scene.plan(&mut |_| {}).unwrap();
+        let used = plan.cumulative_fuel_used();
+        let rows = table_rows(&plan, &used);
+        let end = |i: usize| plan.spacecraft[i].fuel - used[i];
+        assert_eq!(rows.len(), FUEL_TABLE_ROWS);
+        assert!(rows.windows(2).all(|w| end(w[0]) <= end(w[1])));
+        let last = end(rows[FUEL_TABLE_ROWS - 1]);
+        assert!(
+            (0..500)
+                .filter(|i| !rows.contains(i))
+                .all(|i| end(i) >= last)
+        );
+        assert!(end(rows[0]) < end(rows[FUEL_TABLE_ROWS - 1]));
+        let short = Scene::parse(crate::scene::DEFAULT_SCENE, "default.toml").unwrap();
+        let plan = short.plan(&mut |_| {}).unwrap();
+        let rows = table_rows(&plan, &plan.cumulative_fuel_used());
+        assert_eq!(rows, (0..plan.spacecraft.len()).collect::<Vec<_>>());
     }
 }

@@ -184,9 +184,6 @@ pub(crate) fn tf_is_output(settings: &crate::sim::model::PlanSettings) -> bool {
     settings.model == Model::AccFixed && settings.lambda > 0.0
 }
 
-/// Rows of the fuel table (the first spacecraft).
-pub(crate) const FUEL_TABLE_ROWS: usize = 12;
-
 /// Frames of an export of the whole maneuver.
 const EXPORT_FRAMES: usize = 120;
 
@@ -257,7 +254,7 @@ impl Viewer {
     }
 
     /// A swarm's sparse snapshot at the current time (statics of a point cloud only): its
-    /// detailed spacecraft, the fuel table's first rows and the selected one, in index order.
+    /// detailed spacecraft, the fuel table's rows and the selected one, in index order.
     pub fn sparse(&self) -> Option<Rc<SparseSnapshot>> {
         let cs = self.shown.statics.cloud.as_ref()?;
         let mut c = self.cache.borrow_mut();
@@ -269,7 +266,7 @@ impl Viewer {
             return Some(s.clone());
         }
         let mut which = cs.detail.clone();
-        which.extend((0..FUEL_TABLE_ROWS).chain(self.selected));
+        which.extend(self.shown.table_rows.iter().copied().chain(self.selected));
         which.sort_unstable();
         which.dedup();
         let s = Rc::new(self.shown.timeline.sparse_snapshot(self.t, &which));

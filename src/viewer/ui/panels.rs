@@ -360,17 +360,24 @@ impl Viewer {
         ui.add(drag).changed() && self.apply(Command::Duration(d))
     }
 
-    /// Fuel now and at the end, a row a spacecraft (the first 12); a click on a name selects it.
+    /// Fuel now and at the end, a row a spacecraft (of a long list, the 12 least at the end);
+    /// a click on a name selects it.
     fn fuel_table(&mut self, ui: &mut Ui) {
-        let used = self.shown.fuel_used.clone();
-        ui.label(RichText::new("fuel (kg): now / end").strong());
+        let rows = self.shown.table_rows.clone();
+        let n = self.shown.plan.spacecraft.len();
+        let title = if n > rows.len() {
+            "fuel (kg): now / end, least at the end"
+        } else {
+            "fuel (kg): now / end"
+        };
+        ui.label(RichText::new(title).strong());
         egui::Grid::new("fuel")
             .num_columns(3)
             .spacing([10.0, 1.0])
             .show(ui, |ui| {
-                let n = self.shown.plan.spacecraft.len();
-                let shown = n.min(FUEL_TABLE_ROWS);
-                for (i, u) in used.iter().enumerate().take(shown) {
+                let shown = rows.len();
+                for i in rows {
+                    let u = self.shown.fuel_used[i];
                     let sel = self.selected == Some(i);
                     if ui.selectable_label(sel, self.name_of(i)).clicked() {
                         self.apply(Command::Select(if sel { None } else { Some(i) }));
