@@ -373,8 +373,8 @@ pub struct RotationOutcome {
 
 /// The integration state's layout: the rotation point's position r_R and velocity v_R, then per
 /// spacecraft its template point p, actual position r, actual velocity v and fuel f. Every index
-/// into a state vector goes through these offsets.
-mod layout {
+/// into a state vector goes through these offsets (the Monte Carlo lanes use them too).
+pub(super) mod layout {
     /// r_R (3), v_R (3).
     pub const POINT: usize = 0;
     pub const POINT_VELOCITY: usize = 3;

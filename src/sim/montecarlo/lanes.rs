@@ -9,36 +9,14 @@ use nalgebra::Vector3;
 
 use super::super::closed_loop::{FlightEnd, SimulationOptions};
 use super::super::dispersion::{NavNoise, RunErrors, draw_run};
-use super::super::engine::{DryEvent, Dynamics, FuelNorm, PdGains, PointMotion, phase_grid};
+use super::super::engine::{
+    DryEvent, Dynamics, FuelNorm, PdGains, PointMotion, layout, phase_grid,
+};
 use super::super::model::{Model, Spacecraft};
 use super::super::plan::{ManeuverPlan, RotationPlan, fuel_norm, point_gains};
 use super::super::profile::Profile;
 use super::wide::{LANES, M3, Mask, V3, Wide};
 use super::{MonteCarloSpec, RunRecord, record};
-
-/// The state's layout: r_R, v_R, then per spacecraft p, r, v, f (as in the scalar engine).
-mod layout {
-    pub const POINT: usize = 0;
-    pub const POINT_VELOCITY: usize = 3;
-    const HEAD: usize = 6;
-    const PER: usize = 10;
-
-    pub const fn len(n: usize) -> usize {
-        HEAD + PER * n
-    }
-    pub const fn template(i: usize) -> usize {
-        HEAD + PER * i
-    }
-    pub const fn position(i: usize) -> usize {
-        HEAD + PER * i + 3
-    }
-    pub const fn velocity(i: usize) -> usize {
-        HEAD + PER * i + 6
-    }
-    pub const fn fuel(i: usize) -> usize {
-        HEAD + PER * i + 9
-    }
-}
 
 /// One spacecraft's drawn truth (`engine::Truth`) in every lane.
 struct LaneTruth {
