@@ -477,24 +477,9 @@ fn bodies(c: &Ctx, layers: &Layers, f: &mut Frame) {
             continue;
         }
         let limiting = snap.limiting_spacecraft == i && c.n > 1;
-        let dry = sc.dry || (sc.fuel.is_finite() && sc.fuel <= 0.0);
+        let dry = sc.empty();
         let col = st.colors[i];
-        f.bodies.push(Body {
-            spacecraft: i,
-            center: p,
-            dry,
-        });
-        f.spheres.push(SphereInstance {
-            center: p.to_array(),
-            radius: c.r_body,
-            color: rgba(col, 1.0),
-            flags: if dry {
-                SphereFlags::DRY
-            } else {
-                SphereFlags::empty()
-            },
-            ..Default::default()
-        });
+        push_body(c, f, (i, p, dry), 0.0);
         if layers.thrust && st.thrust_max > 0.0 && !dry && c.detailed(i) {
             thrust_arrow(c, i, p, f);
         }
@@ -513,6 +498,27 @@ fn bodies(c: &Ctx, layers: &Layers, f: &mut Frame) {
             });
         }
     }
+}
+
+/// Spacecraft `i`'s body at `p` (local): its pick target and its sphere, `outline` wide.
+fn push_body(c: &Ctx, f: &mut Frame, (i, p, dry): (usize, Vec3, bool), outline: f32) {
+    f.bodies.push(Body {
+        spacecraft: i,
+        center: p,
+        dry,
+    });
+    f.spheres.push(SphereInstance {
+        center: p.to_array(),
+        radius: c.r_body,
+        color: rgba(c.st.colors[i], 1.0),
+        flags: if dry {
+            SphereFlags::DRY
+        } else {
+            SphereFlags::empty()
+        },
+        outline,
+        ..Default::default()
+    });
 }
 
 /// Where the camera's framing is centred at `snap` (local): a campaign's formation centre, else

@@ -495,12 +495,8 @@ fn fuel_fraction(st: &SceneStatics, snap: &Snapshot, i: usize) -> f32 {
 }
 
 fn paint_fuel(pen: &Pen, panel: Rect, st: &SceneStatics, snap: &Snapshot) {
-    let (painter, lay) = (pen.painter, pen.lay);
-    painter.rect_filled(panel, CornerRadius::same(6), PANEL_BG);
-    let (x0, x1) = (panel.min.x + 10.0, panel.max.x - 10.0);
-    let mut y = panel.min.y + 6.0;
-    painter.text(pos2(x0, y), Align2::LEFT_TOP, "Fuel", pen.sans(15.0), TEXT);
-    y += if lay.compact { 20.0 } else { 28.0 };
+    let lay = pen.lay;
+    let (x0, x1, mut y) = fuel_panel_head(pen, panel);
     let n = st.n.min(snap.spacecraft.len());
     // Too many for the panel: show the emptiest, as they matter most.
     let mut order: Vec<usize> = (0..n).collect();
@@ -512,7 +508,7 @@ fn paint_fuel(pen: &Pen, panel: Rect, st: &SceneStatics, snap: &Snapshot) {
         let row = FuelRow {
             spacecraft: i,
             fuel: sc.fuel,
-            dry: sc.dry || (sc.fuel.is_finite() && sc.fuel <= 0.0),
+            dry: sc.empty(),
         };
         paint_fuel_row(pen, (x0, x1, y, n), st, snap, row);
         y += row_height(lay.compact);
@@ -525,16 +521,8 @@ fn paint_fuel(pen: &Pen, panel: Rect, st: &SceneStatics, snap: &Snapshot) {
         let dry_count = (0..n)
             .filter(|&i| snap.spacecraft[i].dry || snap.spacecraft[i].fuel <= 0.0)
             .count();
-        // The same decimals as the rows: what was burnt must show.
-        let median_text = fuel_text(median as f64, 1.0, true);
-        let mut s = format!(
-            "+{} more · median {median_text}",
-            group_thousands((n - lay.rows) as f64)
-        );
-        if dry_count > 0 {
-            s.push_str(&format!(" · {dry_count} dry"));
-        }
-        painter.text(pos2(x0, y), Align2::LEFT_TOP, s, pen.sans(11.0), TEXT_DIM);
+        let dry = (dry_count > 0).then(|| dry_count.to_string());
+        paint_fuel_more(pen, (x0, y), n - lay.rows, median, dry);
     }
 }
 
@@ -546,27 +534,45 @@ fn paint_fuel_summary(
     snap: &Snapshot,
     sum: &FuelSummary,
 ) {
-    let (painter, lay) = (pen.painter, pen.lay);
-    painter.rect_filled(panel, CornerRadius::same(6), PANEL_BG);
-    let (x0, x1) = (panel.min.x + 10.0, panel.max.x - 10.0);
-    let mut y = panel.min.y + 6.0;
-    painter.text(pos2(x0, y), Align2::LEFT_TOP, "Fuel", pen.sans(15.0), TEXT);
-    y += if lay.compact { 20.0 } else { 28.0 };
+    let lay = pen.lay;
+    let (x0, x1, mut y) = fuel_panel_head(pen, panel);
     for row in &sum.rows {
         paint_fuel_row(pen, (x0, x1, y, sum.n), st, snap, *row);
         y += row_height(lay.compact);
     }
     if sum.n > sum.rows.len() {
-        let median_text = fuel_text(sum.median as f64, 1.0, true);
-        let mut s = format!(
-            "+{} more · median {median_text}",
-            group_thousands((sum.n - sum.rows.len()) as f64)
-        );
-        if sum.dry > 0 {
-            s.push_str(&format!(" · {} dry", group_thousands(sum.dry as f64)));
-        }
-        painter.text(pos2(x0, y), Align2::LEFT_TOP, s, pen.sans(11.0), TEXT_DIM);
+        let dry = (sum.dry > 0).then(|| group_thousands(sum.dry as f64));
+        paint_fuel_more(pen, (x0, y), sum.n - sum.rows.len(), sum.median, dry);
     }
+}
+
+/// The fuel panel's background and title; the left and right ends of its rows and the first
+/// row's top.
+fn fuel_panel_head(pen: &Pen, panel: Rect) -> (f32, f32, f32) {
+    pen.painter
+        .rect_filled(panel, CornerRadius::same(6), PANEL_BG);
+    let (x0, x1) = (panel.min.x + 10.0, panel.max.x - 10.0);
+    let y = panel.min.y + 6.0;
+    let font = pen.sans(15.0);
+    pen.painter
+        .text(pos2(x0, y), Align2::LEFT_TOP, "Fuel", font, TEXT);
+    (x0, x1, y + if pen.lay.compact { 20.0 } else { 28.0 })
+}
+
+/// The line under the rows: how many more, their median fuel and how many are dry.
+fn paint_fuel_more(pen: &Pen, (x0, y): (f32, f32), more: usize, median: f32, dry: Option<String>) {
+    // The same decimals as the rows: what was burnt must show.
+    let median_text = fuel_text(median as f64, 1.0, true);
+    let mut s = format!(
+        "+{} more · median {median_text}",
+        group_thousands(more as f64)
+    );
+    if let Some(dry) = dry {
+        s.push_str(&format!(" · {dry} dry"));
+    }
+    let font = pen.sans(11.0);
+    pen.painter
+        .text(pos2(x0, y), Align2::LEFT_TOP, s, font, TEXT_DIM);
 }
 
 /// One row of the fuel panel, from `x0` to `x1` at `y`, of `n` spacecraft: dot, name, fuel left

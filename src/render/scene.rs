@@ -68,6 +68,16 @@ impl CloudStatics {
     }
 }
 
+/// Drawn radius of a body in a maneuver of `radius` (m) with `n` spacecraft: a few large ones,
+/// many shrinking with 1/sqrt(n) so that they do not merge.
+fn sphere_radius(radius: f32, n: usize) -> f32 {
+    if n <= 16 {
+        radius * 0.045
+    } else {
+        (radius * 0.6 / (n as f32).sqrt()).min(radius * 0.03)
+    }
+}
+
 fn finite_vec(v: &Vector3<f64>) -> bool {
     v.x.is_finite() && v.y.is_finite() && v.z.is_finite()
 }
@@ -508,7 +518,7 @@ impl SceneStatics {
             thrust_max,
             axis0: unit_axis(&first.axis, Vec3::Z),
             radius,
-            sphere_radius: (radius * 0.6 / (n as f32).sqrt()).min(radius * 0.03),
+            sphere_radius: sphere_radius(radius, n),
             grid_spacing: nice_spacing(radius * 2.4, 12.0),
             colors: (0..n).map(|i| spacecraft_color(i, n)).collect(),
             names: names(&info, n),
@@ -554,11 +564,6 @@ impl SceneStatics {
                 .iter()
                 .filter(|p| p.is_finite())
                 .any(|p| (*p - point_path[0]).length() > 1e-3 * radius);
-        let sphere_radius = if n <= 16 {
-            radius * 0.045
-        } else {
-            (radius * 0.6 / (n as f32).sqrt()).min(radius * 0.03)
-        };
         SceneStatics {
             follow,
             origin,
@@ -573,7 +578,7 @@ impl SceneStatics {
             thrust_max,
             axis0: unit_axis(&first.axis, Vec3::Z),
             radius,
-            sphere_radius,
+            sphere_radius: sphere_radius(radius, n),
             grid_spacing: nice_spacing(radius * 2.4, 12.0),
             colors: (0..n).map(|i| spacecraft_color(i, n)).collect(),
             names: names(&info, n),

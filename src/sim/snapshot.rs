@@ -46,6 +46,13 @@ pub struct SpacecraftState {
     pub dry: bool,
 }
 
+impl SpacecraftState {
+    /// Drawn as dry: the tank ran empty, or its (finite) fuel is gone.
+    pub fn empty(&self) -> bool {
+        self.dry || (self.fuel.is_finite() && self.fuel <= 0.0)
+    }
+}
+
 /// The maneuver at time t (measured from the start of the first rotation).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Snapshot {

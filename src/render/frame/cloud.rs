@@ -4,7 +4,7 @@
 
 use glam::{Mat4, Vec3};
 
-use super::{Body, Ctx, Frame, Label, TrailSpan, thrust_arrow};
+use super::{Ctx, Frame, Label, TrailSpan, push_body, thrust_arrow};
 use crate::limits::SWARM_DRY_MARKERS;
 use crate::render::Layers;
 use crate::render::camera::Camera;
@@ -265,24 +265,8 @@ pub(crate) fn details(
             continue;
         }
         let limiting = snap.limiting_spacecraft == i;
-        let dry = sc.dry || (sc.fuel.is_finite() && sc.fuel <= 0.0);
-        f.bodies.push(Body {
-            spacecraft: i,
-            center: p,
-            dry,
-        });
-        f.spheres.push(SphereInstance {
-            center: p.to_array(),
-            radius: c.r_body,
-            color: rgba(st.colors[i], 1.0),
-            flags: if dry {
-                SphereFlags::DRY
-            } else {
-                SphereFlags::empty()
-            },
-            outline: if limiting { 0.9 } else { 0.0 },
-            ..Default::default()
-        });
+        let dry = sc.empty();
+        push_body(c, f, (i, p, dry), if limiting { 0.9 } else { 0.0 });
         if layers.thrust && st.thrust_max > 0.0 && !dry {
             // The arrow starts at the sphere as drawn (a radius of at least 3 points, as the
             // shader draws it), not inside it.
