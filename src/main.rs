@@ -328,7 +328,7 @@ fn render_command(scene: &Path, args: &RenderArgs) -> Result<(), CliError> {
         run_render(&scene, &timeline, args)?
     } else {
         if args.closed_loop {
-            scene.check_kept_samples(scene.rotations.len())?;
+            scene.check_kept_samples()?;
         }
         let plan = plan_scene(&scene)?;
         let timeline = scene.timeline(plan, args.closed_loop);
@@ -375,7 +375,7 @@ fn run_export(args: &ExportArgs) -> Result<(), CliError> {
     })?;
     let scene = Scene::load(&args.scene)?;
     if args.closed_loop {
-        scene.check_kept_samples(scene.rotations.len())?;
+        scene.check_kept_samples()?;
     }
     let step_error = |e: ExportError| match e {
         ExportError::Step { .. }
@@ -454,7 +454,7 @@ fn run(cli: Cli) -> Result<(), CliError> {
             let scene = Scene::load(&scene)?;
             if json.is_some() || csv.is_none() {
                 // `--csv` alone streams: one sample held at a time.
-                scene.check_kept_samples(scene.rotations.len())?;
+                scene.check_kept_samples()?;
             }
             let plan = plan_scene(&scene)?;
             let text = match (&csv, &json) {

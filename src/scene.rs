@@ -1691,38 +1691,40 @@ impl Scene {
         ))
     }
 
-    /// Refuses a closed-loop flight whose samples would not fit in memory: `rotations` of them
-    /// held at once (all for `--json` and the renderer; `--csv` alone streams and needs no
-    /// check), each keeping `steps / sample_every` samples of every spacecraft
-    /// ([`SIMULATION_SAMPLE_ROWS_MAX`]).
-    pub fn check_kept_samples(&self, rotations: usize) -> Result<(), SceneError> {
+    /// Refuses a closed-loop flight that keeps its samples (`--json`, the renderer, the viewer,
+    /// an export, Python) when they would not fit in memory: every rotation keeps
+    /// `steps / sample_every` samples of every spacecraft ([`SIMULATION_SAMPLE_ROWS_MAX`] in all).
+    /// `simulate --csv` alone streams and needs no check.
+    pub fn check_kept_samples(&self) -> Result<(), SceneError> {
         let Integration {
             steps,
             sample_every,
         } = self.simulation.integration;
-        let every = sample_every.max(1) as u64;
-        let per_rotation = (steps.max(3) as u64 + 3) / every + 4;
-        let n = self.spacecraft.len() as u64;
-        let rows = per_rotation
-            .saturating_mul(n)
-            .saturating_mul(rotations.max(1) as u64);
+        // The engine's steps (each phase rounded, at least one) and its samples: one at the
+        // start, one every `sample_every` steps and one at each phase's end.
+        let steps_flown = steps.max(3) as u64 + 3;
+        let per_rotation = steps_flown / sample_every.max(1) as u64 + 4;
+        let (n, rotations) = (
+            self.spacecraft.len() as u64,
+            self.rotations.len().max(1) as u64,
+        );
+        let rows = per_rotation.saturating_mul(n).saturating_mul(rotations);
         if rows <= SIMULATION_SAMPLE_ROWS_MAX {
             return Ok(());
         }
-        let per_rotation_max = SIMULATION_SAMPLE_ROWS_MAX / (n * rotations.max(1) as u64).max(1);
-        let hint = match (steps.max(3) as u64 + 3).checked_div(per_rotation_max.saturating_sub(4)) {
+        let per_rotation_max = SIMULATION_SAMPLE_ROWS_MAX / (n * rotations).max(1);
+        let hint = match steps_flown.checked_div(per_rotation_max.saturating_sub(4)) {
             Some(e) if e < steps as u64 => format!("raise it to at least {} or ", e + 1),
             _ => String::new(),
         };
+        let gb = rows as f64 * std::mem::size_of::<SampleSpacecraft>() as f64 / 1e9;
         Err(SceneError::new(
             &self.file,
             "simulation.sample_every",
             format!(
                 "a closed-loop flight would keep {per_rotation} samples of {n} spacecraft \
-                 for each of {} rotation(s) ({rows} in all, about {:.1} GB); at most \
+                 for each of {rotations} rotation(s) ({rows} in all, about {gb:.1} GB); at most \
                  {SIMULATION_SAMPLE_ROWS_MAX} are kept: {hint}fly fewer spacecraft",
-                rotations.max(1),
-                rows as f64 * std::mem::size_of::<SampleSpacecraft>() as f64 / 1e9,
             ),
         ))
     }

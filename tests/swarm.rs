@@ -442,10 +442,10 @@ fn a_closed_loop_flight_whose_samples_do_not_fit_is_refused() {
         assert!(!csv.exists() && !out_file.exists() && !png.exists());
     }
     let scene = Scene::parse(&big, "swarm-100000.toml").unwrap();
-    assert!(scene.check_kept_samples(1).is_err());
+    assert!(scene.check_kept_samples().is_err());
     let coarse = big.replace("[plan]", "[simulation]\nsample_every = 41\n\n[plan]");
     let coarse = Scene::parse(&coarse, "swarm-100000.toml").unwrap();
-    assert_eq!(coarse.check_kept_samples(1), Ok(()));
+    assert_eq!(coarse.check_kept_samples(), Ok(()));
     let (small, _) = swarm(10_000, false);
-    assert_eq!(small.check_kept_samples(small.rotations.len()), Ok(()));
+    assert_eq!(small.check_kept_samples(), Ok(()));
 }

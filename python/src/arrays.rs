@@ -40,24 +40,37 @@ impl Series {
     }
 
     fn push_sample(&mut self, s: &Sample) {
-        self.t.push(s.t);
-        self.rotation_point.extend(s.rotation_point.iter());
-        for sc in &s.spacecraft {
-            self.position.extend(sc.position.iter());
-            self.velocity.extend(sc.velocity.iter());
-            self.thrust.extend(sc.thrust.iter());
-            self.fuel.push(sc.fuel);
-        }
+        let rows = s.spacecraft.iter();
+        self.push(
+            s.t,
+            &s.rotation_point,
+            rows.map(|c| (&c.position, &c.velocity, &c.thrust, c.fuel)),
+        );
     }
 
     fn push_snapshot(&mut self, s: &Snapshot) {
-        self.t.push(s.t);
-        self.rotation_point.extend(s.rotation_point.iter());
-        for sc in &s.spacecraft {
-            self.position.extend(sc.position.iter());
-            self.velocity.extend(sc.velocity.iter());
-            self.thrust.extend(sc.thrust.iter());
-            self.fuel.push(sc.fuel);
+        let rows = s.spacecraft.iter();
+        self.push(
+            s.t,
+            &s.rotation_point,
+            rows.map(|c| (&c.position, &c.velocity, &c.thrust, c.fuel)),
+        );
+    }
+
+    /// One row: the time, the point, and each spacecraft's position, velocity, thrust and fuel.
+    fn push<'a>(
+        &mut self,
+        t: f64,
+        rotation_point: &Vector3<f64>,
+        spacecraft: impl Iterator<Item = (&'a Vector3<f64>, &'a Vector3<f64>, &'a Vector3<f64>, f64)>,
+    ) {
+        self.t.push(t);
+        self.rotation_point.extend(rotation_point.iter());
+        for (position, velocity, thrust, fuel) in spacecraft {
+            self.position.extend(position.iter());
+            self.velocity.extend(velocity.iter());
+            self.thrust.extend(thrust.iter());
+            self.fuel.push(fuel);
         }
     }
 
@@ -104,7 +117,7 @@ pub fn simulate<'py>(
     let (series, names) = py
         .detach(|| {
             if closed_loop {
-                scene.check_kept_samples(scene.rotations.len())?;
+                scene.check_kept_samples()?;
             }
             let plan = scene.plan(&mut |_| {})?;
             let names: Vec<String> = plan.spacecraft.iter().map(|s| s.name.clone()).collect();

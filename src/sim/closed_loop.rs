@@ -78,10 +78,7 @@ pub fn simulate(
     on_rotation_done: &mut dyn FnMut(usize),
 ) -> SimulationResult {
     let mut samples: Vec<Sample> = Vec::new();
-    let mut keep = |rotation: Vec<Sample>, skip: usize| {
-        samples.extend(rotation.into_iter().skip(skip));
-    };
-    let (end, max_err) = fly_sampled(plan, options, on_rotation_done, &mut keep);
+    let (end, max_err) = fly_sampled(plan, options, on_rotation_done, &mut |s| samples.push(s));
     SimulationResult {
         timeline: SampledTimeline::new(info_for(plan), segments_for(plan), samples),
         dry: end.dry,
@@ -120,28 +117,14 @@ pub fn simulate_streaming(
     on_rotation_done: &mut dyn FnMut(usize),
     rows: &mut dyn FnMut(&[Sample]) -> std::io::Result<()>,
 ) -> std::io::Result<StreamedRun> {
-    let (mut count, mut failed, mut max_err) = (0, None, 0.0_f64);
-    // A later rotation's first sample repeats the last of the one before (as in `fly_sampled`).
-    let (mut any, mut rotation) = (false, None);
-    let mut hand_on = |r: &RotationPlan, sample: Sample| {
-        max_err = max_err.max(tracking_error(
-            std::slice::from_ref(&sample),
-            r,
-            plan.settings.model,
-        ));
-        let first = rotation != Some(r.index);
-        rotation = Some(r.index);
-        if (first && any) || failed.is_some() {
-            return;
+    let (mut count, mut failed) = (0, None);
+    let mut hand_on = |sample: Sample| {
+        if failed.is_none() {
+            count += 1;
+            failed = rows(std::slice::from_ref(&sample)).err();
         }
-        any = true;
-        count += 1;
-        failed = rows(std::slice::from_ref(&sample)).err();
     };
-    let start = FlightStart::planned(plan);
-    let mut done = |r: &RotationPlan, _| on_rotation_done(r.index);
-    let hooks = (&Hooks::NONE, None::<&mut NoNoise>);
-    let end = fly_rotations_into(plan, options, &start, hooks, &mut done, Some(&mut hand_on));
+    let (end, max_err) = fly_sampled(plan, options, on_rotation_done, &mut hand_on);
     if let Some(e) = failed {
         return Err(e);
     }
@@ -155,25 +138,30 @@ pub fn simulate_streaming(
     })
 }
 
-/// The flight of [`simulate`]: each rotation's samples go to `each` with how many of them to
-/// skip (a later rotation's first sample repeats the last of the one before); the flight's end
-/// and its largest tracking error come back.
+/// The flight of [`simulate`]: each sample goes to `each` as it is taken (a later rotation's
+/// first sample, which repeats the last of the one before, is left out); the flight's end and
+/// its largest tracking error come back.
 fn fly_sampled(
     plan: &ManeuverPlan,
     options: &SimulationOptions,
     on_rotation_done: &mut dyn FnMut(usize),
-    each: &mut dyn FnMut(Vec<Sample>, usize),
+    each: &mut dyn FnMut(Sample),
 ) -> (FlightEnd, f64) {
-    let start = FlightStart::planned(plan);
-    let (mut max_err, mut any) = (0.0_f64, false);
-    let mut one = |r: &RotationPlan, out: RotationOutcome| {
-        max_err = max_err.max(tracking_error(&out.samples, r, plan.settings.model));
-        on_rotation_done(r.index);
-        let skip = usize::from(any);
-        any |= out.samples.len() > skip;
-        each(out.samples, skip);
+    let (mut max_err, mut any, mut rotation) = (0.0_f64, false, None);
+    let mut sink = |r: &RotationPlan, sample: Sample| {
+        let model = plan.settings.model;
+        max_err = max_err.max(tracking_error(std::slice::from_ref(&sample), r, model));
+        let first = rotation != Some(r.index);
+        rotation = Some(r.index);
+        if !(first && any) {
+            any = true;
+            each(sample);
+        }
     };
-    let end = fly_rotations::<NoNoise>(plan, options, &start, &Hooks::NONE, None, &mut one);
+    let start = FlightStart::planned(plan);
+    let mut done = |r: &RotationPlan, _| on_rotation_done(r.index);
+    let hooks = (&Hooks::NONE, None::<&mut NoNoise>);
+    let end = fly_rotations_into(plan, options, &start, hooks, &mut done, Some(&mut sink));
     (end, max_err)
 }
 

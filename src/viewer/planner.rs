@@ -72,7 +72,7 @@ pub(crate) fn plan_scene(
         }
         _ => {
             if closed_loop {
-                scene.check_kept_samples(scene.rotations.len())?;
+                scene.check_kept_samples()?;
             }
             let plan = scene.plan(&mut |_| {})?;
             let timeline = Arc::from(scene.timeline(plan.clone(), closed_loop));
