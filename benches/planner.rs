@@ -10,9 +10,9 @@ use rayon::prelude::*;
 
 use pivot::sim::cost::{CostSpec, FuelModel, PlanarFormation, PulseHint};
 use pivot::sim::engine::Integration;
-use pivot::sim::model::{Cost, Model, PlanSettings, Search, Spacecraft};
+use pivot::sim::model::{Cost, Model, PlanSettings, Rotation, Search, Spacecraft};
 use pivot::sim::optimise::{local_minimum, nelder_mead_restarted, scan_box};
-use pivot::sim::plan::plan_rotation;
+use pivot::sim::plan::{RotationPlan, plan_rotation};
 use pivot::sim::profile::PulseEquation;
 
 #[path = "peer/formation.rs"]
@@ -63,22 +63,14 @@ fn small(c: &mut Criterion) {
         ("plan_global", Search::Global),
     ] {
         let s = settings(search);
-        g.bench_function(name, |b| {
-            b.iter(|| {
-                plan_rotation(
-                    black_box(&sc),
-                    &rot,
-                    &s,
-                    0,
-                    0.0,
-                    None,
-                    Integration::default(),
-                )
-                .unwrap()
-            })
-        });
+        g.bench_function(name, |b| b.iter(|| plan(black_box(&sc), &rot, &s)));
     }
     g.finish();
+}
+
+/// One rotation planned as the CLI plans it (first in its sequence, no dynamic point).
+fn plan(sc: &[Spacecraft], rot: &Rotation, s: &PlanSettings) -> RotationPlan {
+    plan_rotation(sc, rot, s, 0, 0.0, None, Integration::default()).unwrap()
 }
 
 /// The local plan (`plan_rotation`, `Search::Local`) of seeded random formations of N = 10^3 to
@@ -94,20 +86,7 @@ fn scaling(c: &mut Criterion) {
         g.sample_size(10)
             .warm_up_time(Duration::from_millis(500))
             .measurement_time(Duration::from_secs(3));
-        g.bench_function("plan_local", |b| {
-            b.iter(|| {
-                plan_rotation(
-                    black_box(&sc),
-                    &rot,
-                    &s,
-                    0,
-                    0.0,
-                    None,
-                    Integration::default(),
-                )
-                .unwrap()
-            })
-        });
+        g.bench_function("plan_local", |b| b.iter(|| plan(black_box(&sc), &rot, &s)));
         optimiser_alone(&mut g, &PlanarFormation::new(&sc, &rot.axis), n <= 100_000);
         g.finish();
     }

@@ -20,15 +20,25 @@ fn load(file: &str) -> (Scene, ManeuverPlan) {
     (scene, plan)
 }
 
-/// Runs `pivot export` into `dir`; the file's path and the command's output.
+/// Runs `pivot export` of the shipped scene `scene` into `dir`; the file's path and the
+/// command's output.
 fn export(
     dir: &Path,
     scene: &str,
     format: &str,
     extra: &[&str],
 ) -> (PathBuf, std::process::Output) {
+    export_file(dir, &scene_path(scene), format, extra)
+}
+
+/// [`export`] of the scene file at `scene`.
+fn export_file(
+    dir: &Path,
+    scene: &Path,
+    format: &str,
+    extra: &[&str],
+) -> (PathBuf, std::process::Output) {
     let out = dir.join(format!("out.{format}"));
-    let scene = scene_path(scene);
     let mut args = vec!["export", scene.to_str().unwrap(), "--format", format];
     args.extend(["--out", out.to_str().unwrap()]);
     args.extend(extra);
@@ -323,15 +333,7 @@ fn the_export_table_moves_the_epoch_and_the_origin() {
         + "\n[export]\nepoch = \"2030-02-28T23:59:59.5Z\"\ncenter_name = \"EARTH\"\nref_frame = \"EME2000\"\norigin = [7000e3, 0.0, 1000.0]\n";
     let scene = dir.join("placed.toml");
     std::fs::write(&scene, text).unwrap();
-    let out = dir.join("placed.oem");
-    let o = pivot(&[
-        "export",
-        scene.to_str().unwrap(),
-        "--format",
-        "oem",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let (out, o) = export_file(&dir, &scene, "oem", &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let (_, segs) = read_oem(&std::fs::read_to_string(&out).unwrap());
     assert!(
@@ -462,15 +464,7 @@ fn bad_input_is_one_line_with_status_2_and_no_file() {
         ("origin", "[1e13, 0.0, 0.0]"),
     ] {
         std::fs::write(&scene, format!("{text}\n[export]\n{field} = {value}\n")).unwrap();
-        let out = dir.join("x.oem");
-        let o = pivot(&[
-            "export",
-            scene.to_str().unwrap(),
-            "--format",
-            "oem",
-            "--out",
-            out.to_str().unwrap(),
-        ]);
+        let (_, o) = export_file(&dir, &scene, "oem", &[]);
         refused(&dir, &o, &format!("export.{field}"));
     }
 }

@@ -472,12 +472,18 @@ mod tests {
         let mut s = Standard::new(run_rng(7, 3), Distribution::Normal);
         let n = 200_000;
         let x: Vec<f64> = (0..n).map(|_| s.draw()).collect();
+        assert_truncated_unit_normal(&x);
+    }
+
+    /// Draws of the normal truncated at 4 sigma: inside the truncation, mean 0 and variance
+    /// 0.998930 (truncation lowers it by 0.0011) within 4 standard errors (of the mean 1/sqrt(n),
+    /// of the variance sqrt(2/n)).
+    fn assert_truncated_unit_normal(x: &[f64]) {
+        let n = x.len();
         let mean = x.iter().sum::<f64>() / n as f64;
         let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
         assert!(x.iter().all(|v| v.abs() <= TRUNCATION));
-        // 4 standard errors: of the mean 1/sqrt(n), of the variance sqrt(2/n).
         assert!(mean.abs() < 4.0 / (n as f64).sqrt(), "mean {mean}");
-        // Truncation at 4 sigma lowers the variance by 0.0011.
         assert!(
             (var - 0.998930).abs() < 4.0 * (2.0 / n as f64).sqrt(),
             "var {var}"
@@ -569,14 +575,8 @@ mod tests {
     fn noise_draws_have_unit_sigma_the_normals_tails_and_the_truncation() {
         let n = 400_000;
         let x = noise_draws(noise(7, 3, Distribution::Normal), n, 24);
-        let mean = x.iter().sum::<f64>() / n as f64;
-        let var = x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-        assert!(x.iter().all(|v| v.abs() <= TRUNCATION));
-        assert!(mean.abs() < 4.0 / (n as f64).sqrt(), "mean {mean}");
-        assert!(
-            (var - 0.998930).abs() < 4.0 * (2.0 / n as f64).sqrt(),
-            "var {var}"
-        );
+        assert_eq!(x.len(), n);
+        assert_truncated_unit_normal(&x);
         let beyond = |c: f64| x.iter().filter(|v| v.abs() > c).count() as f64 / n as f64;
         let p2 = 0.045_500_263_896_358_4 - 6.334e-5;
         assert!((beyond(2.0) - p2).abs() < 4.0 * (p2 / n as f64).sqrt());
