@@ -1,15 +1,19 @@
 //! The batched Monte Carlo engine (`fly_runs`, eight runs side by side in SIMD lanes) against the
 //! scalar closed loop (`fly_run`, one run alone): every record the same to the last bit, for each
 //! model's fuel norm and point motion, Hill dynamics, navigation noise and tanks that run dry,
-//! whichever runs share a batch.
+//! whichever runs share a batch, and with the step loop compiled for each instruction set the CPU
+//! has (`Simd`).
 
 mod common;
 
 use std::sync::atomic::AtomicBool;
 
 use pivot::scene::Scene;
+use pivot::sim::closed_loop::SimulationOptions;
 use pivot::sim::dispersion::Dispersions;
-use pivot::sim::montecarlo::{MonteCarloSpec, RunRecord, fly_run, fly_runs};
+use pivot::sim::montecarlo::wide::LANES;
+use pivot::sim::montecarlo::{MonteCarloSpec, RunRecord, Simd, fly_batch, fly_run, fly_runs};
+use pivot::sim::plan::ManeuverPlan;
 
 /// Every dispersion of the shipped Table 1 Monte Carlo scene.
 fn table1_dispersions() -> Dispersions {
@@ -23,6 +27,33 @@ fn bits(records: &[RunRecord]) -> Vec<String> {
     records.iter().map(|r| format!("{r:?}")).collect()
 }
 
+/// Runs `first..end` batched (by `fly_runs`, on the widest instruction set) and by `fly_batch`
+/// on each instruction set the CPU has, each against the runs flown alone.
+fn assert_batches_equal_alone(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    spec: &MonteCarloSpec,
+    first: u64,
+    end: u64,
+) -> Vec<RunRecord> {
+    let stop = AtomicBool::new(false);
+    let batched = fly_runs(plan, options, spec, first..end, &stop, &|| {});
+    let alone: Vec<RunRecord> = (first..end)
+        .map(|run| fly_run(plan, options, spec, run))
+        .collect();
+    assert_eq!(batched.len() as u64, end - first);
+    assert_eq!(bits(&batched), bits(&alone), "fly_runs");
+    let runs: Vec<u64> = (first..end).collect();
+    for simd in Simd::available() {
+        let on: Vec<RunRecord> = runs
+            .chunks(LANES)
+            .flat_map(|batch| fly_batch(plan, options, spec, batch, simd))
+            .collect();
+        assert_eq!(bits(&on), bits(&alone), "{simd:?}");
+    }
+    alone
+}
+
 /// `file` flown with `dispersions` (the scene's own where None) at 2000 RK4 steps: runs
 /// `first..end` batched against each flown alone.
 fn batched_equals_alone(file: &str, dispersions: Option<Dispersions>, first: u64, end: u64) {
@@ -34,13 +65,7 @@ fn batched_equals_alone(file: &str, dispersions: Option<Dispersions>, first: u64
         dispersions: dispersions.unwrap_or(scene.montecarlo.dispersions),
         ..scene.montecarlo
     };
-    let stop = AtomicBool::new(false);
-    let batched = fly_runs(&plan, &options, &spec, first..end, &stop, &|| {});
-    let alone: Vec<RunRecord> = (first..end)
-        .map(|run| fly_run(&plan, &options, &spec, run))
-        .collect();
-    assert_eq!(batched.len() as u64, end - first, "{file}");
-    assert_eq!(bits(&batched), bits(&alone), "{file}");
+    assert_batches_equal_alone(&plan, &options, &spec, first, end);
 }
 
 #[test]
@@ -79,14 +104,9 @@ fn tanks_that_run_dry_in_some_lanes_only_give_the_bits_of_runs_alone() {
     let scene = Scene::load(&path).unwrap();
     let plan = scene.plan(&mut |_| {}).unwrap();
     let options = scene.simulation_options();
-    let stop = AtomicBool::new(false);
-    let batched = fly_runs(&plan, &options, &scene.montecarlo, 0..16, &stop, &|| {});
-    let alone: Vec<RunRecord> = (0..16)
-        .map(|run| fly_run(&plan, &options, &scene.montecarlo, run))
-        .collect();
+    let alone = assert_batches_equal_alone(&plan, &options, &scene.montecarlo, 0, 16);
     let dry = alone.iter().filter(|r| r.dry_at[2].is_some()).count();
     assert!((3..=13).contains(&dry), "{dry} of 16 runs ran dry");
-    assert_eq!(bits(&batched), bits(&alone));
 }
 
 #[test]

@@ -278,21 +278,22 @@ impl NoiseWords {
     /// caller's SIMD features.
     #[inline(always)]
     pub fn candidate(&self, key: u64, j: u64) -> (f64, bool) {
-        let (mut x, mut taken) = ([0.0], [false]);
+        let (mut x, mut taken) = ([0.0], [0]);
         self.candidates(&[key], j, &mut x, &mut taken);
-        (x[0], taken[0])
+        (x[0], taken[0] != 0)
     }
 
-    /// [`NoiseWords::candidate`] of draw `j` of the runs keyed `keys`, one per lane: the words,
-    /// their uniforms and the values in separate loops of the same operation on every lane, so
-    /// that each loop vectorises (only the table lookups stay scalar).
+    /// [`NoiseWords::candidate`] of draw `j` of the runs keyed `keys`, one per lane, `taken`
+    /// as all-one bits (all-zero where rejected): the words, their uniforms and the values in
+    /// separate loops of the same operation on every lane, so that each loop vectorises (only
+    /// the table lookups stay scalar).
     #[inline(always)]
     pub fn candidates<const L: usize>(
         &self,
         keys: &[u64; L],
         j: u64,
         x: &mut [f64; L],
-        taken: &mut [bool; L],
+        taken: &mut [u64; L],
     ) {
         let mut bits = [0u64; L];
         for l in 0..L {
@@ -305,7 +306,7 @@ impl NoiseWords {
         if self.distribution == Distribution::Uniform {
             for l in 0..L {
                 x[l] = u[l] * 3.0_f64.sqrt();
-                taken[l] = true;
+                taken[l] = !0;
             }
             return;
         }
@@ -317,7 +318,7 @@ impl NoiseWords {
         }
         for l in 0..L {
             x[l] *= u[l];
-            taken[l] = x[l].abs() < edge[l];
+            taken[l] = ((x[l].abs() < edge[l]) as u64).wrapping_neg();
         }
     }
 }

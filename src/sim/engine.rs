@@ -31,10 +31,10 @@ pub fn thrust_norm(norm: FuelNorm, u: &Vector3<f64>, r: &Vector3<f64>, z: &Vecto
             let dn = d.norm();
             let rest = u - z * axial;
             if dn > 0.0 {
-                let radial_dir = d / dn;
-                let radial = rest.dot(&radial_dir);
-                let transverse = rest.dot(&z.cross(&radial_dir));
-                axial.abs() + radial.abs() + transverse.abs()
+                // |rest . d/|d|| + |rest . (z x d)/|d||, with one division instead of three.
+                let radial = rest.dot(&d);
+                let transverse = rest.dot(&z.cross(&d));
+                axial.abs() + (radial.abs() + transverse.abs()) / dn
             } else {
                 // On the axis radial and transverse are undefined: take any frame, the 2-norm of the
                 // in-plane part is the least it can be.
@@ -617,7 +617,8 @@ impl RotationRun<'_> {
             Some(_) => state.velocity(i),
         };
         dy.set_position(i, &v);
-        let a = u / mass;
+        // One division, not three (the lanes of `montecarlo` keep 1 / mass per run).
+        let a = u * (1.0 / mass);
         match step.dynamics.acceleration(&state.position(i), &v) {
             None => dy.set_velocity(i, &a),
             Some(extra) => dy.set_velocity(i, &(a + extra)),

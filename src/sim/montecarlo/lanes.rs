@@ -24,7 +24,8 @@ struct LaneTruth {
     /// Lanes with a misalignment, and its matrix (the identity elsewhere, never used there).
     misaligned: Mask,
     misalignment: M3,
-    mass: Wide,
+    /// 1 / the true mass, as the scalar engine computes it.
+    inverse_mass: Wide,
     /// gamma * burn-rate factor, negated: df/dt = burn * |T| (eq. 1).
     burn: Wide,
 }
@@ -33,18 +34,18 @@ impl LaneTruth {
     fn new(sc: &Spacecraft, i: usize, errors: &[RunErrors]) -> Self {
         let mut t = LaneTruth {
             thrust_scale: Wide::ZERO,
-            misaligned: [false; LANES],
+            misaligned: Mask::NONE,
             misalignment: M3([[Wide::ZERO; 3]; 3]),
-            mass: Wide::ZERO,
+            inverse_mass: Wide::ZERO,
             burn: Wide::ZERO,
         };
         for (l, e) in errors.iter().enumerate() {
             let truth = &e.truth[i];
             t.thrust_scale.0[l] = truth.thrust_scale;
-            t.mass.0[l] = truth.mass;
+            t.inverse_mass.0[l] = 1.0 / truth.mass;
             // The scalar engine's -gamma * (burn_rate * factor) * |T|, left to right.
             t.burn.0[l] = -sc.gamma * (sc.burn_rate * truth.burn_rate);
-            t.misaligned[l] = truth.misalignment.is_some();
+            t.misaligned.set(l, truth.misalignment.is_some());
             let m = truth
                 .misalignment
                 .unwrap_or_else(nalgebra::Matrix3::identity);
@@ -61,7 +62,11 @@ impl LaneTruth {
     #[inline(always)]
     fn delivered(&self, u: V3) -> V3 {
         let u = u * self.thrust_scale;
-        V3::select(self.misaligned, self.misalignment.mul(u), u)
+        if self.misaligned.all() {
+            self.misalignment.mul(u)
+        } else {
+            V3::select(self.misaligned, self.misalignment.mul(u), u)
+        }
     }
 }
 
@@ -75,15 +80,61 @@ struct Carry {
     worst: Vec<Wide>,
 }
 
-/// Flies `runs` (at most [`LANES`]) of the plan side by side, each as `fly_run` would, and gives
-/// their records in the order of `runs`.
+/// The instruction sets the step loop is compiled for. Each performs the same operations, so
+/// each gives the same bits.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Simd {
+    /// The target's baseline (SSE2 on x86-64).
+    Baseline,
+    /// Two registers per [`Wide`].
+    Avx2,
+    /// AVX-512 F, DQ and VL: one register per [`Wide`], and masks in mask registers.
+    Avx512,
+}
+
+impl Simd {
+    /// Every one this CPU can run, narrowest first.
+    pub fn available() -> Vec<Simd> {
+        let mut all = vec![Simd::Baseline];
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            if has!("avx2") {
+                all.push(Simd::Avx2);
+            }
+            if has!("avx512f") && has!("avx512dq") && has!("avx512vl") {
+                all.push(Simd::Avx512);
+            }
+        }
+        all
+    }
+
+    /// The widest this CPU has: the fastest (docs/performance.md).
+    pub fn widest() -> Simd {
+        static WIDEST: std::sync::OnceLock<Simd> = std::sync::OnceLock::new();
+        *WIDEST.get_or_init(|| {
+            *Simd::available()
+                .last()
+                .expect("the baseline is always there")
+        })
+    }
+}
+
+/// Flies `runs` (at most [`LANES`]) of the plan side by side, each as `fly_run` would, with the
+/// step loop compiled for `simd` (one of [`Simd::available`]), and gives their records in the
+/// order of `runs`.
 pub fn fly_batch(
     plan: &ManeuverPlan,
     options: &SimulationOptions,
     spec: &MonteCarloSpec,
     runs: &[u64],
+    simd: Simd,
 ) -> Vec<RunRecord> {
     assert!(!runs.is_empty() && runs.len() <= LANES);
+    assert!(
+        Simd::available().contains(&simd),
+        "{simd:?} is not on this CPU"
+    );
     // Spare lanes fly the last run again; their records are dropped.
     let mut errors: Vec<RunErrors> = (0..LANES)
         .map(|l| {
@@ -101,7 +152,7 @@ pub fn fly_batch(
     let mut noise = (sources.len() == LANES).then_some(&mut sources[..]);
     for r in &plan.rotations {
         let rotation = LaneRotation::new(plan, r, options, spec.dynamics, &truth);
-        rotation.fly(&mut carry, noise.as_deref_mut());
+        rotation.fly(&mut carry, noise.as_deref_mut(), simd);
     }
     (0..runs.len())
         .map(|l| record(plan, runs[l], &errors[l].start, &carry.end(l)))
@@ -135,7 +186,7 @@ impl Carry {
             velocities: self.velocities.iter().map(|v| v.lane(l)).collect(),
             fuel: self.fuel.iter().map(|f| f.0[l]).collect(),
             dry: self.dry[l].clone(),
-            worst_tracking: self.worst.iter().map(|w| w.0[l]).collect(),
+            worst_tracking: self.worst.iter().map(|w| w.0[l].sqrt()).collect(),
         }
     }
 }
@@ -177,8 +228,11 @@ struct Progress {
     tmp: Vec<Wide>,
     was_dry: Vec<Mask>,
     before: Vec<Wide>,
-    /// This step's navigation noise per spacecraft: position, velocity.
-    noise: Vec<[V3; 2]>,
+    /// This step's navigation noise: per spacecraft, position then velocity ([`noise_of`]).
+    noise: Vec<Wide>,
+    /// The lanes (bit l for lane l) of each of this step's noise draws that the fast path
+    /// rejected.
+    rejected: Vec<u8>,
 }
 
 impl<'a> LaneRotation<'a> {
@@ -246,14 +300,15 @@ impl<'a> LaneRotation<'a> {
             tmp: vec![Wide::ZERO; len],
             was_dry: c.fuel.iter().map(|f| f.le(0.0)).collect(),
             before: vec![Wide::ZERO; n],
-            noise: vec![[V3::ZERO; 2]; n],
+            noise: vec![Wide::ZERO; 6 * n],
+            rejected: vec![0; 6 * n],
         }
     }
 
     /// Integrates the rotation and leaves its end in `c` (`RotationRun::outcome`).
-    fn fly(&self, c: &mut Carry, noise: Option<&mut [NavNoise]>) {
+    fn fly(&self, c: &mut Carry, noise: Option<&mut [NavNoise]>, simd: Simd) {
         let mut p = self.start(c);
-        self.integrate(&mut p, c, noise);
+        self.integrate(&mut p, c, noise, simd);
         let n = self.spacecraft.len();
         for i in 0..n {
             c.positions[i] = V3::at(&p.y, layout::position(i));
@@ -266,12 +321,25 @@ impl<'a> LaneRotation<'a> {
         ));
     }
 
-    /// The step loop compiled for AVX2 where the CPU has it (detected at run time), for the
-    /// baseline otherwise: the same operations in wider registers, no FMA. (AVX-512 was slower
-    /// on this machine's Xeon: 8.4 against 6.3 ms per run, docs/performance.md.)
-    fn integrate(&self, p: &mut Progress, c: &mut Carry, noise: Option<&mut [NavNoise]>) {
+    /// The step loop compiled for `simd`: the same operations in wider registers, no FMA.
+    fn integrate(
+        &self,
+        p: &mut Progress,
+        c: &mut Carry,
+        noise: Option<&mut [NavNoise]>,
+        simd: Simd,
+    ) {
         #[cfg(target_arch = "x86_64")]
         {
+            #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
+            fn avx512(
+                r: &LaneRotation,
+                p: &mut Progress,
+                c: &mut Carry,
+                noise: Option<&mut [NavNoise]>,
+            ) {
+                r.integrate_body(p, c, noise)
+            }
             #[target_feature(enable = "avx2")]
             fn avx2(
                 r: &LaneRotation,
@@ -281,12 +349,26 @@ impl<'a> LaneRotation<'a> {
             ) {
                 r.integrate_body(p, c, noise)
             }
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the CPU has AVX2, checked just above.
-                return unsafe { avx2(self, p, c, noise) };
+            match simd {
+                // SAFETY: `fly_batch` takes only a `Simd` the CPU has (`Simd::available`).
+                Simd::Avx512 => return unsafe { avx512(self, p, c, noise) },
+                // SAFETY: as above.
+                Simd::Avx2 => return unsafe { avx2(self, p, c, noise) },
+                Simd::Baseline => {}
             }
         }
         self.integrate_body(p, c, noise)
+    }
+
+    /// Each spacecraft's largest distance from its template so far.
+    #[inline(always)]
+    fn track(&self, p: &Progress, c: &mut Carry) {
+        for i in 0..self.spacecraft.len() {
+            let off = V3::at(&p.y, layout::position(i)) - V3::at(&p.y, layout::template(i));
+            // The largest square, rooted at the end: sqrt is monotonic and correctly rounded,
+            // so this is the largest norm, bit for bit, with one square root a run.
+            c.worst[i] = c.worst[i].max(off.dot(off));
+        }
     }
 
     /// `RotationRun::integrate_phase` over every phase: phi'' fixed per phase, the noise drawn
@@ -300,17 +382,14 @@ impl<'a> LaneRotation<'a> {
             for k in 0..steps {
                 let t = a + k as f64 * dt;
                 if let Some(sources) = noise.as_deref_mut() {
-                    draw_noise(sources, &mut p.noise);
+                    draw_noise(sources, &mut p.noise, &mut p.rejected);
                 }
                 for i in 0..n {
                     p.before[i] = p.y[layout::fuel(i)];
                 }
                 self.rk4(p, t, dt, phase_acceleration, noise.is_some());
                 self.record_dry(p, c, t, dt);
-                for i in 0..n {
-                    let off = V3::at(&p.y, layout::position(i)) - V3::at(&p.y, layout::template(i));
-                    c.worst[i] = c.worst[i].max(off.norm());
-                }
+                self.track(p, c);
             }
         }
     }
@@ -353,7 +432,7 @@ impl<'a> LaneRotation<'a> {
     }
 
     #[inline(always)]
-    fn derivative(&self, t: f64, acc: f64, y: &[Wide], dy: &mut [Wide], noise: Option<&[[V3; 2]]>) {
+    fn derivative(&self, t: f64, acc: f64, y: &[Wide], dy: &mut [Wide], noise: Option<&[Wide]>) {
         let z = self.z;
         let (w, dw) = (z * self.profile.rate_at(t), z * acc);
         let stage = Stage {
@@ -366,7 +445,7 @@ impl<'a> LaneRotation<'a> {
         };
         self.point_derivative(&stage, y, dy);
         for i in 0..self.spacecraft.len() {
-            self.spacecraft_derivative(&stage, y, dy, i, noise.map(|all| &all[i]));
+            self.spacecraft_derivative(&stage, y, dy, i, noise.map(|all| noise_of(all, i)));
         }
     }
 
@@ -406,7 +485,7 @@ impl<'a> LaneRotation<'a> {
         y: &[Wide],
         dy: &mut [Wide],
         i: usize,
-        noise: Option<&[V3; 2]>,
+        noise: Option<[V3; 2]>,
     ) {
         let (sc, truth) = (&self.spacecraft[i], &self.truth[i]);
         let p = V3::at(y, layout::template(i));
@@ -418,7 +497,7 @@ impl<'a> LaneRotation<'a> {
         let (v_ref, a_ref) = reference(stage, p);
         // PD tracking of the measured state, saturated at tau_l, none from an empty tank.
         let (rm, vm) = match noise {
-            Some([dr, dv]) => (r + *dr, v + *dv),
+            Some([dr, dv]) => (r + dr, v + dv),
             None => (r, v),
         };
         let g = self.gains;
@@ -431,7 +510,7 @@ impl<'a> LaneRotation<'a> {
         // The dynamics see the delivered thrust and the true mass.
         let u = truth.delivered(u);
         v.put(dy, layout::position(i));
-        let a = u / truth.mass;
+        let a = u * truth.inverse_mass;
         let a = match self.dynamics {
             Dynamics::Free => a,
             Dynamics::Hill { mean_motion } => a + hill(mean_motion, r, v),
@@ -448,9 +527,12 @@ impl<'a> LaneRotation<'a> {
     fn record_dry(&self, p: &mut Progress, c: &mut Carry, t: f64, dt: f64) {
         for i in 0..self.spacecraft.len() {
             let fuel = &mut p.y[layout::fuel(i)];
+            if !fuel.le(0.0).any() {
+                continue;
+            }
             for l in 0..LANES {
                 let fi = &mut fuel.0[l];
-                if !p.was_dry[i][l] && *fi <= 0.0 {
+                if !p.was_dry[i].lane(l) && *fi <= 0.0 {
                     let before = p.before[i].0[l];
                     let s = if before > *fi {
                         before / (before - *fi)
@@ -458,7 +540,7 @@ impl<'a> LaneRotation<'a> {
                         1.0
                     };
                     *fi = 0.0;
-                    p.was_dry[i][l] = true;
+                    p.was_dry[i].set(l, true);
                     c.dry[l].push(DryEvent {
                         spacecraft: i,
                         name: self.spacecraft[i].name.clone(),
@@ -503,37 +585,48 @@ fn reference(stage: &Stage, p: V3) -> (V3, V3) {
 /// The step's navigation noise of every lane: the scalar engine's draws (spacecraft after
 /// spacecraft, position then velocity, each times its sigma). The lanes' keys differ but the
 /// draw's index is the same, so each draw is computed in every lane at once, without moving
-/// values between lanes; a draw the fast path rejects is redone in its lane, in the lane's order.
+/// values between lanes: first every draw's fast path, without a branch, then the rare draws it
+/// rejects, redone in their lane in the lane's order, then the sigmas.
 #[inline(always)]
-fn draw_noise(sources: &mut [NavNoise], out: &mut [[V3; 2]]) {
+fn draw_noise(sources: &mut [NavNoise], out: &mut [Wide], rejected: &mut [u8]) {
     let (words, base) = (sources[0].words(), sources[0].drawn());
     let (position, velocity) = sources[0].sigmas();
     let mut keys = [0u64; LANES];
     for l in 0..LANES {
         keys[l] = sources[l].words().key();
     }
-    let mut j = base;
-    for slot in out.iter_mut() {
-        for k in 0..6 {
-            let mut x = Wide::ZERO;
-            let mut taken = [false; LANES];
-            words.candidates(&keys, j, &mut x.0, &mut taken);
-            if taken.contains(&false) {
-                for l in 0..LANES {
-                    if !taken[l] {
-                        x.0[l] = sources[l].redo(j);
-                    }
-                }
+    let mut any = 0u8;
+    for (d, (x, r)) in out.iter_mut().zip(rejected.iter_mut()).enumerate() {
+        let mut taken = Mask::NONE;
+        words.candidates(&keys, base + d as u64, &mut x.0, &mut taken.0);
+        *r = !taken.bits();
+        any |= *r;
+    }
+    if any != 0 {
+        for (d, (x, &r)) in out.iter_mut().zip(rejected.iter()).enumerate() {
+            let mut r = r;
+            while r != 0 {
+                let l = r.trailing_zeros() as usize;
+                x.0[l] = sources[l].redo(base + d as u64);
+                r &= r - 1;
             }
-            let x = x * Wide::splat(if k < 3 { position } else { velocity });
-            let v = &mut slot[k / 3];
-            *[&mut v.x, &mut v.y, &mut v.z][k % 3] = x;
-            j += 1;
+        }
+    }
+    let (position, velocity) = (Wide::splat(position), Wide::splat(velocity));
+    for six in out.chunks_exact_mut(6) {
+        for (k, x) in six.iter_mut().enumerate() {
+            *x = *x * if k < 3 { position } else { velocity };
         }
     }
     for source in sources.iter_mut() {
-        source.advance(j - base);
+        source.advance(out.len() as u64);
     }
+}
+
+/// Spacecraft i's measured-minus-true position and velocity in this step's noise.
+#[inline(always)]
+fn noise_of(noise: &[Wide], i: usize) -> [V3; 2] {
+    [V3::at(noise, 6 * i), V3::at(noise, 6 * i + 3)]
 }
 
 /// `Dynamics::acceleration` of Hill's equations, lane by lane.
@@ -554,7 +647,7 @@ fn hill(n: f64, r: V3, v: V3) -> V3 {
 #[inline(always)]
 fn saturate(u: V3, cap: f64) -> V3 {
     let square = u.dot(u);
-    if !square.gt(0.999 * (cap * cap)).contains(&true) {
+    if !square.gt(0.999 * (cap * cap)).any() {
         return u;
     }
     let norm = square.sqrt();
@@ -569,12 +662,11 @@ fn thrust_norm(u: V3, r: V3, z: V3) -> Wide {
     let d = r - z * r.dot(z);
     let dn = d.norm();
     let rest = u - z * axial;
-    let radial_dir = d / dn;
-    let radial = rest.dot(radial_dir);
-    let transverse = rest.dot(z.cross(radial_dir));
-    let framed = axial.abs() + radial.abs() + transverse.abs();
+    let radial = rest.dot(d);
+    let transverse = rest.dot(z.cross(d));
+    let framed = axial.abs() + (radial.abs() + transverse.abs()) / dn;
     let off_axis = dn.gt(0.0);
-    if !off_axis.contains(&false) {
+    if off_axis.all() {
         return framed;
     }
     let on_axis = axial.abs() + rest.norm();

@@ -18,6 +18,7 @@ use super::plan::ManeuverPlan;
 
 pub mod campaign;
 mod lanes;
+pub use lanes::{Simd, fly_batch};
 pub mod wide;
 
 /// mu of the Earth (m^3/s^2, EGM96/WGS 84), for `orbit_radius`: n = sqrt(mu / r^3).
@@ -232,7 +233,7 @@ pub fn fly_runs(
             }
             let first = indices.start + b * lanes;
             let runs: Vec<u64> = (first..(first + lanes).min(indices.end)).collect();
-            let records = lanes::fly_batch(plan, options, spec, &runs);
+            let records = lanes::fly_batch(plan, options, spec, &runs, Simd::widest());
             records.iter().for_each(|_| tick());
             records
         })

@@ -12,7 +12,7 @@ use std::ops::{Add, Div, Mul, Sub};
 
 use nalgebra::Vector3;
 
-/// Runs flown side by side: 8 doubles, two AVX2 registers (4 lanes ran no faster, docs/performance.md).
+/// Runs flown side by side: 8 doubles, one AVX-512 register or two AVX2 registers.
 pub const LANES: usize = 8;
 
 /// One value per lane.
@@ -20,8 +20,74 @@ pub const LANES: usize = 8;
 #[repr(transparent)]
 pub struct Wide(pub [f64; LANES]);
 
-/// One condition per lane.
-pub type Mask = [bool; LANES];
+/// One condition per lane, as all-one or all-zero bits: the form a vector compare gives, so
+/// that a select is two bitwise operations (a mask of bools was rebuilt bit by bit).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mask(pub [u64; LANES]);
+
+impl Mask {
+    pub const NONE: Mask = Mask([0; LANES]);
+    pub const ALL: Mask = Mask([!0; LANES]);
+
+    /// Lane `l`'s condition.
+    #[inline(always)]
+    pub fn lane(&self, l: usize) -> bool {
+        self.0[l] != 0
+    }
+
+    #[inline(always)]
+    pub fn set(&mut self, l: usize, on: bool) {
+        self.0[l] = if on { !0 } else { 0 };
+    }
+
+    /// Bit l set where lane l's condition holds.
+    #[inline(always)]
+    pub fn bits(&self) -> u8 {
+        let mut b = 0;
+        for l in 0..LANES {
+            b |= ((self.0[l] & 1) as u8) << l;
+        }
+        b
+    }
+
+    /// Whether any lane's condition holds.
+    #[inline(always)]
+    pub fn any(&self) -> bool {
+        let mut or = 0;
+        for l in 0..LANES {
+            or |= self.0[l];
+        }
+        or != 0
+    }
+
+    /// Whether every lane's condition holds.
+    #[inline(always)]
+    pub fn all(&self) -> bool {
+        let mut and = !0;
+        for l in 0..LANES {
+            and &= self.0[l];
+        }
+        and != 0
+    }
+}
+
+impl std::ops::BitAnd for Mask {
+    type Output = Mask;
+    #[inline(always)]
+    fn bitand(self, o: Mask) -> Mask {
+        let mut m = [0; LANES];
+        for l in 0..LANES {
+            m[l] = self.0[l] & o.0[l];
+        }
+        Mask(m)
+    }
+}
+
+/// All ones where `c`.
+#[inline(always)]
+fn bits_of(c: bool) -> u64 {
+    (c as u64).wrapping_neg()
+}
 
 macro_rules! lanewise {
     ($tr:ident, $f:ident, $op:tt) => {
@@ -82,20 +148,20 @@ impl Wide {
 
     #[inline(always)]
     pub fn le(self, v: f64) -> Mask {
-        let mut m = [false; LANES];
+        let mut m = [0; LANES];
         for l in 0..LANES {
-            m[l] = self.0[l] <= v;
+            m[l] = bits_of(self.0[l] <= v);
         }
-        m
+        Mask(m)
     }
 
     #[inline(always)]
     pub fn gt(self, v: f64) -> Mask {
-        let mut m = [false; LANES];
+        let mut m = [0; LANES];
         for l in 0..LANES {
-            m[l] = self.0[l] > v;
+            m[l] = bits_of(self.0[l] > v);
         }
-        m
+        Mask(m)
     }
 
     /// `a` where `m`, else `b`: the branch of the scalar code, taken per lane.
@@ -103,7 +169,8 @@ impl Wide {
     pub fn select(m: Mask, a: Wide, b: Wide) -> Wide {
         let mut r = [0.0; LANES];
         for l in 0..LANES {
-            r[l] = if m[l] { a.0[l] } else { b.0[l] };
+            let (a, b, m) = (a.0[l].to_bits(), b.0[l].to_bits(), m.0[l]);
+            r[l] = f64::from_bits((a & m) | (b & !m));
         }
         Wide(r)
     }
