@@ -225,7 +225,6 @@ struct Stage {
 struct Progress {
     y: Vec<Wide>,
     k: [Vec<Wide>; 4],
-    tmp: Vec<Wide>,
     was_dry: Vec<Mask>,
     before: Vec<Wide>,
     /// This step's navigation noise: per spacecraft, position then velocity ([`noise_of`]).
@@ -297,7 +296,6 @@ impl<'a> LaneRotation<'a> {
         Progress {
             y,
             k: std::array::from_fn(|_| vec![Wide::ZERO; len]),
-            tmp: vec![Wide::ZERO; len],
             was_dry: c.fuel.iter().map(|f| f.le(0.0)).collect(),
             before: vec![Wide::ZERO; n],
             noise: vec![Wide::ZERO; 6 * n],
@@ -394,27 +392,23 @@ impl<'a> LaneRotation<'a> {
         }
     }
 
-    /// `engine::rk4_step`: the same stage inputs and the same weighted sum, one derivative call
-    /// site (it is large once inlined).
+    /// `engine::rk4_step`: the same stage inputs and the same weighted sum; two derivative call
+    /// sites (the state, then y + h k), each large once inlined.
     #[inline(always)]
     fn rk4(&self, p: &mut Progress, t: f64, dt: f64, phase_acceleration: f64, noisy: bool) {
         let half = 0.5 * dt;
         let times = [t, t + 0.5 * dt, t + 0.5 * dt, t + dt];
         let weights = [0.0, half, half, dt];
-        for s in 0..4 {
+        let noise = if noisy { Some(&p.noise[..]) } else { None };
+        self.derivative(times[0], phase_acceleration, &p.y[..], &mut p.k[0], noise);
+        for s in 1..4 {
             let (done, rest) = p.k.split_at_mut(s);
-            let input: &[Wide] = if s == 0 {
-                &p.y
-            } else {
-                // Over the state as plain doubles: one contiguous loop, which vectorises as it is
-                // (over the entries of Wide values the compiler vectorised across entries).
-                let (h, prev) = (weights[s], flat(&done[s - 1]));
-                for ((t, &yi), &ki) in flat_mut(&mut p.tmp).iter_mut().zip(flat(&p.y)).zip(prev) {
-                    *t = yi + h * ki;
-                }
-                &p.tmp
+            // y + h k is computed where the derivative reads it, not stored first.
+            let input = Staged {
+                y: &p.y,
+                k: &done[s - 1],
+                h: Wide::splat(weights[s]),
             };
-            let noise = if noisy { Some(&p.noise[..]) } else { None };
             self.derivative(times[s], phase_acceleration, input, &mut rest[0], noise);
         }
         let sixth = dt / 6.0;
@@ -432,15 +426,15 @@ impl<'a> LaneRotation<'a> {
     }
 
     #[inline(always)]
-    fn derivative(&self, t: f64, acc: f64, y: &[Wide], dy: &mut [Wide], noise: Option<&[Wide]>) {
+    fn derivative(&self, t: f64, acc: f64, y: impl Input, dy: &mut [Wide], noise: Option<&[Wide]>) {
         let z = self.z;
         let (w, dw) = (z * self.profile.rate_at(t), z * acc);
         let stage = Stage {
             z: V3::splat(&z),
             w: V3::splat(&w),
             dw: V3::splat(&dw),
-            r_r: V3::at(y, layout::POINT),
-            v_r: V3::at(y, layout::POINT_VELOCITY),
+            r_r: y.v3(layout::POINT),
+            v_r: y.v3(layout::POINT_VELOCITY),
             shared: self.fixed.map(|_| (w, dw)),
         };
         self.point_derivative(&stage, y, dy);
@@ -451,7 +445,7 @@ impl<'a> LaneRotation<'a> {
 
     /// `RotationRun::point_derivative` with `centre_of_unavailable_fuel_in_state` per lane.
     #[inline(always)]
-    fn point_derivative(&self, stage: &Stage, y: &[Wide], dy: &mut [Wide]) {
+    fn point_derivative(&self, stage: &Stage, y: impl Input, dy: &mut [Wide]) {
         let PointMotion::Dynamic(g) = self.motion else {
             V3::ZERO.put(dy, layout::POINT);
             V3::ZERO.put(dy, layout::POINT_VELOCITY);
@@ -462,7 +456,7 @@ impl<'a> LaneRotation<'a> {
         let (mut s, mut w) = (V3::ZERO, Wide::ZERO);
         let one = Wide::splat(1.0);
         for i in 0..n {
-            let (p, f) = (V3::at(y, layout::position(i)), y[layout::fuel(i)]);
+            let (p, f) = (y.v3(layout::position(i)), y.at(layout::fuel(i)));
             let dry = f.le(0.0);
             empty_sum = V3::select(dry, empty_sum + p, empty_sum);
             empty = Wide::select(dry, empty + one, empty);
@@ -482,17 +476,17 @@ impl<'a> LaneRotation<'a> {
     fn spacecraft_derivative(
         &self,
         stage: &Stage,
-        y: &[Wide],
+        y: impl Input,
         dy: &mut [Wide],
         i: usize,
         noise: Option<[V3; 2]>,
     ) {
         let (sc, truth) = (&self.spacecraft[i], &self.truth[i]);
-        let p = V3::at(y, layout::template(i));
+        let p = y.v3(layout::template(i));
         let (r, v, f) = (
-            V3::at(y, layout::position(i)),
-            V3::at(y, layout::velocity(i)),
-            y[layout::fuel(i)],
+            y.v3(layout::position(i)),
+            y.v3(layout::velocity(i)),
+            y.at(layout::fuel(i)),
         );
         let (v_ref, a_ref) = reference(stage, p);
         // PD tracking of the measured state, saturated at tau_l, none from an empty tank.
@@ -550,6 +544,43 @@ impl<'a> LaneRotation<'a> {
                 }
             }
         }
+    }
+}
+
+/// What a derivative reads: a state, or an RK4 stage's input y + h k computed entry by entry as
+/// it is read (the operations of `engine::rk4_step`'s stage input).
+trait Input: Copy {
+    fn at(self, i: usize) -> Wide;
+
+    #[inline(always)]
+    fn v3(self, i: usize) -> V3 {
+        V3 {
+            x: self.at(i),
+            y: self.at(i + 1),
+            z: self.at(i + 2),
+        }
+    }
+}
+
+impl Input for &[Wide] {
+    #[inline(always)]
+    fn at(self, i: usize) -> Wide {
+        self[i]
+    }
+}
+
+/// y + h k.
+#[derive(Clone, Copy)]
+struct Staged<'a> {
+    y: &'a [Wide],
+    k: &'a [Wide],
+    h: Wide,
+}
+
+impl Input for Staged<'_> {
+    #[inline(always)]
+    fn at(self, i: usize) -> Wide {
+        self.y[i] + self.h * self.k[i]
     }
 }
 
