@@ -323,6 +323,69 @@ impl NoiseWords {
     }
 }
 
+#[cfg(target_arch = "x86_64")]
+impl NoiseWords {
+    /// Whether these are draws of the normal, which [`NoiseWords::normal_candidates_avx512`]
+    /// computes.
+    pub fn normal(&self) -> bool {
+        self.distribution == Distribution::Normal
+    }
+
+    /// [`NoiseWords::candidates`] of the normal for eight lanes in AVX-512 registers: the same
+    /// integer and IEEE operations on each lane, so the same bits. The words, uniforms and the
+    /// test are vector operations; the table is read by eight pairs of scalar loads (two gathers
+    /// were slower on Zen 5, and the compiler's own vectorisation of `candidates` split the lanes
+    /// over three registers: 8.7 against 11 to 17 ns for eight draws). Bit l of the result is
+    /// lane l's `taken`.
+    ///
+    /// # Safety
+    ///
+    /// The CPU must have AVX-512 F and DQ.
+    #[target_feature(enable = "avx512f,avx512dq")]
+    #[inline]
+    pub fn normal_candidates_avx512(&self, keys: &[u64; 8], j: u64, x: &mut [f64; 8]) -> u8 {
+        use std::arch::x86_64::*;
+        debug_assert!(self.normal());
+        let word = |v: u64| _mm512_set1_epi64(v as i64);
+        // SAFETY: eight u64 are 64 readable bytes.
+        let key = unsafe { _mm512_loadu_si512(keys.as_ptr().cast()) };
+        // splitmix(key, j), lane by lane.
+        let z = _mm512_add_epi64(key, word(j.wrapping_add(1).wrapping_mul(SPLITMIX_GAMMA)));
+        let z = _mm512_xor_si512(z, _mm512_srli_epi64::<30>(z));
+        let z = _mm512_mullo_epi64(z, word(0xbf58_476d_1ce4_e5b9));
+        let z = _mm512_xor_si512(z, _mm512_srli_epi64::<27>(z));
+        let z = _mm512_mullo_epi64(z, word(0x94d0_49bb_1331_11eb));
+        let bits = _mm512_xor_si512(z, _mm512_srli_epi64::<31>(z));
+        // 2 unit52(bits) - 1.
+        let mantissa = _mm512_or_si512(_mm512_srli_epi64::<12>(bits), word(0x3ff0_0000_0000_0000));
+        let unit = _mm512_sub_pd(_mm512_castsi512_pd(mantissa), _mm512_set1_pd(1.0));
+        let u = _mm512_sub_pd(
+            _mm512_mul_pd(_mm512_set1_pd(2.0), unit),
+            _mm512_set1_pd(1.0),
+        );
+        let mut layer = [0u64; 8];
+        // SAFETY: eight u64 are 64 writable bytes.
+        unsafe { _mm512_storeu_si512(layer.as_mut_ptr().cast(), bits) };
+        let (mut width, mut edge) = ([0.0; 8], [0.0; 8]);
+        for l in 0..8 {
+            let i = (layer[l] & 0xff) as usize;
+            width[l] = self.table.x[i];
+            edge[l] = self.table.x[i + 1];
+        }
+        // SAFETY: eight f64 are 64 readable bytes.
+        let (width, edge) = unsafe {
+            (
+                _mm512_loadu_pd(width.as_ptr()),
+                _mm512_loadu_pd(edge.as_ptr()),
+            )
+        };
+        let v = _mm512_mul_pd(width, u);
+        // SAFETY: eight f64 are 64 writable bytes.
+        unsafe { _mm512_storeu_pd(x.as_mut_ptr(), v) };
+        _mm512_cmp_pd_mask::<_CMP_LT_OQ>(_mm512_abs_pd(v), edge)
+    }
+}
+
 /// A uniform in [0, 1) from the top 52 bits of a word, put into the mantissa of a number in
 /// [1, 2): integer operations and one subtraction, which vectorise where a conversion from a
 /// 64-bit integer (none in AVX2) would not.
@@ -549,6 +612,35 @@ mod tests {
         let mut x = vec![0.0; n];
         x.chunks_mut(block).for_each(|c| s.fill(c));
         x
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_avx512_fast_path_gives_the_portable_ones_bits() {
+        use std::arch::is_x86_feature_detected as has;
+        if !(has!("avx512f") && has!("avx512dq")) {
+            return;
+        }
+        let words = noise(3, 8, Distribution::Normal).words();
+        let keys: [u64; 8] =
+            std::array::from_fn(|l| noise(5, l as u64, Distribution::Normal).words().key);
+        let mut rejected = 0;
+        for j in 0..20_000 {
+            let (mut x, mut taken, mut y) = ([0.0; 8], [0; 8], [0.0; 8]);
+            words.candidates(&keys, j, &mut x, &mut taken);
+            // SAFETY: the CPU has AVX-512 F and DQ, checked above.
+            let mask = unsafe { words.normal_candidates_avx512(&keys, j, &mut y) };
+            for l in 0..8 {
+                assert_eq!(x[l].to_bits(), y[l].to_bits(), "draw {j}, lane {l}");
+                assert_eq!(taken[l] != 0, mask & (1 << l) != 0, "draw {j}, lane {l}");
+            }
+            rejected += (!mask).count_ones();
+        }
+        // About 1 % of the fast path's words are rejected: both branches are compared.
+        assert!(
+            (800..2400).contains(&rejected),
+            "{rejected} of 160 000 rejected"
+        );
     }
 
     #[test]

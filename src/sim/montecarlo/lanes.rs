@@ -8,7 +8,7 @@
 use nalgebra::Vector3;
 
 use super::super::closed_loop::{FlightEnd, SimulationOptions};
-use super::super::dispersion::{NavNoise, RunErrors, draw_run};
+use super::super::dispersion::{NavNoise, NoiseWords, RunErrors, draw_run};
 use super::super::engine::{
     DryEvent, Dynamics, FuelNorm, PdGains, PointMotion, layout, phase_grid,
 };
@@ -336,7 +336,7 @@ impl<'a> LaneRotation<'a> {
                 c: &mut Carry,
                 noise: Option<&mut [NavNoise]>,
             ) {
-                r.integrate_body(p, c, noise)
+                r.integrate_body::<true>(p, c, noise)
             }
             #[target_feature(enable = "avx2")]
             fn avx2(
@@ -345,7 +345,7 @@ impl<'a> LaneRotation<'a> {
                 c: &mut Carry,
                 noise: Option<&mut [NavNoise]>,
             ) {
-                r.integrate_body(p, c, noise)
+                r.integrate_body::<false>(p, c, noise)
             }
             match simd {
                 // SAFETY: `fly_batch` takes only a `Simd` the CPU has (`Simd::available`).
@@ -355,7 +355,7 @@ impl<'a> LaneRotation<'a> {
                 Simd::Baseline => {}
             }
         }
-        self.integrate_body(p, c, noise)
+        self.integrate_body::<false>(p, c, noise)
     }
 
     /// Each spacecraft's largest distance from its template so far.
@@ -372,7 +372,12 @@ impl<'a> LaneRotation<'a> {
     /// `RotationRun::integrate_phase` over every phase: phi'' fixed per phase, the noise drawn
     /// once per step and held over its four stages.
     #[inline(always)]
-    fn integrate_body(&self, p: &mut Progress, c: &mut Carry, mut noise: Option<&mut [NavNoise]>) {
+    fn integrate_body<const AVX512: bool>(
+        &self,
+        p: &mut Progress,
+        c: &mut Carry,
+        mut noise: Option<&mut [NavNoise]>,
+    ) {
         let n = self.spacecraft.len();
         for (a, b, steps) in phase_grid(&self.profile, self.steps) {
             let dt = (b - a) / steps as f64;
@@ -380,7 +385,7 @@ impl<'a> LaneRotation<'a> {
             for k in 0..steps {
                 let t = a + k as f64 * dt;
                 if let Some(sources) = noise.as_deref_mut() {
-                    draw_noise(sources, &mut p.noise, &mut p.rejected);
+                    draw_noise::<AVX512>(sources, &mut p.noise, &mut p.rejected);
                 }
                 for i in 0..n {
                     p.before[i] = p.y[layout::fuel(i)];
@@ -619,39 +624,54 @@ fn reference(stage: &Stage, p: V3) -> (V3, V3) {
 /// values between lanes: first every draw's fast path, without a branch, then the rare draws it
 /// rejects, redone in their lane in the lane's order, then the sigmas.
 #[inline(always)]
-fn draw_noise(sources: &mut [NavNoise], out: &mut [Wide], rejected: &mut [u8]) {
+fn draw_noise<const AVX512: bool>(sources: &mut [NavNoise], out: &mut [Wide], rejected: &mut [u8]) {
     let (words, base) = (sources[0].words(), sources[0].drawn());
     let (position, velocity) = sources[0].sigmas();
     let mut keys = [0u64; LANES];
     for l in 0..LANES {
         keys[l] = sources[l].words().key();
     }
+    let sigma = |d: usize| if d % 6 < 3 { position } else { velocity };
     let mut any = 0u8;
-    for (d, (x, r)) in out.iter_mut().zip(rejected.iter_mut()).enumerate() {
-        let mut taken = Mask::NONE;
-        words.candidates(&keys, base + d as u64, &mut x.0, &mut taken.0);
-        *r = !taken.bits();
+    for (d, (o, r)) in out.iter_mut().zip(rejected.iter_mut()).enumerate() {
+        let j = base + d as u64;
+        let mut x = Wide::ZERO;
+        *r = !candidates::<AVX512>(&words, &keys, j, &mut x);
+        *o = x * Wide::splat(sigma(d));
         any |= *r;
     }
     if any != 0 {
-        for (d, (x, &r)) in out.iter_mut().zip(rejected.iter()).enumerate() {
+        for (d, (o, &r)) in out.iter_mut().zip(rejected.iter()).enumerate() {
             let mut r = r;
             while r != 0 {
                 let l = r.trailing_zeros() as usize;
-                x.0[l] = sources[l].redo(base + d as u64);
+                o.0[l] = sources[l].redo(base + d as u64) * sigma(d);
                 r &= r - 1;
             }
-        }
-    }
-    let (position, velocity) = (Wide::splat(position), Wide::splat(velocity));
-    for six in out.chunks_exact_mut(6) {
-        for (k, x) in six.iter_mut().enumerate() {
-            *x = *x * if k < 3 { position } else { velocity };
         }
     }
     for source in sources.iter_mut() {
         source.advance(out.len() as u64);
     }
+}
+
+/// The fast path of draw `j` in every lane, and the lanes it took as bits: in AVX-512 registers
+/// where the step loop is compiled for AVX-512, else by the compiler's own vectorisation.
+#[inline(always)]
+fn candidates<const AVX512: bool>(
+    words: &NoiseWords,
+    keys: &[u64; LANES],
+    j: u64,
+    x: &mut Wide,
+) -> u8 {
+    #[cfg(target_arch = "x86_64")]
+    if AVX512 && words.normal() {
+        // SAFETY: AVX512 is set only in the step loop compiled for AVX-512 (`Simd::Avx512`).
+        return unsafe { words.normal_candidates_avx512(keys, j, &mut x.0) };
+    }
+    let mut taken = Mask::NONE;
+    words.candidates(keys, j, &mut x.0, &mut taken.0);
+    taken.bits()
 }
 
 /// Spacecraft i's measured-minus-true position and velocity in this step's noise.
