@@ -39,11 +39,12 @@ enum Command {
     },
     /// Fly the plan in closed loop (PD tracking, thrust saturation, fuel running out) and write the
     /// time series.
+    #[command(group(clap::ArgGroup::new("output").args(["csv", "json"]).required(true).multiple(true)))]
     Simulate {
         /// Scene file (TOML, see docs/scenes.md).
         scene: PathBuf,
         /// Write the time series as CSV to this file.
-        #[arg(long, value_name = "FILE", required_unless_present = "json")]
+        #[arg(long, value_name = "FILE")]
         csv: Option<PathBuf>,
         /// Write the time series as JSON to this file.
         #[arg(long, value_name = "FILE")]
@@ -122,10 +123,10 @@ struct MonteCarloArgs {
     #[arg(required = true)]
     scene: Option<PathBuf>,
     /// Runs (default: the scene's [dispersions] runs, else 1000).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     runs: Option<u64>,
     /// Seed of the draws (default: the scene's [dispersions] seed, else 0).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", allow_hyphen_values = true)]
     seed: Option<u64>,
     /// Print one JSON object instead of the table.
     #[arg(long)]
@@ -781,6 +782,15 @@ fn end_cleanly_on_signals() {
     });
 }
 
+/// A clap error (unknown flag, bad value, missing argument) on one line like every other bad input:
+/// its message and hints, without the usage and the pointer to --help.
+fn one_line(rendered: &str) -> String {
+    let lines = rendered.lines().map(str::trim).filter(|l| !l.is_empty());
+    let kept =
+        lines.take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"));
+    kept.collect::<Vec<_>>().join(" ")
+}
+
 fn main() -> ExitCode {
     // Mesa's loaders print "XDG_RUNTIME_DIR is invalid or not set" on headless machines; give them
     // a private one. Sound: nothing else runs yet, so no other thread reads the environment.
@@ -792,7 +802,18 @@ fn main() -> ExitCode {
             unsafe { std::env::set_var("XDG_RUNTIME_DIR", &dir) };
         }
     }
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help and --version, as clap writes them.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            let _ = writeln!(std::io::stderr(), "{}", one_line(&e.render().to_string()));
+            return ExitCode::from(2);
+        }
+    };
     end_cleanly_on_signals();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,

@@ -39,6 +39,55 @@ fn every_command_has_help() {
     }
 }
 
+/// The parser's own refusals are one line with status 2, naming the flag and what it takes, like
+/// every other bad input; help still prints whole.
+#[test]
+fn a_bad_flag_is_one_line_naming_it() {
+    let scene = "scenes/default.toml";
+    for (args, needles) in [
+        (vec!["plan", scene, "--jsn"], vec!["'--jsn'", "--json"]),
+        (
+            vec!["simulate", scene],
+            vec!["--csv <FILE>", "--json <FILE>"],
+        ),
+        (
+            vec!["montecarlo", scene, "--runs", "-3"],
+            vec!["'-3'", "--runs <N>"],
+        ),
+        (
+            vec!["montecarlo", scene, "--runs", "x"],
+            vec!["'x'", "--runs <N>"],
+        ),
+        (
+            vec!["render", scene, "--backend", "metal"],
+            vec!["'metal'", "--backend", "allowed: gl, vulkan, auto"],
+        ),
+        (
+            vec![
+                "figure",
+                "montecarlo",
+                scene,
+                "--out",
+                "f.png",
+                "--runs",
+                "-3",
+            ],
+            vec!["'-3'", "--runs <N>"],
+        ),
+        (vec!["frobnicate"], vec!["'frobnicate'"]),
+    ] {
+        let out = pivot(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.starts_with("error: "), "{args:?}: {err}");
+        for n in needles {
+            assert!(err.contains(n), "{args:?}: no {n} in {err}");
+        }
+        assert!(out.stdout.is_empty(), "{args:?}");
+    }
+}
+
 #[test]
 fn plan_json_has_the_promised_keys() {
     let out = pivot(&["plan", "scenes/jgcd-simulation-90deg-mu100.toml", "--json"]);

@@ -445,7 +445,7 @@ fn bad_input_is_one_line_with_status_2_and_no_file() {
     let (_, o) = export(&dir, "swarm-10000.toml", "oem", &["--step", "1"]);
     refused(&dir, &o, "states");
     let (_, o) = export(&dir, "default.toml", "kml", &[]);
-    assert_eq!(o.status.code(), Some(2));
+    refused(&dir, &o, "possible values: oem, aem, czml, gltf");
     let o = pivot(&[
         "export",
         scene_path("default.toml").to_str().unwrap(),

@@ -30,7 +30,12 @@ pub enum FigureCommand {
         #[arg(long, value_name = "WxH", value_parser = parse_size)]
         size: Option<(u32, u32)>,
         /// Which rotation of the sequence (1-based): the formation and fuel as it starts.
-        #[arg(long, value_name = "K", default_value_t = 1)]
+        #[arg(
+            long,
+            value_name = "K",
+            default_value_t = 1,
+            allow_hyphen_values = true
+        )]
         rotation: usize,
     },
     /// Fuel per spacecraft after the maneuver, several cases side by side (JGCD Figure 6, ACC
@@ -86,7 +91,7 @@ pub enum FigureCommand {
         #[arg(long, value_name = "FILE.png")]
         out: PathBuf,
         /// Runs (default: the scene's [dispersions] runs, else 1000).
-        #[arg(long, value_name = "N")]
+        #[arg(long, value_name = "N", allow_hyphen_values = true)]
         runs: Option<u64>,
         /// Also the same runs under the centroid, min-fuel and equalised points, one colour each
         /// (not for a [campaign] scene, which flies each of its strategies already).
