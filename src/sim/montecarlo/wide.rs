@@ -37,7 +37,7 @@ impl Mask {
 
     #[inline(always)]
     pub fn set(&mut self, l: usize, on: bool) {
-        self.0[l] = if on { !0 } else { 0 };
+        self.0[l] = bits_of(on);
     }
 
     /// Bit l set where lane l's condition holds.
