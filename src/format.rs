@@ -1,4 +1,5 @@
-//! Numbers as figures and the overlay print them, defined once.
+//! Numbers, masses and vectors as reports, figures, the overlay and the viewer print them,
+//! defined once.
 
 /// A number for a label: 3 significant digits, exponent form when very large or small; a dash
 /// where there is no number (a label never shows `inf` or `NaN`).
@@ -45,6 +46,56 @@ pub fn fmt_mu(mu: f64) -> String {
     } else {
         fmt_num(mu)
     }
+}
+
+/// A mass in kg with `sig` significant digits, never in exponent form (figures' labels); a dash
+/// where there is no number.
+///
+/// ```
+/// use pivot::format::fmt_kg_sig;
+/// assert_eq!(fmt_kg_sig(0.0014, 3), "0.00140");
+/// assert_eq!(fmt_kg_sig(39.99, 4), "39.99");
+/// ```
+pub fn fmt_kg_sig(v: f64, sig: i32) -> String {
+    if !v.is_finite() {
+        return "–".into();
+    }
+    if v == 0.0 {
+        return format!("{v}");
+    }
+    let decimals = (sig - 1 - v.abs().log10().floor() as i32).max(0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// A tank's mass in kg with decimals by its size (0 from 100 kg, 1 from 10 kg, else 3): the
+/// fuel panel's column, which keeps its width as the tank drains.
+///
+/// ```
+/// use pivot::format::fmt_kg;
+/// assert_eq!(fmt_kg(123.4), "123");
+/// assert_eq!(fmt_kg(2.5), "2.500");
+/// ```
+pub fn fmt_kg(x: f64) -> String {
+    if !x.is_finite() {
+        "–".into()
+    } else if x.abs() >= 100.0 {
+        format!("{x:.0}")
+    } else if x.abs() >= 10.0 {
+        format!("{x:.1}")
+    } else {
+        format!("{x:.3}")
+    }
+}
+
+/// A vector as `[x, y, z]` with `decimals` decimals: the one spelling of reports and panels.
+///
+/// ```
+/// use pivot::format::fmt_vec3;
+/// assert_eq!(fmt_vec3([1.0, -2.0, 0.5], 3), "[1.000, -2.000, 0.500]");
+/// ```
+pub fn fmt_vec3(v: impl Into<[f64; 3]>, decimals: usize) -> String {
+    let [x, y, z] = v.into();
+    format!("[{x:.decimals$}, {y:.decimals$}, {z:.decimals$}]")
 }
 
 #[cfg(test)]

@@ -16,7 +16,7 @@ use crate::sim::plan::{ManeuverPlan, RotationPlan};
 use crate::sim::snapshot::{Timeline, TimelineInfo};
 
 fn v3(v: &nalgebra::Vector3<f64>) -> String {
-    format!("[{:.3}, {:.3}, {:.3}]", v.x, v.y, v.z)
+    crate::format::fmt_vec3(*v, 3)
 }
 
 /// The plan as text: one block per rotation, then totals.

@@ -7,6 +7,7 @@ use plotters::style::text_anchor::{HPos, VPos};
 use super::colour::categorical;
 use super::draw::{self, LegendItem, Swatch, font_px, style};
 use super::{FigureError, Image, draw_error, fmt_mu, fmt_num};
+use crate::format::fmt_kg_sig;
 use crate::scene::Scene;
 
 pub const DEFAULT_SIZE: (u32, u32) = (720, 500);
@@ -135,15 +136,6 @@ fn label_cases(cases: &mut [FuelCase]) {
     }
 }
 
-/// A mass in kg with `sig` significant digits, never in exponent form.
-pub(crate) fn fmt_kg(v: f64, sig: i32) -> String {
-    if v == 0.0 || !v.is_finite() {
-        return format!("{v}");
-    }
-    let decimals = (sig - 1 - v.abs().log10().floor() as i32).max(0) as usize;
-    format!("{v:.decimals$}")
-}
-
 /// The title of the figure for these cases.
 pub fn default_title(cases: &[FuelCase]) -> String {
     let names: Vec<&str> = cases.iter().map(|c| c.scene_name.as_str()).collect();
@@ -264,8 +256,8 @@ fn legend_items(cases: &[FuelCase], quantity: Quantity) -> Vec<LegendItem> {
                 label: format!(
                     "{}: used {} kg in all, {} kg left",
                     c.label,
-                    fmt_kg(used, 3),
-                    fmt_kg(left, 4)
+                    fmt_kg_sig(used, 3),
+                    fmt_kg_sig(left, 4)
                 ),
             }
         })
@@ -393,8 +385,8 @@ mod tests {
 
     #[test]
     fn masses() {
-        assert_eq!(fmt_kg(0.0014, 3), "0.00140");
-        assert_eq!(fmt_kg(9.3, 3), "9.30");
-        assert_eq!(fmt_kg(39.99, 4), "39.99");
+        assert_eq!(fmt_kg_sig(0.0014, 3), "0.00140");
+        assert_eq!(fmt_kg_sig(9.3, 3), "9.30");
+        assert_eq!(fmt_kg_sig(39.99, 4), "39.99");
     }
 }

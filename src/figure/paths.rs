@@ -8,8 +8,8 @@ use plotters::style::text_anchor::{HPos, VPos};
 
 use super::colour::categorical;
 use super::draw::{self, EqualFrame, LegendItem, Swatch, font_px, style};
-use super::fuel::fmt_kg;
 use super::{FigureError, Image, draw_error, fmt_num};
+use crate::format::fmt_kg_sig;
 use crate::scene::Scene;
 use crate::sim::cost::plane_basis;
 use crate::sim::model::Model;
@@ -114,7 +114,7 @@ fn legend_items(p: &Paths, names: &[String], used: &[f64]) -> Vec<LegendItem> {
         .enumerate()
         .map(|(i, n)| LegendItem {
             swatch: Swatch::Line(categorical(i)),
-            label: format!("{n} (used {} kg)", fmt_kg(used[i], 3)),
+            label: format!("{n} (used {} kg)", fmt_kg_sig(used[i], 3)),
         })
         .collect();
     items.push(LegendItem {
@@ -224,7 +224,7 @@ fn titles(
         plan.rotations.len(),
         if plan.rotations.len() == 1 { "" } else { "s" },
         fmt_num(plan.duration()),
-        fmt_kg(total, 3)
+        fmt_kg_sig(total, 3)
     );
     let st2 = style(fs * 0.92, &BLACK, HPos::Center, VPos::Center);
     draw::text(

@@ -15,7 +15,7 @@ use super::palette::{
     AXIS_COLOR, BORESIGHT_COLOR, PATH_COLOR, TARGET_COLOR, THRUST_COLOR, phase_color,
 };
 use super::scene::{SWARM, SceneStatics};
-use crate::format::fmt_mu;
+use crate::format::{fmt_kg, fmt_mu};
 use crate::sim::snapshot::Snapshot;
 
 static FONT_SANS: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
@@ -99,18 +99,6 @@ pub(crate) fn group_thousands(x: f64) -> String {
         out.insert(0, '−');
     }
     out
-}
-
-fn fmt_kg(x: f64) -> String {
-    if !x.is_finite() {
-        "–".into()
-    } else if x.abs() >= 100.0 {
-        format!("{x:.0}")
-    } else if x.abs() >= 10.0 {
-        format!("{x:.1}")
-    } else {
-        format!("{x:.3}")
-    }
 }
 
 /// Fuel left and %, with as many decimals as it takes to see what was burnt (a quarter turn of

@@ -5,7 +5,7 @@ use super::*;
 use crate::sim::campaign::Strategy;
 
 fn fmt_v(v: &nalgebra::Vector3<f64>) -> String {
-    format!("({:.3}, {:.3}, {:.3})", v.x, v.y, v.z)
+    crate::format::fmt_vec3(*v, 3)
 }
 
 /// Retargets between ticks on a bar `px` wide: 1, 2 or 5 times a power of ten, so that ticks
