@@ -11,17 +11,14 @@
 //! Equation numbers in the code are the papers'; the misprints corrected and the modelling
 //! choices made are listed in `docs/errata.md`, cited as "docs/errata.md, item N".
 
-pub mod campaign_report;
 pub mod cli;
 pub mod export;
 pub mod figure;
 pub mod format;
+pub mod jobs;
 pub mod limits;
-pub mod montecarlo_report;
 pub mod output;
 pub mod render;
-pub mod render_job;
-pub mod render_setup;
 pub mod report;
 pub mod scene;
 pub mod sim;

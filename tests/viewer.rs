@@ -22,8 +22,8 @@ use std::process::Command;
 
 use common::snapshot::{Tolerance, compare, test_backend as backend};
 use common::{PIVOT, have_xvfb, pivot, scene_path, temp_dir, timeline_of};
+use pivot::jobs::RenderOverrides;
 use pivot::render::{CameraOptions, RenderOptions, Renderer};
-use pivot::render_setup::RenderOverrides;
 use pivot::scene::Scene;
 use pivot::sim::snapshot::Timeline;
 

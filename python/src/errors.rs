@@ -1,8 +1,10 @@
 //! pivot's errors as Python exceptions: bad input is `pivot.SceneError` (a `ValueError`) whose
-//! text is the command line's one line; a missing graphics adapter or a failed write is a
-//! `RuntimeError` or `OSError` with the renderer's own message.
+//! text names the file and field, or the keyword argument (`t=`, `size=`, `runs=`), and what is
+//! allowed; a missing graphics adapter or a failed write is a `RuntimeError` or `OSError` with
+//! the renderer's own message.
 
-use pivot::cli::CliError;
+use pivot::jobs::{JobError, Opt};
+use pivot::render::RenderError;
 use pyo3::create_exception;
 use pyo3::exceptions::{PyOSError, PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -11,8 +13,8 @@ create_exception!(
     pivot,
     SceneError,
     PyValueError,
-    "A scene or an argument that cannot be used. str(e) is the one line the pivot command line \
-     prints: the file (or the argument), the field and what is allowed."
+    "A scene or an argument that cannot be used. str(e) is one line: the file (or the \
+     argument), the field and what is allowed."
 );
 
 /// A scene that cannot be read, validated or planned.
@@ -20,21 +22,46 @@ pub fn scene_error(e: pivot::scene::SceneError) -> PyErr {
     SceneError::new_err(e.to_string())
 }
 
-/// Any failure of a command's path: exit status 2 (bad input) is a `SceneError`, a file that
-/// cannot be written an `OSError`, the rest (no graphics adapter, a device error) a
-/// `RuntimeError`.
-pub fn cli_error(e: CliError) -> PyErr {
-    let text = e.to_string();
-    match e {
-        _ if e.status() == 2 => SceneError::new_err(text),
-        CliError::Io { .. } | CliError::NoFolder { .. } | CliError::Output { .. } => {
-            PyOSError::new_err(text)
-        }
-        _ => PyRuntimeError::new_err(text),
+/// The keyword argument that stands for a job's option.
+fn argument_of(opt: Opt) -> &'static str {
+    match opt {
+        Opt::At => "t",
+        Opt::Backend => "backend",
+        Opt::ClosedLoop => "closed_loop",
+        Opt::Compare => "compare",
+        Opt::Duration => "duration",
+        Opt::Fps => "fps",
+        Opt::Frames => "frames",
+        Opt::Gif => "gif",
+        Opt::Mp4 => "mp4",
+        Opt::Out => "out",
+        Opt::Runs => "runs",
+        Opt::Seed => "seed",
+        Opt::Shard => "shard",
+        Opt::ShardFile => "files",
+        Opt::Size => "size",
+        Opt::Step => "step",
+        Opt::Strategy => "strategy",
     }
 }
 
-/// A keyword argument outside what pivot allows: `name value: reason`, as a flag's error reads.
+/// A job's failure: bad input (the scene, an argument) is a `SceneError`, a file that cannot be
+/// written an `OSError`, the rest (no graphics adapter, a device error) a `RuntimeError`.
+pub fn job_error(e: JobError) -> PyErr {
+    match e {
+        JobError::Option { opt, value, reason } => argument_error(argument_of(opt), value, &reason),
+        JobError::Render(RenderError::NoAdapter { .. }) => PyRuntimeError::new_err(format!(
+            "{e}; choose another with backend=\"gl\" or backend=\"vulkan\""
+        )),
+        e if e.is_bad_input() => SceneError::new_err(e.to_string()),
+        e @ (JobError::Io { .. } | JobError::NoFolder { .. } | JobError::Output { .. }) => {
+            PyOSError::new_err(e.to_string())
+        }
+        e => PyRuntimeError::new_err(e.to_string()),
+    }
+}
+
+/// A keyword argument outside what pivot allows: `name=value: reason`.
 pub fn argument_error(name: &str, value: impl std::fmt::Display, reason: &str) -> PyErr {
-    SceneError::new_err(format!("{name} {value}: {reason}"))
+    SceneError::new_err(format!("{name}={value}: {reason}"))
 }

@@ -1,20 +1,18 @@
-//! The commands whose output is JSON (`plan`, `campaign`, `montecarlo`): the same JSON the
-//! command line prints, read back with Python's `json` module, so that the keys and values are
-//! that JSON's and nothing else.
-
-use std::sync::atomic::AtomicBool;
+//! The commands whose output is JSON (`plan`, `campaign`, `montecarlo`): the library's jobs,
+//! their JSON read back with Python's `json` module, so that the keys and values are that JSON's
+//! and nothing else.
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
+use pivot::jobs::{CampaignJob, JobError, MonteCarloJob, MonteCarloOutcome, Opt, PlanJob, Quiet};
 use pivot::limits::MC_RUNS;
-use pivot::montecarlo_report::{Job, JobHeader, job_json};
+use pivot::report::montecarlo::{campaign_json, job_json};
 use pivot::scene::Scene;
-use pivot::sim::engine::Dynamics;
-use pivot::sim::montecarlo::{RunRecord, fly_nominal, fly_runs};
+use pivot::sim::montecarlo::RunRecord;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::errors::{argument_error, scene_error};
+use crate::errors::job_error;
 
 /// JSON text as Python values (dict, list, float, int, str, bool, None).
 fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
@@ -28,80 +26,61 @@ fn to_text(v: &serde_json::Value) -> String {
 /// `pivot plan --json`, planned without the GIL.
 pub fn plan<'py>(py: Python<'py>, scene: &Scene) -> PyResult<Bound<'py, PyAny>> {
     let text = py
-        .detach(|| {
-            let plan = scene.plan(&mut |_| {})?;
+        .detach(|| -> Result<String, JobError> {
+            let plan = PlanJob.run(scene, &Quiet)?;
             // The CLI's own writer; into memory it cannot fail (the plan's numbers are finite).
             let mut bytes = Vec::new();
             let _ = pivot::report::write_plan_json(scene, &plan, &mut bytes);
             Ok(String::from_utf8(bytes).unwrap_or_default())
         })
-        .map_err(scene_error)?;
+        .map_err(job_error)?;
     from_json(py, &text)
 }
 
 /// `pivot campaign --json` with the scene's strategies.
 pub fn campaign<'py>(py: Python<'py>, scene: &Scene) -> PyResult<Bound<'py, PyAny>> {
     let text = py
-        .detach(|| {
-            let result = scene.run_campaign(None, &|| {})?;
-            Ok(to_text(&pivot::campaign_report::campaign_json(&result)))
+        .detach(|| -> Result<String, JobError> {
+            let result = CampaignJob::default().run(scene, &Quiet)?;
+            Ok(to_text(&pivot::report::campaign::campaign_json(&result)))
         })
-        .map_err(scene_error)?;
+        .map_err(job_error)?;
     from_json(py, &text)
 }
 
-/// `pivot montecarlo --json` (a whole job, no shard, no comparison), plus its records.
+/// `pivot montecarlo --json` (a whole job, no shard, no comparison), plus a plain job's records.
+/// `runs` and `seed` are Python ints: a negative one is told as the argument it is.
 pub fn montecarlo<'py>(
     py: Python<'py>,
     scene: &Scene,
-    runs: Option<u64>,
-    seed: Option<u64>,
+    runs: Option<i64>,
+    seed: Option<i64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    if let Some(r) = runs {
-        MC_RUNS
-            .check(r)
-            .map_err(|a| argument_error("runs", r, &format!("allowed: {a}")))?;
-    }
-    let (text, job) = py
-        .detach(|| {
-            let job = fly_job(scene, runs, seed)?;
-            Ok((to_text(&job_json(&job)), job))
-        })
-        .map_err(scene_error)?;
-    let out = from_json(py, &text)?;
-    out.set_item(
-        "records",
-        records(py, &job.records, job.header.spacecraft.len())?,
-    )?;
-    Ok(out)
-}
-
-/// The job `pivot montecarlo` flies: the nominal runs and the dispersed ones, on rayon's threads.
-fn fly_job(
-    scene: &Scene,
-    runs: Option<u64>,
-    seed: Option<u64>,
-) -> Result<Job, pivot::scene::SceneError> {
-    let plan = scene.plan(&mut |_| {})?;
-    let mut spec = scene.montecarlo;
-    spec.runs = runs.unwrap_or(spec.runs);
-    spec.seed = seed.unwrap_or(spec.seed);
-    let options = scene.simulation_options();
-    let nominal = fly_nominal(&plan, &options, spec.dynamics);
-    let nominal_free_space = match spec.dynamics {
-        Dynamics::Free => nominal.clone(),
-        Dynamics::Hill { .. } => fly_nominal(&plan, &options, Dynamics::Free),
+    let whole = |opt: Opt, v: Option<i64>, allowed: String| {
+        v.map(|v| u64::try_from(v).map_err(|_| JobError::option(opt, v, allowed)))
+            .transpose()
     };
-    let never = AtomicBool::new(false);
-    let records = fly_runs(&plan, &options, &spec, 0..spec.runs, &never, &|| {});
-    Ok(Job {
-        header: JobHeader::new(scene, spec.seed, spec.runs),
-        records,
-        nominal,
-        nominal_free_space,
-        shard: None,
-        compare: Vec::new(),
-    })
+    let job = MonteCarloJob {
+        runs: whole(Opt::Runs, runs, format!("allowed: {MC_RUNS}")).map_err(job_error)?,
+        seed: whole(Opt::Seed, seed, "allowed: 0 to 2^64 - 1".into()).map_err(job_error)?,
+        ..MonteCarloJob::default()
+    };
+    let outcome = py
+        .detach(|| {
+            // No signal stops a job run from Python: the stop is never requested.
+            let stop = pivot::output::cooperative_stop();
+            job.run(scene, &stop, &Quiet).map(|(outcome, _)| outcome)
+        })
+        .map_err(job_error)?;
+    match outcome {
+        MonteCarloOutcome::Plain(job) => {
+            let out = from_json(py, &to_text(&job_json(&job)))?;
+            let n = job.header.spacecraft.len();
+            out.set_item("records", records(py, &job.records, n)?)?;
+            Ok(out)
+        }
+        MonteCarloOutcome::Campaign(job) => from_json(py, &to_text(&campaign_json(&job))),
+    }
 }
 
 /// The per-run values of `pivot montecarlo --csv` as arrays: (R,) per run, (R, N) per run and

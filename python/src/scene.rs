@@ -156,7 +156,7 @@ impl PyScene {
         backend: &str,
         closed_loop: bool,
     ) -> PyResult<Bound<'py, numpy::PyArray3<u8>>> {
-        let job = crate::render::Job::new(size, backend, closed_loop)?;
+        let job = crate::render::job(size, backend, closed_loop)?;
         crate::render::still(py, &self.scene, job, t)
     }
 
@@ -172,7 +172,7 @@ impl PyScene {
         backend: &str,
         closed_loop: bool,
     ) -> PyResult<String> {
-        let job = crate::render::Job::new(size, backend, closed_loop)?;
+        let job = crate::render::job(size, backend, closed_loop)?;
         crate::render::sequence(py, &self.scene, job, out, frames)
     }
 
@@ -188,8 +188,8 @@ impl PyScene {
     fn montecarlo<'py>(
         &self,
         py: Python<'py>,
-        runs: Option<u64>,
-        seed: Option<u64>,
+        runs: Option<i64>,
+        seed: Option<i64>,
     ) -> PyResult<Bound<'py, PyAny>> {
         crate::jobs::montecarlo(py, &self.scene, runs, seed)
     }

@@ -12,7 +12,7 @@ use super::engine::{
 use super::model::Model;
 use super::plan::{ManeuverPlan, RotationPlan, fuel_norm, point_gains};
 use super::snapshot::TimelineInfo;
-use super::timeline::{SampledTimeline, info_for, segments_for};
+use super::timeline::plan::{SampledTimeline, info_for, segments_for};
 
 /// Knobs of a closed-loop run.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -317,4 +317,15 @@ fn tracking_error(samples: &[Sample], r: &RotationPlan, model: Model) -> f64 {
         }
     }
     worst
+}
+
+/// The maneuver's time line: the plan as planned, or (with options) its closed-loop flight.
+pub fn maneuver_timeline(
+    plan: ManeuverPlan,
+    closed_loop: Option<&SimulationOptions>,
+) -> Box<dyn super::snapshot::Timeline> {
+    match closed_loop {
+        Some(options) => Box::new(simulate(&plan, options, &mut |_| {}).timeline),
+        None => super::timeline::plan::plan_timeline(plan),
+    }
 }

@@ -6,7 +6,7 @@ use nalgebra::{Rotation3, Unit, Vector3};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-use super::campaign::uniform_direction;
+use super::campaign::geometry::uniform_direction;
 use super::closed_loop::FlightStart;
 use super::engine::{NoiseSource, Truth};
 use super::model::{Spacecraft, UnknownName, named_choice};

@@ -190,8 +190,14 @@ pub fn quoted(words: &[&str]) -> String {
         .join(", ")
 }
 
-/// One spelling per variant, shared by the scene file, the command line (`clap::ValueEnum`), JSON
-/// and `Display`: `as_str` is the only place a variant's name is written.
+/// A choice spelled by one word per variant: what a scene file, a flag or a keyword argument
+/// accepts, in order (the command line lists them as its possible values).
+pub trait Named: Copy + std::str::FromStr<Err = UnknownName> + Send + Sync + 'static {
+    const NAMES: &'static [&'static str];
+}
+
+/// One spelling per variant, shared by the scene file, the command line, JSON and `Display`:
+/// `as_str` is the only place a variant's name is written.
 macro_rules! named_choice {
     ($ty:ident { $($variant:ident => $name:literal),+ $(,)? }) => {
         impl $ty {
@@ -210,7 +216,7 @@ macro_rules! named_choice {
 
         impl std::fmt::Display for $ty {
             fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.write_str(self.as_str())
+                f.pad(self.as_str())
             }
         }
 
@@ -229,19 +235,20 @@ macro_rules! named_choice {
             }
         }
 
-        impl clap::ValueEnum for $ty {
-            fn value_variants<'a>() -> &'a [Self] {
-                Self::ALL
-            }
-
-            fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-                Some(clap::builder::PossibleValue::new(self.as_str()))
-            }
+        impl $crate::sim::model::Named for $ty {
+            const NAMES: &'static [&'static str] = &[$($name),+];
         }
 
         impl serde::Serialize for $ty {
             fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
                 s.serialize_str(self.as_str())
+            }
+        }
+
+        impl<'de> serde::Deserialize<'de> for $ty {
+            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                let word = <std::borrow::Cow<'de, str>>::deserialize(d)?;
+                word.parse().map_err(serde::de::Error::custom)
             }
         }
     };
@@ -263,6 +270,26 @@ named_choice!(Model {
     Jgcd => "jgcd",
     AccFixed => "acc-fixed",
     AccDynamic => "acc-dynamic",
+});
+
+/// Where each retarget's rotation point goes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Strategy {
+    /// The formation's centroid (unweighted mean of the positions): the naive baseline.
+    Centroid,
+    /// The optimal point of J with mu = 0 (JGCD eq. 2 without its equalising term).
+    MinFuel,
+    /// The optimal point of J with the scene's mu and cost (JGCD eq. 2 or 3).
+    Equalised,
+    /// The ACC moving point: not available in a campaign (refused, docs/campaigns.md).
+    Dynamic,
+}
+
+named_choice!(Strategy {
+    Centroid => "centroid",
+    MinFuel => "min-fuel",
+    Equalised => "equalised",
+    Dynamic => "dynamic",
 });
 
 /// The fuel-equalising term of the cost.

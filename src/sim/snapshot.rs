@@ -5,8 +5,8 @@
 use nalgebra::{Rotation3, Unit, Vector3};
 use serde::Serialize;
 
-use super::campaign::Strategy;
 use super::model::Model;
+use super::model::Strategy;
 
 /// Phase of the bang-off-bang profile (JGCD eq. 7, ACC eq. 6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]

@@ -21,9 +21,9 @@ use clap::Args;
 
 pub use error::ViewerError;
 
+use crate::jobs::RenderOverrides;
 use crate::limits::{SizeError, WINDOW_SIZE};
 use crate::render::Backend;
-use crate::render_setup::RenderOverrides;
 use crate::scene::Scene;
 
 /// Options of `pivot view`.

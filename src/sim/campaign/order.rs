@@ -2,11 +2,11 @@
 //! fuel-independent surrogate of each leg and confirmed by flying the candidate order
 //! (docs/campaigns.md, "Optimised order").
 
-use super::{
-    CampaignError, CampaignSpec, Flight, Leg, Order, Retarget, Strategy, StrategyRun, centroid,
-    minimal_rotation,
-};
+use super::flight::{Flight, Leg};
+use super::geometry::{centroid, minimal_rotation};
+use super::spec::{CampaignError, CampaignSpec, Order, Retarget, StrategyRun};
 use crate::sim::engine::Integration;
+use crate::sim::model::Strategy;
 use crate::sim::model::{PlanSettings, Rotation, RotationPointChoice, Spacecraft};
 use crate::sim::plan::plan_rotation;
 

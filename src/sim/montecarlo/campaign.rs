@@ -9,13 +9,15 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use super::super::campaign::{CampaignResult, Strategy};
+use super::super::campaign::spec::CampaignResult;
 use super::super::closed_loop::{FlightEnd, FlightStart, SimulationOptions, fly_rotations};
 use super::super::dispersion::{NavNoise, draw_run};
 use super::super::engine::{Dynamics, Hooks, NoNoise, NoiseSource, Truth};
+use super::super::model::Strategy;
 use super::super::model::{PlanSettings, Spacecraft};
 use super::super::plan::ManeuverPlan;
-use super::{MonteCarloSpec, Stats, mean_ci95, wilson95};
+use super::spec::MonteCarloSpec;
+use super::stats::{Stats, mean_ci95, wilson95};
 
 /// One strategy's nominal campaign, ready to fly: its retargets as one-rotation plans (None for an
 /// empty retarget, which is done without burning).

@@ -15,8 +15,9 @@ use super::super::engine::{
 use super::super::model::{Model, Spacecraft};
 use super::super::plan::{ManeuverPlan, RotationPlan, fuel_norm, point_gains};
 use super::super::profile::Profile;
+use super::record::{RunRecord, record};
+use super::spec::MonteCarloSpec;
 use super::wide::{LANES, M3, Mask, V3, Wide};
-use super::{MonteCarloSpec, RunRecord, record};
 
 /// One spacecraft's drawn truth (`engine::Truth`) in every lane.
 struct LaneTruth {

@@ -3,8 +3,10 @@
 
 use nalgebra::{Rotation3, Unit, Vector3};
 
-use super::{Segment, info_for, rigid_states, segment_index, segments_for, spans};
-use crate::sim::campaign::{CampaignSpec, Strategy, StrategyRun, centroid};
+use super::plan::{Segment, info_for, rigid_states, segment_index, segments_for, spans};
+use crate::sim::campaign::geometry::centroid;
+use crate::sim::campaign::spec::{CampaignSpec, StrategyRun};
+use crate::sim::model::Strategy;
 use crate::sim::model::{Model, PlanSettings, Spacecraft};
 use crate::sim::plan::{ManeuverPlan, RotationPlan};
 use crate::sim::snapshot::{CampaignState, Phase, Snapshot, Timeline, TimelineInfo};

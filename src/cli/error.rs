@@ -1,13 +1,14 @@
 //! The command line's one error type: every failure of a `pivot` command, its one-line message
 //! (naming the flag where a flag's value is wrong) and its exit status (2: bad input, 1: anything
-//! else).
+//! else, 128 + N: signal N).
 
 use std::path::PathBuf;
 
 use crate::figure::FigureError;
-use crate::montecarlo_report::MergeError;
+use crate::jobs::{JobError, Opt};
 use crate::output::OutputError;
 use crate::render::RenderError;
+use crate::report::merge::MergeError;
 use crate::scene::SceneError;
 use crate::viewer::ViewerError;
 
@@ -107,6 +108,51 @@ impl From<RenderError> for CliError {
 impl From<OutputError> for CliError {
     fn from(e: OutputError) -> Self {
         RenderError::from(e).into()
+    }
+}
+
+/// The flag (or argument) that stands for a job's option on the command line.
+pub fn flag_of(opt: Opt) -> &'static str {
+    match opt {
+        Opt::At => "--at",
+        Opt::Backend => "--backend",
+        Opt::ClosedLoop => "--closed-loop",
+        Opt::Compare => "--compare",
+        Opt::Duration => "--duration",
+        Opt::Fps => "--fps",
+        Opt::Frames => "--frames",
+        Opt::Gif => "--gif",
+        Opt::Mp4 => "--mp4",
+        Opt::Out => "--out",
+        Opt::Runs => "--runs",
+        Opt::Seed => "--seed",
+        Opt::Shard => "--shard",
+        Opt::ShardFile => "FILE",
+        Opt::Size => "--size",
+        Opt::Step => "--step",
+        Opt::Strategy => "--strategy",
+    }
+}
+
+impl From<JobError> for CliError {
+    /// A job's option is told by its flag; every other failure keeps its own message.
+    fn from(e: JobError) -> Self {
+        match e {
+            JobError::Scene(e) => CliError::Scene(e),
+            JobError::Option { opt, value, reason } => CliError::Flag {
+                flag: flag_of(opt),
+                value,
+                reason,
+            },
+            JobError::Render(e) => e.into(),
+            JobError::Io { path, what, source } => CliError::Io { path, what, source },
+            JobError::NoFolder { path, folder } => CliError::NoFolder { path, folder },
+            JobError::Output { path, source } => CliError::Output { path, source },
+            JobError::Merge(e) => CliError::Merge(e),
+            JobError::Interrupted { signal, done, of } => {
+                CliError::Interrupted { signal, done, of }
+            }
+        }
     }
 }
 

@@ -6,8 +6,10 @@ use std::io::Write;
 use nalgebra::Vector3;
 use serde_json::{Value, json};
 
+use super::csv::csv_field;
 use crate::scene::Scene;
-use crate::sim::campaign::{CampaignResult, Strategy, StrategyRun};
+use crate::sim::campaign::{CampaignResult, StrategyRun};
+use crate::sim::model::Strategy;
 
 /// Least and greatest remaining fuel and their spread (kg).
 fn remaining(run: &StrategyRun) -> (f64, f64, f64) {
@@ -174,13 +176,4 @@ pub fn write_campaign_csv(result: &CampaignResult, w: &mut dyn Write) -> std::io
         }
     }
     Ok(())
-}
-
-/// A name quoted when it holds a comma, a quote or a line break.
-fn csv_field(name: &str) -> String {
-    if name.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", name.replace('"', "\"\""))
-    } else {
-        name.to_string()
-    }
 }

@@ -1,17 +1,13 @@
-//! The time-sampled result every front end reads: a snapshot at any t, cheap enough to query every
-//! frame while scrubbing (a binary search and a few multiplications per spacecraft).
-
-mod campaign;
-
-pub use campaign::{CampaignTimeline, StrategyNotListed, campaign_strategy};
+//! A plan as a time line: the closed form of a fixed point (JGCD eq. 7) or the samples of the
+//! dynamic point, with the segments, phases and fuel that every time line shares.
 
 use nalgebra::{Unit, Vector3};
 
-use super::engine::{Sample, rigid_reference};
-use super::model::{Model, Spacecraft};
-use super::plan::{ManeuverPlan, RotationPlan};
-use super::profile::Profile;
-use super::snapshot::{
+use crate::sim::engine::{Sample, rigid_reference};
+use crate::sim::model::{Model, Spacecraft};
+use crate::sim::plan::{ManeuverPlan, RotationPlan};
+use crate::sim::profile::Profile;
+use crate::sim::snapshot::{
     Phase, Positions, RigidPose, Snapshot, SpacecraftState, SparseSnapshot, Timeline, TimelineInfo,
 };
 
@@ -24,14 +20,14 @@ pub struct Segment {
     pub limiting_spacecraft: usize,
 }
 
-fn segment_index(segments: &[Segment], t: f64) -> usize {
+pub(super) fn segment_index(segments: &[Segment], t: f64) -> usize {
     segments
         .partition_point(|s| s.start <= t)
         .saturating_sub(1)
         .min(segments.len().saturating_sub(1))
 }
 
-fn spans(segments: &[Segment]) -> Vec<(f64, f64, Phase)> {
+pub(super) fn spans(segments: &[Segment]) -> Vec<(f64, f64, Phase)> {
     let mut out = Vec::new();
     for s in segments {
         let (t0, tw, tf) = (s.start, s.profile.pulse_width, s.profile.duration);
@@ -425,18 +421,5 @@ pub fn plan_timeline(plan: ManeuverPlan) -> Box<dyn Timeline> {
         Box::new(SampledTimeline::from_plan(&plan))
     } else {
         Box::new(PlanTimeline::new(plan))
-    }
-}
-
-/// The maneuver's time line: the plan as planned, or (with options) its closed-loop flight.
-pub fn maneuver_timeline(
-    plan: ManeuverPlan,
-    closed_loop: Option<&super::closed_loop::SimulationOptions>,
-) -> Box<dyn Timeline> {
-    match closed_loop {
-        Some(options) => {
-            Box::new(super::closed_loop::simulate(&plan, options, &mut |_| {}).timeline)
-        }
-        None => plan_timeline(plan),
     }
 }

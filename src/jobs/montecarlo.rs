@@ -1,0 +1,268 @@
+//! A Monte Carlo job: the plan (or each strategy's campaign) flown many times with drawn errors,
+//! whole or as one shard; and the merge of shards.
+
+use std::ops::Range;
+use std::path::PathBuf;
+
+use super::error::{JobError, Opt};
+use super::files::{check_writable, write_atomic};
+use super::plan::PlanJob;
+use super::progress::{Progress, Stage};
+use crate::limits::{MC_RUNS, MC_SHARDS};
+use crate::output::CooperativeStop;
+use crate::report::merge;
+use crate::report::montecarlo::{
+    self as mr, CampaignMonteCarlo, CampaignSetup, CompareEntry, ComparedPoint, JobHeader,
+    MonteCarloOutcome, MonteCarloResult,
+};
+use crate::scene::Scene;
+use crate::sim::engine::Dynamics;
+use crate::sim::model::Model;
+use crate::sim::montecarlo::campaign::{CampaignFlights, fly_campaign_nominal, fly_campaign_runs};
+use crate::sim::montecarlo::{
+    MonteCarloSpec, RunRecord, choice_settings, fly_nominal, fly_runs, shard_range,
+};
+use crate::sim::plan::ManeuverPlan;
+
+/// Shard `index` of `count` (1 <= index <= count): the runs floor((K-1) runs / N) to
+/// floor(K runs / N) - 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    pub index: u64,
+    pub count: u64,
+}
+
+impl Shard {
+    /// `K/N` as the command line writes it, checked.
+    pub fn parse(text: &str) -> Result<Shard, JobError> {
+        let bad = |why: String| JobError::option(Opt::Shard, text, why);
+        let (k, n) = text
+            .split_once('/')
+            .and_then(|(k, n)| Some((k.trim().parse::<u64>().ok()?, n.trim().parse::<u64>().ok()?)))
+            .ok_or_else(|| bad("expected K/N, two whole numbers, e.g. 1/4".into()))?;
+        MC_SHARDS
+            .check(n)
+            .map_err(|r| bad(format!("N (the number of shards) allowed: {r}")))?;
+        if !(1..=n).contains(&k) {
+            return Err(bad(format!("K (this shard) allowed: 1 to N ({n})")));
+        }
+        Ok(Shard { index: k, count: n })
+    }
+}
+
+/// `pivot montecarlo`: runs and seed (default: the scene's), one shard or the whole job, the
+/// rotation-point choices compared, the per-run CSV.
+#[derive(Clone, Debug, Default)]
+pub struct MonteCarloJob {
+    pub runs: Option<u64>,
+    pub seed: Option<u64>,
+    pub shard: Option<Shard>,
+    pub compare: bool,
+    pub csv: Option<PathBuf>,
+}
+
+impl MonteCarloJob {
+    /// The options checked before any work: runs, shard with compare, the CSV's folder.
+    pub fn check(&self) -> Result<(), JobError> {
+        if self.compare
+            && let Some(s) = self.shard
+        {
+            let why = "--compare flies whole jobs only (merge reads no comparison)";
+            return Err(JobError::option(
+                Opt::Shard,
+                format!("{}/{}", s.index, s.count),
+                why,
+            ));
+        }
+        if let Some(r) = self.runs {
+            MC_RUNS
+                .check(r)
+                .map_err(|a| JobError::option(Opt::Runs, r, format!("allowed: {a}")))?;
+        }
+        if let Some(p) = &self.csv {
+            check_writable(p)?;
+        }
+        Ok(())
+    }
+
+    /// Flies the job and writes its CSV. `stop` ends it early after the runs in progress: the
+    /// outcome then covers the runs done, and the second value is the error that says how
+    /// many (to report after the outcome).
+    pub fn run(
+        &self,
+        scene: &Scene,
+        stop: &CooperativeStop,
+        progress: &dyn Progress,
+    ) -> Result<(MonteCarloOutcome, Option<JobError>), JobError> {
+        self.check()?;
+        let mut spec = scene.montecarlo;
+        spec.runs = self.runs.unwrap_or(spec.runs);
+        spec.seed = self.seed.unwrap_or(spec.seed);
+        let range = self
+            .shard
+            .map_or(0..spec.runs, |s| shard_range(spec.runs, s.index, s.count));
+        let shard = self.shard.map(|s| (s.index, s.count));
+        let (outcome, done) = if scene.campaign.is_some() {
+            let job = self.fly_campaign(scene, &spec, range.clone(), stop, progress)?;
+            let job = CampaignMonteCarlo { shard, ..job };
+            if let Some(p) = &self.csv {
+                write_atomic(p, |w| mr::write_campaign_csv(&job, w))?;
+            }
+            let done = job.records.len();
+            (MonteCarloOutcome::Campaign(Box::new(job)), done)
+        } else {
+            let job = self.fly(scene, &spec, range.clone(), stop, progress)?;
+            let job = MonteCarloResult { shard, ..job };
+            if let Some(p) = &self.csv {
+                write_atomic(p, |w| mr::write_runs_csv(&job, w))?;
+            }
+            let done = job.records.len();
+            (MonteCarloOutcome::Plain(Box::new(job)), done)
+        };
+        let stopped = stop.signal().map(|signal| JobError::Interrupted {
+            signal,
+            done,
+            of: range.end - range.start,
+        });
+        Ok((outcome, stopped))
+    }
+
+    fn fly(
+        &self,
+        scene: &Scene,
+        spec: &MonteCarloSpec,
+        range: Range<u64>,
+        stop: &CooperativeStop,
+        progress: &dyn Progress,
+    ) -> Result<MonteCarloResult, JobError> {
+        let plan = PlanJob.run(scene, progress)?;
+        let options = scene.simulation_options();
+        let nominal = fly_nominal(&plan, &options, spec.dynamics);
+        let nominal_free_space = match spec.dynamics {
+            Dynamics::Free => nominal.clone(),
+            Dynamics::Hill { .. } => fly_nominal(&plan, &options, Dynamics::Free),
+        };
+        progress.begin(Stage::Runs, Some(range.end - range.start));
+        let tick = || progress.advance(1);
+        let records = fly_runs(&plan, &options, spec, range.clone(), stop.flag(), &tick);
+        let compare = match self.compare {
+            true => compare(scene, (&plan, &records), spec, range, stop, progress)?,
+            false => Vec::new(),
+        };
+        progress.end();
+        Ok(MonteCarloResult {
+            header: JobHeader::new(scene, spec.seed, spec.runs),
+            records,
+            nominal,
+            nominal_free_space,
+            shard: None,
+            compare,
+        })
+    }
+
+    /// A scene with `[campaign]`: each strategy's campaign planned once, then every run flies
+    /// each strategy's retargets in closed loop with the same drawn errors.
+    fn fly_campaign(
+        &self,
+        scene: &Scene,
+        spec: &MonteCarloSpec,
+        range: Range<u64>,
+        stop: &CooperativeStop,
+        progress: &dyn Progress,
+    ) -> Result<CampaignMonteCarlo, JobError> {
+        if self.compare {
+            let why = "a campaign flies each of its strategies already; drop --compare";
+            return Err(JobError::option(
+                Opt::Compare,
+                format!("with {}", scene.file),
+                why,
+            ));
+        }
+        let result = scene.run_campaign(None, &|| {})?;
+        let flights = CampaignFlights::new(&result, &scene.plan);
+        let options = scene.simulation_options();
+        let setup = CampaignSetup {
+            strategies: result.runs.iter().map(|r| r.strategy).collect(),
+            nominal_lifetime: flights.flights.iter().map(|f| f.nominal_lifetime).collect(),
+            reserve: flights.reserve,
+            nominal: fly_campaign_nominal(&flights, &options, spec.dynamics),
+        };
+        progress.begin(Stage::Runs, Some(range.end - range.start));
+        let tick = || progress.advance(1);
+        let records = fly_campaign_runs(&flights, &options, spec, range, stop.flag(), &tick);
+        progress.end();
+        Ok(CampaignMonteCarlo {
+            header: mr::campaign_header(scene, spec.seed, spec.runs),
+            setup,
+            records,
+            shard: None,
+        })
+    }
+}
+
+/// `--compare`: the scene's runs again under each rotation-point choice (each planned once),
+/// with the same draws: run i's errors depend on (seed, i) alone.
+fn compare(
+    scene: &Scene,
+    (plan, records): (&ManeuverPlan, &[RunRecord]),
+    spec: &MonteCarloSpec,
+    range: Range<u64>,
+    stop: &CooperativeStop,
+    progress: &dyn Progress,
+) -> Result<Vec<CompareEntry>, JobError> {
+    if scene.plan.model == Model::AccDynamic {
+        let why = "needs plan.model \"jgcd\" or \"acc-fixed\": the dynamic point is no choice";
+        return Err(JobError::option(
+            Opt::Compare,
+            format!("with {}", scene.file),
+            why,
+        ));
+    }
+    let mut plans = Vec::new();
+    for (strategy, settings) in choice_settings(&scene.plan, &scene.spacecraft) {
+        let mut s = scene.clone();
+        s.plan = settings;
+        plans.push((strategy, s.plan(&mut |_| {})?));
+    }
+    progress.set_len((range.end - range.start) * (1 + plans.len() as u64));
+    let options = scene.simulation_options();
+    let point = |p: &ManeuverPlan| {
+        p.rotations
+            .first()
+            .map_or([0.0; 3], |r| r.rotation_point.into())
+    };
+    let mut entries = vec![CompareEntry {
+        strategy: ComparedPoint::Scene,
+        rotation_point: point(plan),
+        records: records.to_vec(),
+    }];
+    let tick = || progress.advance(1);
+    entries.extend(plans.iter().map(|(strategy, p)| CompareEntry {
+        strategy: ComparedPoint::Choice(*strategy),
+        rotation_point: point(p),
+        records: fly_runs(p, &options, spec, range.clone(), stop.flag(), &tick),
+    }));
+    Ok(entries)
+}
+
+/// `pivot montecarlo merge`: the shards' `--json` files merged into their job.
+pub fn merge_shards(files: &[PathBuf]) -> Result<MonteCarloOutcome, JobError> {
+    let (mut plain, mut campaigns) = (Vec::new(), Vec::new());
+    for f in files {
+        let text = std::fs::read_to_string(f).map_err(|e| JobError::io(f, "read", e))?;
+        let name = f.display().to_string();
+        match merge::parse_any_shard(&name, &text)? {
+            MonteCarloOutcome::Plain(job) => plain.push((name, *job)),
+            MonteCarloOutcome::Campaign(job) => campaigns.push((name, *job)),
+        }
+        if !plain.is_empty() && !campaigns.is_empty() {
+            let why = "mixes campaign and plain shards; merge the shards of one job";
+            return Err(JobError::option(Opt::ShardFile, f.display(), why));
+        }
+    }
+    if campaigns.is_empty() {
+        return Ok(MonteCarloOutcome::Plain(Box::new(merge::merge(plain)?)));
+    }
+    let job = merge::merge_campaign(campaigns)?;
+    Ok(MonteCarloOutcome::Campaign(Box::new(job)))
+}
