@@ -3,20 +3,15 @@
 use std::fmt;
 use std::str::FromStr;
 
-use clap::ValueEnum;
-
 /// The wgpu backend of the headless renderer and the window.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Backend {
     /// OpenGL ES through EGL (Mesa llvmpipe on a machine without GPU).
-    #[value(name = "gl", alias = "gles", alias = "opengl")]
     Gl,
     /// Vulkan (Mesa lavapipe on a machine without GPU).
-    #[value(name = "vulkan", alias = "vk")]
     Vulkan,
     /// Vulkan if an adapter is found, else GL.
     #[default]
-    #[value(name = "auto")]
     Auto,
 }
 
@@ -26,13 +21,29 @@ pub enum Backend {
 pub struct UnknownBackend(pub String);
 
 impl Backend {
+    /// Every choice, in the order of the variants.
+    pub const ALL: &[Backend] = &[Self::Gl, Self::Vulkan, Self::Auto];
+    /// The one spelling of each choice, in the order of [`Self::ALL`].
+    pub const NAMES: &[&str] = &["gl", "vulkan", "auto"];
+    /// Other spellings that parse.
+    const ALIASES: &[(&str, Backend)] = &[
+        ("gles", Self::Gl),
+        ("opengl", Self::Gl),
+        ("vk", Self::Vulkan),
+    ];
+
+    /// The one spelling of this choice.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Gl => Self::NAMES[0],
+            Self::Vulkan => Self::NAMES[1],
+            Self::Auto => Self::NAMES[2],
+        }
+    }
+
     /// The names of the choices, as a message lists them: "gl, vulkan, auto".
     pub fn names() -> String {
-        let names: Vec<String> = Self::value_variants()
-            .iter()
-            .map(|b| b.to_string())
-            .collect();
-        names.join(", ")
+        Self::NAMES.join(", ")
     }
 
     /// The wgpu backends to open, in the order they are tried.
@@ -54,23 +65,24 @@ impl Backend {
     }
 }
 
-/// Parses a name or an alias of the `#[value]` attributes above (`gl`, `gles`, `opengl`,
-/// `vulkan`, `vk`, `auto`), in any case.
+/// Parses a name of [`Backend::NAMES`] or an alias (`gles`, `opengl`, `vk`), in any ASCII case.
 impl FromStr for Backend {
     type Err = UnknownBackend;
 
     fn from_str(s: &str) -> Result<Self, Self::Err> {
-        <Self as ValueEnum>::from_str(s, true).map_err(|_| UnknownBackend(s.to_string()))
+        let names = Self::ALL.iter().map(|&b| (b.name(), b));
+        names
+            .chain(Self::ALIASES.iter().copied())
+            .find(|(name, _)| name.eq_ignore_ascii_case(s))
+            .map(|(_, b)| b)
+            .ok_or_else(|| UnknownBackend(s.to_string()))
     }
 }
 
-/// The name of the `#[value]` attribute above: the one spelling.
+/// The one spelling ([`Backend::name`]).
 impl fmt::Display for Backend {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.to_possible_value() {
-            Some(v) => f.write_str(v.get_name()),
-            None => Ok(()),
-        }
+        f.write_str(self.name())
     }
 }
 
@@ -80,19 +92,19 @@ mod tests {
 
     #[test]
     fn names_and_aliases_parse_and_print_back() {
-        for b in Backend::value_variants() {
-            assert_eq!(b.to_string().parse::<Backend>(), Ok(*b));
-            let name = b.to_possible_value().unwrap();
-            assert_eq!(name.get_name(), b.to_string());
+        assert_eq!(Backend::ALL.len(), Backend::NAMES.len());
+        for (b, name) in Backend::ALL.iter().zip(Backend::NAMES) {
+            assert_eq!(b.to_string(), *name);
+            assert_eq!(name.parse::<Backend>(), Ok(*b));
         }
         for (s, b) in [
             ("GLES", Backend::Gl),
             ("opengl", Backend::Gl),
             ("vk", Backend::Vulkan),
+            ("VULKAN", Backend::Vulkan),
             ("Auto", Backend::Auto),
         ] {
             assert_eq!(s.parse::<Backend>(), Ok(b));
-            assert!(<Backend as ValueEnum>::from_str(s, true).is_ok(), "{s}");
         }
         assert_eq!(Backend::names(), "gl, vulkan, auto");
         let e = "metal".parse::<Backend>().unwrap_err();
