@@ -97,7 +97,7 @@ fn push_consts<F: bitflags::Flags<Bits = u32>>(out: &mut String, prefix: &str) {
 
 /// The flags as WGSL constants (`SPHERE_GHOST`, `LINE_ROUND_CAPS`, `FRAME_ORTHOGRAPHIC`, ...).
 pub(crate) fn wgsl_constants() -> String {
-    let mut s = String::from("// Generated from src/render/style.rs.\n");
+    let mut s = String::from("// Generated from src/render/cpu/style.rs.\n");
     push_consts::<SphereFlags>(&mut s, "SPHERE");
     push_consts::<LineFlags>(&mut s, "LINE");
     push_consts::<FrameFlags>(&mut s, "FRAME");
@@ -109,9 +109,9 @@ mod tests {
     use super::*;
 
     const SHADERS: [&str; 3] = [
-        include_str!("../../shaders/common.wgsl"),
-        include_str!("../../shaders/sphere.wgsl"),
-        include_str!("../../shaders/line.wgsl"),
+        include_str!("../../../shaders/common.wgsl"),
+        include_str!("../../../shaders/sphere.wgsl"),
+        include_str!("../../../shaders/line.wgsl"),
     ];
 
     #[test]

@@ -4,13 +4,17 @@ use std::sync::Arc;
 
 use image::RgbaImage;
 
-use super::frame::{Frame, FrameSnapshot};
-use super::gpu::{Readback, copyable_target};
-use super::painter::{FramePainter, TARGET_FORMAT};
-use super::scene::SceneStatics;
-use super::view::ViewTarget;
-use super::{Camera, CameraOptions, GpuContext, GpuInfo, Layers, RenderError, RenderOptions};
+use super::context::{GpuContext, GpuInfo, Readback, copyable_target};
+use super::formats::TARGET_FORMAT;
+use super::options::RenderOptions;
+use super::painter::FramePainter;
 use crate::limits::SWARM_POINT_CLOUD;
+use crate::render::cpu::camera::Camera;
+use crate::render::cpu::frame::{Frame, FrameSnapshot};
+use crate::render::cpu::options::{CameraOptions, Layers};
+use crate::render::cpu::scene::SceneStatics;
+use crate::render::cpu::view::ViewTarget;
+use crate::render::error::RenderError;
 use crate::sim::snapshot::{Timeline, TimelineInfo};
 
 struct Slot {

@@ -4,7 +4,7 @@
 
 use glam::{Mat4, Vec3, Vec4};
 
-use super::CameraOptions;
+use super::options::CameraOptions;
 use super::scene::{SceneStatics, axis_basis};
 
 /// The part of the image where the 3-D scene is framed (pixels, y down), the rest being left to

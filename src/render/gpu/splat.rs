@@ -4,13 +4,13 @@
 
 use glam::Vec3;
 
-use super::frame::Frame;
-use super::painter::DEPTH_FORMAT;
-use super::scene::SceneStatics;
-use super::style::wgsl_constants;
+use super::formats::DEPTH_FORMAT;
+use crate::render::cpu::frame::Frame;
+use crate::render::cpu::scene::SceneStatics;
+use crate::render::cpu::style::wgsl_constants;
 
-static POINTS_WGSL: &str = include_str!("../../shaders/points.wgsl");
-static RESOLVE_WGSL: &str = include_str!("../../shaders/splat_resolve.wgsl");
+static POINTS_WGSL: &str = include_str!("../../../shaders/points.wgsl");
+static RESOLVE_WGSL: &str = include_str!("../../../shaders/splat_resolve.wgsl");
 
 /// Points per workgroup of the splat pass (`@workgroup_size` in shaders/points.wgsl).
 const WORKGROUP: u32 = 64;

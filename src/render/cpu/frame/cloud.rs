@@ -4,51 +4,17 @@
 
 use glam::{Mat4, Vec3};
 
-use super::{Ctx, Frame, Label, TrailSpan, push_body, thrust_arrow};
+use super::bodies::{TrailSpan, push_body, thrust_arrow};
+use super::ctx::Ctx;
+use super::data::{Cloud, Frame, FuelRow, FuelSummary, Label};
 use crate::limits::SWARM_DRY_MARKERS;
-use crate::render::Layers;
-use crate::render::camera::Camera;
-use crate::render::lines::LineBatch;
-use crate::render::palette::rgba;
-use crate::render::scene::{CloudStatics, SceneStatics};
-use crate::render::style::{SphereFlags, SphereInstance};
+use crate::render::cpu::camera::Camera;
+use crate::render::cpu::lines::LineBatch;
+use crate::render::cpu::options::Layers;
+use crate::render::cpu::palette::rgba;
+use crate::render::cpu::scene::{CloudStatics, SceneStatics};
+use crate::render::cpu::style::{SphereFlags, SphereInstance};
 use crate::sim::snapshot::{Positions, RigidPose, SparseSnapshot};
-
-/// Every body of a swarm as a point.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Cloud {
-    /// Local positions at t = 0 ([`SceneStatics::start_pos`]) to local positions now.
-    pub transform: Mat4,
-    /// Each local position now, where the formation is not rigid (`transform` is then the
-    /// identity and these are drawn instead of the base).
-    pub positions: Option<Vec<Vec3>>,
-    /// The statics' cloud ([`CloudStatics::id`]): whose base positions to draw.
-    pub id: u64,
-    /// Where on screen the cloud can land (x, y, width, height in pixels; `None`: anywhere):
-    /// the only pixels its resolve pass needs to visit.
-    pub rect: Option<[u32; 4]>,
-}
-
-/// One row of a swarm's fuel panel.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FuelRow {
-    pub spacecraft: usize,
-    /// f_l(t) (kg).
-    pub fuel: f64,
-    pub dry: bool,
-}
-
-/// A swarm's fuel panel: its emptiest tanks and a summary of all (O(n), no sort of all).
-#[derive(Clone, Debug, PartialEq)]
-pub struct FuelSummary {
-    /// The emptiest tanks by fraction left, emptiest first (ties by index).
-    pub rows: Vec<FuelRow>,
-    /// Median fraction of the tank left (0 to 1).
-    pub median: f32,
-    /// Tanks that ran dry.
-    pub dry: usize,
-    pub n: usize,
-}
 
 /// Fraction of spacecraft `i`'s tank left (0 where unknown), as the overlay reads it.
 pub(crate) fn fuel_fraction(st: &SceneStatics, i: usize, fuel: f64) -> f32 {

@@ -16,7 +16,8 @@ use std::sync::{Arc, Mutex};
 
 use image::RgbaImage;
 
-use super::{Backend, RenderError};
+use super::backend::Backend;
+use crate::render::error::RenderError;
 
 /// What the renderer runs on, for logs and reports.
 #[derive(Clone, Debug, PartialEq, Eq)]

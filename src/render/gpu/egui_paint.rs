@@ -9,7 +9,7 @@ use std::collections::HashMap;
 use egui::epaint::{self, ClippedPrimitive, Primitive, TextureId, Vertex};
 use wgpu::util::DeviceExt;
 
-static OVERLAY_WGSL: &str = include_str!("../../shaders/overlay.wgsl");
+static OVERLAY_WGSL: &str = include_str!("../../../shaders/overlay.wgsl");
 
 struct Tex {
     texture: wgpu::Texture,
@@ -193,8 +193,12 @@ impl EguiPainter {
             label: Some("overlay"),
             source: wgpu::ShaderSource::Wgsl(OVERLAY_WGSL.into()),
         });
-        let (screen, screen_layout, screen_bg) =
-            super::gpu::uniform_binding(device, "overlay screen", 16, wgpu::ShaderStages::VERTEX);
+        let (screen, screen_layout, screen_bg) = super::context::uniform_binding(
+            device,
+            "overlay screen",
+            16,
+            wgpu::ShaderStages::VERTEX,
+        );
         let tex_layout = texture_layout(device);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("overlay"),
@@ -456,7 +460,8 @@ impl EguiPainter {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::{Backend, GpuContext, Readback};
+    use crate::render::gpu::backend::Backend;
+    use crate::render::gpu::context::{GpuContext, Readback, copyable_target};
 
     /// Paints `full` into a `w` x `h` target of `format` cleared to black; returns the image.
     fn paint_into(
@@ -471,7 +476,7 @@ mod tests {
         let free = p.set_textures_delta(device, queue, full.textures_delta);
         let prims = ctx.tessellate(full.shapes, full.pixels_per_point);
         p.upload(device, queue, &prims, w, h, full.pixels_per_point);
-        let tex = crate::render::copyable_target(device, "egui test", (w, h), format);
+        let tex = copyable_target(device, "egui test", (w, h), format);
         let view = tex.create_view(&Default::default());
         let mut readback = Readback::new(device, w, h, format);
         let mut enc = device.create_command_encoder(&Default::default());

@@ -7,9 +7,9 @@ use std::time::{Duration, Instant};
 
 use image::RgbaImage;
 
-use super::headless::PendingFrame;
-use super::{RenderError, Renderer};
+use super::headless::{PendingFrame, Renderer};
 use crate::output::{OutputError, SinkSpec, Sinks};
+use crate::render::error::RenderError;
 use crate::sim::snapshot::Timeline;
 
 /// How to render a sequence.

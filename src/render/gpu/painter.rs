@@ -1,30 +1,30 @@
-//! The GPU layer's frame painter: uploads a [`Frame`] (3-D instances and the egui overlay) and
-//! records it into any texture view: the offscreen target of [`super::Renderer`] or a window's
-//! surface.
+//! The GPU layer's frame painter: uploads a [`Frame`] (its 3-D instances, and the overlay's
+//! egui meshes and textures that the CPU layer made) and records it into any texture view: the
+//! offscreen target of [`Renderer`](crate::render::Renderer) or a window's surface.
 
 use glam::Vec3;
 
+use super::context::uniform_binding;
 use super::egui_paint::EguiPainter;
-use super::frame::Frame;
-use super::overlay;
-use super::scene::SceneStatics;
+use super::formats::DEPTH_FORMAT;
+use super::options::AntiAliasing;
 use super::splat::CloudPainter;
-use super::style::{FrameFlags, Globals, LineInstance, SphereInstance, wgsl_constants};
-use super::view::Projection;
-use super::{AntiAliasing, RenderError};
+use crate::render::cpu::frame::Frame;
+use crate::render::cpu::overlay::{egui_context, overlay_meshes};
+use crate::render::cpu::scene::SceneStatics;
+use crate::render::cpu::style::{
+    FrameFlags, Globals, LineInstance, SphereInstance, wgsl_constants,
+};
+use crate::render::cpu::view::Projection;
+use crate::render::error::RenderError;
 use crate::sim::snapshot::Snapshot;
 
-/// Format of the offscreen target. Colours are gamma-encoded by the shaders, as egui expects
-/// with a non-sRGB target; a window should use this format (or `Bgra8Unorm`) for its view too.
-pub const TARGET_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Clear colour of the frame (gamma-encoded): a deep navy.
 const BACKGROUND: [f64; 3] = [0.063, 0.082, 0.137];
-/// Format of the depth attachment of a frame's pass (see [`FramePainter::depth_view`]).
-pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
-static COMMON_WGSL: &str = include_str!("../../shaders/common.wgsl");
-static SPHERE_WGSL: &str = include_str!("../../shaders/sphere.wgsl");
-static LINE_WGSL: &str = include_str!("../../shaders/line.wgsl");
+static COMMON_WGSL: &str = include_str!("../../../shaders/common.wgsl");
+static SPHERE_WGSL: &str = include_str!("../../../shaders/sphere.wgsl");
+static LINE_WGSL: &str = include_str!("../../../shaders/line.wgsl");
 
 struct InstanceBuffer {
     buf: wgpu::Buffer,
@@ -252,7 +252,7 @@ impl FramePainter {
     /// `format` is the format of the views that the frames will be recorded into.
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, aa: AntiAliasing) -> Self {
         let sample_count = aa.sample_count();
-        let (globals, bgl, bind_group) = super::gpu::uniform_binding(
+        let (globals, bgl, bind_group) = uniform_binding(
             device,
             "pivot globals",
             std::mem::size_of::<Globals>() as u64,
@@ -270,7 +270,7 @@ impl FramePainter {
             sample_count,
         };
         let cloud = CloudPainter::new(device, format, sample_count);
-        let egui_ctx = overlay::egui_context();
+        let egui_ctx = egui_context();
         Self {
             format,
             aa,
@@ -419,7 +419,7 @@ impl FramePainter {
         }
     }
 
-    /// Runs egui over the overlay of `frame` and uploads its textures and meshes.
+    /// Runs egui over the overlay of `frame` (on the CPU) and uploads its textures and meshes.
     fn prepare_overlay(
         &mut self,
         (device, queue): (&wgpu::Device, &wgpu::Queue),
@@ -427,29 +427,16 @@ impl FramePainter {
         snap: &Snapshot,
         frame: &Frame,
     ) {
-        let lay = &frame.layout;
-        let mut raw = egui::RawInput {
-            screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, lay.size)),
-            max_texture_side: Some(device.limits().max_texture_dimension_2d as usize),
-            ..Default::default()
-        };
-        raw.viewports
-            .entry(egui::ViewportId::ROOT)
-            .or_default()
-            .native_pixels_per_point = Some(lay.ppp);
-        let full = self.egui_ctx.run_pass(raw, |ctx| {
-            let painter = ctx.layer_painter(egui::LayerId::background());
-            overlay::paint(&painter, frame, statics, snap);
-        });
-        let ppp = full.pixels_per_point;
+        let max_side = device.limits().max_texture_dimension_2d as usize;
+        let out = overlay_meshes(&self.egui_ctx, max_side, (statics, snap), frame);
         let free = self
             .egui_painter
-            .set_textures_delta(device, queue, full.textures_delta);
+            .set_textures_delta(device, queue, out.textures);
         self.pending_free.extend(free);
-        let prims = self.egui_ctx.tessellate(full.shapes, ppp);
         let (width, height) = (frame.view.width, frame.view.height);
+        let ppp = out.pixels_per_point;
         self.egui_painter
-            .upload(device, queue, &prims, width, height, ppp);
+            .upload(device, queue, &out.primitives, width, height, ppp);
     }
 
     /// Uploads `frame` (its instances, egui's overlay of `snap`, textures): what

@@ -3,8 +3,8 @@
 
 use egui::{Rect, Vec2, pos2, vec2};
 
-use super::Layers;
 use super::camera::Framing;
+use super::options::Layers;
 use super::scene::SWARM;
 
 /// Space between the panels and the image's edges (points).

@@ -3,8 +3,8 @@
 
 use super::camera::{Camera, CameraMove};
 use super::layout::{self, OverlayLayout};
+use super::options::{CameraOptions, Layers};
 use super::scene::SceneStatics;
-use super::{CameraOptions, Layers};
 
 /// How the camera projects.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
