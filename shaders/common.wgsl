@@ -1,6 +1,6 @@
 // Shared by every pivot shader: the per-frame uniforms and colour helpers.
 // Colours are written gamma-encoded into an Rgba8Unorm target (the same convention as egui).
-// The flag constants (SPHERE_*, LINE_*, FRAME_*) are generated from src/render/style.rs and put
+// The flag constants (SPHERE_*, LINE_*, FRAME_*) are generated from src/render/cpu/style.rs and put
 // before this file.
 
 struct Globals {
