@@ -3,7 +3,8 @@
 
 use std::io::Write;
 
-use super::{Header, Track, kvn_value};
+use super::header::{Header, kvn_value};
+use super::track::Track;
 
 /// Frame A is the `[export]` frame (the scene's axes), frame B the formation's body frame
 /// (`SC_BODY_1`, equal to A at t = 0); ATTITUDE_DIR = A2B: the quaternion turns A's axes onto B's,

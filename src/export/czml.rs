@@ -6,7 +6,8 @@ use std::io::Write;
 use nalgebra::Vector3;
 use serde_json::{Value, json};
 
-use super::{Header, Track};
+use super::header::Header;
+use super::track::Track;
 
 fn rgba(c: [f32; 3]) -> Value {
     let b = |x: f32| (x.clamp(0.0, 1.0) * 255.0).round() as u8;

@@ -7,7 +7,8 @@ use std::io::Write;
 use nalgebra::Vector3;
 use serde_json::{Value, json};
 
-use super::{Header, Track};
+use super::header::Header;
+use super::track::Track;
 
 const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;

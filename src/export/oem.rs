@@ -4,7 +4,8 @@ use std::io::Write;
 
 use nalgebra::Vector3;
 
-use super::{Header, Track, kvn_value};
+use super::header::{Header, kvn_value};
+use super::track::Track;
 
 /// Positions in km and velocities in km/s (the standard's units), in the `[export]` frame: the
 /// scene's position plus `origin`.
