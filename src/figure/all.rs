@@ -2,8 +2,10 @@
 
 use std::path::{Path, PathBuf};
 
+use super::error::{FigureError, load_scene};
 use super::fuel::Quantity;
-use super::{FigureError, Image, cost, fuel, load_scene, paths};
+use super::image::Image;
+use super::{cost, fuel, paths};
 use crate::scene::Scene;
 
 /// Which figure of which paper a job stands for.

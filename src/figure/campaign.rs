@@ -7,7 +7,9 @@ use plotters::style::text_anchor::{HPos, VPos};
 
 use super::colour::categorical;
 use super::draw::{self, LegendItem, Swatch, font_px, style};
-use super::{FigureError, Image, draw_error, fmt_num};
+use super::error::{FigureError, draw_error, load_scene};
+use super::image::Image;
+use crate::format::fmt_num;
 use crate::sim::campaign::{CampaignResult, Strategy};
 
 pub const DEFAULT_SIZE: (u32, u32) = (1200, 760);
@@ -316,7 +318,7 @@ fn lifetime_bars(
 
 /// `pivot figure campaign`: loads the scene, runs its campaign and draws it.
 pub fn figure(scene: &std::path::Path, size: (u32, u32)) -> Result<Image, FigureError> {
-    let scene = super::load_scene(scene)?;
+    let scene = load_scene(scene)?;
     let result = scene.run_campaign(None, &|| {})?;
     render(&CampaignFigure::new(&scene.name, &result), size)
 }

@@ -1,13 +1,14 @@
-//! The `pivot figure` subcommands (clap), delegated to from `src/main.rs`.
+//! The flag layer of `pivot figure`: the clap subcommands, which only turn the flags into a
+//! [`FigureJob`] (the figure module itself knows no flags).
 
 use std::path::PathBuf;
 
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Args, Subcommand};
 
-use super::fuel::Quantity;
-use super::{
-    FigureError, all, campaign, check_writable, cost, fuel, montecarlo, parse_size, paths,
-};
+use crate::figure::error::FigureError;
+use crate::figure::fuel::Quantity;
+use crate::figure::job::{FigureJob, parse_size};
 
 /// Draw the papers' figures as PNG images.
 #[derive(Args, Debug)]
@@ -51,7 +52,7 @@ pub enum FigureCommand {
         #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = parse_mu)]
         mu: Vec<f64>,
         /// Show the fuel left (f(t_f)) or the fuel used.
-        #[arg(long, value_enum, default_value_t = Quantity::Left)]
+        #[arg(long, value_parser = show_parser(), default_value_t = Quantity::Left)]
         show: Quantity,
         /// Image size in pixels.
         #[arg(long, value_name = "WxH", value_parser = parse_size)]
@@ -124,68 +125,80 @@ fn parse_mu(s: &str) -> Result<f64, BadMu> {
     }
 }
 
-/// Runs a figure command; returns what to print (the files written).
-pub fn run(args: &FigureArgs) -> Result<String, FigureError> {
-    match &args.figure {
-        FigureCommand::Cost {
-            scene,
-            out,
-            size,
-            rotation,
-        } => {
-            check_writable(out)?;
-            let img = cost::figure(scene, *rotation, size.unwrap_or(cost::DEFAULT_SIZE))?;
-            img.write_png(out)?;
-            Ok(format!("wrote {}\n", out.display()))
+/// `--show`'s values, each with what it shows.
+fn show_parser() -> impl TypedValueParser<Value = Quantity> {
+    let help = |q: Quantity| match q {
+        Quantity::Left => "f(t_f): the fuel left after the maneuver (ACC Figures 2 and 4)",
+        Quantity::Used => {
+            "f(t_0) - f(t_f): the fuel used (JGCD Figure 6, whose amounts are tiny beside 1 kg)"
         }
-        FigureCommand::Fuel {
-            scenes,
-            out,
-            mu,
-            show,
-            size,
-        } => {
-            check_writable(out)?;
-            let img = fuel::figure(scenes, mu, *show, size.unwrap_or(fuel::DEFAULT_SIZE))?;
-            img.write_png(out)?;
-            Ok(format!("wrote {}\n", out.display()))
-        }
-        FigureCommand::Paths { scene, out, size } => {
-            check_writable(out)?;
-            let img = paths::figure(scene, size.unwrap_or(paths::DEFAULT_SIZE))?;
-            img.write_png(out)?;
-            Ok(format!("wrote {}\n", out.display()))
-        }
-        FigureCommand::Campaign { scene, out, size } => {
-            check_writable(out)?;
-            let img = campaign::figure(scene, size.unwrap_or(campaign::DEFAULT_SIZE))?;
-            img.write_png(out)?;
-            Ok(format!("wrote {}\n", out.display()))
-        }
-        FigureCommand::Montecarlo {
-            scene,
-            out,
-            runs,
-            compare,
-            size,
-        } => {
-            if let Some(r) = runs {
-                crate::limits::MC_RUNS
-                    .check(*r)
-                    .map_err(|a| FigureError::Input(format!("--runs {r}: allowed: {a}")))?;
-            }
-            check_writable(out)?;
-            let size = size.unwrap_or(montecarlo::DEFAULT_SIZE);
-            let img = montecarlo::figure(scene, *runs, *compare, size)?;
-            img.write_png(out)?;
-            Ok(format!("wrote {}\n", out.display()))
-        }
-        FigureCommand::All { out, scenes } => {
-            let files = all::all(scenes, out)?;
-            Ok(files
-                .iter()
-                .map(|f| format!("wrote {}\n", f.display()))
-                .collect())
+    };
+    let values = Quantity::ALL
+        .iter()
+        .map(move |&q| PossibleValue::new(q.as_str()).help(help(q)));
+    PossibleValuesParser::new(values).try_map(|s| s.parse::<Quantity>())
+}
+
+impl FigureArgs {
+    /// The figure the flags ask for.
+    pub fn job(&self) -> FigureJob {
+        match &self.figure {
+            FigureCommand::Cost {
+                scene,
+                out,
+                size,
+                rotation,
+            } => FigureJob::Cost {
+                scene: scene.clone(),
+                out: out.clone(),
+                size: *size,
+                rotation: *rotation,
+            },
+            FigureCommand::Fuel {
+                scenes,
+                out,
+                mu,
+                show,
+                size,
+            } => FigureJob::Fuel {
+                scenes: scenes.clone(),
+                out: out.clone(),
+                mu: mu.clone(),
+                show: *show,
+                size: *size,
+            },
+            FigureCommand::Paths { scene, out, size } => FigureJob::Paths {
+                scene: scene.clone(),
+                out: out.clone(),
+                size: *size,
+            },
+            FigureCommand::Campaign { scene, out, size } => FigureJob::Campaign {
+                scene: scene.clone(),
+                out: out.clone(),
+                size: *size,
+            },
+            FigureCommand::Montecarlo {
+                scene,
+                out,
+                runs,
+                compare,
+                size,
+            } => FigureJob::Montecarlo {
+                scene: scene.clone(),
+                out: out.clone(),
+                runs: *runs,
+                compare: *compare,
+                size: *size,
+            },
+            FigureCommand::All { out, scenes } => FigureJob::All {
+                out: out.clone(),
+                scenes: scenes.clone(),
+            },
         }
     }
+}
+
+/// Runs a figure command; returns what to print (the files written).
+pub fn run(args: &FigureArgs) -> Result<String, FigureError> {
+    args.job().run()
 }

@@ -15,7 +15,9 @@ use rayon::prelude::*;
 
 use super::colour::{blend, rgb, viridis};
 use super::draw::{self, Area, EqualFrame, LegendItem, Swatch, font_px, style};
-use super::{FigureError, Image, draw_error, fmt_mu, fmt_num};
+use super::error::{FigureError, draw_error, load_scene};
+use super::image::Image;
+use crate::format::{fmt_mu, fmt_num};
 use crate::scene::Scene;
 use crate::sim::cost::{CostSpec, FuelModel, PlanarFormation};
 use crate::sim::model::{RotationPointChoice, Spacecraft};
@@ -603,7 +605,7 @@ pub fn figure(
     rotation: usize,
     size: (u32, u32),
 ) -> Result<Image, FigureError> {
-    let scene = super::load_scene(scene)?;
+    let scene = load_scene(scene)?;
     let case = cost_case(&scene, rotation)?;
     Ok(render(&case, size)?.0)
 }

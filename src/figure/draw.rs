@@ -7,7 +7,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::{FigureError, draw_error};
+use super::error::{FigureError, draw_error};
 
 pub type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 

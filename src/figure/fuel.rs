@@ -6,19 +6,54 @@ use plotters::style::text_anchor::{HPos, VPos};
 
 use super::colour::categorical;
 use super::draw::{self, LegendItem, Swatch, font_px, style};
-use super::{FigureError, Image, draw_error, fmt_mu, fmt_num};
-use crate::format::fmt_kg_sig;
+use super::error::{FigureError, draw_error, load_scene};
+use super::image::Image;
+use crate::format::{fmt_kg_sig, fmt_mu, fmt_num};
 use crate::scene::Scene;
+use crate::sim::model::UnknownName;
 
 pub const DEFAULT_SIZE: (u32, u32) = (720, 500);
 
 /// What the bars show.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
     /// f(t_f): the fuel left after the maneuver (ACC Figures 2 and 4).
     Left,
     /// f(t_0) - f(t_f): the fuel used (JGCD Figure 6, whose amounts are tiny beside 1 kg).
     Used,
+}
+
+impl Quantity {
+    /// Every variant, in declaration order.
+    pub const ALL: &'static [Quantity] = &[Quantity::Left, Quantity::Used];
+    /// Every spelling, in the order of [`Self::ALL`].
+    pub const NAMES: &'static [&'static str] = &["left", "used"];
+
+    /// The one spelling of this choice (flags, labels).
+    pub fn as_str(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+}
+
+impl std::fmt::Display for Quantity {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+impl std::str::FromStr for Quantity {
+    type Err = UnknownName;
+
+    fn from_str(s: &str) -> Result<Self, UnknownName> {
+        Self::ALL
+            .iter()
+            .copied()
+            .find(|v| v.as_str() == s)
+            .ok_or_else(|| UnknownName {
+                given: s.to_string(),
+                allowed: Self::NAMES,
+            })
+    }
 }
 
 /// One case: the fuel of each spacecraft before and after a planned scene.
@@ -357,7 +392,7 @@ pub fn figure(
 ) -> Result<Image, FigureError> {
     let scenes: Vec<Scene> = scenes
         .iter()
-        .map(|p| super::load_scene(p))
+        .map(|p| load_scene(p))
         .collect::<Result<_, _>>()?;
     let cases = cases(&scenes, mus)?;
     render(&cases, quantity, &default_title(&cases), size)
@@ -381,6 +416,14 @@ mod tests {
             "ACC dynamic point"
         );
         assert_eq!(common_prefix(&["one name"]), "one name");
+    }
+
+    #[test]
+    fn quantity_names() {
+        for &q in Quantity::ALL {
+            assert_eq!(q.as_str().parse::<Quantity>().unwrap(), q);
+        }
+        assert!("both".parse::<Quantity>().is_err());
     }
 
     #[test]

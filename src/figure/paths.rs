@@ -8,8 +8,9 @@ use plotters::style::text_anchor::{HPos, VPos};
 
 use super::colour::categorical;
 use super::draw::{self, EqualFrame, LegendItem, Swatch, font_px, style};
-use super::{FigureError, Image, draw_error, fmt_num};
-use crate::format::fmt_kg_sig;
+use super::error::{FigureError, draw_error, load_scene};
+use super::image::Image;
+use crate::format::{fmt_kg_sig, fmt_num};
 use crate::scene::Scene;
 use crate::sim::cost::plane_basis;
 use crate::sim::model::Model;
@@ -239,7 +240,7 @@ const POINT: RGBColor = RGBColor(235, 35, 35);
 
 /// `pivot figure paths`: loads, plans and renders.
 pub fn figure(scene: &std::path::Path, size: (u32, u32)) -> Result<Image, FigureError> {
-    let scene = super::load_scene(scene)?;
+    let scene = load_scene(scene)?;
     let plan = scene.plan(&mut |_| {})?;
     render(&scene, &plan, size)
 }

@@ -8,10 +8,12 @@ use std::sync::atomic::AtomicBool;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::super::colour::{blend, categorical, rgb};
-use super::super::draw::{self, LegendItem, Swatch, style};
-use super::super::{FigureError, Image, draw_error, fmt_num};
-use super::{Chart, chart, draw_box, page, sorted, span};
+use super::chart::{Chart, chart, draw_box, page, sorted, span};
+use crate::figure::colour::{blend, categorical, rgb};
+use crate::figure::draw::{self, LegendItem, Swatch, style};
+use crate::figure::error::{FigureError, draw_error};
+use crate::figure::image::Image;
+use crate::format::fmt_num;
 use crate::scene::Scene;
 use crate::sim::campaign::Strategy;
 use crate::sim::montecarlo::campaign::{
