@@ -10,12 +10,11 @@
 //! - [`montecarlo`]: the distributions of a Monte Carlo job.
 //!
 //! Each figure is drawn into an [`Image`] (RGB, 8 bits) and written as PNG by [`Image::write_png`].
-//! A [`FigureJob`] names one figure with its options, and [`FigureJob::run`] makes it; [`cli`] only
-//! turns `pivot figure`'s flags into a job.
+//! A [`FigureJob`] names one figure with its options, and [`FigureJob::run`] makes it; the
+//! command line only turns `pivot figure`'s flags into a job.
 
 pub mod all;
 pub mod campaign;
-pub mod cli;
 mod colour;
 pub mod cost;
 mod draw;
@@ -26,7 +25,6 @@ mod job;
 pub mod montecarlo;
 pub mod paths;
 
-pub use cli::{FigureArgs, run};
 pub use error::{FigureError, load_scene};
 pub use image::{Image, ReadPngError, check_writable};
 pub use job::{FigureJob, parse_size};
