@@ -1003,3 +1003,132 @@ fn a_strategy_the_scene_does_not_list_is_refused() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A rectangle `[x0, y0, x1, y1]` of a layout JSON.
+fn rect4(v: &serde_json::Value) -> [f64; 4] {
+    let a = v
+        .as_array()
+        .unwrap_or_else(|| panic!("not a rectangle: {v}"));
+    [0, 1, 2, 3].map(|i| a[i].as_f64().unwrap())
+}
+
+/// At the default 1280x800, for every shipped scene (with a spacecraft selected, so that its
+/// panel shows too): every widget of the side panel lies in the panel's column, inside the
+/// window; the 3-D view ends where the panel begins, and the fuel panel drawn on it is clear of
+/// the side panel. Measured from the rectangles egui placed the widgets in (`layout-json`).
+#[test]
+fn the_side_panel_fits_the_window_for_every_shipped_scene() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = temp_dir("layout");
+    let mut scenes: Vec<_> = std::fs::read_dir(scene_path("."))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    scenes.sort();
+    assert!(scenes.len() >= 20, "{scenes:?}");
+    let mut wrong = Vec::new();
+    for scene in &scenes {
+        let out = dir.join("layout.json");
+        let script = format!("1 select 0\n3 layout-json {}\n4 quit\n", out.display());
+        let v = view_json(scene, &script, &dir, "1280x800", &[&out]).remove(0);
+        let name = scene.file_name().unwrap().to_string_lossy().to_string();
+        let window = v["window"][0].as_f64().unwrap();
+        assert_eq!(window, 1280.0, "{name}: {v}");
+        let side = rect4(&v["side_panel"]);
+        let widgets = v["side_widgets"].as_array().unwrap();
+        assert!(widgets.len() > 20, "{name}: only {} widgets", widgets.len());
+        for w in widgets.iter().map(rect4) {
+            if w[2] > window + 0.5 || w[2] > side[2] + 0.5 || w[0] < side[0] - 0.5 {
+                wrong.push(format!("{name}: widget {w:?} outside the panel {side:?}"));
+            }
+        }
+        let [vx, _, vw, _] = view_rect(&v);
+        if f64::from(vx + vw) > side[0] + 1.0 {
+            wrong.push(format!(
+                "{name}: the 3-D view ends at {} under the panel {side:?}",
+                vx + vw
+            ));
+        }
+        if !v["fuel_panel"].is_null() {
+            let fuel = rect4(&v["fuel_panel"]);
+            if fuel[2] > side[0] || fuel[2] > f64::from(vx + vw) {
+                wrong.push(format!(
+                    "{name}: the fuel panel {fuel:?} reaches the side panel {side:?}"
+                ));
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `pivot view --help` lists the script's commands, all of them: each one it lists is one the
+/// parser takes (a script of it alone is not refused as unknown), and none is left out.
+#[test]
+fn the_help_lists_every_script_command() {
+    let out = pivot(&["view", "--help"]);
+    assert!(out.status.success());
+    let help = String::from_utf8_lossy(&out.stdout);
+    let start = help
+        .find("Commands:")
+        .expect("the --script help lists the commands");
+    // One command a line, its effect indented under it, down to the next option.
+    let lines: Vec<&str> = help[start..].lines().skip(1).collect();
+    let indent = |l: &str| l.len() - l.trim_start().len();
+    let first = indent(lines[0]);
+    let listed: Vec<&str> = lines
+        .iter()
+        .take_while(|l| !l.trim().is_empty() && indent(l) >= first)
+        .filter(|l| indent(l) == first)
+        .filter_map(|l| l.split_whitespace().next())
+        .collect();
+    let all = [
+        "time",
+        "play",
+        "pause",
+        "speed",
+        "click",
+        "dblclick",
+        "drag",
+        "scroll",
+        "key",
+        "mu",
+        "duration",
+        "cost",
+        "model",
+        "strategy",
+        "select",
+        "screenshot",
+        "plan-json",
+        "camera-json",
+        "layout-json",
+        "export",
+        "quit",
+    ];
+    assert_eq!(listed, all, "{help}");
+    let dir = temp_dir("help");
+    let s = dir.join("one.txt");
+    for word in listed.iter().chain(["teleport"].iter()) {
+        std::fs::write(&s, format!("1 {word}\n")).unwrap();
+        let o = Command::new(PIVOT)
+            .arg("view")
+            .arg(scene_path("default.toml"))
+            .arg("--script")
+            .arg(&s)
+            .env_remove("DISPLAY")
+            .env_remove("WAYLAND_DISPLAY")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{word}: {err}");
+        assert_eq!(
+            err.contains("unknown command"),
+            *word == "teleport",
+            "{word}: {err}"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -10,39 +10,33 @@ use std::time::{Duration, Instant};
 
 use image::RgbaImage;
 use winit::application::ApplicationHandler;
-use winit::dpi::PhysicalPosition;
-use winit::event::{
-    DeviceId, ElementState, MouseButton, MouseScrollDelta, TouchPhase, WindowEvent,
-};
+use winit::event::WindowEvent;
 use winit::event_loop::{ActiveEventLoop, ControlFlow};
-use winit::keyboard::ModifiersState;
 use winit::window::{Window, WindowId};
-
-use egui::Rect;
 
 use super::command::Command;
 use super::error::ViewerError;
-use super::script::{Action, Button, Event};
+use super::input::{Input, inputs};
+use super::layout::layout_json;
+use super::script::{Action, Event};
+use super::surface::WindowSurface;
 use super::ui::{Viewer, tf_is_output};
 use crate::limits::WINDOW_SIZE;
 use crate::render::{
-    AntiAliasing, Backend, DEPTH_FORMAT, EguiPainter, Frame, FramePainter, GpuContext,
-    PreparedFrame, Readback, RenderError, ViewTarget, begin_frame_pass, copyable_target,
+    AntiAliasing, Backend, DEPTH_FORMAT, EguiPainter, Frame, FramePainter, PreparedFrame, Readback,
+    RenderError, ViewTarget, begin_frame_pass,
 };
 
+/// The window's surface and what draws into it.
 struct Gfx {
-    window: Arc<Window>,
-    surface: wgpu::Surface<'static>,
-    /// The renderer's GPU context, opened for this window's surface.
-    gpu: GpuContext,
-    config: wgpu::SurfaceConfiguration,
-    view_format: wgpu::TextureFormat,
-    copy_src: bool,
+    surface: WindowSurface,
     painter: FramePainter,
     /// The panels (egui's meshes), through the same pipeline as the headless overlay.
     egui_painter: EguiPainter,
     egui_state: egui_winit::State,
     info: String,
+    /// The fuel panel drawn on the last frame's 3-D view (window pixels, `[x0, y0, x1, y1]`).
+    fuel_panel: Option<[f32; 4]>,
 }
 
 /// Where a frame's time goes (`PIVOT_VIEW_PROFILE=1`): seconds summed over the timed frames.
@@ -92,111 +86,6 @@ impl Profile {
             self.gpu / n,
             self.present / n
         )
-    }
-}
-
-/// An input event of the script, delivered on a frame of its own.
-enum Input {
-    /// Through egui-winit, as the window's own events are.
-    Window(WindowEvent),
-    /// Straight to egui (keys: winit's key events cannot be made outside winit).
-    Egui(egui::Event),
-}
-
-fn cursor(x: f32, y: f32) -> Input {
-    Input::Window(WindowEvent::CursorMoved {
-        device_id: DeviceId::dummy(),
-        position: PhysicalPosition::new(x as f64, y as f64),
-    })
-}
-
-fn mouse(button: Button, pressed: bool) -> Input {
-    Input::Window(WindowEvent::MouseInput {
-        device_id: DeviceId::dummy(),
-        state: if pressed {
-            ElementState::Pressed
-        } else {
-            ElementState::Released
-        },
-        button: match button {
-            Button::Left => MouseButton::Left,
-            Button::Right => MouseButton::Right,
-            Button::Middle => MouseButton::Middle,
-        },
-    })
-}
-
-fn shift_key(down: bool) -> Input {
-    let m = if down {
-        ModifiersState::SHIFT
-    } else {
-        ModifiersState::empty()
-    };
-    Input::Window(WindowEvent::ModifiersChanged(m.into()))
-}
-
-fn key(key: egui::Key, pressed: bool) -> Input {
-    Input::Egui(egui::Event::Key {
-        key,
-        physical_key: None,
-        pressed,
-        repeat: false,
-        modifiers: Default::default(),
-    })
-}
-
-/// The frames of input events that a script's pointer or key command stands for.
-fn inputs(action: &Action) -> Vec<Vec<Input>> {
-    match *action {
-        Action::Click(x, y) => vec![
-            vec![cursor(x, y), mouse(Button::Left, true)],
-            vec![mouse(Button::Left, false)],
-        ],
-        Action::DoubleClick(x, y) => vec![
-            vec![cursor(x, y), mouse(Button::Left, true)],
-            vec![mouse(Button::Left, false)],
-            vec![mouse(Button::Left, true)],
-            vec![mouse(Button::Left, false)],
-        ],
-        Action::Drag {
-            from,
-            to,
-            button,
-            shift,
-            steps,
-        } => {
-            let mut frames = Vec::with_capacity(steps as usize + 2);
-            let mut first = Vec::new();
-            if shift {
-                first.push(shift_key(true));
-            }
-            first.push(cursor(from.0, from.1));
-            first.push(mouse(button, true));
-            frames.push(first);
-            for k in 1..=steps {
-                let f = k as f32 / steps as f32;
-                frames.push(vec![cursor(
-                    from.0 + (to.0 - from.0) * f,
-                    from.1 + (to.1 - from.1) * f,
-                )]);
-            }
-            let mut last = vec![mouse(button, false)];
-            if shift {
-                last.push(shift_key(false));
-            }
-            frames.push(last);
-            frames
-        }
-        Action::Scroll { at, notches } => vec![vec![
-            cursor(at.0, at.1),
-            Input::Window(WindowEvent::MouseWheel {
-                device_id: DeviceId::dummy(),
-                delta: MouseScrollDelta::LineDelta(0.0, notches),
-                phase: TouchPhase::Moved,
-            }),
-        ]],
-        Action::Key(k) => vec![vec![key(k, true)], vec![key(k, false)]],
-        _ => Vec::new(),
     }
 }
 
@@ -257,7 +146,7 @@ impl App {
     fn init(&mut self, event_loop: &ActiveEventLoop) -> Result<(), ViewerError> {
         let min = WINDOW_SIZE.min;
         let attrs = Window::default_attributes()
-            .with_title(format!("pivot view: {}", self.viewer.scene.name))
+            .with_title(format!("pivot view: {}", self.viewer.plan.scene.name))
             .with_inner_size(winit::dpi::PhysicalSize::new(self.size.0, self.size.1))
             .with_min_inner_size(winit::dpi::LogicalSize::new(min.0, min.1));
         let window = Arc::new(
@@ -265,33 +154,26 @@ impl App {
                 .create_window(attrs)
                 .map_err(ViewerError::Window)?,
         );
-        let (surface, gpu) = window_gpu(event_loop, &window, self.backend)?;
-        let device = &gpu.device;
-        let sz = window.inner_size();
         let present_mode = if self.script.is_some() {
             wgpu::PresentMode::AutoNoVsync
         } else {
             wgpu::PresentMode::AutoVsync
         };
-        let size = (sz.width, sz.height);
-        let target = SurfaceTarget::new(&surface, &gpu.adapter, size, present_mode)?;
-        surface.configure(device, &target.config);
-        let painter = FramePainter::new(device, target.view_format, AntiAliasing::Analytic);
-        let egui_painter = EguiPainter::new(device, target.view_format, Some(DEPTH_FORMAT), 1);
-        let egui_state = panels_state(&window, device);
-        let info = format!("{} on {}", gpu.info.backend, gpu.info.adapter);
-        self.viewer.gpu = info.clone();
+        let surface = WindowSurface::new(event_loop, window, self.backend, present_mode)?;
+        let device = &surface.gpu.device;
+        let painter = FramePainter::new(device, surface.view_format, AntiAliasing::Analytic);
+        let egui_painter = EguiPainter::new(device, surface.view_format, Some(DEPTH_FORMAT), 1);
+        let egui_state = panels_state(&surface.window, device);
+        let gpu = &surface.gpu.info;
+        let info = format!("{} on {}", gpu.backend, gpu.adapter);
+        self.viewer.output.gpu = info.clone();
         self.gfx = Some(Gfx {
-            window,
             surface,
-            gpu,
-            config: target.config,
-            view_format: target.view_format,
-            copy_src: target.copy_src,
             painter,
             egui_painter,
             egui_state,
             info,
+            fuel_panel: None,
         });
         Ok(())
     }
@@ -316,11 +198,11 @@ impl App {
             let ev = script.pop_front().expect("front exists");
             let v = &mut self.viewer;
             match ev.action {
-                Action::Apply(Command::Duration(_)) if tf_is_output(&v.scene.plan) => {
+                Action::Apply(Command::Duration(_)) if tf_is_output(&v.plan.scene.plan) => {
                     return Err(ViewerError::DurationIsOutput(ev.line));
                 }
                 Action::Apply(Command::Strategy(s)) if !v.strategies().contains(&s) => {
-                    let source = match &v.scene.campaign {
+                    let source = match &v.plan.scene.campaign {
                         Some(c) => crate::sim::timeline::campaign_strategy(c, Some(s)).err(),
                         None => None,
                     };
@@ -346,6 +228,7 @@ impl App {
                 Action::Screenshot(_)
                 | Action::PlanJson(_)
                 | Action::CameraJson(_)
+                | Action::LayoutJson(_)
                 | Action::Quit => {}
             }
         }
@@ -363,7 +246,7 @@ impl App {
         let (w, h) = self
             .gfx
             .as_ref()
-            .map(|g| (g.config.width, g.config.height))
+            .map(|g| g.surface.size())
             .unwrap_or((0, 0));
         let info = self
             .gfx
@@ -388,10 +271,10 @@ impl App {
     /// The newest plan, if one arrived; while the script runs it waits for a re-plan under way,
     /// so that its next events see the new plan.
     fn receive_plan(&mut self) {
-        let a = if self.script.is_some() && self.viewer.planner.busy() {
-            self.viewer.planner.wait(Duration::from_secs(60))
+        let a = if self.script.is_some() && self.viewer.plan.planner.busy() {
+            self.viewer.plan.planner.wait(Duration::from_secs(60))
         } else {
-            self.viewer.planner.poll()
+            self.viewer.plan.planner.poll()
         };
         self.viewer.receive(a);
     }
@@ -410,19 +293,22 @@ impl App {
         {
             self.fps_window.pop_front();
         }
-        self.viewer.fps = self.fps_window.len() as f64;
+        self.viewer.output.fps = self.fps_window.len() as f64;
     }
 
     /// The screenshot to take of this frame: the script's, else the panel's "save frame PNG";
     /// and what else the script's events after the frame ask for.
     fn shot_and_after(&mut self, view: [u32; 4]) -> (Option<Shot>, After) {
-        let saved = self.viewer.requests.save_view.take().map(|path| Shot {
+        let saved = self.viewer.output.save_view.take().map(|path| Shot {
             path,
             view_only: true,
         });
         let waiting = self.input_pending();
         let mut after = match &mut self.script {
-            Some(script) if !waiting => script_after(script, self.frame, &self.viewer, view),
+            Some(script) if !waiting => {
+                let layout = || self.gfx.as_ref().map(|g| g.layout_json(&self.viewer, view));
+                script_after(script, (self.frame, view), &self.viewer, &layout)
+            }
             _ => After::default(),
         };
         (after.shot.take().or(saved), after)
@@ -435,8 +321,10 @@ impl App {
         let input = self.pending_input.pop_front().unwrap_or_default();
         let full = g.run_ui(&mut self.viewer, input);
         self.scrolling = g.egui_state.egui_ctx().input(|i| i.is_scrolling());
-        let view = g.view_px(self.viewer.view_rect, full.pixels_per_point);
-        self.viewer.view_px = (view[2], view[3]);
+        let view = g
+            .surface
+            .pixels_of(self.viewer.view_rect(), full.pixels_per_point);
+        self.viewer.camera.view_px = (view[2], view[3]);
         let repaint = full
             .viewport_output
             .get(&egui::ViewportId::ROOT)
@@ -457,7 +345,9 @@ impl App {
         };
         let t_ui = Instant::now();
         let Some(g) = &mut self.gfx else { return };
-        let Some(frame) = g.acquire() else { return };
+        let Some(frame) = g.surface.acquire() else {
+            return;
+        };
         let t_acquired = Instant::now();
         let prepared = g.prepare_view(&mut self.viewer, (view[2], view[3]));
         let free = g.upload_panels(full);
@@ -476,8 +366,9 @@ impl App {
         };
         let t_recorded = Instant::now();
         let (index, [t_submitted, t_drawn, t_presented]) =
-            g.submit_and_present(frame, cmds, self.profile.is_some());
-        if let Err(e) = g.gpu.take_errors() {
+            g.surface
+                .submit_and_present(frame, cmds, self.profile.is_some());
+        if let Err(e) = g.surface.gpu.take_errors() {
             return self.fail(event_loop, e.into());
         }
         if let Some(p) = self.profile.as_mut().filter(|_| self.started.is_some()) {
@@ -492,7 +383,7 @@ impl App {
             ];
             p.add(m);
         }
-        let image = readback.and_then(|r| read_shot(&g.gpu.device, r, index));
+        let image = readback.and_then(|r| read_shot(&g.surface.gpu.device, r, index));
         match self.started {
             None => self.started = Some(Instant::now()),
             Some(_) => self.frames_timed += 1,
@@ -517,9 +408,9 @@ impl App {
             None => Err(ViewerError::Readback(shot.path.clone())),
         };
         match result {
-            Ok(msg) => self.viewer.status = msg,
+            Ok(msg) => self.viewer.output.status = msg,
             Err(e) => {
-                self.viewer.status = e.to_string();
+                self.viewer.output.status = e.to_string();
                 if self.script.is_some() {
                     self.fail(event_loop, e);
                 }
@@ -546,12 +437,12 @@ impl App {
         }
         if let Some(g) = &self.gfx {
             if self.script.is_some()
-                || self.viewer.playing
-                || self.viewer.export.is_some()
-                || self.viewer.planner.busy()
+                || self.viewer.playback.playing
+                || self.viewer.output.export.is_some()
+                || self.viewer.plan.planner.busy()
                 || repaint.is_zero()
             {
-                g.window.request_redraw();
+                g.surface.window.request_redraw();
             } else if repaint < Duration::from_secs(3600) {
                 event_loop.set_control_flow(ControlFlow::WaitUntil(Instant::now() + repaint));
             }
@@ -567,110 +458,73 @@ impl Gfx {
         for input in script_input {
             match input {
                 Input::Window(ev) => {
-                    let _ = self.egui_state.on_window_event(&self.window, &ev);
+                    let _ = self.egui_state.on_window_event(&self.surface.window, &ev);
                 }
                 Input::Egui(ev) => direct.push(ev),
             }
         }
-        let mut raw = self.egui_state.take_egui_input(&self.window);
+        let mut raw = self.egui_state.take_egui_input(&self.surface.window);
         raw.events.extend(direct);
         let ctx = self.egui_state.egui_ctx().clone();
         let mut full = ctx.run_ui(raw, |ui| viewer.ui(ui));
         let platform = std::mem::take(&mut full.platform_output);
         self.egui_state
-            .handle_platform_output(&self.window, platform);
+            .handle_platform_output(&self.surface.window, platform);
         full
     }
 
-    /// The 3-D view's rectangle `r` (points) in window pixels, `[x, y, w, h]`, inside the
-    /// window and at least one pixel.
-    fn view_px(&self, r: Rect, ppp: f32) -> [u32; 4] {
-        let (sw, sh) = (self.config.width, self.config.height);
-        let px = |v: f32| (v * ppp).round().max(0.0) as u32;
-        let x0 = px(r.min.x).min(sw.saturating_sub(1));
-        let y0 = px(r.min.y).min(sh.saturating_sub(1));
-        let x1 = px(r.max.x).min(sw);
-        let y1 = px(r.max.y).min(sh);
-        [
-            x0,
-            y0,
-            x1.saturating_sub(x0).max(1),
-            y1.saturating_sub(y0).max(1),
-        ]
-    }
-
-    /// Submits the frame's commands and presents it; with `wait_for_gpu` (profiling) the GPU's
-    /// work is waited for before presenting. Returns when it was submitted, drawn and presented.
-    fn submit_and_present(
-        &mut self,
-        frame: wgpu::SurfaceTexture,
-        cmds: wgpu::CommandBuffer,
-        wait_for_gpu: bool,
-    ) -> (wgpu::SubmissionIndex, [Instant; 3]) {
-        let index = self.gpu.queue.submit([cmds]);
-        let submitted = Instant::now();
-        if wait_for_gpu {
-            let _ = self.gpu.device.poll(wgpu::PollType::Wait {
-                submission_index: Some(index.clone()),
-                timeout: None,
-            });
-        }
-        let drawn = Instant::now();
-        self.window.pre_present_notify();
-        self.gpu.queue.present(frame);
-        (index, [submitted, drawn, Instant::now()])
-    }
-
-    /// The surface's next texture; none (and another redraw asked for) when there is none now.
-    fn acquire(&mut self) -> Option<wgpu::SurfaceTexture> {
-        match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f) => Some(f),
-            wgpu::CurrentSurfaceTexture::Suboptimal(f) => Some(f),
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
-                self.surface.configure(&self.gpu.device, &self.config);
-                self.window.request_redraw();
-                None
-            }
-            _ => {
-                self.window.request_redraw();
-                None
-            }
-        }
+    /// Where the last frame's parts went (`layout-json`); `view`: the 3-D view in window pixels.
+    fn layout_json(&self, viewer: &Viewer, view: [u32; 4]) -> serde_json::Value {
+        let ctx = self.egui_state.egui_ctx();
+        let widgets = viewer.side.widgets(ctx);
+        let (x, y) = (view[0] as f32, view[1] as f32);
+        let fuel = self
+            .fuel_panel
+            .map(|[x0, y0, x1, y1]| [x + x0, y + y0, x + x1, y + y1]);
+        let window = (self.surface.size(), ctx.pixels_per_point());
+        layout_json(window, (&viewer.side, &widgets), view, fuel)
     }
 
     /// The 3-D view, prepared for its `w` x `h` rectangle and drawn straight into the window's
     /// pass (no offscreen image to copy: on a software rasteriser that copy cost ~3 ms a frame).
     fn prepare_view(&mut self, viewer: &mut Viewer, (w, h): (u32, u32)) -> Option<PreparedFrame> {
         let view = ViewTarget::new(viewer.camera(w, h));
-        let statics = &viewer.shown.statics;
+        let statics = &viewer.shown.planned.statics;
         // A swarm's frame reads its sparse snapshot, not 10^6 states.
         let (frame, snap) = match viewer.sparse() {
             Some(sp) => (
-                Frame::build_sparse(statics, &sp, &view, &viewer.layers),
+                Frame::build_sparse(statics, &sp, &view, &viewer.camera.layers),
                 viewer.now(),
             ),
             None => {
                 let snap = viewer.snapshot();
-                (Frame::build(statics, &snap, &view, &viewer.layers), snap)
+                (
+                    Frame::build(statics, &snap, &view, &viewer.camera.layers),
+                    snap,
+                )
             }
         };
-        let gpu = (&self.gpu.device, &self.gpu.queue);
+        let lay = &frame.layout;
+        self.fuel_panel = lay
+            .panel
+            .map(|p| [p.min.x, p.min.y, p.max.x, p.max.y].map(|v| v * lay.ppp));
+        let gpu = (&self.surface.gpu.device, &self.surface.gpu.queue);
         let prepared = self.painter.prepare_frame(gpu, statics, &snap, &frame);
         prepared
-            .map_err(|e| viewer.status = format!("draw failed: {e}"))
+            .map_err(|e| viewer.output.status = format!("draw failed: {e}"))
             .ok()
     }
 
     /// The panels: egui's texture changes and meshes, uploaded before painting. Returns the
     /// textures to free after painting.
     fn upload_panels(&mut self, full: egui::FullOutput) -> Vec<egui::TextureId> {
-        let (device, queue) = (&self.gpu.device, &self.gpu.queue);
+        let (device, queue) = (&self.surface.gpu.device, &self.surface.gpu.queue);
         let free = self
             .egui_painter
             .set_textures_delta(device, queue, full.textures_delta);
         let ppp = full.pixels_per_point;
         let prims = self.egui_state.egui_ctx().tessellate(full.shapes, ppp);
-        let (sw, sh) = (self.config.width, self.config.height);
+        let (sw, sh) = self.surface.size();
         self.egui_painter.upload(device, queue, &prims, sw, sh, ppp);
         free
     }
@@ -685,18 +539,18 @@ impl Gfx {
         free: Vec<egui::TextureId>,
         shot: bool,
     ) -> Result<(wgpu::CommandBuffer, Option<Readback>), RenderError> {
-        let (sw, sh) = (self.config.width, self.config.height);
+        let (sw, sh) = self.surface.size();
         let surface_view = frame.texture.create_view(&wgpu::TextureViewDescriptor {
-            format: Some(self.view_format),
+            format: Some(self.surface.view_format),
             ..Default::default()
         });
-        let device = &self.gpu.device;
+        let device = &self.surface.gpu.device;
         let mut enc = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("pivot view frame"),
         });
         // Where a screenshot is copied from: the surface texture itself, or (a surface without
         // COPY_SRC, as on GL) an offscreen texture the very same commands are recorded into.
-        let offscreen = (shot && !self.copy_src).then(|| self.offscreen_texture());
+        let offscreen = (shot && !self.surface.copy_src).then(|| self.surface.offscreen_texture());
         let offscreen_view = offscreen
             .as_ref()
             .map(|t| t.create_view(&Default::default()));
@@ -713,98 +567,11 @@ impl Gfx {
         self.egui_painter.free_textures(free);
         let source = offscreen.as_ref().unwrap_or(&frame.texture);
         let readback = shot.then(|| {
-            let r = Readback::new(device, sw, sh, self.view_format);
+            let r = Readback::new(device, sw, sh, self.surface.view_format);
             r.copy_from(&mut enc, source);
             r
         });
         Ok((enc.finish(), readback))
-    }
-
-    /// A texture like the surface's, that can be copied from.
-    fn offscreen_texture(&self) -> wgpu::Texture {
-        let size = (self.config.width, self.config.height);
-        copyable_target(
-            &self.gpu.device,
-            "pivot view screenshot",
-            size,
-            self.view_format,
-        )
-    }
-}
-
-/// The window's surface and the renderer's GPU context for it: the instance is made for the
-/// event loop's display, the surface from that instance, then an adapter that can present to it.
-fn window_gpu(
-    event_loop: &ActiveEventLoop,
-    window: &Arc<Window>,
-    backend: Backend,
-) -> Result<(wgpu::Surface<'static>, GpuContext), ViewerError> {
-    let desc = wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
-        event_loop.owned_display_handle(),
-    ));
-    let instance = GpuContext::instance(desc, backend);
-    let surface = instance
-        .create_surface(window.clone())
-        .map_err(ViewerError::Surface)?;
-    let gpu =
-        GpuContext::from_instance(instance, backend, Some(&surface)).map_err(|e| match e {
-            RenderError::NoAdapter { .. } => ViewerError::NoAdapter,
-            RenderError::Device { adapter, message } => ViewerError::Device { adapter, message },
-            e => ViewerError::Render(e),
-        })?;
-    Ok((surface, gpu))
-}
-
-/// How the window's surface is configured.
-struct SurfaceTarget {
-    config: wgpu::SurfaceConfiguration,
-    /// The format the frame is drawn in: not sRGB, so that the window's pixels equal the
-    /// headless renderer's.
-    view_format: wgpu::TextureFormat,
-    /// The surface texture can be copied from (screenshots).
-    copy_src: bool,
-}
-
-impl SurfaceTarget {
-    fn new(
-        surface: &wgpu::Surface<'_>,
-        adapter: &wgpu::Adapter,
-        (w, h): (u32, u32),
-        present_mode: wgpu::PresentMode,
-    ) -> Result<Self, ViewerError> {
-        let mut config = surface
-            .get_default_config(adapter, w.max(1), h.max(1))
-            .ok_or(ViewerError::SurfaceUnsupported)?;
-        let caps = surface.get_capabilities(adapter);
-        let plain = caps.formats.iter().copied().find(|f| {
-            matches!(
-                f,
-                wgpu::TextureFormat::Rgba8Unorm | wgpu::TextureFormat::Bgra8Unorm
-            )
-        });
-        let view_format = match plain {
-            Some(f) => {
-                config.format = f;
-                f
-            }
-            None => {
-                let f = config.format.remove_srgb_suffix();
-                config.view_formats = vec![f];
-                f
-            }
-        };
-        let copy_src = caps.usages.contains(wgpu::TextureUsages::COPY_SRC);
-        config.usage = wgpu::TextureUsages::RENDER_ATTACHMENT;
-        if copy_src {
-            config.usage |= wgpu::TextureUsages::COPY_SRC;
-        }
-        config.present_mode = present_mode;
-        config.alpha_mode = caps.alpha_modes[0];
-        Ok(Self {
-            config,
-            view_format,
-            copy_src,
-        })
     }
 }
 
@@ -830,16 +597,17 @@ struct After {
     error: Option<ViewerError>,
 }
 
-/// Runs the script's events due after frame `frame`: `plan-json` at once, at most one
-/// `screenshot` (the rest wait for the next frame), `quit`.
+/// Runs the script's events due after frame `frame` (whose 3-D view is `view`, in window
+/// pixels): `plan-json`, `camera-json` and `layout-json` at once, at most one `screenshot` (the
+/// rest wait for the next frame), `quit`.
 fn script_after(
     script: &mut VecDeque<Event>,
-    frame: u64,
+    (frame, view): (u64, [u32; 4]),
     viewer: &Viewer,
-    view: [u32; 4],
+    layout: &dyn Fn() -> Option<serde_json::Value>,
 ) -> After {
     let mut out = After::default();
-    if viewer.planner.busy() || viewer.export.is_some() {
+    if viewer.plan.planner.busy() || viewer.output.export.is_some() {
         // Wait for the re-plan: the events see its result.
         return out;
     }
@@ -858,11 +626,11 @@ fn script_after(
                     view_only: false,
                 })
             }
-            Action::PlanJson(ref p) | Action::CameraJson(ref p) => {
-                let json = if matches!(ev.action, Action::PlanJson(_)) {
-                    viewer.panel_json()
-                } else {
-                    viewer.camera_json(view)
+            Action::PlanJson(ref p) | Action::CameraJson(ref p) | Action::LayoutJson(ref p) => {
+                let json = match ev.action {
+                    Action::PlanJson(_) => viewer.panel_json(),
+                    Action::CameraJson(_) => viewer.camera_json(view),
+                    _ => layout().unwrap_or_default(),
                 };
                 let text = serde_json::to_string_pretty(&json).unwrap_or_default();
                 if let Err(e) = write_file(p, text.as_bytes()) {
@@ -926,9 +694,9 @@ fn save_shot(
         let meta = serde_json::json!({
             "window": [img.width(), img.height()],
             "view": [x, y, w, h],
-            "t": v.t,
+            "t": v.playback.t,
             "camera": v.camera_json(view),
-            "gpu": v.gpu,
+            "gpu": v.output.gpu,
         });
         let mut p = shot.path.clone().into_os_string();
         p.push(".json");
@@ -953,30 +721,26 @@ impl ApplicationHandler for App {
             return;
         }
         if let Some(g) = &self.gfx {
-            g.window.request_redraw();
+            g.surface.window.request_redraw();
         }
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let Some(g) = &mut self.gfx else { return };
-        let resp = g.egui_state.on_window_event(&g.window, &event);
+        let resp = g.egui_state.on_window_event(&g.surface.window, &event);
         match event {
             WindowEvent::CloseRequested => {
                 self.finish();
                 event_loop.exit();
             }
             WindowEvent::Resized(size) => {
-                if size.width > 0 && size.height > 0 {
-                    g.config.width = size.width;
-                    g.config.height = size.height;
-                    g.surface.configure(&g.gpu.device, &g.config);
-                }
-                g.window.request_redraw();
+                g.surface.resize(size.width, size.height);
+                g.surface.window.request_redraw();
             }
             WindowEvent::RedrawRequested => self.redraw(event_loop),
             _ => {
                 if resp.repaint {
-                    g.window.request_redraw();
+                    g.surface.window.request_redraw();
                 }
             }
         }
@@ -984,9 +748,11 @@ impl ApplicationHandler for App {
 
     fn about_to_wait(&mut self, _event_loop: &ActiveEventLoop) {
         if let Some(g) = &self.gfx
-            && (self.script.is_some() || self.viewer.playing || self.viewer.planner.busy())
+            && (self.script.is_some()
+                || self.viewer.playback.playing
+                || self.viewer.plan.planner.busy())
         {
-            g.window.request_redraw();
+            g.surface.window.request_redraw();
         }
     }
 }

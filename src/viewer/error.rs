@@ -10,7 +10,7 @@ use crate::sim::campaign::Strategy;
 use crate::sim::model::{Cost, Model};
 use crate::sim::timeline::StrategyNotListed;
 
-use super::ui::SIDE_WIDTH;
+use super::layout::SIDE_WIDTH;
 
 /// What `pivot view` says when there is no display to open its window on.
 pub(crate) const NO_DISPLAY: &str =
@@ -84,10 +84,13 @@ pub enum ViewerError {
     },
     #[error("line {0}: starts with a frame number, e.g. `10 time 5`")]
     NoFrame(usize),
-    #[error(
-        "line {line}: unknown command `{command}` (time, play, pause, speed, click, dblclick, drag, scroll, key, mu, duration, cost, model, strategy, select, screenshot, plan-json, camera-json, export, quit)"
-    )]
-    UnknownCommand { line: usize, command: String },
+    /// `known`: the commands there are.
+    #[error("line {line}: unknown command `{command}` ({known})")]
+    UnknownCommand {
+        line: usize,
+        command: String,
+        known: String,
+    },
     #[error("line {line}: {what} needs a number")]
     NeedsNumber { line: usize, what: &'static str },
     #[error("line {line}: {what}: {value} is not a window coordinate (pixels)")]

@@ -2,17 +2,22 @@
 //! `FramePainter` as `pivot render`, with a timeline, an orbit camera, live re-planning and a
 //! scripted mode for tests.
 //!
-//! * [`ui`]: the state and the egui widgets; [`command`]: the viewer's actions, which the
-//!   widgets, the keys and the script all produce; [`planner`]: re-planning off the UI thread;
-//! * [`app`]: winit, the wgpu surface, egui-winit, the frame (3-D view and panels in one pass,
-//!   through the renderer's `FramePainter` and egui pipeline); [`script`]: `--script FILE`;
-//!   [`error`]: why the viewer stopped.
+//! * [`ui`]: the panels, their state and egui widgets; [`command`]: the viewer's actions, which
+//!   the widgets, the keys and the script all produce; [`planner`]: re-planning off the UI
+//!   thread; [`layout`]: the panels' sizes and where the parts of a frame went;
+//! * [`app`]: winit's event loop, egui-winit, the frame (3-D view and panels in one pass,
+//!   through the renderer's `FramePainter` and egui pipeline); [`surface`]: the window's wgpu
+//!   surface; [`script`]: `--script FILE`, whose pointer and key commands [`input`] turns into
+//!   input events; [`error`]: why the viewer stopped.
 
 mod app;
 mod command;
 mod error;
+mod input;
+mod layout;
 mod planner;
 mod script;
+mod surface;
 mod ui;
 
 use std::path::{Path, PathBuf};
@@ -29,10 +34,8 @@ use crate::scene::Scene;
 /// Options of `pivot view`.
 #[derive(Args, Debug, Clone)]
 pub struct ViewArgs {
-    /// Run the events of this script (frame-numbered: time, play, click, dblclick, drag, scroll,
-    /// key, mu, duration, select, screenshot, plan-json, camera-json, export, quit; see
-    /// src/viewer/script.rs) and exit.
-    #[arg(long, value_name = "FILE")]
+    /// Run the events of this script and exit (`--help` lists its commands).
+    #[arg(long, value_name = "FILE", long_help = script::help())]
     pub script: Option<PathBuf>,
     /// wgpu backend: gl, vulkan or auto.
     #[arg(long, default_value_t = Backend::Auto, value_parser = str::parse::<Backend>)]
@@ -105,8 +108,7 @@ pub fn open(scene_path: &Path, args: &ViewArgs) -> Result<String, ViewerError> {
     }
     // The first plan: an infeasible scene cannot be shown at all.
     let shown = planner::plan_scene(&scene, args.closed_loop, strategy)?;
-    let mut viewer = ui::Viewer::new(scene, args.closed_loop, shown, camera);
-    viewer.backend = backend;
+    let viewer = ui::Viewer::new(scene, args.closed_loop, shown, (camera, backend));
     let event_loop = winit::event_loop::EventLoop::new().map_err(ViewerError::EventLoop)?;
     let mut app = app::App::new(viewer, backend, size, events);
     event_loop

@@ -11,24 +11,8 @@
 //! egui-winit makes of a key press (winit's key events cannot be made outside winit). X and Y are
 //! window pixels.
 //!
-//! | command | effect |
-//! |---|---|
-//! | `time T` | set the time to T s (pauses playback) |
-//! | `play`, `pause` | playback |
-//! | `speed X` | playback speed (x real time) |
-//! | `click X Y` | a left click at (X, Y): move, press, release on the next frame |
-//! | `dblclick X Y` | two left clicks at (X, Y), on four frames in a row |
-//! | `drag X0 Y0 X1 Y1 [left\|right\|middle] [shift] [steps N]` | press at (X0, Y0) (default left; with shift held), move to (X1, Y1) in N equal steps, one a frame (default 5; 1: in one frame), release on the next frame |
-//! | `scroll X Y N` | the pointer to (X, Y), then N notches of the mouse wheel (N > 0: away from you, zoom in; fractions allowed) |
-//! | `key NAME` | a key press and release: space, left, right, home, end, f, t (or any egui key name) |
-//! | `mu V`, `duration V`, `cost NAME`, `model NAME` | edit the plan settings (`duration` is refused where t_f is an output) |
-//! | `strategy NAME` | a campaign scene: fly that strategy's campaign (one the scene lists) |
-//! | `select I` | select spacecraft I (0-based); `select none` |
-//! | `screenshot PATH` | the window's presented frame as PNG, and `PATH.json` with the 3-D view's rectangle and camera |
-//! | `plan-json PATH` | the plan panel's numbers as JSON |
-//! | `camera-json PATH` | the 3-D view's camera as JSON: azimuth, elevation, dolly, pan, distance, target (and the pixel it is drawn at), eye, right and up, metres per pixel |
-//! | `export` | the whole maneuver through the headless path into out/view-export/ (the script waits for it) |
-//! | `quit` | close the window (prints frames/s) |
+//! The commands are [`COMMANDS`], one table that the parser reads and [`help`] renders (the
+//! `--script` help of `pivot view --help`).
 
 use std::path::{Path, PathBuf};
 
@@ -64,6 +48,7 @@ pub(crate) enum Action {
     Screenshot(PathBuf),
     PlanJson(PathBuf),
     CameraJson(PathBuf),
+    LayoutJson(PathBuf),
     Quit,
 }
 
@@ -80,7 +65,11 @@ impl Action {
     pub fn after_frame(&self) -> bool {
         matches!(
             self,
-            Action::Screenshot(_) | Action::PlanJson(_) | Action::CameraJson(_) | Action::Quit
+            Action::Screenshot(_)
+                | Action::PlanJson(_)
+                | Action::CameraJson(_)
+                | Action::LayoutJson(_)
+                | Action::Quit
         )
     }
 }
@@ -215,51 +204,228 @@ fn parse_key(w: &Words) -> Result<Action, ViewerError> {
     Ok(Action::Key(key))
 }
 
+/// One command of the script: its name, the usage of its arguments, what it does and how its
+/// words are read.
+pub(crate) struct CommandSpec {
+    pub name: &'static str,
+    pub args: &'static str,
+    pub effect: &'static str,
+    parse: fn(&Words) -> Result<Action, ViewerError>,
+}
+
+fn apply(c: Command) -> Result<Action, ViewerError> {
+    Ok(Action::Apply(c))
+}
+
+/// A word that names a value of `T` (`cost`, `model`, `strategy`), else `missing`.
+fn named<T: std::str::FromStr>(
+    w: &Words,
+    missing: fn(usize) -> ViewerError,
+) -> Result<T, ViewerError> {
+    w.get(0).and_then(|s| s.parse().ok()).ok_or(missing(w.line))
+}
+
+/// Every command of the script, in the order the help lists them.
+pub(crate) const COMMANDS: &[CommandSpec] = &[
+    CommandSpec {
+        name: "time",
+        args: "T",
+        effect: "set the time to T s (pauses playback)",
+        parse: |w| apply(Command::Seek(w.num(0, "time")?)),
+    },
+    CommandSpec {
+        name: "play",
+        args: "",
+        effect: "start playback",
+        parse: |_| apply(Command::Play),
+    },
+    CommandSpec {
+        name: "pause",
+        args: "",
+        effect: "pause playback",
+        parse: |_| apply(Command::Pause),
+    },
+    CommandSpec {
+        name: "speed",
+        args: "X",
+        effect: "playback speed (x real time)",
+        parse: |w| apply(Command::Speed(w.num(0, "speed")?)),
+    },
+    CommandSpec {
+        name: "click",
+        args: "X Y",
+        effect: "a left click at (X, Y): move, press, release on the next frame",
+        parse: |w| w.point(0, "click X Y").map(|(x, y)| Action::Click(x, y)),
+    },
+    CommandSpec {
+        name: "dblclick",
+        args: "X Y",
+        effect: "two left clicks at (X, Y), on four frames in a row",
+        parse: |w| {
+            w.point(0, "dblclick X Y")
+                .map(|(x, y)| Action::DoubleClick(x, y))
+        },
+    },
+    CommandSpec {
+        name: "drag",
+        args: "X0 Y0 X1 Y1 [left|right|middle] [shift] [steps N]",
+        effect: "press at (X0, Y0) (default left; with shift held), move to (X1, Y1) in N equal \
+                 steps, one a frame (default 5; 1: in one frame), release on the next frame",
+        parse: parse_drag,
+    },
+    CommandSpec {
+        name: "scroll",
+        args: "X Y N",
+        effect: "the pointer to (X, Y), then N notches of the mouse wheel (N > 0: away from \
+                 you, zoom in; fractions allowed)",
+        parse: parse_scroll,
+    },
+    CommandSpec {
+        name: "key",
+        args: "NAME",
+        effect: "a key press and release: space, left, right, home, end, f, t (or any egui key \
+                 name)",
+        parse: parse_key,
+    },
+    CommandSpec {
+        name: "mu",
+        args: "V",
+        effect: "the plan's mu (re-plans)",
+        parse: |w| apply(Command::Mu(w.num(0, "mu")?)),
+    },
+    CommandSpec {
+        name: "duration",
+        args: "V",
+        effect: "the duration (s) of the rotation under way, or a campaign's slew (re-plans; \
+                 refused where t_f is an output)",
+        parse: |w| apply(Command::Duration(w.num(0, "duration")?)),
+    },
+    CommandSpec {
+        name: "cost",
+        args: "NAME",
+        effect: "the cost: entropy or pairwise (re-plans)",
+        parse: |w| apply(Command::Cost(named(w, ViewerError::CostName)?)),
+    },
+    CommandSpec {
+        name: "model",
+        args: "NAME",
+        effect: "the model: jgcd, acc-fixed or acc-dynamic (re-plans)",
+        parse: |w| apply(Command::Model(named(w, ViewerError::ModelName)?)),
+    },
+    CommandSpec {
+        name: "strategy",
+        args: "NAME",
+        effect: "a campaign scene: fly that strategy's campaign (one the scene lists)",
+        parse: |w| apply(Command::Strategy(named(w, ViewerError::StrategyName)?)),
+    },
+    CommandSpec {
+        name: "select",
+        args: "I|none",
+        effect: "select spacecraft I (0-based), or none",
+        parse: |w| {
+            apply(Command::Select(match w.get(0) {
+                Some("none") => None,
+                _ => Some(w.num(0, "select")?),
+            }))
+        },
+    },
+    CommandSpec {
+        name: "screenshot",
+        args: "PATH",
+        effect: "the window's presented frame as PNG, and PATH.json with the 3-D view's \
+                 rectangle and camera",
+        parse: |w| w.path("screenshot").map(Action::Screenshot),
+    },
+    CommandSpec {
+        name: "plan-json",
+        args: "PATH",
+        effect: "the plan panel's numbers as JSON",
+        parse: |w| w.path("plan-json").map(Action::PlanJson),
+    },
+    CommandSpec {
+        name: "camera-json",
+        args: "PATH",
+        effect: "the 3-D view's camera as JSON: azimuth, elevation, dolly, pan, distance, \
+                 target (and the pixel it is drawn at), eye, right and up, metres per pixel",
+        parse: |w| w.path("camera-json").map(Action::CameraJson),
+    },
+    CommandSpec {
+        name: "layout-json",
+        args: "PATH",
+        effect: "where the window's parts are, as JSON (window pixels): the side panel and \
+                 every widget in it, the 3-D view and the fuel panel drawn on it",
+        parse: |w| w.path("layout-json").map(Action::LayoutJson),
+    },
+    CommandSpec {
+        name: "export",
+        args: "",
+        effect: "the whole maneuver through the headless path into out/view-export/ (the \
+                 script waits for it)",
+        parse: |_| apply(Command::Export),
+    },
+    CommandSpec {
+        name: "quit",
+        args: "",
+        effect: "close the window (prints frames/s)",
+        parse: |_| Ok(Action::Quit),
+    },
+];
+
+/// The commands' names, comma-separated.
+fn names() -> String {
+    let names: Vec<&str> = COMMANDS.iter().map(|c| c.name).collect();
+    names.join(", ")
+}
+
+/// `text` in lines of at most `width` characters (a longer word has a line of its own), each
+/// after `indent`.
+fn wrap(text: &str, width: usize, indent: &str) -> String {
+    let mut out = String::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && line.len() + 1 + word.len() > width {
+            out.push_str(&format!("{indent}{line}\n"));
+            line.clear();
+        }
+        if !line.is_empty() {
+            line.push(' ');
+        }
+        line.push_str(word);
+    }
+    if !line.is_empty() {
+        out.push_str(&format!("{indent}{line}\n"));
+    }
+    out
+}
+
+/// The script's help: its form and every command of [`COMMANDS`].
+pub(crate) fn help() -> String {
+    let mut s = wrap(
+        "Run the events of this script and exit. One event a line, `FRAME COMMAND [ARGS]`; `#` \
+         starts a comment. Events run in frame order, a frame's before its UI is built \
+         (screenshot, plan-json, camera-json and layout-json after it is presented); the \
+         script waits for a re-plan, an export and the pointer events of earlier lines. X and \
+         Y are window pixels.",
+        80,
+        "",
+    );
+    s.push_str("\nCommands:\n");
+    for c in COMMANDS {
+        let usage = format!("{} {}", c.name, c.args);
+        s.push_str(&format!("  {}\n", usage.trim_end()));
+        s.push_str(&wrap(c.effect, 74, "      "));
+    }
+    s
+}
+
 /// The action of command `cmd` with its words `w`.
 fn action(cmd: &str, w: &Words) -> Result<Action, ViewerError> {
-    let line = w.line;
-    let apply = |c: Command| Ok(Action::Apply(c));
-    match cmd {
-        "time" => apply(Command::Seek(w.num(0, "time")?)),
-        "play" => apply(Command::Play),
-        "pause" => apply(Command::Pause),
-        "speed" => apply(Command::Speed(w.num(0, "speed")?)),
-        "click" => w.point(0, "click X Y").map(|(x, y)| Action::Click(x, y)),
-        "dblclick" => w
-            .point(0, "dblclick X Y")
-            .map(|(x, y)| Action::DoubleClick(x, y)),
-        "drag" => parse_drag(w),
-        "scroll" => parse_scroll(w),
-        "key" => parse_key(w),
-        "mu" => apply(Command::Mu(w.num(0, "mu")?)),
-        "duration" => apply(Command::Duration(w.num(0, "duration")?)),
-        "cost" => apply(Command::Cost(
-            w.get(0)
-                .and_then(|s| s.parse().ok())
-                .ok_or(ViewerError::CostName(line))?,
-        )),
-        "model" => apply(Command::Model(
-            w.get(0)
-                .and_then(|s| s.parse().ok())
-                .ok_or(ViewerError::ModelName(line))?,
-        )),
-        "strategy" => apply(Command::Strategy(
-            w.get(0)
-                .and_then(|s| s.parse().ok())
-                .ok_or(ViewerError::StrategyName(line))?,
-        )),
-        "select" => apply(Command::Select(match w.get(0) {
-            Some("none") => None,
-            _ => Some(w.num(0, "select")?),
-        })),
-        "screenshot" => w.path("screenshot").map(Action::Screenshot),
-        "plan-json" => w.path("plan-json").map(Action::PlanJson),
-        "camera-json" => w.path("camera-json").map(Action::CameraJson),
-        "export" => apply(Command::Export),
-        "quit" => Ok(Action::Quit),
-        other => Err(ViewerError::UnknownCommand {
-            line,
-            command: other.to_string(),
+    match COMMANDS.iter().find(|c| c.name == cmd) {
+        Some(c) => (c.parse)(w),
+        None => Err(ViewerError::UnknownCommand {
+            line: w.line,
+            command: cmd.to_string(),
+            known: names(),
         }),
     }
 }
@@ -372,6 +538,26 @@ mod tests {
         assert_eq!(ev[4].action, Action::DoubleClick(7.0, 8.0));
         assert_eq!(ev[5].action, Action::CameraJson(PathBuf::from("c.json")));
         assert!(ev[5].action.after_frame());
+    }
+
+    /// Each command of the table is parsed by its name (with its words it may still be refused,
+    /// but not as unknown) and is in the help; the unknown command's message lists them all.
+    #[test]
+    fn every_command_is_parsed_and_in_the_help() {
+        let help = help();
+        for (i, c) in COMMANDS.iter().enumerate() {
+            assert!(COMMANDS[..i].iter().all(|o| o.name != c.name), "{}", c.name);
+            let line = format!("  {} {}", c.name, c.args);
+            assert!(help.contains(line.trim_end()), "{} not in\n{help}", c.name);
+            match parse(&format!("1 {}", c.name)) {
+                Err(ViewerError::UnknownCommand { .. }) => panic!("{} is unknown", c.name),
+                _ => {}
+            }
+        }
+        assert_eq!(wrap("a bb ccc", 4, "> "), "> a bb\n> ccc\n");
+        let err = parse("1 teleport").unwrap_err().to_string();
+        assert!(err.contains(&names()), "{err}");
+        assert_eq!(COMMANDS.len(), 21);
     }
 
     #[test]
