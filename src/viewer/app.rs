@@ -1,7 +1,7 @@
-//! The window: winit event loop, wgpu surface, egui-winit input, one render pass a frame with the
-//! 3-D view drawn by the renderer's `FramePainter` straight into its rectangle and the panels by
-//! the renderer's own egui pipeline (`EguiPainter`, as the headless overlay), screenshots of the
-//! presented frame and the scripted mode.
+//! The application: winit's event loop, egui-winit input, one render pass a frame into the
+//! window's surface with the 3-D view drawn by the renderer's `FramePainter` straight into its
+//! rectangle and the panels by the renderer's own egui pipeline (`EguiPainter`, as the headless
+//! overlay), screenshots of the presented frame and the scripted mode.
 
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};

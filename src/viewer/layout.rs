@@ -147,7 +147,10 @@ mod tests {
         });
         // The column, less the point its separator line takes.
         let (right, width) = (side.rect.max.x, side.rect.width());
-        assert!(right == 400.0 && (149.0..=150.0).contains(&width), "{side:?}");
+        assert!(
+            right == 400.0 && (149.0..=150.0).contains(&width),
+            "{side:?}"
+        );
         // The label, the row's Ui and the button in it; not the other panel's label.
         assert!(w.len() >= 3, "{w:?}");
         assert!(

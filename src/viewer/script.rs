@@ -549,10 +549,12 @@ mod tests {
             assert!(COMMANDS[..i].iter().all(|o| o.name != c.name), "{}", c.name);
             let line = format!("  {} {}", c.name, c.args);
             assert!(help.contains(line.trim_end()), "{} not in\n{help}", c.name);
-            match parse(&format!("1 {}", c.name)) {
-                Err(ViewerError::UnknownCommand { .. }) => panic!("{} is unknown", c.name),
-                _ => {}
-            }
+            let parsed = parse(&format!("1 {}", c.name));
+            assert!(
+                !matches!(parsed, Err(ViewerError::UnknownCommand { .. })),
+                "{} is unknown",
+                c.name
+            );
         }
         assert_eq!(wrap("a bb ccc", 4, "> "), "> a bb\n> ccc\n");
         let err = parse("1 teleport").unwrap_err().to_string();

@@ -24,6 +24,7 @@ use crate::viewer::command::{Command, KEY_COMMANDS};
 use crate::viewer::layout::{SIDE_WIDTH, SidePanel, TIMELINE_HEIGHT};
 use crate::viewer::planner::{Answer, Planned};
 
+/// The viewer's panels, each with its own state.
 pub(crate) struct Viewer {
     pub plan: PlanEditor,
     pub shown: Shown,
