@@ -170,7 +170,7 @@ impl CliError {
     pub fn status(&self) -> u8 {
         match self {
             CliError::Scene(_) | CliError::Flag { .. } | CliError::NoScenes { .. } => 2,
-            CliError::Figure(e) => e.status(),
+            CliError::Figure(e) => figure_status(e),
             CliError::Render(RenderError::InvalidOptions(_)) => 2,
             CliError::Render(_)
             | CliError::Io { .. }
@@ -178,9 +178,41 @@ impl CliError {
             | CliError::Output { .. }
             | CliError::Stdout(_)
             | CliError::Hinted { .. } => 1,
-            CliError::Viewer(e) => e.status(),
+            CliError::Viewer(e) => viewer_status(e),
             CliError::Merge(_) => 2,
             CliError::Interrupted { signal, .. } => (128 + signal) as u8,
         }
+    }
+}
+
+/// A figure's exit status: 2 for bad input (scene, arguments), 1 for anything else.
+fn figure_status(e: &FigureError) -> u8 {
+    match e {
+        FigureError::Scene(_)
+        | FigureError::Input(_)
+        | FigureError::NoSuchRotation { .. }
+        | FigureError::NoScenes { .. } => 2,
+        FigureError::Write { .. } | FigureError::Draw(_) => 1,
+    }
+}
+
+/// The viewer's exit status: 1 where the machine failed (no display, no adapter, a device or a
+/// file), 2 for bad input (the scene, a flag, the script).
+fn viewer_status(e: &ViewerError) -> u8 {
+    use ViewerError::*;
+    match e {
+        NoDisplay
+        | EventLoop(_)
+        | EventLoopRun(_)
+        | Window(_)
+        | Surface(_)
+        | NoAdapter
+        | Device { .. }
+        | SurfaceUnsupported
+        | Render(_)
+        | Readback(_)
+        | Io { .. }
+        | DurationIsOutput(_) => 1,
+        _ => 2,
     }
 }

@@ -34,19 +34,6 @@ pub enum FigureError {
     Draw(String),
 }
 
-impl FigureError {
-    /// Exit status: 2 for bad input (scene, arguments), 1 for anything else.
-    pub fn status(&self) -> u8 {
-        match self {
-            FigureError::Scene(_)
-            | FigureError::Input(_)
-            | FigureError::NoSuchRotation { .. }
-            | FigureError::NoScenes { .. } => 2,
-            FigureError::Write { .. } | FigureError::Draw(_) => 1,
-        }
-    }
-}
-
 /// A drawing library's failure as a figure error.
 pub(crate) fn draw_error<E: std::fmt::Display>(e: E) -> FigureError {
     FigureError::Draw(e.to_string())

@@ -152,27 +152,6 @@ pub enum ViewerError {
 }
 
 impl ViewerError {
-    /// The exit status: 2 for what the command line, the scene or the script got wrong, 1 for
-    /// the window, the GPU and files written.
-    pub fn status(&self) -> u8 {
-        use ViewerError::*;
-        match self {
-            NoDisplay
-            | EventLoop(_)
-            | EventLoopRun(_)
-            | Window(_)
-            | Surface(_)
-            | NoAdapter
-            | Device { .. }
-            | SurfaceUnsupported
-            | Render(_)
-            | Readback(_)
-            | Io { .. }
-            | DurationIsOutput(_) => 1,
-            _ => 2,
-        }
-    }
-
     /// A file that could not be written or read.
     pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> Self {
         let path = path.into();

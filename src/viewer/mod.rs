@@ -22,34 +22,28 @@ mod ui;
 
 use std::path::{Path, PathBuf};
 
-use clap::Args;
-
 pub use error::ViewerError;
+pub(crate) use script::help as script_help;
 
 use crate::jobs::RenderOverrides;
 use crate::limits::{SizeError, WINDOW_SIZE};
 use crate::render::Backend;
 use crate::scene::Scene;
 
-/// Options of `pivot view`.
-#[derive(Args, Debug, Clone)]
-pub struct ViewArgs {
-    /// Run the events of this script and exit (`--help` lists its commands).
-    #[arg(long, value_name = "FILE", long_help = script::help())]
+/// Options of `pivot view` (the command line's flags, `cli/view.rs`).
+#[derive(Debug, Clone)]
+pub struct ViewOptions {
+    /// Run the events of this script and exit ([`script_help`] lists its commands).
     pub script: Option<PathBuf>,
     /// wgpu backend: gl, vulkan or auto.
-    #[arg(long, default_value_t = Backend::Auto, value_parser = str::parse::<Backend>)]
     pub backend: Backend,
     /// Window size in pixels, WxH.
-    #[arg(long, value_name = "WxH", default_value = "1280x800")]
     pub size: String,
     /// Show the closed-loop flight (`pivot simulate`) instead of the plan.
-    #[arg(long)]
     pub closed_loop: bool,
     /// A campaign scene: the strategy whose campaign to fly (default: equalised where the scene
     /// lists it, else its first); the panel switches it.
-    #[arg(long, value_name = "NAME", value_enum)]
-    pub strategy: Option<crate::sim::campaign::Strategy>,
+    pub strategy: Option<crate::sim::model::Strategy>,
 }
 
 /// Why there is no display to open a window on, if there is none.
@@ -59,7 +53,7 @@ fn no_display() -> Option<ViewerError> {
 }
 
 /// The window's size in pixels, from `--size WxH`.
-fn window_size(args: &ViewArgs) -> Result<(u32, u32), ViewerError> {
+fn window_size(args: &ViewOptions) -> Result<(u32, u32), ViewerError> {
     WINDOW_SIZE.parse(&args.size).map_err(|e| match e {
         SizeError::Form => ViewerError::SizeForm(args.size.clone()),
         SizeError::Range(_) => ViewerError::SizeRange {
@@ -72,7 +66,7 @@ fn window_size(args: &ViewArgs) -> Result<(u32, u32), ViewerError> {
 /// campaign.
 fn campaign_strategy(
     scene: &Scene,
-    args: &ViewArgs,
+    args: &ViewOptions,
 ) -> Result<Option<crate::sim::campaign::Strategy>, ViewerError> {
     let Some(spec) = &scene.campaign else {
         return match args.strategy {
@@ -91,9 +85,8 @@ fn campaign_strategy(
         })
 }
 
-/// Runs the viewer on `scene_path`; returns what to print when it ends (frames/s). The error's
-/// [`ViewerError::status`] is the exit status.
-pub fn open(scene_path: &Path, args: &ViewArgs) -> Result<String, ViewerError> {
+/// Runs the viewer on `scene_path`; returns what to print when it ends (frames/s).
+pub fn open(scene_path: &Path, args: &ViewOptions) -> Result<String, ViewerError> {
     let scene = Scene::load(scene_path)?;
     let size = window_size(args)?;
     let backend = args.backend;
