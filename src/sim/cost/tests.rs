@@ -139,16 +139,12 @@ fn random_formation(n: usize, seed: u64, gamma: f64, fuel_min: f64) -> Vec<Space
         .collect()
 }
 
-#[test]
-fn the_one_pass_sums_agree_with_the_sequential_ones() {
-    let jgcd = FuelModel::Jgcd {
-        equation: PulseEquation::new(1.3),
-        duration: 60_000.0,
-    };
+/// The cases of `the_one_pass_sums_agree_with_the_sequential_ones`.
+fn one_pass_cases() -> [(usize, f64, f64, Cost, &'static str); 7] {
     // (n, gamma, least fuel, cost, the path expected): gamma sets how much of its tank a
     // spacecraft burns, hence |t| (the moment series up to 1/64, a second pass beyond);
     // the last case burns more than the emptiest tank holds somewhere in the plane.
-    let cases = [
+    [
         (1500, 0.000088673, 0.5, Cost::Entropy, "moments"),
         (
             PARALLEL_MIN_SPACECRAFT + 777,
@@ -174,7 +170,16 @@ fn the_one_pass_sums_agree_with_the_sequential_ones() {
             "moments",
         ),
         (1100, 0.2, 0.001, Cost::Entropy, "fallback"),
-    ];
+    ]
+}
+
+#[test]
+fn the_one_pass_sums_agree_with_the_sequential_ones() {
+    let jgcd = FuelModel::Jgcd {
+        equation: PulseEquation::new(1.3),
+        duration: 60_000.0,
+    };
+    let cases = one_pass_cases();
     let mut fallbacks = 0;
     for (n, gamma, fuel_min, cost, expected) in cases {
         let sc = random_formation(n, n as u64, gamma, fuel_min);
