@@ -367,7 +367,8 @@ pub struct RotationOutcome {
     pub fuel: Vec<f64>,
     pub point: Vector3<f64>,
     pub point_velocity: Vector3<f64>,
-    /// Per spacecraft, the largest distance from its reference at the end of any step (m).
+    /// Per spacecraft, the largest distance from its reference at the end of any step (m); 0
+    /// without tracking, where each spacecraft flies its reference.
     pub worst_tracking: Vec<f64>,
 }
 
@@ -472,9 +473,6 @@ fn put(y: &mut [f64], i: usize, v: &Vector3<f64>) {
     y[i + 2] = v.z;
 }
 
-/// Spacecraft per block of the derivative (see `RotationRun::derivative`).
-const BLOCK: usize = 8;
-
 /// What every spacecraft of one RK4 stage shares: the axis, w = z phi' and dw/dt = z phi'',
 /// and the rotation point's position and velocity (computed once per stage, not per spacecraft).
 struct Stage {
@@ -566,49 +564,43 @@ impl RotationRun<'_> {
         }
     }
 
-    fn derivative(
+    fn derivative<const HOOKED: bool>(
         &self,
         t: f64,
         phase_acceleration: f64,
-        step: &StepInputs,
+        step: &StepInputs<HOOKED>,
         y: &[f64],
         dy: &mut [f64],
     ) {
         let stage = self.stage(t, phase_acceleration, y);
         let mut dy = StateMut(dy);
         self.point_derivative(&stage, y, &mut dy);
-        // In blocks: first every thrust of the block, then every fuel rate, so that the
-        // spacecraft's independent chains of square roots and divisions overlap in the CPU.
-        let n = self.spacecraft.len();
-        let mut thrust = [(Vector3::zeros(), 0.0); BLOCK];
-        for start in (0..n).step_by(BLOCK) {
-            let block = start..(start + BLOCK).min(n);
-            for (slot, i) in thrust.iter_mut().zip(block.clone()) {
-                *slot = self.motion_derivative(&stage, step, y, &mut dy, i);
-            }
-            for (&(u, burn), i) in thrust.iter().zip(block) {
-                *dy.fuel_mut(i) = self.fuel_rate(&stage, y, i, &u, burn);
-            }
+        // One spacecraft at a time: the CPU overlaps their chains of square roots and divisions
+        // by itself (blocks of thrusts, then fuel rates, measured 5 to 15 % slower).
+        for i in 0..self.spacecraft.len() {
+            let (u, burn) = self.motion_derivative(&stage, step, y, &mut dy, i);
+            *dy.fuel_mut(i) = self.fuel_rate(&stage, y, i, &u, burn);
         }
     }
 
     /// Spacecraft i's derivatives of template, position and velocity; returns the delivered
     /// thrust and the burn-rate factor.
     #[inline(always)]
-    fn motion_derivative(
+    fn motion_derivative<const HOOKED: bool>(
         &self,
         stage: &Stage,
-        step: &StepInputs,
+        step: &StepInputs<HOOKED>,
         y: &[f64],
         dy: &mut StateMut,
         i: usize,
     ) -> (Vector3<f64>, f64) {
         let sc = &self.spacecraft[i];
         let state = State(y);
-        let (u, v_ref) = self.thrust(stage, y, i, step.noise.get(i));
+        let (truth, noise, dynamics) = step.of(i);
+        let (u, v_ref) = self.thrust(stage, y, i, noise);
         dy.set_template(i, &v_ref);
         // The dynamics see the delivered thrust and the true mass.
-        let (u, mass, burn) = match step.truth.map(|t| &t[i]) {
+        let (u, mass, burn) = match truth {
             None => (u, sc.mass, sc.burn_rate),
             Some(t) => (t.delivered(u), t.mass, sc.burn_rate * t.burn_rate),
         };
@@ -619,7 +611,7 @@ impl RotationRun<'_> {
         dy.set_position(i, &v);
         // One division, not three (the lanes of `montecarlo` keep 1 / mass per run).
         let a = u * (1.0 / mass);
-        match step.dynamics.acceleration(&state.position(i), &v) {
+        match dynamics.acceleration(&state.position(i), &v) {
             None => dy.set_velocity(i, &a),
             Some(extra) => dy.set_velocity(i, &(a + extra)),
         }
@@ -703,8 +695,15 @@ impl RotationRun<'_> {
             progress.noise = vec![(Vector3::zeros(), Vector3::zeros()); self.spacecraft.len()];
         }
         let every = self.integration.sample_every.max(1);
+        // A flight as planned runs a step loop compiled without the hooks' branches.
+        let hooked = hooks.truth.is_some() || hooks.dynamics != Dynamics::Free || noise.is_some();
         for phase in phase_grid(&self.profile, self.integration.steps.max(3)) {
-            self.integrate_phase(&mut progress, phase, (every, hooks), &mut noise, &mut sink);
+            let (p, knobs, noise, sink) = (&mut progress, (every, hooks), &mut noise, &mut sink);
+            if hooked {
+                self.integrate_phase::<N, true>(p, phase, knobs, noise, sink);
+            } else {
+                self.integrate_phase::<N, false>(p, phase, knobs, noise, sink);
+            }
         }
         progress.end_samples_done();
         if let Some(sink) = sink {
@@ -750,7 +749,7 @@ impl RotationRun<'_> {
     /// and at the phase's end. The navigation noise is drawn once per step and held over its four
     /// stages: RK4 integrates a derivative that is smooth over the step, and noise that changed
     /// from stage to stage would be no function of (t, y) at all.
-    fn integrate_phase<N: NoiseSource>(
+    fn integrate_phase<N: NoiseSource, const HOOKED: bool>(
         &self,
         p: &mut Progress,
         (a, b, steps): (f64, f64, usize),
@@ -768,7 +767,7 @@ impl RotationRun<'_> {
             for (i, b) in p.before.iter_mut().enumerate() {
                 *b = State(&p.y).fuel(i);
             }
-            let step = StepInputs {
+            let step = StepInputs::<HOOKED> {
                 truth: hooks.truth,
                 dynamics: hooks.dynamics,
                 noise: &p.noise,
@@ -778,7 +777,10 @@ impl RotationRun<'_> {
             };
             rk4_step(&mut f, t, dt, &mut p.y, &mut p.scratch);
             self.record_dry(p, t, dt);
-            p.record_tracking();
+            // Without tracking every spacecraft is its reference: no error to record.
+            if self.tracking.is_some() {
+                p.record_tracking();
+            }
             p.count += 1;
             let last = k + 1 == steps;
             if p.record && (p.count.is_multiple_of(every) || last) {
@@ -836,14 +838,14 @@ impl RotationRun<'_> {
             fuel: (0..n).map(|i| end.fuel(i).max(0.0)).collect(),
             point: end.point(),
             point_velocity: end.point_velocity(),
-            worst_tracking: p.worst,
+            worst_tracking: p.worst.iter().map(|w| w.sqrt()).collect(),
         }
     }
 }
 
 /// What `RotationRun::run` carries from step to step: the state and RK4's scratch, the samples
 /// and dry events so far, which tanks are empty, each tank's fuel before the current step, and
-/// the steps taken; whether samples are kept, each spacecraft's largest distance from its
+/// the steps taken; whether samples are kept, each spacecraft's largest squared distance from its
 /// reference so far, and this step's navigation noise (empty without noise).
 struct Progress {
     y: Vec<f64>,
@@ -858,11 +860,26 @@ struct Progress {
     count: usize,
 }
 
-/// What the derivative reads besides the state.
-struct StepInputs<'a> {
+/// What the derivative reads besides the state. Without `HOOKED` it reads none of it: every
+/// spacecraft as planned, free space, no noise, known when the step loop is compiled.
+struct StepInputs<'a, const HOOKED: bool> {
     truth: Option<&'a [Truth]>,
     dynamics: Dynamics,
-    noise: &'a [(Vector3<f64>, Vector3<f64>)],
+    noise: &'a [Draw],
+}
+
+/// One spacecraft's position and velocity noise for a step.
+type Draw = (Vector3<f64>, Vector3<f64>);
+
+impl<const HOOKED: bool> StepInputs<'_, HOOKED> {
+    /// Spacecraft i's truth and noise, and the dynamics.
+    #[inline(always)]
+    fn of(&self, i: usize) -> (Option<&Truth>, Option<&Draw>, Dynamics) {
+        if !HOOKED {
+            return (None, None, Dynamics::Free);
+        }
+        (self.truth.map(|t| &t[i]), self.noise.get(i), self.dynamics)
+    }
 }
 
 /// No navigation noise.
@@ -875,11 +892,13 @@ impl NoiseSource for NoNoise {
 }
 
 impl Progress {
-    /// Each spacecraft's distance from its reference (the template) after a step.
+    /// Each spacecraft's squared distance from its reference (the template) after a step. The
+    /// largest square is rooted once at the end: sqrt is monotonic and correctly rounded, so that
+    /// is the largest distance to the bit.
     fn record_tracking(&mut self) {
         let y = State(&self.y);
         for (i, w) in self.worst.iter_mut().enumerate() {
-            *w = w.max((y.position(i) - y.template(i)).norm());
+            *w = w.max((y.position(i) - y.template(i)).norm_squared());
         }
     }
 
