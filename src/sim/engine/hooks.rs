@@ -1,0 +1,103 @@
+//! What a Monte Carlo run adds to a flight: the true spacecraft (mass, thrust errors), the
+//! dynamics of the orbit frame and the navigation noise. A flight as planned has none of them.
+
+use nalgebra::{Matrix3, Vector3};
+
+use crate::sim::model::Spacecraft;
+
+/// The motion of each spacecraft when no thrust acts.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Dynamics {
+    /// The papers' free space: r'' = T / M.
+    Free,
+    /// Clohessy-Wiltshire (Hill) motion relative to a circular reference orbit of mean motion n
+    /// (rad/s). The scene's x, y and z are the radial, along-track and cross-track axes.
+    Hill { mean_motion: f64 },
+}
+
+impl Dynamics {
+    /// The acceleration that the dynamics add to T / M at relative position r and velocity v
+    /// (CW: x'' = 3 n^2 x + 2 n y', y'' = -2 n x', z'' = -n^2 z).
+    #[inline(always)]
+    pub fn acceleration(self, r: &Vector3<f64>, v: &Vector3<f64>) -> Option<Vector3<f64>> {
+        match self {
+            Dynamics::Free => None,
+            Dynamics::Hill { mean_motion: n } => {
+                let n2 = n * n;
+                Some(Vector3::new(
+                    3.0 * n2 * r.x + 2.0 * n * v.y,
+                    -2.0 * n * v.x,
+                    -n2 * r.z,
+                ))
+            }
+        }
+    }
+}
+
+/// What one spacecraft really is, against what the plan and the controller assume.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Truth {
+    /// True mass (kg); the controller divides by the planned one.
+    pub mass: f64,
+    /// Factor on the magnitude of the thrust delivered (after saturation at tau_l).
+    pub thrust_scale: f64,
+    /// Fixed rotation of the delivered thrust against the commanded one (None: aligned).
+    pub misalignment: Option<Matrix3<f64>>,
+    /// Factor on gamma * burn_rate.
+    pub burn_rate: f64,
+}
+
+impl Truth {
+    /// The spacecraft exactly as planned.
+    pub fn exact(sc: &Spacecraft) -> Self {
+        Truth {
+            mass: sc.mass,
+            thrust_scale: 1.0,
+            misalignment: None,
+            burn_rate: 1.0,
+        }
+    }
+
+    /// The thrust delivered for the commanded `u`.
+    #[inline(always)]
+    pub(super) fn delivered(&self, u: Vector3<f64>) -> Vector3<f64> {
+        let u = u * self.thrust_scale;
+        match &self.misalignment {
+            Some(m) => m * u,
+            None => u,
+        }
+    }
+}
+
+/// Navigation noise on the measured state, one draw per spacecraft and RK4 step.
+pub trait NoiseSource {
+    /// Position and velocity noise of one spacecraft for the next step.
+    fn draw(&mut self) -> (Vector3<f64>, Vector3<f64>);
+}
+
+/// How a flight differs from the plan: per-spacecraft truth (None: exactly as planned), the
+/// dynamics, and whether to keep samples (a Monte Carlo run needs none).
+#[derive(Clone, Copy)]
+pub struct Hooks<'a> {
+    pub truth: Option<&'a [Truth]>,
+    pub dynamics: Dynamics,
+    pub record_samples: bool,
+}
+
+impl Hooks<'_> {
+    /// Today's `pivot simulate`: as planned, free space, samples kept.
+    pub const NONE: Hooks<'static> = Hooks {
+        truth: None,
+        dynamics: Dynamics::Free,
+        record_samples: true,
+    };
+}
+
+/// No navigation noise.
+pub struct NoNoise;
+
+impl NoiseSource for NoNoise {
+    fn draw(&mut self) -> (Vector3<f64>, Vector3<f64>) {
+        (Vector3::zeros(), Vector3::zeros())
+    }
+}
