@@ -15,7 +15,7 @@ use crate::sim::montecarlo::MonteCarloSpec;
 
 /// The built-in default scene: `cargo run --release` plans and renders it.
 pub const DEFAULT_SCENE: &str = include_str!("../../scenes/default.toml");
-
+/// How messages name the built-in scene.
 pub const DEFAULT_SCENE_NAME: &str = "scenes/default.toml (built in)";
 
 /// A value set from code (the Python package's `Scene.with_*`) in place of the file's.
@@ -135,8 +135,9 @@ impl Scene {
         Scene::from_raw(&Validator { file }, raw, positions)
     }
 
-    /// The scene of `raw`, its tables checked in file order by `v` (the first error is reported);
-    /// `positions` (from [`Scene::parse_edited`]) replace those of the listed and drawn spacecraft.
+    /// The scene of `raw`, its tables checked by `v` one after another (the first error is
+    /// reported); `positions` (from [`Scene::parse_edited`]) replace those of the listed and drawn
+    /// spacecraft.
     fn from_raw(
         v: &Validator,
         raw: RawScene,

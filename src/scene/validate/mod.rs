@@ -1,6 +1,7 @@
-//! The validator: each raw table checked field by field, in file order, into the core's types;
-//! the first field that fails is reported, with what is allowed. One file for each table or group
-//! of tables; `checks` holds the [`Validator`] and the checks they share.
+//! The validator: each raw table checked field by field into the core's types, in the order
+//! `Scene::from_raw` calls them (spacecraft, plan, rotations or campaign, simulation, render,
+//! dispersions, export); the first field that fails is reported, with what is allowed. One file
+//! for each table or group of tables; `checks` holds the [`Validator`] and the checks they share.
 
 mod campaign;
 mod checks;
