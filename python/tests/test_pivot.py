@@ -102,10 +102,13 @@ def test_errors_name_the_field(cli, tmp_path):
         (lambda: scene.with_positions(np.zeros((len(scene.names), 3))), ".position"),
         (lambda: pivot.Scene.from_toml("name = 3", name="bad.toml"), "bad.toml"),
         (lambda: pivot.load_scene(tmp_path / "missing.toml"), "missing.toml: (file)"),
-        (lambda: scene.render(t=-1.0, size=(64, 36)), "--at"),
-        (lambda: scene.render(t=0.0, size=(1, 1)), "--size"),
-        (lambda: scene.render(t=0.0, backend="metal"), "backend"),
-        (lambda: scene.montecarlo(runs=0), "runs"),
+        (lambda: scene.render(t=-1.0, size=(64, 36)), "t=-1: allowed"),
+        (lambda: scene.render(t=0.0, size=(1, 1)), "size=1x1: allowed"),
+        (lambda: scene.render(t=0.0, size=(0, 0)), "size=0x0: allowed"),
+        (lambda: scene.render(t=0.0, backend="metal"), "backend="),
+        (lambda: scene.montecarlo(runs=0), "runs=0: allowed"),
+        (lambda: scene.montecarlo(runs=-5), "runs=-5: allowed"),
+        (lambda: scene.montecarlo(seed=-1), "seed=-1: allowed"),
         (lambda: scene.campaign(), "campaign"),
     ]
     for call, field in cases:
@@ -114,6 +117,8 @@ def test_errors_name_the_field(cli, tmp_path):
         assert isinstance(e.value, ValueError)
         assert field in str(e.value), str(e.value)
         assert "\n" not in str(e.value)
+        # A keyword argument is named as Python spells it, never as the command line's flag.
+        assert "--" not in str(e.value).split(":")[0], str(e.value)
     # The message is the command line's own line.
     bad = tmp_path / "bad.toml"
     bad.write_text(DEFAULT.read_text().replace("[plan]", "[plan]\nmu = -1.0", 1))

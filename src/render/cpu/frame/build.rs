@@ -49,7 +49,28 @@ impl FrameSnapshot {
 }
 
 impl Frame {
-    /// Builds the frame of `snap` (a snapshot of the timeline of `statics`) seen by `view`.
+    /// Builds the frame of `snap` (a snapshot of the timeline of `statics`) seen by `view`: plain
+    /// data, no device.
+    ///
+    /// ```
+    /// use pivot::render::{CameraMove, CameraOptions, Frame, Layers, SceneStatics, ViewTarget};
+    /// use pivot::scene::Scene;
+    ///
+    /// let scene = Scene::default_scene();
+    /// let timeline = scene.timeline(scene.plan(&mut |_| {}).unwrap(), false);
+    /// let statics = SceneStatics::new(timeline.as_ref());
+    /// let layers = Layers::default();
+    /// let camera = CameraOptions::default();
+    /// let view = ViewTarget::framed(&statics, &camera, &layers, (640, 360), CameraMove::default());
+    /// let snap = timeline.snapshot(20_000.0);
+    /// let frame = Frame::build(&statics, &snap, &view, &layers);
+    /// // JGCD Table 1: four spacecraft, each a body at its place relative to the frame's origin.
+    /// assert_eq!(frame.bodies.len(), 4);
+    /// for b in &frame.bodies {
+    ///     let p = snap.spacecraft[b.spacecraft].position - statics.origin;
+    ///     assert!((f64::from(b.center.x) - p.x).abs() < 1e-3);
+    /// }
+    /// ```
     pub fn build(
         statics: &SceneStatics,
         snap: &Snapshot,
