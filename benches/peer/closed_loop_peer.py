@@ -4,7 +4,7 @@
 Reads the plan pivot makes for a scene (`PIVOT plan SCENE --json`: rotation point, axis, the
 bang-off-bang profile) and the scene itself (spacecraft with their [defaults], [simulation] steps
 and gains, [dispersions], [environment]), and flies the plan in closed loop in plain Python +
-numpy, vectorised over the spacecraft only: the model and the work of src/sim/engine.rs
+numpy, vectorised over the spacecraft only: the model and the work of src/sim/engine/
 (RotationRun with tracking, as src/sim/closed_loop.rs and src/sim/montecarlo fly it). Fixed-step
 classical RK4 on the steps of `phase_grid` (each phase of the profile in whole steps, phi'' held
 at the phase's value); the state is the template point p (integrated, p' = w x (p - r_R)), the
@@ -240,7 +240,7 @@ class Errors:
 
 
 # ----------------------------------------------------------------------------------------------
-# The closed loop (src/sim/engine.rs, RotationRun::run_into with tracking and truth).
+# The closed loop (src/sim/engine/, RotationRun::run_into with tracking and truth).
 
 def fly(s, e):
     """One run: returns (fuel initial, fuel used, final positions, worst tracking, dry times)."""

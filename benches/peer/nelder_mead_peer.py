@@ -3,7 +3,7 @@
 
 Reads a formation written by pivot (`PIVOT_PEER_FORMATION=FILE cargo test --release --test
 optimiser -- peer_formation`), evaluates the same J as pivot (JGCD eq. 2 with the squares kept,
-fuel from eq. 16 corrected, the pulse fraction from eq. 10; docs/model.md, src/sim/cost.rs),
+fuel from eq. 16 corrected, the pulse fraction from eq. 10; docs/model.md, src/sim/cost/),
 vectorised with numpy, and minimises it with scipy.optimize.minimize(method="Nelder-Mead") from
 the same start (the centre of inverse fuel mass, eq. 17) and the same first simplex. Prints the
 time, the evaluations and J, and J at pivot's own optimum (to show it is the same function).

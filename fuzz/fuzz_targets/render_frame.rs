@@ -7,7 +7,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use pivot::render::{Frame, SceneStatics, ViewTarget};
-use pivot::render_setup::RenderOverrides;
+use pivot::jobs::RenderOverrides;
 use pivot::scene::Scene;
 use pivot::sim::snapshot::Timeline;
 
