@@ -8,7 +8,6 @@ use crate::figure::FigureError;
 use crate::jobs::{JobError, Opt};
 use crate::output::OutputError;
 use crate::render::RenderError;
-use crate::report::merge::MergeError;
 use crate::scene::SceneError;
 use crate::viewer::ViewerError;
 
@@ -29,18 +28,9 @@ pub enum CliError {
         value: String,
         reason: String,
     },
-    /// A file that cannot be written (or its folder).
-    #[error("{}: cannot {what}: {source}", path.display())]
-    Io {
-        path: PathBuf,
-        what: &'static str,
-        source: std::io::Error,
-    },
-    #[error("{}: cannot write: folder {} does not exist", path.display(), folder.display())]
-    NoFolder { path: PathBuf, folder: PathBuf },
-    /// An output file whose folder cannot be written to.
-    #[error("{}: {source}", path.display())]
-    Output { path: PathBuf, source: OutputError },
+    /// A job's failure that no flag mends: a file, a signal, shards that do not merge.
+    #[error(transparent)]
+    Job(JobError),
     #[error("cannot write to standard output: {0}")]
     Stdout(std::io::Error),
     /// `pivot view`: the viewer's own error, with its own exit status.
@@ -52,15 +42,6 @@ pub enum CliError {
         path.display()
     )]
     NoScenes { path: PathBuf },
-    /// `pivot montecarlo merge`: shards that do not make one job.
-    #[error(transparent)]
-    Merge(#[from] MergeError),
-    /// A Monte Carlo job stopped by SIGINT or SIGTERM after finishing `done` runs of `of`.
-    #[error(
-        "interrupted by {}: stopped after {done} of {of} runs; the summary and the CSV cover those {done}",
-        if *signal == 2 { "SIGINT" } else { "SIGTERM" }
-    )]
-    Interrupted { signal: i32, done: usize, of: u64 },
     /// A renderer's error that a flag can mend, told with that flag.
     #[error("{source}; {hint}")]
     Hinted {
@@ -145,13 +126,7 @@ impl From<JobError> for CliError {
                 reason,
             },
             JobError::Render(e) => e.into(),
-            JobError::Io { path, what, source } => CliError::Io { path, what, source },
-            JobError::NoFolder { path, folder } => CliError::NoFolder { path, folder },
-            JobError::Output { path, source } => CliError::Output { path, source },
-            JobError::Merge(e) => CliError::Merge(e),
-            JobError::Interrupted { signal, done, of } => {
-                CliError::Interrupted { signal, done, of }
-            }
+            e => CliError::Job(e),
         }
     }
 }
@@ -172,15 +147,11 @@ impl CliError {
             CliError::Scene(_) | CliError::Flag { .. } | CliError::NoScenes { .. } => 2,
             CliError::Figure(e) => figure_status(e),
             CliError::Render(RenderError::InvalidOptions(_)) => 2,
-            CliError::Render(_)
-            | CliError::Io { .. }
-            | CliError::NoFolder { .. }
-            | CliError::Output { .. }
-            | CliError::Stdout(_)
-            | CliError::Hinted { .. } => 1,
+            CliError::Render(_) | CliError::Stdout(_) | CliError::Hinted { .. } => 1,
             CliError::Viewer(e) => viewer_status(e),
-            CliError::Merge(_) => 2,
-            CliError::Interrupted { signal, .. } => (128 + signal) as u8,
+            CliError::Job(JobError::Interrupted { signal, .. }) => (128 + signal) as u8,
+            CliError::Job(e) if e.is_bad_input() => 2,
+            CliError::Job(_) => 1,
         }
     }
 }

@@ -227,7 +227,7 @@ pub fn campaign_timeline(
         .into());
     }
     let strategy = campaign_strategy(spec, strategy)
-        .map_err(|e| JobError::option(Opt::Strategy, e.asked.clone(), e))?;
+        .map_err(|e| JobError::option(Opt::Strategy, e.asked, e))?;
     progress.begin(Stage::Campaign(strategy.to_string()), None);
     let timeline = scene.campaign_timeline(strategy, &|| progress.advance(1));
     progress.end();
