@@ -23,38 +23,10 @@ pub enum Quantity {
     Used,
 }
 
-impl Quantity {
-    /// Every variant, in declaration order.
-    pub const ALL: &'static [Quantity] = &[Quantity::Left, Quantity::Used];
-    /// Every spelling, in the order of [`Self::ALL`].
-    pub const NAMES: &'static [&'static str] = &["left", "used"];
-
-    /// The one spelling of this choice (flags, labels).
-    pub fn as_str(self) -> &'static str {
-        Self::NAMES[self as usize]
-    }
-}
-
-impl std::fmt::Display for Quantity {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(self.as_str())
-    }
-}
-
-impl std::str::FromStr for Quantity {
-    type Err = UnknownName;
-
-    fn from_str(s: &str) -> Result<Self, UnknownName> {
-        Self::ALL
-            .iter()
-            .copied()
-            .find(|v| v.as_str() == s)
-            .ok_or_else(|| UnknownName {
-                given: s.to_string(),
-                allowed: Self::NAMES,
-            })
-    }
-}
+crate::sim::model::named_choice!(Quantity {
+    Left => "left",
+    Used => "used",
+});
 
 /// One case: the fuel of each spacecraft before and after a planned scene.
 #[derive(Clone, Debug)]
