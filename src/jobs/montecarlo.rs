@@ -102,22 +102,25 @@ impl MonteCarloJob {
             .shard
             .map_or(0..spec.runs, |s| shard_range(spec.runs, s.index, s.count));
         let shard = self.shard.map(|s| (s.index, s.count));
-        let (outcome, done) = if scene.campaign.is_some() {
-            let job = self.fly_campaign(scene, &spec, range.clone(), stop, progress)?;
-            let job = CampaignMonteCarlo { shard, ..job };
-            if let Some(p) = &self.csv {
-                write_atomic(p, |w| mr::write_campaign_csv(&job, w))?;
-            }
-            let done = job.records.len();
-            (MonteCarloOutcome::Campaign(Box::new(job)), done)
-        } else {
-            let job = self.fly(scene, &spec, range.clone(), stop, progress)?;
-            let job = MonteCarloResult { shard, ..job };
-            if let Some(p) = &self.csv {
-                write_atomic(p, |w| mr::write_runs_csv(&job, w))?;
-            }
-            let done = job.records.len();
-            (MonteCarloOutcome::Plain(Box::new(job)), done)
+        let outcome = match scene.campaign {
+            Some(_) => MonteCarloOutcome::Campaign(Box::new(CampaignMonteCarlo {
+                shard,
+                ..self.fly_campaign(scene, &spec, range.clone(), stop, progress)?
+            })),
+            None => MonteCarloOutcome::Plain(Box::new(MonteCarloResult {
+                shard,
+                ..self.fly(scene, &spec, range.clone(), stop, progress)?
+            })),
+        };
+        if let Some(p) = &self.csv {
+            write_atomic(p, |w| match &outcome {
+                MonteCarloOutcome::Plain(job) => mr::write_runs_csv(job, w),
+                MonteCarloOutcome::Campaign(job) => mr::write_campaign_csv(job, w),
+            })?;
+        }
+        let done = match &outcome {
+            MonteCarloOutcome::Plain(job) => job.records.len(),
+            MonteCarloOutcome::Campaign(job) => job.records.len(),
         };
         let stopped = stop.signal().map(|signal| JobError::Interrupted {
             signal,
