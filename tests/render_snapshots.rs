@@ -210,7 +210,7 @@ fn campaign_render_flags_are_checked_first() {
         (
             "campaign-acc-planar.toml",
             &["--closed-loop"],
-            "campaign: is drawn as planned, not in closed loop; allowed: --closed-loop only for a scene without [campaign]",
+            "error: --closed-loop: allowed: only for a scene without a [campaign] table (",
         ),
     ];
     for (file, flags, want) in cases {

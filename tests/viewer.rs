@@ -991,7 +991,7 @@ fn a_strategy_the_scene_does_not_list_is_refused() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert!(
-        err.contains("campaign: is drawn as planned, not in closed loop"),
+        err.contains("--closed-loop: allowed: only for a scene without a [campaign] table"),
         "{err}"
     );
     let o = view_output(&campaign, "1 strategy dynamic\n2 quit\n", &dir, "900x600");

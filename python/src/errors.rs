@@ -61,7 +61,10 @@ pub fn job_error(e: JobError) -> PyErr {
     }
 }
 
-/// A keyword argument outside what pivot allows: `name=value: reason`.
+/// A keyword argument outside what pivot allows: `name=value: reason` (`name: reason` where the
+/// argument is a switch that cannot be on).
 pub fn argument_error(name: &str, value: impl std::fmt::Display, reason: &str) -> PyErr {
-    SceneError::new_err(format!("{name}={value}: {reason}"))
+    let value = value.to_string();
+    let eq = if value.is_empty() { "" } else { "=" };
+    SceneError::new_err(format!("{name}{eq}{value}: {reason}"))
 }

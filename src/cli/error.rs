@@ -21,8 +21,9 @@ pub enum CliError {
     Figure(FigureError),
     #[error(transparent)]
     Render(RenderError),
-    /// A flag's value that cannot be used: `--fps 0: allowed: (0, 1000] frames per second`.
-    #[error("{flag} {value}: {reason}")]
+    /// A flag's value that cannot be used: `--fps 0: allowed: (0, 1000] frames per second`
+    /// (a switch's, with no value: `--closed-loop: ...`).
+    #[error("{flag}{}{value}: {reason}", if value.is_empty() { "" } else { " " })]
     Flag {
         flag: &'static str,
         value: String,
@@ -35,7 +36,7 @@ pub enum CliError {
     Stdout(std::io::Error),
     /// `pivot view`: the viewer's own error, with its own exit status.
     #[error(transparent)]
-    Viewer(#[from] ViewerError),
+    Viewer(ViewerError),
     /// `pivot figure all`: the folder of the papers' scenes is not there.
     #[error(
         "{}: no such folder of scenes (give --scenes DIR, the folder holding jgcd-figure4a.toml and the others)",
@@ -127,6 +128,21 @@ impl From<JobError> for CliError {
             },
             JobError::Render(e) => e.into(),
             e => CliError::Job(e),
+        }
+    }
+}
+
+impl From<ViewerError> for CliError {
+    /// The viewer's option is told by its flag; every other failure keeps its own message.
+    fn from(e: ViewerError) -> Self {
+        match e {
+            ViewerError::Scene(e) => CliError::Scene(e),
+            ViewerError::Option { opt, value, reason } => CliError::Flag {
+                flag: flag_of(opt),
+                value,
+                reason,
+            },
+            e => CliError::Viewer(e),
         }
     }
 }

@@ -32,5 +32,6 @@ pub use montecarlo::{MonteCarloJob, Shard, merge_shards};
 pub use plan::PlanJob;
 pub use progress::{Progress, Quiet, Stage};
 pub use render::{RenderJob, RenderSummary, campaign_timeline, check_at};
+pub(crate) use render::{STRATEGY_WITHOUT_CAMPAIGN, closed_loop_with_campaign};
 pub use render_setup::RenderOverrides;
 pub use simulate::SimulateJob;

@@ -10,7 +10,7 @@ use super::render_setup::RenderOverrides;
 use crate::limits::{FPS, FRAMES, IMAGE_SIZE, maneuver_time, video_seconds};
 use crate::output::{check_dir_writable, write_png_atomic};
 use crate::render::{Backend, Renderer, SequenceOptions, render_sequence};
-use crate::scene::{Scene, SceneError};
+use crate::scene::Scene;
 use crate::sim::model::Strategy;
 use crate::sim::snapshot::Timeline;
 use crate::sim::timeline::{CampaignTimeline, campaign_strategy};
@@ -203,6 +203,18 @@ impl RenderJob {
     }
 }
 
+/// Why a strategy cannot be asked of a scene without a campaign.
+pub(crate) const STRATEGY_WITHOUT_CAMPAIGN: &str =
+    "allowed: only with a scene that has a [campaign] table";
+
+/// Why a campaign scene cannot be flown in closed loop.
+pub(crate) fn closed_loop_with_campaign(scene: &Scene) -> String {
+    format!(
+        "allowed: only for a scene without a [campaign] table ({}: its campaign is drawn as planned, not in closed loop)",
+        scene.file
+    )
+}
+
 /// The strategy asked for (or the default) flown through the scene's whole campaign, once:
 /// every frame reads this one time line.
 pub fn campaign_timeline(
@@ -215,16 +227,15 @@ pub fn campaign_timeline(
         return Err(JobError::option(
             Opt::Strategy,
             strategy.map_or("", |s| s.as_str()),
-            "allowed: only with a scene that has a [campaign] table",
+            STRATEGY_WITHOUT_CAMPAIGN,
         ));
     };
     if closed_loop {
-        return Err(SceneError::new(
-            &scene.file,
-            "campaign",
-            "is drawn as planned, not in closed loop; allowed: --closed-loop only for a scene without [campaign]",
-        )
-        .into());
+        return Err(JobError::option(
+            Opt::ClosedLoop,
+            "",
+            closed_loop_with_campaign(scene),
+        ));
     }
     let strategy = campaign_strategy(spec, strategy)
         .map_err(|e| JobError::option(Opt::Strategy, e.asked, e))?;

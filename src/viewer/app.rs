@@ -212,7 +212,7 @@ impl App {
                             asked: s,
                             source,
                         },
-                        None => ViewerError::StrategyWithoutCampaign(s),
+                        None => ViewerError::StrategyWithoutCampaign(ev.line, s),
                     });
                 }
                 Action::Apply(cmd) => {

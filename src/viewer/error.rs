@@ -3,14 +3,12 @@
 
 use std::path::PathBuf;
 
-use crate::limits::WINDOW_SIZE;
+use crate::jobs::Opt;
 use crate::render::RenderError;
 use crate::scene::SceneError;
 use crate::sim::campaign::Strategy;
 use crate::sim::model::{Cost, Model};
 use crate::sim::timeline::StrategyNotListed;
-
-use super::layout::SIDE_WIDTH;
 
 /// What `pivot view` says when there is no display to open its window on.
 pub(crate) const NO_DISPLAY: &str =
@@ -23,14 +21,14 @@ pub(crate) const DRAG_USAGE: &str = "drag X0 Y0 X1 Y1 [left|right|middle] [shift
 pub enum ViewerError {
     #[error(transparent)]
     Scene(#[from] SceneError),
-    #[error("--size {0}: give the window size as WxH, e.g. 1280x800")]
-    SizeForm(String),
-    #[error(
-        "--size {given}: the window must be from {min_w}x{min_h} (the side panel alone is {side} pixels wide) to {max_w}x{max_h}",
-        min_w = WINDOW_SIZE.min.0, min_h = WINDOW_SIZE.min.1,
-        max_w = WINDOW_SIZE.max.0, max_h = WINDOW_SIZE.max.1, side = SIDE_WIDTH
-    )]
-    SizeRange { given: String },
+    /// An option's value that cannot be used; the front end names the option (`--size` on the
+    /// command line).
+    #[error("{value}: {reason}")]
+    Option {
+        opt: Opt,
+        value: String,
+        reason: String,
+    },
     /// The camera of the scene's `[render]` table.
     #[error(transparent)]
     Camera(RenderError),
@@ -138,20 +136,20 @@ pub enum ViewerError {
         asked: Strategy,
         source: StrategyNotListed,
     },
-    #[error("--strategy {asked}: {source}")]
-    StrategyFlag {
-        asked: Strategy,
-        source: StrategyNotListed,
-    },
-    #[error("--strategy {0}: allowed: only with a scene that has a [campaign] table")]
-    StrategyWithoutCampaign(Strategy),
-    #[error(
-        "{0}: campaign: is drawn as planned, not in closed loop; allowed: --closed-loop only for a scene without [campaign]"
-    )]
-    CampaignClosedLoop(String),
+    #[error("script line {0}: strategy {1}: allowed only with a scene that has a [campaign] table")]
+    StrategyWithoutCampaign(usize, Strategy),
 }
 
 impl ViewerError {
+    /// An option's value that cannot be used.
+    pub(crate) fn option(opt: Opt, value: impl ToString, reason: impl ToString) -> Self {
+        Self::Option {
+            opt,
+            value: value.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+
     /// A file that could not be written or read.
     pub(crate) fn io(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> Self {
         let path = path.into();

@@ -25,10 +25,12 @@ use std::path::{Path, PathBuf};
 pub use error::ViewerError;
 pub(crate) use script::help as script_help;
 
-use crate::jobs::RenderOverrides;
+use crate::jobs::{Opt, RenderOverrides, STRATEGY_WITHOUT_CAMPAIGN, closed_loop_with_campaign};
 use crate::limits::{SizeError, WINDOW_SIZE};
 use crate::render::Backend;
 use crate::scene::Scene;
+
+use layout::SIDE_WIDTH;
 
 /// Options of `pivot view` (the command line's flags, `cli/view.rs`).
 #[derive(Debug, Clone)]
@@ -52,37 +54,46 @@ fn no_display() -> Option<ViewerError> {
     (!set("DISPLAY")).then_some(ViewerError::NoDisplay)
 }
 
-/// The window's size in pixels, from `--size WxH`.
+/// The window's size in pixels, from the size option (WxH).
 fn window_size(args: &ViewOptions) -> Result<(u32, u32), ViewerError> {
-    WINDOW_SIZE.parse(&args.size).map_err(|e| match e {
-        SizeError::Form => ViewerError::SizeForm(args.size.clone()),
-        SizeError::Range(_) => ViewerError::SizeRange {
-            given: args.size.clone(),
-        },
+    WINDOW_SIZE.parse(&args.size).map_err(|e| {
+        let reason = match e {
+            SizeError::Form => "give the window size as WxH, e.g. 1280x800".to_string(),
+            SizeError::Range(_) => format!(
+                "the window must be from {}x{} (the side panel alone is {SIDE_WIDTH} pixels wide) to {}x{}",
+                WINDOW_SIZE.min.0, WINDOW_SIZE.min.1, WINDOW_SIZE.max.0, WINDOW_SIZE.max.1
+            ),
+        };
+        ViewerError::option(Opt::Size, &args.size, reason)
     })
 }
 
-/// The strategy a campaign scene is flown with (`--strategy` or the default); None without a
-/// campaign.
+/// The strategy a campaign scene is flown with (the strategy option or the default); None
+/// without a campaign.
 fn campaign_strategy(
     scene: &Scene,
     args: &ViewOptions,
 ) -> Result<Option<crate::sim::campaign::Strategy>, ViewerError> {
     let Some(spec) = &scene.campaign else {
         return match args.strategy {
-            Some(s) => Err(ViewerError::StrategyWithoutCampaign(s)),
+            Some(s) => Err(ViewerError::option(
+                Opt::Strategy,
+                s,
+                STRATEGY_WITHOUT_CAMPAIGN,
+            )),
             None => Ok(None),
         };
     };
     if args.closed_loop {
-        return Err(ViewerError::CampaignClosedLoop(scene.file.clone()));
+        return Err(ViewerError::option(
+            Opt::ClosedLoop,
+            "",
+            closed_loop_with_campaign(scene),
+        ));
     }
     crate::sim::timeline::campaign_strategy(spec, args.strategy)
         .map(Some)
-        .map_err(|source| ViewerError::StrategyFlag {
-            asked: source.asked,
-            source,
-        })
+        .map_err(|source| ViewerError::option(Opt::Strategy, source.asked, source))
 }
 
 /// Runs the viewer on `scene_path`; returns what to print when it ends (frames/s).
