@@ -9,7 +9,7 @@ use super::colour::categorical;
 use super::draw::{self, LegendItem, Swatch, font_px, style};
 use super::error::{FigureError, draw_error, load_scene};
 use super::image::Image;
-use crate::format::fmt_num;
+use crate::format::{fmt_num, fmt_whole};
 use crate::sim::campaign::{CampaignResult, Strategy};
 
 pub const DEFAULT_SIZE: (u32, u32) = (1200, 760);
@@ -170,15 +170,6 @@ fn retarget_max(fig: &CampaignFigure) -> f64 {
         .max(1) as f64
 }
 
-/// A count as an axis label: whole numbers only (a short axis gets no "0 1 1").
-fn whole(v: f64) -> String {
-    if (v - v.round()).abs() < 1e-9 {
-        format!("{}", v.round() as i64)
-    } else {
-        String::new()
-    }
-}
-
 /// The reserve line and the exhaustion marker.
 const MARK: RGBColor = RGBColor(20, 20, 20);
 
@@ -215,7 +206,7 @@ fn fuel_panel(
         .y_desc(if first { "fuel left (kg)" } else { "" })
         .label_style(label.clone())
         .axis_desc_style(label)
-        .x_label_formatter(&|v| whole(*v))
+        .x_label_formatter(&|v| fmt_whole(*v))
         .y_label_formatter(&|v| fmt_num(*v))
         .draw()
         .map_err(draw_error)?;
@@ -290,7 +281,7 @@ fn lifetime_bars(
         .x_labels(0)
         .y_labels(5)
         .label_style(label)
-        .y_label_formatter(&|v| whole(*v))
+        .y_label_formatter(&|v| fmt_whole(*v))
         .draw()
         .map_err(draw_error)?;
     let vst = style(fs * 0.9, &BLACK, HPos::Center, VPos::Bottom);

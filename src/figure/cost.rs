@@ -17,7 +17,7 @@ use super::colour::{blend, rgb, viridis};
 use super::draw::{self, Area, EqualFrame, LegendItem, Swatch, font_px, style};
 use super::error::{FigureError, draw_error, load_scene};
 use super::image::Image;
-use crate::format::{fmt_mu, fmt_num};
+use crate::format::{fmt_mu, fmt_num, fmt_tuple};
 use crate::scene::Scene;
 use crate::sim::cost::{CostSpec, FuelModel, PlanarFormation};
 use crate::sim::model::{RotationPointChoice, Spacecraft};
@@ -104,7 +104,7 @@ fn axis_labels(f: &PlanarFormation) -> (String, String) {
     if near(&f.e1, nalgebra::Vector3::x()) && near(&f.e2, nalgebra::Vector3::y()) {
         ("x (m)".into(), "y (m)".into())
     } else {
-        let v = |e: &nalgebra::Vector3<f64>| format!("({:.2}, {:.2}, {:.2})", e.x, e.y, e.z);
+        let v = |e: &nalgebra::Vector3<f64>| fmt_tuple(e.as_slice(), 2);
         (
             format!("along e1 = {} (m)", v(&f.e1)),
             format!("along e2 = {} (m)", v(&f.e2)),
@@ -528,10 +528,7 @@ fn title(root: &Area, case: &CostCase, w: u32, fs: f64) -> Result<(), FigureErro
     let axis = if case.axis == [0.0, 0.0, 1.0] {
         "z".to_string()
     } else {
-        format!(
-            "({:.2}, {:.2}, {:.2})",
-            case.axis[0], case.axis[1], case.axis[2]
-        )
+        fmt_tuple(&case.axis, 2)
     };
     let tf = match case.spec.model {
         FuelModel::AccTradeOff { lambda, .. } => {
@@ -581,7 +578,7 @@ fn legend_items(case: &CostCase) -> Vec<LegendItem> {
         };
         items.push(LegendItem {
             swatch: Swatch::Star(OPTIMUM, BLACK),
-            label: format!("{what} ({:.1}, {:.1}) m, J = {}", p[0], p[1], fmt_num(j)),
+            label: format!("{what} {} m, J = {}", fmt_tuple(&p[..2], 1), fmt_num(j)),
         });
     }
     items.push(LegendItem {

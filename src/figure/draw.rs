@@ -8,6 +8,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
 use super::error::{FigureError, draw_error};
+use crate::format::fmt_round;
 
 pub type Area<'a> = DrawingArea<BitMapBackend<'a>, Shift>;
 
@@ -509,8 +510,8 @@ pub fn axes(
         .y_desc(ydesc)
         .label_style(label.clone())
         .axis_desc_style(label)
-        .x_label_formatter(&|v| format!("{v:.0}"))
-        .y_label_formatter(&|v| format!("{v:.0}"))
+        .x_label_formatter(&|v| fmt_round(*v))
+        .y_label_formatter(&|v| fmt_round(*v))
         .draw()
         .map_err(draw_error)?;
     root.draw(&Rectangle::new(

@@ -10,7 +10,7 @@ use super::colour::categorical;
 use super::draw::{self, EqualFrame, LegendItem, Swatch, font_px, style};
 use super::error::{FigureError, draw_error, load_scene};
 use super::image::Image;
-use crate::format::{fmt_kg_sig, fmt_num};
+use crate::format::{fmt_kg_sig, fmt_num, fmt_tuple};
 use crate::scene::Scene;
 use crate::sim::cost::plane_basis;
 use crate::sim::model::Model;
@@ -44,7 +44,7 @@ pub fn paths(plan: &ManeuverPlan) -> Paths {
     {
         ("x (m)".to_string(), "y (m)".to_string())
     } else {
-        let v = |e: &nalgebra::Vector3<f64>| format!("({:.2}, {:.2}, {:.2})", e.x, e.y, e.z);
+        let v = |e: &nalgebra::Vector3<f64>| fmt_tuple(e.as_slice(), 2);
         (
             format!("along e1 = {} (m)", v(&e1)),
             format!("along e2 = {} (m)", v(&e2)),
@@ -130,14 +130,15 @@ fn legend_items(p: &Paths, names: &[String], used: &[f64]) -> Vec<LegendItem> {
     if p.fixed_point {
         items.push(LegendItem {
             swatch: Swatch::Star(POINT, BLACK),
-            label: format!("fixed rotation point ({:.1}, {:.1}) m", first[0], first[1]),
+            label: format!("fixed rotation point {} m", fmt_tuple(&first[..2], 1)),
         });
     } else {
         items.push(LegendItem {
             swatch: Swatch::Line(BLACK),
             label: format!(
-                "rotation point: x ({:.1}, {:.1}) → * ({:.1}, {:.1}) m",
-                first[0], first[1], last[0], last[1]
+                "rotation point: x {} → * {} m",
+                fmt_tuple(&first[..2], 1),
+                fmt_tuple(&last[..2], 1)
             ),
         });
     }

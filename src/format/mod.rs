@@ -98,6 +98,44 @@ pub fn fmt_vec3(v: impl Into<[f64; 3]>, decimals: usize) -> String {
     format!("[{x:.decimals$}, {y:.decimals$}, {z:.decimals$}]")
 }
 
+/// Coordinates as `(x, y)` or `(x, y, z)` with `decimals` decimals: the figures' spelling of
+/// points and directions in their legends and axis titles.
+///
+/// ```
+/// use pivot::format::fmt_tuple;
+/// assert_eq!(fmt_tuple(&[0.5, -1.0], 1), "(0.5, -1.0)");
+/// ```
+pub fn fmt_tuple(v: &[f64], decimals: usize) -> String {
+    let parts: Vec<String> = v.iter().map(|c| format!("{c:.decimals$}")).collect();
+    format!("({})", parts.join(", "))
+}
+
+/// A number rounded to a whole one, as an axis tick in metres.
+///
+/// ```
+/// use pivot::format::fmt_round;
+/// assert_eq!(fmt_round(-12.6), "-13");
+/// ```
+pub fn fmt_round(v: f64) -> String {
+    format!("{v:.0}")
+}
+
+/// A count as an axis tick: whole numbers only, nothing between them (a short axis gets no
+/// "0 1 1").
+///
+/// ```
+/// use pivot::format::fmt_whole;
+/// assert_eq!(fmt_whole(3.0), "3");
+/// assert_eq!(fmt_whole(2.5), "");
+/// ```
+pub fn fmt_whole(v: f64) -> String {
+    if (v - v.round()).abs() < 1e-9 {
+        format!("{}", v.round() as i64)
+    } else {
+        String::new()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
