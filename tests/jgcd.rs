@@ -186,6 +186,7 @@ fn random_formation(rng: &mut Lcg, n: usize) -> Vec<Spacecraft> {
             fuel: rng.range(0.5, 5.0),
             gamma: rng.range(1e-5, 1e-3),
             burn_rate: 1.0,
+            dry_mass: None,
         })
         .collect()
 }

@@ -150,6 +150,7 @@ fn an_unforced_hill_drift_follows_the_closed_form_cw_solution_over_one_orbit() {
         fuel: 0.0,
         gamma: 1e-4,
         burn_rate: 1.0,
+        dry_mass: None,
     }];
     let r0 = sc[0].position;
     let v0 = Vector3::new(0.01, -0.02, 0.005);

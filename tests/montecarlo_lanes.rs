@@ -118,3 +118,31 @@ fn zero_dispersion_batches_equal_the_nominal_flight() {
         3,
     );
 }
+
+#[test]
+fn a_falling_mass_gives_the_bits_of_a_run_alone() {
+    // The Table 1 Monte Carlo scene with dry masses (the mass dispersion is then the dry
+    // mass's) and a poor specific impulse, so that the mass falls measurably.
+    let text = std::fs::read_to_string(common::scene_path("montecarlo-table1.toml")).unwrap();
+    let dir = common::temp_dir("lanes-dry-mass");
+    let write = |name: &str, text: &str| {
+        let text = text.replace("gamma = 0.000088673", "gamma = 0.05");
+        let path = dir.join(name);
+        std::fs::write(&path, text).unwrap();
+        Scene::load(&path).unwrap()
+    };
+    let rocket = write(
+        "rocket.toml",
+        &["200.0", "100.0", "50.0"]
+            .iter()
+            .fold(text.clone(), |t, m| {
+                t.replace(&format!("\nmass = {m}"), &format!("\ndry_mass = {m}"))
+            })
+            .replace("fuel = 1.0 ", "fuel = 10.0 "),
+    );
+    assert!(rocket.spacecraft.iter().all(|s| s.dry_mass.is_some()));
+    let plan = rocket.plan(&mut |_| {}).unwrap();
+    let mut options = rocket.simulation_options();
+    options.integration.steps = 2000;
+    assert_batches_equal_alone(&plan, &options, &rocket.montecarlo, 0, 9);
+}

@@ -10,6 +10,7 @@ use pivot::report::{
     write_plan_json, write_simulation_csv, write_simulation_json,
 };
 use pivot::scene::Scene;
+use pivot::sim::capability::{HardwareModel, relaxes_hardware, sequence_thrust_capability_used};
 use pivot::sim::closed_loop::{SimulationResult, simulate};
 use pivot::sim::engine::DryEvent;
 use pivot::sim::plan::ManeuverPlan;
@@ -37,13 +38,21 @@ fn tree_json(scene: &Scene, plan: &ManeuverPlan) -> String {
     let rotations: Vec<Value> = plan
         .rotations
         .iter()
-        .map(|r| serde_json::to_value(RotationReport::of(r, &names)).unwrap())
+        .map(|r| serde_json::to_value(RotationReport::of(plan, r)).unwrap())
         .collect();
+    let hardware = relaxes_hardware(plan).then(|| sequence_thrust_capability_used(plan));
     let used = plan.cumulative_fuel_used();
     let totals: Vec<Value> = (0..names.len())
         .map(|i| {
-            let f0 = plan.spacecraft[i].fuel;
-            json!({"name": names[i], "fuel_initial": f0, "fuel_used": used[i], "fuel_final": f0 - used[i]})
+            let (c, f0) = (&plan.spacecraft[i], plan.spacecraft[i].fuel);
+            let mut row = json!({"name": names[i], "fuel_initial": f0, "fuel_used": used[i], "fuel_final": f0 - used[i]});
+            if let Some(capability) = &hardware {
+                let m = row.as_object_mut().unwrap();
+                m.insert("mass_initial".into(), json!(c.mass_with(f0)));
+                m.insert("mass_final".into(), json!(c.mass_with(f0 - used[i])));
+                m.insert("thrust_capability_used".into(), json!(capability[i]));
+            }
+            row
         })
         .collect();
     let mut top = if rotations.len() == 1 {
@@ -58,6 +67,12 @@ fn tree_json(scene: &Scene, plan: &ManeuverPlan) -> String {
     m.insert("mu".into(), json!(plan.settings.mu));
     m.insert("duration_total".into(), json!(plan.duration()));
     m.insert("rotations".into(), Value::Array(rotations));
+    if hardware.is_some() {
+        m.insert(
+            "hardware".into(),
+            json!(HardwareModel::of(&plan.spacecraft)),
+        );
+    }
     serde_json::to_string_pretty(&top).unwrap() + "\n"
 }
 

@@ -5,6 +5,7 @@
 
 pub mod campaign;
 pub mod csv;
+mod hardware;
 pub mod merge;
 pub mod montecarlo;
 pub mod plan;

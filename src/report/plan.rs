@@ -6,9 +6,11 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
+use super::hardware::{hardware_line, hardware_table};
 use crate::format::fmt_vec3;
 use crate::limits;
 use crate::scene::Scene;
+use crate::sim::capability::{relaxes_hardware, thrust_capability_used};
 use crate::sim::engine::DryEvent;
 use crate::sim::model::{Cost, Model};
 use crate::sim::plan::{ManeuverPlan, RotationPlan};
@@ -18,6 +20,7 @@ pub fn plan_text(scene: &Scene, plan: &ManeuverPlan) -> String {
     let mut s = String::new();
     let names: Vec<&str> = plan.spacecraft.iter().map(|s| s.name.as_str()).collect();
     plan_header(&mut s, scene, plan);
+    hardware_line(&mut s, plan);
     for r in &plan.rotations {
         rotation_block(&mut s, plan, r, &names);
     }
@@ -119,7 +122,7 @@ fn rotation_block(s: &mut String, plan: &ManeuverPlan, r: &RotationPlan, names: 
         r.tf_min, r.tf_min_recursion, r.tf4
     );
     let _ = writeln!(s, "  cost J                  {:.9e}", r.cost);
-    fuel_table(s, r, names);
+    fuel_table(s, plan, r, names);
     // A summarised report names as many dry tanks as it lists spacecraft.
     let shown = match names.len() {
         n if n > limits::TEXT_REPORT_SPACECRAFT_MAX => limits::TEXT_REPORT_LIMITING_LISTED,
@@ -136,7 +139,7 @@ fn rotation_block(s: &mut String, plan: &ManeuverPlan, r: &RotationPlan, names: 
 
 /// Each spacecraft's distance and fuel before, burnt and after one rotation, and the totals;
 /// beyond the cap, the statistics and only the spacecraft with the least fuel left.
-fn fuel_table(s: &mut String, r: &RotationPlan, names: &[&str]) {
+fn fuel_table(s: &mut String, plan: &ManeuverPlan, r: &RotationPlan, names: &[&str]) {
     let listed = listed(&r.fuel_final);
     if listed.len() < names.len() {
         spread_line(s, "burnt per spacecraft", &r.fuel_used, names);
@@ -171,6 +174,7 @@ fn fuel_table(s: &mut String, r: &RotationPlan, names: &[&str]) {
         "  {:<width$}  {:>12}  {:>14.9}  {:>14.9}  {:>14.9}",
         "total", "", a, b, c
     );
+    hardware_table(s, plan, r, &listed, width);
     not_listed(s, names.len() - listed.len());
 }
 
@@ -305,18 +309,29 @@ pub struct SpacecraftReport {
     pub fuel_initial: f64,
     pub fuel_used: f64,
     pub fuel_final: f64,
+    /// Where the plan departs from the papers' hardware: the masses before and after, and the
+    /// peak fraction of the thrust capability used.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_initial: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_final: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub thrust_capability_used: Option<f64>,
 }
 
 impl RotationReport {
-    /// The report of `plan`, whose spacecraft are called `names`.
-    pub fn of(plan: &RotationPlan, names: &[String]) -> RotationReport {
-        let this = plan;
+    /// The report of rotation `this` of `plan`.
+    pub fn of(plan: &ManeuverPlan, this: &RotationPlan) -> RotationReport {
+        let names: Vec<&str> = plan.spacecraft.iter().map(|s| s.name.as_str()).collect();
+        let used =
+            relaxes_hardware(plan).then(|| thrust_capability_used(plan, this, &plan.spacecraft));
+        let hardware = |f: &dyn Fn(usize) -> f64, i: usize| used.as_ref().map(|_| f(i));
         let arr = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
         RotationReport {
             rotation_point: arr(&this.rotation_point),
             rotation_point_final: arr(&this.rotation_point_final),
             centre_of_inverse_fuel_mass: arr(&this.centre_of_inverse_fuel_mass),
-            limiting_spacecraft: names[this.limiting_spacecraft].clone(),
+            limiting_spacecraft: names[this.limiting_spacecraft].to_string(),
             axis: arr(&this.rotation.axis),
             angle_deg: this.rotation.angle.to_degrees(),
             duration: this.profile.duration,
@@ -331,12 +346,18 @@ impl RotationReport {
             cost: this.cost,
             fuel_used_total: this.fuel_used.iter().sum(),
             spacecraft: (0..names.len())
-                .map(|i| SpacecraftReport {
-                    name: names[i].clone(),
-                    distance_to_axis: this.distances[i],
-                    fuel_initial: this.fuel_initial[i],
-                    fuel_used: this.fuel_used[i],
-                    fuel_final: this.fuel_final[i],
+                .map(|i| {
+                    let sc = &plan.spacecraft[i];
+                    SpacecraftReport {
+                        name: names[i].to_string(),
+                        distance_to_axis: this.distances[i],
+                        fuel_initial: this.fuel_initial[i],
+                        fuel_used: this.fuel_used[i],
+                        fuel_final: this.fuel_final[i],
+                        mass_initial: hardware(&|i| sc.mass_with(this.fuel_initial[i]), i),
+                        mass_final: hardware(&|i| sc.mass_with(this.fuel_final[i]), i),
+                        thrust_capability_used: used.as_ref().map(|u| u[i]),
+                    }
                 })
                 .collect(),
             ran_dry: this.dry.clone(),

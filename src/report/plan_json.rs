@@ -5,6 +5,9 @@ use std::io::Write;
 use serde::Serialize;
 
 use crate::scene::Scene;
+use crate::sim::capability::{
+    HardwareModel, relaxes_hardware, sequence_thrust_capability_used, thrust_capability_used,
+};
 use crate::sim::engine::DryEvent;
 use crate::sim::plan::{ManeuverPlan, RotationPlan};
 
@@ -29,11 +32,12 @@ enum Field<'a> {
     Case(u8),
     Vec3([f64; 3]),
     Text(&'a str),
-    /// One rotation's fuel, spacecraft by spacecraft.
-    Fuel(&'a ManeuverPlan, &'a RotationPlan),
+    /// One rotation's fuel, spacecraft by spacecraft (with the hardware's numbers, if any).
+    Fuel(&'a ManeuverPlan, &'a RotationPlan, Option<Vec<f64>>),
     /// The fuel over the whole sequence (`used` is each spacecraft's total burnt).
-    Totals(&'a ManeuverPlan, &'a [f64]),
+    Totals(&'a ManeuverPlan, &'a [f64], Option<Vec<f64>>),
     Dry(&'a [DryEvent]),
+    Hardware(HardwareModel),
     Rotations(&'a ManeuverPlan),
 }
 
@@ -74,7 +78,7 @@ impl<'a> Entries<'a> {
             ("k", Field::Num(r.k)),
             ("cost", Field::Num(r.cost)),
             ("fuel_used_total", Field::Num(r.fuel_used.iter().sum())),
-            ("spacecraft", Field::Fuel(plan, r)),
+            ("spacecraft", Field::Fuel(plan, r, capability(plan, r))),
             ("ran_dry", Field::Dry(&r.dry)),
         ])
     }
@@ -102,10 +106,19 @@ impl<'a> PlanJson<'a> {
         let mut top = match &plan.rotations[..] {
             [r] => Entries::rotation(plan, r).0,
             _ => vec![
-                ("spacecraft", Field::Totals(plan, &self.used)),
+                (
+                    "spacecraft",
+                    Field::Totals(plan, &self.used, sequence_capability(plan)),
+                ),
                 ("fuel_used_total", Field::Num(self.used.iter().sum())),
             ],
         };
+        if relaxes_hardware(plan) {
+            top.push((
+                "hardware",
+                Field::Hardware(HardwareModel::of(&plan.spacecraft)),
+            ));
+        }
         top.extend([
             ("scene", Field::Text(&self.scene.name)),
             ("file", Field::Text(&self.scene.file)),
@@ -241,23 +254,33 @@ fn write_field(out: &mut impl Write, field: &Field, level: usize) -> serde_json:
         Field::Case(c) => write_value(out, &c, level),
         Field::Vec3(v) => write_value(out, &v, level),
         Field::Text(t) => write_value(out, t, level),
-        Field::Fuel(plan, r) => write_rows(out, plan.spacecraft.len(), level, |i| FuelRow {
-            distance_to_axis: r.distances[i],
-            fuel_final: r.fuel_final[i],
-            fuel_initial: r.fuel_initial[i],
-            fuel_used: r.fuel_used[i],
-            name: &plan.spacecraft[i].name,
+        Field::Fuel(plan, r, ref used) => write_rows(out, plan.spacecraft.len(), level, |i| {
+            let c = &plan.spacecraft[i];
+            FuelRow {
+                distance_to_axis: r.distances[i],
+                fuel_final: r.fuel_final[i],
+                fuel_initial: r.fuel_initial[i],
+                fuel_used: r.fuel_used[i],
+                mass_final: used.as_ref().map(|_| c.mass_with(r.fuel_final[i])),
+                mass_initial: used.as_ref().map(|_| c.mass_with(r.fuel_initial[i])),
+                name: &c.name,
+                thrust_capability_used: used.as_ref().map(|u| u[i]),
+            }
         }),
-        Field::Totals(plan, used) => write_rows(out, used.len(), level, |i| {
+        Field::Totals(plan, used, ref capability) => write_rows(out, used.len(), level, |i| {
             let c = &plan.spacecraft[i];
             TotalRow {
                 fuel_final: c.fuel - used[i],
                 fuel_initial: c.fuel,
                 fuel_used: used[i],
+                mass_final: capability.as_ref().map(|_| c.mass_with(c.fuel - used[i])),
+                mass_initial: capability.as_ref().map(|_| c.mass_with(c.fuel)),
                 name: &c.name,
+                thrust_capability_used: capability.as_ref().map(|u| u[i]),
             }
         }),
         Field::Dry(dry) => write_value(out, &DryRows(dry), level),
+        Field::Hardware(h) => write_value(out, &h, level),
         Field::Rotations(plan) => {
             let io = serde_json::Error::io;
             if plan.rotations.is_empty() {
@@ -275,6 +298,17 @@ fn write_field(out: &mut impl Write, field: &Field, level: usize) -> serde_json:
             out.write_all(b"]").map_err(io)
         }
     }
+}
+
+/// A rotation's thrust capability used per spacecraft, where the plan relaxes the papers'
+/// hardware (the rows then also hold the masses).
+fn capability(plan: &ManeuverPlan, r: &RotationPlan) -> Option<Vec<f64>> {
+    relaxes_hardware(plan).then(|| thrust_capability_used(plan, r, &plan.spacecraft))
+}
+
+/// [`capability`] over the whole sequence.
+fn sequence_capability(plan: &ManeuverPlan) -> Option<Vec<f64>> {
+    relaxes_hardware(plan).then(|| sequence_thrust_capability_used(plan))
 }
 
 /// Rows a block of the JSON's spacecraft array holds: formatted in a buffer on one thread.
@@ -325,7 +359,13 @@ struct FuelRow<'a> {
     fuel_final: f64,
     fuel_initial: f64,
     fuel_used: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mass_final: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mass_initial: Option<f64>,
     name: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    thrust_capability_used: Option<f64>,
 }
 
 /// A spacecraft's fuel over a sequence.
@@ -334,7 +374,13 @@ struct TotalRow<'a> {
     fuel_final: f64,
     fuel_initial: f64,
     fuel_used: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mass_final: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    mass_initial: Option<f64>,
     name: &'a str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    thrust_capability_used: Option<f64>,
 }
 
 /// A [`DryEvent`] with its keys sorted.

@@ -32,6 +32,8 @@ pub(crate) struct RawSpacecraftFields {
     pub name: Option<String>,
     pub position: Option<[f64; 3]>,
     pub mass: Option<f64>,
+    /// The mass without fuel: the mass is `dry_mass + fuel` and falls as fuel burns.
+    pub dry_mass: Option<f64>,
     pub max_thrust: Option<f64>,
     pub fuel: Option<f64>,
     pub gamma: Option<f64>,

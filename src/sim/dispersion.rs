@@ -504,7 +504,8 @@ pub fn draw_run(d: &Dispersions, spacecraft: &[Spacecraft], seed: u64, run: u64)
             let angle = (d.thrust_misalignment_deg * s.draw()).to_radians();
             let misalignment =
                 (angle != 0.0).then(|| *Rotation3::from_axis_angle(&axis, angle).matrix());
-            let mass = sc.mass * (1.0 + d.mass * s.draw());
+            // With a dry mass the error is the dry mass's (the fuel's is its own below).
+            let mass = sc.dry_mass.unwrap_or(sc.mass) * (1.0 + d.mass * s.draw());
             start.fuel.push(sc.fuel * (1.0 + d.fuel * s.draw()));
             let burn_rate = 1.0 + d.burn_rate * s.draw();
             start
@@ -513,6 +514,7 @@ pub fn draw_run(d: &Dispersions, spacecraft: &[Spacecraft], seed: u64, run: u64)
             start.velocities.push(s.vector(d.initial_velocity));
             Truth {
                 mass,
+                dry: sc.dry_mass.is_some(),
                 thrust_scale,
                 misalignment,
                 burn_rate,

@@ -2,6 +2,7 @@
 //! and the time-sampled result. Imports nothing of the renderer's stack.
 
 pub mod campaign;
+pub mod capability;
 pub mod closed_loop;
 pub mod cost;
 pub mod dispersion;

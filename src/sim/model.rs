@@ -10,7 +10,8 @@ pub struct Spacecraft {
     pub name: String,
     /// r_l(t_0) in the inertial frame C_O (m).
     pub position: Vector3<f64>,
-    /// M_l (kg), time-invariant (JGCD assumption 3).
+    /// M_l (kg): the mass the rotation is planned with. Time-invariant (JGCD assumption 3) unless
+    /// the spacecraft has a `dry_mass`; then it is the wet mass `dry_mass + fuel` at the start.
     pub mass: f64,
     /// tau_l: the smallest maximum thrust available in any direction (N).
     pub max_thrust: f64,
@@ -21,9 +22,62 @@ pub struct Spacecraft {
     /// Fault input: the real burn rate is `burn_rate * gamma` (ACC case d). The open-loop planners
     /// do not know it; the dynamic point and every simulation do.
     pub burn_rate: f64,
+    /// The mass without fuel (kg): with it the mass is `dry_mass + fuel` and falls as fuel burns
+    /// (JGCD assumption 3 relaxed); None keeps the constant `mass`.
+    pub dry_mass: Option<f64>,
 }
 
 impl Spacecraft {
+    /// The mass with `fuel` kg in the tank: `dry_mass + fuel`, or the constant mass.
+    #[inline(always)]
+    pub fn mass_with(&self, fuel: f64) -> f64 {
+        match self.dry_mass {
+            None => self.mass,
+            Some(dry) => dry + fuel.max(0.0),
+        }
+    }
+
+    /// The fuel burnt by a flight whose constant-mass fuel is `u` (kg, planned with the mass
+    /// `self.mass`), starting with `fuel` in the tank. The acceleration profile is the plan's, so
+    /// the thrust falls with the mass: dm/dt = -gamma m |a| gives the rocket equation
+    /// `f = m_s (1 - exp(-u / M))`, with `m_s = dry_mass + fuel` (= M on the first rotation).
+    /// Without a dry mass it is `u`.
+    ///
+    /// ```
+    /// # use pivot::sim::model::Spacecraft;
+    /// # use nalgebra::Vector3;
+    /// let sc = Spacecraft { name: "SC1".into(), position: Vector3::zeros(), mass: 100.0,
+    ///     max_thrust: 0.1, fuel: 30.0, gamma: 1e-3, burn_rate: 1.0, dry_mass: Some(70.0) };
+    /// let burnt = sc.burnt(1.0, 30.0);
+    /// assert!((burnt - 100.0 * (1.0 - (-0.01f64).exp())).abs() < 1e-14);
+    /// assert!((sc.constant_mass_fuel(burnt, 30.0) - 1.0).abs() < 1e-12);
+    /// ```
+    #[inline]
+    pub fn burnt(&self, u: f64, fuel: f64) -> f64 {
+        match self.dry_mass {
+            None => u,
+            Some(_) => -self.mass_with(fuel) * (-u / self.mass).exp_m1(),
+        }
+    }
+
+    /// The inverse of [`Spacecraft::burnt`]: the constant-mass fuel of a flight that burnt
+    /// `burnt` kg starting with `fuel` in the tank.
+    #[inline]
+    pub fn constant_mass_fuel(&self, burnt: f64, fuel: f64) -> f64 {
+        match self.dry_mass {
+            None => burnt,
+            Some(_) => -self.mass * (-burnt / self.mass_with(fuel)).ln_1p(),
+        }
+    }
+
+    /// Sets the fuel in the tank; with a dry mass the planning mass becomes the wet mass.
+    pub fn refuel(&mut self, fuel: f64) {
+        self.fuel = fuel;
+        if let Some(dry) = self.dry_mass {
+            self.mass = dry + fuel.max(0.0);
+        }
+    }
+
     /// M_l / tau_l (s^2/m): the weight of the distance in eq. 5.
     pub fn inverse_acceleration(&self) -> f64 {
         self.mass / self.max_thrust

@@ -408,6 +408,14 @@ impl<'a> Setup<'a> {
                 .map(|i| 2.0 * profile.pulse_width * formation.burn[i] * distances[i] / self.rho)
                 .collect(),
         };
+        // With a dry mass the same profile burns less as the spacecraft lightens.
+        let fuel_used: Vec<f64> = if self.spacecraft.iter().any(|s| s.dry_mass.is_some()) {
+            (0..formation.len())
+                .map(|i| self.spacecraft[i].burnt(fuel_used[i], self.fuel_initial[i]))
+                .collect()
+        } else {
+            fuel_used
+        };
         if let Some(e) = self.short_of_fuel(&fuel_used) {
             return Err(e);
         }

@@ -31,6 +31,7 @@ pub fn table1(masses: [f64; 4], fuel: [f64; 4]) -> Vec<Spacecraft> {
             fuel: fuel[i],
             gamma: 0.000088673,
             burn_rate: 1.0,
+            dry_mass: None,
         })
         .collect()
 }
@@ -54,6 +55,7 @@ pub fn acc(gamma: f64, mass: f64, tau: f64, fuel: [f64; 4], burn: [f64; 4]) -> V
             fuel: fuel[i],
             gamma,
             burn_rate: burn[i],
+            dry_mass: None,
         })
         .collect()
 }

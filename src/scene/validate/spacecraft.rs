@@ -12,6 +12,9 @@ use crate::scene::error::SceneError;
 use crate::scene::raw::{RawRandomSpacecraft, RawSpacecraftFields};
 use crate::sim::model::Spacecraft;
 
+/// Why one table cannot give both masses.
+const MASS_AND_DRY_MASS: &str = "is given with mass; give mass (constant) or dry_mass (the mass is dry_mass + fuel and falls as fuel burns), not both";
+
 /// At most this many spacecraft in a scene ([`SPACECRAFT`]).
 pub const MAX_SPACECRAFT: usize = SPACECRAFT.max as usize;
 
@@ -33,8 +36,12 @@ impl Validator<'_> {
                 "a name or position cannot be a default; give it in each [[spacecraft]]",
             ));
         }
+        if defaults.mass.is_some() && defaults.dry_mass.is_some() {
+            return Err(self.err("defaults.dry_mass", MASS_AND_DRY_MASS));
+        }
         for (field, v, unit) in [
             ("defaults.mass", defaults.mass, "kg"),
+            ("defaults.dry_mass", defaults.dry_mass, "kg"),
             ("defaults.max_thrust", defaults.max_thrust, "N"),
             ("defaults.gamma", defaults.gamma, "s/m"),
             (
@@ -52,6 +59,7 @@ impl Validator<'_> {
         }
         for (field, v, span) in [
             ("defaults.mass", defaults.mass, &MASS_KG),
+            ("defaults.dry_mass", defaults.dry_mass, &MASS_KG),
             ("defaults.max_thrust", defaults.max_thrust, &THRUST_N),
             ("defaults.gamma", defaults.gamma, &GAMMA_S_PER_M),
             ("defaults.burn_rate", defaults.burn_rate, &BURN_RATE),
@@ -181,12 +189,30 @@ impl Validator<'_> {
             };
             self.within(&at, value, span)
         };
-        let mass = get("mass", s.mass, defaults.mass)?;
-        let mass = quantity("mass", mass, "kg", &MASS_KG, false)?;
+        // A spacecraft's own mass or dry mass, else the defaults'; never both in one table.
+        let own = s.mass.is_some() || s.dry_mass.is_some();
+        let (mass, dry_mass) = if own {
+            (s.mass, s.dry_mass)
+        } else {
+            (defaults.mass, defaults.dry_mass)
+        };
+        let (mass, dry_mass) = match (mass, dry_mass) {
+            (Some(_), Some(_)) => return Err(self.err(field("dry_mass"), MASS_AND_DRY_MASS)),
+            (None, Some(dry)) => (
+                None,
+                Some(quantity("dry_mass", dry, "kg", &MASS_KG, false)?),
+            ),
+            (mass, None) => {
+                let mass = get("mass", mass, None)?;
+                (Some(quantity("mass", mass, "kg", &MASS_KG, false)?), None)
+            }
+        };
         let max_thrust = get("max_thrust", s.max_thrust, defaults.max_thrust)?;
         let max_thrust = quantity("max_thrust", max_thrust, "N", &THRUST_N, false)?;
         let fuel = get("fuel", s.fuel, defaults.fuel)?;
         let fuel = quantity("fuel", fuel, "kg", &FUEL_KG, true)?;
+        // With a dry mass, the rotation is planned with the wet mass at the start.
+        let mass = mass.unwrap_or_else(|| dry_mass.unwrap_or(0.0) + fuel);
         let gamma = get("gamma", s.gamma, defaults.gamma)?;
         let gamma = quantity("gamma", gamma, "s/m", &GAMMA_S_PER_M, false)?;
         let burn_rate = s.burn_rate.or(defaults.burn_rate).unwrap_or(1.0);
@@ -205,6 +231,7 @@ impl Validator<'_> {
             fuel,
             gamma,
             burn_rate,
+            dry_mass,
         })
     }
 

@@ -166,8 +166,9 @@ impl<'a> Flight<'a> {
                 sc.position = plan.end_positions[i];
             }
         }
+        // The next retarget is planned with the mass it starts with.
         for (sc, f) in self.current.iter_mut().zip(&r.fuel_after) {
-            sc.fuel = *f;
+            sc.refuel(*f);
         }
         self.boresight = r.boresight_after;
         self.retargets.push(r);
@@ -317,13 +318,19 @@ impl<'a> Flight<'a> {
         let reserve = self.spec.reserve;
         self.current
             .iter()
-            .map(|s| Spacecraft {
-                fuel: if reserve > 0.0 {
+            .map(|s| {
+                let fuel = if reserve > 0.0 {
                     (s.fuel - reserve).max(0.0)
                 } else {
                     s.fuel
-                },
-                ..s.clone()
+                };
+                // The reserve stays aboard: it weighs as dry mass would.
+                let dry_mass = s.dry_mass.map(|d| d + (s.fuel - fuel));
+                Spacecraft {
+                    fuel,
+                    dry_mass,
+                    ..s.clone()
+                }
             })
             .collect()
     }

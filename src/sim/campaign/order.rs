@@ -142,6 +142,8 @@ impl Surrogate {
             .iter()
             .map(|s| Spacecraft {
                 fuel: SURROGATE_FUEL,
+                // The order compares legs' fuel at the start's mass.
+                dry_mass: None,
                 ..s.clone()
             })
             .collect();

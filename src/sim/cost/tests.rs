@@ -70,6 +70,7 @@ fn the_parallel_cost_agrees_with_the_sequential_one() {
             },
             gamma: 0.000088673,
             burn_rate: 1.0,
+            dry_mass: None,
         })
         .collect();
     let f = PlanarFormation::new(&sc, &Vector3::z_axis());
@@ -135,6 +136,7 @@ fn random_formation(n: usize, seed: u64, gamma: f64, fuel_min: f64) -> Vec<Space
             fuel: fuel_min + rng.random::<f64>(),
             gamma,
             burn_rate: 1.0,
+            dry_mass: None,
         })
         .collect()
 }

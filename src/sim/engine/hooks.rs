@@ -37,8 +37,11 @@ impl Dynamics {
 /// What one spacecraft really is, against what the plan and the controller assume.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Truth {
-    /// True mass (kg); the controller divides by the planned one.
+    /// True mass (kg); the controller divides by the planned one. With a dry mass, the true dry
+    /// mass: the true mass is then `mass + fuel`.
     pub mass: f64,
+    /// Whether `mass` is a dry mass (the spacecraft's mass falls as its fuel burns).
+    pub dry: bool,
     /// Factor on the magnitude of the thrust delivered (after saturation at tau_l).
     pub thrust_scale: f64,
     /// Fixed rotation of the delivered thrust against the commanded one (None: aligned).
@@ -51,10 +54,21 @@ impl Truth {
     /// The spacecraft exactly as planned.
     pub fn exact(sc: &Spacecraft) -> Self {
         Truth {
-            mass: sc.mass,
+            mass: sc.dry_mass.unwrap_or(sc.mass),
+            dry: sc.dry_mass.is_some(),
             thrust_scale: 1.0,
             misalignment: None,
             burn_rate: 1.0,
+        }
+    }
+
+    /// The true mass with `fuel` kg in the tank.
+    #[inline(always)]
+    pub fn mass_with(&self, fuel: f64) -> f64 {
+        if self.dry {
+            self.mass + fuel.max(0.0)
+        } else {
+            self.mass
         }
     }
 

@@ -4,7 +4,10 @@
 use nalgebra::{Unit, Vector3};
 
 use super::hooks::{Dynamics, Hooks, NoNoise, NoiseSource, Truth};
-use super::integration::*;
+use super::integration::{
+    DryEvent, FuelNorm, Integration, PdGains, PointMotion, Sample, SampleSpacecraft, phase_grid,
+    rk4_step, thrust_norm,
+};
 use crate::sim::model::Spacecraft;
 use crate::sim::profile::Profile;
 use crate::sim::snapshot::Phase;
@@ -198,18 +201,21 @@ impl RotationRun<'_> {
         let y = State(y);
         let p = y.template(i);
         let (v_ref, a_ref) = Self::reference(stage, &p);
-        if y.fuel(i) <= 0.0 {
+        let fuel = y.fuel(i);
+        if fuel <= 0.0 {
             return (Vector3::zeros(), v_ref);
         }
+        // The controller knows its mass from its fuel gauge (constant without a dry mass).
+        let mass = sc.mass_with(fuel);
         let u = match self.tracking {
-            None => a_ref * sc.mass,
+            None => a_ref * mass,
             Some(g) => {
                 let (mut r, mut v) = (y.position(i), y.velocity(i));
                 if let Some((dr, dv)) = noise {
                     r += dr;
                     v += dv;
                 }
-                let u = (a_ref + (p - r) * g.kp + (v_ref - v) * g.kd) * sc.mass;
+                let u = (a_ref + (p - r) * g.kp + (v_ref - v) * g.kd) * mass;
                 let n = u.norm();
                 if n > sc.max_thrust {
                     u * (sc.max_thrust / n)
@@ -276,9 +282,14 @@ impl RotationRun<'_> {
         let (u, v_ref) = self.thrust(stage, y, i, noise);
         dy.set_template(i, &v_ref);
         // The dynamics see the delivered thrust and the true mass.
+        let fuel = state.fuel(i);
         let (u, mass, burn) = match truth {
-            None => (u, sc.mass, sc.burn_rate),
-            Some(t) => (t.delivered(u), t.mass, sc.burn_rate * t.burn_rate),
+            None => (u, sc.mass_with(fuel), sc.burn_rate),
+            Some(t) => (
+                t.delivered(u),
+                t.mass_with(fuel),
+                sc.burn_rate * t.burn_rate,
+            ),
         };
         let v = match self.tracking {
             None => v_ref,

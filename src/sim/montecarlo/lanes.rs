@@ -27,6 +27,8 @@ struct LaneTruth {
     misalignment: M3,
     /// 1 / the true mass, as the scalar engine computes it.
     inverse_mass: Wide,
+    /// With a dry mass: the true dry mass (the true mass is this + fuel, `Truth::mass_with`).
+    dry_mass: Option<Wide>,
     /// gamma * burn-rate factor, negated: df/dt = burn * |T| (eq. 1).
     burn: Wide,
 }
@@ -38,12 +40,16 @@ impl LaneTruth {
             misaligned: Mask::NONE,
             misalignment: M3([[Wide::ZERO; 3]; 3]),
             inverse_mass: Wide::ZERO,
+            dry_mass: sc.dry_mass.map(|_| Wide::ZERO),
             burn: Wide::ZERO,
         };
         for (l, e) in errors.iter().enumerate() {
             let truth = &e.truth[i];
             t.thrust_scale.0[l] = truth.thrust_scale;
             t.inverse_mass.0[l] = 1.0 / truth.mass;
+            if let Some(dry) = &mut t.dry_mass {
+                dry.0[l] = truth.mass;
+            }
             // The scalar engine's -gamma * (burn_rate * factor) * |T|, left to right.
             t.burn.0[l] = -sc.gamma * (sc.burn_rate * truth.burn_rate);
             t.misaligned.set(l, truth.misalignment.is_some());
@@ -501,8 +507,18 @@ impl<'a> LaneRotation<'a> {
             None => (r, v),
         };
         let g = self.gains;
-        let u = (a_ref + (p - rm) * Wide::splat(g.kp) + (v_ref - vm) * Wide::splat(g.kd))
-            * Wide::splat(sc.mass);
+        // The controller's mass from its fuel gauge; the true one from the true dry mass.
+        let (mass, inverse_mass) = match (sc.dry_mass, truth.dry_mass) {
+            (Some(dry), Some(true_dry)) => {
+                let fuel = f.max(Wide::ZERO);
+                (
+                    Wide::splat(dry) + fuel,
+                    Wide::splat(1.0) / (true_dry + fuel),
+                )
+            }
+            _ => (Wide::splat(sc.mass), truth.inverse_mass),
+        };
+        let u = (a_ref + (p - rm) * Wide::splat(g.kp) + (v_ref - vm) * Wide::splat(g.kd)) * mass;
         let u = saturate(u, sc.max_thrust);
         let dry = f.le(0.0);
         let u = V3::select(dry, V3::ZERO, u);
@@ -510,7 +526,7 @@ impl<'a> LaneRotation<'a> {
         // The dynamics see the delivered thrust and the true mass.
         let u = truth.delivered(u);
         v.put(dy, layout::position(i));
-        let a = u * truth.inverse_mass;
+        let a = u * inverse_mass;
         let a = match self.dynamics {
             Dynamics::Free => a,
             Dynamics::Hill { mean_motion } => a + hill(mean_motion, r, v),

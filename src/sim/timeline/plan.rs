@@ -68,21 +68,32 @@ pub(crate) fn segments_for(plan: &ManeuverPlan) -> Vec<Segment> {
         .collect()
 }
 
-/// Fuel used by spacecraft `i` `local` seconds into rotation `r`: the partial integral of eq. 16
-/// (JGCD, `integral` = its time part) or of eq. 8 (ACC, `pulse` = the thrusting time so far).
+/// Fuel used by spacecraft `i` `local` seconds into rotation `r`, which it started with `fuel`
+/// in the tank: the partial integral of eq. 16 (JGCD, `integral` = its time part) or of eq. 8
+/// (ACC, `pulse` = the thrusting time so far), through the rocket equation with a dry mass.
 fn fuel_used(
     r: &RotationPlan,
     sc: &Spacecraft,
-    i: usize,
+    (i, fuel): (usize, f64),
     jgcd: bool,
     (integral, pulse): (f64, f64),
 ) -> f64 {
-    if jgcd {
-        sc.gamma * sc.mass * r.distances[i] * integral
-    } else if r.fuel_used[i] > 0.0 {
-        r.fuel_used[i] * pulse / (2.0 * r.profile.pulse_width)
-    } else {
-        0.0
+    match sc.dry_mass {
+        None if jgcd => sc.gamma * sc.mass * r.distances[i] * integral,
+        None if r.fuel_used[i] > 0.0 => r.fuel_used[i] * pulse / (2.0 * r.profile.pulse_width),
+        None => 0.0,
+        // x = u / M, the fuel over the mass the rotation was planned with, needs no mass:
+        // f = m_s (1 - exp(-x)), m_s the mass at the rotation's start.
+        Some(dry) => {
+            let start_mass = dry + fuel;
+            let x = if jgcd {
+                sc.gamma * r.distances[i] * integral
+            } else {
+                let whole = -(-r.fuel_used[i] / start_mass).ln_1p();
+                whole * pulse / (2.0 * r.profile.pulse_width)
+            };
+            -start_mass * (-x).exp_m1()
+        }
     }
 }
 
@@ -129,7 +140,8 @@ fn rigid_states_of(
                 &r.start_positions[i],
                 local,
             );
-            let fuel = (fuel_before[i] - fuel_used(r, sc, i, jgcd, times)).max(0.0);
+            let fuel =
+                (fuel_before[i] - fuel_used(r, sc, (i, fuel_before[i]), jgcd, times)).max(0.0);
             let done = local >= profile.duration;
             SpacecraftState {
                 position,
@@ -137,7 +149,7 @@ fn rigid_states_of(
                 thrust: if done {
                     Vector3::zeros()
                 } else {
-                    acceleration * sc.mass
+                    acceleration * sc.mass_with(fuel)
                 },
                 fuel,
                 dry: fuel <= 0.0,
@@ -160,7 +172,9 @@ fn rigid_fuel(
         .par_iter()
         .enumerate()
         .with_min_len(16_384)
-        .map(|(i, sc)| (fuel_before[i] - fuel_used(r, sc, i, jgcd, times)).max(0.0))
+        .map(|(i, sc)| {
+            (fuel_before[i] - fuel_used(r, sc, (i, fuel_before[i]), jgcd, times)).max(0.0)
+        })
         .collect()
 }
 

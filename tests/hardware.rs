@@ -1,0 +1,247 @@
+//! Hardware beyond the papers' idealisation: a dry mass (the spacecraft lightens as it burns),
+//! against the rocket equation in closed form, the closed loop's integration, the campaign's
+//! lifetime, the reports' keys and the scene's bad input.
+
+// Index loops over the parallel per-spacecraft vectors of a plan read clearer than zips.
+#![allow(clippy::needless_range_loop)]
+
+mod common;
+
+use common::*;
+use nalgebra::Vector3;
+use pivot::scene::Scene;
+use pivot::sim::closed_loop::simulate;
+use pivot::sim::model::{PlanSettings, Rotation, RotationPointChoice, Spacecraft, Strategy};
+
+/// Table 1 with a poor specific impulse (gamma 0.05 s/m) and 10 kg tanks, so that one rotation
+/// burns a measurable part of the mass; `dry`: with a dry mass (wet masses as Table 1's).
+fn heavy_burner(dry: bool) -> Vec<Spacecraft> {
+    table1(TABLE1_MASSES, [10.0; 4])
+        .into_iter()
+        .map(|s| Spacecraft {
+            gamma: 0.05,
+            dry_mass: dry.then_some(s.mass - s.fuel),
+            ..s
+        })
+        .collect()
+}
+
+fn settings() -> PlanSettings {
+    PlanSettings {
+        mu: 100.0,
+        ..Default::default()
+    }
+}
+
+#[test]
+fn the_open_loop_plan_burns_what_the_rocket_equation_gives_for_the_same_profile() {
+    let rotation = [quarter_turn_z(40000.0)];
+    let constant = plan(&heavy_burner(false), &rotation, &settings()).unwrap();
+    let rocket = plan(&heavy_burner(true), &rotation, &settings()).unwrap();
+    let (c, r) = (&constant.rotations[0], &rocket.rotations[0]);
+    // The rotation itself does not change: planned with the initial (heaviest) mass.
+    assert_eq!(c.rotation_point, r.rotation_point);
+    assert_eq!(c.profile, r.profile);
+    for i in 0..4 {
+        let (u, m0) = (c.fuel_used[i], TABLE1_MASSES[i]);
+        let want = -m0 * (-u / m0).exp_m1();
+        assert!((r.fuel_used[i] - want).abs() <= 1e-13 * want, "SC{i}");
+        // A visible effect: the lighter spacecraft burns less, by about u / 2 m0.
+        let saving = 1.0 - r.fuel_used[i] / u;
+        assert!(
+            (saving - u / (2.0 * m0)).abs() < 0.01 * u / m0,
+            "SC{i}: {saving}"
+        );
+    }
+}
+
+#[test]
+fn the_closed_loop_integrates_the_falling_mass_to_the_rocket_equation() {
+    let rotation = [quarter_turn_z(40000.0)];
+    for dry in [false, true] {
+        let p = plan(&heavy_burner(dry), &rotation, &settings()).unwrap();
+        let options = pivot::sim::closed_loop::SimulationOptions {
+            integration: pivot::sim::engine::Integration::default(),
+            tracking_kp: None,
+            tracking_kd: None,
+        };
+        let flown = simulate(&p, &options, &mut |_| {}).summary();
+        for i in 0..4 {
+            let planned = p.rotations[0].fuel_used[i];
+            let rel = (flown[i].fuel_used - planned).abs() / planned;
+            // The rocket effect is ~2e-3 here; RK4 and the tracking agree to far better.
+            assert!(rel < 2e-6, "dry {dry} SC{i}: {rel:e}");
+        }
+    }
+}
+
+#[test]
+fn a_sequence_burns_m0_times_one_minus_exp_of_the_summed_constant_mass_fuel() {
+    // A fixed point, so that both plans turn about the same point each time.
+    let settings = PlanSettings {
+        rotation_point: RotationPointChoice::Fixed(Vector3::new(100.0, -100.0, 0.0)),
+        ..settings()
+    };
+    let rotations = [
+        quarter_turn_z(40000.0),
+        Rotation::from_axis_angle(Vector3::new(1.0, 1.0, 0.0), 45.0, 30000.0).unwrap(),
+    ];
+    let constant = plan(&heavy_burner(false), &rotations, &settings).unwrap();
+    let rocket = plan(&heavy_burner(true), &rotations, &settings).unwrap();
+    let (u, f) = (
+        constant.cumulative_fuel_used(),
+        rocket.cumulative_fuel_used(),
+    );
+    for i in 0..4 {
+        let m0 = TABLE1_MASSES[i];
+        let want = -m0 * (-u[i] / m0).exp_m1();
+        assert!(
+            (f[i] - want).abs() <= 1e-12 * want,
+            "SC{i}: {} {want}",
+            f[i]
+        );
+    }
+    // The timeline's tanks end where the plan's do, and only fall.
+    use pivot::sim::snapshot::Timeline;
+    let tl = pivot::sim::timeline::PlanTimeline::new(rocket.clone());
+    let end = tl.snapshot(rocket.duration());
+    let mut last = [f64::INFINITY; 4];
+    for k in 0..=200 {
+        let s = tl.snapshot(rocket.duration() * k as f64 / 200.0);
+        for i in 0..4 {
+            assert!(s.spacecraft[i].fuel <= last[i]);
+            last[i] = s.spacecraft[i].fuel;
+        }
+    }
+    for i in 0..4 {
+        let want = rocket.rotations[1].fuel_final[i];
+        assert!(
+            (end.spacecraft[i].fuel - want).abs() < 1e-12 * want,
+            "SC{i}"
+        );
+    }
+}
+
+#[test]
+fn the_campaign_lives_longer_when_the_spacecraft_lighten() {
+    let rocket = Scene::load(&scene_path("hardware-rocket.toml")).unwrap();
+    let text = std::fs::read_to_string(scene_path("hardware-rocket.toml")).unwrap();
+    // The papers' constant mass at the same wet mass: dry_mass = D becomes mass = D + fuel.
+    let mut constant_text = text.clone();
+    for (dry, wet) in [("140.0", "200.0"), ("70.0", "100.0"), ("35.0", "50.0")] {
+        constant_text =
+            constant_text.replace(&format!("dry_mass = {dry}"), &format!("mass = {wet}"));
+    }
+    let path = temp_dir("hardware-constant").join("constant.toml");
+    std::fs::write(&path, constant_text).unwrap();
+    let constant = Scene::load(&path).unwrap();
+    assert!(constant.spacecraft.iter().all(|s| s.dry_mass.is_none()));
+    let strategies = [Strategy::Equalised];
+    let r = rocket.run_campaign(Some(&strategies), &|| {}).unwrap();
+    let c = constant.run_campaign(Some(&strategies), &|| {}).unwrap();
+    let (r, c) = (&r.runs[0], &c.runs[0]);
+    // The first retarget starts with the same mass: the rocket equation on the same rotation.
+    let (r0, c0) = (&r.retargets[0], &c.retargets[0]);
+    assert_eq!(r0.rotation_point, c0.rotation_point);
+    for i in 0..4 {
+        let (u, m0) = (c0.fuel_used[i], TABLE1_MASSES[i]);
+        let want = -m0 * (-u / m0).exp_m1();
+        assert!(
+            (r0.fuel_used[i] - want).abs() <= 1e-12 * want,
+            "SC{i}: {} {want} {u}",
+            r0.fuel_used[i]
+        );
+    }
+    // Later retargets are planned with the mass they start with: lighter, cheaper, more of them.
+    let gain = r.completed() as f64 / c.completed() as f64 - 1.0;
+    assert!((0.10..0.30).contains(&gain), "lifetime gain {gain}");
+}
+
+#[test]
+fn plan_json_states_the_hardware_the_masses_and_the_thrust_capability_used() {
+    let out = pivot(&[
+        "plan",
+        "--json",
+        scene_path("default.toml").to_str().unwrap(),
+    ]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    for key in [
+        "hardware",
+        "mass_initial",
+        "mass_final",
+        "thrust_capability_used",
+    ] {
+        assert!(!text.contains(key), "the papers' hardware has no {key}");
+    }
+    let dir = temp_dir("hardware-json");
+    let scene = std::fs::read_to_string(scene_path("default.toml"))
+        .unwrap()
+        .replace("mass = 50.0", "dry_mass = 49.0");
+    let path = dir.join("sc3-lightens.toml");
+    std::fs::write(&path, scene).unwrap();
+    let out = pivot(&["plan", "--json", path.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(0));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["hardware"]["mass"], "rocket");
+    assert_eq!(v["hardware"]["thrust"], "any_direction");
+    let rows = v["spacecraft"].as_array().unwrap();
+    let limiting = v["limiting_spacecraft"].as_str().unwrap();
+    for row in rows {
+        let (m0, m1) = (
+            row["mass_initial"].as_f64().unwrap(),
+            row["mass_final"].as_f64().unwrap(),
+        );
+        let used = row["fuel_used"].as_f64().unwrap();
+        let capability = row["thrust_capability_used"].as_f64().unwrap();
+        assert!((0.0..=1.0 + 1e-12).contains(&capability), "{row}");
+        if row["name"] == "SC3" {
+            assert_eq!(m0, 50.0);
+            assert!((m0 - m1 - used).abs() < 1e-12);
+        } else {
+            assert_eq!(m0, m1, "a constant mass stays");
+        }
+        if row["name"] == limiting {
+            assert!(capability > 0.999_99, "{row}");
+        }
+    }
+    let text = String::from_utf8(pivot(&["plan", path.to_str().unwrap()]).stdout).unwrap();
+    assert!(text.contains("hardware: thrust in any direction"), "{text}");
+    assert!(
+        text.contains("mass before (kg)") && text.contains("peak thrust"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_dry_mass_with_a_mass_and_bad_dry_masses_are_refused_naming_the_field() {
+    let dir = temp_dir("hardware-bad");
+    let base = std::fs::read_to_string(scene_path("default.toml")).unwrap();
+    let cases = [
+        (
+            base.replace("mass = 50.0", "mass = 50.0\ndry_mass = 40.0"),
+            "spacecraft[3] (SC3).dry_mass: is given with mass",
+        ),
+        (
+            base.replace("fuel = 1.0 ", "fuel = 1.0\nmass = 9.0\ndry_mass = 8.0 "),
+            "defaults.dry_mass: is given with mass",
+        ),
+        (
+            base.replace("mass = 50.0", "dry_mass = -5.0"),
+            "spacecraft[3] (SC3).dry_mass",
+        ),
+        (
+            base.replace("mass = 50.0", "dry_mass = 1e12"),
+            "spacecraft[3] (SC3).dry_mass",
+        ),
+    ];
+    for (k, (text, want)) in cases.iter().enumerate() {
+        let path = dir.join(format!("bad{k}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let o = pivot(&["plan", "--json", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(want), "{err}");
+        assert!(o.stdout.is_empty());
+    }
+}
