@@ -206,6 +206,17 @@ fn dynamic(c: &mut Criterion) {
     g.bench_function("n4_20k_steps", |b| {
         b.iter(|| plan_rotation(black_box(&sc), &rot, &s, 0, 0.0, None, integration).unwrap())
     });
+    // The same flight from the point the first found: the integration alone.
+    let start = plan_rotation(&sc, &rot, &s, 0, 0.0, None, integration)
+        .unwrap()
+        .rotation_point;
+    let fixed = PlanSettings {
+        rotation_point: pivot::sim::model::RotationPointChoice::Fixed(start),
+        ..s.clone()
+    };
+    g.bench_function("n4_20k_steps_flight", |b| {
+        b.iter(|| plan_rotation(black_box(&sc), &rot, &fixed, 0, 0.0, None, integration).unwrap())
+    });
     g.finish();
 }
 

@@ -186,7 +186,8 @@ impl RotationRun<'_> {
     }
 
     /// Commanded thrust of spacecraft i (zero when empty) and the template's velocity. The
-    /// controller sees the measured state: the true one plus `noise` (position, velocity).
+    /// controller sees the measured state: the true one plus `noise` (position, velocity), and
+    /// knows its `mass` (from its fuel gauge, with a dry mass).
     /// The stage's phi'' is that of the phase being integrated: a stage evaluated at the end
     /// of a phase must not see the next phase's value, or RK4 drops to first order.
     #[inline(always)]
@@ -194,19 +195,16 @@ impl RotationRun<'_> {
         &self,
         stage: &Stage,
         y: &[f64],
-        i: usize,
+        (i, mass): (usize, f64),
         noise: Option<&(Vector3<f64>, Vector3<f64>)>,
     ) -> (Vector3<f64>, Vector3<f64>) {
         let sc = &self.spacecraft[i];
         let y = State(y);
         let p = y.template(i);
         let (v_ref, a_ref) = Self::reference(stage, &p);
-        let fuel = y.fuel(i);
-        if fuel <= 0.0 {
+        if y.fuel(i) <= 0.0 {
             return (Vector3::zeros(), v_ref);
         }
-        // The controller knows its mass from its fuel gauge (constant without a dry mass).
-        let mass = sc.mass_with(fuel);
         let u = match self.tracking {
             None => a_ref * mass,
             Some(g) => {
@@ -246,6 +244,7 @@ impl RotationRun<'_> {
         }
     }
 
+    #[inline(always)]
     fn derivative<const HOOKED: bool>(
         &self,
         t: f64,
@@ -279,15 +278,20 @@ impl RotationRun<'_> {
         let sc = &self.spacecraft[i];
         let state = State(y);
         let (truth, noise, dynamics) = step.of(i);
-        let (u, v_ref) = self.thrust(stage, y, i, noise);
+        // A flight as planned has a constant mass (a falling one is hooked).
+        let mass = if HOOKED {
+            sc.mass_with(state.fuel(i))
+        } else {
+            sc.mass
+        };
+        let (u, v_ref) = self.thrust(stage, y, (i, mass), noise);
         dy.set_template(i, &v_ref);
         // The dynamics see the delivered thrust and the true mass.
-        let fuel = state.fuel(i);
         let (u, mass, burn) = match truth {
-            None => (u, sc.mass_with(fuel), sc.burn_rate),
+            None => (u, mass, sc.burn_rate),
             Some(t) => (
                 t.delivered(u),
-                t.mass_with(fuel),
+                t.mass_with(state.fuel(i)),
                 sc.burn_rate * t.burn_rate,
             ),
         };
@@ -328,8 +332,9 @@ impl RotationRun<'_> {
         let stage = self.stage(t, self.profile.acceleration_at(t), y);
         let spacecraft = (0..n)
             .map(|i| {
-                let (thrust, _) = self.thrust(&stage, y, i, None);
                 let state = State(y);
+                let mass = self.spacecraft[i].mass_with(state.fuel(i));
+                let (thrust, _) = self.thrust(&stage, y, (i, mass), None);
                 SampleSpacecraft {
                     position: state.position(i),
                     velocity: state.velocity(i),
@@ -382,8 +387,13 @@ impl RotationRun<'_> {
             progress.noise = vec![(Vector3::zeros(), Vector3::zeros()); self.spacecraft.len()];
         }
         let every = self.integration.sample_every.max(1);
-        // A flight as planned runs a step loop compiled without the hooks' branches.
-        let hooked = hooks.truth.is_some() || hooks.dynamics != Dynamics::Free || noise.is_some();
+        // A flight as planned runs a step loop compiled without the hooks' branches (nor a
+        // falling mass).
+
+        let hooked = hooks.truth.is_some()
+            || hooks.dynamics != Dynamics::Free
+            || noise.is_some()
+            || self.spacecraft.iter().any(|s| s.dry_mass.is_some());
         for phase in phase_grid(&self.profile, self.integration.steps.max(3)) {
             let (p, knobs, noise, sink) = (&mut progress, (every, hooks), &mut noise, &mut sink);
             if hooked {
@@ -593,6 +603,7 @@ impl Progress {
 
 /// `centre_of_unavailable_fuel` of the actual positions and fuel in an integration state, with the
 /// same operations in the same order, without collecting them (it runs four times per RK4 step).
+#[inline(always)]
 fn centre_of_unavailable_fuel_in_state(y: &[f64], n: usize) -> Vector3<f64> {
     let y = State(y);
     let (mut empty_sum, mut empty) = (Vector3::zeros(), 0usize);

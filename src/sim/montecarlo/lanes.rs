@@ -343,7 +343,7 @@ impl<'a> LaneRotation<'a> {
                 c: &mut Carry,
                 noise: Option<&mut [NavNoise]>,
             ) {
-                r.integrate_body::<true>(p, c, noise)
+                r.integrate_masses::<true>(p, c, noise)
             }
             #[target_feature(enable = "avx2")]
             fn avx2(
@@ -352,7 +352,7 @@ impl<'a> LaneRotation<'a> {
                 c: &mut Carry,
                 noise: Option<&mut [NavNoise]>,
             ) {
-                r.integrate_body::<false>(p, c, noise)
+                r.integrate_masses::<false>(p, c, noise)
             }
             match simd {
                 // SAFETY: `fly_batch` takes only a `Simd` the CPU has (`Simd::available`).
@@ -362,7 +362,23 @@ impl<'a> LaneRotation<'a> {
                 Simd::Baseline => {}
             }
         }
-        self.integrate_body::<false>(p, c, noise)
+        self.integrate_masses::<false>(p, c, noise)
+    }
+
+    /// [`Self::integrate_body`] compiled for a falling mass only where a spacecraft has one:
+    /// the constant-mass loop keeps its precomputed 1 / mass.
+    #[inline(always)]
+    fn integrate_masses<const AVX512: bool>(
+        &self,
+        p: &mut Progress,
+        c: &mut Carry,
+        noise: Option<&mut [NavNoise]>,
+    ) {
+        if self.truth.iter().any(|t| t.dry_mass.is_some()) {
+            self.integrate_body::<AVX512, true>(p, c, noise)
+        } else {
+            self.integrate_body::<AVX512, false>(p, c, noise)
+        }
     }
 
     /// Each spacecraft's largest distance from its template so far.
@@ -379,7 +395,7 @@ impl<'a> LaneRotation<'a> {
     /// `RotationRun::integrate_phase` over every phase: phi'' fixed per phase, the noise drawn
     /// once per step and held over its four stages.
     #[inline(always)]
-    fn integrate_body<const AVX512: bool>(
+    fn integrate_body<const AVX512: bool, const FALLING: bool>(
         &self,
         p: &mut Progress,
         c: &mut Carry,
@@ -397,7 +413,7 @@ impl<'a> LaneRotation<'a> {
                 for i in 0..n {
                     p.before[i] = p.y[layout::fuel(i)];
                 }
-                self.rk4(p, t, dt, phase_acceleration, noise.is_some());
+                self.rk4::<FALLING>(p, t, dt, phase_acceleration, noise.is_some());
                 self.record_dry(p, c, t, dt);
                 self.track(p, c);
             }
@@ -407,12 +423,19 @@ impl<'a> LaneRotation<'a> {
     /// `engine::rk4_step`: the same stage inputs and the same weighted sum; two derivative call
     /// sites (the state, then y + h k), each large once inlined.
     #[inline(always)]
-    fn rk4(&self, p: &mut Progress, t: f64, dt: f64, phase_acceleration: f64, noisy: bool) {
+    fn rk4<const FALLING: bool>(
+        &self,
+        p: &mut Progress,
+        t: f64,
+        dt: f64,
+        phase_acceleration: f64,
+        noisy: bool,
+    ) {
         let half = 0.5 * dt;
         let times = [t, t + 0.5 * dt, t + 0.5 * dt, t + dt];
         let weights = [0.0, half, half, dt];
         let noise = if noisy { Some(&p.noise[..]) } else { None };
-        self.derivative(times[0], phase_acceleration, &p.y[..], &mut p.k[0], noise);
+        self.derivative::<FALLING>(times[0], phase_acceleration, &p.y[..], &mut p.k[0], noise);
         for s in 1..4 {
             let (done, rest) = p.k.split_at_mut(s);
             // y + h k is computed where the derivative reads it, not stored first.
@@ -421,7 +444,7 @@ impl<'a> LaneRotation<'a> {
                 k: &done[s - 1],
                 h: Wide::splat(weights[s]),
             };
-            self.derivative(times[s], phase_acceleration, input, &mut rest[0], noise);
+            self.derivative::<FALLING>(times[s], phase_acceleration, input, &mut rest[0], noise);
         }
         let sixth = dt / 6.0;
         let [k1, k2, k3, k4] = &p.k;
@@ -438,7 +461,14 @@ impl<'a> LaneRotation<'a> {
     }
 
     #[inline(always)]
-    fn derivative(&self, t: f64, acc: f64, y: impl Input, dy: &mut [Wide], noise: Option<&[Wide]>) {
+    fn derivative<const FALLING: bool>(
+        &self,
+        t: f64,
+        acc: f64,
+        y: impl Input,
+        dy: &mut [Wide],
+        noise: Option<&[Wide]>,
+    ) {
         let z = self.z;
         let (w, dw) = (z * self.profile.rate_at(t), z * acc);
         let stage = Stage {
@@ -451,7 +481,8 @@ impl<'a> LaneRotation<'a> {
         };
         self.point_derivative(&stage, y, dy);
         for i in 0..self.spacecraft.len() {
-            self.spacecraft_derivative(&stage, y, dy, i, noise.map(|all| noise_of(all, i)));
+            let noise = noise.map(|all| noise_of(all, i));
+            self.spacecraft_derivative::<FALLING>(&stage, y, dy, i, noise);
         }
     }
 
@@ -485,7 +516,7 @@ impl<'a> LaneRotation<'a> {
 
     /// `RotationRun::thrust`, `motion_derivative` and `fuel_rate` of spacecraft i in every lane.
     #[inline(always)]
-    fn spacecraft_derivative(
+    fn spacecraft_derivative<const FALLING: bool>(
         &self,
         stage: &Stage,
         y: impl Input,
@@ -508,13 +539,13 @@ impl<'a> LaneRotation<'a> {
         };
         let g = self.gains;
         // The controller's mass from its fuel gauge; the true one from the true dry mass.
-        let (mass, inverse_mass) = match (sc.dry_mass, truth.dry_mass) {
-            (Some(dry), Some(true_dry)) => {
+        // With a falling mass: the controller's from its fuel gauge, the true one from the
+        // true dry mass (the scalar engine's operations).
+        let (mass, inverse_mass) = match truth.dry_mass {
+            Some(true_dry) if FALLING => {
                 let fuel = f.max(Wide::ZERO);
-                (
-                    Wide::splat(dry) + fuel,
-                    Wide::splat(1.0) / (true_dry + fuel),
-                )
+                let dry = Wide::splat(sc.dry_mass.unwrap_or(0.0));
+                (dry + fuel, Wide::splat(1.0) / (true_dry + fuel))
             }
             _ => (Wide::splat(sc.mass), truth.inverse_mass),
         };
