@@ -80,6 +80,17 @@ def test_edits_plan_as_the_edited_file(cli, tmp_path):
     assert got == expected
 
 
+def test_a_falling_mass_plan_states_the_masses_and_the_thrust_used():
+    text = DEFAULT.read_text().replace("mass = 50.0", "dry_mass = 49.0")
+    got = pivot.Scene.from_toml(text, name="rocket.toml").plan()
+    assert got["hardware"] == {"mass": "rocket", "thrust": "any_direction"}
+    sc3 = next(s for s in got["spacecraft"] if s["name"] == "SC3")
+    assert sc3["mass_initial"] == 50.0
+    assert sc3["mass_final"] == pytest.approx(50.0 - sc3["fuel_used"], abs=1e-12)
+    assert all(0.0 < s["thrust_capability_used"] <= 1.0 + 1e-12 for s in got["spacecraft"])
+    assert "hardware" not in pivot.Scene.from_toml(DEFAULT.read_text(), name="d.toml").plan()
+
+
 def test_same_positions_same_plan():
     scene = pivot.load_scene(DEFAULT)
     moved = scene.with_positions(scene.positions)
