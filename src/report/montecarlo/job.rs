@@ -78,9 +78,12 @@ impl JobHeader {
 /// FNV-1a (64 bits) of the scene's parsed values as `Debug` writes them (every f64 exactly):
 /// the same for the same scene however its file is spelled or commented.
 pub fn fingerprint(scene: &Scene) -> String {
+    // A spacecraft of the papers' hardware is written as it was before dry masses existed, so
+    // that its shards keep their fingerprint.
+    let spacecraft = format!("{:?}", scene.spacecraft).replace(", dry_mass: None", "");
     let text = format!(
-        "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
-        scene.spacecraft,
+        "{}|{:?}|{:?}|{:?}|{:?}|{:?}",
+        spacecraft,
         scene.rotations,
         scene.plan,
         scene.simulation,
