@@ -14,4 +14,5 @@ pub mod plan;
 pub mod polynomial;
 pub mod profile;
 pub mod snapshot;
+pub mod thrusters;
 pub mod timeline;
