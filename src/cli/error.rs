@@ -121,11 +121,7 @@ impl From<JobError> for CliError {
     fn from(e: JobError) -> Self {
         match e {
             JobError::Scene(e) => CliError::Scene(e),
-            JobError::Option { opt, value, reason } => CliError::Flag {
-                flag: flag_of(opt),
-                value,
-                reason,
-            },
+            JobError::Option { opt, value, reason } => CliError::flag(flag_of(opt), value, reason),
             JobError::Render(e) => e.into(),
             e => CliError::Job(e),
         }
@@ -137,11 +133,9 @@ impl From<ViewerError> for CliError {
     fn from(e: ViewerError) -> Self {
         match e {
             ViewerError::Scene(e) => CliError::Scene(e),
-            ViewerError::Option { opt, value, reason } => CliError::Flag {
-                flag: flag_of(opt),
-                value,
-                reason,
-            },
+            ViewerError::Option { opt, value, reason } => {
+                CliError::flag(flag_of(opt), value, reason)
+            }
             e => CliError::Viewer(e),
         }
     }

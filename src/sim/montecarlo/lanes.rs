@@ -326,7 +326,9 @@ impl<'a> LaneRotation<'a> {
         ));
     }
 
-    /// The step loop compiled for `simd`: the same operations in wider registers, no FMA.
+    /// The step loop compiled for `simd`: the same operations in wider registers, no FMA. A
+    /// falling mass takes a copy of its own, compiled once for the baseline instruction set (the
+    /// same bits on every set; a second and third copy would cost build time, not bits).
     fn integrate(
         &self,
         p: &mut Progress,
@@ -334,6 +336,9 @@ impl<'a> LaneRotation<'a> {
         noise: Option<&mut [NavNoise]>,
         simd: Simd,
     ) {
+        if self.truth.iter().any(|t| t.dry_mass.is_some()) {
+            return self.integrate_body::<false, true>(p, c, noise);
+        }
         #[cfg(target_arch = "x86_64")]
         {
             #[target_feature(enable = "avx512f,avx512dq,avx512vl")]
@@ -343,7 +348,7 @@ impl<'a> LaneRotation<'a> {
                 c: &mut Carry,
                 noise: Option<&mut [NavNoise]>,
             ) {
-                r.integrate_masses::<true>(p, c, noise)
+                r.integrate_body::<true, false>(p, c, noise)
             }
             #[target_feature(enable = "avx2")]
             fn avx2(
@@ -352,7 +357,7 @@ impl<'a> LaneRotation<'a> {
                 c: &mut Carry,
                 noise: Option<&mut [NavNoise]>,
             ) {
-                r.integrate_masses::<false>(p, c, noise)
+                r.integrate_body::<false, false>(p, c, noise)
             }
             match simd {
                 // SAFETY: `fly_batch` takes only a `Simd` the CPU has (`Simd::available`).
@@ -362,23 +367,7 @@ impl<'a> LaneRotation<'a> {
                 Simd::Baseline => {}
             }
         }
-        self.integrate_masses::<false>(p, c, noise)
-    }
-
-    /// [`Self::integrate_body`] compiled for a falling mass only where a spacecraft has one:
-    /// the constant-mass loop keeps its precomputed 1 / mass.
-    #[inline(always)]
-    fn integrate_masses<const AVX512: bool>(
-        &self,
-        p: &mut Progress,
-        c: &mut Carry,
-        noise: Option<&mut [NavNoise]>,
-    ) {
-        if self.truth.iter().any(|t| t.dry_mass.is_some()) {
-            self.integrate_body::<AVX512, true>(p, c, noise)
-        } else {
-            self.integrate_body::<AVX512, false>(p, c, noise)
-        }
+        self.integrate_body::<false, false>(p, c, noise)
     }
 
     /// Each spacecraft's largest distance from its template so far.
