@@ -705,10 +705,20 @@ fn a_campaign_without_dispersions_flies_its_nominal_closed_loop_flight_in_every_
     let nominal = fly_campaign_nominal(&flights, &options, Dynamics::Free);
     let mut zero = spec(Dispersions::NONE, Dynamics::Free);
     zero.seed = 9;
+    let go = std::sync::atomic::AtomicBool::new(false);
     for run in 0..3 {
-        let r = fly_campaign_run(&flights, &options, &zero, run);
+        let r = fly_campaign_run(&flights, &options, &zero, (run, &go)).unwrap();
         assert_eq!(r.strategies, nominal.strategies, "run {run}");
     }
+    // A stop set before a run drops it, and the nominal flight with it.
+    let stopped = std::sync::atomic::AtomicBool::new(true);
+    assert!(fly_campaign_run(&flights, &options, &zero, (0, &stopped)).is_none());
+    let until = pivot::sim::montecarlo::campaign::fly_campaign_nominal_until;
+    assert!(until(&flights, &options, Dynamics::Free, &stopped).is_none());
+    assert_eq!(
+        until(&flights, &options, Dynamics::Free, &go).unwrap(),
+        nominal
+    );
     for (k, (planned, flown)) in result.runs.iter().zip(&nominal.strategies).enumerate() {
         let reserve = result.reserve;
         // The planner ends a tank at its reserve where the optimum is on that boundary; the PD loop

@@ -18,7 +18,9 @@ use crate::report::montecarlo::{
 use crate::scene::Scene;
 use crate::sim::engine::Dynamics;
 use crate::sim::model::Model;
-use crate::sim::montecarlo::campaign::{CampaignFlights, fly_campaign_nominal, fly_campaign_runs};
+use crate::sim::montecarlo::campaign::{
+    CampaignFlights, fly_campaign_nominal_until, fly_campaign_runs,
+};
 use crate::sim::montecarlo::{
     MonteCarloSpec, RunRecord, choice_settings, fly_nominal, fly_runs, shard_range,
 };
@@ -184,11 +186,22 @@ impl MonteCarloJob {
         let result = scene.run_campaign(None, &|| {})?;
         let flights = CampaignFlights::new(&result, &scene.plan);
         let options = scene.simulation_options();
+        // The nominal flights are a whole campaign each: a stop during them ends the job with
+        // no run done and nothing written.
+        let Some(nominal) =
+            fly_campaign_nominal_until(&flights, &options, spec.dynamics, stop.flag())
+        else {
+            return Err(JobError::Interrupted {
+                signal: stop.signal().unwrap_or(2),
+                done: 0,
+                of: range.end - range.start,
+            });
+        };
         let setup = CampaignSetup {
             strategies: result.runs.iter().map(|r| r.strategy).collect(),
             nominal_lifetime: flights.flights.iter().map(|f| f.nominal_lifetime).collect(),
             reserve: flights.reserve,
-            nominal: fly_campaign_nominal(&flights, &options, spec.dynamics),
+            nominal,
         };
         progress.begin(Stage::Runs, Some(range.end - range.start));
         let tick = || progress.advance(1);

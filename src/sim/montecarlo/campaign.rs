@@ -115,18 +115,23 @@ fn exhausted(end: &FlightEnd, reserve: f64) -> Option<usize> {
         })
 }
 
-/// Flies `legs` from `start` until a tank ends the campaign or the legs run out.
+/// Flies `legs` from `start` until a tank ends the campaign or the legs run out, or `stop` is
+/// set (a campaign run is thousands of retargets: a stopped job does not wait for it); the
+/// lifetime so far and whether it was stopped.
 fn fly_legs<N: NoiseSource>(
     legs: &[Option<ManeuverPlan>],
     options: &SimulationOptions,
     (start, reserve): (&FlightStart, f64),
-    hooks: &Hooks,
+    (hooks, stop): (&Hooks, Option<&AtomicBool>),
     mut noise: Option<&mut N>,
-) -> Lifetime {
+) -> (Lifetime, bool) {
     let mut state = start.clone();
     let mut completed = 0;
     let mut exhausted_by = None;
     for leg in legs {
+        if stop.is_some_and(|s| s.load(Ordering::Relaxed)) {
+            return (lifetime(completed, exhausted_by, start, &state), true);
+        }
         let Some(plan) = leg else {
             completed += 1;
             continue;
@@ -150,6 +155,16 @@ fn fly_legs<N: NoiseSource>(
         }
         completed += 1;
     }
+    (lifetime(completed, exhausted_by, start, &state), false)
+}
+
+/// The lifetime of a campaign that started at `start` and is at `state`.
+fn lifetime(
+    completed: usize,
+    exhausted_by: Option<usize>,
+    start: &FlightStart,
+    state: &FlightStart,
+) -> Lifetime {
     Lifetime {
         completed,
         exhausted_by,
@@ -159,14 +174,19 @@ fn fly_legs<N: NoiseSource>(
     }
 }
 
+/// A flight's lifetime unless it was stopped.
+fn unless_stopped((lifetime, stopped): (Lifetime, bool)) -> Option<Lifetime> {
+    (!stopped).then_some(lifetime)
+}
+
 /// Run `run`: its errors drawn from (seed, run), the same for every strategy (common random
-/// numbers), each strategy's campaign flown from them.
+/// numbers), each strategy's campaign flown from them; None where `stop` was set during it.
 pub fn fly_campaign_run(
     flights: &CampaignFlights,
     options: &SimulationOptions,
     spec: &MonteCarloSpec,
-    run: u64,
-) -> CampaignRun {
+    (run, stop): (u64, &AtomicBool),
+) -> Option<CampaignRun> {
     let strategies = flights
         .flights
         .iter()
@@ -179,24 +199,46 @@ pub fn fly_campaign_run(
                 record_samples: false,
             };
             let noise: Option<&mut NavNoise> = errors.noise.as_mut();
-            fly_legs(
+            unless_stopped(fly_legs(
                 &f.legs,
                 options,
                 (&errors.start, flights.reserve),
-                &hooks,
+                (&hooks, Some(stop)),
                 noise,
-            )
+            ))
         })
-        .collect();
-    CampaignRun { run, strategies }
+        .collect::<Option<Vec<Lifetime>>>()?;
+    Some(CampaignRun { run, strategies })
 }
 
-/// Every strategy's campaign flown in closed loop with no error, under `dynamics`.
+/// Every strategy's campaign flown in closed loop with no error, under `dynamics`, to its end.
 pub fn fly_campaign_nominal(
     flights: &CampaignFlights,
     options: &SimulationOptions,
     dynamics: Dynamics,
 ) -> CampaignRun {
+    let (run, _) = nominal(flights, options, dynamics, None);
+    run
+}
+
+/// [`fly_campaign_nominal`], or None where `stop` is set before it ends.
+pub fn fly_campaign_nominal_until(
+    flights: &CampaignFlights,
+    options: &SimulationOptions,
+    dynamics: Dynamics,
+    stop: &AtomicBool,
+) -> Option<CampaignRun> {
+    let (run, stopped) = nominal(flights, options, dynamics, Some(stop));
+    (!stopped).then_some(run)
+}
+
+/// The nominal flights and whether `stop` cut one short.
+fn nominal(
+    flights: &CampaignFlights,
+    options: &SimulationOptions,
+    dynamics: Dynamics,
+    stop: Option<&AtomicBool>,
+) -> (CampaignRun, bool) {
     let truth: Vec<Truth> = flights.spacecraft.iter().map(Truth::exact).collect();
     let start = FlightStart {
         positions: flights.spacecraft.iter().map(|s| s.position).collect(),
@@ -211,13 +253,18 @@ pub fn fly_campaign_nominal(
     let strategies = flights
         .flights
         .iter()
-        .map(|f| fly_legs::<NoNoise>(&f.legs, options, (&start, flights.reserve), &hooks, None))
-        .collect();
-    CampaignRun { run: 0, strategies }
+        .map(|f| {
+            let from = (&start, flights.reserve);
+            fly_legs::<NoNoise>(&f.legs, options, from, (&hooks, stop), None)
+        })
+        .collect::<Vec<(Lifetime, bool)>>();
+    let stopped = strategies.iter().any(|(_, s)| *s);
+    let strategies = strategies.into_iter().map(|(l, _)| l).collect();
+    (CampaignRun { run: 0, strategies }, stopped)
 }
 
-/// Flies the runs of `indices` on rayon's threads, calling `tick` after each; a run not started
-/// when `stop` is set is skipped; the records come back in run order.
+/// Flies the runs of `indices` on rayon's threads, calling `tick` after each; a run not finished
+/// when `stop` is set is dropped; the records come back in run order.
 pub fn fly_campaign_runs(
     flights: &CampaignFlights,
     options: &SimulationOptions,
@@ -229,10 +276,7 @@ pub fn fly_campaign_runs(
     let done: Vec<Option<CampaignRun>> = indices
         .into_par_iter()
         .map(|run| {
-            if stop.load(Ordering::Relaxed) {
-                return None;
-            }
-            let r = fly_campaign_run(flights, options, spec, run);
+            let r = fly_campaign_run(flights, options, spec, (run, stop))?;
             tick();
             Some(r)
         })
