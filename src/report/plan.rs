@@ -325,7 +325,6 @@ impl RotationReport {
         let names: Vec<&str> = plan.spacecraft.iter().map(|s| s.name.as_str()).collect();
         let used =
             relaxes_hardware(plan).then(|| thrust_capability_used(plan, this, &plan.spacecraft));
-        let hardware = |f: &dyn Fn(usize) -> f64, i: usize| used.as_ref().map(|_| f(i));
         let arr = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
         RotationReport {
             rotation_point: arr(&this.rotation_point),
@@ -354,8 +353,8 @@ impl RotationReport {
                         fuel_initial: this.fuel_initial[i],
                         fuel_used: this.fuel_used[i],
                         fuel_final: this.fuel_final[i],
-                        mass_initial: hardware(&|i| sc.mass_with(this.fuel_initial[i]), i),
-                        mass_final: hardware(&|i| sc.mass_with(this.fuel_final[i]), i),
+                        mass_initial: used.as_ref().map(|_| sc.mass_with(this.fuel_initial[i])),
+                        mass_final: used.as_ref().map(|_| sc.mass_with(this.fuel_final[i])),
                         thrust_capability_used: used.as_ref().map(|u| u[i]),
                     }
                 })

@@ -98,13 +98,11 @@ pub fn thrust_capability_used(
             (0..spacecraft.len())
                 .map(|i| {
                     let sc = &spacecraft[i];
-                    let mass = match sc.dry_mass {
-                        None => sc.mass,
-                        Some(dry) => {
-                            let x = sc.gamma * r.distances[i] * integral;
-                            (dry + r.fuel_initial[i]) * (-x).exp()
-                        }
-                    };
+                    let (f0, u) = (
+                        r.fuel_initial[i],
+                        sc.gamma * sc.mass * r.distances[i] * integral,
+                    );
+                    let mass = sc.mass_with(f0 - sc.burnt(u, f0));
                     mass * r.distances[i] * per_metre / sc.max_thrust
                 })
                 .collect()

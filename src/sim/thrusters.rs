@@ -53,11 +53,7 @@ pub enum LpError {
 /// assert!((a.total - 6e-4).abs() < 1e-18);
 /// ```
 pub fn allocate(thrusters: &[Thruster], force: &Vector3<f64>) -> Result<Allocation, LpError> {
-    let columns: Vec<[f64; 3]> = thrusters
-        .iter()
-        .map(|t| t.direction.into_inner().into())
-        .collect();
-    let upper: Vec<f64> = thrusters.iter().map(|t| t.max_thrust).collect();
+    let (columns, upper) = columns_and_bounds(thrusters);
     let cost = vec![1.0; thrusters.len()];
     let thrusts = bounded_simplex(&columns, &upper, &cost, (*force).into())?;
     Ok(Allocation {
@@ -74,12 +70,8 @@ pub fn capability_used(thrusters: &[Thruster], force: &Vector3<f64>) -> f64 {
         return 0.0;
     }
     // Maximise s subject to sum u_j d_j - s F = 0, 0 <= u_j <= max_j: lambda = 1 / s.
-    let mut columns: Vec<[f64; 3]> = thrusters
-        .iter()
-        .map(|t| t.direction.into_inner().into())
-        .collect();
+    let (mut columns, mut upper) = columns_and_bounds(thrusters);
     columns.push((-force).into());
-    let mut upper: Vec<f64> = thrusters.iter().map(|t| t.max_thrust).collect();
     upper.push(f64::INFINITY);
     let mut cost = vec![0.0; thrusters.len()];
     cost.push(-1.0);
@@ -87,6 +79,14 @@ pub fn capability_used(thrusters: &[Thruster], force: &Vector3<f64>) -> f64 {
         Ok(x) if x[thrusters.len()] > 0.0 => 1.0 / x[thrusters.len()],
         _ => f64::INFINITY,
     }
+}
+
+/// The thrusters as the programme's columns (their directions) and upper bounds.
+fn columns_and_bounds(thrusters: &[Thruster]) -> (Vec<[f64; 3]>, Vec<f64>) {
+    thrusters
+        .iter()
+        .map(|t| (<[f64; 3]>::from(t.direction.into_inner()), t.max_thrust))
+        .unzip()
 }
 
 /// Where a non-basic column sits.

@@ -78,23 +78,16 @@ fn fuel_used(
     jgcd: bool,
     (integral, pulse): (f64, f64),
 ) -> f64 {
-    match sc.dry_mass {
-        None if jgcd => sc.gamma * sc.mass * r.distances[i] * integral,
-        None if r.fuel_used[i] > 0.0 => r.fuel_used[i] * pulse / (2.0 * r.profile.pulse_width),
-        None => 0.0,
-        // x = u / M, the fuel over the mass the rotation was planned with, needs no mass:
-        // f = m_s (1 - exp(-x)), m_s the mass at the rotation's start.
-        Some(dry) => {
-            let start_mass = dry + fuel;
-            let x = if jgcd {
-                sc.gamma * r.distances[i] * integral
-            } else {
-                let whole = -(-r.fuel_used[i] / start_mass).ln_1p();
-                whole * pulse / (2.0 * r.profile.pulse_width)
-            };
-            -start_mass * (-x).exp_m1()
-        }
-    }
+    // The constant-mass fuel so far, through the rocket equation with a dry mass (its ratio to
+    // the planning mass is the profile's alone, whichever mass `sc` holds).
+    let constant_mass = if jgcd {
+        sc.gamma * sc.mass * r.distances[i] * integral
+    } else if r.fuel_used[i] > 0.0 {
+        sc.constant_mass_fuel(r.fuel_used[i], fuel) * pulse / (2.0 * r.profile.pulse_width)
+    } else {
+        0.0
+    };
+    sc.burnt(constant_mass, fuel)
 }
 
 /// The time parts of the fuel integrals `local` seconds into a rotation (see [`fuel_used`]).
