@@ -70,7 +70,15 @@ fn small(c: &mut Criterion) {
 
 /// One rotation planned as the CLI plans it (first in its sequence, no dynamic point).
 fn plan(sc: &[Spacecraft], rot: &Rotation, s: &PlanSettings) -> RotationPlan {
-    plan_rotation(sc, rot, s, 0, 0.0, None, Integration::default()).unwrap()
+    plan_rotation(
+        sc,
+        rot,
+        s,
+        0,
+        pivot::sim::plan::RotationStart::first(),
+        Integration::default(),
+    )
+    .unwrap()
 }
 
 /// The local plan (`plan_rotation`, `Search::Local`) of seeded random formations of N = 10^3 to
@@ -204,18 +212,45 @@ fn dynamic(c: &mut Criterion) {
         .warm_up_time(Duration::from_millis(500))
         .measurement_time(Duration::from_secs(3));
     g.bench_function("n4_20k_steps", |b| {
-        b.iter(|| plan_rotation(black_box(&sc), &rot, &s, 0, 0.0, None, integration).unwrap())
+        b.iter(|| {
+            plan_rotation(
+                black_box(&sc),
+                &rot,
+                &s,
+                0,
+                pivot::sim::plan::RotationStart::first(),
+                integration,
+            )
+            .unwrap()
+        })
     });
     // The same flight from the point the first found: the integration alone.
-    let start = plan_rotation(&sc, &rot, &s, 0, 0.0, None, integration)
-        .unwrap()
-        .rotation_point;
+    let start = plan_rotation(
+        &sc,
+        &rot,
+        &s,
+        0,
+        pivot::sim::plan::RotationStart::first(),
+        integration,
+    )
+    .unwrap()
+    .rotation_point;
     let fixed = PlanSettings {
         rotation_point: pivot::sim::model::RotationPointChoice::Fixed(start),
         ..s.clone()
     };
     g.bench_function("n4_20k_steps_flight", |b| {
-        b.iter(|| plan_rotation(black_box(&sc), &rot, &fixed, 0, 0.0, None, integration).unwrap())
+        b.iter(|| {
+            plan_rotation(
+                black_box(&sc),
+                &rot,
+                &fixed,
+                0,
+                pivot::sim::plan::RotationStart::first(),
+                integration,
+            )
+            .unwrap()
+        })
     });
     g.finish();
 }
@@ -287,6 +322,24 @@ fn thrusters(c: &mut Criterion) {
     g.bench_function("capability_used_12", |b| {
         b.iter(|| capability_used(black_box(&twelve), black_box(&force)))
     });
+    // JGCD Table 1 (90 degrees about z in 40000 s, mu = 100) with the twelve thrusters fixed in
+    // every spacecraft's body: the optimal point, the profile and the exact fuel.
+    let set = std::sync::Arc::new(pivot::sim::thruster_set::ThrusterSet::new(twelve.clone()));
+    let sc: Vec<Spacecraft> = table1()
+        .into_iter()
+        .map(|s| Spacecraft {
+            thrusters: Some(set.clone()),
+            ..s
+        })
+        .collect();
+    let rot = rotation();
+    for (name, search) in [
+        ("table1_12_plan_local", Search::Local),
+        ("table1_12_plan_global", Search::Global),
+    ] {
+        let s = settings(search);
+        g.bench_function(name, |b| b.iter(|| plan(black_box(&sc), &rot, &s)));
+    }
     g.finish();
 }
 

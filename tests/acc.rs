@@ -127,7 +127,15 @@ fn trade_off_fuel_minimises_j2() {
         rotation_point: RotationPointChoice::Fixed(Vector3::new(600.0, 30.0, 0.0)),
         ..Default::default()
     };
-    let r = plan_rotation(&sc, &quarter(), &s, 0, 0.0, None, Integration::default()).unwrap();
+    let r = plan_rotation(
+        &sc,
+        &quarter(),
+        &s,
+        0,
+        pivot::sim::plan::RotationStart::first(),
+        Integration::default(),
+    )
+    .unwrap();
     let f: f64 = r.fuel_used.iter().sum();
     let j2 = f + lambda * r.profile.duration;
     // Theta = A t_w (t_f - t_w): the profile turns exactly 90 degrees.
@@ -156,7 +164,15 @@ fn fixed_time_uses_the_corrected_eq7() {
         ..Default::default()
     };
     let rot = Rotation::from_axis_angle(Vector3::z(), 90.0, 2000.0).unwrap();
-    let r = plan_rotation(&sc, &rot, &s, 0, 0.0, None, Integration::default()).unwrap();
+    let r = plan_rotation(
+        &sc,
+        &rot,
+        &s,
+        0,
+        pivot::sim::plan::RotationStart::first(),
+        Integration::default(),
+    )
+    .unwrap();
     let a = r.profile.angular_acceleration;
     let tw = r.profile.pulse_width;
     // theta = A t_w (t_f - t_w), A = tau / (M max ||d||) (eq. 4).
@@ -168,7 +184,17 @@ fn fixed_time_uses_the_corrected_eq7() {
         duration: 0.99 * r.tf_min,
         ..rot
     };
-    assert!(plan_rotation(&sc, &short, &s, 0, 0.0, None, Integration::default()).is_err());
+    assert!(
+        plan_rotation(
+            &sc,
+            &short,
+            &s,
+            0,
+            pivot::sim::plan::RotationStart::first(),
+            Integration::default()
+        )
+        .is_err()
+    );
 }
 
 fn dynamic(case: &str) -> pivot::sim::plan::ManeuverPlan {

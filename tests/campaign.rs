@@ -162,8 +162,7 @@ fn feasible_anywhere(sc: &[Spacecraft], reserve: f64, rotation: &Rotation) -> us
                 rotation,
                 &settings,
                 0,
-                0.0,
-                None,
+                pivot::sim::plan::RotationStart::first(),
                 Integration::default(),
             ) {
                 Ok(_) => feasible += 1,
@@ -224,8 +223,7 @@ fn at_exhaustion_no_point_of_a_grid_can_do_the_next_retarget() {
                 &rotation,
                 &settings,
                 0,
-                0.0,
-                None,
+                pivot::sim::plan::RotationStart::first(),
                 Integration::default(),
             ) {
                 Err(PlanError::InsufficientFuel { name, .. }) => assert_eq!(name, e.name),
@@ -519,8 +517,7 @@ fn the_optimal_roll_never_has_a_higher_j_per_retarget_than_the_minimal_one() {
                 &minimal,
                 &settings,
                 0,
-                0.0,
-                None,
+                pivot::sim::plan::RotationStart::first(),
                 Integration::default(),
             )
             .unwrap();
@@ -636,8 +633,7 @@ fn the_optimisers_point_is_feasible_where_its_optimum_is_on_the_boundary() {
             &rotation,
             settings,
             0,
-            0.0,
-            None,
+            pivot::sim::plan::RotationStart::first(),
             Integration::default(),
         )
     };

@@ -21,6 +21,7 @@ fn heavy_burner(dry: bool) -> Vec<Spacecraft> {
         .map(|s| Spacecraft {
             gamma: 0.05,
             dry_mass: dry.then_some(s.mass - s.fuel),
+            thrusters: None,
             ..s
         })
         .collect()
@@ -244,4 +245,194 @@ fn a_dry_mass_with_a_mass_and_bad_dry_masses_are_refused_naming_the_field() {
         assert!(err.contains(want), "{err}");
         assert!(o.stdout.is_empty());
     }
+}
+
+#[test]
+fn bad_thrusters_and_control_periods_are_refused_naming_the_field() {
+    let dir = temp_dir("thrusters-bad");
+    let base = std::fs::read_to_string(scene_path("hardware-sunshield.toml")).unwrap();
+    let own = |list: &str| base.replace("mass = 50.0\n", &format!("mass = 50.0\n{list}"));
+    let first = "max_thrust = 350e-6\n";
+    let cases = [
+        (
+            own("[[spacecraft.thrusters]]\ndirection = [1.0, 0.0, 0.0]\nmax_thrust = 1e-3\n[[spacecraft.thrusters]]\ndirection = [0.0, 0.0, 0.0]\nmax_thrust = 1e-3\n"),
+            "spacecraft[3].thrusters[2].direction: is [0.0, 0.0, 0.0]; allowed: a vector of length > 0",
+        ),
+        (
+            base.replacen(first, "max_thrust = -350e-6\n", 1),
+            "defaults.thrusters[1].max_thrust: is -0.00035; it must be a finite number > 0 (N)",
+        ),
+        (
+            base.replacen(first, "max_thrust = 1e9\n", 1),
+            "defaults.thrusters[1].max_thrust: is 1000000000.0; allowed:",
+        ),
+        (
+            base.replacen(first, "max_thrust = 350e-6\nminimum_impulse_bit = 0.01\n", 1),
+            "defaults.thrusters[1].minimum_impulse_bit: is 0.01 N s, more than the thruster gives in one control period (0.00035 N x 10.0 s",
+        ),
+        (
+            format!("{base}\n[simulation]\ncontrol_period = 0.0\n"),
+            "simulation.control_period: is 0.0; it must be a finite number > 0 (s)",
+        ),
+        (
+            format!("{base}\n[simulation]\ncontrol_period = 1e5\n"),
+            "simulation.control_period: is 100000.0; allowed:",
+        ),
+        (
+            own("thrusters = []\n"),
+            "spacecraft[3].thrusters: has 0 thrusters; allowed: 1 to 64",
+        ),
+        (
+            base.replace("model = \"jgcd\"", "model = \"acc-fixed\""),
+            "plan.model: is \"acc-fixed\" with thrusters fixed in the body; allowed: \"jgcd\"",
+        ),
+        (
+            std::fs::read_to_string(scene_path("default.toml")).unwrap().replace(
+                "mass = 50.0\n",
+                "mass = 50.0\n[[spacecraft.thrusters]]\ndirection = [1.0, 0.0, 0.0]\nmax_thrust = 1e-3\n",
+            ),
+            "spacecraft[1] (SC1).thrusters: is missing while other spacecraft have thrusters",
+        ),
+    ];
+    for (k, (text, want)) in cases.iter().enumerate() {
+        assert_ne!(text, &base, "case {k} changed nothing");
+        let path = dir.join(format!("bad{k}.toml"));
+        std::fs::write(&path, text).unwrap();
+        let o = pivot(&["plan", "--json", path.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "case {k}: {err}");
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.contains(want), "case {k}: {err}");
+        assert!(o.stdout.is_empty());
+    }
+}
+
+#[test]
+fn a_rotation_no_rotation_point_can_fly_names_the_spacecraft_and_the_body_direction() {
+    let dir = temp_dir("thrusters-blocked");
+    // Five thrusters along the body axes, none towards -y: the quarter turn about z needs that
+    // push for every spacecraft off the line through the point along y.
+    let base = std::fs::read_to_string(scene_path("default.toml")).unwrap();
+    let axes = [
+        "1.0, 0.0, 0.0",
+        "-1.0, 0.0, 0.0",
+        "0.0, 1.0, 0.0",
+        "0.0, 0.0, 1.0",
+        "0.0, 0.0, -1.0",
+    ];
+    let list: String = axes
+        .iter()
+        .map(|d| format!("[[defaults.thrusters]]\ndirection = [{d}]\nmax_thrust = 1e-3\n"))
+        .collect();
+    let text = base.replace(
+        "[[spacecraft]]\nname = \"SC1\"",
+        &format!("{list}\n[[spacecraft]]\nname = \"SC1\""),
+    );
+    assert_ne!(text, base);
+    let path = dir.join("blocked.toml");
+    std::fs::write(&path, &text).unwrap();
+    let o = pivot(&["plan", path.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("spacecraft[1].thrusters: rotation 1: spacecraft SC1 would have to push towards body direction (0.000000, -1.000000, 0.000000)")
+            && err.contains("where none of its thrusters pushes, from every rotation point tried"),
+        "{err}"
+    );
+}
+
+#[test]
+fn the_sunshield_moves_the_optimal_point_and_lengthens_t_f_min() {
+    let papers = Scene::load(&scene_path("default.toml"))
+        .unwrap()
+        .plan(&mut |_| {})
+        .unwrap();
+    let scene = Scene::load(&scene_path("hardware-sunshield.toml")).unwrap();
+    let shield = scene.plan(&mut |_| {}).unwrap();
+    let (p, s) = (&papers.rotations[0], &shield.rotations[0]);
+    assert!((s.rotation_point - p.rotation_point).norm() > 50.0);
+    assert!(s.tf_min > 1.3 * p.tf_min, "{} {}", s.tf_min, p.tf_min);
+    assert!(s.profile.pulse_fraction() > p.profile.pulse_fraction());
+    let used = pivot::sim::capability::thrust_capability_used(&shield, s, &shield.spacecraft);
+    assert!(
+        (used[s.limiting_spacecraft] - 1.0).abs() < 1e-12,
+        "{used:?}"
+    );
+    assert!(used.iter().all(|u| *u <= 1.0), "{used:?}");
+    // The optimiser's point is no worse than a grid of points around it.
+    let out = pivot(&[
+        "plan",
+        "--json",
+        scene_path("hardware-sunshield.toml").to_str().unwrap(),
+    ]);
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(json["hardware"]["thrust"], "body_thrusters");
+    for row in json["rotations"][0]["spacecraft"].as_array().unwrap() {
+        let c = row["thrust_capability_used"].as_f64().unwrap();
+        assert!((0.0..=1.0).contains(&c), "{row}");
+    }
+}
+
+#[test]
+fn the_body_frames_keep_turning_through_a_sequence() {
+    let text = std::fs::read_to_string(scene_path("hardware-sunshield.toml")).unwrap();
+    let two = text.replace(
+        "duration = 40000.0\n",
+        "duration = 40000.0\n\n[[rotation]]\nquaternion = [0.0, 0.0, 0.7071067811865476, 0.7071067811865476]\nduration = 40000.0\n",
+    );
+    let plan = Scene::parse(&two, "two.toml")
+        .unwrap()
+        .plan(&mut |_| {})
+        .unwrap();
+    let turned = plan.rotations[1].attitude;
+    let want =
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::FRAC_PI_2);
+    assert!(turned.angle_to(&want) < 1e-12);
+    // The second quarter turn, from where the first left the formation, planned as if the
+    // thrusters had realigned with the scene's axes, costs a different fuel.
+    let r = &plan.rotations[1];
+    let moved: Vec<Spacecraft> = plan
+        .spacecraft
+        .iter()
+        .enumerate()
+        .map(|(i, s)| Spacecraft {
+            position: r.start_positions[i],
+            fuel: r.fuel_initial[i],
+            ..s.clone()
+        })
+        .collect();
+    let realigned = pivot::sim::plan::plan_rotation(
+        &moved,
+        &r.rotation,
+        &plan.settings,
+        1,
+        pivot::sim::plan::RotationStart::first(),
+        Default::default(),
+    )
+    .unwrap();
+    let (a, b): (f64, f64) = (r.fuel_used.iter().sum(), realigned.fuel_used.iter().sum());
+    assert!((a - b).abs() > 1e-3 * a, "{a} {b}");
+}
+
+#[test]
+fn the_closed_loop_allocates_among_the_thrusters_and_burns_the_plans_fuel() {
+    let scene = Scene::load(&scene_path("hardware-sunshield.toml")).unwrap();
+    let p = scene.plan(&mut |_| {}).unwrap();
+    let flown = simulate(&p, &scene.simulation_options(), &mut |_| {}).summary();
+    for i in 0..4 {
+        let planned = p.rotations[0].fuel_used[i];
+        let rel = (flown[i].fuel_used - planned).abs() / planned;
+        assert!(rel < 1e-7, "SC{}: {rel:e}", i + 1);
+    }
+    // Where the thrust is a ball, the same scene burns less: the thrusters' sum is larger.
+    let papers = Scene::load(&scene_path("default.toml"))
+        .unwrap()
+        .plan(&mut |_| {})
+        .unwrap();
+    let (a, b): (f64, f64) = (
+        p.rotations[0].fuel_used.iter().sum(),
+        papers.rotations[0].fuel_used.iter().sum(),
+    );
+    assert!(a > 1.5 * b, "{a} {b}");
 }

@@ -167,6 +167,7 @@ fn integrated_fuel(
         },
         t0: 0.0,
         rotation_index: 0,
+        attitude: nalgebra::UnitQuaternion::identity(),
     };
     let out = run.run();
     (0..sc.len()).map(|i| fuel[i] - out.fuel[i]).collect()
@@ -187,6 +188,7 @@ fn random_formation(rng: &mut Lcg, n: usize) -> Vec<Spacecraft> {
             gamma: rng.range(1e-5, 1e-3),
             burn_rate: 1.0,
             dry_mass: None,
+            thrusters: None,
         })
         .collect()
 }
@@ -213,7 +215,7 @@ proptest! {
         let eq = PulseEquation::new(probe.angle);
         let rotation = Rotation { duration: eq.tf_min(rho) * slack, ..probe };
         let settings = PlanSettings { rotation_point: RotationPointChoice::Fixed(point), ..Default::default() };
-        let plan = plan_rotation(&sc, &rotation, &settings, 0, 0.0, None, Integration::default()).unwrap();
+        let plan = plan_rotation(&sc, &rotation, &settings, 0, pivot::sim::plan::RotationStart::first(), Integration::default()).unwrap();
         let tanks: Vec<f64> = plan.fuel_used.iter().map(|u| 2.0 * u).collect();
         let numeric = integrated_fuel(&sc, &rotation, point, plan.profile, 2000, &tanks);
         for i in 0..n {

@@ -151,6 +151,7 @@ fn an_unforced_hill_drift_follows_the_closed_form_cw_solution_over_one_orbit() {
         gamma: 1e-4,
         burn_rate: 1.0,
         dry_mass: None,
+        thrusters: None,
     }];
     let r0 = sc[0].position;
     let v0 = Vector3::new(0.01, -0.02, 0.005);
@@ -173,6 +174,7 @@ fn an_unforced_hill_drift_follows_the_closed_form_cw_solution_over_one_orbit() {
         },
         t0: 0.0,
         rotation_index: 0,
+        attitude: nalgebra::UnitQuaternion::identity(),
     };
     let hooks = Hooks {
         truth: None,

@@ -147,8 +147,7 @@ fn peer_formation() {
         &rot,
         &settings(Search::Local),
         0,
-        0.0,
-        None,
+        pivot::sim::plan::RotationStart::first(),
         Integration::default(),
     )
     .expect("the bench formation plans");

@@ -98,6 +98,7 @@ fn random_formation(rng: &mut Lcg, n: usize) -> Vec<Spacecraft> {
             gamma: rng.range(0.5e-4, 2e-4),
             burn_rate: 1.0,
             dry_mass: None,
+            thrusters: None,
         })
         .collect()
 }
@@ -314,6 +315,7 @@ proptest::proptest! {
                 gamma: 10_f64.powf(gamma_exp),
                 burn_rate: 1.0,
                 dry_mass: None,
+                thrusters: None,
             })
             .collect();
         let axis = Unit::new_normalize(Vector3::new(0.1, -0.2, 1.0));

@@ -1,6 +1,8 @@
 //! The least-fuel allocation of a force among body-fixed thrusters (`sim::thrusters`), against
 //! an independent exact solver (every vertex of the feasible set enumerated), against the
-//! 1-norm of the papers' axial, radial and transverse thrust, and on infeasible forces.
+//! 1-norm of the papers' axial, radial and transverse thrust, and on infeasible forces; the
+//! faces of the thrusters' set against the programme; the planner's exact quadrature, pulse
+//! fraction and t_f,min with thrusters against brute force.
 
 // Index loops over the parallel per-thruster vectors read clearer than zips.
 #![allow(clippy::needless_range_loop)]
@@ -8,8 +10,13 @@
 mod common;
 
 use common::Lcg;
-use nalgebra::{Matrix3, Unit, Vector3};
+use std::f64::consts::FRAC_PI_2;
+
+use nalgebra::{Matrix3, Unit, UnitQuaternion, Vector3};
 use pivot::sim::engine::{FuelNorm, thrust_norm};
+use pivot::sim::profile::Profile;
+use pivot::sim::thrust_plan::{self, Demand, ThrustError, impulse, timing};
+use pivot::sim::thruster_set::ThrusterSet;
 use pivot::sim::thrusters::{LpError, Thruster, allocate, capability_used};
 
 fn thruster(d: Vector3<f64>, max_thrust: f64) -> Thruster {
@@ -182,4 +189,271 @@ fn the_capability_used_of_a_box_is_its_largest_component_over_the_side() {
         assert_eq!(allocate(&thrusters, &f).is_ok(), got <= 1.0 + 1e-12);
     }
     assert_eq!(capability_used(&thrusters, &Vector3::zeros()), 0.0);
+}
+
+/// Ten thrusters on five faces of a cube, canted 10 degrees (the sunshield scene's): none
+/// pushes straight towards -x.
+fn sunshield() -> Vec<Thruster> {
+    let (c, s) = (10f64.to_radians().cos(), 10f64.to_radians().sin());
+    [
+        [c, s, 0.0],
+        [c, -s, 0.0],
+        [-s, -c, 0.0],
+        [s, -c, 0.0],
+        [-s, c, 0.0],
+        [s, c, 0.0],
+        [-s, 0.0, -c],
+        [s, 0.0, -c],
+        [-s, 0.0, c],
+        [s, 0.0, c],
+    ]
+    .iter()
+    .map(|d| thruster(Vector3::from(*d), 350e-6))
+    .collect()
+}
+
+#[test]
+fn the_faces_give_the_programmes_capability_used_and_feasibility() {
+    let mut rng = Lcg(0x5eed_0003);
+    for case in 0..300 {
+        let n = 2 + case % 9;
+        let mut dirs: Vec<Vector3<f64>> = (0..n).map(|_| random_unit(&mut rng)).collect();
+        // Some sets within a plane or along a line, whose set of forces is flat.
+        if case % 5 == 1 {
+            dirs.iter_mut()
+                .for_each(|d| *d = Vector3::new(d.x, d.y, 0.0).normalize());
+        } else if case % 7 == 2 {
+            dirs.iter_mut()
+                .enumerate()
+                .for_each(|(k, d)| *d = Vector3::x() * if k % 2 == 0 { 1.0 } else { -1.0 });
+        }
+        let thrusters: Vec<Thruster> = dirs
+            .iter()
+            .map(|d| thruster(*d, rng.range(1e-4, 1e-3)))
+            .collect();
+        let set = ThrusterSet::new(thrusters.clone());
+        let force = if case % 3 == 0 {
+            // A force the set can give: a combination of its thrusters.
+            (0..n)
+                .map(|j| dirs[j] * rng.range(0.0, thrusters[j].max_thrust))
+                .sum()
+        } else {
+            random_unit(&mut rng) * rng.range(1e-5, 2e-3)
+        };
+        let by_lp = capability_used(&thrusters, &force);
+        let by_faces = set.capability_used(&force);
+        // A force along a flat set's normal: the programme's s is round-off (a gauge of ~1e15).
+        if by_lp < 1e6 {
+            assert!(
+                (by_faces - by_lp).abs() <= 1e-9 * by_lp.max(1e-3),
+                "case {case}: {by_faces} {by_lp}"
+            );
+            assert_eq!(allocate(&thrusters, &force).is_ok(), by_lp <= 1.0 + 1e-9);
+        } else {
+            assert!(by_faces > 1e6, "case {case}: {by_faces}");
+        }
+    }
+}
+
+#[test]
+fn the_dual_is_a_subgradient_of_the_least_thrust() {
+    let set = ThrusterSet::new(sunshield());
+    let mut rng = Lcg(0x5eed_0004);
+    let mut checked = 0;
+    for _ in 0..300 {
+        let f = random_unit(&mut rng) * rng.range(1e-5, 4e-4);
+        let Ok((g, y)) = set.least_thrust(&f) else {
+            continue;
+        };
+        for _ in 0..10 {
+            let f2 = f + random_unit(&mut rng) * rng.range(1e-7, 1e-4);
+            if let Ok((g2, _)) = set.least_thrust(&f2) {
+                assert!(g2 >= g + y.dot(&(f2 - f)) - 1e-15, "{g2} {g} {y}");
+                checked += 1;
+            }
+        }
+        // Along the dual's own direction of no change, the least thrust is what the plane says
+        // on one side at least (a subgradient touches).
+        let h = 1e-9 * f.norm();
+        let (gp, _) = set
+            .least_thrust(&(f + f.normalize() * h))
+            .unwrap_or((f64::NAN, y));
+        if gp.is_finite() {
+            assert!(gp >= g + y.dot(&f.normalize()) * h - 1e-18);
+        }
+    }
+    assert!(checked > 1000, "{checked}");
+}
+
+/// JGCD Table 1's spacecraft `i`'s offset from the axis z through `point`.
+fn table1_offset(i: usize, point: Vector3<f64>) -> Vector3<f64> {
+    let positions = [
+        Vector3::new(110.0, 0.0, 0.0),
+        Vector3::new(0.0, 200.0, 0.0),
+        Vector3::new(500.0, -500.0, 0.0),
+        Vector3::new(-100.0, -100.0, 0.0),
+    ];
+    let rel = positions[i] - point;
+    Vector3::new(rel.x, rel.y, 0.0)
+}
+
+#[test]
+fn six_thrusters_along_each_spacecrafts_own_frame_give_the_papers_fuel_for_the_same_profile() {
+    let gamma = 0.000088673;
+    let profile = Profile::new(FRAC_PI_2, 40000.0, 0.046 * 40000.0);
+    let point = Vector3::new(28.9, -91.9, 0.0);
+    let z = Vector3::z();
+    for (i, mass) in [200.0, 100.0, 50.0, 200.0].into_iter().enumerate() {
+        let d = table1_offset(i, point);
+        let (radial, transverse) = (d.normalize(), z.cross(&d.normalize()));
+        let set = ThrusterSet::new(six([z, radial, transverse], 1.0));
+        let demand = Demand::new(&set, mass, &z, &d, &UnitQuaternion::identity());
+        let fuel = gamma * impulse(&demand, &profile).unwrap().total();
+        let paper = gamma * mass * d.norm() * profile.jgcd_fuel_per_unit();
+        assert!(
+            (fuel - paper).abs() <= 1e-12 * paper,
+            "SC{}: {fuel} {paper}",
+            i + 1
+        );
+    }
+}
+
+#[test]
+fn the_exact_quadrature_agrees_with_a_fine_numerical_integral_of_the_allocated_thrust() {
+    let set = ThrusterSet::new(sunshield());
+    let z = Vector3::z();
+    // A slow profile, so that every point of the plane is feasible.
+    let profile = Profile::new(FRAC_PI_2, 80000.0, 0.2 * 80000.0);
+    let (alpha, tw) = (profile.angular_acceleration, profile.pulse_width);
+    let point = Vector3::new(240.0, -100.0, 0.0);
+    for (i, mass) in [200.0, 100.0, 50.0, 200.0].into_iter().enumerate() {
+        let d = table1_offset(i, point);
+        // A body frame turned off the scene's, so the thrusters meet the force at odd angles.
+        let attitude = UnitQuaternion::from_euler_angles(0.0, 0.0, 0.3 + i as f64);
+        let demand = Demand::new(&set, mass, &z, &d, &attitude);
+        let exact = impulse(&demand, &profile).unwrap();
+        // The trapezoidal rule on 200 000 intervals of each pulse; the least thrust is smooth
+        // but at a few kinks, so the rule's error is far below 1e-9 of the integral.
+        let trapezoid = |sign: f64| {
+            let n = 200_000;
+            let h = tw / n as f64;
+            let g = |t: f64| {
+                set.least_thrust(&demand.force(sign * alpha, alpha * t))
+                    .unwrap()
+                    .0
+            };
+            let inner: f64 = (1..n).map(|k| g(k as f64 * h)).sum();
+            h * (0.5 * (g(0.0) + g(tw)) + inner)
+        };
+        for (got, sign) in [(exact.accelerating, 1.0), (exact.braking, -1.0)] {
+            let want = trapezoid(sign);
+            assert!(
+                (got - want).abs() <= 1e-9 * want,
+                "SC{}: {got} {want}",
+                i + 1
+            );
+        }
+        let coast = (profile.duration - 2.0 * tw)
+            * set.least_thrust(&demand.force(0.0, alpha * tw)).unwrap().0;
+        assert!((exact.coasting - coast).abs() <= 1e-12 * coast);
+    }
+}
+
+#[test]
+fn the_pulse_fraction_is_the_least_feasible_and_t_f_min_the_least_duration() {
+    let set = ThrusterSet::new(sunshield());
+    let z = Vector3::z();
+    let point = Vector3::new(240.0, -100.0, 0.0);
+    let masses = [200.0, 100.0, 50.0, 200.0];
+    let demands: Vec<Demand> = (0..4)
+        .map(|i| {
+            let d = table1_offset(i, point);
+            Demand::new(&set, masses[i], &z, &d, &UnitQuaternion::identity())
+        })
+        .collect();
+    let duration = 40000.0;
+    let t = timing(&demands, FRAC_PI_2, duration).unwrap();
+    let used = |c: f64| {
+        let profile = Profile::new(FRAC_PI_2, duration, c * duration);
+        demands
+            .iter()
+            .map(|d| thrust_plan::capability_used(d, &profile))
+            .fold(0.0, f64::max)
+    };
+    assert!((used(t.c) - 1.0).abs() < 1e-9, "{}", used(t.c));
+    assert!(used(t.c * (1.0 - 1e-6)) > 1.0);
+    let limiting = Profile::new(FRAC_PI_2, duration, t.c * duration);
+    assert!((thrust_plan::capability_used(&demands[t.limiting], &limiting) - 1.0).abs() < 1e-9);
+    // t_f,min: feasible just above, not just below.
+    assert!(timing(&demands, FRAC_PI_2, t.tf_min * (1.0 + 1e-9)).is_ok());
+    match timing(&demands, FRAC_PI_2, t.tf_min * (1.0 - 1e-6)) {
+        Err(ThrustError::TooShort { tf_min }) => assert!((tf_min - t.tf_min).abs() < 1e-9 * tf_min),
+        other => panic!("{other:?}"),
+    }
+    // And no pulse fraction at all at t_f,min (1 - 1e-6) is feasible: the scan finds none.
+    let short = t.tf_min * (1.0 - 1e-6);
+    let feasible = (1..2000).any(|k| {
+        let c = 0.5 * k as f64 / 2000.0;
+        let profile = Profile::new(FRAC_PI_2, short, c * short);
+        demands
+            .iter()
+            .all(|d| thrust_plan::capability_used(d, &profile) <= 1.0)
+    });
+    assert!(!feasible);
+}
+
+#[test]
+fn a_side_no_thruster_pushes_towards_is_named_with_the_spacecraft() {
+    let mut thrusters = six([Vector3::x(), Vector3::y(), Vector3::z()], 1e-3);
+    thrusters.retain(|t| t.direction.y > -0.5);
+    let set = ThrusterSet::new(thrusters);
+    let z = Vector3::z();
+    let demands: Vec<Demand> = (0..4)
+        .map(|i| {
+            let d = table1_offset(i, Vector3::zeros());
+            Demand::new(&set, 100.0, &z, &d, &UnitQuaternion::identity())
+        })
+        .collect();
+    match timing(&demands, FRAC_PI_2, 40000.0) {
+        Err(ThrustError::Blocked {
+            spacecraft,
+            direction,
+        }) => {
+            assert_eq!(spacecraft, 0);
+            assert!((direction + Vector3::y()).norm() < 1e-12, "{direction}");
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn the_duals_vertices_give_the_simplexs_least_thrust() {
+    let mut rng = Lcg(0x5eed_0005);
+    let mut compared = 0;
+    for case in 0..300 {
+        let n = 3 + case % 12;
+        let thrusters: Vec<Thruster> = (0..n)
+            .map(|_| thruster(random_unit(&mut rng), rng.range(1e-4, 1e-3)))
+            .collect();
+        let set = ThrusterSet::new(thrusters.clone());
+        for _ in 0..20 {
+            // A force the set can give.
+            let force: Vector3<f64> = thrusters
+                .iter()
+                .map(|t| t.direction.into_inner() * rng.range(0.0, t.max_thrust))
+                .sum();
+            let (fast, y) = set.least_thrust(&force).unwrap();
+            let (slow, _) = set.least_thrust_by_simplex(&force).unwrap();
+            assert!(
+                (fast - slow).abs() <= 1e-11 * slow.max(1e-9),
+                "case {case}: {fast} {slow}"
+            );
+            // Its vertex is a subgradient too.
+            let f2 = force * 0.9;
+            let (g2, _) = set.least_thrust_by_simplex(&f2).unwrap();
+            assert!(g2 >= fast + y.dot(&(f2 - force)) - 1e-15);
+            compared += 1;
+        }
+    }
+    assert_eq!(compared, 6000);
 }

@@ -36,6 +36,7 @@ pub fn spacecraft(i: usize, position: [f64; 3], mass: f64, fuel: f64) -> Spacecr
         gamma: 0.000088673,
         burn_rate: 1.0,
         dry_mass: None,
+        thrusters: None,
     }
 }
 

@@ -129,6 +129,18 @@ pub const MASS_KG: Span = Span::closed(1e-3, 1e9, "kg");
 /// A thruster's limit tau.
 pub const THRUST_N: Span = Span::closed(1e-9, 1e6, "N");
 
+/// Thrusters fixed in one spacecraft's body.
+pub const THRUSTERS: Span = Span::closed(1.0, 64.0, "thrusters per spacecraft");
+
+/// An on/off thruster's minimum impulse bit.
+pub const IMPULSE_BIT_NS: Span = Span::closed(1e-12, 1e6, "N s");
+
+/// The on/off thrusters' control period (`[simulation] control_period`).
+pub const CONTROL_PERIOD_S: Span = Span::closed(1e-3, 3600.0, "s");
+
+/// The control period when a scene gives none (s).
+pub const DEFAULT_CONTROL_PERIOD_S: f64 = 10.0;
+
 /// Fuel in a tank (and a campaign's reserve).
 pub const FUEL_KG: Span = Span::closed(0.0, 1e9, "kg");
 

@@ -10,7 +10,19 @@ use crate::sim::plan::{ManeuverPlan, RotationPlan};
 pub(super) fn hardware_line(s: &mut String, plan: &ManeuverPlan) {
     let model = HardwareModel::of(&plan.spacecraft);
     if !model.is_papers() {
-        let _ = writeln!(s, "hardware: {}", model.describe());
+        let pulsed = plan.spacecraft.iter().any(|c| {
+            c.thrusters.as_ref().is_some_and(|t| {
+                t.thrusters()
+                    .iter()
+                    .any(|t| t.minimum_impulse_bit.is_some())
+            })
+        });
+        let note = if pulsed {
+            " (minimum impulse bits are checked, but every flight throttles the thrusters: pulses are not flown yet)"
+        } else {
+            ""
+        };
+        let _ = writeln!(s, "hardware: {}{note}", model.describe());
     }
 }
 

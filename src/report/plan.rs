@@ -116,11 +116,20 @@ fn rotation_block(s: &mut String, plan: &ManeuverPlan, r: &RotationPlan, names: 
         "  angular acceleration    {:.6e} rad/s^2",
         r.profile.angular_acceleration
     );
-    let _ = writeln!(
-        s,
-        "  t_f,min                 {:.3} s at this rotation point (recursion (14)-(15): {:.3} s), t_f,4 = {:.3} s",
-        r.tf_min, r.tf_min_recursion, r.tf4
-    );
+    if plan.spacecraft.iter().any(|c| c.thrusters.is_some()) {
+        // The paper's recursion is for thrust in any direction; the thrusters' t_f,min is exact.
+        let _ = writeln!(
+            s,
+            "  t_f,min                 {:.3} s at this rotation point (the thrusters' set), t_f,4 = {:.3} s",
+            r.tf_min, r.tf4
+        );
+    } else {
+        let _ = writeln!(
+            s,
+            "  t_f,min                 {:.3} s at this rotation point (recursion (14)-(15): {:.3} s), t_f,4 = {:.3} s",
+            r.tf_min, r.tf_min_recursion, r.tf4
+        );
+    }
     let _ = writeln!(s, "  cost J                  {:.9e}", r.cost);
     fuel_table(s, plan, r, names);
     // A summarised report names as many dry tanks as it lists spacecraft.

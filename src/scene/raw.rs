@@ -38,6 +38,19 @@ pub(crate) struct RawSpacecraftFields {
     pub fuel: Option<f64>,
     pub gamma: Option<f64>,
     pub burn_rate: Option<f64>,
+    /// Thrusters fixed in the body; a spacecraft's own list replaces the defaults'.
+    pub thrusters: Option<Vec<RawThruster>>,
+}
+
+/// `[[defaults.thrusters]]`, `[[spacecraft.thrusters]]`: one thruster fixed in the body.
+#[derive(Deserialize, Debug, Clone)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawThruster {
+    /// The direction it pushes the spacecraft, in the body frame (normalised).
+    pub direction: [f64; 3],
+    pub max_thrust: f64,
+    /// With it the thruster is on or off.
+    pub minimum_impulse_bit: Option<f64>,
 }
 
 /// `[random_spacecraft]`: a seeded swarm added to the `[[spacecraft]]` list.
@@ -131,6 +144,8 @@ pub(crate) struct RawSimulation {
     pub sample_every: Option<usize>,
     pub tracking_kp: Option<f64>,
     pub tracking_kd: Option<f64>,
+    /// The on/off thrusters' control period (s).
+    pub control_period: Option<f64>,
 }
 
 /// `[campaign]`: a retargeting schedule (docs/campaigns.md).

@@ -15,6 +15,8 @@ pub struct SimulationSettings {
     /// None: `PdGains::tracking` of each rotation.
     pub tracking_kp: Option<f64>,
     pub tracking_kd: Option<f64>,
+    /// The on/off thrusters' control period (s).
+    pub control_period: f64,
 }
 
 impl SimulationSettings {

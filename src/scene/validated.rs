@@ -152,12 +152,14 @@ impl Scene {
         if let Some(p) = positions {
             v.replace_positions(&mut listed, &mut drawn, p)?;
         }
-        let spacecraft = v.spacecraft(&listed, &drawn, &defaults)?;
+        // The control period first: an on/off thruster's minimum impulse bit is checked against it.
+        let simulation = v.simulation(raw.simulation.unwrap_or_default())?;
+        let spacecraft = v.spacecraft(&listed, &drawn, &defaults, simulation.control_period)?;
         let plan = v.plan(raw.plan.unwrap_or_default())?;
+        v.thrusters_model(&spacecraft, &plan)?;
         let given = (&raw.rotation[..], raw.random_rotations.as_ref());
         let (rotations, campaign) = v.schedule(given, raw.campaign.as_ref(), &spacecraft, &plan)?;
         v.geometry(&spacecraft, &rotations, &plan)?;
-        let simulation = v.simulation(raw.simulation.unwrap_or_default())?;
         let render = raw.render.unwrap_or_default();
         v.render(&render)?;
         let montecarlo = v.montecarlo(raw.dispersions, raw.environment)?;
@@ -375,6 +377,7 @@ impl Scene {
                     self.rotation_of(rotation)
                 ),
             ),
+            PlanError::Blocked { ref name, .. } => self.blocked_error(name, &e.to_string()),
         }
     }
 
@@ -395,6 +398,9 @@ impl Scene {
             CampaignError::DynamicModel => "plan.model",
             CampaignError::NoTargets => "campaign.targets",
             CampaignError::AllOnAxis { .. } => "campaign.targets",
+            CampaignError::Blocked { ref name, .. } => {
+                return self.blocked_error(name, &e.to_string());
+            }
         };
         SceneError::new(&self.file, field, e.to_string())
     }
@@ -441,6 +447,22 @@ impl Scene {
 
     /// A tank too small for a rotation, against the fuel of spacecraft `name`; after the first
     /// rotation it says how much of the tank the earlier rotations left.
+    /// A spacecraft's thrusters cannot push where the rotation needs: against its thruster list.
+    pub(crate) fn blocked_error(&self, name: &str, what: &str) -> SceneError {
+        let i = self
+            .spacecraft
+            .iter()
+            .position(|s| s.name == name)
+            .unwrap_or(0);
+        SceneError::new(
+            &self.file,
+            format!("spacecraft[{}].thrusters", i + 1),
+            format!(
+                "{what}; allowed: thrusters that push wherever the rotation needs (or another rotation point or rotation)"
+            ),
+        )
+    }
+
     fn fuel_error(
         &self,
         rotation: usize,

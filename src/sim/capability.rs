@@ -5,6 +5,7 @@ use serde::Serialize;
 
 use super::model::{Model, Spacecraft};
 use super::plan::{ManeuverPlan, RotationPlan};
+use super::thrust_plan::{Demand, capability_used};
 
 /// How the spacecraft's mass behaves.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -24,6 +25,9 @@ pub enum ThrustModel {
     /// The papers' thrust in any direction, up to `max_thrust`, continuously throttled (JGCD
     /// assumptions 2 and 6).
     AnyDirection,
+    /// Thrusters fixed in each spacecraft's body, the force split among them by the least-fuel
+    /// allocation, each throttled between 0 and its `max_thrust`.
+    BodyThrusters,
 }
 
 /// The hardware a plan assumes: what `pivot plan` states when it departs from the papers'.
@@ -42,7 +46,11 @@ impl HardwareModel {
             } else {
                 MassModel::Constant
             },
-            thrust: ThrustModel::AnyDirection,
+            thrust: if spacecraft.iter().any(|s| s.thrusters.is_some()) {
+                ThrustModel::BodyThrusters
+            } else {
+                ThrustModel::AnyDirection
+            },
         }
     }
 
@@ -55,6 +63,9 @@ impl HardwareModel {
     pub fn describe(&self) -> String {
         let thrust = match self.thrust {
             ThrustModel::AnyDirection => "thrust in any direction up to max_thrust, throttled",
+            ThrustModel::BodyThrusters => {
+                "thrusters fixed in the body, least-fuel allocation, each throttled up to its max_thrust"
+            }
         };
         let mass = match self.mass {
             MassModel::Constant => "constant mass",
@@ -89,6 +100,9 @@ pub fn thrust_capability_used(
 ) -> Vec<f64> {
     let profile = &r.profile;
     let alpha = profile.angular_acceleration;
+    if spacecraft.iter().all(|s| s.thrusters.is_some()) {
+        return body_thrusters_used(r, spacecraft);
+    }
     match plan.settings.model {
         Model::Jgcd => {
             let t_peak = profile.pulse_width;
@@ -138,4 +152,28 @@ pub fn sequence_thrust_capability_used(plan: &ManeuverPlan) -> Vec<f64> {
         }
     }
     peak
+}
+
+/// With thrusters fixed in the body: each spacecraft's largest gauge of its thrusters' set over
+/// the ends of the two pulses, at the mass it starts the rotation with (an upper bound of the
+/// later points' with a dry mass, which lighten).
+fn body_thrusters_used(r: &RotationPlan, spacecraft: &[Spacecraft]) -> Vec<f64> {
+    let axis = r.rotation.axis.into_inner();
+    (0..spacecraft.len())
+        .map(|i| {
+            let sc = &spacecraft[i];
+            let rel = r.start_positions[i] - r.rotation_point;
+            let offset = rel - axis * axis.dot(&rel);
+            let set = sc.thrusters.as_deref().expect("checked");
+            let mass = sc.mass_with(r.fuel_initial[i]);
+            let demand = Demand::new(set, mass, &axis, &offset, &r.attitude);
+            // The limiting spacecraft is at its boundary: 1 up to the gauge's round-off.
+            let used = capability_used(&demand, &r.profile);
+            if used > 1.0 && used < 1.0 + 1e-9 {
+                1.0
+            } else {
+                used
+            }
+        })
+        .collect()
 }

@@ -249,6 +249,7 @@ pub fn fly_rotations_into<N: NoiseSource>(
             integration: options.integration,
             t0: r.start_time,
             rotation_index: r.index,
+            attitude: r.attitude,
         };
         let mut out = match sink.as_deref_mut() {
             Some(sink) => run.run_into(hooks, noise.as_deref_mut(), Some(&mut |x| sink(r, x))),

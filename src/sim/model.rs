@@ -4,6 +4,8 @@ use std::sync::Arc;
 
 use nalgebra::{Unit, Vector3};
 
+use super::thruster_set::ThrusterSet;
+
 /// One spacecraft of the formation at the start of a rotation.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spacecraft {
@@ -25,6 +27,9 @@ pub struct Spacecraft {
     /// The mass without fuel (kg): with it the mass is `dry_mass + fuel` and falls as fuel burns
     /// (JGCD assumption 3 relaxed); None keeps the constant `mass`.
     pub dry_mass: Option<f64>,
+    /// Thrusters fixed in the body (JGCD assumption 2 relaxed): the force is split among them
+    /// and `max_thrust` is not used. None: thrust in any direction up to `max_thrust`.
+    pub thrusters: Option<Arc<ThrusterSet>>,
 }
 
 impl Spacecraft {
@@ -47,7 +52,8 @@ impl Spacecraft {
     /// # use pivot::sim::model::Spacecraft;
     /// # use nalgebra::Vector3;
     /// let sc = Spacecraft { name: "SC1".into(), position: Vector3::zeros(), mass: 100.0,
-    ///     max_thrust: 0.1, fuel: 30.0, gamma: 1e-3, burn_rate: 1.0, dry_mass: Some(70.0) };
+    ///     max_thrust: 0.1, fuel: 30.0, gamma: 1e-3, burn_rate: 1.0, dry_mass: Some(70.0),
+    ///     thrusters: None };
     /// let burnt = sc.burnt(1.0, 30.0);
     /// assert!((burnt - 100.0 * (1.0 - (-0.01f64).exp())).abs() < 1e-14);
     /// assert!((sc.constant_mass_fuel(burnt, 30.0) - 1.0).abs() < 1e-12);

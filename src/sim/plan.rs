@@ -1,115 +1,21 @@
 //! Planning a rotation or a sequence of rotations: where to put the rotation point and what
 //! each spacecraft burns (JGCD Algorithm 1; ACC sections 3 and 4).
 
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 
 use super::cost::{CostSpec, FuelModel, PlanarFormation, PulseHint, equalising_term_of};
 use super::engine::{DryEvent, FuelNorm, Integration, PdGains, PointMotion, RotationRun, Sample};
 use super::model::{Fleet, Model, PlanSettings, Rotation, RotationPointChoice, Search, Spacecraft};
 use super::optimise::{Minimum, global_minimum, local_minimum, nelder_mead_restarted, scan_box};
+pub use super::planned::{ManeuverPlan, PlanError, RotationPlan, RotationStart, tidy};
 use super::profile::{Profile, PulseEquation, RootCase, tf_min_by_recursion};
+use super::thrust_plan::{PointError, ThrustError, ThrustRotation, ThrustTiming};
 
 /// Bisection steps of `Setup::pull_inside`: the segment is halved down to 2^-60 of its length.
 const FEASIBLE_BISECTIONS: usize = 60;
 
 /// With `Search::Auto`, the global scan is used up to this many spacecraft.
 pub const GLOBAL_AUTO_MAX_SPACECRAFT: usize = 2_000;
-
-/// Why a rotation cannot be planned.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-pub enum PlanError {
-    #[error(
-        "rotation {rotation}: duration {duration} s is below t_f,min = {tf_min:.6} s{where_}",
-        rotation = rotation + 1,
-        where_ = if *at_best_point { " (the least over every rotation point)" } else { " at the given rotation point" }
-    )]
-    DurationTooShort {
-        rotation: usize,
-        duration: f64,
-        tf_min: f64,
-        at_best_point: bool,
-    },
-    #[error(
-        "rotation {rotation}: spacecraft {name} would need {needed:.6} kg of fuel but has {available:.6} kg{where_}",
-        rotation = rotation + 1,
-        where_ = if *at_best_point { " at the best rotation point: no rotation point keeps every tank from running dry" } else { " at the given rotation point" }
-    )]
-    InsufficientFuel {
-        rotation: usize,
-        name: String,
-        needed: f64,
-        available: f64,
-        at_best_point: bool,
-    },
-    #[error("rotation {rotation}: every spacecraft lies on the rotation axis; nothing would move", rotation = rotation + 1)]
-    AllOnAxis { rotation: usize },
-}
-
-/// The plan of one rotation.
-#[derive(Clone, Debug)]
-pub struct RotationPlan {
-    pub index: usize,
-    pub rotation: Rotation,
-    /// Start time within the sequence (s).
-    pub start_time: f64,
-    /// r_R: of the axis, the point nearest the formation's centroid (for the dynamic point: where it
-    /// starts).
-    pub rotation_point: Vector3<f64>,
-    /// Where the dynamic point ends (equal to `rotation_point` for a fixed point).
-    pub rotation_point_final: Vector3<f64>,
-    pub centre_of_inverse_fuel_mass: Vector3<f64>,
-    /// beta (eq. 5) at the start.
-    pub limiting_spacecraft: usize,
-    /// ||d_l|| (eq. 4) at the start.
-    pub distances: Vec<f64>,
-    /// K of eq. 12 (the acceleration bound of the model in use).
-    pub k: f64,
-    pub profile: Profile,
-    pub root_case: RootCase,
-    /// t_f,min at this rotation point (closed form) and by the paper's recursion (14)-(15).
-    pub tf_min: f64,
-    pub tf_min_recursion: f64,
-    pub tf4: f64,
-    /// J at the rotation point (eq. 2 or 3).
-    pub cost: f64,
-    pub fuel_initial: Vec<f64>,
-    pub fuel_used: Vec<f64>,
-    pub fuel_final: Vec<f64>,
-    pub start_positions: Vec<Vector3<f64>>,
-    pub end_positions: Vec<Vector3<f64>>,
-    /// Evaluations of J the optimiser made (0 for a given point).
-    pub evaluations: usize,
-    /// For the dynamic point: the integrated trajectory (the plan is a simulation of the model).
-    pub samples: Vec<Sample>,
-    pub dry: Vec<DryEvent>,
-}
-
-/// The plan of a whole sequence.
-#[derive(Clone, Debug)]
-pub struct ManeuverPlan {
-    pub scene_name: String,
-    /// The formation at the start, shared with the scene it was planned from.
-    pub spacecraft: Fleet,
-    pub settings: PlanSettings,
-    pub rotations: Vec<RotationPlan>,
-}
-
-impl ManeuverPlan {
-    pub fn duration(&self) -> f64 {
-        self.rotations
-            .last()
-            .map(|r| r.start_time + r.profile.duration)
-            .unwrap_or(0.0)
-    }
-
-    /// Total fuel used per spacecraft over the sequence.
-    pub fn cumulative_fuel_used(&self) -> Vec<f64> {
-        let n = self.spacecraft.len();
-        (0..n)
-            .map(|i| self.rotations.iter().map(|r| r.fuel_used[i]).sum())
-            .collect()
-    }
-}
 
 /// The thrust norm whose integral is each model's fuel (JGCD: axial + radial + transverse, docs/errata.md,
 /// item 22; ACC: the 2-norm).
@@ -236,6 +142,8 @@ struct Timing {
     tf_min: f64,
     tf_min_recursion: f64,
     tf4: f64,
+    /// The spacecraft that bounds the profile where it is not eq. 5's beta (thrusters).
+    limiting: Option<usize>,
 }
 
 /// Where the formation, its fuel and the rotation point are when a rotation ends.
@@ -266,6 +174,7 @@ struct Setup<'a> {
     distances: Vec<f64>,
     fuel_initial: Vec<f64>,
     start_positions: Vec<Vector3<f64>>,
+    attitude: UnitQuaternion<f64>,
 }
 
 impl<'a> Setup<'a> {
@@ -275,8 +184,16 @@ impl<'a> Setup<'a> {
         settings: &'a PlanSettings,
         index: usize,
         point_start: Option<(Vector3<f64>, Vector3<f64>)>,
+        attitude: UnitQuaternion<f64>,
     ) -> Result<Self, PlanError> {
         let formation = PlanarFormation::new(spacecraft, &rotation.axis);
+        let thrust = ThrustRotation::new(
+            spacecraft,
+            &formation,
+            attitude,
+            rotation.angle,
+            rotation.duration,
+        );
         let model = fuel_model(settings, rotation);
         let spec = CostSpec {
             model,
@@ -290,7 +207,10 @@ impl<'a> Setup<'a> {
             }
             (_, RotationPointChoice::Fixed(p)) => (formation.coordinates(&p), 0),
             (_, RotationPointChoice::Optimal) => {
-                let m = optimise(&formation, &spec, settings.search);
+                let m = match &thrust {
+                    Some(t) => optimise_thrust(&formation, t, settings),
+                    None => optimise(&formation, &spec, settings.search),
+                };
                 (m.x, m.evaluations)
             }
         };
@@ -316,7 +236,19 @@ impl<'a> Setup<'a> {
             fuel_initial: spacecraft.iter().map(|s| s.fuel).collect(),
             start_positions: spacecraft.iter().map(|s| s.position).collect(),
             formation,
+            attitude,
         })
+    }
+
+    /// The rotation with thrusters fixed in the body, when the spacecraft have them.
+    fn thrust(&self) -> Option<ThrustRotation<'_>> {
+        ThrustRotation::new(
+            self.spacecraft,
+            &self.formation,
+            self.attitude,
+            self.rotation.angle,
+            self.rotation.duration,
+        )
     }
 
     fn equation(&self) -> PulseEquation {
@@ -329,7 +261,10 @@ impl<'a> Setup<'a> {
             rotation: self.index,
             duration: self.rotation.duration,
             tf_min: if self.at_best_point {
-                self.equation().tf_min(least_rho(&self.formation).value)
+                match self.thrust() {
+                    Some(t) => least_tf_min(&self.formation, &t),
+                    None => self.equation().tf_min(least_rho(&self.formation).value),
+                }
             } else {
                 tf_min
             },
@@ -354,6 +289,10 @@ impl<'a> Setup<'a> {
 
     /// A fixed point's timing: JGCD eq. 12, or ACC eqs. 9-10 (trade-off) / eq. 7 (fixed time).
     fn fixed_timing(&self) -> Result<Timing, PlanError> {
+        if let Some(t) = self.thrust() {
+            let timing = t.timing(self.uv).map_err(|e| self.thrust_error(e))?;
+            return Ok(thrust_timing(&t, &timing));
+        }
         let rho = self.rho;
         match self.model {
             FuelModel::Jgcd { equation, duration } => {
@@ -369,6 +308,7 @@ impl<'a> Setup<'a> {
                     tf_min,
                     tf_min_recursion: tf_min_by_recursion(self.rotation.angle, rho).0,
                     tf4: equation.tf4(rho),
+                    limiting: None,
                 })
             }
             FuelModel::AccTradeOff { angle, lambda } => {
@@ -396,7 +336,12 @@ impl<'a> Setup<'a> {
     /// A fixed point's fuel and end positions: the rigid rotation about it.
     fn fixed_flight(&self, profile: &Profile) -> Result<Flight, PlanError> {
         let (formation, distances) = (&self.formation, &self.distances);
+        let thrust = self.thrust();
         let fuel_used: Vec<f64> = match self.model {
+            _ if thrust.is_some() => thrust
+                .expect("checked")
+                .constant_mass_fuel(self.uv, profile)
+                .map_err(|e| self.point_error(e))?,
             FuelModel::Jgcd { .. } => {
                 let per_unit = profile.jgcd_fuel_per_unit();
                 (0..formation.len())
@@ -437,6 +382,30 @@ impl<'a> Setup<'a> {
             samples: Vec::new(),
             dry: Vec::new(),
         })
+    }
+
+    /// A thruster failure at the rotation point as the plan's error.
+    fn thrust_error(&self, e: ThrustError) -> PlanError {
+        match e {
+            ThrustError::Blocked {
+                spacecraft,
+                direction,
+            } => PlanError::Blocked {
+                rotation: self.index,
+                name: self.spacecraft[spacecraft].name.clone(),
+                direction,
+                at_best_point: self.at_best_point,
+            },
+            ThrustError::TooShort { tf_min } => self.too_short(tf_min),
+        }
+    }
+
+    fn point_error(&self, e: PointError) -> PlanError {
+        match e {
+            PointError::Thrust(e) => self.thrust_error(e),
+            // The force left the set by round-off: as if the duration were a hair too short.
+            PointError::Allocation { .. } => self.too_short(self.rotation.duration),
+        }
     }
 
     /// A fixed point's timing and flight, or why the point cannot do the rotation.
@@ -531,6 +500,7 @@ impl<'a> Setup<'a> {
             tf_min,
             tf_min_recursion: tf_min_by_recursion(angle, rho_dyn).0,
             tf4: equation.tf4(rho_dyn),
+            limiting: None,
         })
     }
 
@@ -559,6 +529,7 @@ impl<'a> Setup<'a> {
             integration,
             t0: start_time,
             rotation_index: self.index,
+            attitude: self.attitude,
         };
         let out = run.run();
         Flight {
@@ -589,7 +560,7 @@ impl<'a> Setup<'a> {
             rotation_point: formation.point(self.uv),
             rotation_point_final: flight.rotation_point_final,
             centre_of_inverse_fuel_mass: formation.point(formation.centre_of_inverse_fuel_mass()),
-            limiting_spacecraft: self.beta,
+            limiting_spacecraft: timing.limiting.unwrap_or(self.beta),
             distances: self.distances,
             k: timing.k,
             profile: timing.profile,
@@ -606,8 +577,59 @@ impl<'a> Setup<'a> {
             evaluations: self.evaluations,
             samples: flight.samples,
             dry: flight.dry,
+            attitude: self.attitude,
         }
     }
+}
+
+/// A thruster timing as the plan's: K is eq. 12's generalised as g(c*) (t_f / t_f,min)^4 (the
+/// same number where the thrust is a ball), and the paper's recursion is not defined, so its
+/// t_f,min is the exact one.
+fn thrust_timing(t: &ThrustRotation, timing: &ThrustTiming) -> Timing {
+    let profile = t.profile(timing);
+    let g_star = PulseEquation::new(profile.angle).g_star;
+    Timing {
+        k: g_star * (profile.duration / timing.tf_min).powi(4),
+        profile,
+        root_case: timing.root_case,
+        tf_min: timing.tf_min,
+        tf_min_recursion: timing.tf_min,
+        tf4: timing.tf4,
+        limiting: Some(timing.limiting),
+    }
+}
+
+/// Minimises J with thrusters over the plane: the global scan and restarted Nelder-Mead, as
+/// for the papers' model (the closed forms do not apply; each evaluation integrates the
+/// allocated thrust).
+fn optimise_thrust(
+    formation: &PlanarFormation,
+    t: &ThrustRotation,
+    settings: &PlanSettings,
+) -> Minimum {
+    let scale = formation_scale(formation).max(1e-9);
+    let tol = 1e-10 * scale;
+    let start = formation.centre_of_inverse_fuel_mass();
+    let mut f = |uv: [f64; 2]| t.cost(uv, settings.cost, settings.mu);
+    let (lo, hi) = scan_box(&formation.a, &formation.b);
+    match settings.search {
+        Search::Local => nelder_mead_restarted(&mut f, start, 0.1 * scale, tol),
+        Search::Global | Search::Auto => global_minimum(&mut f, lo, hi, start, tol),
+    }
+}
+
+/// The least t_f,min with thrusters over the plane (infinite where a blocked side rules out
+/// every point tried).
+fn least_tf_min(formation: &PlanarFormation, t: &ThrustRotation) -> f64 {
+    let scale = formation_scale(formation).max(1e-9);
+    let (lo, hi) = scan_box(&formation.a, &formation.b);
+    let start = formation.centre_of_inverse_fuel_mass();
+    let mut f = |uv: [f64; 2]| match t.timing(uv) {
+        Ok(timing) => timing.tf_min,
+        Err(ThrustError::TooShort { tf_min }) => tf_min,
+        Err(ThrustError::Blocked { .. }) => f64::INFINITY,
+    };
+    global_minimum(&mut f, lo, hi, start, 1e-12 * scale).value
 }
 
 /// t_f,min of the ACC bang-bang profile: 2 sqrt(phi-hat rho).
@@ -625,6 +647,7 @@ fn acc_timing(angle: f64, tf: f64, tw: f64, rho: f64) -> Timing {
         tf_min,
         tf_min_recursion: tf_min,
         tf4: tf_min,
+        limiting: None,
     }
 }
 
@@ -634,11 +657,15 @@ pub fn plan_rotation(
     rotation: &Rotation,
     settings: &PlanSettings,
     index: usize,
-    start_time: f64,
-    point_start: Option<(Vector3<f64>, Vector3<f64>)>,
+    start: RotationStart,
     integration: Integration,
 ) -> Result<RotationPlan, PlanError> {
-    let mut setup = Setup::new(spacecraft, rotation, settings, index, point_start)?;
+    let RotationStart {
+        time: start_time,
+        point: point_start,
+        attitude,
+    } = start;
+    let mut setup = Setup::new(spacecraft, rotation, settings, index, point_start, attitude)?;
     let (timing, flight) = match settings.model {
         Model::Jgcd | Model::AccFixed => match setup.fixed() {
             Ok(fixed) => fixed,
@@ -700,6 +727,7 @@ pub fn plan_fleet(
     let mut plans = Vec::with_capacity(rotations.len());
     let mut t = 0.0;
     let mut point_state: Option<(Vector3<f64>, Vector3<f64>)> = None;
+    let mut attitude = UnitQuaternion::identity();
     for (index, rotation) in rotations.iter().enumerate() {
         let current = moved.as_deref().unwrap_or(spacecraft);
         let plan = plan_rotation(
@@ -707,10 +735,14 @@ pub fn plan_fleet(
             rotation,
             settings,
             index,
-            t,
-            point_state,
+            RotationStart {
+                time: t,
+                point: point_state,
+                attitude,
+            },
             integration,
         )?;
+        attitude = UnitQuaternion::from_axis_angle(&rotation.axis, rotation.angle) * attitude;
         if index + 1 < rotations.len() {
             let next = moved.get_or_insert_with(|| spacecraft.to_vec());
             for (i, sc) in next.iter_mut().enumerate() {

@@ -55,7 +55,7 @@ pub enum LpError {
 pub fn allocate(thrusters: &[Thruster], force: &Vector3<f64>) -> Result<Allocation, LpError> {
     let (columns, upper) = columns_and_bounds(thrusters);
     let cost = vec![1.0; thrusters.len()];
-    let thrusts = bounded_simplex(&columns, &upper, &cost, (*force).into())?;
+    let (thrusts, _) = bounded_simplex_with_dual(&columns, &upper, &cost, (*force).into())?;
     Ok(Allocation {
         total: thrusts.iter().sum(),
         thrusts,
@@ -105,6 +105,8 @@ struct Tableau {
     basic: [usize; 3],
     status: Vec<Option<Bound>>,
     upper: Vec<f64>,
+    /// The sign each row was multiplied by so that its right side is >= 0.
+    signs: [f64; 3],
 }
 
 /// Minimises `cost . x` subject to `sum_j x_j columns_j = b`, `0 <= x_j <= upper_j` (an upper
@@ -115,6 +117,18 @@ pub fn bounded_simplex(
     cost: &[f64],
     b: [f64; 3],
 ) -> Result<Vec<f64>, LpError> {
+    bounded_simplex_with_dual(columns, upper, cost, b).map(|(x, _)| x)
+}
+
+/// [`bounded_simplex`], with the optimal dual `y = c_B B^-1` of the three rows: the least cost
+/// as a function of `b` lies above the plane through `b` with slope `y` (LP duality), so `y` is
+/// a subgradient of it there.
+pub fn bounded_simplex_with_dual(
+    columns: &[[f64; 3]],
+    upper: &[f64],
+    cost: &[f64],
+    b: [f64; 3],
+) -> Result<(Vec<f64>, [f64; 3]), LpError> {
     let n = columns.len();
     let scale = b
         .iter()
@@ -137,7 +151,7 @@ pub fn bounded_simplex(
     let mut phase2 = cost.to_vec();
     phase2.extend([0.0; 3]);
     t.optimise(&phase2)?;
-    Ok(t.solution(n))
+    Ok((t.solution(n), t.dual(&phase2)))
 }
 
 impl Tableau {
@@ -147,8 +161,10 @@ impl Tableau {
         let cols = n + 3;
         let mut b_inv_a = vec![0.0; 3 * cols];
         let mut values = [0.0; 3];
+        let mut signs = [1.0; 3];
         for i in 0..3 {
             let sign = if b[i] < 0.0 { -1.0 } else { 1.0 };
+            signs[i] = sign;
             for (j, c) in columns.iter().enumerate() {
                 b_inv_a[i * cols + j] = sign * c[i];
             }
@@ -166,7 +182,20 @@ impl Tableau {
             basic: [n, n + 1, n + 2],
             status,
             upper: up,
+            signs,
         }
+    }
+
+    /// The dual of the rows at the current basis: the artificial columns hold B^-1 of the
+    /// signed rows, so `y_k = sign_k sum_i c_(basic i) (B^-1)_(i,k)`.
+    fn dual(&self, cost: &[f64]) -> [f64; 3] {
+        let n = self.cols - 3;
+        std::array::from_fn(|k| {
+            self.signs[k]
+                * (0..3)
+                    .map(|i| cost[self.basic[i]] * self.at(i, n + k))
+                    .sum::<f64>()
+        })
     }
 
     fn at(&self, i: usize, j: usize) -> f64 {

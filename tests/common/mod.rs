@@ -32,6 +32,7 @@ pub fn table1(masses: [f64; 4], fuel: [f64; 4]) -> Vec<Spacecraft> {
             gamma: 0.000088673,
             burn_rate: 1.0,
             dry_mass: None,
+            thrusters: None,
         })
         .collect()
 }
@@ -56,6 +57,7 @@ pub fn acc(gamma: f64, mass: f64, tau: f64, fuel: [f64; 4], burn: [f64; 4]) -> V
             gamma,
             burn_rate: burn[i],
             dry_mass: None,
+            thrusters: None,
         })
         .collect()
 }

@@ -78,15 +78,25 @@ impl JobHeader {
 /// FNV-1a (64 bits) of the scene's parsed values as `Debug` writes them (every f64 exactly):
 /// the same for the same scene however its file is spelled or commented.
 pub fn fingerprint(scene: &Scene) -> String {
-    // A spacecraft of the papers' hardware is written as it was before dry masses existed, so
-    // that its shards keep their fingerprint.
-    let spacecraft = format!("{:?}", scene.spacecraft).replace(", dry_mass: None", "");
+    // A spacecraft of the papers' hardware, and the default control period, are written as they
+    // were before dry masses, thrusters and pulses existed, so that their shards keep their
+    // fingerprint.
+    let spacecraft = format!("{:?}", scene.spacecraft)
+        .replace(", dry_mass: None", "")
+        .replace(", thrusters: None", "");
+    let simulation = format!("{:?}", scene.simulation).replace(
+        &format!(
+            ", control_period: {:?}",
+            crate::limits::DEFAULT_CONTROL_PERIOD_S
+        ),
+        "",
+    );
     let text = format!(
-        "{}|{:?}|{:?}|{:?}|{:?}|{:?}",
+        "{}|{:?}|{:?}|{}|{:?}|{:?}",
         spacecraft,
         scene.rotations,
         scene.plan,
-        scene.simulation,
+        simulation,
         scene.montecarlo.dispersions,
         scene.montecarlo.dynamics
     );

@@ -13,6 +13,7 @@ mod render;
 mod rotations;
 mod simulation;
 mod spacecraft;
+mod thrusters;
 
 pub(crate) use checks::Validator;
 pub use rotations::{MAX_ROTATIONS, random_rotations};

@@ -1,7 +1,7 @@
 //! `[simulation]`: the closed loop's integration and tracking gains.
 
 use super::checks::Validator;
-use crate::limits::{GAIN_KD, GAIN_KP};
+use crate::limits::{CONTROL_PERIOD_S, DEFAULT_CONTROL_PERIOD_S, GAIN_KD, GAIN_KP};
 use crate::scene::error::SceneError;
 use crate::scene::raw::RawSimulation;
 use crate::scene::settings::SimulationSettings;
@@ -39,7 +39,15 @@ impl Validator<'_> {
             let v = self.non_negative("simulation.tracking_kd", v, "1/s")?;
             self.within("simulation.tracking_kd", v, &GAIN_KD)?;
         }
+        let control_period = match raw.control_period {
+            None => DEFAULT_CONTROL_PERIOD_S,
+            Some(p) => {
+                let p = self.positive("simulation.control_period", p, "s")?;
+                self.within("simulation.control_period", p, &CONTROL_PERIOD_S)?
+            }
+        };
         Ok(SimulationSettings {
+            control_period,
             integration,
             tracking_kp: raw.tracking_kp,
             tracking_kd: raw.tracking_kd,

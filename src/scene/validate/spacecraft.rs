@@ -79,6 +79,7 @@ impl Validator<'_> {
         listed: &[RawSpacecraftFields],
         drawn: &[[f64; 3]],
         defaults: &RawSpacecraftFields,
+        control_period: f64,
     ) -> Result<Vec<Spacecraft>, SceneError> {
         let total = listed.len() + drawn.len();
         if total < 2 {
@@ -93,6 +94,11 @@ impl Validator<'_> {
                 format!("{total} given; at most {MAX_SPACECRAFT}"),
             ));
         }
+        // The defaults' thrusters, checked once and shared by every spacecraft without its own.
+        let default_set = match &defaults.thrusters {
+            Some(t) => Some(self.thrusters("defaults.thrusters", t, control_period)?),
+            None => None,
+        };
         let mut out = Vec::with_capacity(total);
         // Only the listed names are kept: the drawn ones are distinct by construction.
         let mut names = std::collections::HashMap::new();
@@ -101,7 +107,15 @@ impl Validator<'_> {
             if let Some(j) = names.insert(name.clone(), i) {
                 return Err(self.duplicate_name(i, &name, j));
             }
-            out.push(self.one_spacecraft(i, name, s, defaults)?);
+            let mut sc = self.one_spacecraft(i, name, s, defaults)?;
+            sc.thrusters = match &s.thrusters {
+                Some(own) => {
+                    let at = format!("spacecraft[{}].thrusters", i + 1);
+                    Some(self.thrusters(&at, own, control_period)?)
+                }
+                None => default_set.clone(),
+            };
+            out.push(sc);
         }
         let clash = names
             .iter()
@@ -116,11 +130,28 @@ impl Validator<'_> {
                 position: Some(*p),
                 ..RawSpacecraftFields::default()
             };
-            out.push(self.one_spacecraft(i, name, &s, defaults)?);
+            let mut sc = self.one_spacecraft(i, name, &s, defaults)?;
+            sc.thrusters = default_set.clone();
+            out.push(sc);
         }
+        self.all_or_no_thrusters(&out)?;
         self.apart(&out)?;
         self.formation_size(&out)?;
         Ok(out)
+    }
+
+    /// Thrusters for every spacecraft or for none: the planner models the whole formation one way.
+    fn all_or_no_thrusters(&self, out: &[Spacecraft]) -> Result<(), SceneError> {
+        if out.iter().all(|s| s.thrusters.is_none()) {
+            return Ok(());
+        }
+        match out.iter().position(|s| s.thrusters.is_none()) {
+            None => Ok(()),
+            Some(i) => Err(self.err(
+                format!("spacecraft[{}] ({}).thrusters", i + 1, out[i].name),
+                "is missing while other spacecraft have thrusters; give [[spacecraft.thrusters]] here, or [[defaults.thrusters]] for every spacecraft without its own",
+            )),
+        }
     }
 
     /// Spacecraft `i` is called `name` as spacecraft `j` before it is.
@@ -232,6 +263,7 @@ impl Validator<'_> {
             gamma,
             burn_rate,
             dry_mass,
+            thrusters: None,
         })
     }
 

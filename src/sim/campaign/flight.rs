@@ -1,7 +1,7 @@
 //! One strategy's campaign in flight: each retarget's rotation (and roll) chosen, planned and
 //! flown from the positions and fuel the one before left.
 
-use nalgebra::{Unit, Vector3};
+use nalgebra::{Unit, UnitQuaternion, Vector3};
 
 use super::geometry::{EMPTY_ANGLE, centroid, minimal_rotation};
 use super::spec::{
@@ -11,7 +11,7 @@ use crate::sim::engine::Integration;
 use crate::sim::model::{
     PlanSettings, Rotation, RotationPointChoice, Search, Spacecraft, Strategy,
 };
-use crate::sim::plan::{PlanError, RotationPlan, plan_rotation};
+use crate::sim::plan::{PlanError, RotationPlan, RotationStart, plan_rotation};
 
 /// `roll = "optimal"`: psi is scanned at this many points of the circle, then refined by this many
 /// golden-section steps about the best.
@@ -26,6 +26,9 @@ pub(super) struct Flight<'a> {
     pub(super) strategy: Strategy,
     pub(super) current: Vec<Spacecraft>,
     pub(super) boresight: Unit<Vector3<f64>>,
+    /// The body frames turned from the scene's: with thrusters fixed in the body, they do not
+    /// realign for the next retarget's axis.
+    pub(super) attitude: UnitQuaternion<f64>,
     pub(super) fuel_initial: Vec<f64>,
     pub(super) retargets: Vec<Retarget>,
     /// Target indices in visiting order.
@@ -112,6 +115,7 @@ impl<'a> Flight<'a> {
             strategy,
             current: spacecraft.to_vec(),
             boresight: spec.boresight,
+            attitude: UnitQuaternion::identity(),
             fuel_initial: spacecraft.iter().map(|s| s.fuel).collect(),
             retargets: Vec::new(),
             order: (0..spec.targets.len()).collect(),
@@ -165,6 +169,8 @@ impl<'a> Flight<'a> {
             for (i, sc) in self.current.iter_mut().enumerate() {
                 sc.position = plan.end_positions[i];
             }
+            let turn = &plan.rotation;
+            self.attitude = UnitQuaternion::from_axis_angle(&turn.axis, turn.angle) * self.attitude;
         }
         // The next retarget is planned with the mass it starts with.
         for (sc, f) in self.current.iter_mut().zip(&r.fuel_after) {
@@ -348,7 +354,17 @@ impl<'a> Flight<'a> {
         if self.strategy == Strategy::Centroid {
             settings.rotation_point = RotationPointChoice::Fixed(centroid(&usable));
         }
-        plan_rotation(&usable, rotation, &settings, k, 0.0, None, self.integration)
+        plan_rotation(
+            &usable,
+            rotation,
+            &settings,
+            k,
+            RotationStart {
+                attitude: self.attitude,
+                ..RotationStart::first()
+            },
+            self.integration,
+        )
     }
 
     /// Where the optimiser found no feasible point, the feasible one of least J (the strategy's mu
@@ -364,7 +380,18 @@ impl<'a> Flight<'a> {
         }
         let usable = self.usable();
         let plan_at = |settings: &PlanSettings| {
-            plan_rotation(&usable, rotation, settings, k, 0.0, None, self.integration).ok()
+            plan_rotation(
+                &usable,
+                rotation,
+                settings,
+                k,
+                RotationStart {
+                    attitude: self.attitude,
+                    ..RotationStart::first()
+                },
+                self.integration,
+            )
+            .ok()
         };
         let mu0 = PlanSettings {
             mu: 0.0,
@@ -413,6 +440,14 @@ impl<'a> Flight<'a> {
             // The optimiser found no point with fuel enough although some point is fast enough.
             PlanError::DurationTooShort { .. } => Ok(Leg::Exhausted(self.least_fuel(k))),
             PlanError::AllOnAxis { .. } => Err(CampaignError::AllOnAxis { strategy, retarget }),
+            PlanError::Blocked {
+                name, direction, ..
+            } => Err(CampaignError::Blocked {
+                strategy,
+                retarget,
+                name,
+                direction,
+            }),
         }
     }
 

@@ -8,7 +8,7 @@ use super::spec::{CampaignError, CampaignSpec, Order, Retarget, StrategyRun};
 use crate::sim::engine::Integration;
 use crate::sim::model::Strategy;
 use crate::sim::model::{PlanSettings, Rotation, RotationPointChoice, Spacecraft};
-use crate::sim::plan::plan_rotation;
+use crate::sim::plan::{RotationStart, plan_rotation};
 
 /// At most this many candidate orders are flown to confirm the surrogate's improving moves.
 const ORDER_FLIGHTS: usize = 48;
@@ -144,6 +144,7 @@ impl Surrogate {
                 fuel: SURROGATE_FUEL,
                 // The order compares legs' fuel at the start's mass.
                 dry_mass: None,
+                thrusters: None,
                 ..s.clone()
             })
             .collect();
@@ -162,8 +163,15 @@ impl Surrogate {
                 angle,
                 duration,
             };
-            plan_rotation(&full, &rotation, &settings, 0, 0.0, None, integration)
-                .map_or(f64::INFINITY, |p| p.fuel_used.iter().sum())
+            plan_rotation(
+                &full,
+                &rotation,
+                &settings,
+                0,
+                RotationStart::first(),
+                integration,
+            )
+            .map_or(f64::INFINITY, |p| p.fuel_used.iter().sum())
         };
         let m = n + 1;
         let mut cost = vec![0.0; m * m];

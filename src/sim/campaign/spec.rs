@@ -80,6 +80,18 @@ pub enum CampaignError {
     },
     #[error("retarget {retarget} ({strategy}): every spacecraft lies on the rotation axis")]
     AllOnAxis { strategy: Strategy, retarget: usize },
+    #[error(
+        "retarget {retarget} ({strategy}): spacecraft {name} would have to push towards body direction ({x:.6}, {y:.6}, {z:.6}), where none of its thrusters pushes, from every rotation point tried",
+        x = crate::sim::plan::tidy(direction.x), y = crate::sim::plan::tidy(direction.y), z = crate::sim::plan::tidy(direction.z)
+    )]
+    Blocked {
+        strategy: Strategy,
+        /// 1-based.
+        retarget: usize,
+        name: String,
+        /// Unit, in the spacecraft's body frame.
+        direction: Vector3<f64>,
+    },
 }
 
 /// One retarget as flown.

@@ -71,6 +71,7 @@ fn the_parallel_cost_agrees_with_the_sequential_one() {
             gamma: 0.000088673,
             burn_rate: 1.0,
             dry_mass: None,
+            thrusters: None,
         })
         .collect();
     let f = PlanarFormation::new(&sc, &Vector3::z_axis());
@@ -137,6 +138,7 @@ fn random_formation(n: usize, seed: u64, gamma: f64, fuel_min: f64) -> Vec<Space
             gamma,
             burn_rate: 1.0,
             dry_mass: None,
+            thrusters: None,
         })
         .collect()
 }

@@ -1,7 +1,7 @@
 //! One rotation flown: the state vector's layout, the RK4 stages of the rigid reference, the dynamic
 //! point and the closed loop, the fuel and the tanks that run dry.
 
-use nalgebra::{Unit, Vector3};
+use nalgebra::{Unit, UnitQuaternion, Vector3};
 
 use super::hooks::{Dynamics, Hooks, NoNoise, NoiseSource, Truth};
 use super::integration::{
@@ -11,6 +11,7 @@ use super::integration::{
 use crate::sim::model::Spacecraft;
 use crate::sim::profile::Profile;
 use crate::sim::snapshot::Phase;
+use crate::sim::thruster_set::ThrusterSet;
 
 /// Inputs of one rotation's integration.
 pub struct RotationRun<'a> {
@@ -35,6 +36,9 @@ pub struct RotationRun<'a> {
     /// Absolute time of the rotation's start and its index in the sequence.
     pub t0: f64,
     pub rotation_index: usize,
+    /// The body frames turned from the scene's at the rotation's start (thrusters fixed in the
+    /// body turn with the planned attitude).
+    pub attitude: UnitQuaternion<f64>,
 }
 
 /// What an integrated rotation left behind.
@@ -160,9 +164,41 @@ struct Stage {
     dw: Vector3<f64>,
     r_r: Vector3<f64>,
     v_r: Vector3<f64>,
+    /// Body frame to scene frame now, where the spacecraft have thrusters.
+    body: Option<UnitQuaternion<f64>>,
+}
+
+/// The force `u` (scene frame) as body-fixed thrusters give it: turned into the body frame,
+/// brought back inside the set they can give (along its own direction) where it lies outside,
+/// split by the least-fuel allocation and turned back. Returns it and the summed thrust.
+#[inline]
+fn through_thrusters(
+    set: &ThrusterSet,
+    body: &UnitQuaternion<f64>,
+    u: Vector3<f64>,
+) -> (Vector3<f64>, f64) {
+    let mut f = body.inverse_transform_vector(&u);
+    let used = set.capability_used(&f);
+    if used > 1.0 {
+        // Just inside the boundary, so that round-off keeps the programme feasible.
+        f *= (1.0 - 1e-12) / used;
+    }
+    match set.least_thrust(&f) {
+        Ok((total, _)) => (body.transform_vector(&f), total),
+        Err(_) => (Vector3::zeros(), 0.0),
+    }
 }
 
 impl RotationRun<'_> {
+    /// Whether the spacecraft have thrusters fixed in the body (a scene gives them to every
+    /// spacecraft or to none).
+    #[inline(always)]
+    fn has_thrusters(&self) -> bool {
+        self.spacecraft
+            .first()
+            .is_some_and(|s| s.thrusters.is_some())
+    }
+
     #[inline(always)]
     fn stage(&self, t: f64, phase_acceleration: f64, y: &[f64]) -> Stage {
         let z = self.axis.into_inner();
@@ -172,6 +208,10 @@ impl RotationRun<'_> {
             dw: z * phase_acceleration,
             r_r: State(y).point(),
             v_r: State(y).point_velocity(),
+            body: self.has_thrusters().then(|| {
+                UnitQuaternion::from_axis_angle(&self.axis, self.profile.angle_at(t))
+                    * self.attitude
+            }),
         }
     }
 
@@ -215,7 +255,8 @@ impl RotationRun<'_> {
                 }
                 let u = (a_ref + (p - r) * g.kp + (v_ref - v) * g.kd) * mass;
                 let n = u.norm();
-                if n > sc.max_thrust {
+                // Thrusters saturate at their own set's boundary (`through_thrusters`).
+                if n > sc.max_thrust && sc.thrusters.is_none() {
                     u * (sc.max_thrust / n)
                 } else {
                     u
@@ -259,13 +300,13 @@ impl RotationRun<'_> {
         // One spacecraft at a time: the CPU overlaps their chains of square roots and divisions
         // by itself (blocks of thrusts, then fuel rates, measured 5 to 15 % slower).
         for i in 0..self.spacecraft.len() {
-            let (u, burn) = self.motion_derivative(&stage, step, y, &mut dy, i);
-            *dy.fuel_mut(i) = self.fuel_rate(&stage, y, i, &u, burn);
+            let (u, burn, summed) = self.motion_derivative(&stage, step, y, &mut dy, i);
+            *dy.fuel_mut(i) = self.fuel_rate(&stage, y, i, (&u, summed), burn);
         }
     }
 
     /// Spacecraft i's derivatives of template, position and velocity; returns the delivered
-    /// thrust and the burn-rate factor.
+    /// thrust, the burn-rate factor and, with thrusters, the summed thrust of their allocation.
     #[inline(always)]
     fn motion_derivative<const HOOKED: bool>(
         &self,
@@ -274,7 +315,7 @@ impl RotationRun<'_> {
         y: &[f64],
         dy: &mut StateMut,
         i: usize,
-    ) -> (Vector3<f64>, f64) {
+    ) -> (Vector3<f64>, f64, Option<f64>) {
         let sc = &self.spacecraft[i];
         let state = State(y);
         let (truth, noise, dynamics) = step.of(i);
@@ -285,6 +326,13 @@ impl RotationRun<'_> {
             sc.mass
         };
         let (u, v_ref) = self.thrust(stage, y, (i, mass), noise);
+        let (u, summed) = match (&sc.thrusters, &stage.body) {
+            (Some(set), Some(body)) => {
+                let (u, summed) = through_thrusters(set, body, u);
+                (u, Some(summed))
+            }
+            _ => (u, None),
+        };
         dy.set_template(i, &v_ref);
         // The dynamics see the delivered thrust and the true mass.
         let (u, mass, burn) = match truth {
@@ -306,17 +354,26 @@ impl RotationRun<'_> {
             None => dy.set_velocity(i, &a),
             Some(extra) => dy.set_velocity(i, &(a + extra)),
         }
-        (u, burn)
+        (u, burn, summed)
     }
 
     /// df/dt of spacecraft i for delivered thrust `u` (eq. 1; zero once the tank is empty).
     #[inline(always)]
-    fn fuel_rate(&self, stage: &Stage, y: &[f64], i: usize, u: &Vector3<f64>, burn: f64) -> f64 {
+    fn fuel_rate(
+        &self,
+        stage: &Stage,
+        y: &[f64],
+        i: usize,
+        (u, summed): (&Vector3<f64>, Option<f64>),
+        burn: f64,
+    ) -> f64 {
         let state = State(y);
         if state.fuel(i) <= 0.0 {
             return 0.0;
         }
         let norm = match self.norm {
+            // Thrusters burn their summed thrust (the least-fuel allocation).
+            _ if summed.is_some() => summed.unwrap_or(0.0),
             // The 2-norm needs no offset from the axis.
             FuelNorm::Euclidean => u.norm(),
             FuelNorm::AxialRadialTransverse => {
@@ -335,6 +392,10 @@ impl RotationRun<'_> {
                 let state = State(y);
                 let mass = self.spacecraft[i].mass_with(state.fuel(i));
                 let (thrust, _) = self.thrust(&stage, y, (i, mass), None);
+                let thrust = match (&self.spacecraft[i].thrusters, &stage.body) {
+                    (Some(set), Some(body)) => through_thrusters(set, body, thrust).0,
+                    _ => thrust,
+                };
                 SampleSpacecraft {
                     position: state.position(i),
                     velocity: state.velocity(i),

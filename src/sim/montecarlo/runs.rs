@@ -77,6 +77,21 @@ pub fn fly_runs(
     stop: &AtomicBool,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<RunRecord> {
+    // Thrusters fixed in the body are allocated by the scalar engine only.
+    if plan.spacecraft.iter().any(|s| s.thrusters.is_some()) {
+        let records: Vec<Option<RunRecord>> = indices
+            .into_par_iter()
+            .map(|run| {
+                if stop.load(Ordering::Relaxed) {
+                    return None;
+                }
+                let r = fly_run(plan, options, spec, run);
+                tick();
+                Some(r)
+            })
+            .collect();
+        return records.into_iter().flatten().collect();
+    }
     let lanes = wide::LANES as u64;
     let batches = (indices.end.saturating_sub(indices.start)).div_ceil(lanes);
     let done: Vec<Vec<RunRecord>> = (0..batches)

@@ -1,0 +1,454 @@
+//! Planning with thrusters fixed in the body (JGCD assumption 2 relaxed): the bang-off-bang
+//! profile's pulse fraction and t_f,min, and each spacecraft's fuel, when its force is split
+//! among its own thrusters by the least-fuel allocation.
+//!
+//! A spacecraft at offset `d` from the axis (through the rotation point, perpendicular to the
+//! axis n) needs `F(t) = M (alpha(t) n x d - omega(t)^2 d)` (the acceleration of JGCD eq. 6 for
+//! a fixed axis). In its body frame `P = M n x d` and `Q = -M d` are constant through the
+//! rotation, since the spacecraft turns with the formation: `F = alpha P + omega^2 Q`.
+
+use nalgebra::{UnitQuaternion, Vector3};
+
+use super::cost::{PlanarFormation, equalising_term_of};
+use super::model::{Cost, Spacecraft};
+use super::profile::{Profile, RootCase};
+use super::thruster_set::ThrusterSet;
+use super::thrusters::LpError;
+
+/// Relative tolerance within which t_f = t_f,min is the double root (case 2), as for the ball.
+const DOUBLE_ROOT_TOLERANCE: f64 = 1e-12;
+
+/// A force component below this part of the demand's size is round-off, not a push.
+const PUSH: f64 = 1e-12;
+
+/// Golden-section steps for the least t_f,min over the pulse fraction: the bracket shrinks to
+/// 0.618^90 of 1/2 (1e-19), below a double's resolution of c.
+const GOLDEN_STEPS: usize = 90;
+
+/// Relative tolerance of a linear piece of the least thrust along a ray; well below the 1e-9
+/// asked of the quadrature (the pieces are exact up to it).
+const PIECE_TOLERANCE: f64 = 1e-12;
+
+/// Subdivisions of one ray at most (each finds a kink of the convex piecewise-linear least
+/// thrust; a handful in practice).
+const MAX_PIECES: usize = 256;
+
+/// One spacecraft's demand in one rotation, in its body frame: `F = alpha P + omega^2 Q`.
+#[derive(Clone, Copy, Debug)]
+pub struct Demand<'a> {
+    pub set: &'a ThrusterSet,
+    /// P = M n x d (N per rad/s^2).
+    pub tangential: Vector3<f64>,
+    /// Q = -M d (N per (rad/s)^2).
+    pub centripetal: Vector3<f64>,
+}
+
+impl<'a> Demand<'a> {
+    /// The demand of a spacecraft of mass `mass` at in-plane offset `offset` (scene frame) from
+    /// the axis `axis`, whose body frame is turned by `attitude` from the scene's.
+    pub fn new(
+        set: &'a ThrusterSet,
+        mass: f64,
+        axis: &Vector3<f64>,
+        offset: &Vector3<f64>,
+        attitude: &UnitQuaternion<f64>,
+    ) -> Self {
+        let to_body = attitude.inverse();
+        Demand {
+            set,
+            tangential: to_body * (mass * axis.cross(offset)),
+            centripetal: to_body * (-mass * offset),
+        }
+    }
+
+    /// The force (N, body frame) at angular acceleration `alpha` and rate `omega`.
+    pub fn force(&self, alpha: f64, omega: f64) -> Vector3<f64> {
+        alpha * self.tangential + omega * omega * self.centripetal
+    }
+}
+
+/// Why no profile flies the rotation.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ThrustError {
+    /// Spacecraft `spacecraft` would have to push towards `direction` (body frame, unit), where
+    /// none of its thrusters pushes.
+    Blocked {
+        spacecraft: usize,
+        direction: Vector3<f64>,
+    },
+    /// The duration is below t_f,min (s) here.
+    TooShort { tf_min: f64 },
+}
+
+/// The profile's numbers with thrusters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThrustTiming {
+    /// The pulse fraction c: the least that keeps every spacecraft's force feasible throughout.
+    pub c: f64,
+    pub root_case: RootCase,
+    /// The least t_f for which a feasible c exists (s).
+    pub tf_min: f64,
+    /// The least t_f for which c = 1/2 is feasible (s).
+    pub tf4: f64,
+    /// The spacecraft whose thrusters bound c.
+    pub limiting: usize,
+}
+
+/// One face's bound on the profile: `a / (c (1-c)) + b / (1-c)^2 <= t_f^2`.
+#[derive(Clone, Copy, Debug)]
+struct Bound {
+    a: f64,
+    b: f64,
+    spacecraft: usize,
+}
+
+impl Bound {
+    fn at(&self, c: f64) -> f64 {
+        let m = 1.0 - c;
+        self.a / (c * m) + self.b / (m * m)
+    }
+}
+
+/// The bounds of every spacecraft's faces on the profile of angle `angle`.
+///
+/// With alpha = phi / (c (1-c) t_f^2) and omega_max^2 = phi^2 / ((1-c) t_f)^2, the force runs
+/// along two segments (accelerating: alpha P + w Q, w from 0 to omega_max^2; braking: -alpha P +
+/// w Q). The feasible set is convex, so the segments' ends decide: for each face `a . F <= h`,
+/// `alpha |a . P| + omega_max^2 max(a . Q, 0) <= h`. Only the bounds no other one dominates are
+/// kept.
+fn bounds(demands: &[Demand], angle: f64) -> Result<Vec<Bound>, ThrustError> {
+    let mut all = Vec::new();
+    for (i, d) in demands.iter().enumerate() {
+        let size = d.tangential.norm().max(d.centripetal.norm());
+        for face in d.set.faces() {
+            let s = face.normal.dot(&d.tangential).abs();
+            let q = face.normal.dot(&d.centripetal).max(0.0);
+            if s <= PUSH * size && q <= PUSH * size {
+                continue;
+            }
+            if d.set.is_blocked(face) {
+                return Err(ThrustError::Blocked {
+                    spacecraft: i,
+                    direction: face.normal,
+                });
+            }
+            all.push(Bound {
+                a: s * angle / face.support,
+                b: q * angle * angle / face.support,
+                spacecraft: i,
+            });
+        }
+    }
+    // The Pareto front: by a falling, each kept bound has a larger b than all before it.
+    all.sort_unstable_by(|x, y| y.a.total_cmp(&x.a).then(y.b.total_cmp(&x.b)));
+    let mut front: Vec<Bound> = Vec::new();
+    for b in all {
+        if front.last().is_none_or(|f| b.b > f.b) {
+            front.push(b);
+        }
+    }
+    Ok(front)
+}
+
+/// t_f^2 needed at pulse fraction c (the largest bound), and the spacecraft it belongs to.
+fn needed(front: &[Bound], c: f64) -> (f64, usize) {
+    front
+        .iter()
+        .map(|b| (b.at(c), b.spacecraft))
+        .fold((0.0, 0), |m, v| if v.0 > m.0 { v } else { m })
+}
+
+/// The pulse fraction, root case, t_f,min and t_f,4 of a rotation of `angle` in `duration` with
+/// the spacecraft's `demands`.
+///
+/// The needed t_f^2 is a maximum of convex functions of c, so convex: its least value over
+/// (0, 1/2] (golden section) is t_f,min^2, and c is the root of needed = t_f^2 left of that
+/// minimum (bisection, kept on the feasible side).
+pub fn timing(demands: &[Demand], angle: f64, duration: f64) -> Result<ThrustTiming, ThrustError> {
+    let front = bounds(demands, angle)?;
+    let need = |c: f64| needed(&front, c).0;
+    let (mut lo, mut hi) = (0.0_f64, 0.5_f64);
+    const G: f64 = 0.618_033_988_749_894_9;
+    let (mut x1, mut x2) = (hi - G * (hi - lo), lo + G * (hi - lo));
+    let (mut f1, mut f2) = (need(x1), need(x2));
+    for _ in 0..GOLDEN_STEPS {
+        if f1 <= f2 {
+            hi = x2;
+            (x2, f2) = (x1, f1);
+            x1 = hi - G * (hi - lo);
+            f1 = need(x1);
+        } else {
+            lo = x1;
+            (x1, f1) = (x2, f2);
+            x2 = lo + G * (hi - lo);
+            f2 = need(x2);
+        }
+    }
+    let half = need(0.5);
+    let (c_min, need_min) = if half <= f1.min(f2) {
+        (0.5, half)
+    } else if f1 <= f2 {
+        (x1, f1)
+    } else {
+        (x2, f2)
+    };
+    let tf2 = duration * duration;
+    let tf_min = need_min.sqrt();
+    if need_min > tf2 * (1.0 + DOUBLE_ROOT_TOLERANCE) {
+        return Err(ThrustError::TooShort { tf_min });
+    }
+    let (c, root_case) = if need_min >= tf2 * (1.0 - DOUBLE_ROOT_TOLERANCE) {
+        (c_min, RootCase::Double)
+    } else {
+        // needed(lo) > t_f^2 >= needed(hi).
+        let (mut lo, mut hi) = (0.0_f64, c_min);
+        while hi - lo > 4.0 * f64::EPSILON * hi {
+            let mid = 0.5 * (lo + hi);
+            if need(mid) > tf2 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let case = if half <= tf2 {
+            RootCase::One
+        } else {
+            RootCase::Two
+        };
+        (hi, case)
+    };
+    Ok(ThrustTiming {
+        c,
+        root_case,
+        tf_min,
+        tf4: half.sqrt(),
+        limiting: needed(&front, c).1,
+    })
+}
+
+/// One spacecraft's summed thrust integrated over each phase of `profile` (N s): the fuel at
+/// constant mass is gamma times their sum.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Impulse {
+    pub accelerating: f64,
+    pub coasting: f64,
+    pub braking: f64,
+}
+
+impl Impulse {
+    pub fn total(&self) -> f64 {
+        self.accelerating + self.coasting + self.braking
+    }
+}
+
+/// The least summed thrust of `demand` integrated over `profile`, exactly: along each pulse the
+/// force is `+-alpha P + w Q` with w = omega^2 = (alpha t)^2, and the least thrust is convex and
+/// piecewise linear in w, so it is integrated piece by piece in closed form (`ray_integral`).
+pub fn impulse(demand: &Demand, profile: &Profile) -> Result<Impulse, LpError> {
+    let alpha = profile.angular_acceleration;
+    let tw = profile.pulse_width;
+    let omega = alpha * tw;
+    let coast = (profile.duration - 2.0 * tw).max(0.0);
+    let set = demand.set;
+    let (q, p) = (demand.centripetal, demand.tangential);
+    Ok(Impulse {
+        accelerating: ray_integral(set, alpha * p, q, alpha, tw)?,
+        coasting: coast * set.least_thrust(&(omega * omega * q))?.0,
+        braking: ray_integral(set, -alpha * p, q, alpha, tw)?,
+    })
+}
+
+/// The integral over t in [0, t_end] of the least thrust of `base + (alpha t)^2 dir`.
+///
+/// The least thrust g(w) of `base + w dir` is convex and piecewise linear in w. Its pieces are
+/// found by tangents: the programme's dual at each end of an interval gives a supporting line;
+/// where either line reaches the other end, g is linear there; otherwise the lines meet at w*,
+/// and if g(w*) lies on them the interval is two pieces, else both halves are searched again.
+/// On a piece g = g1 + m (w - w1), and t = sqrt(w) / alpha turns it into a polynomial in t.
+fn ray_integral(
+    set: &ThrusterSet,
+    base: Vector3<f64>,
+    dir: Vector3<f64>,
+    alpha: f64,
+    t_end: f64,
+) -> Result<f64, LpError> {
+    let eval = |w: f64| -> Result<(f64, f64), LpError> {
+        let (g, y) = set.least_thrust(&(base + w * dir))?;
+        Ok((g, y.dot(&dir)))
+    };
+    let w_end = (alpha * t_end).powi(2);
+    let start = (0.0, eval(0.0)?);
+    let end = (w_end, eval(w_end)?);
+    let mut stack = vec![(start, end)];
+    let mut total = 0.0;
+    let mut pieces = 0;
+    while let Some(((w1, (g1, s1)), (w2, (g2, s2)))) = stack.pop() {
+        let tol = PIECE_TOLERANCE * (g1.abs() + g2.abs()).max(f64::MIN_POSITIVE);
+        let span = w2 - w1;
+        let linear = (g1 + s1 * span - g2).abs() <= tol || (g2 - s2 * span - g1).abs() <= tol;
+        pieces += 1;
+        if linear || span <= 0.0 || s2 <= s1 || pieces >= MAX_PIECES {
+            total += piece(w1, g1, w2, g2, alpha);
+            continue;
+        }
+        let w = ((g2 - s2 * w2) - (g1 - s1 * w1)) / (s1 - s2);
+        let w = w.clamp(w1, w2);
+        let (g, s) = eval(w)?;
+        if (g - (g1 + s1 * (w - w1))).abs() <= tol {
+            total += piece(w1, g1, w, g, alpha) + piece(w, g, w2, g2, alpha);
+        } else {
+            stack.push(((w1, (g1, s1)), (w, (g, s))));
+            stack.push(((w, (g, s)), (w2, (g2, s2))));
+        }
+    }
+    Ok(total)
+}
+
+/// The integral over the times of w in [w1, w2] (w = (alpha t)^2) of the line through
+/// (w1, g1) and (w2, g2).
+fn piece(w1: f64, g1: f64, w2: f64, g2: f64, alpha: f64) -> f64 {
+    let (t1, t2) = (w1.sqrt() / alpha, w2.sqrt() / alpha);
+    if w2 <= w1 {
+        return 0.0;
+    }
+    let m = (g2 - g1) / (w2 - w1);
+    (g1 - m * w1) * (t2 - t1) + m * alpha * alpha * (t2.powi(3) - t1.powi(3)) / 3.0
+}
+
+/// The largest fraction of its capability a spacecraft uses over the profile, at constant mass:
+/// at the ends of the two pulses (the force's path is two segments and the gauge is convex).
+pub fn capability_used(demand: &Demand, profile: &Profile) -> f64 {
+    let alpha = profile.angular_acceleration;
+    let omega = alpha * profile.pulse_width;
+    [
+        demand.force(alpha, 0.0),
+        demand.force(alpha, omega),
+        demand.force(-alpha, omega),
+        demand.force(-alpha, 0.0),
+    ]
+    .iter()
+    .map(|f| demand.set.capability_used(f))
+    .fold(0.0, f64::max)
+}
+
+/// One rotation of a formation whose spacecraft all have thrusters: the demands at a rotation
+/// point, the timing, the fuel and J there.
+pub struct ThrustRotation<'a> {
+    spacecraft: &'a [Spacecraft],
+    formation: &'a PlanarFormation,
+    /// Body frame to scene frame at the rotation's start.
+    attitude: UnitQuaternion<f64>,
+    angle: f64,
+    duration: f64,
+}
+
+/// Why a rotation point cannot fly the rotation with thrusters.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PointError {
+    Thrust(ThrustError),
+    /// Spacecraft `spacecraft`'s force left its thrusters' set along the way (round-off at the
+    /// boundary of the set).
+    Allocation {
+        spacecraft: usize,
+    },
+}
+
+impl<'a> ThrustRotation<'a> {
+    /// The rotation of `spacecraft` (all with thrusters; in the plane of `formation`) by `angle`
+    /// in `duration`, the body frames turned by `attitude` from the scene's at its start.
+    pub fn new(
+        spacecraft: &'a [Spacecraft],
+        formation: &'a PlanarFormation,
+        attitude: UnitQuaternion<f64>,
+        angle: f64,
+        duration: f64,
+    ) -> Option<Self> {
+        spacecraft
+            .iter()
+            .all(|s| s.thrusters.is_some())
+            .then_some(ThrustRotation {
+                spacecraft,
+                formation,
+                attitude,
+                angle,
+                duration,
+            })
+    }
+
+    /// Every spacecraft's demand with the rotation point at plane coordinates `uv`.
+    pub fn demands(&self, uv: [f64; 2]) -> Vec<Demand<'a>> {
+        let f = self.formation;
+        let axis = f.axis.into_inner();
+        self.spacecraft
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let offset = f.e1 * (f.a[i] - uv[0]) + f.e2 * (f.b[i] - uv[1]);
+                let set = s
+                    .thrusters
+                    .as_deref()
+                    .expect("every spacecraft has thrusters");
+                Demand::new(set, s.mass, &axis, &offset, &self.attitude)
+            })
+            .collect()
+    }
+
+    /// The timing at `uv`.
+    pub fn timing(&self, uv: [f64; 2]) -> Result<ThrustTiming, ThrustError> {
+        timing(&self.demands(uv), self.angle, self.duration)
+    }
+
+    /// The profile of a timing.
+    pub fn profile(&self, t: &ThrustTiming) -> Profile {
+        Profile::new(self.angle, self.duration, t.c * self.duration)
+    }
+
+    /// Each spacecraft's constant-mass fuel (kg) for `profile` at `uv`: gamma times its
+    /// impulse.
+    pub fn constant_mass_fuel(
+        &self,
+        uv: [f64; 2],
+        profile: &Profile,
+    ) -> Result<Vec<f64>, PointError> {
+        self.demands(uv)
+            .iter()
+            .enumerate()
+            .map(|(i, d)| {
+                impulse(d, profile)
+                    .map(|imp| self.spacecraft[i].gamma * imp.total())
+                    .map_err(|_| PointError::Allocation { spacecraft: i })
+            })
+            .collect()
+    }
+
+    /// Each spacecraft's peak fraction of its capability at `uv` for `profile`.
+    pub fn capability_used(&self, uv: [f64; 2], profile: &Profile) -> Vec<f64> {
+        self.demands(uv)
+            .iter()
+            .map(|d| capability_used(d, profile))
+            .collect()
+    }
+
+    /// J (eq. 2 or 3 with this fuel) at `uv`; infinite where the point cannot fly the rotation
+    /// or a tank would run dry.
+    pub fn cost(&self, uv: [f64; 2], cost: Cost, mu: f64) -> f64 {
+        let Ok(t) = self.timing(uv) else {
+            return f64::INFINITY;
+        };
+        let profile = self.profile(&t);
+        let Ok(u) = self.constant_mass_fuel(uv, &profile) else {
+            return f64::INFINITY;
+        };
+        let mut squares = 0.0;
+        let mut fuel_final = Vec::with_capacity(u.len());
+        for (s, u) in self.spacecraft.iter().zip(u) {
+            let used = s.burnt(u, s.fuel);
+            if used > s.fuel {
+                return f64::INFINITY;
+            }
+            squares += used * used;
+            fuel_final.push(s.fuel - used);
+        }
+        squares + mu * equalising_term_of(cost, &fuel_final)
+    }
+}
