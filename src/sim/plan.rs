@@ -612,9 +612,15 @@ fn optimise_thrust(
     let start = formation.centre_of_inverse_fuel_mass();
     let mut f = |uv: [f64; 2]| t.cost(uv, settings.cost, settings.mu);
     let (lo, hi) = scan_box(&formation.a, &formation.b);
-    match settings.search {
-        Search::Local => nelder_mead_restarted(&mut f, start, 0.1 * scale, tol),
-        Search::Global | Search::Auto => global_minimum(&mut f, lo, hi, start, tol),
+    let global = match settings.search {
+        Search::Global => true,
+        Search::Local => false,
+        Search::Auto => formation.len() <= GLOBAL_AUTO_MAX_SPACECRAFT,
+    };
+    if global {
+        global_minimum(&mut f, lo, hi, start, tol)
+    } else {
+        nelder_mead_restarted(&mut f, start, 0.1 * scale, tol)
     }
 }
 

@@ -139,6 +139,19 @@ fn bounds(demands: &[Demand], angle: f64) -> Result<Vec<Bound>, ThrustError> {
             });
         }
     }
+    // Most bounds lie under one of three (the largest a, the largest b, the largest a + b): an
+    // O(n) pass drops them before the sort (a swarm has tens of thousands).
+    let pick =
+        |key: &dyn Fn(&Bound) -> f64| all.iter().copied().max_by(|x, y| key(x).total_cmp(&key(y)));
+    let leaders: Vec<Bound> = [pick(&|b| b.a), pick(&|b| b.b), pick(&|b| b.a + b.b)]
+        .into_iter()
+        .flatten()
+        .collect();
+    all.retain(|x| {
+        leaders
+            .iter()
+            .all(|l| !(x.a <= l.a && x.b <= l.b) || (x.a == l.a && x.b == l.b))
+    });
     // The Pareto front: by a falling, each kept bound has a larger b than all before it.
     all.sort_unstable_by(|x, y| y.a.total_cmp(&x.a).then(y.b.total_cmp(&x.b)));
     let mut front: Vec<Bound> = Vec::new();

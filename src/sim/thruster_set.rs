@@ -178,7 +178,7 @@ fn face_normals(thrusters: &[Thruster]) -> Vec<Vector3<f64>> {
         .iter()
         .any(|n| d.iter().any(|v| n.dot(v).abs() > PARALLEL));
     if spans_space {
-        return normals;
+        return distinct(normals);
     }
     // Within a plane (or along a line): the normals across it, then those of each direction
     // within it.
@@ -233,6 +233,22 @@ fn dual_vertices(thrusters: &[Thruster]) -> Vec<([f64; 3], f64)> {
     }
     // The dual at the origin is 0: the zero force costs nothing.
     out.push(([0.0; 3], 0.0));
+    out
+}
+
+/// The normals without repeats (pairs of thrusters in one plane give the same face).
+fn distinct(mut normals: Vec<Vector3<f64>>) -> Vec<Vector3<f64>> {
+    normals.sort_unstable_by(|a, b| {
+        a.x.total_cmp(&b.x)
+            .then(a.y.total_cmp(&b.y))
+            .then(a.z.total_cmp(&b.z))
+    });
+    let mut out: Vec<Vector3<f64>> = Vec::with_capacity(normals.len());
+    for n in normals {
+        if !out.iter().any(|m| (m - n).norm() <= PARALLEL) {
+            out.push(n);
+        }
+    }
     out
 }
 
