@@ -436,3 +436,109 @@ fn the_closed_loop_allocates_among_the_thrusters_and_burns_the_plans_fuel() {
     );
     assert!(a > 1.5 * b, "{a} {b}");
 }
+
+#[test]
+fn a_thruster_misalignment_turns_each_thruster_of_the_monte_carlo_on_its_own() {
+    use pivot::sim::dispersion::draw_run;
+    use pivot::sim::montecarlo::{fly_nominal, fly_run};
+    let text = std::fs::read_to_string(scene_path("hardware-sunshield.toml")).unwrap();
+    let scene = Scene::parse(
+        &format!("{text}\n[dispersions]\nthrust_misalignment_deg = 1.0\n"),
+        "misaligned.toml",
+    )
+    .unwrap();
+    let plan = scene.plan(&mut |_| {}).unwrap();
+    let spec = &scene.montecarlo;
+    let errors = draw_run(&spec.dispersions, &plan.spacecraft, spec.seed, 3);
+    assert_eq!(errors.thrusters.len(), 4);
+    for (i, turned) in errors.thrusters.iter().enumerate() {
+        let set = plan.spacecraft[i].thrusters.as_deref().unwrap();
+        assert_eq!(turned.len(), set.thrusters().len());
+        let angles: Vec<f64> = turned
+            .iter()
+            .zip(set.thrusters())
+            .map(|(d, t)| d.angle(&t.direction))
+            .collect();
+        // Each thruster its own angle, of the drawn size, in place of the spacecraft's one.
+        assert!(angles.iter().all(|a| *a < 5f64.to_radians()), "{angles:?}");
+        assert!(
+            angles.windows(2).any(|w| (w[0] - w[1]).abs() > 1e-6),
+            "{angles:?}"
+        );
+        assert!(errors.truth[i].misalignment.is_none());
+    }
+    let options = scene.simulation_options();
+    let nominal = fly_nominal(&plan, &options, spec.dynamics);
+    let run = fly_run(&plan, &options, spec, 3);
+    for i in 0..4 {
+        assert!(run.max_tracking_error[i] > 100.0 * nominal.max_tracking_error[i].max(1e-12));
+        let rel = (run.fuel_used[i] - nominal.fuel_used[i]).abs() / nominal.fuel_used[i];
+        assert!(rel < 0.05, "SC{}: {rel}", i + 1);
+    }
+}
+
+#[test]
+fn the_thrusters_layer_draws_a_plume_at_each_firing_thruster() {
+    use pivot::render::{CameraMove, CameraOptions, Frame, Layers, SceneStatics, ViewTarget};
+    let scene = Scene::load(&scene_path("hardware-sunshield.toml")).unwrap();
+    let timeline = scene.timeline(scene.plan(&mut |_| {}).unwrap(), false);
+    let statics = SceneStatics::new(timeline.as_ref());
+    let camera = CameraOptions::default();
+    let only_plumes = Layers {
+        grid: false,
+        axis: false,
+        rotation_point: false,
+        trails: false,
+        ghosts: false,
+        thrust: false,
+        labels: false,
+        fuel_bars: false,
+        caption: false,
+        target: false,
+        thrusters: true,
+    };
+    let view = ViewTarget::framed(
+        &statics,
+        &camera,
+        &only_plumes,
+        (640, 360),
+        CameraMove::default(),
+    );
+    let info = timeline.info();
+    for t in [3000.0, 20_000.0, 39_000.0] {
+        let snap = timeline.snapshot(t);
+        let frame = Frame::build(&statics, &snap, &view, &only_plumes);
+        // Each firing thruster: its share of the delivered thrust by the allocation, over 1e-3.
+        let attitude = info.attitude_at(&snap);
+        let firing: usize = (0..4)
+            .map(|i| {
+                let set = info.thrusters[i].as_deref().unwrap();
+                let body = attitude.inverse_transform_vector(&snap.spacecraft[i].thrust);
+                let split = set.allocate(&body).unwrap();
+                split
+                    .thrusts
+                    .iter()
+                    .zip(set.thrusters())
+                    .filter(|(u, th)| **u / th.max_thrust > 1e-3)
+                    .count()
+            })
+            .sum();
+        assert!(firing >= 4, "t {t}: {firing}");
+        assert_eq!(frame.lines.len(), firing, "t {t}");
+        // Off: none.
+        let off = Frame::build(
+            &statics,
+            &snap,
+            &view,
+            &Layers {
+                thrusters: false,
+                ..only_plumes
+            },
+        );
+        assert_eq!(off.lines.len(), 0);
+    }
+    // The papers' scene has no plumes with every layer on.
+    let papers = Scene::load(&scene_path("default.toml")).unwrap();
+    let tl = papers.timeline(papers.plan(&mut |_| {}).unwrap(), false);
+    assert!(tl.info().thrusters.iter().all(Option::is_none));
+}

@@ -178,6 +178,7 @@ fn an_unforced_hill_drift_follows_the_closed_form_cw_solution_over_one_orbit() {
     };
     let hooks = Hooks {
         truth: None,
+        thrusters: None,
         dynamics: Dynamics::Hill { mean_motion: n },
         record_samples: true,
     };
@@ -201,6 +202,7 @@ fn truth_hooks_change_the_flight_as_the_physics_says() {
     let fly = |truth: &[Truth]| {
         let hooks = Hooks {
             truth: Some(truth),
+            thrusters: None,
             dynamics: Dynamics::Free,
             record_samples: false,
         };

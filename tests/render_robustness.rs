@@ -63,6 +63,8 @@ fn weird(spacecraft: Vec<SpacecraftState>, duration: f64, axis: Vector3<f64>) ->
             mu: f64::NAN,
             model: pivot::sim::model::Model::Jgcd,
             rotation_boundaries: vec![0.0, duration],
+            thrusters: Vec::new(),
+            attitudes: Vec::new(),
         },
         snap: Snapshot {
             t: 0.0,

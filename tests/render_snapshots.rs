@@ -92,6 +92,17 @@ fn table1_start() {
     );
 }
 
+/// The sunshield's thrusters fire in spin-up: a plume at each firing nozzle.
+#[test]
+fn sunshield_plumes_spin_up() {
+    snapshot(
+        "sunshield_plumes_spin_up",
+        &scene_timeline("hardware-sunshield.toml", false),
+        3000.0,
+        persp(),
+    );
+}
+
 #[test]
 fn table1_mid_spin_up() {
     snapshot(

@@ -480,6 +480,9 @@ impl NoiseSource for NavNoise {
 /// Everything one run draws before it flies.
 pub struct RunErrors {
     pub truth: Vec<Truth>,
+    /// Per spacecraft with thrusters fixed in the body, each thruster's true direction (body
+    /// frame), turned by its own misalignment; empty where none is drawn.
+    pub thrusters: Vec<Vec<Vector3<f64>>>,
     pub start: FlightStart,
     /// None where both noise sigmas are 0.
     pub noise: Option<NavNoise>,
@@ -487,8 +490,10 @@ pub struct RunErrors {
 
 /// The errors of run `run`. Per spacecraft, in this order: thrust scale, misalignment (axis
 /// uniform on the sphere, then the angle), mass, fuel, burn rate, initial position (x, y, z),
-/// initial velocity (x, y, z); then the two keys of the navigation noise ([`NavNoise`]). A sigma of
-/// 0 still draws, so that one error's sigma never shifts another's draws.
+/// initial velocity (x, y, z); then the two keys of the navigation noise ([`NavNoise`]); then, for
+/// thrusters fixed in the body, each thruster's misalignment (axis, then angle), which replaces
+/// the spacecraft's own. A sigma of 0 still draws, so that one error's sigma never shifts
+/// another's draws.
 pub fn draw_run(d: &Dispersions, spacecraft: &[Spacecraft], seed: u64, run: u64) -> RunErrors {
     let mut s = Standard::new(run_rng(seed, run), d.distribution);
     let mut start = FlightStart {
@@ -496,7 +501,7 @@ pub fn draw_run(d: &Dispersions, spacecraft: &[Spacecraft], seed: u64, run: u64)
         velocities: Vec::with_capacity(spacecraft.len()),
         fuel: Vec::with_capacity(spacecraft.len()),
     };
-    let truth = spacecraft
+    let mut truth: Vec<Truth> = spacecraft
         .iter()
         .map(|sc| {
             let thrust_scale = 1.0 + d.thrust_scale * s.draw();
@@ -522,8 +527,28 @@ pub fn draw_run(d: &Dispersions, spacecraft: &[Spacecraft], seed: u64, run: u64)
         })
         .collect();
     let noise = d.has_noise().then(|| NavNoise::new(&mut s.rng, d));
+    let mut thrusters = Vec::new();
+    if spacecraft.iter().any(|sc| sc.thrusters.is_some()) {
+        for (sc, t) in spacecraft.iter().zip(truth.iter_mut()) {
+            let set = sc
+                .thrusters
+                .as_deref()
+                .map_or(&[][..], |set| set.thrusters());
+            let turned = set
+                .iter()
+                .map(|thruster| {
+                    let axis = Unit::new_normalize(uniform_direction(&mut s.rng));
+                    let angle = (d.thrust_misalignment_deg * s.draw()).to_radians();
+                    Rotation3::from_axis_angle(&axis, angle) * thruster.direction.into_inner()
+                })
+                .collect();
+            t.misalignment = None;
+            thrusters.push(turned);
+        }
+    }
     RunErrors {
         truth,
+        thrusters,
         start,
         noise,
     }

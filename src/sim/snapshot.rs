@@ -2,11 +2,12 @@
 //!
 //! Everything is in the inertial frame C_O, SI units (m, m/s, N, kg, rad, s).
 
-use nalgebra::{Rotation3, Unit, Vector3};
+use nalgebra::{Rotation3, Unit, UnitQuaternion, Vector3};
 use serde::Serialize;
 
 use super::model::Model;
 use super::model::Strategy;
+use super::thruster_set::ThrusterSet;
 
 /// Phase of the bang-off-bang profile (JGCD eq. 7, ACC eq. 6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -115,11 +116,29 @@ pub struct TimelineInfo {
     pub model: Model,
     /// Start time of each rotation and the end of the last one (s): len = rotations + 1.
     pub rotation_boundaries: Vec<f64>,
+    /// Each spacecraft's thrusters fixed in the body (None: thrust in any direction).
+    #[serde(skip)]
+    pub thrusters: Vec<Option<std::sync::Arc<ThrusterSet>>>,
+    /// The body frames at each rotation's start, turned from the scene's (empty: the scene's).
+    #[serde(skip)]
+    pub attitudes: Vec<UnitQuaternion<f64>>,
 }
 
 impl TimelineInfo {
     pub fn duration(&self) -> f64 {
         self.rotation_boundaries.last().copied().unwrap_or(0.0)
+    }
+
+    /// The body frames of `snap`'s instant: its rotation's start turned by the angle turned so
+    /// far about its axis.
+    pub fn attitude_at(&self, snap: &Snapshot) -> UnitQuaternion<f64> {
+        let start = self
+            .attitudes
+            .get(snap.rotation_index)
+            .copied()
+            .unwrap_or_else(UnitQuaternion::identity);
+        let axis = Unit::try_new(snap.axis, 1e-12).unwrap_or(Vector3::z_axis());
+        UnitQuaternion::from_axis_angle(&axis, snap.angle_turned) * start
     }
 }
 

@@ -42,6 +42,8 @@ pub struct Layers {
     pub caption: bool,
     /// A campaign's target direction and boresight.
     pub target: bool,
+    /// A plume at each firing thruster fixed in the body, its length by its thrust.
+    pub thrusters: bool,
 }
 
 impl Default for Layers {
@@ -57,6 +59,7 @@ impl Default for Layers {
             fuel_bars: true,
             caption: true,
             target: true,
+            thrusters: true,
         }
     }
 }

@@ -20,6 +20,9 @@ pub(crate) const PALETTE: [[u8; 3]; 10] = [
 ];
 
 pub(crate) const THRUST_COLOR: [f32; 4] = [1.0, 0.85, 0.35, 0.95];
+
+/// A firing thruster's plume: hotter than the thrust arrow, so the two read apart.
+pub(crate) const PLUME_COLOR: [f32; 4] = [1.0, 0.45, 0.2, 0.9];
 pub const AXIS_COLOR: [f32; 3] = [0.62, 0.80, 1.0];
 pub const POINT_COLOR: [f32; 3] = [1.0, 1.0, 1.0];
 pub(crate) const PATH_COLOR: [f32; 3] = [1.0, 0.55, 0.75];

@@ -94,6 +94,9 @@ pub trait NoiseSource {
 #[derive(Clone, Copy)]
 pub struct Hooks<'a> {
     pub truth: Option<&'a [Truth]>,
+    /// Per spacecraft, the true directions of its thrusters (body frame), each turned by its own
+    /// misalignment; None: as built.
+    pub thrusters: Option<&'a [Vec<Vector3<f64>>]>,
     pub dynamics: Dynamics,
     pub record_samples: bool,
 }
@@ -102,6 +105,7 @@ impl Hooks<'_> {
     /// Today's `pivot simulate`: as planned, free space, samples kept.
     pub const NONE: Hooks<'static> = Hooks {
         truth: None,
+        thrusters: None,
         dynamics: Dynamics::Free,
         record_samples: true,
     };

@@ -170,12 +170,15 @@ struct Stage {
 
 /// The force `u` (scene frame) as body-fixed thrusters give it: turned into the body frame,
 /// brought back inside the set they can give (along its own direction) where it lies outside,
-/// split by the least-fuel allocation and turned back. Returns it and the summed thrust.
+/// split by the least-fuel allocation and turned back. Returns it and the summed thrust. With
+/// `truly` (each thruster's true direction) the split is the planned one, and the force what the
+/// misaligned thrusters give with it.
 #[inline]
 fn through_thrusters(
     set: &ThrusterSet,
     body: &UnitQuaternion<f64>,
     u: Vector3<f64>,
+    truly: Option<&[Vector3<f64>]>,
 ) -> (Vector3<f64>, f64) {
     let mut f = body.inverse_transform_vector(&u);
     let used = set.capability_used(&f);
@@ -183,9 +186,19 @@ fn through_thrusters(
         // Just inside the boundary, so that round-off keeps the programme feasible.
         f *= (1.0 - 1e-12) / used;
     }
-    match set.least_thrust(&f) {
-        Ok((total, _)) => (body.transform_vector(&f), total),
-        Err(_) => (Vector3::zeros(), 0.0),
+    match truly {
+        None => match set.least_thrust(&f) {
+            Ok((total, _)) => (body.transform_vector(&f), total),
+            Err(_) => (Vector3::zeros(), 0.0),
+        },
+        Some(directions) => match set.allocate(&f) {
+            Ok(a) => {
+                let given: Vector3<f64> =
+                    a.thrusts.iter().zip(directions).map(|(u, d)| d * *u).sum();
+                (body.transform_vector(&given), a.total)
+            }
+            Err(_) => (Vector3::zeros(), 0.0),
+        },
     }
 }
 
@@ -319,6 +332,7 @@ impl RotationRun<'_> {
         let sc = &self.spacecraft[i];
         let state = State(y);
         let (truth, noise, dynamics) = step.of(i);
+        let truly = step.thrusters_of(i);
         // A flight as planned has a constant mass (a falling one is hooked).
         let mass = if HOOKED {
             sc.mass_with(state.fuel(i))
@@ -328,7 +342,7 @@ impl RotationRun<'_> {
         let (u, v_ref) = self.thrust(stage, y, (i, mass), noise);
         let (u, summed) = match (&sc.thrusters, &stage.body) {
             (Some(set), Some(body)) => {
-                let (u, summed) = through_thrusters(set, body, u);
+                let (u, summed) = through_thrusters(set, body, u, truly);
                 (u, Some(summed))
             }
             _ => (u, None),
@@ -393,7 +407,7 @@ impl RotationRun<'_> {
                 let mass = self.spacecraft[i].mass_with(state.fuel(i));
                 let (thrust, _) = self.thrust(&stage, y, (i, mass), None);
                 let thrust = match (&self.spacecraft[i].thrusters, &stage.body) {
-                    (Some(set), Some(body)) => through_thrusters(set, body, thrust).0,
+                    (Some(set), Some(body)) => through_thrusters(set, body, thrust, None).0,
                     _ => thrust,
                 };
                 SampleSpacecraft {
@@ -527,6 +541,7 @@ impl RotationRun<'_> {
             }
             let step = StepInputs::<HOOKED> {
                 truth: hooks.truth,
+                thrusters: hooks.thrusters,
                 dynamics: hooks.dynamics,
                 noise: &p.noise,
             };
@@ -622,6 +637,7 @@ struct Progress {
 /// spacecraft as planned, free space, no noise, known when the step loop is compiled.
 struct StepInputs<'a, const HOOKED: bool> {
     truth: Option<&'a [Truth]>,
+    thrusters: Option<&'a [Vec<Vector3<f64>>]>,
     dynamics: Dynamics,
     noise: &'a [Draw],
 }
@@ -637,6 +653,15 @@ impl<const HOOKED: bool> StepInputs<'_, HOOKED> {
             return (None, None, Dynamics::Free);
         }
         (self.truth.map(|t| &t[i]), self.noise.get(i), self.dynamics)
+    }
+
+    /// Spacecraft i's true thruster directions, where they are drawn.
+    #[inline(always)]
+    fn thrusters_of(&self, i: usize) -> Option<&[Vector3<f64>]> {
+        if !HOOKED {
+            return None;
+        }
+        self.thrusters.map(|t| &t[i][..])
     }
 }
 

@@ -195,6 +195,7 @@ pub fn fly_campaign_run(
             let mut errors = draw_run(&spec.dispersions, &flights.spacecraft, spec.seed, run);
             let hooks = Hooks {
                 truth: Some(&errors.truth),
+                thrusters: (!errors.thrusters.is_empty()).then_some(&errors.thrusters[..]),
                 dynamics: spec.dynamics,
                 record_samples: false,
             };
@@ -247,6 +248,7 @@ fn nominal(
     };
     let hooks = Hooks {
         truth: Some(&truth),
+        thrusters: None,
         dynamics,
         record_samples: false,
     };

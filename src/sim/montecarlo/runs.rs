@@ -27,6 +27,7 @@ pub fn fly_run(
     let mut errors = draw_run(&spec.dispersions, &plan.spacecraft, spec.seed, run);
     let hooks = Hooks {
         truth: Some(&errors.truth),
+        thrusters: (!errors.thrusters.is_empty()).then_some(&errors.thrusters[..]),
         dynamics: spec.dynamics,
         record_samples: false,
     };
@@ -51,6 +52,7 @@ pub fn fly_nominal(
     let start = FlightStart::planned(plan);
     let hooks = Hooks {
         truth: Some(&truth),
+        thrusters: None,
         dynamics,
         record_samples: false,
     };

@@ -52,6 +52,12 @@ pub(crate) fn info_for(plan: &ManeuverPlan) -> TimelineInfo {
         mu: plan.settings.mu,
         model: plan.settings.model,
         rotation_boundaries: bounds,
+        thrusters: plan
+            .spacecraft
+            .iter()
+            .map(|s| s.thrusters.clone())
+            .collect(),
+        attitudes: plan.rotations.iter().map(|r| r.attitude).collect(),
     }
 }
 

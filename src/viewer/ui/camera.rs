@@ -78,7 +78,8 @@ impl CameraPanel {
     }
 
     /// What the 3-D view draws, the top view, framing, and what the mouse does.
-    pub fn ui(&self, ui: &mut Ui, campaign: bool, out: &mut Vec<Command>) {
+    /// `(campaign, thrusters)`: the layers only such scenes have.
+    pub fn ui(&self, ui: &mut Ui, (campaign, thrusters): (bool, bool), out: &mut Vec<Command>) {
         ui.label(RichText::new("layers").strong());
         let mut l = self.layers;
         egui::Grid::new("layers")
@@ -97,6 +98,10 @@ impl CameraPanel {
                 ui.checkbox(&mut l.caption, "caption");
                 ui.checkbox(&mut l.rotation_point, "point");
                 ui.end_row();
+                if thrusters {
+                    ui.checkbox(&mut l.thrusters, "thrusters");
+                    ui.end_row();
+                }
                 if campaign {
                     ui.checkbox(&mut l.target, "target");
                     ui.end_row();

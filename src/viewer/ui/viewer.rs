@@ -207,7 +207,13 @@ impl Viewer {
         self.spacecraft.ui(ui, shown, &self.plan.scene, out);
         ui.separator();
         let campaign = self.shown.planned.strategy.is_some();
-        self.camera.ui(ui, campaign, out);
+        let thrusters = self
+            .plan
+            .scene
+            .spacecraft
+            .iter()
+            .any(|s| s.thrusters.is_some());
+        self.camera.ui(ui, (campaign, thrusters), out);
         ui.separator();
         self.output.ui(ui, out);
     }

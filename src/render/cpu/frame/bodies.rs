@@ -7,7 +7,7 @@ use super::ctx::Ctx;
 use super::data::{Body, Frame, Label};
 use crate::render::cpu::lines::LineBatch;
 use crate::render::cpu::options::Layers;
-use crate::render::cpu::palette::{THRUST_COLOR, rgba};
+use crate::render::cpu::palette::{PLUME_COLOR, THRUST_COLOR, rgba};
 use crate::render::cpu::style::{SphereFlags, SphereInstance};
 
 /// The trail window of the frame: the samples from `k_from` to `k_now`, their age's opacity and
@@ -131,6 +131,36 @@ pub(super) fn ghosts(c: &Ctx, out: &mut Vec<SphereInstance>) {
 
 /// The thrust arrow of spacecraft `i` at `p` (square-root scale: coast thrust, a few % of the
 /// peak, stays readable).
+/// The plumes of spacecraft `i`'s firing thrusters (fixed in its body): each thruster's share
+/// of the delivered thrust by the least-fuel allocation, drawn from its nozzle on the sphere
+/// away from the direction it pushes, a plume at full thrust a sixth of the formation's radius.
+/// `(i, k)`: the spacecraft's index in the scene and in the snapshot's list.
+pub(super) fn plumes(c: &Ctx, (i, k): (usize, usize), p: Vec3, f: &mut Frame) {
+    let Some(Some(set)) = c.st.info.thrusters.get(i) else {
+        return;
+    };
+    let sc = &c.snap.spacecraft[k];
+    let attitude = c.st.info.attitude_at(c.snap);
+    let force = attitude.inverse_transform_vector(&sc.thrust);
+    let Ok(split) = set.allocate(&force) else {
+        return;
+    };
+    let full = c.st.radius / 6.0;
+    for (t, u) in set.thrusters().iter().zip(&split.thrusts) {
+        let share = (u / t.max_thrust) as f32;
+        if !(share > 1e-3 && share.is_finite()) {
+            continue;
+        }
+        let push = attitude * t.direction.into_inner();
+        let out = -Vec3::new(push.x as f32, push.y as f32, push.z as f32);
+        let nozzle = p + out * c.r_body;
+        f.lines
+            .add_segment(nozzle, nozzle + out * (full * share.min(1.0)))
+            .width_px(5.0 * c.px)
+            .color(PLUME_COLOR);
+    }
+}
+
 pub(super) fn thrust_arrow(c: &Ctx, i: usize, p: Vec3, f: &mut Frame) {
     let (st, cam) = (c.st, c.cam);
     let sc = &c.snap.spacecraft[i];
@@ -176,6 +206,9 @@ pub(super) fn bodies(c: &Ctx, layers: &Layers, f: &mut Frame) {
         let dry = sc.empty();
         let col = st.colors[i];
         push_body(c, f, (i, p, dry), 0.0);
+        if layers.thrusters && !dry && c.detailed(i) {
+            plumes(c, (i, i), p, f);
+        }
         if layers.thrust && st.thrust_max > 0.0 && !dry && c.detailed(i) {
             thrust_arrow(c, i, p, f);
         }

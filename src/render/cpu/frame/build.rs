@@ -198,6 +198,8 @@ mod tests {
                     mu: 0.0,
                     model: crate::sim::model::Model::Jgcd,
                     rotation_boundaries: vec![0.0, 100.0],
+                    thrusters: vec![None, None],
+                    attitudes: Vec::new(),
                 },
             }
         }
@@ -337,6 +339,7 @@ mod tests {
             fuel_bars: false,
             caption: false,
             target: false,
+            thrusters: false,
         };
         f(&mut l);
         l

@@ -4,7 +4,7 @@
 
 use glam::{Mat4, Vec3};
 
-use super::bodies::{TrailSpan, push_body, thrust_arrow};
+use super::bodies::{TrailSpan, plumes, push_body, thrust_arrow};
 use super::ctx::Ctx;
 use super::data::{Cloud, Frame, FuelRow, FuelSummary, Label};
 use crate::limits::SWARM_DRY_MARKERS;
@@ -233,12 +233,19 @@ pub(crate) fn details(
         let limiting = snap.limiting_spacecraft == i;
         let dry = sc.empty();
         push_body(c, f, (i, p, dry), if limiting { 0.9 } else { 0.0 });
+        // Arrows and plumes start at the sphere as drawn (a radius of at least 3 points, as the
+        // shader draws it), not inside it.
+        let drawn = c.cam.project(p).map_or(c.r_body, |(_, _, depth)| {
+            c.r_body.max(3.0 * c.px * c.cam.world_per_pixel(depth))
+        });
+        if layers.thrusters && !dry {
+            let at_sphere = Ctx {
+                r_body: drawn,
+                ..*c
+            };
+            plumes(&at_sphere, (i, k), p, f);
+        }
         if layers.thrust && st.thrust_max > 0.0 && !dry {
-            // The arrow starts at the sphere as drawn (a radius of at least 3 points, as the
-            // shader draws it), not inside it.
-            let drawn = c.cam.project(p).map_or(c.r_body, |(_, _, depth)| {
-                c.r_body.max(3.0 * c.px * c.cam.world_per_pixel(depth))
-            });
             thrust_arrow(
                 &Ctx {
                     r_body: drawn,

@@ -7,7 +7,7 @@ use super::text::{fmt_grid, fmt_newton, group_thousands, ordinal};
 use crate::render::cpu::layout::MARGIN;
 use crate::render::cpu::options::Layers;
 use crate::render::cpu::palette::{
-    AXIS_COLOR, BORESIGHT_COLOR, PATH_COLOR, TARGET_COLOR, THRUST_COLOR,
+    AXIS_COLOR, BORESIGHT_COLOR, PATH_COLOR, PLUME_COLOR, TARGET_COLOR, THRUST_COLOR,
 };
 use crate::render::cpu::scene::{SWARM, SceneStatics};
 
@@ -44,6 +44,16 @@ fn legend_point(painter: &egui::Painter, p: Pos2, moves: bool) {
             Stroke::new(1.6, pc),
         );
     }
+}
+
+/// A nozzle's plume: a short thick stroke from a dot.
+fn legend_plume(painter: &egui::Painter, p: Pos2) {
+    let c = c32([PLUME_COLOR[0], PLUME_COLOR[1], PLUME_COLOR[2]], 1.0);
+    painter.circle_filled(p + vec2(15.0, 0.0), 3.5, Color32::from_gray(190));
+    painter.line_segment(
+        [p + vec2(2.0, 0.0), p + vec2(11.0, 0.0)],
+        Stroke::new(3.5, c),
+    );
 }
 
 fn legend_thrust(painter: &egui::Painter, p: Pos2) {
@@ -155,6 +165,12 @@ pub(super) fn paint_legend(pen: &Pen, st: &SceneStatics, layers: &Layers) {
             fmt_newton(st.thrust_max)
         );
         legend.item(legend_thrust, text);
+    }
+    if layers.thrusters && st.info.thrusters.iter().any(Option::is_some) {
+        legend.item(
+            legend_plume,
+            "thruster plumes (length ∝ each one's thrust)".into(),
+        );
     }
     if layers.grid {
         legend.item(legend_grid, format!("grid {} m", fmt_grid(st.grid_spacing)));
