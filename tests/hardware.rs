@@ -485,17 +485,8 @@ fn the_thrusters_layer_draws_a_plume_at_each_firing_thruster() {
     let statics = SceneStatics::new(timeline.as_ref());
     let camera = CameraOptions::default();
     let only_plumes = Layers {
-        grid: false,
-        axis: false,
-        rotation_point: false,
-        trails: false,
-        ghosts: false,
-        thrust: false,
-        labels: false,
-        fuel_bars: false,
-        caption: false,
-        target: false,
         thrusters: true,
+        ..Layers::none()
     };
     let view = ViewTarget::framed(
         &statics,

@@ -317,6 +317,42 @@ fn editing_mu_replans_the_panel() {
 }
 
 #[test]
+fn a_scene_with_thrusters_keeps_the_jgcd_model_and_plans_with_them() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = temp_dir("thrusters");
+    let scene = scene_path("hardware-sunshield.toml");
+    let before = dir.join("before.json");
+    let after = dir.join("after.json");
+    let [b, a] = view_json(
+        &scene,
+        &format!(
+            "1 plan-json {}\n2 model acc-fixed\n3 plan-json {}\n4 quit\n",
+            before.display(),
+            after.display()
+        ),
+        &dir,
+        "1280x800",
+        &[&before, &after],
+    )
+    .try_into()
+    .unwrap();
+    let planned = Scene::load(&scene).unwrap().plan(&mut |_| {}).unwrap();
+    let want = planned.rotations[0].rotation_point;
+    for v in [&b, &a] {
+        let got = vec3(&v["rotation_point"]);
+        assert!(
+            (0..3).all(|i| (got[i] - want[i]).abs() <= 1e-9 * (1.0 + want[i].abs())),
+            "{v}"
+        );
+        assert!(v["error"].is_null(), "{v}");
+        assert_eq!(v["model"], "jgcd", "{v}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn infeasible_duration_is_shown_not_fatal() {
     if !have_xvfb() {
         return;

@@ -46,6 +46,25 @@ pub struct Layers {
     pub thrusters: bool,
 }
 
+impl Layers {
+    /// Every layer off: a start for drawing one or two of them.
+    pub fn none() -> Self {
+        Layers {
+            grid: false,
+            axis: false,
+            rotation_point: false,
+            trails: false,
+            ghosts: false,
+            thrust: false,
+            labels: false,
+            fuel_bars: false,
+            caption: false,
+            target: false,
+            thrusters: false,
+        }
+    }
+}
+
 impl Default for Layers {
     fn default() -> Self {
         Self {

@@ -70,6 +70,11 @@ impl PlanEditor {
         }
     }
 
+    /// Whether the scene's spacecraft have thrusters fixed in the body.
+    pub fn has_thrusters(&self) -> bool {
+        self.scene.spacecraft.iter().any(|s| s.thrusters.is_some())
+    }
+
     /// The strategies the scene's campaign lists (none without a campaign).
     pub fn strategies(&self) -> Vec<Strategy> {
         self.scene
@@ -104,6 +109,9 @@ impl PlanEditor {
                 self.strategy = Some(s);
             }
             Command::Cost(c) => self.scene.plan.cost = c,
+            // Thrusters fixed in the body are planned with the JGCD model only (as a scene file
+            // is checked).
+            Command::Model(m) if m != Model::Jgcd && self.has_thrusters() => return false,
             Command::Model(m) => self.scene.plan.model = m,
             Command::SpacecraftValue {
                 index,
@@ -228,8 +236,13 @@ impl PlanEditor {
             choice(ui, (Cost::ALL, cost), Cost::as_str, Command::Cost, out)
         });
         let model = self.scene.plan.model;
+        let models: &[Model] = if self.has_thrusters() {
+            &[Model::Jgcd]
+        } else {
+            Model::ALL
+        };
         labelled(ui, "model", |ui| {
-            choice(ui, (Model::ALL, model), Model::as_str, Command::Model, out)
+            choice(ui, (models, model), Model::as_str, Command::Model, out)
         });
         if let (listed, Some(current)) = (self.strategies(), self.strategy) {
             // A click runs the campaign for another strategy the scene lists.

@@ -328,19 +328,7 @@ mod tests {
     }
 
     fn only(f: impl FnOnce(&mut Layers)) -> Layers {
-        let mut l = Layers {
-            grid: false,
-            axis: false,
-            rotation_point: false,
-            trails: false,
-            ghosts: false,
-            thrust: false,
-            labels: false,
-            fuel_bars: false,
-            caption: false,
-            target: false,
-            thrusters: false,
-        };
+        let mut l = Layers::none();
         f(&mut l);
         l
     }
