@@ -392,16 +392,7 @@ fn the_body_frames_keep_turning_through_a_sequence() {
     // The second quarter turn, from where the first left the formation, planned as if the
     // thrusters had realigned with the scene's axes, costs a different fuel.
     let r = &plan.rotations[1];
-    let moved: Vec<Spacecraft> = plan
-        .spacecraft
-        .iter()
-        .enumerate()
-        .map(|(i, s)| Spacecraft {
-            position: r.start_positions[i],
-            fuel: r.fuel_initial[i],
-            ..s.clone()
-        })
-        .collect();
+    let moved = plan.formation_at(r);
     let realigned = pivot::sim::plan::plan_rotation(
         &moved,
         &r.rotation,

@@ -127,17 +127,7 @@ pub fn cost_case(scene: &Scene, rotation: usize) -> Result<CostCase, FigureError
     let (spacecraft, planned, plan_error): (Vec<Spacecraft>, _, _) = match &plan {
         Ok(p) => {
             let r = &p.rotations[rotation - 1];
-            let sc = scene
-                .spacecraft
-                .iter()
-                .enumerate()
-                .map(|(i, s)| Spacecraft {
-                    position: r.start_positions[i],
-                    fuel: r.fuel_initial[i],
-                    ..s.clone()
-                })
-                .collect();
-            (sc, Some((r.rotation_point, r.cost)), None)
+            (p.formation_at(r), Some((r.rotation_point, r.cost)), None)
         }
         // Rotation 1 starts from the scene as written: show why nothing can be planned.
         Err(e) if rotation == 1 => (scene.spacecraft.to_vec(), None, Some(e.to_string())),

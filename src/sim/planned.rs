@@ -4,7 +4,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::engine::{DryEvent, Sample};
-use super::model::{Fleet, PlanSettings, Rotation};
+use super::model::{Fleet, PlanSettings, Rotation, Spacecraft};
 use super::profile::{Profile, RootCase};
 
 /// Why a rotation cannot be planned.
@@ -108,6 +108,20 @@ pub struct ManeuverPlan {
 }
 
 impl ManeuverPlan {
+    /// The formation as rotation `r` of this plan starts it: the plan's spacecraft at its start
+    /// positions with its initial fuel.
+    pub fn formation_at(&self, r: &RotationPlan) -> Vec<Spacecraft> {
+        self.spacecraft
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Spacecraft {
+                position: r.start_positions[i],
+                fuel: r.fuel_initial[i],
+                ..s.clone()
+            })
+            .collect()
+    }
+
     pub fn duration(&self) -> f64 {
         self.rotations
             .last()
