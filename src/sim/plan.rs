@@ -9,7 +9,7 @@ use super::model::{Fleet, Model, PlanSettings, Rotation, RotationPointChoice, Se
 use super::optimise::{Minimum, global_minimum, local_minimum, nelder_mead_restarted, scan_box};
 pub use super::planned::{ManeuverPlan, PlanError, RotationPlan, RotationStart, tidy};
 use super::profile::{Profile, PulseEquation, RootCase, tf_min_by_recursion};
-use super::thrust_plan::{PointError, ThrustError, ThrustRotation, ThrustTiming};
+use super::thrust_plan::{AllocationError, ThrustError, ThrustRotation, ThrustTiming};
 
 /// Bisection steps of `Setup::pull_inside`: the segment is halved down to 2^-60 of its length.
 const FEASIBLE_BISECTIONS: usize = 60;
@@ -98,6 +98,15 @@ fn least_rho(formation: &PlanarFormation) -> Minimum {
     global_minimum(&mut |uv| rho_at(formation, uv).0, lo, hi, start, tol)
 }
 
+/// Whether `search` scans the whole plane for a formation of `n` spacecraft.
+fn scans_globally(search: Search, n: usize) -> bool {
+    match search {
+        Search::Global => true,
+        Search::Local => false,
+        Search::Auto => n <= GLOBAL_AUTO_MAX_SPACECRAFT,
+    }
+}
+
 /// Minimises J over the plane.
 fn optimise(formation: &PlanarFormation, spec: &CostSpec, search: Search) -> Minimum {
     let scale = formation_scale(formation).max(1e-9);
@@ -107,12 +116,7 @@ fn optimise(formation: &PlanarFormation, spec: &CostSpec, search: Search) -> Min
     // fraction warm-started from the last evaluation.
     let mut hint = PulseHint::default();
     let mut f = |uv: [f64; 2]| formation.shifted_cost_with_hint(uv, spec, &mut hint);
-    let global = match search {
-        Search::Global => true,
-        Search::Local => false,
-        Search::Auto => formation.len() <= GLOBAL_AUTO_MAX_SPACECRAFT,
-    };
-    if !global {
+    if !scans_globally(search, formation.len()) {
         let m = local_minimum(formation, spec, start, 0.1 * scale, tol);
         if m.value.is_finite() {
             return m;
@@ -187,13 +191,7 @@ impl<'a> Setup<'a> {
         attitude: UnitQuaternion<f64>,
     ) -> Result<Self, PlanError> {
         let formation = PlanarFormation::new(spacecraft, &rotation.axis);
-        let thrust = ThrustRotation::new(
-            spacecraft,
-            &formation,
-            attitude,
-            rotation.angle,
-            rotation.duration,
-        );
+        let thrust = ThrustRotation::of(spacecraft, &formation, attitude, rotation);
         let model = fuel_model(settings, rotation);
         let spec = CostSpec {
             model,
@@ -242,12 +240,11 @@ impl<'a> Setup<'a> {
 
     /// The rotation with thrusters fixed in the body, when the spacecraft have them.
     fn thrust(&self) -> Option<ThrustRotation<'_>> {
-        ThrustRotation::new(
+        ThrustRotation::of(
             self.spacecraft,
             &self.formation,
             self.attitude,
-            self.rotation.angle,
-            self.rotation.duration,
+            self.rotation,
         )
     }
 
@@ -335,24 +332,8 @@ impl<'a> Setup<'a> {
 
     /// A fixed point's fuel and end positions: the rigid rotation about it.
     fn fixed_flight(&self, profile: &Profile) -> Result<Flight, PlanError> {
-        let (formation, distances) = (&self.formation, &self.distances);
-        let thrust = self.thrust();
-        let fuel_used: Vec<f64> = match self.model {
-            _ if thrust.is_some() => thrust
-                .expect("checked")
-                .constant_mass_fuel(self.uv, profile)
-                .map_err(|e| self.point_error(e))?,
-            FuelModel::Jgcd { .. } => {
-                let per_unit = profile.jgcd_fuel_per_unit();
-                (0..formation.len())
-                    .map(|i| per_unit * formation.burn[i] * distances[i])
-                    .collect()
-            }
-            // ACC eq. 8: f_i(t_f) = f_i(0) - 2 gamma t_w alpha_i, alpha_i = A M_i ||d_i|| (eq. 5).
-            _ => (0..formation.len())
-                .map(|i| 2.0 * profile.pulse_width * formation.burn[i] * distances[i] / self.rho)
-                .collect(),
-        };
+        let formation = &self.formation;
+        let fuel_used = self.constant_mass_fuel(profile)?;
         // With a dry mass the same profile burns less as the spacecraft lightens.
         let fuel_used: Vec<f64> = if self.spacecraft.iter().any(|s| s.dry_mass.is_some()) {
             (0..formation.len())
@@ -384,6 +365,29 @@ impl<'a> Setup<'a> {
         })
     }
 
+    /// Each spacecraft's fuel for `profile` at constant mass: the thrusters' allocation, JGCD
+    /// eq. 16 or ACC eq. 8.
+    fn constant_mass_fuel(&self, profile: &Profile) -> Result<Vec<f64>, PlanError> {
+        if let Some(t) = self.thrust() {
+            return t
+                .constant_mass_fuel(self.uv, profile)
+                .map_err(|e| self.allocation_error(e));
+        }
+        let (formation, distances) = (&self.formation, &self.distances);
+        Ok(match self.model {
+            FuelModel::Jgcd { .. } => {
+                let per_unit = profile.jgcd_fuel_per_unit();
+                (0..formation.len())
+                    .map(|i| per_unit * formation.burn[i] * distances[i])
+                    .collect()
+            }
+            // ACC eq. 8: f_i(t_f) = f_i(0) - 2 gamma t_w alpha_i, alpha_i = A M_i ||d_i|| (eq. 5).
+            _ => (0..formation.len())
+                .map(|i| 2.0 * profile.pulse_width * formation.burn[i] * distances[i] / self.rho)
+                .collect(),
+        })
+    }
+
     /// A thruster failure at the rotation point as the plan's error.
     fn thrust_error(&self, e: ThrustError) -> PlanError {
         match e {
@@ -400,12 +404,9 @@ impl<'a> Setup<'a> {
         }
     }
 
-    fn point_error(&self, e: PointError) -> PlanError {
-        match e {
-            PointError::Thrust(e) => self.thrust_error(e),
-            // The force left the set by round-off: as if the duration were a hair too short.
-            PointError::Allocation { .. } => self.too_short(self.rotation.duration),
-        }
+    /// The force left the set by round-off: as if the duration were a hair too short.
+    fn allocation_error(&self, _: AllocationError) -> PlanError {
+        self.too_short(self.rotation.duration)
     }
 
     /// A fixed point's timing and flight, or why the point cannot do the rotation.
@@ -612,12 +613,7 @@ fn optimise_thrust(
     let start = formation.centre_of_inverse_fuel_mass();
     let mut f = |uv: [f64; 2]| t.cost(uv, settings.cost, settings.mu);
     let (lo, hi) = scan_box(&formation.a, &formation.b);
-    let global = match settings.search {
-        Search::Global => true,
-        Search::Local => false,
-        Search::Auto => formation.len() <= GLOBAL_AUTO_MAX_SPACECRAFT,
-    };
-    if global {
+    if scans_globally(settings.search, formation.len()) {
         global_minimum(&mut f, lo, hi, start, tol)
     } else {
         nelder_mead_restarted(&mut f, start, 0.1 * scale, tol)
@@ -748,7 +744,7 @@ pub fn plan_fleet(
             },
             integration,
         )?;
-        attitude = UnitQuaternion::from_axis_angle(&rotation.axis, rotation.angle) * attitude;
+        attitude = plan.attitude_after();
         if index + 1 < rotations.len() {
             let next = moved.get_or_insert_with(|| spacecraft.to_vec());
             for (i, sc) in next.iter_mut().enumerate() {

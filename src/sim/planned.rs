@@ -107,6 +107,13 @@ pub struct ManeuverPlan {
     pub rotations: Vec<RotationPlan>,
 }
 
+impl RotationPlan {
+    /// The body frames when this rotation ends: its start's, turned by the rotation.
+    pub fn attitude_after(&self) -> UnitQuaternion<f64> {
+        UnitQuaternion::from_axis_angle(&self.rotation.axis, self.rotation.angle) * self.attitude
+    }
+}
+
 impl ManeuverPlan {
     /// The formation as rotation `r` of this plan starts it: the plan's spacecraft at its start
     /// positions with its initial fuel.

@@ -10,7 +10,7 @@
 use nalgebra::{UnitQuaternion, Vector3};
 
 use super::cost::{PlanarFormation, equalising_term_of};
-use super::model::{Cost, Spacecraft};
+use super::model::{Cost, Rotation, Spacecraft};
 use super::profile::{Profile, RootCase};
 use super::thruster_set::ThrusterSet;
 use super::thrusters::LpError;
@@ -355,26 +355,21 @@ pub struct ThrustRotation<'a> {
     duration: f64,
 }
 
-/// Why a rotation point cannot fly the rotation with thrusters.
-#[derive(Clone, Debug, PartialEq)]
-pub enum PointError {
-    Thrust(ThrustError),
-    /// Spacecraft `spacecraft`'s force left its thrusters' set along the way (round-off at the
-    /// boundary of the set).
-    Allocation {
-        spacecraft: usize,
-    },
+/// Spacecraft `spacecraft`'s force left its thrusters' set along the profile (round-off at the
+/// boundary of the set): no allocation gives it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AllocationError {
+    pub spacecraft: usize,
 }
 
 impl<'a> ThrustRotation<'a> {
-    /// The rotation of `spacecraft` (all with thrusters; in the plane of `formation`) by `angle`
-    /// in `duration`, the body frames turned by `attitude` from the scene's at its start.
-    pub fn new(
+    /// The rotation `rotation` of `spacecraft`, if they all have thrusters (in the plane of
+    /// `formation`), the body frames turned by `attitude` from the scene's at its start.
+    pub fn of(
         spacecraft: &'a [Spacecraft],
         formation: &'a PlanarFormation,
         attitude: UnitQuaternion<f64>,
-        angle: f64,
-        duration: f64,
+        rotation: &Rotation,
     ) -> Option<Self> {
         spacecraft
             .iter()
@@ -383,8 +378,8 @@ impl<'a> ThrustRotation<'a> {
                 spacecraft,
                 formation,
                 attitude,
-                angle,
-                duration,
+                angle: rotation.angle,
+                duration: rotation.duration,
             })
     }
 
@@ -422,34 +417,31 @@ impl<'a> ThrustRotation<'a> {
         &self,
         uv: [f64; 2],
         profile: &Profile,
-    ) -> Result<Vec<f64>, PointError> {
-        self.demands(uv)
+    ) -> Result<Vec<f64>, AllocationError> {
+        self.fuel_of(&self.demands(uv), profile)
+    }
+
+    /// [`ThrustRotation::constant_mass_fuel`] of demands already made.
+    fn fuel_of(&self, demands: &[Demand], profile: &Profile) -> Result<Vec<f64>, AllocationError> {
+        demands
             .iter()
             .enumerate()
             .map(|(i, d)| {
                 impulse(d, profile)
                     .map(|imp| self.spacecraft[i].gamma * imp.total())
-                    .map_err(|_| PointError::Allocation { spacecraft: i })
+                    .map_err(|_| AllocationError { spacecraft: i })
             })
-            .collect()
-    }
-
-    /// Each spacecraft's peak fraction of its capability at `uv` for `profile`.
-    pub fn capability_used(&self, uv: [f64; 2], profile: &Profile) -> Vec<f64> {
-        self.demands(uv)
-            .iter()
-            .map(|d| capability_used(d, profile))
             .collect()
     }
 
     /// J (eq. 2 or 3 with this fuel) at `uv`; infinite where the point cannot fly the rotation
     /// or a tank would run dry.
     pub fn cost(&self, uv: [f64; 2], cost: Cost, mu: f64) -> f64 {
-        let Ok(t) = self.timing(uv) else {
+        let demands = self.demands(uv);
+        let Ok(t) = timing(&demands, self.angle, self.duration) else {
             return f64::INFINITY;
         };
-        let profile = self.profile(&t);
-        let Ok(u) = self.constant_mass_fuel(uv, &profile) else {
+        let Ok(u) = self.fuel_of(&demands, &self.profile(&t)) else {
             return f64::INFINITY;
         };
         let mut squares = 0.0;

@@ -9,7 +9,9 @@
 
 use nalgebra::Vector3;
 
-use super::thrusters::{Allocation, LpError, Thruster, bounded_simplex_with_dual};
+use super::thrusters::{
+    Allocation, LpError, Thruster, bounded_simplex_with_dual, columns_and_bounds,
+};
 
 /// A face's support below this part of the thrusters' summed thrust is zero: no thruster pushes
 /// that way at all (a blocked side).
@@ -53,10 +55,7 @@ pub struct ThrusterSet {
 impl ThrusterSet {
     /// The set of `thrusters` (at least one).
     pub fn new(thrusters: Vec<Thruster>) -> Self {
-        let (columns, upper): (Vec<[f64; 3]>, Vec<f64>) = thrusters
-            .iter()
-            .map(|t| (<[f64; 3]>::from(t.direction.into_inner()), t.max_thrust))
-            .unzip();
+        let (columns, upper) = columns_and_bounds(&thrusters);
         let total = upper.iter().sum();
         let faces = face_normals(&thrusters)
             .into_iter()
@@ -102,9 +101,7 @@ impl ThrusterSet {
     /// Feasibility is the caller's (`capability_used` <= 1): outside the set this is no bound.
     pub fn least_thrust(&self, force: &Vector3<f64>) -> Result<(f64, Vector3<f64>), LpError> {
         if self.vertices.is_empty() {
-            let (u, y) =
-                bounded_simplex_with_dual(&self.columns, &self.upper, &self.ones, (*force).into())?;
-            return Ok((u.iter().sum(), Vector3::from(y)));
+            return self.least_thrust_by_simplex(force);
         }
         let f: [f64; 3] = (*force).into();
         let mut best = (f64::NEG_INFINITY, [0.0; 3]);
@@ -157,7 +154,7 @@ impl ThrusterSet {
     }
 }
 
-/// Every face normal of the thrusters' zonotope (with repeats): the unit cross products of
+/// Every face normal of the thrusters' zonotope, each once: the unit cross products of
 /// non-parallel pairs; where the directions span only a plane or a line, also the normals within
 /// it (the edges of the polygon, the ends of the segment) and across it.
 fn face_normals(thrusters: &[Thruster]) -> Vec<Vector3<f64>> {
@@ -180,15 +177,23 @@ fn face_normals(thrusters: &[Thruster]) -> Vec<Vector3<f64>> {
     if spans_space {
         return distinct(normals);
     }
-    // Within a plane (or along a line): the normals across it, then those of each direction
-    // within it.
+    distinct(flat_normals(&d, plane, normals))
+}
+
+/// The normals of a set of directions `d` within a plane (`plane`: its normal) or along a line
+/// (`plane` None), added to `normals`: across it, then those of each direction within it.
+fn flat_normals(
+    d: &[Vector3<f64>],
+    plane: Option<Vector3<f64>>,
+    mut normals: Vec<Vector3<f64>>,
+) -> Vec<Vector3<f64>> {
     let across = plane.unwrap_or_else(|| d[0].cross(&any_perpendicular(&d[0])).normalize());
     let sideways = across.cross(&d[0]).normalize();
     normals.extend([across, -across]);
     if plane.is_none() {
         normals.extend([sideways, -sideways, d[0], -d[0]]);
     } else {
-        for v in &d {
+        for v in d {
             let n = across.cross(v).normalize();
             normals.extend([n, -n]);
         }

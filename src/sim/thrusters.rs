@@ -82,7 +82,7 @@ pub fn capability_used(thrusters: &[Thruster], force: &Vector3<f64>) -> f64 {
 }
 
 /// The thrusters as the programme's columns (their directions) and upper bounds.
-fn columns_and_bounds(thrusters: &[Thruster]) -> (Vec<[f64; 3]>, Vec<f64>) {
+pub(super) fn columns_and_bounds(thrusters: &[Thruster]) -> (Vec<[f64; 3]>, Vec<f64>) {
     thrusters
         .iter()
         .map(|t| (<[f64; 3]>::from(t.direction.into_inner()), t.max_thrust))

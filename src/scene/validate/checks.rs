@@ -70,6 +70,19 @@ impl Validator<'_> {
         }
     }
 
+    /// `value` finite, > 0 and inside `span`: [`Validator::positive`]'s message, then
+    /// [`Validator::within`]'s.
+    pub(crate) fn positive_within(
+        &self,
+        field: &str,
+        value: f64,
+        unit: &str,
+        span: &Span,
+    ) -> Result<f64, SceneError> {
+        let value = self.positive(field, value, unit)?;
+        self.within(field, value, span)
+    }
+
     /// `value` (already finite and of the right sign) inside `span`, the range in which pivot
     /// computes correctly.
     pub(crate) fn within(&self, field: &str, value: f64, span: &Span) -> Result<f64, SceneError> {

@@ -75,10 +75,7 @@ impl Validator<'_> {
         duration_free: bool,
     ) -> Result<f64, SceneError> {
         match duration {
-            Some(d) => {
-                let field = format!("{at}.duration");
-                self.within(&field, self.positive(&field, d, "s")?, &DURATION_S)
-            }
+            Some(d) => self.positive_within(&format!("{at}.duration"), d, "s", &DURATION_S),
             None if duration_free => Ok(1.0),
             None => Err(self.err(
                 format!("{at}.duration"),

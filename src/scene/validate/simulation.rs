@@ -42,8 +42,7 @@ impl Validator<'_> {
         let control_period = match raw.control_period {
             None => DEFAULT_CONTROL_PERIOD_S,
             Some(p) => {
-                let p = self.positive("simulation.control_period", p, "s")?;
-                self.within("simulation.control_period", p, &CONTROL_PERIOD_S)?
+                self.positive_within("simulation.control_period", p, "s", &CONTROL_PERIOD_S)?
             }
         };
         Ok(SimulationSettings {

@@ -47,14 +47,13 @@ impl Validator<'_> {
                     ),
                 ));
             }
-            let max_thrust = self.positive(&field("max_thrust"), t.max_thrust, "N")?;
-            let max_thrust = self.within(&field("max_thrust"), max_thrust, &THRUST_N)?;
+            let max_thrust =
+                self.positive_within(&field("max_thrust"), t.max_thrust, "N", &THRUST_N)?;
             let minimum_impulse_bit = match t.minimum_impulse_bit {
                 None => None,
                 Some(bit) => {
                     let at = field("minimum_impulse_bit");
-                    let bit = self.positive(&at, bit, "N s")?;
-                    let bit = self.within(&at, bit, &IMPULSE_BIT_NS)?;
+                    let bit = self.positive_within(&at, bit, "N s", &IMPULSE_BIT_NS)?;
                     let most = max_thrust * control_period;
                     if bit > most {
                         return Err(self.err(

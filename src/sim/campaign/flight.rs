@@ -169,8 +169,7 @@ impl<'a> Flight<'a> {
             for (i, sc) in self.current.iter_mut().enumerate() {
                 sc.position = plan.end_positions[i];
             }
-            let turn = &plan.rotation;
-            self.attitude = UnitQuaternion::from_axis_angle(&turn.axis, turn.angle) * self.attitude;
+            self.attitude = plan.attitude_after();
         }
         // The next retarget is planned with the mass it starts with.
         for (sc, f) in self.current.iter_mut().zip(&r.fuel_after) {

@@ -172,8 +172,9 @@ struct Stage {
 /// brought back inside the set they can give (along its own direction) where it lies outside,
 /// split by the least-fuel allocation and turned back. Returns it and the summed thrust. With
 /// `truly` (each thruster's true direction) the split is the planned one, and the force what the
-/// misaligned thrusters give with it.
-#[inline]
+/// misaligned thrusters give with it. Kept out of line: inlined, its programme would crowd the
+/// step loop of every flight, with thrusters or not.
+#[inline(never)]
 fn through_thrusters(
     set: &ThrusterSet,
     body: &UnitQuaternion<f64>,
@@ -213,7 +214,9 @@ impl RotationRun<'_> {
     }
 
     #[inline(always)]
-    fn stage(&self, t: f64, phase_acceleration: f64, y: &[f64]) -> Stage {
+    /// The stage at `t`; the body frame only in a hooked step loop (a flight with thrusters is
+    /// hooked, so that the plain flight pays nothing for them).
+    fn stage<const HOOKED: bool>(&self, t: f64, phase_acceleration: f64, y: &[f64]) -> Stage {
         let z = self.axis.into_inner();
         Stage {
             z,
@@ -221,7 +224,7 @@ impl RotationRun<'_> {
             dw: z * phase_acceleration,
             r_r: State(y).point(),
             v_r: State(y).point_velocity(),
-            body: self.has_thrusters().then(|| {
+            body: (HOOKED && self.has_thrusters()).then(|| {
                 UnitQuaternion::from_axis_angle(&self.axis, self.profile.angle_at(t))
                     * self.attitude
             }),
@@ -236,6 +239,24 @@ impl RotationRun<'_> {
         let v = stage.w.cross(&rel);
         let a = stage.dw.cross(&rel) + stage.w.cross(&(v - stage.v_r));
         (v, a)
+    }
+
+    /// Spacecraft `sc`'s force `u` as its thrusters fixed in the body give it
+    /// ([`through_thrusters`]) and their summed thrust; `u` itself and None without thrusters.
+    #[inline(always)]
+    fn through_body(
+        sc: &Spacecraft,
+        stage: &Stage,
+        u: Vector3<f64>,
+        truly: Option<&[Vector3<f64>]>,
+    ) -> (Vector3<f64>, Option<f64>) {
+        match (&sc.thrusters, &stage.body) {
+            (Some(set), Some(body)) => {
+                let (u, summed) = through_thrusters(set, body, u, truly);
+                (u, Some(summed))
+            }
+            _ => (u, None),
+        }
     }
 
     /// Commanded thrust of spacecraft i (zero when empty) and the template's velocity. The
@@ -307,7 +328,7 @@ impl RotationRun<'_> {
         y: &[f64],
         dy: &mut [f64],
     ) {
-        let stage = self.stage(t, phase_acceleration, y);
+        let stage = self.stage::<HOOKED>(t, phase_acceleration, y);
         let mut dy = StateMut(dy);
         self.point_derivative(&stage, y, &mut dy);
         // One spacecraft at a time: the CPU overlaps their chains of square roots and divisions
@@ -340,12 +361,10 @@ impl RotationRun<'_> {
             sc.mass
         };
         let (u, v_ref) = self.thrust(stage, y, (i, mass), noise);
-        let (u, summed) = match (&sc.thrusters, &stage.body) {
-            (Some(set), Some(body)) => {
-                let (u, summed) = through_thrusters(set, body, u, truly);
-                (u, Some(summed))
-            }
-            _ => (u, None),
+        let (u, summed) = if HOOKED {
+            Self::through_body(sc, stage, u, truly)
+        } else {
+            (u, None)
         };
         dy.set_template(i, &v_ref);
         // The dynamics see the delivered thrust and the true mass.
@@ -385,12 +404,12 @@ impl RotationRun<'_> {
         if state.fuel(i) <= 0.0 {
             return 0.0;
         }
-        let norm = match self.norm {
-            // Thrusters burn their summed thrust (the least-fuel allocation).
-            _ if summed.is_some() => summed.unwrap_or(0.0),
+        // Thrusters burn their summed thrust (the least-fuel allocation).
+        let norm = match (summed, self.norm) {
+            (Some(summed), _) => summed,
             // The 2-norm needs no offset from the axis.
-            FuelNorm::Euclidean => u.norm(),
-            FuelNorm::AxialRadialTransverse => {
+            (None, FuelNorm::Euclidean) => u.norm(),
+            (None, FuelNorm::AxialRadialTransverse) => {
                 let rel = state.position(i) - stage.r_r;
                 thrust_norm(self.norm, u, &rel, &stage.z)
             }
@@ -400,16 +419,13 @@ impl RotationRun<'_> {
 
     fn sample(&self, t: f64, y: &[f64]) -> Sample {
         let n = self.spacecraft.len();
-        let stage = self.stage(t, self.profile.acceleration_at(t), y);
+        let stage = self.stage::<true>(t, self.profile.acceleration_at(t), y);
         let spacecraft = (0..n)
             .map(|i| {
                 let state = State(y);
                 let mass = self.spacecraft[i].mass_with(state.fuel(i));
                 let (thrust, _) = self.thrust(&stage, y, (i, mass), None);
-                let thrust = match (&self.spacecraft[i].thrusters, &stage.body) {
-                    (Some(set), Some(body)) => through_thrusters(set, body, thrust, None).0,
-                    _ => thrust,
-                };
+                let (thrust, _) = Self::through_body(&self.spacecraft[i], &stage, thrust, None);
                 SampleSpacecraft {
                     position: state.position(i),
                     velocity: state.velocity(i),
@@ -463,11 +479,11 @@ impl RotationRun<'_> {
         }
         let every = self.integration.sample_every.max(1);
         // A flight as planned runs a step loop compiled without the hooks' branches (nor a
-        // falling mass).
-
+        // falling mass, nor thrusters fixed in the body).
         let hooked = hooks.truth.is_some()
             || hooks.dynamics != Dynamics::Free
             || noise.is_some()
+            || self.has_thrusters()
             || self.spacecraft.iter().any(|s| s.dry_mass.is_some());
         for phase in phase_grid(&self.profile, self.integration.steps.max(3)) {
             let (p, knobs, noise, sink) = (&mut progress, (every, hooks), &mut noise, &mut sink);
