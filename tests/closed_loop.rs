@@ -23,6 +23,7 @@ fn options() -> SimulationOptions {
         },
         tracking_kp: None,
         tracking_kd: None,
+        control_period: None,
     }
 }
 

@@ -10,7 +10,7 @@ mod common;
 use common::*;
 use nalgebra::Vector3;
 use pivot::scene::Scene;
-use pivot::sim::closed_loop::simulate;
+use pivot::sim::closed_loop::{PulseCost, pulse_cost, simulate};
 use pivot::sim::model::{PlanSettings, Rotation, RotationPointChoice, Spacecraft, Strategy};
 
 /// Table 1 with a poor specific impulse (gamma 0.05 s/m) and 10 kg tanks, so that one rotation
@@ -65,6 +65,7 @@ fn the_closed_loop_integrates_the_falling_mass_to_the_rocket_equation() {
             integration: pivot::sim::engine::Integration::default(),
             tracking_kp: None,
             tracking_kd: None,
+            control_period: None,
         };
         let flown = simulate(&p, &options, &mut |_| {}).summary();
         for i in 0..4 {
@@ -523,4 +524,129 @@ fn the_thrusters_layer_draws_a_plume_at_each_firing_thruster() {
     let papers = Scene::load(&scene_path("default.toml")).unwrap();
     let tl = papers.timeline(papers.plan(&mut |_| {}).unwrap(), false);
     assert!(tl.info().thrusters.iter().all(Option::is_none));
+}
+
+/// The on/off scene with its control period and minimum impulse bit replaced.
+fn onoff(period: f64, bit: f64) -> Scene {
+    let text = std::fs::read_to_string(scene_path("hardware-onoff.toml")).unwrap();
+    let text = text
+        .replace(
+            "control_period = 10.0",
+            &format!("control_period = {period:?}"),
+        )
+        .replace(
+            "minimum_impulse_bit = 20e-6",
+            &format!("minimum_impulse_bit = {bit:?}"),
+        );
+    Scene::parse(&text, "onoff.toml").unwrap()
+}
+
+/// The flight of `scene` with its pulses and what they cost against the same throttled.
+fn pulsed_flight(scene: &Scene) -> (pivot::sim::closed_loop::SimulationResult, PulseCost) {
+    let p = scene.plan(&mut |_| {}).unwrap();
+    let options = scene.simulation_options();
+    let result = simulate(&p, &options, &mut |_| {});
+    let burnt: f64 = result.summary().iter().map(|s| s.fuel_used).sum();
+    let cost = pulse_cost(&p, &options, (burnt, result.max_tracking_error)).unwrap();
+    (result, cost)
+}
+
+#[test]
+fn pulses_fire_at_least_the_minimum_impulse_bit_and_track_the_plan_closely() {
+    let scene = onoff(10.0, 20e-6);
+    let (result, cost) = pulsed_flight(&scene);
+    let t = result.pulses;
+    assert!(t.fired > 10_000 && t.carried > 100, "{t:?}");
+    // Every pulse fired is at least the bit: 20 uN s at 350 uN.
+    assert!(t.shortest >= 20e-6 / 350e-6 - 1e-12, "{t:?}");
+    // The impulse is not lost: the pulses burn what the throttled flight burns, to 0.5 %,
+    // and stray centimetres where the throttled flight follows its reference to round-off.
+    assert!(cost.fuel_penalty_percent().abs() < 0.5, "{cost:?}");
+    assert!((1e-3..1.0).contains(&cost.max_tracking_error), "{cost:?}");
+    assert!(cost.throttled_max_tracking_error < 1e-6, "{cost:?}");
+    // The twin is exactly the scene flown without minimum impulse bits.
+    let text = std::fs::read_to_string(scene_path("hardware-onoff.toml")).unwrap();
+    let throttled = Scene::parse(
+        &text.replace("minimum_impulse_bit = 20e-6", ""),
+        "throttled.toml",
+    )
+    .unwrap();
+    let p = throttled.plan(&mut |_| {}).unwrap();
+    let flown = simulate(&p, &throttled.simulation_options(), &mut |_| {});
+    let burnt: f64 = flown.summary().iter().map(|s| s.fuel_used).sum();
+    assert_eq!(burnt, cost.throttled_fuel_used_total);
+    assert_eq!(flown.pulses.fired, 0);
+}
+
+#[test]
+fn a_shorter_control_period_tracks_closer_and_a_larger_bit_carries_more() {
+    let errors: Vec<f64> = [20.0, 10.0, 2.0]
+        .iter()
+        .map(|&p| pulsed_flight(&onoff(p, 1e-6)).1.max_tracking_error)
+        .collect();
+    // Start-aligned pulses stray by about the period's impulse times the period: linear in it.
+    assert!(
+        errors[0] > 1.5 * errors[1] && errors[1] > 3.0 * errors[2],
+        "{errors:?}"
+    );
+    let (small, _) = pulsed_flight(&onoff(10.0, 1e-6));
+    let (large, cost) = pulsed_flight(&onoff(10.0, 1e-3));
+    assert!(
+        large.pulses.carried > 2 * small.pulses.carried,
+        "{:?} {:?}",
+        large.pulses,
+        small.pulses
+    );
+    assert!(large.pulses.fired < small.pulses.fired);
+    assert!(large.pulses.shortest >= 1e-3 / 350e-6 - 1e-12);
+    // Carried, not lost: the fuel stays within a few percent of the throttled flight's.
+    assert!(cost.fuel_penalty_percent().abs() < 5.0, "{cost:?}");
+}
+
+#[test]
+fn the_monte_carlo_reports_the_pulses_cost_and_its_shards_keep_it() {
+    use pivot::report::merge::parse_shard;
+    use pivot::report::montecarlo::job_json;
+    let out = pivot(&[
+        "montecarlo",
+        scene_path("hardware-onoff.toml").to_str().unwrap(),
+        "--runs",
+        "4",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("on/off thrusters, the nominal run against the same throttled: fuel +"),
+        "{text}"
+    );
+    let out = pivot(&[
+        "montecarlo",
+        scene_path("hardware-onoff.toml").to_str().unwrap(),
+        "--runs",
+        "4",
+        "--shard",
+        "1/2",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let saved = String::from_utf8(out.stdout).unwrap();
+    let job = parse_shard("shard.json", &saved).unwrap();
+    let throttled = job.nominal_throttled.as_ref().unwrap();
+    assert!(throttled.fuel_used_total > 0.0);
+    let v = job_json(&job);
+    let p = &v["pulsed_thrust"];
+    assert_eq!(p["throttled_fuel_used_total"], throttled.fuel_used_total);
+    assert!(
+        p["fuel_penalty_percent"].as_f64().unwrap().abs() < 0.5,
+        "{p}"
+    );
+    assert!(p["max_tracking_error"].as_f64().unwrap() > 1e-3, "{p}");
 }

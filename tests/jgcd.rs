@@ -168,6 +168,7 @@ fn integrated_fuel(
         t0: 0.0,
         rotation_index: 0,
         attitude: nalgebra::UnitQuaternion::identity(),
+        control_period: None,
     };
     let out = run.run();
     (0..sc.len()).map(|i| fuel[i] - out.fuel[i]).collect()

@@ -175,6 +175,7 @@ fn an_unforced_hill_drift_follows_the_closed_form_cw_solution_over_one_orbit() {
         t0: 0.0,
         rotation_index: 0,
         attitude: nalgebra::UnitQuaternion::identity(),
+        control_period: None,
     };
     let hooks = Hooks {
         truth: None,

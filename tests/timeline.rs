@@ -116,6 +116,7 @@ fn a_simulation_snapshot_agrees_with_the_plan() {
         },
         tracking_kp: None,
         tracking_kd: None,
+        control_period: None,
     };
     let sim = simulate(&p, &opts, &mut |_| {});
     let plan_tl = plan_timeline(p);

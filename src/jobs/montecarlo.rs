@@ -17,6 +17,7 @@ use crate::report::montecarlo::{
 };
 use crate::scene::Scene;
 use crate::sim::engine::Dynamics;
+use crate::sim::engine::pulses::flies_pulses;
 use crate::sim::model::Model;
 use crate::sim::montecarlo::campaign::{
     CampaignFlights, fly_campaign_nominal_until, fly_campaign_runs,
@@ -147,6 +148,8 @@ impl MonteCarloJob {
             Dynamics::Free => nominal.clone(),
             Dynamics::Hill { .. } => fly_nominal(&plan, &options, Dynamics::Free),
         };
+        let nominal_throttled = flies_pulses(&plan.spacecraft)
+            .then(|| fly_nominal(&plan, &options.throttled(), spec.dynamics));
         progress.begin(Stage::Runs, Some(range.end - range.start));
         let tick = || progress.advance(1);
         let records = fly_runs(&plan, &options, spec, range.clone(), stop.flag(), &tick);
@@ -160,6 +163,7 @@ impl MonteCarloJob {
             records,
             nominal,
             nominal_free_space,
+            nominal_throttled,
             shard: None,
             compare,
         })

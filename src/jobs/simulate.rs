@@ -8,7 +8,12 @@ use super::plan::PlanJob;
 use super::progress::{Progress, Stage};
 use crate::report;
 use crate::scene::Scene;
-use crate::sim::closed_loop::simulate;
+use crate::sim::closed_loop::{SimulatedSpacecraft, pulse_cost, simulate};
+
+/// The fuel a flight burnt, all spacecraft together (kg).
+fn fuel_used_total(summary: &[SimulatedSpacecraft]) -> f64 {
+    summary.iter().map(|s| s.fuel_used).sum()
+}
 
 /// `pivot simulate`: the CSV and/or the JSON of the flight, written atomically; the summary
 /// text comes back. `--csv` alone streams (one sample held at a time).
@@ -43,11 +48,20 @@ impl SimulateJob {
                     run = Some(report::stream_simulation_csv(&plan, &options, tick, w)?);
                     Ok(())
                 })?;
-                run.map(|r| report::streamed_simulation_text(&r))
-                    .unwrap_or_default()
+                run.map(|mut r| {
+                    let flown = (fuel_used_total(&r.summary()), r.max_tracking_error);
+                    r.pulse_cost = pulse_cost(&plan, &options, flown);
+                    report::streamed_simulation_text(&r)
+                })
+                .unwrap_or_default()
             }
             _ => {
-                let result = simulate(&plan, &options, &mut |_| progress.advance(1));
+                let mut result = simulate(&plan, &options, &mut |_| progress.advance(1));
+                let flown = (
+                    fuel_used_total(&result.summary()),
+                    result.max_tracking_error,
+                );
+                result.pulse_cost = pulse_cost(&plan, &options, flown);
                 if let Some(p) = &self.csv {
                     write_atomic(p, |mut w| report::write_simulation_csv(&result, &mut w))?;
                 }

@@ -4,21 +4,15 @@
 use std::fmt::Write as _;
 
 use crate::sim::capability::{HardwareModel, relaxes_hardware, thrust_capability_used};
+use crate::sim::engine::pulses::flies_pulses;
 use crate::sim::plan::{ManeuverPlan, RotationPlan};
 
 /// The hardware model's line, under the plan's header (nothing for the papers' hardware).
 pub(super) fn hardware_line(s: &mut String, plan: &ManeuverPlan) {
     let model = HardwareModel::of(&plan.spacecraft);
     if !model.is_papers() {
-        let pulsed = plan.spacecraft.iter().any(|c| {
-            c.thrusters.as_ref().is_some_and(|t| {
-                t.thrusters()
-                    .iter()
-                    .any(|t| t.minimum_impulse_bit.is_some())
-            })
-        });
-        let note = if pulsed {
-            " (minimum impulse bits are checked, but every flight throttles the thrusters: pulses are not flown yet)"
+        let note = if flies_pulses(&plan.spacecraft) {
+            " (those with a minimum impulse bit planned throttled; the closed loop and the Monte Carlo fire their pulses)"
         } else {
             ""
         };

@@ -53,13 +53,23 @@ pub fn parse_shard(file: &str, text: &str) -> Result<MonteCarloResult, MergeErro
     };
     let header: JobHeader = serde_json::from_value(take("job")?).map_err(|e| bad(e.to_string()))?;
     let part: ShardPart = serde_json::from_value(take("shard")?).map_err(|e| bad(e.to_string()))?;
-    let [nominal, nominal_free_space]: [RunRecord; 2] =
+    // Two nominal runs, and a third with on/off thrusters: the same flown throttled.
+    let nominal_runs: Vec<RunRecord> =
         serde_json::from_value(take("nominal_runs")?).map_err(|e| bad(e.to_string()))?;
+    let mut runs = nominal_runs.into_iter();
+    let (Some(nominal), Some(nominal_free_space), nominal_throttled, None) =
+        (runs.next(), runs.next(), runs.next(), runs.next())
+    else {
+        return Err(bad(
+            "\"nominal_runs\" holds neither two runs nor three".into()
+        ));
+    };
     Ok(MonteCarloResult {
         header,
         records: part.records,
         nominal,
         nominal_free_space,
+        nominal_throttled,
         shard: Some((part.index, part.count)),
         compare: Vec::new(),
     })
@@ -100,7 +110,10 @@ fn check_same(
     let count = |j: &MonteCarloResult| j.shard.map_or(1, |s| s.1);
     let (a, b) = ((&first.header, count(first)), (&job.header, count(job)));
     check_header(file, first_file, a, b)?;
-    if first.nominal != job.nominal || first.nominal_free_space != job.nominal_free_space {
+    if first.nominal != job.nominal
+        || first.nominal_free_space != job.nominal_free_space
+        || first.nominal_throttled != job.nominal_throttled
+    {
         return Err(MergeError::Mismatch {
             file: file.to_string(),
             first: first_file.to_string(),

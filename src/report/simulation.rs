@@ -9,9 +9,10 @@ use serde::Serialize;
 use super::csv::csv_field;
 use super::plan_json::DryRows;
 use crate::sim::closed_loop::{
-    SimulatedSpacecraft, SimulationOptions, SimulationResult, StreamedRun, simulate_streaming,
+    PulseCost, SimulatedSpacecraft, SimulationOptions, SimulationResult, StreamedRun,
+    simulate_streaming,
 };
-use crate::sim::engine::{Sample, SampleSpacecraft};
+use crate::sim::engine::{PulseTally, Sample, SampleSpacecraft};
 use crate::sim::model::Model;
 use crate::sim::plan::ManeuverPlan;
 use crate::sim::snapshot::{Timeline, TimelineInfo};
@@ -20,23 +21,53 @@ use crate::sim::snapshot::{Timeline, TimelineInfo};
 pub fn simulation_text(result: &SimulationResult) -> String {
     let samples = result.timeline.samples().len();
     let duration = result.timeline.info().duration();
-    run_text(
+    let mut s = run_text(
         samples,
         duration,
         result.max_tracking_error,
         &result.summary(),
-    )
+    );
+    pulse_lines(&mut s, &result.pulses, result.pulse_cost.as_ref());
+    s
 }
 
 /// [`simulation_text`] of a run whose samples were streamed (the same text).
 pub fn streamed_simulation_text(run: &StreamedRun) -> String {
     let duration = run.info.duration();
-    run_text(
+    let mut s = run_text(
         run.samples,
         duration,
         run.max_tracking_error,
         &run.summary(),
-    )
+    );
+    pulse_lines(&mut s, &run.pulses, run.pulse_cost.as_ref());
+    s
+}
+
+/// The on/off thrusters' pulses and what they cost (nothing without them).
+fn pulse_lines(s: &mut String, tally: &PulseTally, cost: Option<&PulseCost>) {
+    let Some(c) = cost else {
+        return;
+    };
+    let shortest = match tally.fired {
+        0 => String::new(),
+        _ => format!(" (shortest {:.3} s)", tally.shortest),
+    };
+    let _ = writeln!(
+        s,
+        "  on/off thrusters: {} pulses fired{shortest}; {} times an impulse below the minimum bit waited for the next period",
+        tally.fired, tally.carried
+    );
+    let _ = writeln!(
+        s,
+        "  against the same flight throttled: fuel {:+.4e} kg ({:+.3} %: {:.9} against {:.9} kg), largest tracking error {:.3e} m against {:.3e} m",
+        c.fuel_penalty(),
+        c.fuel_penalty_percent(),
+        c.fuel_used_total,
+        c.throttled_fuel_used_total,
+        c.max_tracking_error,
+        c.throttled_max_tracking_error
+    );
 }
 
 fn run_text(samples: usize, duration: f64, error: f64, summary: &[SimulatedSpacecraft]) -> String {
@@ -162,6 +193,10 @@ pub fn write_simulation_json(
     let report = SimulationJson {
         max_tracking_error: result.max_tracking_error,
         model: info.model,
+        pulsed_thrust: result
+            .pulse_cost
+            .as_ref()
+            .map(|c| PulsedJson::of(&result.pulses, c)),
         ran_dry: DryRows(&result.dry),
         rotation_boundaries: &info.rotation_boundaries,
         samples: Samples(result.timeline.samples()),
@@ -186,12 +221,46 @@ pub fn write_simulation_json(
 struct SimulationJson<'a> {
     max_tracking_error: f64,
     model: Model,
+    /// With on/off thrusters only.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pulsed_thrust: Option<PulsedJson>,
     ran_dry: DryRows<'a>,
     rotation_boundaries: &'a [f64],
     samples: Samples<'a>,
     scene: &'a str,
     spacecraft: Vec<SimulatedRow<'a>>,
     spacecraft_names: &'a [String],
+}
+
+/// The pulses and their cost against the same flight throttled, its keys sorted.
+#[derive(Serialize)]
+struct PulsedJson {
+    fuel_penalty: f64,
+    fuel_penalty_percent: f64,
+    fuel_used_total: f64,
+    impulses_carried: usize,
+    max_tracking_error: f64,
+    pulses_fired: usize,
+    /// Null before the first pulse.
+    shortest_pulse: Option<f64>,
+    throttled_fuel_used_total: f64,
+    throttled_max_tracking_error: f64,
+}
+
+impl PulsedJson {
+    fn of(tally: &PulseTally, c: &PulseCost) -> Self {
+        PulsedJson {
+            fuel_penalty: c.fuel_penalty(),
+            fuel_penalty_percent: c.fuel_penalty_percent(),
+            fuel_used_total: c.fuel_used_total,
+            impulses_carried: tally.carried,
+            max_tracking_error: c.max_tracking_error,
+            pulses_fired: tally.fired,
+            shortest_pulse: (tally.fired > 0).then_some(tally.shortest),
+            throttled_fuel_used_total: c.throttled_fuel_used_total,
+            throttled_max_tracking_error: c.throttled_max_tracking_error,
+        }
+    }
 }
 
 /// A spacecraft's totals of a run, its keys sorted.

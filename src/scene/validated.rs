@@ -346,6 +346,7 @@ impl Scene {
             integration: self.simulation.integration,
             tracking_kp: self.simulation.tracking_kp,
             tracking_kd: self.simulation.tracking_kd,
+            control_period: Some(self.simulation.control_period),
         }
     }
 }

@@ -5,9 +5,10 @@
 use nalgebra::Vector3;
 use serde::Serialize;
 
+use super::engine::pulses::flies_pulses;
 use super::engine::{
-    DryEvent, Hooks, Integration, NoNoise, NoiseSource, PdGains, PointMotion, RotationOutcome,
-    RotationRun, Sample,
+    DryEvent, Hooks, Integration, NoNoise, NoiseSource, PdGains, PointMotion, PulseTally,
+    RotationOutcome, RotationRun, Sample,
 };
 use super::model::Model;
 use super::plan::{ManeuverPlan, RotationPlan, fuel_norm, point_gains};
@@ -21,6 +22,9 @@ pub struct SimulationOptions {
     /// Gains per rotation duration (None: `PdGains::tracking`).
     pub tracking_kp: Option<f64>,
     pub tracking_kd: Option<f64>,
+    /// The on/off thrusters' control period (s); None: every thruster throttles, as if none
+    /// had a minimum impulse bit.
+    pub control_period: Option<f64>,
 }
 
 /// The outcome of a closed-loop run.
@@ -31,6 +35,68 @@ pub struct SimulationResult {
     pub fuel_final: Vec<f64>,
     /// Largest distance of a spacecraft from its reference over the run (m).
     pub max_tracking_error: f64,
+    /// The pulses the on/off thrusters fired.
+    pub pulses: PulseTally,
+    /// With on/off thrusters, what their pulses cost against the same flight throttled.
+    pub pulse_cost: Option<PulseCost>,
+}
+
+/// What on/off thrusters cost: a flight with their pulses against the same flight with every
+/// thruster throttled (as the plan assumes).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PulseCost {
+    pub fuel_used_total: f64,
+    pub throttled_fuel_used_total: f64,
+    /// Largest distance of a spacecraft from its reference (m), as each flight's report gives it.
+    pub max_tracking_error: f64,
+    pub throttled_max_tracking_error: f64,
+}
+
+impl PulseCost {
+    /// The pulses' extra fuel (kg).
+    pub fn fuel_penalty(&self) -> f64 {
+        self.fuel_used_total - self.throttled_fuel_used_total
+    }
+
+    /// The extra fuel as a percentage of the throttled flight's (0 where that used none).
+    pub fn fuel_penalty_percent(&self) -> f64 {
+        match self.throttled_fuel_used_total > 0.0 {
+            true => 100.0 * self.fuel_penalty() / self.throttled_fuel_used_total,
+            false => 0.0,
+        }
+    }
+}
+
+/// The same options with every thruster throttled.
+impl SimulationOptions {
+    pub fn throttled(&self) -> Self {
+        SimulationOptions {
+            control_period: None,
+            ..*self
+        }
+    }
+}
+
+/// What the pulses of a flight that used `fuel_used_total` kg and strayed `max_tracking_error`
+/// m cost: the plan flown again throttled, its samples measured and dropped. None where no
+/// thruster is on or off, or the options throttle them all.
+pub fn pulse_cost(
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    (fuel_used_total, max_tracking_error): (f64, f64),
+) -> Option<PulseCost> {
+    if options.control_period.is_none() || !flies_pulses(&plan.spacecraft) {
+        return None;
+    }
+    let throttled = options.throttled();
+    let (end, error) = fly_sampled(plan, &throttled, &mut |_| {}, &mut |_| {});
+    let burnt = plan.spacecraft.iter().zip(&end.fuel).map(|(s, f)| s.fuel - f);
+    Some(PulseCost {
+        fuel_used_total,
+        throttled_fuel_used_total: burnt.sum(),
+        max_tracking_error,
+        throttled_max_tracking_error: error,
+    })
 }
 
 /// Per-spacecraft totals of a run, for reports.
@@ -85,6 +151,8 @@ pub fn simulate(
         fuel_initial: plan.spacecraft.iter().map(|s| s.fuel).collect(),
         fuel_final: end.fuel,
         max_tracking_error: max_err,
+        pulses: end.pulses,
+        pulse_cost: None,
     }
 }
 
@@ -98,6 +166,10 @@ pub struct StreamedRun {
     pub fuel_final: Vec<f64>,
     /// Largest distance of a spacecraft from its reference over the run (m).
     pub max_tracking_error: f64,
+    /// The pulses the on/off thrusters fired.
+    pub pulses: PulseTally,
+    /// With on/off thrusters, what their pulses cost against the same flight throttled.
+    pub pulse_cost: Option<PulseCost>,
 }
 
 impl StreamedRun {
@@ -135,6 +207,8 @@ pub fn simulate_streaming(
         fuel_initial: plan.spacecraft.iter().map(|s| s.fuel).collect(),
         fuel_final: end.fuel,
         max_tracking_error: max_err,
+        pulses: end.pulses,
+        pulse_cost: None,
     })
 }
 
@@ -194,6 +268,8 @@ pub struct FlightEnd {
     pub dry: Vec<DryEvent>,
     /// Per spacecraft, its largest distance from its reference at any step (m).
     pub worst_tracking: Vec<f64>,
+    /// The pulses the on/off thrusters fired.
+    pub pulses: PulseTally,
 }
 
 /// Flies the plan from `start` with `hooks` (truth, dynamics) and navigation noise, handing
@@ -228,6 +304,7 @@ pub fn fly_rotations_into<N: NoiseSource>(
     let mut fuel = start.fuel.clone();
     let mut point_state: Option<(Vector3<f64>, Vector3<f64>)> = None;
     let (mut dry, mut worst) = (Vec::new(), vec![0.0_f64; n]);
+    let mut pulses = PulseTally::none();
     for r in &plan.rotations {
         let tracking =
             PdGains::tracking(r.profile.duration).with(options.tracking_kp, options.tracking_kd);
@@ -250,6 +327,7 @@ pub fn fly_rotations_into<N: NoiseSource>(
             t0: r.start_time,
             rotation_index: r.index,
             attitude: r.attitude,
+            control_period: options.control_period,
         };
         let mut out = match sink.as_deref_mut() {
             Some(sink) => run.run_into(hooks, noise.as_deref_mut(), Some(&mut |x| sink(r, x))),
@@ -260,6 +338,7 @@ pub fn fly_rotations_into<N: NoiseSource>(
         fuel = std::mem::take(&mut out.fuel);
         point_state = Some((out.point, out.point_velocity));
         dry.append(&mut out.dry);
+        pulses.add(&out.pulses);
         worst
             .iter_mut()
             .zip(&out.worst_tracking)
@@ -272,6 +351,7 @@ pub fn fly_rotations_into<N: NoiseSource>(
         fuel,
         dry,
         worst_tracking: worst,
+        pulses,
     }
 }
 

@@ -531,6 +531,7 @@ impl<'a> Setup<'a> {
             t0: start_time,
             rotation_index: self.index,
             attitude: self.attitude,
+            control_period: None,
         };
         let out = run.run();
         Flight {

@@ -124,6 +124,10 @@ pub struct MonteCarloResult {
     pub records: Vec<RunRecord>,
     pub nominal: RunRecord,
     pub nominal_free_space: RunRecord,
+    /// With on/off thrusters, the nominal run flown with every thruster throttled (what the
+    /// pulses cost).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub nominal_throttled: Option<RunRecord>,
     pub shard: Option<(u64, u64)>,
     /// `--compare`: the same runs under each rotation-point choice (empty without it).
     #[serde(default)]

@@ -4,7 +4,8 @@
 use serde_json::{Value, json};
 
 use super::job::{CampaignMonteCarlo, CampaignShardPart, MonteCarloResult, ShardPart};
-use super::text::extra_fuel;
+use super::text::{extra_fuel, pulse_cost};
+use crate::sim::closed_loop::PulseCost;
 use crate::sim::montecarlo::campaign::LifetimeSummary;
 use crate::sim::montecarlo::{RunRecord, Stats, Summary, paired_difference};
 
@@ -68,6 +69,9 @@ pub fn job_json(job: &MonteCarloResult) -> Value {
         "extra_fuel_vs_free_space": extra_fuel(job),
         "job": h,
     });
+    if let (Some(c), Some(o)) = (pulse_cost(job), v.as_object_mut()) {
+        o.insert("pulsed_thrust".into(), pulsed_json(&c));
+    }
     if let (false, Some(o)) = (job.compare.is_empty(), v.as_object_mut()) {
         o.insert("compare".into(), compare_json(job));
     }
@@ -78,12 +82,23 @@ pub fn job_json(job: &MonteCarloResult) -> Value {
             records: job.records.clone(),
         };
         o.insert("shard".into(), json!(part));
-        o.insert(
-            "nominal_runs".into(),
-            json!([job.nominal, job.nominal_free_space]),
-        );
+        let mut nominal_runs = vec![&job.nominal, &job.nominal_free_space];
+        nominal_runs.extend(&job.nominal_throttled);
+        o.insert("nominal_runs".into(), json!(nominal_runs));
     }
     v
+}
+
+/// The nominal run's pulses against the same run throttled.
+fn pulsed_json(c: &PulseCost) -> Value {
+    json!({
+        "fuel_used_total": c.fuel_used_total,
+        "throttled_fuel_used_total": c.throttled_fuel_used_total,
+        "fuel_penalty": c.fuel_penalty(),
+        "fuel_penalty_percent": c.fuel_penalty_percent(),
+        "max_tracking_error": c.max_tracking_error,
+        "throttled_max_tracking_error": c.throttled_max_tracking_error,
+    })
 }
 
 /// Per choice: its summary and the paired difference of its total fuel against the scene's.

@@ -3,11 +3,25 @@
 use std::fmt::Write as _;
 
 use super::job::{CampaignMonteCarlo, MonteCarloResult};
-use crate::sim::montecarlo::{DynamicsKind, Stats, Summary, paired_difference};
+use crate::sim::closed_loop::PulseCost;
+use crate::sim::montecarlo::{DynamicsKind, RunRecord, Stats, Summary, paired_difference};
 
 /// The nominal run's fuel under the chosen dynamics less that in free space (kg).
 pub(super) fn extra_fuel(job: &MonteCarloResult) -> f64 {
     job.nominal.fuel_used_total - job.nominal_free_space.fuel_used_total
+}
+
+/// With on/off thrusters, the nominal run's pulses against the same run throttled: its fuel,
+/// and its largest tracking error over the spacecraft.
+pub(super) fn pulse_cost(job: &MonteCarloResult) -> Option<PulseCost> {
+    let throttled = job.nominal_throttled.as_ref()?;
+    let worst = |r: &RunRecord| r.max_tracking_error.iter().fold(0.0_f64, |a, &b| a.max(b));
+    Some(PulseCost {
+        fuel_used_total: job.nominal.fuel_used_total,
+        throttled_fuel_used_total: throttled.fuel_used_total,
+        max_tracking_error: worst(&job.nominal),
+        throttled_max_tracking_error: worst(throttled),
+    })
 }
 
 /// A number for the table: 4 significant digits, or a dash where there is none.
@@ -97,6 +111,16 @@ pub fn job_text(job: &MonteCarloResult) -> String {
         table_row(&mut out, &label, te, nom.max_tracking_error[i]);
     }
     dry_lines(&mut out, job, &s);
+    if let Some(c) = pulse_cost(job) {
+        let _ = writeln!(
+            out,
+            "on/off thrusters, the nominal run against the same throttled: fuel {:+.4e} kg ({:+.3} %), largest tracking error {:.3e} m against {:.3e} m",
+            c.fuel_penalty(),
+            c.fuel_penalty_percent(),
+            c.max_tracking_error,
+            c.throttled_max_tracking_error
+        );
+    }
     out
 }
 

@@ -3,10 +3,12 @@
 //! whole steps so that no step straddles a switch of phi''.
 //!
 //! [`integration`]: RK4, the fuel norms, samples and gains; [`hooks`]: what a Monte Carlo run
-//! adds (truth, dynamics, noise); `run`: one rotation flown.
+//! adds (truth, dynamics, noise); [`pulses`]: thrusters that are on or off; `run`: one rotation
+//! flown.
 
 pub mod hooks;
 pub mod integration;
+pub mod pulses;
 mod run;
 
 pub use hooks::{Dynamics, Hooks, NoNoise, NoiseSource, Truth};
@@ -14,5 +16,6 @@ pub use integration::{
     DryEvent, FuelNorm, Integration, PdGains, PointMotion, Sample, SampleSpacecraft,
     centre_of_unavailable_fuel, phase_grid, rigid_reference, rk4_step, thrust_norm,
 };
+pub use pulses::PulseTally;
 pub(crate) use run::layout;
 pub use run::{RotationOutcome, RotationRun};

@@ -8,6 +8,7 @@ use super::integration::{
     DryEvent, FuelNorm, Integration, PdGains, PointMotion, Sample, SampleSpacecraft, phase_grid,
     rk4_step, thrust_norm,
 };
+use super::pulses::{PulseTally, Pulses};
 use crate::sim::model::Spacecraft;
 use crate::sim::profile::Profile;
 use crate::sim::snapshot::Phase;
@@ -39,6 +40,8 @@ pub struct RotationRun<'a> {
     /// The body frames turned from the scene's at the rotation's start (thrusters fixed in the
     /// body turn with the planned attitude).
     pub attitude: UnitQuaternion<f64>,
+    /// With tracking, the on/off thrusters' control period (s); None: every thruster throttles.
+    pub control_period: Option<f64>,
 }
 
 /// What an integrated rotation left behind.
@@ -53,6 +56,8 @@ pub struct RotationOutcome {
     /// Per spacecraft, the largest distance from its reference at the end of any step (m); 0
     /// without tracking, where each spacecraft flies its reference.
     pub worst_tracking: Vec<f64>,
+    /// The pulses the on/off thrusters fired.
+    pub pulses: PulseTally,
 }
 
 /// The integration state's layout: the rotation point's position r_R and velocity v_R, then per
@@ -181,25 +186,48 @@ fn through_thrusters(
     u: Vector3<f64>,
     truly: Option<&[Vector3<f64>]>,
 ) -> (Vector3<f64>, f64) {
-    let mut f = body.inverse_transform_vector(&u);
-    let used = set.capability_used(&f);
-    if used > 1.0 {
-        // Just inside the boundary, so that round-off keeps the programme feasible.
-        f *= (1.0 - 1e-12) / used;
-    }
+    let f = within_set(set, body, u);
     match truly {
         None => match set.least_thrust(&f) {
             Ok((total, _)) => (body.transform_vector(&f), total),
             Err(_) => (Vector3::zeros(), 0.0),
         },
         Some(directions) => match set.allocate(&f) {
-            Ok(a) => {
-                let given: Vector3<f64> =
-                    a.thrusts.iter().zip(directions).map(|(u, d)| d * *u).sum();
-                (body.transform_vector(&given), a.total)
-            }
+            Ok(a) => given(body, &a.thrusts, directions.iter().copied()),
             Err(_) => (Vector3::zeros(), 0.0),
         },
+    }
+}
+
+/// The force `u` (scene frame) in the body frame, brought back inside the thrusters' set along
+/// its own direction where it lies outside.
+fn within_set(set: &ThrusterSet, body: &UnitQuaternion<f64>, u: Vector3<f64>) -> Vector3<f64> {
+    let f = body.inverse_transform_vector(&u);
+    let used = set.capability_used(&f);
+    if used > 1.0 {
+        // Just inside the boundary, so that round-off keeps the programme feasible.
+        f * ((1.0 - 1e-12) / used)
+    } else {
+        f
+    }
+}
+
+/// The force (scene frame) and summed thrust of `thrusts` along body `directions`.
+fn given(
+    body: &UnitQuaternion<f64>,
+    thrusts: &[f64],
+    directions: impl IntoIterator<Item = Vector3<f64>>,
+) -> (Vector3<f64>, f64) {
+    let force: Vector3<f64> = thrusts.iter().zip(directions).map(|(u, d)| d * *u).sum();
+    (body.transform_vector(&force), thrusts.iter().sum())
+}
+
+/// The least-fuel thrusts of the set for the force `u` (scene frame), brought inside the set;
+/// none where the programme fails.
+fn allocated(set: &ThrusterSet, body: &UnitQuaternion<f64>, u: Vector3<f64>) -> Vec<f64> {
+    match set.allocate(&within_set(set, body, u)) {
+        Ok(a) => a.thrusts,
+        Err(_) => vec![0.0; set.thrusters().len()],
     }
 }
 
@@ -257,6 +285,52 @@ impl RotationRun<'_> {
             }
             _ => (u, None),
         }
+    }
+
+    /// Spacecraft `sc`'s force and summed thrust from its valves' mean thrusts over the step,
+    /// along its thrusters' true directions where they are drawn (zero once the tank is empty).
+    #[inline(never)]
+    fn pulsed(
+        sc: &Spacecraft,
+        stage: &Stage,
+        means: &[f64],
+        truly: Option<&[Vector3<f64>]>,
+        fuel: f64,
+    ) -> (Vector3<f64>, Option<f64>) {
+        let (Some(set), Some(body), true) = (&sc.thrusters, &stage.body, fuel > 0.0) else {
+            return (Vector3::zeros(), Some(0.0));
+        };
+        let (u, summed) = match truly {
+            Some(directions) => given(body, means, directions.iter().copied()),
+            None => given(
+                body,
+                means,
+                set.thrusters().iter().map(|t| t.direction.into_inner()),
+            ),
+        };
+        (u, Some(summed))
+    }
+
+    /// The controller's decision at the step from `t` (steps of `dt`): each spacecraft with
+    /// valves turns its commanded force, allocated, into the period's pulses.
+    fn decide_pulses(
+        &self,
+        pulses: &mut Pulses,
+        (t, dt): (f64, f64),
+        phase_acceleration: f64,
+        (y, noise): (&[f64], &[Draw]),
+    ) {
+        let stage = self.stage::<true>(t, phase_acceleration, y);
+        for (i, sc) in self.spacecraft.iter().enumerate() {
+            let (Some(set), Some(body), true) = (&sc.thrusters, &stage.body, pulses.has_valves(i))
+            else {
+                continue;
+            };
+            let mass = sc.mass_with(State(y).fuel(i));
+            let (u, _) = self.thrust(&stage, y, (i, mass), noise.get(i));
+            pulses.decide(i, set.thrusters(), &allocated(set, body, u), (t, dt));
+        }
+        pulses.decided(t, dt);
     }
 
     /// Commanded thrust of spacecraft i (zero when empty) and the template's velocity. The
@@ -361,10 +435,10 @@ impl RotationRun<'_> {
             sc.mass
         };
         let (u, v_ref) = self.thrust(stage, y, (i, mass), noise);
-        let (u, summed) = if HOOKED {
-            Self::through_body(sc, stage, u, truly)
-        } else {
-            (u, None)
+        let (u, summed) = match (HOOKED, step.pulses_of(i)) {
+            (false, _) => (u, None),
+            (true, None) => Self::through_body(sc, stage, u, truly),
+            (true, Some(means)) => Self::pulsed(sc, stage, means, truly, state.fuel(i)),
         };
         dy.set_template(i, &v_ref);
         // The dynamics see the delivered thrust and the true mass.
@@ -417,15 +491,19 @@ impl RotationRun<'_> {
         -self.spacecraft[i].gamma * burn * norm
     }
 
-    fn sample(&self, t: f64, y: &[f64]) -> Sample {
+    /// The sample at `t`; a spacecraft with valves shows the mean thrust of the step just flown.
+    fn sample(&self, t: f64, y: &[f64], pulses: Option<&Pulses>) -> Sample {
         let n = self.spacecraft.len();
         let stage = self.stage::<true>(t, self.profile.acceleration_at(t), y);
         let spacecraft = (0..n)
             .map(|i| {
-                let state = State(y);
-                let mass = self.spacecraft[i].mass_with(state.fuel(i));
+                let (state, sc) = (State(y), &self.spacecraft[i]);
+                let mass = sc.mass_with(state.fuel(i));
                 let (thrust, _) = self.thrust(&stage, y, (i, mass), None);
-                let (thrust, _) = Self::through_body(&self.spacecraft[i], &stage, thrust, None);
+                let (thrust, _) = match pulses.and_then(|p| p.means(i)) {
+                    Some(means) => Self::pulsed(sc, &stage, means, None, state.fuel(i)),
+                    None => Self::through_body(sc, &stage, thrust, None),
+                };
                 SampleSpacecraft {
                     position: state.position(i),
                     velocity: state.velocity(i),
@@ -514,7 +592,7 @@ impl RotationRun<'_> {
             *start.fuel_mut(i) = self.fuel[i];
         }
         let samples = if record {
-            vec![self.sample(0.0, &y)]
+            vec![self.sample(0.0, &y, None)]
         } else {
             Vec::new()
         };
@@ -529,6 +607,10 @@ impl RotationRun<'_> {
             worst: vec![0.0; n],
             noise: Vec::new(),
             count: 0,
+            pulses: self
+                .tracking
+                .and(self.control_period)
+                .and_then(|period| Pulses::new(self.spacecraft, period)),
         }
     }
 
@@ -555,11 +637,18 @@ impl RotationRun<'_> {
             for (i, b) in p.before.iter_mut().enumerate() {
                 *b = State(&p.y).fuel(i);
             }
+            if let Some(pulses) = p.pulses.as_mut().filter(|_| HOOKED) {
+                if pulses.decides_at(t, dt) {
+                    self.decide_pulses(pulses, (t, dt), phase_acceleration, (&p.y, &p.noise));
+                }
+                pulses.step(t, dt);
+            }
             let step = StepInputs::<HOOKED> {
                 truth: hooks.truth,
                 thrusters: hooks.thrusters,
                 dynamics: hooks.dynamics,
                 noise: &p.noise,
+                pulses: p.pulses.as_ref(),
             };
             let mut f = |t: f64, y: &[f64], dy: &mut [f64]| {
                 self.derivative(t, phase_acceleration, &step, y, dy)
@@ -573,7 +662,7 @@ impl RotationRun<'_> {
             p.count += 1;
             let last = k + 1 == steps;
             if p.record && (p.count.is_multiple_of(every) || last) {
-                p.samples.push(self.sample(t + dt, &p.y));
+                p.samples.push(self.sample(t + dt, &p.y, p.pulses.as_ref()));
                 if let Some(sink) = sink.as_deref_mut() {
                     let held = p.samples.len() - 1;
                     p.samples.drain(..held).for_each(&mut *sink);
@@ -628,6 +717,7 @@ impl RotationRun<'_> {
             point: end.point(),
             point_velocity: end.point_velocity(),
             worst_tracking: p.worst.iter().map(|w| w.sqrt()).collect(),
+            pulses: p.pulses.map_or_else(PulseTally::none, |p| p.tally),
         }
     }
 }
@@ -635,7 +725,7 @@ impl RotationRun<'_> {
 /// What `RotationRun::run` carries from step to step: the state and RK4's scratch, the samples
 /// and dry events so far, which tanks are empty, each tank's fuel before the current step, and
 /// the steps taken; whether samples are kept, each spacecraft's largest squared distance from its
-/// reference so far, and this step's navigation noise (empty without noise).
+/// reference so far, this step's navigation noise (empty without noise) and the valves.
 struct Progress {
     y: Vec<f64>,
     scratch: [Vec<f64>; 5],
@@ -647,6 +737,8 @@ struct Progress {
     worst: Vec<f64>,
     noise: Vec<(Vector3<f64>, Vector3<f64>)>,
     count: usize,
+    /// The on/off thrusters' valves (None: every thruster throttles).
+    pulses: Option<Pulses>,
 }
 
 /// What the derivative reads besides the state. Without `HOOKED` it reads none of it: every
@@ -656,6 +748,7 @@ struct StepInputs<'a, const HOOKED: bool> {
     thrusters: Option<&'a [Vec<Vector3<f64>>]>,
     dynamics: Dynamics,
     noise: &'a [Draw],
+    pulses: Option<&'a Pulses>,
 }
 
 /// One spacecraft's position and velocity noise for a step.
@@ -669,6 +762,15 @@ impl<const HOOKED: bool> StepInputs<'_, HOOKED> {
             return (None, None, Dynamics::Free);
         }
         (self.truth.map(|t| &t[i]), self.noise.get(i), self.dynamics)
+    }
+
+    /// Spacecraft i's valves' mean thrusts over the step, where it has valves.
+    #[inline(always)]
+    fn pulses_of(&self, i: usize) -> Option<&[f64]> {
+        if !HOOKED {
+            return None;
+        }
+        self.pulses.and_then(|p| p.means(i))
     }
 
     /// Spacecraft i's true thruster directions, where they are drawn.

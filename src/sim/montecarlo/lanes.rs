@@ -194,6 +194,8 @@ impl Carry {
             fuel: self.fuel.iter().map(|f| f.0[l]).collect(),
             dry: self.dry[l].clone(),
             worst_tracking: self.worst.iter().map(|w| w.0[l].sqrt()).collect(),
+            // The lanes fly no thrusters (a scene with them runs on the scalar engine).
+            pulses: crate::sim::engine::PulseTally::none(),
         }
     }
 }
