@@ -146,3 +146,24 @@ fn a_falling_mass_gives_the_bits_of_a_run_alone() {
     options.integration.steps = 2000;
     assert_batches_equal_alone(&plan, &options, &rocket.montecarlo, 0, 9);
 }
+
+#[test]
+fn on_off_thrusters_give_the_bits_of_a_run_alone() {
+    // Every dispersion, each thruster misaligned on its own; the valves decided lane by lane.
+    batched_equals_alone("hardware-onoff.toml", None, 0, 11);
+    // With dry masses: the controller's mass falls with its fuel gauge.
+    let text = std::fs::read_to_string(common::scene_path("hardware-onoff.toml")).unwrap();
+    let text = ["200.0", "100.0", "50.0"].iter().fold(text, |t, m| {
+        t.replace(&format!("\nmass = {m}"), &format!("\ndry_mass = {m}"))
+    });
+    let scene = Scene::parse(&text, "onoff-rocket.toml").unwrap();
+    let plan = scene.plan(&mut |_| {}).unwrap();
+    let mut options = scene.simulation_options();
+    options.integration.steps = 2000;
+    assert!(pivot::sim::montecarlo::flies_in_lanes(&plan, &options));
+    assert!(!pivot::sim::montecarlo::flies_in_lanes(
+        &plan,
+        &options.throttled()
+    ));
+    assert_batches_equal_alone(&plan, &options, &scene.montecarlo, 0, 9);
+}

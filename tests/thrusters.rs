@@ -457,3 +457,56 @@ fn the_duals_vertices_give_the_simplexs_least_thrust() {
     }
     assert_eq!(compared, 6000);
 }
+
+#[test]
+fn the_split_from_the_duals_vertex_is_the_simplexs_least_sum() {
+    let mut rng = Lcg(0x5eed_0006);
+    let (mut by_dual, mut all) = (0, 0);
+    for case in 0..300 {
+        let n = 3 + case % 12;
+        let mut thrusters: Vec<Thruster> = (0..n)
+            .map(|_| thruster(random_unit(&mut rng), rng.range(1e-4, 1e-3)))
+            .collect();
+        // Every fourth set the box of six along the axes: its forces on an axis are degenerate.
+        if case % 4 == 0 {
+            thrusters = six([Vector3::x(), Vector3::y(), Vector3::z()], 5e-4);
+        }
+        let set = ThrusterSet::new(thrusters.clone());
+        for k in 0..20 {
+            let mut force: Vector3<f64> = thrusters
+                .iter()
+                .map(|t| t.direction.into_inner() * rng.range(0.0, t.max_thrust))
+                .sum();
+            if k % 5 == 0 {
+                force.y = 0.0;
+            }
+            let Ok(simplex) = allocate(&thrusters, &force) else {
+                continue;
+            };
+            all += 1;
+            let Some(a) = set.allocate_by_dual(&force) else {
+                continue;
+            };
+            by_dual += 1;
+            assert!(
+                (a.total - simplex.total).abs() <= 1e-11 * simplex.total.max(1e-9),
+                "case {case}: {} {}",
+                a.total,
+                simplex.total
+            );
+            let given: Vector3<f64> = (0..thrusters.len())
+                .map(|j| thrusters[j].direction.into_inner() * a.thrusts[j])
+                .sum();
+            assert!(
+                (given - force).norm() <= 1e-11 * force.norm().max(1e-9),
+                "case {case}"
+            );
+            for (u, t) in a.thrusts.iter().zip(&thrusters) {
+                assert!((0.0..=t.max_thrust).contains(u));
+            }
+            assert_eq!(set.allocate(&force).unwrap(), a);
+        }
+    }
+    // The vertex decides nearly every split; the simplex the degenerate rest.
+    assert!(all > 5000 && by_dual * 10 > all * 9, "{by_dual} of {all}");
+}

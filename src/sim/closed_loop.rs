@@ -90,7 +90,11 @@ pub fn pulse_cost(
     }
     let throttled = options.throttled();
     let (end, error) = fly_sampled(plan, &throttled, &mut |_| {}, &mut |_| {});
-    let burnt = plan.spacecraft.iter().zip(&end.fuel).map(|(s, f)| s.fuel - f);
+    let burnt = plan
+        .spacecraft
+        .iter()
+        .zip(&end.fuel)
+        .map(|(s, f)| s.fuel - f);
     Some(PulseCost {
         fuel_used_total,
         throttled_fuel_used_total: burnt.sum(),

@@ -17,6 +17,10 @@ use super::thrusters::{
 /// that way at all (a blocked side).
 const BLOCKED: f64 = 1e-12;
 
+/// A thruster whose direction's dot product with a dual vertex is within this of 1 lies on
+/// the vertex's plane (the vertices are solved from three planes: round-off is ~1e-15).
+const ON_PLANE: f64 = 1e-9;
+
 /// Directions whose cross product is shorter than this are parallel.
 const PARALLEL: f64 = 1e-9;
 
@@ -100,18 +104,10 @@ impl ThrusterSet {
     /// pieces cut by the planes `y . d_j = 1`, so its maximum lies where three of them meet.
     /// Feasibility is the caller's (`capability_used` <= 1): outside the set this is no bound.
     pub fn least_thrust(&self, force: &Vector3<f64>) -> Result<(f64, Vector3<f64>), LpError> {
-        if self.vertices.is_empty() {
-            return self.least_thrust_by_simplex(force);
+        match self.best_vertex(force) {
+            Some((value, y)) => Ok((value.max(0.0), Vector3::from(y))),
+            None => self.least_thrust_by_simplex(force),
         }
-        let f: [f64; 3] = (*force).into();
-        let mut best = (f64::NEG_INFINITY, [0.0; 3]);
-        for (y, h) in &self.vertices {
-            let value = y[0] * f[0] + y[1] * f[1] + y[2] * f[2] - h;
-            if value > best.0 {
-                best = (value, *y);
-            }
-        }
-        Ok((best.0.max(0.0), Vector3::from(best.1)))
     }
 
     /// The least summed thrust by the simplex method, whatever the set's size.
@@ -124,8 +120,72 @@ impl ThrusterSet {
         Ok((u.iter().sum(), Vector3::from(y)))
     }
 
-    /// The least-fuel thrust of each thruster for `force`.
+    /// The least-fuel thrust of each thruster for `force`: from the dual's best vertex where it
+    /// fixes the split ([`ThrusterSet::allocate_by_dual`]), else by the simplex method.
     pub fn allocate(&self, force: &Vector3<f64>) -> Result<Allocation, LpError> {
+        if let Some(a) = self.allocate_by_dual(force) {
+            return Ok(a);
+        }
+        self.allocate_by_simplex(force)
+    }
+
+    /// The split by complementary slackness at the dual's best vertex `y`: a thruster with
+    /// `y . d_j > 1` at its largest thrust, one with `y . d_j < 1` off, and the three on the
+    /// vertex's planes (`y . d_j = 1`) solved for the rest of the force. A split so found within
+    /// the bounds is optimal (it and `y` meet the optimality conditions of the programme); None
+    /// where it is not, or where the vertex lies on more or fewer than three planes (a
+    /// degenerate vertex): the simplex decides those. About ten times faster than the simplex
+    /// for six thrusters, without allocating its tableau.
+    pub fn allocate_by_dual(&self, force: &Vector3<f64>) -> Option<Allocation> {
+        let (_, y) = self.best_vertex(force)?;
+        let y = Vector3::from(y);
+        let mut thrusts = vec![0.0; self.thrusters.len()];
+        let (mut rest, mut on, mut count) = (*force, [0usize; 3], 0);
+        for (j, t) in self.thrusters.iter().enumerate() {
+            let slope = y.dot(&t.direction);
+            if (slope - 1.0).abs() <= ON_PLANE {
+                *on.get_mut(count)? = j;
+                count += 1;
+            } else if slope > 1.0 {
+                thrusts[j] = t.max_thrust;
+                rest -= t.direction.into_inner() * t.max_thrust;
+            }
+        }
+        let d = |k: usize| self.thrusters[on[k]].direction.into_inner();
+        let u = nalgebra::Matrix3::from_columns(&[d(0), d(1), d(2)])
+            .lu()
+            .solve(&rest)
+            .filter(|_| count == 3)?;
+        for (k, &j) in on.iter().enumerate() {
+            let most = self.thrusters[j].max_thrust;
+            let slack = 1e-9 * most;
+            if !(-slack..=most + slack).contains(&u[k]) {
+                return None;
+            }
+            thrusts[j] = u[k].clamp(0.0, most);
+        }
+        Some(Allocation {
+            total: thrusts.iter().sum(),
+            thrusts,
+        })
+    }
+
+    /// The dual vertex that gives the least summed thrust of `force`, and that sum (None
+    /// without vertices: a large or flat set).
+    fn best_vertex(&self, force: &Vector3<f64>) -> Option<(f64, [f64; 3])> {
+        let f: [f64; 3] = (*force).into();
+        let mut best = (f64::NEG_INFINITY, [0.0; 3]);
+        for (y, h) in &self.vertices {
+            let value = y[0] * f[0] + y[1] * f[1] + y[2] * f[2] - h;
+            if value > best.0 {
+                best = (value, *y);
+            }
+        }
+        (!self.vertices.is_empty()).then_some(best)
+    }
+
+    /// The least-fuel thrust of each thruster for `force`, by the simplex method.
+    pub fn allocate_by_simplex(&self, force: &Vector3<f64>) -> Result<Allocation, LpError> {
         let (thrusts, _) =
             bounded_simplex_with_dual(&self.columns, &self.upper, &self.ones, (*force).into())?;
         Ok(Allocation {

@@ -6,11 +6,13 @@
 //! adds (truth, dynamics, noise); [`pulses`]: thrusters that are on or off; `run`: one rotation
 //! flown.
 
+mod body;
 pub mod hooks;
 pub mod integration;
 pub mod pulses;
 mod run;
 
+pub(crate) use body::{Body, allocated};
 pub use hooks::{Dynamics, Hooks, NoNoise, NoiseSource, Truth};
 pub use integration::{
     DryEvent, FuelNorm, Integration, PdGains, PointMotion, Sample, SampleSpacecraft,

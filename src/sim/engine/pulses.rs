@@ -8,6 +8,8 @@
 //! step times its thrust, over the step): the impulse of every pulse is exact, and a pulse that
 //! ends inside a step moves the spacecraft by at most a step's share of it.
 
+use nalgebra::Vector3;
+
 use crate::sim::model::Spacecraft;
 use crate::sim::thrusters::Thruster;
 
@@ -57,14 +59,18 @@ impl Valve {
 }
 
 /// The valves of every spacecraft with on/off thrusters, and when the controller next decides.
-pub(super) struct Pulses {
+pub(crate) struct Pulses {
     period: f64,
     /// Local time of the next decision.
     next: f64,
     /// Per spacecraft its valves (None: its thrusters throttle, commanded at every stage).
     valves: Vec<Option<Vec<Valve>>>,
+    /// Per spacecraft, the body directions its thrusters truly push along.
+    directions: Vec<Vec<Vector3<f64>>>,
     /// Per spacecraft, each thruster's mean thrust over the current step (N).
     means: Vec<Vec<f64>>,
+    /// Per spacecraft, the current step's mean force (body frame, N) and summed thrust (N).
+    forces: Vec<(Vector3<f64>, f64)>,
     pub tally: PulseTally,
 }
 
@@ -81,10 +87,15 @@ pub fn flies_pulses(spacecraft: &[Spacecraft]) -> bool {
 }
 
 impl Pulses {
-    /// The valves of `spacecraft` decided every `period` seconds; None where no thruster is on
-    /// or off. A spacecraft with one on/off thruster is controlled in periods as a whole: its
-    /// throttled thrusters hold their allocated thrust through the period.
-    pub fn new(spacecraft: &[Spacecraft], period: f64) -> Option<Self> {
+    /// The valves of `spacecraft` decided every `period` seconds, their thrusters pushing along
+    /// `truly` (per spacecraft, each thruster's true direction; None: as built); None where no
+    /// thruster is on or off. A spacecraft with one on/off thruster is controlled in periods as
+    /// a whole: its throttled thrusters hold their allocated thrust through the period.
+    pub fn new(
+        spacecraft: &[Spacecraft],
+        period: f64,
+        truly: Option<&[Vec<Vector3<f64>>]>,
+    ) -> Option<Self> {
         let valves: Vec<Option<Vec<Valve>>> = spacecraft
             .iter()
             .map(|s| {
@@ -92,9 +103,20 @@ impl Pulses {
                 pulsed(set.thrusters()).then(|| vec![Valve::default(); set.thrusters().len()])
             })
             .collect();
+        let directions = spacecraft
+            .iter()
+            .enumerate()
+            .map(|(i, s)| match (truly, &s.thrusters) {
+                (Some(t), _) => t[i].clone(),
+                (None, Some(set)) => set.thrusters().iter().map(|t| *t.direction).collect(),
+                (None, None) => Vec::new(),
+            })
+            .collect();
         valves.iter().any(Option::is_some).then(|| Pulses {
             period,
             next: 0.0,
+            directions,
+            forces: vec![(Vector3::zeros(), 0.0); spacecraft.len()],
             means: valves
                 .iter()
                 .map(|v| vec![0.0; v.as_ref().map_or(0, Vec::len)])
@@ -164,20 +186,35 @@ impl Pulses {
         steps * dt
     }
 
-    /// Each valve's mean thrust over the step [t, t + dt].
+    /// Each valve's mean thrust over the step [t, t + dt], and each spacecraft's force.
     pub fn step(&mut self, t: f64, dt: f64) {
-        for (valves, means) in self.valves.iter().zip(self.means.iter_mut()) {
+        let each = self
+            .valves
+            .iter()
+            .zip(&mut self.means)
+            .zip(&self.directions);
+        for (((valves, means), directions), force) in each.zip(&mut self.forces) {
             if let Some(valves) = valves {
                 for (m, v) in means.iter_mut().zip(valves) {
                     *m = v.mean(t, dt);
                 }
+                *force = (
+                    means.iter().zip(directions).map(|(u, d)| d * *u).sum(),
+                    means.iter().sum(),
+                );
             }
         }
     }
 
-    /// Spacecraft `i`'s thrusters' mean thrusts over the current step (None: it throttles).
+    /// Spacecraft `i`'s mean force over the current step (body frame, N) and its thrusters'
+    /// summed thrust (None: it throttles).
     #[inline(always)]
-    pub fn means(&self, i: usize) -> Option<&[f64]> {
+    pub fn force(&self, i: usize) -> Option<(Vector3<f64>, f64)> {
+        self.has_valves(i).then(|| self.forces[i])
+    }
+
+    #[cfg(test)]
+    fn means(&self, i: usize) -> Option<&[f64]> {
         self.has_valves(i).then(|| &self.means[i][..])
     }
 }
@@ -185,7 +222,7 @@ impl Pulses {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{Unit, Vector3};
+    use nalgebra::Unit;
 
     fn thruster(bit: Option<f64>) -> Thruster {
         Thruster {
@@ -201,7 +238,9 @@ mod tests {
             period: 10.0,
             next: 0.0,
             valves: vec![Some(vec![Valve::default()])],
+            directions: vec![vec![Vector3::x()]],
             means: vec![vec![0.0]],
+            forces: vec![(Vector3::zeros(), 0.0)],
             tally: PulseTally::none(),
         };
         (p, set)

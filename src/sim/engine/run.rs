@@ -3,6 +3,7 @@
 
 use nalgebra::{Unit, UnitQuaternion, Vector3};
 
+use super::body::{Body, allocated, through_thrusters};
 use super::hooks::{Dynamics, Hooks, NoNoise, NoiseSource, Truth};
 use super::integration::{
     DryEvent, FuelNorm, Integration, PdGains, PointMotion, Sample, SampleSpacecraft, phase_grid,
@@ -12,7 +13,6 @@ use super::pulses::{PulseTally, Pulses};
 use crate::sim::model::Spacecraft;
 use crate::sim::profile::Profile;
 use crate::sim::snapshot::Phase;
-use crate::sim::thruster_set::ThrusterSet;
 
 /// Inputs of one rotation's integration.
 pub struct RotationRun<'a> {
@@ -170,65 +170,7 @@ struct Stage {
     r_r: Vector3<f64>,
     v_r: Vector3<f64>,
     /// Body frame to scene frame now, where the spacecraft have thrusters.
-    body: Option<UnitQuaternion<f64>>,
-}
-
-/// The force `u` (scene frame) as body-fixed thrusters give it: turned into the body frame,
-/// brought back inside the set they can give (along its own direction) where it lies outside,
-/// split by the least-fuel allocation and turned back. Returns it and the summed thrust. With
-/// `truly` (each thruster's true direction) the split is the planned one, and the force what the
-/// misaligned thrusters give with it. Kept out of line: inlined, its programme would crowd the
-/// step loop of every flight, with thrusters or not.
-#[inline(never)]
-fn through_thrusters(
-    set: &ThrusterSet,
-    body: &UnitQuaternion<f64>,
-    u: Vector3<f64>,
-    truly: Option<&[Vector3<f64>]>,
-) -> (Vector3<f64>, f64) {
-    let f = within_set(set, body, u);
-    match truly {
-        None => match set.least_thrust(&f) {
-            Ok((total, _)) => (body.transform_vector(&f), total),
-            Err(_) => (Vector3::zeros(), 0.0),
-        },
-        Some(directions) => match set.allocate(&f) {
-            Ok(a) => given(body, &a.thrusts, directions.iter().copied()),
-            Err(_) => (Vector3::zeros(), 0.0),
-        },
-    }
-}
-
-/// The force `u` (scene frame) in the body frame, brought back inside the thrusters' set along
-/// its own direction where it lies outside.
-fn within_set(set: &ThrusterSet, body: &UnitQuaternion<f64>, u: Vector3<f64>) -> Vector3<f64> {
-    let f = body.inverse_transform_vector(&u);
-    let used = set.capability_used(&f);
-    if used > 1.0 {
-        // Just inside the boundary, so that round-off keeps the programme feasible.
-        f * ((1.0 - 1e-12) / used)
-    } else {
-        f
-    }
-}
-
-/// The force (scene frame) and summed thrust of `thrusts` along body `directions`.
-fn given(
-    body: &UnitQuaternion<f64>,
-    thrusts: &[f64],
-    directions: impl IntoIterator<Item = Vector3<f64>>,
-) -> (Vector3<f64>, f64) {
-    let force: Vector3<f64> = thrusts.iter().zip(directions).map(|(u, d)| d * *u).sum();
-    (body.transform_vector(&force), thrusts.iter().sum())
-}
-
-/// The least-fuel thrusts of the set for the force `u` (scene frame), brought inside the set;
-/// none where the programme fails.
-fn allocated(set: &ThrusterSet, body: &UnitQuaternion<f64>, u: Vector3<f64>) -> Vec<f64> {
-    match set.allocate(&within_set(set, body, u)) {
-        Ok(a) => a.thrusts,
-        Err(_) => vec![0.0; set.thrusters().len()],
-    }
+    body: Option<Body>,
 }
 
 impl RotationRun<'_> {
@@ -252,10 +194,8 @@ impl RotationRun<'_> {
             dw: z * phase_acceleration,
             r_r: State(y).point(),
             v_r: State(y).point_velocity(),
-            body: (HOOKED && self.has_thrusters()).then(|| {
-                UnitQuaternion::from_axis_angle(&self.axis, self.profile.angle_at(t))
-                    * self.attitude
-            }),
+            body: (HOOKED && self.has_thrusters())
+                .then(|| Body::at(&self.axis, self.profile.angle_at(t), &self.attitude)),
         }
     }
 
@@ -280,35 +220,26 @@ impl RotationRun<'_> {
     ) -> (Vector3<f64>, Option<f64>) {
         match (&sc.thrusters, &stage.body) {
             (Some(set), Some(body)) => {
-                let (u, summed) = through_thrusters(set, body, u, truly);
+                let (u, summed) = through_thrusters(set, &body.turn, u, truly);
                 (u, Some(summed))
             }
             _ => (u, None),
         }
     }
 
-    /// Spacecraft `sc`'s force and summed thrust from its valves' mean thrusts over the step,
-    /// along its thrusters' true directions where they are drawn (zero once the tank is empty).
-    #[inline(never)]
+    /// A spacecraft's force (scene frame) and summed thrust from its valves' mean force over
+    /// the step (body frame, [`Pulses::force`]); zero once the tank is empty.
+    #[inline(always)]
     fn pulsed(
-        sc: &Spacecraft,
         stage: &Stage,
-        means: &[f64],
-        truly: Option<&[Vector3<f64>]>,
+        (force, summed): (Vector3<f64>, f64),
         fuel: f64,
     ) -> (Vector3<f64>, Option<f64>) {
-        let (Some(set), Some(body), true) = (&sc.thrusters, &stage.body, fuel > 0.0) else {
-            return (Vector3::zeros(), Some(0.0));
-        };
-        let (u, summed) = match truly {
-            Some(directions) => given(body, means, directions.iter().copied()),
-            None => given(
-                body,
-                means,
-                set.thrusters().iter().map(|t| t.direction.into_inner()),
-            ),
-        };
-        (u, Some(summed))
+        match (&stage.body, fuel > 0.0) {
+            // The matrix, as the Monte Carlo's lanes turn it.
+            (Some(body), true) => (body.matrix * force, Some(summed)),
+            _ => (Vector3::zeros(), Some(0.0)),
+        }
     }
 
     /// The controller's decision at the step from `t` (steps of `dt`): each spacecraft with
@@ -328,7 +259,7 @@ impl RotationRun<'_> {
             };
             let mass = sc.mass_with(State(y).fuel(i));
             let (u, _) = self.thrust(&stage, y, (i, mass), noise.get(i));
-            pulses.decide(i, set.thrusters(), &allocated(set, body, u), (t, dt));
+            pulses.decide(i, set.thrusters(), &allocated(set, &body.turn, u), (t, dt));
         }
         pulses.decided(t, dt);
     }
@@ -434,11 +365,19 @@ impl RotationRun<'_> {
         } else {
             sc.mass
         };
-        let (u, v_ref) = self.thrust(stage, y, (i, mass), noise);
-        let (u, summed) = match (HOOKED, step.pulses_of(i)) {
-            (false, _) => (u, None),
-            (true, None) => Self::through_body(sc, stage, u, truly),
-            (true, Some(means)) => Self::pulsed(sc, stage, means, truly, state.fuel(i)),
+        // Valves hold their pulses through the step: no command to compute.
+        let ((u, summed), v_ref) = match step.pulses_of(i) {
+            Some(force) => (
+                Self::pulsed(stage, force, state.fuel(i)),
+                Self::reference(stage, &state.template(i)).0,
+            ),
+            None => {
+                let (u, v_ref) = self.thrust(stage, y, (i, mass), noise);
+                match HOOKED {
+                    true => (Self::through_body(sc, stage, u, truly), v_ref),
+                    false => ((u, None), v_ref),
+                }
+            }
         };
         dy.set_template(i, &v_ref);
         // The dynamics see the delivered thrust and the true mass.
@@ -500,8 +439,8 @@ impl RotationRun<'_> {
                 let (state, sc) = (State(y), &self.spacecraft[i]);
                 let mass = sc.mass_with(state.fuel(i));
                 let (thrust, _) = self.thrust(&stage, y, (i, mass), None);
-                let (thrust, _) = match pulses.and_then(|p| p.means(i)) {
-                    Some(means) => Self::pulsed(sc, &stage, means, None, state.fuel(i)),
+                let (thrust, _) = match pulses.and_then(|p| p.force(i)) {
+                    Some(force) => Self::pulsed(&stage, force, state.fuel(i)),
                     None => Self::through_body(sc, &stage, thrust, None),
                 };
                 SampleSpacecraft {
@@ -551,7 +490,7 @@ impl RotationRun<'_> {
         mut noise: Option<&mut N>,
         mut sink: Option<&mut dyn FnMut(Sample)>,
     ) -> RotationOutcome {
-        let mut progress = self.start(hooks.record_samples);
+        let mut progress = self.start(hooks);
         if noise.is_some() {
             progress.noise = vec![(Vector3::zeros(), Vector3::zeros()); self.spacecraft.len()];
         }
@@ -579,7 +518,8 @@ impl RotationRun<'_> {
     }
 
     /// The state at the start (see [`layout`]) and, if kept, the first sample.
-    fn start(&self, record: bool) -> Progress {
+    fn start(&self, hooks: &Hooks) -> Progress {
+        let record = hooks.record_samples;
         let n = self.spacecraft.len();
         let mut y = vec![0.0; layout::len(n)];
         let mut start = StateMut(&mut y);
@@ -610,7 +550,7 @@ impl RotationRun<'_> {
             pulses: self
                 .tracking
                 .and(self.control_period)
-                .and_then(|period| Pulses::new(self.spacecraft, period)),
+                .and_then(|period| Pulses::new(self.spacecraft, period, hooks.thrusters)),
         }
     }
 
@@ -764,13 +704,14 @@ impl<const HOOKED: bool> StepInputs<'_, HOOKED> {
         (self.truth.map(|t| &t[i]), self.noise.get(i), self.dynamics)
     }
 
-    /// Spacecraft i's valves' mean thrusts over the step, where it has valves.
+    /// Spacecraft i's valves' mean force (body frame) and summed thrust over the step, where
+    /// it has valves.
     #[inline(always)]
-    fn pulses_of(&self, i: usize) -> Option<&[f64]> {
+    fn pulses_of(&self, i: usize) -> Option<(Vector3<f64>, f64)> {
         if !HOOKED {
             return None;
         }
-        self.pulses.and_then(|p| p.means(i))
+        self.pulses.and_then(|p| p.force(i))
     }
 
     /// Spacecraft i's true thruster directions, where they are drawn.

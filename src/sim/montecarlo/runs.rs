@@ -79,8 +79,8 @@ pub fn fly_runs(
     stop: &AtomicBool,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<RunRecord> {
-    // Thrusters fixed in the body are allocated by the scalar engine only.
-    if plan.spacecraft.iter().any(|s| s.thrusters.is_some()) {
+    // Throttled thrusters fixed in the body are allocated by the scalar engine only.
+    if !lanes::flies_in_lanes(plan, options) {
         let records: Vec<Option<RunRecord>> = indices
             .into_par_iter()
             .map(|run| {

@@ -5,12 +5,17 @@
 //! masks. Each lane performs exactly the scalar engine's operations in its order, so a run gives
 //! the same bits here as in `fly_run` (tests/montecarlo_lanes.rs checks it).
 
+mod lanewise;
+mod noise;
+mod valves;
+
 use nalgebra::Vector3;
 
 use super::super::closed_loop::{FlightEnd, SimulationOptions};
-use super::super::dispersion::{NavNoise, NoiseWords, RunErrors, draw_run};
+use super::super::dispersion::{NavNoise, RunErrors, draw_run};
+use super::super::engine::pulses::{PulseTally, Pulses, flies_pulses};
 use super::super::engine::{
-    DryEvent, Dynamics, FuelNorm, PdGains, PointMotion, layout, phase_grid,
+    Body, DryEvent, Dynamics, FuelNorm, PdGains, PointMotion, allocated, layout, phase_grid,
 };
 use super::super::model::{Model, Spacecraft};
 use super::super::plan::{ManeuverPlan, RotationPlan, fuel_norm, point_gains};
@@ -18,6 +23,10 @@ use super::super::profile::Profile;
 use super::record::{RunRecord, record};
 use super::spec::MonteCarloSpec;
 use super::wide::{LANES, M3, Mask, V3, Wide};
+use lanewise::{Input, Staged, flat, flat_mut, hill, saturate, thrust_norm};
+use noise::{draw_noise, noise_of};
+use valves::LaneValves;
+pub use valves::flies_in_lanes;
 
 /// One spacecraft's drawn truth (`engine::Truth`) in every lane.
 struct LaneTruth {
@@ -85,6 +94,7 @@ struct Carry {
     point: Option<(V3, V3)>,
     dry: Vec<Vec<DryEvent>>,
     worst: Vec<Wide>,
+    pulses: [PulseTally; LANES],
 }
 
 /// The instruction sets the step loop is compiled for. Each performs the same operations, so
@@ -157,8 +167,20 @@ pub fn fly_batch(
     // Every lane has noise or none does: the sigmas are the job's.
     let mut sources: Vec<NavNoise> = errors.iter_mut().filter_map(|e| e.noise.take()).collect();
     let mut noise = (sources.len() == LANES).then_some(&mut sources[..]);
+    let truly: [Option<&[Vec<Vector3<f64>>]>; LANES] = std::array::from_fn(|l| {
+        (!errors[l].thrusters.is_empty()).then(|| &errors[l].thrusters[..])
+    });
     for r in &plan.rotations {
-        let rotation = LaneRotation::new(plan, r, options, spec.dynamics, &truth);
+        let mut rotation = LaneRotation::new(plan, r, options, spec.dynamics, &truth);
+        rotation.valves = options
+            .control_period
+            .filter(|_| flies_pulses(&plan.spacecraft) && flies_in_lanes(plan, options))
+            .map(|period| LaneValves {
+                axis: r.rotation.axis,
+                attitude: r.attitude,
+                period,
+                truly,
+            });
         rotation.fly(&mut carry, noise.as_deref_mut(), simd);
     }
     (0..runs.len())
@@ -175,6 +197,7 @@ impl Carry {
             point: None,
             dry: vec![Vec::new(); LANES],
             worst: vec![Wide::ZERO; n],
+            pulses: [PulseTally::none(); LANES],
         };
         for (l, e) in errors.iter().enumerate() {
             for i in 0..n {
@@ -194,14 +217,15 @@ impl Carry {
             fuel: self.fuel.iter().map(|f| f.0[l]).collect(),
             dry: self.dry[l].clone(),
             worst_tracking: self.worst.iter().map(|w| w.0[l].sqrt()).collect(),
-            // The lanes fly no thrusters (a scene with them runs on the scalar engine).
-            pulses: crate::sim::engine::PulseTally::none(),
+            pulses: self.pulses[l],
         }
     }
 }
 
 /// One rotation of the plan, as `closed_loop::fly_rotations` sets it up.
 struct LaneRotation<'a> {
+    /// With on/off thrusters.
+    valves: Option<LaneValves<'a>>,
     spacecraft: &'a [Spacecraft],
     truth: &'a [LaneTruth],
     z: Vector3<f64>,
@@ -241,6 +265,10 @@ struct Progress {
     /// The lanes (bit l for lane l) of each of this step's noise draws that the fast path
     /// rejected.
     rejected: Vec<u8>,
+    /// With on/off thrusters: each lane's valves, and per spacecraft the step's mean force
+    /// (body frame) and summed thrust in every lane.
+    pulses: Vec<Pulses>,
+    forces: Vec<(V3, Wide)>,
 }
 
 impl<'a> LaneRotation<'a> {
@@ -264,6 +292,7 @@ impl<'a> LaneRotation<'a> {
             ),
         };
         LaneRotation {
+            valves: None,
             spacecraft: &plan.spacecraft,
             truth,
             z: r.rotation.axis.into_inner(),
@@ -309,6 +338,13 @@ impl<'a> LaneRotation<'a> {
             before: vec![Wide::ZERO; n],
             noise: vec![Wide::ZERO; 6 * n],
             rejected: vec![0; 6 * n],
+            pulses: match &self.valves {
+                Some(v) => (0..LANES)
+                    .filter_map(|l| Pulses::new(self.spacecraft, v.period, v.truly[l]))
+                    .collect(),
+                None => Vec::new(),
+            },
+            forces: vec![(V3::ZERO, Wide::ZERO); n],
         }
     }
 
@@ -316,6 +352,9 @@ impl<'a> LaneRotation<'a> {
     fn fly(&self, c: &mut Carry, noise: Option<&mut [NavNoise]>, simd: Simd) {
         let mut p = self.start(c);
         self.integrate(&mut p, c, noise, simd);
+        for (tally, pulses) in c.pulses.iter_mut().zip(&p.pulses) {
+            tally.add(&pulses.tally);
+        }
         let n = self.spacecraft.len();
         for i in 0..n {
             c.positions[i] = V3::at(&p.y, layout::position(i));
@@ -404,9 +443,54 @@ impl<'a> LaneRotation<'a> {
                 for i in 0..n {
                     p.before[i] = p.y[layout::fuel(i)];
                 }
+                if self.valves.is_some() {
+                    self.open_valves::<FALLING>(p, (t, dt), phase_acceleration, noise.is_some());
+                }
                 self.rk4::<FALLING>(p, t, dt, phase_acceleration, noise.is_some());
                 self.record_dry(p, c, t, dt);
                 self.track(p, c);
+            }
+        }
+    }
+
+    /// `RotationRun::decide_pulses` in every lane where the controller decides at the step
+    /// from `t`, then each lane's mean forces over the step, gathered.
+    #[inline(never)]
+    fn open_valves<const FALLING: bool>(
+        &self,
+        p: &mut Progress,
+        (t, dt): (f64, f64),
+        phase_acceleration: f64,
+        noisy: bool,
+    ) {
+        let Some(valves) = &self.valves else {
+            return;
+        };
+        if p.pulses[0].decides_at(t, dt) {
+            let stage = self.stage(t, phase_acceleration, &p.y[..]);
+            let body = Body::at(&valves.axis, self.profile.angle_at(t), &valves.attitude).turn;
+            for (i, sc) in self.spacecraft.iter().enumerate() {
+                let Some(set) = &sc.thrusters else { continue };
+                let noise = noisy.then(|| noise_of(&p.noise, i));
+                let b = self.basics::<FALLING>(&stage, &p.y[..], i);
+                let u = self.command(&b, noise);
+                for (l, pulses) in p.pulses.iter_mut().enumerate() {
+                    let u = if b.dry.lane(l) {
+                        Vector3::zeros()
+                    } else {
+                        u.lane(l)
+                    };
+                    pulses.decide(i, set.thrusters(), &allocated(set, &body, u), (t, dt));
+                }
+            }
+            p.pulses.iter_mut().for_each(|v| v.decided(t, dt));
+        }
+        for (l, pulses) in p.pulses.iter_mut().enumerate() {
+            pulses.step(t, dt);
+            for (i, (force, summed)) in p.forces.iter_mut().enumerate() {
+                let (f, s) = pulses.force(i).unwrap_or((Vector3::zeros(), 0.0));
+                force.set_lane(l, &f);
+                summed.0[l] = s;
             }
         }
     }
@@ -425,7 +509,7 @@ impl<'a> LaneRotation<'a> {
         let half = 0.5 * dt;
         let times = [t, t + 0.5 * dt, t + 0.5 * dt, t + dt];
         let weights = [0.0, half, half, dt];
-        let noise = if noisy { Some(&p.noise[..]) } else { None };
+        let noise = (if noisy { Some(&p.noise[..]) } else { None }, &p.forces[..]);
         self.derivative::<FALLING>(times[0], phase_acceleration, &p.y[..], &mut p.k[0], noise);
         for s in 1..4 {
             let (done, rest) = p.k.split_at_mut(s);
@@ -458,22 +542,37 @@ impl<'a> LaneRotation<'a> {
         acc: f64,
         y: impl Input,
         dy: &mut [Wide],
-        noise: Option<&[Wide]>,
+        (noise, forces): (Option<&[Wide]>, &[(V3, Wide)]),
     ) {
+        let stage = self.stage(t, acc, y);
+        self.point_derivative(&stage, y, dy);
+        // Valves hold their pulses over the step: their force, turned with the body.
+        let body = self.valves.as_ref().map(|v| {
+            let m = Body::at(&v.axis, self.profile.angle_at(t), &v.attitude).matrix;
+            M3(std::array::from_fn(|r| {
+                std::array::from_fn(|c| Wide::splat(m[(r, c)]))
+            }))
+        });
+        // One mean force per spacecraft (`Progress::forces`).
+        for (i, &force) in forces.iter().enumerate() {
+            let noise = noise.map(|all| noise_of(all, i));
+            let pulsed = body.as_ref().map(|b| (b, force));
+            self.spacecraft_derivative::<FALLING>(&stage, y, dy, i, (noise, pulsed));
+        }
+    }
+
+    /// The stage at `t` with phi'' = `acc`.
+    #[inline(always)]
+    fn stage(&self, t: f64, acc: f64, y: impl Input) -> Stage {
         let z = self.z;
         let (w, dw) = (z * self.profile.rate_at(t), z * acc);
-        let stage = Stage {
+        Stage {
             z: V3::splat(&z),
             w: V3::splat(&w),
             dw: V3::splat(&dw),
             r_r: y.v3(layout::POINT),
             v_r: y.v3(layout::POINT_VELOCITY),
             shared: self.fixed.map(|_| (w, dw)),
-        };
-        self.point_derivative(&stage, y, dy);
-        for i in 0..self.spacecraft.len() {
-            let noise = noise.map(|all| noise_of(all, i));
-            self.spacecraft_derivative::<FALLING>(&stage, y, dy, i, noise);
         }
     }
 
@@ -505,33 +604,16 @@ impl<'a> LaneRotation<'a> {
         a.put(dy, layout::POINT_VELOCITY);
     }
 
-    /// `RotationRun::thrust`, `motion_derivative` and `fuel_rate` of spacecraft i in every lane.
+    /// What spacecraft i's derivative and its controller read in every lane: its state, its
+    /// reference, and the controller's and the true 1 / mass. With a falling mass: the
+    /// controller's from its fuel gauge, the true one from the true dry mass (the scalar
+    /// engine's operations).
     #[inline(always)]
-    fn spacecraft_derivative<const FALLING: bool>(
-        &self,
-        stage: &Stage,
-        y: impl Input,
-        dy: &mut [Wide],
-        i: usize,
-        noise: Option<[V3; 2]>,
-    ) {
+    fn basics<const FALLING: bool>(&self, stage: &Stage, y: impl Input, i: usize) -> Basics {
         let (sc, truth) = (&self.spacecraft[i], &self.truth[i]);
         let p = y.v3(layout::template(i));
-        let (r, v, f) = (
-            y.v3(layout::position(i)),
-            y.v3(layout::velocity(i)),
-            y.at(layout::fuel(i)),
-        );
+        let f = y.at(layout::fuel(i));
         let (v_ref, a_ref) = reference(stage, p);
-        // PD tracking of the measured state, saturated at tau_l, none from an empty tank.
-        let (rm, vm) = match noise {
-            Some([dr, dv]) => (r + dr, v + dv),
-            None => (r, v),
-        };
-        let g = self.gains;
-        // The controller's mass from its fuel gauge; the true one from the true dry mass.
-        // With a falling mass: the controller's from its fuel gauge, the true one from the
-        // true dry mass (the scalar engine's operations).
         let (mass, inverse_mass) = match truth.dry_mass {
             Some(true_dry) if FALLING => {
                 let fuel = f.max(Wide::ZERO);
@@ -540,25 +622,69 @@ impl<'a> LaneRotation<'a> {
             }
             _ => (Wide::splat(sc.mass), truth.inverse_mass),
         };
-        let u = (a_ref + (p - rm) * Wide::splat(g.kp) + (v_ref - vm) * Wide::splat(g.kd)) * mass;
-        let u = saturate(u, sc.max_thrust);
-        let dry = f.le(0.0);
-        let u = V3::select(dry, V3::ZERO, u);
-        v_ref.put(dy, layout::template(i));
+        Basics {
+            p,
+            r: y.v3(layout::position(i)),
+            v: y.v3(layout::velocity(i)),
+            dry: f.le(0.0),
+            v_ref,
+            a_ref,
+            mass,
+            inverse_mass,
+        }
+    }
+
+    /// The PD tracking law of the measured state (`RotationRun::thrust`, before saturation).
+    #[inline(always)]
+    fn command(&self, b: &Basics, noise: Option<[V3; 2]>) -> V3 {
+        let (rm, vm) = match noise {
+            Some([dr, dv]) => (b.r + dr, b.v + dv),
+            None => (b.r, b.v),
+        };
+        let g = self.gains;
+        (b.a_ref + (b.p - rm) * Wide::splat(g.kp) + (b.v_ref - vm) * Wide::splat(g.kd)) * b.mass
+    }
+
+    /// `RotationRun::thrust`, `motion_derivative` and `fuel_rate` of spacecraft i in every lane;
+    /// with valves (`pulsed`: the body frame now, and the step's mean force in the body frame
+    /// and summed thrust) their force in place of the command.
+    #[inline(always)]
+    fn spacecraft_derivative<const FALLING: bool>(
+        &self,
+        stage: &Stage,
+        y: impl Input,
+        dy: &mut [Wide],
+        i: usize,
+        (noise, pulsed): (Option<[V3; 2]>, Option<Valved>),
+    ) {
+        let (sc, truth) = (&self.spacecraft[i], &self.truth[i]);
+        let b = self.basics::<FALLING>(stage, y, i);
+        let (u, summed) = match pulsed {
+            // PD tracking, saturated at tau_l, none from an empty tank.
+            None => {
+                let u = saturate(self.command(&b, noise), sc.max_thrust);
+                (V3::select(b.dry, V3::ZERO, u), None)
+            }
+            Some((body, (force, summed))) => {
+                (V3::select(b.dry, V3::ZERO, body.mul(force)), Some(summed))
+            }
+        };
+        b.v_ref.put(dy, layout::template(i));
         // The dynamics see the delivered thrust and the true mass.
         let u = truth.delivered(u);
-        v.put(dy, layout::position(i));
-        let a = u * inverse_mass;
+        b.v.put(dy, layout::position(i));
+        let a = u * b.inverse_mass;
         let a = match self.dynamics {
             Dynamics::Free => a,
-            Dynamics::Hill { mean_motion } => a + hill(mean_motion, r, v),
+            Dynamics::Hill { mean_motion } => a + hill(mean_motion, b.r, b.v),
         };
         a.put(dy, layout::velocity(i));
-        let norm = match self.norm {
-            FuelNorm::Euclidean => u.norm(),
-            FuelNorm::AxialRadialTransverse => thrust_norm(u, r - stage.r_r, stage.z),
+        let norm = match (summed, self.norm) {
+            (Some(summed), _) => summed,
+            (None, FuelNorm::Euclidean) => u.norm(),
+            (None, FuelNorm::AxialRadialTransverse) => thrust_norm(u, b.r - stage.r_r, stage.z),
         };
-        dy[layout::fuel(i)] = Wide::select(dry, Wide::ZERO, truth.burn * norm);
+        dy[layout::fuel(i)] = Wide::select(b.dry, Wide::ZERO, truth.burn * norm);
     }
 
     /// `RotationRun::record_dry` per lane.
@@ -591,52 +717,16 @@ impl<'a> LaneRotation<'a> {
     }
 }
 
-/// What a derivative reads: a state, or an RK4 stage's input y + h k computed entry by entry as
-/// it is read (the operations of `engine::rk4_step`'s stage input).
-trait Input: Copy {
-    fn at(self, i: usize) -> Wide;
-
-    #[inline(always)]
-    fn v3(self, i: usize) -> V3 {
-        V3 {
-            x: self.at(i),
-            y: self.at(i + 1),
-            z: self.at(i + 2),
-        }
-    }
-}
-
-impl Input for &[Wide] {
-    #[inline(always)]
-    fn at(self, i: usize) -> Wide {
-        self[i]
-    }
-}
-
-/// y + h k.
-#[derive(Clone, Copy)]
-struct Staged<'a> {
-    y: &'a [Wide],
-    k: &'a [Wide],
-    h: Wide,
-}
-
-impl Input for Staged<'_> {
-    #[inline(always)]
-    fn at(self, i: usize) -> Wide {
-        self.y[i] + self.h * self.k[i]
-    }
-}
-
-/// A state as plain doubles, lane after lane of each entry.
-#[inline(always)]
-fn flat(y: &[Wide]) -> &[f64] {
-    bytemuck::cast_slice(y)
-}
-
-#[inline(always)]
-fn flat_mut(y: &mut [Wide]) -> &mut [f64] {
-    bytemuck::cast_slice_mut(y)
+/// What [`LaneRotation::basics`] reads for one spacecraft in every lane.
+struct Basics {
+    p: V3,
+    r: V3,
+    v: V3,
+    dry: Mask,
+    v_ref: V3,
+    a_ref: V3,
+    mass: Wide,
+    inverse_mass: Wide,
 }
 
 /// `RotationRun::reference`: the template point's velocity and acceleration about the (moving)
@@ -657,108 +747,6 @@ fn reference(stage: &Stage, p: V3) -> (V3, V3) {
     (v, a)
 }
 
-/// The step's navigation noise of every lane: the scalar engine's draws (spacecraft after
-/// spacecraft, position then velocity, each times its sigma). The lanes' keys differ but the
-/// draw's index is the same, so each draw is computed in every lane at once, without moving
-/// values between lanes: first every draw's fast path, without a branch, then the rare draws it
-/// rejects, redone in their lane in the lane's order, then the sigmas.
-#[inline(always)]
-fn draw_noise<const AVX512: bool>(sources: &mut [NavNoise], out: &mut [Wide], rejected: &mut [u8]) {
-    let (words, base) = (sources[0].words(), sources[0].drawn());
-    let (position, velocity) = sources[0].sigmas();
-    let mut keys = [0u64; LANES];
-    for l in 0..LANES {
-        keys[l] = sources[l].words().key();
-    }
-    let sigma = |d: usize| if d % 6 < 3 { position } else { velocity };
-    let mut any = 0u8;
-    for (d, (o, r)) in out.iter_mut().zip(rejected.iter_mut()).enumerate() {
-        let j = base + d as u64;
-        let mut x = Wide::ZERO;
-        *r = !candidates::<AVX512>(&words, &keys, j, &mut x);
-        *o = x * Wide::splat(sigma(d));
-        any |= *r;
-    }
-    if any != 0 {
-        for (d, (o, &r)) in out.iter_mut().zip(rejected.iter()).enumerate() {
-            let mut r = r;
-            while r != 0 {
-                let l = r.trailing_zeros() as usize;
-                o.0[l] = sources[l].redo(base + d as u64) * sigma(d);
-                r &= r - 1;
-            }
-        }
-    }
-    for source in sources.iter_mut() {
-        source.advance(out.len() as u64);
-    }
-}
-
-/// The fast path of draw `j` in every lane, and the lanes it took as bits: in AVX-512 registers
-/// where the step loop is compiled for AVX-512, else by the compiler's own vectorisation.
-#[inline(always)]
-fn candidates<const AVX512: bool>(
-    words: &NoiseWords,
-    keys: &[u64; LANES],
-    j: u64,
-    x: &mut Wide,
-) -> u8 {
-    #[cfg(target_arch = "x86_64")]
-    if AVX512 && words.normal() {
-        // SAFETY: AVX512 is set only in the step loop compiled for AVX-512 (`Simd::Avx512`).
-        return unsafe { words.normal_candidates_avx512(keys, j, &mut x.0) };
-    }
-    let mut taken = Mask::NONE;
-    words.candidates(keys, j, &mut x.0, &mut taken.0);
-    taken.bits()
-}
-
-/// Spacecraft i's measured-minus-true position and velocity in this step's noise.
-#[inline(always)]
-fn noise_of(noise: &[Wide], i: usize) -> [V3; 2] {
-    [V3::at(noise, 6 * i), V3::at(noise, 6 * i + 3)]
-}
-
-/// `Dynamics::acceleration` of Hill's equations, lane by lane.
-#[inline(always)]
-fn hill(n: f64, r: V3, v: V3) -> V3 {
-    let n2 = n * n;
-    V3 {
-        x: Wide::splat(3.0 * n2) * r.x + Wide::splat(2.0 * n) * v.y,
-        y: Wide::splat(-2.0 * n) * v.x,
-        z: Wide::splat(-n2) * r.z,
-    }
-}
-
-/// The engine's saturation at tau_l: `u * (tau_l / |u|)` where |u| > tau_l. The square root and
-/// the division keep the divider busy (it is what bounds this loop), so where every lane is
-/// clearly below tau_l (|u|^2 < 0.999 tau_l^2: sqrt is monotonic and correctly rounded, so no
-/// lane can round above tau_l) neither is computed; u * 1 would be u, bit for bit.
-#[inline(always)]
-fn saturate(u: V3, cap: f64) -> V3 {
-    let square = u.dot(u);
-    if !square.gt(0.999 * (cap * cap)).any() {
-        return u;
-    }
-    let norm = square.sqrt();
-    u * Wide::select(norm.gt(cap), Wide::splat(cap) / norm, Wide::splat(1.0))
-}
-
-/// `engine::thrust_norm` for JGCD's frame (eq. 1); the on-axis branch (one more square root)
-/// only where some lane is on the axis.
-#[inline(always)]
-fn thrust_norm(u: V3, r: V3, z: V3) -> Wide {
-    let axial = u.dot(z);
-    let d = r - z * r.dot(z);
-    let dn = d.norm();
-    let rest = u - z * axial;
-    let radial = rest.dot(d);
-    let transverse = rest.dot(z.cross(d));
-    let framed = axial.abs() + (radial.abs() + transverse.abs()) / dn;
-    let off_axis = dn.gt(0.0);
-    if off_axis.all() {
-        return framed;
-    }
-    let on_axis = axial.abs() + rest.norm();
-    Wide::select(off_axis, framed, on_axis)
-}
+/// With valves: the body frame now (splatted), the step's mean force in the body frame and the
+/// summed thrust.
+type Valved<'m> = (&'m M3, (V3, Wide));
