@@ -1,19 +1,23 @@
 //! Benchmarks of `pivot montecarlo` (docs/performance.md, "Monte Carlo"): one closed-loop run of
 //! the Table 1 maneuver (N = 4, 20 000 RK4 steps) by the scalar engine, without and with
 //! dispersions; one batch of eight dispersed runs in SIMD lanes on one thread (what `fly_runs`
-//! flies); and 100 dispersed runs on rayon's threads. Run with `cargo bench --bench montecarlo`.
+//! flies); and 100 dispersed runs on rayon's threads. The same batch and 100 runs of the scene
+//! with on/off thrusters (`hardware-onoff.toml`: six valves per spacecraft, pulses each 10 s
+//! control period). Run with `cargo bench --bench montecarlo`.
 
 use std::hint::black_box;
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-use criterion::{Criterion, criterion_group, criterion_main};
+use criterion::measurement::WallTime;
+use criterion::{BenchmarkGroup, Criterion, criterion_group, criterion_main};
 
 use pivot::scene::Scene;
-use pivot::sim::closed_loop::simulate;
+use pivot::sim::closed_loop::{SimulationOptions, simulate};
 use pivot::sim::dispersion::Dispersions;
 use pivot::sim::montecarlo::{MonteCarloSpec, fly_run, fly_runs};
+use pivot::sim::plan::ManeuverPlan;
 
 fn montecarlo(c: &mut Criterion) {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/montecarlo-table1.toml");
@@ -40,32 +44,59 @@ fn montecarlo(c: &mut Criterion) {
             fly_run(black_box(&plan), &options, &spec, run)
         })
     });
+    batched(&mut g, "", &plan, &options, &spec);
+    g.finish();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/hardware-onoff.toml");
+    let scene = Scene::load(&path).expect("the shipped scene");
+    let plan = scene.plan(&mut |_| {}).expect("it plans");
+    let mut g = c.benchmark_group("montecarlo");
+    g.sample_size(20).measurement_time(Duration::from_secs(5));
+    batched(
+        &mut g,
+        "onoff_",
+        &plan,
+        &scene.simulation_options(),
+        &scene.montecarlo,
+    );
+    g.finish();
+}
+
+/// Eight dispersed runs in SIMD lanes on one thread, then 100 on rayon's threads.
+fn batched(
+    g: &mut BenchmarkGroup<WallTime>,
+    prefix: &str,
+    plan: &ManeuverPlan,
+    options: &SimulationOptions,
+    spec: &MonteCarloSpec,
+) {
     let stop = AtomicBool::new(false);
     let one = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
         .build()
         .unwrap();
     let mut first = 0;
-    g.bench_function("8_dispersed_runs_batched_one_thread", |b| {
-        b.iter(|| {
-            first += 8;
-            one.install(|| {
-                fly_runs(
-                    black_box(&plan),
-                    &options,
-                    &spec,
-                    first..first + 8,
-                    &stop,
-                    &|| {},
-                )
+    g.bench_function(
+        format!("{prefix}8_dispersed_runs_batched_one_thread"),
+        |b| {
+            b.iter(|| {
+                first += 8;
+                one.install(|| {
+                    fly_runs(
+                        black_box(plan),
+                        options,
+                        spec,
+                        first..first + 8,
+                        &stop,
+                        &|| {},
+                    )
+                })
             })
-        })
-    });
+        },
+    );
     g.sample_size(10).measurement_time(Duration::from_secs(10));
-    g.bench_function("100_dispersed_runs", |b| {
-        b.iter(|| fly_runs(black_box(&plan), &options, &spec, 0..100, &stop, &|| {}))
+    g.bench_function(format!("{prefix}100_dispersed_runs"), |b| {
+        b.iter(|| fly_runs(black_box(plan), options, spec, 0..100, &stop, &|| {}))
     });
-    g.finish();
 }
 
 criterion_group!(benches, montecarlo);

@@ -15,6 +15,11 @@ use super::profile::{Profile, RootCase};
 use super::thruster_set::ThrusterSet;
 use super::thrusters::LpError;
 
+/// From this many spacecraft one evaluation's fuel is split across threads: each spacecraft
+/// integrates its allocated thrust exactly (microseconds), so far fewer than the closed forms'
+/// threshold pay for the threads.
+const PARALLEL_MIN_SPACECRAFT: usize = 512;
+
 /// Relative tolerance within which t_f = t_f,min is the double root (case 2), as for the ball.
 const DOUBLE_ROOT_TOLERANCE: f64 = 1e-12;
 
@@ -422,16 +427,20 @@ impl<'a> ThrustRotation<'a> {
     }
 
     /// [`ThrustRotation::constant_mass_fuel`] of demands already made.
+    ///
+    /// Across threads from [`PARALLEL_MIN_SPACECRAFT`] on; each spacecraft's fuel is its own
+    /// computation, so the bits do not depend on the split.
     fn fuel_of(&self, demands: &[Demand], profile: &Profile) -> Result<Vec<f64>, AllocationError> {
-        demands
-            .iter()
-            .enumerate()
-            .map(|(i, d)| {
-                impulse(d, profile)
-                    .map(|imp| self.spacecraft[i].gamma * imp.total())
-                    .map_err(|_| AllocationError { spacecraft: i })
-            })
-            .collect()
+        use rayon::prelude::*;
+        let one = |(i, d): (usize, &Demand)| {
+            impulse(d, profile)
+                .map(|imp| self.spacecraft[i].gamma * imp.total())
+                .map_err(|_| AllocationError { spacecraft: i })
+        };
+        if demands.len() < PARALLEL_MIN_SPACECRAFT {
+            return demands.iter().enumerate().map(one).collect();
+        }
+        demands.par_iter().enumerate().map(one).collect()
     }
 
     /// J (eq. 2 or 3 with this fuel) at `uv`; infinite where the point cannot fly the rotation

@@ -151,11 +151,10 @@ impl ThrusterSet {
                 rest -= t.direction.into_inner() * t.max_thrust;
             }
         }
-        let d = |k: usize| self.thrusters[on[k]].direction.into_inner();
-        let u = nalgebra::Matrix3::from_columns(&[d(0), d(1), d(2)])
-            .lu()
-            .solve(&rest)
-            .filter(|_| count == 3)?;
+        if count != 3 {
+            return None;
+        }
+        let u = solve3(on.map(|j| self.thrusters[j].direction.into_inner()), &rest)?;
         for (k, &j) in on.iter().enumerate() {
             let most = self.thrusters[j].max_thrust;
             let slack = 1e-9 * most;
@@ -324,4 +323,13 @@ fn any_perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
     } else {
         Vector3::y()
     }
+}
+
+/// The coefficients `u` with `u[0] a + u[1] b + u[2] c = rest` for columns `[a, b, c]`, by
+/// Cramer's rule on cross products (a 3 x 3 system, once per allocation: no pivoting needed
+/// for unit directions that are not near a plane); None where they are.
+fn solve3([a, b, c]: [Vector3<f64>; 3], rest: &Vector3<f64>) -> Option<Vector3<f64>> {
+    let (bc, ca, ab) = (b.cross(&c), c.cross(&a), a.cross(&b));
+    let det = a.dot(&bc);
+    (det.abs() > 1e-9).then(|| Vector3::new(rest.dot(&bc), rest.dot(&ca), rest.dot(&ab)) / det)
 }

@@ -53,6 +53,11 @@ struct Valve {
 impl Valve {
     /// This valve's mean thrust over the step [t, t + dt].
     fn mean(&self, t: f64, dt: f64) -> f64 {
+        // Open throughout: the thrust itself, not a ratio that round-off would move each step
+        // (so that a steady valve leaves its spacecraft's force as it was).
+        if self.from <= t && self.to >= t + dt {
+            return self.thrust;
+        }
         let open = (self.to.min(t + dt) - self.from.max(t)).max(0.0);
         self.thrust * open / dt
     }
@@ -71,6 +76,9 @@ pub(crate) struct Pulses {
     means: Vec<Vec<f64>>,
     /// Per spacecraft, the current step's mean force (body frame, N) and summed thrust (N).
     forces: Vec<(Vector3<f64>, f64)>,
+    /// Per spacecraft, the local time up to which none of its valves shuts (its means stay as
+    /// they are) (minus infinity: decided since the last step).
+    quiet_until: Vec<f64>,
     pub tally: PulseTally,
 }
 
@@ -122,6 +130,7 @@ impl Pulses {
                 .map(|v| vec![0.0; v.as_ref().map_or(0, Vec::len)])
                 .collect(),
             valves,
+            quiet_until: vec![f64::NEG_INFINITY; spacecraft.len()],
             tally: PulseTally::none(),
         })
     }
@@ -150,6 +159,7 @@ impl Pulses {
         let Some(Some(valves)) = self.valves.get_mut(i) else {
             return;
         };
+        self.quiet_until[i] = f64::NEG_INFINITY;
         for ((v, thruster), &u) in valves.iter_mut().zip(thrusters).zip(thrusts) {
             let owed = u.max(0.0) * hold + v.carry;
             let (on, carry) = match thruster.minimum_impulse_bit {
@@ -186,24 +196,44 @@ impl Pulses {
         steps * dt
     }
 
-    /// Each valve's mean thrust over the step [t, t + dt], and each spacecraft's force.
-    pub fn step(&mut self, t: f64, dt: f64) {
+    /// Each valve's mean thrust over the step [t, t + dt], and each spacecraft's force; whether
+    /// any force changed since the last step (most steps of a period change none).
+    pub fn step(&mut self, t: f64, dt: f64) -> bool {
         let each = self
             .valves
             .iter()
             .zip(&mut self.means)
             .zip(&self.directions);
-        for (((valves, means), directions), force) in each.zip(&mut self.forces) {
-            if let Some(valves) = valves {
-                for (m, v) in means.iter_mut().zip(valves) {
-                    *m = v.mean(t, dt);
-                }
+        let mut any = false;
+        for ((((valves, means), directions), force), quiet) in
+            each.zip(&mut self.forces).zip(&mut self.quiet_until)
+        {
+            // Valves open throughout stay so up to the first one's shutting; shut ones stay
+            // shut (minus infinity: just decided).
+            let Some(valves) = valves.as_ref().filter(|_| t + dt > *quiet) else {
+                continue;
+            };
+            let mut moved = false;
+            *quiet = f64::INFINITY;
+            for (m, v) in means.iter_mut().zip(valves) {
+                let mean = if v.to <= t {
+                    0.0
+                } else {
+                    *quiet = quiet.min(v.to);
+                    v.mean(t, dt)
+                };
+                moved |= mean != *m;
+                *m = mean;
+            }
+            if moved {
                 *force = (
                     means.iter().zip(directions).map(|(u, d)| d * *u).sum(),
                     means.iter().sum(),
                 );
             }
+            any |= moved;
         }
+        any
     }
 
     /// Spacecraft `i`'s mean force over the current step (body frame, N) and its thrusters'
@@ -241,6 +271,7 @@ mod tests {
             directions: vec![vec![Vector3::x()]],
             means: vec![vec![0.0]],
             forces: vec![(Vector3::zeros(), 0.0)],
+            quiet_until: vec![f64::NEG_INFINITY],
             tally: PulseTally::none(),
         };
         (p, set)
@@ -251,17 +282,16 @@ mod tests {
     fn a_pulse_gives_the_periods_impulse_at_full_thrust() {
         let (mut p, set) = pulses(Some(1e-4));
         p.decide(0, &set, &[2.5e-4], (0.0, 0.5));
-        let impulse: f64 = (0..20)
+        let means: Vec<f64> = (0..20)
             .map(|k| {
                 p.step(k as f64 * 0.5, 0.5);
-                p.means(0).unwrap()[0] * 0.5
+                p.means(0).unwrap()[0]
             })
-            .sum();
+            .collect();
+        let impulse: f64 = means.iter().map(|m| m * 0.5).sum();
         assert!((impulse - 2.5e-3).abs() < 1e-15, "{impulse}");
-        p.step(0.0, 0.5);
-        assert_eq!(p.means(0).unwrap()[0], 1e-3, "on at full thrust");
-        p.step(2.5, 0.5);
-        assert_eq!(p.means(0).unwrap()[0], 0.0, "off after 2.5 s");
+        assert_eq!(means[0], 1e-3, "on at full thrust");
+        assert_eq!(means[5], 0.0, "off after 2.5 s");
         assert_eq!(p.tally.fired, 1);
         assert_eq!(p.tally.shortest, 2.5);
     }

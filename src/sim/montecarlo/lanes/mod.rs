@@ -486,7 +486,9 @@ impl<'a> LaneRotation<'a> {
             p.pulses.iter_mut().for_each(|v| v.decided(t, dt));
         }
         for (l, pulses) in p.pulses.iter_mut().enumerate() {
-            pulses.step(t, dt);
+            if !pulses.step(t, dt) {
+                continue;
+            }
             for (i, (force, summed)) in p.forces.iter_mut().enumerate() {
                 let (f, s) = pulses.force(i).unwrap_or((Vector3::zeros(), 0.0));
                 force.set_lane(l, &f);
