@@ -108,10 +108,17 @@ struct Bound {
 }
 
 impl Bound {
-    fn at(&self, c: f64) -> f64 {
-        let m = 1.0 - c;
-        self.a / (c * m) + self.b / (m * m)
+    /// The bound at the pulse fraction whose `[1 / (c (1-c)), 1 / (1-c)^2]` are `weights`.
+    fn at(&self, [p, q]: [f64; 2]) -> f64 {
+        self.a * p + self.b * q
     }
+}
+
+/// `[1 / (c (1-c)), 1 / (1-c)^2]`: computed once per pulse fraction, so that the bounds of the
+/// front cost no division each (the timing evaluates the front about 140 times).
+fn weights(c: f64) -> [f64; 2] {
+    let m = 1.0 - c;
+    [1.0 / (c * m), 1.0 / (m * m)]
 }
 
 /// The bounds of every spacecraft's faces on the profile of angle `angle`.
@@ -170,9 +177,10 @@ fn bounds(demands: &[Demand], angle: f64) -> Result<Vec<Bound>, ThrustError> {
 
 /// t_f^2 needed at pulse fraction c (the largest bound), and the spacecraft it belongs to.
 fn needed(front: &[Bound], c: f64) -> (f64, usize) {
+    let w = weights(c);
     front
         .iter()
-        .map(|b| (b.at(c), b.spacecraft))
+        .map(|b| (b.at(w), b.spacecraft))
         .fold((0.0, 0), |m, v| if v.0 > m.0 { v } else { m })
 }
 
