@@ -762,6 +762,66 @@ fn a_campaign_without_dispersions_flies_its_nominal_closed_loop_flight_in_every_
     assert_eq!(lives, [(7, 7), (8, 7), (8, 8)]);
 }
 
+/// Table 1's formation over 40 random targets, repeated, with SC3's small tank: the min-fuel
+/// planner parks SC3 on its reserve (the rotation point on SC3, which then burns nothing) and
+/// goes on retargeting with the others.
+const PARKED: &str = r#"
+name = "SC3 parked on its reserve"
+[defaults]
+max_thrust = 700e-6
+gamma = 1.569e-3
+[[spacecraft]]
+name = "SC1"
+position = [110.0, 0.0, 0.0]
+mass = 200.0
+fuel = 0.3
+[[spacecraft]]
+name = "SC2"
+position = [0.0, 200.0, 0.0]
+mass = 100.0
+fuel = 0.2
+[[spacecraft]]
+name = "SC3"
+position = [500.0, -500.0, 0.0]
+mass = 50.0
+fuel = 0.06
+[[spacecraft]]
+name = "SC4"
+position = [-100.0, -100.0, 0.0]
+mass = 200.0
+fuel = 0.3
+[campaign]
+boresight = [0.0, 0.0, 1.0]
+random_targets = { count = 40, seed = 7 }
+slew_duration = 80000.0
+reserve = 0.05
+repeat = true
+strategies = ["min-fuel"]
+[plan]
+mu = 100.0
+"#;
+
+#[test]
+fn a_tank_the_planner_parks_on_its_reserve_does_not_end_the_closed_loop_campaign() {
+    use pivot::sim::montecarlo::campaign::{CampaignFlights, fly_campaign_nominal};
+    let scene = Scene::parse(PARKED, "parked.toml").unwrap();
+    let result = scene.run_campaign(None, &|| {}).unwrap();
+    let flights = CampaignFlights::new(&result, &scene.plan);
+    let planned = result.runs[0].completed();
+    // The plan reaches SC3's reserve (its usable fuel 0 to round-off) retargets before its end.
+    let parked = flights.flights[0].legs[..planned]
+        .iter()
+        .position(|l| {
+            l.as_ref()
+                .is_some_and(|p| p.rotations[0].fuel_final[2] < 1e-12)
+        })
+        .expect("SC3 reaches its reserve");
+    assert!(parked + 5 < planned, "parked at {parked} of {planned}");
+    // The closed loop ends SC3 round-off below the reserve; that is on it, not below.
+    let nominal = fly_campaign_nominal(&flights, &scene.simulation_options(), Dynamics::Free);
+    assert_eq!(nominal.strategies[0].completed, planned);
+}
+
 #[test]
 fn campaign_runs_are_the_same_on_1_and_2_threads_and_2_shards_merge_to_one_run() {
     let s = repo(CAMPAIGN_SCENE);

@@ -101,12 +101,19 @@ pub struct CampaignRun {
     pub strategies: Vec<Lifetime>,
 }
 
-/// The tank that ends the campaign after a retarget ended at `end`, if any.
-fn exhausted(end: &FlightEnd, reserve: f64) -> Option<usize> {
+/// A tank within this part of its initial fuel below the reserve is on it. The closed loop's
+/// burn differs from the plan's closed forms by round-off (about 1e-12 kg a retarget); a
+/// planner that keeps a tank exactly on its reserve (a min-fuel point on that spacecraft,
+/// which then burns nothing) would otherwise lose every later retarget to it.
+const RESERVE_ROUND_OFF: f64 = 1e-9;
+
+/// The tank that ends the campaign after a retarget ended at `end`, if any (`initial`: each
+/// tank's fuel at the campaign's start).
+fn exhausted(end: &FlightEnd, reserve: f64, initial: &[f64]) -> Option<usize> {
     if let Some(d) = end.dry.first() {
         return Some(d.spacecraft);
     }
-    let margin = |i: usize| end.fuel[i] - reserve;
+    let margin = |i: usize| end.fuel[i] - reserve + RESERVE_ROUND_OFF * initial[i];
     (0..end.fuel.len())
         .filter(|&i| margin(i) < 0.0)
         .fold(None, |best: Option<usize>, i| match best {
@@ -144,7 +151,7 @@ fn fly_legs<N: NoiseSource>(
             noise.as_deref_mut(),
             &mut |_, _| {},
         );
-        exhausted_by = exhausted(&end, reserve);
+        exhausted_by = exhausted(&end, reserve, &start.fuel);
         state = FlightStart {
             positions: end.positions,
             velocities: end.velocities,
