@@ -191,8 +191,12 @@ fn needed(front: &[Bound], c: f64) -> (f64, usize) {
 /// (0, 1/2] (golden section) is t_f,min^2, and c is the root of needed = t_f^2 left of that
 /// minimum (bisection, kept on the feasible side).
 pub fn timing(demands: &[Demand], angle: f64, duration: f64) -> Result<ThrustTiming, ThrustError> {
-    let front = bounds(demands, angle)?;
-    let need = |c: f64| needed(&front, c).0;
+    timing_of(&bounds(demands, angle)?, duration)
+}
+
+/// [`timing`] of the bounds' front.
+fn timing_of(front: &[Bound], duration: f64) -> Result<ThrustTiming, ThrustError> {
+    let need = |c: f64| needed(front, c).0;
     let (mut lo, mut hi) = (0.0_f64, 0.5_f64);
     const G: f64 = 0.618_033_988_749_894_9;
     let (mut x1, mut x2) = (hi - G * (hi - lo), lo + G * (hi - lo));
@@ -225,31 +229,46 @@ pub fn timing(demands: &[Demand], angle: f64, duration: f64) -> Result<ThrustTim
     }
     let (c, root_case) = if need_min >= tf2 * (1.0 - DOUBLE_ROOT_TOLERANCE) {
         (c_min, RootCase::Double)
+    } else if half <= tf2 {
+        (root_below(front, tf2, 0.5), RootCase::One)
     } else {
-        // needed(lo) > t_f^2 >= needed(hi).
-        let (mut lo, mut hi) = (0.0_f64, c_min);
-        while hi - lo > 4.0 * f64::EPSILON * hi {
-            let mid = 0.5 * (lo + hi);
-            if need(mid) > tf2 {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        let case = if half <= tf2 {
-            RootCase::One
-        } else {
-            RootCase::Two
-        };
-        (hi, case)
+        (root_below(front, tf2, c_min), RootCase::Two)
     };
     Ok(ThrustTiming {
         c,
         root_case,
         tf_min,
         tf4: half.sqrt(),
-        limiting: needed(&front, c).1,
+        limiting: needed(front, c).1,
     })
+}
+
+/// The least c in (0, `hi`] with needed(c) <= `tf2`, by bisection kept on the feasible side.
+/// With needed(hi) <= tf2, the needed t_f^2 being convex and infinite at 0, the feasible c of
+/// (0, hi] are one interval ending at hi. `hi` is 1/2 wherever 1/2 is feasible, in the plan's
+/// timing and in J's alike, so that both find the same c.
+fn root_below(front: &[Bound], tf2: f64, hi: f64) -> f64 {
+    let (mut lo, mut hi) = (0.0_f64, hi);
+    while hi - lo > 4.0 * f64::EPSILON * hi {
+        let mid = 0.5 * (lo + hi);
+        if needed(front, mid).0 > tf2 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+/// The pulse fraction alone, as [`timing`] gives it: where 1/2 is feasible with room (case 4,
+/// the usual one) without the golden section for t_f,min, which J does not need.
+pub fn pulse_fraction(demands: &[Demand], angle: f64, duration: f64) -> Result<f64, ThrustError> {
+    let tf2 = duration * duration;
+    let front = bounds(demands, angle)?;
+    if needed(&front, 0.5).0 <= tf2 * (1.0 - DOUBLE_ROOT_TOLERANCE) {
+        return Ok(root_below(&front, tf2, 0.5));
+    }
+    timing_of(&front, duration).map(|t| t.c)
 }
 
 /// One spacecraft's summed thrust integrated over each phase of `profile` (N s): the fuel at
@@ -421,7 +440,12 @@ impl<'a> ThrustRotation<'a> {
 
     /// The profile of a timing.
     pub fn profile(&self, t: &ThrustTiming) -> Profile {
-        Profile::new(self.angle, self.duration, t.c * self.duration)
+        self.profile_of(t.c)
+    }
+
+    /// The profile of pulse fraction `c`.
+    fn profile_of(&self, c: f64) -> Profile {
+        Profile::new(self.angle, self.duration, c * self.duration)
     }
 
     /// Each spacecraft's constant-mass fuel (kg) for `profile` at `uv`: gamma times its
@@ -455,10 +479,10 @@ impl<'a> ThrustRotation<'a> {
     /// or a tank would run dry.
     pub fn cost(&self, uv: [f64; 2], cost: Cost, mu: f64) -> f64 {
         let demands = self.demands(uv);
-        let Ok(t) = timing(&demands, self.angle, self.duration) else {
+        let Ok(c) = pulse_fraction(&demands, self.angle, self.duration) else {
             return f64::INFINITY;
         };
-        let Ok(u) = self.fuel_of(&demands, &self.profile(&t)) else {
+        let Ok(u) = self.fuel_of(&demands, &self.profile_of(c)) else {
             return f64::INFINITY;
         };
         let mut squares = 0.0;
