@@ -6,7 +6,10 @@ use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 use super::cost::{CostSpec, FuelModel, PlanarFormation, PulseHint, equalising_term_of};
 use super::engine::{DryEvent, FuelNorm, Integration, PdGains, PointMotion, RotationRun, Sample};
 use super::model::{Fleet, Model, PlanSettings, Rotation, RotationPointChoice, Search, Spacecraft};
-use super::optimise::{Minimum, global_minimum, local_minimum, nelder_mead_restarted, scan_box};
+use super::optimise::{
+    Minimum, global_minimum, global_minimum_parallel, local_minimum, nelder_mead_restarted,
+    scan_box,
+};
 pub use super::planned::{ManeuverPlan, PlanError, RotationPlan, RotationStart, tidy};
 use super::profile::{Profile, PulseEquation, RootCase, tf_min_by_recursion};
 use super::thrust_plan::{AllocationError, ThrustError, ThrustRotation, ThrustTiming};
@@ -612,12 +615,12 @@ fn optimise_thrust(
     let scale = formation_scale(formation).max(1e-9);
     let tol = 1e-10 * scale;
     let start = formation.centre_of_inverse_fuel_mass();
-    let mut f = |uv: [f64; 2]| t.cost(uv, settings.cost, settings.mu);
+    let f = |uv: [f64; 2]| t.cost(uv, settings.cost, settings.mu);
     let (lo, hi) = scan_box(&formation.a, &formation.b);
     if scans_globally(settings.search, formation.len()) {
-        global_minimum(&mut f, lo, hi, start, tol)
+        global_minimum_parallel(&f, lo, hi, start, tol)
     } else {
-        nelder_mead_restarted(&mut f, start, 0.1 * scale, tol)
+        nelder_mead_restarted(&mut |uv| f(uv), start, 0.1 * scale, tol)
     }
 }
 
@@ -627,12 +630,12 @@ fn least_tf_min(formation: &PlanarFormation, t: &ThrustRotation) -> f64 {
     let scale = formation_scale(formation).max(1e-9);
     let (lo, hi) = scan_box(&formation.a, &formation.b);
     let start = formation.centre_of_inverse_fuel_mass();
-    let mut f = |uv: [f64; 2]| match t.timing(uv) {
+    let f = |uv: [f64; 2]| match t.timing(uv) {
         Ok(timing) => timing.tf_min,
         Err(ThrustError::TooShort { tf_min }) => tf_min,
         Err(ThrustError::Blocked { .. }) => f64::INFINITY,
     };
-    global_minimum(&mut f, lo, hi, start, 1e-12 * scale).value
+    global_minimum_parallel(&f, lo, hi, start, 1e-12 * scale).value
 }
 
 /// t_f,min of the ACC bang-bang profile: 2 sqrt(phi-hat rho).

@@ -86,21 +86,63 @@ pub fn global_minimum(
     start: [f64; 2],
     x_tolerance: f64,
 ) -> Minimum {
+    let grid: Vec<f64> = cell_centres(lo, hi).into_iter().map(&mut *f).collect();
+    let starts = scan_starts(&grid, lo, hi, start);
+    let step = cell_step(lo, hi);
+    let minima = starts
+        .iter()
+        .map(|&x| nelder_mead_restarted(f, x, step, x_tolerance))
+        .collect();
+    best_of(minima, grid.len(), start, x_tolerance)
+}
+
+/// [`global_minimum`] of a J that is dear to evaluate (thrusters: each evaluation integrates
+/// every spacecraft's allocated thrust): the scan's cells and the restarts on rayon's threads.
+/// Each value is its own computation and the restarts are compared in the serial order, so the
+/// answer is [`global_minimum`]'s, bit for bit.
+pub fn global_minimum_parallel(
+    f: &(impl Fn([f64; 2]) -> f64 + Sync),
+    lo: [f64; 2],
+    hi: [f64; 2],
+    start: [f64; 2],
+    x_tolerance: f64,
+) -> Minimum {
+    use rayon::prelude::*;
+    let grid: Vec<f64> = cell_centres(lo, hi).into_par_iter().map(f).collect();
+    let starts = scan_starts(&grid, lo, hi, start);
+    let step = cell_step(lo, hi);
+    let minima = starts
+        .par_iter()
+        .map(|&x| nelder_mead_restarted(&mut |p| f(p), x, step, x_tolerance))
+        .collect();
+    best_of(minima, grid.len(), start, x_tolerance)
+}
+
+/// The centres of the scan's cells, row after row (index j n + i).
+fn cell_centres(lo: [f64; 2], hi: [f64; 2]) -> Vec<[f64; 2]> {
     let n = SCAN_CELLS;
     let cell = [(hi[0] - lo[0]) / n as f64, (hi[1] - lo[1]) / n as f64];
-    let centre = |i: usize, j: usize| {
-        [
-            lo[0] + (i as f64 + 0.5) * cell[0],
-            lo[1] + (j as f64 + 0.5) * cell[1],
-        ]
-    };
-    let mut grid = vec![f64::INFINITY; n * n];
-    for j in 0..n {
-        for i in 0..n {
-            grid[j * n + i] = f(centre(i, j));
-        }
-    }
-    let mut evaluations = n * n;
+    (0..n * n)
+        .map(|k| {
+            let (i, j) = (k % n, k / n);
+            [
+                lo[0] + (i as f64 + 0.5) * cell[0],
+                lo[1] + (j as f64 + 0.5) * cell[1],
+            ]
+        })
+        .collect()
+}
+
+/// The first simplex's size of a restart: one cell.
+fn cell_step(lo: [f64; 2], hi: [f64; 2]) -> f64 {
+    let n = SCAN_CELLS as f64;
+    ((hi[0] - lo[0]) / n).max((hi[1] - lo[1]) / n)
+}
+
+/// Where the restarts begin: `start`, then the four best cells that no neighbour beats.
+fn scan_starts(grid: &[f64], lo: [f64; 2], hi: [f64; 2], start: [f64; 2]) -> Vec<[f64; 2]> {
+    let n = SCAN_CELLS;
+    let centres = cell_centres(lo, hi);
     let mut candidates: Vec<(f64, [f64; 2])> = Vec::new();
     for j in 0..n {
         for i in 0..n {
@@ -121,18 +163,24 @@ pub fn global_minimum(
                 }
             }
             if is_local_min {
-                candidates.push((v, centre(i, j)));
+                candidates.push((v, centres[j * n + i]));
             }
         }
     }
     candidates.sort_by(|x, y| x.0.total_cmp(&y.0));
     candidates.truncate(4);
-    let step = cell[0].max(cell[1]);
-    let mut best = nelder_mead_restarted(f, start, step, x_tolerance);
-    evaluations += best.evaluations;
-    for (_, x) in candidates {
-        let m = nelder_mead_restarted(f, x, step, x_tolerance);
-        evaluations += m.evaluations;
+    std::iter::once(start)
+        .chain(candidates.into_iter().map(|(_, x)| x))
+        .collect()
+}
+
+/// The preferred of the restarts' `minima` (the first from `start`), with every evaluation
+/// counted (`scanned`: the scan's).
+fn best_of(minima: Vec<Minimum>, scanned: usize, start: [f64; 2], x_tolerance: f64) -> Minimum {
+    let evaluations = scanned + minima.iter().map(|m| m.evaluations).sum::<usize>();
+    let mut minima = minima.into_iter();
+    let mut best = minima.next().expect("the restart from the start");
+    for m in minima {
         if preferred(&m, &best, start, x_tolerance) {
             best = m;
         }

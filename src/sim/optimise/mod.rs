@@ -13,7 +13,10 @@ mod tests;
 pub use cusp::{
     CUSP_COARSENING, CUSP_FIRST_RADIUS, CUSP_ITERATIONS, CUSP_MAX_PIECES, Cusp, cusp_newton,
 };
-pub use global::{CUSP_NEWTON_MIN_SPACECRAFT, SCAN_CELLS, global_minimum, local_minimum, scan_box};
+pub use global::{
+    CUSP_NEWTON_MIN_SPACECRAFT, SCAN_CELLS, global_minimum, global_minimum_parallel, local_minimum,
+    scan_box,
+};
 pub use polish::{
     POLISH_COARSENING, POLISH_CONFIRM, POLISH_REACH, POLISH_STEP, nelder_mead_restarted,
 };
