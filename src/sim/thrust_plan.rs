@@ -129,7 +129,12 @@ fn weights(c: f64) -> [f64; 2] {
 /// `alpha |a . P| + omega_max^2 max(a . Q, 0) <= h`. Only the bounds no other one dominates are
 /// kept.
 fn bounds(demands: &[Demand], angle: f64) -> Result<Vec<Bound>, ThrustError> {
+    // Most bounds lie under one of three (the largest a, the largest b, the largest a + b),
+    // found as the bounds are made: one pass drops the rest before the sort (a swarm has tens
+    // of thousands). Which of equal leaders is kept does not change the front.
+    let keys = |b: &Bound| [b.a, b.b, b.a + b.b];
     let mut all = Vec::new();
+    let mut leaders: [Option<Bound>; 3] = [None; 3];
     for (i, d) in demands.iter().enumerate() {
         let size = d.tangential.norm().max(d.centripetal.norm());
         for face in d.set.faces() {
@@ -144,21 +149,21 @@ fn bounds(demands: &[Demand], angle: f64) -> Result<Vec<Bound>, ThrustError> {
                     direction: face.normal,
                 });
             }
-            all.push(Bound {
+            let bound = Bound {
                 a: s * angle / face.support,
                 b: q * angle * angle / face.support,
                 spacecraft: i,
-            });
+            };
+            let k = keys(&bound);
+            for (n, l) in leaders.iter_mut().enumerate() {
+                if l.is_none_or(|l| keys(&l)[n] <= k[n]) {
+                    *l = Some(bound);
+                }
+            }
+            all.push(bound);
         }
     }
-    // Most bounds lie under one of three (the largest a, the largest b, the largest a + b): an
-    // O(n) pass drops them before the sort (a swarm has tens of thousands).
-    let pick =
-        |key: &dyn Fn(&Bound) -> f64| all.iter().copied().max_by(|x, y| key(x).total_cmp(&key(y)));
-    let leaders: Vec<Bound> = [pick(&|b| b.a), pick(&|b| b.b), pick(&|b| b.a + b.b)]
-        .into_iter()
-        .flatten()
-        .collect();
+    let leaders: Vec<Bound> = leaders.into_iter().flatten().collect();
     all.retain(|x| {
         leaders
             .iter()
