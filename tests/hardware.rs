@@ -546,8 +546,7 @@ fn pulsed_flight(scene: &Scene) -> (pivot::sim::closed_loop::SimulationResult, P
     let p = scene.plan(&mut |_| {}).unwrap();
     let options = scene.simulation_options();
     let result = simulate(&p, &options, &mut |_| {});
-    let burnt: f64 = result.summary().iter().map(|s| s.fuel_used).sum();
-    let cost = pulse_cost(&p, &options, (burnt, result.max_tracking_error)).unwrap();
+    let cost = pulse_cost(&p, &options, (&result.summary(), result.max_tracking_error)).unwrap();
     (result, cost)
 }
 

@@ -8,12 +8,7 @@ use super::plan::PlanJob;
 use super::progress::{Progress, Stage};
 use crate::report;
 use crate::scene::Scene;
-use crate::sim::closed_loop::{SimulatedSpacecraft, pulse_cost, simulate};
-
-/// The fuel a flight burnt, all spacecraft together (kg).
-fn fuel_used_total(summary: &[SimulatedSpacecraft]) -> f64 {
-    summary.iter().map(|s| s.fuel_used).sum()
-}
+use crate::sim::closed_loop::{pulse_cost, simulate};
 
 /// `pivot simulate`: the CSV and/or the JSON of the flight, written atomically; the summary
 /// text comes back. `--csv` alone streams (one sample held at a time).
@@ -49,18 +44,15 @@ impl SimulateJob {
                     Ok(())
                 })?;
                 run.map(|mut r| {
-                    let flown = (fuel_used_total(&r.summary()), r.max_tracking_error);
-                    r.pulse_cost = pulse_cost(&plan, &options, flown);
+                    r.pulse_cost =
+                        pulse_cost(&plan, &options, (&r.summary(), r.max_tracking_error));
                     report::streamed_simulation_text(&r)
                 })
                 .unwrap_or_default()
             }
             _ => {
                 let mut result = simulate(&plan, &options, &mut |_| progress.advance(1));
-                let flown = (
-                    fuel_used_total(&result.summary()),
-                    result.max_tracking_error,
-                );
+                let flown = (&result.summary()[..], result.max_tracking_error);
                 result.pulse_cost = pulse_cost(&plan, &options, flown);
                 if let Some(p) = &self.csv {
                     write_atomic(p, |mut w| report::write_simulation_csv(&result, &mut w))?;

@@ -196,7 +196,7 @@ pub fn write_simulation_json(
         pulsed_thrust: result
             .pulse_cost
             .as_ref()
-            .map(|c| PulsedJson::of(&result.pulses, c)),
+            .map(|c| pulsed_json(c, Some(&result.pulses))),
         ran_dry: DryRows(&result.dry),
         rotation_boundaries: &info.rotation_boundaries,
         samples: Samples(result.timeline.samples()),
@@ -223,7 +223,7 @@ struct SimulationJson<'a> {
     model: Model,
     /// With on/off thrusters only.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pulsed_thrust: Option<PulsedJson>,
+    pulsed_thrust: Option<serde_json::Value>,
     ran_dry: DryRows<'a>,
     rotation_boundaries: &'a [f64],
     samples: Samples<'a>,
@@ -232,35 +232,26 @@ struct SimulationJson<'a> {
     spacecraft_names: &'a [String],
 }
 
-/// The pulses and their cost against the same flight throttled, its keys sorted.
-#[derive(Serialize)]
-struct PulsedJson {
-    fuel_penalty: f64,
-    fuel_penalty_percent: f64,
-    fuel_used_total: f64,
-    impulses_carried: usize,
-    max_tracking_error: f64,
-    pulses_fired: usize,
-    /// Null before the first pulse.
-    shortest_pulse: Option<f64>,
-    throttled_fuel_used_total: f64,
-    throttled_max_tracking_error: f64,
-}
-
-impl PulsedJson {
-    fn of(tally: &PulseTally, c: &PulseCost) -> Self {
-        PulsedJson {
-            fuel_penalty: c.fuel_penalty(),
-            fuel_penalty_percent: c.fuel_penalty_percent(),
-            fuel_used_total: c.fuel_used_total,
-            impulses_carried: tally.carried,
-            max_tracking_error: c.max_tracking_error,
-            pulses_fired: tally.fired,
-            shortest_pulse: (tally.fired > 0).then_some(tally.shortest),
-            throttled_fuel_used_total: c.throttled_fuel_used_total,
-            throttled_max_tracking_error: c.throttled_max_tracking_error,
-        }
+/// What the pulses cost against the same flight throttled (JSON `pulsed_thrust`, its keys
+/// sorted), with the pulses themselves where they were counted (`pivot simulate`; the Monte
+/// Carlo gives the cost alone).
+pub(crate) fn pulsed_json(c: &PulseCost, tally: Option<&PulseTally>) -> serde_json::Value {
+    let mut v = serde_json::json!({
+        "fuel_penalty": c.fuel_penalty(),
+        "fuel_penalty_percent": c.fuel_penalty_percent(),
+        "fuel_used_total": c.fuel_used_total,
+        "max_tracking_error": c.max_tracking_error,
+        "throttled_fuel_used_total": c.throttled_fuel_used_total,
+        "throttled_max_tracking_error": c.throttled_max_tracking_error,
+    });
+    if let (Some(t), Some(o)) = (tally, v.as_object_mut()) {
+        o.insert("impulses_carried".into(), t.carried.into());
+        o.insert("pulses_fired".into(), t.fired.into());
+        // Null before the first pulse.
+        let shortest = (t.fired > 0).then_some(t.shortest);
+        o.insert("shortest_pulse".into(), serde_json::json!(shortest));
     }
+    v
 }
 
 /// A spacecraft's totals of a run, its keys sorted.

@@ -77,13 +77,13 @@ impl SimulationOptions {
     }
 }
 
-/// What the pulses of a flight that used `fuel_used_total` kg and strayed `max_tracking_error`
-/// m cost: the plan flown again throttled, its samples measured and dropped. None where no
+/// What the pulses of a flight with the totals `summary` that strayed `max_tracking_error` m
+/// cost: the plan flown again throttled, its samples measured and dropped. None where no
 /// thruster is on or off, or the options throttle them all.
 pub fn pulse_cost(
     plan: &ManeuverPlan,
     options: &SimulationOptions,
-    (fuel_used_total, max_tracking_error): (f64, f64),
+    (summary, max_tracking_error): (&[SimulatedSpacecraft], f64),
 ) -> Option<PulseCost> {
     if options.control_period.is_none() || !flies_pulses(&plan.spacecraft) {
         return None;
@@ -96,7 +96,7 @@ pub fn pulse_cost(
         .zip(&end.fuel)
         .map(|(s, f)| s.fuel - f);
     Some(PulseCost {
-        fuel_used_total,
+        fuel_used_total: summary.iter().map(|s| s.fuel_used).sum(),
         throttled_fuel_used_total: burnt.sum(),
         max_tracking_error,
         throttled_max_tracking_error: error,

@@ -18,7 +18,7 @@ use super::thrusters::LpError;
 /// From this many spacecraft one evaluation's fuel is split across threads: each spacecraft
 /// integrates its allocated thrust exactly (microseconds), so far fewer than the closed forms'
 /// threshold pay for the threads.
-const PARALLEL_MIN_SPACECRAFT: usize = 512;
+const PARALLEL_MIN_THRUSTER_SPACECRAFT: usize = 512;
 
 /// Relative tolerance within which t_f = t_f,min is the double root (case 2), as for the ball.
 const DOUBLE_ROOT_TOLERANCE: f64 = 1e-12;
@@ -465,7 +465,7 @@ impl<'a> ThrustRotation<'a> {
 
     /// [`ThrustRotation::constant_mass_fuel`] of demands already made.
     ///
-    /// Across threads from [`PARALLEL_MIN_SPACECRAFT`] on; each spacecraft's fuel is its own
+    /// Across threads from [`PARALLEL_MIN_THRUSTER_SPACECRAFT`] on; each spacecraft's fuel is its own
     /// computation, so the bits do not depend on the split.
     fn fuel_of(&self, demands: &[Demand], profile: &Profile) -> Result<Vec<f64>, AllocationError> {
         use rayon::prelude::*;
@@ -474,7 +474,7 @@ impl<'a> ThrustRotation<'a> {
                 .map(|imp| self.spacecraft[i].gamma * imp.total())
                 .map_err(|_| AllocationError { spacecraft: i })
         };
-        if demands.len() < PARALLEL_MIN_SPACECRAFT {
+        if demands.len() < PARALLEL_MIN_THRUSTER_SPACECRAFT {
             return demands.iter().enumerate().map(one).collect();
         }
         demands.par_iter().enumerate().map(one).collect()

@@ -21,6 +21,10 @@ const BLOCKED: f64 = 1e-12;
 /// the vertex's plane (the vertices are solved from three planes: round-off is ~1e-15).
 const ON_PLANE: f64 = 1e-9;
 
+/// Three unit directions whose triple product is below this are (nearly) in one plane: their
+/// 3 x 3 split is left to the simplex.
+const COPLANAR: f64 = 1e-9;
+
 /// Directions whose cross product is shorter than this are parallel.
 const PARALLEL: f64 = 1e-9;
 
@@ -331,5 +335,5 @@ fn any_perpendicular(v: &Vector3<f64>) -> Vector3<f64> {
 fn solve3([a, b, c]: [Vector3<f64>; 3], rest: &Vector3<f64>) -> Option<Vector3<f64>> {
     let (bc, ca, ab) = (b.cross(&c), c.cross(&a), a.cross(&b));
     let det = a.dot(&bc);
-    (det.abs() > 1e-9).then(|| Vector3::new(rest.dot(&bc), rest.dot(&ca), rest.dot(&ab)) / det)
+    (det.abs() > COPLANAR).then(|| Vector3::new(rest.dot(&bc), rest.dot(&ca), rest.dot(&ab)) / det)
 }

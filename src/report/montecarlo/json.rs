@@ -5,7 +5,7 @@ use serde_json::{Value, json};
 
 use super::job::{CampaignMonteCarlo, CampaignShardPart, MonteCarloResult, ShardPart};
 use super::text::{extra_fuel, pulse_cost};
-use crate::sim::closed_loop::PulseCost;
+use crate::report::simulation::pulsed_json;
 use crate::sim::montecarlo::campaign::LifetimeSummary;
 use crate::sim::montecarlo::{RunRecord, Stats, Summary, paired_difference};
 
@@ -70,7 +70,7 @@ pub fn job_json(job: &MonteCarloResult) -> Value {
         "job": h,
     });
     if let (Some(c), Some(o)) = (pulse_cost(job), v.as_object_mut()) {
-        o.insert("pulsed_thrust".into(), pulsed_json(&c));
+        o.insert("pulsed_thrust".into(), pulsed_json(&c, None));
     }
     if let (false, Some(o)) = (job.compare.is_empty(), v.as_object_mut()) {
         o.insert("compare".into(), compare_json(job));
@@ -87,18 +87,6 @@ pub fn job_json(job: &MonteCarloResult) -> Value {
         o.insert("nominal_runs".into(), json!(nominal_runs));
     }
     v
-}
-
-/// The nominal run's pulses against the same run throttled.
-fn pulsed_json(c: &PulseCost) -> Value {
-    json!({
-        "fuel_used_total": c.fuel_used_total,
-        "throttled_fuel_used_total": c.throttled_fuel_used_total,
-        "fuel_penalty": c.fuel_penalty(),
-        "fuel_penalty_percent": c.fuel_penalty_percent(),
-        "max_tracking_error": c.max_tracking_error,
-        "throttled_max_tracking_error": c.throttled_max_tracking_error,
-    })
 }
 
 /// Per choice: its summary and the paired difference of its total fuel against the scene's.

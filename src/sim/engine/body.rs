@@ -73,8 +73,17 @@ pub(super) fn given(
     thrusts: &[f64],
     directions: impl IntoIterator<Item = Vector3<f64>>,
 ) -> (Vector3<f64>, f64) {
-    let force: Vector3<f64> = thrusts.iter().zip(directions).map(|(u, d)| d * *u).sum();
-    (body.transform_vector(&force), thrusts.iter().sum())
+    let (force, total) = along(thrusts, directions);
+    (body.transform_vector(&force), total)
+}
+
+/// The force (body frame) of `thrusts` along `directions`, and their sum.
+pub(super) fn along(
+    thrusts: &[f64],
+    directions: impl IntoIterator<Item = Vector3<f64>>,
+) -> (Vector3<f64>, f64) {
+    let force = thrusts.iter().zip(directions).map(|(u, d)| d * *u).sum();
+    (force, thrusts.iter().sum())
 }
 
 /// The least-fuel thrusts of the set for the force `u` (scene frame), brought inside the set;

@@ -10,11 +10,12 @@
 
 use nalgebra::Vector3;
 
+use super::body::along;
 use crate::sim::model::Spacecraft;
 use crate::sim::thrusters::Thruster;
 
 /// How many pulses a flight fired, and how often an impulse below the bit waited instead.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PulseTally {
     pub fired: usize,
     /// Decisions whose impulse, though above zero, stayed below the minimum impulse bit.
@@ -226,10 +227,7 @@ impl Pulses {
                 *m = mean;
             }
             if moved {
-                *force = (
-                    means.iter().zip(directions).map(|(u, d)| d * *u).sum(),
-                    means.iter().sum(),
-                );
+                *force = along(means, directions.iter().copied());
             }
             any |= moved;
         }

@@ -10,7 +10,7 @@
 
 use std::ops::{Add, Div, Mul, Sub};
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 /// Runs flown side by side: 8 doubles, one AVX-512 register or two AVX2 registers.
 pub const LANES: usize = 8;
@@ -318,6 +318,14 @@ impl V3 {
 pub struct M3(pub [[Wide; 3]; 3]);
 
 impl M3 {
+    /// The same matrix in every lane.
+    #[inline(always)]
+    pub fn splat(m: &Matrix3<f64>) -> M3 {
+        M3(std::array::from_fn(|r| {
+            std::array::from_fn(|c| Wide::splat(m[(r, c)]))
+        }))
+    }
+
     /// nalgebra's matrix times vector (gemv, column after column): row . u accumulated as
     /// (m0 u0 + m1 u1) + m2 u2.
     #[inline(always)]
@@ -339,7 +347,7 @@ fn row_times(r: &[Wide; 3], u: V3) -> Wide {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use nalgebra::{Matrix3, Rotation3, Unit};
+    use nalgebra::{Rotation3, Unit};
 
     fn lanes_of(f: impl Fn(usize) -> Vector3<f64>) -> V3 {
         let mut v = V3::ZERO;

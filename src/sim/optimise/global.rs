@@ -86,8 +86,9 @@ pub fn global_minimum(
     start: [f64; 2],
     x_tolerance: f64,
 ) -> Minimum {
-    let grid: Vec<f64> = cell_centres(lo, hi).into_iter().map(&mut *f).collect();
-    let starts = scan_starts(&grid, lo, hi, start);
+    let centres = cell_centres(lo, hi);
+    let grid: Vec<f64> = centres.iter().copied().map(&mut *f).collect();
+    let starts = scan_starts(&grid, &centres, start);
     let step = cell_step(lo, hi);
     let minima = starts
         .iter()
@@ -108,8 +109,9 @@ pub fn global_minimum_parallel(
     x_tolerance: f64,
 ) -> Minimum {
     use rayon::prelude::*;
-    let grid: Vec<f64> = cell_centres(lo, hi).into_par_iter().map(f).collect();
-    let starts = scan_starts(&grid, lo, hi, start);
+    let centres = cell_centres(lo, hi);
+    let grid: Vec<f64> = centres.par_iter().map(|&x| f(x)).collect();
+    let starts = scan_starts(&grid, &centres, start);
     let step = cell_step(lo, hi);
     let minima = starts
         .par_iter()
@@ -139,10 +141,10 @@ fn cell_step(lo: [f64; 2], hi: [f64; 2]) -> f64 {
     ((hi[0] - lo[0]) / n).max((hi[1] - lo[1]) / n)
 }
 
-/// Where the restarts begin: `start`, then the four best cells that no neighbour beats.
-fn scan_starts(grid: &[f64], lo: [f64; 2], hi: [f64; 2], start: [f64; 2]) -> Vec<[f64; 2]> {
+/// Where the restarts begin: `start`, then the four best cells that no neighbour beats (`grid`:
+/// J at the cells' `centres`).
+fn scan_starts(grid: &[f64], centres: &[[f64; 2]], start: [f64; 2]) -> Vec<[f64; 2]> {
     let n = SCAN_CELLS;
-    let centres = cell_centres(lo, hi);
     let mut candidates: Vec<(f64, [f64; 2])> = Vec::new();
     for j in 0..n {
         for i in 0..n {

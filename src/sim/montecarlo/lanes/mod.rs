@@ -152,6 +152,10 @@ pub fn fly_batch(
         Simd::available().contains(&simd),
         "{simd:?} is not on this CPU"
     );
+    assert!(
+        flies_in_lanes(plan, options),
+        "throttled thrusters fly on the scalar engine"
+    );
     // Spare lanes fly the last run again; their records are dropped.
     let mut errors: Vec<RunErrors> = (0..LANES)
         .map(|l| {
@@ -170,17 +174,18 @@ pub fn fly_batch(
     let truly: [Option<&[Vec<Vector3<f64>>]>; LANES] = std::array::from_fn(|l| {
         (!errors[l].thrusters.is_empty()).then(|| &errors[l].thrusters[..])
     });
+    // In lanes, thrusters are on/off ones with a control period (`flies_in_lanes`).
+    let period = options
+        .control_period
+        .filter(|_| flies_pulses(&plan.spacecraft));
     for r in &plan.rotations {
         let mut rotation = LaneRotation::new(plan, r, options, spec.dynamics, &truth);
-        rotation.valves = options
-            .control_period
-            .filter(|_| flies_pulses(&plan.spacecraft) && flies_in_lanes(plan, options))
-            .map(|period| LaneValves {
-                axis: r.rotation.axis,
-                attitude: r.attitude,
-                period,
-                truly,
-            });
+        rotation.valves = period.map(|period| LaneValves {
+            axis: r.rotation.axis,
+            attitude: r.attitude,
+            period,
+            truly,
+        });
         rotation.fly(&mut carry, noise.as_deref_mut(), simd);
     }
     (0..runs.len())
@@ -549,12 +554,10 @@ impl<'a> LaneRotation<'a> {
         let stage = self.stage(t, acc, y);
         self.point_derivative(&stage, y, dy);
         // Valves hold their pulses over the step: their force, turned with the body.
-        let body = self.valves.as_ref().map(|v| {
-            let m = Body::at(&v.axis, self.profile.angle_at(t), &v.attitude).matrix;
-            M3(std::array::from_fn(|r| {
-                std::array::from_fn(|c| Wide::splat(m[(r, c)]))
-            }))
-        });
+        let body = self
+            .valves
+            .as_ref()
+            .map(|v| M3::splat(&Body::at(&v.axis, self.profile.angle_at(t), &v.attitude).matrix));
         // One mean force per spacecraft (`Progress::forces`).
         for (i, &force) in forces.iter().enumerate() {
             let noise = noise.map(|all| noise_of(all, i));
