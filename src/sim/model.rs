@@ -4,6 +4,7 @@ use std::sync::Arc;
 
 use nalgebra::{Unit, Vector3};
 
+use super::orbit::Environment;
 use super::thruster_set::ThrusterSet;
 
 /// One spacecraft of the formation at the start of a rotation.
@@ -233,87 +234,8 @@ impl Rotation {
 }
 
 /// Why a word is not one of a named choice's spellings.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("is \"{given}\"; allowed: {}", quoted(allowed))]
-pub struct UnknownName {
-    pub given: String,
-    /// Every spelling of the choice, in order.
-    pub allowed: &'static [&'static str],
-}
-
-/// `"a", "b", "c"`: the spellings as a scene file writes them.
-pub fn quoted(words: &[&str]) -> String {
-    words
-        .iter()
-        .map(|w| format!("\"{w}\""))
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-/// A choice spelled by one word per variant: what a scene file, a flag or a keyword argument
-/// accepts, in order (the command line lists them as its possible values).
-pub trait Named: Copy + std::str::FromStr<Err = UnknownName> + Send + Sync + 'static {
-    const NAMES: &'static [&'static str];
-}
-
-/// One spelling per variant, shared by the scene file, the command line, JSON and `Display`:
-/// `as_str` is the only place a variant's name is written.
-macro_rules! named_choice {
-    ($ty:ident { $($variant:ident => $name:literal),+ $(,)? }) => {
-        impl $ty {
-            /// Every variant, in the order the spellings are listed.
-            pub const ALL: &'static [$ty] = &[$($ty::$variant),+];
-            /// Every spelling, in the order of [`Self::ALL`].
-            pub const NAMES: &'static [&'static str] = &[$($name),+];
-
-            /// The one spelling of this choice (scene files, flags, JSON, labels).
-            pub fn as_str(self) -> &'static str {
-                match self {
-                    $($ty::$variant => $name),+
-                }
-            }
-        }
-
-        impl std::fmt::Display for $ty {
-            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-                f.pad(self.as_str())
-            }
-        }
-
-        impl std::str::FromStr for $ty {
-            type Err = UnknownName;
-
-            fn from_str(s: &str) -> Result<Self, UnknownName> {
-                Self::ALL
-                    .iter()
-                    .copied()
-                    .find(|v| v.as_str() == s)
-                    .ok_or_else(|| UnknownName {
-                        given: s.to_string(),
-                        allowed: Self::NAMES,
-                    })
-            }
-        }
-
-        impl $crate::sim::model::Named for $ty {
-            const NAMES: &'static [&'static str] = &[$($name),+];
-        }
-
-        impl serde::Serialize for $ty {
-            fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                s.serialize_str(self.as_str())
-            }
-        }
-
-        impl<'de> serde::Deserialize<'de> for $ty {
-            fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-                let word = <std::borrow::Cow<'de, str>>::deserialize(d)?;
-                word.parse().map_err(serde::de::Error::custom)
-            }
-        }
-    };
-}
-pub(crate) use named_choice;
+pub(crate) use super::named::named_choice;
+pub use super::named::{Named, UnknownName, quoted};
 
 /// Which paper's planner places the rotation point.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -419,6 +341,8 @@ pub struct PlanSettings {
     /// None: chosen from t_f so that the point settles within the maneuver.
     pub point_kp: Option<f64>,
     pub point_kd: Option<f64>,
+    /// The dynamics the plan flies in (`[environment]`; free space by default).
+    pub environment: Environment,
 }
 
 impl Default for PlanSettings {
@@ -432,6 +356,7 @@ impl Default for PlanSettings {
             lambda: 1.0,
             point_kp: None,
             point_kd: None,
+            environment: Environment::FREE,
         }
     }
 }

@@ -6,8 +6,9 @@ use serde::{Deserialize, Serialize};
 use crate::scene::Scene;
 use crate::sim::engine::Dynamics;
 use crate::sim::model::Strategy;
+use crate::sim::montecarlo::RunRecord;
 use crate::sim::montecarlo::campaign::{CampaignRun, LifetimeSummary};
-use crate::sim::montecarlo::{DynamicsKind, RunRecord};
+use crate::sim::orbit::DynamicsKind;
 
 /// The rotation point a `--compare` row flew: the scene's own, or one of the choices.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -4,7 +4,8 @@ use std::fmt::Write as _;
 
 use super::job::{CampaignMonteCarlo, MonteCarloResult};
 use crate::sim::closed_loop::PulseCost;
-use crate::sim::montecarlo::{DynamicsKind, RunRecord, Stats, Summary, paired_difference};
+use crate::sim::montecarlo::{RunRecord, Stats, Summary, paired_difference};
+use crate::sim::orbit::DynamicsKind;
 
 /// The nominal run's fuel under the chosen dynamics less that in free space (kg).
 pub(super) fn extra_fuel(job: &MonteCarloResult) -> f64 {

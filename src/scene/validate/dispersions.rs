@@ -9,7 +9,8 @@ use crate::scene::error::SceneError;
 use crate::scene::raw::{RawDispersions, RawEnvironment};
 use crate::sim::dispersion::Dispersions;
 use crate::sim::engine::Dynamics;
-use crate::sim::montecarlo::{DynamicsKind, MonteCarloSpec, mean_motion_of_radius};
+use crate::sim::montecarlo::MonteCarloSpec;
+use crate::sim::orbit::{DynamicsKind, mean_motion_of_radius};
 
 impl Validator<'_> {
     pub(crate) fn montecarlo(
@@ -102,6 +103,10 @@ impl Validator<'_> {
             DynamicsKind::Free if e.orbit_radius.is_some() => Err(given("orbit_radius")),
             DynamicsKind::Free => Ok(Dynamics::Free),
             DynamicsKind::Hill => Ok(Dynamics::Hill { mean_motion: n }),
+            DynamicsKind::Elliptic => Err(self.err(
+                "environment.dynamics",
+                "\"elliptic\" is planned but not flown by the Monte Carlo yet",
+            )),
         }
     }
 }

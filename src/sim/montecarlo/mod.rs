@@ -13,7 +13,7 @@ pub mod wide;
 pub use lanes::{Simd, flies_in_lanes, fly_batch};
 pub use record::{RunRecord, attitude_error_deg};
 pub use runs::{choice_settings, fly_nominal, fly_run, fly_runs, shard_range};
-pub use spec::{DEFAULT_RUNS, DynamicsKind, MU_EARTH, MonteCarloSpec, mean_motion_of_radius};
+pub use spec::{DEFAULT_RUNS, MonteCarloSpec};
 pub use stats::{Stats, Summary, mean_ci95, nearest_rank, paired_difference, wilson95};
 
 #[cfg(test)]
@@ -96,12 +96,5 @@ mod tests {
         }
         assert_eq!(shard_range(10, 1, 4), 0..2);
         assert_eq!(shard_range(10, 4, 4), 7..10);
-    }
-
-    #[test]
-    fn a_circular_earth_orbit_of_42164_km_turns_once_a_sidereal_day() {
-        let n = mean_motion_of_radius(42_164_000.0);
-        let day = std::f64::consts::TAU / n;
-        assert!((day - 86_164.1).abs() < 5.0, "{day}");
     }
 }

@@ -2,27 +2,6 @@
 
 use crate::sim::dispersion::Dispersions;
 use crate::sim::engine::Dynamics;
-use crate::sim::model::{UnknownName, named_choice};
-
-/// mu of the Earth (m^3/s^2, EGM96/WGS 84), for `orbit_radius`: n = sqrt(mu / r^3).
-pub const MU_EARTH: f64 = 3.986_004_418e14;
-
-/// The mean motion (rad/s) of a circular Earth orbit of radius `r` (m).
-pub fn mean_motion_of_radius(r: f64) -> f64 {
-    (MU_EARTH / (r * r * r)).sqrt()
-}
-
-/// The words of `[environment] dynamics`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DynamicsKind {
-    Free,
-    Hill,
-}
-
-named_choice!(DynamicsKind {
-    Free => "free",
-    Hill => "hill",
-});
 
 /// `[dispersions]` and `[environment]` of a scene.
 #[derive(Clone, Copy, Debug, PartialEq)]

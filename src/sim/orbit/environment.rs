@@ -1,0 +1,194 @@
+//! The environment a plan flies in: free space, or the linearised relative motion about a
+//! reference orbit, in the frame the formation holds (the orbit frame, or inertial axes).
+
+use nalgebra::{Rotation3, Vector3};
+
+use super::reference::{FrameRates, Orbit};
+use crate::sim::named::{UnknownName, named_choice};
+
+/// What the formation keeps between and around maneuvers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Hold {
+    /// Its shape and attitude in the orbit frame (x radial, y along-track, z normal).
+    #[default]
+    Lvlh,
+    /// Its attitude in inertial space (an interferometer on an inertial target): in the orbit
+    /// frame it turns about z at minus the frame's rate.
+    Inertial,
+}
+
+named_choice!(Hold {
+    Lvlh => "lvlh",
+    Inertial => "inertial",
+});
+
+/// The words of `[environment] dynamics`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DynamicsKind {
+    Free,
+    Hill,
+    Elliptic,
+}
+
+named_choice!(DynamicsKind {
+    Free => "free",
+    Hill => "hill",
+    Elliptic => "elliptic",
+});
+
+/// Free space, or a reference orbit and what the formation holds in it.
+///
+/// The plan frame is the frame the formation's motion is planned in: the orbit frame for
+/// [`Hold::Lvlh`]; for [`Hold::Inertial`] the non-rotating axes that coincide with the orbit
+/// frame at t = 0 (the scene's coordinates at t = 0 are the same in both).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Environment {
+    /// None: free space.
+    pub orbit: Option<Orbit>,
+    pub hold: Hold,
+}
+
+impl Environment {
+    /// The papers' free space.
+    pub const FREE: Environment = Environment {
+        orbit: None,
+        hold: Hold::Lvlh,
+    };
+
+    /// Whether nothing acts besides the thrust: free space, or a circular orbit with n = 0
+    /// (the plans are then the free-space closed forms exactly).
+    pub fn is_free(&self) -> bool {
+        match self.orbit {
+            None => true,
+            Some(Orbit::Circular { mean_motion }) => mean_motion == 0.0,
+            Some(Orbit::Elliptic { .. }) => false,
+        }
+    }
+
+    /// The word of `dynamics`.
+    pub fn kind(&self) -> DynamicsKind {
+        match self.orbit {
+            None => DynamicsKind::Free,
+            Some(Orbit::Circular { .. }) => DynamicsKind::Hill,
+            Some(Orbit::Elliptic { .. }) => DynamicsKind::Elliptic,
+        }
+    }
+
+    /// The orbit frame's rates at time `t` (s; all zero in free space).
+    pub fn rates_at(&self, t: f64) -> FrameRates {
+        match self.orbit {
+            Some(orbit) => orbit.rates_at(t),
+            None => FrameRates {
+                angle: 0.0,
+                rate: 0.0,
+                rate_dot: 0.0,
+                tidal: 0.0,
+                radius: f64::INFINITY,
+            },
+        }
+    }
+
+    /// The relative gravity (m/s^2) at plan-frame position `r` and velocity `v` at time `t`,
+    /// linearised about the reference.
+    ///
+    /// In the orbit frame (Tschauner-Hempel in time; Clohessy-Wiltshire where f' = n, f'' = 0,
+    /// mu / r^3 = n^2):
+    /// `x'' = 2 f' y' + f'' y + (f'^2 + 2 k) x`, `y'' = -2 f' x' - f'' x + (f'^2 - k) y`,
+    /// `z'' = -k z`, k = mu / r^3. In inertial axes only the gravity gradient is left:
+    /// `k (3 (e . r) e - r)`, e the reference's radial direction.
+    #[inline]
+    pub fn natural_acceleration(&self, t: f64, r: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+        let Some(orbit) = self.orbit else {
+            return Vector3::zeros();
+        };
+        let FrameRates {
+            angle,
+            rate: w,
+            rate_dot: wd,
+            tidal: k,
+            ..
+        } = orbit.rates_at(t);
+        match self.hold {
+            Hold::Lvlh => Vector3::new(
+                2.0 * w * v.y + wd * r.y + (w * w + 2.0 * k) * r.x,
+                -2.0 * w * v.x - wd * r.x + (w * w - k) * r.y,
+                -k * r.z,
+            ),
+            Hold::Inertial => {
+                let e = Vector3::new(angle.cos(), angle.sin(), 0.0);
+                k * (3.0 * e.dot(r) * e - r)
+            }
+        }
+    }
+
+    /// The turn from the plan frame to the orbit frame at time `t`: the identity for
+    /// [`Hold::Lvlh`], the frame's angle backwards about z for [`Hold::Inertial`].
+    pub fn to_orbit_frame(&self, t: f64) -> Rotation3<f64> {
+        match (self.hold, self.orbit) {
+            (Hold::Inertial, Some(orbit)) => {
+                Rotation3::from_axis_angle(&Vector3::z_axis(), -orbit.rates_at(t).angle)
+            }
+            _ => Rotation3::identity(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_orbit_frame_gives_clohessy_wiltshire_for_a_circle() {
+        let n = 7.2921e-5;
+        let env = Environment {
+            orbit: Some(Orbit::Circular { mean_motion: n }),
+            hold: Hold::Lvlh,
+        };
+        let (r, v) = (
+            Vector3::new(110.0, -40.0, 25.0),
+            Vector3::new(1e-3, 2e-3, -3e-3),
+        );
+        let a = env.natural_acceleration(5.0, &r, &v);
+        let cw = Vector3::new(
+            3.0 * n * n * r.x + 2.0 * n * v.y,
+            -2.0 * n * v.x,
+            -n * n * r.z,
+        );
+        assert!((a - cw).norm() < 1e-15 * cw.norm(), "{a} against {cw}");
+    }
+
+    #[test]
+    fn inertial_axes_and_the_orbit_frame_agree_on_the_force_of_a_spacecraft_at_rest_inertially() {
+        // A point fixed in inertial axes moves in the orbit frame at -f' about z; the force per
+        // mass that holds it there is the same vector seen from either frame.
+        let orbit = Orbit::Elliptic {
+            semi_major_axis: 6.78e7,
+            eccentricity: 0.81,
+            true_anomaly: 2.5,
+        };
+        let lvlh = Environment {
+            orbit: Some(orbit),
+            hold: Hold::Lvlh,
+        };
+        let inertial = Environment {
+            orbit: Some(orbit),
+            hold: Hold::Inertial,
+        };
+        let p = Vector3::new(150.0, -75.0, 40.0);
+        for t in [0.0, 3000.0, 20000.0] {
+            let rates = orbit.rates_at(t);
+            let turn = inertial.to_orbit_frame(t);
+            let z = Vector3::z();
+            // In the orbit frame: r = B p, v = -f' z x r, a = -f'' z x r + f'^2 (z x (z x r)).
+            let r = turn * p;
+            let v = -rates.rate * z.cross(&r);
+            let a = -rates.rate_dot * z.cross(&r) + rates.rate * rates.rate * z.cross(&z.cross(&r));
+            let thrust_lvlh = a - lvlh.natural_acceleration(t, &r, &v);
+            let thrust_inertial = turn * (-inertial.natural_acceleration(t, &p, &Vector3::zeros()));
+            assert!(
+                (thrust_lvlh - thrust_inertial).norm() < 1e-12 * thrust_lvlh.norm(),
+                "t {t}: {thrust_lvlh} against {thrust_inertial}"
+            );
+        }
+    }
+}

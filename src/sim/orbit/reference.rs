@@ -1,0 +1,211 @@
+//! The reference orbit at the origin of the scene's frame: a circular orbit of mean motion n
+//! (Hill) or a Keplerian ellipse about the Earth, and the rates of its orbit frame at a time.
+
+use std::f64::consts::{PI, TAU};
+
+/// mu of the Earth (m^3/s^2, EGM96/WGS 84).
+pub const MU_EARTH: f64 = 3.986_004_418e14;
+
+/// Newton steps of Kepler's equation at most (quadratic convergence from a start within 1 rad:
+/// a handful suffice up to e = 0.99).
+const KEPLER_STEPS: usize = 50;
+
+/// The mean motion (rad/s) of a circular Earth orbit of radius `r` (m): n = sqrt(mu / r^3).
+pub fn mean_motion_of_radius(r: f64) -> f64 {
+    (MU_EARTH / (r * r * r)).sqrt()
+}
+
+/// The orbit the scene's origin flies.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Orbit {
+    /// Circular, of mean motion n (rad/s): the Clohessy-Wiltshire (Hill) frame.
+    Circular { mean_motion: f64 },
+    /// A Keplerian ellipse about the Earth: semi-major axis (m), eccentricity in [0, 1), and the
+    /// true anomaly (rad) at t = 0.
+    Elliptic {
+        semi_major_axis: f64,
+        eccentricity: f64,
+        true_anomaly: f64,
+    },
+}
+
+/// The orbit frame's motion at one time: x radial, y along-track, z orbit normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameRates {
+    /// The frame's angle turned since t = 0 about z (rad): f(t) - f(0).
+    pub angle: f64,
+    /// Its rate f' (rad/s).
+    pub rate: f64,
+    /// Its rate's derivative f'' (rad/s^2).
+    pub rate_dot: f64,
+    /// mu / r^3 of the reference (1/s^2): the gravity gradient's scale.
+    pub tidal: f64,
+    /// The reference's distance from the Earth's centre (m; infinite for a circular orbit given
+    /// by its mean motion alone, where only n matters).
+    pub radius: f64,
+}
+
+impl Orbit {
+    /// The mean motion n (rad/s).
+    pub fn mean_motion(&self) -> f64 {
+        match *self {
+            Orbit::Circular { mean_motion } => mean_motion,
+            Orbit::Elliptic {
+                semi_major_axis: a, ..
+            } => mean_motion_of_radius(a),
+        }
+    }
+
+    /// The period (s; infinite at n = 0).
+    pub fn period(&self) -> f64 {
+        TAU / self.mean_motion()
+    }
+
+    /// The frame's rates at time `t` (s): for an ellipse, f' = n (1 + e cos f)^2 / (1 - e^2)^1.5,
+    /// mu / r^3 = n^2 (1 + e cos f)^3 / (1 - e^2)^3 and f'' = -2 (mu / r^3) e sin f, with f from
+    /// Kepler's equation. With e = 0 these are the circular orbit's numbers exactly.
+    pub fn rates_at(&self, t: f64) -> FrameRates {
+        match *self {
+            Orbit::Circular { mean_motion: n } => FrameRates {
+                angle: n * t,
+                rate: n,
+                rate_dot: 0.0,
+                tidal: n * n,
+                radius: f64::INFINITY,
+            },
+            Orbit::Elliptic {
+                semi_major_axis: a,
+                eccentricity: e,
+                true_anomaly: f0,
+            } => {
+                let n = mean_motion_of_radius(a);
+                let f = true_anomaly_after(e, f0, n * t);
+                let q = 1.0 - e * e;
+                let w = 1.0 + e * f.cos();
+                let tidal = n * n * (w * w * w) / (q * q * q);
+                FrameRates {
+                    angle: f - f0,
+                    rate: n * (w * w) / (q * q.sqrt()),
+                    rate_dot: -2.0 * tidal * e * f.sin(),
+                    tidal,
+                    radius: a * q / w,
+                }
+            }
+        }
+    }
+}
+
+/// The true anomaly (rad, continuous in time: it gains 2 pi per revolution) a mean-anomaly
+/// advance `dm` (rad) after true anomaly `f0` on an ellipse of eccentricity `e`.
+pub fn true_anomaly_after(e: f64, f0: f64, dm: f64) -> f64 {
+    let e0 = (q_sqrt(e) * f0.sin()).atan2(e + f0.cos());
+    let m = e0 - e * e0.sin() + dm;
+    // M = m_red + 2 pi k with m_red in [-pi, pi): E and f agree with M at 0 and +-pi, so adding
+    // the whole revolutions back keeps f continuous.
+    let k = ((m + PI) / TAU).floor();
+    let m_red = m - TAU * k;
+    let big_e = eccentric_anomaly(e, m_red);
+    let f = 2.0
+        * ((1.0 + e).sqrt() * (0.5 * big_e).sin()).atan2((1.0 - e).sqrt() * (0.5 * big_e).cos());
+    // f0 itself may lie outside (-pi, pi]: count from its own revolution.
+    let f0_rev = TAU * ((f0 - f0.sin().atan2(f0.cos())) / TAU).round();
+    f + TAU * k + f0_rev
+}
+
+fn q_sqrt(e: f64) -> f64 {
+    (1.0 - e * e).sqrt()
+}
+
+/// E with E - e sin E = m, m in [-pi, pi) (Newton from E = m + e sin m, kept in [-pi, pi]).
+fn eccentric_anomaly(e: f64, m: f64) -> f64 {
+    let mut big_e = if e > 0.8 {
+        PI.copysign(m)
+    } else {
+        m + e * m.sin()
+    };
+    for _ in 0..KEPLER_STEPS {
+        let step = (big_e - e * big_e.sin() - m) / (1.0 - e * big_e.cos());
+        big_e = (big_e - step).clamp(-PI, PI);
+        if step.abs() <= 1e-15 * (1.0 + big_e.abs()) {
+            break;
+        }
+    }
+    big_e
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ellipse(e: f64, f0: f64) -> Orbit {
+        Orbit::Elliptic {
+            semi_major_axis: 4.2164e7,
+            eccentricity: e,
+            true_anomaly: f0,
+        }
+    }
+
+    #[test]
+    fn a_circular_earth_orbit_of_42164_km_turns_once_a_sidereal_day() {
+        let n = mean_motion_of_radius(42_164_000.0);
+        let day = std::f64::consts::TAU / n;
+        assert!((day - 86_164.1).abs() < 5.0, "{day}");
+    }
+
+    #[test]
+    fn a_circle_as_an_ellipse_has_the_circular_rates_exactly() {
+        let circle = Orbit::Circular {
+            mean_motion: mean_motion_of_radius(4.2164e7),
+        };
+        for t in [0.0, 1234.5, 86400.0] {
+            let (c, e) = (circle.rates_at(t), ellipse(0.0, 0.0).rates_at(t));
+            assert_eq!(
+                (c.rate, c.rate_dot, c.tidal),
+                (e.rate, e.rate_dot.abs(), e.tidal)
+            );
+            assert!((c.angle - e.angle).abs() < 1e-12 * (1.0 + c.angle));
+        }
+    }
+
+    #[test]
+    fn kepler_gives_back_the_anomaly_after_whole_revolutions_and_is_continuous() {
+        for e in [0.1, 0.7, 0.81, 0.95] {
+            for f0 in [0.0, 1.0, 3.0, -2.5] {
+                let f = true_anomaly_after(e, f0, 2.0 * TAU);
+                assert!((f - f0 - 2.0 * TAU).abs() < 1e-9, "e {e} f0 {f0}: {f}");
+                let mut last = f0;
+                for k in 1..=400 {
+                    let f = true_anomaly_after(e, f0, k as f64 * TAU / 200.0);
+                    assert!(f > last, "f must rise: {last} then {f}");
+                    last = f;
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_rate_is_the_derivative_of_the_angle_and_the_angular_momentum_is_kept() {
+        let orbit = ellipse(0.81, PI);
+        let h = 0.05;
+        for t in [0.0, 5000.0, 40000.0, 70000.0] {
+            let (lo, hi, mid) = (
+                orbit.rates_at(t - h),
+                orbit.rates_at(t + h),
+                orbit.rates_at(t),
+            );
+            let rate = (hi.angle - lo.angle) / (2.0 * h);
+            assert!(
+                (rate - mid.rate).abs() < 1e-8 * mid.rate,
+                "{rate} against {}",
+                mid.rate
+            );
+            let rate_dot = (hi.rate - lo.rate) / (2.0 * h);
+            assert!((rate_dot - mid.rate_dot).abs() < 1e-6 * mid.rate * mid.rate + 1e-20);
+            // r^2 f' = sqrt(mu a (1 - e^2)).
+            let momentum = mid.radius * mid.radius * mid.rate;
+            let expected = (MU_EARTH * 4.2164e7 * (1.0 - 0.81 * 0.81)).sqrt();
+            assert!((momentum / expected - 1.0).abs() < 1e-12);
+            assert!((mid.tidal / (MU_EARTH / mid.radius.powi(3)) - 1.0).abs() < 1e-12);
+        }
+    }
+}
