@@ -367,5 +367,46 @@ fn thrusters(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, small, scaling, large, dynamic, campaign, thrusters);
+/// Table 1 in orbit (the scenes orbit-geo.toml and orbit-heo-apogee.toml): the optimal point
+/// with the orbit's thrust law, timing and quadrature.
+fn orbits(c: &mut Criterion) {
+    use pivot::sim::orbit::{Environment, Hold, Orbit, mean_motion_of_radius};
+    let sc = table1();
+    let geo = Environment {
+        orbit: Some(Orbit::Circular {
+            mean_motion: mean_motion_of_radius(42_164_000.0),
+        }),
+        hold: Hold::Lvlh,
+    };
+    let heo = Environment {
+        orbit: Some(Orbit::Elliptic {
+            semi_major_axis: 36_943_000.0,
+            eccentricity: 0.81,
+            true_anomaly: 165f64.to_radians(),
+        }),
+        hold: Hold::Inertial,
+    };
+    let mut g = c.benchmark_group("orbit");
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
+    for (name, environment, duration) in [
+        ("table1_geo_optimal", geo, 60000.0),
+        ("table1_heo_apogee_optimal", heo, 30000.0),
+    ] {
+        let rot = Rotation {
+            duration,
+            ..rotation()
+        };
+        let s = PlanSettings {
+            mu: 100.0,
+            environment,
+            ..Default::default()
+        };
+        g.bench_function(name, |b| b.iter(|| plan(black_box(&sc), &rot, &s)));
+    }
+    g.finish();
+}
+
+criterion_group!(
+    benches, small, scaling, large, dynamic, campaign, thrusters, orbits
+);
 criterion_main!(benches);

@@ -52,6 +52,7 @@ fn spec(targets: Vec<Unit<Vector3<f64>>>, reserve: f64, repeat: bool) -> Campaig
         order: Order::Given,
         roll: Roll::Minimal,
         strategies: vec![Strategy::Centroid, Strategy::MinFuel, Strategy::Equalised],
+        dwell: 0.0,
     }
 }
 
@@ -413,9 +414,11 @@ fn the_json_has_the_documented_keys_and_the_csv_one_row_per_strategy_retarget_sp
                 "angle_deg",
                 "axis",
                 "boresight_after",
+                "dwell_fuel_used",
                 "fuel_used",
                 "roll_deg",
                 "rotation_point",
+                "start_time",
                 "target"
             ]
         );

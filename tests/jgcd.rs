@@ -169,6 +169,7 @@ fn integrated_fuel(
         rotation_index: 0,
         attitude: nalgebra::UnitQuaternion::identity(),
         control_period: None,
+        feedforward: pivot::sim::orbit::Environment::FREE,
     };
     let out = run.run();
     (0..sc.len()).map(|i| fuel[i] - out.fuel[i]).collect()

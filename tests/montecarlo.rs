@@ -176,6 +176,7 @@ fn an_unforced_hill_drift_follows_the_closed_form_cw_solution_over_one_orbit() {
         rotation_index: 0,
         attitude: nalgebra::UnitQuaternion::identity(),
         control_period: None,
+        feedforward: pivot::sim::orbit::Environment::FREE,
     };
     let hooks = Hooks {
         truth: None,

@@ -160,10 +160,14 @@ fn on_off_thrusters_give_the_bits_of_a_run_alone() {
     let plan = scene.plan(&mut |_| {}).unwrap();
     let mut options = scene.simulation_options();
     options.integration.steps = 2000;
-    assert!(pivot::sim::montecarlo::flies_in_lanes(&plan, &options));
+    let free = pivot::sim::engine::Dynamics::Free;
+    assert!(pivot::sim::montecarlo::flies_in_lanes(
+        &plan, &options, free
+    ));
     assert!(!pivot::sim::montecarlo::flies_in_lanes(
         &plan,
-        &options.throttled()
+        &options.throttled(),
+        free
     ));
     assert_batches_equal_alone(&plan, &options, &scene.montecarlo, 0, 9);
 }

@@ -18,12 +18,7 @@ fn scenes_dir() -> PathBuf {
 /// Other people add scenes while this is written: whatever is in scenes/ must work.
 #[test]
 fn every_shipped_scene_loads_and_plans() {
-    let mut paths: Vec<PathBuf> = std::fs::read_dir(scenes_dir())
-        .expect("scenes/")
-        .map(|e| e.expect("dir entry").path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
-        .collect();
-    paths.sort();
+    let paths = common::shipped_scenes();
     assert!(
         paths.iter().any(|p| p.ends_with("default.toml")),
         "scenes/default.toml is missing"
@@ -32,6 +27,11 @@ fn every_shipped_scene_loads_and_plans() {
     for path in &paths {
         match Scene::load(path) {
             Err(e) => failures.push(format!("load: {e}")),
+            Ok(scene) if common::is_refused(path) => {
+                if scene.plan(&mut |_| {}).is_ok() {
+                    failures.push(format!("{path:?} is named -refused but plans"));
+                }
+            }
             Ok(scene) => {
                 let mut done = 0;
                 match scene.plan(&mut |_| done += 1) {

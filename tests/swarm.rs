@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{pivot, root, scene_path, temp_dir};
+use common::{is_refused, pivot, scene_path, shipped_scenes, temp_dir};
 use pivot::limits::{TEXT_REPORT_LIMITING_LISTED, TEXT_REPORT_SPACECRAFT_MAX};
 use pivot::report::{
     RotationReport, plan_text, simulation_text, stream_simulation_csv, streamed_simulation_text,
@@ -73,6 +73,9 @@ fn tree_json(scene: &Scene, plan: &ManeuverPlan) -> String {
             json!(HardwareModel::of(&plan.spacecraft)),
         );
     }
+    if let Some(e) = pivot::report::orbit::EnvironmentReport::of(&plan.settings.environment) {
+        m.insert("environment".into(), json!(e));
+    }
     serde_json::to_string_pretty(&top).unwrap() + "\n"
 }
 
@@ -97,14 +100,9 @@ fn add_dry(plan: &mut ManeuverPlan, r: usize, k: usize) {
 
 #[test]
 fn streamed_json_equals_the_tree_for_every_shipped_scene() {
-    let mut files: Vec<_> = std::fs::read_dir(root().join("scenes"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "toml"))
-        .collect();
-    files.sort();
+    let files = shipped_scenes();
     assert!(files.len() > 20);
-    for f in files {
+    for f in files.into_iter().filter(|f| !is_refused(f)) {
         let scene = Scene::load(&f).unwrap();
         let plan = scene.plan(&mut |_| ()).unwrap();
         let streamed = streamed_json(&scene, &plan);

@@ -21,7 +21,9 @@ use std::path::Path;
 use std::process::Command;
 
 use common::snapshot::{Tolerance, compare, test_backend as backend};
-use common::{PIVOT, have_xvfb, pivot, scene_path, temp_dir, timeline_of};
+use common::{
+    PIVOT, have_xvfb, is_refused, pivot, scene_path, shipped_scenes, temp_dir, timeline_of,
+};
 use pivot::jobs::RenderOverrides;
 use pivot::render::{CameraOptions, RenderOptions, Renderer};
 use pivot::scene::Scene;
@@ -1058,12 +1060,10 @@ fn the_side_panel_fits_the_window_for_every_shipped_scene() {
         return;
     }
     let dir = temp_dir("layout");
-    let mut scenes: Vec<_> = std::fs::read_dir(scene_path("."))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+    let scenes: Vec<_> = shipped_scenes()
+        .into_iter()
+        .filter(|p| !is_refused(p))
         .collect();
-    scenes.sort();
     assert!(scenes.len() >= 20, "{scenes:?}");
     let mut wrong = Vec::new();
     for scene in &scenes {

@@ -25,6 +25,7 @@ use crate::sim::montecarlo::campaign::{
 use crate::sim::montecarlo::{
     MonteCarloSpec, RunRecord, choice_settings, fly_nominal, fly_runs, shard_range,
 };
+use crate::sim::orbit::Environment;
 use crate::sim::plan::ManeuverPlan;
 
 /// Shard `index` of `count` (1 <= index <= count): the runs floor((K-1) runs / N) to
@@ -144,9 +145,21 @@ impl MonteCarloJob {
         let plan = PlanJob.run(scene, progress)?;
         let options = scene.simulation_options();
         let nominal = fly_nominal(&plan, &options, spec.dynamics);
-        let nominal_free_space = match spec.dynamics {
-            Dynamics::Free => nominal.clone(),
-            Dynamics::Hill { .. } => fly_nominal(&plan, &options, Dynamics::Free),
+        // The free-space plan of the same scene, flown in free space and in its dynamics.
+        let (nominal_free_space, free_space_plan) = if scene.environment.is_free() {
+            let free = match spec.dynamics {
+                Dynamics::Free => nominal.clone(),
+                _ => fly_nominal(&plan, &options, Dynamics::Free),
+            };
+            (free, None)
+        } else {
+            let mut free_scene = scene.clone();
+            free_scene.plan.environment = Environment::FREE;
+            let free_plan = PlanJob.run(&free_scene, progress)?;
+            (
+                fly_nominal(&free_plan, &options, Dynamics::Free),
+                Some(fly_nominal(&free_plan, &options, spec.dynamics)),
+            )
         };
         let nominal_throttled = flies_pulses(&plan.spacecraft)
             .then(|| fly_nominal(&plan, &options.throttled(), spec.dynamics));
@@ -163,6 +176,7 @@ impl MonteCarloJob {
             records,
             nominal,
             nominal_free_space,
+            free_space_plan,
             nominal_throttled,
             shard: None,
             compare,

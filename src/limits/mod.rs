@@ -112,9 +112,29 @@ pub const DISPERSION_VELOCITY: Span = Span::closed(0.0, 1.0, "m/s (1-sigma)");
 /// at the Earth's surface.
 pub const MEAN_MOTION: Span = Span::closed(0.0, 0.01, "rad/s");
 
+/// The Earth's equatorial radius (m, WGS 84): no reference orbit comes closer to its centre.
+pub const EARTH_RADIUS: f64 = 6_378_137.0;
+
+/// The farthest reference orbit (m from the Earth's centre): 1e10 m, some 26 times the Moon's
+/// distance, beyond which the Earth is no longer what the orbit is about.
+pub const ORBIT_RADIUS_MAX: f64 = 1.0e10;
+
 /// Radius of a circular Earth reference orbit (`[environment] orbit_radius`), from the Earth's
 /// surface out.
-pub const ORBIT_RADIUS: Span = Span::closed(6.378_137e6, 1.0e10, "m from the Earth's centre");
+pub const ORBIT_RADIUS: Span =
+    Span::closed(EARTH_RADIUS, ORBIT_RADIUS_MAX, "m from the Earth's centre");
+
+/// Semi-major axis of an elliptic reference orbit (`[environment] semi_major_axis`); its perigee
+/// a (1 - e) must also lie at or above [`EARTH_RADIUS`].
+pub const SEMI_MAJOR_AXIS: Span = Span::closed(EARTH_RADIUS, ORBIT_RADIUS_MAX, "m");
+
+/// Eccentricity of an elliptic reference orbit (`[environment] eccentricity`): an ellipse, not a
+/// parabola.
+pub const ECCENTRICITY: Span = Span::closed_open(0.0, 1.0, "");
+
+/// The reference's true anomaly at t = 0 (`[environment] true_anomaly_deg`): up to a turn either
+/// way.
+pub const TRUE_ANOMALY_DEG: Span = Span::closed(-360.0, 360.0, "degrees");
 
 // The numbers of a scene: the ranges in which pivot computes correctly (docs/reliability.md,
 // "Ranges of the scene's numbers", derives them). Each input stays within a factor of about
@@ -168,6 +188,9 @@ pub const COINCIDENT_RELATIVE: f64 = 1e-12;
 
 /// t_f of a rotation, a random rotation or a campaign's retarget.
 pub const DURATION_S: Span = Span::closed(1e-3, 1e9, "s");
+
+/// A campaign's observation after each retarget (`[campaign] dwell`).
+pub const DWELL_S: Span = Span::closed(0.0, 1e9, "s");
 
 /// mu, the weight of the equalising term (eq. 2).
 pub const MU: Span = Span::closed(0.0, 1e12, "(weight of the equalising term)");
@@ -235,6 +258,7 @@ mod tests {
         assert_eq!(FOV_DEG.to_string(), "1 to 150 degrees");
         assert_eq!(FPS.to_string(), "(0, 1000] frames per second");
         assert_eq!(FRAMES.to_string(), "1 to 1000000");
+        assert_eq!(ECCENTRICITY.to_string(), "[0, 1)");
         assert_eq!(WINDOW_SIZE.to_string(), "640x400 to 8192x8192 pixels");
         let computed = Span::open_closed(0.0, 1e6 / 30.0, "seconds");
         assert_eq!(computed.to_string(), "(0, 33333.3333] seconds");
@@ -249,6 +273,7 @@ mod tests {
         assert!(FPS.contains(1000.0) && !FPS.contains(0.0));
         assert!(FOV_DEG.contains(1.0) && FOV_DEG.contains(150.0));
         assert!(!FOV_DEG.contains(f64::NAN) && !FPS.contains(f64::INFINITY));
+        assert!(ECCENTRICITY.contains(0.0) && !ECCENTRICITY.contains(1.0));
     }
 
     #[test]

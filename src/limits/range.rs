@@ -44,6 +44,17 @@ impl Span {
         }
     }
 
+    /// `[min, max)`.
+    pub const fn closed_open(min: f64, max: f64, unit: &'static str) -> Self {
+        Self {
+            min,
+            min_end: End::Closed,
+            max,
+            max_end: End::Open,
+            unit,
+        }
+    }
+
     /// True for a finite `v` inside the range.
     pub fn contains(&self, v: f64) -> bool {
         let above = match self.min_end {

@@ -110,6 +110,8 @@ fn run_json(result: &CampaignResult, run: &StrategyRun) -> Value {
                 "roll_deg": r.roll.to_degrees(),
                 "rotation_point": r.rotation_point.as_ref().map(vec3),
                 "fuel_used": r.fuel_used,
+                "dwell_fuel_used": r.dwell_fuel_used,
+                "start_time": r.start_time,
                 "boresight_after": vec3(&r.boresight_after),
             })
         })

@@ -64,11 +64,16 @@ pub fn parse_shard(file: &str, text: &str) -> Result<MonteCarloResult, MergeErro
             "\"nominal_runs\" holds neither two runs nor three".into()
         ));
     };
+    let free_space_plan = match v.get("free_space_plan_run") {
+        Some(run) => Some(serde_json::from_value(run.clone()).map_err(|e| bad(e.to_string()))?),
+        None => None,
+    };
     Ok(MonteCarloResult {
         header,
         records: part.records,
         nominal,
         nominal_free_space,
+        free_space_plan,
         nominal_throttled,
         shard: Some((part.index, part.count)),
         compare: Vec::new(),
@@ -112,6 +117,7 @@ fn check_same(
     check_header(file, first_file, a, b)?;
     if first.nominal != job.nominal
         || first.nominal_free_space != job.nominal_free_space
+        || first.free_space_plan != job.free_space_plan
         || first.nominal_throttled != job.nominal_throttled
     {
         return Err(MergeError::Mismatch {

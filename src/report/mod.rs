@@ -8,6 +8,7 @@ pub mod csv;
 mod hardware;
 pub mod merge;
 pub mod montecarlo;
+pub mod orbit;
 pub mod plan;
 pub mod plan_json;
 pub mod simulation;

@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use super::hardware::{hardware_line, hardware_table};
+use super::orbit::{RotationOrbitKeys, environment_line, holding_of, orbit_table};
 use crate::format::fmt_vec3;
 use crate::limits;
 use crate::scene::Scene;
@@ -21,6 +22,7 @@ pub fn plan_text(scene: &Scene, plan: &ManeuverPlan) -> String {
     let names: Vec<&str> = plan.spacecraft.iter().map(|s| s.name.as_str()).collect();
     plan_header(&mut s, scene, plan);
     hardware_line(&mut s, plan);
+    environment_line(&mut s, plan);
     for r in &plan.rotations {
         rotation_block(&mut s, plan, r, &names);
     }
@@ -116,7 +118,14 @@ fn rotation_block(s: &mut String, plan: &ManeuverPlan, r: &RotationPlan, names: 
         "  angular acceleration    {:.6e} rad/s^2",
         r.profile.angular_acceleration
     );
-    if plan.spacecraft.iter().any(|c| c.thrusters.is_some()) {
+    if !settings.environment.is_free() {
+        // The recursion is free space's; in orbit t_f,min is found with the orbit's terms.
+        let _ = writeln!(
+            s,
+            "  t_f,min                 {:.3} s at this rotation point (with the relative gravity), t_f,4 = {:.3} s",
+            r.tf_min, r.tf4
+        );
+    } else if plan.spacecraft.iter().any(|c| c.thrusters.is_some()) {
         // The paper's recursion is for thrust in any direction; the thrusters' t_f,min is exact.
         let _ = writeln!(
             s,
@@ -184,6 +193,7 @@ fn fuel_table(s: &mut String, plan: &ManeuverPlan, r: &RotationPlan, names: &[&s
         "total", "", a, b, c
     );
     hardware_table(s, plan, r, &listed, width);
+    orbit_table(s, r, names, &listed);
     not_listed(s, names.len() - listed.len());
 }
 
@@ -307,6 +317,18 @@ pub struct RotationReport {
     pub k: f64,
     pub cost: f64,
     pub fuel_used_total: f64,
+    /// In orbit: where the free-space planner puts the point, how far this one is from it (m),
+    /// the total fuel flying it in orbit and what this point saves against it (kg).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotation_point_free_space: Option<[f64; 3]>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rotation_point_shift: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fuel_used_total_free_space_point: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fuel_saved: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub cost_free_space_point: Option<f64>,
     pub spacecraft: Vec<SpacecraftReport>,
     pub ran_dry: Vec<DryEvent>,
 }
@@ -326,6 +348,12 @@ pub struct SpacecraftReport {
     pub mass_final: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub thrust_capability_used: Option<f64>,
+    /// In orbit: the fuel (kg, constant mass) to hold the formation still for a day after the
+    /// rotation, and for the day before it.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub holding_fuel_per_day: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub holding_fuel_per_day_before: Option<f64>,
 }
 
 impl RotationReport {
@@ -335,6 +363,7 @@ impl RotationReport {
         let used =
             relaxes_hardware(plan).then(|| thrust_capability_used(plan, this, &plan.spacecraft));
         let arr = |v: &nalgebra::Vector3<f64>| [v.x, v.y, v.z];
+        let orbit = RotationOrbitKeys::of(this);
         RotationReport {
             rotation_point: arr(&this.rotation_point),
             rotation_point_final: arr(&this.rotation_point_final),
@@ -353,6 +382,11 @@ impl RotationReport {
             k: this.k,
             cost: this.cost,
             fuel_used_total: this.fuel_used.iter().sum(),
+            rotation_point_free_space: orbit.rotation_point_free_space,
+            rotation_point_shift: orbit.rotation_point_shift,
+            fuel_used_total_free_space_point: orbit.fuel_used_total_free_space_point,
+            fuel_saved: orbit.fuel_saved,
+            cost_free_space_point: orbit.cost_free_space_point,
             spacecraft: (0..names.len())
                 .map(|i| {
                     let sc = &plan.spacecraft[i];
@@ -365,6 +399,8 @@ impl RotationReport {
                         mass_initial: used.as_ref().map(|_| sc.mass_with(this.fuel_initial[i])),
                         mass_final: used.as_ref().map(|_| sc.mass_with(this.fuel_final[i])),
                         thrust_capability_used: used.as_ref().map(|u| u[i]),
+                        holding_fuel_per_day: holding_of(this, i).0,
+                        holding_fuel_per_day_before: holding_of(this, i).1,
                     }
                 })
                 .collect(),

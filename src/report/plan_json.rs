@@ -4,6 +4,7 @@ use std::io::Write;
 
 use serde::Serialize;
 
+use super::orbit::{EnvironmentReport, RotationOrbitKeys, holding_of};
 use crate::scene::Scene;
 use crate::sim::capability::{
     HardwareModel, relaxes_hardware, sequence_thrust_capability_used, thrust_capability_used,
@@ -38,6 +39,7 @@ enum Field<'a> {
     Totals(&'a ManeuverPlan, &'a [f64], Option<Vec<f64>>),
     Dry(&'a [DryEvent]),
     Hardware(HardwareModel),
+    Environment(EnvironmentReport),
     Rotations(&'a ManeuverPlan),
 }
 
@@ -54,7 +56,25 @@ impl<'a> Entries<'a> {
     fn rotation(plan: &'a ManeuverPlan, r: &'a RotationPlan) -> Self {
         let v = |v: &nalgebra::Vector3<f64>| Field::Vec3([v.x, v.y, v.z]);
         let limiting = &plan.spacecraft[r.limiting_spacecraft].name;
-        Entries::new(vec![
+        let orbit = RotationOrbitKeys::of(r);
+        let mut entries = vec![];
+        if let Some(p) = orbit.rotation_point_free_space {
+            entries.push(("rotation_point_free_space", Field::Vec3(p)));
+        }
+        for (key, value) in [
+            ("rotation_point_shift", orbit.rotation_point_shift),
+            (
+                "fuel_used_total_free_space_point",
+                orbit.fuel_used_total_free_space_point,
+            ),
+            ("fuel_saved", orbit.fuel_saved),
+            ("cost_free_space_point", orbit.cost_free_space_point),
+        ] {
+            if let Some(x) = value {
+                entries.push((key, Field::Num(x)));
+            }
+        }
+        entries.extend(vec![
             ("rotation_point", v(&r.rotation_point)),
             ("rotation_point_final", v(&r.rotation_point_final)),
             (
@@ -80,7 +100,8 @@ impl<'a> Entries<'a> {
             ("fuel_used_total", Field::Num(r.fuel_used.iter().sum())),
             ("spacecraft", Field::Fuel(plan, r, capability(plan, r))),
             ("ran_dry", Field::Dry(&r.dry)),
-        ])
+        ]);
+        Entries::new(entries)
     }
 }
 
@@ -113,6 +134,9 @@ impl<'a> PlanJson<'a> {
                 ("fuel_used_total", Field::Num(self.used.iter().sum())),
             ],
         };
+        if let Some(e) = EnvironmentReport::of(&plan.settings.environment) {
+            top.push(("environment", Field::Environment(e)));
+        }
         if relaxes_hardware(plan) {
             top.push((
                 "hardware",
@@ -261,6 +285,8 @@ fn write_field(out: &mut impl Write, field: &Field, level: usize) -> serde_json:
                 fuel_final: r.fuel_final[i],
                 fuel_initial: r.fuel_initial[i],
                 fuel_used: r.fuel_used[i],
+                holding_fuel_per_day: holding_of(r, i).0,
+                holding_fuel_per_day_before: holding_of(r, i).1,
                 mass_final: used.as_ref().map(|_| c.mass_with(r.fuel_final[i])),
                 mass_initial: used.as_ref().map(|_| c.mass_with(r.fuel_initial[i])),
                 name: &c.name,
@@ -281,6 +307,7 @@ fn write_field(out: &mut impl Write, field: &Field, level: usize) -> serde_json:
         }),
         Field::Dry(dry) => write_value(out, &DryRows(dry), level),
         Field::Hardware(h) => write_value(out, &h, level),
+        Field::Environment(ref e) => write_value(out, e, level),
         Field::Rotations(plan) => {
             let io = serde_json::Error::io;
             if plan.rotations.is_empty() {
@@ -359,6 +386,10 @@ struct FuelRow<'a> {
     fuel_final: f64,
     fuel_initial: f64,
     fuel_used: f64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    holding_fuel_per_day: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    holding_fuel_per_day_before: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
     mass_final: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]

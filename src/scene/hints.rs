@@ -1,7 +1,11 @@
 //! What a field accepts, named from its path, for the messages of type errors (docs/scenes.md).
 
-use crate::limits::{ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, ROTATIONS};
+use crate::limits::{
+    ECCENTRICITY, ELEVATION_DEG, FOV_DEG, FPS, FRAMES, IMAGE_SIZE, MEAN_MOTION, ORBIT_RADIUS,
+    ROTATIONS, SEMI_MAJOR_AXIS, TRUE_ANOMALY_DEG,
+};
 use crate::sim::model::{Cost, Model, Search, quoted};
+use crate::sim::orbit::{DynamicsKind, Hold};
 
 /// serde's type names in words.
 pub(crate) fn serde_wording(message: &str) -> String {
@@ -20,6 +24,9 @@ pub(crate) fn serde_wording(message: &str) -> String {
 pub(crate) fn allowed_hint(field: &str) -> Option<String> {
     if let Some(hint) = montecarlo_hint(field) {
         return Some(hint.to_string());
+    }
+    if let Some(hint) = environment_hint(field) {
+        return Some(hint);
     }
     let leaf = field.rsplit('.').next().unwrap_or(field);
     let leaf = leaf.split('[').next().unwrap_or(leaf);
@@ -84,7 +91,7 @@ fn fixed_hint(field: &str, leaf: &str) -> Option<&'static str> {
     })
 }
 
-/// What a field of `[dispersions]` or `[environment]` accepts, for type errors.
+/// What a field of `[dispersions]` accepts, for type errors.
 fn montecarlo_hint(field: &str) -> Option<&'static str> {
     let (table, leaf) = field.split_once('.')?;
     Some(match (table, leaf) {
@@ -101,9 +108,20 @@ fn montecarlo_hint(field: &str) -> Option<&'static str> {
             "a number from 0 to 1 (m/s, 1-sigma)"
         }
         ("dispersions", "distribution") => "\"normal\" or \"uniform\"",
-        ("environment", "dynamics") => "\"free\" or \"hill\"",
-        ("environment", "mean_motion") => "a number from 0 to 0.01 (rad/s)",
-        ("environment", "orbit_radius") => "a number from 6378137 to 10000000000 (m)",
+        _ => return None,
+    })
+}
+
+/// What a field of `[environment]` accepts, for type errors.
+fn environment_hint(field: &str) -> Option<String> {
+    Some(match field.strip_prefix("environment.")? {
+        "dynamics" => one_of(DynamicsKind::NAMES),
+        "mean_motion" => format!("a number from {MEAN_MOTION}"),
+        "orbit_radius" => format!("a number from {ORBIT_RADIUS}"),
+        "semi_major_axis" => format!("a number from {SEMI_MAJOR_AXIS}"),
+        "eccentricity" => format!("a number in {ECCENTRICITY}"),
+        "true_anomaly_deg" => format!("a number from {TRUE_ANOMALY_DEG}"),
+        "hold" => one_of(Hold::NAMES),
         _ => return None,
     })
 }

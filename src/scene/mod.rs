@@ -9,7 +9,8 @@
 //!
 //! - `raw.rs`: what the TOML deserialises into;
 //! - `validate/`: the checks, table by table (`spacecraft`, `formation`, `rotations`, `plan`,
-//!   `campaign`, `simulation`, `render`, `dispersions`, `export`; the shared checks in `checks`);
+//!   `environment`, `campaign`, `simulation`, `render`, `dispersions`, `export`; the shared
+//!   checks in `checks`);
 //! - `validated.rs`: [`Scene`], its constructors and what it runs, with the core's failures
 //!   reported against the field that would fix them;
 //! - `settings.rs`: the validated `[simulation]`, `[render]` and `[export]` tables;

@@ -161,6 +161,7 @@ pub(crate) struct RawCampaign {
     pub order: Option<String>,
     pub roll: Option<String>,
     pub strategies: Option<Vec<String>>,
+    pub dwell: Option<f64>,
 }
 
 #[derive(Deserialize, Debug)]
@@ -188,13 +189,20 @@ pub(crate) struct RawDispersions {
     pub distribution: Option<String>,
 }
 
-/// `[environment]`: the dynamics the closed loop flies in.
+/// `[environment]`: free space, or the reference orbit at the origin and what the formation
+/// holds in it.
 #[derive(Deserialize, Debug, Default)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawEnvironment {
     pub dynamics: Option<String>,
+    /// `"hill"`: n (rad/s), or the circular orbit's radius (m).
     pub mean_motion: Option<f64>,
     pub orbit_radius: Option<f64>,
+    /// `"elliptic"`: a (m), e, and the true anomaly at t = 0 (degrees).
+    pub semi_major_axis: Option<f64>,
+    pub eccentricity: Option<f64>,
+    pub true_anomaly_deg: Option<f64>,
+    pub hold: Option<String>,
 }
 
 #[derive(Deserialize, Debug)]

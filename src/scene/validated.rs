@@ -12,6 +12,7 @@ use crate::sim::campaign::{CampaignError, CampaignResult, CampaignSpec, Strategy
 use crate::sim::engine::{Integration, SampleSpacecraft};
 use crate::sim::model::{Fleet, Model, PlanSettings, Rotation};
 use crate::sim::montecarlo::MonteCarloSpec;
+use crate::sim::orbit::Environment;
 
 /// The built-in default scene: `cargo run --release` plans and renders it.
 pub const DEFAULT_SCENE: &str = include_str!("../../scenes/default.toml");
@@ -41,12 +42,17 @@ pub struct Scene {
     pub rotations: Vec<Rotation>,
     /// How many of `rotations` came from `[[rotation]]` (the rest from `[random_rotations]`).
     pub explicit_rotations: usize,
+    /// Carries [`Scene::environment`] (so does every plan made from the scene).
     pub plan: PlanSettings,
+    /// `[environment]`: free space, or the reference orbit at the origin of the scene's frame
+    /// (x radial, y along-track, z orbit normal) and what the formation holds in it.
+    pub environment: Environment,
     pub simulation: SimulationSettings,
     pub render: RenderSettings,
     /// `[campaign]`; its first pass in the given order is `rotations` (for plan, render, view).
     pub campaign: Option<CampaignSpec>,
-    /// `[dispersions]` and `[environment]` (`pivot montecarlo`, docs/montecarlo.md).
+    /// `[dispersions]` and the dynamics of `[environment]` (`pivot montecarlo`,
+    /// docs/montecarlo.md).
     pub montecarlo: MonteCarloSpec,
     /// `[export]`: where `pivot export` places the scene in time and space (docs/exports.md).
     pub export: ExportSettings,
@@ -155,14 +161,16 @@ impl Scene {
         // The control period first: an on/off thruster's minimum impulse bit is checked against it.
         let simulation = v.simulation(raw.simulation.unwrap_or_default())?;
         let spacecraft = v.spacecraft(&listed, &drawn, &defaults, simulation.control_period)?;
-        let plan = v.plan(raw.plan.unwrap_or_default())?;
+        let mut plan = v.plan(raw.plan.unwrap_or_default())?;
+        let environment = v.environment(raw.environment)?;
+        plan.environment = environment;
         v.thrusters_model(&spacecraft, &plan)?;
         let given = (&raw.rotation[..], raw.random_rotations.as_ref());
         let (rotations, campaign) = v.schedule(given, raw.campaign.as_ref(), &spacecraft, &plan)?;
         v.geometry(&spacecraft, &rotations, &plan)?;
         let render = raw.render.unwrap_or_default();
         v.render(&render)?;
-        let montecarlo = v.montecarlo(raw.dispersions, raw.environment)?;
+        let montecarlo = v.montecarlo(raw.dispersions, &environment)?;
         let export = v.export(raw.export.as_ref())?;
         let name = raw.name.unwrap_or_else(|| {
             Path::new(v.file)
@@ -178,6 +186,7 @@ impl Scene {
             rotations,
             explicit_rotations: raw.rotation.len(),
             plan,
+            environment,
             simulation,
             render,
             campaign,
@@ -379,6 +388,12 @@ impl Scene {
                 ),
             ),
             PlanError::Blocked { ref name, .. } => self.blocked_error(name, &e.to_string()),
+            PlanError::HoldingBeyondThrust { .. } | PlanError::NoDurationInOrbit { .. } => {
+                SceneError::new(&self.file, "environment", e.to_string())
+            }
+            PlanError::FreeSpaceModel { .. } => {
+                SceneError::new(&self.file, "plan.model", e.to_string())
+            }
         }
     }
 
@@ -402,6 +417,7 @@ impl Scene {
             CampaignError::Blocked { ref name, .. } => {
                 return self.blocked_error(name, &e.to_string());
             }
+            CampaignError::InOrbit { .. } => "environment",
         };
         SceneError::new(&self.file, field, e.to_string())
     }

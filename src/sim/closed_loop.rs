@@ -7,7 +7,7 @@ use serde::Serialize;
 
 use super::engine::pulses::flies_pulses;
 use super::engine::{
-    DryEvent, Hooks, Integration, NoNoise, NoiseSource, PdGains, PointMotion, PulseTally,
+    DryEvent, Dynamics, Hooks, Integration, NoNoise, NoiseSource, PdGains, PointMotion, PulseTally,
     RotationOutcome, RotationRun, Sample,
 };
 use super::model::Model;
@@ -238,8 +238,19 @@ fn fly_sampled(
     };
     let start = FlightStart::planned(plan);
     let mut done = |r: &RotationPlan, _| on_rotation_done(r.index);
-    let hooks = (&Hooks::NONE, None::<&mut NoNoise>);
-    let end = fly_rotations_into(plan, options, &start, hooks, &mut done, Some(&mut sink));
+    // As planned, in the plan's environment.
+    let hooks = Hooks {
+        dynamics: Dynamics::of(&plan.settings.environment),
+        ..Hooks::NONE
+    };
+    let end = fly_rotations_into(
+        plan,
+        options,
+        &start,
+        (&hooks, None::<&mut NoNoise>),
+        &mut done,
+        Some(&mut sink),
+    );
     (end, max_err)
 }
 
@@ -311,7 +322,8 @@ pub fn fly_rotations_into<N: NoiseSource>(
     let mut pulses = PulseTally::none();
     for r in &plan.rotations {
         let tracking =
-            PdGains::tracking(r.profile.duration).with(options.tracking_kp, options.tracking_kd);
+            PdGains::tracking_in(r.profile.duration, plan.settings.environment.largest_rate())
+                .with(options.tracking_kp, options.tracking_kd);
         let (motion, point, point_velocity, template) =
             rotation_start(plan, r, &positions, point_state);
         let run = RotationRun {
@@ -332,6 +344,7 @@ pub fn fly_rotations_into<N: NoiseSource>(
             rotation_index: r.index,
             attitude: r.attitude,
             control_period: options.control_period,
+            feedforward: plan.settings.environment,
         };
         let mut out = match sink.as_deref_mut() {
             Some(sink) => run.run_into(hooks, noise.as_deref_mut(), Some(&mut |x| sink(r, x))),

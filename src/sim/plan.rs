@@ -10,9 +10,13 @@ use super::optimise::{
     Minimum, global_minimum, global_minimum_parallel, local_minimum, nelder_mead_restarted,
     scan_box,
 };
+use super::orbit_plan::{
+    OrbitRotation, TimingError, in_orbit, least_tf_min_in_orbit, optimise_in_orbit, orbit_rotation,
+};
+use super::plan_timing::{Timing, acc_tf_min, acc_timing, orbit_timing, thrust_timing};
 pub use super::planned::{ManeuverPlan, PlanError, RotationPlan, RotationStart, tidy};
-use super::profile::{Profile, PulseEquation, RootCase, tf_min_by_recursion};
-use super::thrust_plan::{AllocationError, ThrustError, ThrustRotation, ThrustTiming};
+use super::profile::{Profile, PulseEquation, tf_min_by_recursion};
+use super::thrust_plan::{AllocationError, ThrustError, ThrustRotation};
 
 /// Bisection steps of `Setup::pull_inside`: the segment is halved down to 2^-60 of its length.
 const FEASIBLE_BISECTIONS: usize = 60;
@@ -140,19 +144,6 @@ fn optimise(formation: &PlanarFormation, spec: &CostSpec, search: Search) -> Min
     m
 }
 
-/// The timing of one rotation: its profile and the numbers eq. 12 and t_f,min give.
-struct Timing {
-    profile: Profile,
-    /// K of eq. 12 (the acceleration bound of the model in use).
-    k: f64,
-    root_case: RootCase,
-    tf_min: f64,
-    tf_min_recursion: f64,
-    tf4: f64,
-    /// The spacecraft that bounds the profile where it is not eq. 5's beta (thrusters).
-    limiting: Option<usize>,
-}
-
 /// Where the formation, its fuel and the rotation point are when a rotation ends.
 struct Flight {
     fuel_used: Vec<f64>,
@@ -182,6 +173,10 @@ struct Setup<'a> {
     fuel_initial: Vec<f64>,
     start_positions: Vec<Vector3<f64>>,
     attitude: UnitQuaternion<f64>,
+    /// The rotation's start in the sequence (s): where the reference orbit is.
+    start_time: f64,
+    /// In orbit, where the free-space planner put the point (None for a given point).
+    free_uv: Option<[f64; 2]>,
 }
 
 impl<'a> Setup<'a> {
@@ -190,11 +185,23 @@ impl<'a> Setup<'a> {
         rotation: &'a Rotation,
         settings: &'a PlanSettings,
         index: usize,
-        point_start: Option<(Vector3<f64>, Vector3<f64>)>,
-        attitude: UnitQuaternion<f64>,
+        start: RotationStart,
     ) -> Result<Self, PlanError> {
+        let RotationStart {
+            time: start_time,
+            point: point_start,
+            attitude,
+        } = start;
         let formation = PlanarFormation::new(spacecraft, &rotation.axis);
         let thrust = ThrustRotation::of(spacecraft, &formation, attitude, rotation);
+        let norm = fuel_norm(settings.model);
+        let orbit = orbit_rotation(
+            spacecraft,
+            &formation,
+            rotation,
+            (settings, norm),
+            (index, start),
+        )?;
         let model = fuel_model(settings, rotation);
         let spec = CostSpec {
             model,
@@ -202,17 +209,25 @@ impl<'a> Setup<'a> {
             mu: settings.mu,
         };
         // Where the point is (or starts).
-        let (uv, evaluations) = match (point_start, settings.rotation_point) {
+        let (uv, evaluations, free_uv) = match (point_start, settings.rotation_point) {
             (Some((p, _)), _) if settings.model == Model::AccDynamic => {
-                (formation.coordinates(&p), 0)
+                (formation.coordinates(&p), 0, None)
             }
-            (_, RotationPointChoice::Fixed(p)) => (formation.coordinates(&p), 0),
+            (_, RotationPointChoice::Fixed(p)) => (formation.coordinates(&p), 0, None),
             (_, RotationPointChoice::Optimal) => {
                 let m = match &thrust {
                     Some(t) => optimise_thrust(&formation, t, settings),
                     None => optimise(&formation, &spec, settings.search),
                 };
-                (m.x, m.evaluations)
+                match &orbit {
+                    None => (m.x, m.evaluations, None),
+                    Some(o) => {
+                        let starts = [m.x, formation.centre_of_inverse_fuel_mass()];
+                        let scale = formation_scale(&formation).max(1e-9);
+                        let at = optimise_in_orbit(o, &starts, scale, settings.cost, settings.mu);
+                        (at.x, m.evaluations + at.evaluations, Some(m.x))
+                    }
+                }
             }
         };
         let at_best_point =
@@ -238,7 +253,22 @@ impl<'a> Setup<'a> {
             start_positions: spacecraft.iter().map(|s| s.position).collect(),
             formation,
             attitude,
+            start_time,
+            free_uv,
         })
+    }
+
+    /// The rotation in orbit, when the environment is not free space.
+    fn orbit(&self) -> Option<OrbitRotation<'_>> {
+        OrbitRotation::of(
+            self.spacecraft,
+            &self.formation,
+            self.settings.environment,
+            self.attitude,
+            self.rotation,
+            self.start_time,
+            fuel_norm(self.settings.model),
+        )
     }
 
     /// The rotation with thrusters fixed in the body, when the spacecraft have them.
@@ -261,9 +291,12 @@ impl<'a> Setup<'a> {
             rotation: self.index,
             duration: self.rotation.duration,
             tf_min: if self.at_best_point {
-                match self.thrust() {
-                    Some(t) => least_tf_min(&self.formation, &t),
-                    None => self.equation().tf_min(least_rho(&self.formation).value),
+                match (self.orbit(), self.thrust()) {
+                    (Some(o), _) => {
+                        least_tf_min_in_orbit(&o, self.uv, formation_scale(&self.formation))
+                    }
+                    (None, Some(t)) => least_tf_min(&self.formation, &t),
+                    (None, None) => self.equation().tf_min(least_rho(&self.formation).value),
                 }
             } else {
                 tf_min
@@ -289,6 +322,10 @@ impl<'a> Setup<'a> {
 
     /// A fixed point's timing: JGCD eq. 12, or ACC eqs. 9-10 (trade-off) / eq. 7 (fixed time).
     fn fixed_timing(&self) -> Result<Timing, PlanError> {
+        if let Some(o) = self.orbit() {
+            let timing = o.timing(self.uv).map_err(|e| self.orbit_error(e))?;
+            return Ok(orbit_timing(&o, &timing));
+        }
         if let Some(t) = self.thrust() {
             let timing = t.timing(self.uv).map_err(|e| self.thrust_error(e))?;
             return Ok(thrust_timing(&t, &timing));
@@ -371,6 +408,9 @@ impl<'a> Setup<'a> {
     /// Each spacecraft's fuel for `profile` at constant mass: the thrusters' allocation, JGCD
     /// eq. 16 or ACC eq. 8.
     fn constant_mass_fuel(&self, profile: &Profile) -> Result<Vec<f64>, PlanError> {
+        if let Some(o) = self.orbit() {
+            return Ok(o.constant_mass_fuel(self.uv, profile));
+        }
         if let Some(t) = self.thrust() {
             return t
                 .constant_mass_fuel(self.uv, profile)
@@ -404,6 +444,18 @@ impl<'a> Setup<'a> {
                 at_best_point: self.at_best_point,
             },
             ThrustError::TooShort { tf_min } => self.too_short(tf_min),
+        }
+    }
+
+    /// An orbit timing's failure as the plan's error.
+    fn orbit_error(&self, e: TimingError) -> PlanError {
+        match e {
+            TimingError::TooShort { tf_min } => self.too_short(tf_min),
+            TimingError::Never { spacecraft } => PlanError::NoDurationInOrbit {
+                rotation: self.index,
+                name: self.spacecraft[spacecraft].name.clone(),
+                at_best_point: self.at_best_point,
+            },
         }
     }
 
@@ -535,6 +587,7 @@ impl<'a> Setup<'a> {
             rotation_index: self.index,
             attitude: self.attitude,
             control_period: None,
+            feedforward: self.settings.environment,
         };
         let out = run.run();
         Flight {
@@ -551,6 +604,10 @@ impl<'a> Setup<'a> {
 
     /// The plan from its timing and flight.
     fn into_plan(self, start_time: f64, timing: Timing, flight: Flight) -> RotationPlan {
+        let in_orbit = self.orbit().map(|o| {
+            let objective = (self.settings.cost, self.settings.mu);
+            in_orbit(&o, self.spacecraft, self.uv, self.free_uv, objective)
+        });
         let squares: f64 = flight.fuel_used.iter().map(|u| u * u).sum();
         let cost =
             squares + self.settings.mu * equalising_term_of(self.settings.cost, &flight.fuel_final);
@@ -583,24 +640,8 @@ impl<'a> Setup<'a> {
             samples: flight.samples,
             dry: flight.dry,
             attitude: self.attitude,
+            in_orbit,
         }
-    }
-}
-
-/// A thruster timing as the plan's: K is eq. 12's generalised as g(c*) (t_f / t_f,min)^4 (the
-/// same number where the thrust is a ball), and the paper's recursion is not defined, so its
-/// t_f,min is the exact one.
-fn thrust_timing(t: &ThrustRotation, timing: &ThrustTiming) -> Timing {
-    let profile = t.profile(timing);
-    let g_star = PulseEquation::new(profile.angle).g_star;
-    Timing {
-        k: g_star * (profile.duration / timing.tf_min).powi(4),
-        profile,
-        root_case: timing.root_case,
-        tf_min: timing.tf_min,
-        tf_min_recursion: timing.tf_min,
-        tf4: timing.tf4,
-        limiting: Some(timing.limiting),
     }
 }
 
@@ -638,25 +679,6 @@ fn least_tf_min(formation: &PlanarFormation, t: &ThrustRotation) -> f64 {
     global_minimum_parallel(&f, lo, hi, start, 1e-12 * scale).value
 }
 
-/// t_f,min of the ACC bang-bang profile: 2 sqrt(phi-hat rho).
-fn acc_tf_min(angle: f64, rho: f64) -> f64 {
-    2.0 * (angle * rho).sqrt()
-}
-
-/// An ACC profile's timing (t_f,min has one closed form there, so all three agree).
-fn acc_timing(angle: f64, tf: f64, tw: f64, rho: f64) -> Timing {
-    let tf_min = acc_tf_min(angle, rho);
-    Timing {
-        profile: Profile::new(angle, tf, tw),
-        k: (tf * tf / rho).powi(2),
-        root_case: acc_case(tw, tf),
-        tf_min,
-        tf_min_recursion: tf_min,
-        tf4: tf_min,
-        limiting: None,
-    }
-}
-
 /// Plans one rotation of the formation `spacecraft` (positions and fuel as they are at its start).
 pub fn plan_rotation(
     spacecraft: &[Spacecraft],
@@ -669,9 +691,9 @@ pub fn plan_rotation(
     let RotationStart {
         time: start_time,
         point: point_start,
-        attitude,
+        ..
     } = start;
-    let mut setup = Setup::new(spacecraft, rotation, settings, index, point_start, attitude)?;
+    let mut setup = Setup::new(spacecraft, rotation, settings, index, start)?;
     let (timing, flight) = match settings.model {
         Model::Jgcd | Model::AccFixed => match setup.fixed() {
             Ok(fixed) => fixed,
@@ -687,15 +709,6 @@ pub fn plan_rotation(
         }
     };
     Ok(setup.into_plan(start_time, timing, flight))
-}
-
-/// The root case an ACC profile corresponds to: t_w < t_f / 2 is one pulse fraction below 1/2.
-fn acc_case(tw: f64, tf: f64) -> RootCase {
-    if tw >= 0.5 * tf * (1.0 - 1e-12) {
-        RootCase::Double
-    } else {
-        RootCase::One
-    }
 }
 
 /// Plans a sequence: each rotation starts from the positions and fuel the one before left and

@@ -33,6 +33,35 @@ pub enum PlanError {
         available: f64,
         at_best_point: bool,
     },
+    #[error(
+        "rotation {rotation}: spacecraft {name} needs {needed:.3e} m/s^2 to hold its place against the relative gravity, and its thrust gives {available:.3e} m/s^2: no duration flies this scene",
+        rotation = rotation + 1
+    )]
+    HoldingBeyondThrust {
+        rotation: usize,
+        name: String,
+        /// m/s^2.
+        needed: f64,
+        /// m/s^2.
+        available: f64,
+    },
+    #[error(
+        "rotation {rotation}: spacecraft {name} cannot follow the rotation at any duration: somewhere along its path the relative gravity alone needs more than its thrust gives{where_}",
+        rotation = rotation + 1,
+        where_ = if *at_best_point { ", from any rotation point tried" } else { ", about the given rotation point" }
+    )]
+    NoDurationInOrbit {
+        rotation: usize,
+        name: String,
+        at_best_point: bool,
+    },
+    #[error(
+        "plan.model = \"{model}\" plans in free space only; a scene with [environment] dynamics = \"{dynamics}\" is planned by model = \"jgcd\""
+    )]
+    FreeSpaceModel {
+        model: crate::sim::model::Model,
+        dynamics: crate::sim::orbit::DynamicsKind,
+    },
     #[error("rotation {rotation}: every spacecraft lies on the rotation axis; nothing would move", rotation = rotation + 1)]
     AllOnAxis { rotation: usize },
     #[error(
@@ -95,6 +124,37 @@ pub struct RotationPlan {
     /// The spacecraft's body frames turned from the scene's at the rotation's start (identity
     /// for the first: they turn with the formation, rotation after rotation).
     pub attitude: UnitQuaternion<f64>,
+    /// In orbit: the holding and the free-space point against this one (None in free space).
+    pub in_orbit: Option<InOrbit>,
+}
+
+/// What a rotation in orbit adds to its plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct InOrbit {
+    /// Each spacecraft's fuel (kg, constant mass) to hold the formation still for a day before
+    /// the rotation (the day ending at its start) and after it (the day from its end).
+    pub holding_fuel_per_day_before: Vec<f64>,
+    pub holding_fuel_per_day_after: Vec<f64>,
+    /// Where the free-space planner puts the point (None for a given point).
+    pub free_space_point: Option<Vector3<f64>>,
+    /// Each spacecraft's fuel flying the free-space point in this environment (None where no
+    /// duration's profile flies it there, or for a given point).
+    pub free_space_point_fuel_used: Option<Vec<f64>>,
+    /// J (eq. 2 or 3) of the free-space point flown in this environment.
+    pub free_space_point_cost: Option<f64>,
+}
+
+impl InOrbit {
+    /// How far the point moved from the free-space optimum (m).
+    pub fn point_shift(&self, point: &Vector3<f64>) -> Option<f64> {
+        self.free_space_point.map(|p| (p - point).norm())
+    }
+
+    /// The total fuel saved against flying the free-space point in orbit (kg).
+    pub fn fuel_saved(&self, fuel_used: &[f64]) -> Option<f64> {
+        let free = self.free_space_point_fuel_used.as_ref()?;
+        Some(free.iter().sum::<f64>() - fuel_used.iter().sum::<f64>())
+    }
 }
 
 /// The plan of a whole sequence.

@@ -182,3 +182,21 @@ pub fn have_xvfb() -> bool {
     }
     ok
 }
+
+/// Every scene shipped in scenes/, sorted.
+pub fn shipped_scenes() -> Vec<PathBuf> {
+    let mut paths: Vec<PathBuf> = std::fs::read_dir(root().join("scenes"))
+        .expect("scenes/")
+        .map(|e| e.expect("dir entry").path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .collect();
+    paths.sort();
+    paths
+}
+
+/// A shipped scene that shows a refusal (its name ends in `-refused`): it loads, and planning it
+/// fails with one line.
+pub fn is_refused(path: &std::path::Path) -> bool {
+    path.file_stem()
+        .is_some_and(|s| s.to_string_lossy().ends_with("-refused"))
+}

@@ -63,6 +63,7 @@ impl JobHeader {
         let (dynamics, mean_motion) = match scene.montecarlo.dynamics {
             Dynamics::Free => (DynamicsKind::Free, 0.0),
             Dynamics::Hill { mean_motion } => (DynamicsKind::Hill, mean_motion),
+            Dynamics::Orbit(e) => (e.kind(), e.orbit.map_or(0.0, |o| o.mean_motion())),
         };
         JobHeader {
             scene: scene.name.clone(),
@@ -118,13 +119,19 @@ pub struct ShardPart {
 }
 
 /// A job's outcome: its header, the runs flown (in run order), the nominal run under the chosen
-/// dynamics and in free space, and the shard it was, if any.
+/// dynamics, the free-space plan in free space (and, in orbit, in the same dynamics), and the
+/// shard it was, if any.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MonteCarloResult {
     pub header: JobHeader,
     pub records: Vec<RunRecord>,
     pub nominal: RunRecord,
+    /// The scene planned as if in free space, flown in free space (the papers' numbers).
     pub nominal_free_space: RunRecord,
+    /// In orbit: the free-space plan flown, without error, in the scene's dynamics (what the
+    /// orbit-aware plan is measured against).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_space_plan: Option<RunRecord>,
     /// With on/off thrusters, the nominal run flown with every thruster throttled (what the
     /// pulses cost).
     #[serde(default, skip_serializing_if = "Option::is_none")]

@@ -69,6 +69,9 @@ pub fn job_json(job: &MonteCarloResult) -> Value {
         "extra_fuel_vs_free_space": extra_fuel(job),
         "job": h,
     });
+    if let (Some(run), Some(o)) = (&job.free_space_plan, v.as_object_mut()) {
+        o.insert("free_space_plan".into(), record_json(run));
+    }
     if let (Some(c), Some(o)) = (pulse_cost(job), v.as_object_mut()) {
         o.insert("pulsed_thrust".into(), pulsed_json(&c, None));
     }
@@ -85,6 +88,9 @@ pub fn job_json(job: &MonteCarloResult) -> Value {
         let mut nominal_runs = vec![&job.nominal, &job.nominal_free_space];
         nominal_runs.extend(&job.nominal_throttled);
         o.insert("nominal_runs".into(), json!(nominal_runs));
+        if let Some(run) = &job.free_space_plan {
+            o.insert("free_space_plan_run".into(), json!(run));
+        }
     }
     v
 }

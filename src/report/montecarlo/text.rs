@@ -147,7 +147,7 @@ fn dry_lines(out: &mut String, job: &MonteCarloResult, s: &Summary) {
         );
     }
     // In free space the nominal run is its own free-space run: the line would always say +0.
-    if h.dynamics != DynamicsKind::Hill {
+    if h.dynamics == DynamicsKind::Free {
         return;
     }
     let free = job.nominal_free_space.fuel_used_total;
@@ -163,6 +163,17 @@ fn dry_lines(out: &mut String, job: &MonteCarloResult, s: &Summary) {
         h.dynamics,
         format_args!("{extra:+.4e}")
     );
+    if let Some(naive) = &job.free_space_plan {
+        let n = &job.nominal;
+        let _ = writeln!(
+            out,
+            "the free-space plan flown in the same dynamics: fuel {:.6e} kg, final attitude error {:.3e} deg (this plan: {:.6e} kg, {:.3e} deg)",
+            naive.fuel_used_total,
+            naive.final_attitude_error_deg,
+            n.fuel_used_total,
+            n.final_attitude_error_deg
+        );
+    }
 }
 
 /// The `--compare` table: one row per choice, paired against the scene's.

@@ -3,7 +3,7 @@
 use nalgebra::Vector3;
 
 use super::checks::Validator;
-use crate::limits::{CAMPAIGN_TARGETS, DURATION_S, FUEL_KG};
+use crate::limits::{CAMPAIGN_TARGETS, DURATION_S, DWELL_S, FUEL_KG};
 use crate::scene::error::SceneError;
 use crate::scene::raw::{RawCampaign, RawRandomRotations, RawRotation};
 use crate::sim::campaign::{
@@ -57,6 +57,7 @@ impl Validator<'_> {
             order,
             roll,
             strategies: self.strategies(c.strategies.as_deref())?,
+            dwell: self.within("campaign.dwell", c.dwell.unwrap_or(0.0), &DWELL_S)?,
         })
     }
 

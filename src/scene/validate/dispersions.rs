@@ -1,22 +1,24 @@
-//! `[dispersions]` and `[environment]`, each value checked against `limits` (docs/montecarlo.md).
+//! `[dispersions]`, each value checked against `limits`, and the dynamics of `[environment]` the
+//! Monte Carlo flies (docs/montecarlo.md).
 
 use super::checks::Validator;
 use crate::limits::{
     DISPERSION_MISALIGNMENT_DEG, DISPERSION_POSITION, DISPERSION_RELATIVE, DISPERSION_VELOCITY,
-    MC_RUNS, MEAN_MOTION, ORBIT_RADIUS, Span,
+    MC_RUNS, Span,
 };
 use crate::scene::error::SceneError;
-use crate::scene::raw::{RawDispersions, RawEnvironment};
+use crate::scene::raw::RawDispersions;
 use crate::sim::dispersion::Dispersions;
 use crate::sim::engine::Dynamics;
 use crate::sim::montecarlo::MonteCarloSpec;
-use crate::sim::orbit::{DynamicsKind, mean_motion_of_radius};
+use crate::sim::orbit::Environment;
 
 impl Validator<'_> {
+    /// `[dispersions]`, flown in `environment`.
     pub(crate) fn montecarlo(
         &self,
         d: Option<RawDispersions>,
-        e: Option<RawEnvironment>,
+        environment: &Environment,
     ) -> Result<MonteCarloSpec, SceneError> {
         let d = d.unwrap_or_default();
         let mut spec = MonteCarloSpec::default();
@@ -27,7 +29,7 @@ impl Validator<'_> {
         }
         spec.seed = d.seed.unwrap_or(0);
         spec.dispersions = self.dispersions(&d)?;
-        spec.dynamics = self.dynamics(e.unwrap_or_default())?;
+        spec.dynamics = Dynamics::of(environment);
         Ok(spec)
     }
 
@@ -61,52 +63,5 @@ impl Validator<'_> {
             out.distribution = self.choice("dispersions.distribution", w)?;
         }
         Ok(out)
-    }
-
-    fn dynamics(&self, e: RawEnvironment) -> Result<Dynamics, SceneError> {
-        let kind = match e.dynamics.as_deref() {
-            Some(w) => self.choice("environment.dynamics", w)?,
-            None => DynamicsKind::Free,
-        };
-        let given = |name: &str| -> SceneError {
-            self.err(
-                format!("environment.{name}"),
-                "needs dynamics = \"hill\" (free space has no reference orbit)",
-            )
-        };
-        let n = match (e.mean_motion, e.orbit_radius) {
-            (Some(_), Some(_)) => {
-                return Err(self.err(
-                    "environment.orbit_radius",
-                    "give mean_motion or orbit_radius, not both",
-                ));
-            }
-            (Some(n), None) => MEAN_MOTION.check(n).map_err(|r| {
-                self.err("environment.mean_motion", format!("is {n:?}; allowed: {r}"))
-            })?,
-            (None, Some(r)) => mean_motion_of_radius(ORBIT_RADIUS.check(r).map_err(|a| {
-                self.err(
-                    "environment.orbit_radius",
-                    format!("is {r:?}; allowed: {a}"),
-                )
-            })?),
-            (None, None) if kind == DynamicsKind::Hill => {
-                return Err(self.err(
-                    "environment.mean_motion",
-                    "dynamics = \"hill\" needs mean_motion (rad/s) or orbit_radius (m)",
-                ));
-            }
-            (None, None) => 0.0,
-        };
-        match kind {
-            DynamicsKind::Free if e.mean_motion.is_some() => Err(given("mean_motion")),
-            DynamicsKind::Free if e.orbit_radius.is_some() => Err(given("orbit_radius")),
-            DynamicsKind::Free => Ok(Dynamics::Free),
-            DynamicsKind::Hill => Ok(Dynamics::Hill { mean_motion: n }),
-            DynamicsKind::Elliptic => Err(self.err(
-                "environment.dynamics",
-                "\"elliptic\" is planned but not flown by the Monte Carlo yet",
-            )),
-        }
     }
 }

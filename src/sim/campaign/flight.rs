@@ -11,7 +11,8 @@ use crate::sim::engine::Integration;
 use crate::sim::model::{
     PlanSettings, Rotation, RotationPointChoice, Search, Spacecraft, Strategy,
 };
-use crate::sim::plan::{PlanError, RotationPlan, RotationStart, plan_rotation};
+use crate::sim::orbit_plan::dwell_fuel;
+use crate::sim::plan::{PlanError, RotationPlan, RotationStart, fuel_norm, plan_rotation};
 
 /// `roll = "optimal"`: psi is scanned at this many points of the circle, then refined by this many
 /// golden-section steps about the best.
@@ -194,7 +195,9 @@ impl<'a> Flight<'a> {
             rotation_point: None,
             fuel_used: vec![0.0; fuel_before.len()],
             fuel_after: fuel_before.clone(),
+            dwell_fuel_used: vec![0.0; fuel_before.len()],
             fuel_before,
+            start_time: self.start_time(k),
             plan: None,
             fallback: false,
         };
@@ -207,7 +210,21 @@ impl<'a> Flight<'a> {
         };
         let (plan, rotation) = (chosen.plan, chosen.rotation);
         let r = nalgebra::Rotation3::from_axis_angle(&rotation.axis, rotation.angle);
-        let fuel_used = plan.fuel_used.clone();
+        let dwell_fuel_used = self.dwell(&plan);
+        let fuel_used: Vec<f64> = (0..plan.fuel_used.len())
+            .map(|i| plan.fuel_used[i] + dwell_fuel_used[i])
+            .collect();
+        // The observation is part of the retarget: a tank it takes below the reserve ends the
+        // campaign at this retarget.
+        if let Some(i) = (0..fuel_used.len()).find(|&i| {
+            dwell_fuel_used[i] > 0.0 && empty.fuel_before[i] - fuel_used[i] < self.spec.reserve
+        }) {
+            return Ok(Leg::Exhausted(Exhaustion {
+                spacecraft: i,
+                name: self.current[i].name.clone(),
+                at_retarget: k + 1,
+            }));
+        }
         Ok(Leg::Flown(Box::new(Retarget {
             axis: Some(rotation.axis),
             angle: rotation.angle,
@@ -218,10 +235,34 @@ impl<'a> Flight<'a> {
                 .map(|i| empty.fuel_before[i] - fuel_used[i])
                 .collect(),
             fuel_used,
+            dwell_fuel_used,
             plan: Some(plan),
             fallback: chosen.fallback,
             ..empty
         })))
+    }
+
+    /// Retarget `k`'s start: each before it took its slew and its dwell.
+    fn start_time(&self, k: usize) -> f64 {
+        k as f64 * (self.spec.slew_duration + self.spec.dwell)
+    }
+
+    /// Each tank's fuel holding the formation through the dwell after `plan`, from the mass
+    /// the slew left (zeros in free space or without a dwell).
+    fn dwell(&self, plan: &RotationPlan) -> Vec<f64> {
+        let n = self.current.len();
+        if self.spec.dwell <= 0.0 {
+            return vec![0.0; n];
+        }
+        let norm = fuel_norm(self.settings.model);
+        let at_constant_mass =
+            dwell_fuel(plan, &self.current, (&self.settings, norm), self.spec.dwell);
+        (0..n)
+            .map(|i| {
+                let s = &self.current[i];
+                s.burnt(at_constant_mass[i], s.fuel - plan.fuel_used[i])
+            })
+            .collect()
     }
 
     /// The rotation planned, or at the fallback point where the optimiser's is infeasible.
@@ -359,6 +400,7 @@ impl<'a> Flight<'a> {
             &settings,
             k,
             RotationStart {
+                time: self.start_time(k),
                 attitude: self.attitude,
                 ..RotationStart::first()
             },
@@ -385,6 +427,7 @@ impl<'a> Flight<'a> {
                 settings,
                 k,
                 RotationStart {
+                    time: self.start_time(k),
                     attitude: self.attitude,
                     ..RotationStart::first()
                 },
@@ -446,6 +489,24 @@ impl<'a> Flight<'a> {
                 retarget,
                 name,
                 direction,
+            }),
+            // In orbit the formation drifts from the reference retarget after retarget; where
+            // its thrust can no longer hold a spacecraft, that spacecraft ends the campaign as
+            // an empty tank would.
+            PlanError::HoldingBeyondThrust { name, .. }
+            | PlanError::NoDurationInOrbit { name, .. } => Ok(Leg::Exhausted(Exhaustion {
+                spacecraft: self
+                    .current
+                    .iter()
+                    .position(|s| s.name == name)
+                    .unwrap_or(0),
+                name,
+                at_retarget: retarget,
+            })),
+            PlanError::FreeSpaceModel { .. } => Err(CampaignError::InOrbit {
+                strategy,
+                retarget,
+                reason: e.to_string(),
             }),
         }
     }

@@ -51,6 +51,9 @@ pub struct CampaignSpec {
     pub order: Order,
     pub roll: Roll,
     pub strategies: Vec<Strategy>,
+    /// The observation after each retarget (s): in orbit the formation is held still for it,
+    /// and the holding's fuel counts in the lifetime.
+    pub dwell: f64,
 }
 
 /// Why a campaign cannot be run (an exhausted tank is an outcome, not one of these).
@@ -92,6 +95,14 @@ pub enum CampaignError {
         /// Unit, in the spacecraft's body frame.
         direction: Vector3<f64>,
     },
+    #[error("retarget {retarget} ({strategy}): {reason}")]
+    InOrbit {
+        strategy: Strategy,
+        /// 1-based.
+        retarget: usize,
+        /// What the orbit rules out (the planner's words).
+        reason: String,
+    },
 }
 
 /// One retarget as flown.
@@ -113,6 +124,11 @@ pub struct Retarget {
     pub fuel_before: Vec<f64>,
     pub fuel_used: Vec<f64>,
     pub fuel_after: Vec<f64>,
+    /// Of `fuel_used`, what holding the formation through the dwell after the slew burnt
+    /// (zero in free space).
+    pub dwell_fuel_used: Vec<f64>,
+    /// The retarget's start in the campaign (s): every retarget takes slew_duration + dwell.
+    pub start_time: f64,
     /// The rotation's plan (None for an empty retarget), planned on the usable fuel f - reserve.
     pub plan: Option<RotationPlan>,
     /// The optimiser's point was infeasible and the best of the fallback points was taken.

@@ -4,6 +4,7 @@
 use nalgebra::{Matrix3, Vector3};
 
 use crate::sim::model::Spacecraft;
+use crate::sim::orbit::{Environment, Hold, Orbit};
 
 /// The motion of each spacecraft when no thrust acts.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -13,15 +14,29 @@ pub enum Dynamics {
     /// Clohessy-Wiltshire (Hill) motion relative to a circular reference orbit of mean motion n
     /// (rad/s). The scene's x, y and z are the radial, along-track and cross-track axes.
     Hill { mean_motion: f64 },
+    /// Any other reference orbit or hold (an ellipse; inertial axes): the linearised relative
+    /// gravity of the environment, which changes with time.
+    Orbit(Environment),
 }
 
 impl Dynamics {
+    /// The dynamics of an environment: Hill's constant-coefficient equations for a circular
+    /// orbit held in the orbit frame (what the Monte Carlo's lanes fly), else the environment's.
+    pub fn of(environment: &Environment) -> Self {
+        match (environment.orbit, environment.hold) {
+            _ if environment.is_free() => Dynamics::Free,
+            (Some(Orbit::Circular { mean_motion }), Hold::Lvlh) => Dynamics::Hill { mean_motion },
+            _ => Dynamics::Orbit(*environment),
+        }
+    }
+
     /// The acceleration that the dynamics add to T / M at relative position r and velocity v
-    /// (CW: x'' = 3 n^2 x + 2 n y', y'' = -2 n x', z'' = -n^2 z).
+    /// at time `t` (CW: x'' = 3 n^2 x + 2 n y', y'' = -2 n x', z'' = -n^2 z).
     #[inline(always)]
-    pub fn acceleration(self, r: &Vector3<f64>, v: &Vector3<f64>) -> Option<Vector3<f64>> {
+    pub fn acceleration(self, t: f64, r: &Vector3<f64>, v: &Vector3<f64>) -> Option<Vector3<f64>> {
         match self {
             Dynamics::Free => None,
+            Dynamics::Orbit(environment) => Some(environment.natural_acceleration(t, r, v)),
             Dynamics::Hill { mean_motion: n } => {
                 let n2 = n * n;
                 Some(Vector3::new(

@@ -199,6 +199,14 @@ impl PdGains {
         Self::critically_damped(20.0 / duration)
     }
 
+    /// Tracking in an orbit whose frame turns at most at `rate` (rad/s): no slower than
+    /// omega_n = 10 rate, so that kp = 100 rate^2 stays far above the relative gravity's
+    /// 3 n^2, which would otherwise pull a spacecraft off its path faster than the loop brings
+    /// it back (in LEO 20 / t_f is ~1/2 of n).
+    pub fn tracking_in(duration: f64, rate: f64) -> Self {
+        Self::critically_damped((20.0 / duration).max(10.0 * rate))
+    }
+
     /// The dynamic rotation point: omega_n = 16 / t_f, settles (2 %) in about 0.36 t_f.
     pub fn rotation_point(duration: f64) -> Self {
         Self::critically_damped(16.0 / duration)

@@ -11,6 +11,7 @@ use super::integration::{
 };
 use super::pulses::{PulseTally, Pulses};
 use crate::sim::model::Spacecraft;
+use crate::sim::orbit::{Environment, Gravity};
 use crate::sim::profile::Profile;
 use crate::sim::snapshot::Phase;
 
@@ -42,6 +43,9 @@ pub struct RotationRun<'a> {
     pub attitude: UnitQuaternion<f64>,
     /// With tracking, the on/off thrusters' control period (s); None: every thruster throttles.
     pub control_period: Option<f64>,
+    /// The relative gravity the controller's feedforward pays for (the plan's environment;
+    /// the true dynamics are the hooks').
+    pub feedforward: Environment,
 }
 
 /// What an integrated rotation left behind.
@@ -171,6 +175,10 @@ struct Stage {
     v_r: Vector3<f64>,
     /// Body frame to scene frame now, where the spacecraft have thrusters.
     body: Option<Body>,
+    /// The time in the sequence (s).
+    t: f64,
+    /// The feedforward's relative gravity now (None in free space).
+    gravity: Option<Gravity>,
 }
 
 impl RotationRun<'_> {
@@ -196,6 +204,8 @@ impl RotationRun<'_> {
             v_r: State(y).point_velocity(),
             body: (HOOKED && self.has_thrusters())
                 .then(|| Body::at(&self.axis, self.profile.angle_at(t), &self.attitude)),
+            t: self.t0 + t,
+            gravity: self.feedforward.gravity_at(self.t0 + t),
         }
     }
 
@@ -281,6 +291,11 @@ impl RotationRun<'_> {
         let y = State(y);
         let p = y.template(i);
         let (v_ref, a_ref) = Self::reference(stage, &p);
+        // In orbit the reference pays for the relative gravity along it.
+        let a_ref = match &stage.gravity {
+            Some(g) => a_ref - g.acceleration(&p, &v_ref),
+            None => a_ref,
+        };
         if y.fuel(i) <= 0.0 {
             return (Vector3::zeros(), v_ref);
         }
@@ -396,7 +411,7 @@ impl RotationRun<'_> {
         dy.set_position(i, &v);
         // One division, not three (the lanes of `montecarlo` keep 1 / mass per run).
         let a = u * (1.0 / mass);
-        match dynamics.acceleration(&state.position(i), &v) {
+        match dynamics.acceleration(stage.t, &state.position(i), &v) {
             None => dy.set_velocity(i, &a),
             Some(extra) => dy.set_velocity(i, &(a + extra)),
         }

@@ -80,7 +80,7 @@ pub fn fly_runs(
     tick: &(dyn Fn() + Sync),
 ) -> Vec<RunRecord> {
     // Throttled thrusters fixed in the body are allocated by the scalar engine only.
-    if !lanes::flies_in_lanes(plan, options) {
+    if !lanes::flies_in_lanes(plan, options, spec.dynamics) {
         let records: Vec<Option<RunRecord>> = indices
             .into_par_iter()
             .map(|run| {

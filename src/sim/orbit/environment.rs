@@ -74,6 +74,20 @@ impl Environment {
         }
     }
 
+    /// The largest rate (rad/s) at which the orbit frame turns: n for a circle, the rate at
+    /// perigee n (1 + e)^2 / (1 - e^2)^1.5 for an ellipse, 0 in free space.
+    pub fn largest_rate(&self) -> f64 {
+        match self.orbit {
+            None => 0.0,
+            Some(Orbit::Circular { mean_motion }) => mean_motion,
+            Some(
+                o @ Orbit::Elliptic {
+                    eccentricity: e, ..
+                },
+            ) => o.mean_motion() * (1.0 + e) * (1.0 + e) / (1.0 - e * e).powf(1.5),
+        }
+    }
+
     /// The orbit frame's rates at time `t` (s; all zero in free space).
     pub fn rates_at(&self, t: f64) -> FrameRates {
         match self.orbit {
@@ -89,36 +103,23 @@ impl Environment {
     }
 
     /// The relative gravity (m/s^2) at plan-frame position `r` and velocity `v` at time `t`,
-    /// linearised about the reference.
-    ///
-    /// In the orbit frame (Tschauner-Hempel in time; Clohessy-Wiltshire where f' = n, f'' = 0,
-    /// mu / r^3 = n^2):
-    /// `x'' = 2 f' y' + f'' y + (f'^2 + 2 k) x`, `y'' = -2 f' x' - f'' x + (f'^2 - k) y`,
-    /// `z'' = -k z`, k = mu / r^3. In inertial axes only the gravity gradient is left:
-    /// `k (3 (e . r) e - r)`, e the reference's radial direction.
+    /// linearised about the reference ([`Gravity::acceleration`]; zero in free space).
     #[inline]
     pub fn natural_acceleration(&self, t: f64, r: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
-        let Some(orbit) = self.orbit else {
-            return Vector3::zeros();
-        };
-        let FrameRates {
-            angle,
-            rate: w,
-            rate_dot: wd,
-            tidal: k,
-            ..
-        } = orbit.rates_at(t);
-        match self.hold {
-            Hold::Lvlh => Vector3::new(
-                2.0 * w * v.y + wd * r.y + (w * w + 2.0 * k) * r.x,
-                -2.0 * w * v.x - wd * r.x + (w * w - k) * r.y,
-                -k * r.z,
-            ),
-            Hold::Inertial => {
-                let e = Vector3::new(angle.cos(), angle.sin(), 0.0);
-                k * (3.0 * e.dot(r) * e - r)
-            }
-        }
+        self.gravity_at(t)
+            .map_or_else(Vector3::zeros, |g| g.acceleration(r, v))
+    }
+
+    /// The linear relative gravity at time `t` (None in free space): the reference's state
+    /// solved once for every spacecraft at that time.
+    #[inline]
+    pub fn gravity_at(&self, t: f64) -> Option<Gravity> {
+        let rates = self.orbit?.rates_at(t);
+        Some(Gravity {
+            hold: self.hold,
+            radial: Vector3::new(rates.angle.cos(), rates.angle.sin(), 0.0),
+            rates,
+        })
     }
 
     /// The turn from the plan frame to the orbit frame at time `t`: the identity for
@@ -129,6 +130,50 @@ impl Environment {
                 Rotation3::from_axis_angle(&Vector3::z_axis(), -orbit.rates_at(t).angle)
             }
             _ => Rotation3::identity(),
+        }
+    }
+}
+
+/// The relative gravity at one time, in the plan frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Gravity {
+    hold: Hold,
+    rates: FrameRates,
+    /// The reference's radial direction in inertial axes.
+    radial: Vector3<f64>,
+}
+
+impl Gravity {
+    /// The acceleration (m/s^2) at plan-frame position `r` and velocity `v`.
+    ///
+    /// In the orbit frame (Tschauner-Hempel in time; Clohessy-Wiltshire where f' = n, f'' = 0,
+    /// mu / r^3 = n^2):
+    /// `x'' = 2 f' y' + f'' y + (f'^2 + 2 k) x`, `y'' = -2 f' x' - f'' x + (f'^2 - k) y`,
+    /// `z'' = -k z`, k = mu / r^3. In inertial axes only the gravity gradient is left:
+    /// `k (3 (e . r) e - r)`, e the reference's radial direction.
+    #[inline]
+    pub fn acceleration(&self, r: &Vector3<f64>, v: &Vector3<f64>) -> Vector3<f64> {
+        let FrameRates {
+            rate: w,
+            rate_dot: wd,
+            tidal: k,
+            ..
+        } = self.rates;
+        match self.hold {
+            // A frame turning uniformly (a circle, or an ellipse of e = 0): the constant
+            // coefficients of Clohessy-Wiltshire, in the engine's Hill dynamics' own arithmetic.
+            Hold::Lvlh if wd == 0.0 && k == w * w => {
+                Vector3::new(3.0 * k * r.x + 2.0 * w * v.y, -2.0 * w * v.x, -k * r.z)
+            }
+            Hold::Lvlh => Vector3::new(
+                2.0 * w * v.y + wd * r.y + (w * w + 2.0 * k) * r.x,
+                -2.0 * w * v.x - wd * r.x + (w * w - k) * r.y,
+                -k * r.z,
+            ),
+            Hold::Inertial => {
+                let e = &self.radial;
+                k * (3.0 * e.dot(r) * e - r)
+            }
         }
     }
 }

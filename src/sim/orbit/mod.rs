@@ -4,5 +4,5 @@
 mod environment;
 mod reference;
 
-pub use environment::{DynamicsKind, Environment, Hold};
+pub use environment::{DynamicsKind, Environment, Gravity, Hold};
 pub use reference::{FrameRates, MU_EARTH, Orbit, mean_motion_of_radius, true_anomaly_after};

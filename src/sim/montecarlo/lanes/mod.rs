@@ -153,8 +153,8 @@ pub fn fly_batch(
         "{simd:?} is not on this CPU"
     );
     assert!(
-        flies_in_lanes(plan, options),
-        "throttled thrusters fly on the scalar engine"
+        flies_in_lanes(plan, options, spec.dynamics),
+        "throttled thrusters and time-varying orbits fly on the scalar engine"
     );
     // Spare lanes fly the last run again; their records are dropped.
     let mut errors: Vec<RunErrors> = (0..LANES)
@@ -239,6 +239,8 @@ struct LaneRotation<'a> {
     norm: FuelNorm,
     gains: PdGains,
     dynamics: Dynamics,
+    /// The mean motion of the Hill frame the plan's feedforward pays for (None: free space).
+    feedforward: Option<f64>,
     steps: usize,
     /// Fixed point: where it is and the template's start (the same in every lane).
     fixed: Option<(Vector3<f64>, &'a [Vector3<f64>])>,
@@ -285,7 +287,9 @@ impl<'a> LaneRotation<'a> {
         truth: &'a [LaneTruth],
     ) -> Self {
         let duration = r.profile.duration;
-        let gains = PdGains::tracking(duration).with(options.tracking_kp, options.tracking_kd);
+        let rate = plan.settings.environment.largest_rate();
+        let gains =
+            PdGains::tracking_in(duration, rate).with(options.tracking_kp, options.tracking_kd);
         let (motion, fixed) = match plan.settings.model {
             Model::AccDynamic => (
                 PointMotion::Dynamic(point_gains(&plan.settings, duration)),
@@ -306,6 +310,10 @@ impl<'a> LaneRotation<'a> {
             norm: fuel_norm(plan.settings.model),
             gains,
             dynamics,
+            feedforward: match Dynamics::of(&plan.settings.environment) {
+                Dynamics::Hill { mean_motion } => Some(mean_motion),
+                _ => None,
+            },
             steps: options.integration.steps.max(3),
             fixed,
             dynamic_start: r.rotation_point,
@@ -619,6 +627,11 @@ impl<'a> LaneRotation<'a> {
         let p = y.v3(layout::template(i));
         let f = y.at(layout::fuel(i));
         let (v_ref, a_ref) = reference(stage, p);
+        // `RotationRun::thrust`: in orbit the reference pays for the relative gravity.
+        let a_ref = match self.feedforward {
+            Some(n) => a_ref - hill(n, p, v_ref),
+            None => a_ref,
+        };
         let (mass, inverse_mass) = match truth.dry_mass {
             Some(true_dry) if FALLING => {
                 let fuel = f.max(Wide::ZERO);
@@ -682,6 +695,8 @@ impl<'a> LaneRotation<'a> {
         let a = match self.dynamics {
             Dynamics::Free => a,
             Dynamics::Hill { mean_motion } => a + hill(mean_motion, b.r, b.v),
+            // `fly_batch` refuses these (`flies_in_lanes`): the scalar engine flies them.
+            Dynamics::Orbit(_) => a,
         };
         a.put(dy, layout::velocity(i));
         let norm = match (summed, self.norm) {

@@ -1,0 +1,181 @@
+//! The rotation point in orbit and what the plan reports of the orbit: J minimised with the
+//! orbit's fuel from the free-space optimum, the holding before and after, and the
+//! free-space point flown in orbit.
+
+use nalgebra::{Rotation3, Vector3};
+
+use crate::sim::cost::PlanarFormation;
+use crate::sim::engine::FuelNorm;
+use crate::sim::model::{Cost, Model, PlanSettings, Rotation, Spacecraft};
+use crate::sim::optimise::{Minimum, nelder_mead_restarted};
+use crate::sim::planned::{InOrbit, PlanError, RotationPlan, RotationStart};
+
+use super::holding::{DAY, Held};
+use super::rotation::OrbitRotation;
+use super::timing::TimingError;
+
+/// J is minimised to this part of the formation's size.
+const POINT_TOLERANCE: f64 = 1e-10;
+
+/// The first simplex's size, as a part of the formation's size.
+const FIRST_STEP: f64 = 0.1;
+
+/// Minimises J in orbit from `starts` (the free-space optimum first): the environment moves the
+/// optimum, but J keeps the free-space shape near it, so restarted Nelder-Mead from there finds
+/// it; the other starts guard against a J the environment has made multimodal (its optimum
+/// often lies on the boundary t_f = t_f,min, where a simplex from one side stalls).
+pub fn optimise_in_orbit(
+    orbit: &OrbitRotation,
+    starts: &[[f64; 2]],
+    scale: f64,
+    cost: Cost,
+    mu: f64,
+) -> Minimum {
+    let mut f = |uv: [f64; 2]| orbit.cost(uv, cost, mu);
+    let mut best: Option<Minimum> = None;
+    let mut evaluations = 0;
+    for &start in starts {
+        let m = nelder_mead_restarted(&mut f, start, FIRST_STEP * scale, POINT_TOLERANCE * scale);
+        evaluations += m.evaluations;
+        if best.as_ref().is_none_or(|b| m.value < b.value) {
+            best = Some(m);
+        }
+    }
+    Minimum {
+        evaluations,
+        ..best.expect("at least one start")
+    }
+}
+
+/// What the plan of a rotation in orbit adds, with the point at `point` (plane coordinates
+/// `uv`) and the free-space planner's at `free_uv` (None for a given point); `spacecraft` as at
+/// the rotation's start.
+pub fn in_orbit(
+    orbit: &OrbitRotation,
+    spacecraft: &[Spacecraft],
+    uv: [f64; 2],
+    free_uv: Option<[f64; 2]>,
+    (cost, mu): (Cost, f64),
+) -> InOrbit {
+    let point = orbit.formation.point(uv);
+    let axis = orbit.formation.axis;
+    let turn = Rotation3::from_axis_angle(&axis, orbit.angle);
+    let start: Vec<Vector3<f64>> = spacecraft.iter().map(|s| s.position).collect();
+    let end: Vec<Vector3<f64>> = start.iter().map(|p| point + turn * (p - point)).collect();
+    let (t0, t1) = (orbit.start_time, orbit.start_time + orbit.duration);
+    let before = Held {
+        positions: &start,
+        turn: Rotation3::identity(),
+        point,
+    };
+    let after = Held {
+        positions: &end,
+        turn,
+        point,
+    };
+    let free_space_point_fuel_used = free_uv.and_then(|free| {
+        let c = orbit.pulse_fraction(free).ok()?;
+        let u = orbit.constant_mass_fuel(free, &orbit.profile_of(c));
+        Some(
+            spacecraft
+                .iter()
+                .zip(u)
+                .map(|(s, u)| s.burnt(u, s.fuel))
+                .collect(),
+        )
+    });
+    InOrbit {
+        holding_fuel_per_day_before: orbit.holding_fuel_per_day(&before, t0 - DAY),
+        holding_fuel_per_day_after: orbit.holding_fuel_per_day(&after, t1),
+        free_space_point: free_uv.map(|free| orbit.formation.point(free)),
+        free_space_point_fuel_used,
+        free_space_point_cost: free_uv
+            .map(|free| orbit.cost(free, cost, mu))
+            .filter(|j| j.is_finite()),
+    }
+}
+
+/// Each spacecraft's fuel (kg, at constant mass) to hold the formation where `plan` left it
+/// for `dwell` seconds after the rotation, in `settings.environment` (zeros in free space);
+/// `spacecraft` as at the rotation's start.
+pub fn dwell_fuel(
+    plan: &RotationPlan,
+    spacecraft: &[Spacecraft],
+    (settings, norm): (&PlanSettings, FuelNorm),
+    dwell: f64,
+) -> Vec<f64> {
+    let formation = PlanarFormation::new(spacecraft, &plan.rotation.axis);
+    let Some(o) = OrbitRotation::of(
+        spacecraft,
+        &formation,
+        settings.environment,
+        plan.attitude,
+        &plan.rotation,
+        plan.start_time,
+        norm,
+    ) else {
+        return vec![0.0; spacecraft.len()];
+    };
+    let held = Held {
+        positions: &plan.end_positions,
+        turn: Rotation3::from_axis_angle(&plan.rotation.axis, plan.rotation.angle),
+        point: plan.rotation_point,
+    };
+    let end = plan.start_time + plan.profile.duration;
+    o.holding_fuel(&held, end, end + dwell)
+}
+
+/// The rotation in orbit of `spacecraft` (fuel measured by `norm`), None in free space; an error where the model plans
+/// in free space only, or where some spacecraft cannot hold its place at the start at all.
+pub fn orbit_rotation<'a>(
+    spacecraft: &'a [Spacecraft],
+    formation: &'a PlanarFormation,
+    rotation: &Rotation,
+    (settings, norm): (&PlanSettings, FuelNorm),
+    (index, start): (usize, RotationStart),
+) -> Result<Option<OrbitRotation<'a>>, PlanError> {
+    let environment = settings.environment;
+    let Some(o) = OrbitRotation::of(
+        spacecraft,
+        formation,
+        environment,
+        start.attitude,
+        rotation,
+        start.time,
+        norm,
+    ) else {
+        return Ok(None);
+    };
+    if settings.model != Model::Jgcd {
+        return Err(PlanError::FreeSpaceModel {
+            model: settings.model,
+            dynamics: environment.kind(),
+        });
+    }
+    let positions: Vec<Vector3<f64>> = spacecraft.iter().map(|s| s.position).collect();
+    let held = Held {
+        positions: &positions,
+        turn: Rotation3::identity(),
+        point: formation.origin,
+    };
+    let window = (start.time, start.time + rotation.duration);
+    if let Some(short) = o.holding_shortfall(&held, window.0, window.1) {
+        return Err(PlanError::HoldingBeyondThrust {
+            rotation: index,
+            name: spacecraft[short.spacecraft].name.clone(),
+            needed: short.needed,
+            available: short.available,
+        });
+    }
+    Ok(Some(o))
+}
+
+/// The least t_f,min in orbit near `uv` (infinite where none flies).
+pub fn least_tf_min_in_orbit(o: &OrbitRotation, uv: [f64; 2], scale: f64) -> f64 {
+    let mut f = |uv: [f64; 2]| match o.timing(uv) {
+        Ok(timing) => timing.tf_min,
+        Err(TimingError::TooShort { tf_min }) => tf_min,
+        Err(TimingError::Never { .. }) => f64::INFINITY,
+    };
+    nelder_mead_restarted(&mut f, uv, 0.1 * scale, 1e-9 * scale).value
+}

@@ -1,0 +1,249 @@
+//! One rotation in orbit: each spacecraft's rigid motion, the force that flies it against the
+//! environment's relative gravity, what that force costs and how much capability it uses.
+
+use nalgebra::{Rotation3, UnitQuaternion, Vector3};
+
+use crate::sim::cost::PlanarFormation;
+use crate::sim::engine::{FuelNorm, thrust_norm};
+use crate::sim::model::{Rotation, Spacecraft};
+use crate::sim::orbit::{Environment, Gravity};
+use crate::sim::profile::Profile;
+use crate::sim::thruster_set::ThrusterSet;
+
+use super::quadrature;
+
+/// Relative tolerance of each spacecraft's fuel integral (the plan's numbers to 1e-9 and J's
+/// minimum to far better than the optimiser's own tolerance).
+const FUEL_TOLERANCE: f64 = 1e-11;
+
+/// What a spacecraft can push with: a ball of radius `max_thrust`, or its thrusters.
+#[derive(Clone, Copy, Debug)]
+pub(super) enum Capacity<'a> {
+    Ball { max_thrust: f64 },
+    Thrusters(&'a ThrusterSet),
+}
+
+/// One spacecraft's rigid motion about the axis through the rotation point.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Arm<'a> {
+    pub(super) mass: f64,
+    pub(super) gamma: f64,
+    /// The point of the axis nearest the spacecraft (plan frame, m).
+    pub(super) foot: Vector3<f64>,
+    /// The spacecraft's offset from the axis at the rotation's start.
+    pub(super) offset: Vector3<f64>,
+    pub(super) capacity: Capacity<'a>,
+}
+
+/// One spacecraft's force at one instant of the rotation, and where it then is.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Push {
+    /// Plan frame (N).
+    pub(super) force: Vector3<f64>,
+    /// Offset from the axis (m).
+    pub(super) offset: Vector3<f64>,
+    /// The rotation turned so far: body to plan frame is `turn * attitude`.
+    pub(super) turn: Rotation3<f64>,
+}
+
+/// What every spacecraft's force shares at one time.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Instant {
+    pub(super) turn: Rotation3<f64>,
+    pub(super) omega: f64,
+    pub(super) alpha: f64,
+    pub(super) gravity: Option<Gravity>,
+}
+
+/// One phase of the profile: [start, end] at angular acceleration `alpha`.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Phase {
+    pub(super) start: f64,
+    pub(super) end: f64,
+    pub(super) alpha: f64,
+}
+
+/// The three phases of a profile (the coast empty at c = 1/2).
+pub(super) fn phases(profile: &Profile) -> [Phase; 3] {
+    let (tw, tf, a) = (
+        profile.pulse_width,
+        profile.duration,
+        profile.angular_acceleration,
+    );
+    [
+        Phase {
+            start: 0.0,
+            end: tw,
+            alpha: a,
+        },
+        Phase {
+            start: tw,
+            end: (tf - tw).max(tw),
+            alpha: 0.0,
+        },
+        Phase {
+            start: (tf - tw).max(tw),
+            end: tf,
+            alpha: -a,
+        },
+    ]
+}
+
+/// One rotation of a formation in a non-free environment.
+pub struct OrbitRotation<'a> {
+    pub(super) spacecraft: &'a [Spacecraft],
+    pub(super) formation: &'a PlanarFormation,
+    pub(super) environment: Environment,
+    /// Body frame to plan frame at the rotation's start.
+    pub(super) attitude: UnitQuaternion<f64>,
+    pub(super) angle: f64,
+    pub(super) duration: f64,
+    /// The rotation's start in the scene's time (s): where the reference orbit then is.
+    pub(super) start_time: f64,
+    pub(super) norm: FuelNorm,
+}
+
+impl<'a> OrbitRotation<'a> {
+    /// The rotation `rotation` of `spacecraft` starting at `start_time` in `environment`, if the
+    /// environment is not free space.
+    pub fn of(
+        spacecraft: &'a [Spacecraft],
+        formation: &'a PlanarFormation,
+        environment: Environment,
+        attitude: UnitQuaternion<f64>,
+        rotation: &Rotation,
+        start_time: f64,
+        norm: FuelNorm,
+    ) -> Option<Self> {
+        (!environment.is_free()).then_some(OrbitRotation {
+            spacecraft,
+            formation,
+            environment,
+            attitude,
+            angle: rotation.angle,
+            duration: rotation.duration,
+            start_time,
+            norm,
+        })
+    }
+
+    /// Every spacecraft's arm with the rotation point at plane coordinates `uv`.
+    pub(super) fn arms(&self, uv: [f64; 2]) -> Vec<Arm<'a>> {
+        let f = self.formation;
+        let axis = f.axis.into_inner();
+        let point = f.point(uv);
+        self.spacecraft
+            .iter()
+            .enumerate()
+            .map(|(i, s)| Arm {
+                mass: s.mass,
+                gamma: s.gamma,
+                foot: point + axis * (s.position - f.origin).dot(&axis),
+                offset: f.e1 * (f.a[i] - uv[0]) + f.e2 * (f.b[i] - uv[1]),
+                capacity: match s.thrusters.as_deref() {
+                    Some(set) => Capacity::Thrusters(set),
+                    None => Capacity::Ball {
+                        max_thrust: s.max_thrust,
+                    },
+                },
+            })
+            .collect()
+    }
+
+    /// The profile of pulse fraction `c`.
+    pub fn profile_of(&self, c: f64) -> Profile {
+        Profile::new(self.angle, self.duration, c * self.duration)
+    }
+
+    /// What every spacecraft shares at time `t` of `profile`, in a phase of angular
+    /// acceleration `alpha`: the turn, the rate and the relative gravity.
+    pub(super) fn instant(&self, profile: &Profile, alpha: f64, t: f64) -> Instant {
+        Instant {
+            turn: Rotation3::from_axis_angle(&self.formation.axis, profile.angle_at(t)),
+            omega: profile.rate_at(t),
+            alpha,
+            gravity: self.environment.gravity_at(self.start_time + t),
+        }
+    }
+
+    /// The force on `arm` at `instant`: `M (alpha n x d - omega^2 d - a_natural(r, v))` with d
+    /// the turned offset.
+    pub(super) fn push(&self, arm: &Arm, instant: &Instant) -> Push {
+        let Instant {
+            turn,
+            omega,
+            alpha,
+            gravity,
+        } = *instant;
+        let offset = turn * arm.offset;
+        let across = self.formation.axis.cross(&offset);
+        let planned = alpha * across - omega * omega * offset;
+        let natural = gravity.map_or_else(Vector3::zeros, |g| {
+            g.acceleration(&(arm.foot + offset), &(omega * across))
+        });
+        Push {
+            force: arm.mass * (planned - natural),
+            offset,
+            turn,
+        }
+    }
+
+    /// The thrust a force costs per unit gamma (N): the model's norm, or the least summed
+    /// thrust of the spacecraft's thrusters (infinite where they cannot give it).
+    pub(super) fn thrust_of(&self, arm: &Arm, push: &Push) -> f64 {
+        match arm.capacity {
+            Capacity::Ball { .. } => thrust_norm(
+                self.norm,
+                &push.force,
+                &push.offset,
+                &self.formation.axis.into_inner(),
+            ),
+            Capacity::Thrusters(set) => {
+                let body = (push.turn * self.attitude).inverse() * push.force;
+                set.least_thrust(&body).map_or(f64::INFINITY, |(g, _)| g)
+            }
+        }
+    }
+
+    /// The fraction of its capability a force uses.
+    pub(super) fn capability_used(&self, arm: &Arm, push: &Push) -> f64 {
+        match arm.capacity {
+            Capacity::Ball { max_thrust } => push.force.norm() / max_thrust,
+            Capacity::Thrusters(set) => {
+                set.capability_used(&((push.turn * self.attitude).inverse() * push.force))
+            }
+        }
+    }
+
+    /// Each spacecraft's fuel at constant mass (kg) for `profile` at `uv`: gamma times the
+    /// integral of its thrust over the rotation.
+    pub fn constant_mass_fuel(&self, uv: [f64; 2], profile: &Profile) -> Vec<f64> {
+        self.arms(uv)
+            .iter()
+            .map(|arm| arm.gamma * self.impulse(arm, profile))
+            .collect()
+    }
+
+    /// Spacecraft `i`'s planned force (N, plan frame) at time `t` of `profile` with the point at
+    /// `uv`: the feedforward that flies the rigid rotation in this environment.
+    pub fn planned_force(&self, uv: [f64; 2], profile: &Profile, i: usize, t: f64) -> Vector3<f64> {
+        let arm = self.arms(uv)[i];
+        let alpha = profile.acceleration_at(t);
+        self.push(&arm, &self.instant(profile, alpha, t)).force
+    }
+
+    /// The integral of one spacecraft's thrust over `profile` (N s), phase by phase.
+    pub(super) fn impulse(&self, arm: &Arm, profile: &Profile) -> f64 {
+        phases(profile)
+            .iter()
+            .map(|ph| {
+                quadrature::integrate(
+                    |t| self.thrust_of(arm, &self.push(arm, &self.instant(profile, ph.alpha, t))),
+                    ph.start,
+                    ph.end,
+                    FUEL_TOLERANCE,
+                )
+            })
+            .sum()
+    }
+}

@@ -1,0 +1,306 @@
+//! Plans in orbit: the free-space closed forms where the orbit vanishes, the circle as an
+//! ellipse of zero eccentricity, the quadrature against the closed forms, the holding against
+//! the Clohessy-Wiltshire force, the feedforward flown open loop in CW dynamics, and the
+//! refusal of a formation that its thrust cannot hold.
+
+#![allow(clippy::needless_range_loop)]
+
+mod common;
+
+use common::*;
+use nalgebra::{Rotation3, UnitQuaternion, Vector3};
+use pivot::sim::cost::PlanarFormation;
+use pivot::sim::engine::FuelNorm;
+use pivot::sim::model::{PlanSettings, RotationPointChoice};
+use pivot::sim::orbit::{Environment, Hold, MU_EARTH, Orbit, mean_motion_of_radius};
+use pivot::sim::orbit_plan::OrbitRotation;
+use pivot::sim::plan::ManeuverPlan;
+
+const GEO: f64 = 42_164_000.0;
+
+fn settings(environment: Environment, mu: f64) -> PlanSettings {
+    PlanSettings {
+        mu,
+        environment,
+        ..Default::default()
+    }
+}
+
+fn hill(n: f64) -> Environment {
+    Environment {
+        orbit: Some(Orbit::Circular { mean_motion: n }),
+        hold: Hold::Lvlh,
+    }
+}
+
+fn table1_plan(environment: Environment, mu: f64, duration: f64) -> ManeuverPlan {
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    plan(&sc, &[quarter_turn_z(duration)], &settings(environment, mu)).unwrap()
+}
+
+/// Every number two plans of the same formation report.
+fn same_plans(a: &ManeuverPlan, b: &ManeuverPlan) {
+    for (x, y) in a.rotations.iter().zip(&b.rotations) {
+        assert_eq!(x.rotation_point, y.rotation_point);
+        assert_eq!(x.profile, y.profile);
+        assert_eq!(x.fuel_used, y.fuel_used);
+        assert_eq!((x.tf_min, x.tf4, x.cost), (y.tf_min, y.tf4, y.cost));
+        assert_eq!(x.in_orbit, y.in_orbit);
+    }
+}
+
+#[test]
+fn a_circular_orbit_of_zero_mean_motion_plans_as_free_space() {
+    let free = table1_plan(Environment::FREE, 100.0, 40000.0);
+    let still = table1_plan(hill(0.0), 100.0, 40000.0);
+    same_plans(&free, &still);
+    assert!(still.rotations[0].in_orbit.is_none());
+}
+
+#[test]
+fn an_ellipse_of_zero_eccentricity_plans_as_the_circle() {
+    let circle = table1_plan(hill(mean_motion_of_radius(GEO)), 100.0, 60000.0);
+    let ellipse = Environment {
+        orbit: Some(Orbit::Elliptic {
+            semi_major_axis: GEO,
+            eccentricity: 0.0,
+            true_anomaly: 0.0,
+        }),
+        hold: Hold::Lvlh,
+    };
+    same_plans(&circle, &table1_plan(ellipse, 100.0, 60000.0));
+}
+
+/// The orbit rotation of Table 1 about a given point, its plan-plane coordinates and profile.
+fn table1_in(environment: Environment, point: Vector3<f64>, c: f64) -> (Vec<f64>, f64) {
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let rotation = quarter_turn_z(40000.0);
+    let formation = PlanarFormation::new(&sc, &rotation.axis);
+    let o = OrbitRotation::of(
+        &sc,
+        &formation,
+        environment,
+        UnitQuaternion::identity(),
+        &rotation,
+        0.0,
+        FuelNorm::AxialRadialTransverse,
+    )
+    .unwrap();
+    let uv = formation.coordinates(&point);
+    let fuel = o.constant_mass_fuel(uv, &o.profile_of(c));
+    (fuel, o.pulse_fraction(uv).unwrap())
+}
+
+#[test]
+fn a_faint_orbit_gives_the_closed_forms_fuel_by_quadrature() {
+    // n = 1e-17 rad/s: the orbit's largest term (Coriolis, 2 n v) is ~1e-13 of the maneuver's
+    // force, far below the 1e-9 asked of the quadrature, so eq. 16's closed form is the answer.
+    let free = table1_plan(Environment::FREE, 100.0, 40000.0);
+    let r = &free.rotations[0];
+    let c = r.profile.pulse_fraction();
+    let (fuel, c_orbit) = table1_in(hill(1e-17), r.rotation_point, c);
+    for i in 0..4 {
+        let rel = (fuel[i] - r.fuel_used[i]).abs() / r.fuel_used[i];
+        assert!(
+            rel < 1e-9,
+            "SC{}: {:e} against {:e} ({rel:e})",
+            i + 1,
+            fuel[i],
+            r.fuel_used[i]
+        );
+    }
+    // The pulse fraction from the sampled peak of the force against the root of eq. 12.
+    assert!((c_orbit - c).abs() < 1e-9 * c, "{c_orbit} against {c}");
+}
+
+#[test]
+fn holding_in_a_circular_orbit_costs_the_clohessy_wiltshire_force() {
+    let n = mean_motion_of_radius(GEO);
+    let p = table1_plan(hill(n), 100.0, 60000.0);
+    let r = &p.rotations[0];
+    let o = r.in_orbit.as_ref().unwrap();
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    for i in 0..4 {
+        for (positions, held) in [
+            (&r.start_positions, &o.holding_fuel_per_day_before),
+            (&r.end_positions, &o.holding_fuel_per_day_after),
+        ] {
+            // At rest in the orbit frame: T = -M (3 n^2 x, 0, -n^2 z), in the axial, radial and
+            // transverse components about the axis through the point (eq. 1's norm).
+            let x = positions[i];
+            let force = -sc[i].mass * Vector3::new(3.0 * n * n * x.x, 0.0, -n * n * x.z);
+            let d = x - r.rotation_point;
+            let (e_r, e_t) = (d.normalize(), Vector3::z().cross(&d.normalize()));
+            let norm = force.z.abs() + force.dot(&e_r).abs() + force.dot(&e_t).abs();
+            let want = sc[i].gamma * norm * 86_400.0;
+            assert!(
+                (held[i] - want).abs() <= 1e-12 * want.max(1e-30),
+                "SC{}: {} against {want}",
+                i + 1,
+                held[i]
+            );
+        }
+    }
+    // SC2 starts on the along-track axis, a natural relative orbit: holding it there is free.
+    assert_eq!(o.holding_fuel_per_day_before[1], 0.0);
+}
+
+#[test]
+fn the_feedforward_flown_open_loop_in_cw_dynamics_stays_on_the_planned_path() {
+    let n = mean_motion_of_radius(GEO);
+    let env = hill(n);
+    let p = table1_plan(env, 100.0, 60000.0);
+    let r = &p.rotations[0];
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let formation = PlanarFormation::new(&sc, &r.rotation.axis);
+    let o = OrbitRotation::of(
+        &sc,
+        &formation,
+        env,
+        UnitQuaternion::identity(),
+        &r.rotation,
+        0.0,
+        FuelNorm::AxialRadialTransverse,
+    )
+    .unwrap();
+    let uv = formation.coordinates(&r.rotation_point);
+    let profile = r.profile;
+    let size = 707.0;
+    // RK4 of r'' = F / M + CW(r, v), the steps meeting the profile's two switches.
+    let (tw, tf) = (profile.pulse_width, profile.duration);
+    let phases = [(0.0, tw), (tw, tf - tw), (tf - tw, tf)];
+    let mut worst: f64 = 0.0;
+    for i in 0..4 {
+        let (mut x, mut v) = (sc[i].position, Vector3::zeros());
+        let m = sc[i].mass;
+        for &(a, b) in &phases {
+            let steps = 4000;
+            let h = (b - a) / steps as f64;
+            // The force of the phase being integrated, also at its end.
+            let f = |t: f64| o.planned_force(uv, &profile, i, t.clamp(a + 1e-9 * h, b - 1e-9 * h));
+            let acc = |t: f64, x: &Vector3<f64>, v: &Vector3<f64>| {
+                f(t) / m + env.natural_acceleration(t, x, v)
+            };
+            for k in 0..steps {
+                let t = a + k as f64 * h;
+                let (k1x, k1v) = (v, acc(t, &x, &v));
+                let (k2x, k2v) = (
+                    v + 0.5 * h * k1v,
+                    acc(t + 0.5 * h, &(x + 0.5 * h * k1x), &(v + 0.5 * h * k1v)),
+                );
+                let (k3x, k3v) = (
+                    v + 0.5 * h * k2v,
+                    acc(t + 0.5 * h, &(x + 0.5 * h * k2x), &(v + 0.5 * h * k2v)),
+                );
+                let (k4x, k4v) = (v + h * k3v, acc(t + h, &(x + h * k3x), &(v + h * k3v)));
+                x += h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+                v += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+                let planned = r.rotation_point
+                    + Rotation3::from_axis_angle(&r.rotation.axis, profile.angle_at(t + h))
+                        * (sc[i].position - r.rotation_point);
+                worst = worst.max((x - planned).norm());
+            }
+        }
+        assert!((x - r.end_positions[i]).norm() < 1e-6 * size, "SC{}", i + 1);
+    }
+    assert!(worst < 1e-6 * size, "{worst} m off the path");
+    eprintln!("largest distance from the planned path: {worst:e} m");
+}
+
+#[test]
+fn the_orbit_moves_the_optimum_and_the_plan_reports_it() {
+    let p = table1_plan(hill(mean_motion_of_radius(GEO)), 0.0, 60000.0);
+    let r = &p.rotations[0];
+    let o = r.in_orbit.as_ref().unwrap();
+    let shift = o.point_shift(&r.rotation_point).unwrap();
+    assert!(shift > 1.0, "{shift} m");
+    // At mu = 0, J is the sum of squared fuel: no point the optimiser was given does better.
+    let j = r.cost;
+    if let Some(free) = o.free_space_point_cost {
+        assert!(j <= free, "{j} against the free-space point's {free}");
+    }
+    let given = settings(hill(mean_motion_of_radius(GEO)), 0.0);
+    for offset in [Vector3::new(5.0, 0.0, 0.0), Vector3::new(0.0, -5.0, 0.0)] {
+        let at = PlanSettings {
+            rotation_point: RotationPointChoice::Fixed(r.rotation_point + offset),
+            ..given.clone()
+        };
+        if let Ok(q) = plan(
+            &table1(TABLE1_MASSES, [1.0; 4]),
+            &[quarter_turn_z(60000.0)],
+            &at,
+        ) {
+            assert!(q.rotations[0].cost >= j * (1.0 - 1e-9), "{offset}");
+        }
+    }
+}
+
+#[test]
+fn a_formation_its_thrust_cannot_hold_in_leo_is_refused_with_one_line() {
+    let out = pivot(&[
+        "plan",
+        scene_path("orbit-leo-refused.toml").to_str().unwrap(),
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("SC3") && err.contains("1.400e-5"), "{err}");
+    // 3 n^2 x at x = 500 m in a 6778 km orbit.
+    let n = (MU_EARTH / 6_778_137.0_f64.powi(3)).sqrt();
+    let needed = format!("{:.3e}", 3.0 * n * n * 500.0);
+    assert!(err.contains(&needed), "{err} should name {needed}");
+}
+
+#[test]
+fn a_campaign_s_dwell_burns_the_holding_and_shortens_the_lifetime() {
+    use pivot::sim::campaign::{CampaignSpec, Order, Roll, Strategy, run_campaign};
+    use pivot::sim::engine::Integration;
+    let unit = |x: f64, y: f64, z: f64| nalgebra::Unit::new_normalize(Vector3::new(x, y, z));
+    let sc: Vec<_> = table1(TABLE1_MASSES, [0.06; 4]);
+    let spec = |dwell: f64| CampaignSpec {
+        boresight: unit(0.0, 0.0, 1.0),
+        targets: vec![unit(0.0, 0.6, 0.8), unit(0.0, 0.0, 1.0)],
+        slew_duration: 60000.0,
+        reserve: 0.01,
+        repeat: true,
+        order: Order::Given,
+        roll: Roll::Minimal,
+        strategies: vec![Strategy::MinFuel],
+        dwell,
+    };
+    let settings = settings(hill(mean_motion_of_radius(GEO)), 100.0);
+    let run = |dwell: f64| {
+        run_campaign(&sc, &spec(dwell), &settings, Integration::default(), &|| {}).unwrap()
+    };
+    let (still, observing) = (run(0.0), run(43_200.0));
+    let (a, b) = (&still.runs[0], &observing.runs[0]);
+    assert!(
+        b.completed() < a.completed(),
+        "{} against {}",
+        b.completed(),
+        a.completed()
+    );
+    // Half a day held where the first slew left the formation: half of the plan's holding per
+    // day after it (a circle held in the orbit frame holds at a constant force).
+    let first = &b.retargets[0];
+    let held = &first
+        .plan
+        .as_ref()
+        .unwrap()
+        .in_orbit
+        .as_ref()
+        .unwrap()
+        .holding_fuel_per_day_after;
+    for i in 0..4 {
+        let want = 0.5 * held[i];
+        assert!(
+            (first.dwell_fuel_used[i] - want).abs() <= 1e-12 * want.max(1e-30),
+            "SC{}",
+            i + 1
+        );
+        let slew = first.plan.as_ref().unwrap().fuel_used[i];
+        assert!((first.fuel_used[i] - slew - first.dwell_fuel_used[i]).abs() < 1e-15);
+    }
+    assert_eq!(b.retargets[1].start_time, 60000.0 + 43_200.0);
+}
