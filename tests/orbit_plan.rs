@@ -304,3 +304,21 @@ fn a_campaign_s_dwell_burns_the_holding_and_shortens_the_lifetime() {
     }
     assert_eq!(b.retargets[1].start_time, 60000.0 + 43_200.0);
 }
+
+#[test]
+fn the_closed_loop_flies_the_plan_in_its_orbit_to_round_off() {
+    use pivot::scene::Scene;
+    use pivot::sim::closed_loop::simulate;
+    for file in ["orbit-geo.toml", "orbit-heo-apogee.toml"] {
+        let scene = Scene::load(&scene_path(file)).unwrap();
+        let plan = scene.plan(&mut |_| {}).unwrap();
+        let flown = simulate(&plan, &scene.simulation_options(), &mut |_| {});
+        // The feedforward is the plan's thrust law and the dynamics the same relative gravity:
+        // the PD loop has nothing to correct.
+        assert!(flown.max_tracking_error < 1e-9, "{file}: {} m", flown.max_tracking_error);
+        for (i, s) in flown.summary().iter().enumerate() {
+            let planned = plan.rotations[0].fuel_used[i];
+            assert!((s.fuel_used - planned).abs() < 1e-7 * planned, "{file} SC{}", i + 1);
+        }
+    }
+}
