@@ -1,9 +1,10 @@
 //! Adaptive Gauss-Kronrod (7-15) quadrature: the orbit planner's fuel is the integral of a
 //! thrust norm with kinks (a component through zero) and no closed form.
 //!
-//! Written here rather than taken from a crate: the integrands are cheap closures called
-//! hundreds of thousands of times per plan, and the well-kept quadrature crates either allocate
-//! per call or do not take a relative tolerance (docs/performance.md).
+//! Written here rather than taken from a crate (docs/performance.md, "Plans in orbit"): the
+//! integrands are closures that borrow the rotation, called thousands of times per plan;
+//! `quad_gk` takes only `'static` integrands behind an `Arc`, and `quad-rs` one type per
+//! integrand with its own runner's dependencies.
 
 /// Kronrod nodes on [-1, 1] (the non-negative half; odd indices are the Gauss nodes).
 const NODES: [f64; 8] = [

@@ -9,7 +9,7 @@ use super::rotation::{Arm, OrbitRotation, phases};
 
 /// Samples per phase in the search for the largest capability used (the peak is then refined
 /// between the samples around the largest).
-const PEAK_SAMPLES: usize = 16;
+const PEAK_SAMPLES: usize = 10;
 
 /// Parabolic steps refining a peak at most (each evaluates one vertex; a smooth peak's value
 /// settles to round-off in three or four).
