@@ -315,10 +315,88 @@ fn the_closed_loop_flies_the_plan_in_its_orbit_to_round_off() {
         let flown = simulate(&plan, &scene.simulation_options(), &mut |_| {});
         // The feedforward is the plan's thrust law and the dynamics the same relative gravity:
         // the PD loop has nothing to correct.
-        assert!(flown.max_tracking_error < 1e-9, "{file}: {} m", flown.max_tracking_error);
+        assert!(
+            flown.max_tracking_error < 1e-9,
+            "{file}: {} m",
+            flown.max_tracking_error
+        );
         for (i, s) in flown.summary().iter().enumerate() {
             let planned = plan.rotations[0].fuel_used[i];
-            assert!((s.fuel_used - planned).abs() < 1e-7 * planned, "{file} SC{}", i + 1);
+            assert!(
+                (s.fuel_used - planned).abs() < 1e-7 * planned,
+                "{file} SC{}",
+                i + 1
+            );
         }
     }
+}
+
+#[test]
+fn body_thrusters_in_a_faint_orbit_burn_what_their_exact_allocation_burns_in_free_space() {
+    use pivot::sim::thruster_set::ThrusterSet;
+    use pivot::sim::thrusters::Thruster;
+    use std::sync::Arc;
+    // Ten thrusters of 350 uN around a sunshield (none pushes straight along +-x or +-z).
+    let (c, s) = (10f64.to_radians().cos(), 10f64.to_radians().sin());
+    let directions = [
+        [c, s, 0.0],
+        [c, -s, 0.0],
+        [-s, -c, 0.0],
+        [s, -c, 0.0],
+        [-s, c, 0.0],
+        [s, c, 0.0],
+        [-s, 0.0, -c],
+        [s, 0.0, -c],
+        [-s, 0.0, c],
+        [s, 0.0, c],
+    ];
+    let set = Arc::new(ThrusterSet::new(
+        directions
+            .iter()
+            .map(|d| Thruster {
+                direction: nalgebra::Unit::new_normalize(Vector3::from(*d)),
+                max_thrust: 350e-6,
+                minimum_impulse_bit: None,
+            })
+            .collect(),
+    ));
+    let sc: Vec<_> = table1(TABLE1_MASSES, [1.0; 4])
+        .into_iter()
+        .map(|s| pivot::sim::model::Spacecraft {
+            thrusters: Some(set.clone()),
+            ..s
+        })
+        .collect();
+    let rotation = [quarter_turn_z(40000.0)];
+    let free = plan(&sc, &rotation, &settings(Environment::FREE, 100.0)).unwrap();
+    let r = &free.rotations[0];
+    let formation = PlanarFormation::new(&sc, &r.rotation.axis);
+    let o = OrbitRotation::of(
+        &sc,
+        &formation,
+        hill(1e-17),
+        UnitQuaternion::identity(),
+        &r.rotation,
+        0.0,
+        FuelNorm::AxialRadialTransverse,
+    )
+    .unwrap();
+    let uv = formation.coordinates(&r.rotation_point);
+    // The quadrature of the least summed thrust at every node against the piecewise closed form
+    // of the free-space allocation (exact along each ray), for the same profile.
+    let fuel = o.constant_mass_fuel(uv, &r.profile);
+    for i in 0..4 {
+        let rel = (fuel[i] - r.fuel_used[i]).abs() / r.fuel_used[i];
+        assert!(
+            rel < 1e-9,
+            "SC{}: {:e} against {:e}",
+            i + 1,
+            fuel[i],
+            r.fuel_used[i]
+        );
+    }
+    // And the thrusters' t_f,min: the peak over the profile against the faces' closed form.
+    let c = o.pulse_fraction(uv).unwrap();
+    let want = r.profile.pulse_fraction();
+    assert!((c - want).abs() < 1e-9 * want, "{c} against {want}");
 }
