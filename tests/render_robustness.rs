@@ -65,6 +65,7 @@ fn weird(spacecraft: Vec<SpacecraftState>, duration: f64, axis: Vector3<f64>) ->
             rotation_boundaries: vec![0.0, duration],
             thrusters: Vec::new(),
             attitudes: Vec::new(),
+            environment: pivot::sim::orbit::Environment::FREE,
         },
         snap: Snapshot {
             t: 0.0,

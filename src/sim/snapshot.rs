@@ -7,6 +7,7 @@ use serde::Serialize;
 
 use super::model::Model;
 use super::model::Strategy;
+use super::orbit::Environment;
 use super::thruster_set::ThrusterSet;
 
 /// Phase of the bang-off-bang profile (JGCD eq. 7, ACC eq. 6).
@@ -122,6 +123,9 @@ pub struct TimelineInfo {
     /// The body frames at each rotation's start, turned from the scene's (empty: the scene's).
     #[serde(skip)]
     pub attitudes: Vec<UnitQuaternion<f64>>,
+    /// Where the formation flies (the caption names an orbit).
+    #[serde(skip)]
+    pub environment: Environment,
 }
 
 impl TimelineInfo {

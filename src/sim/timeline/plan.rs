@@ -58,6 +58,7 @@ pub(crate) fn info_for(plan: &ManeuverPlan) -> TimelineInfo {
             .map(|s| s.thrusters.clone())
             .collect(),
         attitudes: plan.rotations.iter().map(|r| r.attitude).collect(),
+        environment: plan.settings.environment,
     }
 }
 

@@ -200,6 +200,7 @@ mod tests {
                     rotation_boundaries: vec![0.0, 100.0],
                     thrusters: vec![None, None],
                     attitudes: Vec::new(),
+                    environment: crate::sim::orbit::Environment::FREE,
                 },
             }
         }
