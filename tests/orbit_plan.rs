@@ -38,6 +38,25 @@ fn table1_plan(environment: Environment, mu: f64, duration: f64) -> ManeuverPlan
     plan(&sc, &[quarter_turn_z(duration)], &settings(environment, mu)).unwrap()
 }
 
+/// `rotation` of `sc` in `environment` from t = 0, the body frames the scene's.
+fn orbit_of<'a>(
+    sc: &'a [pivot::sim::model::Spacecraft],
+    formation: &'a PlanarFormation,
+    environment: Environment,
+    rotation: &pivot::sim::model::Rotation,
+) -> OrbitRotation<'a> {
+    OrbitRotation::of(
+        sc,
+        formation,
+        environment,
+        UnitQuaternion::identity(),
+        rotation,
+        0.0,
+        FuelNorm::AxialRadialTransverse,
+    )
+    .unwrap()
+}
+
 /// Every number two plans of the same formation report.
 fn same_plans(a: &ManeuverPlan, b: &ManeuverPlan) {
     for (x, y) in a.rotations.iter().zip(&b.rotations) {
@@ -76,16 +95,7 @@ fn table1_in(environment: Environment, point: Vector3<f64>, c: f64) -> (Vec<f64>
     let sc = table1(TABLE1_MASSES, [1.0; 4]);
     let rotation = quarter_turn_z(40000.0);
     let formation = PlanarFormation::new(&sc, &rotation.axis);
-    let o = OrbitRotation::of(
-        &sc,
-        &formation,
-        environment,
-        UnitQuaternion::identity(),
-        &rotation,
-        0.0,
-        FuelNorm::AxialRadialTransverse,
-    )
-    .unwrap();
+    let o = orbit_of(&sc, &formation, environment, &rotation);
     let uv = formation.coordinates(&point);
     let fuel = o.constant_mass_fuel(uv, &o.profile_of(c));
     (fuel, o.pulse_fraction(uv).unwrap())
@@ -153,16 +163,7 @@ fn the_feedforward_flown_open_loop_in_cw_dynamics_stays_on_the_planned_path() {
     let r = &p.rotations[0];
     let sc = table1(TABLE1_MASSES, [1.0; 4]);
     let formation = PlanarFormation::new(&sc, &r.rotation.axis);
-    let o = OrbitRotation::of(
-        &sc,
-        &formation,
-        env,
-        UnitQuaternion::identity(),
-        &r.rotation,
-        0.0,
-        FuelNorm::AxialRadialTransverse,
-    )
-    .unwrap();
+    let o = orbit_of(&sc, &formation, env, &r.rotation);
     let uv = formation.coordinates(&r.rotation_point);
     let profile = r.profile;
     let size = 707.0;
@@ -334,32 +335,9 @@ fn the_closed_loop_flies_the_plan_in_its_orbit_to_round_off() {
 #[test]
 fn body_thrusters_in_a_faint_orbit_burn_what_their_exact_allocation_burns_in_free_space() {
     use pivot::sim::thruster_set::ThrusterSet;
-    use pivot::sim::thrusters::Thruster;
     use std::sync::Arc;
     // Ten thrusters of 350 uN around a sunshield (none pushes straight along +-x or +-z).
-    let (c, s) = (10f64.to_radians().cos(), 10f64.to_radians().sin());
-    let directions = [
-        [c, s, 0.0],
-        [c, -s, 0.0],
-        [-s, -c, 0.0],
-        [s, -c, 0.0],
-        [-s, c, 0.0],
-        [s, c, 0.0],
-        [-s, 0.0, -c],
-        [s, 0.0, -c],
-        [-s, 0.0, c],
-        [s, 0.0, c],
-    ];
-    let set = Arc::new(ThrusterSet::new(
-        directions
-            .iter()
-            .map(|d| Thruster {
-                direction: nalgebra::Unit::new_normalize(Vector3::from(*d)),
-                max_thrust: 350e-6,
-                minimum_impulse_bit: None,
-            })
-            .collect(),
-    ));
+    let set = Arc::new(ThrusterSet::new(sunshield()));
     let sc: Vec<_> = table1(TABLE1_MASSES, [1.0; 4])
         .into_iter()
         .map(|s| pivot::sim::model::Spacecraft {
@@ -371,16 +349,7 @@ fn body_thrusters_in_a_faint_orbit_burn_what_their_exact_allocation_burns_in_fre
     let free = plan(&sc, &rotation, &settings(Environment::FREE, 100.0)).unwrap();
     let r = &free.rotations[0];
     let formation = PlanarFormation::new(&sc, &r.rotation.axis);
-    let o = OrbitRotation::of(
-        &sc,
-        &formation,
-        hill(1e-17),
-        UnitQuaternion::identity(),
-        &r.rotation,
-        0.0,
-        FuelNorm::AxialRadialTransverse,
-    )
-    .unwrap();
+    let o = orbit_of(&sc, &formation, hill(1e-17), &r.rotation);
     let uv = formation.coordinates(&r.rotation_point);
     // The quadrature of the least summed thrust at every node against the piecewise closed form
     // of the free-space allocation (exact along each ray), for the same profile.

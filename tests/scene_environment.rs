@@ -13,37 +13,7 @@ use pivot::scene::Scene;
 use pivot::sim::orbit::{Environment, Hold, Orbit, mean_motion_of_radius};
 
 /// A valid scene in free space; every case adds an `[environment]` table.
-const BASE: &str = r#"name = "scene_environment base"
-
-[defaults]
-mass = 200.0
-max_thrust = 700e-6
-fuel = 1.0
-gamma = 0.000088673
-
-[[spacecraft]]
-name = "SC1"
-position = [110.0, 0.0, 0.0]
-
-[[spacecraft]]
-name = "SC2"
-position = [0.0, 200.0, 0.0]
-mass = 100.0
-
-[[spacecraft]]
-name = "SC3"
-position = [500.0, -500.0, 0.0]
-mass = 50.0
-
-[[rotation]]
-axis = [0.0, 0.0, 1.0]
-angle_deg = 90.0
-duration = 40000.0
-
-[plan]
-model = "jgcd"
-mu = 100.0
-"#;
+const BASE: &str = common::SMALL_SCENE;
 
 /// `BASE` with an `[environment]` table of `lines`.
 fn environment(lines: &str) -> String {

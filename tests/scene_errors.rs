@@ -16,37 +16,7 @@ fn temp_dir() -> PathBuf {
 }
 
 /// A valid scene; every case below breaks it in one place.
-const BASE: &str = r#"name = "scene_errors base"
-
-[defaults]
-mass = 200.0
-max_thrust = 700e-6
-fuel = 1.0
-gamma = 0.000088673
-
-[[spacecraft]]
-name = "SC1"
-position = [110.0, 0.0, 0.0]
-
-[[spacecraft]]
-name = "SC2"
-position = [0.0, 200.0, 0.0]
-mass = 100.0
-
-[[spacecraft]]
-name = "SC3"
-position = [500.0, -500.0, 0.0]
-mass = 50.0
-
-[[rotation]]
-axis = [0.0, 0.0, 1.0]
-angle_deg = 90.0
-duration = 40000.0
-
-[plan]
-model = "jgcd"
-mu = 100.0
-"#;
+const BASE: &str = common::SMALL_SCENE;
 
 /// `BASE` with `old` (which must occur exactly once) replaced by `new`.
 fn edit(old: &str, new: &str) -> String {

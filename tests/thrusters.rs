@@ -9,7 +9,7 @@
 
 mod common;
 
-use common::Lcg;
+use common::{Lcg, sunshield};
 use std::f64::consts::FRAC_PI_2;
 
 use nalgebra::{Matrix3, Unit, UnitQuaternion, Vector3};
@@ -189,27 +189,6 @@ fn the_capability_used_of_a_box_is_its_largest_component_over_the_side() {
         assert_eq!(allocate(&thrusters, &f).is_ok(), got <= 1.0 + 1e-12);
     }
     assert_eq!(capability_used(&thrusters, &Vector3::zeros()), 0.0);
-}
-
-/// Ten thrusters on five faces of a cube, canted 10 degrees (the sunshield scene's): none
-/// pushes straight towards -x.
-fn sunshield() -> Vec<Thruster> {
-    let (c, s) = (10f64.to_radians().cos(), 10f64.to_radians().sin());
-    [
-        [c, s, 0.0],
-        [c, -s, 0.0],
-        [-s, -c, 0.0],
-        [s, -c, 0.0],
-        [-s, c, 0.0],
-        [s, c, 0.0],
-        [-s, 0.0, -c],
-        [s, 0.0, -c],
-        [-s, 0.0, c],
-        [s, 0.0, c],
-    ]
-    .iter()
-    .map(|d| thruster(Vector3::from(*d), 350e-6))
-    .collect()
 }
 
 #[test]

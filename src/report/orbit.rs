@@ -42,18 +42,17 @@ pub(super) fn environment_line(s: &mut String, plan: &ManeuverPlan) {
     }
 }
 
-/// One rotation's holding per spacecraft `listed` and its point against the free-space one
-/// (nothing in free space).
-pub(super) fn orbit_table(s: &mut String, r: &RotationPlan, names: &[&str], listed: &[usize]) {
+/// One rotation's holding per spacecraft `listed` (names in a column `width` wide) and its point
+/// against the free-space one (nothing in free space).
+pub(super) fn orbit_table(
+    s: &mut String,
+    r: &RotationPlan,
+    (names, listed): (&[&str], &[usize]),
+    width: usize,
+) {
     let Some(o) = &r.in_orbit else {
         return;
     };
-    let width = listed
-        .iter()
-        .map(|&i| names[i].len())
-        .max()
-        .unwrap_or(4)
-        .max(10);
     let _ = writeln!(
         s,
         "  {:<width$}  {:>22}  {:>22}",

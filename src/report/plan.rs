@@ -193,7 +193,7 @@ fn fuel_table(s: &mut String, plan: &ManeuverPlan, r: &RotationPlan, names: &[&s
         "total", "", a, b, c
     );
     hardware_table(s, plan, r, &listed, width);
-    orbit_table(s, r, names, &listed);
+    orbit_table(s, r, (names, &listed), width);
     not_listed(s, names.len() - listed.len());
 }
 

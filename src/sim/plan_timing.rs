@@ -22,32 +22,43 @@ pub struct Timing {
 /// same number where the thrust is a ball), and the paper's recursion is not defined, so its
 /// t_f,min is the exact one.
 pub fn thrust_timing(t: &ThrustRotation, timing: &ThrustTiming) -> Timing {
-    let profile = t.profile(timing);
-    let g_star = PulseEquation::new(profile.angle).g_star;
-    Timing {
-        k: g_star * (profile.duration / timing.tf_min).powi(4),
-        profile,
-        root_case: timing.root_case,
-        tf_min: timing.tf_min,
-        tf_min_recursion: timing.tf_min,
-        tf4: timing.tf4,
-        limiting: Some(timing.limiting),
-    }
+    let (tf_min, tf4) = (timing.tf_min, timing.tf4);
+    exact_timing(
+        t.profile(timing),
+        timing.root_case,
+        (tf_min, tf4),
+        timing.limiting,
+    )
 }
 
-/// An orbit timing as the plan's: K as for thrusters (eq. 12's generalised), t_f,min the
-/// exact one.
+/// An orbit timing as the plan's, as a thruster one.
 pub fn orbit_timing(o: &OrbitRotation, timing: &OrbitTiming) -> Timing {
-    let profile = o.profile_of(timing.c);
+    let (tf_min, tf4) = (timing.tf_min, timing.tf4);
+    exact_timing(
+        o.profile_of(timing.c),
+        timing.root_case,
+        (tf_min, tf4),
+        timing.limiting,
+    )
+}
+
+/// A timing whose t_f,min is found numerically (no recursion of eqs. 14-15), with K of eq. 12
+/// generalised as g(c*) (t_f / t_f,min)^4 and the spacecraft that bounds it.
+fn exact_timing(
+    profile: Profile,
+    root_case: RootCase,
+    (tf_min, tf4): (f64, f64),
+    limiting: usize,
+) -> Timing {
     let g_star = PulseEquation::new(profile.angle).g_star;
     Timing {
-        k: g_star * (profile.duration / timing.tf_min).powi(4),
+        k: g_star * (profile.duration / tf_min).powi(4),
         profile,
-        root_case: timing.root_case,
-        tf_min: timing.tf_min,
-        tf_min_recursion: timing.tf_min,
-        tf4: timing.tf4,
-        limiting: Some(timing.limiting),
+        root_case,
+        tf_min,
+        tf_min_recursion: tf_min,
+        tf4,
+        limiting: Some(limiting),
     }
 }
 

@@ -11,6 +11,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 
 use super::cost::{PlanarFormation, equalising_term_of};
 use super::model::{Cost, Rotation, Spacecraft};
+use super::optimise::least_over_half;
 use super::profile::{Profile, RootCase};
 use super::thruster_set::ThrusterSet;
 use super::thrusters::LpError;
@@ -202,31 +203,8 @@ pub fn timing(demands: &[Demand], angle: f64, duration: f64) -> Result<ThrustTim
 /// [`timing`] of the bounds' front.
 fn timing_of(front: &[Bound], duration: f64) -> Result<ThrustTiming, ThrustError> {
     let need = |c: f64| needed(front, c).0;
-    let (mut lo, mut hi) = (0.0_f64, 0.5_f64);
-    const G: f64 = 0.618_033_988_749_894_9;
-    let (mut x1, mut x2) = (hi - G * (hi - lo), lo + G * (hi - lo));
-    let (mut f1, mut f2) = (need(x1), need(x2));
-    for _ in 0..GOLDEN_STEPS {
-        if f1 <= f2 {
-            hi = x2;
-            (x2, f2) = (x1, f1);
-            x1 = hi - G * (hi - lo);
-            f1 = need(x1);
-        } else {
-            lo = x1;
-            (x1, f1) = (x2, f2);
-            x2 = lo + G * (hi - lo);
-            f2 = need(x2);
-        }
-    }
+    let (c_min, need_min) = least_over_half(&need, GOLDEN_STEPS);
     let half = need(0.5);
-    let (c_min, need_min) = if half <= f1.min(f2) {
-        (0.5, half)
-    } else if f1 <= f2 {
-        (x1, f1)
-    } else {
-        (x2, f2)
-    };
     let tf2 = duration * duration;
     let tf_min = need_min.sqrt();
     if need_min > tf2 * (1.0 + DOUBLE_ROOT_TOLERANCE) {

@@ -200,3 +200,62 @@ pub fn is_refused(path: &std::path::Path) -> bool {
     path.file_stem()
         .is_some_and(|s| s.to_string_lossy().ends_with("-refused"))
 }
+
+/// Ten thrusters on five faces of a cube, canted 10 degrees (the sunshield scene's): none
+/// pushes straight towards -x.
+pub fn sunshield() -> Vec<pivot::sim::thrusters::Thruster> {
+    let (c, s) = (10f64.to_radians().cos(), 10f64.to_radians().sin());
+    [
+        [c, s, 0.0],
+        [c, -s, 0.0],
+        [-s, -c, 0.0],
+        [s, -c, 0.0],
+        [-s, c, 0.0],
+        [s, c, 0.0],
+        [-s, 0.0, -c],
+        [s, 0.0, -c],
+        [-s, 0.0, c],
+        [s, 0.0, c],
+    ]
+    .iter()
+    .map(|d| pivot::sim::thrusters::Thruster {
+        direction: nalgebra::Unit::new_normalize(Vector3::from(*d)),
+        max_thrust: 350e-6,
+        minimum_impulse_bit: None,
+    })
+    .collect()
+}
+
+/// A valid three-spacecraft scene in free space (Table 1's first three, 90 degrees about z):
+/// the scene-file tests break or extend it in one place.
+pub const SMALL_SCENE: &str = r#"name = "small scene"
+
+[defaults]
+mass = 200.0
+max_thrust = 700e-6
+fuel = 1.0
+gamma = 0.000088673
+
+[[spacecraft]]
+name = "SC1"
+position = [110.0, 0.0, 0.0]
+
+[[spacecraft]]
+name = "SC2"
+position = [0.0, 200.0, 0.0]
+mass = 100.0
+
+[[spacecraft]]
+name = "SC3"
+position = [500.0, -500.0, 0.0]
+mass = 50.0
+
+[[rotation]]
+axis = [0.0, 0.0, 1.0]
+angle_deg = 90.0
+duration = 40000.0
+
+[plan]
+model = "jgcd"
+mu = 100.0
+"#;

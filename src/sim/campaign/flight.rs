@@ -458,7 +458,12 @@ impl<'a> Flight<'a> {
     fn failed(&self, e: PlanError, k: usize) -> Result<Leg, CampaignError> {
         let (strategy, retarget) = (self.strategy, k + 1);
         match e {
-            PlanError::InsufficientFuel { name, .. } => Ok(Leg::Exhausted(Exhaustion {
+            // In orbit the formation drifts from the reference retarget after retarget; where
+            // its thrust can no longer hold a spacecraft, that spacecraft ends the campaign as
+            // an empty tank would.
+            PlanError::InsufficientFuel { name, .. }
+            | PlanError::HoldingBeyondThrust { name, .. }
+            | PlanError::NoDurationInOrbit { name, .. } => Ok(Leg::Exhausted(Exhaustion {
                 spacecraft: self
                     .current
                     .iter()
@@ -490,19 +495,6 @@ impl<'a> Flight<'a> {
                 name,
                 direction,
             }),
-            // In orbit the formation drifts from the reference retarget after retarget; where
-            // its thrust can no longer hold a spacecraft, that spacecraft ends the campaign as
-            // an empty tank would.
-            PlanError::HoldingBeyondThrust { name, .. }
-            | PlanError::NoDurationInOrbit { name, .. } => Ok(Leg::Exhausted(Exhaustion {
-                spacecraft: self
-                    .current
-                    .iter()
-                    .position(|s| s.name == name)
-                    .unwrap_or(0),
-                name,
-                at_retarget: retarget,
-            })),
             PlanError::FreeSpaceModel { .. } => Err(CampaignError::InOrbit {
                 strategy,
                 retarget,

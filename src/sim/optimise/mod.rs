@@ -5,6 +5,7 @@
 
 mod cusp;
 mod global;
+mod golden;
 mod polish;
 mod simplex;
 #[cfg(test)]
@@ -17,6 +18,7 @@ pub use global::{
     CUSP_NEWTON_MIN_SPACECRAFT, SCAN_CELLS, global_minimum, global_minimum_parallel, local_minimum,
     scan_box,
 };
+pub use golden::least_over_half;
 pub use polish::{
     POLISH_COARSENING, POLISH_CONFIRM, POLISH_REACH, POLISH_STEP, nelder_mead_restarted,
 };

@@ -3,6 +3,7 @@
 
 use crate::sim::cost::equalising_term_of;
 use crate::sim::model::Cost;
+use crate::sim::optimise::least_over_half;
 use crate::sim::profile::{Profile, RootCase};
 
 use super::rotation::{Arm, OrbitRotation, phases};
@@ -31,9 +32,6 @@ const ROOT_TOLERANCE: f64 = 1e-13;
 
 /// Relative tolerance within which t_f = t_f,min is the double root (case 2).
 const DOUBLE_ROOT_TOLERANCE: f64 = 1e-9;
-
-/// The golden ratio's conjugate.
-const G: f64 = 0.618_033_988_749_894_9;
 
 /// The profile's numbers in orbit.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -89,32 +87,9 @@ fn root_in(h: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
     b.exp()
 }
 
-/// The least of `f` over (0, 1/2] by golden section, with 1/2 itself tried: (c, f(c)).
+/// The least of `f` over (0, 1/2]: (c, f(c)).
 fn least_over_c(f: &dyn Fn(f64) -> f64) -> (f64, f64) {
-    let (mut lo, mut hi) = (0.0_f64, 0.5_f64);
-    let (mut x1, mut x2) = (hi - G * (hi - lo), lo + G * (hi - lo));
-    let (mut f1, mut f2) = (f(x1), f(x2));
-    for _ in 0..GOLDEN_STEPS {
-        if f1 <= f2 {
-            hi = x2;
-            (x2, f2) = (x1, f1);
-            x1 = hi - G * (hi - lo);
-            f1 = f(x1);
-        } else {
-            lo = x1;
-            (x1, f1) = (x2, f2);
-            x2 = lo + G * (hi - lo);
-            f2 = f(x2);
-        }
-    }
-    let half = f(0.5);
-    if half <= f1.min(f2) {
-        (0.5, half)
-    } else if f1 <= f2 {
-        (x1, f1)
-    } else {
-        (x2, f2)
-    }
+    least_over_half(f, GOLDEN_STEPS)
 }
 
 /// The largest of `f` near an interior peak bracketed by `around` (three instants, the middle
