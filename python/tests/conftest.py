@@ -7,7 +7,9 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-SCENES = sorted((ROOT / "scenes").glob("*.toml"))
+# The shipped scenes that plan, and those that show a refusal (named *-refused.toml).
+SCENES = sorted(p for p in (ROOT / "scenes").glob("*.toml") if not p.stem.endswith("-refused"))
+REFUSED = sorted((ROOT / "scenes").glob("*-refused.toml"))
 
 
 @pytest.fixture(scope="session")

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import pivot
-from conftest import ROOT, SCENES
+from conftest import REFUSED, ROOT, SCENES
 from pngread import read_png
 
 DEFAULT = ROOT / "scenes" / "default.toml"
@@ -22,6 +22,20 @@ def test_plan_is_the_cli_json(cli, path, monkeypatch):
     expected = json.loads(cli("plan", relative, "--json").stdout)
     monkeypatch.chdir(ROOT)  # the same spelling of the file's path, so that "file" agrees too
     assert pivot.load_scene(relative).plan() == expected
+
+
+@pytest.mark.parametrize("path", REFUSED, ids=lambda p: p.name)
+def test_a_refused_scene_raises_the_cli_s_one_line(path, monkeypatch):
+    import subprocess
+
+    relative = path.relative_to(ROOT)
+    monkeypatch.chdir(ROOT)
+    out = subprocess.run([str(ROOT / "target" / "release" / "pivot"), "plan", str(relative)],
+                         capture_output=True, text=True)
+    assert out.returncode == 2 and out.stdout == ""
+    with pytest.raises(pivot.SceneError) as e:
+        pivot.load_scene(relative).plan()
+    assert out.stderr == f"error: {e.value}\n"
 
 
 @pytest.mark.parametrize("name", ["default.toml", "acc-dynamic-a.toml", "fault-sc3-runs-dry.toml"])
