@@ -74,7 +74,7 @@ pub fn in_orbit(
         point,
     };
     let free_space_point_fuel_used = free_uv.and_then(|free| {
-        let c = orbit.pulse_fraction(free).ok()?;
+        let c = orbit.pulse_fraction(free)?;
         let u = orbit.constant_mass_fuel(free, &orbit.profile_of(c));
         Some(
             spacecraft

@@ -173,19 +173,19 @@ impl OrbitRotation<'_> {
     }
 
     /// The pulse fraction at `uv`, as [`OrbitRotation::timing`] gives it, without t_f,min and
-    /// t_f,4 where 1/2 is feasible (what J needs).
-    pub fn pulse_fraction(&self, uv: [f64; 2]) -> Result<f64, TimingError> {
+    /// t_f,4 (what J needs); None where no pulse fraction flies the rotation in its duration.
+    pub fn pulse_fraction(&self, uv: [f64; 2]) -> Option<f64> {
         let arms = self.arms(uv);
         let tf = self.duration;
         let h = |c: f64| self.peak_at(&arms, c, tf) - 1.0;
         if h(0.5) <= 0.0 {
-            return Ok(self.root_below(&h, 0.5));
+            return Some(self.root_below(&h, 0.5));
         }
         let (c_min, least) = least_over_c(&|c| self.peak_at(&arms, c, tf));
         if least > 1.0 + DOUBLE_ROOT_TOLERANCE {
-            return Err(TimingError::TooShort { tf_min: f64::NAN });
+            return None;
         }
-        Ok(if least >= 1.0 {
+        Some(if least >= 1.0 - DOUBLE_ROOT_TOLERANCE {
             c_min
         } else {
             self.root_below(&h, c_min)
@@ -273,7 +273,7 @@ impl OrbitRotation<'_> {
     /// J (eq. 2 or 3 with this fuel) at `uv`; infinite where the point cannot fly the rotation
     /// or a tank would run dry.
     pub fn cost(&self, uv: [f64; 2], cost: Cost, mu: f64) -> f64 {
-        let Ok(c) = self.pulse_fraction(uv) else {
+        let Some(c) = self.pulse_fraction(uv) else {
             return f64::INFINITY;
         };
         let u = self.constant_mass_fuel(uv, &self.profile_of(c));
