@@ -5,10 +5,10 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::Output;
 
-use common::pivot;
+use common::{check_failure, pivot};
 use pivot::scene::Scene;
 use pivot::sim::orbit::{Environment, Hold, Orbit, mean_motion_of_radius};
 
@@ -37,50 +37,6 @@ fn run_scene(command: &str, label: &str, text: &str) -> (PathBuf, Output) {
     std::fs::write(&path, text).expect("write scene");
     let out = pivot(&[command, path.to_str().expect("utf-8 path")]);
     (path, out)
-}
-
-/// What a refused scene must look like; returns the message line.
-fn check_failure(
-    label: &str,
-    path: &Path,
-    out: &Output,
-    contains: &[&str],
-) -> Result<String, String> {
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let mut problems = Vec::new();
-    if out.status.code() != Some(2) {
-        problems.push(format!("exit status {:?}, not 2", out.status.code()));
-    }
-    if !stdout.is_empty() {
-        problems.push(format!("stdout not empty: {stdout:?}"));
-    }
-    if stderr.contains("panicked") {
-        problems.push("panicked".into());
-    }
-    if !(stderr.ends_with('\n') && stderr.matches('\n').count() == 1) {
-        problems.push("stderr is not exactly one line".into());
-    }
-    if !stderr.starts_with("error: ") {
-        problems.push("stderr does not start with `error: `".into());
-    }
-    let shown = path.display().to_string();
-    if !stderr.contains(&shown) {
-        problems.push(format!("the message does not name the file {shown}"));
-    }
-    for c in contains {
-        if !stderr.contains(c) {
-            problems.push(format!("the message lacks {c:?}"));
-        }
-    }
-    if problems.is_empty() {
-        Ok(stderr.trim_end().to_string())
-    } else {
-        Err(format!(
-            "{label}: {}\n    stderr: {stderr:?}",
-            problems.join("; ")
-        ))
-    }
 }
 
 /// Every bad table: (label, its lines, what the message must contain besides the path).

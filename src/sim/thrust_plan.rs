@@ -9,7 +9,7 @@
 
 use nalgebra::{UnitQuaternion, Vector3};
 
-use super::cost::{PlanarFormation, equalising_term_of};
+use super::cost::{PlanarFormation, cost_of_burn};
 use super::model::{Cost, Rotation, Spacecraft};
 use super::optimise::least_over_half;
 use super::profile::{Profile, RootCase};
@@ -468,16 +468,6 @@ impl<'a> ThrustRotation<'a> {
         let Ok(u) = self.fuel_of(&demands, &self.profile_of(c)) else {
             return f64::INFINITY;
         };
-        let mut squares = 0.0;
-        let mut fuel_final = Vec::with_capacity(u.len());
-        for (s, u) in self.spacecraft.iter().zip(u) {
-            let used = s.burnt(u, s.fuel);
-            if used > s.fuel {
-                return f64::INFINITY;
-            }
-            squares += used * used;
-            fuel_final.push(s.fuel - used);
-        }
-        squares + mu * equalising_term_of(cost, &fuel_final)
+        cost_of_burn(self.spacecraft, &u, cost, mu)
     }
 }

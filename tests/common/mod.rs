@@ -259,3 +259,48 @@ duration = 40000.0
 model = "jgcd"
 mu = 100.0
 "#;
+
+/// What a run refused for bad input must look like (status 2, nothing on stdout, exactly one
+/// line on stderr naming the file `path` and each of `contains`); returns the message line.
+pub fn check_failure(
+    label: &str,
+    path: &std::path::Path,
+    out: &Output,
+    contains: &[&str],
+) -> Result<String, String> {
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let mut problems = Vec::new();
+    if out.status.code() != Some(2) {
+        problems.push(format!("exit status {:?}, not 2", out.status.code()));
+    }
+    if !stdout.is_empty() {
+        problems.push(format!("stdout not empty: {stdout:?}"));
+    }
+    if stderr.contains("panicked") || stdout.contains("panicked") {
+        problems.push("panicked".into());
+    }
+    if !(stderr.ends_with('\n') && stderr.matches('\n').count() == 1) {
+        problems.push("stderr is not exactly one line".into());
+    }
+    if !stderr.starts_with("error: ") {
+        problems.push("stderr does not start with `error: `".into());
+    }
+    let shown = path.display().to_string();
+    if !stderr.contains(&shown) {
+        problems.push(format!("the message does not name the file {shown}"));
+    }
+    for c in contains {
+        if !stderr.contains(c) {
+            problems.push(format!("the message lacks {c:?}"));
+        }
+    }
+    if problems.is_empty() {
+        Ok(stderr.trim_end().to_string())
+    } else {
+        Err(format!(
+            "{label}: {}\n    stderr: {stderr:?}",
+            problems.join("; ")
+        ))
+    }
+}

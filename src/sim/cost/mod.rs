@@ -14,4 +14,4 @@ mod tests;
 pub use formation::{PlanarFormation, plane_basis};
 pub use fuel::{CostSpec, FuelModel, PulseHint};
 pub use phi::phi;
-pub use terms::equalising_term_of;
+pub use terms::{cost_of_burn, equalising_term_of};

@@ -1,7 +1,7 @@
 //! mu's term of J: the entropy of eq. 2 or the pairwise term of eq. 3.
 
 use super::fuel::Totals;
-use crate::sim::model::Cost;
+use crate::sim::model::{Cost, Spacecraft};
 
 /// H - H0, the change of eq. 2's entropy term sum p ln p (p = f / S) from the initial fuel (p0 =
 /// f0 / S0) to the final one, as the sum of two terms that vanish with the fuel used:
@@ -37,6 +37,23 @@ fn equalising_term(cost: Cost, n: usize, total: f64, f_ln_f: f64, dev2: f64, dev
         }
         Cost::Pairwise => 2.0 * n as f64 * dev2 - 2.0 * dev * dev,
     }
+}
+
+/// J (eq. 2 or 3) of a rotation in which `spacecraft` burn `constant_mass` (kg at constant mass;
+/// the rocket equation's where they have a dry mass) from their tanks as they are; infinite where
+/// a tank would run dry.
+pub fn cost_of_burn(spacecraft: &[Spacecraft], constant_mass: &[f64], cost: Cost, mu: f64) -> f64 {
+    let mut squares = 0.0;
+    let mut fuel_final = Vec::with_capacity(constant_mass.len());
+    for (s, &u) in spacecraft.iter().zip(constant_mass) {
+        let used = s.burnt(u, s.fuel);
+        if used.is_nan() || used > s.fuel {
+            return f64::INFINITY;
+        }
+        squares += used * used;
+        fuel_final.push(s.fuel - used);
+    }
+    squares + mu * equalising_term_of(cost, &fuel_final)
 }
 
 /// The equalising term for explicit final fuel values (reporting, tests).

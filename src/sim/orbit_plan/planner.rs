@@ -4,7 +4,7 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use crate::sim::cost::PlanarFormation;
+use crate::sim::cost::{PlanarFormation, cost_of_burn};
 use crate::sim::engine::FuelNorm;
 use crate::sim::model::{Cost, Model, PlanSettings, Rotation, Spacecraft};
 use crate::sim::optimise::{Minimum, nelder_mead_restarted};
@@ -73,24 +73,24 @@ pub fn in_orbit(
         turn,
         point,
     };
-    let free_space_point_fuel_used = free_uv.and_then(|free| {
+    // The free-space point flown in orbit, at constant mass: its fuel and J from one flight.
+    let free_flight = free_uv.and_then(|free| {
         let c = orbit.pulse_fraction(free)?;
-        let u = orbit.constant_mass_fuel(free, &orbit.profile_of(c));
-        Some(
-            spacecraft
-                .iter()
-                .zip(u)
-                .map(|(s, u)| s.burnt(u, s.fuel))
-                .collect(),
-        )
+        Some(orbit.constant_mass_fuel(free, &orbit.profile_of(c)))
     });
     InOrbit {
         holding_fuel_per_day_before: orbit.holding_fuel_per_day(&before, t0 - DAY),
         holding_fuel_per_day_after: orbit.holding_fuel_per_day(&after, t1),
         free_space_point: free_uv.map(|free| orbit.formation.point(free)),
-        free_space_point_fuel_used,
-        free_space_point_cost: free_uv
-            .map(|free| orbit.cost(free, cost, mu))
+        free_space_point_fuel_used: free_flight.as_ref().map(|u| {
+            spacecraft
+                .iter()
+                .zip(u)
+                .map(|(s, &u)| s.burnt(u, s.fuel))
+                .collect()
+        }),
+        free_space_point_cost: free_flight
+            .map(|u| cost_of_burn(spacecraft, &u, cost, mu))
             .filter(|j| j.is_finite()),
     }
 }

@@ -129,25 +129,27 @@ impl<'a> OrbitRotation<'a> {
 
     /// Every spacecraft's arm with the rotation point at plane coordinates `uv`.
     pub(super) fn arms(&self, uv: [f64; 2]) -> Vec<Arm<'a>> {
-        let f = self.formation;
-        let axis = f.axis.into_inner();
-        let point = f.point(uv);
-        self.spacecraft
-            .iter()
-            .enumerate()
-            .map(|(i, s)| Arm {
-                mass: s.mass,
-                gamma: s.gamma,
-                foot: point + axis * (s.position - f.origin).dot(&axis),
-                offset: f.e1 * (f.a[i] - uv[0]) + f.e2 * (f.b[i] - uv[1]),
-                capacity: match s.thrusters.as_deref() {
-                    Some(set) => Capacity::Thrusters(set),
-                    None => Capacity::Ball {
-                        max_thrust: s.max_thrust,
-                    },
-                },
-            })
+        (0..self.spacecraft.len())
+            .map(|i| self.arm(uv, i))
             .collect()
+    }
+
+    /// Spacecraft `i`'s arm with the rotation point at plane coordinates `uv`.
+    fn arm(&self, uv: [f64; 2], i: usize) -> Arm<'a> {
+        let (f, s) = (self.formation, &self.spacecraft[i]);
+        let axis = f.axis.into_inner();
+        Arm {
+            mass: s.mass,
+            gamma: s.gamma,
+            foot: f.point(uv) + axis * (s.position - f.origin).dot(&axis),
+            offset: f.e1 * (f.a[i] - uv[0]) + f.e2 * (f.b[i] - uv[1]),
+            capacity: match s.thrusters.as_deref() {
+                Some(set) => Capacity::Thrusters(set),
+                None => Capacity::Ball {
+                    max_thrust: s.max_thrust,
+                },
+            },
+        }
     }
 
     /// The profile of pulse fraction `c`.
@@ -227,7 +229,7 @@ impl<'a> OrbitRotation<'a> {
     /// Spacecraft `i`'s planned force (N, plan frame) at time `t` of `profile` with the point at
     /// `uv`: the feedforward that flies the rigid rotation in this environment.
     pub fn planned_force(&self, uv: [f64; 2], profile: &Profile, i: usize, t: f64) -> Vector3<f64> {
-        let arm = self.arms(uv)[i];
+        let arm = self.arm(uv, i);
         let alpha = profile.acceleration_at(t);
         self.push(&arm, &self.instant(profile, alpha, t)).force
     }

@@ -1,7 +1,7 @@
 //! The pulse fraction and t_f,min in orbit: the least c that keeps every spacecraft's force
 //! within its capability at every instant, now with the environment's terms, and J with it.
 
-use crate::sim::cost::equalising_term_of;
+use crate::sim::cost::cost_of_burn;
 use crate::sim::model::Cost;
 use crate::sim::optimise::least_over_half;
 use crate::sim::profile::{Profile, RootCase};
@@ -276,17 +276,11 @@ impl OrbitRotation<'_> {
         let Some(c) = self.pulse_fraction(uv) else {
             return f64::INFINITY;
         };
-        let u = self.constant_mass_fuel(uv, &self.profile_of(c));
-        let mut squares = 0.0;
-        let mut fuel_final = Vec::with_capacity(u.len());
-        for (s, u) in self.spacecraft.iter().zip(u) {
-            let used = s.burnt(u, s.fuel);
-            if used.is_nan() || used > s.fuel {
-                return f64::INFINITY;
-            }
-            squares += used * used;
-            fuel_final.push(s.fuel - used);
-        }
-        squares + mu * equalising_term_of(cost, &fuel_final)
+        cost_of_burn(
+            self.spacecraft,
+            &self.constant_mass_fuel(uv, &self.profile_of(c)),
+            cost,
+            mu,
+        )
     }
 }
