@@ -3,7 +3,8 @@
 //! dispersions; one batch of eight dispersed runs in SIMD lanes on one thread (what `fly_runs`
 //! flies); and 100 dispersed runs on rayon's threads. The same batch and 100 runs of the scene
 //! with on/off thrusters (`hardware-onoff.toml`: six valves per spacecraft, pulses each 10 s
-//! control period). Run with `cargo bench --bench montecarlo`.
+//! control period). One batch of eight runs of the campaign Monte Carlo scene, scalar and in
+//! lanes. Run with `cargo bench --bench montecarlo`.
 
 use std::hint::black_box;
 use std::path::Path;
@@ -99,5 +100,34 @@ fn batched(
     });
 }
 
-criterion_group!(benches, montecarlo);
+/// One batch of eight dispersed runs of the campaign Monte Carlo scene (every strategy's
+/// retargets until a tank reaches its reserve): each run alone on the scalar engine, and the
+/// eight side by side in lanes (what `pivot montecarlo` flies).
+fn campaign(c: &mut Criterion) {
+    use pivot::sim::montecarlo::campaign::{CampaignFlights, fly_campaign_batch, fly_campaign_run};
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/montecarlo-campaign-acc-planar.toml");
+    let scene = Scene::load(&path).expect("the shipped scene");
+    let result = scene.run_campaign(None, &|| {}).expect("it plans");
+    let flights = CampaignFlights::new(&result, &scene.plan);
+    let options = scene.simulation_options();
+    let spec = scene.montecarlo;
+    let go = AtomicBool::new(false);
+    let runs: Vec<u64> = (0..8).collect();
+    let mut g = c.benchmark_group("montecarlo");
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
+    g.bench_function("campaign_8_runs_scalar", |b| {
+        b.iter(|| {
+            runs.iter()
+                .map(|&r| fly_campaign_run(black_box(&flights), &options, &spec, (r, &go)))
+                .collect::<Vec<_>>()
+        })
+    });
+    g.bench_function("campaign_8_runs_lanes", |b| {
+        b.iter(|| fly_campaign_batch(black_box(&flights), &options, &spec, &runs, &go))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, montecarlo, campaign);
 criterion_main!(benches);

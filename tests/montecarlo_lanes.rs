@@ -171,3 +171,39 @@ fn on_off_thrusters_give_the_bits_of_a_run_alone() {
     ));
     assert_batches_equal_alone(&plan, &options, &scene.montecarlo, 0, 9);
 }
+
+/// A campaign's Monte Carlo runs flown in lanes (`fly_campaign_runs`, a batch of runs retarget
+/// after retarget, lanes whose campaign ended flying on beside the others) against each run
+/// flown alone (`fly_campaign_run`): every strategy's lifetime and fuel the same to the bit,
+/// with the shipped scene's dispersions and noise, whichever runs share a batch.
+#[test]
+fn campaign_runs_in_lanes_give_the_bits_of_a_run_alone() {
+    use pivot::sim::montecarlo::campaign::{
+        CampaignFlights, campaign_flies_in_lanes, fly_campaign_run, fly_campaign_runs,
+    };
+    let scene = Scene::load(&common::scene_path("montecarlo-campaign-acc-planar.toml")).unwrap();
+    let result = scene.run_campaign(None, &|| {}).unwrap();
+    let flights = CampaignFlights::new(&result, &scene.plan);
+    let options = scene.simulation_options();
+    let spec = scene.montecarlo;
+    assert!(campaign_flies_in_lanes(&flights, &options, spec.dynamics));
+    let go = AtomicBool::new(false);
+    let debug = |r: &pivot::sim::montecarlo::campaign::CampaignRun| format!("{r:?}");
+    for (first, end) in [(0, 11), (5, 9)] {
+        let batched = fly_campaign_runs(&flights, &options, &spec, first..end, &go, &|| {});
+        let alone: Vec<String> = (first..end)
+            .map(|run| debug(&fly_campaign_run(&flights, &options, &spec, (run, &go)).unwrap()))
+            .collect();
+        assert_eq!(batched.iter().map(debug).collect::<Vec<_>>(), alone);
+    }
+    // The runs differ from one another: the test sees dispersed campaigns, not one repeated.
+    let runs = fly_campaign_runs(&flights, &options, &spec, 0..8, &go, &|| {});
+    let fuel: Vec<String> = runs
+        .iter()
+        .map(|r| format!("{:?}", r.strategies[0].fuel_used))
+        .collect();
+    assert!(fuel.windows(2).any(|w| w[0] != w[1]));
+    // A stop set before a batch drops its runs.
+    let stopped = AtomicBool::new(true);
+    assert!(fly_campaign_runs(&flights, &options, &spec, 0..8, &stopped, &|| {}).is_empty());
+}

@@ -16,8 +16,10 @@ use super::super::engine::{Dynamics, Hooks, NoNoise, NoiseSource, Truth};
 use super::super::model::Strategy;
 use super::super::model::{PlanSettings, Spacecraft};
 use super::super::plan::ManeuverPlan;
+use super::lanes::{LaneFlight, Simd, flies_in_lanes};
 use super::spec::MonteCarloSpec;
 use super::stats::{Stats, mean_ci95, wilson95};
+use super::wide::LANES;
 
 /// One strategy's nominal campaign, ready to fly: its retargets as one-rotation plans (None for an
 /// empty retarget, which is done without burning).
@@ -272,8 +274,9 @@ fn nominal(
     (CampaignRun { run: 0, strategies }, stopped)
 }
 
-/// Flies the runs of `indices` on rayon's threads, calling `tick` after each; a run not finished
-/// when `stop` is set is dropped; the records come back in run order.
+/// Flies the runs of `indices` on rayon's threads, [`LANES`] side by side where every leg flies
+/// in lanes (each run gives the bits of [`fly_campaign_run`]), calling `tick` after each; a run
+/// not finished when `stop` is set is dropped; the records come back in run order.
 pub fn fly_campaign_runs(
     flights: &CampaignFlights,
     options: &SimulationOptions,
@@ -282,15 +285,122 @@ pub fn fly_campaign_runs(
     stop: &AtomicBool,
     tick: &(dyn Fn() + Sync),
 ) -> Vec<CampaignRun> {
-    let done: Vec<Option<CampaignRun>> = indices
+    if !campaign_flies_in_lanes(flights, options, spec.dynamics) {
+        let done: Vec<Option<CampaignRun>> = indices
+            .into_par_iter()
+            .map(|run| {
+                let r = fly_campaign_run(flights, options, spec, (run, stop))?;
+                tick();
+                Some(r)
+            })
+            .collect();
+        return done.into_iter().flatten().collect();
+    }
+    let lanes = LANES as u64;
+    let batches = (indices.end.saturating_sub(indices.start)).div_ceil(lanes);
+    let done: Vec<Vec<CampaignRun>> = (0..batches)
         .into_par_iter()
-        .map(|run| {
-            let r = fly_campaign_run(flights, options, spec, (run, stop))?;
-            tick();
-            Some(r)
+        .map(|b| {
+            let first = indices.start + b * lanes;
+            let runs: Vec<u64> = (first..(first + lanes).min(indices.end)).collect();
+            let done = fly_campaign_batch(flights, options, spec, &runs, stop);
+            done.iter().for_each(|_| tick());
+            done
         })
         .collect();
     done.into_iter().flatten().collect()
+}
+
+/// Whether every strategy's every leg flies in lanes under `dynamics`.
+pub fn campaign_flies_in_lanes(
+    flights: &CampaignFlights,
+    options: &SimulationOptions,
+    dynamics: Dynamics,
+) -> bool {
+    let legs = flights.flights.iter().flat_map(|f| f.legs.iter().flatten());
+    legs.into_iter()
+        .all(|plan| flies_in_lanes(plan, options, dynamics))
+}
+
+/// The runs of one batch (at most [`LANES`]), every strategy's campaign flown side by side:
+/// what [`fly_campaign_run`] gives for each; none where `stop` was set during the batch.
+pub fn fly_campaign_batch(
+    flights: &CampaignFlights,
+    options: &SimulationOptions,
+    spec: &MonteCarloSpec,
+    runs: &[u64],
+    stop: &AtomicBool,
+) -> Vec<CampaignRun> {
+    let mut per_strategy = Vec::with_capacity(flights.flights.len());
+    for f in &flights.flights {
+        // Drawn again per strategy, as the scalar runs draw them (common random numbers).
+        let mut lanes = LaneFlight::new(&flights.spacecraft, spec, runs);
+        match fly_legs_in_lanes(&f.legs, options, spec, &mut lanes, (flights.reserve, stop)) {
+            Some(lifetimes) => per_strategy.push(lifetimes),
+            None => return Vec::new(),
+        }
+    }
+    (0..runs.len())
+        .map(|l| CampaignRun {
+            run: runs[l],
+            strategies: per_strategy.iter().map(|s| s[l].clone()).collect(),
+        })
+        .collect()
+}
+
+/// [`fly_legs`] for every lane of `lanes` at once: a lane whose tank ends its campaign keeps
+/// flying with the others (its lifetime is kept as it was then); None where `stop` was set.
+fn fly_legs_in_lanes(
+    legs: &[Option<ManeuverPlan>],
+    options: &SimulationOptions,
+    spec: &MonteCarloSpec,
+    lanes: &mut LaneFlight,
+    (reserve, stop): (f64, &AtomicBool),
+) -> Option<Vec<Lifetime>> {
+    let n = lanes.runs();
+    let mut done: Vec<Option<Lifetime>> = vec![None; n];
+    let mut completed = vec![0; n];
+    let mut state: Vec<FlightStart> = (0..n).map(|l| lanes.start(l).clone()).collect();
+    for leg in legs {
+        if done.iter().all(Option::is_some) {
+            break;
+        }
+        if stop.load(Ordering::Relaxed) {
+            return None;
+        }
+        let Some(plan) = leg else {
+            (0..n)
+                .filter(|&l| done[l].is_none())
+                .for_each(|l| completed[l] += 1);
+            continue;
+        };
+        lanes.restart();
+        lanes.fly(plan, options, spec.dynamics, Simd::widest());
+        for l in 0..n {
+            if done[l].is_some() {
+                continue;
+            }
+            let end = lanes.end(l);
+            let by = exhausted(&end, reserve, &lanes.start(l).fuel);
+            state[l] = FlightStart {
+                positions: end.positions,
+                velocities: end.velocities,
+                fuel: end.fuel,
+            };
+            match by {
+                Some(_) => done[l] = Some(lifetime(completed[l], by, lanes.start(l), &state[l])),
+                None => completed[l] += 1,
+            }
+        }
+    }
+    Some(
+        (0..n)
+            .map(|l| {
+                let open = || lifetime(completed[l], None, lanes.start(l), &state[l]);
+                done[l].take().unwrap_or_else(open)
+            })
+            .collect(),
+    )
 }
 
 /// One strategy's lifetimes over a set of runs.

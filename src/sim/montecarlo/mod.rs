@@ -10,7 +10,7 @@ mod spec;
 mod stats;
 pub mod wide;
 
-pub use lanes::{Simd, flies_in_lanes, fly_batch};
+pub use lanes::{LaneFlight, Simd, flies_in_lanes, fly_batch};
 pub use record::{RunRecord, attitude_error_deg};
 pub use runs::{choice_settings, fly_nominal, fly_run, fly_runs, shard_range};
 pub use spec::{DEFAULT_RUNS, MonteCarloSpec};

@@ -5,13 +5,14 @@
 //! masks. Each lane performs exactly the scalar engine's operations in its order, so a run gives
 //! the same bits here as in `fly_run` (tests/montecarlo_lanes.rs checks it).
 
+mod carry;
 mod lanewise;
 mod noise;
 mod valves;
 
 use nalgebra::Vector3;
 
-use super::super::closed_loop::{FlightEnd, SimulationOptions};
+use super::super::closed_loop::{FlightEnd, FlightStart, SimulationOptions};
 use super::super::dispersion::{NavNoise, RunErrors, draw_run};
 use super::super::engine::pulses::{PulseTally, Pulses, flies_pulses};
 use super::super::engine::{
@@ -23,79 +24,11 @@ use super::super::profile::Profile;
 use super::record::{RunRecord, record};
 use super::spec::MonteCarloSpec;
 use super::wide::{LANES, M3, Mask, V3, Wide};
+use carry::{Carry, LaneTruth};
 use lanewise::{Input, Staged, flat, flat_mut, hill, saturate, thrust_norm};
 use noise::{draw_noise, noise_of};
 use valves::LaneValves;
 pub use valves::flies_in_lanes;
-
-/// One spacecraft's drawn truth (`engine::Truth`) in every lane.
-struct LaneTruth {
-    thrust_scale: Wide,
-    /// Lanes with a misalignment, and its matrix (the identity elsewhere, never used there).
-    misaligned: Mask,
-    misalignment: M3,
-    /// 1 / the true mass, as the scalar engine computes it.
-    inverse_mass: Wide,
-    /// With a dry mass: the true dry mass (the true mass is this + fuel, `Truth::mass_with`).
-    dry_mass: Option<Wide>,
-    /// gamma * burn-rate factor, negated: df/dt = burn * |T| (eq. 1).
-    burn: Wide,
-}
-
-impl LaneTruth {
-    fn new(sc: &Spacecraft, i: usize, errors: &[RunErrors]) -> Self {
-        let mut t = LaneTruth {
-            thrust_scale: Wide::ZERO,
-            misaligned: Mask::NONE,
-            misalignment: M3([[Wide::ZERO; 3]; 3]),
-            inverse_mass: Wide::ZERO,
-            dry_mass: sc.dry_mass.map(|_| Wide::ZERO),
-            burn: Wide::ZERO,
-        };
-        for (l, e) in errors.iter().enumerate() {
-            let truth = &e.truth[i];
-            t.thrust_scale.0[l] = truth.thrust_scale;
-            t.inverse_mass.0[l] = 1.0 / truth.mass;
-            if let Some(dry) = &mut t.dry_mass {
-                dry.0[l] = truth.mass;
-            }
-            // The scalar engine's -gamma * (burn_rate * factor) * |T|, left to right.
-            t.burn.0[l] = -sc.gamma * (sc.burn_rate * truth.burn_rate);
-            t.misaligned.set(l, truth.misalignment.is_some());
-            let m = truth
-                .misalignment
-                .unwrap_or_else(nalgebra::Matrix3::identity);
-            for r in 0..3 {
-                for c in 0..3 {
-                    t.misalignment.0[r][c].0[l] = m[(r, c)];
-                }
-            }
-        }
-        t
-    }
-
-    /// `Truth::delivered`: scaled, then rotated where misaligned.
-    #[inline(always)]
-    fn delivered(&self, u: V3) -> V3 {
-        let u = u * self.thrust_scale;
-        if self.misaligned.all() {
-            self.misalignment.mul(u)
-        } else {
-            V3::select(self.misaligned, self.misalignment.mul(u), u)
-        }
-    }
-}
-
-/// What a batch carries from rotation to rotation, per lane.
-struct Carry {
-    positions: Vec<V3>,
-    velocities: Vec<V3>,
-    fuel: Vec<Wide>,
-    point: Option<(V3, V3)>,
-    dry: Vec<Vec<DryEvent>>,
-    worst: Vec<Wide>,
-    pulses: [PulseTally; LANES],
-}
 
 /// The instruction sets the step loop is compiled for. Each performs the same operations, so
 /// each gives the same bits.
@@ -147,83 +80,115 @@ pub fn fly_batch(
     runs: &[u64],
     simd: Simd,
 ) -> Vec<RunRecord> {
-    assert!(!runs.is_empty() && runs.len() <= LANES);
-    assert!(
-        Simd::available().contains(&simd),
-        "{simd:?} is not on this CPU"
-    );
-    assert!(
-        flies_in_lanes(plan, options, spec.dynamics),
-        "throttled thrusters and time-varying orbits fly on the scalar engine"
-    );
-    // Spare lanes fly the last run again; their records are dropped.
-    let mut errors: Vec<RunErrors> = (0..LANES)
-        .map(|l| {
-            let run = runs[l.min(runs.len() - 1)];
-            draw_run(&spec.dispersions, &plan.spacecraft, spec.seed, run)
-        })
-        .collect();
-    let n = plan.spacecraft.len();
-    let truth: Vec<LaneTruth> = (0..n)
-        .map(|i| LaneTruth::new(&plan.spacecraft[i], i, &errors))
-        .collect();
-    let mut carry = Carry::start(&errors, n);
-    // Every lane has noise or none does: the sigmas are the job's.
-    let mut sources: Vec<NavNoise> = errors.iter_mut().filter_map(|e| e.noise.take()).collect();
-    let mut noise = (sources.len() == LANES).then_some(&mut sources[..]);
-    let truly: [Option<&[Vec<Vector3<f64>>]>; LANES] = std::array::from_fn(|l| {
-        (!errors[l].thrusters.is_empty()).then(|| &errors[l].thrusters[..])
-    });
-    // In lanes, thrusters are on/off ones with a control period (`flies_in_lanes`).
-    let period = options
-        .control_period
-        .filter(|_| flies_pulses(&plan.spacecraft));
-    for r in &plan.rotations {
-        let mut rotation = LaneRotation::new(plan, r, options, spec.dynamics, &truth);
-        rotation.valves = period.map(|period| LaneValves {
-            axis: r.rotation.axis,
-            attitude: r.attitude,
-            period,
-            truly,
-        });
-        rotation.fly(&mut carry, noise.as_deref_mut(), simd);
-    }
+    let mut flight = LaneFlight::new(&plan.spacecraft, spec, runs);
+    flight.fly(plan, options, spec.dynamics, simd);
     (0..runs.len())
-        .map(|l| record(plan, runs[l], &errors[l].start, &carry.end(l)))
+        .map(|l| record(plan, runs[l], flight.start(l), &flight.end(l)))
         .collect()
 }
 
-impl Carry {
-    fn start(errors: &[RunErrors], n: usize) -> Self {
-        let mut c = Carry {
-            positions: vec![V3::ZERO; n],
-            velocities: vec![V3::ZERO; n],
-            fuel: vec![Wide::ZERO; n],
-            point: None,
-            dry: vec![Vec::new(); LANES],
-            worst: vec![Wide::ZERO; n],
-            pulses: [PulseTally::none(); LANES],
-        };
-        for (l, e) in errors.iter().enumerate() {
-            for i in 0..n {
-                c.positions[i].set_lane(l, &e.start.positions[i]);
-                c.velocities[i].set_lane(l, &e.start.velocities[i]);
-                c.fuel[i].0[l] = e.start.fuel[i];
-            }
+/// Runs flown side by side, plan after plan, each plan from where the last left the lanes (a
+/// campaign's retargets): every lane as `closed_loop::fly_rotations` flies the run, bit for bit.
+pub struct LaneFlight {
+    errors: Vec<RunErrors>,
+    carry: Carry,
+    /// Each lane's navigation noise, a stream every plan flown goes on consuming.
+    noise: Vec<NavNoise>,
+    runs: usize,
+}
+
+impl LaneFlight {
+    /// `runs` (1 to [`LANES`]) with their errors drawn for `spacecraft`, at their drawn start.
+    /// Spare lanes fly the last run again.
+    pub fn new(spacecraft: &[Spacecraft], spec: &MonteCarloSpec, runs: &[u64]) -> Self {
+        assert!(!runs.is_empty() && runs.len() <= LANES);
+        let mut errors: Vec<RunErrors> = (0..LANES)
+            .map(|l| {
+                let run = runs[l.min(runs.len() - 1)];
+                draw_run(&spec.dispersions, spacecraft, spec.seed, run)
+            })
+            .collect();
+        let carry = Carry::start(&errors, spacecraft.len());
+        let noise = errors.iter_mut().filter_map(|e| e.noise.take()).collect();
+        LaneFlight {
+            errors,
+            carry,
+            noise,
+            runs: runs.len(),
         }
-        c
     }
 
-    /// Lane `l` as the scalar flight's end.
-    fn end(&self, l: usize) -> FlightEnd {
-        FlightEnd {
-            positions: self.positions.iter().map(|p| p.lane(l)).collect(),
-            velocities: self.velocities.iter().map(|v| v.lane(l)).collect(),
-            fuel: self.fuel.iter().map(|f| f.0[l]).collect(),
-            dry: self.dry[l].clone(),
-            worst_tracking: self.worst.iter().map(|w| w.0[l].sqrt()).collect(),
-            pulses: self.pulses[l],
+    /// Flies every rotation of `plan` on from where the lanes are, under `dynamics`, with the
+    /// step loop compiled for `simd`.
+    pub fn fly(
+        &mut self,
+        plan: &ManeuverPlan,
+        options: &SimulationOptions,
+        dynamics: Dynamics,
+        simd: Simd,
+    ) {
+        assert!(
+            Simd::available().contains(&simd),
+            "{simd:?} is not on this CPU"
+        );
+        assert!(
+            flies_in_lanes(plan, options, dynamics),
+            "throttled thrusters and time-varying orbits fly on the scalar engine"
+        );
+        let LaneFlight {
+            errors,
+            carry,
+            noise,
+            ..
+        } = self;
+        let truth: Vec<LaneTruth> = (0..plan.spacecraft.len())
+            .map(|i| LaneTruth::new(&plan.spacecraft[i], i, errors))
+            .collect();
+        // Every lane has noise or none does: the sigmas are the job's.
+        let mut noise = (noise.len() == LANES).then_some(&mut noise[..]);
+        let truly: [Option<&[Vec<Vector3<f64>>]>; LANES] = std::array::from_fn(|l| {
+            (!errors[l].thrusters.is_empty()).then(|| &errors[l].thrusters[..])
+        });
+        // In lanes, thrusters are on/off ones with a control period (`flies_in_lanes`).
+        let period = options
+            .control_period
+            .filter(|_| flies_pulses(&plan.spacecraft));
+        for r in &plan.rotations {
+            let mut rotation = LaneRotation::new(plan, r, options, dynamics, &truth);
+            rotation.valves = period.map(|period| LaneValves {
+                axis: r.rotation.axis,
+                attitude: r.attitude,
+                period,
+                truly,
+            });
+            rotation.fly(carry, noise.as_deref_mut(), simd);
         }
+    }
+
+    /// How many of the lanes fly runs asked for (the rest repeat the last).
+    pub fn runs(&self) -> usize {
+        self.runs
+    }
+
+    /// Where lane `l` started: its run's drawn start.
+    pub fn start(&self, l: usize) -> &FlightStart {
+        &self.errors[l].start
+    }
+
+    /// Lane `l` as the scalar flight's end of what was flown since the start or [`Self::restart`].
+    pub fn end(&self, l: usize) -> FlightEnd {
+        self.carry.end(l)
+    }
+
+    /// The next plan is a new flight from where the lanes are, as `fly_rotations` starts one
+    /// from a flight's end: no dry tank, tracking error or pulse counted yet, and the rotation
+    /// point where that plan puts it.
+    pub fn restart(&mut self) {
+        let c = &mut self.carry;
+        c.point = None;
+        c.dry.iter_mut().for_each(Vec::clear);
+        c.worst.iter_mut().for_each(|w| *w = Wide::ZERO);
+        c.pulses = [PulseTally::none(); LANES];
     }
 }
 
