@@ -257,6 +257,11 @@ fn gltf_keyframes_at_the_phase_boundaries_are_the_timelines_positions() {
     let bytes = std::fs::read(exported("acc-dynamic-a.toml", "gltf", &[])).unwrap();
     let (json, bin) = read_glb(&bytes);
     assert_eq!(json["asset"]["version"], "2.0");
+    // Each body's sphere: 80 triangles, as docs/exports.md states (and Blender imports).
+    let tri = json["meshes"][0]["primitives"][0]["indices"]
+        .as_u64()
+        .unwrap() as usize;
+    assert_eq!(json["accessors"][tri]["count"], 3 * 80);
     let anim = &json["animations"][0];
     let n = scene.spacecraft.len();
     // The dynamic point moves: one channel per spacecraft and one for the point.

@@ -14,7 +14,8 @@ const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;
 const FLOAT: u32 = 5126;
 const UNSIGNED_SHORT: u32 = 5123;
-/// Rings and segments of the unit sphere: 96 triangles, round enough at a body's size.
+/// Bands and segments of the unit sphere: 80 triangles (a fan of 8 at each pole, 16 in each of
+/// the 4 bands between), round enough at a body's size.
 const RINGS: usize = 6;
 const SEGMENTS: usize = 8;
 

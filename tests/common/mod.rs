@@ -183,6 +183,41 @@ pub fn have_xvfb() -> bool {
     ok
 }
 
+/// The path in the environment variable `var`, where it names something that exists; else None
+/// after a one-line notice that the test needing `what` is skipped (`.ci/tools` installs the
+/// real tools, `.ci/run` sets the variables).
+pub fn tool_path(var: &str, what: &str) -> Option<PathBuf> {
+    tool_paths(&[(var, what)]).map(|mut p| p.remove(0))
+}
+
+/// [`tool_path`] of each `(var, what)`: all the paths, or None after one line naming those
+/// missing.
+pub fn tool_paths(tools: &[(&str, &str)]) -> Option<Vec<PathBuf>> {
+    let found: Vec<Option<PathBuf>> = tools
+        .iter()
+        .map(|(var, _)| {
+            std::env::var_os(var)
+                .map(PathBuf::from)
+                .filter(|p| p.exists())
+        })
+        .collect();
+    let missing: Vec<String> = tools
+        .iter()
+        .zip(&found)
+        .filter(|(_, p)| p.is_none())
+        .map(|((var, what), _)| format!("{var} is not set to {what}"))
+        .collect();
+    if missing.is_empty() {
+        Some(found.into_iter().flatten().collect())
+    } else {
+        eprintln!(
+            "NOTICE: {} (.ci/tools installs it): test skipped",
+            missing.join(", ")
+        );
+        None
+    }
+}
+
 /// Every scene shipped in scenes/, sorted.
 pub fn shipped_scenes() -> Vec<PathBuf> {
     let mut paths: Vec<PathBuf> = std::fs::read_dir(root().join("scenes"))
