@@ -441,6 +441,46 @@ fn click_selects_and_keys_drive_playback() {
 }
 
 #[test]
+fn the_html_replay_button_writes_the_edited_scenes_page() {
+    if !have_xvfb() {
+        return;
+    }
+    let dir = temp_dir("export-html");
+    // mu edited on screen: the page is the edited scene's, as `pivot export --format html`
+    // writes it for the same scene.
+    view(
+        &scene_path("default.toml"),
+        "1 mu 0\n2 export-html\n3 quit\n",
+        &dir,
+        "800x600",
+    );
+    let page = std::fs::read_to_string(dir.join("out").join("view-replay.html")).unwrap();
+    let text = std::fs::read_to_string(scene_path("default.toml")).unwrap();
+    let edited = dir.join("mu0.toml");
+    std::fs::write(&edited, text.replacen("\nmu = 100.0", "\nmu = 0.0", 1)).unwrap();
+    assert_ne!(
+        text,
+        std::fs::read_to_string(&edited).unwrap(),
+        "the scene's mu moved"
+    );
+    let cli = dir.join("cli.html");
+    let o = common::pivot(&[
+        "export",
+        edited.to_str().unwrap(),
+        "--format",
+        "html",
+        "--out",
+        cli.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        page == std::fs::read_to_string(&cli).unwrap(),
+        "the viewer's page differs"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn export_renders_the_whole_maneuver_headless() {
     if !have_xvfb() {
         return;
@@ -1142,6 +1182,7 @@ fn the_help_lists_every_script_command() {
         "camera-json",
         "layout-json",
         "export",
+        "export-html",
         "quit",
     ];
     assert_eq!(listed, all, "{help}");

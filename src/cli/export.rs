@@ -11,7 +11,8 @@ use crate::jobs::ExportJob;
 use crate::scene::{Epoch, Scene};
 use crate::sim::model::Strategy;
 
-/// Write the maneuver as CCSDS OEM or AEM (KVN), CZML or binary glTF (docs/exports.md).
+/// Write the maneuver as CCSDS OEM or AEM (KVN), CZML or binary glTF (docs/exports.md), or as
+/// one HTML page that plays it offline in any browser (docs/replay.md).
 #[derive(clap::Args)]
 pub struct ExportArgs {
     /// Scene file (TOML, see docs/scenes.md; its [export] table places it in time and space).
@@ -26,7 +27,7 @@ pub struct ExportArgs {
     #[arg(long)]
     closed_loop: bool,
     /// Sample every SECONDS (phase boundaries and both ends are kept); default: the timeline's own
-    /// samples.
+    /// samples. Not with html, which samples the timeline itself.
     #[arg(long, value_name = "SECONDS", allow_hyphen_values = true)]
     step: Option<f64>,
     /// A campaign scene: the strategy whose whole campaign to export (default: equalised where

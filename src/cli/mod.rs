@@ -52,7 +52,8 @@ enum Command {
     Figure(figure::FigureArgs),
     /// Render the maneuver headless (wgpu offscreen) to PNG frames, a still, a GIF or an MP4.
     Render(render::RenderCommand),
-    /// Write the maneuver as CCSDS OEM or AEM (KVN), CZML or binary glTF (docs/exports.md).
+    /// Write the maneuver as CCSDS OEM or AEM (KVN), CZML or binary glTF (docs/exports.md), or
+    /// an HTML page that plays it in any browser (docs/replay.md).
     Export(export::ExportArgs),
     /// Open the interactive viewer: timeline, orbit camera, live re-planning (needs a display).
     View(view::ViewCommand),

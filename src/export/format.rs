@@ -14,6 +14,8 @@ pub enum ExportFormat {
     Aem,
     Czml,
     Gltf,
+    /// A self-contained HTML page that plays the maneuver (the renderer's web page).
+    Html,
 }
 
 crate::sim::model::named_choice!(ExportFormat {
@@ -21,9 +23,11 @@ crate::sim::model::named_choice!(ExportFormat {
     Aem => "aem",
     Czml => "czml",
     Gltf => "gltf",
+    Html => "html",
 });
 
-/// Writes the track in `format`.
+/// Writes the track in `format`; an HTML replay is the renderer's page, written from its
+/// timeline instead (`crate::render::web`).
 pub fn write(
     format: ExportFormat,
     track: &Track,
@@ -35,5 +39,8 @@ pub fn write(
         ExportFormat::Aem => aem::write(track, header, w),
         ExportFormat::Czml => czml::write(track, header, w),
         ExportFormat::Gltf => gltf::write(track, header, w),
+        ExportFormat::Html => Err(std::io::Error::other(
+            "an HTML replay is written from its timeline, not a track",
+        )),
     }
 }

@@ -63,8 +63,29 @@ pub fn track(
 ) -> Result<Track, ExportError> {
     check_step(step)?;
     let prefix = attitude_prefix(&plan);
+    let (timeline, own) = timeline_and_samples(scene, plan, closed_loop);
+    sampled(timeline.as_ref(), step, &own, &prefix)
+}
+
+/// The plan's timeline (or its closed-loop flight's) and its own sample times, every phase
+/// boundary and both ends among them: what every export samples.
+pub fn timeline_samples(
+    scene: &Scene,
+    plan: ManeuverPlan,
+    closed_loop: bool,
+) -> (Box<dyn Timeline>, Vec<f64>) {
+    let (timeline, own) = timeline_and_samples(scene, plan, closed_loop);
+    let times = sample_times(timeline.as_ref(), None, &own).unwrap_or(own);
+    (timeline, times)
+}
+
+fn timeline_and_samples(
+    scene: &Scene,
+    plan: ManeuverPlan,
+    closed_loop: bool,
+) -> (Box<dyn Timeline>, Vec<f64>) {
     let rotation_steps = rotation_steps(&plan, scene);
-    let (timeline, own): (Box<dyn Timeline>, Vec<f64>) = if closed_loop {
+    if closed_loop {
         let tl = simulate(&plan, &scene.simulation_options(), &mut |_| {}).timeline;
         let own = tl.samples().iter().map(|s| s.t).collect();
         (Box::new(tl), own)
@@ -76,8 +97,7 @@ pub fn track(
         let tl = PlanTimeline::new(plan);
         let own = grid(&tl, &rotation_steps);
         (Box::new(tl), own)
-    };
-    sampled(timeline.as_ref(), step, &own, &prefix)
+    }
 }
 
 /// A campaign's strategy over its whole schedule, as `pivot render` draws it: every retarget

@@ -9,9 +9,12 @@ use super::progress::Progress;
 use super::render::campaign_timeline;
 use crate::export::{ExportError, ExportFormat, Header, Style};
 use crate::limits::EXPORT_STEP;
-use crate::render::{AXIS_COLOR, POINT_COLOR, SceneStatics};
+use crate::render::{
+    AXIS_COLOR, POINT_COLOR, Replay, SceneStatics, campaign_sample_times, html_page, replay,
+};
 use crate::scene::{Epoch, Scene};
 use crate::sim::model::Strategy;
+use crate::sim::snapshot::Timeline;
 
 /// `pivot export`: the file format and path, the flight or the plan, the sampling step and a
 /// campaign's strategy.
@@ -29,6 +32,19 @@ pub struct ExportJob {
 }
 
 impl ExportJob {
+    /// The HTML replay of the plan (or its flight, or a campaign's `strategy`) into `out`.
+    pub fn html(out: PathBuf, closed_loop: bool, strategy: Option<Strategy>) -> Self {
+        ExportJob {
+            format: ExportFormat::Html,
+            out,
+            closed_loop,
+            step: None,
+            strategy,
+            // A page says nothing about when it was written.
+            created: Epoch { micros: 0 },
+        }
+    }
+
     /// The options and the path, checked before any work (before the scene is read).
     pub fn check(&self) -> Result<(), JobError> {
         if let Some(h) = self.step {
@@ -66,6 +82,9 @@ impl ExportJob {
                 JobError::option(Opt::Step, step.unwrap_or("(not given)".into()), e)
             }
         };
+        if self.format == ExportFormat::Html {
+            return self.run_replay(scene, progress);
+        }
         let (statics, track) = if scene.campaign.is_some() || self.strategy.is_some() {
             let timeline = campaign_timeline(scene, self.strategy, self.closed_loop, progress)?;
             let track = crate::export::campaign_track(scene, &timeline, self.step);
@@ -101,4 +120,48 @@ impl ExportJob {
             track.times.last().copied().unwrap_or(0.0)
         ))
     }
+
+    /// The HTML replay, written atomically.
+    fn run_replay(&self, scene: &Scene, progress: &dyn Progress) -> Result<String, JobError> {
+        if self.step.is_some() {
+            return Err(JobError::option(
+                Opt::Step,
+                format!("{:?}", self.step.unwrap_or_default()),
+                "allowed: not with --format html (the replay samples the timeline itself)",
+            ));
+        }
+        let (page, replay) = replay_page(scene, self.closed_loop, self.strategy, progress)?;
+        write_atomic(&self.out, |w| w.write_all(page.as_bytes()))?;
+        Ok(format!(
+            "{}: html replay of {} spacecraft, {} sample times over {:?} s, {} bytes\n",
+            self.out.display(),
+            replay.names.len(),
+            replay.times.len(),
+            replay.duration,
+            page.len()
+        ))
+    }
+}
+
+/// The HTML replay of `scene` as a page, and its data: the timeline sampled where the other
+/// formats sample it (a campaign's at the renderer's trail samples).
+pub fn replay_page(
+    scene: &Scene,
+    closed_loop: bool,
+    strategy: Option<Strategy>,
+    progress: &dyn Progress,
+) -> Result<(String, Replay), JobError> {
+    let replay = if scene.campaign.is_some() || strategy.is_some() {
+        let timeline = campaign_timeline(scene, strategy, closed_loop, progress)?;
+        let times = campaign_sample_times(&timeline.info().rotation_boundaries);
+        replay(&timeline, times)
+    } else {
+        if closed_loop {
+            scene.check_kept_samples()?;
+        }
+        let plan = PlanJob.run(scene, progress)?;
+        let (timeline, times) = crate::export::timeline_samples(scene, plan, closed_loop);
+        replay(timeline.as_ref(), times)
+    };
+    Ok((html_page(&replay), replay))
 }

@@ -26,7 +26,7 @@ mod simulate;
 pub use crate::report::montecarlo::MonteCarloOutcome;
 pub use campaign::CampaignJob;
 pub use error::{JobError, Opt};
-pub use export::ExportJob;
+pub use export::{ExportJob, replay_page};
 pub use files::{check_writable, write_atomic};
 pub use montecarlo::{MonteCarloJob, Shard, merge_shards};
 pub use plan::PlanJob;

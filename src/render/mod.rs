@@ -12,11 +12,15 @@
 //!   [`render_sequence`] streams a whole maneuver to `frame_0000.png` ... (PNG encoding on its
 //!   own thread), with an optional animated GIF and MP4; the files are [`crate::output`]'s.
 //!
+//! * The web layer (`web/`) writes the same statics and samples into one HTML page that draws
+//!   them in a browser with three.js ([`replay`], [`html_page`]); it builds on the CPU layer only.
+//!
 //! The renderer reads only the types of [`crate::sim::snapshot`].
 
 mod cpu;
 mod error;
 mod gpu;
+mod web;
 
 pub use cpu::camera::{Camera, CameraMove, Framing};
 pub use cpu::frame::{
@@ -30,6 +34,8 @@ pub(crate) use cpu::overlay::egui_context;
 pub use cpu::palette::phase_color;
 /// The axis's and the rotation point's colours (sRGB), for files that draw them like the renderer.
 pub use cpu::palette::{AXIS_COLOR, POINT_COLOR};
+/// A campaign's trail sample times, which its HTML replay samples too.
+pub(crate) use cpu::scene::campaign_sample_times;
 pub use cpu::scene::{CloudStatics, SceneStatics};
 pub use cpu::style::{FrameFlags, LineFlags, LineInstance, SphereFlags, SphereInstance};
 pub use cpu::view::{Projection, ViewTarget};
@@ -45,3 +51,4 @@ pub use gpu::painter::{FramePainter, PreparedFrame, background, begin_frame_pass
 pub use gpu::sequence::{
     Progress, SequenceOptions, SequenceReport, frame_time, frame_times, render_sequence,
 };
+pub use web::{Replay, html_page, replay};

@@ -43,6 +43,8 @@ pub(crate) enum Command {
     SaveView,
     /// Render the whole maneuver headless.
     Export,
+    /// Write the maneuver shown as one self-contained HTML replay.
+    ExportHtml,
     // Edits of the scene: each asks for a re-plan.
     Mu(f64),
     /// The duration (s) of the rotation under way.

@@ -364,6 +364,13 @@ pub(crate) const COMMANDS: &[CommandSpec] = &[
         parse: |_| apply(Command::Export),
     },
     CommandSpec {
+        name: "export-html",
+        args: "",
+        effect: "the maneuver shown as an HTML replay, out/view-replay.html (the script waits \
+                 for it)",
+        parse: |_| apply(Command::ExportHtml),
+    },
+    CommandSpec {
         name: "quit",
         args: "",
         effect: "close the window (prints frames/s)",

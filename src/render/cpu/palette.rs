@@ -23,6 +23,8 @@ pub(crate) const THRUST_COLOR: [f32; 4] = [1.0, 0.85, 0.35, 0.95];
 
 /// A firing thruster's plume: hotter than the thrust arrow, so the two read apart.
 pub(crate) const PLUME_COLOR: [f32; 4] = [1.0, 0.45, 0.2, 0.9];
+/// The clear colour of every frame (sRGB, gamma-encoded): a deep navy.
+pub(crate) const BACKGROUND: [f64; 3] = [0.063, 0.082, 0.137];
 pub const AXIS_COLOR: [f32; 3] = [0.62, 0.80, 1.0];
 pub const POINT_COLOR: [f32; 3] = [1.0, 1.0, 1.0];
 pub(crate) const PATH_COLOR: [f32; 3] = [1.0, 0.55, 0.75];
@@ -30,6 +32,14 @@ pub(crate) const GRID_COLOR: [f32; 3] = [0.45, 0.56, 0.78];
 /// A campaign's target marker and the boresight, apart from the axis's blue and the bodies.
 pub(crate) const TARGET_COLOR: [f32; 3] = [0.45, 1.0, 0.55];
 pub(crate) const BORESIGHT_COLOR: [f32; 3] = [1.0, 0.96, 0.86];
+/// A fuel bar's colour from empty (red) through orange and yellow to full (green): fraction
+/// left and colour at each stop, blended linearly between.
+pub(crate) const FUEL_STOPS: [(f32, [f32; 3]); 4] = [
+    (0.0, [0.92, 0.22, 0.20]),
+    (0.25, [1.0, 0.58, 0.20]),
+    (0.5, [0.98, 0.85, 0.30]),
+    (1.0, [0.27, 0.85, 0.52]),
+];
 
 /// Colour of spacecraft `i` of `n`: the palette, or evenly spread hues for a swarm.
 pub(crate) fn spacecraft_color(i: usize, n: usize) -> [f32; 3] {
@@ -69,6 +79,12 @@ pub(crate) fn rgba(c: [f32; 3], a: f32) -> [f32; 4] {
 }
 
 /// The colour of a phase, in the overlay's phase strip and chip and the viewer's timeline.
+/// [`phase_color`] as sRGB in 0..1, for files that colour phases like the renderer.
+pub(crate) fn phase_rgb(p: Phase) -> [f32; 3] {
+    let c = phase_color(p);
+    [c.r(), c.g(), c.b()].map(|x| f32::from(x) / 255.0)
+}
+
 pub fn phase_color(p: Phase) -> Color32 {
     match p {
         Phase::SpinUp => Color32::from_rgb(0xf7, 0xb9, 0x55),

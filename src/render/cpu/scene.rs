@@ -147,7 +147,7 @@ const CAMPAIGN_SAMPLES_PER_RETARGET: usize = 16;
 
 /// A campaign's sample times: the same number in every retarget, starting on its start, so that
 /// trails and ghosts follow each retarget however long the campaign is.
-fn campaign_sample_times(bounds: &[f64]) -> Vec<f64> {
+pub(crate) fn campaign_sample_times(bounds: &[f64]) -> Vec<f64> {
     let rotations = bounds.len().saturating_sub(1);
     let per = (CAMPAIGN_SAMPLES / rotations.max(1)).clamp(1, CAMPAIGN_SAMPLES_PER_RETARGET);
     let mut out = Vec::with_capacity(rotations * per + 1);
@@ -351,7 +351,28 @@ fn sample_times(
 /// The detailed spacecraft of a cloud of `n`: every `stride`-th and the limiting one of each
 /// rotation (asked at its middle) and at t = 0.
 fn cloud_detail(timeline: &dyn Timeline, first: &Snapshot, n: usize) -> (Vec<usize>, usize) {
-    let stride = n.div_ceil(CLOUD_DETAIL).max(1);
+    detail_stride(timeline, first, n, CLOUD_DETAIL)
+}
+
+/// A swarm's spacecraft drawn in detail, about `max` of them: every k-th and each rotation's
+/// limiting one, as a point cloud picks them.
+pub(crate) fn detail_of(timeline: &dyn Timeline, n: usize, max: usize) -> Vec<usize> {
+    detail_stride(
+        timeline,
+        &timeline.sparse_snapshot(0.0, &[]).snapshot,
+        n,
+        max,
+    )
+    .0
+}
+
+fn detail_stride(
+    timeline: &dyn Timeline,
+    first: &Snapshot,
+    n: usize,
+    max: usize,
+) -> (Vec<usize>, usize) {
+    let stride = n.div_ceil(max).max(1);
     let mut detail: Vec<usize> = (0..n).step_by(stride).collect();
     detail.push(first.limiting_spacecraft);
     for w in timeline.info().rotation_boundaries.windows(2) {

@@ -11,6 +11,7 @@ use super::options::AntiAliasing;
 use super::splat::CloudPainter;
 use crate::render::cpu::frame::Frame;
 use crate::render::cpu::overlay::{egui_context, overlay_meshes};
+use crate::render::cpu::palette::BACKGROUND;
 use crate::render::cpu::scene::SceneStatics;
 use crate::render::cpu::style::{
     FrameFlags, Globals, LineInstance, SphereInstance, wgsl_constants,
@@ -18,9 +19,6 @@ use crate::render::cpu::style::{
 use crate::render::cpu::view::Projection;
 use crate::render::error::RenderError;
 use crate::sim::snapshot::Snapshot;
-
-/// Clear colour of the frame (gamma-encoded): a deep navy.
-const BACKGROUND: [f64; 3] = [0.063, 0.082, 0.137];
 
 static COMMON_WGSL: &str = include_str!("../../../shaders/common.wgsl");
 static SPHERE_WGSL: &str = include_str!("../../../shaders/sphere.wgsl");

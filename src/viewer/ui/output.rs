@@ -7,7 +7,9 @@ use std::sync::{Arc, Mutex};
 
 use egui::{RichText, Ui};
 
+use crate::jobs::{ExportJob, Quiet};
 use crate::render::{Backend, RenderOptions, Renderer, SequenceOptions, render_sequence};
+use crate::scene::Scene;
 use crate::sim::snapshot::Timeline;
 use crate::viewer::command::Command;
 use crate::viewer::error::ViewerError;
@@ -82,9 +84,30 @@ impl OutputPanel {
     /// Renders the whole `timeline` headless (`render_sequence`) with `opts` into
     /// out/view-export/.
     pub fn start_export(&mut self, opts: RenderOptions, timeline: Arc<dyn Timeline>) {
+        self.spawn(EXPORT_FRAMES, move |done| {
+            export_frames(&opts, timeline.as_ref(), done).map_err(|e| e.to_string())
+        });
+    }
+
+    /// Writes the HTML replay of `scene` (`pivot export --format html`) on its own thread.
+    pub fn start_replay(&mut self, job: ExportJob, scene: Scene) {
+        self.spawn(1, move |_| {
+            std::fs::create_dir_all("out").map_err(|e| e.to_string())?;
+            job.run(&scene, &Quiet)
+                .map(|line| format!("wrote {}", line.trim_end()))
+                .map_err(|e| e.to_string())
+        });
+    }
+
+    /// Runs `work` on its own thread as the export under way, counting steps in its argument.
+    fn spawn(
+        &mut self,
+        total: usize,
+        work: impl FnOnce(&AtomicUsize) -> Result<String, String> + Send + 'static,
+    ) {
         let export = Export {
             done: Arc::new(AtomicUsize::new(0)),
-            total: EXPORT_FRAMES,
+            total,
             finished: Arc::new(AtomicBool::new(false)),
             result: Arc::new(Mutex::new(None)),
         };
@@ -96,7 +119,7 @@ impl OutputPanel {
         let spawned = std::thread::Builder::new()
             .name("pivot-view-export".into())
             .spawn(move || {
-                let msg = export_frames(&opts, timeline.as_ref(), &done);
+                let msg = work(&done);
                 if let Ok(mut m) = result.lock() {
                     *m = Some(msg.unwrap_or_else(|e| format!("export failed: {e}")));
                 }
@@ -132,13 +155,22 @@ impl OutputPanel {
             {
                 out.push(Command::Export);
             }
+            if ui
+                .add_enabled(!running, egui::Button::new("export HTML replay"))
+                .on_hover_text("one self-contained page that plays the maneuver in any browser")
+                .clicked()
+            {
+                out.push(Command::ExportHtml);
+            }
         });
         if let Some(ex) = &self.export {
             let done = ex.done.load(Ordering::Relaxed);
-            ui.add(
-                egui::ProgressBar::new(done as f32 / ex.total.max(1) as f32)
-                    .text(format!("{done}/{} frames", ex.total)),
-            );
+            let text = if ex.total > 1 {
+                format!("{done}/{} frames", ex.total)
+            } else {
+                "writing the replay".to_string()
+            };
+            ui.add(egui::ProgressBar::new(done as f32 / ex.total.max(1) as f32).text(text));
         }
         self.poll_export();
         if !self.status.is_empty() {

@@ -2,6 +2,7 @@
 //! window's layout (the timeline at the bottom, the side panel on the right, the 3-D view in the
 //! middle) and the JSON the script writes.
 
+use std::path::PathBuf;
 use std::rc::Rc;
 
 use egui::{Rect, Sense, Ui};
@@ -15,6 +16,7 @@ use super::plan::{PlanEditor, tf_is_output};
 use super::playback::Playback;
 use super::pointer::ScreenAxes;
 use super::shown::Shown;
+use crate::jobs::ExportJob;
 use crate::limits::IMAGE_SIZE;
 use crate::render::{Backend, Camera, CameraOptions, RenderOptions};
 use crate::scene::Scene;
@@ -130,6 +132,14 @@ impl Viewer {
                 let opts = self.export_options();
                 let timeline = self.shown.planned.timeline.clone();
                 self.output.start_export(opts, timeline);
+            }
+            Command::ExportHtml => {
+                let job = ExportJob::html(
+                    PathBuf::from("out").join("view-replay.html"),
+                    self.plan.closed_loop,
+                    self.shown.planned.strategy,
+                );
+                self.output.start_replay(job, self.shown.scene.clone());
             }
             edit => {
                 let k = self.rotation_now();

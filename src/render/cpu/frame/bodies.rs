@@ -161,6 +161,9 @@ pub(super) fn plumes(c: &Ctx, (i, k): (usize, usize), p: Vec3, f: &mut Frame) {
     }
 }
 
+/// The longest thrust arrow in maneuver radii: lengths go as the square root of the thrust.
+pub(crate) const THRUST_ARROW: f32 = 0.32;
+
 pub(super) fn thrust_arrow(c: &Ctx, i: usize, p: Vec3, f: &mut Frame) {
     let (st, cam) = (c.st, c.cam);
     let sc = &c.snap.spacecraft[i];
@@ -170,7 +173,7 @@ pub(super) fn thrust_arrow(c: &Ctx, i: usize, p: Vec3, f: &mut Frame) {
         return;
     }
     let dir = t / t.length().max(1e-30);
-    let len = st.radius * 0.32 * ((m / st.thrust_max) as f32).sqrt();
+    let len = st.radius * THRUST_ARROW * ((m / st.thrust_max) as f32).sqrt();
     let start = p + dir * c.r_body * 1.05;
     let end = start + dir * len;
     let (w, head) = if c.swarm {

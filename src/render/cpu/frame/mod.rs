@@ -9,6 +9,7 @@ mod ctx;
 mod data;
 mod scenery;
 
+pub(crate) use bodies::THRUST_ARROW;
 pub use build::FrameSnapshot;
 pub(crate) use cloud::fuel_fraction;
 pub use ctx::followed_camera;

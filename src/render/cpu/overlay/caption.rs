@@ -35,14 +35,20 @@ fn paint_title(pen: &Pen, cap: Rect, st: &SceneStatics, at: Pos2) -> f32 {
     r.max.y
 }
 
-/// The caption's settings line: mu and the model, the rotation of a sequence, or a campaign's
-/// retarget and strategy first (mu and the model as far as they fit in `room` points).
-fn caption_info(pen: &Pen, room: f32, st: &SceneStatics, snap: &Snapshot) -> String {
+/// mu and the model, and the orbit where the formation flies in one: what every caption says.
+pub(crate) fn caption_settings(st: &SceneStatics) -> String {
     let mut settings = format!("μ = {}  ·  {}", fmt_mu(st.info.mu), st.info.model);
     let environment = &st.info.environment;
     if !environment.is_free() {
         settings += &format!("  ·  {}, {}", environment.kind(), environment.hold);
     }
+    settings
+}
+
+/// The caption's settings line: mu and the model, the rotation of a sequence, or a campaign's
+/// retarget and strategy first (mu and the model as far as they fit in `room` points).
+fn caption_info(pen: &Pen, room: f32, st: &SceneStatics, snap: &Snapshot) -> String {
+    let settings = caption_settings(st);
     let Some(cs) = &snap.campaign else {
         let rotations = st.info.rotation_boundaries.len().saturating_sub(1);
         if rotations > 1 {

@@ -108,6 +108,27 @@ fn legend_boresight(painter: &egui::Painter, p: Pos2) {
     ));
 }
 
+/// The legend's texts that carry numbers: the thrust arrows', the grid's and a point cloud's
+/// (None where the frame has no cloud), for files that show the renderer's legend.
+pub(crate) fn legend_texts(st: &SceneStatics) -> [Option<String>; 3] {
+    [
+        (st.thrust_max > 0.0).then(|| {
+            format!(
+                "thrust (length ∝ √T, longest {})",
+                fmt_newton(st.thrust_max)
+            )
+        }),
+        Some(format!("grid {} m", fmt_grid(st.grid_spacing))),
+        st.cloud.as_ref().map(|cs| {
+            format!(
+                "{} points · every {} in detail, ★ limiting",
+                group_thousands(st.n as f64),
+                ordinal(cs.stride)
+            )
+        }),
+    ]
+}
+
 pub(super) fn paint_legend(pen: &Pen, st: &SceneStatics, layers: &Layers) {
     let mut legend = Legend {
         painter: pen.painter,
@@ -151,19 +172,11 @@ pub(super) fn paint_legend(pen: &Pen, st: &SceneStatics, layers: &Layers) {
             "   start / end".into(),
         );
     }
-    if let Some(cs) = &st.cloud {
-        let text = format!(
-            "{} points · every {} in detail, ★ limiting",
-            group_thousands(st.n as f64),
-            ordinal(cs.stride)
-        );
+    let [thrust, grid, cloud] = legend_texts(st);
+    if let Some(text) = cloud {
         legend.item(legend_cloud, text);
     }
-    if layers.thrust && st.thrust_max > 0.0 {
-        let text = format!(
-            "thrust (length ∝ √T, longest {})",
-            fmt_newton(st.thrust_max)
-        );
+    if let (true, Some(text)) = (layers.thrust, thrust) {
         legend.item(legend_thrust, text);
     }
     if layers.thrusters && st.info.thrusters.iter().any(Option::is_some) {
@@ -172,8 +185,8 @@ pub(super) fn paint_legend(pen: &Pen, st: &SceneStatics, layers: &Layers) {
             "thruster plumes (length ∝ each one's thrust)".into(),
         );
     }
-    if layers.grid {
-        legend.item(legend_grid, format!("grid {} m", fmt_grid(st.grid_spacing)));
+    if let (true, Some(text)) = (layers.grid, grid) {
+        legend.item(legend_grid, text);
     }
 }
 

@@ -14,5 +14,7 @@ mod paint;
 mod pen;
 mod text;
 
+pub(crate) use caption::caption_settings;
 pub(crate) use fonts::egui_context;
+pub(crate) use legend::legend_texts;
 pub(crate) use paint::overlay_meshes;

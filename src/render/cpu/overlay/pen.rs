@@ -4,6 +4,7 @@
 use egui::{Color32, FontId};
 
 use crate::render::cpu::layout::OverlayLayout;
+use crate::render::cpu::palette::FUEL_STOPS;
 
 pub(super) const PANEL_BG: Color32 = Color32::from_rgba_premultiplied(8, 11, 20, 200);
 pub(super) const TEXT: Color32 = Color32::from_rgb(0xe8, 0xec, 0xf4);
@@ -17,12 +18,7 @@ pub(super) fn c32(c: [f32; 3], a: f32) -> Color32 {
 
 /// Fuel colour from full (green) through yellow and orange to empty (red).
 pub(super) fn fuel_color(frac: f32) -> Color32 {
-    let stops: [(f32, [f32; 3]); 4] = [
-        (0.0, [0.92, 0.22, 0.20]),
-        (0.25, [1.0, 0.58, 0.20]),
-        (0.5, [0.98, 0.85, 0.30]),
-        (1.0, [0.27, 0.85, 0.52]),
-    ];
+    let stops = FUEL_STOPS;
     let f = frac.clamp(0.0, 1.0);
     for w in stops.windows(2) {
         let (a, ca) = w[0];
