@@ -374,6 +374,15 @@ fn four_shards_merged_equal_one_run_and_bad_merges_are_refused() {
         &["montecarlo", "merge", f[0], f[1], f[2]],
         &["shard 4/4 is missing"],
     );
+    // Every missing shard is named, so that one resubmission flies them all.
+    run_bad(
+        &["montecarlo", "merge", f[0], f[3]],
+        &["2 of the 4 shards are missing or incomplete: 2/4 to 3/4; fly those and merge again"],
+    );
+    run_bad(
+        &["montecarlo", "merge", f[1]],
+        &["3 of the 4 shards are missing or incomplete: 1/4, 3/4 to 4/4;"],
+    );
     run_bad(
         &["montecarlo", "merge", f[0], f[1], f[1], f[2], f[3]],
         &["shard 2/4 is given twice"],
@@ -402,6 +411,18 @@ fn four_shards_merged_equal_one_run_and_bad_merges_are_refused() {
     run_bad(
         &["montecarlo", "merge", o, f[1], f[2], f[3]],
         &["the number of shards differs"],
+    );
+    // A shard count beyond the limits (a file edited by hand) is refused, not allocated.
+    let huge = scene.with_file_name("huge.json");
+    let text = std::fs::read_to_string(&files[0]).unwrap();
+    std::fs::write(
+        &huge,
+        text.replacen("\"count\": 4", "\"count\": 1000000000000000000", 1),
+    )
+    .unwrap();
+    run_bad(
+        &["montecarlo", "merge", huge.to_str().unwrap()],
+        &["huge.json", "beyond what pivot flies"],
     );
     let not_json = scene.with_file_name("plain.json");
     std::fs::write(&not_json, "{}").unwrap();

@@ -87,14 +87,13 @@ fn fly(args: &MonteCarloArgs, path: &std::path::Path) -> Result<(), CliError> {
 /// The summary on stdout: the table (with the comparison, if flown) or one JSON object.
 fn report(outcome: &MonteCarloOutcome, json: bool) -> Result<(), CliError> {
     match (outcome, json) {
-        (MonteCarloOutcome::Plain(job), true) => emit_json(&mr::job_json(job)),
+        (_, true) => emit_json(&mr::outcome_json(outcome)),
         (MonteCarloOutcome::Plain(job), false) if job.compare.is_empty() => {
             emit(&mr::job_text(job))
         }
         (MonteCarloOutcome::Plain(job), false) => {
             emit(&(mr::job_text(job) + &mr::compare_text(job)))
         }
-        (MonteCarloOutcome::Campaign(job), true) => emit_json(&mr::campaign_json(job)),
         (MonteCarloOutcome::Campaign(job), false) => emit(&mr::campaign_text(job)),
     }
 }

@@ -28,7 +28,7 @@ pub use campaign::CampaignJob;
 pub use error::{JobError, Opt};
 pub use export::{ExportJob, replay_page};
 pub use files::{check_writable, write_atomic};
-pub use montecarlo::{MonteCarloJob, Shard, merge_shards};
+pub use montecarlo::{MonteCarloJob, Shard, merge_parts, merge_shards};
 pub use plan::PlanJob;
 pub use progress::{Progress, Quiet, Stage};
 pub use render::{RenderJob, RenderSummary, campaign_timeline, check_at};

@@ -4,13 +4,15 @@
 use std::ops::Range;
 use std::path::PathBuf;
 
+use serde_json::Value;
+
 use super::error::{JobError, Opt};
 use super::files::{check_writable, write_atomic};
 use super::plan::PlanJob;
 use super::progress::{Progress, Stage};
 use crate::limits::{MC_RUNS, MC_SHARDS};
 use crate::output::CooperativeStop;
-use crate::report::merge;
+use crate::report::merge::{self, MergeError};
 use crate::report::montecarlo::{
     self as mr, CampaignMonteCarlo, CampaignSetup, CompareEntry, ComparedPoint, JobHeader,
     MonteCarloOutcome, MonteCarloResult,
@@ -44,13 +46,19 @@ impl Shard {
             .split_once('/')
             .and_then(|(k, n)| Some((k.trim().parse::<u64>().ok()?, n.trim().parse::<u64>().ok()?)))
             .ok_or_else(|| bad("expected K/N, two whole numbers, e.g. 1/4".into()))?;
+        Shard::new(k, n).map_err(bad)
+    }
+
+    /// Shard `index` of `count`, checked; the error is what is allowed, for the caller to
+    /// name the value as its front end spells it.
+    pub fn new(index: u64, count: u64) -> Result<Shard, String> {
         MC_SHARDS
-            .check(n)
-            .map_err(|r| bad(format!("N (the number of shards) allowed: {r}")))?;
-        if !(1..=n).contains(&k) {
-            return Err(bad(format!("K (this shard) allowed: 1 to N ({n})")));
+            .check(count)
+            .map_err(|r| format!("N (the number of shards) allowed: {r}"))?;
+        if !(1..=count).contains(&index) {
+            return Err(format!("K (this shard) allowed: 1 to N ({count})"));
         }
-        Ok(Shard { index: k, count: n })
+        Ok(Shard { index, count })
     }
 }
 
@@ -281,22 +289,58 @@ fn compare(
 
 /// `pivot montecarlo merge`: the shards' `--json` files merged into their job.
 pub fn merge_shards(files: &[PathBuf]) -> Result<MonteCarloOutcome, JobError> {
-    let (mut plain, mut campaigns) = (Vec::new(), Vec::new());
+    let mut merger = Merger::default();
     for f in files {
         let text = std::fs::read_to_string(f).map_err(|e| JobError::io(f, "read", e))?;
         let name = f.display().to_string();
-        match merge::parse_any_shard(&name, &text)? {
-            MonteCarloOutcome::Plain(job) => plain.push((name, *job)),
-            MonteCarloOutcome::Campaign(job) => campaigns.push((name, *job)),
+        let value = serde_json::from_str(&text).map_err(|e| MergeError::NotAShard {
+            file: name.clone(),
+            reason: e.to_string(),
+        })?;
+        merger.add(name, &value)?;
+    }
+    merger.finish()
+}
+
+/// The shards' JSON values (a `--shard K/N --json` output parsed, or a part that Python's
+/// `Scene.montecarlo(shard=...)` returned), each named for messages, merged into their job;
+/// refused as [`merge_shards`] refuses, naming the part and, where shards are missing, which.
+pub fn merge_parts(
+    parts: impl IntoIterator<Item = (String, Value)>,
+) -> Result<MonteCarloOutcome, JobError> {
+    let mut merger = Merger::default();
+    for (name, value) in parts {
+        merger.add(name, &value)?;
+    }
+    merger.finish()
+}
+
+/// The shards read so far, plain or campaign (never both).
+#[derive(Default)]
+struct Merger {
+    plain: Vec<(String, MonteCarloResult)>,
+    campaigns: Vec<(String, CampaignMonteCarlo)>,
+}
+
+impl Merger {
+    fn add(&mut self, name: String, value: &Value) -> Result<(), JobError> {
+        match merge::shard_of_json(&name, value)? {
+            MonteCarloOutcome::Plain(job) => self.plain.push((name.clone(), *job)),
+            MonteCarloOutcome::Campaign(job) => self.campaigns.push((name.clone(), *job)),
         }
-        if !plain.is_empty() && !campaigns.is_empty() {
+        if !self.plain.is_empty() && !self.campaigns.is_empty() {
             let why = "mixes campaign and plain shards; merge the shards of one job";
-            return Err(JobError::option(Opt::ShardFile, f.display(), why));
+            return Err(JobError::option(Opt::ShardFile, name, why));
         }
+        Ok(())
     }
-    if campaigns.is_empty() {
-        return Ok(MonteCarloOutcome::Plain(Box::new(merge::merge(plain)?)));
+
+    fn finish(self) -> Result<MonteCarloOutcome, JobError> {
+        if self.campaigns.is_empty() {
+            let job = merge::merge(self.plain)?;
+            return Ok(MonteCarloOutcome::Plain(Box::new(job)));
+        }
+        let job = merge::merge_campaign(self.campaigns)?;
+        Ok(MonteCarloOutcome::Campaign(Box::new(job)))
     }
-    let job = merge::merge_campaign(campaigns)?;
-    Ok(MonteCarloOutcome::Campaign(Box::new(job)))
 }

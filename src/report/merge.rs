@@ -7,6 +7,7 @@ use super::montecarlo::job::{
     CampaignMonteCarlo, CampaignSetup, CampaignShardPart, JobHeader, MonteCarloOutcome,
     MonteCarloResult, ShardPart,
 };
+use crate::limits::{MC_RUNS, MC_SHARDS};
 use crate::sim::montecarlo::RunRecord;
 
 /// Why shards cannot be merged.
@@ -37,35 +38,88 @@ pub enum MergeError {
         have: usize,
         want: u64,
     },
+    /// More than one shard missing or incomplete: each as (index, runs it has, runs it needs).
+    #[error(
+        "{} of the {count} shards are missing or incomplete: {}; fly those and merge again",
+        shards.len(),
+        missing_list(*count, shards)
+    )]
+    SeveralMissing {
+        count: u64,
+        shards: Vec<(u64, usize, u64)>,
+    },
+}
+
+/// `2/8, 4/8 to 6/8, 7/8 (3 of its 125 runs)`: runs of absent shards as ranges, an incomplete
+/// one on its own with what it holds.
+fn missing_list(count: u64, shards: &[(u64, usize, u64)]) -> String {
+    let mut items: Vec<String> = Vec::new();
+    let mut k = 0;
+    while k < shards.len() {
+        let (first, have, want) = shards[k];
+        if have > 0 {
+            items.push(format!("{first}/{count} ({have} of its {want} runs)"));
+            k += 1;
+            continue;
+        }
+        let mut last = k;
+        while last + 1 < shards.len()
+            && shards[last + 1].1 == 0
+            && shards[last + 1].0 == shards[last].0 + 1
+        {
+            last += 1;
+        }
+        items.push(match last > k {
+            true => format!("{first}/{count} to {}/{count}", shards[last].0),
+            false => format!("{first}/{count}"),
+        });
+        k = last + 1;
+    }
+    items.join(", ")
 }
 
 /// One shard file's job, as merge reads it.
 pub fn parse_shard(file: &str, text: &str) -> Result<MonteCarloResult, MergeError> {
-    let bad = |reason: String| MergeError::NotAShard {
+    let v: Value = serde_json::from_str(text).map_err(|e| not_a_shard(file, e))?;
+    plain_shard(file, &v)
+}
+
+fn not_a_shard(file: &str, reason: impl ToString) -> MergeError {
+    MergeError::NotAShard {
         file: file.to_string(),
-        reason,
-    };
-    let v: Value = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
-    let take = |key: &str| {
-        v.get(key)
-            .cloned()
-            .ok_or_else(|| bad(format!("no \"{key}\"")))
-    };
-    let header: JobHeader = serde_json::from_value(take("job")?).map_err(|e| bad(e.to_string()))?;
-    let part: ShardPart = serde_json::from_value(take("shard")?).map_err(|e| bad(e.to_string()))?;
+        reason: reason.to_string(),
+    }
+}
+
+/// The value of `key` in a shard's JSON `v`, read as a `T`.
+fn field<T: serde::de::DeserializeOwned>(
+    file: &str,
+    v: &Value,
+    key: &str,
+) -> Result<T, MergeError> {
+    let value = v
+        .get(key)
+        .ok_or_else(|| not_a_shard(file, format!("no \"{key}\"")))?;
+    T::deserialize(value).map_err(|e| not_a_shard(file, e))
+}
+
+/// A plain job's shard from its parsed JSON.
+fn plain_shard(file: &str, v: &Value) -> Result<MonteCarloResult, MergeError> {
+    let header: JobHeader = field(file, v, "job")?;
+    let part: ShardPart = field(file, v, "shard")?;
     // Two nominal runs, and a third with on/off thrusters: the same flown throttled.
-    let nominal_runs: Vec<RunRecord> =
-        serde_json::from_value(take("nominal_runs")?).map_err(|e| bad(e.to_string()))?;
+    let nominal_runs: Vec<RunRecord> = field(file, v, "nominal_runs")?;
     let mut runs = nominal_runs.into_iter();
     let (Some(nominal), Some(nominal_free_space), nominal_throttled, None) =
         (runs.next(), runs.next(), runs.next(), runs.next())
     else {
-        return Err(bad(
-            "\"nominal_runs\" holds neither two runs nor three".into()
+        return Err(not_a_shard(
+            file,
+            "\"nominal_runs\" holds neither two runs nor three",
         ));
     };
     let free_space_plan = match v.get("free_space_plan_run") {
-        Some(run) => Some(serde_json::from_value(run.clone()).map_err(|e| bad(e.to_string()))?),
+        Some(_) => Some(field(file, v, "free_space_plan_run")?),
         None => None,
     };
     Ok(MonteCarloResult {
@@ -178,24 +232,18 @@ fn check_header(
 
 /// Reads one shard file: a campaign shard carries `campaign_shard`, a plain one `shard`.
 pub fn parse_any_shard(file: &str, text: &str) -> Result<MonteCarloOutcome, MergeError> {
-    let bad = |reason: String| MergeError::NotAShard {
-        file: file.to_string(),
-        reason,
-    };
-    let v: Value = serde_json::from_str(text).map_err(|e| bad(e.to_string()))?;
+    let v: Value = serde_json::from_str(text).map_err(|e| not_a_shard(file, e))?;
+    shard_of_json(file, &v)
+}
+
+/// One shard from its parsed JSON (a file read back, or the same values built elsewhere).
+pub fn shard_of_json(file: &str, v: &Value) -> Result<MonteCarloOutcome, MergeError> {
     if v.get("campaign_shard").is_none() {
-        return parse_shard(file, text).map(|j| MonteCarloOutcome::Plain(Box::new(j)));
+        return plain_shard(file, v).map(|j| MonteCarloOutcome::Plain(Box::new(j)));
     }
-    let take = |key: &str| {
-        v.get(key)
-            .cloned()
-            .ok_or_else(|| bad(format!("no \"{key}\"")))
-    };
-    let header: JobHeader = serde_json::from_value(take("job")?).map_err(|e| bad(e.to_string()))?;
-    let setup: CampaignSetup =
-        serde_json::from_value(take("campaign_setup")?).map_err(|e| bad(e.to_string()))?;
-    let part: CampaignShardPart =
-        serde_json::from_value(take("campaign_shard")?).map_err(|e| bad(e.to_string()))?;
+    let header: JobHeader = field(file, v, "job")?;
+    let setup: CampaignSetup = field(file, v, "campaign_setup")?;
+    let part: CampaignShardPart = field(file, v, "campaign_shard")?;
     Ok(MonteCarloOutcome::Campaign(Box::new(CampaignMonteCarlo {
         header,
         setup,
@@ -253,6 +301,12 @@ fn stitch<T>(
     run_of: fn(&T) -> u64,
 ) -> Result<Vec<T>, MergeError> {
     let count = parts.first().map_or(1, |p| p.1.1);
+    if let Some((file, _, _)) = parts.first()
+        && !(MC_SHARDS.contains(count) && MC_RUNS.contains(runs))
+    {
+        let why = format!("{count} shards of {runs} runs: beyond what pivot flies");
+        return Err(not_a_shard(file, why));
+    }
     let mut by_index: Vec<Option<Vec<T>>> = (0..count).map(|_| None).collect();
     for (file, (index, c), records) in parts {
         if index == 0 || index > c {
@@ -268,21 +322,34 @@ fn stitch<T>(
         *slot = Some(records);
     }
     let mut out = Vec::with_capacity(runs as usize);
+    let mut missing = Vec::new();
     for (k, have) in by_index.into_iter().enumerate() {
         let index = k as u64 + 1;
         let want = crate::sim::montecarlo::shard_range(runs, index, count);
         let have = have.unwrap_or_default();
         let complete = have.len() as u64 == want.end - want.start
             && have.iter().zip(want.clone()).all(|(r, i)| run_of(r) == i);
-        if !complete {
+        match complete {
+            true => out.extend(have),
+            false => missing.push((index, have.len(), want.end - want.start)),
+        }
+    }
+    match missing[..] {
+        [] => {}
+        [(index, have, want)] => {
             return Err(MergeError::Missing {
                 index,
                 count,
-                have: have.len(),
-                want: want.end - want.start,
+                have,
+                want,
             });
         }
-        out.extend(have);
+        _ => {
+            return Err(MergeError::SeveralMissing {
+                count,
+                shards: missing,
+            });
+        }
     }
     Ok(out)
 }

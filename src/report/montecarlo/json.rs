@@ -3,7 +3,9 @@
 
 use serde_json::{Value, json};
 
-use super::job::{CampaignMonteCarlo, CampaignShardPart, MonteCarloResult, ShardPart};
+use super::job::{
+    CampaignMonteCarlo, CampaignShardPart, MonteCarloOutcome, MonteCarloResult, ShardPart,
+};
 use super::text::{extra_fuel, pulse_cost};
 use crate::report::simulation::pulsed_json;
 use crate::sim::montecarlo::campaign::LifetimeSummary;
@@ -36,6 +38,14 @@ fn record_json(r: &RunRecord) -> Value {
         "max_tracking_error": r.max_tracking_error,
         "dry_at": r.dry_at,
     })
+}
+
+/// `pivot montecarlo --json` of either kind of job (a shard's: what merge reads back).
+pub fn outcome_json(outcome: &MonteCarloOutcome) -> Value {
+    match outcome {
+        MonteCarloOutcome::Plain(job) => job_json(job),
+        MonteCarloOutcome::Campaign(job) => campaign_json(job),
+    }
 }
 
 /// The summary as one JSON object; a shard's also carries its runs (`shard`) for merge.

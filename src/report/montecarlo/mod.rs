@@ -12,5 +12,5 @@ pub use job::{
     CampaignMonteCarlo, CampaignSetup, CampaignShardPart, CompareEntry, ComparedPoint, JobHeader,
     MonteCarloOutcome, MonteCarloResult, ShardPart, campaign_header, fingerprint,
 };
-pub use json::{campaign_json, job_json};
+pub use json::{campaign_json, job_json, outcome_json};
 pub use text::{campaign_text, compare_text, job_text};
