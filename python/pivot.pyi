@@ -6,7 +6,8 @@ Every value comes from the pivot crate itself: ``Scene.plan()`` is the JSON of
 """
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from types import ModuleType
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -19,6 +20,19 @@ class SceneError(ValueError):
 
 def load_scene(path: Union[str, "PathLike[str]"]) -> Scene:
     """Reads and validates a scene file (TOML, docs/scenes.md); raises SceneError."""
+
+def merge_montecarlo(parts: Iterable[Dict[str, Any]]) -> Dict[str, Any]:
+    """Merges the parts of one Monte Carlo job (``Scene.montecarlo(shard=...)``'s, or the parsed
+    JSON of ``pivot montecarlo --shard K/N --json``, in any order) into what
+    ``Scene.montecarlo()`` of the whole job returns, bit for bit. Raises SceneError naming the
+    part that is not of the job, a shard given twice, or every shard that is missing."""
+
+distributed: ModuleType
+"""``pivot.distributed`` (pure Python): ``montecarlo(scene, *, executor, shards, runs=None,
+seed=None, parts=())`` submits the job's shards to ``executor`` (``submit(fn, *args)``: a
+``ProcessPoolExecutor``, a ``dask.distributed.Client``) and merges them into
+``scene.montecarlo(runs, seed)``; ``ShardsFailed`` (a RuntimeError with ``failed``, shard index
+to exception, and ``parts``, those that came back)."""
 
 class Scene:
     """A validated scene. Immutable: the ``with_*`` methods return a new, re-validated scene."""
@@ -68,10 +82,23 @@ class Scene:
         closed_loop: bool = False,
     ) -> str:
         """Writes out/frame_0000.png ... as ``pivot render``; returns the line it prints."""
+    def to_html(self, closed_loop: bool = False) -> str:
+        """The maneuver as one self-contained HTML page that plays it offline in any browser,
+        as ``pivot export --format html`` writes it."""
+    def _repr_html_(self) -> str:
+        """The replay in a notebook cell: the page in a sandboxed iframe."""
     def campaign(self) -> Dict[str, Any]:
         """Runs the scene's [campaign]: the JSON of ``pivot campaign --json``."""
-    def montecarlo(self, runs: Optional[int] = None, seed: Optional[int] = None) -> Dict[str, Any]:
+    def montecarlo(
+        self,
+        runs: Optional[int] = None,
+        seed: Optional[int] = None,
+        shard: Optional[Tuple[int, int]] = None,
+    ) -> Dict[str, Any]:
         """The JSON of ``pivot montecarlo --json`` plus "records": per-run numpy arrays
         ("run", "fuel_used_total", "final_attitude_error_deg" (R,); "fuel_initial",
         "fuel_used", "final_position_error", "max_tracking_error" (R, N) float64; "dry" (R, N)
-        bool)."""
+        bool). With ``shard=(k, n)`` (1 <= k <= n), only shard k of n: its part, the JSON of
+        ``--shard K/N --json`` as plain values (no arrays), for ``merge_montecarlo``."""
+    def __reduce__(self) -> Tuple[Any, Tuple[str, str, List[Tuple[str, Any]]]]:
+        """Pickled as its TOML text, file name and edits."""

@@ -14,6 +14,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::scene_error;
+use crate::threads::DetachInPool;
 
 /// The arrays of [`simulate`], filled row by row.
 struct Series {
@@ -115,7 +116,7 @@ pub fn simulate<'py>(
     closed_loop: bool,
 ) -> PyResult<Bound<'py, PyDict>> {
     let (series, names) = py
-        .detach(|| {
+        .detach_in_pool(|| {
             if closed_loop {
                 scene.check_kept_samples()?;
             }

@@ -38,7 +38,7 @@ fn argument_of(opt: Opt) -> &'static str {
         Opt::Runs => "runs",
         Opt::Seed => "seed",
         Opt::Shard => "shard",
-        Opt::ShardFile => "files",
+        Opt::ShardFile => "parts",
         Opt::Size => "size",
         Opt::Step => "step",
         Opt::Strategy => "strategy",
@@ -49,6 +49,12 @@ fn argument_of(opt: Opt) -> &'static str {
 /// written an `OSError`, the rest (no graphics adapter, a device error) a `RuntimeError`.
 pub fn job_error(e: JobError) -> PyErr {
     match e {
+        // A part of a merge is named as merge names it (`parts[2]: ...`), not as an argument.
+        JobError::Option {
+            opt: Opt::ShardFile,
+            value,
+            reason,
+        } => SceneError::new_err(format!("{value}: {reason}")),
         JobError::Option { opt, value, reason } => argument_error(argument_of(opt), value, &reason),
         JobError::Render(RenderError::NoAdapter { .. }) => PyRuntimeError::new_err(format!(
             "{e}; choose another with backend=\"gl\" or backend=\"vulkan\""

@@ -4,18 +4,21 @@
 
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1};
-use pivot::jobs::{CampaignJob, JobError, MonteCarloJob, MonteCarloOutcome, Opt, PlanJob, Quiet};
+use pivot::jobs::{
+    CampaignJob, JobError, MonteCarloJob, MonteCarloOutcome, Opt, PlanJob, Quiet, Shard,
+};
 use pivot::limits::MC_RUNS;
-use pivot::report::montecarlo::{campaign_json, job_json};
+use pivot::report::montecarlo::outcome_json;
 use pivot::scene::Scene;
 use pivot::sim::montecarlo::RunRecord;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 use crate::errors::job_error;
+use crate::threads::DetachInPool;
 
 /// JSON text as Python values (dict, list, float, int, str, bool, None).
-fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+pub fn from_json<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     py.import("json")?.call_method1("loads", (text,))
 }
 
@@ -26,7 +29,7 @@ fn to_text(v: &serde_json::Value) -> String {
 /// `pivot plan --json`, planned without the GIL.
 pub fn plan<'py>(py: Python<'py>, scene: &Scene) -> PyResult<Bound<'py, PyAny>> {
     let text = py
-        .detach(|| -> Result<String, JobError> {
+        .detach_in_pool(|| -> Result<String, JobError> {
             let plan = PlanJob.run(scene, &Quiet)?;
             // The CLI's own writer; into memory it cannot fail (the plan's numbers are finite).
             let mut bytes = Vec::new();
@@ -37,10 +40,27 @@ pub fn plan<'py>(py: Python<'py>, scene: &Scene) -> PyResult<Bound<'py, PyAny>> 
     from_json(py, &text)
 }
 
+/// `pivot export --format html` into a string, made without the GIL.
+pub fn replay(py: Python<'_>, scene: &Scene, closed_loop: bool) -> PyResult<String> {
+    py.detach_in_pool(|| pivot::jobs::replay_page(scene, closed_loop, None, &Quiet))
+        .map(|(page, _)| page)
+        .map_err(job_error)
+}
+
+/// `page` inside an iframe's `srcdoc` (attribute-escaped), sandboxed to run scripts only: a
+/// notebook's output shows the replay without the page's script or style touching the notebook.
+pub fn notebook_frame(page: &str) -> String {
+    format!(
+        "<iframe class=\"pivot-replay\" sandbox=\"allow-scripts\" \
+         style=\"width: 100%; height: 560px; border: 0\" srcdoc=\"{}\"></iframe>",
+        pivot::render::html_text(page)
+    )
+}
+
 /// `pivot campaign --json` with the scene's strategies.
 pub fn campaign<'py>(py: Python<'py>, scene: &Scene) -> PyResult<Bound<'py, PyAny>> {
     let text = py
-        .detach(|| -> Result<String, JobError> {
+        .detach_in_pool(|| -> Result<String, JobError> {
             let result = CampaignJob::default().run(scene, &Quiet)?;
             Ok(to_text(&pivot::report::campaign::campaign_json(&result)))
         })
@@ -48,39 +68,58 @@ pub fn campaign<'py>(py: Python<'py>, scene: &Scene) -> PyResult<Bound<'py, PyAn
     from_json(py, &text)
 }
 
-/// `pivot montecarlo --json` (a whole job, no shard, no comparison), plus a plain job's records.
-/// `runs` and `seed` are Python ints: a negative one is told as the argument it is.
+/// `pivot montecarlo --json` (no comparison), plus a whole plain job's records; a shard's JSON
+/// as it is (what `merge_montecarlo` reads back). `runs` and `seed` are Python ints: a negative
+/// one is told as the argument it is.
 pub fn montecarlo<'py>(
     py: Python<'py>,
     scene: &Scene,
-    runs: Option<i64>,
-    seed: Option<i64>,
+    (runs, seed): (Option<i64>, Option<i64>),
+    shard: Option<Shard>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let whole = |opt: Opt, v: Option<i64>, allowed: String| {
-        v.map(|v| u64::try_from(v).map_err(|_| JobError::option(opt, v, allowed)))
-            .transpose()
-    };
     let job = MonteCarloJob {
-        runs: whole(Opt::Runs, runs, format!("allowed: {MC_RUNS}")).map_err(job_error)?,
-        seed: whole(Opt::Seed, seed, "allowed: 0 to 2^64 - 1".into()).map_err(job_error)?,
-        ..MonteCarloJob::default()
+        shard,
+        ..job_of(runs, seed).map_err(job_error)?
     };
     let outcome = py
-        .detach(|| {
+        .detach_in_pool(|| {
             // No signal stops a job run from Python: the stop is never requested.
             let stop = pivot::output::cooperative_stop();
             job.run(scene, &stop, &Quiet).map(|(outcome, _)| outcome)
         })
         .map_err(job_error)?;
-    match outcome {
-        MonteCarloOutcome::Plain(job) => {
-            let out = from_json(py, &to_text(&job_json(&job)))?;
-            let n = job.header.spacecraft.len();
-            out.set_item("records", records(py, &job.records, n)?)?;
-            Ok(out)
-        }
-        MonteCarloOutcome::Campaign(job) => from_json(py, &to_text(&campaign_json(&job))),
+    match shard {
+        Some(_) => from_json(py, &to_text(&outcome_json(&outcome))),
+        None => outcome_to_py(py, &outcome),
     }
+}
+
+/// The job of `runs` and `seed` as Python gives them, checked as `pivot montecarlo` checks them.
+pub fn job_of(runs: Option<i64>, seed: Option<i64>) -> Result<MonteCarloJob, JobError> {
+    let whole = |opt: Opt, v: Option<i64>, allowed: String| {
+        v.map(|v| u64::try_from(v).map_err(|_| JobError::option(opt, v, allowed)))
+            .transpose()
+    };
+    let job = MonteCarloJob {
+        runs: whole(Opt::Runs, runs, format!("allowed: {MC_RUNS}"))?,
+        seed: whole(Opt::Seed, seed, "allowed: 0 to 2^64 - 1".into())?,
+        ..MonteCarloJob::default()
+    };
+    job.check()?;
+    Ok(job)
+}
+
+/// A whole job as `Scene.montecarlo()` gives it: the JSON, plus a plain job's records.
+pub fn outcome_to_py<'py>(
+    py: Python<'py>,
+    outcome: &MonteCarloOutcome,
+) -> PyResult<Bound<'py, PyAny>> {
+    let out = from_json(py, &to_text(&outcome_json(outcome)))?;
+    if let MonteCarloOutcome::Plain(job) = outcome {
+        let n = job.header.spacecraft.len();
+        out.set_item("records", records(py, &job.records, n)?)?;
+    }
+    Ok(out)
 }
 
 /// The per-run values of `pivot montecarlo --csv` as arrays: (R,) per run, (R, N) per run and

@@ -11,6 +11,7 @@ use pivot::scene::Scene;
 use pyo3::prelude::*;
 
 use crate::errors::{argument_error, job_error};
+use crate::threads::DetachInPool;
 
 /// The render job of the keyword arguments `size`, `backend` and `closed_loop`.
 pub fn job(size: Option<(u32, u32)>, backend: &str, closed_loop: bool) -> PyResult<RenderJob> {
@@ -33,7 +34,7 @@ pub fn still<'py>(
     t: f64,
 ) -> PyResult<Bound<'py, PyArray3<u8>>> {
     let (w, h, rgba) = py
-        .detach(|| -> Result<_, JobError> {
+        .detach_in_pool(|| -> Result<_, JobError> {
             let options = job.overrides()?.options(scene)?;
             let timeline = job.timeline(scene, &Quiet)?;
             check_at(Some(t), timeline.as_ref())?;
@@ -61,6 +62,6 @@ pub fn sequence(
     frames: Option<usize>,
 ) -> PyResult<String> {
     let job = RenderJob { out, frames, ..job };
-    py.detach(|| Ok(job.run(scene, &Quiet)?.text))
+    py.detach_in_pool(|| Ok(job.run(scene, &Quiet)?.text))
         .map_err(job_error)
 }

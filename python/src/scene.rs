@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use numpy::{AllowTypeChange, PyArrayLike1, PyArrayLike2, PyUntypedArrayMethods};
 use pivot::scene::{Scene, SceneEdit};
 use pyo3::prelude::*;
-use pyo3::types::PyDict;
+use pyo3::types::{PyDict, PyList, PyTuple};
 
 use crate::errors::{argument_error, scene_error};
 
@@ -176,6 +176,20 @@ impl PyScene {
         crate::render::sequence(py, &self.scene, job, out, frames)
     }
 
+    /// The maneuver as one self-contained HTML page that plays it offline in any browser
+    /// (`pivot export --format html`; closed_loop=True: its closed-loop flight).
+    #[pyo3(signature = (closed_loop = false))]
+    fn to_html(&self, py: Python<'_>, closed_loop: bool) -> PyResult<String> {
+        crate::jobs::replay(py, &self.scene, closed_loop)
+    }
+
+    /// The replay shown in a notebook's cell: the page in a sandboxed frame of its own (its
+    /// script and style cannot reach the notebook's).
+    fn _repr_html_(&self, py: Python<'_>) -> PyResult<String> {
+        let page = crate::jobs::replay(py, &self.scene, false)?;
+        Ok(crate::jobs::notebook_frame(&page))
+    }
+
     /// Runs the scene's [campaign] (`pivot campaign --json`): that JSON as a dict.
     fn campaign<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         crate::jobs::campaign(py, &self.scene)
@@ -183,14 +197,42 @@ impl PyScene {
 
     /// Flies the Monte Carlo job (`pivot montecarlo --json`, runs and seed as --runs and --seed;
     /// default the scene's): that JSON as a dict, plus "records", the per-run values of
-    /// `--csv` as numpy arrays.
-    #[pyo3(signature = (runs = None, seed = None))]
+    /// `--csv` as numpy arrays. With shard=(k, n), only shard k of n (`--shard K/N`): its part,
+    /// the shard's JSON as plain values, for `pivot.merge_montecarlo`.
+    #[pyo3(signature = (runs = None, seed = None, shard = None))]
     fn montecarlo<'py>(
         &self,
         py: Python<'py>,
         runs: Option<i64>,
         seed: Option<i64>,
+        shard: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        crate::jobs::montecarlo(py, &self.scene, runs, seed)
+        let shard = crate::shards::shard_arg(shard)?;
+        crate::jobs::montecarlo(py, &self.scene, (runs, seed), shard)
+    }
+
+    /// What rebuilds this scene elsewhere, as plain values: (text, file, edits), each edit a
+    /// ("mu" | "rotation_point" | "positions", value) applied by the `with_*` method of its name.
+    fn _recipe<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyTuple>> {
+        let edits = PyList::empty(py);
+        for edit in &self.edits {
+            let item = match edit {
+                SceneEdit::Mu(mu) => ("mu", mu.into_pyobject(py)?.into_any()),
+                SceneEdit::RotationPoint(p) => ("rotation_point", p.into_pyobject(py)?),
+                SceneEdit::Positions(p) => ("positions", p.into_pyobject(py)?),
+            };
+            edits.append(item)?;
+        }
+        (self.text.as_str(), self.scene.file.as_str(), edits).into_pyobject(py)
+    }
+
+    /// Pickled as its text, file name and edits (`_recipe`), so that a scene crosses process
+    /// and machine boundaries to wherever pivot is installed.
+    fn __reduce__<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let rebuild = py.import("pivot.distributed")?.getattr("_scene")?;
+        Ok((rebuild, self._recipe(py)?))
     }
 }

@@ -51,4 +51,4 @@ pub use gpu::painter::{FramePainter, PreparedFrame, background, begin_frame_pass
 pub use gpu::sequence::{
     Progress, SequenceOptions, SequenceReport, frame_time, frame_times, render_sequence,
 };
-pub use web::{Replay, html_page, replay};
+pub use web::{Replay, html_page, html_text, replay};

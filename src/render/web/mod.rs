@@ -5,5 +5,5 @@
 mod page;
 mod replay;
 
-pub use page::html_page;
+pub use page::{html_page, html_text};
 pub use replay::{Replay, replay};

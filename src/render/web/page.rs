@@ -18,8 +18,9 @@ const SLOTS: [&str; 5] = [
     "/*{{app}}*/",
 ];
 
-/// Text as HTML character data: nothing in it can open a tag or an entity.
-fn html_text(s: &str) -> String {
+/// Text as HTML character data or a quoted attribute's value: nothing in it can open a tag or an
+/// entity, or end the attribute.
+pub fn html_text(s: &str) -> String {
     let mut out = String::with_capacity(s.len());
     for c in s.chars() {
         match c {
