@@ -23,8 +23,10 @@ section = text.split("\n### Slurm through Dask: dask-jobqueue\n", 1)[1]
 code = section.split("```python\n", 1)[1].split("\n```", 1)[0]
 script = Path(sys.argv[1]) / "jobqueue_recipe_run.py"
 script.write_text(re.sub(r"runs=[0-9_]+", f"runs={RUNS}", code))
-out = subprocess.run([sys.executable, str(script)], cwd=ROOT, capture_output=True, text=True,
-                     timeout=300)
+# In the array's folder (its scenes/ links to the repository's), where Slurm writes the worker
+# jobs' slurm-*.out.
+out = subprocess.run([sys.executable, str(script)], cwd=Path(sys.argv[1]) / "job",
+                     capture_output=True, text=True, timeout=300)
 if out.returncode != 0:
     print(out.stderr[-3000:], file=sys.stderr)
     sys.exit(1)
