@@ -31,8 +31,9 @@ impl RootCase {
     }
 }
 
-/// Relative tolerance on K = g(c*) within which the double root (case 2) is declared.
-const DOUBLE_ROOT_TOLERANCE: f64 = 1e-12;
+/// Relative tolerance on K = g(c*) within which the double root (case 2) is declared (the
+/// thrusters' timing declares it with the same, on t_f^2 against t_f,min^2).
+pub(crate) const DOUBLE_ROOT_TOLERANCE: f64 = 1e-12;
 
 /// The left side of eq. 10 as a function of c, for one rotation angle phi-hat:
 /// g(c) = phi^2 / (c^2 (1-c)^2) + phi^4 / (1-c)^4, and the constants of its minimum on (0, 1/2].

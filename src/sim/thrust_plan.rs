@@ -12,7 +12,7 @@ use nalgebra::{UnitQuaternion, Vector3};
 use super::cost::{PlanarFormation, cost_of_burn};
 use super::model::{Cost, Rotation, Spacecraft};
 use super::optimise::least_over_half;
-use super::profile::{Profile, RootCase};
+use super::profile::{DOUBLE_ROOT_TOLERANCE, Profile, RootCase};
 use super::thruster_set::ThrusterSet;
 use super::thrusters::LpError;
 
@@ -20,9 +20,6 @@ use super::thrusters::LpError;
 /// integrates its allocated thrust exactly (microseconds), so far fewer than the closed forms'
 /// threshold pay for the threads.
 const PARALLEL_MIN_THRUSTER_SPACECRAFT: usize = 512;
-
-/// Relative tolerance within which t_f = t_f,min is the double root (case 2), as for the ball.
-const DOUBLE_ROOT_TOLERANCE: f64 = 1e-12;
 
 /// A force component below this part of the demand's size is round-off, not a push.
 const PUSH: f64 = 1e-12;

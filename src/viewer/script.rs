@@ -566,7 +566,7 @@ mod tests {
         assert_eq!(wrap("a bb ccc", 4, "> "), "> a bb\n> ccc\n");
         let err = parse("1 teleport").unwrap_err().to_string();
         assert!(err.contains(&names()), "{err}");
-        assert_eq!(COMMANDS.len(), 21);
+        assert_eq!(COMMANDS.len(), 22);
     }
 
     #[test]
