@@ -671,11 +671,7 @@ fn least_tf_min(formation: &PlanarFormation, t: &ThrustRotation) -> f64 {
     let scale = formation_scale(formation).max(1e-9);
     let (lo, hi) = scan_box(&formation.a, &formation.b);
     let start = formation.centre_of_inverse_fuel_mass();
-    let f = |uv: [f64; 2]| match t.timing(uv) {
-        Ok(timing) => timing.tf_min,
-        Err(ThrustError::TooShort { tf_min }) => tf_min,
-        Err(ThrustError::Blocked { .. }) => f64::INFINITY,
-    };
+    let f = |uv: [f64; 2]| t.tf_min(uv).unwrap_or(f64::INFINITY);
     global_minimum_parallel(&f, lo, hi, start, 1e-12 * scale).value
 }
 

@@ -56,6 +56,9 @@ pub struct ThrusterSet {
     /// summed thrust of a force the set can give is `max_y (y . F - h(y))` (empty: solve the
     /// programme instead).
     vertices: Vec<([f64; 3], f64)>,
+    /// The same, [`VERTEX_LANES`] to a block by coordinate, for the search of the best one
+    /// (the last block padded with vertices that never win).
+    vertex_blocks: Vec<VertexBlock>,
     /// The summed largest thrusts (N): the scale of a face's support.
     total: f64,
 }
@@ -77,6 +80,7 @@ impl ThrusterSet {
             .collect();
         let vertices = dual_vertices(&thrusters);
         ThrusterSet {
+            vertex_blocks: vertex_blocks(&vertices),
             vertices,
             ones: vec![1.0; thrusters.len()],
             thrusters,
@@ -174,17 +178,21 @@ impl ThrusterSet {
     }
 
     /// The dual vertex that gives the least summed thrust of `force`, and that sum (None
-    /// without vertices: a large or flat set).
+    /// without vertices: a large or flat set). The first of equal values, as a loop over the
+    /// vertices in order finds it (`best_in_blocks`).
     fn best_vertex(&self, force: &Vector3<f64>) -> Option<(f64, [f64; 3])> {
-        let f: [f64; 3] = (*force).into();
-        let mut best = (f64::NEG_INFINITY, [0.0; 3]);
-        for (y, h) in &self.vertices {
-            let value = y[0] * f[0] + y[1] * f[1] + y[2] * f[2] - h;
-            if value > best.0 {
-                best = (value, *y);
-            }
+        if self.vertices.is_empty() {
+            return None;
         }
-        (!self.vertices.is_empty()).then_some(best)
+        let f: [f64; 3] = (*force).into();
+        let (value, index) = match self.vertices.len() {
+            // A few vertices (six thrusters have nine): one plain loop beats the dispatch.
+            n if n <= SHORT_VERTEX_LIST => first_best_in_order(&self.vertices, f),
+            _ => best_in_blocks(&self.vertex_blocks, f),
+        };
+        // No vertex beat -inf (a force of NaN): the loop's answer, the origin.
+        let y = self.vertices.get(index).map_or([0.0; 3], |v| v.0);
+        Some((value, y))
     }
 
     /// The least-fuel thrust of each thruster for `force`, by the simplex method.
@@ -264,6 +272,106 @@ fn flat_normals(
     normals
 }
 
+/// Vertices searched side by side: the search's loop over a block's lanes compiles to SIMD.
+const VERTEX_LANES: usize = 4;
+
+/// [`VERTEX_LANES`] dual vertices by coordinate: `y[i][l]` is coordinate i of lane l's vertex.
+#[derive(Clone, Debug, PartialEq)]
+struct VertexBlock {
+    y: [[f64; VERTEX_LANES]; 3],
+    h: [f64; VERTEX_LANES],
+}
+
+impl VertexBlock {
+    /// Lane `l`'s `y . f - h`, in the order of a vertex's own dot product.
+    #[inline(always)]
+    fn value(&self, l: usize, f: [f64; 3]) -> f64 {
+        self.y[0][l] * f[0] + self.y[1][l] * f[1] + self.y[2][l] * f[2] - self.h[l]
+    }
+}
+
+/// Vertex lists up to this long are searched by one plain loop (measured: a swarm of six-thruster
+/// spacecraft, nine vertices each, was 10 % slower through the blocks).
+const SHORT_VERTEX_LIST: usize = 16;
+
+/// The largest `y . f - h` of `vertices` and the index of the first that has it, in order.
+fn first_best_in_order(vertices: &[([f64; 3], f64)], f: [f64; 3]) -> (f64, usize) {
+    let (mut value, mut index) = (f64::NEG_INFINITY, usize::MAX);
+    for (i, (y, h)) in vertices.iter().enumerate() {
+        let v = y[0] * f[0] + y[1] * f[1] + y[2] * f[2] - h;
+        if v > value {
+            (value, index) = (v, i);
+        }
+    }
+    (value, index)
+}
+
+/// The largest `y . f - h` of the blocks' vertices and the index of the first vertex that has
+/// it (-inf and no index where none is larger, as for NaN), compiled for AVX2 where the CPU has
+/// it: the same operations in wider registers, no FMA.
+fn best_in_blocks(blocks: &[VertexBlock], f: [f64; 3]) -> (f64, usize) {
+    #[cfg(target_arch = "x86_64")]
+    {
+        #[target_feature(enable = "avx2")]
+        fn avx2(blocks: &[VertexBlock], f: [f64; 3]) -> (f64, usize) {
+            best_in_blocks_body(blocks, f)
+        }
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the CPU has AVX2, checked just above.
+            return unsafe { avx2(blocks, f) };
+        }
+    }
+    best_in_blocks_body(blocks, f)
+}
+
+/// [`best_in_blocks`]'s loop: each lane keeps its first largest and its block (as a float, so
+/// that the select is one vector blend), then the lanes are compared by value and by vertex.
+/// Indexed loops, closure-free, so that it vectorises with the caller's target features.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)]
+fn best_in_blocks_body(blocks: &[VertexBlock], f: [f64; 3]) -> (f64, usize) {
+    let mut best = [f64::NEG_INFINITY; VERTEX_LANES];
+    let mut block_of = [0.0_f64; VERTEX_LANES];
+    for (k, block) in blocks.iter().enumerate() {
+        let k = k as f64;
+        for l in 0..VERTEX_LANES {
+            let value = block.value(l, f);
+            let better = value > best[l];
+            best[l] = if better { value } else { best[l] };
+            block_of[l] = if better { k } else { block_of[l] };
+        }
+    }
+    let (mut value, mut index) = (f64::NEG_INFINITY, usize::MAX);
+    for l in 0..VERTEX_LANES {
+        let i = block_of[l] as usize * VERTEX_LANES + l;
+        if best[l] > value || (best[l] == value && value > f64::NEG_INFINITY && i < index) {
+            (value, index) = (best[l], i);
+        }
+    }
+    (value, index)
+}
+
+/// `vertices` in blocks, the last one padded with `y = 0, h = inf`, whose value is never the
+/// largest.
+fn vertex_blocks(vertices: &[([f64; 3], f64)]) -> Vec<VertexBlock> {
+    vertices
+        .chunks(VERTEX_LANES)
+        .map(|chunk| {
+            let mut block = VertexBlock {
+                y: [[0.0; VERTEX_LANES]; 3],
+                h: [f64::INFINITY; VERTEX_LANES],
+            };
+            for (l, (y, h)) in chunk.iter().enumerate() {
+                for (column, coordinate) in block.y.iter_mut().zip(y) {
+                    column[l] = *coordinate;
+                }
+                block.h[l] = *h;
+            }
+            block
+        })
+        .collect()
+}
+
 /// Where three planes `y . d_j = 1` meet, with `h(y)` there: every vertex of the dual, for a
 /// set whose directions span space and that is small enough (none otherwise).
 fn dual_vertices(thrusters: &[Thruster]) -> Vec<([f64; 3], f64)> {
@@ -336,4 +444,77 @@ fn solve3([a, b, c]: [Vector3<f64>; 3], rest: &Vector3<f64>) -> Option<Vector3<f
     let (bc, ca, ab) = (b.cross(&c), c.cross(&a), a.cross(&b));
     let det = a.dot(&bc);
     (det.abs() > COPLANAR).then(|| Vector3::new(rest.dot(&bc), rest.dot(&ca), rest.dot(&ab)) / det)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Unit;
+
+    /// The best vertex as one loop over the vertices in order (the blocks' reference).
+    fn best_in_order(set: &ThrusterSet, f: [f64; 3]) -> (f64, [f64; 3]) {
+        let mut best = (f64::NEG_INFINITY, [0.0; 3]);
+        for (y, h) in &set.vertices {
+            let value = y[0] * f[0] + y[1] * f[1] + y[2] * f[2] - h;
+            if value > best.0 {
+                best = (value, *y);
+            }
+        }
+        best
+    }
+
+    /// The blocks find the loop's vertex bit for bit, for sets of 3 to 14 thrusters (vertex
+    /// counts on and off a block's size) and for forces that tie (symmetric sets, the zero force).
+    #[test]
+    fn the_blocks_find_the_first_best_vertex_as_one_loop_does() {
+        let mut state = 0x5eed_0017_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let axes = [Vector3::x(), Vector3::y(), Vector3::z()];
+        let six: Vec<Thruster> = axes
+            .iter()
+            .flat_map(|a| [*a, -a])
+            .map(|d| Thruster {
+                direction: Unit::new_normalize(d),
+                max_thrust: 1e-2,
+                minimum_impulse_bit: None,
+            })
+            .collect();
+        let mut sets = vec![ThrusterSet::new(six)];
+        for n in 3..=14 {
+            let thrusters = (0..n)
+                .map(|_| Thruster {
+                    direction: Unit::new_normalize(Vector3::new(next(), next(), next())),
+                    max_thrust: 1e-3 * (1.5 + next()),
+                    minimum_impulse_bit: None,
+                })
+                .collect();
+            sets.push(ThrusterSet::new(thrusters));
+        }
+        for set in &sets {
+            let mut forces = vec![[0.0; 3], [1e-3, 0.0, 0.0], [0.0, -2e-3, 0.0]];
+            forces.extend((0..200).map(|_| [1e-3 * next(), 1e-3 * next(), 1e-3 * next()]));
+            for f in forces {
+                let got = set.best_vertex(&Vector3::from(f));
+                let want = (!set.vertices.is_empty()).then(|| best_in_order(set, f));
+                let bits =
+                    |b: Option<(f64, [f64; 3])>| b.map(|(v, y)| (v.to_bits(), y.map(f64::to_bits)));
+                assert_eq!(
+                    bits(got),
+                    bits(want),
+                    "{} vertices, force {f:?}",
+                    set.vertices.len()
+                );
+                // The blocks alone, also for the short lists that one loop searches.
+                if let Some((value, y)) = want {
+                    let (v, i) = best_in_blocks(&set.vertex_blocks, f);
+                    assert_eq!((v.to_bits(), set.vertices[i].0), (value.to_bits(), y));
+                }
+            }
+        }
+    }
 }
