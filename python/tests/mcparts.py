@@ -6,6 +6,7 @@ import sys
 
 import numpy as np
 
+import pivot
 from conftest import ROOT
 
 TABLE1 = ROOT / "scenes" / "montecarlo-table1.toml"
@@ -45,3 +46,12 @@ def run_recipe(code, tmp_path, timeout=300):
                          timeout=timeout)
     assert out.returncode == 0, out.stderr
     return out.stdout
+
+
+def assert_recipe_gives_the_job(heading, runs, tmp_path):
+    """The docs' recipe under `heading`, flown with `runs` runs, prints the single-process job's
+    run count and the mean and p95 of its total fuel (seed 1, as the recipes)."""
+    printed = run_recipe(doc_recipe(heading, runs), tmp_path)
+    w = pivot.load_scene(TABLE1).montecarlo(runs=runs, seed=1)
+    assert printed.split() == [str(w["runs"]), repr(w["fuel_used_total"]["mean"]),
+                               repr(w["fuel_used_total"]["p95"])]

@@ -11,7 +11,7 @@ import pytest
 
 import pivot
 import pivot.distributed
-from mcparts import TABLE1, bits, doc_recipe, run_recipe
+from mcparts import TABLE1, assert_recipe_gives_the_job, bits
 
 distributed = pytest.importorskip(
     "distributed", reason="dask.distributed is not installed (pip install dask distributed)")
@@ -75,8 +75,4 @@ def test_a_worker_killed_in_the_middle_of_a_shard_costs_only_that_shard_flown_ag
 
 
 def test_the_docs_dask_recipe_gives_the_whole_job(tmp_path):
-    runs = 60
-    printed = run_recipe(doc_recipe("### Dask", runs), tmp_path)
-    w = pivot.load_scene(TABLE1).montecarlo(runs=runs, seed=1)
-    assert printed.split() == [str(w["runs"]), repr(w["fuel_used_total"]["mean"]),
-                               repr(w["fuel_used_total"]["p95"])]
+    assert_recipe_gives_the_job("### Dask", 60, tmp_path)

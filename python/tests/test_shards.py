@@ -12,7 +12,7 @@ import pytest
 import pivot
 import pivot.distributed
 from conftest import ROOT
-from mcparts import CAMPAIGN, TABLE1, bits, doc_recipe, run_recipe
+from mcparts import CAMPAIGN, TABLE1, assert_recipe_gives_the_job, bits
 
 RUNS, SEED = 70, 3
 
@@ -241,8 +241,4 @@ def test_an_edited_scene_travels_with_its_edits(table1):
 
 
 def test_the_docs_process_pool_recipe_gives_the_whole_job(tmp_path):
-    runs = 40
-    printed = run_recipe(doc_recipe("### Python: a process pool", runs), tmp_path)
-    w = pivot.load_scene(TABLE1).montecarlo(runs=runs, seed=1)
-    assert printed.split() == [str(w["runs"]), repr(w["fuel_used_total"]["mean"]),
-                               repr(w["fuel_used_total"]["p95"])]
+    assert_recipe_gives_the_job("### Python: a process pool", 40, tmp_path)
