@@ -12,7 +12,7 @@ use super::plan::PlanJob;
 use super::progress::{Progress, Stage};
 use crate::limits::{MC_RUNS, MC_SHARDS};
 use crate::output::CooperativeStop;
-use crate::report::merge::{self, MergeError};
+use crate::report::merge;
 use crate::report::montecarlo::{
     self as mr, CampaignMonteCarlo, CampaignSetup, CompareEntry, ComparedPoint, JobHeader,
     MonteCarloOutcome, MonteCarloResult,
@@ -293,11 +293,8 @@ pub fn merge_shards(files: &[PathBuf]) -> Result<MonteCarloOutcome, JobError> {
     for f in files {
         let text = std::fs::read_to_string(f).map_err(|e| JobError::io(f, "read", e))?;
         let name = f.display().to_string();
-        let value = serde_json::from_str(&text).map_err(|e| MergeError::NotAShard {
-            file: name.clone(),
-            reason: e.to_string(),
-        })?;
-        merger.add(name, &value)?;
+        let shard = merge::parse_any_shard(&name, &text)?;
+        merger.add(name, shard)?;
     }
     merger.finish()
 }
@@ -310,7 +307,8 @@ pub fn merge_parts(
 ) -> Result<MonteCarloOutcome, JobError> {
     let mut merger = Merger::default();
     for (name, value) in parts {
-        merger.add(name, &value)?;
+        let shard = merge::shard_of_json(&name, &value)?;
+        merger.add(name, shard)?;
     }
     merger.finish()
 }
@@ -323,8 +321,8 @@ struct Merger {
 }
 
 impl Merger {
-    fn add(&mut self, name: String, value: &Value) -> Result<(), JobError> {
-        match merge::shard_of_json(&name, value)? {
+    fn add(&mut self, name: String, shard: MonteCarloOutcome) -> Result<(), JobError> {
+        match shard {
             MonteCarloOutcome::Plain(job) => self.plain.push((name.clone(), *job)),
             MonteCarloOutcome::Campaign(job) => self.campaigns.push((name.clone(), *job)),
         }
