@@ -44,7 +44,7 @@ pub struct Face {
 }
 
 /// A spacecraft's thrusters, in its body frame.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, PartialEq)]
 pub struct ThrusterSet {
     thrusters: Vec<Thruster>,
     columns: Vec<[f64; 3]>,
@@ -54,13 +54,23 @@ pub struct ThrusterSet {
     faces: Vec<Face>,
     /// The programme's dual vertices `y` and `h(y) = sum_j U_j max(0, y . d_j - 1)`: the least
     /// summed thrust of a force the set can give is `max_y (y . F - h(y))` (empty: solve the
-    /// programme instead).
-    vertices: Vec<([f64; 3], f64)>,
-    /// The same, [`VERTEX_LANES`] to a block by coordinate, for the search of the best one
-    /// (the last block padded with vertices that never win).
+    /// programme instead),
+    /// [`VERTEX_LANES`] to a block by coordinate, in the order `dual_vertices` makes them (the
+    /// last block padded with vertices that never win).
     vertex_blocks: Vec<VertexBlock>,
     /// The summed largest thrusts (N): the scale of a face's support.
     total: f64,
+}
+
+/// The thrusters alone: the rest is made from them. A Monte Carlo job's fingerprint is made from
+/// the scene's `Debug` text, which so changes with the hardware, not with how a build keeps its
+/// faces and vertices.
+impl std::fmt::Debug for ThrusterSet {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ThrusterSet")
+            .field("thrusters", &self.thrusters)
+            .finish_non_exhaustive()
+    }
 }
 
 impl ThrusterSet {
@@ -78,10 +88,8 @@ impl ThrusterSet {
                 normal,
             })
             .collect();
-        let vertices = dual_vertices(&thrusters);
         ThrusterSet {
-            vertex_blocks: vertex_blocks(&vertices),
-            vertices,
+            vertex_blocks: vertex_blocks(&dual_vertices(&thrusters)),
             ones: vec![1.0; thrusters.len()],
             thrusters,
             columns,
@@ -181,17 +189,20 @@ impl ThrusterSet {
     /// without vertices: a large or flat set). The first of equal values, as a loop over the
     /// vertices in order finds it (`best_in_blocks`).
     fn best_vertex(&self, force: &Vector3<f64>) -> Option<(f64, [f64; 3])> {
-        if self.vertices.is_empty() {
+        if self.vertex_blocks.is_empty() {
             return None;
         }
         let f: [f64; 3] = (*force).into();
-        let (value, index) = match self.vertices.len() {
+        let (value, index) = match self.vertex_blocks.len() {
             // A few vertices (six thrusters have nine): one plain loop beats the dispatch.
-            n if n <= SHORT_VERTEX_LIST => first_best_in_order(&self.vertices, f),
+            n if n <= SHORT_VERTEX_BLOCKS => first_best_in_order(&self.vertex_blocks, f),
             _ => best_in_blocks(&self.vertex_blocks, f),
         };
         // No vertex beat -inf (a force of NaN): the loop's answer, the origin.
-        let y = self.vertices.get(index).map_or([0.0; 3], |v| v.0);
+        let y = match index {
+            usize::MAX => [0.0; 3],
+            i => self.vertex_blocks[i / VERTEX_LANES].y_of(i % VERTEX_LANES),
+        };
         Some((value, y))
     }
 
@@ -288,19 +299,28 @@ impl VertexBlock {
     fn value(&self, l: usize, f: [f64; 3]) -> f64 {
         self.y[0][l] * f[0] + self.y[1][l] * f[1] + self.y[2][l] * f[2] - self.h[l]
     }
+
+    /// Lane `l`'s vertex `y`.
+    fn y_of(&self, l: usize) -> [f64; 3] {
+        [self.y[0][l], self.y[1][l], self.y[2][l]]
+    }
 }
 
-/// Vertex lists up to this long are searched by one plain loop (measured: a swarm of six-thruster
-/// spacecraft, nine vertices each, was 10 % slower through the blocks).
-const SHORT_VERTEX_LIST: usize = 16;
+/// Vertex lists of up to this many blocks (16 vertices) are searched by one plain loop
+/// (measured: a swarm of six-thruster spacecraft, nine vertices each, was 10 % slower through
+/// the dispatched search).
+const SHORT_VERTEX_BLOCKS: usize = 4;
 
-/// The largest `y . f - h` of `vertices` and the index of the first that has it, in order.
-fn first_best_in_order(vertices: &[([f64; 3], f64)], f: [f64; 3]) -> (f64, usize) {
+/// The largest `y . f - h` of the blocks' vertices and the index of the first that has it, one
+/// vertex after another in order.
+fn first_best_in_order(blocks: &[VertexBlock], f: [f64; 3]) -> (f64, usize) {
     let (mut value, mut index) = (f64::NEG_INFINITY, usize::MAX);
-    for (i, (y, h)) in vertices.iter().enumerate() {
-        let v = y[0] * f[0] + y[1] * f[1] + y[2] * f[2] - h;
-        if v > value {
-            (value, index) = (v, i);
+    for (k, block) in blocks.iter().enumerate() {
+        for l in 0..VERTEX_LANES {
+            let v = block.value(l, f);
+            if v > value {
+                (value, index) = (v, k * VERTEX_LANES + l);
+            }
         }
     }
     (value, index)
@@ -454,13 +474,27 @@ mod tests {
     /// The best vertex as one loop over the vertices in order (the blocks' reference).
     fn best_in_order(set: &ThrusterSet, f: [f64; 3]) -> (f64, [f64; 3]) {
         let mut best = (f64::NEG_INFINITY, [0.0; 3]);
-        for (y, h) in &set.vertices {
+        for (y, h) in &dual_vertices(set.thrusters()) {
             let value = y[0] * f[0] + y[1] * f[1] + y[2] * f[2] - h;
             if value > best.0 {
                 best = (value, *y);
             }
         }
         best
+    }
+
+    /// The set shows its thrusters only, so a scene's fingerprint does not follow the faces and
+    /// vertices a build derives from them.
+    #[test]
+    fn a_set_shows_its_thrusters_alone() {
+        let thrusters = vec![Thruster {
+            direction: Unit::new_normalize(Vector3::x()),
+            max_thrust: 1e-2,
+            minimum_impulse_bit: None,
+        }];
+        let set = ThrusterSet::new(thrusters.clone());
+        let want = format!("ThrusterSet {{ thrusters: {thrusters:?}, .. }}");
+        assert_eq!(format!("{set:?}"), want);
     }
 
     /// The blocks find the loop's vertex bit for bit, for sets of 3 to 14 thrusters (vertex
@@ -496,23 +530,24 @@ mod tests {
             sets.push(ThrusterSet::new(thrusters));
         }
         for set in &sets {
+            let vertices = dual_vertices(set.thrusters());
             let mut forces = vec![[0.0; 3], [1e-3, 0.0, 0.0], [0.0, -2e-3, 0.0]];
             forces.extend((0..200).map(|_| [1e-3 * next(), 1e-3 * next(), 1e-3 * next()]));
             for f in forces {
                 let got = set.best_vertex(&Vector3::from(f));
-                let want = (!set.vertices.is_empty()).then(|| best_in_order(set, f));
+                let want = (!vertices.is_empty()).then(|| best_in_order(set, f));
                 let bits =
                     |b: Option<(f64, [f64; 3])>| b.map(|(v, y)| (v.to_bits(), y.map(f64::to_bits)));
                 assert_eq!(
                     bits(got),
                     bits(want),
                     "{} vertices, force {f:?}",
-                    set.vertices.len()
+                    vertices.len()
                 );
                 // The blocks alone, also for the short lists that one loop searches.
                 if let Some((value, y)) = want {
                     let (v, i) = best_in_blocks(&set.vertex_blocks, f);
-                    assert_eq!((v.to_bits(), set.vertices[i].0), (value.to_bits(), y));
+                    assert_eq!((v.to_bits(), vertices[i].0), (value.to_bits(), y));
                 }
             }
         }
