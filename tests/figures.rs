@@ -386,7 +386,9 @@ fn campaign_figure_draws_the_campaigns_fuel_and_lifetimes() {
     let img = render(&fig, (900, 600)).unwrap();
     assert_eq!((img.width, img.height), (900, 600));
 
-    let out = tmp("campaign.png");
+    // A folder of its own: the other tests write their figures beside each other, each through
+    // its own temporary file, at the same time.
+    let out = common::temp_dir("figures-campaign").join("campaign.png");
     check_command(
         &[
             "figure",
