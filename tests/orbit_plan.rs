@@ -98,7 +98,7 @@ fn table1_in(environment: Environment, point: Vector3<f64>, c: f64) -> (Vec<f64>
     let o = orbit_of(&sc, &formation, environment, &rotation);
     let uv = formation.coordinates(&point);
     let fuel = o.constant_mass_fuel(uv, &o.profile_of(c));
-    (fuel, o.pulse_fraction(uv).unwrap())
+    (fuel, o.pulse_fraction(uv, &mut Default::default()).unwrap())
 }
 
 #[test]
@@ -365,7 +365,127 @@ fn body_thrusters_in_a_faint_orbit_burn_what_their_exact_allocation_burns_in_fre
         );
     }
     // And the thrusters' t_f,min: the peak over the profile against the faces' closed form.
-    let c = o.pulse_fraction(uv).unwrap();
+    let c = o.pulse_fraction(uv, &mut Default::default()).unwrap();
     let want = r.profile.pulse_fraction();
     assert!((c - want).abs() < 1e-9 * want, "{c} against {want}");
+}
+
+/// GEO for Table 1 and an e = 0.81 orbit near apogee held inertially (the shipped scenes'),
+/// with a duration each flies.
+fn geo_and_heo() -> [(&'static str, Environment, f64); 2] {
+    let heo = Environment {
+        orbit: Some(Orbit::Elliptic {
+            semi_major_axis: 36_943_000.0,
+            eccentricity: 0.81,
+            true_anomaly: 165f64.to_radians(),
+        }),
+        hold: Hold::Inertial,
+    };
+    [
+        ("GEO", hill(mean_motion_of_radius(GEO)), 60000.0),
+        ("HEO", heo, 30000.0),
+    ]
+}
+
+#[test]
+fn the_fuel_split_at_its_kinks_matches_a_fine_independent_quadrature() {
+    // The axial-radial-transverse norm has a kink wherever a component of the force changes
+    // sign, which the orbit's terms make happen inside a phase; the planner splits there. Here
+    // the same fuel from the planned force alone, by two-point Gauss-Legendre on 100 000 panels
+    // per phase (never at a phase's ends, where the acceleration steps; a kink costs it about
+    // (h / T)^2 = 1e-10).
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    // About the orbit normal, and about a tilted axis (a campaign's retarget): 50 degrees.
+    let tilted = Vector3::new(0.6247, 0.6247, -0.4685).normalize();
+    let q = UnitQuaternion::from_axis_angle(&nalgebra::Unit::new_normalize(tilted), 0.8763);
+    let turns = |duration| {
+        [
+            quarter_turn_z(duration),
+            pivot::sim::model::Rotation::from_quaternion(q.coords.into(), duration).unwrap(),
+        ]
+    };
+    for (name, environment, duration) in geo_and_heo() {
+        for rotation in turns(duration) {
+            let formation = PlanarFormation::new(&sc, &rotation.axis);
+            let o = orbit_of(&sc, &formation, environment, &rotation);
+            let uv = [-40.0, -60.0];
+            let c = o.pulse_fraction(uv, &mut Default::default()).unwrap();
+            let profile = o.profile_of(c);
+            let fuel = o.constant_mass_fuel(uv, &profile);
+            let point = formation.point(uv);
+            let z = rotation.axis.into_inner();
+            for i in 0..4 {
+                let rate = |t: f64| {
+                    let f = o.planned_force(uv, &profile, i, t);
+                    let turn = Rotation3::from_axis_angle(&rotation.axis, profile.angle_at(t));
+                    let d = turn * (sc[i].position - point);
+                    let d = d - z * d.dot(&z);
+                    let (radial, transverse) = (f.dot(&d), f.dot(&z.cross(&d)));
+                    f.dot(&z).abs() + (radial.abs() + transverse.abs()) / d.norm()
+                };
+                let panels = 100_000;
+                let gauss = |a: f64, b: f64| {
+                    let h = (b - a) / panels as f64;
+                    let x = 0.5 * h / 3f64.sqrt();
+                    let sum: f64 = (0..panels)
+                        .map(|k| {
+                            let mid = a + (k as f64 + 0.5) * h;
+                            rate(mid - x) + rate(mid + x)
+                        })
+                        .sum();
+                    0.5 * h * sum
+                };
+                let (tw, tf) = (profile.pulse_width, profile.duration);
+                let want = sc[i].gamma * (gauss(0.0, tw) + gauss(tw, tf - tw) + gauss(tf - tw, tf));
+                let rel = (fuel[i] - want).abs() / want;
+                assert!(
+                    rel < 1e-9,
+                    "{name} SC{}: {:e} against {want:e}",
+                    i + 1,
+                    fuel[i]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn the_pulse_fraction_started_from_a_neighbour_s_is_the_one_found_from_scratch() {
+    // J's minimiser asks at points near each other and starts each pulse fraction from the
+    // last point's (and the least peak over c from the last least): the start must not change
+    // the answer, feasible or not, on either side of the boundary t_f = t_f,min.
+    use pivot::sim::orbit_plan::Near;
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let formation = PlanarFormation::new(&sc, &Vector3::z_axis());
+    for (name, environment, duration) in geo_and_heo() {
+        let rotation = quarter_turn_z(duration);
+        let o = orbit_of(&sc, &formation, environment, &rotation);
+        let (mut flown, mut refused, mut worst) = (0, 0, 0.0_f64);
+        for k in 0..80 {
+            // A spiral of points out to 320 m from the centre of inverse fuel mass.
+            let (r, a) = (4.0 * k as f64, 2.399_963 * k as f64);
+            let uv = [r * a.cos(), r * a.sin()];
+            let mut near = Near::default();
+            for step in [8.0, 1.0, 0.01] {
+                o.pulse_fraction([uv[0] + step, uv[1] - 0.5 * step], &mut near);
+            }
+            let warm = o.pulse_fraction(uv, &mut near);
+            let cold = o.pulse_fraction(uv, &mut Near::default());
+            match (warm, cold) {
+                (Some(w), Some(c)) => {
+                    worst = worst.max((w - c).abs() / c);
+                    flown += 1;
+                }
+                (None, None) => refused += 1,
+                _ => panic!("{name} at {uv:?}: {warm:?} started near, {cold:?} from scratch"),
+            }
+        }
+        // Roots agree to their own tolerance (measured: 6e-14), a double root's c (the least
+        // peak's) to the least's, sqrt(eps) of c.
+        assert!(worst < 1e-7, "{name}: {worst:e}");
+        assert!(
+            flown > 10 && refused > 10,
+            "{name}: {flown} flown, {refused} refused"
+        );
+    }
 }

@@ -3,14 +3,17 @@
 //! the global option (J can have several minima), and for long formations Newton steps that
 //! keep J's cusp exact (`cusp_newton`).
 
+mod brent;
 mod cusp;
 mod global;
 mod golden;
 mod polish;
+mod roots;
 mod simplex;
 #[cfg(test)]
 mod tests;
 
+pub use brent::{brent_min, brent_min_from};
 pub use cusp::{
     CUSP_COARSENING, CUSP_FIRST_RADIUS, CUSP_ITERATIONS, CUSP_MAX_PIECES, Cusp, cusp_newton,
 };
@@ -22,4 +25,5 @@ pub use golden::least_over_half;
 pub use polish::{
     POLISH_COARSENING, POLISH_CONFIRM, POLISH_REACH, POLISH_STEP, nelder_mead_restarted,
 };
+pub use roots::regula_falsi;
 pub use simplex::{Minimum, nelder_mead};

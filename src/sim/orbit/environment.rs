@@ -3,7 +3,7 @@
 
 use nalgebra::{Rotation3, Vector3};
 
-use super::reference::{FrameRates, Orbit};
+use super::reference::{FrameRates, Orbit, Reference};
 use crate::sim::named::{UnknownName, named_choice};
 
 /// What the formation keeps between and around maneuvers.
@@ -114,12 +114,15 @@ impl Environment {
     /// solved once for every spacecraft at that time.
     #[inline]
     pub fn gravity_at(&self, t: f64) -> Option<Gravity> {
-        let rates = self.orbit?.rates_at(t);
-        Some(Gravity {
+        self.gravitation().gravity_at(t)
+    }
+
+    /// The environment ready to give its relative gravity at many times.
+    pub fn gravitation(&self) -> Gravitation {
+        Gravitation {
+            reference: self.orbit.map(|o| o.reference()),
             hold: self.hold,
-            radial: Vector3::new(rates.angle.cos(), rates.angle.sin(), 0.0),
-            rates,
-        })
+        }
     }
 
     /// The turn from the plan frame to the orbit frame at time `t`: the identity for
@@ -135,11 +138,37 @@ impl Environment {
 }
 
 /// The relative gravity at one time, in the plan frame.
+/// An environment with its reference orbit's start solved once ([`Orbit::reference`]): what
+/// the planner asks for at thousands of instants.
+#[derive(Clone, Copy, Debug)]
+pub struct Gravitation {
+    reference: Option<Reference>,
+    hold: Hold,
+}
+
+impl Gravitation {
+    /// The linear relative gravity at time `t` (None in free space), as
+    /// [`Environment::gravity_at`] gives it.
+    #[inline]
+    pub fn gravity_at(&self, t: f64) -> Option<Gravity> {
+        let rates = self.reference?.rates_at(t);
+        let radial = match self.hold {
+            Hold::Inertial => Vector3::new(rates.angle.cos(), rates.angle.sin(), 0.0),
+            Hold::Lvlh => Vector3::zeros(),
+        };
+        Some(Gravity {
+            hold: self.hold,
+            radial,
+            rates,
+        })
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gravity {
     hold: Hold,
     rates: FrameRates,
-    /// The reference's radial direction in inertial axes.
+    /// The reference's radial direction in inertial axes (zero where the hold does not use it).
     radial: Vector3<f64>,
 }
 

@@ -4,5 +4,7 @@
 mod environment;
 mod reference;
 
-pub use environment::{DynamicsKind, Environment, Gravity, Hold};
-pub use reference::{FrameRates, MU_EARTH, Orbit, mean_motion_of_radius, true_anomaly_after};
+pub use environment::{DynamicsKind, Environment, Gravitation, Gravity, Hold};
+pub use reference::{
+    FrameRates, MU_EARTH, Orbit, Reference, mean_motion_of_radius, true_anomaly_after,
+};

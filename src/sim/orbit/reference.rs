@@ -61,76 +61,148 @@ impl Orbit {
         TAU / self.mean_motion()
     }
 
+    /// The frame's rates at time `t` (s), as [`Reference::rates_at`] gives them.
+    pub fn rates_at(&self, t: f64) -> FrameRates {
+        self.reference().rates_at(t)
+    }
+
+    /// The orbit ready to give its frame's rates at many times.
+    pub fn reference(&self) -> Reference {
+        Reference {
+            orbit: *self,
+            kepler: match *self {
+                Orbit::Circular { .. } => None,
+                Orbit::Elliptic {
+                    eccentricity: e,
+                    true_anomaly: f0,
+                    ..
+                } => Some(KeplerFrom::new(e, f0)),
+            },
+            mean_motion: self.mean_motion(),
+        }
+    }
+}
+
+/// An orbit with what its start alone fixes solved once (Kepler's equation at t = 0), for the
+/// planner and the engine, which ask for its rates at thousands of times.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reference {
+    orbit: Orbit,
+    kepler: Option<KeplerFrom>,
+    mean_motion: f64,
+}
+
+impl Reference {
     /// The frame's rates at time `t` (s): for an ellipse, f' = n (1 + e cos f)^2 / (1 - e^2)^1.5,
     /// mu / r^3 = n^2 (1 + e cos f)^3 / (1 - e^2)^3 and f'' = -2 (mu / r^3) e sin f, with f from
     /// Kepler's equation. With e = 0 these are the circular orbit's numbers exactly.
     pub fn rates_at(&self, t: f64) -> FrameRates {
-        match *self {
-            Orbit::Circular { mean_motion: n } => FrameRates {
+        let n = self.mean_motion;
+        match (self.orbit, self.kepler) {
+            (
+                Orbit::Elliptic {
+                    semi_major_axis: a,
+                    eccentricity: e,
+                    true_anomaly: f0,
+                },
+                Some(kepler),
+            ) => {
+                let (f, cos_f, sin_f) = kepler.true_anomaly_after(n * t);
+                let q = 1.0 - e * e;
+                let w = 1.0 + e * cos_f;
+                let tidal = n * n * (w * w * w) / (q * q * q);
+                FrameRates {
+                    angle: f - f0,
+                    rate: n * (w * w) / (q * q.sqrt()),
+                    rate_dot: -2.0 * tidal * e * sin_f,
+                    tidal,
+                    radius: a * q / w,
+                }
+            }
+            _ => FrameRates {
                 angle: n * t,
                 rate: n,
                 rate_dot: 0.0,
                 tidal: n * n,
                 radius: f64::INFINITY,
             },
-            Orbit::Elliptic {
-                semi_major_axis: a,
-                eccentricity: e,
-                true_anomaly: f0,
-            } => {
-                let n = mean_motion_of_radius(a);
-                let f = true_anomaly_after(e, f0, n * t);
-                let q = 1.0 - e * e;
-                let w = 1.0 + e * f.cos();
-                let tidal = n * n * (w * w * w) / (q * q * q);
-                FrameRates {
-                    angle: f - f0,
-                    rate: n * (w * w) / (q * q.sqrt()),
-                    rate_dot: -2.0 * tidal * e * f.sin(),
-                    tidal,
-                    radius: a * q / w,
-                }
-            }
         }
+    }
+}
+
+/// Kepler's equation from one true anomaly on one ellipse, what the start fixes computed once.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct KeplerFrom {
+    e: f64,
+    /// The mean anomaly at the start (rad).
+    m0: f64,
+    /// The whole revolutions of the start (rad).
+    f0_rev: f64,
+    /// sqrt(1 - e^2).
+    sqrt_1me2: f64,
+}
+
+impl KeplerFrom {
+    fn new(e: f64, f0: f64) -> Self {
+        let e0 = (q_sqrt(e) * f0.sin()).atan2(e + f0.cos());
+        KeplerFrom {
+            e,
+            m0: e0 - e * e0.sin(),
+            // f0 itself may lie outside (-pi, pi]: count from its own revolution.
+            f0_rev: TAU * ((f0 - f0.sin().atan2(f0.cos())) / TAU).round(),
+            sqrt_1me2: q_sqrt(e),
+        }
+    }
+
+    /// The true anomaly (rad, continuous in time) a mean-anomaly advance `dm` (rad) on, with
+    /// its cosine and sine (from E's: cos f = (cos E - e) / (1 - e cos E), sin f =
+    /// sqrt(1 - e^2) sin E / (1 - e cos E)).
+    fn true_anomaly_after(&self, dm: f64) -> (f64, f64, f64) {
+        let m = self.m0 + dm;
+        // M = m_red + 2 pi k with m_red in [-pi, pi): E and f agree with M at 0 and +-pi, so
+        // adding the whole revolutions back keeps f continuous.
+        let k = ((m + PI) / TAU).floor();
+        let m_red = m - TAU * k;
+        let (_, sin_e, cos_e) = eccentric_anomaly(self.e, m_red);
+        let (y, x) = (self.sqrt_1me2 * sin_e, cos_e - self.e);
+        let w = 1.0 - self.e * cos_e;
+        (y.atan2(x) + TAU * k + self.f0_rev, x / w, y / w)
     }
 }
 
 /// The true anomaly (rad, continuous in time: it gains 2 pi per revolution) a mean-anomaly
 /// advance `dm` (rad) after true anomaly `f0` on an ellipse of eccentricity `e`.
 pub fn true_anomaly_after(e: f64, f0: f64, dm: f64) -> f64 {
-    let e0 = (q_sqrt(e) * f0.sin()).atan2(e + f0.cos());
-    let m = e0 - e * e0.sin() + dm;
-    // M = m_red + 2 pi k with m_red in [-pi, pi): E and f agree with M at 0 and +-pi, so adding
-    // the whole revolutions back keeps f continuous.
-    let k = ((m + PI) / TAU).floor();
-    let m_red = m - TAU * k;
-    let big_e = eccentric_anomaly(e, m_red);
-    let f = 2.0
-        * ((1.0 + e).sqrt() * (0.5 * big_e).sin()).atan2((1.0 - e).sqrt() * (0.5 * big_e).cos());
-    // f0 itself may lie outside (-pi, pi]: count from its own revolution.
-    let f0_rev = TAU * ((f0 - f0.sin().atan2(f0.cos())) / TAU).round();
-    f + TAU * k + f0_rev
+    KeplerFrom::new(e, f0).true_anomaly_after(dm).0
 }
 
 fn q_sqrt(e: f64) -> f64 {
     (1.0 - e * e).sqrt()
 }
 
-/// E with E - e sin E = m, m in [-pi, pi) (Newton from E = m + e sin m, kept in [-pi, pi]).
-fn eccentric_anomaly(e: f64, m: f64) -> f64 {
+/// E with E - e sin E = m, m in [-pi, pi) (Newton from E = m + e sin m, kept in [-pi, pi]),
+/// and its sine and cosine.
+fn eccentric_anomaly(e: f64, m: f64) -> (f64, f64, f64) {
     let mut big_e = if e > 0.8 {
         PI.copysign(m)
     } else {
         m + e * m.sin()
     };
+    let (mut sin, mut cos) = big_e.sin_cos();
     for _ in 0..KEPLER_STEPS {
-        let step = (big_e - e * big_e.sin() - m) / (1.0 - e * big_e.cos());
-        big_e = (big_e - step).clamp(-PI, PI);
+        let step = (big_e - e * sin - m) / (1.0 - e * cos);
+        let next = (big_e - step).clamp(-PI, PI);
+        let moved = next - big_e;
+        big_e = next;
         if step.abs() <= 1e-15 * (1.0 + big_e.abs()) {
+            // A last step below E's round-off: its sine and cosine to first order (the
+            // second order is below 1e-30).
+            (sin, cos) = (sin + moved * cos, cos - moved * sin);
             break;
         }
+        (sin, cos) = big_e.sin_cos();
     }
-    big_e
+    (big_e, sin, cos)
 }
 
 #[cfg(test)]

@@ -41,8 +41,9 @@ impl OrbitRotation<'_> {
     fn holding_push(&self, held: &Held, i: usize, t: f64) -> Push {
         let r = held.positions[i];
         let natural = self
-            .environment
-            .natural_acceleration(t, &r, &Vector3::zeros());
+            .gravitation
+            .gravity_at(t)
+            .map_or_else(Vector3::zeros, |g| g.acceleration(&r, &Vector3::zeros()));
         Push {
             force: -self.spacecraft[i].mass * natural,
             offset: r - held.point,

@@ -13,4 +13,4 @@ mod timing;
 pub use holding::{DAY, Held, HoldingShortfall};
 pub use planner::{dwell_fuel, in_orbit, least_tf_min_in_orbit, optimise_in_orbit, orbit_rotation};
 pub use rotation::OrbitRotation;
-pub use timing::{OrbitTiming, TimingError};
+pub use timing::{Near, OrbitTiming, TimingError};

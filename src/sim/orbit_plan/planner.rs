@@ -12,10 +12,11 @@ use crate::sim::planned::{InOrbit, PlanError, RotationPlan, RotationStart};
 
 use super::holding::{DAY, Held};
 use super::rotation::OrbitRotation;
-use super::timing::TimingError;
+use super::timing::{Near, TimingError};
 
-/// J is minimised to this part of the formation's size.
-const POINT_TOLERANCE: f64 = 1e-10;
+/// J is minimised to this part of the formation's size (5 um for Table 1: J's own resolution
+/// in orbit, its round-off and the quadrature's, is coarser).
+const POINT_TOLERANCE: f64 = 1e-8;
 
 /// The first simplex's size, as a part of the formation's size.
 const FIRST_STEP: f64 = 0.1;
@@ -31,7 +32,10 @@ pub fn optimise_in_orbit(
     cost: Cost,
     mu: f64,
 ) -> Minimum {
-    let mut f = |uv: [f64; 2]| orbit.cost(uv, cost, mu);
+    // Each evaluation starts its pulse fraction from the last one found (the simplex's points
+    // are near each other).
+    let mut near = Near::default();
+    let mut f = |uv: [f64; 2]| orbit.cost(uv, cost, mu, &mut near);
     let mut best: Option<Minimum> = None;
     let mut evaluations = 0;
     for &start in starts {
@@ -41,9 +45,10 @@ pub fn optimise_in_orbit(
             best = Some(m);
         }
     }
+    let best = best.expect("at least one start");
     Minimum {
         evaluations,
-        ..best.expect("at least one start")
+        ..best
     }
 }
 
@@ -75,7 +80,7 @@ pub fn in_orbit(
     };
     // The free-space point flown in orbit, at constant mass: its fuel and J from one flight.
     let free_flight = free_uv.and_then(|free| {
-        let c = orbit.pulse_fraction(free)?;
+        let c = orbit.pulse_fraction(free, &mut Near::default())?;
         Some(orbit.constant_mass_fuel(free, &orbit.profile_of(c)))
     });
     InOrbit {

@@ -41,42 +41,91 @@ const GAUSS: [f64; 4] = [
 /// Subintervals at most per integral (a kink costs a few; a smooth integrand needs one).
 const MAX_INTERVALS: usize = 200;
 
-/// The 15-point Kronrod estimate over [a, b] and its difference from the 7-point Gauss one.
-fn kronrod<F: FnMut(f64) -> f64>(f: &mut F, a: f64, b: f64) -> (f64, f64) {
-    let (mid, half) = (0.5 * (a + b), 0.5 * (b - a));
-    let centre = f(mid);
-    let (mut k, mut g) = (KRONROD[7] * centre, GAUSS[3] * centre);
-    for (j, &x) in NODES[..7].iter().enumerate() {
-        let sum = f(mid - half * x) + f(mid + half * x);
-        k += KRONROD[j] * sum;
-        if j % 2 == 1 {
-            g += GAUSS[j / 2] * sum;
-        }
-    }
-    (k * half, (k - g).abs() * half)
+/// One subinterval: its ends, and per component the Kronrod estimate and its error.
+struct Part {
+    lo: f64,
+    hi: f64,
+    values: Vec<f64>,
+    errors: Vec<f64>,
 }
 
-/// The integral of `f` over [a, b], to `rel` of its absolute integral (bisecting the interval
-/// of largest error estimate until the summed estimate is below the tolerance).
-pub fn integrate<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64, rel: f64) -> f64 {
-    if b <= a {
-        return 0.0;
+/// The 15-point Kronrod estimates over [lo, hi] of the `n` components `f` writes, and their
+/// differences from the 7-point Gauss ones.
+fn kronrod<F: FnMut(f64, &mut [f64])>(f: &mut F, n: usize, lo: f64, hi: f64) -> Part {
+    let (mid, half) = (0.5 * (lo + hi), 0.5 * (hi - lo));
+    let mut at = vec![0.0; 2 * n];
+    let (left, right) = at.split_at_mut(n);
+    f(mid, left);
+    let mut k: Vec<f64> = left.iter().map(|v| KRONROD[7] * v).collect();
+    let mut g: Vec<f64> = left.iter().map(|v| GAUSS[3] * v).collect();
+    for (j, &x) in NODES[..7].iter().enumerate() {
+        f(mid - half * x, left);
+        f(mid + half * x, right);
+        for c in 0..n {
+            let sum = left[c] + right[c];
+            k[c] += KRONROD[j] * sum;
+            if j % 2 == 1 {
+                g[c] += GAUSS[j / 2] * sum;
+            }
+        }
     }
-    let (value, error) = kronrod(&mut f, a, b);
-    let mut parts = vec![(a, b, value, error)];
-    let (mut total, mut error) = (value, error);
-    while error > rel * total.abs() && parts.len() < MAX_INTERVALS {
+    let errors = k
+        .iter()
+        .zip(&g)
+        .map(|(k, g)| (k - g).abs() * half)
+        .collect();
+    let values = k.iter().map(|k| k * half).collect();
+    Part {
+        lo,
+        hi,
+        values,
+        errors,
+    }
+}
+
+/// The integral of `f` over [a, b], to `rel` of its absolute integral.
+pub fn integrate<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64, rel: f64) -> f64 {
+    integrate_each(|t, out| out[0] = f(t), 1, a, b, rel)[0]
+}
+
+/// The integrals over [a, b] of the `n` components that `f(t, out)` writes into `out`, each to
+/// `rel` of its absolute integral: the components share every node (what they have in common
+/// at an instant is computed once), and the interval whose worst component is furthest from
+/// its tolerance is bisected until every summed estimate is within it.
+pub fn integrate_each<F: FnMut(f64, &mut [f64])>(
+    mut f: F,
+    n: usize,
+    a: f64,
+    b: f64,
+    rel: f64,
+) -> Vec<f64> {
+    if b <= a {
+        return vec![0.0; n];
+    }
+    let first = kronrod(&mut f, n, a, b);
+    let (mut total, mut error) = (first.values.clone(), first.errors.clone());
+    let mut parts = vec![first];
+    let unsettled = |total: &[f64], error: &[f64]| (0..n).any(|c| error[c] > rel * total[c].abs());
+    while unsettled(&total, &error) && parts.len() < MAX_INTERVALS {
+        // Each part's worst error against its component's total (the tolerance's scale).
+        let badness = |p: &Part| {
+            (0..n)
+                .map(|c| p.errors[c] / total[c].abs().max(f64::MIN_POSITIVE))
+                .fold(0.0, f64::max)
+        };
         let worst = (0..parts.len())
-            .max_by(|&i, &j| parts[i].3.total_cmp(&parts[j].3))
+            .max_by(|&i, &j| badness(&parts[i]).total_cmp(&badness(&parts[j])))
             .expect("at least one part");
-        let (lo, hi, v, e) = parts.swap_remove(worst);
-        let mid = 0.5 * (lo + hi);
-        let left = kronrod(&mut f, lo, mid);
-        let right = kronrod(&mut f, mid, hi);
-        total += left.0 + right.0 - v;
-        error += left.1 + right.1 - e;
-        parts.push((lo, mid, left.0, left.1));
-        parts.push((mid, hi, right.0, right.1));
+        let old = parts.swap_remove(worst);
+        let mid = 0.5 * (old.lo + old.hi);
+        let left = kronrod(&mut f, n, old.lo, mid);
+        let right = kronrod(&mut f, n, mid, old.hi);
+        for c in 0..n {
+            total[c] += left.values[c] + right.values[c] - old.values[c];
+            error[c] += left.errors[c] + right.errors[c] - old.errors[c];
+        }
+        parts.push(left);
+        parts.push(right);
     }
     total
 }
@@ -108,5 +157,31 @@ mod tests {
         assert!((v - 5.0 / 18.0).abs() < 1e-12, "{v}");
         let v = integrate(|x: f64| x.sin(), 0.0, std::f64::consts::PI, 1e-12);
         assert!((v - 2.0).abs() < 1e-12, "{v}");
+    }
+
+    #[test]
+    fn components_share_their_nodes_and_each_meets_its_own_tolerance() {
+        // A smooth component, a kinked one a million times smaller and a zero one: each to its
+        // own relative tolerance, the kink's refinement not spoiling the smooth one.
+        let v = integrate_each(
+            |t, out| {
+                out[0] = t.exp();
+                out[1] = 1e-6 * (t - 1.0 / 3.0).abs();
+                out[2] = 0.0;
+            },
+            3,
+            0.0,
+            1.0,
+            1e-12,
+        );
+        assert!((v[0] - (1f64.exp() - 1.0)).abs() < 1e-14, "{}", v[0]);
+        assert!((v[1] - 1e-6 * 5.0 / 18.0).abs() < 1e-18, "{}", v[1]);
+        assert_eq!(v[2], 0.0);
+        // One component gives what the scalar form gives, bit for bit.
+        let one = integrate_each(|t, out| out[0] = (t - 0.3).abs().sqrt(), 1, 0.0, 1.0, 1e-10);
+        assert_eq!(
+            one[0],
+            integrate(|t| (t - 0.3).abs().sqrt(), 0.0, 1.0, 1e-10)
+        );
     }
 }

@@ -6,7 +6,8 @@ use nalgebra::{Rotation3, UnitQuaternion, Vector3};
 use crate::sim::cost::PlanarFormation;
 use crate::sim::engine::{FuelNorm, thrust_norm};
 use crate::sim::model::{Rotation, Spacecraft};
-use crate::sim::orbit::{Environment, Gravity};
+use crate::sim::optimise::regula_falsi;
+use crate::sim::orbit::{Environment, Gravitation, Gravity};
 use crate::sim::profile::Profile;
 use crate::sim::thruster_set::ThrusterSet;
 
@@ -15,6 +16,13 @@ use super::quadrature;
 /// Relative tolerance of each spacecraft's fuel integral (the plan's numbers to 1e-9 and J's
 /// minimum to far better than the optimiser's own tolerance).
 const FUEL_TOLERANCE: f64 = 1e-11;
+
+/// Samples per phase in the search for the kinks of the fuel rate.
+const KINK_SAMPLES: usize = 16;
+
+/// A kink is located to this part of its phase: an error e in its place changes the piece's
+/// integral by about e^2 of it, far below the quadrature's tolerance.
+const KINK_TOLERANCE: f64 = 1e-7;
 
 /// What a spacecraft can push with: a ball of radius `max_thrust`, or its thrusters.
 #[derive(Clone, Copy, Debug)]
@@ -55,6 +63,12 @@ pub(super) struct Instant {
     pub(super) gravity: Option<Gravity>,
 }
 
+/// One of [`OrbitRotation::components`] of one spacecraft's force.
+struct Part<'r, 'a> {
+    arm: &'r Arm<'a>,
+    component: usize,
+}
+
 /// One phase of the profile: [start, end] at angular acceleration `alpha`.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Phase {
@@ -93,7 +107,8 @@ pub(super) fn phases(profile: &Profile) -> [Phase; 3] {
 pub struct OrbitRotation<'a> {
     pub(super) spacecraft: &'a [Spacecraft],
     pub(super) formation: &'a PlanarFormation,
-    pub(super) environment: Environment,
+    /// The environment's gravity, its reference orbit's start solved once.
+    pub(super) gravitation: Gravitation,
     /// Body frame to plan frame at the rotation's start.
     pub(super) attitude: UnitQuaternion<f64>,
     pub(super) angle: f64,
@@ -118,7 +133,7 @@ impl<'a> OrbitRotation<'a> {
         (!environment.is_free()).then_some(OrbitRotation {
             spacecraft,
             formation,
-            environment,
+            gravitation: environment.gravitation(),
             attitude,
             angle: rotation.angle,
             duration: rotation.duration,
@@ -164,7 +179,7 @@ impl<'a> OrbitRotation<'a> {
             turn: Rotation3::from_axis_angle(&self.formation.axis, profile.angle_at(t)),
             omega: profile.rate_at(t),
             alpha,
-            gravity: self.environment.gravity_at(self.start_time + t),
+            gravity: self.gravitation.gravity_at(self.start_time + t),
         }
     }
 
@@ -220,9 +235,11 @@ impl<'a> OrbitRotation<'a> {
     /// Each spacecraft's fuel at constant mass (kg) for `profile` at `uv`: gamma times the
     /// integral of its thrust over the rotation.
     pub fn constant_mass_fuel(&self, uv: [f64; 2], profile: &Profile) -> Vec<f64> {
-        self.arms(uv)
-            .iter()
-            .map(|arm| arm.gamma * self.impulse(arm, profile))
+        let arms = self.arms(uv);
+        let impulses = self.impulses(&arms, profile);
+        arms.iter()
+            .zip(impulses)
+            .map(|(arm, u)| arm.gamma * u)
             .collect()
     }
 
@@ -234,18 +251,105 @@ impl<'a> OrbitRotation<'a> {
         self.push(&arm, &self.instant(profile, alpha, t)).force
     }
 
-    /// The integral of one spacecraft's thrust over `profile` (N s), phase by phase.
-    pub(super) fn impulse(&self, arm: &Arm, profile: &Profile) -> f64 {
-        phases(profile)
-            .iter()
-            .map(|ph| {
-                quadrature::integrate(
-                    |t| self.thrust_of(arm, &self.push(arm, &self.instant(profile, ph.alpha, t))),
-                    ph.start,
-                    ph.end,
+    /// The integral of each spacecraft's thrust over `profile` (N s), phase by phase and
+    /// between the kinks of the fuel rate (smooth pieces: a few Kronrod rules each), every
+    /// spacecraft at the same instants (the turn and the reference orbit solved once for all).
+    pub(super) fn impulses(&self, arms: &[Arm], profile: &Profile) -> Vec<f64> {
+        let mut total = vec![0.0; arms.len()];
+        for ph in phases(profile) {
+            if ph.end <= ph.start {
+                continue;
+            }
+            let thrusts = |t: f64, out: &mut [f64]| {
+                let instant = self.instant(profile, ph.alpha, t);
+                for (o, arm) in out.iter_mut().zip(arms) {
+                    *o = self.thrust_of(arm, &self.push(arm, &instant));
+                }
+            };
+            let mut ends = vec![ph.start];
+            ends.extend(self.kinks(arms, profile, &ph));
+            ends.push(ph.end);
+            for piece in ends.windows(2) {
+                let part = quadrature::integrate_each(
+                    thrusts,
+                    arms.len(),
+                    piece[0],
+                    piece[1],
                     FUEL_TOLERANCE,
-                )
-            })
-            .sum()
+                );
+                for (t, p) in total.iter_mut().zip(part) {
+                    *t += p;
+                }
+            }
+        }
+        total
+    }
+
+    /// The signed parts of a force whose magnitudes the axial-radial-transverse norm adds up:
+    /// along the axis, the offset and the axis cross the offset (the last two times |d|).
+    fn components(&self, push: &Push) -> [f64; 3] {
+        let z = self.formation.axis.into_inner();
+        let d = push.offset;
+        [
+            push.force.dot(&z),
+            push.force.dot(&d),
+            push.force.dot(&z.cross(&d)),
+        ]
+    }
+
+    /// The instants inside `ph` where some spacecraft's force component changes sign between
+    /// [`KINK_SAMPLES`] samples, sorted: the kinks of its fuel rate, which Gauss-Kronrod would
+    /// bisect down to round-off. (A pair of changes between two samples is left to it.) Only
+    /// the axial-radial-transverse norm of a spacecraft without thrusters has them in this form.
+    fn kinks(&self, arms: &[Arm], profile: &Profile, ph: &Phase) -> Vec<f64> {
+        if self.norm != FuelNorm::AxialRadialTransverse {
+            return Vec::new();
+        }
+        let step = (ph.end - ph.start) / (KINK_SAMPLES - 1) as f64;
+        let at = |k: usize| ph.start + k as f64 * step;
+        let instants: [Instant; KINK_SAMPLES] =
+            std::array::from_fn(|k| self.instant(profile, ph.alpha, at(k)));
+        let mut kinks = Vec::new();
+        for arm in arms
+            .iter()
+            .filter(|a| matches!(a.capacity, Capacity::Ball { .. }))
+        {
+            let parts: [[f64; 3]; KINK_SAMPLES] =
+                std::array::from_fn(|k| self.components(&self.push(arm, &instants[k])));
+            for (k, pair) in parts.windows(2).enumerate() {
+                for (j, (&a, &b)) in pair[0].iter().zip(&pair[1]).enumerate() {
+                    if a * b < 0.0 {
+                        let part = Part { arm, component: j };
+                        kinks.push(self.kink(&part, profile, ph, (at(k), a), (at(k + 1), b)));
+                    }
+                }
+            }
+        }
+        kinks.sort_by(f64::total_cmp);
+        kinks
+    }
+
+    /// Where between `lo` and `hi` (time, value: of opposite signs) component `part` of the
+    /// force changes sign.
+    fn kink(
+        &self,
+        part: &Part,
+        profile: &Profile,
+        ph: &Phase,
+        lo: (f64, f64),
+        hi: (f64, f64),
+    ) -> f64 {
+        let sign = lo.1.signum();
+        let g = |t: f64| {
+            let instant = self.instant(profile, ph.alpha, t);
+            sign * self.components(&self.push(part.arm, &instant))[part.component]
+        };
+        let tolerance = KINK_TOLERANCE * (ph.end - ph.start);
+        regula_falsi(
+            &g,
+            (lo.0, sign * lo.1),
+            (hi.0, sign * hi.1),
+            (tolerance, 0.0),
+        )
     }
 }

@@ -3,14 +3,18 @@
 
 use crate::sim::cost::cost_of_burn;
 use crate::sim::model::Cost;
-use crate::sim::optimise::least_over_half;
+use crate::sim::optimise::{brent_min_from, regula_falsi};
 use crate::sim::profile::{Profile, RootCase};
 
-use super::rotation::{Arm, OrbitRotation, phases};
+use super::rotation::{Arm, OrbitRotation, Phase, phases};
 
 /// Samples per phase in the search for the largest capability used (the peak is then refined
 /// between the samples around the largest).
 const PEAK_SAMPLES: usize = 10;
+
+/// A sampled peak whose parabola stays below this part of the largest sample is not refined:
+/// refining moves a smooth peak by far less, and a kinked one (thrusters) by a few percent.
+const PRUNED_BELOW: f64 = 0.75;
 
 /// Parabolic steps refining a peak at most (each evaluates one vertex; a smooth peak's value
 /// settles to round-off in three or four).
@@ -20,15 +24,43 @@ const PEAK_STEPS: usize = 6;
 /// terms at 1e-14 of the holding's, so what is still infeasible there is never feasible.
 const MAX_DOUBLINGS: usize = 24;
 
-/// Golden-section steps for the least peak over the pulse fraction: the bracket shrinks to
-/// 0.618^40 (4e-9) of 1/2, where the peak is flat to round-off.
-const GOLDEN_STEPS: usize = 40;
+/// The least peak over the pulse fraction is found to this c (absolute; Brent's method adds
+/// sqrt(eps) relative, where a smooth least is flat to round-off).
+const LEAST_TOLERANCE: f64 = 1e-10;
 
-/// Steps of the bracketed root searches (Illinois), at most.
-const ROOT_STEPS: usize = 100;
+/// Evaluations of the peak for its least over c at most (a smooth least takes about ten).
+const LEAST_EVALUATIONS: usize = 100;
+
+/// Where the search over the whole of (0, 1/2] starts, as a part of 1/2 (the golden section's).
+const GOLDEN_START: f64 = 0.381_966_011_250_105_1;
+
+/// The bracket about a nearby point's least, in ln c each way.
+const NEAR_BRACKET: f64 = 0.01;
+
+/// A c where the peak is within this of 1 (a few ulps), on the feasible side, is the root:
+/// round-off decides the rest.
+const ROOT_SETTLED: f64 = 4.0 * f64::EPSILON;
 
 /// Relative width at which a root's bracket is closed.
 const ROOT_TOLERANCE: f64 = 1e-13;
+
+/// The first step in ln c from a nearby point's pulse fraction: the simplex's late points
+/// move c by less than this.
+const NEAR_STEP: f64 = 1e-4;
+
+/// Each step of a bracketing search in ln c is this many times the last.
+const STEP_GROWTH: f64 = 4.0;
+
+/// The first step down in ln c from c = 1/2 (to 0.35).
+const FROM_HALF: f64 = 0.35;
+
+/// The first step down in ln c from the least peak's c (the root is near it where the least
+/// is near 1).
+const FROM_LEAST: f64 = 1e-2;
+
+/// Steps up from a nearby point's pulse fraction at most (to 5 [`NEAR_STEP`]): a c further up
+/// is searched from the least peak over c, which also tells whether any c flies.
+const NEAR_STEPS_UP: usize = 2;
 
 /// Relative tolerance within which t_f = t_f,min is the double root (case 2).
 const DOUBLE_ROOT_TOLERANCE: f64 = 1e-9;
@@ -56,40 +88,103 @@ pub enum TimingError {
     Never { spacecraft: usize },
 }
 
-/// The least c in (lo, hi] with `h(c) <= 0`, h(lo) > 0 >= h(hi): Illinois steps on ln c, kept
-/// on the feasible side.
-fn root_in(h: &dyn Fn(f64) -> f64, lo: f64, hi: f64) -> f64 {
-    let (mut a, mut b) = (lo.ln(), hi.ln());
-    let (mut fa, mut fb) = (h(lo), h(hi));
-    let mut side = 0;
-    for _ in 0..ROOT_STEPS {
-        if (b - a).abs() <= ROOT_TOLERANCE {
-            break;
-        }
-        let x = (b - fb * (b - a) / (fb - fa)).clamp(a.min(b), a.max(b));
-        // A step that lands on an end (a flat or huge h) bisects instead.
-        let x = if x == a || x == b { 0.5 * (a + b) } else { x };
-        let fx = h(x.exp());
-        if fx > 0.0 {
-            (a, fa) = (x, fx);
-            if side == -1 {
-                fb *= 0.5;
-            }
-            side = -1;
-        } else {
-            (b, fb) = (x, fx);
-            if side == 1 {
-                fa *= 0.5;
-            }
-            side = 1;
-        }
-    }
-    b.exp()
+/// What the pulse fraction found at a nearby point, to start from at the next: J's
+/// minimiser asks at points near each other.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Near {
+    /// The pulse fraction.
+    pub c: Option<f64>,
+    /// Where the peak was least over c (searched only where c = 1/2 does not fly).
+    pub least: Option<f64>,
 }
 
-/// The least of `f` over (0, 1/2]: (c, f(c)).
-fn least_over_c(f: &dyn Fn(f64) -> f64) -> (f64, f64) {
-    least_over_half(f, GOLDEN_STEPS)
+/// The least c in (lo, hi] with `h(c) <= 0`, given h(lo) > 0 >= h(hi): Illinois steps on
+/// ln c, kept on the feasible side.
+fn root_in(h: &dyn Fn(f64) -> f64, lo: (f64, f64), hi: (f64, f64)) -> f64 {
+    let g = |x: f64| h(x.exp());
+    let settled = ROOT_SETTLED;
+    regula_falsi(
+        &g,
+        (lo.0.ln(), lo.1),
+        (hi.0.ln(), hi.1),
+        (ROOT_TOLERANCE, settled),
+    )
+    .exp()
+}
+
+/// The least c with `h(c) <= 0`, bracketed from `c0`, a nearby point's pulse fraction: down
+/// from it where it flies with margin ([`root_down`]), else at most [`NEAR_STEPS_UP`] steps up.
+/// The feasible c being one interval, the root found is the least; None where the steps
+/// up reach no c that flies with margin (c0 above the interval, none, a double root, or a c
+/// further up: the whole search decides).
+fn root_near(h: &dyn Fn(f64) -> f64, c0: f64) -> Option<f64> {
+    let h0 = h(c0);
+    if h0 <= 0.0 {
+        return (h0 < -DOUBLE_ROOT_TOLERANCE).then(|| root_down(h, (c0, h0), NEAR_STEP));
+    }
+    let (mut from, mut step) = ((c0, h0), NEAR_STEP);
+    for _ in 0..NEAR_STEPS_UP {
+        let c = c0 * step.exp();
+        if c > 0.5 {
+            return None;
+        }
+        let hc = h(c);
+        if hc <= 0.0 {
+            return (hc < -DOUBLE_ROOT_TOLERANCE).then(|| root_in(h, from, (c, hc)));
+        }
+        (from, step) = ((c, hc), STEP_GROWTH * step);
+    }
+    None
+}
+
+/// The least c with `h(c) <= 0` below `hi` = (c, h(c)) with h(c) <= 0: steps down in ln c
+/// from `first`, each [`STEP_GROWTH`] times the last, until h(c) > 0 (h grows without bound
+/// as c -> 0), then the root between.
+fn root_down(h: &dyn Fn(f64) -> f64, hi: (f64, f64), first: f64) -> f64 {
+    let (mut from, mut step) = (hi, first);
+    loop {
+        let c = hi.0 * (-step).exp();
+        let hc = h(c);
+        if hc > 0.0 {
+            return root_in(h, (c, hc), from);
+        }
+        if c < 1e-12 {
+            return c;
+        }
+        (from, step) = ((c, hc), STEP_GROWTH * step);
+    }
+}
+
+/// The least of `f` over (0, 1/2] with `half` = f(1/2): (c, f(c)), 1/2 itself if no lower
+/// value is found. Brent's method inside [`NEAR_BRACKET`] of `near`, a nearby point's least,
+/// where the least lies inside that bracket, else over the whole of (0, 1/2).
+fn least_over_c(f: &dyn Fn(f64) -> f64, half: f64, near: Option<f64>) -> (f64, f64) {
+    let whole = |start: [(f64, f64); 3]| {
+        brent_min_from(f, (0.0, 0.5), start, LEAST_TOLERANCE, LEAST_EVALUATIONS)
+    };
+    let least = match near {
+        Some(c0) => {
+            let at = |c: f64| (c, f(c));
+            let (lo, mid, hi) = (
+                at(c0 * (-NEAR_BRACKET).exp()),
+                at(c0),
+                at((c0 * NEAR_BRACKET.exp()).min(0.5)),
+            );
+            let mut three = [mid, lo, hi];
+            three.sort_by(|p, q| p.1.total_cmp(&q.1));
+            if three[0] == mid {
+                let bracket = (lo.0, hi.0);
+                brent_min_from(f, bracket, three, LEAST_TOLERANCE, LEAST_EVALUATIONS)
+            } else {
+                whole(three)
+            }
+        }
+        None => {
+            let c = 0.5 * GOLDEN_START;
+            whole([(c, f(c)); 3])
+        }
+    };
+    if half <= least.1 { (0.5, half) } else { least }
 }
 
 /// The largest of `f` near an interior peak bracketed by `around` (three instants, the middle
@@ -120,48 +215,85 @@ fn largest_near(f: &dyn Fn(f64) -> f64, mut around: [(f64, f64); 3]) -> f64 {
     top
 }
 
+/// One spacecraft's samples over one phase: the largest, and where it is inside the phase its
+/// neighbours with the peak of the parabola through the three.
+struct Sampled {
+    phase: Phase,
+    spacecraft: usize,
+    top: f64,
+    around: Option<[(f64, f64); 3]>,
+    estimate: f64,
+}
+
+impl Sampled {
+    fn of(phase: Phase, step: f64, spacecraft: usize, samples: [f64; PEAK_SAMPLES]) -> Self {
+        let k = (0..PEAK_SAMPLES)
+            .max_by(|&a, &b| samples[a].total_cmp(&samples[b]))
+            .expect("samples");
+        let at = |k: usize| phase.start + k as f64 * step;
+        let around =
+            (k > 0 && k + 1 < PEAK_SAMPLES).then(|| [k - 1, k, k + 1].map(|j| (at(j), samples[j])));
+        // The vertex of the parabola through equally spaced neighbours (f0, f1, f2).
+        let estimate = around.map_or(samples[k], |[(_, f0), (_, f1), (_, f2)]| {
+            let curvature = f0 - 2.0 * f1 + f2;
+            if curvature < 0.0 {
+                f1 - (f2 - f0) * (f2 - f0) / (8.0 * curvature)
+            } else {
+                f1
+            }
+        });
+        Sampled {
+            phase,
+            spacecraft,
+            top: samples[k],
+            around,
+            estimate,
+        }
+    }
+}
+
 impl OrbitRotation<'_> {
     /// The largest fraction of its capability any spacecraft uses over `profile`, and which.
     ///
     /// Each phase is sampled at [`PEAK_SAMPLES`] instants shared by every spacecraft (the turn
     /// and the reference orbit solved once per instant); a spacecraft's largest sample inside a
-    /// phase is refined by successive parabolas through it and its neighbours.
+    /// phase is refined by successive parabolas through it and its neighbours, unless the
+    /// parabola through them peaks below [`PRUNED_BELOW`] of the largest sample: it cannot win.
     fn peak(&self, arms: &[Arm], profile: &Profile) -> (f64, usize) {
-        let mut best = (0.0_f64, 0);
+        let mut sampled = Vec::with_capacity(3 * arms.len());
         for ph in phases(profile) {
             if ph.end <= ph.start {
                 continue;
             }
             let step = (ph.end - ph.start) / (PEAK_SAMPLES - 1) as f64;
-            let at = |k: usize| ph.start + k as f64 * step;
-            let instants: [_; PEAK_SAMPLES] =
-                std::array::from_fn(|k| self.instant(profile, ph.alpha, at(k)));
+            let instants: [_; PEAK_SAMPLES] = std::array::from_fn(|k| {
+                self.instant(profile, ph.alpha, ph.start + k as f64 * step)
+            });
             for (i, arm) in arms.iter().enumerate() {
                 let samples: [f64; PEAK_SAMPLES] = std::array::from_fn(|k| {
                     self.capability_used(arm, &self.push(arm, &instants[k]))
                 });
-                let k = (0..PEAK_SAMPLES)
-                    .max_by(|&a, &b| samples[a].total_cmp(&samples[b]))
-                    .expect("samples");
-                let top = if k > 0 && k + 1 < PEAK_SAMPLES {
+                sampled.push(Sampled::of(ph, step, i, samples));
+            }
+        }
+        let largest = sampled.iter().map(|s| s.top).fold(0.0, f64::max);
+        let mut best = (0.0_f64, 0);
+        for s in &sampled {
+            let top = match s.around {
+                Some(around) if s.estimate >= PRUNED_BELOW * largest || s.estimate.is_nan() => {
+                    let arm = &arms[s.spacecraft];
                     let used = |t: f64| {
                         self.capability_used(
                             arm,
-                            &self.push(arm, &self.instant(profile, ph.alpha, t)),
+                            &self.push(arm, &self.instant(profile, s.phase.alpha, t)),
                         )
                     };
-                    let around = [
-                        (at(k - 1), samples[k - 1]),
-                        (at(k), samples[k]),
-                        (at(k + 1), samples[k + 1]),
-                    ];
                     largest_near(&used, around)
-                } else {
-                    samples[k]
-                };
-                if top > best.0 || top.is_nan() {
-                    best = (top, i);
                 }
+                _ => s.top,
+            };
+            if top > best.0 || top.is_nan() {
+                best = (top, s.spacecraft);
             }
         }
         best
@@ -174,41 +306,44 @@ impl OrbitRotation<'_> {
 
     /// The pulse fraction at `uv`, as [`OrbitRotation::timing`] gives it, without t_f,min and
     /// t_f,4 (what J needs); None where no pulse fraction flies the rotation in its duration.
-    pub fn pulse_fraction(&self, uv: [f64; 2]) -> Option<f64> {
+    /// `near` holds what a nearby point found, and gets what this one finds: the least
+    /// feasible c is then bracketed from the nearby one in a few peaks (see [`root_near`]),
+    /// and the least peak over c searched about the nearby least.
+    pub fn pulse_fraction(&self, uv: [f64; 2], near: &mut Near) -> Option<f64> {
         let arms = self.arms(uv);
         let tf = self.duration;
         let h = |c: f64| self.peak_at(&arms, c, tf) - 1.0;
-        if h(0.5) <= 0.0 {
-            return Some(self.root_below(&h, 0.5));
+        if let Some(c) = near.c.and_then(|c0| root_near(&h, c0)) {
+            near.c = Some(c);
+            return Some(c);
         }
-        let (c_min, least) = least_over_c(&|c| self.peak_at(&arms, c, tf));
-        if least > 1.0 + DOUBLE_ROOT_TOLERANCE {
-            return None;
-        }
-        Some(if least >= 1.0 - DOUBLE_ROOT_TOLERANCE {
-            c_min
+        let half = h(0.5);
+        let c = if half <= 0.0 {
+            Some(root_down(&h, (0.5, half), FROM_HALF))
         } else {
-            self.root_below(&h, c_min)
-        })
-    }
-
-    /// The least c in (0, hi] with h(c) <= 0 (h(hi) <= 0; h grows without bound as c -> 0).
-    fn root_below(&self, h: &dyn Fn(f64) -> f64, hi: f64) -> f64 {
-        let mut lo = 0.5 * hi;
-        while h(lo) <= 0.0 {
-            if lo < 1e-12 {
-                return lo;
+            let (c_min, least) =
+                least_over_c(&|c| self.peak_at(&arms, c, tf), half + 1.0, near.least);
+            near.least = Some(c_min);
+            if least > 1.0 + DOUBLE_ROOT_TOLERANCE {
+                None
+            } else if least >= 1.0 - DOUBLE_ROOT_TOLERANCE {
+                Some(c_min)
+            } else {
+                Some(root_down(&h, (c_min, least - 1.0), FROM_LEAST))
             }
-            lo *= 0.25;
-        }
-        root_in(h, lo, hi)
+        };
+        near.c = c.or(near.c);
+        c
     }
 
     /// The pulse fraction, root case, t_f,min and t_f,4 at `uv`.
     pub fn timing(&self, uv: [f64; 2]) -> Result<OrbitTiming, TimingError> {
         let arms = self.arms(uv);
         let tf = self.duration;
-        let least_at = |tf: f64| least_over_c(&|c| self.peak_at(&arms, c, tf));
+        let least_at = |tf: f64| {
+            let f = |c: f64| self.peak_at(&arms, c, tf);
+            least_over_c(&f, f(0.5), None)
+        };
         // Never: the spacecraft that asks the most of its thrust at the longest t_f tried.
         let never = |_| {
             let longest = tf * (1u64 << MAX_DOUBLINGS) as f64;
@@ -228,12 +363,16 @@ impl OrbitRotation<'_> {
             return Err(TimingError::TooShort { tf_min });
         }
         let h = |c: f64| self.peak_at(&arms, c, tf) - 1.0;
+        let half = h(0.5);
         let (c, root_case) = if least >= 1.0 - DOUBLE_ROOT_TOLERANCE {
             (c_min, RootCase::Double)
-        } else if h(0.5) <= 0.0 {
-            (self.root_below(&h, 0.5), RootCase::One)
+        } else if half <= 0.0 {
+            (root_down(&h, (0.5, half), FROM_HALF), RootCase::One)
         } else {
-            (self.root_below(&h, c_min), RootCase::Two)
+            (
+                root_down(&h, (c_min, least - 1.0), FROM_LEAST),
+                RootCase::Two,
+            )
         };
         let limiting = self.peak(&arms, &self.profile_of(c)).1;
         Ok(OrbitTiming {
@@ -248,32 +387,43 @@ impl OrbitRotation<'_> {
     /// The least t_f with `h(t_f) <= 0`, from a guess: the bracket grows by factors of two
     /// (the peak falls as 1 / t_f^2 in free space, towards the holding's as t_f grows in orbit).
     fn least_duration(&self, h: &dyn Fn(f64) -> f64, guess: f64) -> Result<f64, ()> {
-        let (mut lo, mut hi) = (guess, guess);
-        if h(guess) <= 0.0 {
-            while h(lo) <= 0.0 {
-                hi = lo;
-                lo *= 0.5;
+        let h0 = h(guess);
+        let (lo, hi) = if h0 <= 0.0 {
+            let mut hi = (guess, h0);
+            loop {
+                let lo = 0.5 * hi.0;
                 if lo < 1e-9 * guess {
-                    return Ok(hi);
+                    return Ok(hi.0);
                 }
+                let h_lo = h(lo);
+                if h_lo > 0.0 {
+                    break ((lo, h_lo), hi);
+                }
+                hi = (lo, h_lo);
             }
         } else {
-            let mut grown = 0;
-            while h(hi) > 0.0 {
-                lo = hi;
-                hi *= 2.0;
-                grown += 1;
-                if grown > MAX_DOUBLINGS {
+            let mut lo = (guess, h0);
+            let mut doublings = 0;
+            loop {
+                if doublings == MAX_DOUBLINGS {
                     return Err(());
                 }
+                let hi = 2.0 * lo.0;
+                let h_hi = h(hi);
+                if h_hi <= 0.0 {
+                    break (lo, (hi, h_hi));
+                }
+                (lo, doublings) = ((hi, h_hi), doublings + 1);
             }
-        }
+        };
         Ok(root_in(h, lo, hi))
     }
+
     /// J (eq. 2 or 3 with this fuel) at `uv`; infinite where the point cannot fly the rotation
     /// or a tank would run dry.
-    pub fn cost(&self, uv: [f64; 2], cost: Cost, mu: f64) -> f64 {
-        let Some(c) = self.pulse_fraction(uv) else {
+    /// `near` as for [`OrbitRotation::pulse_fraction`].
+    pub fn cost(&self, uv: [f64; 2], cost: Cost, mu: f64, near: &mut Near) -> f64 {
+        let Some(c) = self.pulse_fraction(uv, near) else {
             return f64::INFINITY;
         };
         cost_of_burn(
@@ -282,5 +432,24 @@ impl OrbitRotation<'_> {
             cost,
             mu,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_least_over_c_started_near_is_the_least_from_scratch() {
+        let f = |c: f64| 1.0 + 0.07 * (c.ln() - 0.09_f64.ln()).powi(2) + 1e-3 / c;
+        let cold = least_over_c(&f, f(0.5), None);
+        for near in [0.0905, 0.1, 0.03] {
+            let warm = least_over_c(&f, f(0.5), Some(near));
+            assert!(
+                (warm.0 - cold.0).abs() < 1e-7 * cold.0,
+                "{near}: {warm:?} {cold:?}"
+            );
+            assert!((warm.1 - cold.1).abs() < 1e-14, "{near}: {warm:?} {cold:?}");
+        }
     }
 }
