@@ -489,3 +489,47 @@ fn the_pulse_fraction_started_from_a_neighbour_s_is_the_one_found_from_scratch()
         );
     }
 }
+
+#[test]
+fn a_day_s_holding_near_perigee_matches_a_fine_independent_quadrature() {
+    // Holding Table 1 still for a day in the e = 0.81 orbit, inertially, from near apogee:
+    // the perigee pass and the kinks of the 1-norm, against two-point Gauss-Legendre on
+    // 1 600 000 panels (a kink costs it (h / T)^2: 400 000 leave 1.4e-9) of the relative
+    // gravity the environment states.
+    use pivot::sim::orbit_plan::{DAY, Held};
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let formation = PlanarFormation::new(&sc, &Vector3::z_axis());
+    let (_, heo, duration) = geo_and_heo()[1];
+    let o = orbit_of(&sc, &formation, heo, &quarter_turn_z(duration));
+    let positions: Vec<_> = sc.iter().map(|s| s.position).collect();
+    let point = formation.point([-40.0, -60.0]);
+    let held = Held {
+        positions: &positions,
+        turn: Rotation3::identity(),
+        point,
+    };
+    let fuel = o.holding_fuel_per_day(&held, 0.0);
+    // SC1 and SC3: the nearest and the farthest from the point.
+    for i in [0, 2] {
+        let r = positions[i];
+        let mut d = r - point;
+        d.z = 0.0;
+        let rate = |t: f64| {
+            let f = -sc[i].mass * heo.natural_acceleration(t, &r, &Vector3::zeros());
+            let (radial, transverse) = (f.dot(&d), f.dot(&Vector3::z().cross(&d)));
+            f.z.abs() + (radial.abs() + transverse.abs()) / d.norm()
+        };
+        let panels = 1_600_000;
+        let h = DAY / panels as f64;
+        let x = 0.5 * h / 3f64.sqrt();
+        let sum: f64 = (0..panels)
+            .map(|k| {
+                let mid = (k as f64 + 0.5) * h;
+                rate(mid - x) + rate(mid + x)
+            })
+            .sum();
+        let want = sc[i].gamma * 0.5 * h * sum;
+        let rel = (fuel[i] - want).abs() / want;
+        assert!(rel < 1e-9, "SC{}: {:e} against {want:e}", i + 1, fuel[i]);
+    }
+}

@@ -23,7 +23,8 @@ pub use global::{
 };
 pub use golden::least_over_half;
 pub use polish::{
-    POLISH_COARSENING, POLISH_CONFIRM, POLISH_REACH, POLISH_STEP, nelder_mead_restarted,
+    POLISH_COARSENING, POLISH_CONFIRM, POLISH_REACH, POLISH_STEP, nelder_mead_coarse,
+    nelder_mead_restarted,
 };
 pub use roots::regula_falsi;
 pub use simplex::{Minimum, nelder_mead};

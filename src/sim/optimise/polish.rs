@@ -39,6 +39,17 @@ pub fn nelder_mead_restarted(
     best
 }
 
+/// Nelder-Mead from x0 until the simplex is smaller than `x_tolerance`, whatever its values: a
+/// first look from a start that may lead where another start already has.
+pub fn nelder_mead_coarse(
+    f: &mut impl FnMut([f64; 2]) -> f64,
+    x0: [f64; 2],
+    step: f64,
+    x_tolerance: f64,
+) -> Minimum {
+    nelder_mead_until(f, x0, step, x_tolerance, 400, true)
+}
+
 /// `nelder_mead_restarted` stops Nelder-Mead at this multiple of `x_tolerance` when `polish`
 /// then confirms a smooth minimum.
 pub const POLISH_COARSENING: f64 = 1e4;

@@ -4,6 +4,8 @@
 
 use nalgebra::{Rotation3, Vector3};
 
+use crate::sim::orbit::Gravity;
+
 use super::quadrature;
 use super::rotation::{Capacity, OrbitRotation, Push};
 
@@ -13,6 +15,10 @@ pub const DAY: f64 = 86_400.0;
 /// Instants tried across a window for the holding's largest demand (it changes smoothly with
 /// the reference's anomaly; a circular orbit's is constant in the orbit frame).
 const HOLD_SAMPLES: usize = 65;
+
+/// Samples across a window in the search for the kinks of the holding's fuel rate (a few per
+/// orbit; the perigee pass of an ellipse may hide a pair between two, left to the quadrature).
+const HOLD_KINK_SAMPLES: usize = 97;
 
 /// Relative tolerance of the holding fuel's integral.
 const HOLD_TOLERANCE: f64 = 1e-11;
@@ -37,13 +43,12 @@ pub struct Held<'p> {
 }
 
 impl OrbitRotation<'_> {
-    /// The force that holds spacecraft `i` of `held` at rest at time `t`.
-    fn holding_push(&self, held: &Held, i: usize, t: f64) -> Push {
+    /// The force that holds spacecraft `i` of `held` at rest against `gravity` (the relative
+    /// gravity at that time; None in free space).
+    fn holding_push(&self, held: &Held, i: usize, gravity: Option<&Gravity>) -> Push {
         let r = held.positions[i];
-        let natural = self
-            .gravitation
-            .gravity_at(t)
-            .map_or_else(Vector3::zeros, |g| g.acceleration(&r, &Vector3::zeros()));
+        let natural =
+            gravity.map_or_else(Vector3::zeros, |g| g.acceleration(&r, &Vector3::zeros()));
         Push {
             force: -self.spacecraft[i].mass * natural,
             offset: r - held.point,
@@ -56,15 +61,36 @@ impl OrbitRotation<'_> {
         self.holding_fuel(held, t0, t0 + DAY)
     }
 
-    /// Each spacecraft's fuel (kg) to hold `held` over [t0, t1], at constant mass.
+    /// Each spacecraft's fuel (kg) to hold `held` over [t0, t1], at constant mass: every
+    /// spacecraft at the same instants (the reference orbit solved once for all).
     pub fn holding_fuel(&self, held: &Held, t0: f64, t1: f64) -> Vec<f64> {
         let arms = self.arms(self.formation.coordinates(&held.point));
+        let rates = |t: f64, out: &mut [f64]| {
+            let gravity = self.gravitation.gravity_at(t);
+            for (i, (o, arm)) in out.iter_mut().zip(&arms).enumerate() {
+                *o = self.thrust_of(arm, &self.holding_push(held, i, gravity.as_ref()));
+            }
+        };
+        let pushes = |t: f64| {
+            let gravity = self.gravitation.gravity_at(t);
+            (0..arms.len())
+                .map(|i| self.holding_push(held, i, gravity.as_ref()))
+                .collect()
+        };
+        let mut ends = vec![t0];
+        ends.extend(self.kinks_in(&arms, (t0, t1), HOLD_KINK_SAMPLES, &pushes));
+        ends.push(t1);
+        let mut impulses = vec![0.0; arms.len()];
+        for piece in ends.windows(2) {
+            let part =
+                quadrature::integrate_each(rates, arms.len(), piece[0], piece[1], HOLD_TOLERANCE);
+            for (u, p) in impulses.iter_mut().zip(part) {
+                *u += p;
+            }
+        }
         arms.iter()
-            .enumerate()
-            .map(|(i, arm)| {
-                let rate = |t: f64| self.thrust_of(arm, &self.holding_push(held, i, t));
-                arm.gamma * quadrature::integrate(rate, t0, t1, HOLD_TOLERANCE)
-            })
+            .zip(impulses)
+            .map(|(arm, u)| arm.gamma * u)
             .collect()
     }
 
@@ -75,8 +101,9 @@ impl OrbitRotation<'_> {
         let mut worst: Option<(f64, HoldingShortfall)> = None;
         for k in 0..HOLD_SAMPLES {
             let t = t0 + (t1 - t0) * k as f64 / (HOLD_SAMPLES - 1) as f64;
+            let gravity = self.gravitation.gravity_at(t);
             for (i, arm) in arms.iter().enumerate() {
-                let push = self.holding_push(held, i, t);
+                let push = self.holding_push(held, i, gravity.as_ref());
                 let used = self.capability_used(arm, &push);
                 if used > 1.0 && worst.is_none_or(|(w, _)| used > w) {
                     let needed = push.force.norm() / arm.mass;

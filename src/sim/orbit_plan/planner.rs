@@ -7,7 +7,7 @@ use nalgebra::{Rotation3, Vector3};
 use crate::sim::cost::{PlanarFormation, cost_of_burn};
 use crate::sim::engine::FuelNorm;
 use crate::sim::model::{Cost, Model, PlanSettings, Rotation, Spacecraft};
-use crate::sim::optimise::{Minimum, nelder_mead_restarted};
+use crate::sim::optimise::{Minimum, POLISH_COARSENING, nelder_mead_coarse, nelder_mead_restarted};
 use crate::sim::planned::{InOrbit, PlanError, RotationPlan, RotationStart};
 
 use super::holding::{DAY, Held};
@@ -20,6 +20,14 @@ const POINT_TOLERANCE: f64 = 1e-8;
 
 /// The first simplex's size, as a part of the formation's size.
 const FIRST_STEP: f64 = 0.1;
+
+/// The simplex that finishes a later start from its coarse look, as a part of the formation's
+/// size (smaller ones stall sooner on the boundary t_f = t_f,min: GEO's J 1e-8 higher).
+const FINISH_STEP: f64 = 0.01;
+
+/// A later start whose coarse look ends within this part of the formation's size of the best
+/// point, no lower, has found the same minimum.
+const SAME_BASIN: f64 = 1e-3;
 
 /// Minimises J in orbit from `starts` (the free-space optimum first): the environment moves the
 /// optimum, but J keeps the free-space shape near it, so restarted Nelder-Mead from there finds
@@ -38,8 +46,24 @@ pub fn optimise_in_orbit(
     let mut f = |uv: [f64; 2]| orbit.cost(uv, cost, mu, &mut near);
     let mut best: Option<Minimum> = None;
     let mut evaluations = 0;
+    let (step, tolerance) = (FIRST_STEP * scale, POINT_TOLERANCE * scale);
     for &start in starts {
-        let m = nelder_mead_restarted(&mut f, start, FIRST_STEP * scale, POINT_TOLERANCE * scale);
+        // A later start is looked at coarsely first, and finished only where it leads lower
+        // than the best so far or somewhere else (another basin, or another stretch of the
+        // boundary t_f = t_f,min).
+        let (from, first) = match &best {
+            None => (start, step),
+            Some(b) => {
+                let coarse = nelder_mead_coarse(&mut f, start, step, POLISH_COARSENING * tolerance);
+                evaluations += coarse.evaluations;
+                let apart = (coarse.x[0] - b.x[0]).hypot(coarse.x[1] - b.x[1]);
+                if coarse.value >= b.value && apart <= SAME_BASIN * scale {
+                    continue;
+                }
+                (coarse.x, FINISH_STEP * scale)
+            }
+        };
+        let m = nelder_mead_restarted(&mut f, from, first, tolerance);
         evaluations += m.evaluations;
         if best.as_ref().is_none_or(|b| m.value < b.value) {
             best = Some(m);

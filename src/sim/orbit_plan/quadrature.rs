@@ -38,7 +38,8 @@ const GAUSS: [f64; 4] = [
     0.417_959_183_673_469_4,
 ];
 
-/// Subintervals at most per integral (a kink costs a few; a smooth integrand needs one).
+/// Subintervals at most per integral and component (a kink costs a few; a smooth integrand
+/// needs one).
 const MAX_INTERVALS: usize = 200;
 
 /// One subinterval: its ends, and per component the Kronrod estimate and its error.
@@ -83,11 +84,6 @@ fn kronrod<F: FnMut(f64, &mut [f64])>(f: &mut F, n: usize, lo: f64, hi: f64) -> 
     }
 }
 
-/// The integral of `f` over [a, b], to `rel` of its absolute integral.
-pub fn integrate<F: FnMut(f64) -> f64>(mut f: F, a: f64, b: f64, rel: f64) -> f64 {
-    integrate_each(|t, out| out[0] = f(t), 1, a, b, rel)[0]
-}
-
 /// The integrals over [a, b] of the `n` components that `f(t, out)` writes into `out`, each to
 /// `rel` of its absolute integral: the components share every node (what they have in common
 /// at an instant is computed once), and the interval whose worst component is furthest from
@@ -106,7 +102,7 @@ pub fn integrate_each<F: FnMut(f64, &mut [f64])>(
     let (mut total, mut error) = (first.values.clone(), first.errors.clone());
     let mut parts = vec![first];
     let unsettled = |total: &[f64], error: &[f64]| (0..n).any(|c| error[c] > rel * total[c].abs());
-    while unsettled(&total, &error) && parts.len() < MAX_INTERVALS {
+    while unsettled(&total, &error) && parts.len() < MAX_INTERVALS * n {
         // Each part's worst error against its component's total (the tolerance's scale).
         let badness = |p: &Part| {
             (0..n)
@@ -133,6 +129,11 @@ pub fn integrate_each<F: FnMut(f64, &mut [f64])>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One component's integral.
+    fn integrate(mut f: impl FnMut(f64) -> f64, a: f64, b: f64, rel: f64) -> f64 {
+        integrate_each(|t, out| out[0] = f(t), 1, a, b, rel)[0]
+    }
 
     #[test]
     fn polynomials_to_degree_13_take_one_interval_and_kinks_converge() {

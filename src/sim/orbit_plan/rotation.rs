@@ -63,12 +63,6 @@ pub(super) struct Instant {
     pub(super) gravity: Option<Gravity>,
 }
 
-/// One of [`OrbitRotation::components`] of one spacecraft's force.
-struct Part<'r, 'a> {
-    arm: &'r Arm<'a>,
-    component: usize,
-}
-
 /// One phase of the profile: [start, end] at angular acceleration `alpha`.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Phase {
@@ -297,30 +291,40 @@ impl<'a> OrbitRotation<'a> {
         ]
     }
 
-    /// The instants inside `ph` where some spacecraft's force component changes sign between
-    /// [`KINK_SAMPLES`] samples, sorted: the kinks of its fuel rate, which Gauss-Kronrod would
-    /// bisect down to round-off. (A pair of changes between two samples is left to it.) Only
-    /// the axial-radial-transverse norm of a spacecraft without thrusters has them in this form.
-    fn kinks(&self, arms: &[Arm], profile: &Profile, ph: &Phase) -> Vec<f64> {
+    /// The instants inside (t0, t1) where some spacecraft's force component changes sign
+    /// between `samples` equally spaced samples, sorted: the kinks of its fuel rate, which
+    /// Gauss-Kronrod would bisect down to round-off. (A pair of changes between two samples is
+    /// left to it.) `pushes(t)` gives every spacecraft's force at t; only the axial-radial-
+    /// transverse norm of a spacecraft without thrusters has kinks in this form.
+    pub(super) fn kinks_in(
+        &self,
+        arms: &[Arm],
+        (t0, t1): (f64, f64),
+        samples: usize,
+        pushes: &dyn Fn(f64) -> Vec<Push>,
+    ) -> Vec<f64> {
         if self.norm != FuelNorm::AxialRadialTransverse {
             return Vec::new();
         }
-        let step = (ph.end - ph.start) / (KINK_SAMPLES - 1) as f64;
-        let at = |k: usize| ph.start + k as f64 * step;
-        let instants: [Instant; KINK_SAMPLES] =
-            std::array::from_fn(|k| self.instant(profile, ph.alpha, at(k)));
+        let step = (t1 - t0) / (samples - 1) as f64;
+        let at = |k: usize| t0 + k as f64 * step;
+        let parts: Vec<Vec<[f64; 3]>> = (0..samples)
+            .map(|k| pushes(at(k)).iter().map(|p| self.components(p)).collect())
+            .collect();
         let mut kinks = Vec::new();
-        for arm in arms
+        let balls = arms
             .iter()
-            .filter(|a| matches!(a.capacity, Capacity::Ball { .. }))
-        {
-            let parts: [[f64; 3]; KINK_SAMPLES] =
-                std::array::from_fn(|k| self.components(&self.push(arm, &instants[k])));
+            .enumerate()
+            .filter(|(_, a)| matches!(a.capacity, Capacity::Ball { .. }));
+        for (i, _) in balls {
             for (k, pair) in parts.windows(2).enumerate() {
-                for (j, (&a, &b)) in pair[0].iter().zip(&pair[1]).enumerate() {
+                for (j, (&a, &b)) in pair[0][i].iter().zip(&pair[1][i]).enumerate() {
                     if a * b < 0.0 {
-                        let part = Part { arm, component: j };
-                        kinks.push(self.kink(&part, profile, ph, (at(k), a), (at(k + 1), b)));
+                        let sign = a.signum();
+                        let g = |t: f64| sign * self.components(&pushes(t)[i])[j];
+                        let (lo, hi) = ((at(k), sign * a), (at(k + 1), sign * b));
+                        let tolerance = KINK_TOLERANCE * (t1 - t0);
+                        kinks.push(regula_falsi(&g, lo, hi, (tolerance, 0.0)));
                     }
                 }
             }
@@ -329,27 +333,12 @@ impl<'a> OrbitRotation<'a> {
         kinks
     }
 
-    /// Where between `lo` and `hi` (time, value: of opposite signs) component `part` of the
-    /// force changes sign.
-    fn kink(
-        &self,
-        part: &Part,
-        profile: &Profile,
-        ph: &Phase,
-        lo: (f64, f64),
-        hi: (f64, f64),
-    ) -> f64 {
-        let sign = lo.1.signum();
-        let g = |t: f64| {
+    /// The kinks of every spacecraft's fuel rate inside phase `ph` of `profile`.
+    fn kinks(&self, arms: &[Arm], profile: &Profile, ph: &Phase) -> Vec<f64> {
+        let pushes = |t: f64| {
             let instant = self.instant(profile, ph.alpha, t);
-            sign * self.components(&self.push(part.arm, &instant))[part.component]
+            arms.iter().map(|arm| self.push(arm, &instant)).collect()
         };
-        let tolerance = KINK_TOLERANCE * (ph.end - ph.start);
-        regula_falsi(
-            &g,
-            (lo.0, sign * lo.1),
-            (hi.0, sign * hi.1),
-            (tolerance, 0.0),
-        )
+        self.kinks_in(arms, (ph.start, ph.end), KINK_SAMPLES, &pushes)
     }
 }
