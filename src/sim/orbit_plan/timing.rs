@@ -6,7 +6,7 @@ use crate::sim::model::Cost;
 use crate::sim::optimise::{brent_min_from, regula_falsi};
 use crate::sim::profile::{Profile, RootCase};
 
-use super::rotation::{Arm, OrbitRotation, Phase, phases};
+use super::rotation::{Arm, Instant, OrbitRotation, Phase, phases};
 
 /// Samples per phase in the search for the largest capability used (the peak is then refined
 /// between the samples around the largest).
@@ -96,6 +96,10 @@ pub struct Near {
     pub c: Option<f64>,
     /// Where the peak was least over c (searched only where c = 1/2 does not fly).
     pub least: Option<f64>,
+    /// The spacecraft and phase whose peak was the whole peak there.
+    pub term: Option<(usize, usize)>,
+    /// The spacecraft and phase whose peak bounded the pulse fraction.
+    pub root_term: Option<(usize, usize)>,
 }
 
 /// The least c in (lo, hi] with `h(c) <= 0`, given h(lo) > 0 >= h(hi): Illinois steps on
@@ -215,10 +219,20 @@ fn largest_near(f: &dyn Fn(f64) -> f64, mut around: [(f64, f64); 3]) -> f64 {
     top
 }
 
+/// The largest fraction of its capability a force uses over a profile: how much, by which
+/// spacecraft and in which phase.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Peak {
+    value: f64,
+    spacecraft: usize,
+    phase: usize,
+}
+
 /// One spacecraft's samples over one phase: the largest, and where it is inside the phase its
 /// neighbours with the peak of the parabola through the three.
 struct Sampled {
     phase: Phase,
+    phase_index: usize,
     spacecraft: usize,
     top: f64,
     around: Option<[(f64, f64); 3]>,
@@ -226,7 +240,12 @@ struct Sampled {
 }
 
 impl Sampled {
-    fn of(phase: Phase, step: f64, spacecraft: usize, samples: [f64; PEAK_SAMPLES]) -> Self {
+    fn of(
+        phase: Phase,
+        step: f64,
+        (spacecraft, phase_index): (usize, usize),
+        samples: [f64; PEAK_SAMPLES],
+    ) -> Self {
         let k = (0..PEAK_SAMPLES)
             .max_by(|&a, &b| samples[a].total_cmp(&samples[b]))
             .expect("samples");
@@ -244,6 +263,7 @@ impl Sampled {
         });
         Sampled {
             phase,
+            phase_index,
             spacecraft,
             top: samples[k],
             around,
@@ -259,49 +279,91 @@ impl OrbitRotation<'_> {
     /// and the reference orbit solved once per instant); a spacecraft's largest sample inside a
     /// phase is refined by successive parabolas through it and its neighbours, unless the
     /// parabola through them peaks below [`PRUNED_BELOW`] of the largest sample: it cannot win.
-    fn peak(&self, arms: &[Arm], profile: &Profile) -> (f64, usize) {
+    fn peak(&self, arms: &[Arm], profile: &Profile) -> Peak {
         let mut sampled = Vec::with_capacity(3 * arms.len());
-        for ph in phases(profile) {
+        for (k, ph) in phases(profile).into_iter().enumerate() {
             if ph.end <= ph.start {
                 continue;
             }
-            let step = (ph.end - ph.start) / (PEAK_SAMPLES - 1) as f64;
-            let instants: [_; PEAK_SAMPLES] = std::array::from_fn(|k| {
-                self.instant(profile, ph.alpha, ph.start + k as f64 * step)
-            });
+            let instants = self.sample_instants(profile, &ph);
             for (i, arm) in arms.iter().enumerate() {
-                let samples: [f64; PEAK_SAMPLES] = std::array::from_fn(|k| {
-                    self.capability_used(arm, &self.push(arm, &instants[k]))
-                });
-                sampled.push(Sampled::of(ph, step, i, samples));
+                sampled.push(self.sampled(arm, (i, k), &ph, &instants));
             }
         }
         let largest = sampled.iter().map(|s| s.top).fold(0.0, f64::max);
-        let mut best = (0.0_f64, 0);
+        let mut best = Peak {
+            value: 0.0,
+            spacecraft: 0,
+            phase: 0,
+        };
         for s in &sampled {
-            let top = match s.around {
-                Some(around) if s.estimate >= PRUNED_BELOW * largest || s.estimate.is_nan() => {
-                    let arm = &arms[s.spacecraft];
-                    let used = |t: f64| {
-                        self.capability_used(
-                            arm,
-                            &self.push(arm, &self.instant(profile, s.phase.alpha, t)),
-                        )
-                    };
-                    largest_near(&used, around)
-                }
-                _ => s.top,
+            let top = if s.estimate >= PRUNED_BELOW * largest || s.estimate.is_nan() {
+                self.refined(&arms[s.spacecraft], profile, s)
+            } else {
+                s.top
             };
-            if top > best.0 || top.is_nan() {
-                best = (top, s.spacecraft);
+            if top > best.value || top.is_nan() {
+                best = Peak {
+                    value: top,
+                    spacecraft: s.spacecraft,
+                    phase: s.phase_index,
+                };
             }
         }
         best
     }
 
+    /// Spacecraft `i`'s largest capability used over phase `k` of `profile`, as
+    /// [`OrbitRotation::peak`] finds it where that is the largest (0 for an empty phase).
+    fn phase_peak(&self, arms: &[Arm], profile: &Profile, (i, k): (usize, usize)) -> f64 {
+        let ph = phases(profile)[k];
+        if ph.end <= ph.start {
+            return 0.0;
+        }
+        let instants = self.sample_instants(profile, &ph);
+        let s = self.sampled(&arms[i], (i, k), &ph, &instants);
+        self.refined(&arms[i], profile, &s)
+    }
+
+    /// The [`PEAK_SAMPLES`] instants shared by every spacecraft over phase `ph`.
+    fn sample_instants(&self, profile: &Profile, ph: &Phase) -> [Instant; PEAK_SAMPLES] {
+        let step = (ph.end - ph.start) / (PEAK_SAMPLES - 1) as f64;
+        std::array::from_fn(|k| self.instant(profile, ph.alpha, ph.start + k as f64 * step))
+    }
+
+    /// `arm`'s capability used at `instants` of phase `ph` (spacecraft and phase `at`).
+    fn sampled(
+        &self,
+        arm: &Arm,
+        at: (usize, usize),
+        ph: &Phase,
+        instants: &[Instant; PEAK_SAMPLES],
+    ) -> Sampled {
+        let samples: [f64; PEAK_SAMPLES] =
+            std::array::from_fn(|k| self.capability_used(arm, &self.push(arm, &instants[k])));
+        let step = (ph.end - ph.start) / (PEAK_SAMPLES - 1) as f64;
+        Sampled::of(*ph, step, at, samples)
+    }
+
+    /// A sampled peak refined by successive parabolas where it lies inside its phase.
+    fn refined(&self, arm: &Arm, profile: &Profile, s: &Sampled) -> f64 {
+        match s.around {
+            Some(around) => {
+                let used = |t: f64| {
+                    self.capability_used(
+                        arm,
+                        &self.push(arm, &self.instant(profile, s.phase.alpha, t)),
+                    )
+                };
+                largest_near(&used, around)
+            }
+            None => s.top,
+        }
+    }
+
     /// The peak at pulse fraction `c` and duration `tf`.
     fn peak_at(&self, arms: &[Arm], c: f64, tf: f64) -> f64 {
-        self.peak(arms, &Profile::new(self.angle, tf, c * tf)).0
+        self.peak(arms, &Profile::new(self.angle, tf, c * tf)).value
     }
 
     /// The pulse fraction at `uv`, as [`OrbitRotation::timing`] gives it, without t_f,min and
@@ -313,7 +375,10 @@ impl OrbitRotation<'_> {
         let arms = self.arms(uv);
         let tf = self.duration;
         let h = |c: f64| self.peak_at(&arms, c, tf) - 1.0;
-        if let Some(c) = near.c.and_then(|c0| root_near(&h, c0)) {
+        if let Some(c) = near
+            .c
+            .and_then(|c0| self.root_from(&arms, c0, &mut near.root_term))
+        {
             near.c = Some(c);
             return Some(c);
         }
@@ -321,9 +386,7 @@ impl OrbitRotation<'_> {
         let c = if half <= 0.0 {
             Some(root_down(&h, (0.5, half), FROM_HALF))
         } else {
-            let (c_min, least) =
-                least_over_c(&|c| self.peak_at(&arms, c, tf), half + 1.0, near.least);
-            near.least = Some(c_min);
+            let (c_min, least) = self.least_peak(&arms, half + 1.0, near);
             if least > 1.0 + DOUBLE_ROOT_TOLERANCE {
                 None
             } else if least >= 1.0 - DOUBLE_ROOT_TOLERANCE {
@@ -334,6 +397,53 @@ impl OrbitRotation<'_> {
         };
         near.c = c.or(near.c);
         c
+    }
+
+    /// The least feasible c by [`root_near`] from `c0`, a nearby point's. Where `term` names
+    /// the spacecraft and phase that bounded the nearby c, the root of that term alone is
+    /// found (a tenth of the work) and kept if the term is the whole peak there: the peak is
+    /// never below its terms, so no smaller c flies. Else the whole peak's root, its term kept.
+    fn root_from(&self, arms: &[Arm], c0: f64, term: &mut Option<(usize, usize)>) -> Option<f64> {
+        let tf = self.duration;
+        let profile = |c: f64| Profile::new(self.angle, tf, c * tf);
+        if let Some(t) = *term {
+            let alone = |c: f64| self.phase_peak(arms, &profile(c), t) - 1.0;
+            if let Some(c) = root_near(&alone, c0)
+                && self.peak(arms, &profile(c)).value - 1.0 == alone(c)
+            {
+                return Some(c);
+            }
+        }
+        let c = root_near(&|c: f64| self.peak_at(arms, c, tf) - 1.0, c0)?;
+        let at = self.peak(arms, &profile(c));
+        *term = Some((at.spacecraft, at.phase));
+        Some(c)
+    }
+
+    /// The least peak over c at the rotation's duration, `half` the peak at c = 1/2: (c, peak).
+    /// Where `near` names the spacecraft and phase that made a nearby point's least, that one
+    /// term of the peak is minimised alone (a tenth of the work) and kept if it is the whole
+    /// peak at its least: the peak is never below any of its terms, so that is the peak's
+    /// least too. Else the whole peak is minimised, and its term at the least kept in `near`.
+    fn least_peak(&self, arms: &[Arm], half: f64, near: &mut Near) -> (f64, f64) {
+        let tf = self.duration;
+        let profile = |c: f64| Profile::new(self.angle, tf, c * tf);
+        if let (Some(c0), Some(term)) = (near.least, near.term) {
+            let alone = |c: f64| self.phase_peak(arms, &profile(c), term);
+            let (c, value) = least_over_c(&alone, f64::INFINITY, Some(c0));
+            if self.peak(arms, &profile(c)).value == value {
+                near.least = Some(c);
+                return if half <= value {
+                    (0.5, half)
+                } else {
+                    (c, value)
+                };
+            }
+        }
+        let (c, value) = least_over_c(&|c| self.peak_at(arms, c, tf), half, near.least);
+        let at = self.peak(arms, &profile(c));
+        (near.least, near.term) = (Some(c), Some((at.spacecraft, at.phase)));
+        (c, value)
     }
 
     /// The pulse fraction, root case, t_f,min and t_f,4 at `uv`.
@@ -349,7 +459,7 @@ impl OrbitRotation<'_> {
             let longest = tf * (1u64 << MAX_DOUBLINGS) as f64;
             let spacecraft = self
                 .peak(&arms, &Profile::new(self.angle, longest, 0.5 * longest))
-                .1;
+                .spacecraft;
             TimingError::Never { spacecraft }
         };
         let tf_min = self
@@ -374,7 +484,7 @@ impl OrbitRotation<'_> {
                 RootCase::Two,
             )
         };
-        let limiting = self.peak(&arms, &self.profile_of(c)).1;
+        let limiting = self.peak(&arms, &self.profile_of(c)).spacecraft;
         Ok(OrbitTiming {
             c,
             root_case,
