@@ -151,16 +151,26 @@ impl Gravitation {
     /// [`Environment::gravity_at`] gives it.
     #[inline]
     pub fn gravity_at(&self, t: f64) -> Option<Gravity> {
-        let rates = self.reference?.rates_at(t);
+        Some(self.gravity_of(self.reference?.rates_at(t)))
+    }
+
+    /// The reference orbit, None in free space.
+    pub fn reference(&self) -> Option<&Reference> {
+        self.reference.as_ref()
+    }
+
+    /// The linear relative gravity where the orbit frame moves at `rates`.
+    #[inline]
+    pub fn gravity_of(&self, rates: FrameRates) -> Gravity {
         let radial = match self.hold {
             Hold::Inertial => Vector3::new(rates.angle.cos(), rates.angle.sin(), 0.0),
             Hold::Lvlh => Vector3::zeros(),
         };
-        Some(Gravity {
+        Gravity {
             hold: self.hold,
             radial,
             rates,
-        })
+        }
     }
 }
 

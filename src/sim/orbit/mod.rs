@@ -6,5 +6,6 @@ mod reference;
 
 pub use environment::{DynamicsKind, Environment, Gravitation, Gravity, Hold};
 pub use reference::{
-    FrameRates, MU_EARTH, Orbit, Reference, mean_motion_of_radius, true_anomaly_after,
+    AnomalyWindow, FrameRates, MU_EARTH, Orbit, Reference, mean_motion_of_radius,
+    true_anomaly_after,
 };

@@ -108,16 +108,7 @@ impl Reference {
                 Some(kepler),
             ) => {
                 let (f, cos_f, sin_f) = kepler.true_anomaly_after(n * t);
-                let q = 1.0 - e * e;
-                let w = 1.0 + e * cos_f;
-                let tidal = n * n * (w * w * w) / (q * q * q);
-                FrameRates {
-                    angle: f - f0,
-                    rate: n * (w * w) / (q * q.sqrt()),
-                    rate_dot: -2.0 * tidal * e * sin_f,
-                    tidal,
-                    radius: a * q / w,
-                }
+                ellipse_rates((a, e, f0, n), (f, cos_f, sin_f))
             }
             _ => FrameRates {
                 angle: n * t,
@@ -127,6 +118,115 @@ impl Reference {
                 radius: f64::INFINITY,
             },
         }
+    }
+}
+
+/// The frame's rates on the ellipse (a, e, f0, n) at true anomaly f (with its cosine and sine).
+fn ellipse_rates(
+    (a, e, f0, n): (f64, f64, f64, f64),
+    (f, cos_f, sin_f): (f64, f64, f64),
+) -> FrameRates {
+    let q = 1.0 - e * e;
+    let w = 1.0 + e * cos_f;
+    let tidal = n * n * (w * w * w) / (q * q * q);
+    FrameRates {
+        angle: f - f0,
+        rate: n * (w * w) / (q * q.sqrt()),
+        rate_dot: -2.0 * tidal * e * sin_f,
+        tidal,
+        radius: a * q / w,
+    }
+}
+
+/// Chebyshev terms of the true anomaly over a window (an ellipse's anomaly is analytic in
+/// time; away from perigee a few dozen give it to round-off).
+const WINDOW_TERMS: usize = 40;
+
+/// A window's series is kept only where it gives f within this (rad) of Kepler's equation at
+/// the midpoints between its nodes.
+const WINDOW_TOLERANCE: f64 = 1e-13;
+
+/// An ellipse's true anomaly over [t0, t1] as a Chebyshev series fitted to Kepler's equation:
+/// the planner asks for the frame's rates at thousands of instants of one rotation, and the
+/// series gives each for a sine and a cosine instead of Newton's iterations and two
+/// arctangents.
+#[derive(Clone, Debug)]
+pub struct AnomalyWindow {
+    orbit: (f64, f64, f64, f64),
+    mid: f64,
+    half: f64,
+    terms: Vec<f64>,
+}
+
+impl AnomalyWindow {
+    /// The series of `reference` over [t0, t1] (s), None for a circle or where the series
+    /// misses [`WINDOW_TOLERANCE`] (a window across a sharp perigee pass).
+    pub fn over(reference: &Reference, (t0, t1): (f64, f64)) -> Option<Self> {
+        let (
+            Orbit::Elliptic {
+                semi_major_axis: a,
+                eccentricity: e,
+                true_anomaly: f0,
+            },
+            Some(kepler),
+        ) = (reference.orbit, reference.kepler)
+        else {
+            return None;
+        };
+        let n = reference.mean_motion;
+        let anomaly = |t: f64| kepler.true_anomaly_after(n * t).0;
+        let (mid, half) = (0.5 * (t0 + t1), 0.5 * (t1 - t0));
+        let node = |k: f64| (std::f64::consts::PI * (k + 0.5) / WINDOW_TERMS as f64).cos();
+        let values: Vec<f64> = (0..WINDOW_TERMS)
+            .map(|k| anomaly(mid + half * node(k as f64)))
+            .collect();
+        let terms = (0..WINDOW_TERMS)
+            .map(|j| {
+                let sum: f64 = values
+                    .iter()
+                    .enumerate()
+                    .map(|(k, v)| {
+                        v * (std::f64::consts::PI * j as f64 * (k as f64 + 0.5)
+                            / WINDOW_TERMS as f64)
+                            .cos()
+                    })
+                    .sum();
+                2.0 * sum / WINDOW_TERMS as f64
+            })
+            .collect();
+        let window = AnomalyWindow {
+            orbit: (a, e, f0, n),
+            mid,
+            half,
+            terms,
+        };
+        let worst = (0..WINDOW_TERMS - 1)
+            .map(|k| {
+                let t = mid + half * node(k as f64 + 0.5);
+                (window.anomaly(t) - anomaly(t)).abs()
+            })
+            .fold(0.0, f64::max);
+        (half > 0.0 && worst <= WINDOW_TOLERANCE).then_some(window)
+    }
+
+    /// The true anomaly at `t` by Clenshaw's recurrence.
+    fn anomaly(&self, t: f64) -> f64 {
+        let x = (t - self.mid) / self.half;
+        let (mut b1, mut b2) = (0.0, 0.0);
+        for &c in self.terms[1..].iter().rev() {
+            (b1, b2) = (2.0 * x * b1 - b2 + c, b1);
+        }
+        x * b1 - b2 + 0.5 * self.terms[0]
+    }
+
+    /// The frame's rates at `t` (s), None outside the window.
+    pub fn rates_at(&self, t: f64) -> Option<FrameRates> {
+        if (t - self.mid).abs() > self.half {
+            return None;
+        }
+        let f = self.anomaly(t);
+        let (sin_f, cos_f) = f.sin_cos();
+        Some(ellipse_rates(self.orbit, (f, cos_f, sin_f)))
     }
 }
 
@@ -279,5 +379,44 @@ mod tests {
             assert!((momentum / expected - 1.0).abs() < 1e-12);
             assert!((mid.tidal / (MU_EARTH / mid.radius.powi(3)) - 1.0).abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn an_anomaly_window_gives_kepler_s_rates_to_round_off_or_is_not_made() {
+        let semi_major_axis = 36_943_000.0;
+        let elliptic = |e: f64, f0: f64| Orbit::Elliptic {
+            semi_major_axis,
+            eccentricity: e,
+            true_anomaly: f0.to_radians(),
+        };
+        let circle = Orbit::Circular { mean_motion: 7e-5 };
+        assert!(AnomalyWindow::over(&circle.reference(), (0.0, 3e4)).is_none());
+        let mut made = 0;
+        // Near apogee, through perigee, a whole orbit, a mild ellipse.
+        for (e, f0, t1) in [
+            (0.81, 165.0, 3e4),
+            (0.81, -40.0, 3e4),
+            (0.81, 0.0, 7.1e4),
+            (0.1, 20.0, 6e4),
+        ] {
+            let reference = elliptic(e, f0).reference();
+            let Some(window) = AnomalyWindow::over(&reference, (100.0, 100.0 + t1)) else {
+                continue;
+            };
+            made += 1;
+            for k in 0..=1000 {
+                let t = 100.0 + t1 * k as f64 / 1000.0;
+                let (a, b) = (window.rates_at(t).unwrap(), reference.rates_at(t));
+                assert!((a.angle - b.angle).abs() < 1e-12, "e {e} f0 {f0} t {t}");
+                for (x, y) in [(a.rate, b.rate), (a.tidal, b.tidal), (a.radius, b.radius)] {
+                    assert!((x / y - 1.0).abs() < 1e-12, "e {e} f0 {f0} t {t}: {x} {y}");
+                }
+                assert!((a.rate_dot - b.rate_dot).abs() < 1e-12 * b.tidal);
+            }
+            assert!(window.rates_at(99.0).is_none() && window.rates_at(101.0 + t1).is_none());
+        }
+        // The shipped apogee scene's window at least is made.
+        assert!(made >= 2, "{made}");
+        assert!(AnomalyWindow::over(&elliptic(0.81, 165.0).reference(), (0.0, 3e4)).is_some());
     }
 }

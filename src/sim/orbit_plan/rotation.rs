@@ -7,7 +7,7 @@ use crate::sim::cost::PlanarFormation;
 use crate::sim::engine::{FuelNorm, thrust_norm};
 use crate::sim::model::{Rotation, Spacecraft};
 use crate::sim::optimise::regula_falsi;
-use crate::sim::orbit::{Environment, Gravitation, Gravity};
+use crate::sim::orbit::{AnomalyWindow, Environment, Gravitation, Gravity};
 use crate::sim::profile::Profile;
 use crate::sim::thruster_set::ThrusterSet;
 
@@ -103,6 +103,9 @@ pub struct OrbitRotation<'a> {
     pub(super) formation: &'a PlanarFormation,
     /// The environment's gravity, its reference orbit's start solved once.
     pub(super) gravitation: Gravitation,
+    /// An ellipse's anomaly over the rotation as a series (None for a circle, or where the
+    /// series cannot match Kepler's equation).
+    window: Option<AnomalyWindow>,
     /// Body frame to plan frame at the rotation's start.
     pub(super) attitude: UnitQuaternion<f64>,
     pub(super) angle: f64,
@@ -128,6 +131,10 @@ impl<'a> OrbitRotation<'a> {
             spacecraft,
             formation,
             gravitation: environment.gravitation(),
+            window: environment
+                .gravitation()
+                .reference()
+                .and_then(|r| AnomalyWindow::over(r, (start_time, start_time + rotation.duration))),
             attitude,
             angle: rotation.angle,
             duration: rotation.duration,
@@ -173,7 +180,15 @@ impl<'a> OrbitRotation<'a> {
             turn: Rotation3::from_axis_angle(&self.formation.axis, profile.angle_at(t)),
             omega: profile.rate_at(t),
             alpha,
-            gravity: self.gravitation.gravity_at(self.start_time + t),
+            gravity: self.gravity_at(self.start_time + t),
+        }
+    }
+
+    /// The relative gravity at scene time `t`: from the anomaly's series inside the rotation.
+    fn gravity_at(&self, t: f64) -> Option<Gravity> {
+        match self.window.as_ref().and_then(|w| w.rates_at(t)) {
+            Some(rates) => Some(self.gravitation.gravity_of(rates)),
+            None => self.gravitation.gravity_at(t),
         }
     }
 
