@@ -370,21 +370,13 @@ fn body_thrusters_in_a_faint_orbit_burn_what_their_exact_allocation_burns_in_fre
     assert!((c - want).abs() < 1e-9 * want, "{c} against {want}");
 }
 
-/// GEO for Table 1 and an e = 0.81 orbit near apogee held inertially (the shipped scenes'),
-/// with a duration each flies.
+/// GEO for Table 1 and an e = 0.81 orbit near apogee held inertially, with the durations they
+/// fly: the shipped scenes'.
 fn geo_and_heo() -> [(&'static str, Environment, f64); 2] {
-    let heo = Environment {
-        orbit: Some(Orbit::Elliptic {
-            semi_major_axis: 36_943_000.0,
-            eccentricity: 0.81,
-            true_anomaly: 165f64.to_radians(),
-        }),
-        hold: Hold::Inertial,
-    };
-    [
-        ("GEO", hill(mean_motion_of_radius(GEO)), 60000.0),
-        ("HEO", heo, 30000.0),
-    ]
+    ["orbit-geo.toml", "orbit-heo-apogee.toml"].map(|file| {
+        let scene = pivot::scene::Scene::load(&scene_path(file)).unwrap();
+        (file, scene.environment, scene.rotations[0].duration)
+    })
 }
 
 #[test]
