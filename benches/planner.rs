@@ -341,16 +341,7 @@ fn thrusters(c: &mut Criterion) {
         g.bench_function(name, |b| b.iter(|| plan(black_box(&sc), &rot, &s)));
     }
     // 10^4 spacecraft, each with six thrusters along its body axes (Search::Auto: local).
-    let axes = [Vector3::x(), Vector3::y(), Vector3::z()];
-    let six: Vec<Thruster> = axes
-        .iter()
-        .flat_map(|a| [*a, -a])
-        .map(|d| Thruster {
-            direction: Unit::new_normalize(d),
-            max_thrust: 1e-2,
-            minimum_impulse_bit: None,
-        })
-        .collect();
+    let six = Thruster::along_body_axes(1e-2);
     let six = std::sync::Arc::new(pivot::sim::thruster_set::ThrusterSet::new(six));
     let swarm: Vec<Spacecraft> = random_formation(10_000, 7)
         .into_iter()

@@ -508,17 +508,7 @@ mod tests {
                 .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
         };
-        let axes = [Vector3::x(), Vector3::y(), Vector3::z()];
-        let six: Vec<Thruster> = axes
-            .iter()
-            .flat_map(|a| [*a, -a])
-            .map(|d| Thruster {
-                direction: Unit::new_normalize(d),
-                max_thrust: 1e-2,
-                minimum_impulse_bit: None,
-            })
-            .collect();
-        let mut sets = vec![ThrusterSet::new(six)];
+        let mut sets = vec![ThrusterSet::new(Thruster::along_body_axes(1e-2))];
         for n in 3..=14 {
             let thrusters = (0..n)
                 .map(|_| Thruster {

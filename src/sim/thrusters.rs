@@ -20,6 +20,29 @@ pub struct Thruster {
     pub minimum_impulse_bit: Option<f64>,
 }
 
+impl Thruster {
+    /// Six thrusters of `max_thrust` (N), one along each body axis each way: the set whose least
+    /// summed thrust is the 1-norm of the force in body axes.
+    ///
+    /// ```
+    /// use pivot::sim::thrusters::Thruster;
+    /// let six = Thruster::along_body_axes(1e-2);
+    /// assert_eq!(six.len(), 6);
+    /// assert_eq!(six[1].direction.into_inner(), -nalgebra::Vector3::x());
+    /// ```
+    pub fn along_body_axes(max_thrust: f64) -> Vec<Thruster> {
+        [Vector3::x(), Vector3::y(), Vector3::z()]
+            .iter()
+            .flat_map(|a| [*a, -a])
+            .map(|d| Thruster {
+                direction: Unit::new_normalize(d),
+                max_thrust,
+                minimum_impulse_bit: None,
+            })
+            .collect()
+    }
+}
+
 /// The least-fuel thrusts (N, one per thruster, in order) that give a force, and their sum.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Allocation {

@@ -137,7 +137,6 @@ impl Environment {
     }
 }
 
-/// The relative gravity at one time, in the plan frame.
 /// An environment with its reference orbit's start solved once ([`Orbit::reference`]): what
 /// the planner asks for at thousands of instants.
 #[derive(Clone, Copy, Debug)]
@@ -174,6 +173,7 @@ impl Gravitation {
     }
 }
 
+/// The relative gravity at one time, in the plan frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gravity {
     hold: Hold,

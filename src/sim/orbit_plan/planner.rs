@@ -69,10 +69,9 @@ pub fn optimise_in_orbit(
             best = Some(m);
         }
     }
-    let best = best.expect("at least one start");
     Minimum {
         evaluations,
-        ..best
+        ..best.expect("at least one start")
     }
 }
 

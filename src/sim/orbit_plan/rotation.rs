@@ -127,14 +127,18 @@ impl<'a> OrbitRotation<'a> {
         start_time: f64,
         norm: FuelNorm,
     ) -> Option<Self> {
-        (!environment.is_free()).then_some(OrbitRotation {
+        if environment.is_free() {
+            return None;
+        }
+        let gravitation = environment.gravitation();
+        let window = (start_time, start_time + rotation.duration);
+        Some(OrbitRotation {
             spacecraft,
             formation,
-            gravitation: environment.gravitation(),
-            window: environment
-                .gravitation()
+            gravitation,
+            window: gravitation
                 .reference()
-                .and_then(|r| AnomalyWindow::over(r, (start_time, start_time + rotation.duration))),
+                .and_then(|r| AnomalyWindow::over(r, window)),
             attitude,
             angle: rotation.angle,
             duration: rotation.duration,
@@ -323,6 +327,7 @@ impl<'a> OrbitRotation<'a> {
         }
         let step = (t1 - t0) / (samples - 1) as f64;
         let at = |k: usize| t0 + k as f64 * step;
+        let tolerance = KINK_TOLERANCE * (t1 - t0);
         let parts: Vec<Vec<[f64; 3]>> = (0..samples)
             .map(|k| pushes(at(k)).iter().map(|p| self.components(p)).collect())
             .collect();
@@ -338,7 +343,6 @@ impl<'a> OrbitRotation<'a> {
                         let sign = a.signum();
                         let g = |t: f64| sign * self.components(&pushes(t)[i])[j];
                         let (lo, hi) = ((at(k), sign * a), (at(k + 1), sign * b));
-                        let tolerance = KINK_TOLERANCE * (t1 - t0);
                         kinks.push(regula_falsi(&g, lo, hi, (tolerance, 0.0)));
                     }
                 }

@@ -102,18 +102,12 @@ pub struct Near {
     pub root_term: Option<(usize, usize)>,
 }
 
-/// The least c in (lo, hi] with `h(c) <= 0`, given h(lo) > 0 >= h(hi): Illinois steps on
+/// The least c in (lo, hi] with `h(c) <= 0`, given h(lo) > 0 >= h(hi): regula falsi on
 /// ln c, kept on the feasible side.
 fn root_in(h: &dyn Fn(f64) -> f64, lo: (f64, f64), hi: (f64, f64)) -> f64 {
     let g = |x: f64| h(x.exp());
-    let settled = ROOT_SETTLED;
-    regula_falsi(
-        &g,
-        (lo.0.ln(), lo.1),
-        (hi.0.ln(), hi.1),
-        (ROOT_TOLERANCE, settled),
-    )
-    .exp()
+    let (a, b) = ((lo.0.ln(), lo.1), (hi.0.ln(), hi.1));
+    regula_falsi(&g, a, b, (ROOT_TOLERANCE, ROOT_SETTLED)).exp()
 }
 
 /// The least c with `h(c) <= 0`, bracketed from `c0`, a nearby point's pulse fraction: down
@@ -404,18 +398,16 @@ impl OrbitRotation<'_> {
     /// found (a tenth of the work) and kept if the term is the whole peak there: the peak is
     /// never below its terms, so no smaller c flies. Else the whole peak's root, its term kept.
     fn root_from(&self, arms: &[Arm], c0: f64, term: &mut Option<(usize, usize)>) -> Option<f64> {
-        let tf = self.duration;
-        let profile = |c: f64| Profile::new(self.angle, tf, c * tf);
         if let Some(t) = *term {
-            let alone = |c: f64| self.phase_peak(arms, &profile(c), t) - 1.0;
+            let alone = |c: f64| self.phase_peak(arms, &self.profile_of(c), t) - 1.0;
             if let Some(c) = root_near(&alone, c0)
-                && self.peak(arms, &profile(c)).value - 1.0 == alone(c)
+                && self.peak(arms, &self.profile_of(c)).value - 1.0 == alone(c)
             {
                 return Some(c);
             }
         }
-        let c = root_near(&|c: f64| self.peak_at(arms, c, tf) - 1.0, c0)?;
-        let at = self.peak(arms, &profile(c));
+        let c = root_near(&|c: f64| self.peak_at(arms, c, self.duration) - 1.0, c0)?;
+        let at = self.peak(arms, &self.profile_of(c));
         *term = Some((at.spacecraft, at.phase));
         Some(c)
     }
@@ -426,12 +418,10 @@ impl OrbitRotation<'_> {
     /// peak at its least: the peak is never below any of its terms, so that is the peak's
     /// least too. Else the whole peak is minimised, and its term at the least kept in `near`.
     fn least_peak(&self, arms: &[Arm], half: f64, near: &mut Near) -> (f64, f64) {
-        let tf = self.duration;
-        let profile = |c: f64| Profile::new(self.angle, tf, c * tf);
         if let (Some(c0), Some(term)) = (near.least, near.term) {
-            let alone = |c: f64| self.phase_peak(arms, &profile(c), term);
+            let alone = |c: f64| self.phase_peak(arms, &self.profile_of(c), term);
             let (c, value) = least_over_c(&alone, f64::INFINITY, Some(c0));
-            if self.peak(arms, &profile(c)).value == value {
+            if self.peak(arms, &self.profile_of(c)).value == value {
                 near.least = Some(c);
                 return if half <= value {
                     (0.5, half)
@@ -440,8 +430,9 @@ impl OrbitRotation<'_> {
                 };
             }
         }
-        let (c, value) = least_over_c(&|c| self.peak_at(arms, c, tf), half, near.least);
-        let at = self.peak(arms, &profile(c));
+        let full = |c: f64| self.peak_at(arms, c, self.duration);
+        let (c, value) = least_over_c(&full, half, near.least);
+        let at = self.peak(arms, &self.profile_of(c));
         (near.least, near.term) = (Some(c), Some((at.spacecraft, at.phase)));
         (c, value)
     }
