@@ -497,7 +497,7 @@ fn a_day_s_holding_near_perigee_matches_a_fine_independent_quadrature() {
     let point = formation.point([-40.0, -60.0]);
     let held = Held {
         positions: &positions,
-        turn: Rotation3::identity(),
+        angle: 0.0,
         point,
     };
     let fuel = o.holding_fuel_per_day(&held, 0.0);
@@ -524,4 +524,91 @@ fn a_day_s_holding_near_perigee_matches_a_fine_independent_quadrature() {
         let rel = (fuel[i] - want).abs() / want;
         assert!(rel < 1e-9, "SC{}: {:e} against {want:e}", i + 1, fuel[i]);
     }
+}
+
+#[test]
+fn geo_s_least_on_the_boundary_is_below_every_point_around_it_that_flies() {
+    // GEO's optimum lies on the boundary t_f = t_f,min: the least peak over c is 1 there (the
+    // double root), and J rises from the boundary with an infinite slope, so the planner
+    // searches along the boundary rather than press a simplex against it. Every point of a
+    // grid over +-24 m about the answer that flies has a J no lower (to J's round-off).
+    use pivot::sim::orbit_plan::Near;
+    let (_, geo, duration) = geo_and_heo()[0];
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let rotation = quarter_turn_z(duration);
+    let p = plan(&sc, std::slice::from_ref(&rotation), &settings(geo, 100.0)).unwrap();
+    let r = &p.rotations[0];
+    assert_eq!(r.root_case, pivot::sim::profile::RootCase::Double);
+    let formation = PlanarFormation::new(&sc, &Vector3::z_axis());
+    let o = orbit_of(&sc, &formation, geo, &rotation);
+    let best = formation.coordinates(&r.rotation_point);
+    let j = |uv: [f64; 2]| {
+        o.cost(
+            uv,
+            pivot::sim::model::Cost::Entropy,
+            100.0,
+            &mut Near::default(),
+        )
+    };
+    assert!(
+        (j(best) - r.cost).abs() <= 1e-13 * r.cost.abs(),
+        "{} {}",
+        j(best),
+        r.cost
+    );
+    let (mut flown, mut refused) = (0, 0);
+    for a in -6..=6 {
+        for b in -6..=6 {
+            let (du, dv) = (4.0 * a as f64, 4.0 * b as f64);
+            let value = j([best[0] + du, best[1] + dv]);
+            if value.is_finite() {
+                assert!(
+                    value >= r.cost - 1e-13 * r.cost.abs(),
+                    "({du}, {dv}): {value} < {}",
+                    r.cost
+                );
+                flown += 1;
+            } else {
+                refused += 1;
+            }
+        }
+    }
+    // The boundary runs through the grid: about half of it cannot fly.
+    assert!(
+        flown > 40 && refused > 40,
+        "{flown} flown, {refused} refused"
+    );
+}
+
+#[test]
+fn whether_a_point_flies_does_not_depend_on_the_points_asked_before_it() {
+    // A pulse fraction started from a far point's least over c (one where c = 1/2 was least,
+    // say) can fall into another least of the peak; a point that cannot fly is then searched
+    // again from scratch, as the plan's own timing searches it.
+    use pivot::sim::orbit_plan::Near;
+    let (_, geo, duration) = geo_and_heo()[0];
+    let sc = table1(TABLE1_MASSES, [1.0; 4]);
+    let rotation = quarter_turn_z(duration);
+    let formation = PlanarFormation::new(&sc, &Vector3::z_axis());
+    let o = orbit_of(&sc, &formation, geo, &rotation);
+    let j =
+        |uv: [f64; 2], near: &mut Near| o.cost(uv, pivot::sim::model::Cost::Entropy, 100.0, near);
+    // Past the boundary, far out, then a point on it: the plan's optimum.
+    let p = plan(&sc, std::slice::from_ref(&rotation), &settings(geo, 100.0)).unwrap();
+    let (far, on) = (
+        [-200.28, -63.14],
+        formation.coordinates(&p.rotations[0].rotation_point),
+    );
+    let fresh = j(on, &mut Near::default());
+    assert!(fresh.is_finite());
+    let mut near = Near::default();
+    for uv in [[0.0, 0.0], [-93.47, -29.47], far] {
+        j(uv, &mut near);
+    }
+    assert!(j(far, &mut Near::default()).is_infinite());
+    let after = j(on, &mut near);
+    assert!(
+        (after - fresh).abs() <= 1e-13 * fresh.abs(),
+        "{after} after, {fresh} fresh"
+    );
 }

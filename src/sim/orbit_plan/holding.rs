@@ -2,12 +2,12 @@
 //! plan frame against the relative gravity, what it costs per day, and whether the thrust
 //! gives it at all.
 
-use nalgebra::{Rotation3, Vector3};
+use nalgebra::Vector3;
 
 use crate::sim::orbit::Gravity;
 
 use super::quadrature;
-use super::rotation::{Capacity, OrbitRotation, Push};
+use super::rotation::{Capacity, OrbitRotation, Push, Turn};
 
 /// One day (s): the holding fuel is stated per day.
 pub const DAY: f64 = 86_400.0;
@@ -33,12 +33,12 @@ pub struct HoldingShortfall {
     pub available: f64,
 }
 
-/// Where the formation is held: its positions (plan frame), turned by `turn` from the
-/// rotation's start, about the axis through `point`.
+/// Where the formation is held: its positions (plan frame), turned by `angle` (rad) about
+/// the rotation's axis from the rotation's start, about the axis through `point`.
 #[derive(Clone, Copy, Debug)]
 pub struct Held<'p> {
     pub positions: &'p [Vector3<f64>],
-    pub turn: Rotation3<f64>,
+    pub angle: f64,
     pub point: Vector3<f64>,
 }
 
@@ -52,7 +52,7 @@ impl OrbitRotation<'_> {
         Push {
             force: -self.spacecraft[i].mass * natural,
             offset: r - held.point,
-            turn: held.turn,
+            turn: Turn::by(held.angle),
         }
     }
 

@@ -4,6 +4,7 @@
 //! pulse fraction, t_f,min, the fuel (by quadrature) and J follow from that thrust; holding the
 //! formation still costs fuel too, before and after the rotation.
 
+mod boundary;
 mod holding;
 mod planner;
 mod quadrature;

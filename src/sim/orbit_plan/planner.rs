@@ -10,6 +10,7 @@ use crate::sim::model::{Cost, Model, PlanSettings, Rotation, Spacecraft};
 use crate::sim::optimise::{Minimum, POLISH_COARSENING, nelder_mead_coarse, nelder_mead_restarted};
 use crate::sim::planned::{InOrbit, PlanError, RotationPlan, RotationStart};
 
+use super::boundary::Boundary;
 use super::holding::{DAY, Held};
 use super::rotation::OrbitRotation;
 use super::timing::{Near, TimingError};
@@ -30,9 +31,11 @@ const FINISH_STEP: f64 = 0.01;
 const SAME_BASIN: f64 = 1e-3;
 
 /// Minimises J in orbit from `starts` (the free-space optimum first): the environment moves the
-/// optimum, but J keeps the free-space shape near it, so restarted Nelder-Mead from there finds
-/// it; the other starts guard against a J the environment has made multimodal (its optimum
-/// often lies on the boundary t_f = t_f,min, where a simplex from one side stalls).
+/// optimum, but J keeps the free-space shape near it. From each start J is followed down its
+/// gradient; where that reaches the boundary t_f = t_f,min (the least peak over c is 1), J's
+/// least is searched along the boundary ([`Boundary`]: a simplex pressed against it stalls);
+/// else restarted Nelder-Mead finds the least inside. The other starts guard against a J the
+/// environment has made multimodal.
 pub fn optimise_in_orbit(
     orbit: &OrbitRotation,
     starts: &[[f64; 2]],
@@ -48,6 +51,16 @@ pub fn optimise_in_orbit(
     let mut evaluations = 0;
     let (step, tolerance) = (FIRST_STEP * scale, POINT_TOLERANCE * scale);
     for &start in starts {
+        // Where J falls to the curve t_f = t_f,min, its least is searched along the curve.
+        let boundary = Boundary::new(orbit, (cost, mu), scale);
+        let on_curve = boundary.least_from(&mut f, start);
+        evaluations += boundary.evaluations();
+        if let Some(m) = on_curve {
+            if best.as_ref().is_none_or(|b| m.value < b.value) {
+                best = Some(m);
+            }
+            continue;
+        }
         // A later start is looked at coarsely first, and finished only where it leads lower
         // than the best so far or somewhere else (another basin, or another stretch of the
         // boundary t_f = t_f,min).
@@ -93,12 +106,12 @@ pub fn in_orbit(
     let (t0, t1) = (orbit.start_time, orbit.start_time + orbit.duration);
     let before = Held {
         positions: &start,
-        turn: Rotation3::identity(),
+        angle: 0.0,
         point,
     };
     let after = Held {
         positions: &end,
-        turn,
+        angle: orbit.angle,
         point,
     };
     // The free-space point flown in orbit, at constant mass: its fuel and J from one flight.
@@ -146,7 +159,7 @@ pub fn dwell_fuel(
     };
     let held = Held {
         positions: &plan.end_positions,
-        turn: Rotation3::from_axis_angle(&plan.rotation.axis, plan.rotation.angle),
+        angle: plan.rotation.angle,
         point: plan.rotation_point,
     };
     let end = plan.start_time + plan.profile.duration;
@@ -183,7 +196,7 @@ pub fn orbit_rotation<'a>(
     let positions: Vec<Vector3<f64>> = spacecraft.iter().map(|s| s.position).collect();
     let held = Held {
         positions: &positions,
-        turn: Rotation3::identity(),
+        angle: 0.0,
         point: formation.origin,
     };
     let window = (start.time, start.time + rotation.duration);

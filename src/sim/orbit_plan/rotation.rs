@@ -1,7 +1,7 @@
 //! One rotation in orbit: each spacecraft's rigid motion, the force that flies it against the
 //! environment's relative gravity, what that force costs and how much capability it uses.
 
-use nalgebra::{Rotation3, UnitQuaternion, Vector3};
+use nalgebra::{UnitQuaternion, Vector3};
 
 use crate::sim::cost::PlanarFormation;
 use crate::sim::engine::{FuelNorm, thrust_norm};
@@ -40,7 +40,23 @@ pub(super) struct Arm<'a> {
     pub(super) foot: Vector3<f64>,
     /// The spacecraft's offset from the axis at the rotation's start.
     pub(super) offset: Vector3<f64>,
+    /// The axis cross the offset: the offset a quarter turn on.
+    pub(super) across: Vector3<f64>,
     pub(super) capacity: Capacity<'a>,
+}
+
+/// A turn about the formation's axis, by its cosine and sine.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Turn {
+    pub(super) cos: f64,
+    pub(super) sin: f64,
+}
+
+impl Turn {
+    pub(super) fn by(angle: f64) -> Self {
+        let (sin, cos) = angle.sin_cos();
+        Turn { cos, sin }
+    }
 }
 
 /// One spacecraft's force at one instant of the rotation, and where it then is.
@@ -51,13 +67,13 @@ pub(super) struct Push {
     /// Offset from the axis (m).
     pub(super) offset: Vector3<f64>,
     /// The rotation turned so far: body to plan frame is `turn * attitude`.
-    pub(super) turn: Rotation3<f64>,
+    pub(super) turn: Turn,
 }
 
 /// What every spacecraft's force shares at one time.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Instant {
-    pub(super) turn: Rotation3<f64>,
+    pub(super) turn: Turn,
     pub(super) omega: f64,
     pub(super) alpha: f64,
     pub(super) gravity: Option<Gravity>,
@@ -158,11 +174,13 @@ impl<'a> OrbitRotation<'a> {
     fn arm(&self, uv: [f64; 2], i: usize) -> Arm<'a> {
         let (f, s) = (self.formation, &self.spacecraft[i]);
         let axis = f.axis.into_inner();
+        let offset = f.e1 * (f.a[i] - uv[0]) + f.e2 * (f.b[i] - uv[1]);
         Arm {
             mass: s.mass,
             gamma: s.gamma,
             foot: f.point(uv) + axis * (s.position - f.origin).dot(&axis),
-            offset: f.e1 * (f.a[i] - uv[0]) + f.e2 * (f.b[i] - uv[1]),
+            offset,
+            across: axis.cross(&offset),
             capacity: match s.thrusters.as_deref() {
                 Some(set) => Capacity::Thrusters(set),
                 None => Capacity::Ball {
@@ -181,7 +199,7 @@ impl<'a> OrbitRotation<'a> {
     /// acceleration `alpha`: the turn, the rate and the relative gravity.
     pub(super) fn instant(&self, profile: &Profile, alpha: f64, t: f64) -> Instant {
         Instant {
-            turn: Rotation3::from_axis_angle(&self.formation.axis, profile.angle_at(t)),
+            turn: Turn::by(profile.angle_at(t)),
             omega: profile.rate_at(t),
             alpha,
             gravity: self.gravity_at(self.start_time + t),
@@ -197,7 +215,8 @@ impl<'a> OrbitRotation<'a> {
     }
 
     /// The force on `arm` at `instant`: `M (alpha n x d - omega^2 d - a_natural(r, v))` with d
-    /// the turned offset.
+    /// the turned offset (perpendicular to the axis, so turned in its plane: d and n x d are
+    /// the offset and `across` at the start, each turned).
     pub(super) fn push(&self, arm: &Arm, instant: &Instant) -> Push {
         let Instant {
             turn,
@@ -205,8 +224,8 @@ impl<'a> OrbitRotation<'a> {
             alpha,
             gravity,
         } = *instant;
-        let offset = turn * arm.offset;
-        let across = self.formation.axis.cross(&offset);
+        let offset = turn.cos * arm.offset + turn.sin * arm.across;
+        let across = turn.cos * arm.across - turn.sin * arm.offset;
         let planned = alpha * across - omega * omega * offset;
         let natural = gravity.map_or_else(Vector3::zeros, |g| {
             g.acceleration(&(arm.foot + offset), &(omega * across))
@@ -228,20 +247,26 @@ impl<'a> OrbitRotation<'a> {
                 &push.offset,
                 &self.formation.axis.into_inner(),
             ),
-            Capacity::Thrusters(set) => {
-                let body = (push.turn * self.attitude).inverse() * push.force;
-                set.least_thrust(&body).map_or(f64::INFINITY, |(g, _)| g)
-            }
+            Capacity::Thrusters(set) => set
+                .least_thrust(&self.in_body(push))
+                .map_or(f64::INFINITY, |(g, _)| g),
         }
+    }
+
+    /// A push's force in the spacecraft's body frame: turned back about the axis (Rodrigues'
+    /// formula), then into the body from the attitude at the rotation's start.
+    fn in_body(&self, push: &Push) -> Vector3<f64> {
+        let (k, f) = (self.formation.axis.into_inner(), push.force);
+        let Turn { cos, sin } = push.turn;
+        let back = cos * f - sin * k.cross(&f) + (1.0 - cos) * k.dot(&f) * k;
+        self.attitude.inverse_transform_vector(&back)
     }
 
     /// The fraction of its capability a force uses.
     pub(super) fn capability_used(&self, arm: &Arm, push: &Push) -> f64 {
         match arm.capacity {
             Capacity::Ball { max_thrust } => push.force.norm() / max_thrust,
-            Capacity::Thrusters(set) => {
-                set.capability_used(&((push.turn * self.attitude).inverse() * push.force))
-            }
+            Capacity::Thrusters(set) => set.capability_used(&self.in_body(push)),
         }
     }
 

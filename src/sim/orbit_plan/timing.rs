@@ -34,6 +34,10 @@ const LEAST_EVALUATIONS: usize = 100;
 /// Where the search over the whole of (0, 1/2] starts, as a part of 1/2 (the golden section's).
 const GOLDEN_START: f64 = 0.381_966_011_250_105_1;
 
+/// A least over c above this part of 1/2 is the end c = 1/2 (Brent's method never evaluates
+/// the end itself), not a start for a nearby point's search.
+const EDGE: f64 = 1.0 - 1e-6;
+
 /// The bracket about a nearby point's least, in ln c each way.
 const NEAR_BRACKET: f64 = 0.01;
 
@@ -63,7 +67,7 @@ const FROM_LEAST: f64 = 1e-2;
 const NEAR_STEPS_UP: usize = 2;
 
 /// Relative tolerance within which t_f = t_f,min is the double root (case 2).
-const DOUBLE_ROOT_TOLERANCE: f64 = 1e-9;
+pub(super) const DOUBLE_ROOT_TOLERANCE: f64 = 1e-9;
 
 /// The profile's numbers in orbit.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -378,18 +382,50 @@ impl OrbitRotation<'_> {
         }
         let half = h(0.5);
         let c = if half <= 0.0 {
-            Some(root_down(&h, (0.5, half), FROM_HALF))
+            Some(self.root_below(&arms, (0.5, half), FROM_HALF, &mut near.root_term))
         } else {
-            let (c_min, least) = self.least_peak(&arms, half + 1.0, near);
+            let (c_min, least) = self.least_peak(&arms, half + 1.0, near, true);
             if least > 1.0 + DOUBLE_ROOT_TOLERANCE {
                 None
             } else if least >= 1.0 - DOUBLE_ROOT_TOLERANCE {
                 Some(c_min)
             } else {
-                Some(root_down(&h, (c_min, least - 1.0), FROM_LEAST))
+                let hi = (c_min, least - 1.0);
+                Some(self.root_below(&arms, hi, FROM_LEAST, &mut near.root_term))
             }
         };
         near.c = c.or(near.c);
+        c
+    }
+
+    /// The least feasible c below `hi` = (c, peak - 1 <= 0) by [`root_down`] from a first step
+    /// of `first`. As in [`OrbitRotation::root_from`], one term's root is found alone (the
+    /// term that bounded a nearby point's c, or that makes the peak a step below `hi`) and
+    /// kept where it is the whole peak there; else the whole peak's root, its term kept.
+    fn root_below(
+        &self,
+        arms: &[Arm],
+        hi: (f64, f64),
+        first: f64,
+        term: &mut Option<(usize, usize)>,
+    ) -> f64 {
+        let t = term.unwrap_or_else(|| {
+            let at = self.peak(arms, &self.profile_of(hi.0 * (-first).exp()));
+            (at.spacecraft, at.phase)
+        });
+        let alone = |c: f64| self.phase_peak(arms, &self.profile_of(c), t) - 1.0;
+        let a_hi = alone(hi.0);
+        if a_hi <= 0.0 {
+            let c = root_down(&alone, (hi.0, a_hi), first);
+            if self.peak(arms, &self.profile_of(c)).value - 1.0 == alone(c) {
+                *term = Some(t);
+                return c;
+            }
+        }
+        let h = |c: f64| self.peak_at(arms, c, self.duration) - 1.0;
+        let c = root_down(&h, hi, first);
+        let at = self.peak(arms, &self.profile_of(c));
+        *term = Some((at.spacecraft, at.phase));
         c
     }
 
@@ -412,29 +448,78 @@ impl OrbitRotation<'_> {
         Some(c)
     }
 
-    /// The least peak over c at the rotation's duration, `half` the peak at c = 1/2: (c, peak).
-    /// Where `near` names the spacecraft and phase that made a nearby point's least, that one
-    /// term of the peak is minimised alone (a tenth of the work) and kept if it is the whole
-    /// peak at its least: the peak is never below any of its terms, so that is the peak's
-    /// least too. Else the whole peak is minimised, and its term at the least kept in `near`.
-    fn least_peak(&self, arms: &[Arm], half: f64, near: &mut Near) -> (f64, f64) {
-        if let (Some(c0), Some(term)) = (near.least, near.term) {
-            let alone = |c: f64| self.phase_peak(arms, &self.profile_of(c), term);
-            let (c, value) = least_over_c(&alone, f64::INFINITY, Some(c0));
-            if self.peak(arms, &self.profile_of(c)).value == value {
-                near.least = Some(c);
-                return if half <= value {
-                    (0.5, half)
-                } else {
-                    (c, value)
-                };
-            }
+    /// The least peak over c at the rotation's duration, `half` the peak at c = 1/2: (c, peak),
+    /// searched from `near` ([`OrbitRotation::least_peak_near`]). Where that finds no c flying
+    /// (a least above 1) and `confirm` is set, the whole peak is searched again from scratch,
+    /// as `timing` searches it: the peak can have more than one least over c, and a start from
+    /// far off can lead to the wrong one. Whether a point flies then never depends on the
+    /// points asked before it.
+    fn least_peak(&self, arms: &[Arm], half: f64, near: &mut Near, confirm: bool) -> (f64, f64) {
+        let least = self.least_peak_near(arms, half, near);
+        if confirm && least.1 > 1.0 + DOUBLE_ROOT_TOLERANCE {
+            let full = |c: f64| self.peak_at(arms, c, self.duration);
+            (near.least, near.term) = (None, None);
+            return least_over_c(&full, half, None);
+        }
+        least
+    }
+
+    /// The least peak over c, searched about `near`'s least where it has one. One term of the
+    /// peak (a spacecraft in a phase: the one that made a nearby point's least, or from scratch
+    /// the one that makes the peak where the search starts) is minimised alone (a tenth of the
+    /// work) and kept if it is the whole peak at its least: the peak is never below any of its
+    /// terms, so that is the peak's least too. Else the whole peak is minimised, and its term
+    /// at the least kept in `near`. A least at the end c = 1/2 is not kept as a start (it is
+    /// not a least of the peak's own).
+    fn least_peak_near(&self, arms: &[Arm], half: f64, near: &mut Near) -> (f64, f64) {
+        // From scratch, the term is the one that makes the peak where the search starts.
+        let term = near.term.or_else(|| {
+            let at = self.peak(arms, &self.profile_of(0.5 * GOLDEN_START));
+            Some((at.spacecraft, at.phase))
+        });
+        if let Some((c, value, term)) = term.and_then(|t| self.least_of_terms(arms, t, near.least))
+        {
+            (near.least, near.term) = (Some(c), Some(term));
+            return if half <= value {
+                (0.5, half)
+            } else {
+                (c, value)
+            };
         }
         let full = |c: f64| self.peak_at(arms, c, self.duration);
         let (c, value) = least_over_c(&full, half, near.least);
         let at = self.peak(arms, &self.profile_of(c));
-        (near.least, near.term) = (Some(c), Some((at.spacecraft, at.phase)));
+        let inside = c < EDGE * 0.5;
+        (near.least, near.term) = if inside {
+            (Some(c), Some((at.spacecraft, at.phase)))
+        } else {
+            (None, None)
+        };
         (c, value)
+    }
+
+    /// The least peak over c inside (0, 1/2) at `uv` and the rotation's duration: (c, peak),
+    /// c = 1/2 itself not compared (J's own evaluation does). `near` as for
+    /// [`OrbitRotation::pulse_fraction`].
+    pub fn least_peak_inside(&self, uv: [f64; 2], near: &mut Near) -> (f64, f64) {
+        self.least_peak(&self.arms(uv), f64::INFINITY, near, false)
+    }
+
+    /// The least peak over c from one of its terms alone (a spacecraft in a phase), started
+    /// from `term` about `c0`: that term's least, kept where the whole peak equals it there
+    /// (the peak is never below its terms, so no c has a lower peak): (c, peak, the term).
+    /// None where another term is above it there (a least where two terms cross, say), or at
+    /// the end c = 1/2.
+    fn least_of_terms(
+        &self,
+        arms: &[Arm],
+        term: (usize, usize),
+        c0: Option<f64>,
+    ) -> Option<(f64, f64, (usize, usize))> {
+        let alone = |c: f64| self.phase_peak(arms, &self.profile_of(c), term);
+        let (c, value) = least_over_c(&alone, f64::INFINITY, c0);
+        let whole = self.peak(arms, &self.profile_of(c)).value;
+        (c < EDGE * 0.5 && whole == value).then_some((c, value, term))
     }
 
     /// The pulse fraction, root case, t_f,min and t_f,4 at `uv`.
