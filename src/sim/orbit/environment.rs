@@ -158,6 +158,12 @@ impl Gravitation {
         self.reference.as_ref()
     }
 
+    /// Whether the relative gravity is the same at every time: a circle held in its own frame
+    /// (Clohessy-Wiltshire's constant coefficients).
+    pub fn is_steady(&self) -> bool {
+        self.hold == Hold::Lvlh && self.reference.is_some_and(|r| r.is_circular())
+    }
+
     /// The linear relative gravity where the orbit frame moves at `rates`.
     #[inline]
     pub fn gravity_of(&self, rates: FrameRates) -> Gravity {

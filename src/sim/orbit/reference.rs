@@ -93,6 +93,11 @@ pub struct Reference {
 }
 
 impl Reference {
+    /// Whether the orbit is a circle (its frame turns uniformly).
+    pub fn is_circular(&self) -> bool {
+        self.kepler.is_none()
+    }
+
     /// The frame's rates at time `t` (s): for an ellipse, f' = n (1 + e cos f)^2 / (1 - e^2)^1.5,
     /// mu / r^3 = n^2 (1 + e cos f)^3 / (1 - e^2)^3 and f'' = -2 (mu / r^3) e sin f, with f from
     /// Kepler's equation. With e = 0 these are the circular orbit's numbers exactly.

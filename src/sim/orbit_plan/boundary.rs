@@ -54,11 +54,18 @@ const COARSE_ALONG: f64 = 1e-3;
 /// Evaluations of J along the curve at most in Brent's method.
 const ALONG_EVALUATIONS: usize = 40;
 
+/// Where along the chord to a known least the curve is asked whether J falls to it.
+const LEADS_AT: [f64; 3] = [0.25, 0.5, 0.75];
+
+/// The chord to a known least must cross the curve's normal at least this steeply (the cosine
+/// between the chord's normal and the curve's) for the curve to be followed across it.
+const LEADS_FACING: f64 = 0.5;
+
 /// Secant steps at most onto the curve across it (a smooth least peak takes two or three).
 const ACROSS_STEPS: usize = 8;
 
-/// Searches along the curve at most, each from the last one's least with the curve's tangent
-/// there (one where the least is near the first point).
+/// Fine searches along the curve at most after the coarse one, each from the last one's least
+/// with the curve's tangent there (one where the least is near its start).
 const RECENTRES: usize = 3;
 
 /// A search along the curve whose least is further than this part of the formation's size from
@@ -67,6 +74,7 @@ const RECENTRE_BEYOND: f64 = 0.05;
 
 type Uv = [f64; 2];
 
+/// The point `t` times `d` from `p`.
 fn along(p: Uv, d: Uv, t: f64) -> Uv {
     [p[0] + t * d[0], p[1] + t * d[1]]
 }
@@ -88,6 +96,16 @@ pub(super) struct Boundary<'o, 'a> {
 
 /// Points whose least peak is remembered.
 const SEEN: usize = 8;
+
+/// Where a start's descent ends.
+pub(super) enum Reached {
+    /// J's least on the curve t_f = t_f,min.
+    Least(Minimum),
+    /// The curve, where it leads down to the least known on it.
+    Known,
+    /// Not the curve: J's least is inside (or the curve could not be followed).
+    Inside,
+}
 
 /// A point on the curve and J there.
 #[derive(Clone, Copy, Debug)]
@@ -128,28 +146,78 @@ impl<'o, 'a> Boundary<'o, 'a> {
     }
 
     /// J's least on the curve t_f = t_f,min reached from `start` down J's gradient, as J's own
-    /// evaluation `j` gives it there; None where J rises again before the curve (its least is
-    /// inside), or where what stops the descent is not that curve.
-    pub(super) fn least_from(&self, j: &mut impl FnMut(Uv) -> f64, start: Uv) -> Option<Minimum> {
-        let hit = self.descend(j, start)?;
-        let from = self.on_curve(hit)?;
-        let coarse = (FIRST_ALONG * self.scale, COARSE_ALONG * self.scale);
-        let (mut best, _) = self.least_along(from, self.normal(hit)?, coarse)?;
-        let fine = (ALONG_STEP * self.scale, ALONG_TOLERANCE * self.scale);
-        for _ in 0..RECENTRES {
-            let (found, moved) = self.least_along(best, self.normal(best.uv)?, fine)?;
-            best = found;
-            if moved <= RECENTRE_BEYOND * self.scale {
-                break;
-            }
+    /// evaluation `j` gives it there. Where `known` is a least found on the curve before and
+    /// the curve leads down from where this descent reached it to that least (J falling at
+    /// [`LEADS_AT`] of the way), no search is made: it would find that one.
+    pub(super) fn least_from(
+        &self,
+        j: &mut impl FnMut(Uv) -> f64,
+        start: Uv,
+        known: Option<&Minimum>,
+    ) -> Reached {
+        let Some((hit, from)) = self
+            .descend(j, start)
+            .and_then(|hit| Some((hit, self.on_curve(hit)?)))
+        else {
+            return Reached::Inside;
+        };
+        if known.is_some_and(|k| self.leads_down(from, k)) {
+            return Reached::Known;
         }
+        let found = (|| {
+            let coarse = (FIRST_ALONG * self.scale, COARSE_ALONG * self.scale);
+            let (mut best, _) = self.least_along(from, self.normal(hit)?, coarse)?;
+            let fine = (ALONG_STEP * self.scale, ALONG_TOLERANCE * self.scale);
+            for _ in 0..RECENTRES {
+                let (found, moved) = self.least_along(best, self.normal(best.uv)?, fine)?;
+                best = found;
+                if moved <= RECENTRE_BEYOND * self.scale {
+                    break;
+                }
+            }
+            Some(best)
+        })();
+        let Some(best) = found else {
+            return Reached::Inside;
+        };
         let value = j(best.uv);
         self.count(1);
-        value.is_finite().then_some(Minimum {
-            x: best.uv,
-            value,
-            evaluations: 0,
-        })
+        if value.is_finite() {
+            Reached::Least(Minimum {
+                x: best.uv,
+                value,
+                evaluations: 0,
+            })
+        } else {
+            Reached::Inside
+        }
+    }
+
+    /// Whether J falls along the curve from `from` to `to` (a least on it): at [`LEADS_AT`] of
+    /// the chord between, each point the curve's across the chord.
+    fn leads_down(&self, from: OnCurve, to: &Minimum) -> bool {
+        let d = [to.x[0] - from.uv[0], to.x[1] - from.uv[1]];
+        let length = d[0].hypot(d[1]);
+        let Some(outward) = self.normal(from.uv) else {
+            return false;
+        };
+        let across = [-d[1] / length, d[0] / length];
+        let facing = across[0] * outward.n[0] + across[1] * outward.n[1];
+        if !(from.value > to.value && facing.abs() >= LEADS_FACING) {
+            return false;
+        }
+        let normal = Normal {
+            n: across.map(|x| x * facing.signum()),
+            slope: outward.slope * facing.abs(),
+        };
+        let mut last = from.value;
+        for s in LEADS_AT {
+            match self.onto(along(from.uv, d, s), normal, 0.0) {
+                Some(point) if point.value < last => last = point.value,
+                _ => return false,
+            }
+        }
+        last > to.value
     }
 
     /// The least peak over c at `uv`: (c, peak), remembered for the last few points.

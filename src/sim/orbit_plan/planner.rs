@@ -10,7 +10,7 @@ use crate::sim::model::{Cost, Model, PlanSettings, Rotation, Spacecraft};
 use crate::sim::optimise::{Minimum, POLISH_COARSENING, nelder_mead_coarse, nelder_mead_restarted};
 use crate::sim::planned::{InOrbit, PlanError, RotationPlan, RotationStart};
 
-use super::boundary::Boundary;
+use super::boundary::{Boundary, Reached};
 use super::holding::{DAY, Held};
 use super::rotation::OrbitRotation;
 use super::timing::{Near, TimingError};
@@ -50,16 +50,26 @@ pub fn optimise_in_orbit(
     let mut best: Option<Minimum> = None;
     let mut evaluations = 0;
     let (step, tolerance) = (FIRST_STEP * scale, POINT_TOLERANCE * scale);
+    // The least found on the boundary t_f = t_f,min so far.
+    let mut on_curve: Option<Minimum> = None;
     for &start in starts {
-        // Where J falls to the curve t_f = t_f,min, its least is searched along the curve.
+        // Where J falls to the boundary, its least is searched along it, unless the boundary
+        // leads from there down to the least already found on it.
         let boundary = Boundary::new(orbit, (cost, mu), scale);
-        let on_curve = boundary.least_from(&mut f, start);
+        let reached = boundary.least_from(&mut f, start, on_curve.as_ref());
         evaluations += boundary.evaluations();
-        if let Some(m) = on_curve {
-            if best.as_ref().is_none_or(|b| m.value < b.value) {
-                best = Some(m);
+        match reached {
+            Reached::Least(m) => {
+                if best.as_ref().is_none_or(|b| m.value < b.value) {
+                    best = Some(m);
+                }
+                if on_curve.as_ref().is_none_or(|b| m.value < b.value) {
+                    on_curve = Some(m);
+                }
+                continue;
             }
-            continue;
+            Reached::Known => continue,
+            Reached::Inside => {}
         }
         // A later start is looked at coarsely first, and finished only where it leads lower
         // than the best so far or somewhere else (another basin, or another stretch of the

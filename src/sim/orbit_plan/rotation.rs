@@ -57,6 +57,14 @@ impl Turn {
         let (sin, cos) = angle.sin_cos();
         Turn { cos, sin }
     }
+
+    /// This turn, then `other`.
+    pub(super) fn then(self, other: Turn) -> Self {
+        Turn {
+            cos: self.cos * other.cos - self.sin * other.sin,
+            sin: self.sin * other.cos + self.cos * other.sin,
+        }
+    }
 }
 
 /// One spacecraft's force at one instant of the rotation, and where it then is.
@@ -207,7 +215,7 @@ impl<'a> OrbitRotation<'a> {
     }
 
     /// The relative gravity at scene time `t`: from the anomaly's series inside the rotation.
-    fn gravity_at(&self, t: f64) -> Option<Gravity> {
+    pub(super) fn gravity_at(&self, t: f64) -> Option<Gravity> {
         match self.window.as_ref().and_then(|w| w.rates_at(t)) {
             Some(rates) => Some(self.gravitation.gravity_of(rates)),
             None => self.gravitation.gravity_at(t),

@@ -6,7 +6,7 @@ use crate::sim::model::Cost;
 use crate::sim::optimise::{brent_min_from, regula_falsi};
 use crate::sim::profile::{Profile, RootCase};
 
-use super::rotation::{Arm, Instant, OrbitRotation, Phase, phases};
+use super::rotation::{Arm, Instant, OrbitRotation, Phase, Turn, phases};
 
 /// Samples per phase in the search for the largest capability used (the peak is then refined
 /// between the samples around the largest).
@@ -27,6 +27,14 @@ const MAX_DOUBLINGS: usize = 24;
 /// The least peak over the pulse fraction is found to this c (absolute; Brent's method adds
 /// sqrt(eps) relative, where a smooth least is flat to round-off).
 const LEAST_TOLERANCE: f64 = 1e-10;
+
+/// The least of the whole peak over c is first found to this c (absolute) by Brent's method,
+/// then at the kink or the smooth least of one term there.
+const LOOSE_LEAST: f64 = 1e-5;
+
+/// The terms on top either side of that least are asked this part of c away from it: beyond
+/// [`LOOSE_LEAST`] for any c above 1e-2.
+const KINK_PROBE: f64 = 1e-3;
 
 /// Evaluations of the peak for its least over c at most (a smooth least takes about ten).
 const LEAST_EVALUATIONS: usize = 100;
@@ -161,9 +169,18 @@ fn root_down(h: &dyn Fn(f64) -> f64, hi: (f64, f64), first: f64) -> f64 {
 /// value is found. Brent's method inside [`NEAR_BRACKET`] of `near`, a nearby point's least,
 /// where the least lies inside that bracket, else over the whole of (0, 1/2).
 fn least_over_c(f: &dyn Fn(f64) -> f64, half: f64, near: Option<f64>) -> (f64, f64) {
-    let whole = |start: [(f64, f64); 3]| {
-        brent_min_from(f, (0.0, 0.5), start, LEAST_TOLERANCE, LEAST_EVALUATIONS)
-    };
+    least_over_c_to(f, half, near, LEAST_TOLERANCE)
+}
+
+/// [`least_over_c`] to `tolerance` in c.
+fn least_over_c_to(
+    f: &dyn Fn(f64) -> f64,
+    half: f64,
+    near: Option<f64>,
+    tolerance: f64,
+) -> (f64, f64) {
+    let whole =
+        |start: [(f64, f64); 3]| brent_min_from(f, (0.0, 0.5), start, tolerance, LEAST_EVALUATIONS);
     let least = match near {
         Some(c0) => {
             let at = |c: f64| (c, f(c));
@@ -176,7 +193,7 @@ fn least_over_c(f: &dyn Fn(f64) -> f64, half: f64, near: Option<f64>) -> (f64, f
             three.sort_by(|p, q| p.1.total_cmp(&q.1));
             if three[0] == mid {
                 let bracket = (lo.0, hi.0);
-                brent_min_from(f, bracket, three, LEAST_TOLERANCE, LEAST_EVALUATIONS)
+                brent_min_from(f, bracket, three, tolerance, LEAST_EVALUATIONS)
             } else {
                 whole(three)
             }
@@ -323,10 +340,32 @@ impl OrbitRotation<'_> {
         self.refined(&arms[i], profile, &s)
     }
 
-    /// The [`PEAK_SAMPLES`] instants shared by every spacecraft over phase `ph`.
+    /// The [`PEAK_SAMPLES`] instants shared by every spacecraft over phase `ph`. The angle is
+    /// quadratic in time inside a phase, theta0 + omega0 t + alpha t^2 / 2, so each step turns
+    /// by alpha h^2 more than the last: the turns by two products each instead of a sine and
+    /// cosine (they drift from those by a few ulps over the phase). The gravity is taken once
+    /// where it is the same at every time.
     fn sample_instants(&self, profile: &Profile, ph: &Phase) -> [Instant; PEAK_SAMPLES] {
-        let step = (ph.end - ph.start) / (PEAK_SAMPLES - 1) as f64;
-        std::array::from_fn(|k| self.instant(profile, ph.alpha, ph.start + k as f64 * step))
+        let (h, alpha) = ((ph.end - ph.start) / (PEAK_SAMPLES - 1) as f64, ph.alpha);
+        let omega0 = profile.rate_at(ph.start);
+        let mut turn = Turn::by(profile.angle_at(ph.start));
+        let mut step = Turn::by(omega0 * h + 0.5 * alpha * h * h);
+        let more = Turn::by(alpha * h * h);
+        let steady = self
+            .gravitation
+            .is_steady()
+            .then(|| self.gravity_at(self.start_time + ph.start));
+        std::array::from_fn(|k| {
+            let t = ph.start + k as f64 * h;
+            let instant = Instant {
+                turn,
+                omega: omega0 + alpha * (k as f64 * h),
+                alpha,
+                gravity: steady.unwrap_or_else(|| self.gravity_at(self.start_time + t)),
+            };
+            (turn, step) = (turn.then(step), step.then(more));
+            instant
+        })
     }
 
     /// `arm`'s capability used at `instants` of phase `ph` (spacecraft and phase `at`).
@@ -486,8 +525,7 @@ impl OrbitRotation<'_> {
                 (c, value)
             };
         }
-        let full = |c: f64| self.peak_at(arms, c, self.duration);
-        let (c, value) = least_over_c(&full, half, near.least);
+        let (c, value) = self.least_whole(arms, half, near.least);
         let at = self.peak(arms, &self.profile_of(c));
         let inside = c < EDGE * 0.5;
         (near.least, near.term) = if inside {
@@ -520,6 +558,55 @@ impl OrbitRotation<'_> {
         let (c, value) = least_over_c(&alone, f64::INFINITY, c0);
         let whole = self.peak(arms, &self.profile_of(c)).value;
         (c < EDGE * 0.5 && whole == value).then_some((c, value, term))
+    }
+
+    /// The least of the whole peak over c, `half` its value at c = 1/2, about `c0`: Brent's
+    /// method to [`LOOSE_LEAST`] first, then the terms on top a little either side of that
+    /// least. Two different ones make a kink there (the usual least of a peak over c: one
+    /// spacecraft's acceleration phase against another's coast, say), and the least is where
+    /// they cross (regula falsi on their difference, each term alone); one, its own least
+    /// (see [`OrbitRotation::least_of_terms`]). Each kept only where the whole peak equals it
+    /// there and it is no higher than Brent's; else Brent's method on to [`LEAST_TOLERANCE`]
+    /// (golden sections, on a kink).
+    fn least_whole(&self, arms: &[Arm], half: f64, c0: Option<f64>) -> (f64, f64) {
+        let full = |c: f64| self.peak_at(arms, c, self.duration);
+        let (c, value) = least_over_c_to(&full, f64::INFINITY, c0, LOOSE_LEAST);
+        let found = if c < EDGE * 0.5 {
+            self.least_at_kink(arms, c)
+        } else {
+            None
+        };
+        let least = match found {
+            Some((x, v)) if v <= value => (x, v),
+            _ => least_over_c(&full, f64::INFINITY, Some(c)),
+        };
+        if half <= least.1 { (0.5, half) } else { least }
+    }
+
+    /// The least of the peak over c within [`KINK_PROBE`] of `c` (see
+    /// [`OrbitRotation::least_whole`]), None where neither way finds it.
+    fn least_at_kink(&self, arms: &[Arm], c: f64) -> Option<(f64, f64)> {
+        let top = |c: f64| {
+            let p = self.peak(arms, &self.profile_of(c));
+            ((p.spacecraft, p.phase), p.value)
+        };
+        let (lo, hi) = (c * (1.0 - KINK_PROBE), c * (1.0 + KINK_PROBE));
+        let ((below, _), (above, _)) = (top(lo), top(hi));
+        if below == above {
+            return self
+                .least_of_terms(arms, below, Some(c))
+                .map(|(x, v, _)| (x, v));
+        }
+        let term = |t: (usize, usize), x: f64| self.phase_peak(arms, &self.profile_of(x), t);
+        // `below` is on top at lo, `above` at hi: their difference changes sign between.
+        let d = |x: f64| term(below, x) - term(above, x);
+        let (d_lo, d_hi) = (d(lo), d(hi));
+        if !(d_lo > 0.0 && d_hi <= 0.0) {
+            return None;
+        }
+        let x = regula_falsi(&d, (lo, d_lo), (hi, d_hi), (ROOT_TOLERANCE * c, 0.0));
+        let v = term(below, x).max(term(above, x));
+        (top(x).1 == v).then_some((x, v))
     }
 
     /// The pulse fraction, root case, t_f,min and t_f,4 at `uv`.
