@@ -176,8 +176,9 @@ pub fn dwell_fuel(
     o.holding_fuel(&held, end, end + dwell)
 }
 
-/// The rotation in orbit of `spacecraft` (fuel measured by `norm`), None in free space; an error where the model plans
-/// in free space only, or where some spacecraft cannot hold its place at the start at all.
+/// The rotation in orbit of `spacecraft` (fuel measured by `norm`), None in free space; an
+/// error where the model plans in free space only, or where some spacecraft cannot hold its
+/// place at the start at all.
 pub fn orbit_rotation<'a>(
     spacecraft: &'a [Spacecraft],
     formation: &'a PlanarFormation,

@@ -470,8 +470,9 @@ impl OrbitRotation<'_> {
 
     /// The least feasible c by [`root_near`] from `c0`, a nearby point's. Where `term` names
     /// the spacecraft and phase that bounded the nearby c, the root of that term alone is
-    /// found (a tenth of the work) and kept if the term is the whole peak there: the peak is
-    /// never below its terms, so no smaller c flies. Else the whole peak's root, its term kept.
+    /// found (about a sixth of the work: one spacecraft in one phase) and kept if the term is
+    /// the whole peak there: the peak is never below its terms, so no smaller c flies. Else
+    /// the whole peak's root, its term kept.
     fn root_from(&self, arms: &[Arm], c0: f64, term: &mut Option<(usize, usize)>) -> Option<f64> {
         if let Some(t) = *term {
             let alone = |c: f64| self.phase_peak(arms, &self.profile_of(c), t) - 1.0;
@@ -505,10 +506,10 @@ impl OrbitRotation<'_> {
 
     /// The least peak over c, searched about `near`'s least where it has one. One term of the
     /// peak (a spacecraft in a phase: the one that made a nearby point's least, or from scratch
-    /// the one that makes the peak where the search starts) is minimised alone (a tenth of the
-    /// work) and kept if it is the whole peak at its least: the peak is never below any of its
-    /// terms, so that is the peak's least too. Else the whole peak is minimised, and its term
-    /// at the least kept in `near`. A least at the end c = 1/2 is not kept as a start (it is
+    /// the one that makes the peak where the search starts) is minimised alone (about a sixth
+    /// of the work) and kept if it is the whole peak at its least: the peak is never below any
+    /// of its terms, so that is the peak's least too. Else the whole peak is minimised, and its
+    /// term at the least kept in `near`. A least at the end c = 1/2 is not kept as a start (it is
     /// not a least of the peak's own).
     fn least_peak_near(&self, arms: &[Arm], half: f64, near: &mut Near) -> (f64, f64) {
         // From scratch, the term is the one that makes the peak where the search starts.
