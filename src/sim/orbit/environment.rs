@@ -167,8 +167,19 @@ impl Gravitation {
     /// The linear relative gravity where the orbit frame moves at `rates`.
     #[inline]
     pub fn gravity_of(&self, rates: FrameRates) -> Gravity {
+        let (sin, cos) = match self.hold {
+            Hold::Inertial => rates.angle.sin_cos(),
+            Hold::Lvlh => (0.0, 0.0),
+        };
+        self.gravity_turned(rates, (cos, sin))
+    }
+
+    /// [`Gravitation::gravity_of`] given the cosine and sine of the frame's angle (where they
+    /// are known already: the anomaly's series gives them without a sine and cosine).
+    #[inline]
+    pub fn gravity_turned(&self, rates: FrameRates, (cos, sin): (f64, f64)) -> Gravity {
         let radial = match self.hold {
-            Hold::Inertial => Vector3::new(rates.angle.cos(), rates.angle.sin(), 0.0),
+            Hold::Inertial => Vector3::new(cos, sin, 0.0),
             Hold::Lvlh => Vector3::zeros(),
         };
         Gravity {

@@ -158,6 +158,8 @@ const WINDOW_TOLERANCE: f64 = 1e-13;
 #[derive(Clone, Debug)]
 pub struct AnomalyWindow {
     orbit: (f64, f64, f64, f64),
+    /// The sine and cosine of the true anomaly at t = 0.
+    start_turn: (f64, f64),
     mid: f64,
     half: f64,
     terms: Vec<f64>,
@@ -201,6 +203,7 @@ impl AnomalyWindow {
             .collect();
         let window = AnomalyWindow {
             orbit: (a, e, f0, n),
+            start_turn: f0.sin_cos(),
             mid,
             half,
             terms,
@@ -226,12 +229,20 @@ impl AnomalyWindow {
 
     /// The frame's rates at `t` (s), None outside the window.
     pub fn rates_at(&self, t: f64) -> Option<FrameRates> {
+        self.rates_and_turn_at(t).map(|(rates, _)| rates)
+    }
+
+    /// The frame's rates at `t` (s) and the cosine and sine of its angle f - f0 (from f's by
+    /// the difference formula), None outside the window.
+    pub fn rates_and_turn_at(&self, t: f64) -> Option<(FrameRates, (f64, f64))> {
         if (t - self.mid).abs() > self.half {
             return None;
         }
         let f = self.anomaly(t);
         let (sin_f, cos_f) = f.sin_cos();
-        Some(ellipse_rates(self.orbit, (f, cos_f, sin_f)))
+        let (sin_0, cos_0) = self.start_turn;
+        let turn = (cos_f * cos_0 + sin_f * sin_0, sin_f * cos_0 - cos_f * sin_0);
+        Some((ellipse_rates(self.orbit, (f, cos_f, sin_f)), turn))
     }
 }
 

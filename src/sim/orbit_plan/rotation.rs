@@ -216,8 +216,8 @@ impl<'a> OrbitRotation<'a> {
 
     /// The relative gravity at scene time `t`: from the anomaly's series inside the rotation.
     pub(super) fn gravity_at(&self, t: f64) -> Option<Gravity> {
-        match self.window.as_ref().and_then(|w| w.rates_at(t)) {
-            Some(rates) => Some(self.gravitation.gravity_of(rates)),
+        match self.window.as_ref().and_then(|w| w.rates_and_turn_at(t)) {
+            Some((rates, turn)) => Some(self.gravitation.gravity_turned(rates, turn)),
             None => self.gravitation.gravity_at(t),
         }
     }
