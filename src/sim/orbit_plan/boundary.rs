@@ -61,6 +61,10 @@ const LEADS_AT: [f64; 3] = [0.25, 0.5, 0.75];
 /// between the chord's normal and the curve's) for the curve to be followed across it.
 const LEADS_FACING: f64 = 0.5;
 
+/// A point of the curve across a line is closed to this part of the formation's size where
+/// the least peak's band about [`ON_CURVE`] is not reached first.
+const ACROSS_TOLERANCE: f64 = 1e-12;
+
 /// Secant steps at most onto the curve across it (a smooth least peak takes two or three).
 const ACROSS_STEPS: usize = 8;
 
@@ -73,6 +77,17 @@ const RECENTRES: usize = 3;
 const RECENTRE_BEYOND: f64 = 0.05;
 
 type Uv = [f64; 2];
+
+/// The unit gradient of `f` at `p` by forward differences of step `h` from `f0` = f(p), and
+/// its length; None where it is zero or not finite.
+fn unit_gradient(f: &mut impl FnMut(Uv) -> f64, p: Uv, f0: f64, h: f64) -> Option<(Uv, f64)> {
+    let g = [
+        (f(along(p, [1.0, 0.0], h)) - f0) / h,
+        (f(along(p, [0.0, 1.0], h)) - f0) / h,
+    ];
+    let norm = g[0].hypot(g[1]);
+    (norm > 0.0 && norm.is_finite()).then(|| ([g[0] / norm, g[1] / norm], norm))
+}
 
 /// The point `t` times `d` from `p`.
 fn along(p: Uv, d: Uv, t: f64) -> Uv {
@@ -262,18 +277,10 @@ impl<'o, 'a> Boundary<'o, 'a> {
     /// point that cannot fly; the curve between it and the last point that can, where J fell
     /// all the way.
     fn descend(&self, j: &mut impl FnMut(Uv) -> f64, start: Uv) -> Option<Uv> {
-        let h = GRADIENT_STEP * self.scale;
         let j0 = j(start);
-        let g = [
-            (j(along(start, [1.0, 0.0], h)) - j0) / h,
-            (j(along(start, [0.0, 1.0], h)) - j0) / h,
-        ];
+        let up = unit_gradient(j, start, j0, GRADIENT_STEP * self.scale);
         self.count(3);
-        let norm = g[0].hypot(g[1]);
-        if !(norm > 0.0 && norm.is_finite()) {
-            return None;
-        }
-        let down = [-g[0] / norm, -g[1] / norm];
+        let down = up.map(|(u, _)| [-u[0], -u[1]])?;
         let (mut last, mut step) = ((0.0, j0), FIRST_STEP * self.scale);
         for _ in 0..MAX_STEPS {
             let t = last.0 + step;
@@ -299,29 +306,26 @@ impl<'o, 'a> Boundary<'o, 'a> {
         if !(g_out > 0.0 && g_in <= 0.0) {
             return None;
         }
-        let tolerance = 1e-12 * self.scale;
-        let t = regula_falsi(
-            &g,
-            (outside, g_out),
-            (inside, g_in),
-            (tolerance, ON_CURVE_WITHIN),
-        );
-        Some(along(p, d, t))
+        Some(along(
+            p,
+            d,
+            self.root_across(&g, (outside, g_out), (inside, g_in)),
+        ))
     }
 
     /// The curve's normal at `uv`, from the least peak's gradient by forward differences.
     fn normal(&self, uv: Uv) -> Option<Normal> {
-        let h = GRADIENT_STEP * self.scale;
         let l0 = self.least_peak(uv).1;
-        let g = [
-            (self.least_peak(along(uv, [1.0, 0.0], h)).1 - l0) / h,
-            (self.least_peak(along(uv, [0.0, 1.0], h)).1 - l0) / h,
-        ];
-        let slope = g[0].hypot(g[1]);
-        (slope > 0.0 && slope.is_finite()).then(|| Normal {
-            n: [g[0] / slope, g[1] / slope],
-            slope,
-        })
+        let peak = &mut |p: Uv| self.least_peak(p).1;
+        let (n, slope) = unit_gradient(peak, uv, l0, GRADIENT_STEP * self.scale)?;
+        Some(Normal { n, slope })
+    }
+
+    /// The root of `g`, the least peak off the curve along a line, between `outside` (g > 0)
+    /// and `inside`: regula falsi, ended on the curve's band or at [`ACROSS_TOLERANCE`].
+    fn root_across(&self, g: &dyn Fn(f64) -> f64, outside: (f64, f64), inside: (f64, f64)) -> f64 {
+        let tolerance = ACROSS_TOLERANCE * self.scale;
+        regula_falsi(g, outside, inside, (tolerance, ON_CURVE_WITHIN))
     }
 
     /// The point of the curve on the line through `p` along `normal`, started `r0` along it
@@ -347,9 +351,7 @@ impl<'o, 'a> Boundary<'o, 'a> {
             }
             if (a.1 > 0.0) != (b.1 > 0.0) {
                 let (out, inn) = if a.1 > 0.0 { (a, b) } else { (b, a) };
-                let tolerance = 1e-12 * self.scale;
-                let r = regula_falsi(&g, out, inn, (tolerance, ON_CURVE_WITHIN));
-                return self.on_curve(at(r));
+                return self.on_curve(at(self.root_across(&g, out, inn)));
             }
             let slope = (b.1 - a.1) / (b.0 - a.0);
             let next = aim(b, slope);

@@ -513,12 +513,11 @@ impl OrbitRotation<'_> {
     /// not a least of the peak's own).
     fn least_peak_near(&self, arms: &[Arm], half: f64, near: &mut Near) -> (f64, f64) {
         // From scratch, the term is the one that makes the peak where the search starts.
-        let term = near.term.or_else(|| {
+        let term = near.term.unwrap_or_else(|| {
             let at = self.peak(arms, &self.profile_of(0.5 * GOLDEN_START));
-            Some((at.spacecraft, at.phase))
+            (at.spacecraft, at.phase)
         });
-        if let Some((c, value, term)) = term.and_then(|t| self.least_of_terms(arms, t, near.least))
-        {
+        if let Some((c, value, _)) = self.least_of_terms(arms, term, near.least) {
             (near.least, near.term) = (Some(c), Some(term));
             return if half <= value {
                 (0.5, half)
@@ -526,11 +525,13 @@ impl OrbitRotation<'_> {
                 (c, value)
             };
         }
-        let (c, value) = self.least_whole(arms, half, near.least);
-        let at = self.peak(arms, &self.profile_of(c));
-        let inside = c < EDGE * 0.5;
-        (near.least, near.term) = if inside {
-            (Some(c), Some((at.spacecraft, at.phase)))
+        let (c, value, top) = self.least_whole(arms, half, near.least);
+        (near.least, near.term) = if c < EDGE * 0.5 {
+            let top = top.unwrap_or_else(|| {
+                let at = self.peak(arms, &self.profile_of(c));
+                (at.spacecraft, at.phase)
+            });
+            (Some(c), Some(top))
         } else {
             (None, None)
         };
@@ -546,9 +547,9 @@ impl OrbitRotation<'_> {
 
     /// The least peak over c from one of its terms alone (a spacecraft in a phase), started
     /// from `term` about `c0`: that term's least, kept where the whole peak equals it there
-    /// (the peak is never below its terms, so no c has a lower peak): (c, peak, the term).
-    /// None where another term is above it there (a least where two terms cross, say), or at
-    /// the end c = 1/2.
+    /// (the peak is never below its terms, so no c has a lower peak): (c, peak, the term on
+    /// top of the whole peak there). None where another term is above it there (a least where
+    /// two terms cross, say), or at the end c = 1/2.
     fn least_of_terms(
         &self,
         arms: &[Arm],
@@ -557,8 +558,12 @@ impl OrbitRotation<'_> {
     ) -> Option<(f64, f64, (usize, usize))> {
         let alone = |c: f64| self.phase_peak(arms, &self.profile_of(c), term);
         let (c, value) = least_over_c(&alone, f64::INFINITY, c0);
-        let whole = self.peak(arms, &self.profile_of(c)).value;
-        (c < EDGE * 0.5 && whole == value).then_some((c, value, term))
+        let whole = self.peak(arms, &self.profile_of(c));
+        (c < EDGE * 0.5 && whole.value == value).then_some((
+            c,
+            value,
+            (whole.spacecraft, whole.phase),
+        ))
     }
 
     /// The least of the whole peak over c, `half` its value at c = 1/2, about `c0`: Brent's
@@ -568,8 +573,13 @@ impl OrbitRotation<'_> {
     /// they cross (regula falsi on their difference, each term alone); one, its own least
     /// (see [`OrbitRotation::least_of_terms`]). Each kept only where the whole peak equals it
     /// there and it is no higher than Brent's; else Brent's method on to [`LEAST_TOLERANCE`]
-    /// (golden sections, on a kink).
-    fn least_whole(&self, arms: &[Arm], half: f64, c0: Option<f64>) -> (f64, f64) {
+    /// (golden sections, on a kink). (c, peak, the term on top there where it is known.)
+    fn least_whole(
+        &self,
+        arms: &[Arm],
+        half: f64,
+        c0: Option<f64>,
+    ) -> (f64, f64, Option<(usize, usize)>) {
         let full = |c: f64| self.peak_at(arms, c, self.duration);
         let (c, value) = least_over_c_to(&full, f64::INFINITY, c0, LOOSE_LEAST);
         let found = if c < EDGE * 0.5 {
@@ -577,16 +587,24 @@ impl OrbitRotation<'_> {
         } else {
             None
         };
-        let least = match found {
-            Some((x, v)) if v <= value => (x, v),
-            _ => least_over_c(&full, f64::INFINITY, Some(c)),
+        let (c, value, top) = match found {
+            Some((x, v, top)) if v <= value => (x, v, Some(top)),
+            _ => {
+                let (x, v) = least_over_c(&full, f64::INFINITY, Some(c));
+                (x, v, None)
+            }
         };
-        if half <= least.1 { (0.5, half) } else { least }
+        if half <= value {
+            (0.5, half, None)
+        } else {
+            (c, value, top)
+        }
     }
 
     /// The least of the peak over c within [`KINK_PROBE`] of `c` (see
-    /// [`OrbitRotation::least_whole`]), None where neither way finds it.
-    fn least_at_kink(&self, arms: &[Arm], c: f64) -> Option<(f64, f64)> {
+    /// [`OrbitRotation::least_whole`]) and the term on top there, None where neither way
+    /// finds it.
+    fn least_at_kink(&self, arms: &[Arm], c: f64) -> Option<(f64, f64, (usize, usize))> {
         let top = |c: f64| {
             let p = self.peak(arms, &self.profile_of(c));
             ((p.spacecraft, p.phase), p.value)
@@ -594,9 +612,7 @@ impl OrbitRotation<'_> {
         let (lo, hi) = (c * (1.0 - KINK_PROBE), c * (1.0 + KINK_PROBE));
         let ((below, _), (above, _)) = (top(lo), top(hi));
         if below == above {
-            return self
-                .least_of_terms(arms, below, Some(c))
-                .map(|(x, v, _)| (x, v));
+            return self.least_of_terms(arms, below, Some(c));
         }
         let term = |t: (usize, usize), x: f64| self.phase_peak(arms, &self.profile_of(x), t);
         // `below` is on top at lo, `above` at hi: their difference changes sign between.
@@ -607,7 +623,8 @@ impl OrbitRotation<'_> {
         }
         let x = regula_falsi(&d, (lo, d_lo), (hi, d_hi), (ROOT_TOLERANCE * c, 0.0));
         let v = term(below, x).max(term(above, x));
-        (top(x).1 == v).then_some((x, v))
+        let (on_top, whole) = top(x);
+        (whole == v).then_some((x, v, on_top))
     }
 
     /// The pulse fraction, root case, t_f,min and t_f,4 at `uv`.
