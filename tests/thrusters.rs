@@ -12,7 +12,7 @@ mod common;
 use common::{Lcg, sunshield};
 use std::f64::consts::FRAC_PI_2;
 
-use nalgebra::{Matrix3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Rotation3, Unit, UnitQuaternion, Vector3};
 use pivot::sim::engine::{FuelNorm, thrust_norm};
 use pivot::sim::profile::Profile;
 use pivot::sim::thrust_plan::{self, Demand, ThrustError, impulse, timing};
@@ -488,4 +488,116 @@ fn the_split_from_the_duals_vertex_is_the_simplexs_least_sum() {
     }
     // The vertex decides nearly every split; the simplex the degenerate rest.
     assert!(all > 5000 && by_dual * 10 > all * 9, "{by_dual} of {all}");
+}
+
+/// The twelve thrusters of the planner's bench: two per face of a cube, canted 20 degrees.
+fn canted_twelve() -> Vec<Thruster> {
+    let cant = 20f64.to_radians();
+    let mut twelve = Vec::new();
+    for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
+        let side = axis.cross(&Vector3::new(0.3, 0.5, 0.7)).normalize();
+        for sign in [1.0, -1.0] {
+            for tilt in [1.0, -1.0] {
+                twelve.push(thruster(
+                    axis * sign * cant.cos() + side * tilt * cant.sin(),
+                    350e-6,
+                ));
+            }
+        }
+    }
+    twelve
+}
+
+/// Within the plane perpendicular to a rotation's axis a set's section gives the whole set's
+/// numbers: the same t_f,min and pulse fraction (its faces) and the same fuel to 1e-12 (its
+/// pieces walked along each pulse, against the tangents' search over every vertex), and the
+/// same error where a blocked side is pushed; for the bench's twelve, the sunshield's ten, the
+/// twelve's upward seven and random sets of 8 to 14 thrusters, at random axes, attitudes and
+/// offsets.
+#[test]
+fn a_sets_section_by_the_rotation_plane_gives_the_sets_timing_and_fuel() {
+    let mut rng = Lcg(0x5ec7_10e5);
+    // The twelve without those that push towards -z: a blocked side.
+    let upward = canted_twelve()
+        .into_iter()
+        .filter(|t| t.direction.z >= 0.0)
+        .collect();
+    let mut sets = vec![
+        ThrusterSet::new(canted_twelve()),
+        ThrusterSet::new(sunshield()),
+        ThrusterSet::new(upward),
+    ];
+    for n in [8, 10, 12, 14] {
+        let random = (0..n)
+            .map(|_| thruster(random_unit(&mut rng), 1e-4 * rng.range(1.0, 5.0)))
+            .collect();
+        sets.push(ThrusterSet::new(random));
+    }
+    let (mut flown, mut blocked) = (0, 0);
+    for set in &sets {
+        for _ in 0..8 {
+            let axis = random_unit(&mut rng);
+            let (r, p, y) = (
+                rng.range(-3.0, 3.0),
+                rng.range(-1.5, 1.5),
+                rng.range(-3.0, 3.0),
+            );
+            let attitude = UnitQuaternion::from_euler_angles(r, p, y);
+            let section = set
+                .section(&(attitude.inverse() * axis))
+                .expect("sets of many vertices have sections");
+            let side = axis.cross(&random_unit(&mut rng)).normalize();
+            let pairs: Vec<(Demand, Demand)> = (0..4)
+                .map(|_| {
+                    let d =
+                        Rotation3::from_axis_angle(&Unit::new_normalize(axis), rng.range(0.0, 6.3))
+                            * side
+                            * rng.range(50.0, 600.0);
+                    let plain = Demand::new(set, rng.range(50.0, 200.0), &axis, &d, &attitude);
+                    let cut = Demand {
+                        section: Some(&section),
+                        ..plain
+                    };
+                    (plain, cut)
+                })
+                .collect();
+            let (plain, cut): (Vec<Demand>, Vec<Demand>) = pairs.into_iter().unzip();
+            let angle = rng.range(0.3, 3.0);
+            let (whole, within) = (
+                thrust_plan::tf_min(&plain, angle),
+                thrust_plan::tf_min(&cut, angle),
+            );
+            let Ok(least) = whole else {
+                assert_eq!(whole, within);
+                blocked += 1;
+                continue;
+            };
+            let within = within.unwrap();
+            assert!((within - least).abs() <= 1e-12 * least, "{within} {least}");
+            let duration = least * rng.range(1.05, 3.0);
+            let (a, b) = (
+                timing(&plain, angle, duration).unwrap(),
+                timing(&cut, angle, duration).unwrap(),
+            );
+            assert!((a.c - b.c).abs() <= 1e-12 * a.c, "{a:?} {b:?}");
+            let fraction = thrust_plan::pulse_fraction(&cut, angle, duration).unwrap();
+            assert!((fraction - a.c).abs() <= 1e-12 * a.c, "{fraction} {a:?}");
+            let profile = Profile::new(angle, duration, a.c * duration);
+            for (p, c) in plain.iter().zip(&cut) {
+                let (x, y) = (impulse(p, &profile).unwrap(), impulse(c, &profile).unwrap());
+                let scale = 1e-12 * x.total();
+                assert!(
+                    (x.accelerating - y.accelerating).abs() <= scale,
+                    "{x:?} {y:?}"
+                );
+                assert!((x.coasting - y.coasting).abs() <= scale, "{x:?} {y:?}");
+                assert!((x.braking - y.braking).abs() <= scale, "{x:?} {y:?}");
+            }
+            flown += 1;
+        }
+    }
+    assert!(
+        flown >= 30 && blocked >= 1,
+        "{flown} flown, {blocked} blocked"
+    );
 }

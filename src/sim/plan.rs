@@ -656,6 +656,7 @@ fn optimise_thrust(
     let scale = formation_scale(formation).max(1e-9);
     let tol = 1e-10 * scale;
     let start = formation.centre_of_inverse_fuel_mass();
+    let t = t.clone().with_sections();
     let f = |uv: [f64; 2]| t.cost(uv, settings.cost, settings.mu);
     let (lo, hi) = scan_box(&formation.a, &formation.b);
     if scans_globally(settings.search, formation.len()) {
@@ -671,6 +672,7 @@ fn least_tf_min(formation: &PlanarFormation, t: &ThrustRotation) -> f64 {
     let scale = formation_scale(formation).max(1e-9);
     let (lo, hi) = scan_box(&formation.a, &formation.b);
     let start = formation.centre_of_inverse_fuel_mass();
+    let t = t.clone().with_sections();
     let f = |uv: [f64; 2]| t.tf_min(uv).unwrap_or(f64::INFINITY);
     global_minimum_parallel(&f, lo, hi, start, 1e-12 * scale).value
 }

@@ -1,15 +1,9 @@
-//! One spacecraft's thrusters as the planner and the closed loop use them: the least-fuel
-//! allocation (`thrusters`) and the faces of the set of forces they give together.
-//!
-//! That set is a zonotope, `{sum_j u_j d_j : 0 <= u_j <= max_j}`. Each face lies across a pair
-//! of thruster directions, so its normal is one of their cross products; with the support
-//! `h(a) = sum_j max_j max(0, a . d_j)` every such normal gives an inequality `a . F <= h(a)`,
-//! and together they are the set exactly. A force is feasible, and a fraction of the capability
-//! is used, by dot products instead of a linear programme (tested against the programme).
+//! The set of forces a spacecraft's thrusters give together (its faces) and the least summed
+//! thrust of a force (the dual's vertices, or the simplex method).
 
 use nalgebra::Vector3;
 
-use super::thrusters::{
+use crate::sim::thrusters::{
     Allocation, LpError, Thruster, bounded_simplex_with_dual, columns_and_bounds,
 };
 
@@ -51,15 +45,15 @@ pub struct ThrusterSet {
     upper: Vec<f64>,
     /// The programme's cost: one per thruster (the sum of thrusts).
     ones: Vec<f64>,
-    faces: Vec<Face>,
+    pub(super) faces: Vec<Face>,
     /// The programme's dual vertices `y` and `h(y) = sum_j U_j max(0, y . d_j - 1)`: the least
     /// summed thrust of a force the set can give is `max_y (y . F - h(y))` (empty: solve the
     /// programme instead),
     /// [`VERTEX_LANES`] to a block by coordinate, in the order `dual_vertices` makes them (the
     /// last block padded with vertices that never win).
-    vertex_blocks: Vec<VertexBlock>,
+    pub(super) vertex_blocks: Vec<VertexBlock>,
     /// The summed largest thrusts (N): the scale of a face's support.
-    total: f64,
+    pub(super) total: f64,
 }
 
 /// The thrusters alone: the rest is made from them. A Monte Carlo job's fingerprint is made from
@@ -109,7 +103,12 @@ impl ThrusterSet {
 
     /// Whether no thruster pushes towards `face.normal`.
     pub fn is_blocked(&self, face: &Face) -> bool {
-        face.support <= BLOCKED * self.total
+        face.support <= self.blocked_support()
+    }
+
+    /// The support (N) at or below which a face is blocked.
+    pub fn blocked_support(&self) -> f64 {
+        BLOCKED * self.total
     }
 
     /// The least summed thrust (N) that gives `force`, and a subgradient of it in the force
@@ -189,21 +188,7 @@ impl ThrusterSet {
     /// without vertices: a large or flat set). The first of equal values, as a loop over the
     /// vertices in order finds it (`best_in_blocks`).
     fn best_vertex(&self, force: &Vector3<f64>) -> Option<(f64, [f64; 3])> {
-        if self.vertex_blocks.is_empty() {
-            return None;
-        }
-        let f: [f64; 3] = (*force).into();
-        let (value, index) = match self.vertex_blocks.len() {
-            // A few vertices (six thrusters have nine): one plain loop beats the dispatch.
-            n if n <= SHORT_VERTEX_BLOCKS => first_best_in_order(&self.vertex_blocks, f),
-            _ => best_in_blocks(&self.vertex_blocks, f),
-        };
-        // No vertex beat -inf (a force of NaN): the loop's answer, the origin.
-        let y = match index {
-            usize::MAX => [0.0; 3],
-            i => self.vertex_blocks[i / VERTEX_LANES].y_of(i % VERTEX_LANES),
-        };
-        Some((value, y))
+        best_vertex_of(&self.vertex_blocks, force)
     }
 
     /// The least-fuel thrust of each thruster for `force`, by the simplex method.
@@ -288,9 +273,9 @@ const VERTEX_LANES: usize = 4;
 
 /// [`VERTEX_LANES`] dual vertices by coordinate: `y[i][l]` is coordinate i of lane l's vertex.
 #[derive(Clone, Debug, PartialEq)]
-struct VertexBlock {
+pub(super) struct VertexBlock {
     y: [[f64; VERTEX_LANES]; 3],
-    h: [f64; VERTEX_LANES],
+    pub(super) h: [f64; VERTEX_LANES],
 }
 
 impl VertexBlock {
@@ -301,7 +286,7 @@ impl VertexBlock {
     }
 
     /// Lane `l`'s vertex `y`.
-    fn y_of(&self, l: usize) -> [f64; 3] {
+    pub(super) fn y_of(&self, l: usize) -> [f64; 3] {
         [self.y[0][l], self.y[1][l], self.y[2][l]]
     }
 }
@@ -309,7 +294,36 @@ impl VertexBlock {
 /// Vertex lists of up to this many blocks (16 vertices) are searched by one plain loop
 /// (measured: a swarm of six-thruster spacecraft, nine vertices each, was 10 % slower through
 /// the dispatched search).
-const SHORT_VERTEX_BLOCKS: usize = 4;
+pub(super) const SHORT_VERTEX_BLOCKS: usize = 4;
+
+/// The best of `blocks`' vertices for `force` and its value, as [`ThrusterSet::best_vertex`]
+/// gives it (None for no blocks).
+pub(super) fn best_vertex_of(
+    blocks: &[VertexBlock],
+    force: &Vector3<f64>,
+) -> Option<(f64, [f64; 3])> {
+    if blocks.is_empty() {
+        return None;
+    }
+    let (value, index) = best_index_of(blocks, force);
+    // No vertex beat -inf (a force of NaN): the loop's answer, the origin.
+    let y = match index {
+        usize::MAX => [0.0; 3],
+        i => blocks[i / VERTEX_LANES].y_of(i % VERTEX_LANES),
+    };
+    Some((value, y))
+}
+
+/// The largest `y . f - h` of the blocks' vertices and the index of the first that has it
+/// (`usize::MAX` where none beats -inf).
+pub(super) fn best_index_of(blocks: &[VertexBlock], force: &Vector3<f64>) -> (f64, usize) {
+    let f: [f64; 3] = (*force).into();
+    match blocks.len() {
+        // A few vertices (six thrusters have nine): one plain loop beats the dispatch.
+        n if n <= SHORT_VERTEX_BLOCKS => first_best_in_order(blocks, f),
+        _ => best_in_blocks(blocks, f),
+    }
+}
 
 /// The largest `y . f - h` of the blocks' vertices and the index of the first that has it, one
 /// vertex after another in order.
@@ -373,7 +387,7 @@ fn best_in_blocks_body(blocks: &[VertexBlock], f: [f64; 3]) -> (f64, usize) {
 
 /// `vertices` in blocks, the last one padded with `y = 0, h = inf`, whose value is never the
 /// largest.
-fn vertex_blocks(vertices: &[([f64; 3], f64)]) -> Vec<VertexBlock> {
+pub(super) fn vertex_blocks(vertices: &[([f64; 3], f64)]) -> Vec<VertexBlock> {
     vertices
         .chunks(VERTEX_LANES)
         .map(|chunk| {

@@ -1,0 +1,363 @@
+//! The profile's timing with thrusters fixed in the body: each face's bound on the pulse
+//! fraction, the least t_f (t_f,min) and the pulse fraction's root.
+
+use super::demand::{Demand, ThrustError, ThrustTiming};
+use crate::sim::optimise::least_over_half;
+use crate::sim::profile::{DOUBLE_ROOT_TOLERANCE, RootCase};
+use crate::sim::thruster_set::Face;
+
+/// A force component below this part of the demand's size is round-off, not a push.
+const PUSH: f64 = 1e-12;
+
+/// Golden-section steps for the least t_f,min over the pulse fraction of a long front: the
+/// bracket shrinks to 0.618^90 of 1/2 (1e-19), below a double's resolution of c.
+const GOLDEN_STEPS: usize = 90;
+
+/// Fronts of up to this many bounds find t_f,min among their candidate points (each bound's
+/// stationary point and each pair's crossing: about k^3 / 2 products); longer ones by golden
+/// section (about 90 k).
+const CANDIDATE_MAX_BOUNDS: usize = 12;
+
+/// Newton steps of the pulse fraction's root at most: from a start within a factor 2 of the root
+/// the steps converge in about six.
+const NEWTON_STEPS: usize = 32;
+
+/// One face's bound on the profile: `a / (c (1-c)) + b / (1-c)^2 <= t_f^2`.
+#[derive(Clone, Copy, Debug)]
+struct Bound {
+    a: f64,
+    b: f64,
+    spacecraft: usize,
+}
+
+impl Bound {
+    /// The bound at the pulse fraction whose `[1 / (c (1-c)), 1 / (1-c)^2]` are `weights`.
+    fn at(&self, [p, q]: [f64; 2]) -> f64 {
+        self.a * p + self.b * q
+    }
+}
+
+/// `[1 / (c (1-c)), 1 / (1-c)^2]`: computed once per pulse fraction, so that the bounds of the
+/// front cost no division each (the timing evaluates the front about 140 times).
+fn weights(c: f64) -> [f64; 2] {
+    let m = 1.0 - c;
+    [1.0 / (c * m), 1.0 / (m * m)]
+}
+
+/// The bounds of every spacecraft's faces on the profile of angle `angle`.
+///
+/// With alpha = phi / (c (1-c) t_f^2) and omega_max^2 = phi^2 / ((1-c) t_f)^2, the force runs
+/// along two segments (accelerating: alpha P + w Q, w from 0 to omega_max^2; braking: -alpha P +
+/// w Q). The feasible set is convex, so the segments' ends decide: for each face `a . F <= h`,
+/// `alpha |a . P| + omega_max^2 max(a . Q, 0) <= h`. Only the bounds no other one dominates are
+/// kept.
+///
+/// A section's faces give the same front; where one of them is blocked, the error is the one
+/// the whole set's faces name (the first blocked face in their order).
+fn bounds(demands: &[Demand], angle: f64) -> Result<Vec<Bound>, ThrustError> {
+    match bounds_on(demands, angle, Demand::faces) {
+        Err(ThrustError::Blocked { .. }) if demands.iter().any(|d| d.section.is_some()) => {
+            bounds_on(demands, angle, |d| d.set.faces())
+        }
+        front => front,
+    }
+}
+
+/// [`bounds`] over the faces `faces` gives each demand.
+fn bounds_on<'a>(
+    demands: &[Demand<'a>],
+    angle: f64,
+    faces: impl Fn(&Demand<'a>) -> &'a [Face],
+) -> Result<Vec<Bound>, ThrustError> {
+    // Most bounds lie under one of three (the largest a, the largest b, the largest a + b),
+    // found as the bounds are made: one pass drops the rest before the sort (a swarm has tens
+    // of thousands). Which of equal leaders is kept does not change the front.
+    let mut all: Vec<Bound> = Vec::with_capacity(demands.iter().map(|d| faces(d).len()).sum());
+    // Each leader's key and its index in `all`.
+    let mut leaders = [(f64::NEG_INFINITY, usize::MAX); 3];
+    for (i, d) in demands.iter().enumerate() {
+        let size = d.tangential.norm().max(d.centripetal.norm());
+        let blocked = d.set.blocked_support();
+        for face in faces(d) {
+            let s = face.normal.dot(&d.tangential).abs();
+            let q = face.normal.dot(&d.centripetal).max(0.0);
+            if s <= PUSH * size && q <= PUSH * size {
+                continue;
+            }
+            if face.support <= blocked {
+                return Err(ThrustError::Blocked {
+                    spacecraft: i,
+                    direction: face.normal,
+                });
+            }
+            let (a, b) = bound_of(s, q, angle, face.support);
+            let bound = Bound {
+                a,
+                b,
+                spacecraft: i,
+            };
+            for (l, key) in leaders
+                .iter_mut()
+                .zip([bound.a, bound.b, bound.a + bound.b])
+            {
+                if l.0 <= key {
+                    *l = (key, all.len());
+                }
+            }
+            all.push(bound);
+        }
+    }
+    let leaders = leaders.map(|(_, i)| all.get(i).copied());
+    all.retain(|x| {
+        leaders
+            .iter()
+            .flatten()
+            .all(|l| !(x.a <= l.a && x.b <= l.b) || (x.a == l.a && x.b == l.b))
+    });
+    // The Pareto front: by a falling, each kept bound has a larger b than all before it.
+    all.sort_unstable_by(|x, y| y.a.total_cmp(&x.a).then(y.b.total_cmp(&x.b)));
+    let mut highest = f64::NEG_INFINITY;
+    all.retain(|b| {
+        let on_front = b.b > highest;
+        highest = highest.max(b.b);
+        on_front
+    });
+    Ok(all)
+}
+
+/// A face's bound `(a, b)` from the demand's push on it, `s = |n . P|` and `q = max(n . Q, 0)`,
+/// and its support.
+#[inline(always)]
+fn bound_of(s: f64, q: f64, angle: f64, support: f64) -> (f64, f64) {
+    (s * angle / support, q * angle * angle / support)
+}
+
+/// t_f^2 needed at pulse fraction c (the largest bound), and the spacecraft it belongs to.
+fn needed(front: &[Bound], c: f64) -> (f64, usize) {
+    let w = weights(c);
+    front
+        .iter()
+        .map(|b| (b.at(w), b.spacecraft))
+        .fold((0.0, 0), |m, v| if v.0 > m.0 { v } else { m })
+}
+
+/// The pulse fraction, root case, t_f,min and t_f,4 of a rotation of `angle` in `duration` with
+/// the spacecraft's `demands`.
+///
+/// The needed t_f^2 is a maximum of convex functions of c, so convex: its least value over
+/// (0, 1/2] is t_f,min^2 (`least_need`), and c is the root of needed = t_f^2 left of that
+/// minimum (Newton's method, kept on the feasible side).
+pub fn timing(demands: &[Demand], angle: f64, duration: f64) -> Result<ThrustTiming, ThrustError> {
+    timing_of(&bounds(demands, angle)?, duration)
+}
+
+/// [`timing`] of the bounds' front.
+fn timing_of(front: &[Bound], duration: f64) -> Result<ThrustTiming, ThrustError> {
+    let (c_min, need_min) = least_need(front);
+    let half = needed(front, 0.5).0;
+    let tf2 = duration * duration;
+    let tf_min = need_min.sqrt();
+    if need_min > tf2 * (1.0 + DOUBLE_ROOT_TOLERANCE) {
+        return Err(ThrustError::TooShort { tf_min });
+    }
+    let (c, root_case) = if need_min >= tf2 * (1.0 - DOUBLE_ROOT_TOLERANCE) {
+        (c_min, RootCase::Double)
+    } else if half <= tf2 {
+        (root_below(front, tf2, 0.5), RootCase::One)
+    } else {
+        (root_below(front, tf2, c_min), RootCase::Two)
+    };
+    Ok(ThrustTiming {
+        c,
+        root_case,
+        tf_min,
+        tf4: half.sqrt(),
+        limiting: needed(front, c).1,
+    })
+}
+
+/// t_f,min alone (s), as [`timing`] gives it, without the pulse fraction: what the plan's
+/// least t_f,min over the plane evaluates.
+pub fn tf_min(demands: &[Demand], angle: f64) -> Result<f64, ThrustError> {
+    Ok(least_need(&bounds(demands, angle)?).1.sqrt())
+}
+
+/// The least needed t_f^2 over (0, 1/2], and its c: the largest of convex bounds is least where
+/// one bound is stationary, where two cross, or at 1/2, so the least of it among those points
+/// is its least (to round-off). With `p = 1/(c (1-c))` and `q = 1/(1-c)^2`, the bound `a p + b q`
+/// is stationary where `2 (a - b) c^2 - 3 a c + a = 0`, at `c = 2a / (3a + sqrt(a^2 + 8ab))`,
+/// and two bounds cross where `(a_i - a_j) (1-c) = (b_j - b_i) c`. A long front (a swarm's) or
+/// one with a purely centripetal bound is searched by golden section.
+fn least_need(front: &[Bound]) -> (f64, f64) {
+    if front.len() > CANDIDATE_MAX_BOUNDS || front.iter().any(|b| b.a <= 0.0) {
+        return least_over_half(&|c| needed(front, c).0, GOLDEN_STEPS);
+    }
+    let stationary = front
+        .iter()
+        .map(|b| 2.0 * b.a / (3.0 * b.a + (b.a * b.a + 8.0 * b.a * b.b).sqrt()));
+    let crossings = front.iter().enumerate().flat_map(|(i, x)| {
+        front[i + 1..].iter().map(move |y| {
+            let (da, db) = (x.a - y.a, y.b - x.b);
+            da / (da + db)
+        })
+    });
+    // 1/2 first: where it ties with another point, 1/2 is the least's c.
+    std::iter::once(0.5)
+        .chain(stationary)
+        .chain(crossings)
+        .filter(|c| *c > 0.0 && *c <= 0.5)
+        .map(|c| (c, needed(front, c).0))
+        .fold((0.5, f64::INFINITY), |m, v| if v.1 < m.1 { v } else { m })
+}
+
+/// The least c in (0, `hi`] with needed(c) <= `tf2`, found feasible. With needed(hi) <= tf2,
+/// the needed t_f^2 being convex and infinite at 0, the feasible c of (0, hi] are one interval
+/// ending at hi, and needed falls towards its left end. Newton's method from the infeasible
+/// side: each tangent lies under the convex needed, so its zero lies left of the root and the
+/// steps climb to it; the first step found feasible is the root to round-off. Bisection where a
+/// step makes no progress. `hi` is 1/2 wherever 1/2 is feasible, in the plan's timing and in J's
+/// alike, so that both find the same c.
+fn root_below(front: &[Bound], tf2: f64, hi: f64) -> f64 {
+    // A start on the infeasible side: halve from hi.
+    let mut lo = hi;
+    loop {
+        lo *= 0.5;
+        if lo < f64::MIN_POSITIVE {
+            return bisect(front, tf2, 0.0, hi);
+        }
+        if needed(front, lo).0 > tf2 {
+            break;
+        }
+    }
+    for _ in 0..NEWTON_STEPS {
+        let (need, slope) = need_and_slope(front, lo);
+        let next = lo - (need - tf2) / slope;
+        if !(next > lo && next <= hi) {
+            break;
+        }
+        if needed(front, next).0 <= tf2 {
+            return next;
+        }
+        lo = next;
+    }
+    bisect(front, tf2, lo, hi)
+}
+
+/// The least c in (`lo`, `hi`] with needed(c) <= `tf2` (needed(lo) > tf2 >= needed(hi)), by
+/// bisection kept on the feasible side.
+fn bisect(front: &[Bound], tf2: f64, mut lo: f64, mut hi: f64) -> f64 {
+    while hi - lo > 4.0 * f64::EPSILON * hi {
+        let mid = 0.5 * (lo + hi);
+        if needed(front, mid).0 > tf2 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    hi
+}
+
+/// The needed t_f^2 at c and its slope in c (the largest bound's): with `p = 1/(c (1-c))`,
+/// `dp/dc = -(1 - 2c) p^2`, and with `q = 1/(1-c)^2`, `dq/dc = 2 q / (1-c)`.
+fn need_and_slope(front: &[Bound], c: f64) -> (f64, f64) {
+    let [p, q] = weights(c);
+    let (dp, dq) = (-(1.0 - 2.0 * c) * p * p, 2.0 * q / (1.0 - c));
+    front
+        .iter()
+        .map(|b| (b.at([p, q]), b.a * dp + b.b * dq))
+        .fold((0.0, 0.0), |m, v| if v.0 > m.0 { v } else { m })
+}
+
+/// The pulse fraction alone, as [`timing`] gives it: where 1/2 is feasible with room (case 4,
+/// the usual one) without the search for t_f,min, which J does not need.
+pub fn pulse_fraction(demands: &[Demand], angle: f64, duration: f64) -> Result<f64, ThrustError> {
+    let tf2 = duration * duration;
+    let front = bounds(demands, angle)?;
+    if needed(&front, 0.5).0 <= tf2 * (1.0 - DOUBLE_ROOT_TOLERANCE) {
+        return Ok(root_below(&front, tf2, 0.5));
+    }
+    timing_of(&front, duration).map(|t| t.c)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Random fronts of 1 to 12 bounds, as `bounds` leaves them (a falling, b rising).
+    fn fronts() -> Vec<Vec<Bound>> {
+        let mut state = 0x5eed_0023_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..400)
+            .map(|k| {
+                let mut all: Vec<Bound> = (0..1 + k % 12)
+                    .map(|i| Bound {
+                        a: 1e6 * (0.05 + next()),
+                        b: 1e6 * next() * next(),
+                        spacecraft: i,
+                    })
+                    .collect();
+                all.sort_by(|x, y| y.a.total_cmp(&x.a));
+                let mut front: Vec<Bound> = Vec::new();
+                for b in all {
+                    if front.last().is_none_or(|f| b.b > f.b) {
+                        front.push(b);
+                    }
+                }
+                front
+            })
+            .collect()
+    }
+
+    /// The candidates' least is the golden section's (90 steps, to 1e-19 in c) to round-off.
+    #[test]
+    fn the_candidates_least_need_is_the_golden_sections() {
+        for front in fronts() {
+            let (c, need) = least_need(&front);
+            let (c_golden, golden) = least_over_half(&|c| needed(&front, c).0, GOLDEN_STEPS);
+            assert!(need <= golden * (1.0 + 4.0 * f64::EPSILON), "{front:?}");
+            assert!(golden <= need * (1.0 + 4.0 * f64::EPSILON), "{front:?}");
+            assert!(
+                (needed(&front, c).0 - need).abs() <= 0.0,
+                "the value is at its c"
+            );
+            // Where the least is sharp (a crossing) the two c agree closely; where it is flat,
+            // only the value is pinned down.
+            assert!((c - c_golden).abs() < 1e-6, "{c} {c_golden}");
+        }
+    }
+
+    /// Newton's root is feasible and the bisection's to round-off (four ulps, or the root's own
+    /// conditioning near the double root), from 1/2 and from the least's c, for durations from
+    /// just above t_f,min to ten times it.
+    #[test]
+    fn newtons_root_is_the_bisections_to_round_off() {
+        for front in fronts() {
+            let (c_min, need_min) = least_need(&front);
+            for factor in [1.000_001, 1.01, 1.3, 2.0, 10.0] {
+                let tf2 = need_min * factor * factor;
+                let hi = if needed(&front, 0.5).0 <= tf2 {
+                    0.5
+                } else {
+                    c_min
+                };
+                let c = root_below(&front, tf2, hi);
+                let reference = bisect(&front, tf2, 0.0, hi);
+                assert!(needed(&front, c).0 <= tf2, "infeasible");
+                // Round-off of needed moves its root by eps tf2 / |slope|: near the double root
+                // (t_f just above t_f,min) the slope is small and either answer is that uncertain.
+                let (_, slope) = need_and_slope(&front, reference);
+                let conditioning = f64::EPSILON * tf2 / slope.abs();
+                let tolerance = 4.0 * f64::EPSILON * hi + 4.0 * conditioning;
+                assert!(
+                    (c - reference).abs() <= tolerance,
+                    "{c} {reference} {factor}"
+                );
+            }
+        }
+    }
+}
