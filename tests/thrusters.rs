@@ -600,4 +600,9 @@ fn a_sets_section_by_the_rotation_plane_gives_the_sets_timing_and_fuel() {
         flown >= 30 && blocked >= 1,
         "{flown} flown, {blocked} blocked"
     );
+    // The bench's plane (Table 1 turns about z): the counts docs/model.md gives.
+    let twelve = &sets[0];
+    let plane = twelve.section(&Vector3::z()).unwrap();
+    assert_eq!((plane.faces().len(), twelve.faces().len()), (18, 30));
+    assert_eq!(plane.vertex_count(), 60);
 }
