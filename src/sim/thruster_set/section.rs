@@ -293,7 +293,10 @@ fn region_edges(
     let mut frame = Frame::of(&region);
     // A piece cut twice cuts nothing the second time.
     let first = std::iter::once(from).chain(likely.iter().copied());
-    for j in first.chain(0..pieces.len()).filter(|&j| j != k) {
+    for j in first.chain(0..pieces.len()) {
+        if j == k {
+            continue;
+        }
         let other = &pieces[j];
         let m = [other.slope[0] - me.slope[0], other.slope[1] - me.slope[1]];
         let c = other.h - me.h + near + other.reach + me.reach;
@@ -385,9 +388,12 @@ fn clip(
         return false;
     }
     out.clear();
+    let n = polygon.len();
+    // Each corner's distance once: an edge's end is the next edge's start.
+    let mut dp = dot(m, polygon[0].0) - c;
     for (i, &(p, edge)) in polygon.iter().enumerate() {
-        let q = polygon[if i + 1 == polygon.len() { 0 } else { i + 1 }].0;
-        let (dp, dq) = (dot(m, p) - c, dot(m, q) - c);
+        let q = polygon[if i + 1 == n { 0 } else { i + 1 }].0;
+        let dq = dot(m, q) - c;
         let cut = || {
             let t = dp / (dp - dq);
             [p[0] + t * (q[0] - p[0]), p[1] + t * (q[1] - p[1])]
@@ -402,6 +408,7 @@ fn clip(
         } else if dq < 0.0 {
             out.push((cut(), edge));
         }
+        dp = dq;
     }
     true
 }
