@@ -10,8 +10,8 @@ use crate::sim::thrusters::LpError;
 #[derive(Clone, Copy, Debug)]
 pub struct Demand<'a> {
     pub set: &'a ThrusterSet,
-    /// The set's section by the rotation's plane, where the search over the plane made one:
-    /// the faces and vertices its forces can meet: the same numbers to round-off, for less work.
+    /// The set's section by the rotation's plane, where the search over the plane made one (the
+    /// faces and vertices its forces can meet): the same numbers to round-off, for less work.
     pub section: Option<&'a PlaneSection>,
     /// P = M n x d (N per rad/s^2).
     pub tangential: Vector3<f64>,

@@ -210,7 +210,9 @@ impl<'a> ThrustRotation<'a> {
     /// vertices of the section.
     pub fn with_sections(mut self) -> Self {
         let normal = self.attitude.inverse() * self.formation.axis.into_inner();
-        let mut made: Vec<(&ThrusterSet, Option<usize>)> = Vec::new();
+        // Only sets that have a section are remembered: a set of few vertices says so at once,
+        // so a swarm of distinct small sets is not compared with every set before it.
+        let mut made: Vec<(&ThrusterSet, usize)> = Vec::new();
         self.section_of = self
             .spacecraft
             .iter()
@@ -220,14 +222,12 @@ impl<'a> ThrustRotation<'a> {
                     .as_deref()
                     .expect("every spacecraft has thrusters");
                 if let Some((_, k)) = made.iter().find(|(m, _)| m.thrusters() == set.thrusters()) {
-                    return *k;
+                    return Some(*k);
                 }
-                let k = set.section(&normal).map(|section| {
-                    self.sections.push(section);
-                    self.sections.len() - 1
-                });
+                self.sections.push(set.section(&normal)?);
+                let k = self.sections.len() - 1;
                 made.push((set, k));
-                k
+                Some(k)
             })
             .collect();
         self

@@ -90,10 +90,9 @@ fn bounds_on<'a>(
                     direction: face.normal,
                 });
             }
-            let (a, b) = bound_of(s, q, angle, face.support);
             let bound = Bound {
-                a,
-                b,
+                a: s * angle / face.support,
+                b: q * angle * angle / face.support,
                 spacecraft: i,
             };
             for (l, key) in leaders
@@ -123,13 +122,6 @@ fn bounds_on<'a>(
         on_front
     });
     Ok(all)
-}
-
-/// A face's bound `(a, b)` from the demand's push on it, `s = |n . P|` and `q = max(n . Q, 0)`,
-/// and its support.
-#[inline(always)]
-fn bound_of(s: f64, q: f64, angle: f64, support: f64) -> (f64, f64) {
-    (s * angle / support, q * angle * angle / support)
 }
 
 /// t_f^2 needed at pulse fraction c (the largest bound), and the spacecraft it belongs to.
