@@ -3,7 +3,7 @@
 
 use super::cusp::{Cusp, cusp_newton};
 use super::polish::nelder_mead_restarted;
-use super::simplex::Minimum;
+use super::simplex::{Minimum, ties};
 use crate::sim::cost::{CostSpec, PlanarFormation, PulseHint};
 
 /// From this many spacecraft on, the local search is `cusp_newton`; below it, the restarted
@@ -59,8 +59,7 @@ pub fn scan_box(a: &[f64], b: &[f64]) -> ([f64; 2], [f64; 2]) {
 /// as near as each other the one with the smaller second, then first, coordinate, so the answer
 /// does not depend on the order the candidates were searched in.
 fn preferred(a: &Minimum, b: &Minimum, start: [f64; 2], x_tolerance: f64) -> bool {
-    let tie = 64.0 * f64::EPSILON * a.value.abs().max(b.value.abs());
-    if !(a.value.is_finite() && b.value.is_finite()) || (a.value - b.value).abs() > tie {
+    if !ties(a.value, b.value) {
         return a.value < b.value;
     }
     let dist = |m: &Minimum| (m.x[0] - start[0]).hypot(m.x[1] - start[1]);

@@ -1,7 +1,7 @@
 //! Nelder-Mead restarted until it no longer improves, finished where J is smooth by Newton
 //! steps on quadratic models from central differences (`polish`).
 
-use super::simplex::{Minimum, nelder_mead_until, restarted};
+use super::simplex::{Minimum, nelder_mead_until, restarted, ties};
 
 /// Nelder-Mead restarted from its own answer with a fresh simplex until a restart no longer
 /// improves: a simplex can collapse against a cusp of J before it reaches the minimum.
@@ -11,7 +11,9 @@ use super::simplex::{Minimum, nelder_mead_until, restarted};
 /// model from central differences, which pins the minimiser down far more tightly than any
 /// comparison of values can (near a minimum J varies by ~1 ulp over ~1e-9 of the formation).
 /// Where the second step does not confirm the first (a cusp of J, a boundary of the feasible set),
-/// the restarted search runs to `x_tolerance` as before.
+/// the restarted search runs to `x_tolerance` as before, unless J ties with itself to rounding
+/// over the whole stencil: no comparison of values can then tell those points apart, and the
+/// coarse answer is as precise as J allows.
 pub fn nelder_mead_restarted(
     f: &mut impl FnMut([f64; 2]) -> f64,
     x0: [f64; 2],
@@ -20,15 +22,19 @@ pub fn nelder_mead_restarted(
 ) -> Minimum {
     let coarse = nelder_mead_until(f, x0, step, POLISH_COARSENING * x_tolerance, 400, true);
     let mut evaluations = coarse.evaluations;
-    if let Some(mut m) = polish(
-        f,
-        &coarse,
-        POLISH_STEP * x_tolerance,
-        x_tolerance,
-        &mut evaluations,
-    ) {
-        m.evaluations = evaluations;
-        return m;
+    let h = POLISH_STEP * x_tolerance;
+    match polish(f, &coarse, h, x_tolerance, &mut evaluations) {
+        Polished::Smooth(mut m) => {
+            m.evaluations = evaluations;
+            return m;
+        }
+        Polished::Flat => {
+            return Minimum {
+                evaluations,
+                ..coarse
+            };
+        }
+        Polished::Rough => {}
     }
     let mut best = restarted(f, coarse.x, step * 1e-3, x_tolerance);
     evaluations += best.evaluations;
@@ -69,15 +75,23 @@ pub const POLISH_CONFIRM: f64 = 100.0;
 /// derivative does not (the error is about h^2 / (6 L) for a length scale L of J).
 pub const POLISH_STEP: f64 = 1e4;
 
-/// Gradient and Hessian of f at x by central differences with step h (6 evaluations besides
-/// f(x)), or None if any value is not finite.
+/// A quadratic model of f: gradient, Hessian, and whether every value of its stencil ties with
+/// f(x) to rounding ([`ties`]).
+struct Model {
+    g: [f64; 2],
+    hess: [[f64; 3]; 1],
+    flat: bool,
+}
+
+/// The [`Model`] of f at x by central differences with step h (6 evaluations besides f(x)), or
+/// None if any value is not finite.
 fn quadratic_model(
     f: &mut impl FnMut([f64; 2]) -> f64,
     x: [f64; 2],
     fx: f64,
     h: f64,
     evaluations: &mut usize,
-) -> Option<([f64; 2], [[f64; 3]; 1])> {
+) -> Option<Model> {
     let mut at = |du: f64, dv: f64| {
         *evaluations += 1;
         f([x[0] + du, x[1] + dv])
@@ -94,7 +108,12 @@ fn quadratic_model(
     let huu = (fpu - 2.0 * fx + fmu) / (h * h);
     let hvv = (fpv - 2.0 * fx + fmv) / (h * h);
     let huv = (fpp - fpu - fpv + 2.0 * fx - fmu - fmv + fmm) / (2.0 * h * h);
-    Some((g, [[huu, huv, hvv]]))
+    let flat = [fpu, fmu, fpv, fmv, fpp, fmm].iter().all(|&v| ties(v, fx));
+    Some(Model {
+        g,
+        hess: [[huu, huv, hvv]],
+        flat,
+    })
 }
 
 /// The Newton step -H^-1 g of a quadratic model, or None unless H is positive definite.
@@ -110,11 +129,22 @@ fn newton_step(g: [f64; 2], hess: [[f64; 3]; 1]) -> Option<[f64; 2]> {
     ])
 }
 
+/// What `polish` made of a converged simplex.
+enum Polished {
+    /// J is smooth and convex over the stencil: the minimiser to within J's rounding noise.
+    Smooth(Minimum),
+    /// Not confirmed, and J ties with itself over the first stencil: no comparison of values
+    /// can improve on the simplex's point.
+    Flat,
+    /// Not confirmed (a cusp of J, a boundary of the feasible set).
+    Rough,
+}
+
 /// Two Newton steps from a converged simplex's best point on quadratic models from central
-/// differences with step h. Accepted only if the first step is shorter than `POLISH_REACH` h and does not
-/// make J worse (beyond a few ulps of rounding), and the second, from the new point, is
+/// differences with step h. Accepted only if the first step is shorter than `POLISH_REACH` h and
+/// does not make J worse (beyond a few ulps of rounding), and the second, from the new point, is
 /// shorter than `POLISH_CONFIRM` x_tolerance: J is then smooth and convex over the stencil and
-/// the answer (after the second step) is the minimiser to within J's rounding noise. None otherwise (a cusp of J, say). Adds its
+/// the answer (after the second step) is the minimiser to within J's rounding noise. Adds its
 /// evaluations to `evaluations` either way.
 fn polish(
     f: &mut impl FnMut([f64; 2]) -> f64,
@@ -122,10 +152,33 @@ fn polish(
     h: f64,
     x_tolerance: f64,
     evaluations: &mut usize,
+) -> Polished {
+    let Some(first) = quadratic_model(f, start.x, start.value, h, evaluations) else {
+        return Polished::Rough;
+    };
+    let unconfirmed = if first.flat {
+        Polished::Flat
+    } else {
+        Polished::Rough
+    };
+    match newton_steps(f, start, &first, h, x_tolerance, evaluations) {
+        Some(m) => Polished::Smooth(m),
+        None => unconfirmed,
+    }
+}
+
+/// `polish`'s two Newton steps from `start`, whose model is `first`; None where a step is
+/// refused.
+fn newton_steps(
+    f: &mut impl FnMut([f64; 2]) -> f64,
+    start: &Minimum,
+    first: &Model,
+    h: f64,
+    x_tolerance: f64,
+    evaluations: &mut usize,
 ) -> Option<Minimum> {
     let slack = |v: f64| 8.0 * f64::EPSILON * v.abs();
-    let (g, hess) = quadratic_model(f, start.x, start.value, h, evaluations)?;
-    let d = newton_step(g, hess)?;
+    let d = newton_step(first.g, first.hess)?;
     // The second step checks the first, so the first may reach past the stencil.
     if d[0].hypot(d[1]) > POLISH_REACH * h {
         return None;
@@ -136,8 +189,8 @@ fn polish(
     if f1.is_nan() || f1 > start.value + slack(start.value) {
         return None;
     }
-    let (g, hess) = quadratic_model(f, x1, f1, h, evaluations)?;
-    let d = newton_step(g, hess)?;
+    let second = quadratic_model(f, x1, f1, h, evaluations)?;
+    let d = newton_step(second.g, second.hess)?;
     if d[0].hypot(d[1]) > POLISH_CONFIRM * x_tolerance {
         return None;
     }

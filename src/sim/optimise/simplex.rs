@@ -10,6 +10,17 @@ pub struct Minimum {
     pub evaluations: usize,
 }
 
+/// Values of J this many ulps apart (of the larger) are a tie: J's own rounding, summed over
+/// its terms, reaches a few ulps.
+const TIE_ULPS: f64 = 64.0;
+
+/// Whether `a` and `b` tie to J's rounding ([`TIE_ULPS`]); never for a value that is not finite.
+pub(super) fn ties(a: f64, b: f64) -> bool {
+    a.is_finite()
+        && b.is_finite()
+        && (a - b).abs() <= TIE_ULPS * f64::EPSILON * a.abs().max(b.abs())
+}
+
 /// Nelder-Mead in two dimensions from x0 with a first simplex of size `step`; stops when the
 /// simplex is smaller than `x_tolerance` and its values agree within `f_tolerance` (relative),
 /// or after `max_evaluations`. Infinite values (infeasible points) are simply worse than any

@@ -1,6 +1,6 @@
 use super::cusp::{Cusp, cusp_newton};
 use super::global::global_minimum;
-use super::polish::nelder_mead_restarted;
+use super::polish::{POLISH_COARSENING, nelder_mead_coarse, nelder_mead_restarted};
 
 #[test]
 fn finds_the_minimum_of_a_quadratic() {
@@ -10,6 +10,22 @@ fn finds_the_minimum_of_a_quadratic() {
         (m.x[0] - 3.0).abs() < 1e-8 && (m.x[1] + 1.0).abs() < 1e-8,
         "{m:?}"
     );
+}
+
+/// A J whose variation near its minimum is below its own rounding (a large constant term): the
+/// coarse simplex's point is kept after one stencil finds every value tied, instead of a
+/// restarted search that no comparison of values can guide.
+#[test]
+fn keeps_the_coarse_point_where_j_ties_with_itself() {
+    let q = [0.3, -0.2];
+    let mut f = |x: [f64; 2]| 1e3 + 1e-9 * ((x[0] - q[0]).powi(2) + (x[1] - q[1]).powi(2));
+    let m = nelder_mead_restarted(&mut f, [0.0, 0.0], 1.0, 1e-10);
+    let coarse = nelder_mead_coarse(&mut f, [0.0, 0.0], 1.0, POLISH_COARSENING * 1e-10);
+    assert_eq!(m.x, coarse.x);
+    assert_eq!(m.evaluations, coarse.evaluations + 6, "{m:?} {coarse:?}");
+    // Within J's resolution of the minimiser: 64 ulps of 1e3 over a curvature of 1e-9.
+    assert!((m.x[0] - q[0]).hypot(m.x[1] - q[1]) < 0.1, "{m:?}");
+    assert!(m.value - f(q) <= 64.0 * f64::EPSILON * 1e3, "{m:?}");
 }
 
 #[test]
