@@ -31,6 +31,11 @@ struct Bound {
 }
 
 impl Bound {
+    /// Whether the two are the same point (a, b).
+    fn same(&self, other: &Bound) -> bool {
+        self.a == other.a && self.b == other.b
+    }
+
     /// The bound at the pulse fraction whose `[1 / (c (1-c)), 1 / (1-c)^2]` are `weights`.
     fn at(&self, [p, q]: [f64; 2]) -> f64 {
         self.a * p + self.b * q
@@ -69,9 +74,8 @@ fn bounds_on<'a>(
     angle: f64,
     faces: impl Fn(&Demand<'a>) -> &'a [Face],
 ) -> Result<Vec<Bound>, ThrustError> {
-    // Most bounds lie under one of three (the largest a, the largest b, the largest a + b),
-    // found as the bounds are made: one pass drops the rest before the sort (a swarm has tens
-    // of thousands). Which of equal leaders is kept does not change the front.
+    // The three leaders of `front_of` (largest a, a + b, b, in the chain's order) are found
+    // as the bounds are made. Which of equal leaders is kept does not change the front.
     let mut all: Vec<Bound> = Vec::with_capacity(demands.iter().map(|d| faces(d).len()).sum());
     // Each leader's key and its index in `all`.
     let mut leaders = [(f64::NEG_INFINITY, usize::MAX); 3];
@@ -97,7 +101,7 @@ fn bounds_on<'a>(
             };
             for (l, key) in leaders
                 .iter_mut()
-                .zip([bound.a, bound.b, bound.a + bound.b])
+                .zip([bound.a, bound.a + bound.b, bound.b])
             {
                 if l.0 <= key {
                     *l = (key, all.len());
@@ -107,21 +111,77 @@ fn bounds_on<'a>(
         }
     }
     let leaders = leaders.map(|(_, i)| all.get(i).copied());
-    all.retain(|x| {
-        leaders
-            .iter()
-            .flatten()
-            .all(|l| !(x.a <= l.a && x.b <= l.b) || (x.a == l.a && x.b == l.b))
-    });
-    // The Pareto front: by a falling, each kept bound has a larger b than all before it.
+    Ok(front_of(all, leaders))
+}
+
+/// A bound under the hull of the others by this part of the hull's level can never be the
+/// largest at any pulse fraction (the weights of `weights` are positive), so it leaves the
+/// front; nearer ones stay (round-off could make them the largest).
+const UNDER_HULL: f64 = 1e-9;
+
+/// The bounds that can be the largest at some pulse fraction: the upper-right convex hull of
+/// `all`, by a falling (b rising). `leaders` are the bounds of largest a, of largest a + b and
+/// of largest b, in that order: most bounds lie under the chain through them and leave before the sort (a
+/// swarm has tens of thousands).
+fn front_of(mut all: Vec<Bound>, leaders: [Option<Bound>; 3]) -> Vec<Bound> {
+    if let [Some(la), Some(ls), Some(lb)] = leaders {
+        if la.same(&ls) && ls.same(&lb) {
+            // One bound has both the largest a and the largest b.
+            return vec![la];
+        }
+        let chain = [Line::through(&la, &ls), Line::through(&ls, &lb)];
+        all.retain(|x| !chain.iter().all(|l| l.under(x)));
+    }
     all.sort_unstable_by(|x, y| y.a.total_cmp(&x.a).then(y.b.total_cmp(&x.b)));
+    // Monotone chain: each bound joins the hull after those it hides are popped; one with no
+    // larger b than a bound before it is hidden already.
     let mut highest = f64::NEG_INFINITY;
-    all.retain(|b| {
-        let on_front = b.b > highest;
-        highest = highest.max(b.b);
-        on_front
-    });
-    Ok(all)
+    let mut kept = 0;
+    for i in 0..all.len() {
+        let x = all[i];
+        if x.b <= highest {
+            continue;
+        }
+        highest = x.b;
+        while kept >= 2 && Line::through(&all[kept - 2], &x).under(&all[kept - 1]) {
+            kept -= 1;
+        }
+        all[kept] = x;
+        kept += 1;
+    }
+    all.truncate(kept);
+    all
+}
+
+/// The line through two bounds, as `normal . (a, b) = level`, and how far under it a bound
+/// must lie to be hidden ([`UNDER_HULL`]).
+struct Line {
+    normal: [f64; 2],
+    threshold: f64,
+}
+
+impl Line {
+    /// Through `p` and `q` (`p.a >= q.a`, `p.b <= q.b`: the normal is not negative); where they
+    /// are one point, no line: every bound is under it.
+    fn through(p: &Bound, q: &Bound) -> Line {
+        if p.same(q) {
+            return Line {
+                normal: [0.0; 2],
+                threshold: f64::INFINITY,
+            };
+        }
+        let normal = [q.b - p.b, p.a - q.a];
+        let level = normal[0] * p.a + normal[1] * p.b;
+        Line {
+            normal,
+            threshold: level - UNDER_HULL * level.abs(),
+        }
+    }
+
+    /// Whether `x` lies under the line (on the origin's side) by more than [`UNDER_HULL`].
+    fn under(&self, x: &Bound) -> bool {
+        self.normal[0] * x.a + self.normal[1] * x.b < self.threshold
+    }
 }
 
 /// t_f^2 needed at pulse fraction c (the largest bound), and the spacecraft it belongs to.
@@ -303,6 +363,67 @@ mod tests {
                 front
             })
             .collect()
+    }
+
+    /// Random bounds, few (one spacecraft's faces) to many (a swarm's), some of equal a or b.
+    fn bound_sets() -> Vec<Vec<Bound>> {
+        let mut state = 0x5eed_0024_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        (0..300)
+            .map(|k| {
+                let n = [1, 3, 18, 72, 2000][k % 5];
+                (0..n)
+                    .map(|i| {
+                        let (r, t) = (1e6 * next(), std::f64::consts::FRAC_PI_2 * next());
+                        let round = |v: f64| {
+                            if k % 7 == 0 {
+                                (v / 1e5).round() * 1e5
+                            } else {
+                                v
+                            }
+                        };
+                        Bound {
+                            a: round(r * t.cos()),
+                            b: round(r * t.sin()),
+                            spacecraft: i,
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The front is the hull: at every pulse fraction its largest bound is the largest of all
+    /// the bounds, to the bit, and no bound of it lies under the line through its neighbours.
+    #[test]
+    fn the_front_gives_every_bounds_largest() {
+        for all in bound_sets() {
+            let mut leaders = [(f64::NEG_INFINITY, usize::MAX); 3];
+            for (k, b) in all.iter().enumerate() {
+                for (l, key) in leaders.iter_mut().zip([b.a, b.a + b.b, b.b]) {
+                    if l.0 <= key {
+                        *l = (key, k);
+                    }
+                }
+            }
+            let front = front_of(all.clone(), leaders.map(|(_, i)| all.get(i).copied()));
+            assert!(front.len() <= all.len().min(40), "{}", front.len());
+            for i in 1..=999 {
+                let c = 0.5 * i as f64 / 1000.0;
+                let w = weights(c);
+                let largest = all.iter().map(|b| b.at(w)).fold(0.0, f64::max);
+                assert_eq!(needed(&front, c).0, largest, "c = {c}");
+            }
+            for k in 1..front.len().saturating_sub(1) {
+                assert!(!Line::through(&front[k - 1], &front[k + 1]).under(&front[k]));
+                assert!(front[k].a < front[k - 1].a && front[k].b > front[k - 1].b);
+            }
+        }
     }
 
     /// The candidates' least is the golden section's (90 steps, to 1e-19 in c) to round-off.
