@@ -121,8 +121,8 @@ const UNDER_HULL: f64 = 1e-9;
 
 /// The bounds that can be the largest at some pulse fraction: the upper-right convex hull of
 /// `all`, by a falling (b rising). `leaders` are the bounds of largest a, of largest a + b and
-/// of largest b, in that order: most bounds lie under the chain through them and leave before the sort (a
-/// swarm has tens of thousands).
+/// of largest b, in that order: most bounds lie under the chain through them and leave before
+/// the sort (a swarm has tens of thousands).
 fn front_of(mut all: Vec<Bound>, leaders: [Option<Bound>; 3]) -> Vec<Bound> {
     if let [Some(la), Some(ls), Some(lb)] = leaders {
         if la.same(&ls) && ls.same(&lb) {
