@@ -295,23 +295,9 @@ fn campaign(c: &mut Criterion) {
 /// The least-fuel allocation of one force among twelve body thrusters (two per face of a cube,
 /// canted 20 degrees), the linear programme a plan with thrusters solves at each instant.
 fn thrusters(c: &mut Criterion) {
-    use nalgebra::{Unit, Vector3};
+    use nalgebra::Vector3;
     use pivot::sim::thrusters::{Thruster, allocate, capability_used};
-    let cant = 20f64.to_radians();
-    let mut twelve = Vec::new();
-    for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
-        let side = axis.cross(&Vector3::new(0.3, 0.5, 0.7)).normalize();
-        for sign in [1.0, -1.0] {
-            for tilt in [1.0, -1.0] {
-                let d = axis * sign * cant.cos() + side * tilt * cant.sin();
-                twelve.push(Thruster {
-                    direction: Unit::new_normalize(d),
-                    max_thrust: 350e-6,
-                    minimum_impulse_bit: None,
-                });
-            }
-        }
-    }
+    let twelve = Thruster::canted_pairs(20f64.to_radians(), 350e-6);
     let force = Vector3::new(1.2e-4, -2.1e-4, 0.4e-4);
     let mut g = c.benchmark_group("thrusters");
     g.warm_up_time(Duration::from_millis(500))

@@ -490,24 +490,6 @@ fn the_split_from_the_duals_vertex_is_the_simplexs_least_sum() {
     assert!(all > 5000 && by_dual * 10 > all * 9, "{by_dual} of {all}");
 }
 
-/// The twelve thrusters of the planner's bench: two per face of a cube, canted 20 degrees.
-fn canted_twelve() -> Vec<Thruster> {
-    let cant = 20f64.to_radians();
-    let mut twelve = Vec::new();
-    for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
-        let side = axis.cross(&Vector3::new(0.3, 0.5, 0.7)).normalize();
-        for sign in [1.0, -1.0] {
-            for tilt in [1.0, -1.0] {
-                twelve.push(thruster(
-                    axis * sign * cant.cos() + side * tilt * cant.sin(),
-                    350e-6,
-                ));
-            }
-        }
-    }
-    twelve
-}
-
 /// Within the plane perpendicular to a rotation's axis a set's section gives the whole set's
 /// numbers: the same t_f,min and pulse fraction (its faces) and the same fuel to 1e-12 (its
 /// pieces walked along each pulse, against the tangents' search over every vertex), and the
@@ -518,12 +500,12 @@ fn canted_twelve() -> Vec<Thruster> {
 fn a_sets_section_by_the_rotation_plane_gives_the_sets_timing_and_fuel() {
     let mut rng = Lcg(0x5ec7_10e5);
     // The twelve without those that push towards -z: a blocked side.
-    let upward = canted_twelve()
+    let upward = Thruster::canted_pairs(20f64.to_radians(), 350e-6)
         .into_iter()
         .filter(|t| t.direction.z >= 0.0)
         .collect();
     let mut sets = vec![
-        ThrusterSet::new(canted_twelve()),
+        ThrusterSet::new(Thruster::canted_pairs(20f64.to_radians(), 350e-6)),
         ThrusterSet::new(sunshield()),
         ThrusterSet::new(upward),
     ];

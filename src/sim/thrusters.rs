@@ -41,6 +41,37 @@ impl Thruster {
             })
             .collect()
     }
+
+    /// Twelve throttled thrusters, two on each face of a cube, each of a face's two tilted by
+    /// `cant` (rad) either way from the face's axis, about a line across the face that lies in
+    /// no body plane (the axis crossed with (0.3, 0.5, 0.7)): no two thrusters are parallel and
+    /// no face of the set is a body plane, the general case of a canted layout.
+    ///
+    /// ```
+    /// use pivot::sim::thrusters::Thruster;
+    /// let twelve = Thruster::canted_pairs(20f64.to_radians(), 350e-6);
+    /// assert_eq!(twelve.len(), 12);
+    /// let along_x = twelve[0].direction.x;
+    /// assert!((along_x - 20f64.to_radians().cos()).abs() < 1e-15);
+    /// ```
+    pub fn canted_pairs(cant: f64, max_thrust: f64) -> Vec<Thruster> {
+        let mut twelve = Vec::with_capacity(12);
+        for axis in [Vector3::x(), Vector3::y(), Vector3::z()] {
+            let side = axis.cross(&Vector3::new(0.3, 0.5, 0.7)).normalize();
+            for sign in [1.0, -1.0] {
+                for tilt in [1.0, -1.0] {
+                    twelve.push(Thruster {
+                        direction: Unit::new_normalize(
+                            axis * sign * cant.cos() + side * tilt * cant.sin(),
+                        ),
+                        max_thrust,
+                        minimum_impulse_bit: None,
+                    });
+                }
+            }
+        }
+        twelve
+    }
 }
 
 /// The least-fuel thrusts (N, one per thruster, in order) that give a force, and their sum.
