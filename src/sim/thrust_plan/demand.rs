@@ -48,6 +48,11 @@ impl<'a> Demand<'a> {
         self.section.map_or(self.set.faces(), PlaneSection::faces)
     }
 
+    /// The largest `|normal| / support` of [`Demand::faces`] (1/N).
+    pub(super) fn reach(&self) -> f64 {
+        self.section.map_or(self.set.reach(), PlaneSection::reach)
+    }
+
     /// [`ThrusterSet::least_thrust`] of one of this demand's forces.
     pub(super) fn least_thrust(
         &self,

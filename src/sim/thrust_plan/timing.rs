@@ -4,7 +4,6 @@
 use super::demand::{Demand, ThrustError, ThrustTiming};
 use crate::sim::optimise::least_over_half;
 use crate::sim::profile::{DOUBLE_ROOT_TOLERANCE, RootCase};
-use crate::sim::thruster_set::Face;
 
 /// A force component below this part of the demand's size is round-off, not a push.
 const PUSH: f64 = 1e-12;
@@ -54,33 +53,80 @@ fn weights(c: f64) -> [f64; 2] {
 /// With alpha = phi / (c (1-c) t_f^2) and omega_max^2 = phi^2 / ((1-c) t_f)^2, the force runs
 /// along two segments (accelerating: alpha P + w Q, w from 0 to omega_max^2; braking: -alpha P +
 /// w Q). The feasible set is convex, so the segments' ends decide: for each face `a . F <= h`,
-/// `alpha |a . P| + omega_max^2 max(a . Q, 0) <= h`. Only the bounds no other one dominates are
-/// kept.
+/// `alpha |a . P| + omega_max^2 max(a . Q, 0) <= h`. Only the bounds that can be the largest
+/// are kept (`front_of`).
 ///
-/// A section's faces give the same front; where one of them is blocked, the error is the one
-/// the whole set's faces name (the first blocked face in their order).
+/// A section's faces give the same front, and so do the spacecraft skipped whole; where a face
+/// is blocked, the error is the one the whole set's faces name in the spacecraft's order (the
+/// first blocked face met).
 fn bounds(demands: &[Demand], angle: f64) -> Result<Vec<Bound>, ThrustError> {
-    match bounds_on(demands, angle, Demand::faces) {
-        Err(ThrustError::Blocked { .. }) if demands.iter().any(|d| d.section.is_some()) => {
-            bounds_on(demands, angle, |d| d.set.faces())
-        }
+    match bounds_on(demands, angle, Walk::Front) {
+        Err(ThrustError::Blocked { .. }) => bounds_on(demands, angle, Walk::Every),
         front => front,
     }
 }
 
-/// [`bounds`] over the faces `faces` gives each demand.
+/// How [`bounds_on`] walks the demands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Walk {
+    /// Each demand's faces (its section's, where it has one), the spacecraft that reaches
+    /// furthest first, and a spacecraft whose bounds all lie under the chain through the
+    /// leaders so far skipped ([`Chain::hides`]): the front, for less work.
+    Front,
+    /// Every face of every set, the spacecraft in order, none skipped: the first blocked face
+    /// met names the error.
+    Every,
+}
+
+/// [`bounds`] over the faces and in the order `walk` says.
 fn bounds_on<'a>(
     demands: &[Demand<'a>],
     angle: f64,
-    faces: impl Fn(&Demand<'a>) -> &'a [Face],
+    walk: Walk,
 ) -> Result<Vec<Bound>, ThrustError> {
+    let faces = |d: &Demand<'a>| match walk {
+        Walk::Front => d.faces(),
+        Walk::Every => d.set.faces(),
+    };
+    // Each demand's size, and the largest a any of its faces can give (its largest b is that
+    // times the angle).
+    let sizes: Vec<(f64, f64)> = demands
+        .iter()
+        .map(|d| {
+            let size = d.tangential.norm().max(d.centripetal.norm());
+            (size, size * angle * d.reach() * (1.0 + UNDER_HULL))
+        })
+        .collect();
+    let widest = match walk {
+        Walk::Front => (0..demands.len())
+            .max_by(|&i, &j| sizes[i].1.total_cmp(&sizes[j].1))
+            .unwrap_or(0),
+        Walk::Every => 0,
+    };
+    let order = std::iter::once(widest).chain((0..demands.len()).filter(|&i| i != widest));
     // The three leaders of `front_of` (largest a, a + b, b, in the chain's order) are found
     // as the bounds are made. Which of equal leaders is kept does not change the front.
     let mut all: Vec<Bound> = Vec::with_capacity(demands.iter().map(|d| faces(d).len()).sum());
-    // Each leader's key and its index in `all`.
+    // Each leader's key and its index in `all`, and the chain through them (made again only
+    // after a leader changed).
     let mut leaders = [(f64::NEG_INFINITY, usize::MAX); 3];
-    for (i, d) in demands.iter().enumerate() {
-        let size = d.tangential.norm().max(d.centripetal.norm());
+    let mut chain: Option<Chain> = None;
+    let mut moved = true;
+    for i in order.take(demands.len()) {
+        let d = &demands[i];
+        let (size, reach) = sizes[i];
+        if walk == Walk::Front {
+            if moved {
+                chain = Chain::of(leaders.map(|(_, k)| all.get(k).copied()));
+                moved = false;
+            }
+            if chain
+                .as_ref()
+                .is_some_and(|c| c.hides(reach, reach * angle))
+            {
+                continue;
+            }
+        }
         let blocked = d.set.blocked_support();
         for face in faces(d) {
             let s = face.normal.dot(&d.tangential).abs();
@@ -105,6 +151,7 @@ fn bounds_on<'a>(
             {
                 if l.0 <= key {
                     *l = (key, all.len());
+                    moved = true;
                 }
             }
             all.push(bound);
@@ -112,6 +159,44 @@ fn bounds_on<'a>(
     }
     let leaders = leaders.map(|(_, i)| all.get(i).copied());
     Ok(front_of(all, leaders))
+}
+
+/// The chain through the leaders (largest a, a + b, b): its corner and its two lines.
+struct Chain {
+    corner: [f64; 2],
+    lines: [Line; 2],
+}
+
+impl Chain {
+    fn of(leaders: [Option<Bound>; 3]) -> Option<Chain> {
+        let [Some(la), Some(ls), Some(lb)] = leaders else {
+            return None;
+        };
+        Some(Chain {
+            corner: [la.a, lb.b],
+            lines: [Line::through(&la, &ls), Line::through(&ls, &lb)],
+        })
+    }
+
+    /// Whether `x` lies under both lines (by more than [`UNDER_HULL`]).
+    fn under(&self, x: &Bound) -> bool {
+        self.lines.iter().all(|l| l.under(x))
+    }
+
+    /// Whether every point of the quarter ellipse of half-axes `a` and `b` lies under the
+    /// chain, within its leaders' box: a spacecraft's bounds lie in that ellipse when `a` is
+    /// its size times the angle times its faces' largest `|normal| / support` (P and Q are
+    /// orthogonal and no longer than the size, so `(a_f / a)^2 + (b_f / b)^2 <= 1`), and are
+    /// then none of them on the hull.
+    fn hides(&self, a: f64, b: f64) -> bool {
+        // The ellipse's highest point along a line's normal n is |(n0 a, n1 b)|; squared.
+        a < self.corner[0]
+            && b < self.corner[1]
+            && self.lines.iter().all(|l| {
+                let (x, y) = (l.normal[0] * a, l.normal[1] * b);
+                l.threshold > 0.0 && x * x + y * y < l.threshold * l.threshold
+            })
+    }
 }
 
 /// A bound under the hull of the others by this part of the hull's level can never be the
@@ -124,13 +209,15 @@ const UNDER_HULL: f64 = 1e-9;
 /// of largest b, in that order: most bounds lie under the chain through them and leave before
 /// the sort (a swarm has tens of thousands).
 fn front_of(mut all: Vec<Bound>, leaders: [Option<Bound>; 3]) -> Vec<Bound> {
-    if let [Some(la), Some(ls), Some(lb)] = leaders {
-        if la.same(&ls) && ls.same(&lb) {
-            // One bound has both the largest a and the largest b.
-            return vec![la];
-        }
-        let chain = [Line::through(&la, &ls), Line::through(&ls, &lb)];
-        all.retain(|x| !chain.iter().all(|l| l.under(x)));
+    if let [Some(la), Some(ls), Some(lb)] = leaders
+        && la.same(&ls)
+        && ls.same(&lb)
+    {
+        // One bound has both the largest a and the largest b.
+        return vec![la];
+    }
+    if let Some(chain) = Chain::of(leaders) {
+        all.retain(|x| !chain.under(x));
     }
     all.sort_unstable_by(|x, y| y.a.total_cmp(&x.a).then(y.b.total_cmp(&x.b)));
     // Monotone chain: each bound joins the hull after those it hides are popped; one with no
@@ -424,6 +511,71 @@ mod tests {
                 assert!(front[k].a < front[k - 1].a && front[k].b > front[k - 1].b);
             }
         }
+    }
+
+    /// Skipping the spacecraft whose bounds the chain hides leaves the front's largest that of
+    /// every face of every spacecraft, to the bit: random formations of 1 to 30 spacecraft with
+    /// the canted twelve or the six along the axes, at random axes, attitudes and offsets.
+    #[test]
+    fn the_spacecraft_the_chain_hides_change_no_front() {
+        use crate::sim::thruster_set::ThrusterSet;
+        use crate::sim::thrusters::Thruster;
+        use nalgebra::{UnitQuaternion, Vector3};
+        let sets = [
+            ThrusterSet::new(Thruster::canted_pairs(20f64.to_radians(), 350e-6)),
+            ThrusterSet::new(Thruster::along_body_axes(1e-2)),
+        ];
+        let mut state = 0x5eed_0025_u64;
+        let mut next = move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let angle = std::f64::consts::FRAC_PI_2;
+        let mut hidden = 0;
+        for k in 0..200 {
+            let axis = Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5).normalize();
+            let attitude = UnitQuaternion::from_euler_angles(6.0 * next(), 3.0 * next(), next());
+            let demands: Vec<Demand> = (0..1 + k % 30)
+                .map(|i| {
+                    let r = Vector3::new(next() - 0.5, next() - 0.5, next() - 0.5);
+                    let offset = (r - axis * axis.dot(&r)) * 1e3 * next();
+                    let mass = 50.0 + 150.0 * next();
+                    Demand::new(&sets[(i + k) % 2], mass, &axis, &offset, &attitude)
+                })
+                .collect();
+            let front = bounds_on(&demands, angle, Walk::Front).unwrap();
+            let every = bounds_on(&demands, angle, Walk::Every).unwrap();
+            for i in 1..=999 {
+                let c = 0.5 * i as f64 / 1000.0;
+                assert_eq!(
+                    needed(&front, c).0,
+                    needed(&every, c).0,
+                    "case {k}, c = {c}"
+                );
+            }
+            // How many spacecraft the final chain hides: the walk meets at least as strong a
+            // chain for most of them, so the test sees skips.
+            let leaders = [
+                every.first().copied(),
+                every
+                    .iter()
+                    .copied()
+                    .max_by(|x, y| (x.a + x.b).total_cmp(&(y.a + y.b))),
+                every.last().copied(),
+            ];
+            let chain = Chain::of(leaders).unwrap();
+            hidden += demands
+                .iter()
+                .filter(|d| {
+                    let size = d.tangential.norm().max(d.centripetal.norm());
+                    let reach = size * angle * d.reach() * (1.0 + UNDER_HULL);
+                    chain.hides(reach, reach * angle)
+                })
+                .count();
+        }
+        assert!(hidden > 1000, "{hidden}");
     }
 
     /// The candidates' least is the golden section's (90 steps, to 1e-19 in c) to round-off.

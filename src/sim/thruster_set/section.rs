@@ -14,7 +14,7 @@
 use nalgebra::Vector3;
 
 use super::set::{Face, SHORT_VERTEX_BLOCKS, ThrusterSet, VertexBlock};
-use super::set::{best_index_of, best_vertex_of, vertex_blocks};
+use super::set::{best_index_of, best_vertex_of, reach_of, vertex_blocks};
 use crate::sim::thrusters::LpError;
 
 /// A face is kept where the section comes within this part of the summed thrust of its plane.
@@ -46,6 +46,8 @@ const OUTSIDE: u32 = u32::MAX;
 #[derive(Clone, Debug, PartialEq)]
 pub struct PlaneSection {
     faces: Vec<Face>,
+    /// [`reach_of`] the faces.
+    reach: f64,
     /// The kept vertices in the set's order, for the search of the best one.
     vertex_blocks: Vec<VertexBlock>,
     /// The plane's two axes (body frame).
@@ -115,6 +117,7 @@ impl ThrusterSet {
             first.push(edges.len());
         }
         Some(PlaneSection {
+            reach: reach_of(&faces),
             faces,
             vertex_blocks: vertex_blocks(&kept),
             axes,
@@ -147,6 +150,11 @@ impl PlaneSection {
     /// The faces that bound the section, in the set's order.
     pub fn faces(&self) -> &[Face] {
         &self.faces
+    }
+
+    /// [`reach_of`] the section's faces.
+    pub fn reach(&self) -> f64 {
+        self.reach
     }
 
     /// [`ThrusterSet::least_thrust`] of a force in the plane, from the vertices kept.

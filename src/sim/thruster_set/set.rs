@@ -37,6 +37,21 @@ pub struct Face {
     pub support: f64,
 }
 
+/// The largest `|normal| / support` of `faces` (1/N; infinite where a support is not
+/// positive): a force of size F meets no face's bound beyond F times it.
+pub(super) fn reach_of(faces: &[Face]) -> f64 {
+    faces
+        .iter()
+        .map(|f| {
+            if f.support > 0.0 {
+                f.normal.norm() / f.support
+            } else {
+                f64::INFINITY
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
 /// A spacecraft's thrusters, in its body frame.
 #[derive(Clone, PartialEq)]
 pub struct ThrusterSet {
@@ -54,6 +69,8 @@ pub struct ThrusterSet {
     pub(super) vertex_blocks: Vec<VertexBlock>,
     /// The summed largest thrusts (N): the scale of a face's support.
     pub(super) total: f64,
+    /// [`reach_of`] the faces.
+    reach: f64,
 }
 
 /// The thrusters alone: the rest is made from them. A Monte Carlo job's fingerprint is made from
@@ -72,7 +89,7 @@ impl ThrusterSet {
     pub fn new(thrusters: Vec<Thruster>) -> Self {
         let (columns, upper) = columns_and_bounds(&thrusters);
         let total = upper.iter().sum();
-        let faces = face_normals(&thrusters)
+        let faces: Vec<Face> = face_normals(&thrusters)
             .into_iter()
             .map(|normal| Face {
                 support: thrusters
@@ -83,6 +100,7 @@ impl ThrusterSet {
             })
             .collect();
         ThrusterSet {
+            reach: reach_of(&faces),
             vertex_blocks: vertex_blocks(&dual_vertices(&thrusters)),
             ones: vec![1.0; thrusters.len()],
             thrusters,
@@ -99,6 +117,11 @@ impl ThrusterSet {
 
     pub fn faces(&self) -> &[Face] {
         &self.faces
+    }
+
+    /// [`reach_of`] the set's faces.
+    pub fn reach(&self) -> f64 {
+        self.reach
     }
 
     /// Whether no thruster pushes towards `face.normal`.
