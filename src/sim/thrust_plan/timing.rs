@@ -422,15 +422,19 @@ pub fn pulse_fraction(demands: &[Demand], angle: f64, duration: f64) -> Result<f
 mod tests {
     use super::*;
 
-    /// Random fronts of 1 to 12 bounds, as `bounds` leaves them (a falling, b rising).
-    fn fronts() -> Vec<Vec<Bound>> {
-        let mut state = 0x5eed_0023_u64;
-        let mut next = move || {
+    /// A seeded stream of uniform numbers in [0, 1) (a linear congruential generator).
+    fn uniform(mut state: u64) -> impl FnMut() -> f64 {
+        move || {
             state = state
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
             (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        }
+    }
+
+    /// Random fronts of 1 to 12 bounds, as `bounds` leaves them (a falling, b rising).
+    fn fronts() -> Vec<Vec<Bound>> {
+        let mut next = uniform(0x5eed_0023_u64);
         (0..400)
             .map(|k| {
                 let mut all: Vec<Bound> = (0..1 + k % 12)
@@ -454,13 +458,7 @@ mod tests {
 
     /// Random bounds, few (one spacecraft's faces) to many (a swarm's), some of equal a or b.
     fn bound_sets() -> Vec<Vec<Bound>> {
-        let mut state = 0x5eed_0024_u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(0x5eed_0024_u64);
         (0..300)
             .map(|k| {
                 let n = [1, 3, 18, 72, 2000][k % 5];
@@ -525,13 +523,7 @@ mod tests {
             ThrusterSet::new(Thruster::canted_pairs(20f64.to_radians(), 350e-6)),
             ThrusterSet::new(Thruster::along_body_axes(1e-2)),
         ];
-        let mut state = 0x5eed_0025_u64;
-        let mut next = move || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(0x5eed_0025_u64);
         let angle = std::f64::consts::FRAC_PI_2;
         let mut hidden = 0;
         for k in 0..200 {
