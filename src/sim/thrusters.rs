@@ -42,10 +42,11 @@ impl Thruster {
             .collect()
     }
 
-    /// Twelve throttled thrusters, two on each face of a cube, each of a face's two tilted by
-    /// `cant` (rad) either way from the face's axis, about a line across the face that lies in
-    /// no body plane (the axis crossed with (0.3, 0.5, 0.7)): no two thrusters are parallel and
-    /// no face of the set is a body plane, the general case of a canted layout.
+    /// Twelve throttled thrusters, two on each face of a cube, a face's two tilted by `cant`
+    /// (rad) either way from its axis about a line across the face that lies in no body plane
+    /// (the axis crossed with (0.3, 0.5, 0.7)): a canted layout with no thruster along a body
+    /// axis, the planner's bench case (each thruster has its opposite, so the set is
+    /// symmetric).
     ///
     /// ```
     /// use pivot::sim::thrusters::Thruster;
