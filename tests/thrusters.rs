@@ -499,13 +499,15 @@ fn the_split_from_the_duals_vertex_is_the_simplexs_least_sum() {
 #[test]
 fn a_sets_section_by_the_rotation_plane_gives_the_sets_timing_and_fuel() {
     let mut rng = Lcg(0x5ec7_10e5);
+    let twelve = Thruster::canted_pairs(20f64.to_radians(), 350e-6);
     // The twelve without those that push towards -z: a blocked side.
-    let upward = Thruster::canted_pairs(20f64.to_radians(), 350e-6)
-        .into_iter()
+    let upward = twelve
+        .iter()
         .filter(|t| t.direction.z >= 0.0)
+        .cloned()
         .collect();
     let mut sets = vec![
-        ThrusterSet::new(Thruster::canted_pairs(20f64.to_radians(), 350e-6)),
+        ThrusterSet::new(twelve),
         ThrusterSet::new(sunshield()),
         ThrusterSet::new(upward),
     ];

@@ -88,15 +88,7 @@ fn bounds_on<'a>(
         Walk::Front => d.faces(),
         Walk::Every => d.set.faces(),
     };
-    // Each demand's size, and the largest a any of its faces can give (its largest b is that
-    // times the angle).
-    let sizes: Vec<(f64, f64)> = demands
-        .iter()
-        .map(|d| {
-            let size = d.tangential.norm().max(d.centripetal.norm());
-            (size, size * angle * d.reach() * (1.0 + UNDER_HULL))
-        })
-        .collect();
+    let sizes: Vec<(f64, f64)> = demands.iter().map(|d| size_and_reach(d, angle)).collect();
     let widest = match walk {
         Walk::Front => (0..demands.len())
             .max_by(|&i, &j| sizes[i].1.total_cmp(&sizes[j].1))
@@ -127,14 +119,13 @@ fn bounds_on<'a>(
                 continue;
             }
         }
-        let blocked = d.set.blocked_support();
         for face in faces(d) {
             let s = face.normal.dot(&d.tangential).abs();
             let q = face.normal.dot(&d.centripetal).max(0.0);
             if s <= PUSH * size && q <= PUSH * size {
                 continue;
             }
-            if face.support <= blocked {
+            if d.set.is_blocked(face) {
                 return Err(ThrustError::Blocked {
                     spacecraft: i,
                     direction: face.normal,
@@ -159,6 +150,13 @@ fn bounds_on<'a>(
     }
     let leaders = leaders.map(|(_, i)| all.get(i).copied());
     Ok(front_of(all, leaders))
+}
+
+/// A demand's size (the longer of P and Q), and the largest a any of its faces can give, with
+/// room for round-off (its largest b is that times the angle): what [`Chain::hides`] is asked.
+fn size_and_reach(d: &Demand, angle: f64) -> (f64, f64) {
+    let size = d.tangential.norm().max(d.centripetal.norm());
+    (size, size * angle * d.reach() * (1.0 + UNDER_HULL))
 }
 
 /// The chain through the leaders (largest a, a + b, b): its corner and its two lines.
@@ -561,8 +559,7 @@ mod tests {
             hidden += demands
                 .iter()
                 .filter(|d| {
-                    let size = d.tangential.norm().max(d.centripetal.norm());
-                    let reach = size * angle * d.reach() * (1.0 + UNDER_HULL);
+                    let (_, reach) = size_and_reach(d, angle);
                     chain.hides(reach, reach * angle)
                 })
                 .count();

@@ -126,12 +126,7 @@ impl ThrusterSet {
 
     /// Whether no thruster pushes towards `face.normal`.
     pub fn is_blocked(&self, face: &Face) -> bool {
-        face.support <= self.blocked_support()
-    }
-
-    /// The support (N) at or below which a face is blocked.
-    pub fn blocked_support(&self) -> f64 {
-        BLOCKED * self.total
+        face.support <= BLOCKED * self.total
     }
 
     /// The least summed thrust (N) that gives `force`, and a subgradient of it in the force
